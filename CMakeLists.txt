@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because PCL's config pulls in VTK, which probes MPI::MPI_C.
+project(fghocbf VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Every dependency is found here, with an imported target, even before its first use.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)                       # Eigen3::Eigen
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search features)  # pcl_* targets
+find_package(CGAL REQUIRED)                                        # CGAL::CGAL
+find_package(assimp REQUIRED)                                      # assimp::assimp
+# Debian ships two NLopt configs; the C++ API (nlopt.hpp) needs the nlopt_cxx one.
+if(EXISTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx/NLoptConfig.cmake AND NOT NLopt_DIR)
+  set(NLopt_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx CACHE PATH "NLopt C++ config")
+endif()
+find_package(NLopt REQUIRED)                                       # NLopt::nlopt_cxx
+find_package(embree 3 REQUIRED)                                    # embree
+find_package(CLI11 REQUIRED)                                       # CLI11::CLI11
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)  # opencv_*
+find_package(TBB REQUIRED)                                         # TBB::tbb
+find_package(orocos_kdl REQUIRED)                                  # no target: made below
+find_package(nlohmann_json 3 REQUIRED)                             # nlohmann_json::nlohmann_json
+find_package(GTest REQUIRED)                                       # GTest::gtest_main
+find_package(benchmark REQUIRED)                                   # benchmark::benchmark
+find_package(Threads REQUIRED)
+
+if(NOT TARGET fg::kdl)
+  find_library(FG_KDL_LIBRARY NAMES orocos-kdl REQUIRED)
+  add_library(fg::kdl INTERFACE IMPORTED)
+  target_link_libraries(fg::kdl INTERFACE ${FG_KDL_LIBRARY} Eigen3::Eigen)
+endif()
+if(NOT TARGET fg::pcl)
+  add_library(fg::pcl INTERFACE IMPORTED)
+  target_link_libraries(fg::pcl INTERFACE ${PCL_LIBRARIES})
+  target_include_directories(fg::pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(fg::pcl INTERFACE ${PCL_DEFINITIONS})
+endif()
+if(NOT TARGET fg::opencv)
+  add_library(fg::opencv INTERFACE IMPORTED)
+  target_link_libraries(fg::opencv INTERFACE ${OpenCV_LIBS})
+  target_include_directories(fg::opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+endif()
+if(TARGET NLopt::nlopt_cxx)
+  set(FG_NLOPT NLopt::nlopt_cxx)
+else()
+  set(FG_NLOPT NLopt::nlopt)
+endif()
+
+# Warnings as errors on our own code only (set per target, not globally).
+add_library(fg_warnings INTERFACE)
+# -Wrestrict: GCC 12 false positives in std::string operator+ (GCC bug 105329).
+target_compile_options(fg_warnings INTERFACE -Wall -Wextra -Werror -Wno-restrict)
+
+enable_testing()
+include(GoogleTest)
+
+# fg_add_gtests(<lib> <dir>): one test executable per tests/*_test.cpp file.
+function(fg_add_gtests lib dir)
+  file(GLOB _tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  foreach(_t ${_tests})
+    get_filename_component(_name ${_t} NAME_WE)
+    add_executable(${_name} ${_t})
+    target_link_libraries(${_name} PRIVATE ${lib} GTest::gtest_main fg_warnings ${ARGN})
+    target_compile_definitions(${_name} PRIVATE
+      FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FG_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 120
+      PROPERTIES ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endfunction()
+
+set(FG_VERSION_STRING ${PROJECT_VERSION})
+
+add_subdirectory(formats)
+add_subdirectory(libenvelope)
+add_subdirectory(libsafety)
+add_subdirectory(tools)
+add_subdirectory(bench)

@@ -1,0 +1,50 @@
+// PLY point clouds (CONTRACT.md "Point cloud: PLY").
+#pragma once
+#include <Eigen/Core>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace fg {
+
+// A point cloud in the world (Franka base) frame, metres.
+struct PointCloud {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;  // empty, or one unit normal per point
+  std::vector<int> labels;               // empty, or one label per point (-1 = unassigned)
+  std::vector<std::string> comments;     // PLY `comment` lines, without the keyword
+
+  std::size_t size() const { return points.size(); }
+  bool has_normals() const { return !normals.empty(); }
+  bool has_labels() const { return !labels.empty(); }
+};
+
+enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
+enum class PlyScalar { float32, float64 };
+
+struct PlyReadOptions {
+  bool require_normals = true;  // false: a cloud without nx ny nz is accepted (raw scans)
+  bool require_labels = false;  // true: the `label` property must be present
+};
+
+struct PlyWriteOptions {
+  PlyEncoding encoding = PlyEncoding::binary_little_endian;
+  PlyScalar scalar = PlyScalar::float64;  // doubles by default: positions read back exactly
+};
+
+// Reads PLY 1.0 (ascii, binary little/big endian), `element vertex N` with x y z [nx ny nz]
+// as float or double in any order, optional int-like `label`; other properties and elements
+// are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
+// "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
+// garbage in binary). `name` is used in messages. Throws InputError naming name and element.
+PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt = {});
+PointCloud read_ply(const std::string& path, const PlyReadOptions& opt = {});
+
+// Writes x y z, then nx ny nz if present, then `int label` if present; comments first.
+// Throws std::invalid_argument if normals/labels sizes do not match points.
+void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions& opt = {});
+// Atomic (write_atomic); "-" is stdout.
+void write_ply(const std::string& path, const PointCloud& cloud, const PlyWriteOptions& opt = {},
+               const std::vector<std::string>& inputs = {});
+
+}  // namespace fg

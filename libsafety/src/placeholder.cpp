@@ -1,0 +1,1 @@
+void fg_safety_placeholder() {}

@@ -1,0 +1,28 @@
+file(GLOB FG_COMMON_SRC CONFIGURE_DEPENDS common/*.cpp)
+add_library(fg_common STATIC ${FG_COMMON_SRC})
+target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fg_common PUBLIC fg_formats CLI11::CLI11 PRIVATE fg_warnings)
+target_compile_definitions(fg_common PRIVATE FG_VERSION="${FG_VERSION_STRING}")
+
+# One executable per tools/<name>/main.cpp; every tool links both libraries.
+file(GLOB FG_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fg-*)
+foreach(_dir ${FG_TOOL_DIRS})
+  if(EXISTS ${_dir}/main.cpp)
+    get_filename_component(_tool ${_dir} NAME)
+    file(GLOB _src CONFIGURE_DEPENDS ${_dir}/*.cpp)
+    add_executable(${_tool} ${_src})
+    target_link_libraries(${_tool} PRIVATE fg_common fg_envelope fg_safety fg_warnings)
+    set_target_properties(${_tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+    list(APPEND FG_TOOLS ${_tool})
+  endif()
+endforeach()
+fg_add_gtests(fg_common common/tests)
+
+# Tools are tested as binaries: tools/tests/<name>.sh, run with the bin folder and sources.
+file(GLOB _tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.sh)
+foreach(_t ${_tool_tests})
+  get_filename_component(_name ${_t} NAME_WE)
+  add_test(NAME tool.${_name} COMMAND bash ${_t})
+  set_tests_properties(tool.${_name} PROPERTIES ENVIRONMENT
+    "FG_BIN=${PROJECT_BINARY_DIR}/bin;FG_SOURCE_DIR=${PROJECT_SOURCE_DIR};FG_TMP=${PROJECT_BINARY_DIR}/tooltests" TIMEOUT 600)
+endforeach()

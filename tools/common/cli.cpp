@@ -1,0 +1,137 @@
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <stdexcept>
+
+#include "formats/error.hpp"
+
+#ifndef FG_VERSION
+#define FG_VERSION "0.0.0"
+#endif
+
+namespace fg::cli {
+namespace {
+Common* g_common = nullptr;
+std::string g_tool = "fg";
+
+void error_line(const std::string& msg) {
+  // One line: fold any newline a message might carry.
+  std::string m = msg;
+  for (char& c : m)
+    if (c == '\n' || c == '\r') c = ' ';
+  std::fprintf(stderr, "error: %s\n", m.c_str());
+  std::fflush(stderr);
+}
+}  // namespace
+
+void add_common(CLI::App& app, Common& common) {
+  g_common = &common;
+  app.set_version_flag("--version", std::string(app.get_name().empty() ? "fghocbf" : app.get_name()) +
+                                         " (fghocbf) " FG_VERSION);
+  app.add_option("--seed", common.seed, "Random seed; same inputs and seed give byte-identical output")
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", common.quiet, "Only errors on stderr");
+  app.add_flag("-v,--verbose", common.verbose, "More detail on stderr");
+  app.add_flag("--progress", common.progress, "Draw progress on stderr even when it is not a terminal");
+}
+
+int verbosity() { return g_common ? g_common->verbosity : 1; }
+bool progress_enabled() {
+  if (!g_common || g_common->quiet) return false;
+  return g_common->progress || ::isatty(STDERR_FILENO);
+}
+
+void info(const std::string& msg) {
+  if (verbosity() >= 1) std::fprintf(stderr, "%s: %s\n", g_tool.c_str(), msg.c_str());
+}
+void debug(const std::string& msg) {
+  if (verbosity() >= 2) std::fprintf(stderr, "%s: %s\n", g_tool.c_str(), msg.c_str());
+}
+void warn(const std::string& msg) { std::fprintf(stderr, "%s: warning: %s\n", g_tool.c_str(), msg.c_str()); }
+
+int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  if (!app.get_name().empty()) g_tool = app.get_name();
+  try {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      error_line(g_tool + ": " + e.what() + " (see --help)");
+      return 2;
+    }
+    if (g_common) g_common->verbosity = g_common->quiet ? 0 : (g_common->verbose ? 2 : 1);
+    body();
+    std::fflush(stdout);
+    return 0;
+  } catch (const fg::CheckFailed& e) {
+    error_line(e.what());
+    return 1;
+  } catch (const fg::InputError& e) {
+    error_line(e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    error_line(e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    error_line(g_tool + ": out of memory (input too large?)");
+    return 2;
+  } catch (const std::exception& e) {
+    error_line(g_tool + ": internal error: " + e.what());
+    return 2;
+  } catch (...) {
+    error_line(g_tool + ": internal error: unknown exception");
+    return 2;
+  }
+}
+
+Progress::Progress(std::string label, std::uint64_t total)
+    : label_(std::move(label)), total_(total), enabled_(progress_enabled()) {
+  start_ = last_ = std::chrono::steady_clock::now();
+}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(std::uint64_t done) {
+  if (!enabled_ || finished_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (done < total_ && now - last_ < std::chrono::milliseconds(100)) return;
+  last_ = now;
+  draw(done);
+}
+
+void Progress::draw(std::uint64_t done) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double frac = total_ ? std::min(1.0, double(done) / double(total_)) : 1.0;
+  const int width = 30;
+  const int filled = int(std::lround(frac * width));
+  const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+  const double left = rate > 0 ? double(total_ - std::min(done, total_)) / rate : 0.0;
+  std::string bar(std::size_t(filled), '#');
+  bar.resize(width, '.');
+  std::fprintf(stderr, "\r%s [%s] %3d%% %llu/%llu %.0f/s left %.1fs ", label_.c_str(), bar.c_str(),
+               int(std::lround(frac * 100)), (unsigned long long)done, (unsigned long long)total_, rate, left);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!enabled_ || finished_) return;
+  draw(total_);
+  std::fprintf(stderr, "\n");
+  finished_ = true;
+}
+
+std::function<void(double)> Progress::callback() {
+  return [this](double f) { update(std::uint64_t(std::llround(f * double(total_)))); };
+}
+
+}  // namespace fg::cli

@@ -1,0 +1,63 @@
+// The one top-level handler every tool uses (CONTRACT.md "Streams and exit codes").
+//   int main(int argc, char** argv) {
+//     CLI::App app{"fg-x: what it does"};
+//     fg::cli::Common common; fg::cli::add_common(app, common);
+//     ... app.add_option(...) ...
+//     return fg::cli::run(app, argc, argv, [&] { ...; });
+//   }
+// run() parses (CLI11 errors -> exit 2), calls the body, and maps exceptions to exit codes:
+// fg::InputError, std::invalid_argument, CLI::ParseError -> 2; fg::CheckFailed -> 1; any other
+// exception -> 2 ("internal error: ..."). Each failure prints exactly one line on stderr:
+// "error: <message>". The body may return normally (exit 0) or call fail_check().
+#pragma once
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace fg::cli {
+
+struct Common {
+  std::uint64_t seed = 1;  // --seed: every random choice derives from it
+  int verbosity = 1;       // 0 with -q, 2 with -v
+  bool progress = false;   // --progress: draw progress even when stderr is not a terminal
+  bool quiet = false;
+  bool verbose = false;
+};
+
+// Adds --version, --seed, -q/--quiet, -v/--verbose, --progress.
+void add_common(CLI::App& app, Common& common);
+
+int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body);
+
+// Messages on stderr: info (shown unless -q), debug (only with -v), warn (always).
+void info(const std::string& msg);
+void debug(const std::string& msg);
+void warn(const std::string& msg);
+int verbosity();
+
+// A progress bar on stderr, drawn only when stderr is a terminal or --progress was given, and
+// never with -q. Shows done/total, rate and time left; redrawn at most 10 times a second.
+class Progress {
+ public:
+  Progress(std::string label, std::uint64_t total);
+  ~Progress();
+  void update(std::uint64_t done);
+  void finish();
+  // As a callback for library functions taking std::function<void(double fraction)>.
+  std::function<void(double)> callback();
+  bool enabled() const { return enabled_; }
+
+ private:
+  std::string label_;
+  std::uint64_t total_;
+  bool enabled_;
+  bool finished_ = false;
+  std::chrono::steady_clock::time_point start_, last_;
+  void draw(std::uint64_t done);
+};
+
+bool progress_enabled();
+
+}  // namespace fg::cli
