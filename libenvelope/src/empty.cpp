@@ -1,0 +1,1 @@
+// Placeholder for an area of libenvelope that has no sources yet.
