@@ -1,5 +1,6 @@
 #include "envelope/superellipsoid.hpp"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <stdexcept>
 #include <string>
