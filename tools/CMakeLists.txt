@@ -1,6 +1,6 @@
 file(GLOB FG_COMMON_SRC CONFIGURE_DEPENDS common/*.cpp)
 add_library(fg_common STATIC ${FG_COMMON_SRC})
-target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(fg_common PUBLIC fg_formats CLI11::CLI11 PRIVATE fg_warnings)
 target_compile_definitions(fg_common PRIVATE FG_VERSION="${FG_VERSION_STRING}")
 
