@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""regress.py: the CI gate on envelope volume, coverage and time (issue 6).
+
+  regress.py check  [--baseline F] [--bin DIR]   run the gate; exit 1 on a regression
+  regress.py update [--baseline F] [--bin DIR]   measure and rewrite the baseline (when a change
+                                                 is meant to move it; commit the new file)
+
+For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg-cluster -k K
+--alpha search | fg-fit --method M, seed 1) and fg-verify measures union volume and coverage.
+It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
+chain's time, as a ratio to a reference computation timed in the same run on the same machine
+(fg-sample of 300,000 random points from the same mesh, median of 3), grows above 2x the
+baseline's ratio. Absolute times are never compared. `--inflate S` scales every semi-axis of the
+fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_BASELINE = os.path.join(ROOT, 'testdata', 'regression', 'baseline.json')
+DEFAULT_CASES = [
+    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'optimal', 'k': 6},
+    {'mesh': 'testdata/rotor67_blade.stl', 'method': 'optimal', 'k': 6},
+    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'paper', 'k': 6},
+]
+VOLUME_TOLERANCE = 1.005
+TIME_TOLERANCE = 2.0
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, shell=True, check=True, cwd=ROOT, executable='/bin/bash', **kw)
+
+
+def timed(cmd):
+    t0 = time.perf_counter()
+    run(cmd, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def measure(case, bindir, inflate, tmp):
+    mesh, method, k = case['mesh'], case['method'], case['k']
+    env = os.path.join(tmp, 'env.json')
+    report = os.path.join(tmp, 'verify.json')
+    chain = ('set -o pipefail; {b}/fg-sample {m} --seed 1 -q | {b}/fg-cluster -k {k} --alpha search '
+             '--fit-method {meth} --seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
+                 b=bindir, m=mesh, k=k, meth=method, e=env)
+    reference = '{b}/fg-sample {m} --points 300000 --seed 1 -q'.format(b=bindir, m=mesh)
+    chain_t, ref_t = [], []
+    for _ in range(3):  # interleaved, so both see the same machine load
+        ref_t.append(timed(reference))
+        chain_t.append(timed(chain))
+    if inflate != 1.0:
+        with open(env) as f:
+            e = json.load(f)
+        for se in e['superellipsoids']:
+            se['semi_axes'] = [s * inflate for s in se['semi_axes']]
+        sys.path.insert(0, os.path.join(ROOT, 'scripts'))
+        import fgpy
+        for se in e['superellipsoids']:
+            se['volume'] = fgpy.volume(se)
+        e['total_volume'] = sum(se['volume'] for se in e['superellipsoids'])
+        with open(env, 'w') as f:
+            json.dump(e, f)
+    rc = subprocess.run('{b}/fg-verify --mesh {m} --envelope {e} -q -r {r}'.format(
+        b=bindir, m=mesh, e=env, r=report), shell=True, cwd=ROOT).returncode
+    if rc not in (0, 1):
+        raise SystemExit('regress: fg-verify failed on %s (exit %d)' % (mesh, rc))
+    with open(env) as f:
+        e = json.load(f)
+    with open(report) as f:
+        v = json.load(f)
+    return {
+        'mesh': mesh, 'method': method, 'k': k,
+        'total_volume': e['total_volume'],
+        'union_volume': v['volume']['union_volume'],
+        'coverage': v['coverage']['area_fraction'],
+        'time_ratio': statistics.median(chain_t) / statistics.median(ref_t),
+    }
+
+
+def compare(base, cur):
+    """Returns the list of failures of cur against base (both dicts of one case)."""
+    fails = []
+    name = '%s %s K=%d' % (cur['mesh'], cur['method'], cur['k'])
+    if cur['coverage'] < 1.0:
+        fails.append('%s: coverage %.6f < 1.0' % (name, cur['coverage']))
+    if cur['total_volume'] > base['total_volume'] * VOLUME_TOLERANCE:
+        fails.append('%s: total volume %.6g m^3 is %.2f%% over the baseline %.6g (limit 0.5%%)' % (
+            name, cur['total_volume'], 100 * (cur['total_volume'] / base['total_volume'] - 1),
+            base['total_volume']))
+    if cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
+        fails.append('%s: time ratio to the reference %.3f is over 2x the baseline %.3f' % (
+            name, cur['time_ratio'], base['time_ratio']))
+    return fails
+
+
+def main():
+    ap = argparse.ArgumentParser(description='envelope volume/coverage/time regression gate')
+    ap.add_argument('action', choices=['check', 'update'])
+    ap.add_argument('--baseline', default=DEFAULT_BASELINE)
+    ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
+    ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    cases = DEFAULT_CASES
+    if a.action == 'check':
+        with open(a.baseline) as f:
+            cases = json.load(f)['cases']
+    with tempfile.TemporaryDirectory() as tmp:
+        results = [measure(c, a.bin, a.inflate, tmp) for c in cases]
+    if a.action == 'update':
+        tmpf = a.baseline + '.tmp'
+        with open(tmpf, 'w') as f:
+            json.dump({'note': 'refresh with: python3 scripts/regress.py update', 'cases': results}, f, indent=2)
+            f.write('\n')
+        os.replace(tmpf, a.baseline)
+        print('regress: baseline written: %s (%d cases)' % (a.baseline, len(results)))
+        return 0
+    fails = []
+    for base, cur in zip(cases, results):
+        fails += compare(base, cur)
+        print('regress: %s %s K=%d volume %.6g (baseline %.6g) coverage %.6f time ratio %.3f (baseline %.3f)' % (
+            cur['mesh'], cur['method'], cur['k'], cur['total_volume'], base['total_volume'],
+            cur['coverage'], cur['time_ratio'], base['time_ratio']))
+    for f in fails:
+        print('regress: FAIL ' + f)
+    print('regress: %d passed, %d failed' % (len(cases) - len({f.split(':')[0] for f in fails}),
+                                             len({f.split(':')[0] for f in fails})))
+    return 1 if fails else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
