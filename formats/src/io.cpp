@@ -74,7 +74,9 @@ void write_atomic(const std::string& path, const std::function<void(std::ostream
       if (!out) throw InputError(path + ": write failed");
     }
     ::chmod(tmp.c_str(), 0644);
-    fs::rename(tmp, target);
+    std::error_code rec;
+    fs::rename(tmp, target, rec);
+    if (rec) throw InputError(path + ": cannot write: " + rec.message());
   } catch (...) {
     std::remove(tmp.c_str());
     throw;

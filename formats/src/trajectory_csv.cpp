@@ -1,0 +1,254 @@
+// Trajectory CSV reader and writer (CONTRACT.md "Trajectory: CSV").
+#include "formats/trajectory_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <istream>
+#include <iterator>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+#include <string_view>
+
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+namespace fg {
+
+int Table::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<double> Table::get(const std::string& name) const {
+  const int c = column(name);
+  if (c < 0) throw std::invalid_argument("Table::get: no column '" + name + "'");
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& r : rows) out.push_back(r.at(static_cast<std::size_t>(c)));
+  return out;
+}
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_commas(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t b = 0;
+  while (true) {
+    const std::size_t c = line.find(',', b);
+    if (c == std::string_view::npos) {
+      out.push_back(trim(line.substr(b)));
+      return out;
+    }
+    out.push_back(trim(line.substr(b, c - b)));
+    b = c + 1;
+  }
+}
+
+// Quoted for messages: printable ASCII as is, anything else as \xNN; at most 40 characters.
+std::string quote(std::string_view s) {
+  std::string out = "'";
+  static const char* hex = "0123456789abcdef";
+  std::size_t n = 0;
+  for (unsigned char ch : s) {
+    if (++n > 40) {
+      out += "...";
+      break;
+    }
+    if (ch >= 0x20 && ch < 0x7f) {
+      out += static_cast<char>(ch);
+    } else {
+      out += "\\x";
+      out += hex[ch >> 4];
+      out += hex[ch & 15];
+    }
+  }
+  return out + "'";
+}
+
+bool valid_name(std::string_view s) {
+  for (unsigned char ch : s)
+    if (ch < 0x21 || ch >= 0x7f || ch == '"' || ch == '\'') return false;
+  return true;
+}
+
+Table read_csv_text(std::string_view text, const std::string& name, const std::vector<std::string>& required) {
+  Table table;
+  std::size_t pos = 0;
+  std::size_t line_no = 0;
+  auto next = [&](std::string_view& line) {
+    if (pos >= text.size()) return false;
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    line = text.substr(pos, nl - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = nl + 1;
+    ++line_no;
+    return true;
+  };
+  auto at_line = [&](const std::string& what) {
+    return InputError(name + ": line " + std::to_string(line_no) + ": " + what);
+  };
+
+  if (text.empty()) throw InputError(name + ": empty file");
+  std::string_view line;
+  bool have_header = false;
+  while (next(line)) {
+    if (trim(line).empty()) continue;
+    if (line[0] == '#') {
+      std::string_view c = line.substr(1);
+      if (!c.empty() && c[0] == ' ') c.remove_prefix(1);
+      table.comments.emplace_back(c);
+      continue;
+    }
+    const auto fields = split_commas(line);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string where = "header column " + std::to_string(i + 1) + ": ";
+      if (fields[i].empty()) throw at_line(where + "empty name");
+      if (!valid_name(fields[i])) throw at_line(where + "invalid name " + quote(fields[i]));
+      for (std::size_t j = 0; j < i; ++j)
+        if (fields[j] == fields[i]) throw at_line(where + "duplicate column " + quote(fields[i]));
+      table.columns.emplace_back(fields[i]);
+    }
+    have_header = true;
+    break;
+  }
+  if (!have_header) throw InputError(name + ": no header row");
+  for (const auto& r : required)
+    if (!table.has(r)) throw InputError(name + ": header: missing column '" + r + "'");
+
+  const int t_col = [&] {
+    for (const auto& r : required)
+      if (r == "t") return table.column("t");
+    return -1;
+  }();
+  const std::size_t ncol = table.columns.size();
+  while (next(line)) {
+    if (trim(line).empty() || line[0] == '#') continue;
+    const auto fields = split_commas(line);
+    if (fields.size() != ncol)
+      throw at_line("expected " + std::to_string(ncol) + " fields, got " + std::to_string(fields.size()));
+    std::vector<double> row(ncol);
+    for (std::size_t i = 0; i < ncol; ++i) {
+      const std::string where = "field " + std::to_string(i + 1) + " ('" + table.columns[i] + "'): ";
+      std::string_view f = fields[i];
+      if (f.empty()) throw at_line(where + "empty");
+      std::string_view num = f;
+      if (num[0] == '+') num.remove_prefix(1);
+      double v = 0;
+      const auto r = std::from_chars(num.data(), num.data() + num.size(), v);
+      if (r.ptr != num.data() + num.size() || num.empty() ||
+          (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
+        throw at_line(where + "not a number " + quote(f));
+      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) throw at_line(where + "not finite " + quote(f));
+      row[i] = v;
+    }
+    if (t_col >= 0 && !table.rows.empty()) {
+      const double prev = table.rows.back()[static_cast<std::size_t>(t_col)];
+      const double cur = row[static_cast<std::size_t>(t_col)];
+      if (!(cur > prev))
+        throw at_line("t not strictly increasing (" + format_double(cur) + " after " + format_double(prev) + ")");
+    }
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+Reference to_reference(const Table& table, const std::string& name) {
+  Reference ref;
+  if (table.rows.size() < 2)
+    throw InputError(name + ": need at least 2 rows, got " + std::to_string(table.rows.size()));
+  ref.t = table.get("t");
+  ref.x = table.get("x");
+  ref.y = table.get("y");
+  ref.z = table.get("z");
+  const bool vx = table.has("vx"), vy = table.has("vy"), vz = table.has("vz");
+  if (vx || vy || vz) {
+    for (const char* c : {"vx", "vy", "vz"})
+      if (!table.has(c))
+        throw InputError(name + ": header: missing column '" + c + "' (vx, vy, vz come together or not at all)");
+    ref.vx = table.get("vx");
+    ref.vy = table.get("vy");
+    ref.vz = table.get("vz");
+    ref.has_velocity = true;
+  }
+  return ref;
+}
+
+const std::vector<std::string> kReferenceColumns = {"t", "x", "y", "z"};
+
+std::string csv_text(const Table& table) {
+  for (const auto& c : table.comments)
+    if (c.find_first_of("\r\n") != std::string::npos)
+      throw std::invalid_argument("write_csv: comment contains a line break");
+  if (table.columns.empty()) throw std::invalid_argument("write_csv: no columns");
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    const auto& c = table.columns[i];
+    if (c.empty() || !valid_name(c) || c.find(',') != std::string::npos || c[0] == '#')
+      throw std::invalid_argument("write_csv: invalid column name '" + c + "'");
+    for (std::size_t j = 0; j < i; ++j)
+      if (table.columns[j] == c) throw std::invalid_argument("write_csv: duplicate column '" + c + "'");
+  }
+  std::string out;
+  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    if (i) out += ',';
+    out += table.columns[i];
+  }
+  out += '\n';
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const auto& row = table.rows[r];
+    if (row.size() != table.columns.size())
+      throw std::invalid_argument("write_csv: row " + std::to_string(r) + " has " + std::to_string(row.size()) +
+                                  " values for " + std::to_string(table.columns.size()) + " columns");
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (!std::isfinite(row[i]))
+        throw std::invalid_argument("write_csv: row " + std::to_string(r) + ", column '" + table.columns[i] +
+                                    "': not finite");
+      if (i) out += ',';
+      out += format_double(row[i]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+Table read_csv(std::istream& in, const std::string& name, const std::vector<std::string>& required) {
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(name + ": read error");
+  return read_csv_text(text, name, required);
+}
+
+Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+  return read_csv_text(read_all(path), display_name(path), required);
+}
+
+Reference read_reference(std::istream& in, const std::string& name) {
+  return to_reference(read_csv(in, name, kReferenceColumns), name);
+}
+
+Reference read_reference(const std::string& path) {
+  return to_reference(read_csv(path, kReferenceColumns), display_name(path));
+}
+
+void write_csv(std::ostream& out, const Table& table) {
+  const std::string text = csv_text(table);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  if (!out) throw InputError("write_csv: write failed");
+}
+
+void write_csv(const std::string& path, const Table& table, const std::vector<std::string>& inputs) {
+  const std::string text = csv_text(table);  // throws before any file is touched
+  write_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); }, inputs);
+}
+
+}  // namespace fg
