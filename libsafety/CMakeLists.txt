@@ -3,3 +3,12 @@ add_library(fg_safety STATIC ${FG_SAFETY_SRC})
 target_include_directories(fg_safety PUBLIC include)
 target_link_libraries(fg_safety PUBLIC fg_envelope fg_formats Eigen3::Eigen PRIVATE fg::kdl ${FG_NLOPT} fg_warnings)
 fg_add_gtests(fg_safety tests fg::kdl ${FG_NLOPT})
+
+# The Franka Panda data (testdata/franka/panda.json) is embedded at build time, so that the
+# tools need no data file at run time. Re-configures when the JSON changes.
+set(FG_PANDA_JSON ${PROJECT_SOURCE_DIR}/testdata/franka/panda.json)
+file(READ ${FG_PANDA_JSON} FG_PANDA_JSON_TEXT)
+configure_file(src/franka_panda_json.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/franka_panda_json.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FG_PANDA_JSON})
+target_include_directories(fg_safety PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,0 +1,38 @@
+// Private: the KDL solvers and buffers behind FrankaState. The chain is copied first, so the
+// solvers (which keep a reference to it) never see a moved or destroyed model.
+#pragma once
+#include <Eigen/Cholesky>
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/chainjnttojacdotsolver.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jacobian.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/jntarrayvel.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
+#include "safety/franka_state.hpp"
+
+namespace fg {
+
+struct FrankaState::Solvers {
+  explicit Solvers(const FrankaModel& model);
+  KDL::Chain chain;
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::ChainJntToJacSolver jac;
+  KDL::ChainJntToJacDotSolver jacdot;
+  KDL::ChainDynParam dyn;
+  KDL::ChainIdSolver_RNE rne;
+  KDL::JntArray q, dq, zero, out;
+  KDL::JntArrayVel qv;
+  KDL::Jacobian J;
+  KDL::JntSpaceInertiaMatrix M;
+  KDL::Wrenches wrenches;
+  KDL::Frame frame;
+  KDL::Twist twist;
+  Eigen::LLT<Matrix7d> llt;
+};
+
+}  // namespace fg
