@@ -1,1 +1,0 @@
-void fg_safety_placeholder() {}
