@@ -14,6 +14,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "printable.hpp"
 
 namespace fg {
 namespace {
@@ -120,7 +121,7 @@ struct Reader {
     if (fit == j.end()) throw InputError(name + ": not an fghocbf envelope (no 'format' key)");
     if (!fit->is_string() || fit->get<std::string>() != kFormat)
       throw InputError(name + ": not an fghocbf envelope (format " +
-                       (fit->is_string() ? "'" + fit->get<std::string>() + "'" : fit->dump()) + ")");
+                       detail::printable(fit->is_string() ? "'" + fit->get<std::string>() + "'" : fit->dump()) + ")");
     const json& ver = member(j, "", "version");
     if (!ver.is_number_integer()) fail("version", std::string("must be an integer, got ") + kind(ver));
     // nlohmann stores non-negative integers as unsigned
@@ -131,7 +132,7 @@ struct Reader {
 
     EnvelopeFile env;
     env.units = string(member(j, "", "units"), "units");
-    if (env.units != "m") fail("units", "must be \"m\", got \"" + env.units + "\"");
+    if (env.units != "m") fail("units", "must be \"m\", got \"" + detail::printable(env.units) + "\"");
     env.method = string(member(j, "", "method"), "method");
     auto al = j.find("alpha");
     env.has_alpha = al != j.end() && !al->is_null();
@@ -166,7 +167,13 @@ EnvelopeFile read_envelope_text(const std::string& text, const std::string& name
     const auto colon = what.find(": ");
     if (colon != std::string::npos) what = what.substr(0, colon) + ": invalid JSON: " + what.substr(colon + 2);
     else what = "invalid JSON: " + what;
-    throw InputError(name + ": " + what);
+    throw InputError(name + ": " + detail::printable(what));
+  } catch (const json::exception& e) {
+    // e.g. out_of_range 406 "number overflow parsing '1e400'": no position given
+    std::string what = e.what();
+    const auto close = what.find("] ");
+    if (close != std::string::npos) what = what.substr(close + 2);
+    throw InputError(name + ": invalid JSON: " + detail::printable(what));
   }
   return Reader{name}.file(j);
 }

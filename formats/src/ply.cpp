@@ -19,6 +19,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "printable.hpp"
 
 namespace fg {
 namespace {
@@ -88,27 +89,6 @@ struct Header {
   std::size_t body_line = 0;    // 1-based line number of the first body line (ascii)
 };
 
-// Message text with bytes from the file: control and non-ASCII bytes as \xNN, at most 200
-// characters, so an error stays one readable line.
-std::string printable(const std::string& s) {
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  for (unsigned char ch : s) {
-    if (out.size() >= 200) {
-      out += "...";
-      break;
-    }
-    if (ch >= 0x20 && ch < 0x7f) {
-      out += static_cast<char>(ch);
-    } else {
-      out += "\\x";
-      out += hex[ch >> 4];
-      out += hex[ch & 15];
-    }
-  }
-  return out;
-}
-
 std::vector<std::string_view> split_ws(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
@@ -136,7 +116,7 @@ Header parse_header(std::string_view data, const std::string& name) {
   std::size_t pos = 0;
   std::size_t line_no = 0;
   auto err = [&](const std::string& what) {
-    throw InputError(name + ": header line " + std::to_string(line_no) + ": " + printable(what));
+    throw InputError(name + ": header line " + std::to_string(line_no) + ": " + detail::printable(what));
   };
   while (true) {
     const std::size_t nl = data.find('\n', pos);
@@ -399,7 +379,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
         std::size_t k = 0;
         auto bad = [&](const std::string& what) {
           throw InputError(name + ": line " + std::to_string(line_no) + ": " + e.name + " " + std::to_string(i) +
-                           ": " + printable(what));
+                           ": " + detail::printable(what));
         };
         for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
           const auto& p = e.props[pi];

@@ -12,6 +12,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "printable.hpp"
 
 namespace fg {
 
@@ -52,26 +53,7 @@ std::vector<std::string_view> split_commas(std::string_view line) {
   }
 }
 
-// Quoted for messages: printable ASCII as is, anything else as \xNN; at most 40 characters.
-std::string quote(std::string_view s) {
-  std::string out = "'";
-  static const char* hex = "0123456789abcdef";
-  std::size_t n = 0;
-  for (unsigned char ch : s) {
-    if (++n > 40) {
-      out += "...";
-      break;
-    }
-    if (ch >= 0x20 && ch < 0x7f) {
-      out += static_cast<char>(ch);
-    } else {
-      out += "\\x";
-      out += hex[ch >> 4];
-      out += hex[ch & 15];
-    }
-  }
-  return out + "'";
-}
+std::string quote(std::string_view s) { return "'" + detail::printable(s, 40) + "'"; }
 
 bool valid_name(std::string_view s) {
   for (unsigned char ch : s)

@@ -385,6 +385,7 @@ TEST(PlyMalformed, BinaryGarbage) {
   // Garbage after a valid magic line is caught in the header.
   const std::string e = error_of("ply\n" + junk);
   EXPECT_EQ(e.rfind("x.ply: header", 0), 0u) << e;
+  for (char ch : e) EXPECT_TRUE(ch >= 0x20 && ch < 0x7f) << e;
   // Garbage as the body of a valid header: too short, or too long.
   const std::string hdr = header("binary_little_endian", "element vertex 1000\n" + kXYZN);
   EXPECT_EQ(error_of(hdr + junk), "x.ply: vertex 170: truncated body (file ends after 170 of 1000)");
