@@ -1,0 +1,224 @@
+// Tests for formats/io.hpp.
+#include "formats/io.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "formats/error.hpp"
+
+namespace fs = std::filesystem;
+using fg::InputError;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) {
+    path = fs::temp_directory_path() / ("fg_io_test_" + std::to_string(::getpid()) + "_" + tag);
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(path)) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void spit(const fs::path& p, const std::string& s) {
+  std::ofstream f(p, std::ios::binary);
+  f << s;
+}
+
+// Shortest decimal that round-trips, found by trying every precision with printf (the oracle).
+std::string shortest_by_printf(double v) {
+  for (int prec = 1; prec <= 17; ++prec) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) return buf;
+  }
+  return "";
+}
+
+// Significant digits of a decimal number in text form.
+int significant_digits(const std::string& s) {
+  std::string mant = s.substr(0, s.find_first_of("eE"));
+  std::string digits;
+  for (char c : mant)
+    if (c >= '0' && c <= '9') digits += c;
+  const auto b = digits.find_first_not_of('0');
+  if (b == std::string::npos) return 1;
+  digits = digits.substr(b);
+  const auto e = digits.find_last_not_of('0');
+  return static_cast<int>(e + 1);
+}
+
+}  // namespace
+
+TEST(FormatDouble, RoundTripsRandomDoublesInShortestForm) {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  for (int i = 0; i < 200000; ++i) {
+    // Half raw bit patterns (every exponent, subnormals), half everyday magnitudes.
+    const double v = (i % 2) ? std::bit_cast<double>(rng()) : unit(rng) * std::pow(10.0, static_cast<int>(rng() % 7) - 3);
+    if (!std::isfinite(v)) continue;
+    const std::string s = fg::format_double(v);
+    const double back = std::strtod(s.c_str(), nullptr);
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(back), std::bit_cast<std::uint64_t>(v)) << s;
+    if (i % 10) continue;  // the printf oracle is slow: check shortness on a tenth
+    // Never longer than the shortest printf form; in scientific form never more digits.
+    const std::string oracle = shortest_by_printf(v);
+    ASSERT_LE(s.size(), oracle.size()) << s << " vs " << oracle;
+    if (s.find('e') != std::string::npos) {
+      ASSERT_LE(significant_digits(s), significant_digits(oracle)) << s << " vs " << oracle;
+    }
+  }
+}
+
+TEST(FormatDouble, SpecialValues) {
+  EXPECT_EQ(fg::format_double(0.0), "0");
+  EXPECT_EQ(fg::format_double(-0.0), "-0");
+  EXPECT_EQ(fg::format_double(0.1), "0.1");
+  EXPECT_EQ(fg::format_double(1.0 / 3), "0.3333333333333333");
+  EXPECT_EQ(fg::format_double(1e-5), "1e-05");
+  EXPECT_EQ(fg::format_double(123456789.0), "123456789");
+  const double dmin = std::numeric_limits<double>::denorm_min();
+  EXPECT_EQ(std::strtod(fg::format_double(dmin).c_str(), nullptr), dmin);
+  const double dmax = std::numeric_limits<double>::max();
+  EXPECT_EQ(std::strtod(fg::format_double(dmax).c_str(), nullptr), dmax);
+}
+
+TEST(DisplayName, StdinAndPaths) {
+  EXPECT_EQ(fg::display_name("-"), "<stdin>");
+  EXPECT_EQ(fg::display_name(""), "<stdin>");
+  EXPECT_EQ(fg::display_name("a/b.ply"), "a/b.ply");
+}
+
+TEST(ReadAll, FileMissingAndDirectory) {
+  TempDir dir("read");
+  std::string bytes = "ply\n";
+  bytes += '\0';
+  bytes += "\r\n\xff";
+  spit(dir.path / "f.bin", bytes);
+  EXPECT_EQ(fg::read_all((dir.path / "f.bin").string()), bytes);  // binary, byte for byte
+  const std::string missing = (dir.path / "nope.ply").string();
+  try {
+    fg::read_all(missing);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), missing + ": cannot open: No such file or directory");
+  }
+  try {
+    fg::read_all(dir.path.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.path.string() + ": cannot open: is a directory");
+  }
+}
+
+TEST(WriteAtomic, WritesAndReplaces) {
+  TempDir dir("ok");
+  const fs::path p = dir.path / "out.txt";
+  fg::write_atomic(p.string(), [](std::ostream& o) { o << "first"; });
+  EXPECT_EQ(slurp(p), "first");
+  fg::write_atomic(p.string(), [](std::ostream& o) { o << "second\n"; });
+  EXPECT_EQ(slurp(p), "second\n");
+  EXPECT_EQ(dir.names(), std::vector<std::string>{"out.txt"});  // no temporary left
+  struct stat st {};
+  ASSERT_EQ(::stat(p.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);
+}
+
+TEST(WriteAtomic, WriterThrowsLeavesNothing) {
+  TempDir dir("throw");
+  const fs::path p = dir.path / "out.ply";
+  auto failing = [](std::ostream& o) {
+    o << std::string(100000, 'x');  // partial output, then failure
+    throw InputError("cloud.ply: vertex 3: normal has length 0");
+  };
+  try {
+    fg::write_atomic(p.string(), failing);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "cloud.ply: vertex 3: normal has length 0");
+  }
+  EXPECT_TRUE(dir.names().empty());  // neither the output nor a temporary
+  // Over an existing file: the old content stays, no temporary.
+  spit(p, "old");
+  EXPECT_THROW(fg::write_atomic(p.string(), [](std::ostream&) { throw std::runtime_error("boom"); }),
+               std::runtime_error);
+  EXPECT_EQ(slurp(p), "old");
+  EXPECT_EQ(dir.names(), std::vector<std::string>{"out.ply"});
+}
+
+TEST(WriteAtomic, RefusesToOverwriteAnInput) {
+  TempDir dir("input");
+  const fs::path in = dir.path / "cloud.ply";
+  spit(in, "input data");
+  auto w = [](std::ostream& o) { o << "output"; };
+  auto expect_refused = [&](const std::string& target) {
+    try {
+      fg::write_atomic(target, w, {"-", (dir.path / "other.ply").string(), in.string()});
+      ADD_FAILURE() << target;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), target + ": refusing to overwrite an input file");
+    }
+  };
+  expect_refused(in.string());
+  expect_refused((dir.path / "." / "cloud.ply").string());
+  expect_refused((dir.path / ".." / dir.path.filename() / "cloud.ply").string());
+  fs::create_symlink(in, dir.path / "link.ply");
+  expect_refused((dir.path / "link.ply").string());
+  fs::create_hard_link(in, dir.path / "hard.ply");
+  expect_refused((dir.path / "hard.ply").string());
+  EXPECT_EQ(slurp(in), "input data");
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"cloud.ply", "hard.ply", "link.ply"}));
+  // A different file is fine.
+  fg::write_atomic((dir.path / "out.ply").string(), w, {in.string()});
+  EXPECT_EQ(slurp(dir.path / "out.ply"), "output");
+}
+
+TEST(WriteAtomic, MissingDirectory) {
+  TempDir dir("nodir");
+  const std::string p = (dir.path / "no" / "out.json").string();
+  try {
+    fg::write_atomic(p, [](std::ostream& o) { o << "x"; });
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), p + ": cannot write: no such directory " + (dir.path / "no").string());
+  }
+  EXPECT_TRUE(dir.names().empty());
+}
+
+TEST(WriteAtomic, StdoutOnlyOnSuccess) {
+  // "-": buffered; a throwing writer prints nothing.
+  testing::internal::CaptureStdout();
+  EXPECT_THROW(fg::write_atomic("-", [](std::ostream& o) {
+    o << "partial";
+    throw InputError("x");
+  }),
+               InputError);
+  fg::write_atomic("-", [](std::ostream& o) { o << "whole\n"; });
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "whole\n");
+}

@@ -1,0 +1,270 @@
+// Tests for formats/trajectory_csv.hpp.
+#include "formats/trajectory_csv.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "formats/error.hpp"
+
+namespace fs = std::filesystem;
+using fg::InputError;
+using fg::Table;
+
+namespace {
+
+Table read_str(const std::string& text, const std::vector<std::string>& required = {}) {
+  std::istringstream in(text);
+  return fg::read_csv(in, "r.csv", required);
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& required = {"t", "x", "y", "z"}) {
+  try {
+    read_str(text, required);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string ref_error_of(const std::string& text) {
+  try {
+    std::istringstream in(text);
+    fg::read_reference(in, "r.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) {
+    path = fs::temp_directory_path() / ("fg_csv_test_" + std::to_string(::getpid()) + "_" + tag);
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::size_t entries() const {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(path), fs::directory_iterator()));
+  }
+};
+
+const std::string kRef = "t,x,y,z\n0,0.5,0.1,0.3\n0.01,0.5,0.11,0.3\n0.02,0.5,0.12,0.3\n";
+
+}  // namespace
+
+TEST(Csv, ParsesFieldsAndKeepsComments) {
+  const Table t = read_str("# reference from fg-scene\n#\n\n#  indented\n t , x,y ,z,extra\r\n0,1,2,3,4\r\n\n"
+                           "0.5, -1e-3 ,+2,3e2,-0\n",
+                           {"t", "z"});
+  EXPECT_EQ(t.comments, (std::vector<std::string>{"reference from fg-scene", "", " indented"}));
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"t", "x", "y", "z", "extra"}));
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0], (std::vector<double>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(t.rows[1], (std::vector<double>{0.5, -1e-3, 2, 300, -0.0}));
+  EXPECT_EQ(t.column("z"), 3);
+  EXPECT_EQ(t.column("q"), -1);
+  EXPECT_TRUE(t.has("extra"));
+  EXPECT_EQ(t.get("y"), (std::vector<double>{2, 2}));
+  EXPECT_THROW(t.get("q"), std::invalid_argument);
+}
+
+TEST(Csv, RoundTripIsBitExact) {
+  std::mt19937_64 rng(99);
+  Table t;
+  t.columns = {"t", "x", "y", "z", "vx", "vy", "vz", "h_min"};
+  t.comments = {"fghocbf filter seed 1", "", "  spaced"};
+  double time = 0;
+  for (int r = 0; r < 2000; ++r) {
+    std::vector<double> row;
+    time += std::uniform_real_distribution<double>(1e-6, 1e-2)(rng);
+    row.push_back(time);
+    for (std::size_t c = 1; c < t.columns.size(); ++c) {
+      double d;
+      do d = std::bit_cast<double>(rng());
+      while (!std::isfinite(d));
+      row.push_back(d);
+    }
+    t.rows.push_back(row);
+  }
+  std::ostringstream out;
+  fg::write_csv(out, t);
+  const Table back = read_str(out.str(), {"t"});
+  EXPECT_EQ(back.columns, t.columns);
+  EXPECT_EQ(back.comments, t.comments);
+  ASSERT_EQ(back.rows.size(), t.rows.size());
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    for (std::size_t c = 0; c < t.columns.size(); ++c)
+      ASSERT_TRUE(same_bits(back.rows[r][c], t.rows[r][c])) << r << " " << c;
+  std::ostringstream again;
+  fg::write_csv(again, back);
+  EXPECT_EQ(again.str(), out.str());
+}
+
+TEST(Csv, WriterText) {
+  Table t;
+  t.columns = {"t", "x"};
+  t.comments = {"made by hand", ""};
+  t.rows = {{0, 0.1}, {0.5, -2e-20}};
+  std::ostringstream out;
+  fg::write_csv(out, t);
+  EXPECT_EQ(out.str(), "# made by hand\n#\nt,x\n0,0.1\n0.5,-2e-20\n");
+}
+
+TEST(Csv, WriterRejectsBadTablesAndWritesNothing) {
+  TempDir dir("bad");
+  const std::string p = (dir.path / "out.csv").string();
+  auto expect_invalid = [&](const Table& t, const std::string& msg) {
+    try {
+      fg::write_csv(p, t);
+      ADD_FAILURE() << "no throw: " << msg;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), msg);
+    }
+    EXPECT_EQ(dir.entries(), 0u);
+  };
+  Table t;
+  t.columns = {"t", "x"};
+  t.rows = {{0, 1}, {1, 2, 3}};
+  expect_invalid(t, "write_csv: row 1 has 3 values for 2 columns");
+  t.rows = {{0, 1}, {1, std::nan("")}};
+  expect_invalid(t, "write_csv: row 1, column 'x': not finite");
+  t.rows = {{0, 1}};
+  t.columns = {"t", "a,b"};
+  expect_invalid(t, "write_csv: invalid column name 'a,b'");
+  t.columns = {"t", "t"};
+  expect_invalid(t, "write_csv: duplicate column 't'");
+  t.columns = {"t", "x"};
+  t.comments = {"two\nlines"};
+  expect_invalid(t, "write_csv: comment contains a line break");
+}
+
+TEST(Csv, PathVersionAtomicAndRefusesInput) {
+  TempDir dir("path");
+  const std::string p = (dir.path / "ref.csv").string();
+  {
+    std::ofstream f(p);
+    f << kRef;
+  }
+  const Table t = fg::read_csv(p, {"t"});
+  const std::string out = (dir.path / "out.csv").string();
+  fg::write_csv(out, t, {p});
+  EXPECT_EQ(fg::read_csv(out).rows, t.rows);
+  EXPECT_THROW(fg::write_csv(p, t, {p}), InputError);
+  // A different spelling of the same file is still the input.
+  EXPECT_THROW(fg::write_csv((dir.path / "." / "ref.csv").string(), t, {p}), InputError);
+  EXPECT_EQ(dir.entries(), 2u);
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(ss.str(), kRef);
+}
+
+TEST(Reference, PositionsOnly) {
+  std::istringstream in("# ref\nz,t,extra,y,x\n3,0,9,2,1\n6,1,9,5,4\n");
+  const fg::Reference r = fg::read_reference(in, "r.csv");
+  EXPECT_FALSE(r.has_velocity);
+  EXPECT_EQ(r.t, (std::vector<double>{0, 1}));
+  EXPECT_EQ(r.x, (std::vector<double>{1, 4}));
+  EXPECT_EQ(r.y, (std::vector<double>{2, 5}));
+  EXPECT_EQ(r.z, (std::vector<double>{3, 6}));
+  EXPECT_TRUE(r.vx.empty());
+}
+
+TEST(Reference, WithVelocity) {
+  std::istringstream in("t,x,y,z,vx,vy,vz\n0,1,2,3,0.1,0.2,0.3\n1,1,2,3,-1,-2,-3\n");
+  const fg::Reference r = fg::read_reference(in, "r.csv");
+  EXPECT_TRUE(r.has_velocity);
+  EXPECT_EQ(r.vx, (std::vector<double>{0.1, -1}));
+  EXPECT_EQ(r.vy, (std::vector<double>{0.2, -2}));
+  EXPECT_EQ(r.vz, (std::vector<double>{0.3, -3}));
+}
+
+TEST(Reference, FromPath) {
+  TempDir dir("ref");
+  const std::string p = (dir.path / "ref.csv").string();
+  {
+    std::ofstream f(p);
+    f << kRef;
+  }
+  EXPECT_EQ(fg::read_reference(p).y, (std::vector<double>{0.1, 0.11, 0.12}));
+  try {
+    fg::read_reference((dir.path / "none.csv").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir.path / "none.csv").string() + ": cannot open: No such file or directory");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Malformed input: one test per kind, exact message.
+
+TEST(CsvMalformed, EmptyFile) {
+  EXPECT_EQ(error_of(""), "r.csv: empty file");
+  EXPECT_EQ(error_of("# only a comment\n\n"), "r.csv: no header row");
+}
+
+TEST(CsvMalformed, NotANumber) {
+  EXPECT_EQ(error_of("# c\nt,x,y,z\n0,1,2,3\n1,abc,2,3\n"), "r.csv: line 4: field 2 ('x'): not a number 'abc'");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,2,3x\n"), "r.csv: line 2: field 4 ('z'): not a number '3x'");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,,3\n"), "r.csv: line 2: field 3 ('y'): empty");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,0x10,3\n"), "r.csv: line 2: field 3 ('y'): not a number '0x10'");
+}
+
+TEST(CsvMalformed, NaN) {
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,2,nan\n"), "r.csv: line 2: field 4 ('z'): not finite 'nan'");
+  EXPECT_EQ(error_of("t,x,y,z\n0,-inf,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '-inf'");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1e400,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '1e400'");
+}
+
+TEST(CsvMalformed, NonIncreasingT) {
+  EXPECT_EQ(error_of("t,x,y,z\n0,0,0,0\n0.5,0,0,0\n0.5,0,0,0\n"), "r.csv: line 4: t not strictly increasing (0.5 after 0.5)");
+  EXPECT_EQ(error_of("t,x,y,z\n0,0,0,0\n-0.1,0,0,0\n"), "r.csv: line 3: t not strictly increasing (-0.1 after 0)");
+  // Only checked when t is required.
+  EXPECT_EQ(read_str("t,x\n1,0\n0,0\n").rows.size(), 2u);
+}
+
+TEST(CsvMalformed, FieldCount) {
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,2\n"), "r.csv: line 2: expected 4 fields, got 3");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1,2,3,4\n"), "r.csv: line 2: expected 4 fields, got 5");
+}
+
+TEST(CsvMalformed, MissingColumn) {
+  EXPECT_EQ(error_of("t,x,y\n0,1,2\n"), "r.csv: header: missing column 'z'");
+  EXPECT_EQ(ref_error_of("t,x,y,z,vx,vz\n0,0,0,0,0,0\n1,0,0,0,0,0\n"),
+            "r.csv: header: missing column 'vy' (vx, vy, vz come together or not at all)");
+}
+
+TEST(CsvMalformed, BadHeader) {
+  EXPECT_EQ(error_of("t,x,,z\n"), "r.csv: line 1: header column 3: empty name");
+  EXPECT_EQ(error_of("t,x,x,z\n"), "r.csv: line 1: header column 3: duplicate column 'x'");
+  EXPECT_EQ(error_of("t,x y,z\n"), "r.csv: line 1: header column 2: invalid name 'x y'");
+}
+
+TEST(CsvMalformed, TooFewRowsForAReference) {
+  EXPECT_EQ(ref_error_of(kRef.substr(0, kRef.find("0.01"))), "r.csv: need at least 2 rows, got 1");
+  EXPECT_EQ(ref_error_of("t,x,y,z\n"), "r.csv: need at least 2 rows, got 0");
+}
+
+TEST(CsvMalformed, BinaryGarbage) {
+  std::mt19937 rng(3);
+  std::string junk;
+  for (int i = 0; i < 4096; ++i) junk += static_cast<char>(rng() & 0xff);
+  junk[0] = 'q';  // not a comment
+  const std::string e = error_of(junk);
+  EXPECT_EQ(e.rfind("r.csv: line 1: header column ", 0), 0u) << e;
+  for (char c : e) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << e;
+  const std::string e2 = error_of("t,x,y,z\n" + junk);
+  EXPECT_EQ(e2.rfind("r.csv: line 2: ", 0), 0u) << e2;
+  for (char c : e2) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << e2;
+}
