@@ -1,0 +1,50 @@
+// One relative-degree-2 HOCBF row per super-ellipsoid on the tool tip (eq. 21):
+//   psi2 = hdd + (a1 + a2) hd + a1 a2 h >= margin,
+//   hd = g.v,  hdd = v^T Hh v + g.(drift + B F)   ->   (B^T g) . F >= rhs
+// with h = sigma (eq. 15) or the radial form (sigma + 1)^(1/2n) - 1, g and Hh its gradient
+// and Hessian at the tip (from fg::SuperEllipsoid: never reimplemented here).
+// Units: p in m, v in m/s, drift in m/s^2, B in 1/kg, F in N; a1, a2 in 1/s.
+//
+// Sampled-data robustness (the filter runs at 1 kHz with F held over each period): the
+// continuous-time guarantee needs psi2 >= 0 at every instant, not only at samples. Requiring
+// psi2(x_k, F) >= margin_k, where margin_k bounds the change of psi2 over one period, keeps
+// psi2 >= 0 over the whole period, and then the HOCBF argument (Definition 2) gives h >= 0
+// between samples too. The filter estimates margin_k from the change of psi2 over the last
+// period under the held force (see filter.hpp); it is an estimate, checked by the property test.
+#pragma once
+#include <Eigen/Core>
+
+#include "envelope/superellipsoid.hpp"
+#include "safety/robot.hpp"
+
+namespace fg {
+
+enum class BarrierForm { sigma, radial };
+
+struct BarrierOptions {
+  BarrierForm form = BarrierForm::sigma;
+  double alpha1 = 15.0;  // 1/s, class-K gains of eq. 21 (linear)
+  double alpha2 = 15.0;  // 1/s
+};
+
+// The row a.F >= rhs, and the barrier values at the tip.
+struct BarrierRow {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // B^T g  (1/(kg m) for h = sigma)
+  double rhs = 0.0;    // margin - v^T Hh v - g.drift - (a1+a2) hd - a1 a2 h
+  double h = 0.0;      // barrier value
+  double hd = 0.0;     // dh/dt
+  double psi2_free = 0.0;  // psi2 at F = 0 (so psi2(F) = psi2_free + a.F)
+};
+
+BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double margin,
+                       const BarrierOptions& opt = {});
+
+// The clearance set for a tool of radius `clearance` (m): the super-ellipsoid with every
+// semi-axis scaled by (1 + clearance / s_min). Conservative for every n >= 1: the gauge
+// g(q) = ||q / s||_2n satisfies |g(q1) - g(q2)| <= ||(q1 - q2) / s||_2n <= ||q1 - q2||_2 / s_min,
+// so g >= 1 + clearance/s_min implies every point within `clearance` is outside the original.
+// (Growing each semi-axis by `clearance` is NOT conservative, even for an ellipsoid: the
+// tests show a point at distance < clearance outside that set.) clearance = 0: unchanged.
+SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance);
+
+}  // namespace fg

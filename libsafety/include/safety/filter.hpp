@@ -1,0 +1,98 @@
+// The safety filter of section IV: simulates a robot tracking a reference under FG-HOCBF,
+// classical HOCBF, or APF, at a fixed control rate, and records the safe trajectory.
+//
+// Per control period k (t_k = t_0 + k / rate, F held constant over the period):
+//   F_no  = K (p_r - p) + D (v_r - v)                                   (eq. 20)
+//   fg-hocbf: F'_no = F_no + F_a + F_b (guidance.hpp); hocbf: F'_no = F_no
+//   F_safe = argmin 1/2 ||F - F'_no||^2  (the squared norm; same minimiser as eq. 21's norm)
+//            s.t. one HOCBF row per super-ellipsoid (barrier.hpp), |F_i| <= force_limit
+//   apf: F = clamp(F_no + F_rep, +-force_limit), no QP (apf.hpp)
+// Barriers act on the clearance sets (barrier.hpp clearance_superellipsoid) of the envelope.
+// Sampled-data margin of row i at step k: margin_gain * |psi2_i(x_k; F_{k-1}) -
+// psi2_i(x_{k-1}; F_{k-1})| + margin_floor, the change of psi2 over the last period under the
+// held force (0 at the first step); see barrier.hpp for why.
+// Infeasible QP (the barrier rows and the force box conflict): the relaxed QP with one slack
+// s >= 0 on every barrier row, min 1/2||F - F'||^2 + 1/2 slack_penalty s^2, force box kept hard,
+// is solved instead and the step is counted and reported as infeasible (never silent).
+//
+// The reference is resampled at the control rate: linear interpolation of position; velocity
+// from its vx,vy,vz columns (linearly interpolated) or, without them, from central differences
+// at the reference's own samples (one-sided at the ends), linearly interpolated.
+// h_min of a sample is the smallest sigma over the envelope AS GIVEN (not clearance-grown).
+// Between samples, the tip path is the cubic Hermite curve through (p, v) at both ends (exact
+// for the point robot's constant acceleration) evaluated at check_substeps points; its
+// smallest sigma is h_min_between of the period ending at that sample.
+#pragma once
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "envelope/superellipsoid.hpp"
+#include "formats/trajectory_csv.hpp"
+#include "safety/apf.hpp"
+#include "safety/barrier.hpp"
+#include "safety/guidance.hpp"
+#include "safety/nominal.hpp"
+#include "safety/qp.hpp"
+#include "safety/robot.hpp"
+
+namespace fg {
+
+enum class FilterMethod { fg_hocbf, hocbf, apf };
+const char* to_string(FilterMethod m);
+FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
+
+struct FilterOptions {
+  FilterMethod method = FilterMethod::fg_hocbf;
+  double rate = 1000.0;           // Hz, control rate (the Franka's 1 kHz)
+  NominalOptions nominal;         // eq. 20 gains
+  BarrierOptions barrier;         // form (sigma | radial), alpha1, alpha2
+  GuidanceOptions guidance;       // eqs. 15-19
+  ApfOptions apf;
+  double clearance = 0.0;         // m, tool radius kept off the envelope (conservative growth)
+  double force_limit = 100.0;     // N, |F_i| <= force_limit per axis
+  double margin_gain = 2.0;       // sampled-data margin, see above
+  double margin_floor = 0.0;      // added to the margin (units of psi2)
+  double slack_penalty = 1e8;     // relaxed QP weight on the barrier slack
+  double max_speed = 1.7;         // m/s: reference speeds above it are rejected (Franka limit)
+  int check_substeps = 10;        // between-sample resampling points per period
+  std::function<void(double)> progress;  // optional, called with the fraction done
+};
+
+struct FilterSample {
+  double t = 0.0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  // tip (m, m/s)
+  Eigen::Vector3d p_ref = Eigen::Vector3d::Zero(), v_ref = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();     // applied over the next period (N)
+  Eigen::Vector3d nominal = Eigen::Vector3d::Zero();   // F'_no (N)
+  double h_min = 0.0;          // min sigma over the envelope at p
+  int h_argmin = 0;            // which super-ellipsoid
+  double h_min_between = 0.0;  // min sigma on the period ending here (= h_min at k = 0)
+  bool infeasible = false;     // relaxed QP used
+  Eigen::VectorXd q, dq, tau;  // joint state (empty for the point robot)
+};
+
+struct FilterResult {
+  std::vector<FilterSample> samples;
+  std::vector<GuidanceEvent> events;
+  std::vector<double> qp_seconds;   // wall time per QP solve (report only, never in the CSV)
+  long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;
+  double first_infeasible_t = -1.0;
+  std::string robot;
+  std::vector<std::string> infeasible_reasons;  // the first few, "t = ...: rows ... conflict"
+};
+
+// Runs the filter. envelope: the super-ellipsoids (validated); ref: the reference (t strictly
+// increasing, finite; at least 2 rows); name: the reference's display name for messages.
+// Throws InputError ("<name>: row k: ...") for a NaN, non-increasing t, a speed above
+// max_speed, a first point inside an envelope (sigma < 0) or inside a clearance set; the robot's
+// reset() throws InputError for an unreachable start. std::invalid_argument for bad options.
+FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                        const std::string& name, Robot& robot, const FilterOptions& opt = {});
+
+// The output table of CONTRACT.md: t,x,y,z,vx,vy,vz,xr,yr,zr,h_min, then q1..q7, dq1..dq7,
+// tau1..tau7 when the robot has joints.
+Table filter_table(const FilterResult& r);
+
+}  // namespace fg

@@ -1,0 +1,47 @@
+#include "safety/barrier.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace fg {
+
+BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double margin,
+                       const BarrierOptions& opt) {
+  const Eigen::Vector3d& p = tip.position;
+  const Eigen::Vector3d& v = tip.velocity;
+  double h;
+  Eigen::Vector3d g = se.gradient(p);
+  Eigen::Matrix3d Hh = se.hessian(p);
+  if (opt.form == BarrierForm::sigma) {
+    h = se.sigma(p);
+  } else {
+    // r = l^e - 1, e = 1/2n:  grad r = e l^(e-1) grad l,
+    // Hess r = e l^(e-1) Hess l + e (e-1) l^(e-2) grad l grad l^T.
+    const double l = se.level(p);
+    const double e = 1.0 / (2.0 * se.exponent);
+    const double ll = std::max(l, 1e-300);
+    const double c1 = e * std::pow(ll, e - 1.0);
+    const double c2 = e * (e - 1.0) * std::pow(ll, e - 2.0);
+    h = std::pow(l, e) - 1.0;
+    Hh = c1 * Hh + c2 * g * g.transpose();
+    g *= c1;
+  }
+  BarrierRow r;
+  r.h = h;
+  r.hd = g.dot(v);
+  const double a12 = opt.alpha1 + opt.alpha2, a1a2 = opt.alpha1 * opt.alpha2;
+  r.psi2_free = v.dot(Hh * v) + g.dot(tip.drift) + a12 * r.hd + a1a2 * h;  // eq. 21 at F = 0
+  r.a = tip.B.transpose() * g;
+  r.rhs = margin - r.psi2_free;
+  return r;
+}
+
+SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance) {
+  if (!(clearance >= 0.0) || !std::isfinite(clearance))
+    throw std::invalid_argument("clearance_superellipsoid: clearance must be finite and >= 0");
+  SuperEllipsoid out = se;
+  out.semi_axes *= 1.0 + clearance / se.semi_axes.minCoeff();
+  return out;
+}
+
+}  // namespace fg

@@ -1,0 +1,282 @@
+#include "safety/filter.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+namespace fg {
+
+const char* to_string(FilterMethod m) {
+  switch (m) {
+    case FilterMethod::fg_hocbf: return "fg-hocbf";
+    case FilterMethod::hocbf: return "hocbf";
+    case FilterMethod::apf: return "apf";
+  }
+  return "?";
+}
+
+FilterMethod parse_filter_method(const std::string& s) {
+  if (s == "fg-hocbf") return FilterMethod::fg_hocbf;
+  if (s == "hocbf") return FilterMethod::hocbf;
+  if (s == "apf") return FilterMethod::apf;
+  throw std::invalid_argument("unknown method '" + s + "' (expected fg-hocbf, hocbf or apf)");
+}
+
+namespace {
+
+std::string vec_str(const Eigen::Vector3d& p) {
+  return "[" + format_double(p.x()) + ", " + format_double(p.y()) + ", " + format_double(p.z()) + "]";
+}
+
+void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<SuperEllipsoid>& barrier_sets,
+                     const Reference& ref, const std::string& name, const FilterOptions& opt) {
+  const std::size_t n = ref.t.size();
+  if (ref.x.size() != n || ref.y.size() != n || ref.z.size() != n ||
+      (ref.has_velocity && (ref.vx.size() != n || ref.vy.size() != n || ref.vz.size() != n)))
+    throw InputError(name + ": columns have different lengths");
+  if (n < 2) throw InputError(name + ": need at least 2 rows, got " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string row = name + ": row " + std::to_string(i + 1) + ": ";
+    bool finite = std::isfinite(ref.t[i]) && std::isfinite(ref.x[i]) && std::isfinite(ref.y[i]) &&
+                  std::isfinite(ref.z[i]);
+    if (ref.has_velocity)
+      finite = finite && std::isfinite(ref.vx[i]) && std::isfinite(ref.vy[i]) && std::isfinite(ref.vz[i]);
+    if (!finite) throw InputError(row + "value is not finite");
+    if (i > 0) {
+      const double dt = ref.t[i] - ref.t[i - 1];
+      if (!(dt > 0.0))
+        throw InputError(row + "t not strictly increasing (" + format_double(ref.t[i]) + " after " +
+                         format_double(ref.t[i - 1]) + ")");
+      const Eigen::Vector3d d(ref.x[i] - ref.x[i - 1], ref.y[i] - ref.y[i - 1], ref.z[i] - ref.z[i - 1]);
+      const double speed = d.norm() / dt;
+      if (speed > opt.max_speed)
+        throw InputError(row + "jump the robot cannot follow: " + format_double(speed) +
+                         " m/s since the previous row, above the " + format_double(opt.max_speed) +
+                         " m/s Cartesian limit");
+    }
+    if (ref.has_velocity) {
+      const double s = Eigen::Vector3d(ref.vx[i], ref.vy[i], ref.vz[i]).norm();
+      if (s > opt.max_speed)
+        throw InputError(row + "velocity " + format_double(s) + " m/s above the " +
+                         format_double(opt.max_speed) + " m/s Cartesian limit");
+    }
+  }
+  const Eigen::Vector3d p0(ref.x[0], ref.y[0], ref.z[0]);
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    const double s = env[i].sigma(p0);
+    if (s < 0.0)
+      throw InputError(name + ": row 1: start point " + vec_str(p0) + " inside superellipsoids[" +
+                       std::to_string(i) + "] (sigma = " + format_double(s) + ")");
+    const double sc = barrier_sets[i].sigma(p0);
+    if (sc < 0.0)
+      throw InputError(name + ": row 1: start point " + vec_str(p0) + " within the clearance " +
+                       format_double(opt.clearance) + " m of superellipsoids[" + std::to_string(i) + "]");
+  }
+}
+
+struct Resampler {
+  const Reference& ref;
+  std::vector<Eigen::Vector3d> vel;  // per reference row
+  std::size_t seg = 0;
+  explicit Resampler(const Reference& r) : ref(r), vel(r.t.size()) {
+    const std::size_t n = r.t.size();
+    auto P = [&](std::size_t i) { return Eigen::Vector3d(r.x[i], r.y[i], r.z[i]); };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (r.has_velocity) {
+        vel[i] = Eigen::Vector3d(r.vx[i], r.vy[i], r.vz[i]);
+      } else {
+        const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? i : i + 1;
+        vel[i] = (P(b) - P(a)) / (r.t[b] - r.t[a]);
+      }
+    }
+  }
+  void at(double t, Eigen::Vector3d& p, Eigen::Vector3d& v) {
+    while (seg + 2 < ref.t.size() && ref.t[seg + 1] <= t) ++seg;
+    const double t0 = ref.t[seg], t1 = ref.t[seg + 1];
+    const double u = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+    p = Eigen::Vector3d(ref.x[seg] + u * (ref.x[seg + 1] - ref.x[seg]),
+                        ref.y[seg] + u * (ref.y[seg + 1] - ref.y[seg]),
+                        ref.z[seg] + u * (ref.z[seg + 1] - ref.z[seg]));
+    v = vel[seg] + u * (vel[seg + 1] - vel[seg]);
+  }
+};
+
+double min_sigma(const std::vector<SuperEllipsoid>& env, const Eigen::Vector3d& p, int* arg = nullptr) {
+  double m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    const double s = env[i].sigma(p);
+    if (s < m) {
+      m = s;
+      if (arg) *arg = static_cast<int>(i);
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                        const std::string& name, Robot& robot, const FilterOptions& opt) {
+  if (!(opt.rate > 0.0) || !std::isfinite(opt.rate)) throw std::invalid_argument("run_filter: rate must be > 0");
+  if (!(opt.force_limit > 0.0)) throw std::invalid_argument("run_filter: force limit must be > 0");
+  if (!(opt.barrier.alpha1 > 0.0) || !(opt.barrier.alpha2 > 0.0))
+    throw std::invalid_argument("run_filter: alpha1 and alpha2 must be > 0");
+  if (!(opt.margin_gain >= 0.0) || !(opt.margin_floor >= 0.0) || opt.check_substeps < 1 ||
+      !(opt.slack_penalty > 0.0))
+    throw std::invalid_argument("run_filter: margin gain/floor >= 0, check substeps >= 1, slack penalty > 0");
+  if (envelope.empty()) throw std::invalid_argument("run_filter: empty envelope");
+  std::vector<SuperEllipsoid> bset;
+  for (const auto& se : envelope) bset.push_back(clearance_superellipsoid(se, opt.clearance));
+  check_reference(envelope, bset, ref, name, opt);
+
+  FilterResult res;
+  res.robot = robot.name();
+  robot.reset(Eigen::Vector3d(ref.x[0], ref.y[0], ref.z[0]));
+  Resampler rs(ref);
+  const double dt = 1.0 / opt.rate;
+  const double t0 = ref.t.front();
+  const long K = static_cast<long>(std::floor((ref.t.back() - t0) * opt.rate + 1e-9));
+  res.samples.reserve(K + 1);
+
+  const int nb = static_cast<int>(bset.size());
+  const bool use_qp = opt.method != FilterMethod::apf;
+  ForceGuidance guidance(envelope, opt.guidance);
+  // QP of eq. 21: rows 0..nb-1 barriers, then the force box.
+  Eigen::MatrixXd A(nb + 6, 3), Ar(nb + 7, 4);
+  Eigen::VectorXd b(nb + 6), br(nb + 7), f(3), fr(4);
+  A.setZero();
+  Ar.setZero();
+  for (int j = 0; j < 3; ++j) {
+    A(nb + j, j) = 1.0;
+    A(nb + 3 + j, j) = -1.0;
+    b[nb + j] = b[nb + 3 + j] = -opt.force_limit;
+    Ar(nb + 1 + j, j) = 1.0;
+    Ar(nb + 4 + j, j) = -1.0;
+    br[nb + 1 + j] = br[nb + 4 + j] = -opt.force_limit;
+  }
+  for (int i = 0; i < nb; ++i) Ar(i, 3) = 1.0;  // slack on every barrier row
+  Ar(nb, 3) = 1.0;                              // s >= 0
+  br[nb] = 0.0;
+  Eigen::MatrixXd Hr = Eigen::MatrixXd::Identity(4, 4);
+  Hr(3, 3) = opt.slack_penalty;
+  QpWorkspace ws(3, nb + 6), wsr(4, nb + 7);
+  QpResult qr, qrr;
+  QpOptions qo;
+  qo.identity_hessian = true;
+  std::vector<BarrierRow> rows(nb);
+  std::vector<double> prev_psi2(nb, 0.0);
+  Eigen::Vector3d prev_F = Eigen::Vector3d::Zero();
+  bool have_prev = false;
+
+  for (long k = 0; k <= K; ++k) {
+    const double t = t0 + static_cast<double>(k) * dt;
+    FilterSample s;
+    s.t = t;
+    rs.at(t, s.p_ref, s.v_ref);
+    const TipState& tip = robot.tip();
+    s.p = tip.position;
+    s.v = tip.velocity;
+    s.h_min = min_sigma(envelope, s.p, &s.h_argmin);
+    s.h_min_between = s.h_min;
+    if (k > 0) {
+      const FilterSample& pr = res.samples.back();
+      for (int j = 1; j < opt.check_substeps; ++j) {
+        const double u = static_cast<double>(j) / opt.check_substeps;
+        const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+        const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+        const Eigen::Vector3d pm = h00 * pr.p + h10 * dt * pr.v + h01 * s.p + h11 * dt * s.v;
+        s.h_min_between = std::min(s.h_min_between, min_sigma(envelope, pm));
+      }
+    }
+    s.q = robot.q();
+    s.dq = robot.dq();
+    s.tau = robot.tau();
+    if (k == K) {
+      res.samples.push_back(std::move(s));
+      break;
+    }
+    const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
+    Eigen::Vector3d Fn = Fno;
+    if (opt.method == FilterMethod::fg_hocbf) Fn += guidance.update(t, s.p_ref, s.v_ref, s.p);
+    s.nominal = Fn;
+    Eigen::Vector3d F;
+    if (!use_qp) {
+      F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
+    } else {
+      for (int i = 0; i < nb; ++i) {
+        rows[i] = barrier_row(bset[i], tip, 0.0, opt.barrier);
+        double margin = opt.margin_floor;
+        if (have_prev) margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
+        rows[i].rhs += margin;
+        A.row(i) = rows[i].a.transpose();
+        b[i] = rows[i].rhs;
+      }
+      f = -Fn;
+      const auto c0 = std::chrono::steady_clock::now();
+      solve_qp(Eigen::MatrixXd(), f, A, b, ws, qr, qo);
+      bool ok = qr.status == QpStatus::optimal;
+      if (!ok) {
+        if (qr.status == QpStatus::max_iterations) ++res.qp_max_iterations;
+        for (int i = 0; i < nb; ++i) {
+          Ar.block<1, 3>(i, 0) = rows[i].a.transpose();
+          br[i] = rows[i].rhs;
+        }
+        fr << -Fn, 0.0;
+        solve_qp(Hr, fr, Ar, br, wsr, qrr);
+      }
+      res.qp_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count());
+      ++res.qp_solves;
+      if (ok) {
+        F = qr.x;
+      } else {
+        F = qrr.x.head<3>();
+        s.infeasible = true;
+        if (res.infeasible_steps == 0) res.first_infeasible_t = t;
+        ++res.infeasible_steps;
+        if (res.infeasible_reasons.size() < 10) {
+          std::ostringstream os;
+          os << "t = " << format_double(t) << ": " << to_string(qr.status) << "; conflicting rows:";
+          for (int i = 0; i < nb + 6; ++i)
+            if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
+              os << (i < nb ? " barrier[" + std::to_string(i) + "]" : " force-limit[" + std::to_string(i - nb) + "]");
+          os << "; relaxed slack " << format_double(qrr.status == QpStatus::optimal ? qrr.x[3] : -1.0);
+          res.infeasible_reasons.push_back(os.str());
+        }
+      }
+      for (int i = 0; i < nb; ++i) prev_psi2[i] = rows[i].psi2_free + rows[i].a.dot(F);
+      prev_F = F;
+      have_prev = true;
+    }
+    s.force = F;
+    res.samples.push_back(std::move(s));
+    robot.step(F, dt);
+    if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
+  }
+  res.events = guidance.events();
+  if (opt.progress) opt.progress(1.0);
+  return res;
+}
+
+Table filter_table(const FilterResult& r) {
+  Table t;
+  t.columns = {"t", "x", "y", "z", "vx", "vy", "vz", "xr", "yr", "zr", "h_min"};
+  const std::size_t nj = r.samples.empty() ? 0 : static_cast<std::size_t>(r.samples.front().q.size());
+  for (const char* pre : {"q", "dq", "tau"})
+    for (std::size_t j = 0; j < nj; ++j) t.columns.push_back(pre + std::to_string(j + 1));
+  t.rows.reserve(r.samples.size());
+  for (const auto& s : r.samples) {
+    std::vector<double> row = {s.t, s.p.x(), s.p.y(), s.p.z(), s.v.x(), s.v.y(), s.v.z(),
+                               s.p_ref.x(), s.p_ref.y(), s.p_ref.z(), s.h_min};
+    for (const Eigen::VectorXd* v : {&s.q, &s.dq, &s.tau})
+      for (std::size_t j = 0; j < nj; ++j) row.push_back(j < static_cast<std::size_t>(v->size()) ? (*v)[j] : 0.0);
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+}  // namespace fg

@@ -1,0 +1,101 @@
+#include "safety/guidance.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace fg {
+
+namespace {
+double sigmoid_magnitude(double eta, double tau, double t) {
+  return eta * (2.0 / (1.0 + std::exp(-tau * t)) - 1.0);  // eq. 19
+}
+}  // namespace
+
+void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1,
+                        const Eigen::Vector3d& v1, double beta, GuidanceEvent& ev) {
+  const int normal = judge.shortest_axis();
+  const Eigen::Vector3d d = judge.rotation.transpose() * (p1 - judge.center);  // (p1-p0).R_i
+  const Eigen::Vector3d vl = judge.rotation.transpose() * v1;                   // v_i1
+  double vsum = 0.0;
+  for (int i = 0; i < 3; ++i)
+    if (i != normal) vsum += std::abs(vl[i]);
+  int best = -1;
+  for (int i = 0; i < 3; ++i) {
+    ev.L[i] = 0.0;
+    if (i == normal) continue;
+    ev.L[i] = beta * std::abs(d[i]) / judge.semi_axes[i] +
+              (1.0 - beta) * (vsum > 0.0 ? std::abs(vl[i]) / vsum : 0.0);  // eq. 18
+    if (best < 0 || ev.L[i] > ev.L[best]) best = i;
+  }
+  ev.axis = best;
+  ev.sign = d[best] != 0.0 ? (d[best] > 0 ? 1.0 : -1.0) : (vl[best] < 0.0 ? -1.0 : 1.0);
+  ev.direction_a = ev.sign * judge.rotation.col(best);
+}
+
+ForceGuidance::ForceGuidance(const std::vector<SuperEllipsoid>& envelope, const GuidanceOptions& opt)
+    : opt_(opt), env_(envelope), track_(envelope.size()) {
+  if (!(opt.beta >= 0.0 && opt.beta <= 1.0)) throw std::invalid_argument("guidance: beta must be in [0, 1]");
+  if (!(opt.eta_a >= 0.0) || !(opt.eta_b >= 0.0) || !(opt.tau > 0.0) || !(opt.b_duration >= 0.0) ||
+      !(opt.max_a_duration > 0.0) || !(opt.shortest_gain >= 0.0) || !(opt.other_gain >= 0.0))
+    throw std::invalid_argument("guidance: force bounds, durations and gains must be >= 0 (tau > 0)");
+  judge_.reserve(env_.size());
+  for (const auto& se : env_) judge_.push_back(se.enlarged(opt.shortest_gain, opt.other_gain));
+}
+
+Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, const Eigen::Vector3d& v_ref,
+                                      const Eigen::Vector3d& p) {
+  Eigen::Vector3d F = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < env_.size(); ++i) {
+    Track& tr = track_[i];
+    const SuperEllipsoid& J = judge_[i];
+    const bool ref_outside = J.sigma(p_ref) > 0.0;
+    if (tr.phase == Phase::waiting) {
+      if (tr.seen_prev && tr.prev_outside && !ref_outside) {
+        GuidanceEvent ev;
+        ev.superellipsoid = static_cast<int>(i);
+        ev.p1 = p_ref;
+        ev.t1 = t;
+        const Eigen::Vector3d S = J.rotation.col(J.shortest_axis());
+        const double vn = v_ref.norm();
+        const double c = vn > 0.0 ? std::clamp(v_ref.dot(S) / vn, -1.0, 1.0) : 0.0;
+        ev.theta_deg = std::acos(c) * 180.0 / std::numbers::pi;  // eq. 17
+        ev.guided = vn > 0.0 && !(ev.theta_deg > opt_.theta_low && ev.theta_deg < opt_.theta_high);
+        if (ev.guided) guidance_direction(J, p_ref, v_ref, opt_.beta, ev);
+        tr.event = static_cast<int>(events_.size());
+        events_.push_back(ev);
+        tr.phase = ev.guided ? Phase::a : Phase::done;  // once per super-ellipsoid (Remark 3)
+      }
+      tr.seen_prev = true;
+      tr.prev_outside = ref_outside;
+    }
+    if (tr.phase == Phase::a) {
+      GuidanceEvent& ev = events_[tr.event];
+      const bool robot_outside = J.sigma(p) > 0.0;
+      if (!robot_outside) tr.robot_inside = true;
+      const bool left = tr.robot_inside && robot_outside;
+      const bool never = !tr.robot_inside && ref_outside && t > ev.t1;
+      if (left || never || t - ev.t1 >= opt_.max_a_duration) {
+        ev.t2 = t;
+        ev.p2 = p;
+        const double vn = v_ref.norm();
+        ev.direction_b = vn > 0.0 ? Eigen::Vector3d(v_ref / vn) : Eigen::Vector3d::Zero();
+        tr.phase = Phase::b;
+      } else {
+        F += sigmoid_magnitude(opt_.eta_a, opt_.tau, t - ev.t1) * ev.direction_a;
+      }
+    }
+    if (tr.phase == Phase::b) {
+      GuidanceEvent& ev = events_[tr.event];
+      if (t - ev.t2 >= opt_.b_duration) {
+        ev.tb_end = t;
+        tr.phase = Phase::done;
+      } else {
+        F += sigmoid_magnitude(opt_.eta_b, opt_.tau, t - ev.t2) * ev.direction_b;
+      }
+    }
+  }
+  return F;
+}
+
+}  // namespace fg

@@ -1,0 +1,221 @@
+// Filter core: barrier rows against finite differences, the point robot against its closed
+// form, the clearance set against sampled distances, and HOCBF / FG-HOCBF runs through an
+// obstacle checked by an independent re-simulation of the held forces at fine resolution.
+#include "safety/filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "formats/error.hpp"
+
+#include "safety/point_robot.hpp"
+
+namespace {
+
+fg::SuperEllipsoid plate(double n = 2.0) {
+  fg::SuperEllipsoid se;
+  se.center = Eigen::Vector3d(0.5, 0.0, 0.3);
+  se.semi_axes = Eigen::Vector3d(0.04, 0.03, 0.005);
+  se.exponent = n;
+  // tilt the plate a little
+  se.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  return se;
+}
+
+fg::Reference line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double T, int n = 200) {
+  fg::Reference r;
+  for (int i = 0; i <= n; ++i) {
+    const double u = static_cast<double>(i) / n;
+    const Eigen::Vector3d p = a + u * (b - a);
+    r.t.push_back(u * T);
+    r.x.push_back(p.x());
+    r.y.push_back(p.y());
+    r.z.push_back(p.z());
+  }
+  return r;
+}
+
+TEST(Barrier, RowMatchesFiniteDifferences) {
+  std::mt19937_64 g(5);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (fg::BarrierForm form : {fg::BarrierForm::sigma, fg::BarrierForm::radial}) {
+    for (int k = 0; k < 50; ++k) {
+      const fg::SuperEllipsoid se = plate(1.0 + (k % 3));
+      fg::TipState tip;
+      tip.position = se.center + 0.06 * Eigen::Vector3d(N(g), N(g), N(g));
+      tip.velocity = 0.3 * Eigen::Vector3d(N(g), N(g), N(g));
+      tip.drift = Eigen::Vector3d(N(g), N(g), N(g));
+      Eigen::Matrix3d Q = Eigen::Matrix3d::Random();
+      tip.B = Q * Q.transpose() + 0.5 * Eigen::Matrix3d::Identity();
+      const Eigen::Vector3d F(N(g), N(g), N(g));
+      fg::BarrierOptions bo;
+      bo.form = form;
+      const auto row = fg::barrier_row(se, tip, 0.0, bo);
+      const Eigen::Vector3d acc = tip.drift + tip.B * F;
+      auto h = [&](double t) {
+        const Eigen::Vector3d p = tip.position + tip.velocity * t + 0.5 * acc * t * t;
+        return form == fg::BarrierForm::sigma ? se.sigma(p) : se.radial(p);
+      };
+      // Richardson-extrapolated central differences along the constant-acceleration path.
+      const double e = 1e-4;
+      auto d1 = [&](double s) { return (h(s) - h(-s)) / (2 * s); };
+      auto d2 = [&](double s) { return (h(s) - 2 * h(0) + h(-s)) / (s * s); };
+      const double hd = (4 * d1(e / 2) - d1(e)) / 3;
+      const double hdd = (4 * d2(e / 2) - d2(e)) / 3;
+      const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h(0);
+      EXPECT_NEAR(row.h, h(0), 1e-12);
+      EXPECT_NEAR(row.hd, hd, 1e-7 * (1 + std::abs(hd)));
+      EXPECT_NEAR(row.psi2_free + row.a.dot(F), psi2, 1e-5 * (1 + std::abs(psi2)));
+    }
+  }
+}
+
+TEST(PointRobot, ExactZeroOrderHold) {
+  fg::PointRobot r({2.0});
+  r.reset(Eigen::Vector3d(1, 2, 3));
+  const Eigen::Vector3d F(1.0, -2.0, 0.5);
+  for (int i = 0; i < 10; ++i) r.step(F, 0.01);
+  const double T = 0.1;
+  // closed form of constant acceleration F/m from rest
+  EXPECT_LE((r.tip().position - (Eigen::Vector3d(1, 2, 3) + 0.5 * F / 2.0 * T * T)).norm(), 1e-14);
+  EXPECT_LE((r.tip().velocity - F / 2.0 * T).norm(), 1e-14);
+  EXPECT_LE((r.tip().B - Eigen::Matrix3d::Identity() / 2.0).norm(), 0.0);
+  EXPECT_THROW(fg::PointRobot({0.0}), std::invalid_argument);
+}
+
+// Distance from p to the surface of se, by dense sampling of directions from the center and
+// bisection along each ray (independent of the gauge argument in barrier.hpp).
+double distance_to_surface(const fg::SuperEllipsoid& se, const Eigen::Vector3d& p, int n = 200) {
+  double best = 1e9;
+  for (int i = 0; i <= n; ++i) {
+    const double th = M_PI * i / n;
+    for (int j = 0; j < 2 * n; ++j) {
+      const double ph = M_PI * j / n;
+      const Eigen::Vector3d d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      double lo = 0, hi = 1.0;
+      while (se.sigma(se.center + se.rotation * (hi * d)) < 0) hi *= 2;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (se.sigma(se.center + se.rotation * (mid * d)) < 0 ? lo : hi) = mid;
+      }
+      best = std::min(best, (se.center + se.rotation * (lo * d) - p).norm());
+    }
+  }
+  return best;
+}
+
+TEST(Barrier, ClearanceSetIsConservativeAndAdditiveGrowthIsNot) {
+  const double m = 0.004;
+  for (double n : {1.0, 1.5, 3.0}) {
+    fg::SuperEllipsoid se = plate(n);
+    se.semi_axes = Eigen::Vector3d(0.05, 0.002, 0.03);
+    const fg::SuperEllipsoid grown = fg::clearance_superellipsoid(se, m);
+    // Points on the grown surface (bisection along rays) are at least m from the original.
+    std::mt19937_64 g(3);
+    std::normal_distribution<double> N(0.0, 1.0);
+    for (int k = 0; k < 12; ++k) {
+      const Eigen::Vector3d d = Eigen::Vector3d(N(g), N(g), N(g)).normalized();
+      double lo = 0, hi = 1.0;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (grown.sigma(grown.center + mid * d) < 0 ? lo : hi) = mid;
+      }
+      const Eigen::Vector3d p = grown.center + hi * d;
+      EXPECT_GE(distance_to_surface(se, p, 60), m * (1 - 1e-3)) << "n = " << n;
+    }
+  }
+  // Counterexample: an ellipse (1, 0.01) with semi-axes grown by 0.1 comes closer than 0.1 to
+  // the original (scan of the grown boundary against a dense parametrisation of the original).
+  double worst = 1e9;
+  for (int i = 0; i <= 400; ++i) {
+    const double u = 0.5 * M_PI * i / 400;
+    const Eigen::Vector2d q(1.1 * std::cos(u), 0.11 * std::sin(u));
+    double d = 1e9;
+    for (int j = 0; j <= 20000; ++j) {
+      const double w = 0.5 * M_PI * j / 20000;
+      d = std::min(d, (q - Eigen::Vector2d(std::cos(w), 0.01 * std::sin(w))).norm());
+    }
+    worst = std::min(worst, d);
+  }
+  EXPECT_LT(worst, 0.1 * 0.95);
+}
+
+// Re-simulates the recorded forces on a fresh point robot with 200 exact substeps per period
+// and returns the smallest sigma seen (independent of the filter's Hermite check).
+double resimulated_min_sigma(const std::vector<fg::SuperEllipsoid>& env, const fg::FilterResult& r, double dt,
+                             double mass) {
+  fg::PointRobot pr({mass});
+  pr.reset(r.samples.front().p);
+  double m = 1e9;
+  for (std::size_t k = 0; k + 1 < r.samples.size(); ++k) {
+    for (int j = 0; j < 200; ++j) {
+      pr.step(r.samples[k].force, dt / 200);
+      for (const auto& se : env) m = std::min(m, se.sigma(pr.tip().position));
+    }
+    EXPECT_LE((pr.tip().position - r.samples[k + 1].p).norm(), 1e-9);
+  }
+  return m;
+}
+
+TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
+  for (fg::BarrierForm form : {fg::BarrierForm::sigma, fg::BarrierForm::radial}) {
+    for (auto method : {fg::FilterMethod::hocbf, fg::FilterMethod::fg_hocbf}) {
+      const std::vector<fg::SuperEllipsoid> env = {plate()};
+      const Eigen::Vector3d n = env[0].rotation.col(2);
+      const auto ref = line(env[0].center + 0.1 * n + Eigen::Vector3d(0.003, 0.002, 0),
+                            env[0].center - 0.1 * n, 1.0);
+      fg::PointRobot robot;
+      fg::FilterOptions opt;
+      opt.method = method;
+      opt.barrier.form = form;
+      const auto r = fg::run_filter(env, ref, "ref.csv", robot, opt);
+      ASSERT_EQ(r.samples.size(), 1001u);
+      double hmin = 1e9, hb = 1e9;
+      for (const auto& s : r.samples) {
+        hmin = std::min(hmin, s.h_min);
+        hb = std::min(hb, s.h_min_between);
+        EXPECT_NEAR(s.h_min, env[0].sigma(s.p), 1e-15);
+      }
+      EXPECT_GE(hmin, 0.0);
+      EXPECT_GE(hb, 0.0);
+      EXPECT_GE(resimulated_min_sigma(env, r, 1e-3, 1.0), 0.0);
+      EXPECT_EQ(r.infeasible_steps, 0);
+      // the reference goes through: the filter must have deviated from it
+      double dev = 0;
+      for (const auto& s : r.samples) dev = std::max(dev, (s.p - s.p_ref).norm());
+      EXPECT_GT(dev, 0.005);
+      std::printf("form %d method %s: min sigma %.3g between %.3g detour %.4f m, events %zu\n",
+                  static_cast<int>(form), fg::to_string(method), hmin, hb, dev, r.events.size());
+    }
+  }
+}
+
+TEST(Filter, RejectsBadReferences) {
+  const std::vector<fg::SuperEllipsoid> env = {plate()};
+  fg::PointRobot robot;
+  auto expect_msg = [&](const fg::Reference& ref, const std::string& what) {
+    try {
+      fg::run_filter(env, ref, "ref.csv", robot);
+      ADD_FAILURE() << "no error for " << what;
+    } catch (const fg::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  auto ref = line(Eigen::Vector3d(0.3, 0, 0.3), Eigen::Vector3d(0.3, 0.1, 0.3), 1.0, 10);
+  auto bad = ref;
+  bad.t[3] = bad.t[2];
+  expect_msg(bad, "row 4: t not strictly increasing");
+  bad = ref;
+  bad.x[5] = std::nan("");
+  expect_msg(bad, "row 6: value is not finite");
+  bad = ref;
+  bad.x[5] += 0.5;
+  expect_msg(bad, "row 6: jump the robot cannot follow");
+  bad = line(env[0].center, Eigen::Vector3d(0.3, 0.1, 0.3), 1.0, 10);
+  expect_msg(bad, "row 1: start point");
+}
+
+}  // namespace
