@@ -1,0 +1,101 @@
+// The simulated Franka Panda behind the fg::Robot interface: a Cartesian force F on the tool
+// tip is mapped to joint torques by a fixed controller, the rigid-body dynamics are integrated
+// (franka_integrate.hpp), and tip() gives the exact affine model of the CLOSED loop,
+//   xdd = drift + B F   (base frame, m/s^2; F in N),
+// at the current state, for the barrier conditions of eq. 21.
+//
+// Controller, evaluated once per step(F, dt) and held over dt (J = 6x7 tip Jacobian, J_p its
+// position rows, J_o its orientation rows, everything at the current state):
+//   tau      = J_p^T F + tau_ori + tau_null + C(q,dq) dq + g(q),  clamped to +-tau_max
+//   tau_ori  = J_o^T (K_o e_o - D_o w)     orientation PD: e_o = rotation vector from the tool
+//              orientation to the target (tool z down, yaw fixed at reset), w = J_o dq
+//   tau_null = N^T (K_n (q_ready - q) - D_n dq),  N^T = I - J^T Lambda J M^-1,
+//              Lambda = (J M^-1 J^T)^-1: the dynamically consistent null-space projector, so
+//              posture control does not accelerate the tip (at the current state)
+// Plant: M ddq = tau - C dq - g - tau_f(dq). Hence, with tau unclamped,
+//   B     = J_p M^-1 J_p^T                                   (3x3, symmetric positive definite)
+//   drift = J_p M^-1 (tau_ori + tau_null - tau_f(dq)) + dJ_p dq
+// Clamping breaks the affine model; steps with a clamped torque are counted.
+#pragma once
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "safety/franka_integrate.hpp"
+#include "safety/franka_model.hpp"
+#include "safety/franka_state.hpp"
+#include "safety/robot.hpp"
+
+namespace fg {
+
+struct FrankaRobotOptions {
+  FrankaModelOptions model;           // tool offset (default 0.10 m along flange z) and mass
+  double orientation_stiffness = 200.0;  // K_o, N m/rad
+  double orientation_damping = 2.0;     // D_o, N m s/rad
+  double posture_stiffness = 5.0;       // K_n, N m/rad toward q_ready (null space only)
+  double posture_damping = 1.0;         // D_n, N m s/rad (null space only)
+  bool friction = true;                 // joint friction in the plant (and in the drift)
+  int substeps = 1;                     // RK4 substeps per step()
+};
+
+// Smallest distance to each joint limit over the 7 joints (negative = violated), and which joint.
+struct FrankaLimitMargins {
+  double position = 0.0;  // rad: min_i min(q_i - q_min_i, q_max_i - q_i)
+  double velocity = 0.0;  // rad/s: min_i dq_max_i - |dq_i|
+  double torque = 0.0;    // N m: min_i tau_max_i - |tau_i| of the last UNCLAMPED command
+  int position_joint = 0, velocity_joint = 0, torque_joint = 0;  // 0-based
+};
+
+class FrankaRobot : public Robot {
+ public:
+  // Throws std::invalid_argument for negative gains or substeps < 1.
+  explicit FrankaRobot(const FrankaRobotOptions& opt = {});
+  ~FrankaRobot() override;
+
+  std::string name() const override { return "franka"; }
+  // IK of `tip` (m, base frame) with the tool vertical, seeded at q_ready (solve_franka_ik);
+  // at rest. Throws InputError "unreachable start point [x, y, z]: ..." when IK does not
+  // converge or the solution breaks a joint limit. The orientation target becomes the
+  // q_ready tool orientation.
+  void reset(const Eigen::Vector3d& tip) override;
+  const TipState& tip() const override { return tip_; }
+  // Applies F (N, base frame) for dt seconds (dt > 0; 1e-3 for the Franka's 1 kHz loop).
+  // Throws std::invalid_argument for non-finite F or bad dt.
+  void step(const Eigen::Vector3d& F, double dt) override;
+  Eigen::VectorXd q() const override { return state_.q; }
+  Eigen::VectorXd dq() const override { return state_.dq; }
+  Eigen::VectorXd tau() const override { return tau_; }  // last commanded (clamped) torque
+
+  // Places the arm at an arbitrary joint state (rad, rad/s) without IK; the orientation target
+  // is the current tool orientation. For tests and studies.
+  void set_state(const Vector7d& q, const Vector7d& dq);
+  // The torque step(F, .) would command now, before clamping.
+  Vector7d command(const Eigen::Vector3d& F) const;
+  FrankaLimitMargins margins() const;
+  long clamped_steps() const { return clamped_steps_; }  // steps with any |tau_i| > tau_max_i
+  bool last_step_clamped() const { return last_clamped_; }
+  const FrankaModel& model() const { return model_; }
+  const FrankaState& state() const { return state_; }
+  const Eigen::Matrix3d& orientation_target() const { return R_target_; }
+
+ private:
+  void refresh();  // recomputes state_, the controller terms and tip_
+
+  FrankaRobotOptions opt_;
+  FrankaModel model_;
+  FrankaState state_;
+  FrankaState scratch_;
+  Eigen::Matrix3d R_target_ = Eigen::Matrix3d::Identity();
+  Vector7d tau_ = Vector7d::Zero();
+  Vector7d tau_unclamped_ = Vector7d::Zero();
+  Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
+  Vector7d ddq_free_ = Vector7d::Zero();  // M^-1 (tau_ori + tau_null - tau_f)
+  Eigen::Matrix<double, 7, 3> Minv_JpT_ = Eigen::Matrix<double, 7, 3>::Zero();  // M^-1 J_p^T
+  Eigen::LLT<Matrix7d> llt_;  // of M at the current state
+  TipState tip_;
+  long clamped_steps_ = 0;
+  bool last_clamped_ = false;
+};
+
+}  // namespace fg

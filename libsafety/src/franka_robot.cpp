@@ -1,0 +1,151 @@
+#include "safety/franka_robot.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "formats/error.hpp"
+#include "safety/franka_ik.hpp"
+
+namespace fg {
+namespace {
+
+// Rotation vector r (base frame) with exp([r]x) R = R_target: the orientation error.
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_target) {
+  const Eigen::AngleAxisd aa(R_target * R.transpose());
+  return aa.angle() * aa.axis();
+}
+
+void check_options(const FrankaRobotOptions& o) {
+  const double gains[] = {o.orientation_stiffness, o.orientation_damping, o.posture_stiffness, o.posture_damping};
+  for (double g : gains) {
+    if (!(g >= 0.0) || !std::isfinite(g)) throw std::invalid_argument("FrankaRobot: gains must be finite and >= 0");
+  }
+  if (o.substeps < 1) throw std::invalid_argument("FrankaRobot: substeps must be >= 1");
+}
+
+}  // namespace
+
+FrankaRobot::FrankaRobot(const FrankaRobotOptions& opt)
+    : opt_((check_options(opt), opt)), model_(make_franka_model(opt.model)), state_(model_), scratch_(model_) {
+  set_state(model_.q_ready, Vector7d::Zero());
+}
+
+FrankaRobot::~FrankaRobot() = default;
+
+void FrankaRobot::reset(const Eigen::Vector3d& tip) {
+  if (!tip.allFinite()) throw InputError("unreachable start point: not finite");
+  const FrankaIkResult ik = solve_franka_ik(model_, tip);
+  if (ik.status != FrankaIkResult::Status::ok) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "unreachable start point [%.6g, %.6g, %.6g] m: %s", tip.x(), tip.y(), tip.z(),
+                  ik.status == FrankaIkResult::Status::joint_limits
+                      ? "the tool-vertical IK solution breaks a joint limit"
+                      : "no tool-vertical IK solution near the ready pose");
+    throw InputError(buf);
+  }
+  set_state(ik.q, Vector7d::Zero());
+  // Target = the q_ready tool orientation exactly (the IK met it to 1e-7 rad).
+  FrankaState ready(model_);
+  update_franka_state(model_, model_.q_ready, Vector7d::Zero(), ready, FrankaUpdate::kinematics);
+  R_target_ = ready.tip_rotation;
+  refresh();
+  tau_unclamped_ = command(Eigen::Vector3d::Zero());
+  tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+}
+
+void FrankaRobot::set_state(const Vector7d& q, const Vector7d& dq) {
+  if (!q.allFinite() || !dq.allFinite()) throw std::invalid_argument("FrankaRobot::set_state: non-finite state");
+  update_franka_state(model_, q, dq, state_, FrankaUpdate::kinematics);
+  R_target_ = state_.tip_rotation;
+  refresh();
+  tau_unclamped_ = command(Eigen::Vector3d::Zero());
+  tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+  clamped_steps_ = 0;
+  last_clamped_ = false;
+}
+
+void FrankaRobot::refresh() {
+  FrankaState& s = state_;
+  update_franka_state(model_, s.q, s.dq, s);
+  const auto Jp = s.J.topRows<3>();
+  const auto Jo = s.J.bottomRows<3>();
+  llt_.compute(s.M);
+  const Eigen::Matrix<double, 7, 6> Minv_JT = llt_.solve(s.J.transpose());
+  Minv_JpT_ = Minv_JT.leftCols<3>();
+
+  // Orientation PD (fixed target: tool vertical, fixed yaw).
+  const Eigen::Vector3d w = Jo * s.dq;
+  const Eigen::Vector3d f_ori = opt_.orientation_stiffness * rotation_error(s.tip_rotation, R_target_) -
+                                opt_.orientation_damping * w;
+  const Vector7d tau_ori = Jo.transpose() * f_ori;
+
+  // Null-space posture: tau_null = tau0 - J^T Lambda J M^-1 tau0.
+  const Vector7d tau0 = opt_.posture_stiffness * (model_.q_ready - s.q) - opt_.posture_damping * s.dq;
+  const Eigen::Matrix<double, 6, 6> A = s.J * Minv_JT;  // J M^-1 J^T = Lambda^-1
+  const Eigen::Matrix<double, 6, 1> JMt0 = s.J * llt_.solve(tau0);
+  const Vector7d tau_null = tau0 - s.J.transpose() * A.ldlt().solve(JMt0);
+
+  tau_task_ = tau_ori + tau_null + s.Cdq + s.g;
+  const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
+  ddq_free_ = llt_.solve(tau_ori + tau_null - tau_f);
+
+  tip_.position = s.tip_position;
+  tip_.velocity = Jp * s.dq;
+  tip_.B = Jp * Minv_JpT_;
+  tip_.B = 0.5 * (tip_.B + tip_.B.transpose()).eval();
+  tip_.drift = Jp * ddq_free_ + s.dJdq.head<3>();
+}
+
+Vector7d FrankaRobot::command(const Eigen::Vector3d& F) const {
+  return state_.J.topRows<3>().transpose() * F + tau_task_;
+}
+
+void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {
+  if (!F.allFinite()) throw std::invalid_argument("FrankaRobot::step: force is not finite");
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("FrankaRobot::step: dt must be positive");
+  tau_unclamped_ = command(F);
+  tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+  last_clamped_ = (tau_ != tau_unclamped_);
+  if (last_clamped_) ++clamped_steps_;
+
+  const FrankaState& s = state_;
+  const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
+  const Vector7d ddq0 = llt_.solve(tau_ - s.Cdq - s.g - tau_f);
+  Vector7d q = s.q, dq = s.dq;
+  FrankaIntegrateOptions io;
+  io.substeps = opt_.substeps;
+  io.friction = opt_.friction;
+  franka_integrate(model_, scratch_, q, dq, tau_, dt, io, &ddq0);
+  state_.q = q;
+  state_.dq = dq;
+  refresh();
+}
+
+FrankaLimitMargins FrankaRobot::margins() const {
+  FrankaLimitMargins m;
+  m.position = m.velocity = m.torque = INFINITY;
+  for (int i = 0; i < 7; ++i) {
+    const double p = std::min(state_.q[i] - model_.q_min[i], model_.q_max[i] - state_.q[i]);
+    const double v = model_.dq_max[i] - std::abs(state_.dq[i]);
+    const double t = model_.tau_max[i] - std::abs(tau_unclamped_[i]);
+    if (p < m.position) {
+      m.position = p;
+      m.position_joint = i;
+    }
+    if (v < m.velocity) {
+      m.velocity = v;
+      m.velocity_joint = i;
+    }
+    if (t < m.torque) {
+      m.torque = t;
+      m.torque_joint = i;
+    }
+  }
+  return m;
+}
+
+}  // namespace fg

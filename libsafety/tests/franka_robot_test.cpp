@@ -1,0 +1,196 @@
+// FrankaRobot: the closed-loop affine model xdd = drift + B F against finite differences of
+// simulated steps, IK resets, the controller holding the tool vertical, clamping, determinism.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "formats/error.hpp"
+#include "safety/franka_ik.hpp"
+#include "safety/franka_robot.hpp"
+
+namespace fg {
+namespace {
+
+// Tip acceleration of a simulated step of length dt from (q, dq) under F, by Richardson
+// extrapolation of forward differences of the tip velocity at dt and 2 dt (error O(dt^2)).
+Eigen::Vector3d simulated_acceleration(FrankaRobot& r, const Vector7d& q, const Vector7d& dq,
+                                       const Eigen::Vector3d& F, double dt) {
+  r.set_state(q, dq);
+  const Eigen::Vector3d v0 = r.tip().velocity;
+  r.step(F, dt);
+  const Eigen::Vector3d a1 = (r.tip().velocity - v0) / dt;
+  r.set_state(q, dq);
+  r.step(F, 2 * dt);
+  const Eigen::Vector3d a2 = (r.tip().velocity - v0) / (2 * dt);
+  return 2.0 * a1 - a2;
+}
+
+// Angle between the tool axis and straight down (rad).
+double tilt(const FrankaRobot& r) {
+  const Eigen::Vector3d z = r.state().tip_rotation.col(2);
+  return std::atan2(z.head<2>().norm(), -z.z());
+}
+
+struct Sample {
+  Vector7d q, dq;
+  Eigen::Vector3d F;
+};
+
+Sample random_sample(std::mt19937& rng, const FrankaModel& m) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Sample s;
+  for (int i = 0; i < 7; ++i) {
+    s.q[i] = m.q_ready[i] + 0.4 * u(rng);
+    s.dq[i] = 0.5 * u(rng);
+  }
+  s.F = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10.0;
+  return s;
+}
+
+TEST(FrankaRobot, AffineModelPredictsSimulatedTipAcceleration) {
+  FrankaRobot r;  // friction on, default gains and tool
+  std::mt19937 rng(7);
+  double worst = 0.0, worst_1ms = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Sample s = random_sample(rng, r.model());
+    r.set_state(s.q, s.dq);
+    const Eigen::Vector3d predicted = r.tip().drift + r.tip().B * s.F;
+    ASSERT_FALSE(r.last_step_clamped());
+    const Eigen::Vector3d fd = simulated_acceleration(r, s.q, s.dq, s.F, 2e-6);
+    const double scale = std::max(1.0, predicted.norm());
+    worst = std::max(worst, (fd - predicted).norm() / scale);
+    // At the real 1 kHz period: the one-step forward difference, for the record.
+    r.set_state(s.q, s.dq);
+    const Eigen::Vector3d v0 = r.tip().velocity;
+    r.step(s.F, 1e-3);
+    worst_1ms = std::max(worst_1ms, ((r.tip().velocity - v0) / 1e-3 - predicted).norm() / scale);
+  }
+  std::printf("affine model vs simulated acceleration: %.3e (dt -> 0), %.3e (one 1 ms step)\n", worst, worst_1ms);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_1ms, 0.15);  // O(dt): the closed loop has ms-scale modes
+}
+
+TEST(FrankaRobot, BIsTheForceDerivativeOfTheSimulatedAcceleration) {
+  FrankaRobot r;
+  std::mt19937 rng(8);
+  const Sample s = random_sample(rng, r.model());
+  r.set_state(s.q, s.dq);
+  const Eigen::Matrix3d B = r.tip().B;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(B);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+  const Eigen::Vector3d a0 = simulated_acceleration(r, s.q, s.dq, Eigen::Vector3d::Zero(), 2e-6);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d ai = simulated_acceleration(r, s.q, s.dq, 5.0 * Eigen::Vector3d::Unit(i), 2e-6);
+    EXPECT_LT(((ai - a0) / 5.0 - B.col(i)).norm(), 1e-6 * std::max(1.0, B.norm())) << "column " << i;
+  }
+}
+
+TEST(FrankaRobot, NullSpacePostureDoesNotAccelerateTheTip) {
+  // Dynamically consistent projection: posture gains change the joint motion, not the drift.
+  FrankaRobotOptions a, b;
+  a.posture_stiffness = 0.0;
+  a.posture_damping = 0.0;
+  b.posture_stiffness = 50.0;
+  b.posture_damping = 5.0;
+  FrankaRobot ra(a), rb(b);
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Sample s = random_sample(rng, ra.model());
+    ra.set_state(s.q, s.dq);
+    rb.set_state(s.q, s.dq);
+    EXPECT_LT((ra.tip().drift - rb.tip().drift).norm(), 1e-8);
+    EXPECT_GT((ra.command(s.F) - rb.command(s.F)).norm(), 1e-3);  // the torques do differ
+  }
+}
+
+TEST(FrankaRobot, ResetPlacesTheTipWithTheToolVertical) {
+  FrankaRobot r;
+  const Eigen::Vector3d points[] = {{0.55, 0.2, 0.28}, {0.5, -0.3, 0.28}, {0.4, 0.0, 0.45}, {0.3, 0.15, 0.2},
+                                    {0.6, 0.0, 0.1}};
+  for (const auto& p : points) {
+    r.reset(p);
+    EXPECT_LT((r.tip().position - p).norm(), 1e-6) << p.transpose();
+    EXPECT_LT(r.tip().velocity.norm(), 1e-15);
+    EXPECT_LT(tilt(r), 1e-6) << "tool not vertical at " << p.transpose();
+    EXPECT_LT((r.state().tip_rotation - r.orientation_target()).norm(), 1e-6);
+    EXPECT_GT(r.margins().position, 0.0);
+    const Eigen::VectorXd q = r.q();
+    EXPECT_EQ(q.size(), 7);
+  }
+}
+
+TEST(FrankaRobot, UnreachablePointThrowsInputError) {
+  FrankaRobot r;
+  const Eigen::Vector3d far[] = {{1.5, 0.0, 0.5}, {0.0, 0.0, -0.9}, {0.3, 0.0, 1.4}};
+  for (const auto& p : far) {
+    try {
+      r.reset(p);
+      ADD_FAILURE() << "reset succeeded at " << p.transpose();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("unreachable start point"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(r.reset(Eigen::Vector3d(NAN, 0, 0)), InputError);
+}
+
+TEST(FrankaRobot, HoldsAndMovesTheTipUnderAPdForceWithTheToolVertical) {
+  FrankaRobot r;
+  const Eigen::Vector3d start(0.5, 0.1, 0.3), goal(0.45, 0.05, 0.35);
+  r.reset(start);
+  double worst_tilt = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::Vector3d target = k < 1000 ? start : goal;
+    const TipState& t = r.tip();
+    const Eigen::Vector3d F = 400.0 * (target - t.position) - 40.0 * t.velocity;
+    r.step(F, 1e-3);
+    if (k == 999) {
+      EXPECT_LT((r.tip().position - start).norm(), 1e-3);
+    }
+    worst_tilt = std::max(worst_tilt, tilt(r));
+  }
+  EXPECT_LT((r.tip().position - goal).norm(), 2e-3);
+  EXPECT_LT(worst_tilt, 0.02);
+  EXPECT_EQ(r.clamped_steps(), 0);
+  EXPECT_GT(r.margins().torque, 0.0);
+  std::printf("PD move: final error %.3e m, max tool tilt %.3e rad\n", (r.tip().position - goal).norm(), worst_tilt);
+}
+
+TEST(FrankaRobot, ClampsAndCountsExcessiveTorque) {
+  FrankaRobot r;
+  r.reset(Eigen::Vector3d(0.5, 0.0, 0.3));
+  r.step(Eigen::Vector3d(0, 0, 2000.0), 1e-3);
+  EXPECT_TRUE(r.last_step_clamped());
+  EXPECT_EQ(r.clamped_steps(), 1);
+  EXPECT_LT(r.margins().torque, 0.0);
+  const Eigen::VectorXd tau = r.tau();
+  for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(tau[i]), r.model().tau_max[i]);
+}
+
+TEST(FrankaRobot, DeterministicBitForBit) {
+  FrankaRobot a, b;
+  a.reset(Eigen::Vector3d(0.55, 0.2, 0.28));
+  b.reset(Eigen::Vector3d(0.55, 0.2, 0.28));
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d F(std::sin(0.01 * k), 2.0, -1.0);
+    a.step(F, 1e-3);
+    b.step(F, 1e-3);
+  }
+  EXPECT_EQ(a.q(), b.q());
+  EXPECT_EQ(a.dq(), b.dq());
+}
+
+TEST(FrankaRobot, RejectsBadArguments) {
+  FrankaRobot r;
+  EXPECT_THROW(r.step(Eigen::Vector3d(NAN, 0, 0), 1e-3), std::invalid_argument);
+  EXPECT_THROW(r.step(Eigen::Vector3d::Zero(), -1e-3), std::invalid_argument);
+  FrankaRobotOptions o;
+  o.orientation_damping = -1;
+  EXPECT_THROW(FrankaRobot bad(o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fg
