@@ -1,0 +1,102 @@
+#include "envelope/sample_surface.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+namespace fg {
+
+bool is_point_cloud_ply(const std::string& bytes) {
+  if (bytes.compare(0, 3, "ply") != 0) return false;
+  const std::size_t end = bytes.find("end_header");
+  if (end == std::string::npos) return false;  // let the mesh reader report it
+  std::istringstream header(bytes.substr(0, end));
+  std::string line;
+  while (std::getline(header, line)) {
+    std::istringstream ls(line);
+    std::string kw, name;
+    long long count = 0;
+    if (ls >> kw >> name >> count && kw == "element" && name == "face" && count > 0) return false;
+  }
+  return true;
+}
+
+namespace {
+
+void check_load(const MeshLoadOptions& load, const std::string& name) {
+  if (!std::isfinite(load.scale) || load.scale <= 0.0)
+    throw InputError(name + ": --scale: must be a positive finite number, got " + format_double(load.scale));
+  if (!load.transform.allFinite()) throw InputError(name + ": --transform: non-finite entry");
+}
+
+SurfaceSampleResult from_cloud(const std::string& bytes, const std::string& name,
+                               const SurfaceSampleOptions& opt) {
+  std::istringstream in(bytes);
+  PlyReadOptions ro;
+  ro.require_normals = false;
+  PointCloud src = read_ply(in, name, ro);
+  if (src.size() < 3) throw InputError(name + ": vertex: a point cloud needs at least 3 points, got " + std::to_string(src.size()));
+  SurfaceSampleResult res;
+  res.from_point_cloud = true;
+  const Eigen::Matrix3d rot = opt.load.transform.topLeftCorner<3, 3>();
+  const Eigen::Vector3d shift = opt.load.transform.topRightCorner<3, 1>();
+  PointCloud& out = res.cloud;
+  out.points.reserve(src.size());
+  for (const auto& p : src.points) out.points.push_back(rot * (opt.load.scale * p) + shift);
+  if (src.has_normals()) {
+    for (const auto& n : src.normals) out.normals.push_back((rot * n).normalized());
+    out.comments.push_back("fghocbf sampler given-normals seed " + std::to_string(opt.sample.seed));
+  } else {
+    try {
+      out.normals = estimate_normals(out.points, opt.normals).normals;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(name + ": " + std::string(e.what()).substr(std::string("estimate_normals: ").size()));
+    }
+    out.comments.push_back("fghocbf sampler estimated-normals seed " + std::to_string(opt.sample.seed));
+    out.comments.push_back("fghocbf knn " + std::to_string(opt.normals.knn));
+  }
+  if (src.has_labels()) out.labels = src.labels;
+  return res;
+}
+
+}  // namespace
+
+SurfaceSampleResult sample_surface(const std::string& path, const SurfaceSampleOptions& opt) {
+  const std::string name = display_name(path);
+  check_load(opt.load, name);
+  const std::string bytes = read_all(path);
+  if (bytes.empty()) throw InputError(name + ": empty file");
+  SurfaceSampleResult res;
+  if (is_point_cloud_ply(bytes)) {
+    res = from_cloud(bytes, name, opt);
+  } else {
+    const bool stdio = path.empty() || path == "-";
+    const TriangleMesh mesh = stdio ? load_mesh_from_memory(bytes, name, opt.load) : load_mesh(path, opt.load);
+    SampleResult s = sample_mesh(mesh, opt.sample);
+    res.cloud = std::move(s.cloud);
+    res.input_triangles = mesh.num_triangles();
+    res.cover_radius = s.cover_radius;
+    res.topology = s.topology;
+    res.triangles_flipped = s.triangles_flipped;
+    const MeshTopology& t = s.topology;
+    if (!t.closed() && t.inconsistent_edges > 0)
+      res.warnings.push_back(name + ": mesh is open (" + std::to_string(t.boundary_edges) +
+                             " boundary, " + std::to_string(t.nonmanifold_edges) +
+                             " non-manifold edges) and its winding is inconsistent on " +
+                             std::to_string(t.inconsistent_edges) +
+                             " edges: normals follow the file's winding");
+    else if (!t.closed())
+      res.warnings.push_back(name + ": mesh is open (" + std::to_string(t.boundary_edges) +
+                             " boundary, " + std::to_string(t.nonmanifold_edges) +
+                             " non-manifold edges): normals follow the file's winding");
+  }
+  res.cloud.comments.insert(res.cloud.comments.begin(),
+                            "fghocbf input triangles " + std::to_string(res.input_triangles));
+  return res;
+}
+
+}  // namespace fg
