@@ -1,0 +1,249 @@
+#include "envelope/verify_coverage.hpp"
+
+#include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include "envelope/ray_superellipsoid.hpp"
+
+namespace fg {
+namespace {
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+
+struct TriangleResult {
+  bool certified = false;
+  bool outside = false;  // some sample or edge point outside
+  bool edge_gap = false;
+  double area = 0.0;
+  std::size_t samples = 0, samples_inside = 0;
+  double max_outside = 0.0;
+  Eigen::Vector3d worst = Eigen::Vector3d::Zero();
+  int nearest = -1;
+};
+
+struct Box {
+  Eigen::Vector3d lo, hi;
+};
+
+std::size_t find(std::vector<std::size_t>& parent, std::size_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+}  // namespace
+
+double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipsoid>& envelope, int* nearest) {
+  double best = INFINITY;
+  int best_j = -1;
+  for (std::size_t j = 0; j < envelope.size(); ++j) {
+    const SuperEllipsoid& s = envelope[j];
+    if (s.sigma(p) <= 0.0) {
+      if (nearest) *nearest = int(j);
+      return 0.0;
+    }
+    Eigen::Vector3d dirs[2] = {-s.gradient(p), s.center - p};
+    for (auto& d : dirs) {
+      if (!(d.norm() > 0.0)) continue;
+      d.normalize();
+      const RayInterval r = intersect_ray_superellipsoid(s, p, d);
+      if (r.hit && r.t_enter >= 0.0 && r.t_enter < best) {
+        best = r.t_enter;
+        best_j = int(j);
+      }
+    }
+  }
+  if (nearest) *nearest = best_j;
+  return best;
+}
+
+CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                               const CoverageOptions& opt) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("verify_coverage: mesh has no triangles");
+  if (envelope.empty()) throw std::invalid_argument("verify_coverage: envelope has no super-ellipsoids");
+  Eigen::Vector3d mlo = Eigen::Vector3d::Constant(INFINITY), mhi = -mlo;
+  for (const auto& v : mesh.vertices) {
+    mlo = mlo.cwiseMin(v);
+    mhi = mhi.cwiseMax(v);
+  }
+  const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : (mhi - mlo).norm() / 2000.0;
+  std::vector<Box> boxes(envelope.size());
+  for (std::size_t j = 0; j < envelope.size(); ++j) {
+    envelope[j].aabb(boxes[j].lo, boxes[j].hi);
+    const double pad = 1e-9 * (1.0 + boxes[j].hi.cwiseAbs().maxCoeff());
+    boxes[j].lo.array() -= pad;
+    boxes[j].hi.array() += pad;
+  }
+
+  std::vector<TriangleResult> tr(mesh.triangles.size());
+  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
+    TriangleResult& R = tr[t];
+    const Eigen::Vector3d& A = mesh.vertices[std::size_t(mesh.triangles[t][0])];
+    const Eigen::Vector3d& B = mesh.vertices[std::size_t(mesh.triangles[t][1])];
+    const Eigen::Vector3d& C = mesh.vertices[std::size_t(mesh.triangles[t][2])];
+    R.area = 0.5 * (B - A).cross(C - A).norm();
+    const Eigen::Vector3d lo = A.cwiseMin(B).cwiseMin(C), hi = A.cwiseMax(B).cwiseMax(C);
+    std::vector<std::size_t> cand;
+    for (std::size_t j = 0; j < envelope.size(); ++j)
+      if ((boxes[j].lo.array() <= hi.array()).all() && (lo.array() <= boxes[j].hi.array()).all()) cand.push_back(j);
+    for (std::size_t j : cand) {
+      const double m = -opt.certify_margin;
+      if (envelope[j].sigma(A) <= m && envelope[j].sigma(B) <= m && envelope[j].sigma(C) <= m) {
+        R.certified = true;
+        return;
+      }
+    }
+    auto inside = [&](const Eigen::Vector3d& p) {
+      for (std::size_t j : cand)
+        if (envelope[j].sigma(p) <= 0.0) return true;
+      return false;
+    };
+    auto record_outside = [&](const Eigen::Vector3d& p) {
+      int nearest = -1;
+      const double d = outside_distance(p, envelope, &nearest);
+      R.outside = true;
+      if (d > R.max_outside || R.nearest < 0) {
+        R.max_outside = d;
+        R.worst = p;
+        R.nearest = nearest;
+      }
+    };
+    // Stratified samples: one uniform point in each of k^2 congruent sub-triangles.
+    const double longest = std::max({(B - A).norm(), (C - B).norm(), (A - C).norm()});
+    const int k = std::clamp(int(std::ceil(longest / spacing)), opt.min_subdivisions, opt.max_subdivisions);
+    std::mt19937_64 rng(splitmix(opt.seed ^ splitmix(std::uint64_t(t))));
+    const Eigen::Vector3d eu = (B - A) / k, ev = (C - A) / k;
+    auto grid = [&](int i, int j) -> Eigen::Vector3d { return A + i * eu + j * ev; };
+    auto sample = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+      const double s = std::sqrt(uniform01(rng)), r2 = uniform01(rng);
+      const Eigen::Vector3d x = (1 - s) * p + s * (1 - r2) * q + s * r2 * r;
+      ++R.samples;
+      if (inside(x))
+        ++R.samples_inside;
+      else
+        record_outside(x);
+    };
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        sample(grid(i, j), grid(i + 1, j), grid(i, j + 1));
+        if (i + j <= k - 2) sample(grid(i + 1, j), grid(i + 1, j + 1), grid(i, j + 1));
+      }
+    // Edges: the exact inside intervals of the candidates must cover [0, 1].
+    const Eigen::Vector3d* V[3] = {&A, &B, &C};
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector3d& a = *V[e];
+      const Eigen::Vector3d d = *V[(e + 1) % 3] - a;
+      const double len = d.norm();
+      if (!(len > 0)) continue;
+      std::vector<std::pair<double, double>> iv;
+      for (std::size_t j : cand) {
+        const RayInterval r = intersect_ray_superellipsoid(envelope[j], a, d);
+        if (r.hit && r.t_exit >= 0.0 && r.t_enter <= 1.0) iv.emplace_back(std::max(0.0, r.t_enter), std::min(1.0, r.t_exit));
+      }
+      std::sort(iv.begin(), iv.end());
+      double reach = 0.0, gap_len = 0.0, gap_mid = 0.0;
+      auto gap = [&](double from, double to) {
+        if ((to - from) * len > opt.gap_tolerance && to - from > gap_len) {
+          gap_len = to - from;
+          gap_mid = 0.5 * (from + to);
+        }
+      };
+      for (const auto& [s0, s1] : iv) {
+        if (s0 > reach) gap(reach, s0);
+        reach = std::max(reach, s1);
+      }
+      if (reach < 1.0) gap(reach, 1.0);
+      if (gap_len > 0.0) {
+        const Eigen::Vector3d p = a + gap_mid * d;
+        if (!inside(p)) {
+          R.edge_gap = true;
+          record_outside(p);
+        }
+      }
+    }
+  });
+
+  CoverageResult res;
+  res.triangles = mesh.triangles.size();
+  double certified = 0.0, covered = 0.0;
+  std::vector<std::size_t> uncovered;
+  for (std::size_t t = 0; t < tr.size(); ++t) {
+    const TriangleResult& R = tr[t];
+    res.total_area += R.area;
+    if (R.certified) {
+      ++res.certified_triangles;
+      certified += R.area;
+      covered += R.area;
+      continue;
+    }
+    ++res.sampled_triangles;
+    res.samples += R.samples;
+    res.samples_outside += R.samples - R.samples_inside;
+    if (R.edge_gap) ++res.edge_gaps;
+    covered += R.samples ? R.area * double(R.samples_inside) / double(R.samples) : R.area;
+    if (R.outside) {
+      uncovered.push_back(t);
+      if (R.max_outside > res.worst_outside || res.worst_superellipsoid < 0) {
+        res.worst_outside = R.max_outside;
+        res.worst_point = R.worst;
+        res.worst_superellipsoid = R.nearest;
+      }
+    }
+  }
+  res.uncovered_triangles = uncovered.size();
+  res.complete = uncovered.empty();
+  res.certified_fraction = res.total_area > 0 ? certified / res.total_area : 0.0;
+  res.covered_fraction = res.total_area > 0 ? covered / res.total_area : 0.0;
+  if (res.complete) res.covered_fraction = 1.0;
+
+  // Regions: uncovered triangles joined through shared vertices.
+  std::vector<std::size_t> parent(uncovered.size());
+  std::iota(parent.begin(), parent.end(), std::size_t(0));
+  std::map<int, std::size_t> owner;  // vertex -> first uncovered triangle (position in uncovered)
+  for (std::size_t i = 0; i < uncovered.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      auto [it, fresh] = owner.emplace(mesh.triangles[uncovered[i]][k], i);
+      if (!fresh) parent[find(parent, i)] = find(parent, it->second);
+    }
+  std::map<std::size_t, UncoveredRegion> regions;  // keyed by root: ordered
+  std::map<std::size_t, double> weight;
+  for (std::size_t i = 0; i < uncovered.size(); ++i) {
+    const std::size_t t = uncovered[i];
+    const TriangleResult& R = tr[t];
+    UncoveredRegion& g = regions[find(parent, i)];
+    if (g.triangles.size() < opt.max_region_triangles) g.triangles.push_back(t);
+    ++g.triangle_count;
+    const Eigen::Vector3d c = (mesh.vertices[std::size_t(mesh.triangles[t][0])] + mesh.vertices[std::size_t(mesh.triangles[t][1])] +
+                               mesh.vertices[std::size_t(mesh.triangles[t][2])]) / 3.0;
+    const double w = std::max(R.area, 1e-300);
+    g.centroid += w * c;
+    g.area_outside += R.samples ? R.area * double(R.samples - R.samples_inside) / double(R.samples) : 0.0;
+    g.worst_point = (R.max_outside > g.max_outside || g.triangle_count == 1) ? R.worst : g.worst_point;
+    g.max_outside = std::max(g.max_outside, R.max_outside);
+    weight[find(parent, i)] += w;
+  }
+  for (auto& [root, g] : regions) {
+    g.centroid /= weight[root];
+    res.regions.push_back(std::move(g));
+  }
+  res.region_count = res.regions.size();
+  std::stable_sort(res.regions.begin(), res.regions.end(),
+                   [](const UncoveredRegion& a, const UncoveredRegion& b) { return a.max_outside > b.max_outside; });
+  if (res.regions.size() > opt.max_regions) res.regions.resize(opt.max_regions);
+  return res;
+}
+
+}  // namespace fg
