@@ -14,7 +14,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
-#include "printable.hpp"
+#include "detail.hpp"
 
 namespace fg {
 namespace {
@@ -319,8 +319,7 @@ std::string envelope_text(const EnvelopeFile& env) {
 }  // namespace
 
 EnvelopeFile read_envelope(std::istream& in, const std::string& name) {
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(name + ": read error");
+  const std::string text = detail::read_stream(in, name);
   return read_envelope_text(text, name);
 }
 

@@ -22,20 +22,55 @@ static bool is_stdio(const std::string& path) { return path.empty() || path == "
 
 std::string display_name(const std::string& path) { return is_stdio(path) ? "<stdin>" : path; }
 
+// Reads the rest of f in blocks into a string that grows geometrically (an ostringstream fed
+// from rdbuf() copied its whole buffer again and again: seconds for a 50 MB cloud).
+static bool read_blocks(std::FILE* f, std::string& out) {
+  std::size_t used = out.size();
+  if (out.size() < (1u << 16)) out.resize(1u << 16);
+  while (true) {
+    if (used == out.size()) out.resize(out.size() * 2);
+    const std::size_t got = std::fread(out.data() + used, 1, out.size() - used, f);
+    used += got;
+    if (got == 0) break;
+  }
+  const bool ok = !std::ferror(f);
+  out.resize(used);
+  return ok;
+}
+
 std::string read_all(const std::string& path) {
+  std::string data;
   if (is_stdio(path)) {
-    std::ostringstream ss;
-    ss << std::cin.rdbuf();
-    return ss.str();
+    std::cout.flush();
+    if (!read_blocks(stdin, data)) throw InputError("<stdin>: read error: " + std::string(std::strerror(errno)));
+    return data;
   }
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path + ": cannot open: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return ss.str();
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  // A regular file is read in one go into a buffer of its size; the loop still catches growth.
+  const auto size = fs::file_size(path, ec);
+  std::size_t used = 0;
+  if (!ec && size > 0) {
+    data.resize(static_cast<std::size_t>(size));
+    used = std::fread(data.data(), 1, data.size(), f);
+    data.resize(used);
+  }
+  bool ok = !std::ferror(f);
+  if (ok) {
+    const int c = std::fgetc(f);  // more than stat said (growing file, /dev/stdin, a pipe)?
+    if (c != EOF) {
+      std::ungetc(c, f);
+      ok = read_blocks(f, data);
+    } else {
+      ok = !std::ferror(f);
+    }
+  }
+  const int err = errno;
+  std::fclose(f);
+  if (!ok) throw InputError(path + ": read error: " + std::strerror(err));
+  return data;
 }
 
 void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,

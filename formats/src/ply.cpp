@@ -19,7 +19,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
-#include "printable.hpp"
+#include "detail.hpp"
 
 namespace fg {
 namespace {
@@ -333,21 +333,21 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
 
   std::array<double, kNumSlots> v{};
   auto finish_vertex = [&](std::uint64_t idx) {
-    const std::string where = name + ": vertex " + std::to_string(idx) + ": ";
+    auto where = [&] { return name + ": vertex " + std::to_string(idx) + ": "; };
     for (int s = 0; s < kNumSlots; ++s) {
       if (!present[s] || s == kLabel) continue;
-      if (!std::isfinite(v[s])) throw InputError(where + kSlotNames[s] + " is not finite (" + fmt_num(v[s]) + ")");
+      if (!std::isfinite(v[s])) throw InputError(where() + kSlotNames[s] + " is not finite (" + fmt_num(v[s]) + ")");
     }
     cloud.points.emplace_back(v[kX], v[kY], v[kZ]);
     if (has_normals) {
       const Eigen::Vector3d nrm(v[kNX], v[kNY], v[kNZ]);
       const double len = nrm.norm();
-      if (!(std::abs(len - 1.0) <= 1e-4)) throw InputError(where + "normal has length " + fmt_num(len));
+      if (!(std::abs(len - 1.0) <= 1e-4)) throw InputError(where() + "normal has length " + fmt_num(len));
       cloud.normals.push_back(nrm);
     }
     if (has_labels) {
       if (v[kLabel] < -1 || v[kLabel] > std::numeric_limits<int>::max())
-        throw InputError(where + "label " + std::to_string(static_cast<long long>(v[kLabel])) +
+        throw InputError(where() + "label " + std::to_string(static_cast<long long>(v[kLabel])) +
                          " out of range (must be >= -1)");
       cloud.labels.push_back(static_cast<int>(v[kLabel]));
     }
@@ -372,9 +372,8 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
     for (const auto& e : h.elements) {
       const bool is_vertex = &e == vertex;
       for (std::uint64_t i = 0; i < e.count; ++i) {
-        const std::string where = name + ": " + e.name + " " + std::to_string(i) + ": ";
         auto tok = next_line();
-        if (!tok) throw InputError(where + "truncated body (file ends after " + std::to_string(i) + " of " +
+        if (!tok) throw InputError(name + ": " + e.name + " " + std::to_string(i) + ": truncated body (file ends after " + std::to_string(i) + " of " +
                                    std::to_string(e.count) + ")");
         std::size_t k = 0;
         auto bad = [&](const std::string& what) {
@@ -471,9 +470,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
 }
 
 PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt) {
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(name + ": read error");
-  return read_ply_data(data, name, opt);
+  return read_ply_data(detail::read_stream(in, name), name, opt);
 }
 
 PointCloud read_ply(const std::string& path, const PlyReadOptions& opt) {

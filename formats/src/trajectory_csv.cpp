@@ -12,7 +12,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
-#include "printable.hpp"
+#include "detail.hpp"
 
 namespace fg {
 
@@ -205,8 +205,7 @@ std::string csv_text(const Table& table) {
 }  // namespace
 
 Table read_csv(std::istream& in, const std::string& name, const std::vector<std::string>& required) {
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(name + ": read error");
+  const std::string text = detail::read_stream(in, name);
   return read_csv_text(text, name, required);
 }
 
