@@ -5,12 +5,14 @@
 // model (FrankaModel::friction) and, unlike tau, is re-evaluated inside the step.
 //
 // Integrator: classical fourth-order Runge-Kutta with `substeps` equal substeps.
-// Why: the arm is stiff only mildly (joint 7, 0.005 kg m^2, against friction slopes of about
-// 1.5 N m s/rad) and smooth within one ZOH period, so a fourth-order method at 1 ms is accurate
-// to about 1e-9 relative energy per 2 s on the unforced arm (franka_integrate_test), while a
-// semi-implicit (symplectic) Euler step keeps energy bounded but only to O(dt), about 1e-3 at
-// 1 ms with gravity swinging the arm. Each RK4 stage costs one CRBA mass matrix, one RNE pass
-// and a 7x7 Cholesky solve.
+// Why (measured on the unforced, frictionless arm falling from q_ready and from a bent pose for
+// 2 s, energy error relative to the peak kinetic energy of about 75-80 J):
+//   RK4 at 1 ms:               5e-8 and 3e-7   (franka_integrate_test)
+//   explicit midpoint at 1 ms: 6e-4 and 7e-4   (two stages fewer, but at the edge of a 1e-3 budget)
+//   semi-implicit Euler, 1 ms: 7e-2 and 3e-1   (not symplectic here: M depends on q, so the
+//                              Hamiltonian is not separable in (q, dq))
+// RK4 costs 4 stages per millisecond, each one CRBA mass matrix, one RNE pass and a 7x7
+// Cholesky solve; the first stage reuses the model update of the current state (ddq0).
 #pragma once
 #include "safety/franka_model.hpp"
 #include "safety/franka_state.hpp"
