@@ -159,6 +159,37 @@ TEST(FrankaRobot, HoldsAndMovesTheTipUnderAPdForceWithTheToolVertical) {
   std::printf("PD move: final error %.3e m, max tool tilt %.3e rad\n", (r.tip().position - goal).norm(), worst_tilt);
 }
 
+TEST(FrankaRobot, TracksThePapersReferenceSpanWithinLimits) {
+  // The span of the paper's simulation 2 ([0.55, 0.2, 0.28] -> [0.5, -0.3, 0.28] m) in 5 s with
+  // a smoothstep profile, under a PD force: small error, tool vertical, no limit touched.
+  FrankaRobot r;
+  const Eigen::Vector3d a(0.55, 0.2, 0.28), b(0.5, -0.3, 0.28);
+  r.reset(a);
+  const double T = 5.0;
+  double max_err = 0.0, max_tilt = 0.0, min_pos = INFINITY, min_vel = INFINITY, min_tau = INFINITY;
+  for (int k = 0; k < 6000; ++k) {
+    const double t = k * 1e-3, u = std::min(1.0, t / T);
+    const Eigen::Vector3d xr = a + u * u * (3 - 2 * u) * (b - a);
+    const Eigen::Vector3d vr = (t < T ? 6 * u * (1 - u) / T : 0.0) * (b - a);
+    const TipState& ts = r.tip();
+    r.step(400.0 * (xr - ts.position) + 40.0 * (vr - ts.velocity), 1e-3);
+    max_err = std::max(max_err, (r.tip().position - xr).norm());
+    max_tilt = std::max(max_tilt, tilt(r));
+    const FrankaLimitMargins m = r.margins();
+    min_pos = std::min(min_pos, m.position);
+    min_vel = std::min(min_vel, m.velocity);
+    min_tau = std::min(min_tau, m.torque);
+  }
+  std::printf("paper span: max error %.3e m, max tilt %.3e rad, margins q %.3f rad, dq %.3f rad/s, tau %.2f N m\n",
+              max_err, max_tilt, min_pos, min_vel, min_tau);
+  EXPECT_LT(max_err, 0.01);
+  EXPECT_LT(max_tilt, 0.01);
+  EXPECT_GT(min_pos, 0.1);
+  EXPECT_GT(min_vel, 0.5);
+  EXPECT_GT(min_tau, 1.0);
+  EXPECT_EQ(r.clamped_steps(), 0);
+}
+
 TEST(FrankaRobot, ClampsAndCountsExcessiveTorque) {
   FrankaRobot r;
   r.reset(Eigen::Vector3d(0.5, 0.0, 0.3));
