@@ -222,3 +222,15 @@ TEST(WriteAtomic, StdoutOnlyOnSuccess) {
   fg::write_atomic("-", [](std::ostream& o) { o << "whole\n"; });
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "whole\n");
 }
+
+TEST(ReadAll, DashIsStdin) {
+  TempDir dir("stdin");
+  std::string bytes(300000, 'a');
+  bytes[1] = '\0';
+  bytes.back() = '\xfe';
+  spit(dir.path / "in.bin", bytes);
+  ASSERT_NE(std::freopen((dir.path / "in.bin").c_str(), "rb", stdin), nullptr);
+  EXPECT_EQ(fg::read_all("-"), bytes);
+  ASSERT_NE(std::freopen((dir.path / "in.bin").c_str(), "rb", stdin), nullptr);
+  EXPECT_EQ(fg::read_all(""), bytes);
+}

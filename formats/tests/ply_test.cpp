@@ -511,3 +511,18 @@ TEST(PlyMalformed, AsciiBadValues) {
   EXPECT_EQ(error_of(h + "0 0 0 0 0 1 256\n"), "x.ply: line 12: vertex 0: property label: not a valid uchar '256'");
   EXPECT_EQ(error_of(h + "0 0 0 0 0 1 1.5\n"), "x.ply: line 12: vertex 0: property label: not a valid uchar '1.5'");
 }
+
+TEST(Ply, DashIsStdout) {
+  const PointCloud c = random_cloud(20, 9, true, false);
+  testing::internal::CaptureStdout();
+  fg::write_ply("-", c, {PlyEncoding::ascii, PlyScalar::float64});
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(out.rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  EXPECT_EQ(read_str(out).points, c.points);
+  // A writer that throws prints nothing.
+  PointCloud bad = c;
+  bad.labels = {1};
+  testing::internal::CaptureStdout();
+  EXPECT_THROW(fg::write_ply("-", bad), std::invalid_argument);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+}
