@@ -74,8 +74,12 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
       const bool robot_outside = J.sigma(p) > 0.0;
       if (!robot_outside) tr.robot_inside = true;
       const bool left = tr.robot_inside && robot_outside;
-      const bool never = !tr.robot_inside && ref_outside && t > ev.t1;
-      if (left || never || t - ev.t1 >= opt_.max_a_duration) {
+      // A robot lagging the reference may pass the rim without ever entering J: count that too.
+      const Eigen::Vector3d ql = J.local(p);
+      const int nrm = J.shortest_axis();
+      const bool past_rim = robot_outside && ev.sign * ql[ev.axis] >= J.semi_axes[ev.axis] &&
+                            std::abs(ql[nrm]) <= J.semi_axes[nrm];
+      if (left || past_rim || t - ev.t1 >= opt_.max_a_duration) {
         ev.t2 = t;
         ev.p2 = p;
         const double vn = v_ref.norm();

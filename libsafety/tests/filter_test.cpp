@@ -187,10 +187,67 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
       double dev = 0;
       for (const auto& s : r.samples) dev = std::max(dev, (s.p - s.p_ref).norm());
       EXPECT_GT(dev, 0.005);
+      // Classical HOCBF stalls in front of the plate (deadlock on a head-on approach);
+      // FG-HOCBF is guided around it (eq. 18 picks +X~: p1 is on the +x side) and ends behind.
+      const double zend = env[0].local(r.samples.back().p).z();
+      if (method == fg::FilterMethod::hocbf) {
+        EXPECT_GT(zend, 0.0);
+        EXPECT_TRUE(r.events.empty());
+      } else if (form == fg::BarrierForm::sigma) {  // radial form: still stalls here (see report)
+        EXPECT_LT(zend, 0.0);
+        ASSERT_EQ(r.events.size(), 1u);
+        EXPECT_TRUE(r.events[0].guided);
+        EXPECT_EQ(r.events[0].axis, 0);
+        EXPECT_EQ(r.events[0].sign, 1.0);
+        EXPECT_GT(r.events[0].t2, r.events[0].t1);
+      }
       std::printf("form %d method %s: min sigma %.3g between %.3g detour %.4f m, events %zu\n",
                   static_cast<int>(form), fg::to_string(method), hmin, hb, dev, r.events.size());
     }
   }
+}
+
+TEST(Guidance, DirectionOfEq18ByHand) {
+  fg::SuperEllipsoid J;  // axis-aligned judgment set, normal = z (shortest)
+  J.semi_axes = Eigen::Vector3d(0.1, 0.05, 0.01);
+  fg::GuidanceEvent ev;
+  // p1 - p0 = (0.02, -0.02, 0.01), v1 = (1, 3, -10): L_x = .5*.02/.1 + .5*1/4 = 0.225,
+  // L_y = .5*.02/.05 + .5*3/4 = 0.575 -> axis y, sign of -0.02 -> -Y~.
+  fg::guidance_direction(J, Eigen::Vector3d(0.02, -0.02, 0.01), Eigen::Vector3d(1, 3, -10), 0.5, ev);
+  EXPECT_NEAR(ev.L[0], 0.225, 1e-15);
+  EXPECT_NEAR(ev.L[1], 0.575, 1e-15);
+  EXPECT_EQ(ev.L[2], 0.0);
+  EXPECT_EQ(ev.axis, 1);
+  EXPECT_EQ(ev.sign, -1.0);
+  EXPECT_LE((ev.direction_a - Eigen::Vector3d(0, -1, 0)).norm(), 1e-15);
+  // beta = 1: position only -> x (0.2) vs y (0.4): still y; beta = 0: velocity only -> y.
+  fg::guidance_direction(J, Eigen::Vector3d(0.05, 0.0, 0.01), Eigen::Vector3d(1, 0, -10), 1.0, ev);
+  EXPECT_EQ(ev.axis, 0);
+  EXPECT_EQ(ev.sign, 1.0);
+}
+
+TEST(Guidance, SigmoidForceAndOncePerSuperellipsoid) {
+  fg::SuperEllipsoid se;
+  se.semi_axes = Eigen::Vector3d(0.1, 0.05, 0.01);
+  fg::GuidanceOptions o;
+  fg::ForceGuidance g({se}, o);
+  // Reference along -z through the set; the "robot" stays far away (never enters J).
+  const Eigen::Vector3d far(1, 1, 1), v(0, 0, -0.1);
+  Eigen::Vector3d F;
+  double t = 0;
+  for (; t < 1.0; t += 1e-3) {
+    F = g.update(t, Eigen::Vector3d(0.01, 0.0, 0.05 - 0.1 * t), v, far);
+    if (!g.events().empty()) break;
+  }
+  ASSERT_EQ(g.events().size(), 1u);
+  const double t1 = g.events()[0].t1;
+  EXPECT_NEAR(g.events()[0].theta_deg, 180.0, 1e-9);
+  EXPECT_EQ(F.norm(), 0.0);  // eq. 19 at t = 0
+  F = g.update(t1 + 0.1, Eigen::Vector3d(0.01, 0.0, 0.0), v, far);
+  EXPECT_NEAR(F.x(), o.eta_a * (2.0 / (1.0 + std::exp(-o.tau * 0.1)) - 1.0), 1e-12);
+  // Re-entering later does not create a second event (Remark 3).
+  for (double s = 0; s < 5; s += 0.01) g.update(t1 + 0.2 + s, Eigen::Vector3d(0.01, 0, std::cos(s)), v, far);
+  EXPECT_EQ(g.events().size(), 1u);
 }
 
 TEST(Filter, RejectsBadReferences) {

@@ -13,8 +13,11 @@
 //   (p1 - p0).R_i (towards the nearer rim; the sign of v1_i if that is 0, + if both are 0).
 // - F_a = eta_a (2 / (1 + exp(-tau t)) - 1) along that direction (eq. 19), t = time since p1;
 //   active from p1 until the robot, having been inside J_i, is outside it again (p2,
-//   sigma_Ji(p_robot) > 0), or until the reference has left J_i with the robot never inside,
-//   or after max_a_duration. Generated once per super-ellipsoid (Remark 3).
+//   sigma_Ji(p_robot) > 0), or is beside J_i beyond its rim along the chosen direction
+//   (sign * q_axis >= eta_axis and |q_normal| <= eta_normal, q = local coordinates in J_i: a
+//   robot lagging the reference may bypass J_i without ever entering it), or after
+//   max_a_duration. Generated once per super-ellipsoid
+//   (Remark 3).
 // - F_b = eta_b (2 / (1 + exp(-tau t)) - 1) along the unit reference velocity at p2, t = time
 //   since p2, for exactly b_duration (1 s, Remark 3).
 // The returned force (N, base frame) is the sum over super-ellipsoids; the filter adds it to F_no.
@@ -32,11 +35,11 @@ struct GuidanceOptions {
   double theta_low = 70.0;      // degrees: no guidance for theta in (theta_low, theta_high)
   double theta_high = 110.0;
   double beta = 0.5;            // eq. 18 weighting, in [0, 1]
-  double eta_a = 15.0;          // N, bound of F_a (eq. 19)
-  double eta_b = 15.0;          // N, bound of F_b
-  double tau = 10.0;            // 1/s, growth rate (eq. 19)
+  double eta_a = 40.0;          // N, bound of F_a (eq. 19)
+  double eta_b = 40.0;          // N, bound of F_b
+  double tau = 20.0;            // 1/s, growth rate (eq. 19)
   double b_duration = 1.0;      // s (Remark 3)
-  double max_a_duration = 5.0;  // s, safety stop for F_a
+  double max_a_duration = 2.0;  // s, safety stop for F_a
 };
 
 // One guidance decision (a record per super-ellipsoid whose judgment set the reference met).
