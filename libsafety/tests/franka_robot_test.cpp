@@ -135,6 +135,17 @@ TEST(FrankaRobot, UnreachablePointThrowsInputError) {
     }
   }
   EXPECT_THROW(r.reset(Eigen::Vector3d(NAN, 0, 0)), InputError);
+  // Close to the base: a tool-vertical solution exists but breaks a joint limit.
+  const FrankaIkResult ik = solve_franka_ik(r.model(), Eigen::Vector3d(0.2, 0.0, 0.1));
+  EXPECT_EQ(ik.status, FrankaIkResult::Status::joint_limits);
+  EXPECT_LT(ik.position_error, 1e-9);
+  EXPECT_TRUE(((ik.q - r.model().q_min).array() < 0).any() || ((r.model().q_max - ik.q).array() < 0).any());
+  try {
+    r.reset(Eigen::Vector3d(0.2, 0.0, 0.1));
+    ADD_FAILURE() << "reset succeeded near the base";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint limit"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FrankaRobot, HoldsAndMovesTheTipUnderAPdForceWithTheToolVertical) {
