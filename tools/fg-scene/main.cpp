@@ -1,0 +1,71 @@
+// fg-scene: parametric NACA 4-digit blade or cascade, watertight, in the Franka base frame.
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "envelope/blade_scene.hpp"
+#include "envelope/mesh.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+namespace {
+double rad(double deg) { return deg * std::numbers::pi / 180.0; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-scene: a parametric NACA 4-digit blade, or a cascade of N blades, as a closed "
+               "outward-oriented mesh in the Franka base frame (span along z, chord along x, "
+               "cascade along y before --rpy). Angles in degrees, lengths in metres.",
+               "fg-scene"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  fg::BladeSceneOptions opt;
+  fg::BladeOptions& b = opt.blade;
+  std::string output = "-", format, naca;
+  double twist_hub = 0, twist_tip = 0, lean = 0, sweep = 0;
+  std::vector<double> position, rpy;
+  app.add_option("-o,--output", output, "Output mesh (.stl .obj .ply .glb; default STL on stdout)");
+  app.add_option("--format", format, "assimp export id: stlb, stl, obj, plyb, ply, glb2");
+  app.add_option("--naca", naca, "NACA 4-digit code, e.g. 2410 (sets camber, position, thickness)");
+  app.add_option("--chord", b.chord, "Chord at the hub (m)")->capture_default_str();
+  app.add_option("--chord-tip", b.chord_tip, "Chord at the tip (m); default: no taper");
+  app.add_option("--span", b.span, "Span (m)")->capture_default_str();
+  app.add_option("--camber", b.camber, "Max camber, fraction of chord")->capture_default_str();
+  app.add_option("--camber-pos", b.camber_pos, "Position of max camber, fraction of chord")->capture_default_str();
+  app.add_option("--thickness", b.thickness, "Max thickness, fraction of chord")->capture_default_str();
+  app.add_option("--twist-hub", twist_hub, "Section angle at the hub (deg)");
+  app.add_option("--twist-tip", twist_tip, "Section angle at the tip (deg)");
+  app.add_option("--lean", lean, "Stacking line tilt towards +y (deg)");
+  app.add_option("--sweep", sweep, "Stacking line tilt towards +x (deg)");
+  app.add_option("--stack", b.stack, "Chordwise fraction of the twist axis")->capture_default_str();
+  app.add_option("--chord-points", b.chord_points, "Intervals per side of a section")->capture_default_str();
+  app.add_option("--span-stations", b.span_stations, "Intervals along the span")->capture_default_str();
+  app.add_option("--cascade", opt.count, "Number of blades")->capture_default_str();
+  app.add_option("--pitch", opt.pitch, "Distance between stacking axes (m)")->capture_default_str();
+  app.add_option("--gaps", opt.gaps, "Individual pitches, N-1 values (e.g. 0.2,0.1)")->delimiter(',');
+  app.add_option("--position", position, "Hub stacking point of blade 0 (x,y,z m)")->delimiter(',')->expected(3);
+  app.add_option("--rpy", rpy, "Scene orientation roll,pitch,yaw (deg, Rz*Ry*Rx)")->delimiter(',')->expected(3);
+
+  return fg::cli::run(app, argc, argv, [&] {
+    if (!naca.empty()) {
+      if (naca.size() != 4 || naca.find_first_not_of("0123456789") != std::string::npos)
+        throw fg::InputError("--naca: expected 4 digits, got '" + naca + "'");
+      b.camber = (naca[0] - '0') / 100.0;
+      b.camber_pos = (naca[1] - '0') / 10.0;
+      b.thickness = std::stoi(naca.substr(2)) / 100.0;
+    }
+    b.twist_hub = rad(twist_hub);
+    b.twist_tip = rad(twist_tip);
+    b.lean = rad(lean);
+    b.sweep = rad(sweep);
+    if (!position.empty()) opt.position = {position[0], position[1], position[2]};
+    if (!rpy.empty()) opt.rpy = {rad(rpy[0]), rad(rpy[1]), rad(rpy[2])};
+    const fg::TriangleMesh mesh = fg::make_blade_scene(opt);
+    if (format.empty() && (output.empty() || output == "-")) format = "stlb";
+    fg::cli::debug(std::to_string(mesh.num_triangles()) + " triangles, volume " +
+                   fg::format_double(fg::signed_volume(mesh)) + " m^3");
+    fg::save_mesh(mesh, output, format);
+  });
+}
