@@ -1,0 +1,131 @@
+// fg-plot: PNG pictures of envelopes, trajectories (Fig. 7) and envelope sweeps (Fig. 6).
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "envelope/mesh.hpp"
+#include "envelope/plot_envelope.hpp"
+#include "envelope/plot_sweep.hpp"
+#include "envelope/plot_trajectories.hpp"
+#include "envelope/superellipsoid.hpp"
+#include "formats/envelope_json.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+#include "formats/ply.hpp"
+#include "formats/trajectory_csv.hpp"
+
+namespace {
+
+std::vector<fg::SuperEllipsoid> load_envelope(const std::string& path) {
+  std::vector<fg::SuperEllipsoid> out;
+  if (path.empty()) return out;
+  for (const fg::EnvelopeRecord& r : fg::read_envelope(path).superellipsoids) out.push_back(fg::SuperEllipsoid::from_record(r));
+  return out;
+}
+
+// "--safe NAME=FILE" (or just FILE: the name is the file's stem).
+void split_safe(const std::string& spec, std::string& name, std::string& file) {
+  const auto eq = spec.find('=');
+  file = eq == std::string::npos ? spec : spec.substr(eq + 1);
+  if (eq != std::string::npos) {
+    name = spec.substr(0, eq);
+  } else {
+    const auto slash = file.find_last_of('/');
+    name = file.substr(slash == std::string::npos ? 0 : slash + 1);
+    name = name.substr(0, name.find_last_of('.'));
+  }
+  if (name.empty() || file.empty()) throw fg::InputError("--safe: expected NAME=FILE, got '" + spec + "'");
+}
+
+void write_png(const std::string& out, const fg::Image& img, const std::vector<std::string>& inputs) {
+  const std::string png = fg::encode_png(img);
+  fg::write_atomic(out, [&](std::ostream& o) { o.write(png.data(), static_cast<std::streamsize>(png.size())); },
+                   inputs);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-plot: PNG pictures of envelopes, trajectories and envelope sweeps", "fg-plot"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  app.require_subcommand(1);
+  app.fallthrough();  // -q, --seed, ... also after the subcommand
+  std::string out = "-", cloud_path, env_path, mesh_path, ref_path, table_path, only_mesh, title;
+  std::vector<std::string> safe_specs;
+  double scale = 1.0;
+  int width = 0, height = 0;
+  auto size_opts = [&](CLI::App* s) {
+    s->add_option("-o,--output", out, "Output PNG (default stdout)");
+    s->add_option("--width", width, "Picture width in pixels");
+    s->add_option("--height", height, "Picture height in pixels");
+    s->add_option("--title", title, "Picture title");
+  };
+  CLI::App* env = app.add_subcommand("envelope", "Clustered cloud and super-ellipsoid outlines: XY, XZ, YZ, oblique");
+  env->add_option("--cloud", cloud_path, "Clustered PLY cloud (label property optional)")->required();
+  env->add_option("--envelope", env_path, "Envelope JSON");
+  env->add_option("--mesh", mesh_path, "Blade mesh drawn underneath");
+  env->add_option("--scale", scale, "Mesh scale (e.g. 0.001 for millimetres)");
+  size_opts(env);
+  CLI::App* tra = app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
+  tra->add_option("--envelope", env_path, "Envelope JSON (obstacle outlines)");
+  tra->add_option("--ref", ref_path, "Reference trajectory CSV (t,x,y,z)")->required();
+  tra->add_option("--safe", safe_specs, "NAME=FILE safe trajectory CSV, repeatable")->required();
+  size_opts(tra);
+  CLI::App* swp = app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
+  swp->add_option("--table", table_path, "Envelope table CSV (mesh,method,k,total_volume,...)")->required();
+  swp->add_option("--mesh", only_mesh, "Only this mesh (default: one panel per mesh)");
+  size_opts(swp);
+
+  return fg::cli::run(app, argc, argv, [&] {
+    if (width < 0 || height < 0) throw fg::InputError("--width/--height: must be positive");
+    std::vector<std::string> inputs;
+    fg::Image img;
+    if (*env) {
+      fg::PlyReadOptions ro;
+      ro.require_normals = false;
+      const fg::PointCloud cloud = fg::read_ply(cloud_path, ro);
+      const std::vector<fg::SuperEllipsoid> ses = load_envelope(env_path);
+      fg::TriangleMesh mesh;
+      if (!mesh_path.empty()) {
+        fg::MeshLoadOptions mo;
+        mo.scale = scale;
+        mesh = fg::load_mesh(mesh_path, mo);
+      }
+      fg::PlotEnvelopeOptions opt;
+      if (width) opt.width = width;
+      if (height) opt.height = height;
+      if (!title.empty()) opt.title = title;
+      img = fg::plot_envelope(cloud, ses, mesh_path.empty() ? nullptr : &mesh, opt).image;
+      inputs = {cloud_path, env_path, mesh_path};
+    } else if (*tra) {
+      const fg::Reference ref = fg::read_reference(ref_path);
+      std::vector<fg::TrajectorySeries> safe;
+      inputs = {ref_path, env_path};
+      for (const std::string& spec : safe_specs) {
+        std::string name, file;
+        split_safe(spec, name, file);
+        safe.push_back(fg::series_from_table(fg::read_csv(file, {"t", "x", "y", "z"}), name, ref, fg::display_name(file)));
+        inputs.push_back(file);
+      }
+      fg::PlotTrajectoriesOptions opt;
+      if (width) opt.width = width;
+      if (height) opt.height = height;
+      if (!title.empty()) opt.title = title;
+      const fg::TrajectoryFigure fig = fg::plot_trajectories(load_envelope(env_path), ref, safe, opt);
+      for (std::size_t i = 0; i < safe.size(); ++i)
+        fg::cli::info(safe[i].name + ": detour length " + fg::format_double(fig.detour[i]) + " m");
+      img = fig.image;
+    } else if (*swp) {
+      fg::PlotSweepOptions opt;
+      opt.mesh = only_mesh;
+      if (width) opt.width = width;
+      if (height) opt.height = height;
+      if (!title.empty()) opt.title = title;
+      img = fg::plot_sweep(fg::read_sweep_table(table_path), opt).image;
+      inputs = {table_path};
+    }
+    std::erase_if(inputs, [](const std::string& s) { return s.empty() || s == "-"; });
+    write_png(out, img, inputs);
+  });
+}
