@@ -2,7 +2,7 @@
 //   FrankaStateUpdate: FK, 6x7 J, dJ dq, M, C dq, g (update_franka_state, full)
 //   FrankaModelUpdate: the above + controller terms, B = J_p M^-1 J_p^T and drift
 //                      (FrankaRobot::set_state; includes one extra FK + J)
-//   FrankaForwardDynamics: one RK4 stage (RNE bias + CRBA mass matrix + Cholesky solve)
+//   FrankaForwardDynamics: one RK4 stage (articulated-body algorithm)
 //   FrankaRobotStep: a whole step(F, 1 ms): torque map, RK4 (3 new stages), model update
 // Run: build-robot/bin/franka_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>

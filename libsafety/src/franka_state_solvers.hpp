@@ -12,6 +12,7 @@
 #include <kdl/jntarray.hpp>
 #include <kdl/jntarrayvel.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
+#include <vector>
 
 #include "safety/franka_state.hpp"
 
@@ -33,6 +34,16 @@ struct FrankaState::Solvers {
   KDL::Frame frame;
   KDL::Twist twist;
   Eigen::LLT<Matrix7d> llt;
+
+  // Articulated-body forward dynamics (franka_forward_dynamics): per moving body, its spatial
+  // inertia about its own frame origin (fixed child segments merged in) and its joint axis,
+  // angular-first spatial vectors, in the body's (segment tip) frame.
+  using Matrix6d = Eigen::Matrix<double, 6, 6>;
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  std::vector<const KDL::Segment*> moving;  // the 7 joint segments, base to tip
+  std::vector<Matrix6d> body_inertia;
+  std::vector<Vector6d> joint_axis;
+  Vector6d base_acceleration;  // -gravity (the base accelerates upward)
 };
 
 }  // namespace fg

@@ -2,6 +2,7 @@
 // differences and an independent RNE computation of M.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
@@ -188,6 +189,22 @@ TEST(FrankaModel, MassMatrixSymmetricPositiveDefiniteAndEqualsRneColumns) {
     }
   }
   EXPECT_LT(worst, 1e-12);
+}
+
+TEST(FrankaModel, ArticulatedBodyForwardDynamicsMatchesMassMatrixSolve) {
+  // Oracle: M^-1 (tau - C dq - g) with M, C dq, g from KDL's ChainDynParam.
+  const FrankaModel m = make_franka_model();
+  FrankaState s(m), scratch(m);
+  std::mt19937 rng(4);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector7d q = random_q(m, rng), dq = random_dq(rng, 2.0), tau = random_dq(rng, 10.0);
+    update_franka_state(m, q, dq, s);
+    const Vector7d ref = s.M.llt().solve(tau - s.Cdq - s.g);
+    const Vector7d aba = franka_forward_dynamics(m, q, dq, tau, scratch);
+    worst = std::max(worst, (aba - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff()));
+  }
+  EXPECT_LT(worst, 1e-10);
 }
 
 TEST(FrankaModel, FrictionOpposesMotionAndVanishesAtRest) {

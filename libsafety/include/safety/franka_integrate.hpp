@@ -11,8 +11,8 @@
 //   explicit midpoint at 1 ms: 6e-4 and 7e-4   (two stages fewer, but at the edge of a 1e-3 budget)
 //   semi-implicit Euler, 1 ms: 7e-2 and 3e-1   (not symplectic here: M depends on q, so the
 //                              Hamiltonian is not separable in (q, dq))
-// RK4 costs 4 stages per millisecond, each one CRBA mass matrix, one RNE pass and a 7x7
-// Cholesky solve; the first stage reuses the model update of the current state (ddq0).
+// RK4 costs 4 stages per millisecond, each one articulated-body forward-dynamics pass
+// (franka_forward_dynamics); the first stage reuses the model update of the current state (ddq0).
 #pragma once
 #include "safety/franka_model.hpp"
 #include "safety/franka_state.hpp"

@@ -44,8 +44,9 @@ void update_franka_state(const FrankaModel& model, const Vector7d& q, const Vect
                          FrankaState& s, FrankaUpdate what = FrankaUpdate::full);
 
 // Forward dynamics for the simulator: joint acceleration M(q)^-1 (tau - C(q,dq) dq - g(q))
-// by one recursive Newton-Euler pass and the mass matrix. Uses s's solvers as scratch; does
-// not change s's published quantities.
+// (rad/s^2; tau in N m), by Featherstone's articulated-body algorithm on the same chain (O(n),
+// about half the cost of RNE + mass matrix + Cholesky). Uses s only for its constant data;
+// does not change s's published quantities.
 Vector7d franka_forward_dynamics(const FrankaModel& model, const Vector7d& q, const Vector7d& dq,
                                  const Vector7d& tau, FrankaState& s);
 
