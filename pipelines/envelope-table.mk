@@ -9,8 +9,8 @@ TABLE_METHODS ?= sphere mvse paper optimal
 # search alpha with the objective of the fit that follows.
 cluster_args_sphere  = --alpha 0
 cluster_args_mvse    = --alpha 0
-cluster_args_paper   = --alpha search --fit-method paper
-cluster_args_optimal = --alpha search --fit-method optimal
+cluster_args_paper   = --alpha search --method paper
+cluster_args_optimal = --alpha search --method optimal
 
 define table_run
 $(OUT)/table/$(1)/$(2)-k$(3).json: $(OUT)/blades/$(1)/cloud.ply $(FG_CLUSTER) $(FG_FIT)

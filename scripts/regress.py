@@ -48,7 +48,7 @@ def measure(case, bindir, inflate, tmp):
     env = os.path.join(tmp, 'env.json')
     report = os.path.join(tmp, 'verify.json')
     chain = ('set -o pipefail; {b}/fg-sample {m} --seed 1 -q | {b}/fg-cluster -k {k} --alpha search '
-             '--fit-method {meth} --seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
+             '--method {meth} --seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
                  b=bindir, m=mesh, k=k, meth=method, e=env)
     reference = '{b}/fg-sample {m} --points 300000 --seed 1 -q'.format(b=bindir, m=mesh)
     chain_t, ref_t = [], []

@@ -1,0 +1,54 @@
+# The paper's simulation 2 (section V.B, Fig. 7), rebuilt: three identical small-curvature
+# surfaces (NACA 2403 plates, chord 0.16 m, span 0.12 m, normals along y) 0.2 m and 0.1 m apart,
+# each enveloped by two super-ellipsoids through the envelope chain; a reference from
+# [0.55, 0.2, 0.28] to [0.5, -0.3, 0.28] m spliced smoothly from five straight segments that runs
+# into the surfaces roughly along their normals; FG-HOCBF, HOCBF and APF on the simulated Franka.
+FILTER_DIR := $(OUT)/filter
+FILTER_METHODS ?= fg-hocbf hocbf apf
+FILTER_ROBOT ?= franka
+SCENE_ARGS ?= --naca 2403 --chord 0.16 --span 0.12 --cascade 3 --gaps 0.2,0.1 --position 0.52,-0.18,0.22
+REF_WAYPOINTS ?= 0.55,0.2,0.28;0.57,0.07,0.28;0.48,-0.08,0.28;0.47,-0.24,0.28;0.5,-0.27,0.28;0.5,-0.3,0.28
+# APF gives no guarantee: its run is written even when it enters an envelope.
+filter_args_apf = --allow-unsafe
+
+$(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk
+	@mkdir -p $(@D)
+	$(FG_SCENE) $(SCENE_ARGS) -q -o $@
+
+$(FILTER_DIR)/cloud.ply: $(FILTER_DIR)/scene.stl $(FG_SAMPLE)
+	$(FG_SAMPLE) $< --seed $(SEED) -q -o $@
+
+$(FILTER_DIR)/clustered.ply: $(FILTER_DIR)/cloud.ply $(FG_CLUSTER)
+	$(FG_CLUSTER) $< -k 6 --alpha search --seed $(SEED) -q -o $@
+
+$(FILTER_DIR)/envelope.json: $(FILTER_DIR)/clustered.ply $(FG_FIT)
+	$(FG_FIT) $< -q -o $@
+
+$(FILTER_DIR)/verify.json: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/scene.stl $(FG_VERIFY)
+	$(FG_VERIFY) --mesh $(FILTER_DIR)/scene.stl --envelope $< --seed $(SEED) -q -r $@ --require-coverage 1.0
+
+$(FILTER_DIR)/reference.csv: scripts/make_reference.py pipelines/filter-table.mk
+	@mkdir -p $(@D)
+	$(PY) scripts/make_reference.py --waypoints "$(REF_WAYPOINTS)" --duration 10 --rate 1000 -o $@
+
+$(FILTER_DIR)/safe-%.csv: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/reference.csv $(FG_FILTER)
+	$(FG_FILTER) --envelope $< --method $* --robot $(FILTER_ROBOT) $(filter_args_$*) -q \
+	  --report $(FILTER_DIR)/report-$*.json --timing $(FILTER_DIR)/timing-$*.json \
+	  $(FILTER_DIR)/reference.csv -o $@
+
+FILTER_SAFE := $(foreach m,$(FILTER_METHODS),$(FILTER_DIR)/safe-$(m).csv)
+
+$(OUT)/filter-table.csv: $(FILTER_SAFE) $(FILTER_DIR)/verify.json scripts/filter_table.py
+	$(PY) scripts/filter_table.py --dir $(FILTER_DIR) --methods "$(FILTER_METHODS)" \
+	  --csv $@ --md $(OUT)/filter-table.md --timing-csv $(OUT)/timing-filter-table.csv
+
+$(OUT)/fig7.png: $(FILTER_SAFE) $(FG_PLOT)
+	$(FG_PLOT) trajectories --envelope $(FILTER_DIR)/envelope.json --ref $(FILTER_DIR)/reference.csv \
+	  $(foreach m,$(FILTER_METHODS),--safe $(m)=$(FILTER_DIR)/safe-$(m).csv) -q -o $@
+
+$(OUT)/endoscope.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/scene.stl $(FG_PLOT)
+	$(FG_PLOT) endoscope --mesh $(FILTER_DIR)/scene.stl --envelope $(FILTER_DIR)/envelope.json \
+	  --safe $< --frames 8 -q -o $@
+
+filter-table: $(OUT)/filter-table.csv $(OUT)/fig7.png $(OUT)/endoscope.png
+.PHONY: filter-table

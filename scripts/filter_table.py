@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""filter_table.py: the simulation-2 table (paper Fig. 7) from the runs of pipelines/filter-table.mk.
+
+Everything in the main table is recomputed here from the safe trajectories as written, with the
+independent sigma of scripts/fgpy.py: detour length (max over t of |p_safe(t) - p_ref(t)|, how
+the paper's Fig. 7(c) reports it), RMS error, extra path length, the minimum sigma over all
+super-ellipsoids of the envelope, and whether it agrees with the h_min column fg-filter wrote.
+QP solve times (from the fg-filter timing files) go to a separate timing CSV. Paper: detour
+0.057 m (FG-HOCBF), 0.094 m (APF), 0.134 m (HOCBF).
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fgpy  # noqa: E402
+
+
+def path_length(xs, ys, zs):
+    return sum(math.dist((xs[i - 1], ys[i - 1], zs[i - 1]), (xs[i], ys[i], zs[i])) for i in range(1, len(xs)))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--dir', required=True)
+    ap.add_argument('--methods', required=True)
+    ap.add_argument('--csv', required=True)
+    ap.add_argument('--md', required=True)
+    ap.add_argument('--timing-csv', required=True)
+    a = ap.parse_args()
+    env = fgpy.read_envelope(os.path.join(a.dir, 'envelope.json'))
+    ses = env['superellipsoids']
+    rows, trows = [], []
+    for m in a.methods.split():
+        c = fgpy.read_csv(os.path.join(a.dir, 'safe-%s.csv' % m))
+        x, y, z, xr, yr, zr = c['x'], c['y'], c['z'], c['xr'], c['yr'], c['zr']
+        err = [math.dist((x[i], y[i], z[i]), (xr[i], yr[i], zr[i])) for i in range(len(x))]
+        sig = [min(fgpy.sigma(se, (x[i], y[i], z[i])) for se in ses) for i in range(len(x))]
+        smin = min(sig)
+        agree = max(abs(s - h) for s, h in zip(sig, c['h_min']))
+        extra = path_length(x, y, z) - path_length(xr, yr, zr)
+        rms = math.sqrt(sum(e * e for e in err) / len(err))
+        rows.append([m, max(err), rms, extra, smin, agree, 'yes' if smin >= 0 else 'NO'])
+        rep = {}
+        try:
+            with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
+                rep = json.load(f)
+        except (OSError, ValueError):
+            pass
+        trows.append([m, rep.get('qp_median_us', float('nan')), rep.get('qp_max_us', float('nan')),
+                      rep.get('step_median_us', float('nan'))])
+
+    def write(path, text):
+        tmp = path + '.tmp'
+        with open(tmp, 'w') as f:
+            f.write(text)
+        os.replace(tmp, path)
+
+    out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe']
+    out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s' % tuple(r) for r in rows]
+    write(a.csv, '\n'.join(out) + '\n')
+    out = ['method,qp_median_us,qp_max_us,step_median_us']
+    out += ['%s,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
+    write(a.timing_csv, '\n'.join(out) + '\n')
+    L = ['# Simulation 2: FG-HOCBF, HOCBF and APF on the simulated Franka (paper Fig. 7)', '',
+         'Recomputed from the written trajectories (scripts/fgpy.py): detour = max |p_safe - p_ref| '
+         '(the paper\'s Fig. 7(c) measure; paper: FG-HOCBF 0.057 m, APF 0.094 m, HOCBF 0.134 m), RMS '
+         'tracking error, extra path length, minimum sigma over the envelope (negative = inside), '
+         'and the largest difference to the h_min column fg-filter wrote. QP times: '
+         '`timing-filter-table.csv`.', '',
+         '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | h_min agrees to | safe |',
+         '|---|---|---|---|---|---|---|']
+    L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.2g | %s |' % tuple(r) for r in rows]
+    write(a.md, '\n'.join(L) + '\n')
+
+
+if __name__ == '__main__':
+    main()
