@@ -115,12 +115,17 @@ void sample_uniform(const Prepared& p, const SampleOptions& opt, PointCloud& clo
   }
 }
 
-std::uint64_t cell_key(const Eigen::Vector3d& q, double cell) {
+// Integer cell of a point; neighbours are found by offsetting these integers (offsetting the
+// position instead can skip a cell when the point is within rounding of a cell boundary).
+Eigen::Vector3<std::int64_t> cell_of(const Eigen::Vector3d& q, double cell) {
+  return {static_cast<std::int64_t>(std::floor(q.x() / cell)), static_cast<std::int64_t>(std::floor(q.y() / cell)),
+          static_cast<std::int64_t>(std::floor(q.z() / cell))};
+}
+
+std::uint64_t cell_key(const Eigen::Vector3<std::int64_t>& c) {
   // 21 bits per axis; wrap-around only merges far cells, which costs a test, never a miss.
-  auto c = [&](double x) {
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / cell))) & 0x1FFFFF;
-  };
-  return (c(q.x()) << 42) | (c(q.y()) << 21) | c(q.z());
+  auto b = [](std::int64_t x) { return static_cast<std::uint64_t>(x) & 0x1FFFFF; };
+  return (b(c.x()) << 42) | (b(c.y()) << 21) | b(c.z());
 }
 
 void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& cloud) {
@@ -138,11 +143,11 @@ void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& 
   for (std::size_t d = 0; d < total; ++d) {
     random_point(p, rng, pos, nrm);
     bool ok = true;
-    const Eigen::Vector3d base = pos;
+    const Eigen::Vector3<std::int64_t> base = cell_of(pos, h);
     for (int dx = -1; dx <= 1 && ok; ++dx)
       for (int dy = -1; dy <= 1 && ok; ++dy)
         for (int dz = -1; dz <= 1 && ok; ++dz) {
-          const auto it = grid.find(cell_key(base + h * Eigen::Vector3d(dx, dy, dz), h));
+          const auto it = grid.find(cell_key(base + Eigen::Vector3<std::int64_t>(dx, dy, dz)));
           if (it == grid.end()) continue;
           for (std::uint32_t j : it->second)
             if ((cloud.points[j] - pos).squaredNorm() < h2) {
@@ -151,7 +156,7 @@ void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& 
             }
         }
     if (ok) {
-      grid[cell_key(pos, h)].push_back(static_cast<std::uint32_t>(cloud.points.size()));
+      grid[cell_key(base)].push_back(static_cast<std::uint32_t>(cloud.points.size()));
       cloud.points.push_back(pos);
       cloud.normals.push_back(nrm);
     }
