@@ -1,0 +1,144 @@
+#include "envelope/min_volume_axes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <nlopt.hpp>
+#include <random>
+
+#include "envelope/kmeans.hpp"
+#include "envelope/superellipsoid.hpp"
+
+namespace {
+using V = Eigen::Vector3d;
+
+struct Case {
+  std::vector<V> P;
+  V c;
+  Eigen::Matrix3d R;
+  double n;
+};
+
+Case random_case(std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  auto u = [&] { return fg::uniform01(g()); };
+  Case k;
+  const V scale(0.05 * (0.2 + u()), 0.03 * (0.2 + u()), 0.005 * (0.2 + u()));
+  const int m = 20 + static_cast<int>(u() * 200);
+  k.R = Eigen::Quaterniond(u() - 0.5, u() - 0.5, u() - 0.5, u() - 0.5).normalized().toRotationMatrix();
+  for (int i = 0; i < m; ++i)
+    k.P.push_back(k.R * V((2 * u() - 1) * scale.x(), (2 * u() - 1) * scale.y(), (2 * u() - 1) * scale.z()) +
+                  V(0.3, -0.1, 0.2));
+  k.c = V(0.3, -0.1, 0.2) + 0.2 * k.R * scale.cwiseProduct(V(u() - 0.5, u() - 0.5, u() - 0.5));
+  // Solve in a slightly different rotation than the data's (a general pose).
+  k.R = k.R * Eigen::AngleAxisd(0.3 * (u() - 0.5), V(u(), u(), u()).normalized()).toRotationMatrix();
+  k.n = 1.0 + 3.0 * u();
+  return k;
+}
+
+fg::SuperEllipsoid shape(const Case& k, const V& s) {
+  fg::SuperEllipsoid se;
+  se.center = k.c, se.rotation = k.R, se.semi_axes = s, se.exponent = k.n;
+  return se;
+}
+
+// Second solver: NLopt COBYLA on u directly (linear constraints W u <= 1, objective -sum log u).
+double nlopt_log_volume(const Case& k, const fg::MinAxesResult& ref) {
+  const double L = ref.scale, two_n = 2 * k.n;
+  std::vector<V> W;
+  for (const auto& p : k.P) {
+    const V q = (k.R.transpose() * (p - k.c)).cwiseAbs() / L;
+    // Diagonal scaling by our u only conditions the problem (x = u / u_ours); the optimum is NLopt's.
+    W.push_back(V(std::pow(q[0], two_n), std::pow(q[1], two_n), std::pow(q[2], two_n)).cwiseProduct(ref.u));
+  }
+  nlopt::opt o(nlopt::LN_COBYLA, 3);
+  auto f = [](const std::vector<double>& u, std::vector<double>& g, void*) {
+    if (!g.empty()) g = {-1 / u[0], -1 / u[1], -1 / u[2]};
+    return -(std::log(u[0]) + std::log(u[1]) + std::log(u[2]));
+  };
+  o.set_min_objective(f, nullptr);
+  auto cf = [](const std::vector<double>& u, std::vector<double>& g, void* d) {
+    const V& w = *static_cast<const V*>(d);
+    if (!g.empty()) g = {w[0], w[1], w[2]};
+    return w[0] * u[0] + w[1] * u[1] + w[2] * u[2] - 1;
+  };
+  for (auto& w : W) o.add_inequality_constraint(cf, &w, 0);
+  o.set_lower_bounds({1e-12, 1e-12, 1e-12});
+  o.set_initial_step(0.05);
+  o.set_xtol_rel(1e-12);
+  o.set_maxeval(20000);
+  std::vector<double> u{0.5, 0.3, 0.6};  // feasible, away from the optimum
+  double fv = 0;
+  try {
+    o.optimize(u, fv);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "nlopt: " << e.what();
+  }
+  double worst = 0;
+  for (const auto& w : W) worst = std::max(worst, w.dot(V(u[0], u[1], u[2])));
+  EXPECT_LE(worst, 1 + 1e-9);  // NLopt's answer is feasible (to its tolerance)
+  V s;
+  for (int j = 0; j < 3; ++j) s[j] = L * std::pow(u[j] * ref.u[j], -1 / two_n);
+  return std::log(fg::superellipsoid_volume(s[0], s[1], s[2], k.n));
+}
+
+TEST(MinVolumeAxes, EnclosesAndIsTightOnEveryAxis) {
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    const Case k = random_case(seed);
+    const auto r = fg::min_volume_axes(k.P, k.c, k.R, k.n);
+    ASSERT_EQ(r.status, fg::MinAxesResult::Status::optimal);
+    const fg::SuperEllipsoid se = shape(k, r.semi_axes);
+    double worst = 0;
+    for (const auto& p : k.P) worst = std::max(worst, se.level(p));
+    ASSERT_LE(worst, 1 - 1e-9) << seed;
+    // Optimality: shrinking any one semi-axis by 1e-5 lets some point out.
+    for (int j = 0; j < 3; ++j) {
+      V s = r.semi_axes;
+      s[j] *= 1 - 1e-5;
+      const fg::SuperEllipsoid sh = shape(k, s);
+      double w = 0;
+      for (const auto& p : k.P) w = std::max(w, sh.level(p));
+      EXPECT_GT(w, 1.0) << "seed " << seed << " axis " << j;
+    }
+  }
+}
+
+TEST(MinVolumeAxes, KktHoldsForTheBarrierMultipliers) {
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    const Case k = random_case(seed);
+    const auto r = fg::min_volume_axes(k.P, k.c, k.R, k.n);
+    const double L = r.scale, two_n = 2 * k.n;
+    // Stationarity of max sum log u: 1/u_j = sum_i lambda_i W_ij with lambda >= 0.
+    V sum = V::Zero();
+    for (std::size_t a = 0; a < r.active.size(); ++a) {
+      ASSERT_GE(r.multipliers[a], 0.0);
+      const V q = (k.R.transpose() * (k.P[r.active[a]] - k.c)).cwiseAbs() / L;
+      sum += r.multipliers[a] * V(std::pow(q[0], two_n), std::pow(q[1], two_n), std::pow(q[2], two_n));
+    }
+    // lambda_i = 1/(t s_i) with s_i ~ 1e-11 computed as 1 - W_i u: relative error ~1e-5 by cancellation.
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(sum[j] * r.u[j], 1.0, 2e-4) << seed;
+  }
+}
+
+TEST(MinVolumeAxes, MatchesNloptCobyla) {
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    const Case k = random_case(seed);
+    const auto r = fg::min_volume_axes(k.P, k.c, k.R, k.n);
+    const double other = nlopt_log_volume(k, r);
+    // Ours is at least as small (up to the 1e-9 margin), and NLopt agrees to 1e-6.
+    EXPECT_LE(r.log_volume, other + 1e-6) << seed;
+    EXPECT_NEAR(r.log_volume, other, 1e-6) << seed;
+  }
+}
+
+TEST(MinVolumeAxes, FlatSetUsesTheLowerBound) {
+  std::vector<V> P{V(1, 0, 0), V(-1, 0, 0), V(0, 1, 0), V(0, -1, 0)};
+  fg::MinAxesOptions o;
+  o.min_semi_axis = 1e-3;
+  const auto r = fg::min_volume_axes(P, V::Zero(), Eigen::Matrix3d::Identity(), 1.0, o);
+  EXPECT_EQ(r.status, fg::MinAxesResult::Status::optimal);
+  EXPECT_NEAR(r.semi_axes[2], 1e-3, 1e-9);
+  EXPECT_THROW(fg::min_volume_axes({}, V::Zero(), Eigen::Matrix3d::Identity(), 1.0), std::invalid_argument);
+}
+}  // namespace
