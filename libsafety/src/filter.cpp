@@ -8,6 +8,10 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#if __has_include("safety/franka_robot.hpp")
+#include "safety/franka_robot.hpp"
+#define FG_HAVE_FRANKA 1
+#endif
 
 namespace fg {
 
@@ -193,6 +197,28 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         s.h_min_between = std::min(s.h_min_between, min_sigma(envelope, pm));
       }
     }
+#ifdef FG_HAVE_FRANKA
+    if (const auto* fr = dynamic_cast<const FrankaRobot*>(&robot)) {
+      const FrankaLimitMargins mg = fr->margins();
+      if (!res.has_joint_limits || mg.position < res.position_margin) {
+        res.position_margin = mg.position;
+        res.position_joint = mg.position_joint;
+        res.position_t = t;
+      }
+      if (!res.has_joint_limits || mg.velocity < res.velocity_margin) {
+        res.velocity_margin = mg.velocity;
+        res.velocity_joint = mg.velocity_joint;
+        res.velocity_t = t;
+      }
+      if (k > 0 && (res.torque_t == 0.0 || mg.torque < res.torque_margin)) {  // tau after a step
+        res.torque_margin = mg.torque;
+        res.torque_joint = mg.torque_joint;
+        res.torque_t = t;
+      }
+      res.has_joint_limits = true;
+      res.clamped_steps = fr->clamped_steps();
+    }
+#endif
     s.q = robot.q();
     s.dq = robot.dq();
     s.tau = robot.tau();

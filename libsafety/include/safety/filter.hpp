@@ -81,6 +81,13 @@ struct FilterResult {
   double first_infeasible_t = -1.0;
   std::string robot;
   std::vector<std::string> infeasible_reasons;  // the first few, "t = ...: rows ... conflict"
+  // Joint limit margins (smallest over the run; negative = violated), for robots that have
+  // joint limits (the Franka: FrankaRobot::margins()).
+  bool has_joint_limits = false;
+  double position_margin = 0.0, velocity_margin = 0.0, torque_margin = 0.0;  // rad, rad/s, N m
+  int position_joint = 0, velocity_joint = 0, torque_joint = 0;              // 0-based
+  double position_t = 0.0, velocity_t = 0.0, torque_t = 0.0;                 // s
+  long clamped_steps = 0;  // Franka steps whose torque was clamped (affine model broken)
 };
 
 // Runs the filter. envelope: the super-ellipsoids (validated); ref: the reference (t strictly

@@ -1,0 +1,108 @@
+#include "safety/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fg {
+
+Metrics compute_metrics(const FilterResult& r) {
+  Metrics m;
+  if (r.samples.empty()) return m;
+  double se2 = 0.0;
+  m.min_sigma = r.samples.front().h_min;
+  m.min_sigma_between = r.samples.front().h_min_between;
+  m.min_sigma_p = r.samples.front().p;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const FilterSample& s = r.samples[k];
+    const double e = (s.p - s.p_ref).norm();
+    se2 += e * e;
+    if (e > m.detour_length) {
+      m.detour_length = e;
+      m.detour_t = s.t;
+    }
+    if (s.h_min < m.min_sigma) {
+      m.min_sigma = s.h_min;
+      m.min_sigma_t = s.t;
+      m.min_sigma_p = s.p;
+      m.min_sigma_superellipsoid = s.h_argmin;
+    }
+    m.min_sigma_between = std::min(m.min_sigma_between, s.h_min_between);
+    if (k > 0) {
+      m.path_length += (s.p - r.samples[k - 1].p).norm();
+      m.reference_length += (s.p_ref - r.samples[k - 1].p_ref).norm();
+    }
+  }
+  m.max_error = m.detour_length;
+  m.rms_error = std::sqrt(se2 / static_cast<double>(r.samples.size()));
+  m.extra_path_length = m.path_length - m.reference_length;
+  if (!r.qp_seconds.empty()) {
+    std::vector<double> t = r.qp_seconds;
+    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+    m.qp_median_s = t[t.size() / 2];
+    m.qp_max_s = *std::max_element(t.begin(), t.end());
+  }
+  m.safe = m.min_sigma_between >= 0.0 &&
+           (!r.has_joint_limits || (r.position_margin >= 0.0 && r.velocity_margin >= 0.0));
+  return m;
+}
+
+nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt) {
+  using nlohmann::json;
+  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json j;
+  j["format"] = "fghocbf.filter-report";
+  j["version"] = 1;
+  j["method"] = to_string(opt.method);
+  j["robot"] = r.robot;
+  j["rate"] = opt.rate;
+  j["barrier"] = opt.barrier.form == BarrierForm::sigma ? "sigma" : "radial";
+  j["alpha1"] = opt.barrier.alpha1;
+  j["alpha2"] = opt.barrier.alpha2;
+  j["clearance"] = opt.clearance;
+  j["samples"] = r.samples.size();
+  j["detour_length"] = m.detour_length;
+  j["detour_t"] = m.detour_t;
+  j["max_error"] = m.max_error;
+  j["rms_error"] = m.rms_error;
+  j["path_length"] = m.path_length;
+  j["reference_length"] = m.reference_length;
+  j["extra_path_length"] = m.extra_path_length;
+  j["min_sigma"] = {{"value", m.min_sigma}, {"t", m.min_sigma_t}, {"position", v3(m.min_sigma_p)},
+                    {"superellipsoid", m.min_sigma_superellipsoid}, {"between_samples", m.min_sigma_between}};
+  j["safe"] = m.safe;
+  if (r.has_joint_limits) {
+    j["joint_margins"] = {
+        {"position", {{"margin", r.position_margin}, {"joint", r.position_joint + 1}, {"t", r.position_t}}},
+        {"velocity", {{"margin", r.velocity_margin}, {"joint", r.velocity_joint + 1}, {"t", r.velocity_t}}},
+        {"torque", {{"margin", r.torque_margin}, {"joint", r.torque_joint + 1}, {"t", r.torque_t}}},
+        {"clamped_steps", r.clamped_steps}};
+  }
+  j["qp"] = {{"solves", r.qp_solves},
+             {"infeasible_steps", r.infeasible_steps},
+             {"max_iteration_steps", r.qp_max_iterations},
+             {"first_infeasible_t", r.first_infeasible_t},
+             {"infeasible_reasons", r.infeasible_reasons},
+             {"median_solve_s", m.qp_median_s},
+             {"max_solve_s", m.qp_max_s}};
+  json ev = json::array();
+  for (const auto& e : r.events) {
+    ev.push_back({{"superellipsoid", e.superellipsoid},
+                  {"theta_deg", e.theta_deg},
+                  {"guided", e.guided},
+                  {"axis", e.axis},
+                  {"sign", e.sign},
+                  {"L", json::array({e.L[0], e.L[1], e.L[2]})},
+                  {"direction_a", v3(e.direction_a)},
+                  {"direction_b", v3(e.direction_b)},
+                  {"p1", v3(e.p1)},
+                  {"p2", v3(e.p2)},
+                  {"fa_start", e.t1},
+                  {"fa_end", e.t2},
+                  {"fb_start", e.t2},
+                  {"fb_end", e.tb_end}});
+  }
+  j["guidance_events"] = ev;
+  return j;
+}
+
+}  // namespace fg

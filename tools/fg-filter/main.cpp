@@ -1,0 +1,108 @@
+// fg-filter: safe trajectory of a robot tracking a reference under FG-HOCBF / HOCBF / APF.
+//   fg-filter --envelope env.json --method fg-hocbf|hocbf|apf [--robot point|franka]
+//             [ref.csv|-] [-o safe.csv] [--report report.json]
+// Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
+// Exit 1 when the safe trajectory enters the envelope (sigma < 0 at or between samples) or
+// breaks a joint limit, unless --allow-unsafe (warning, exit 0). Bad input: exit 2.
+#include <memory>
+#include <sstream>
+
+#include "cli.hpp"
+#include "envelope/superellipsoid.hpp"
+#include "formats/envelope_json.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+#include "formats/trajectory_csv.hpp"
+#include "safety/filter.hpp"
+#include "safety/metrics.hpp"
+#include "safety/point_robot.hpp"
+#if __has_include("safety/franka_robot.hpp")
+#include "safety/franka_robot.hpp"
+#define FG_HAVE_FRANKA 1
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  std::string envelope_path, input = "-", output = "-", report_path, method = "fg-hocbf", robot_name = "point",
+              barrier = "sigma";
+  bool allow_unsafe = false;
+  double mass = 1.0;
+  fg::FilterOptions opt;
+  app.add_option("reference", input, "Reference CSV (t,x,y,z[,vx,vy,vz]); '-' or none: stdin");
+  app.add_option("--envelope", envelope_path, "Envelope JSON")->required();
+  app.add_option("--method", method, "fg-hocbf | hocbf | apf")->capture_default_str();
+  app.add_option("--robot", robot_name, "point | franka")->capture_default_str();
+  app.add_option("-o,--output", output, "Safe trajectory CSV ('-': stdout)");
+  app.add_option("--report", report_path, "JSON report (metrics, QP statistics, guidance events)");
+  app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
+  app.add_option("--rate", opt.rate, "Control rate, Hz")->capture_default_str();
+  app.add_option("--mass", mass, "Point robot mass, kg")->capture_default_str();
+  app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")->capture_default_str();
+  app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str();
+  app.add_option("--barrier", barrier, "Barrier form: sigma | radial")->capture_default_str();
+  app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
+  app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
+  app.add_option("--clearance", opt.clearance, "Tool radius kept off the envelope, m")->capture_default_str();
+  app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
+  app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str();
+  app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str();
+  app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
+  app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
+  app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
+  app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N")->capture_default_str();
+  app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0 (radial units)")->capture_default_str();
+  return fg::cli::run(app, argc, argv, [&] {
+    opt.method = fg::parse_filter_method(method);
+    if (barrier != "sigma" && barrier != "radial")
+      throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
+    opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
+    const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
+    std::vector<fg::SuperEllipsoid> ses;
+    for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));
+    const fg::Reference ref = fg::read_reference(input);
+    std::unique_ptr<fg::Robot> robot;
+    if (robot_name == "point") {
+      robot = std::make_unique<fg::PointRobot>(fg::PointRobotOptions{mass});
+    } else if (robot_name == "franka") {
+#ifdef FG_HAVE_FRANKA
+      robot = std::make_unique<fg::FrankaRobot>();
+#else
+      throw std::invalid_argument("--robot franka: not built into this version");
+#endif
+    } else {
+      throw std::invalid_argument("--robot: expected point or franka, got '" + robot_name + "'");
+    }
+    fg::cli::Progress bar("filter", 1000);
+    opt.progress = [&](double f) { bar.update(static_cast<std::uint64_t>(f * 1000)); };
+    const fg::FilterResult res = fg::run_filter(ses, ref, fg::display_name(input), *robot, opt);
+    bar.finish();
+    const fg::Metrics m = fg::compute_metrics(res);
+    const std::vector<std::string> inputs = {envelope_path, input};
+    fg::write_atomic(output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
+    if (!report_path.empty())
+      fg::write_atomic(report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; },
+                       inputs);
+    std::ostringstream msg;
+    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::format_double(m.detour_length)
+        << " m, min sigma " << fg::format_double(m.min_sigma_between) << ", infeasible steps "
+        << res.infeasible_steps;
+    fg::cli::info(msg.str());
+    if (!m.safe) {
+      std::ostringstream why;
+      why << "unsafe trajectory: ";
+      if (m.min_sigma_between < 0.0)
+        why << "enters superellipsoids[" << m.min_sigma_superellipsoid << "] (min sigma "
+            << fg::format_double(m.min_sigma_between) << ", at samples " << fg::format_double(m.min_sigma)
+            << " at t = " << fg::format_double(m.min_sigma_t) << ")";
+      else
+        why << "breaks a joint limit (position margin " << fg::format_double(res.position_margin)
+            << " rad, velocity margin " << fg::format_double(res.velocity_margin) << " rad/s)";
+      if (allow_unsafe)
+        fg::cli::warn(why.str() + " (--allow-unsafe)");
+      else
+        throw fg::CheckFailed(why.str());
+    }
+  });
+}
