@@ -80,6 +80,7 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
   };
 
   if (text.empty()) throw InputError(name + ": empty file");
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // UTF-8 byte order mark (spreadsheet exports)
   std::string_view line;
   bool have_header = false;
   while (next(line)) {

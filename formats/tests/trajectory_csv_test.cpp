@@ -79,6 +79,12 @@ TEST(Csv, ParsesFieldsAndKeepsComments) {
   EXPECT_THROW(t.get("q"), std::invalid_argument);
 }
 
+TEST(Csv, ByteOrderMarkIsSkipped) {
+  const Table t = read_str("\xEF\xBB\xBFt,x\r\n0,1\r\n", {"t"});
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"t", "x"}));
+  EXPECT_EQ(t.rows, (std::vector<std::vector<double>>{{0, 1}}));
+}
+
 TEST(Csv, RoundTripIsBitExact) {
   std::mt19937_64 rng(99);
   Table t;
