@@ -4,9 +4,11 @@
 
 #include "common/cli.hpp"
 #include "envelope/mesh.hpp"
+#include "envelope/plot_endoscope.hpp"
 #include "envelope/plot_envelope.hpp"
 #include "envelope/plot_sweep.hpp"
 #include "envelope/plot_trajectories.hpp"
+#include "envelope/render_view.hpp"
 #include "envelope/superellipsoid.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
@@ -53,8 +55,9 @@ int main(int argc, char** argv) {
   app.fallthrough();  // -q, --seed, ... also after the subcommand
   std::string out = "-", cloud_path, env_path, mesh_path, ref_path, table_path, only_mesh, title;
   std::vector<std::string> safe_specs;
-  double scale = 1.0;
-  int width = 0, height = 0;
+  std::string safe_path, video_path;
+  double scale = 1.0, fov = 70.0, fps = 4.0;
+  int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;
   auto size_opts = [&](CLI::App* s) {
     s->add_option("-o,--output", out, "Output PNG (default stdout)");
     s->add_option("--width", width, "Picture width in pixels");
@@ -76,6 +79,19 @@ int main(int argc, char** argv) {
   swp->add_option("--table", table_path, "Envelope table CSV (mesh,method,k,total_volume,...)")->required();
   swp->add_option("--mesh", only_mesh, "Only this mesh (default: one panel per mesh)");
   size_opts(swp);
+  CLI::App* endo = app.add_subcommand("endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
+  endo->add_option("--mesh", mesh_path, "Blade mesh")->required();
+  endo->add_option("--scale", scale, "Mesh scale (e.g. 0.001 for millimetres)");
+  endo->add_option("--envelope", env_path, "Envelope JSON (overlaid semi-transparently)");
+  endo->add_option("--safe", safe_path, "Safe trajectory CSV (t,x,y,z[,vx,vy,vz])")->required();
+  endo->add_option("--frames", frames, "Frames along the trajectory")->capture_default_str();
+  endo->add_option("--frame-width", frame_w, "Frame width in pixels")->capture_default_str();
+  endo->add_option("--frame-height", frame_h, "Frame height in pixels")->capture_default_str();
+  endo->add_option("--fov", fov, "Horizontal field of view, degrees")->capture_default_str();
+  endo->add_option("--video", video_path, "Also write an MJPG .avi of the frames (where OpenCV can)");
+  endo->add_option("--fps", fps, "Video frame rate")->capture_default_str();
+  endo->add_option("-o,--output", out, "Output PNG strip (default stdout)");
+  endo->add_option("--title", title, "Picture title");
 
   return fg::cli::run(app, argc, argv, [&] {
     if (width < 0 || height < 0) throw fg::InputError("--width/--height: must be positive");
@@ -124,6 +140,40 @@ int main(int argc, char** argv) {
       if (!title.empty()) opt.title = title;
       img = fg::plot_sweep(fg::read_sweep_table(table_path), opt).image;
       inputs = {table_path};
+    } else if (*endo) {
+      if (frames < 1 || frames > 256) throw fg::InputError("--frames: must be 1..256, got " + std::to_string(frames));
+      if (!(fps > 0)) throw fg::InputError("--fps: must be positive");
+      fg::MeshLoadOptions mo;
+      mo.scale = scale;
+      const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, mo);
+      const std::vector<fg::SuperEllipsoid> ses = load_envelope(env_path);
+      const auto samples = fg::tip_samples(fg::read_csv(safe_path, {"t", "x", "y", "z"}), frames, fg::display_name(safe_path));
+      fg::RenderViewOptions ro;
+      ro.width = frame_w;
+      ro.height = frame_h;
+      ro.fov_deg = fov;
+      fg::EndoscopeStripOptions so;
+      for (std::size_t i = 0; i < ses.size(); ++i) {
+        const fg::Color c = fg::cluster_color(static_cast<int>(i));
+        ro.palette_rgb.insert(ro.palette_rgb.end(), {c.r, c.g, c.b});
+        so.envelope_colors.push_back(c);
+      }
+      if (!title.empty()) so.title = title;
+      std::vector<fg::Image> views;
+      std::vector<std::string> labels;
+      fg::cli::Progress bar("rendering", samples.size());
+      for (const fg::TipSample& s : samples) {
+        const fg::RenderedView v = fg::render_view(mesh, ses, fg::tip_camera(s.position, s.velocity), ro);
+        views.push_back(fg::Image{v.width, v.height, v.bgr});
+        labels.push_back("t = " + fg::format_double(std::round(s.t * 1000.0) / 1000.0) + " s");
+        bar.update(views.size());
+      }
+      bar.finish();
+      inputs = {mesh_path, env_path, safe_path};
+      std::erase_if(inputs, [](const std::string& s) { return s.empty() || s == "-"; });
+      img = fg::plot_endoscope_strip(views, labels, so).image;
+      if (!video_path.empty() && !fg::write_endoscope_video(views, video_path, fps, inputs))
+        fg::cli::warn("--video: OpenCV cannot write MJPG video here; wrote only the strip");
     }
     std::erase_if(inputs, [](const std::string& s) { return s.empty() || s == "-"; });
     write_png(out, img, inputs);

@@ -66,6 +66,20 @@ check_png "$T/sweep.png" 1400 595
 "$P" sweep --table "$T/table.csv" -o "$T/sweep2.png" -q
 cmp "$T/sweep.png" "$T/sweep2.png" || fail "sweep picture not deterministic"
 
+# Endoscope on the bundled Rotor 37 blade: a straight pass beside it, looking along +x/+y.
+: "${FG_SOURCE_DIR:?}"
+BLADE="$FG_SOURCE_DIR/testdata/rotor37_blade.stl"
+awk 'BEGIN { print "t,x,y,z"; for (i = 0; i <= 20; i++) { t = i * 0.1; printf "%g,%g,%g,0.02\n", t, -0.09 + 0.035*t, 0.16 + 0.05*t } }' > "$T/pass.csv"
+sed -e 's/0.5, 0.1, 0.3/0.0, 0.195, 0.02/' -e 's/0.56, 0.16, 0.31/0.0, 0.235, 0.02/' "$T/env.json" > "$T/blade-env.json"
+"$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/pass.csv" --frames 4 \
+  --frame-width 160 --frame-height 120 --video "$T/endo.avi" -o "$T/endo.png" -q
+[ -s "$T/endo.png" ] || fail "endoscope strip missing"
+[ "$(png_size "$T/endo.png")" = "710 277" ] || fail "endoscope strip is $(png_size "$T/endo.png")"
+[ -s "$T/endo.avi" ] || fail "endoscope video missing (MJPG works in this OpenCV)"
+"$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/pass.csv" --frames 4 \
+  --frame-width 160 --frame-height 120 -o "$T/endo2.png" -q
+cmp "$T/endo.png" "$T/endo2.png" || fail "endoscope strip not deterministic"
+
 # Bad input: exit 2, exactly one line starting "error: " that contains $2, and no output file.
 expect_bad() {  # name, expected substring, args...
   local name=$1 want=$2; shift 2
@@ -92,4 +106,8 @@ expect_bad "bad k" "line 2: k: not a number" sweep --table "$T/badk.csv"
 expect_bad "unknown mesh" "no rows for mesh 'other'" sweep --table "$T/table.csv" --mesh other
 expect_bad "no subcommand" "subcommand"
 expect_bad "missing --ref" "--ref" trajectories --safe "$T/apf.csv"
+expect_bad "missing mesh" "nope.stl" endoscope --mesh "$T/nope.stl" --safe "$T/pass.csv" --video "$T/bad.avi"
+[ ! -e "$T/bad.avi" ] || fail "video written on bad input"
+expect_bad "zero frames" "--frames" endoscope --mesh "$BLADE" --safe "$T/pass.csv" --frames 0
+expect_bad "video to stdout" "--video" endoscope --mesh "$BLADE" --safe "$T/pass.csv" --frames 1 --video -
 echo "fg-plot: all checks passed"
