@@ -392,3 +392,22 @@ TEST(EnvelopeMalformed, NonFiniteNumbers) {
   EXPECT_EQ(e.rfind("e.json: line 6, column ", 0), 0u) << e;
   EXPECT_NE(e.find(": invalid JSON: syntax error"), std::string::npos) << e;
 }
+
+TEST(EnvelopeMalformed, EveryTruncationAndRandomDamage) {
+  std::ostringstream out;
+  fg::write_envelope(out, random_envelope(9, 2));
+  const std::string good = out.str();
+  for (std::size_t len = 0; len + 1 < good.size(); ++len)  // the last byte is the final newline
+    EXPECT_THROW(read_str(good.substr(0, len)), InputError) << "length " << len;
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string bad = good;
+    bad[rng() % bad.size()] = static_cast<char>(rng() & 0xff);
+    try {
+      read_str(bad);
+    } catch (const InputError&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what();
+    }
+  }
+}

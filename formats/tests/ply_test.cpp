@@ -526,3 +526,33 @@ TEST(Ply, DashIsStdout) {
   EXPECT_THROW(fg::write_ply("-", bad), std::invalid_argument);
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
 }
+
+// Properties over many broken files: every truncation of a valid file is rejected with an
+// InputError, and random byte damage either reads or is rejected with an InputError - never
+// another exception or a crash.
+TEST(PlyMalformed, EveryTruncationAndRandomDamage) {
+  for (auto enc : {PlyEncoding::binary_little_endian, PlyEncoding::binary_big_endian, PlyEncoding::ascii}) {
+    const PointCloud c = random_cloud(6, 11, true, true);
+    std::ostringstream out(std::ios::binary);
+    fg::write_ply(out, c, {enc, PlyScalar::float32});
+    const std::string good = out.str();
+    for (std::size_t len = 0; len < good.size(); ++len) {
+      // Cutting only the final newline of an ASCII file leaves a valid file. Any shorter cut loses
+      // a value: the last one is a one-digit label, or "-1" which cut is "-".
+      if (enc == PlyEncoding::ascii && len == good.size() - 1) continue;
+      EXPECT_THROW(read_str(good.substr(0, len)), InputError) << "length " << len;
+    }
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 2000; ++trial) {
+      std::string bad = good;
+      const int flips = 1 + static_cast<int>(rng() % 4);
+      for (int f = 0; f < flips; ++f) bad[rng() % bad.size()] = static_cast<char>(rng() & 0xff);
+      try {
+        read_str(bad, {.require_normals = false});
+      } catch (const InputError&) {
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "not an InputError: " << e.what();
+      }
+    }
+  }
+}

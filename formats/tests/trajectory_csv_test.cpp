@@ -274,3 +274,19 @@ TEST(CsvMalformed, BinaryGarbage) {
   EXPECT_EQ(e2.rfind("r.csv: line 2: ", 0), 0u) << e2;
   for (char c : e2) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << e2;
 }
+
+TEST(CsvMalformed, RandomDamageIsAnInputErrorOrReads) {
+  std::mt19937 rng(8);
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string bad = "# c\n" + kRef;
+    const int flips = 1 + static_cast<int>(rng() % 3);
+    for (int f = 0; f < flips; ++f) bad[rng() % bad.size()] = static_cast<char>(rng() & 0xff);
+    try {
+      std::istringstream in(bad);
+      fg::read_reference(in, "r.csv");
+    } catch (const InputError&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what();
+    }
+  }
+}
