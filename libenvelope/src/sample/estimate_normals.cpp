@@ -69,7 +69,17 @@ NormalEstimationResult estimate_normals(const std::vector<Eigen::Vector3d>& poin
     a.erase(std::unique(a.begin(), a.end()), a.end());
   }
 
-  // Prim's minimum spanning tree per component, flipping each node to agree with its parent.
+  // How well normal j agrees with normal i after reflecting it in the plane that bisects the
+  // link: on a circle (any smooth curved patch) the reflected n_j equals n_i exactly, also
+  // around sharp leading and trailing edges and across the two sides of a thin plate, where
+  // the plain n_i . n_j test (Hoppe et al. 1992) flips the wrong way.
+  auto agreement = [&](std::uint32_t i, std::uint32_t j) {
+    const Eigen::Vector3d d = (points[j] - points[i]).normalized();
+    const Eigen::Vector3d& nj = res.normals[j];
+    return res.normals[i].dot(nj - 2.0 * nj.dot(d) * d);
+  };
+  // Prim's minimum spanning tree (weight 1 - |agreement|) per component, flipping each node to
+  // agree with its tree parent.
   std::vector<char> done(n, 0);
   using Item = std::tuple<double, std::uint32_t, std::uint32_t>;  // weight, node, parent
   for (std::uint32_t root = 0; root < n; ++root) {
@@ -84,9 +94,9 @@ NormalEstimationResult estimate_normals(const std::vector<Eigen::Vector3d>& poin
       if (done[v]) continue;
       done[v] = 1;
       comp.push_back(v);
-      if (v != parent && res.normals[v].dot(res.normals[parent]) < 0.0) res.normals[v] = -res.normals[v];
+      if (v != parent && agreement(parent, v) < 0.0) res.normals[v] = -res.normals[v];
       for (std::uint32_t o : adj[v])
-        if (!done[o]) pq.emplace(1.0 - std::abs(res.normals[v].dot(res.normals[o])), o, v);
+        if (!done[o]) pq.emplace(1.0 - std::abs(agreement(v, o)), o, v);
     }
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (std::uint32_t v : comp) c += points[v];
