@@ -227,7 +227,8 @@ TEST(Mesh, BadInputs) {
 
 TEST(Mesh, RealBladesAreClosedAndOutward) {
   for (const std::string f : {"rotor37_blade.stl", "rotor67_blade.stl", "rotor37_sector5.stl",
-                              "hecc_impeller_sector3.stl"}) {
+                              "hecc_impeller_sector3.stl", "naca2410_blade.stl",
+                              "naca4412_twisted_blade.stl", "cascade3_naca2406.stl"}) {
     if (!std::filesystem::exists(data(f))) GTEST_SKIP() << f << " not in testdata";
     fg::TriangleMesh m = fg::load_mesh(data(f));
     const auto t = fg::mesh_topology(m);
