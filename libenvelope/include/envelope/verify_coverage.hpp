@@ -9,8 +9,10 @@
 //    the union of inside intervals must cover the whole edge; a gap longer than gap_tolerance
 //    is a point outside.
 // Outside distance of a point p: over all super-ellipsoids, the smallest distance from p to the
-// solid along its inward gradient direction (or towards its centre, whichever is shorter),
-// found by the exact ray intersector; the super-ellipsoid attaining it is the "nearest".
+// solid along its inward gradient direction (exact ray intersector) or towards its centre
+// (closed form), whichever is shorter; the super-ellipsoid attaining it is the "nearest". Per
+// triangle it is evaluated at the 4 outside samples farthest by the centre-ray distance and at
+// edge-gap midpoints (so the worst point is a close estimate, not a maximum over every sample).
 // Uncovered triangles (sharing vertices) are grouped into regions.
 #pragma once
 #include <Eigen/Core>
@@ -24,7 +26,8 @@
 namespace fg {
 
 struct CoverageOptions {
-  double sample_spacing = 0.0;   // metres between samples; 0: mesh box diagonal / 2000
+  double sample_spacing = 0.0;   // metres between samples; 0: sqrt(mesh area / auto_samples)
+  std::size_t auto_samples = 200000;  // about half the samples if no triangle were certified
   int min_subdivisions = 4;      // k >= this (16 samples per uncertified triangle)
   int max_subdivisions = 64;     // k <= this
   double certify_margin = 1e-9;  // vertex sigma <= -margin certifies (rounding margin)

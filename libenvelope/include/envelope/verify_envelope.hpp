@@ -39,7 +39,8 @@ struct VerifyResult {
 
 // Throws std::invalid_argument when the envelope is empty, a super-ellipsoid is invalid, the
 // mesh has no triangles, or no super-ellipsoid's box overlaps the mesh's box ("envelope does not
-// overlap the mesh: units? (mesh box [..], envelope box [..])").
+// overlap the mesh: units? (mesh box [..], envelope box [..])"), or the two boxes' diagonals
+// differ by more than a factor 20 ("envelope and mesh sizes differ by a factor F: units? ...").
 VerifyResult verify_envelope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                              const VerifyOptions& opt = {});
 

@@ -46,6 +46,13 @@ std::size_t find(std::vector<std::size_t>& parent, std::size_t x) {
 
 }  // namespace
 
+// Distance from p (outside s) to s along the ray towards its centre, in closed form: the
+// surface point on that ray is c + (p - c) / level^(1/2n) (eq. 8 is homogeneous).
+double centre_ray_distance(const Eigen::Vector3d& p, const SuperEllipsoid& s) {
+  const double g = std::pow(s.level(p), 1.0 / (2.0 * s.exponent));
+  return (p - s.center).norm() * (1.0 - 1.0 / g);
+}
+
 double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipsoid>& envelope, int* nearest) {
   double best = INFINITY;
   int best_j = -1;
@@ -55,15 +62,15 @@ double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipso
       if (nearest) *nearest = int(j);
       return 0.0;
     }
-    Eigen::Vector3d dirs[2] = {-s.gradient(p), s.center - p};
-    for (auto& d : dirs) {
-      if (!(d.norm() > 0.0)) continue;
-      d.normalize();
-      const RayInterval r = intersect_ray_superellipsoid(s, p, d);
-      if (r.hit && r.t_enter >= 0.0 && r.t_enter < best) {
-        best = r.t_enter;
-        best_j = int(j);
-      }
+    double d = centre_ray_distance(p, s);
+    const Eigen::Vector3d g = s.gradient(p);
+    if (g.norm() > 0.0) {
+      const RayInterval r = intersect_ray_superellipsoid(s, p, -g.normalized());
+      if (r.hit && r.t_enter >= 0.0) d = std::min(d, r.t_enter);
+    }
+    if (d < best) {
+      best = d;
+      best_j = int(j);
     }
   }
   if (nearest) *nearest = best_j;
@@ -74,12 +81,12 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
                                const CoverageOptions& opt) {
   if (mesh.triangles.empty()) throw std::invalid_argument("verify_coverage: mesh has no triangles");
   if (envelope.empty()) throw std::invalid_argument("verify_coverage: envelope has no super-ellipsoids");
-  Eigen::Vector3d mlo = Eigen::Vector3d::Constant(INFINITY), mhi = -mlo;
-  for (const auto& v : mesh.vertices) {
-    mlo = mlo.cwiseMin(v);
-    mhi = mhi.cwiseMax(v);
-  }
-  const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : (mhi - mlo).norm() / 2000.0;
+  double area = 0.0;
+  for (const auto& t : mesh.triangles)
+    area += 0.5 * (mesh.vertices[std::size_t(t[1])] - mesh.vertices[std::size_t(t[0])])
+                      .cross(mesh.vertices[std::size_t(t[2])] - mesh.vertices[std::size_t(t[0])])
+                      .norm();
+  const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : std::sqrt(area / double(opt.auto_samples));
   std::vector<Box> boxes(envelope.size());
   for (std::size_t j = 0; j < envelope.size(); ++j) {
     envelope[j].aabb(boxes[j].lo, boxes[j].hi);
@@ -111,6 +118,22 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
         if (envelope[j].sigma(p) <= 0.0) return true;
       return false;
     };
+    // Outside samples are ranked by the cheap centre-ray distance (an upper bound of the
+    // outside distance); only the few highest get the full outside_distance.
+    constexpr std::size_t kRanked = 4;
+    std::vector<std::pair<double, Eigen::Vector3d>> ranked;
+    auto rank_outside = [&](const Eigen::Vector3d& p) {
+      R.outside = true;
+      double d = INFINITY;
+      for (const auto& s : envelope) d = std::min(d, centre_ray_distance(p, s));
+      if (ranked.size() < kRanked) {
+        ranked.emplace_back(d, p);
+      } else {
+        auto lowest = std::min_element(ranked.begin(), ranked.end(),
+                                       [](const auto& a, const auto& b) { return a.first < b.first; });
+        if (d > lowest->first) *lowest = {d, p};
+      }
+    };
     auto record_outside = [&](const Eigen::Vector3d& p) {
       int nearest = -1;
       const double d = outside_distance(p, envelope, &nearest);
@@ -134,13 +157,14 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
       if (inside(x))
         ++R.samples_inside;
       else
-        record_outside(x);
+        rank_outside(x);
     };
     for (int i = 0; i < k; ++i)
       for (int j = 0; i + j < k; ++j) {
         sample(grid(i, j), grid(i + 1, j), grid(i, j + 1));
         if (i + j <= k - 2) sample(grid(i + 1, j), grid(i + 1, j + 1), grid(i, j + 1));
       }
+    for (const auto& [d, p] : ranked) record_outside(p);
     // Edges: the exact inside intervals of the candidates must cover [0, 1].
     const Eigen::Vector3d* V[3] = {&A, &B, &C};
     for (int e = 0; e < 3; ++e) {

@@ -18,6 +18,8 @@ std::string box_text(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return s.str();
 }
 
+constexpr double kUnitsRatio = 20.0;  // box diagonals this far apart are a units mistake
+
 nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 }  // namespace
@@ -49,6 +51,11 @@ VerifyResult verify_envelope(const TriangleMesh& mesh, const std::vector<SuperEl
   if (!overlaps)
     throw std::invalid_argument("envelope does not overlap the mesh: units? (mesh box " + box_text(mlo, mhi) +
                                 ", envelope box " + box_text(elo, ehi) + ")");
+  // A millimetre mesh around a metre envelope overlaps it but is 1000 times larger.
+  const double ratio = (mhi - mlo).norm() / (ehi - elo).norm();
+  if (!(ratio < kUnitsRatio && ratio > 1.0 / kUnitsRatio))
+    throw std::invalid_argument("envelope and mesh sizes differ by a factor " + format_double(ratio) +
+                                ": units? (mesh box " + box_text(mlo, mhi) + ", envelope box " + box_text(elo, ehi) + ")");
 
   VerifyResult r;
   r.vertices = mesh.vertices.size();

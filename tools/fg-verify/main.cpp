@@ -1,0 +1,100 @@
+// fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
+// each passage stays free? (issue 4; library: envelope/verify_envelope.hpp)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "envelope/mesh.hpp"
+#include "envelope/tessellate.hpp"
+#include "envelope/verify_envelope.hpp"
+#include "formats/envelope_json.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-verify: check an envelope against the blade mesh: coverage (certified and sampled), "
+               "union volume, free gap per passage and clearance between blades. JSON report on stdout "
+               "(or -r FILE), one summary line on stderr. Exit 1 when a --require-* check fails.",
+               "fg-verify"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  std::string mesh_path, env_path, report = "-", timing, export_path;
+  double scale = 1.0, require_coverage = -1.0, require_clearance = -1.0, spacing = 0.0;
+  int export_level = 4, resolution = 256;
+  app.add_option("--mesh", mesh_path, "Blade mesh (STL, OBJ, PLY, ...)")->required();
+  app.add_option("--envelope", env_path, "Envelope JSON, or - for stdin")->required();
+  app.add_option("-r,--report", report, "Report JSON (default stdout)");
+  app.add_option("--timing", timing, "Write the run time here instead of into the report (report stays byte-identical)");
+  app.add_option("--require-coverage", require_coverage, "Exit 1 if the covered area fraction is below this (1.0: nothing may be outside)");
+  app.add_option("--require-clearance", require_clearance, "Exit 1 if two blades' super-ellipsoids come closer than this (m)");
+  app.add_option("--scale", scale, "Multiply mesh coordinates (e.g. 0.001 for millimetres)");
+  app.add_option("--sample-spacing", spacing, "Coverage sample spacing (m); default mesh box diagonal / 2000");
+  app.add_option("--volume-resolution", resolution, "Union volume: rays along the longest box side")->capture_default_str();
+  app.add_option("--export-envelope", export_path, "Also write the envelope tessellated (STL, OBJ, PLY, glTF by extension)");
+  app.add_option("--export-level", export_level, "Tessellation level for --export-envelope (20*4^L triangles each)")->capture_default_str();
+
+  return fg::cli::run(app, argc, argv, [&] {
+    const auto start = std::chrono::steady_clock::now();
+    if (!(std::isfinite(scale) && scale > 0)) throw fg::InputError("--scale: must be a positive number, got " + fg::format_double(scale));
+    if (require_coverage > 1.0) throw fg::InputError("--require-coverage: must be <= 1, got " + fg::format_double(require_coverage));
+    const std::string env_name = fg::display_name(env_path);
+    const fg::EnvelopeFile file = fg::read_envelope(env_path);
+    if (file.superellipsoids.empty()) throw fg::InputError(env_name + ": superellipsoids: empty");
+    std::vector<fg::SuperEllipsoid> env;
+    for (const auto& r : file.superellipsoids) env.push_back(fg::SuperEllipsoid::from_record(r));
+    fg::MeshLoadOptions load;
+    load.scale = scale;
+    const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, load);
+
+    fg::VerifyOptions opt;
+    opt.coverage.seed = common.seed;
+    opt.coverage.sample_spacing = spacing;
+    opt.volume.resolution = resolution;
+    fg::VerifyResult res;
+    try {
+      res = fg::verify_envelope(mesh, env, opt);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      throw fg::InputError((what.rfind("mesh", 0) == 0 ? mesh_path + ": " : env_name + ": ") + what);
+    }
+    if (require_clearance >= 0 && !res.free_space.has_clearance)
+      throw fg::InputError("--require-clearance: " + mesh_path + " has " + std::to_string(res.free_space.blades) +
+                           " blade(s) with super-ellipsoids on fewer than two: no clearance to check");
+
+    nlohmann::json j = fg::verify_report_json(res);
+    j["inputs"] = {{"mesh", mesh_path}, {"envelope", env_name}, {"scale", scale}, {"seed", common.seed}};
+    const auto& c = res.coverage;
+    const bool coverage_ok = require_coverage < 0 || (require_coverage >= 1.0 ? c.complete : c.covered_fraction >= require_coverage);
+    const bool clearance_ok = require_clearance < 0 || res.free_space.min_clearance >= require_clearance;
+    if (require_coverage >= 0) j["checks"]["coverage"] = {{"required", require_coverage}, {"pass", coverage_ok}};
+    if (require_clearance >= 0) j["checks"]["clearance"] = {{"required", require_clearance}, {"pass", clearance_ok}};
+    if (!export_path.empty()) fg::save_mesh(fg::tessellate(env, export_level), export_path);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (timing.empty()) j["timing"] = {{"seconds", seconds}};
+    fg::write_atomic(report, [&](std::ostream& o) { o << j.dump(2) << "\n"; }, {mesh_path, env_path});
+    if (!timing.empty())
+      fg::write_atomic(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; },
+                       {mesh_path, env_path});
+
+    std::string line = "coverage " + fg::format_double(c.covered_fraction) + (c.complete ? " (complete" : " (INCOMPLETE") +
+                       ", certified " + fg::format_double(c.certified_fraction) + ")";
+    if (!c.complete) line += ", worst " + fg::format_double(c.worst_outside) + " m outside";
+    if (res.union_volume) line += ", union " + fg::format_double(res.union_volume->volume) + " m^3";
+    if (res.tightness) line += ", tightness " + fg::format_double(*res.tightness);
+    if (!res.blade_volume) line += ", open mesh";
+    for (const auto& p : res.free_space.passages)
+      line += ", passage " + std::to_string(p.blade_a) + "-" + std::to_string(p.blade_b) + " free min " + fg::format_double(p.free_min) + " m";
+    if (res.free_space.has_clearance) line += ", clearance " + fg::format_double(res.free_space.min_clearance) + " m";
+    fg::cli::info(line);
+    if (!coverage_ok)
+      throw fg::CheckFailed("coverage " + fg::format_double(c.covered_fraction) + " below required " + fg::format_double(require_coverage) +
+                            ": " + std::to_string(c.uncovered_triangles) + " triangles in " + std::to_string(c.region_count) +
+                            " region(s), worst " + fg::format_double(c.worst_outside) + " m outside");
+    if (!clearance_ok)
+      throw fg::CheckFailed("clearance " + fg::format_double(res.free_space.min_clearance) + " m below required " +
+                            fg::format_double(require_clearance) + " m");
+  });
+}
