@@ -239,8 +239,11 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         double margin = opt.margin_floor;
         if (have_prev) margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
         rows[i].rhs += margin;
-        A.row(i) = rows[i].a.transpose();
-        b[i] = rows[i].rhs;
+        // Unit-norm rows (in N): tolerances and the relaxed slack get the units of force.
+        const double na = rows[i].a.norm();
+        const double sc = na > 1e-300 ? 1.0 / na : 0.0;
+        A.row(i) = sc * rows[i].a.transpose();
+        b[i] = na > 1e-300 ? sc * rows[i].rhs : (rows[i].rhs > 0.0 ? 1.0 : -1.0);
       }
       f = -Fn;
       const auto c0 = std::chrono::steady_clock::now();
@@ -249,8 +252,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       if (!ok) {
         if (qr.status == QpStatus::max_iterations) ++res.qp_max_iterations;
         for (int i = 0; i < nb; ++i) {
-          Ar.block<1, 3>(i, 0) = rows[i].a.transpose();
-          br[i] = rows[i].rhs;
+          Ar.block<1, 3>(i, 0) = A.row(i);
+          br[i] = b[i];
         }
         fr << -Fn, 0.0;
         solve_qp(Hr, fr, Ar, br, wsr, qrr);
@@ -270,7 +273,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
           for (int i = 0; i < nb + 6; ++i)
             if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
               os << (i < nb ? " barrier[" + std::to_string(i) + "]" : " force-limit[" + std::to_string(i - nb) + "]");
-          os << "; relaxed slack " << format_double(qrr.status == QpStatus::optimal ? qrr.x[3] : -1.0);
+          os << "; relaxed QP " << to_string(qrr.status) << ", slack " << format_double(qrr.x[3]);
           res.infeasible_reasons.push_back(os.str());
         }
       }

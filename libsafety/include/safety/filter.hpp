@@ -12,7 +12,8 @@
 // psi2_i(x_{k-1}; F_{k-1})| + margin_floor, the change of psi2 over the last period under the
 // held force (0 at the first step); see barrier.hpp for why.
 // Infeasible QP (the barrier rows and the force box conflict): the relaxed QP with one slack
-// s >= 0 on every barrier row, min 1/2||F - F'||^2 + 1/2 slack_penalty s^2, force box kept hard,
+// s >= 0 on every barrier row (rows scaled to unit norm in F, so s is in N),
+// min 1/2||F - F'||^2 + 1/2 slack_penalty s^2, force box kept hard (always feasible),
 // is solved instead and the step is counted and reported as infeasible (never silent).
 //
 // The reference is resampled at the control rate: linear interpolation of position; velocity
@@ -54,7 +55,7 @@ struct FilterOptions {
   double force_limit = 100.0;     // N, |F_i| <= force_limit per axis
   double margin_gain = 2.0;       // sampled-data margin, see above
   double margin_floor = 0.0;      // added to the margin (units of psi2)
-  double slack_penalty = 1e8;     // relaxed QP weight on the barrier slack
+  double slack_penalty = 1e4;     // relaxed QP weight on the slack (rows scaled to unit norm: N)
   double max_speed = 1.7;         // m/s: reference speeds above it are rejected (Franka limit)
   int check_substeps = 10;        // between-sample resampling points per period
   std::function<void(double)> progress;  // optional, called with the fraction done

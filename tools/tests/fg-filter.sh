@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# fg-filter as a binary: exit codes, stderr messages for each kind of bad input, no partial
+# outputs, byte-identical reruns, and an independent recomputation of sigma from the written
+# x,y,z (python, from the envelope file) that must be >= 0 for the CBF methods and match h_min.
+set -u
+BIN=${FG_BIN:?}/fg-filter
+SRC=${FG_SOURCE_DIR:?}
+T=${FG_TMP:-/tmp}/fg-filter.$$
+mkdir -p "$T"
+trap 'rm -rf "$T"' EXIT
+ENV=$SRC/testdata/filter/plate.json
+REF=$SRC/testdata/filter/ref_through.csv
+fail=0
+check() { if [ "$1" != "$2" ]; then echo "FAIL: $3 (got $1, want $2)"; fail=1; else echo "ok: $3"; fi; }
+expect_err() {  # name, expected substring, args...
+  local name=$1 want=$2; shift 2
+  rm -f "$T/out.csv"
+  "$BIN" "$@" -o "$T/out.csv" 2> "$T/err"; local rc=$?
+  check "$rc" 2 "$name: exit 2"
+  grep -q -- "$want" "$T/err" || { echo "FAIL: $name: stderr lacks '$want': $(cat "$T/err")"; fail=1; }
+  [ "$(wc -l < "$T/err")" -eq 1 ] || { echo "FAIL: $name: more than one stderr line"; fail=1; }
+  [ ! -e "$T/out.csv" ] || { echo "FAIL: $name: output written"; fail=1; }
+}
+
+sigma_check() {  # csv: independent sigma from x,y,z vs h_min; prints the minimum
+  python3 - "$ENV" "$1" <<'PY'
+import csv, json, sys
+env = json.load(open(sys.argv[1]))["superellipsoids"]
+def sigma(se, p):
+    R = se["rotation"]; c = se["center"]; s = se["semi_axes"]; n = se["exponent"]
+    d = [p[i] - c[i] for i in range(3)]
+    q = [sum(R[r][k] * d[r] for r in range(3)) for k in range(3)]  # R^T d (columns are axes)
+    return sum(abs(q[k] / s[k]) ** (2 * n) for k in range(3)) - 1
+rows = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
+worst = min(min(sigma(se, [float(r["x"]), float(r["y"]), float(r["z"])]) for se in env) for r in rows)
+bad = sum(1 for r in rows if abs(min(sigma(se, [float(r["x"]), float(r["y"]), float(r["z"])]) for se in env)
+                                 - float(r["h_min"])) > 1e-9 * (1 + abs(float(r["h_min"]))))
+print(f"{worst} {bad}")
+PY
+}
+
+for m in fg-hocbf hocbf; do
+  "$BIN" --envelope "$ENV" --method $m "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
+  check $? 0 "$m: exit 0"
+  check "$(grep -v '^#' "$T/$m.csv" | head -1)" "t,x,y,z,vx,vy,vz,xr,yr,zr,h_min" "$m: header"
+  check "$(grep -v '^#' "$T/$m.csv" | wc -l)" 1002 "$m: header + 1001 rows at 1 kHz"
+  read -r worst bad <<< "$(sigma_check "$T/$m.csv")"
+  check "$bad" 0 "$m: h_min equals independent sigma"
+  check "$(python3 -c "print(float('$worst') >= 0)")" True "$m: independent sigma >= 0 ($worst)"
+  "$BIN" --envelope "$ENV" --method $m - < "$REF" > "$T/$m.2.csv" 2> /dev/null
+  cmp -s "$T/$m.csv" "$T/$m.2.csv"; check $? 0 "$m: stdin/stdout rerun byte-identical"
+done
+python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guidance_events'][0]['guided']; assert r['qp']['infeasible_steps'] == 0" 
+check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
+
+"$BIN" --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
+check $? 1 "apf: enters the plate -> exit 1"
+grep -q "unsafe trajectory: enters superellipsoids\[0\]" "$T/err" || { echo "FAIL: apf message"; fail=1; }
+"$BIN" --envelope "$ENV" --method apf --allow-unsafe "$REF" -o "$T/apf.csv" 2> "$T/err"
+check $? 0 "apf --allow-unsafe: exit 0"
+grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: no warning"; fail=1; }
+
+# Bad input, one line each, exit 2, nothing written.
+{ echo "t,x,y,z"; echo "0,0.5,0,0.4"; echo "0.1,0.5,0,0.39"; echo "0.1,0.5,0,0.38"; } > "$T/nonincr.csv"
+expect_err "non-increasing t" "not strictly increasing" --envelope "$ENV" "$T/nonincr.csv"
+{ echo "t,x,y,z"; echo "0,0.5,0,0.4"; echo "0.1,nan,0,0.39"; } > "$T/nan.csv"
+expect_err "NaN" "nan.csv: " --envelope "$ENV" "$T/nan.csv"
+{ echo "t,x,y,z"; echo "0,0.5,0,0.4"; echo "0.01,0.6,0,0.4"; } > "$T/jump.csv"
+expect_err "jump" "jump the robot cannot follow" --envelope "$ENV" "$T/jump.csv"
+{ echo "t,x,y,z"; echo "0,0.5,0,0.3"; echo "0.1,0.5,0,0.35"; } > "$T/inside.csv"
+expect_err "start inside" "row 1: start point" --envelope "$ENV" "$T/inside.csv"
+sed 's/"semi_axes": \[0.04/"semi_axes": [-0.04/' "$ENV" > "$T/badenv.json"
+expect_err "invalid envelope" "badenv.json" --envelope "$T/badenv.json" "$REF"
+expect_err "unknown method" "unknown method" --envelope "$ENV" --method foo "$REF"
+if "$BIN" --help 2>&1 | grep -q franka; then
+  { echo "t,x,y,z"; echo "0,3,0,0.4"; echo "1,3,0.1,0.4"; } > "$T/far.csv"
+  "$BIN" --envelope "$ENV" --robot franka "$T/far.csv" -o "$T/out.csv" 2> "$T/err"
+  rc=$?
+  if [ $rc -eq 2 ]; then echo "ok: unreachable start: exit 2 ($(cat "$T/err"))"; else echo "FAIL: unreachable start rc $rc"; fail=1; fi
+fi
+exit $fail
