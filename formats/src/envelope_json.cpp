@@ -23,6 +23,7 @@ using json = nlohmann::json;
 
 constexpr const char* kFormat = "fghocbf.envelope";
 constexpr long kVersion = 1;
+constexpr int kMaxDepth = 64;
 
 const std::set<std::string> kTopKeys = {"format", "version", "units", "method",
                                         "alpha", "superellipsoids", "total_volume"};
@@ -157,7 +158,12 @@ EnvelopeFile read_envelope_text(const std::string& text, const std::string& name
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(name + ": empty file");
   json j;
   try {
-    j = json::parse(text);
+    // Deep nesting would overflow the stack when the value is copied or printed.
+    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxDepth)
+        throw InputError(name + ": invalid JSON: nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      return true;
+    });
   } catch (const json::parse_error& e) {
     std::string what = e.what();
     const std::string key = "parse error at ";

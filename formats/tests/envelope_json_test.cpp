@@ -411,3 +411,14 @@ TEST(EnvelopeMalformed, EveryTruncationAndRandomDamage) {
     }
   }
 }
+
+TEST(EnvelopeMalformed, DeepNesting) {
+  std::string text = kContractExample;
+  const std::string deep = "\"deep\": " + std::string(100000, '[') + std::string(100000, ']') + ",\n  \"format\"";
+  text.replace(text.find("\"format\""), 8, deep);
+  EXPECT_EQ(error_of(text), "e.json: invalid JSON: nested deeper than 64 levels");
+  // 60 levels are fine, and kept.
+  text = kContractExample;
+  text.replace(text.find("\"format\""), 8, "\"deep\": " + std::string(60, '[') + std::string(60, ']') + ",\n  \"format\"");
+  EXPECT_EQ(read_str(text).extra.at("deep").dump(), std::string(60, '[') + std::string(60, ']'));
+}
