@@ -21,7 +21,8 @@ namespace {
 std::vector<fg::SuperEllipsoid> load_envelope(const std::string& path) {
   std::vector<fg::SuperEllipsoid> out;
   if (path.empty()) return out;
-  for (const fg::EnvelopeRecord& r : fg::read_envelope(path).superellipsoids) out.push_back(fg::SuperEllipsoid::from_record(r));
+  for (const fg::EnvelopeRecord& r : fg::read_envelope(path).superellipsoids)
+    out.push_back(fg::SuperEllipsoid::from_record(r));
   return out;
 }
 
@@ -41,8 +42,8 @@ void split_safe(const std::string& spec, std::string& name, std::string& file) {
 
 void write_png(const std::string& out, const fg::Image& img, const std::vector<std::string>& inputs) {
   const std::string png = fg::encode_png(img);
-  fg::write_atomic(out, [&](std::ostream& o) { o.write(png.data(), static_cast<std::streamsize>(png.size())); },
-                   inputs);
+  fg::write_atomic(
+      out, [&](std::ostream& o) { o.write(png.data(), static_cast<std::streamsize>(png.size())); }, inputs);
 }
 
 }  // namespace
@@ -64,22 +65,26 @@ int main(int argc, char** argv) {
     s->add_option("--height", height, "Picture height in pixels");
     s->add_option("--title", title, "Picture title");
   };
-  CLI::App* env = app.add_subcommand("envelope", "Clustered cloud and super-ellipsoid outlines: XY, XZ, YZ, oblique");
+  CLI::App* env =
+      app.add_subcommand("envelope", "Clustered cloud and super-ellipsoid outlines: XY, XZ, YZ, oblique");
   env->add_option("--cloud", cloud_path, "Clustered PLY cloud (label property optional)")->required();
   env->add_option("--envelope", env_path, "Envelope JSON");
   env->add_option("--mesh", mesh_path, "Blade mesh drawn underneath");
   env->add_option("--scale", scale, "Mesh scale (e.g. 0.001 for millimetres)");
   size_opts(env);
-  CLI::App* tra = app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
+  CLI::App* tra =
+      app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
   tra->add_option("--envelope", env_path, "Envelope JSON (obstacle outlines)");
   tra->add_option("--ref", ref_path, "Reference trajectory CSV (t,x,y,z)")->required();
   tra->add_option("--safe", safe_specs, "NAME=FILE safe trajectory CSV, repeatable")->required();
   size_opts(tra);
-  CLI::App* swp = app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
+  CLI::App* swp =
+      app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
   swp->add_option("--table", table_path, "Envelope table CSV (mesh,method,k,total_volume,...)")->required();
   swp->add_option("--mesh", only_mesh, "Only this mesh (default: one panel per mesh)");
   size_opts(swp);
-  CLI::App* endo = app.add_subcommand("endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
+  CLI::App* endo = app.add_subcommand(
+      "endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
   endo->add_option("--mesh", mesh_path, "Blade mesh")->required();
   endo->add_option("--scale", scale, "Mesh scale (e.g. 0.001 for millimetres)");
   endo->add_option("--envelope", env_path, "Envelope JSON (overlaid semi-transparently)");
@@ -121,7 +126,8 @@ int main(int argc, char** argv) {
       for (const std::string& spec : safe_specs) {
         std::string name, file;
         split_safe(spec, name, file);
-        safe.push_back(fg::series_from_table(fg::read_csv(file, {"t", "x", "y", "z"}), name, ref, fg::display_name(file)));
+        safe.push_back(fg::series_from_table(fg::read_csv(file, {"t", "x", "y", "z"}), name, ref,
+                                             fg::display_name(file)));
         inputs.push_back(file);
       }
       fg::PlotTrajectoriesOptions opt;
@@ -141,13 +147,15 @@ int main(int argc, char** argv) {
       img = fg::plot_sweep(fg::read_sweep_table(table_path), opt).image;
       inputs = {table_path};
     } else if (*endo) {
-      if (frames < 1 || frames > 256) throw fg::InputError("--frames: must be 1..256, got " + std::to_string(frames));
+      if (frames < 1 || frames > 256)
+        throw fg::InputError("--frames: must be 1..256, got " + std::to_string(frames));
       if (!(fps > 0)) throw fg::InputError("--fps: must be positive");
       fg::MeshLoadOptions mo;
       mo.scale = scale;
       const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, mo);
       const std::vector<fg::SuperEllipsoid> ses = load_envelope(env_path);
-      const auto samples = fg::tip_samples(fg::read_csv(safe_path, {"t", "x", "y", "z"}), frames, fg::display_name(safe_path));
+      const auto samples =
+          fg::tip_samples(fg::read_csv(safe_path, {"t", "x", "y", "z"}), frames, fg::display_name(safe_path));
       fg::RenderViewOptions ro;
       ro.width = frame_w;
       ro.height = frame_h;

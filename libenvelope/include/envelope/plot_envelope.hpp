@@ -16,10 +16,10 @@
 namespace fg {
 
 struct PlotEnvelopeOptions {
-  int width = 1600, height = 1250;    // pixels; at least 600 x 450
-  double azimuth_deg = -60.0;         // oblique view: direction toward the viewer, from +x about +z
-  double elevation_deg = 30.0;        //   and above the xy plane
-  std::size_t max_points = 200000;    // larger clouds are thinned by a fixed stride (deterministic)
+  int width = 1600, height = 1250;  // pixels; at least 600 x 450
+  double azimuth_deg = -60.0;       // oblique view: direction toward the viewer, from +x about +z
+  double elevation_deg = 30.0;      //   and above the xy plane
+  std::size_t max_points = 200000;  // larger clouds are thinned by a fixed stride (deterministic)
   std::string title = "Super-ellipsoid envelope";
 };
 

@@ -28,7 +28,7 @@ struct Image {
 //   column = x + (u - u_lo) / (u_hi - u_lo) * width,  row = y + height - (v - v_lo) / (v_hi - v_lo) * height.
 // The frame (axis lines) is drawn on column x (left), row y + height (bottom).
 struct PanelMap {
-  std::string name;                       // "XY", "XZ", "YZ", "oblique", "top", "detour", ...
+  std::string name;                         // "XY", "XZ", "YZ", "oblique", "top", "detour", ...
   int x = 0, y = 0, width = 1, height = 1;  // plot area, pixels
   Eigen::Matrix<double, 2, 3> view = Eigen::Matrix<double, 2, 3>::Identity();  // rows: world dirs of u, v
   double u_lo = 0, u_hi = 1, v_lo = 0, v_hi = 1;

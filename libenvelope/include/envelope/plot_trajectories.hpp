@@ -52,6 +52,7 @@ struct TrajectoryFigure : Figure {
 // "detour" panel: bar i covers u in [i + 0.15, i + 0.85], v = detour (m). "error" panel: u = t (s),
 // v = error (m), u padded by 2% of the time span. Throws std::invalid_argument on bad shapes.
 TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
-                                   const std::vector<TrajectorySeries>& safe, const PlotTrajectoriesOptions& opt = {});
+                                   const std::vector<TrajectorySeries>& safe,
+                                   const PlotTrajectoriesOptions& opt = {});
 
 }  // namespace fg

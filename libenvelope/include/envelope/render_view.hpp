@@ -29,9 +29,9 @@ ViewCamera tip_camera(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                       const Eigen::Vector3d& fallback = Eigen::Vector3d::UnitX());
 
 struct RenderViewOptions {
-  int width = 320, height = 240;  // pixels, >= 8
-  double fov_deg = 70.0;          // horizontal field of view, (0, 170)
-  double envelope_alpha = 0.35;   // overlay opacity in [0, 1]
+  int width = 320, height = 240;          // pixels, >= 8
+  double fov_deg = 70.0;                  // horizontal field of view, (0, 170)
+  double envelope_alpha = 0.35;           // overlay opacity in [0, 1]
   std::vector<std::uint8_t> palette_rgb;  // 3 bytes per super-ellipsoid colour; empty: built-in palette
 };
 

@@ -15,7 +15,8 @@ constexpr double kSub = 16.0;
 const Color kGrid{228, 228, 228};
 
 cv::Point sub_pt(const PanelMap& p, const Eigen::Vector2d& px) {
-  return {static_cast<int>(std::lround((px[0] - p.x) * kSub)), static_cast<int>(std::lround((px[1] - p.y) * kSub))};
+  return {static_cast<int>(std::lround((px[0] - p.x) * kSub)),
+          static_cast<int>(std::lround((px[1] - p.y) * kSub))};
 }
 double signed_pow(double t, double e) { return (t < 0 ? -1.0 : 1.0) * std::pow(std::abs(t), e); }
 }  // namespace
@@ -39,7 +40,8 @@ cv::Point round_pt(const Eigen::Vector2d& p) {
   return {static_cast<int>(std::lround(p[0])), static_cast<int>(std::lround(p[1]))};
 }
 
-void put_text(cv::Mat& img, const std::string& s, int x, int y, double scale, Color c, int align, int thickness) {
+void put_text(cv::Mat& img, const std::string& s, int x, int y, double scale, Color c, int align,
+              int thickness) {
   int baseline = 0;
   const cv::Size sz = cv::getTextSize(s, kFont, scale, thickness, &baseline);
   int x0 = x;
@@ -242,14 +244,16 @@ void draw_triad(cv::Mat& img, const PanelMap& p) {
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector2d d = p.view.col(i);
     if (d.norm() < 0.15) continue;
-    const cv::Point e{o.x + static_cast<int>(std::lround(28 * d[0])), o.y - static_cast<int>(std::lround(28 * d[1]))};
+    const cv::Point e{o.x + static_cast<int>(std::lround(28 * d[0])),
+                      o.y - static_cast<int>(std::lround(28 * d[1]))};
     cv::arrowedLine(img, o, e, cv_color(cols[i]), 2, cv::LINE_AA, 0, 0.25);
     put_text(img, names[i], e.x + static_cast<int>(8 * d[0]) - 4, e.y - static_cast<int>(8 * d[1]) + 5, 0.45,
              cols[i]);
   }
 }
 
-int draw_legend(cv::Mat& img, int x, int y, const std::string& heading, const std::vector<LegendEntry>& entries) {
+int draw_legend(cv::Mat& img, int x, int y, const std::string& heading,
+                const std::vector<LegendEntry>& entries) {
   if (!heading.empty()) {
     put_text(img, heading, x, y + 14, 0.55, kAxis, 0, 1);
     y += 26;
@@ -286,7 +290,8 @@ void draw_figure_title(cv::Mat& img, const std::string& title, const std::string
 std::vector<Eigen::Vector3d> surface_samples(const SuperEllipsoid& se, int n_eta, int n_omega) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(static_cast<std::size_t>(n_eta) * n_omega);
-  const double e = 1.0 / se.exponent;  // eq. 7 with powers 2n: x = a f(cos eta) f(cos omega), f = sign |.|^(1/n)
+  const double e =
+      1.0 / se.exponent;  // eq. 7 with powers 2n: x = a f(cos eta) f(cos omega), f = sign |.|^(1/n)
   const double pi = 3.14159265358979323846;
   for (int i = 0; i < n_eta; ++i) {
     const double eta = -0.5 * pi + pi * i / (n_eta - 1);
@@ -319,7 +324,8 @@ void draw_outline(cv::Mat& img, const PanelMap& p, const SuperEllipsoid& se, Col
   for (const Eigen::Vector2d& h : silhouette(p, se)) pts.push_back(sub_pt(p, h));
   if (pts.size() < 2) return;
   cv::Mat roi = panel_roi(img, p);
-  cv::polylines(roi, std::vector<std::vector<cv::Point>>{pts}, true, cv_color(c), thickness, cv::LINE_AA, kShift);
+  cv::polylines(roi, std::vector<std::vector<cv::Point>>{pts}, true, cv_color(c), thickness, cv::LINE_AA,
+                kShift);
 }
 
 void draw_mesh(cv::Mat& img, const PanelMap& p, const TriangleMesh& mesh, const Eigen::Vector3d& toward) {
@@ -330,7 +336,8 @@ void draw_mesh(cv::Mat& img, const PanelMap& p, const TriangleMesh& mesh, const 
   }
   std::vector<std::size_t> order(mesh.triangles.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
   cv::Mat roi = panel_roi(img, p);
   for (std::size_t t : order) {
     const Eigen::Vector3i& f = mesh.triangles[t];
@@ -352,7 +359,8 @@ void draw_polyline(cv::Mat& img, const PanelMap& p, const std::vector<Eigen::Vec
   if (!dashed) {
     std::vector<cv::Point> s;
     for (const Eigen::Vector2d& q : px) s.push_back(sub_pt(p, q));
-    cv::polylines(roi, std::vector<std::vector<cv::Point>>{s}, false, cv_color(c), thickness, cv::LINE_AA, kShift);
+    cv::polylines(roi, std::vector<std::vector<cv::Point>>{s}, false, cv_color(c), thickness, cv::LINE_AA,
+                  kShift);
     return;
   }
   const double dash = 10.0, gap = 6.0;

@@ -32,7 +32,8 @@ std::string format_length(double metres);  // "20 mm", "1.5 m", "500 um"
 // A panel over `area` showing [u_lo, u_hi] x [v_lo, v_hi]; with equal_aspect the ranges grow
 // (centred) so one metre is the same number of pixels both ways.
 PanelMap make_panel(const std::string& name, const cv::Rect& area, const Eigen::Matrix<double, 2, 3>& view,
-                    double u_lo, double u_hi, double v_lo, double v_hi, bool equal_aspect, bool log_v = false);
+                    double u_lo, double u_hi, double v_lo, double v_hi, bool equal_aspect,
+                    bool log_v = false);
 // Range of view * p over points, padded by `pad` of the extent (a zero extent becomes `min_extent`).
 void view_range(const std::vector<Eigen::Vector3d>& pts, const Eigen::Matrix<double, 2, 3>& view, double pad,
                 double min_extent, double* u_lo, double* u_hi, double* v_lo, double* v_hi);
@@ -46,8 +47,8 @@ struct AxisStyle {
   std::string title, x_label, y_label;
   double u_scale = 1.0, v_scale = 1.0;  // tick labels show value * scale (1000: metres shown as mm)
   bool ticks = true;
-  bool u_ticks = true;      // false: no ticks on the horizontal axis (the caller labels it)
-  bool integer_x = false;   // only whole-number ticks on the horizontal axis
+  bool u_ticks = true;     // false: no ticks on the horizontal axis (the caller labels it)
+  bool integer_x = false;  // only whole-number ticks on the horizontal axis
 };
 // Light grid, ticks and tick labels, axis labels, panel title, frame. Call before the data;
 // call draw_frame after it so data never hides the axis lines.
@@ -64,7 +65,8 @@ struct LegendEntry {
   enum Kind { box, line, dashed, outline } kind = box;
 };
 // Entries from (x, y) downwards; returns the row below the last entry.
-int draw_legend(cv::Mat& img, int x, int y, const std::string& heading, const std::vector<LegendEntry>& entries);
+int draw_legend(cv::Mat& img, int x, int y, const std::string& heading,
+                const std::vector<LegendEntry>& entries);
 void draw_figure_title(cv::Mat& img, const std::string& title, const std::string& subtitle);
 
 // Points on the surface of se (the superquadric parametrisation with exponent 1/n, eq. 7),
@@ -75,7 +77,8 @@ std::vector<Eigen::Vector3d> surface_samples(const SuperEllipsoid& se, int n_eta
 std::vector<Eigen::Vector2d> silhouette(const PanelMap& p, const SuperEllipsoid& se);
 void draw_outline(cv::Mat& img, const PanelMap& p, const SuperEllipsoid& se, Color c, int thickness);
 // Flat-shaded mesh, far triangles first (painter's order on depth along `toward_viewer`).
-void draw_mesh(cv::Mat& img, const PanelMap& p, const TriangleMesh& mesh, const Eigen::Vector3d& toward_viewer);
+void draw_mesh(cv::Mat& img, const PanelMap& p, const TriangleMesh& mesh,
+               const Eigen::Vector3d& toward_viewer);
 void draw_polyline(cv::Mat& img, const PanelMap& p, const std::vector<Eigen::Vector3d>& pts, Color c,
                    int thickness, bool dashed);
 // A filled disc marker, drawn without anti-aliasing so its centre pixel has exactly colour c.
@@ -86,6 +89,7 @@ Eigen::Matrix<double, 2, 3> view_xy();
 Eigen::Matrix<double, 2, 3> view_xz();
 Eigen::Matrix<double, 2, 3> view_yz();
 // Orthographic view from azimuth/elevation (degrees): u horizontal, v up; `toward_viewer` out.
-Eigen::Matrix<double, 2, 3> view_oblique(double azimuth_deg, double elevation_deg, Eigen::Vector3d* toward_viewer);
+Eigen::Matrix<double, 2, 3> view_oblique(double azimuth_deg, double elevation_deg,
+                                         Eigen::Vector3d* toward_viewer);
 
 }  // namespace fg::plot

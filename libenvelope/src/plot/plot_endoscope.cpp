@@ -17,7 +17,9 @@ int col(const Table& t, const std::string& name) {
     if (t.columns[i] == name) return static_cast<int>(i);
   return -1;
 }
-cv::Mat as_mat(const Image& f) { return cv::Mat(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.bgr.data())); }
+cv::Mat as_mat(const Image& f) {
+  return cv::Mat(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.bgr.data()));
+}
 void check_frames(const std::vector<Image>& frames, const char* who) {
   if (frames.empty()) throw std::invalid_argument(std::string(who) + ": no frames");
   for (const Image& f : frames)
@@ -28,20 +30,25 @@ void check_frames(const std::vector<Image>& frames, const char* who) {
 }  // namespace
 
 std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file) {
-  if (frames < 1) throw std::invalid_argument("tip_samples: frames must be >= 1, got " + std::to_string(frames));
+  if (frames < 1)
+    throw std::invalid_argument("tip_samples: frames must be >= 1, got " + std::to_string(frames));
   for (const char* c : {"t", "x", "y", "z"})
     if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   const std::size_t n = safe.rows.size();
   if (n == 0) throw InputError(file + ": no rows");
   for (std::size_t r = 0; r < n; ++r)
-    if (safe.rows[r].size() != safe.columns.size()) throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
+    if (safe.rows[r].size() != safe.columns.size())
+      throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
   const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
   const int jx = col(safe, "vx"), jy = col(safe, "vy"), jz = col(safe, "vz");
-  auto pos = [&](std::size_t r) { return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]); };
+  auto pos = [&](std::size_t r) {
+    return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]);
+  };
   std::vector<TipSample> out;
   for (int i = 0; i < frames; ++i) {
-    const std::size_t r = frames == 1 ? (n - 1) / 2
-                                      : static_cast<std::size_t>(std::lround(static_cast<double>(i) * (n - 1) / (frames - 1)));
+    const std::size_t r =
+        frames == 1 ? (n - 1) / 2
+                    : static_cast<std::size_t>(std::lround(static_cast<double>(i) * (n - 1) / (frames - 1)));
     TipSample s;
     s.t = safe.rows[r][it];
     s.position = pos(r);
@@ -60,7 +67,8 @@ std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::str
 Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<std::string>& labels,
                             const EndoscopeStripOptions& opt) {
   check_frames(frames, "plot_endoscope_strip");
-  if (labels.size() != frames.size()) throw std::invalid_argument("plot_endoscope_strip: one label per frame needed");
+  if (labels.size() != frames.size())
+    throw std::invalid_argument("plot_endoscope_strip: one label per frame needed");
   if (opt.columns < 1) throw std::invalid_argument("plot_endoscope_strip: columns must be >= 1");
   const int n = static_cast<int>(frames.size());
   const int cols = std::min(opt.columns, n), rows = (n + cols - 1) / cols;
@@ -86,9 +94,11 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
     plot::put_text(img, labels[i], p.x + fw / 2, p.y + fh + 19, 0.5, kAxis, 1);
     fig.panels.push_back(p);
   }
-  std::vector<plot::LegendEntry> entries{{"blade (headlight shading)", Color{170, 170, 170}, plot::LegendEntry::box}};
+  std::vector<plot::LegendEntry> entries{
+      {"blade (headlight shading)", Color{170, 170, 170}, plot::LegendEntry::box}};
   for (std::size_t k = 0; k < opt.envelope_colors.size() && k < 6; ++k)
-    entries.push_back({"super-ellipsoid " + std::to_string(k), opt.envelope_colors[k], plot::LegendEntry::box});
+    entries.push_back(
+        {"super-ellipsoid " + std::to_string(k), opt.envelope_colors[k], plot::LegendEntry::box});
   // One row of legend entries along the bottom.
   int lx = gap;
   for (const plot::LegendEntry& e : entries) {
@@ -96,8 +106,9 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
     lx += 40 + static_cast<int>(e.label.size()) * 9;
     if (lx > width - 150) break;
   }
-  plot::draw_figure_title(img, opt.title,
-                          std::to_string(n) + " frames; camera at the tip looking along the velocity; envelope tinted");
+  plot::draw_figure_title(
+      img, opt.title,
+      std::to_string(n) + " frames; camera at the tip looking along the velocity; envelope tinted");
   fig.image = plot::to_image(img);
   return fig;
 }
@@ -109,14 +120,16 @@ bool write_endoscope_video(const std::vector<Image>& frames, const std::string& 
   namespace fs = std::filesystem;
   std::error_code ec;
   for (const std::string& in : inputs)
-    if (!in.empty() && in != "-" && fs::exists(in, ec) && fs::exists(path, ec) && fs::equivalent(in, path, ec))
+    if (!in.empty() && in != "-" && fs::exists(in, ec) && fs::exists(path, ec) &&
+        fs::equivalent(in, path, ec))
       throw InputError(path + ": refusing to overwrite an input");
   const fs::path target(path);
   const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + ".avi");
   bool ok = false;
   {
     cv::VideoWriter w;
-    if (w.open(tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, {frames[0].width, frames[0].height}, true) &&
+    if (w.open(tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+               {frames[0].width, frames[0].height}, true) &&
         w.isOpened()) {
       for (const Image& f : frames) w.write(as_mat(f));
       ok = true;

@@ -11,8 +11,8 @@
 
 namespace fg {
 
-Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>& envelope, const TriangleMesh* mesh,
-                     const PlotEnvelopeOptions& opt) {
+Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>& envelope,
+                     const TriangleMesh* mesh, const PlotEnvelopeOptions& opt) {
   if (opt.width < 600 || opt.height < 450)
     throw std::invalid_argument("plot_envelope: picture must be at least 600 x 450 pixels, got " +
                                 std::to_string(opt.width) + " x " + std::to_string(opt.height));
@@ -27,11 +27,13 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
   for (const SuperEllipsoid& se : envelope) {
     Eigen::Vector3d lo, hi;
     se.aabb(lo, hi);
-    for (int k = 0; k < 8; ++k) extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
+    for (int k = 0; k < 8; ++k)
+      extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
   }
   if (mesh) extent.insert(extent.end(), mesh->vertices.begin(), mesh->vertices.end());
 
-  const std::size_t stride = std::max<std::size_t>(1, (cloud.points.size() + opt.max_points - 1) / opt.max_points);
+  const std::size_t stride =
+      std::max<std::size_t>(1, (cloud.points.size() + opt.max_points - 1) / opt.max_points);
 
   cv::Mat img = plot::new_canvas(opt.width, opt.height);
   const int legend_w = 240, top = 75;
@@ -46,7 +48,8 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
     const char* yl;
   };
   Eigen::Vector3d toward_oblique;
-  const Eigen::Matrix<double, 2, 3> obl = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward_oblique);
+  const Eigen::Matrix<double, 2, 3> obl =
+      plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward_oblique);
   char obl_title[96];
   std::snprintf(obl_title, sizeof obl_title, "Oblique view (azimuth %g, elevation %g deg)", opt.azimuth_deg,
                 opt.elevation_deg);
@@ -77,11 +80,13 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
     for (std::size_t i = 0; i < cloud.points.size(); i += stride) idx.push_back(i);
     std::vector<double> depth(cloud.points.size());
     for (std::size_t i : idx) depth[i] = v.toward.dot(cloud.points[i]);
-    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+    std::stable_sort(idx.begin(), idx.end(),
+                     [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
     cv::Mat roi = plot::panel_roi(img, p);
     for (std::size_t i : idx) {
       const Color c = cluster_color(cloud.has_labels() ? cloud.labels[i] : -1);
-      cv::circle(roi, plot::to_roi(p, p.to_pixel(cloud.points[i])), 1, plot::cv_color(c), cv::FILLED, cv::LINE_8);
+      cv::circle(roi, plot::to_roi(p, p.to_pixel(cloud.points[i])), 1, plot::cv_color(c), cv::FILLED,
+                 cv::LINE_8);
     }
     for (std::size_t k = 0; k < envelope.size(); ++k)
       plot::draw_outline(img, p, envelope[k], outline_color(static_cast<int>(k)), 2);
@@ -101,8 +106,8 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
   const std::size_t kMaxRows = 14;
   for (const auto& [label, n] : counts) {
     if (entries.size() == kMaxRows) {
-      entries.push_back({"... " + std::to_string(counts.size() - kMaxRows) + " more", kBackground,
-                         plot::LegendEntry::box});
+      entries.push_back(
+          {"... " + std::to_string(counts.size() - kMaxRows) + " more", kBackground, plot::LegendEntry::box});
       break;
     }
     const std::string name = label < 0 ? "unassigned" : "cluster " + std::to_string(label);
@@ -114,8 +119,8 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
     entries.push_back({"super-ellipsoid " + std::to_string(k), outline_color(static_cast<int>(k)),
                        plot::LegendEntry::outline});
   if (envelope.size() > kMaxRows)
-    entries.push_back({"... " + std::to_string(envelope.size() - kMaxRows) + " more", kBackground,
-                       plot::LegendEntry::box});
+    entries.push_back(
+        {"... " + std::to_string(envelope.size() - kMaxRows) + " more", kBackground, plot::LegendEntry::box});
   if (mesh) entries.push_back({"blade mesh", Color{194, 200, 208}, plot::LegendEntry::box});
   plot::draw_legend(img, opt.width - legend_w + 15, y + 14, "Envelope", entries);
 

@@ -36,7 +36,8 @@ double number(const std::string& s, const std::string& where) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != s.size() || !std::isfinite(v)) throw InputError(where + ": not a number '" + s + "'");
+  if (used == 0 || used != s.size() || !std::isfinite(v))
+    throw InputError(where + ": not a number '" + s + "'");
   return v;
 }
 }  // namespace
@@ -68,14 +69,16 @@ std::vector<SweepRow> read_sweep_table(std::istream& in, const std::string& name
     const std::string where = name + ": line " + std::to_string(lineno);
     const std::vector<std::string> f = split(t);
     if (f.size() != header.size())
-      throw InputError(where + ": expected " + std::to_string(header.size()) + " fields, got " + std::to_string(f.size()));
+      throw InputError(where + ": expected " + std::to_string(header.size()) + " fields, got " +
+                       std::to_string(f.size()));
     SweepRow r;
     r.mesh = f[col[0]];
     r.method = f[col[1]];
     if (r.mesh.empty()) throw InputError(where + ": mesh: empty");
     if (r.method.empty()) throw InputError(where + ": method: empty");
     r.k = number(f[col[2]], where + ": k");
-    if (r.k < 1 || r.k != std::floor(r.k)) throw InputError(where + ": k must be an integer >= 1, got " + f[col[2]]);
+    if (r.k < 1 || r.k != std::floor(r.k))
+      throw InputError(where + ": k must be an integer >= 1, got " + f[col[2]]);
     r.total_volume = number(f[col[3]], where + ": total_volume");
     if (!(r.total_volume > 0))
       throw InputError(where + ": total_volume must be > 0 (log axis), got " + f[col[3]]);
@@ -102,7 +105,8 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
   }
   for (const SweepRow& r : rows)
     if (!(r.total_volume > 0) || !(r.k >= 1))
-      throw std::invalid_argument("plot_sweep: row " + r.mesh + "/" + r.method + " needs k >= 1 and volume > 0");
+      throw std::invalid_argument("plot_sweep: row " + r.mesh + "/" + r.method +
+                                  " needs k >= 1 and volume > 0");
 
   std::set<std::string> meshes, methods_set;
   for (const SweepRow& r : rows) {
@@ -133,7 +137,8 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
     const double vpad = std::max(0.08, 0.08 * (v1 - v0));
     const cv::Rect cell((pi % cols) * cell_w, top + (pi / cols) * cell_h, cell_w, cell_h);
     const cv::Rect area(cell.x + 90, cell.y + 32, cell.width - 110, cell.height - 95);
-    PanelMap p = plot::make_panel(mesh, area, plot::view_xy(), k0 - kpad, k1 + kpad, v0 - vpad, v1 + vpad, false, true);
+    PanelMap p = plot::make_panel(mesh, area, plot::view_xy(), k0 - kpad, k1 + kpad, v0 - vpad, v1 + vpad,
+                                  false, true);
     plot::AxisStyle st;
     st.title = mesh;
     st.x_label = "K (number of super-ellipsoids)";

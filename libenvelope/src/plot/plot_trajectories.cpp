@@ -26,7 +26,8 @@ Eigen::Vector3d interpolate(const Reference& r, double t) {
   if (t >= T.back()) return {r.x.back(), r.y.back(), r.z.back()};
   const std::size_t j = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
   const double w = (t - T[j - 1]) / (T[j] - T[j - 1]);
-  return Eigen::Vector3d(r.x[j - 1], r.y[j - 1], r.z[j - 1]) * (1 - w) + Eigen::Vector3d(r.x[j], r.y[j], r.z[j]) * w;
+  return Eigen::Vector3d(r.x[j - 1], r.y[j - 1], r.z[j - 1]) * (1 - w) +
+         Eigen::Vector3d(r.x[j], r.y[j], r.z[j]) * w;
 }
 
 // Column index by name (-1 if absent); local so the picture code needs only the Table record.
@@ -58,8 +59,8 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
   for (std::size_t r = 0; r < safe.rows.size(); ++r) {
     const auto& row = safe.rows[r];
     if (row.size() != safe.columns.size())
-      throw InputError(file + ": row " + std::to_string(r + 1) + ": expected " + std::to_string(safe.columns.size()) +
-                       " fields, got " + std::to_string(row.size()));
+      throw InputError(file + ": row " + std::to_string(r + 1) + ": expected " +
+                       std::to_string(safe.columns.size()) + " fields, got " + std::to_string(row.size()));
     s.t.push_back(row[it]);
     s.position.emplace_back(row[ix], row[iy], row[iz]);
     s.reference.push_back(own_ref ? Eigen::Vector3d(row[jx], row[jy], row[jz]) : interpolate(ref, row[it]));
@@ -75,15 +76,18 @@ double detour_length(const TrajectorySeries& s) {
 }
 
 TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
-                                   const std::vector<TrajectorySeries>& safe, const PlotTrajectoriesOptions& opt) {
+                                   const std::vector<TrajectorySeries>& safe,
+                                   const PlotTrajectoriesOptions& opt) {
   if (opt.width < 600 || opt.height < 450)
     throw std::invalid_argument("plot_trajectories: picture must be at least 600 x 450 pixels");
-  if (ref.t.empty() || ref.x.size() != ref.t.size() || ref.y.size() != ref.t.size() || ref.z.size() != ref.t.size())
+  if (ref.t.empty() || ref.x.size() != ref.t.size() || ref.y.size() != ref.t.size() ||
+      ref.z.size() != ref.t.size())
     throw std::invalid_argument("plot_trajectories: the reference needs t, x, y, z of one length >= 1");
   if (safe.empty()) throw std::invalid_argument("plot_trajectories: no safe trajectory given");
   for (const TrajectorySeries& s : safe)
     if (s.t.empty() || s.position.size() != s.t.size() || s.reference.size() != s.t.size())
-      throw std::invalid_argument("plot_trajectories: series '" + s.name + "' is empty or has mismatched lengths");
+      throw std::invalid_argument("plot_trajectories: series '" + s.name +
+                                  "' is empty or has mismatched lengths");
 
   TrajectoryFigure fig;
   for (std::size_t i = 0; i < safe.size(); ++i) {
@@ -96,7 +100,8 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   for (const SuperEllipsoid& se : envelope) {
     Eigen::Vector3d lo, hi;
     se.aabb(lo, hi);
-    for (int k = 0; k < 8; ++k) extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
+    for (int k = 0; k < 8; ++k)
+      extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
   }
 
   cv::Mat img = plot::new_canvas(opt.width, opt.height);
@@ -114,7 +119,8 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     const char* name;
     const char* title;
     Eigen::Matrix<double, 2, 3> view;
-  } views[2] = {{"3d", "(a) 3-D trajectories (oblique view)", obl}, {"top", "(b) Top view (XY)", plot::view_xy()}};
+  } views[2] = {{"3d", "(a) 3-D trajectories (oblique view)", obl},
+                {"top", "(b) Top view (XY)", plot::view_xy()}};
   for (int vi = 0; vi < 2; ++vi) {
     double ulo, uhi, vlo, vhi;
     plot::view_range(extent, views[vi].view, 0.06, 1e-3, &ulo, &uhi, &vlo, &vhi);
@@ -136,7 +142,8 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     }
     for (const SuperEllipsoid& se : envelope) plot::draw_outline(img, p, se, kObstacleLine, 1);
     plot::draw_polyline(img, p, refp, kReference, 2, true);
-    for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_polyline(img, p, safe[i].position, fig.colors[i], 2, false);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_polyline(img, p, safe[i].position, fig.colors[i], 2, false);
     cv::circle(roi, plot::to_roi(p, p.to_pixel(refp.front())), 6, plot::cv_color(kReference), 2, cv::LINE_AA);
     for (std::size_t i = 0; i < safe.size(); ++i)
       plot::draw_marker(img, p, p.to_pixel(safe[i].position.back()), fig.colors[i], 5);
@@ -149,8 +156,9 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   // (c) detour length per method.
   {
     const double dmax = *std::max_element(fig.detour.begin(), fig.detour.end());
-    PanelMap p = plot::make_panel("detour", area_of(2), plot::view_xy(), 0.0, static_cast<double>(safe.size()), 0.0,
-                                  dmax > 0 ? dmax * 1.18 : 1e-3, false);
+    PanelMap p =
+        plot::make_panel("detour", area_of(2), plot::view_xy(), 0.0, static_cast<double>(safe.size()), 0.0,
+                         dmax > 0 ? dmax * 1.18 : 1e-3, false);
     plot::AxisStyle st;
     st.title = "(c) Detour length max |p - p_ref|";
     st.y_label = "detour length [mm]";
@@ -159,9 +167,11 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     plot::draw_axes(img, p, st);
     for (std::size_t i = 0; i < safe.size(); ++i) {
       const Eigen::Vector2d a = p.to_pixel(i + 0.15, fig.detour[i]), b = p.to_pixel(i + 0.85, 0.0);
-      cv::rectangle(img, plot::round_pt(a), plot::round_pt(b), plot::cv_color(fig.colors[i]), cv::FILLED, cv::LINE_8);
+      cv::rectangle(img, plot::round_pt(a), plot::round_pt(b), plot::cv_color(fig.colors[i]), cv::FILLED,
+                    cv::LINE_8);
       const Eigen::Vector2d c = p.to_pixel(i + 0.5, fig.detour[i]);
-      plot::put_text(img, mm(fig.detour[i]), static_cast<int>(c[0]), static_cast<int>(c[1]) - 8, 0.45, kAxis, 1);
+      plot::put_text(img, mm(fig.detour[i]), static_cast<int>(c[0]), static_cast<int>(c[1]) - 8, 0.45, kAxis,
+                     1);
       plot::put_text(img, safe[i].name, static_cast<int>(c[0]), p.y + p.height + 22, 0.5, kAxis, 1);
     }
     plot::draw_frame(img, p);
@@ -185,29 +195,34 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     const double tpad = 0.02 * (t1 - t0);  // keeps the end markers off the frame
     t0 -= tpad;
     t1 += tpad;
-    PanelMap p = plot::make_panel("error", area_of(3), plot::view_xy(), t0, t1, 0.0, emax > 0 ? emax * 1.1 : 1e-3, false);
+    PanelMap p = plot::make_panel("error", area_of(3), plot::view_xy(), t0, t1, 0.0,
+                                  emax > 0 ? emax * 1.1 : 1e-3, false);
     plot::AxisStyle st;
     st.title = "(d) Tracking error |p(t) - p_ref(t)|";
     st.x_label = "t [s]";
     st.y_label = "error [mm]";
     st.v_scale = 1000.0;
     plot::draw_axes(img, p, st);
-    for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_polyline(img, p, curves[i], fig.colors[i], 2, false);
-    for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_marker(img, p, p.to_pixel(curves[i].back()), fig.colors[i], 4);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_polyline(img, p, curves[i], fig.colors[i], 2, false);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_marker(img, p, p.to_pixel(curves[i].back()), fig.colors[i], 4);
     plot::draw_frame(img, p);
     fig.panels.push_back(p);
   }
 
   std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
   for (std::size_t i = 0; i < safe.size(); ++i)
-    entries.push_back({safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
+    entries.push_back(
+        {safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
   if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
   int y = plot::draw_legend(img, opt.width - legend_w + 15, top + 20, "Trajectories", entries);
   plot::put_text(img, "disc: last sample", opt.width - legend_w + 15, y + 16, 0.42, Color{70, 70, 70});
   plot::put_text(img, "ring: reference start", opt.width - legend_w + 15, y + 36, 0.42, Color{70, 70, 70});
 
   std::string sub = "detour length:";
-  for (std::size_t i = 0; i < safe.size(); ++i) sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
   plot::draw_figure_title(img, opt.title, sub);
   fig.image = plot::to_image(img);
   return fig;

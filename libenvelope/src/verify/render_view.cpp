@@ -12,12 +12,13 @@
 namespace fg {
 namespace {
 // The plots' cluster palette (plot_image.cpp), repeated here so verify does not link the plots.
-constexpr std::uint8_t kPalette[12][3] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
-                                          {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {188, 189, 34},
+constexpr std::uint8_t kPalette[12][3] = {{31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},
+                                          {148, 103, 189}, {140, 86, 75},   {227, 119, 194}, {188, 189, 34},
                                           {23, 190, 207},  {174, 199, 232}, {255, 152, 150}, {197, 176, 213}};
 
 // Ray-box slab test against the super-ellipsoid's local box [-s, s]: the line's parameter range.
-bool slab(const SuperEllipsoid& se, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* t0, double* t1) {
+bool slab(const SuperEllipsoid& se, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* t0,
+          double* t1) {
   const Eigen::Vector3d ol = se.local(o), dl = se.rotation.transpose() * d;
   double lo = 0.0, hi = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
@@ -54,7 +55,8 @@ ViewCamera tip_camera(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const 
   return c;
 }
 
-double ray_enter_superellipsoid(const SuperEllipsoid& se, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+double ray_enter_superellipsoid(const SuperEllipsoid& se, const Eigen::Vector3d& o,
+                                const Eigen::Vector3d& d) {
   double t0, t1;
   if (!slab(se, o, d, &t0, &t1)) return -1.0;
   auto f = [&](double t) { return se.level(o + t * d); };
@@ -92,8 +94,8 @@ double ray_enter_superellipsoid(const SuperEllipsoid& se, const Eigen::Vector3d&
 RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                          const ViewCamera& cam, const RenderViewOptions& opt) {
   if (opt.width < 8 || opt.height < 8 || opt.width > 8192 || opt.height > 8192)
-    throw std::invalid_argument("render_view: image size must be 8..8192 pixels, got " + std::to_string(opt.width) +
-                                " x " + std::to_string(opt.height));
+    throw std::invalid_argument("render_view: image size must be 8..8192 pixels, got " +
+                                std::to_string(opt.width) + " x " + std::to_string(opt.height));
   if (!(opt.fov_deg > 0.0 && opt.fov_deg < 170.0))
     throw std::invalid_argument("render_view: fov_deg must be in (0, 170)");
   if (!(opt.envelope_alpha >= 0.0 && opt.envelope_alpha <= 1.0))
@@ -119,8 +121,8 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
                                                            3 * sizeof(float), mesh.vertices.size()));
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
       for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh.vertices[i][k] - cam.position[k]);
-    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(unsigned), mesh.triangles.size()));
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
       for (int k = 0; k < 3; ++k) ib[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
     rtcCommitGeometry(geom);
@@ -139,7 +141,8 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
   for (int r = 0; r < opt.height; ++r)
     for (int c = 0; c < opt.width; ++c) {
       const Eigen::Vector3d dir =
-          (fwd + ((c + 0.5) - 0.5 * opt.width) / f * right - ((r + 0.5) - 0.5 * opt.height) / f * up).normalized();
+          (fwd + ((c + 0.5) - 0.5 * opt.width) / f * right - ((r + 0.5) - 0.5 * opt.height) / f * up)
+              .normalized();
       RTCRayHit rh;
       rh.ray.org_x = rh.ray.org_y = rh.ray.org_z = 0.0f;
       rh.ray.dir_x = static_cast<float>(dir.x());
@@ -181,7 +184,8 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
         ++out.envelope_pixels;
       }
       std::uint8_t* o = &out.bgr[(static_cast<std::size_t>(r) * opt.width + c) * 3];
-      for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>(std::lround(std::clamp(px[k], 0.0, 255.0)));
+      for (int k = 0; k < 3; ++k)
+        o[k] = static_cast<std::uint8_t>(std::lround(std::clamp(px[k], 0.0, 255.0)));
     }
   return out;
 }

@@ -66,7 +66,8 @@ TEST(EndoscopeVideo, WritesAllFramesOrNothing) {
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "v.avi").string();
   std::filesystem::remove(path);
-  std::vector<Image> frames{solid(64, 48, {200, 30, 30}), solid(64, 48, {30, 200, 30}), solid(64, 48, {30, 30, 200})};
+  std::vector<Image> frames{solid(64, 48, {200, 30, 30}), solid(64, 48, {30, 200, 30}),
+                            solid(64, 48, {30, 30, 200})};
   const bool ok = write_endoscope_video(frames, path);
   if (!ok) {
     EXPECT_FALSE(std::filesystem::exists(path));

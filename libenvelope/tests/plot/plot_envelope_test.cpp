@@ -88,14 +88,15 @@ TEST(PlotEnvelope, EllipsoidOutlinePassesThroughSupportPoints) {
   PointCloud empty;
   const Figure f = plot_envelope(empty, {s.envelope[0]});
   const SuperEllipsoid& se = s.envelope[0];
-  const Eigen::Matrix3d minv = se.rotation * se.semi_axes.cwiseProduct(se.semi_axes).asDiagonal() *
-                               se.rotation.transpose();
+  const Eigen::Matrix3d minv =
+      se.rotation * se.semi_axes.cwiseProduct(se.semi_axes).asDiagonal() * se.rotation.transpose();
   int checked = 0;
   for (const char* name : {"XY", "XZ", "YZ", "oblique"}) {
     const PanelMap& p = f.panel(name);
     for (int k = 0; k < 8; ++k) {
       const double t = k * 3.14159265358979 / 4;
-      const Eigen::Vector3d d = std::cos(t) * p.view.row(0).transpose() + std::sin(t) * p.view.row(1).transpose();
+      const Eigen::Vector3d d =
+          std::cos(t) * p.view.row(0).transpose() + std::sin(t) * p.view.row(1).transpose();
       const Eigen::Vector3d q = se.center + minv * d / std::sqrt(d.dot(minv * d));
       EXPECT_TRUE(test::color_near(f.image, p.pixel(q), outline_color(0), 1, 60)) << name << " k " << k;
       ++checked;

@@ -25,7 +25,9 @@ std::vector<SweepRow> make_rows() {
 }
 
 TEST(ReadSweepTable, ParsesAndIgnoresOtherColumns) {
-  std::istringstream in("# made by hand\n\nmesh,method,k,alpha,total_volume,time_s\nb,fg,6,0.37,1.5e-5,1.2\nb,mvse,6,0,2e-5,3\n");
+  std::istringstream in(
+      "# made by "
+      "hand\n\nmesh,method,k,alpha,total_volume,time_s\nb,fg,6,0.37,1.5e-5,1.2\nb,mvse,6,0,2e-5,3\n");
   const auto rows = read_sweep_table(in, "t.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[1].method, "mvse");
@@ -46,8 +48,10 @@ std::string error_of(const std::string& text) {
 TEST(ReadSweepTable, ErrorsNameTheLine) {
   EXPECT_EQ(error_of("mesh,method,total_volume\nb,fg,1\n"), "t.csv: header: missing column 'k'");
   EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,x,1\n"), "t.csv: line 2: k: not a number 'x'");
-  EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,2,0\n"), "t.csv: line 2: total_volume must be > 0 (log axis), got 0");
-  EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,2.5,1\n"), "t.csv: line 2: k must be an integer >= 1, got 2.5");
+  EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,2,0\n"),
+            "t.csv: line 2: total_volume must be > 0 (log axis), got 0");
+  EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,2.5,1\n"),
+            "t.csv: line 2: k must be an integer >= 1, got 2.5");
   EXPECT_EQ(error_of("mesh,method,k,total_volume\nb,fg,2\n"), "t.csv: line 2: expected 4 fields, got 3");
   EXPECT_EQ(error_of("mesh,method,k,total_volume\n"), "t.csv: no rows");
   EXPECT_EQ(error_of(""), "t.csv: no header row");
@@ -73,7 +77,8 @@ TEST(PlotSweep, PanelsPointsAndLogAxis) {
   }
   // Log axis: equal ratios are equal pixel distances.
   const PanelMap& p = f.panel("blade-a");
-  EXPECT_NEAR(p.to_pixel(2, 1e-4)[1] - p.to_pixel(2, 1e-3)[1], p.to_pixel(2, 1e-5)[1] - p.to_pixel(2, 1e-4)[1], 1e-9);
+  EXPECT_NEAR(p.to_pixel(2, 1e-4)[1] - p.to_pixel(2, 1e-3)[1],
+              p.to_pixel(2, 1e-5)[1] - p.to_pixel(2, 1e-4)[1], 1e-9);
   EXPECT_EQ(f.image.at(p.x, p.y + p.height / 3), kAxis);
   EXPECT_EQ(f.image.at(p.x + p.width / 3, p.y + p.height), kAxis);
 }

@@ -3,8 +3,8 @@
 #include <Eigen/Core>
 #include <cstdlib>
 #include <fstream>
-#include <string>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "envelope/plot_image.hpp"
@@ -13,7 +13,8 @@ namespace fg::test {
 
 inline std::size_t distinct_colors(const Image& img) {
   std::set<std::tuple<int, int, int>> s;
-  for (std::size_t i = 0; i + 2 < img.bgr.size(); i += 3) s.emplace(img.bgr[i], img.bgr[i + 1], img.bgr[i + 2]);
+  for (std::size_t i = 0; i + 2 < img.bgr.size(); i += 3)
+    s.emplace(img.bgr[i], img.bgr[i + 1], img.bgr[i + 2]);
   return s.size();
 }
 

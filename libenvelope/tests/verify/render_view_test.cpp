@@ -22,7 +22,9 @@ Eigen::Vector3d ray(const RenderViewOptions& o, int c, int r) {  // camera at 0,
   return (fwd + ((c + 0.5) - 0.5 * o.width) / f * right - ((r + 0.5) - 0.5 * o.height) / f * up).normalized();
 }
 
-int px(const RenderedView& v, int c, int r, int k) { return v.bgr[(static_cast<std::size_t>(r) * v.width + c) * 3 + k]; }
+int px(const RenderedView& v, int c, int r, int k) {
+  return v.bgr[(static_cast<std::size_t>(r) * v.width + c) * 3 + k];
+}
 
 ViewCamera camera() {
   ViewCamera c;
