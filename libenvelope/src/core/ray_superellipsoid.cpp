@@ -106,8 +106,37 @@ RayInterval ellipsoid(const Eigen::Vector3d& u0, const Eigen::Vector3d& du) {
 
 }  // namespace
 
+namespace {
+
+// One root of f = 1 by Newton from the end `t0` of [ta, tb] (f(t0) > 1), moving inwards by
+// `sign`. f is convex, so the tangent lies below f and Newton from outside never passes the
+// root: the iterates are monotone. f' of the wrong sign (past the minimum) or leaving the box
+// while f > 1 proves there is no root. Returns 1 on a root (t), 0 on a miss, -1 when it did not
+// converge (a near-double root: the caller falls back to the bracketing method).
+int newton_from_end(const LineLevel& L, double t0, double t_other, int sign, double tol, double& t) {
+  t = t0;
+  for (int it = 0; it < 60; ++it) {
+    double f, f1, f2;
+    L.eval(t, f, f1, f2);
+    const double g = f - 1.0;
+    if (g <= 0.0) return 1;
+    if (sign * f1 >= 0.0) return 0;
+    const double step = -g / f1;
+    const double next = t + step;
+    if (sign > 0 ? next > t_other : next < t_other) return 0;
+    if (std::abs(step) <= tol) {
+      t = next;
+      return 1;
+    }
+    t = next;
+  }
+  return -1;
+}
+
+}  // namespace
+
 RayInterval intersect_ray_unit_superellipsoid(const Eigen::Vector3d& u0, const Eigen::Vector3d& du,
-                                              double exponent) {
+                                              double exponent, bool need_exit) {
   if (exponent == 1.0) return ellipsoid(u0, du);
   RayInterval r;
   // Clip to the box |u_i| <= 1, which contains the solid (each term <= 1).
@@ -126,7 +155,23 @@ RayInterval intersect_ray_unit_superellipsoid(const Eigen::Vector3d& u0, const E
   if (!(ta <= tb)) return r;
   const LineLevel L{u0, du, AbsPow(2.0 * exponent)};
   const double tol = 4.0 * std::numeric_limits<double>::epsilon() * (std::abs(ta) + std::abs(tb));
-  // Minimum of the convex f on [ta, tb]: where f' changes sign.
+  // Fast path: Newton from each end of the box (f >= 1 there up to rounding).
+  double te, tx;
+  const int fe = newton_from_end(L, ta, tb, +1, tol, te);
+  if (fe == 0) return r;
+  if (fe == 1) {
+    int fx = 1;
+    tx = te;
+    if (need_exit) fx = newton_from_end(L, tb, te, -1, tol, tx);
+    if (fx == 1) {
+      r.hit = true;
+      r.t_enter = te;
+      r.t_exit = std::max(te, tx);
+      return r;
+    }
+  }
+  // Near-tangent line: minimum of the convex f on [ta, tb] where f' changes sign, then each
+  // root in its monotone bracket by safeguarded Newton-bisection.
   double f, f1, f2;
   double tm;
   L.eval(ta, f, f1, f2);
@@ -143,8 +188,6 @@ RayInterval intersect_ray_unit_superellipsoid(const Eigen::Vector3d& u0, const E
   L.eval(tm, fm, f1, f2);
   if (fm > 1.0) return r;
   r.hit = true;
-  // f is decreasing on [ta, tm] and increasing on [tm, tb]; f(ta), f(tb) >= 1 up to rounding.
-  // Newton from the outer end converges monotonically (convexity) and never leaves the bracket.
   L.eval(ta, f, f1, f2);
   r.t_enter = f <= 1.0 ? ta : bracketed_root(L, ta, tm, ta, 0, tol);
   L.eval(tb, f, f1, f2);

@@ -51,8 +51,11 @@ void intersect_callback(const RTCIntersectFunctionNArguments* args) {
   auto* ctx = reinterpret_cast<QueryContext*>(args->context);
   const SuperEllipsoid& s = (*ud->envelope)[args->primID];
   // The same double computation as a direct call: results independent of the BVH.
-  const RayInterval r = intersect_ray_superellipsoid(s, ctx->origin, ctx->direction);
+  const Eigen::Vector3d u0 = s.local(ctx->origin).cwiseQuotient(s.semi_axes);
+  const Eigen::Vector3d du = (s.rotation.transpose() * ctx->direction).cwiseQuotient(s.semi_axes);
+  RayInterval r = intersect_ray_unit_superellipsoid(u0, du, s.exponent, ctx->collect);
   if (!r.hit) return;
+  if (!ctx->collect && r.t_enter < ctx->t_near) r = intersect_ray_unit_superellipsoid(u0, du, s.exponent, true);
   const double a = std::max(r.t_enter, ctx->t_near), b = std::min(r.t_exit, ctx->t_far);
   if (a > b) return;
   if (ctx->collect) {
