@@ -130,6 +130,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   if (!(opt.force_limit > 0.0)) throw std::invalid_argument("run_filter: force limit must be > 0");
   if (!(opt.barrier.alpha1 > 0.0) || !(opt.barrier.alpha2 > 0.0))
     throw std::invalid_argument("run_filter: alpha1 and alpha2 must be > 0");
+  if (!(opt.speed_limit >= 0.0) || !(opt.speed_gain > 0.0))
+    throw std::invalid_argument("run_filter: speed limit must be >= 0 and its gain > 0");
   if (!(opt.margin_gain >= 0.0) || !(opt.margin_floor >= 0.0) || opt.check_substeps < 1 ||
       !(opt.slack_penalty > 0.0))
     throw std::invalid_argument("run_filter: margin gain/floor >= 0, check substeps >= 1, slack penalty > 0");
@@ -147,7 +149,9 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const long K = static_cast<long>(std::floor((ref.t.back() - t0) * opt.rate + 1e-9));
   res.samples.reserve(K + 1);
 
-  const int nb = static_cast<int>(bset.size());
+  const int nse = static_cast<int>(bset.size());
+  const bool speed_row = opt.speed_limit > 0.0;
+  const int nb = nse + (speed_row ? 1 : 0);  // barrier rows, then the speed row
   const bool use_qp = opt.method != FilterMethod::apf;
   ForceGuidance guidance(envelope, opt.guidance);
   // QP of eq. 21: rows 0..nb-1 barriers, then the force box.
@@ -172,8 +176,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   QpResult qr, qrr;
   QpOptions qo;
   qo.identity_hessian = true;
-  std::vector<BarrierRow> rows(nb);
-  std::vector<double> prev_psi2(nb, 0.0);
+  std::vector<BarrierRow> rows(nse);
+  std::vector<double> prev_psi2(nse, 0.0);
   Eigen::Vector3d prev_F = Eigen::Vector3d::Zero();
   bool have_prev = false;
 
@@ -234,7 +238,16 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     if (!use_qp) {
       F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
     } else {
-      for (int i = 0; i < nb; ++i) {
+      if (speed_row) {
+        // h_v = vmax^2 - |v|^2 (relative degree 1): -2 v.(drift + B F) >= -gamma h_v.
+        const Eigen::Vector3d a = -2.0 * (tip.B.transpose() * tip.velocity);
+        const double rhs = -opt.speed_gain * (opt.speed_limit * opt.speed_limit - tip.velocity.squaredNorm()) +
+                           2.0 * tip.velocity.dot(tip.drift);
+        const double na = a.norm();
+        A.row(nse) = na > 1e-300 ? Eigen::RowVector3d(a.transpose() / na) : Eigen::RowVector3d::Zero();
+        b[nse] = na > 1e-300 ? rhs / na : (rhs > 0.0 ? 1.0 : -1.0);
+      }
+      for (int i = 0; i < nse; ++i) {
         rows[i] = barrier_row(bset[i], tip, 0.0, opt.barrier);
         double margin = opt.margin_floor;
         if (have_prev) margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
@@ -272,12 +285,14 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
           os << "t = " << format_double(t) << ": " << to_string(qr.status) << "; conflicting rows:";
           for (int i = 0; i < nb + 6; ++i)
             if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
-              os << (i < nb ? " barrier[" + std::to_string(i) + "]" : " force-limit[" + std::to_string(i - nb) + "]");
+              os << (i < nse  ? " barrier[" + std::to_string(i) + "]"
+                     : i < nb ? std::string(" speed-limit")
+                              : " force-limit[" + std::to_string(i - nb) + "]");
           os << "; relaxed QP " << to_string(qrr.status) << ", slack " << format_double(qrr.x[3]);
           res.infeasible_reasons.push_back(os.str());
         }
       }
-      for (int i = 0; i < nb; ++i) prev_psi2[i] = rows[i].psi2_free + rows[i].a.dot(F);
+      for (int i = 0; i < nse; ++i) prev_psi2[i] = rows[i].psi2_free + rows[i].a.dot(F);
       prev_F = F;
       have_prev = true;
     }

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--clearance", opt.clearance, "Tool radius kept off the envelope, m")->capture_default_str();
   app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
+  app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")->capture_default_str();
   app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str();
   app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str();
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();

@@ -7,6 +7,9 @@
 //   F_safe = argmin 1/2 ||F - F'_no||^2  (the squared norm; same minimiser as eq. 21's norm)
 //            s.t. one HOCBF row per super-ellipsoid (barrier.hpp), |F_i| <= force_limit
 //   apf: F = clamp(F_no + F_rep, +-force_limit), no QP (apf.hpp)
+// Speed row (CBF of relative degree 1 on h_v = speed_limit^2 - |v|^2, linear in F):
+// -2 v.(drift + B F) >= -speed_gain h_v. It keeps guided motions within the Franka's joint
+// velocity limits (without it, F_a drove the arm above 3 rad/s on testdata/filter).
 // Barriers act on the clearance sets (barrier.hpp clearance_superellipsoid) of the envelope.
 // Sampled-data margin of row i at step k: margin_gain * |psi2_i(x_k; F_{k-1}) -
 // psi2_i(x_{k-1}; F_{k-1})| + margin_floor, the change of psi2 over the last period under the
@@ -53,6 +56,8 @@ struct FilterOptions {
   ApfOptions apf;
   double clearance = 0.0;         // m, tool radius kept off the envelope (conservative growth)
   double force_limit = 100.0;     // N, |F_i| <= force_limit per axis
+  double speed_limit = 0.5;       // m/s, tip speed kept below by a CBF row (0: off), see above
+  double speed_gain = 20.0;       // 1/s, its class-K gain
   double margin_gain = 2.0;       // sampled-data margin, see above
   double margin_floor = 0.0;      // added to the margin (units of psi2)
   double slack_penalty = 1e4;     // relaxed QP weight on the slack (rows scaled to unit norm: N)
