@@ -1,11 +1,12 @@
 #include "envelope/convex_hull.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Extreme_points_traits_adapter_3.h>
 #include <CGAL/convex_hull_3.h>
 
 #include <algorithm>
+#include <array>
 #include <iterator>
+#include <map>
 #include <stdexcept>
 
 namespace fg {
@@ -13,21 +14,26 @@ namespace fg {
 std::vector<int> convex_hull_vertices(const std::vector<Eigen::Vector3d>& points) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   if (points.empty()) throw std::invalid_argument("convex_hull_vertices: empty point set");
-  std::vector<K::Point_3> pts;
-  pts.reserve(points.size());
-  for (const auto& p : points) pts.emplace_back(p.x(), p.y(), p.z());
-  std::vector<int> idx(points.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+  // Exact duplicates removed first (the lowest index represents them); CGAL's quickhull through
+  // the index adapter crashed on such inputs, so it runs on plain unique points here.
+  std::map<std::array<double, 3>, int> first;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    first.emplace(std::array<double, 3>{points[i].x(), points[i].y(), points[i].z()}, static_cast<int>(i));
   std::vector<int> out;
-  if (points.size() <= 4) {
-    out = idx;
+  if (first.size() <= 4) {
+    for (const auto& [p, i] : first) out.push_back(i);
   } else {
-    auto pmap = CGAL::make_property_map(pts);
-    CGAL::extreme_points_3(idx, std::back_inserter(out),
-                           CGAL::make_extreme_points_traits_adapter(pmap, K()));
+    std::vector<K::Point_3> pts;
+    pts.reserve(first.size());
+    for (const auto& [p, i] : first) pts.emplace_back(p[0], p[1], p[2]);
+    std::vector<K::Point_3> ext;
+    CGAL::extreme_points_3(pts, std::back_inserter(ext));
+    for (const auto& e : ext) {
+      const auto it = first.find({e.x(), e.y(), e.z()});
+      if (it != first.end()) out.push_back(it->second);
+    }
   }
   std::sort(out.begin(), out.end());
-  // Exact duplicates: keep one representative (the lowest index).
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }

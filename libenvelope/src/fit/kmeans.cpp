@@ -1,11 +1,15 @@
 #include "envelope/kmeans.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace fg {
 
@@ -34,16 +38,24 @@ void distances(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::v
   w.theta.resize(n * L);
   w.dist.resize(n * L);
   D.resize(n * L);
-  double tmax = 0.0, dmax = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t l = 0; l < L; ++l) {
-      const double t = w.alpha > 0.0 ? normal_angle(w.N[i], nb[l], w.mode) : 0.0;
-      const double d = (w.P[i] - c[l]).norm();
-      w.theta[i * L + l] = t;
-      w.dist[i * L + l] = d;
-      tmax = std::max(tmax, t);
-      dmax = std::max(dmax, d);
-    }
+  // Per-element writes and max-reductions only: the result does not depend on scheduling.
+  using Pair = std::pair<double, double>;
+  const Pair mx = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 2048), Pair(0.0, 0.0),
+      [&](const tbb::blocked_range<std::size_t>& r, Pair m) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+          for (std::size_t l = 0; l < L; ++l) {
+            const double t = w.alpha > 0.0 ? normal_angle(w.N[i], nb[l], w.mode) : 0.0;
+            const double d = (w.P[i] - c[l]).norm();
+            w.theta[i * L + l] = t;
+            w.dist[i * L + l] = d;
+            m.first = std::max(m.first, t);
+            m.second = std::max(m.second, d);
+          }
+        return m;
+      },
+      [](Pair a, Pair b) { return Pair(std::max(a.first, b.first), std::max(a.second, b.second)); });
+  const double tmax = mx.first, dmax = mx.second;
   const double ta = tmax > 0.0 ? w.alpha / tmax : 0.0;
   const double da = dmax > 0.0 ? (1.0 - w.alpha) / dmax : 0.0;
   for (std::size_t k = 0; k < n * L; ++k) D[k] = ta * w.theta[k] + da * w.dist[k];

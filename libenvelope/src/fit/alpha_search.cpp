@@ -1,0 +1,184 @@
+#include "envelope/alpha_search.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+#include "envelope/thickness.hpp"
+
+namespace fg {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Evaluator {
+  const std::vector<Eigen::Vector3d>& P;
+  const std::vector<Eigen::Vector3d>& N;
+  const AlphaSearchOptions& opt;
+  std::map<double, double> cache;
+  std::vector<std::pair<double, double>> history;
+  int budget;
+  int done = 0;
+
+  double single(double a) const {
+    KMeansOptions ko = opt.kmeans;
+    ko.alpha = a;
+    try {
+      const KMeansResult km = normal_kmeans(P, N, ko);
+      FitEnvelopeOptions fo = opt.fit;
+      fo.parallel = opt.parallel;
+      const FitEnvelopeResult f = fit_envelope(P, N, km.labels, fo);
+      return f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
+    } catch (const std::invalid_argument&) {  // a degenerate cluster at this alpha
+      return kInf;
+    }
+  }
+
+  // Evaluates the new alphas of `as` (concurrently), in budget; returns their volumes.
+  std::vector<double> batch(std::vector<double> as) {
+    for (double& a : as) a = std::clamp(a, 0.0, 1.0);
+    std::vector<double> fresh;
+    for (double a : as)
+      if (!cache.count(a) && std::find(fresh.begin(), fresh.end(), a) == fresh.end() &&
+          done + static_cast<int>(fresh.size()) < budget)
+        fresh.push_back(a);
+    std::vector<double> v(fresh.size());
+    auto one = [&](std::size_t i) { v[i] = single(fresh[i]); };
+    if (opt.parallel)
+      tbb::parallel_for(std::size_t(0), fresh.size(), one);
+    else
+      for (std::size_t i = 0; i < fresh.size(); ++i) one(i);
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      cache[fresh[i]] = v[i];
+      history.emplace_back(fresh[i], v[i]);
+      ++done;
+      if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(done) / budget));
+    }
+    std::vector<double> out;
+    for (double a : as) out.push_back(cache.count(a) ? cache[a] : kInf);
+    return out;
+  }
+  double one(double a) { return batch({a})[0]; }
+};
+
+void run_ga(Evaluator& ev, const AlphaSearchOptions& opt) {
+  std::mt19937_64 rng(opt.seed);
+  auto U = [&] { return uniform01(rng()); };
+  const int P = std::max(2, opt.population);
+  std::vector<double> pop(P);
+  for (double& a : pop) a = U();
+  std::vector<double> fit = ev.batch(pop);
+  for (int g = 1; g < std::max(1, opt.generations); ++g) {
+    const int best = static_cast<int>(std::min_element(fit.begin(), fit.end()) - fit.begin());
+    std::vector<double> next{pop[best]};  // elitism
+    auto pick = [&] {
+      const int i = std::min(P - 1, static_cast<int>(U() * P)), j = std::min(P - 1, static_cast<int>(U() * P));
+      return fit[i] <= fit[j] ? pop[i] : pop[j];
+    };
+    while (static_cast<int>(next.size()) < P) {
+      const double x = pick(), y = pick();
+      const double lo = std::min(x, y), hi = std::max(x, y), d = hi - lo;
+      double c = lo - 0.5 * d + U() * 2.0 * d;  // BLX-0.5
+      if (U() < 0.3) c += (U() * 2.0 - 1.0) * 0.15;
+      next.push_back(std::clamp(c, 0.0, 1.0));
+    }
+    pop = next;
+    fit = ev.batch(pop);
+  }
+}
+
+void run_brent(Evaluator& ev, const AlphaSearchOptions& opt) {
+  const int G = std::max(5, opt.evaluations / 2);
+  std::vector<double> grid(G);
+  for (int i = 0; i < G; ++i) grid[i] = static_cast<double>(i) / (G - 1);
+  const std::vector<double> v = ev.batch(grid);
+  const int bi = static_cast<int>(std::min_element(v.begin(), v.end()) - v.begin());
+  double a = grid[std::max(0, bi - 1)], b = grid[std::min(G - 1, bi + 1)];
+  // Brent's minimisation (golden section with parabolic steps) on [a, b].
+  const double cg = 0.3819660112501051;
+  double x = grid[bi], w = x, u = x, fx = v[bi], fw = fx, fv = fx, vv = x, d = 0.0, e = 0.0;
+  while (ev.done < ev.budget) {
+    const double xm = 0.5 * (a + b), tol = 1e-4 * std::abs(x) + 1e-6;
+    if (std::abs(x - xm) <= 2.0 * tol - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol && std::isfinite(fx) && std::isfinite(fw) && std::isfinite(fv)) {
+      double r = (x - w) * (fx - fv), q = (x - vv) * (fx - fw), p = (x - vv) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      const double etemp = e;
+      e = d;
+      if (!(std::abs(p) >= std::abs(0.5 * q * etemp) || p <= q * (a - x) || p >= q * (b - x))) {
+        d = p / q;
+        u = x + d;
+        if (u - a < 2.0 * tol || b - u < 2.0 * tol) d = xm >= x ? tol : -tol;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x >= xm ? a - x : b - x);
+      d = cg * e;
+    }
+    u = std::abs(d) >= tol ? x + d : x + (d >= 0 ? tol : -tol);
+    const double fu = ev.one(u);
+    if (fu <= fx) {
+      (u >= x ? a : b) = x;
+      vv = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        vv = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || vv == x || vv == w) {
+        vv = u, fv = fu;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                               const AlphaSearchOptions& opt) {
+  if (opt.evaluations < 1 || opt.population < 1 || opt.generations < 1)
+    throw std::invalid_argument("search_alpha: evaluations, population and generations must be >= 1");
+  {  // argument checks of normal_kmeans, once, with a valid alpha
+    KMeansOptions ko = opt.kmeans;
+    ko.alpha = 0.0;
+    ko.max_iterations = 1;
+    normal_kmeans(points, normals, ko);
+  }
+  const int budget = opt.method == AlphaSearchMethod::ga ? std::max(2, opt.population) * std::max(1, opt.generations)
+                                                         : opt.evaluations;
+  // The thickness is a property of the cloud, not of alpha: measure it once (fit_envelope's rule).
+  AlphaSearchOptions o2 = opt;
+  if (!(o2.fit.fit.thickness > 0.0)) {
+    const ThicknessResult t = measure_thickness(points, normals);
+    if (t.status == ThicknessResult::Status::ok) o2.fit.fit.thickness = t.thickness;
+  }
+  Evaluator ev{points, normals, o2, {}, {}, budget};
+  if (opt.method == AlphaSearchMethod::ga)
+    run_ga(ev, o2);
+  else
+    run_brent(ev, o2);
+  AlphaSearchResult r;
+  r.history = ev.history;
+  r.evaluations = ev.done;
+  double best = kInf;
+  for (const auto& [a, v] : ev.cache)  // ordered by alpha: ties go to the smallest alpha
+    if (v < best) best = v, r.alpha = a;
+  if (!std::isfinite(best)) return r;
+  r.status = AlphaSearchResult::Status::ok;
+  r.volume = best;
+  KMeansOptions ko = opt.kmeans;
+  ko.alpha = r.alpha;
+  r.clustering = normal_kmeans(points, normals, ko);
+  if (opt.progress) opt.progress(1.0);
+  return r;
+}
+
+}  // namespace fg

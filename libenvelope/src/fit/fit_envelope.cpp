@@ -1,0 +1,174 @@
+#include "envelope/fit_envelope.hpp"
+
+#include <pthread.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "envelope/cover_hexagon.hpp"
+#include "envelope/thickness.hpp"
+
+namespace fg {
+
+namespace {
+
+Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  for (const auto& n : N) sum += n, outer += n * n.transpose();
+  const Eigen::Vector3d mean = sum / static_cast<double>(N.size());
+  if (mean.norm() >= 0.5) return mean.normalized();  // eq. 6
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer);
+  Eigen::Vector3d v = es.eigenvectors().col(2).normalized();
+  if (v.dot(sum) < 0.0) v = -v;
+  return v;
+}
+
+// Rank of a point set: true if the points span at least a plane.
+bool spans_plane(const std::vector<Eigen::Vector3d>& P) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : P) mean += p;
+  mean /= static_cast<double>(P.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : P) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  return ev[2] > 0.0 && ev[1] > 1e-12 * ev[2];
+}
+
+}  // namespace
+
+FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                               const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
+  const std::size_t n = points.size();
+  if (n == 0) throw std::invalid_argument("fit_envelope: empty cloud");
+  if (normals.size() != n || labels.size() != n)
+    throw std::invalid_argument("fit_envelope: points, normals and labels differ in length");
+  if (!(opt.cover_radius >= 0.0) || !std::isfinite(opt.cover_radius))
+    throw std::invalid_argument("fit_envelope: cover_radius must be >= 0");
+  if (!(opt.fit.thickness >= 0.0) || !std::isfinite(opt.fit.thickness))
+    throw std::invalid_argument("fit_envelope: thickness must be > 0, got " + std::to_string(opt.fit.thickness));
+  std::map<int, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] < 0)
+      throw std::invalid_argument("vertex " + std::to_string(i) + ": label " + std::to_string(labels[i]) +
+                                  " (unassigned point: every point must belong to a cluster)");
+    members[labels[i]].push_back(i);
+  }
+  std::vector<int> keys;
+  std::vector<std::vector<Eigen::Vector3d>> S, E;
+  std::vector<Eigen::Vector3d> cn;
+  for (const auto& [l, idx] : members) {
+    std::vector<Eigen::Vector3d> s, nn, e;
+    for (std::size_t i : idx) s.push_back(points[i]), nn.push_back(normals[i]);
+    if (s.size() < 3 || !spans_plane(s))
+      throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
+                                  " points: a single point or collinear, nothing to fit");
+    if (opt.cover_radius > 0.0) {
+      e.reserve(6 * s.size());
+      for (std::size_t k = 0; k < s.size(); ++k)
+        for (const auto& c : cover_hexagon(s[k], nn[k], opt.cover_radius)) e.push_back(c);
+    } else {
+      e = s;
+    }
+    keys.push_back(l);
+    cn.push_back(cluster_normal(nn));
+    S.push_back(std::move(s));
+    E.push_back(std::move(e));
+  }
+
+  FitEnvelopeResult r;
+  FitOptions fo = opt.fit;
+  if (fo.thickness > 0.0) {
+    r.thickness = fo.thickness;
+  } else {
+    const ThicknessResult t = measure_thickness(points, normals);
+    if (t.status == ThicknessResult::Status::ok) {
+      r.thickness = t.thickness;
+      r.thickness_measured = true;
+    } else if (fo.method == FitMethod::paper) {
+      throw std::invalid_argument("thickness: cannot be measured from this cloud (no opposite face): give --thickness");
+    } else {
+      Eigen::Vector3d lo = points[0], hi = points[0];
+      for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      r.thickness = std::max(1e-9, 1e-3 * (hi - lo).norm());
+    }
+    fo.thickness = r.thickness;
+  }
+
+  const std::size_t K = keys.size();
+  std::vector<FitResult> fits(K);
+  // Each cluster in its own thread with a large stack: CGAL's quickhull recurses deeply on the
+  // near-coplanar hexagon sets of flat regions (it overflowed TBB's worker stacks). Results go to
+  // per-cluster slots only, so scheduling cannot change them.
+  std::vector<std::exception_ptr> errors(K);
+  auto one = [&](std::size_t k) {
+    try {
+      fits[k] = fit_superellipsoid(S[k], cn[k], E[k], fo);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
+  if (opt.parallel) {
+    std::vector<pthread_t> th(K);
+    std::vector<std::function<void()>> jobs(K);
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    pthread_attr_setstacksize(&attr, std::size_t(512) << 20);
+    auto entry = [](void* p) -> void* {
+      (*static_cast<std::function<void()>*>(p))();
+      return nullptr;
+    };
+    std::vector<char> started(K, 0);
+    for (std::size_t k = 0; k < K; ++k) {
+      jobs[k] = [&, k] { one(k); };
+      started[k] = pthread_create(&th[k], &attr, entry, &jobs[k]) == 0;
+      if (!started[k]) one(k);
+    }
+    for (std::size_t k = 0; k < K; ++k)
+      if (started[k]) pthread_join(th[k], nullptr);
+    pthread_attr_destroy(&attr);
+  } else {
+    for (std::size_t k = 0; k < K; ++k) one(k);
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+
+  r.status = FitEnvelopeResult::Status::ok;
+  for (std::size_t k = 0; k < K; ++k) {
+    FitResult& f = fits[k];
+    SuperEllipsoid se = f.shape;
+    // The guarantee, on the values as they will be written: samples and hexagon corners.
+    double worst = 0.0;
+    for (int pass = 0; pass < 5; ++pass) {
+      worst = std::max(max_level(se, S[k]), max_level(se, E[k]));
+      if (worst <= 1.0 - fo.level_margin) break;
+      se.semi_axes *= std::pow(worst / (1.0 - fo.level_margin), 0.5 / se.exponent) * (1.0 + 1e-13);
+    }
+    if (f.status != FitResult::Status::ok || worst > 1.0 - fo.level_margin || !se.semi_axes.allFinite()) {
+      r.status = FitEnvelopeResult::Status::cannot_enclose;
+      r.message = "cluster " + std::to_string(keys[k]) + ": the fit cannot enclose its points (level " +
+                  std::to_string(worst) + ")";
+    }
+    r.max_level = std::max(r.max_level, worst);
+    r.superellipsoids.push_back(se);
+    r.labels.push_back(keys[k]);
+    r.points.push_back(static_cast<long>(S[k].size()));
+    r.total_volume += se.volume();
+    r.stages.paper_pose += f.stages.paper_pose;
+    r.stages.about_normal += f.stages.about_normal;
+    r.stages.full_rotation += f.stages.full_rotation;
+    r.stages.centre += f.stages.centre;
+    r.stages.exponent += f.stages.exponent;
+    r.evaluations += f.evaluations;
+  }
+  return r;
+}
+
+}  // namespace fg

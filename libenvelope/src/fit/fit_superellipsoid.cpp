@@ -1,0 +1,399 @@
+#include "envelope/fit_superellipsoid.hpp"
+
+#include <CGAL/Approximate_min_ellipsoid_d.h>
+#include <CGAL/Approximate_min_ellipsoid_d_traits_3.h>
+#include <CGAL/Cartesian_d.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/MP_Float.h>
+#include <CGAL/Min_sphere_of_points_d_traits_3.h>
+#include <CGAL/Min_sphere_of_spheres_d.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <nlopt.hpp>
+#include <stdexcept>
+
+#include "envelope/convex_hull.hpp"
+#include "envelope/min_volume_axes.hpp"
+
+namespace fg {
+
+double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points) {
+  double m = 0.0;
+  for (const auto& p : points) m = std::max(m, se.level(p));
+  return m;
+}
+
+namespace {
+
+using Vec = Eigen::Vector3d;
+using Mat = Eigen::Matrix3d;
+
+Mat right_handed(Mat R) {
+  for (int j = 0; j < 3; ++j) R.col(j).normalize();
+  if (R.determinant() < 0) R.col(1) = -R.col(1);
+  // Re-orthonormalise (Gram-Schmidt keeps X~ and the plane of X~, Y~).
+  R.col(1) = (R.col(1) - R.col(1).dot(R.col(0)) * R.col(0)).normalized();
+  R.col(2) = R.col(0).cross(R.col(1));
+  return R;
+}
+
+Mat exp_rot(const Mat& R0, const double* w) {
+  const Vec v(w[0], w[1], w[2]);
+  const double a = v.norm();
+  if (a == 0.0) return R0;
+  return right_handed(R0 * Eigen::AngleAxisd(a, v / a).toRotationMatrix());
+}
+
+// Paper pose (eqs. 9-12).
+struct PaperPose {
+  Vec center;
+  Mat rotation;
+};
+PaperPose paper_pose(const std::vector<Vec>& samples, const Vec& normal, double t) {
+  Vec mean = Vec::Zero();
+  Vec lo = samples[0], hi = samples[0];
+  for (const auto& p : samples) mean += p, lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  mean /= static_cast<double>(samples.size());
+  std::size_t near = 0;
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    if ((samples[i] - mean).squaredNorm() < (samples[near] - mean).squaredNorm()) near = i;
+  PaperPose pp;
+  const Vec Z = normal.normalized();
+  pp.center = samples[near] - 0.5 * t * Z;  // eq. 9
+  const Vec ext = hi - lo;
+  Vec X = ext.x() >= ext.y() ? Vec::UnitX() : Vec::UnitY();
+  Vec Xt = X - X.dot(Z) * Z;  // eq. 10
+  if (Xt.norm() < 1e-6) {     // normal along the chosen world axis: take the other one
+    X = ext.x() >= ext.y() ? Vec::UnitY() : Vec::UnitX();
+    Xt = X - X.dot(Z) * Z;
+  }
+  Xt.normalize();
+  const Vec Yt = Z.cross(Xt);  // eq. 11
+  pp.rotation.col(0) = Xt;     // eq. 12, as columns (CONTRACT.md)
+  pp.rotation.col(1) = Yt;
+  pp.rotation.col(2) = Z;
+  return pp;
+}
+
+FitResult fit_paper(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
+                    const FitOptions& opt) {
+  const PaperPose pp = paper_pose(samples, normal, opt.thickness);
+  const double n = opt.paper_exponent, two_n = 2.0 * n;
+  Vec lo = enclose[0], hi = enclose[0];
+  for (const auto& p : enclose) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec h = 0.5 * (hi - lo);
+  const double a0 = std::max(opt.min_semi_axis, h.cwiseProduct(pp.rotation.col(0)).norm());
+  const double b0 = std::max(opt.min_semi_axis, h.cwiseProduct(pp.rotation.col(1)).norm());
+  double zmax = 0.0;
+  for (const auto& p : enclose) zmax = std::max(zmax, std::abs(pp.rotation.col(2).dot(p - pp.center)));
+  const double c = std::max({opt.thickness * opt.c_scale, std::pow(2.0, 1.0 / two_n) * zmax, opt.min_semi_axis});
+  SuperEllipsoid se;
+  se.center = pp.center;
+  se.rotation = pp.rotation;
+  se.exponent = n;
+  double sx = 1.0, sy = 1.0;  // sigma_x, sigma_y of eq. 14
+  FitResult r;
+  const std::vector<int> hull = convex_hull_vertices(enclose);
+  for (int it = 0; it < 200000; ++it) {
+    se.semi_axes = Vec(sx * a0, sy * b0, c);  // eq. 13
+    double worst = -1.0;
+    int out = -1;
+    for (int i : hull) {
+      const double l = se.level(enclose[i]);
+      if (l > worst) worst = l, out = i;
+    }
+    if (worst <= 1.0 - opt.level_margin) {
+      r.status = FitResult::Status::ok;
+      break;
+    }
+    const Vec d = enclose[out] - se.center;
+    // Eq. 13 compares the projections; measured in semi-axis units (|q_x|/a vs |q_y|/b) so that
+    // growing the chosen axis always lowers this point's level (raw projections can pick an axis
+    // whose growth never encloses it when a0 >> b0: the loop would not end).
+    if (std::abs(d.dot(se.rotation.col(0))) / se.semi_axes[0] >= std::abs(d.dot(se.rotation.col(1))) / se.semi_axes[1])
+      sx += opt.rho;  // eq. 14
+    else
+      sy += opt.rho;
+  }
+  r.shape = se;
+  r.max_level = max_level(se, enclose);
+  r.stages.paper_pose = r.stages.about_normal = r.stages.full_rotation = r.stages.centre = r.stages.exponent =
+      se.volume();
+  return r;
+}
+
+// The inner exact solve, remembering the best enclosing pose it has seen.
+struct Search {
+  const std::vector<Vec>& H;
+  MinAxesOptions mo;
+  double max_exponent;
+  int evaluations = 0;
+  double best = std::numeric_limits<double>::infinity();
+  SuperEllipsoid best_se;
+
+  Search(const std::vector<Vec>& h, const MinAxesOptions& m, double nmax) : H(h), mo(m), max_exponent(nmax) {}
+
+  double eval(const Vec& c, const Mat& R, double n) {
+    ++evaluations;
+    if (!(n >= 1.0) || !c.allFinite()) return 1e300;
+    const MinAxesResult m = min_volume_axes(H, c, R, n, mo);
+    if (m.status != MinAxesResult::Status::optimal) return 1e300;
+    if (m.log_volume < best) {
+      best = m.log_volume;
+      best_se.center = c;
+      best_se.rotation = R;
+      best_se.semi_axes = m.semi_axes;
+      best_se.exponent = n;
+    }
+    return m.log_volume;
+  }
+};
+
+// Local derivative-free minimisation with NLopt (deterministic BOBYQA); f may be called with
+// any x inside the bounds. Returns nothing: the Search keeps the best.
+void nlopt_min(int dim, std::vector<double> x, const std::vector<double>& lo, const std::vector<double>& hi,
+               const std::vector<double>& step, int maxeval, const std::function<double(const double*)>& f) {
+  nlopt::opt o(nlopt::LN_BOBYQA, static_cast<unsigned>(dim));
+  o.set_lower_bounds(lo);
+  o.set_upper_bounds(hi);
+  o.set_initial_step(step);
+  o.set_maxeval(maxeval);
+  o.set_xtol_rel(1e-7);
+  o.set_ftol_abs(1e-9);
+  auto thunk = [](const std::vector<double>& v, std::vector<double>&, void* d) -> double {
+    return (*static_cast<const std::function<double(const double*)>*>(d))(v.data());
+  };
+  o.set_min_objective(thunk, const_cast<std::function<double(const double*)>*>(&f));
+  double fv = 0.0;
+  try {
+    o.optimize(x, fv);
+  } catch (const std::exception&) {  // roundoff/forced stop: the best point is kept anyway
+  }
+}
+
+// Rotation, centre and exponent polish of `s.best_se` (the steps of optimal mode).
+void polish_rotation(Search& s, int maxeval) {
+  const SuperEllipsoid st = s.best_se;
+  nlopt_min(3, {0, 0, 0}, {-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}, {0.05, 0.05, 0.05}, maxeval,
+            [&](const double* w) { return s.eval(st.center, exp_rot(st.rotation, w), st.exponent); });
+}
+void polish_centre(Search& s, int maxeval) {
+  const SuperEllipsoid st = s.best_se;
+  nlopt_min(3, {0, 0, 0}, {-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {0.02, 0.02, 0.02}, maxeval, [&](const double* d) {
+    const Vec c = st.center + st.rotation * Vec(d[0], d[1], d[2]).cwiseProduct(st.semi_axes);
+    return s.eval(c, st.rotation, st.exponent);
+  });
+}
+void polish_exponent(Search& s, int steps) {
+  const SuperEllipsoid st = s.best_se;
+  // Golden section on [1, nmax] (log-volume is smooth in n), keeping the best seen.
+  double a = 1.0, b = std::max(1.0, s.max_exponent);
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = s.eval(st.center, st.rotation, x1), f2 = s.eval(st.center, st.rotation, x2);
+  for (int i = 0; i < steps; ++i) {
+    if (f1 <= f2) {
+      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = s.eval(st.center, st.rotation, x1);
+    } else {
+      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = s.eval(st.center, st.rotation, x2);
+    }
+  }
+  s.eval(st.center, st.rotation, a);
+  s.eval(st.center, st.rotation, b);
+}
+void polish_joint(Search& s, int maxeval) {
+  const SuperEllipsoid st = s.best_se;
+  const double nmax = std::max(1.0, s.max_exponent);
+  nlopt_min(7, {0, 0, 0, 0, 0, 0, st.exponent}, {-0.3, -0.3, -0.3, -0.3, -0.3, -0.3, 1.0},
+            {0.3, 0.3, 0.3, 0.3, 0.3, 0.3, std::max(nmax, 1.0 + 1e-9)}, {0.02, 0.02, 0.02, 0.01, 0.01, 0.01, 0.1},
+            maxeval, [&](const double* x) {
+              const Mat R = exp_rot(st.rotation, x);
+              const Vec c = st.center + st.rotation * Vec(x[3], x[4], x[5]).cwiseProduct(st.semi_axes);
+              return s.eval(c, R, std::clamp(x[6], 1.0, nmax));
+            });
+}
+
+Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
+  mean.setZero();
+  for (const auto& p : P) mean += p;
+  mean /= static_cast<double>(P.size());
+  Mat C = Mat::Zero();
+  for (const auto& p : P) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Mat> es(C);
+  Mat R;
+  R.col(0) = es.eigenvectors().col(2);  // largest spread -> X~
+  R.col(1) = es.eigenvectors().col(1);
+  R.col(2) = es.eigenvectors().col(0);  // smallest -> Z~ (the normal of a flat cluster)
+  return right_handed(R);
+}
+
+FitResult finish(Search& s, const std::vector<Vec>& enclose, const FitOptions& opt) {
+  FitResult r;
+  r.shape = s.best_se;
+  r.evaluations = s.evaluations;
+  // The guarantee over the full set (the solves saw hull vertices only).
+  for (int pass = 0; pass < 5; ++pass) {
+    r.max_level = max_level(r.shape, enclose);
+    if (r.max_level <= 1.0 - opt.level_margin) {
+      r.status = FitResult::Status::ok;
+      break;
+    }
+    r.shape.semi_axes *= std::pow(r.max_level / (1.0 - opt.level_margin), 0.5 / r.shape.exponent) * (1.0 + 1e-13);
+  }
+  return r;
+}
+
+FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
+                      const FitOptions& opt) {
+  std::vector<Vec> H;
+  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent};
+  const PaperPose pp = paper_pose(samples, normal, opt.thickness);
+  const double n0 = std::clamp(opt.paper_exponent, 1.0, std::max(1.0, opt.max_exponent));
+  FitStages st;
+  st.paper_pose = std::exp(s.eval(pp.center, pp.rotation, n0));
+  // Rotation about the normal: grid over [0, pi/2) (a quarter turn swaps a and b), then golden.
+  auto rz = [&](double th) { return Mat(pp.rotation * Eigen::AngleAxisd(th, Vec::UnitZ()).toRotationMatrix()); };
+  const int grid = 24;
+  const double h = 0.5 * M_PI / grid;
+  int bi = 0;
+  double bf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < grid; ++i) {
+    const double f = s.eval(pp.center, rz(i * h), n0);
+    if (f < bf) bf = f, bi = i;
+  }
+  {
+    double a = (bi - 1) * h, b = (bi + 1) * h;
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = s.eval(pp.center, rz(x1), n0), f2 = s.eval(pp.center, rz(x2), n0);
+    for (int i = 0; i < 20; ++i) {
+      if (f1 <= f2)
+        b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = s.eval(pp.center, rz(x1), n0);
+      else
+        a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = s.eval(pp.center, rz(x2), n0);
+    }
+  }
+  st.about_normal = std::exp(s.best);
+  // Full rotation from the about-normal optimum and from PCA axes; best kept.
+  {
+    const SuperEllipsoid from_normal = s.best_se;
+    polish_rotation(s, opt.evaluations);
+    const double fa = s.best;
+    Vec mean;
+    const Mat Rp = pca_axes(H, mean);
+    Search t{H, s.mo, opt.max_exponent};
+    t.eval(from_normal.center, Rp, n0);
+    polish_rotation(t, opt.evaluations);
+    s.evaluations += t.evaluations;
+    if (t.best < fa) s.best = t.best, s.best_se = t.best_se;
+  }
+  st.full_rotation = std::exp(s.best);
+  polish_centre(s, opt.evaluations);
+  st.centre = std::exp(s.best);
+  polish_exponent(s, 24);
+  polish_joint(s, 2 * opt.evaluations);
+  st.exponent = std::exp(s.best);
+  FitResult r = finish(s, enclose, opt);
+  r.stages = st;
+  return r;
+}
+
+FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Traits = CGAL::Min_sphere_of_points_d_traits_3<K, double>;
+  using MS = CGAL::Min_sphere_of_spheres_d<Traits>;
+  std::vector<K::Point_3> pts;
+  for (int i : convex_hull_vertices(enclose)) pts.emplace_back(enclose[i].x(), enclose[i].y(), enclose[i].z());
+  MS ms(pts.begin(), pts.end());
+  Vec c;
+  auto it = ms.center_cartesian_begin();
+  for (int j = 0; j < 3; ++j, ++it) c[j] = CGAL::to_double(*it);
+  const double rad = std::max(opt.min_semi_axis, CGAL::to_double(ms.radius()));
+  FitResult r;
+  r.shape.center = c;
+  r.shape.rotation.setIdentity();
+  r.shape.semi_axes = Vec::Constant(rad);
+  r.shape.exponent = 1.0;
+  for (int pass = 0; pass < 5; ++pass) {
+    r.max_level = max_level(r.shape, enclose);
+    if (r.max_level <= 1.0 - opt.level_margin) {
+      r.status = FitResult::Status::ok;
+      break;
+    }
+    r.shape.semi_axes *= std::sqrt(r.max_level / (1.0 - opt.level_margin)) * (1.0 + 1e-13);
+  }
+  const double v = r.shape.volume();
+  r.stages = {v, v, v, v, v};
+  return r;
+}
+
+FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
+  std::vector<Vec> H;
+  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent};
+  Vec mean;
+  Mat R = pca_axes(H, mean);
+  Vec c = mean;
+  if (H.size() >= 4) {
+    using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+    using Traits = CGAL::Approximate_min_ellipsoid_d_traits_3<K, CGAL::MP_Float>;
+    using AME = CGAL::Approximate_min_ellipsoid_d<Traits>;
+    std::vector<K::Point_3> pts;
+    for (const auto& p : H) pts.emplace_back(p.x(), p.y(), p.z());
+    Traits traits;
+    AME ame(0.01, pts.begin(), pts.end(), traits);
+    if (ame.is_full_dimensional()) {
+      auto ci = ame.center_cartesian_begin();
+      for (int j = 0; j < 3; ++j, ++ci) c[j] = *ci;
+      auto li = ame.axes_lengths_begin();
+      std::vector<std::pair<double, Vec>> ax;
+      for (int k = 0; k < 3; ++k, ++li) {
+        Vec d;
+        auto di = ame.axis_direction_cartesian_begin(k);
+        for (int j = 0; j < 3; ++j, ++di) d[j] = *di;
+        ax.emplace_back(*li, d);
+      }
+      std::sort(ax.begin(), ax.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (int k = 0; k < 3; ++k) R.col(k) = ax[k].second;
+      R = right_handed(R);
+    }
+  }
+  s.eval(c, R, 1.0);
+  polish_rotation(s, opt.evaluations);
+  polish_centre(s, opt.evaluations);
+  polish_exponent(s, 24);
+  polish_joint(s, 2 * opt.evaluations);
+  FitResult r = finish(s, enclose, opt);
+  const double v = r.shape.volume();
+  r.stages = {v, v, v, v, v};
+  return r;
+}
+
+}  // namespace
+
+FitResult fit_superellipsoid(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
+                             const FitOptions& opt) {
+  if (samples.empty() || enclose.empty()) throw std::invalid_argument("fit_superellipsoid: empty cluster");
+  const bool needs_t = opt.method == FitMethod::paper || opt.method == FitMethod::optimal;
+  if (needs_t && !(opt.thickness > 0.0 && std::isfinite(opt.thickness)))
+    throw std::invalid_argument("fit_superellipsoid: thickness must be > 0");
+  if (!(opt.max_exponent >= 1.0) || !(opt.paper_exponent >= 1.0) || !(opt.rho > 0.0) || !(opt.c_scale > 0.0) ||
+      !(opt.min_semi_axis > 0.0))
+    throw std::invalid_argument("fit_superellipsoid: exponents must be >= 1, rho, c_scale, min_semi_axis > 0");
+  if (!(normal.norm() > 0.5)) throw std::invalid_argument("fit_superellipsoid: cluster normal has length 0");
+  switch (opt.method) {
+    case FitMethod::paper: return fit_paper(samples, normal, enclose, opt);
+    case FitMethod::optimal: return fit_optimal(samples, normal, enclose, opt);
+    case FitMethod::sphere: return fit_sphere(enclose, opt);
+    case FitMethod::mvse: return fit_mvse(enclose, opt);
+  }
+  return {};
+}
+
+}  // namespace fg

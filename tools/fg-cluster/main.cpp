@@ -1,0 +1,126 @@
+// fg-cluster: normal-weighted k-means (paper eqs. 5, 6) with the alpha search of Remark 1.
+// Reads a PLY cloud with normals, writes it back with `int label`; every input comment is kept
+// and `fghocbf cluster k K alpha A seed S normals M evaluations E volume V` is added.
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "common/cli.hpp"
+#include "envelope/alpha_search.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+#include "formats/ply.hpp"
+
+namespace {
+double cover_radius_of(const fg::PointCloud& c, const std::string& name) {
+  for (const auto& line : c.comments) {
+    std::istringstream in(line);
+    std::string a, b;
+    double r = 0.0;
+    if (in >> a >> b && a == "fghocbf" && b == "cover_radius") {
+      if (!(in >> r) || !std::isfinite(r) || r < 0.0)
+        throw fg::InputError(name + ": comment '" + line + "': cover_radius must be a number >= 0");
+      return r;
+    }
+  }
+  return 0.0;
+}
+fg::FitMethod method_of(const std::string& m) {
+  if (m == "paper") return fg::FitMethod::paper;
+  if (m == "optimal") return fg::FitMethod::optimal;
+  if (m == "sphere") return fg::FitMethod::sphere;
+  if (m == "mvse") return fg::FitMethod::mvse;
+  throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + m + "'");
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-cluster: normal-weighted k-means of a PLY cloud (eqs. 5-6), alpha searched (Remark 1)",
+               "fg-cluster"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  std::string input = "-", output = "-", alpha_s = "search", normals_s = "unoriented", search_s = "brent",
+              method_s = "optimal";
+  fg::AlphaSearchOptions so;
+  bool ascii = false;
+  app.add_option("input", input, "PLY cloud with normals, - for stdin");
+  app.add_option("-o,--output", output, "Output PLY (default stdout)");
+  app.add_option("-k", so.kmeans.k, "Number of clusters K")->capture_default_str();
+  app.add_option("--alpha", alpha_s, "Weight of the normal term in [0, 1], or 'search'")->capture_default_str();
+  app.add_option("--normals", normals_s, "oriented (eq. 5 as written) | unoriented (|n . n_bar|)")
+      ->capture_default_str();
+  app.add_option("--search", search_s, "Alpha search: brent (grid + Brent) | ga (genetic, Remark 1)")
+      ->capture_default_str();
+  app.add_option("--evaluations", so.evaluations, "brent: alphas evaluated")->capture_default_str();
+  app.add_option("--population", so.population, "ga: population")->capture_default_str();
+  app.add_option("--generations", so.generations, "ga: generations")->capture_default_str();
+  app.add_option("--max-iterations", so.kmeans.max_iterations, "k-means iteration cap")->capture_default_str();
+  app.add_option("--tolerance", so.kmeans.tolerance, "k-means: centre movement (m) to stop")->capture_default_str();
+  app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse)")
+      ->capture_default_str();
+  app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured");
+  app.add_flag("--ascii", ascii, "Write ASCII PLY");
+
+  return fg::cli::run(app, argc, argv, [&] {
+    const std::string name = fg::display_name(input);
+    fg::PointCloud cloud = fg::read_ply(input);
+    if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
+    if (so.kmeans.k < 1 || static_cast<std::size_t>(so.kmeans.k) > cloud.size())
+      throw fg::InputError(name + ": -k: K = " + std::to_string(so.kmeans.k) + " must be in [1, " +
+                           std::to_string(cloud.size()) + "] (number of points)");
+    if (normals_s != "oriented" && normals_s != "unoriented")
+      throw fg::InputError("--normals: expected oriented or unoriented, got '" + normals_s + "'");
+    if (search_s != "ga" && search_s != "brent")
+      throw fg::InputError("--search: expected ga or brent, got '" + search_s + "'");
+    if (!(so.fit.fit.thickness >= 0.0))
+      throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(so.fit.fit.thickness));
+    so.kmeans.normals = normals_s == "oriented" ? fg::NormalMode::oriented : fg::NormalMode::unoriented;
+    so.kmeans.seed = common.seed;
+    so.seed = common.seed;
+    so.method = search_s == "ga" ? fg::AlphaSearchMethod::ga : fg::AlphaSearchMethod::brent;
+    so.fit.fit.method = method_of(method_s);
+    so.fit.cover_radius = cover_radius_of(cloud, name);
+    double alpha = 0.0, volume = 0.0;
+    int evaluations = 0;
+    fg::KMeansResult km;
+    if (alpha_s == "search") {
+      std::unique_ptr<fg::cli::Progress> bar;
+      if (fg::cli::progress_enabled()) {
+        bar = std::make_unique<fg::cli::Progress>("alpha search", 1000);
+        so.progress = bar->callback();
+      }
+      const fg::AlphaSearchResult r = fg::search_alpha(cloud.points, cloud.normals, so);
+      if (bar) bar->finish();
+      if (r.status != fg::AlphaSearchResult::Status::ok)
+        throw fg::InputError(name + ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
+      alpha = r.alpha, volume = r.volume, evaluations = r.evaluations, km = r.clustering;
+    } else {
+      std::size_t used = 0;
+      try {
+        alpha = std::stod(alpha_s, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != alpha_s.size() || !(alpha >= 0.0 && alpha <= 1.0))
+        throw fg::InputError("--alpha: must be a number in [0, 1] or 'search', got '" + alpha_s + "'");
+      so.kmeans.alpha = alpha;
+      km = fg::normal_kmeans(cloud.points, cloud.normals, so.kmeans);
+    }
+    cloud.labels = km.labels;
+    std::string line = "fghocbf cluster k " + std::to_string(so.kmeans.k) + " alpha " + fg::format_double(alpha) +
+                       " seed " + std::to_string(common.seed) + " normals " + normals_s;
+    if (alpha_s == "search")
+      line += " evaluations " + std::to_string(evaluations) + " volume " + fg::format_double(volume) + " search " +
+              search_s;
+    cloud.comments.push_back(line);
+    fg::cli::info(name + ": K " + std::to_string(so.kmeans.k) + ", alpha " + fg::format_double(alpha) +
+                  (alpha_s == "search" ? ", total volume " + fg::format_double(volume) + " m^3 after " +
+                                             std::to_string(evaluations) + " evaluations"
+                                       : "") +
+                  ", " + std::to_string(km.iterations) + " k-means iterations");
+    fg::PlyWriteOptions w;
+    if (ascii) w.encoding = fg::PlyEncoding::ascii;
+    fg::write_ply(output, cloud, w, {input});
+  });
+}

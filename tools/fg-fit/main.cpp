@@ -1,0 +1,123 @@
+// fg-fit: one super-ellipsoid per cluster of a labelled PLY cloud (paper eqs. 7-14, our exact
+// `optimal` mode, and the sphere / mvse baselines), written as envelope JSON (CONTRACT.md).
+// An unlabelled cloud is an error (exit 2): clustering is fg-cluster's job, and silently running
+// a default clustering would hide which alpha/K produced the envelope.
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "common/cli.hpp"
+#include "envelope/fit_envelope.hpp"
+#include "formats/envelope_json.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+#include "formats/ply.hpp"
+
+namespace {
+// Value after `key` in the first `fghocbf ... key value` comment containing it (as text).
+bool comment_value(const fg::PointCloud& c, const std::string& first, const std::string& key, std::string& out) {
+  for (const auto& line : c.comments) {
+    std::istringstream in(line);
+    std::string a, b, w;
+    if (!(in >> a >> b) || a != "fghocbf" || b != first) continue;
+    if (first == key) return static_cast<bool>(in >> out);
+    while (in >> w)
+      if (w == key) return static_cast<bool>(in >> out);
+  }
+  return false;
+}
+double number(const std::string& s, const std::string& what) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || !std::isfinite(v)) throw fg::InputError(what + ": not a number '" + s + "'");
+  return v;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fg-fit: super-ellipsoid envelope of a labelled PLY cloud (eqs. 7-14)", "fg-fit"};
+  fg::cli::Common common;
+  fg::cli::add_common(app, common);
+  std::string input = "-", output = "-", method_s = "optimal", timing;
+  fg::FitEnvelopeOptions fo;
+  bool no_cover = false;
+  app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
+  app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
+  app.add_option("--method", method_s, "paper | optimal | sphere | mvse")->capture_default_str();
+  app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud");
+  app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str();
+  app.add_option("--rho", fo.fit.rho, "paper: growth gain of eq. 14")->capture_default_str();
+  app.add_option("--exponent", fo.fit.paper_exponent, "paper: n (optimal: starting n)")->capture_default_str();
+  app.add_option("--max-exponent", fo.fit.max_exponent, "optimal/mvse: n searched in [1, this]")->capture_default_str();
+  app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str();
+  app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
+  app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
+
+  return fg::cli::run(app, argc, argv, [&] {
+    const std::string name = fg::display_name(input);
+    fg::PlyReadOptions ro;
+    ro.require_labels = true;
+    const fg::PointCloud cloud = fg::read_ply(input, ro);
+    if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
+    if (method_s == "paper") fo.fit.method = fg::FitMethod::paper;
+    else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
+    else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
+    else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
+    else throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + method_s + "'");
+    if (!(fo.fit.thickness >= 0.0) || !std::isfinite(fo.fit.thickness))
+      throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(fo.fit.thickness));
+    std::string v;
+    if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
+      fo.cover_radius = number(v, name + ": comment cover_radius");
+      if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
+    } else if (!no_cover) {
+      fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
+    }
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud.labels[i] < 0)
+        throw fg::InputError(name + ": vertex " + std::to_string(i) + ": label -1 (unassigned): every point must be in a cluster");
+    const auto t0 = std::chrono::steady_clock::now();
+    fg::FitEnvelopeResult r;
+    try {
+      r = fg::fit_envelope(cloud.points, cloud.normals, cloud.labels, fo);
+    } catch (const std::invalid_argument& e) {
+      throw fg::InputError(name + ": " + e.what());
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r.status != fg::FitEnvelopeResult::Status::ok) throw fg::CheckFailed(name + ": " + r.message);
+
+    fg::EnvelopeFile env;
+    env.method = method_s;
+    env.has_alpha = comment_value(cloud, "cluster", "alpha", v);
+    if (env.has_alpha) env.alpha = number(v, name + ": comment cluster alpha");
+    for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
+      fg::EnvelopeRecord rec = r.superellipsoids[k].to_record(r.points[k]);
+      rec.extra["label"] = r.labels[k];
+      env.superellipsoids.push_back(rec);
+      env.total_volume += rec.volume;
+    }
+    env.extra["k"] = static_cast<long>(r.superellipsoids.size());
+    if (comment_value(cloud, "cluster", "normals", v)) env.extra["normals"] = v;
+    env.extra["thickness"] = r.thickness;
+    env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
+    env.extra["cover_radius"] = fo.cover_radius;
+    fg::write_envelope(output, env, {input});
+    fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
+                  " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
+                  fg::format_double(r.thickness) + " m, cover radius " + fg::format_double(fo.cover_radius) + " m");
+    if (fo.fit.method == fg::FitMethod::optimal)
+      fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
+                     ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
+                     fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
+                     ", exponent " + fg::format_double(r.stages.exponent));
+    if (!timing.empty())
+      fg::write_atomic(timing, [&](std::ostream& o) { o << "{\"solve_time_s\": " << fg::format_double(secs) << "}\n"; },
+                       {input});
+  });
+}
