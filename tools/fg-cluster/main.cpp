@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
                "fg-cluster"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
-  std::string input = "-", output = "-", alpha_s = "search", normals_s = "unoriented", search_s = "brent",
+  std::string input = "-", output = "-", alpha_s = "search", normals_s = "oriented", search_s = "ga",
               method_s = "optimal";
   fg::AlphaSearchOptions so;
   bool ascii = false;

@@ -26,10 +26,10 @@ enum class AlphaSearchMethod { ga, brent };
 struct AlphaSearchOptions {
   KMeansOptions kmeans;                         // k, normals, seed, iterations (alpha is searched)
   FitEnvelopeOptions fit;                       // method, cover radius, thickness
-  AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better on the bundled blades
-  int evaluations = 24;                         // budget (brent); ga uses population x generations
-  int population = 8;                           // ga
-  int generations = 3;                          // ga
+  AlphaSearchMethod method = AlphaSearchMethod::ga;  // measured better (rotor37, same budget; report)
+  int evaluations = 12;                         // budget (brent); ga uses population x generations
+  int population = 6;                           // ga
+  int generations = 2;                          // ga
   std::uint64_t seed = 1;                       // ga
   bool parallel = true;
   std::function<void(double)> progress;         // fraction done in [0, 1], or empty

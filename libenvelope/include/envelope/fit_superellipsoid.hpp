@@ -39,7 +39,7 @@ struct FitOptions {
   double paper_exponent = 2.0;  // paper: n (the paper writes n >= 2)
   double max_exponent = 4.0;    // optimal/mvse: n searched in [1, max_exponent]
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
-  int evaluations = 120;        // optimal/mvse: NLopt evaluations per search step
+  int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
 };
 

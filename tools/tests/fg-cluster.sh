@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# fg-cluster as a binary: `fg-sample | fg-cluster -k 6 --alpha search --seed 1 | fg-fit` on the
+# bundled blades (every point and mesh point inside by an independent Python sigma, closed-form
+# volumes, byte-identical reruns), comments passed through, and bad inputs (exit 2, nothing written).
+set -u
+: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
+T="$FG_TMP/fg-cluster"; rm -rf "$T"; mkdir -p "$T"
+fail=0
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fail=1; }
+blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+check_py="$FG_SOURCE_DIR/tools/tests/fit_check.py"
+
+for b in rotor37_blade.stl rotor67_blade.stl; do
+  m=$(blade "$b")
+  for run in 1 2; do
+    "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" | "$FG_BIN/fg-cluster" -q -k 6 --alpha search --population 3 --generations 2 --seed 1 --ascii > "$T/$b.$run.ply" &&
+      "$FG_BIN/fg-fit" -q "$T/$b.$run.ply" > "$T/$b.$run.json" || bad "$b: chain failed (run $run)"
+  done
+  cmp -s "$T/$b.1.ply" "$T/$b.2.ply" && cmp -s "$T/$b.1.json" "$T/$b.2.json" && ok "$b: byte-identical" || bad "$b: reruns differ"
+  grep -q "^comment fghocbf cover_radius" "$T/$b.1.ply" && ok "$b: sampler comments kept" || bad "$b: comments lost"
+  line=$(grep "^comment fghocbf cluster k 6 alpha" "$T/$b.1.ply")
+  [[ "$line" == *" seed 1 normals "*" evaluations "*" volume "* ]] && ok "$b: $line" || bad "$b: cluster comment '$line'"
+  if out=$(python3 "$check_py" "$T/$b.1.json" "$T/$b.1.ply" "$m"); then ok "$b: $out"; else bad "$b: $out"; fi
+done
+
+m=$(blade rotor37_blade.stl)
+"$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" > "$T/cloud.ply"
+expect2() {
+  local name="$1" sub="$2"; shift 2
+  rm -f "$T/out.ply"
+  "$@" -o "$T/out.ply" 2> "$T/err.txt" > /dev/null; local rc=$?
+  if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.ply" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
+  else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
+}
+expect2 "K > points" "K = 99999999" "$FG_BIN/fg-cluster" -k 99999999 "$T/cloud.ply"
+expect2 "K = 0" "K = 0" "$FG_BIN/fg-cluster" -k 0 "$T/cloud.ply"
+expect2 "alpha > 1" "alpha" "$FG_BIN/fg-cluster" --alpha 1.5 "$T/cloud.ply"
+expect2 "alpha text" "alpha" "$FG_BIN/fg-cluster" --alpha abc "$T/cloud.ply"
+expect2 "bad normals mode" "normals" "$FG_BIN/fg-cluster" --normals sideways "$T/cloud.ply"
+expect2 "bad search" "search" "$FG_BIN/fg-cluster" --search annealing "$T/cloud.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n' > "$T/empty.ply"
+expect2 "empty cloud" "empty" "$FG_BIN/fg-cluster" "$T/empty.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n' > "$T/zero.ply"
+expect2 "zero normal" "normal" "$FG_BIN/fg-cluster" -k 1 --alpha 0.5 "$T/zero.ply"
+exit $fail

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# fg-fit as a binary: the default chain on the bundled blades, checked by an independent
+# Python evaluation of sigma (every point inside, mesh points inside, closed-form volumes),
+# byte-identical reruns, --timing kept out of the JSON, and bad inputs (exit 2, nothing written).
+set -u
+: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
+T="$FG_TMP/fg-fit"; rm -rf "$T"; mkdir -p "$T"
+fail=0
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fail=1; }
+blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+check_py="$FG_SOURCE_DIR/tools/tests/fit_check.py"
+
+for b in rotor37_blade.stl rotor67_blade.stl; do
+  m=$(blade "$b")
+  "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" --ascii > "$T/$b.cloud.ply" || { bad "$b: fg-sample"; continue; }
+  "$FG_BIN/fg-cluster" -q -k 6 --alpha 0.5 --seed 1 --ascii "$T/$b.cloud.ply" > "$T/$b.lab.ply" || { bad "$b: fg-cluster"; continue; }
+  for meth in optimal paper sphere mvse; do
+    if "$FG_BIN/fg-fit" -q --method $meth "$T/$b.lab.ply" --timing "$T/$b.$meth.time.json" > "$T/$b.$meth.json"; then
+      if out=$(python3 "$check_py" "$T/$b.$meth.json" "$T/$b.lab.ply" "$m"); then ok "$b $meth: $out"; else bad "$b $meth: $out"; fi
+    else bad "$b $meth: fg-fit exit $?"; fi
+  done
+  "$FG_BIN/fg-fit" -q "$T/$b.lab.ply" > "$T/$b.again.json"
+  cmp -s "$T/$b.optimal.json" "$T/$b.again.json" && ok "$b: byte-identical rerun" || bad "$b: rerun differs"
+  grep -q solve_time "$T/$b.optimal.json" && bad "$b: solve time in the envelope" || ok "$b: no time in envelope"
+  grep -q solve_time_s "$T/$b.optimal.time.json" && ok "$b: --timing written" || bad "$b: --timing missing"
+done
+
+# Bad input: one "error:" line, exit 2, no output file.
+m=$(blade rotor37_blade.stl)
+expect2() {  # name, substring, command...
+  local name="$1" sub="$2"; shift 2
+  rm -f "$T/out.json"
+  "$@" -o "$T/out.json" 2> "$T/err.txt" > /dev/null; local rc=$?
+  if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.json" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
+  else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
+}
+L="$T/rotor37_blade.stl.lab.ply"
+expect2 "unlabelled cloud" "label" "$FG_BIN/fg-fit" "$T/rotor37_blade.stl.cloud.ply"
+expect2 "zero thickness" "thickness" "$FG_BIN/fg-fit" --method paper --thickness -1 "$L"
+expect2 "unknown method" "method" "$FG_BIN/fg-fit" --method cube "$L"
+printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nproperty int label\nend_header\n' > "$T/empty.ply"
+expect2 "empty cloud" "empty" "$FG_BIN/fg-fit" "$T/empty.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nproperty int label\nend_header\n0 0 0 0 0 1 0\n1 0 0 0 0 1 0\n2 0 0 0 0 1 0\n3 0 0 0 0 1 0\n' > "$T/line.ply"
+expect2 "collinear cluster" "collinear" "$FG_BIN/fg-fit" --thickness 0.01 "$T/line.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nproperty int label\nend_header\n0 0 0 0 0 0 0\n1 0 0 0 0 1 0\n0 1 0 0 0 1 0\n' > "$T/zeronormal.ply"
+expect2 "zero normal" "normal" "$FG_BIN/fg-fit" --thickness 0.01 "$T/zeronormal.ply"
+sed 's/^0 0 0 0 0 0 0$/0 0 0 nan 0 1 0/' "$T/zeronormal.ply" > "$T/nannormal.ply"
+expect2 "NaN normal" "" "$FG_BIN/fg-fit" --thickness 0.01 "$T/nannormal.ply"
+exit $fail
