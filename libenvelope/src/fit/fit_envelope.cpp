@@ -104,9 +104,9 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
 
   const std::size_t K = keys.size();
   std::vector<FitResult> fits(K);
-  // Each cluster in its own thread with a large stack: CGAL's quickhull recurses deeply on the
-  // near-coplanar hexagon sets of flat regions (it overflowed TBB's worker stacks). Results go to
-  // per-cluster slots only, so scheduling cannot change them.
+  // Each cluster in its own thread (large stack, as a precaution for CGAL's hull on big
+  // near-coplanar hexagon sets). Results go to per-cluster slots only, so scheduling cannot
+  // change them.
   std::vector<std::exception_ptr> errors(K);
   auto one = [&](std::size_t k) {
     try {
