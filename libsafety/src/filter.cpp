@@ -182,6 +182,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   bool have_prev = false;
 
   for (long k = 0; k <= K; ++k) {
+    const auto step0 = std::chrono::steady_clock::now();
     const double t = t0 + static_cast<double>(k) * dt;
     FilterSample s;
     s.t = t;
@@ -232,7 +233,15 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     }
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
     Eigen::Vector3d Fn = Fno;
-    if (opt.method == FilterMethod::fg_hocbf) Fn += guidance.update(t, s.p_ref, s.v_ref, s.p);
+    if (opt.method == FilterMethod::fg_hocbf) {
+      Fn += guidance.update(t, s.p_ref, s.v_ref, s.p);
+      const Eigen::Vector3d& d = guidance.active_a();
+      if (opt.guidance.hold_pd && d.squaredNorm() > 0.0) {
+        const Eigen::Vector3d u = d.normalized();
+        const double ke = opt.nominal.stiffness * (s.p_ref - s.p).dot(u);
+        if (ke < 0.0) Fn -= ke * u;  // guidance.hpp hold_pd
+      }
+    }
     s.nominal = Fn;
     Eigen::Vector3d F;
     if (!use_qp) {
@@ -299,6 +308,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.force = F;
     res.samples.push_back(std::move(s));
     robot.step(F, dt);
+    res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
   res.events = guidance.events();

@@ -33,6 +33,27 @@ void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1,
   ev.direction_a = ev.sign * judge.rotation.col(best);
 }
 
+namespace {
+// p with its coordinate along J's shortest semi-axis (the surface normal) set to 0.
+Eigen::Vector3d in_plane(const SuperEllipsoid& judge, const Eigen::Vector3d& p) {
+  const int nrm = judge.shortest_axis();
+  return p - judge.rotation.col(nrm) * judge.local(p)[nrm];
+}
+
+bool inside_any(const std::vector<SuperEllipsoid>& sets, const Eigen::Vector3d& p) {
+  for (const auto& J : sets)
+    if (J.sigma(p) <= 0.0) return true;
+  return false;
+}
+
+double rim_distance(const std::vector<SuperEllipsoid>& sets, const Eigen::Vector3d& start,
+                    const Eigen::Vector3d& dir, double step, double max_distance) {
+  double s = 0.0;
+  while (s < max_distance && inside_any(sets, start + s * dir)) s += step;
+  return s;
+}
+}  // namespace
+
 ForceGuidance::ForceGuidance(const std::vector<SuperEllipsoid>& envelope, const GuidanceOptions& opt)
     : opt_(opt), env_(envelope), track_(envelope.size()) {
   if (!(opt.beta >= 0.0 && opt.beta <= 1.0)) throw std::invalid_argument("guidance: beta must be in [0, 1]");
@@ -46,6 +67,7 @@ ForceGuidance::ForceGuidance(const std::vector<SuperEllipsoid>& envelope, const 
 Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, const Eigen::Vector3d& v_ref,
                                       const Eigen::Vector3d& p) {
   Eigen::Vector3d F = Eigen::Vector3d::Zero();
+  active_a_.setZero();
   for (std::size_t i = 0; i < env_.size(); ++i) {
     Track& tr = track_[i];
     const SuperEllipsoid& J = judge_[i];
@@ -61,7 +83,20 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
         const double c = vn > 0.0 ? std::clamp(v_ref.dot(S) / vn, -1.0, 1.0) : 0.0;
         ev.theta_deg = std::acos(c) * 180.0 / std::numbers::pi;  // eq. 17
         ev.guided = vn > 0.0 && !(ev.theta_deg > opt_.theta_low && ev.theta_deg < opt_.theta_high);
-        if (ev.guided) guidance_direction(J, p_ref, v_ref, opt_.beta, ev);
+        if (ev.guided) {
+          guidance_direction(J, p_ref, v_ref, opt_.beta, ev);
+          if (opt_.sign == GuidanceSign::surface_rim) {
+            // The nearer rim of the surface: both ways along R_axis from p1's in-plane projection
+            // until outside every judgment set (the super-ellipsoids of one surface overlap).
+            const Eigen::Vector3d start = in_plane(J, p_ref), axis = J.rotation.col(ev.axis);
+            ev.rim_plus = rim_distance(judge_, start, axis, opt_.rim_step, opt_.rim_max);
+            ev.rim_minus = rim_distance(judge_, start, -axis, opt_.rim_step, opt_.rim_max);
+            if (ev.rim_plus != ev.rim_minus) {
+              ev.sign = ev.rim_plus < ev.rim_minus ? 1.0 : -1.0;
+              ev.direction_a = ev.sign * axis;
+            }
+          }
+        }
         tr.event = static_cast<int>(events_.size());
         events_.push_back(ev);
         tr.phase = ev.guided ? Phase::a : Phase::done;  // once per super-ellipsoid (Remark 3)
@@ -71,15 +106,29 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
     }
     if (tr.phase == Phase::a) {
       GuidanceEvent& ev = events_[tr.event];
-      const bool robot_outside = J.sigma(p) > 0.0;
-      if (!robot_outside) tr.robot_inside = true;
-      const bool left = tr.robot_inside && robot_outside;
-      // A robot lagging the reference may pass the rim without ever entering J: count that too.
-      const Eigen::Vector3d ql = J.local(p);
-      const int nrm = J.shortest_axis();
-      const bool past_rim = robot_outside && ev.sign * ql[ev.axis] >= J.semi_axes[ev.axis] &&
-                            std::abs(ql[nrm]) <= J.semi_axes[nrm];
-      if (left || past_rim || t - ev.t1 >= opt_.max_a_duration) {
+      bool done_a = false;
+      if (opt_.end == GuidanceEnd::passed) {
+        // p2: the robot is on the far side of the surface's mid-plane from p1 and beside the
+        // surface (its projection outside every judgment set), or clear of the rim laterally.
+        const int nrm = J.shortest_axis();
+        const double side1 = J.local(ev.p1)[nrm], side = J.local(p)[nrm];
+        done_a = side * side1 <= 0.0 && !inside_any(judge_, in_plane(J, p));
+      } else if (opt_.end == GuidanceEnd::beside_rim) {
+        // p2: the robot's projection onto J's mid-plane is outside every judgment set, i.e.
+        // the robot is beside the surface, past its rim.
+        done_a = !inside_any(judge_, in_plane(J, p));
+      } else {
+        const bool robot_outside = J.sigma(p) > 0.0;
+        if (!robot_outside) tr.robot_inside = true;
+        const bool left = tr.robot_inside && robot_outside;
+        // A robot lagging the reference may pass the rim without ever entering J: count that too.
+        const Eigen::Vector3d ql = J.local(p);
+        const int nrm = J.shortest_axis();
+        const bool past_rim = robot_outside && ev.sign * ql[ev.axis] >= J.semi_axes[ev.axis] &&
+                              std::abs(ql[nrm]) <= J.semi_axes[nrm];
+        done_a = left || past_rim;
+      }
+      if (done_a || t - ev.t1 >= opt_.max_a_duration) {
         ev.t2 = t;
         ev.p2 = p;
         const double vn = v_ref.norm();
@@ -87,6 +136,7 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
         tr.phase = Phase::b;
       } else {
         F += sigmoid_magnitude(opt_.eta_a, opt_.tau, t - ev.t1) * ev.direction_a;
+        active_a_ += ev.direction_a;
       }
     }
     if (tr.phase == Phase::b) {

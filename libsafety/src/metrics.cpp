@@ -35,12 +35,6 @@ Metrics compute_metrics(const FilterResult& r) {
   m.max_error = m.detour_length;
   m.rms_error = std::sqrt(se2 / static_cast<double>(r.samples.size()));
   m.extra_path_length = m.path_length - m.reference_length;
-  if (!r.qp_seconds.empty()) {
-    std::vector<double> t = r.qp_seconds;
-    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-    m.qp_median_s = t[t.size() / 2];
-    m.qp_max_s = *std::max_element(t.begin(), t.end());
-  }
   m.safe = m.min_sigma_between >= 0.0 &&
            (!r.has_joint_limits || (r.position_margin >= 0.0 && r.velocity_margin >= 0.0));
   return m;
@@ -81,9 +75,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
              {"infeasible_steps", r.infeasible_steps},
              {"max_iteration_steps", r.qp_max_iterations},
              {"first_infeasible_t", r.first_infeasible_t},
-             {"infeasible_reasons", r.infeasible_reasons},
-             {"median_solve_s", m.qp_median_s},
-             {"max_solve_s", m.qp_max_s}};
+             {"infeasible_reasons", r.infeasible_reasons}};
   json ev = json::array();
   for (const auto& e : r.events) {
     ev.push_back({{"superellipsoid", e.superellipsoid},
@@ -92,6 +84,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                   {"axis", e.axis},
                   {"sign", e.sign},
                   {"L", json::array({e.L[0], e.L[1], e.L[2]})},
+                  {"rim_distance", json::array({e.rim_plus, e.rim_minus})},
                   {"direction_a", v3(e.direction_a)},
                   {"direction_b", v3(e.direction_b)},
                   {"p1", v3(e.p1)},
@@ -102,6 +95,34 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                   {"fb_end", e.tb_end}});
   }
   j["guidance_events"] = ev;
+  return j;
+}
+
+namespace {
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+}  // namespace
+
+nlohmann::json timing_json(const FilterResult& r, double rate) {
+  double total = 0.0;
+  for (double s : r.step_seconds) total += s;
+  const double simulated = r.samples.size() > 1 ? static_cast<double>(r.samples.size() - 1) / rate : 0.0;
+  nlohmann::json j;
+  j["format"] = "fghocbf.filter-timing";
+  j["qp_solves"] = r.qp_seconds.size();
+  j["qp_median_us"] = 1e6 * quantile(r.qp_seconds, 0.5);
+  j["qp_p99_us"] = 1e6 * quantile(r.qp_seconds, 0.99);
+  j["qp_max_us"] = r.qp_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.qp_seconds.begin(), r.qp_seconds.end());
+  j["steps"] = r.step_seconds.size();
+  j["step_median_us"] = 1e6 * quantile(r.step_seconds, 0.5);
+  j["step_max_us"] = r.step_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.step_seconds.begin(), r.step_seconds.end());
+  j["step_fraction_of_1ms"] = 1e3 * quantile(r.step_seconds, 0.5);
+  j["total_s"] = total;
+  j["realtime_factor"] = total > 0.0 ? simulated / total : 0.0;
   return j;
 }
 

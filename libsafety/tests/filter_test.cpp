@@ -188,12 +188,13 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
       for (const auto& s : r.samples) dev = std::max(dev, (s.p - s.p_ref).norm());
       EXPECT_GT(dev, 0.005);
       // Classical HOCBF stalls in front of the plate (deadlock on a head-on approach);
-      // FG-HOCBF is guided around it (eq. 18 picks +X~: p1 is on the +x side) and ends behind.
+      // FG-HOCBF is guided around it (eq. 18 picks +X~: p1 is on the +x side) and ends behind
+      // (F_a until the robot has passed the plate: GuidanceEnd::passed).
       const double zend = env[0].local(r.samples.back().p).z();
       if (method == fg::FilterMethod::hocbf) {
         EXPECT_GT(zend, 0.0);
         EXPECT_TRUE(r.events.empty());
-      } else if (form == fg::BarrierForm::sigma) {  // radial form: still stalls here (see report)
+      } else {
         EXPECT_LT(zend, 0.0);
         ASSERT_EQ(r.events.size(), 1u);
         EXPECT_TRUE(r.events[0].guided);
@@ -276,3 +277,43 @@ TEST(Filter, RejectsBadReferences) {
 }
 
 }  // namespace
+
+// Two overlapping super-ellipsoids make one plate (normal z): the reference meets the right one
+// left of its centre, so the element rule points at the seam (-x) while the nearer rim of the
+// plate is +x. Hand computation: n = 2, judgment semi-axes x 1.2 -> 0.054, the plate spans
+// x in [-0.094, 0.094] at y = z = 0; p1 at x = 0.02: 0.074 to the +x rim, 0.114 to the -x rim.
+TEST(Guidance, SignTowardsTheNearerRimOfTheSurfaceAndEndWhenPassed) {
+  fg::SuperEllipsoid a, b;
+  a.semi_axes = b.semi_axes = Eigen::Vector3d(0.045, 0.06, 0.005);
+  a.center = Eigen::Vector3d(-0.04, 0, 0);
+  b.center = Eigen::Vector3d(0.04, 0, 0);
+  const Eigen::Vector3d v(0, 0, -0.1);
+  for (auto sign : {fg::GuidanceSign::surface_rim, fg::GuidanceSign::element}) {
+    fg::GuidanceOptions o;
+    o.sign = sign;
+    fg::ForceGuidance g({a, b}, o);
+    const Eigen::Vector3d front(0.02, 0, 0.05);  // the robot waits in front of the plate
+    for (double t = 0; t < 1.0 && g.events().size() < 2; t += 1e-3)
+      g.update(t, Eigen::Vector3d(0.02, 0, 0.05 - 0.1 * t), v, front);
+    ASSERT_GE(g.events().size(), 1u);
+    const fg::GuidanceEvent& ev = g.events()[0];
+    EXPECT_EQ(ev.superellipsoid, 1);
+    EXPECT_EQ(ev.axis, 0);
+    if (sign == fg::GuidanceSign::element) {
+      EXPECT_EQ(ev.sign, -1.0);
+      continue;
+    }
+    EXPECT_EQ(ev.sign, 1.0);
+    EXPECT_NEAR(ev.rim_plus, 0.074, 5e-4 + 1e-12);
+    EXPECT_NEAR(ev.rim_minus, 0.114, 5e-4 + 1e-12);
+    const double t1 = ev.t1;
+    // passed: beside the rim but still in front -> F_a continues; behind the plate -> it ends.
+    Eigen::Vector3d F = g.update(t1 + 0.5, Eigen::Vector3d(0.02, 0, -0.01), v, Eigen::Vector3d(0.1, 0, 0.02));
+    EXPECT_GT(F.x(), 0.9 * o.eta_a);
+    EXPECT_LT(g.events()[0].t2, 0.0);
+    F = g.update(t1 + 0.6, Eigen::Vector3d(0.02, 0, -0.02), v, Eigen::Vector3d(0.1, 0, -0.001));
+    EXPECT_NEAR(g.events()[0].t2, t1 + 0.6, 1e-12);
+    EXPECT_LE((g.events()[0].direction_b - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+    EXPECT_EQ(F.x(), 0.0);  // F_a off; F_b starts at 0 (eq. 19 at t = 0)
+  }
+}

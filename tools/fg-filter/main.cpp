@@ -1,6 +1,7 @@
 // fg-filter: safe trajectory of a robot tracking a reference under FG-HOCBF / HOCBF / APF.
-//   fg-filter --envelope env.json --method fg-hocbf|hocbf|apf [--robot point|franka]
-//             [ref.csv|-] [-o safe.csv] [--report report.json]
+//   fg-filter --envelope env.json --method fg-hocbf|hocbf|apf [--robot franka|point]
+//             [ref.csv|-] [-o safe.csv] [--report report.json] [--timing timing.json]
+// The report is deterministic (byte-identical reruns); wall-clock figures go to --timing only.
 // Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
 // Exit 1 when the safe trajectory enters the envelope (sigma < 0 at or between samples) or
 // breaks a joint limit, unless --allow-unsafe (warning, exit 0). Bad input: exit 2.
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
-  std::string envelope_path, input = "-", output = "-", report_path, method = "fg-hocbf", robot_name = "point",
+  std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "surface-rim",
+              guide_end = "passed", method = "fg-hocbf", robot_name = "franka",
               barrier = "sigma";
   bool allow_unsafe = false;
   double mass = 1.0;
@@ -33,9 +35,10 @@ int main(int argc, char** argv) {
   app.add_option("reference", input, "Reference CSV (t,x,y,z[,vx,vy,vz]); '-' or none: stdin");
   app.add_option("--envelope", envelope_path, "Envelope JSON")->required();
   app.add_option("--method", method, "fg-hocbf | hocbf | apf")->capture_default_str();
-  app.add_option("--robot", robot_name, "point | franka")->capture_default_str();
+  app.add_option("--robot", robot_name, "franka | point")->capture_default_str();
   app.add_option("-o,--output", output, "Safe trajectory CSV ('-': stdout)");
   app.add_option("--report", report_path, "JSON report (metrics, QP statistics, guidance events)");
+  app.add_option("--timing", timing_path, "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
   app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
   app.add_option("--rate", opt.rate, "Control rate, Hz")->capture_default_str();
   app.add_option("--mass", mass, "Point robot mass, kg")->capture_default_str();
@@ -48,10 +51,18 @@ int main(int argc, char** argv) {
   app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
   app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")->capture_default_str();
   app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str();
+  app.add_option("--margin-floor", opt.margin_floor, "Constant sampled-data margin (units of psi2)")
+      ->capture_default_str();
   app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str();
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
   app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
   app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
+  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element (guidance.hpp)")
+      ->capture_default_str();
+  app.add_option("--guide-end", guide_end, "End of F_a: passed | beside-rim | entered-left (guidance.hpp)")
+      ->capture_default_str();
+  app.add_flag("--guide-hold-pd", opt.guidance.hold_pd,
+               "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
   app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N")->capture_default_str();
   app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0 (radial units)")->capture_default_str();
   return fg::cli::run(app, argc, argv, [&] {
@@ -59,6 +70,17 @@ int main(int argc, char** argv) {
     if (barrier != "sigma" && barrier != "radial")
       throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
     opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
+    if (guide_sign != "surface-rim" && guide_sign != "element")
+      throw std::invalid_argument("--guide-sign: expected surface-rim or element, got '" + guide_sign + "'");
+    opt.guidance.sign = guide_sign == "element" ? fg::GuidanceSign::element : fg::GuidanceSign::surface_rim;
+    if (guide_end == "beside-rim")
+      opt.guidance.end = fg::GuidanceEnd::beside_rim;
+    else if (guide_end == "entered-left")
+      opt.guidance.end = fg::GuidanceEnd::entered_left;
+    else if (guide_end == "passed")
+      opt.guidance.end = fg::GuidanceEnd::passed;
+    else
+      throw std::invalid_argument("--guide-end: expected beside-rim, entered-left or passed, got '" + guide_end + "'");
     const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
     std::vector<fg::SuperEllipsoid> ses;
     for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));
@@ -84,6 +106,9 @@ int main(int argc, char** argv) {
     fg::write_atomic(output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
     if (!report_path.empty())
       fg::write_atomic(report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; },
+                       inputs);
+    if (!timing_path.empty())
+      fg::write_atomic(timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; },
                        inputs);
     std::ostringstream msg;
     msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::format_double(m.detour_length)

@@ -15,7 +15,7 @@ check() { if [ "$1" != "$2" ]; then echo "FAIL: $3 (got $1, want $2)"; fail=1; e
 expect_err() {  # name, expected substring, args...
   local name=$1 want=$2; shift 2
   rm -f "$T/out.csv"
-  "$BIN" "$@" -o "$T/out.csv" 2> "$T/err"; local rc=$?
+  $BIN --robot point "$@" -o "$T/out.csv" 2> "$T/err"; local rc=$?
   check "$rc" 2 "$name: exit 2"
   grep -q -- "$want" "$T/err" || { echo "FAIL: $name: stderr lacks '$want': $(cat "$T/err")"; fail=1; }
   [ "$(wc -l < "$T/err")" -eq 1 ] || { echo "FAIL: $name: more than one stderr line"; fail=1; }
@@ -40,23 +40,38 @@ PY
 }
 
 for m in fg-hocbf hocbf; do
-  "$BIN" --envelope "$ENV" --method $m "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
+  # Determinism: the report has no wall-clock figure (those go to --timing); two runs compare equal.
+  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.a.csv" --report "$T/$m.a.json" \
+    --timing "$T/$m.ta.json" 2> /dev/null
+  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.b.csv" --report "$T/$m.b.json" \
+    --timing "$T/$m.tb.json" 2> /dev/null
+  cmp -s "$T/$m.a.json" "$T/$m.b.json"; check $? 0 "$m: report byte-identical across runs"
+  cmp -s "$T/$m.a.csv" "$T/$m.b.csv"; check $? 0 "$m: CSV byte-identical across runs"
+  python3 -c "
+import json, sys
+t = json.load(open('$T/$m.ta.json')); r = json.load(open('$T/$m.a.json'))
+keys = ('qp_median_us', 'qp_max_us', 'step_median_us')
+assert all(k in t and t[k] > 0 for k in keys), t
+s = open('$T/$m.a.json').read(); assert '_us' not in s and 'solve_s' not in s and 'median' not in s
+"
+  check $? 0 "$m: timing file has qp_median_us/qp_max_us/step_median_us, report has none"
+  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
   check $? 0 "$m: exit 0"
   check "$(grep -v '^#' "$T/$m.csv" | head -1)" "t,x,y,z,vx,vy,vz,xr,yr,zr,h_min" "$m: header"
   check "$(grep -v '^#' "$T/$m.csv" | wc -l)" 1002 "$m: header + 1001 rows at 1 kHz"
   read -r worst bad <<< "$(sigma_check "$T/$m.csv")"
   check "$bad" 0 "$m: h_min equals independent sigma"
   check "$(python3 -c "print(float('$worst') >= 0)")" True "$m: independent sigma >= 0 ($worst)"
-  "$BIN" --envelope "$ENV" --method $m - < "$REF" > "$T/$m.2.csv" 2> /dev/null
+  $BIN --robot point --envelope "$ENV" --method $m - < "$REF" > "$T/$m.2.csv" 2> /dev/null
   cmp -s "$T/$m.csv" "$T/$m.2.csv"; check $? 0 "$m: stdin/stdout rerun byte-identical"
 done
 python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guidance_events'][0]['guided']; assert r['qp']['infeasible_steps'] == 0" 
 check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
 
-"$BIN" --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
+$BIN --robot point --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
 check $? 1 "apf: enters the plate -> exit 1"
 grep -q "unsafe trajectory: enters superellipsoids\[0\]" "$T/err" || { echo "FAIL: apf message"; fail=1; }
-"$BIN" --envelope "$ENV" --method apf --allow-unsafe "$REF" -o "$T/apf.csv" 2> "$T/err"
+$BIN --robot point --envelope "$ENV" --method apf --allow-unsafe "$REF" -o "$T/apf.csv" 2> "$T/err"
 check $? 0 "apf --allow-unsafe: exit 0"
 grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: no warning"; fail=1; }
 

@@ -59,7 +59,10 @@ struct FilterOptions {
   double speed_limit = 0.5;       // m/s, tip speed kept below by a CBF row (0: off), see above
   double speed_gain = 20.0;       // 1/s, its class-K gain
   double margin_gain = 2.0;       // sampled-data margin, see above
-  double margin_floor = 0.0;      // added to the margin (units of psi2)
+  double margin_floor = 0.2;      // added to the margin (units of psi2): in steady state
+                                  // h >= margin_floor / (a1 a2) (9e-4 at the defaults). Without it
+                                  // the Franka pressed by the PD against a face crept to sigma
+                                  // -3e-5 (paper scene, hocbf): model error of the held force.
   double slack_penalty = 1e4;     // relaxed QP weight on the slack (rows scaled to unit norm: N)
   double max_speed = 1.7;         // m/s: reference speeds above it are rejected (Franka limit)
   int check_substeps = 10;        // between-sample resampling points per period
@@ -82,7 +85,8 @@ struct FilterSample {
 struct FilterResult {
   std::vector<FilterSample> samples;
   std::vector<GuidanceEvent> events;
-  std::vector<double> qp_seconds;   // wall time per QP solve (report only, never in the CSV)
+  std::vector<double> qp_seconds;   // wall time per QP solve (timing only: never in CSV or report)
+  std::vector<double> step_seconds; // wall time per control step (filter, model update, checks)
   long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;
   double first_infeasible_t = -1.0;
   std::string robot;

@@ -9,15 +9,11 @@
 // - Desired direction (eq. 18), our reading: eta_i are the semi-axis lengths of J_i; i ranges
 //   over the two axes other than S~ (moving along the normal is moving into the surface);
 //   L_i = beta |(p1 - p0).R_i| / eta_i + (1 - beta) |v1_i| / sum_j |v1_j| (sum over those two
-//   axes, v1 in local coordinates); the axis with the largest L_i is chosen, with the sign of
-//   (p1 - p0).R_i (towards the nearer rim; the sign of v1_i if that is 0, + if both are 0).
+//   axes, v1 in local coordinates); the axis with the largest L_i is chosen; its sign: see
+//   GuidanceSign below (default: towards the nearer rim of the whole surface).
 // - F_a = eta_a (2 / (1 + exp(-tau t)) - 1) along that direction (eq. 19), t = time since p1;
-//   active from p1 until the robot, having been inside J_i, is outside it again (p2,
-//   sigma_Ji(p_robot) > 0), or is beside J_i beyond its rim along the chosen direction
-//   (sign * q_axis >= eta_axis and |q_normal| <= eta_normal, q = local coordinates in J_i: a
-//   robot lagging the reference may bypass J_i without ever entering it), or after
-//   max_a_duration. Generated once per super-ellipsoid
-//   (Remark 3).
+//   active from p1 until p2 (see GuidanceEnd below) or after max_a_duration. Generated once per
+//   super-ellipsoid (Remark 3).
 // - F_b = eta_b (2 / (1 + exp(-tau t)) - 1) along the unit reference velocity at p2, t = time
 //   since p2, for exactly b_duration (1 s, Remark 3).
 // The returned force (N, base frame) is the sum over super-ellipsoids; the filter adds it to F_no.
@@ -28,6 +24,31 @@
 #include "envelope/superellipsoid.hpp"
 
 namespace fg {
+
+// Sign of the chosen eq. 18 axis (the paper does not give it):
+// - surface_rim (default): towards the nearer rim of the SURFACE: from p1 projected onto J's
+//   mid-plane, march (rim_step) both ways along R_axis until outside every judgment set of the
+//   envelope; the shorter way wins (ties: as element). A surface enveloped by several
+//   super-ellipsoids has overlapping judgment sets, and the nearer rim of one of them may be the
+//   seam to the next one ("the shortest detour path" of Remark 2).
+// - element: the sign of (p1 - p0).R_axis, the nearer rim of this super-ellipsoid alone
+//   (identical for a surface enveloped by one super-ellipsoid: its chord is symmetric).
+enum class GuidanceSign { surface_rim, element };
+// End of F_a (p2 of Remark 3, "from sigma(p1) = 0 to sigma(p2) > 0"). The robot is held off the
+// surface by the barrier and may never enter the thin judgment set, so "sigma_J(p_robot) > 0"
+// taken literally holds from the start; the readings:
+// - passed (default): the robot is on the far side of J's mid-plane from p1 (it has bypassed the
+//   surface: p2 is "a certain distance along the desired direction" and past it) and beside it
+//   (its projection onto the mid-plane outside every judgment set).
+// - beside_rim (the closest literal reading: sigma_J > 0 of the point the robot bypasses): the
+//   robot's projection onto J's mid-plane is outside every judgment set. Measured: F_a ends with
+//   the tip at the rim while the PD still pulls it back across the face, and the tip stalls at
+//   the rim (testdata/filter plate with the sigma barrier; the paper scene's middle plate).
+// - entered_left (the first round's rule): the robot, having been inside J, is outside again,
+//   or is beyond J's rim along the chosen axis within J's normal slab. Stalls with the radial
+//   barrier on the testdata/filter plate.
+// All end after max_a_duration at the latest.
+enum class GuidanceEnd { beside_rim, entered_left, passed };
 
 struct GuidanceOptions {
   double shortest_gain = 0.5;   // judgment set: shortest semi-axis x (1 + 0.5)   (section IV.A)
@@ -40,6 +61,14 @@ struct GuidanceOptions {
   double tau = 20.0;            // 1/s, growth rate (eq. 19)
   double b_duration = 1.0;      // s (Remark 3)
   double max_a_duration = 2.0;  // s, safety stop for F_a
+  GuidanceSign sign = GuidanceSign::surface_rim;
+  GuidanceEnd end = GuidanceEnd::passed;
+  double rim_step = 5e-4;       // m, march step of surface_rim
+  double rim_max = 2.0;         // m, march limit
+  // Beyond the paper (measured option, off = paper): while F_a is active, the filter drops the
+  // stiffness part of F_no that opposes F_a's direction d (K e -> K e - min(0, K e.d) d), so
+  // the reference pulling through the surface cannot cancel F_a and deadlock the tip at a rim.
+  bool hold_pd = false;
 };
 
 // One guidance decision (a record per super-ellipsoid whose judgment set the reference met).
@@ -53,6 +82,7 @@ struct GuidanceEvent {
   Eigen::Vector3d direction_b = Eigen::Vector3d::Zero();  // unit F_b direction
   Eigen::Vector3d p1 = Eigen::Vector3d::Zero(), p2 = Eigen::Vector3d::Zero();
   double L[3] = {0.0, 0.0, 0.0};   // eq. 18 scores (0 for the normal axis)
+  double rim_plus = -1.0, rim_minus = -1.0;  // surface_rim: distances to the rim along +-R_axis (m)
   double t1 = 0.0;                 // start of F_a (s)
   double t2 = -1.0;                // end of F_a = start of F_b (-1: not reached)
   double tb_end = -1.0;            // end of F_b (-1: not reached)
@@ -68,6 +98,8 @@ class ForceGuidance {
                          const Eigen::Vector3d& p);
   const std::vector<GuidanceEvent>& events() const { return events_; }
   const std::vector<SuperEllipsoid>& judgment() const { return judge_; }
+  // Sum of the unit directions of the F_a forces active after the last update() (0: none).
+  const Eigen::Vector3d& active_a() const { return active_a_; }
 
  private:
   enum class Phase { waiting, a, b, done };
@@ -82,6 +114,7 @@ class ForceGuidance {
   std::vector<SuperEllipsoid> env_, judge_;
   std::vector<Track> track_;
   std::vector<GuidanceEvent> events_;
+  Eigen::Vector3d active_a_ = Eigen::Vector3d::Zero();
 };
 
 // Eq. 18 alone (exposed for tests): the desired axis and sign for judgment set `judge`,

@@ -4,8 +4,9 @@
 // - extra path length: length of the safe polyline minus that of the resampled reference (m);
 // - min sigma over the run at samples (where, when, which super-ellipsoid) and between samples;
 // - joint limit margins (robots with joint limits only);
-// - QP statistics: solves, infeasible steps and reasons, median and max solve time (wall time:
-//   for the JSON report only, never in the CSV, which stays byte-identical across runs);
+// - QP statistics: solves, infeasible steps and reasons;
+// - wall-clock figures (QP median/max solve time, step median): timing_json only, never in the
+//   CSV or the report, which stay byte-identical across runs;
 // - every guidance event.
 #pragma once
 #include <nlohmann/json.hpp>
@@ -22,13 +23,17 @@ struct Metrics {
   Eigen::Vector3d min_sigma_p = Eigen::Vector3d::Zero();
   int min_sigma_superellipsoid = 0;
   double min_sigma_between = 0.0;   // including the finer resampling between samples
-  double qp_median_s = 0.0, qp_max_s = 0.0;
   bool safe = true;                 // min_sigma_between >= 0 and no joint limit broken
 };
 
 Metrics compute_metrics(const FilterResult& r);
 
-// The JSON report: metrics, options summary and events. Timing keys are under "qp".
+// The JSON report: metrics, options summary and events (deterministic: no wall-clock figure).
 nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt);
+
+// Wall-clock figures of a run, in microseconds: qp_median_us, qp_max_us, qp_p99_us,
+// step_median_us, step_max_us, steps, total_s (sum of step times, s), realtime_factor
+// (simulated time / total_s). Not deterministic: for --timing only.
+nlohmann::json timing_json(const FilterResult& r, double rate);
 
 }  // namespace fg
