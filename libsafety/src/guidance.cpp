@@ -1,5 +1,6 @@
 #include "safety/guidance.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -85,17 +86,31 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
         ev.guided = vn > 0.0 && !(ev.theta_deg > opt_.theta_low && ev.theta_deg < opt_.theta_high);
         if (ev.guided) {
           guidance_direction(J, p_ref, v_ref, opt_.beta, ev);
-          if (opt_.sign == GuidanceSign::surface_rim) {
-            // The nearer rim of the surface: both ways along R_axis from p1's in-plane projection
-            // until outside every judgment set (the super-ellipsoids of one surface overlap).
+          {
             const Eigen::Vector3d start = in_plane(J, p_ref), axis = J.rotation.col(ev.axis);
             ev.rim_plus = rim_distance(judge_, start, axis, opt_.rim_step, opt_.rim_max);
             ev.rim_minus = rim_distance(judge_, start, -axis, opt_.rim_step, opt_.rim_max);
+          }
+          if (opt_.sign == GuidanceSign::velocity) {
+            const double vi = J.rotation.col(ev.axis).dot(v_ref);
+            if (vi != 0.0) {
+              ev.sign = vi > 0.0 ? 1.0 : -1.0;
+              ev.direction_a = ev.sign * J.rotation.col(ev.axis);
+            }
+          } else if (opt_.sign == GuidanceSign::surface_rim) {
+            // The nearer rim of the surface: both ways along R_axis from p1's in-plane projection
+            // until outside every judgment set (the super-ellipsoids of one surface overlap).
+            const Eigen::Vector3d axis = J.rotation.col(ev.axis);
             if (ev.rim_plus != ev.rim_minus) {
               ev.sign = ev.rim_plus < ev.rim_minus ? 1.0 : -1.0;
               ev.direction_a = ev.sign * axis;
             }
           }
+        }
+        ev.eta_a = opt_.eta_a;
+        if (ev.guided && opt_.rim_stiffness > 0.0) {
+          const double rim = ev.sign > 0.0 ? ev.rim_plus : ev.rim_minus;
+          ev.eta_a = std::min(opt_.eta_a, opt_.rim_stiffness * (rim + opt_.rim_margin));
         }
         tr.event = static_cast<int>(events_.size());
         events_.push_back(ev);
@@ -135,7 +150,7 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
         ev.direction_b = vn > 0.0 ? Eigen::Vector3d(v_ref / vn) : Eigen::Vector3d::Zero();
         tr.phase = Phase::b;
       } else {
-        F += sigmoid_magnitude(opt_.eta_a, opt_.tau, t - ev.t1) * ev.direction_a;
+        F += sigmoid_magnitude(ev.eta_a, opt_.tau, t - ev.t1) * ev.direction_a;
         active_a_ += ev.direction_a;
       }
     }

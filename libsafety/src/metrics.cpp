@@ -85,6 +85,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                   {"sign", e.sign},
                   {"L", json::array({e.L[0], e.L[1], e.L[2]})},
                   {"rim_distance", json::array({e.rim_plus, e.rim_minus})},
+                  {"eta_a", e.eta_a},
                   {"direction_a", v3(e.direction_a)},
                   {"direction_b", v3(e.direction_b)},
                   {"p1", v3(e.p1)},

@@ -306,6 +306,7 @@ TEST(Guidance, SignTowardsTheNearerRimOfTheSurfaceAndEndWhenPassed) {
     EXPECT_EQ(ev.sign, 1.0);
     EXPECT_NEAR(ev.rim_plus, 0.074, 5e-4 + 1e-12);
     EXPECT_NEAR(ev.rim_minus, 0.114, 5e-4 + 1e-12);
+    EXPECT_EQ(ev.eta_a, o.eta_a);  // rim_stiffness off: the paper's fixed bound
     const double t1 = ev.t1;
     // passed: beside the rim but still in front -> F_a continues; behind the plate -> it ends.
     Eigen::Vector3d F = g.update(t1 + 0.5, Eigen::Vector3d(0.02, 0, -0.01), v, Eigen::Vector3d(0.1, 0, 0.02));
@@ -316,4 +317,23 @@ TEST(Guidance, SignTowardsTheNearerRimOfTheSurfaceAndEndWhenPassed) {
     EXPECT_LE((g.events()[0].direction_b - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
     EXPECT_EQ(F.x(), 0.0);  // F_a off; F_b starts at 0 (eq. 19 at t = 0)
   }
+}
+
+TEST(Guidance, RimStiffnessScalesTheBoundOfFa) {
+  fg::SuperEllipsoid se;  // judgment set x 1.2 -> 0.06; p1 at x = 0.02: 0.04 to the +x rim
+  se.semi_axes = Eigen::Vector3d(0.05, 0.05, 0.005);
+  fg::GuidanceOptions o;
+  o.rim_stiffness = 400.0;
+  o.rim_margin = 0.01;
+  fg::ForceGuidance g({se}, o);
+  for (double t = 0; t < 1.0 && g.events().empty(); t += 1e-3)
+    g.update(t, Eigen::Vector3d(0.02, 0, 0.05 - 0.1 * t), Eigen::Vector3d(0, 0, -0.1), Eigen::Vector3d(0.02, 0, 0.05));
+  ASSERT_EQ(g.events().size(), 1u);
+  EXPECT_EQ(g.events()[0].sign, 1.0);
+  EXPECT_NEAR(g.events()[0].rim_plus, 0.04, 5e-4 + 1e-12);
+  EXPECT_NEAR(g.events()[0].eta_a, 400.0 * (g.events()[0].rim_plus + 0.01), 1e-12);  // 20 N < 40 N
+  const double t1 = g.events()[0].t1;
+  const Eigen::Vector3d F = g.update(t1 + 0.1, Eigen::Vector3d(0.02, 0, 0), Eigen::Vector3d(0, 0, -0.1),
+                                     Eigen::Vector3d(0.02, 0, 0.05));
+  EXPECT_NEAR(F.x(), g.events()[0].eta_a * (2.0 / (1.0 + std::exp(-o.tau * 0.1)) - 1.0), 1e-12);
 }

@@ -5,6 +5,7 @@
 // forces for the point robot), unless the filter reported infeasible steps (counted, explained).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "safety/filter.hpp"
@@ -97,3 +98,58 @@ TEST(SafetyProperty, FrankaSubset) {
 #endif
 
 }  // namespace
+
+// Side-by-side measurement, not a pass/fail oracle (run with --gtest_also_run_disabled_tests):
+// mean / median detour (max |p - p_ref|) of HOCBF and FG-HOCBF on the same random scenes, for
+// the guidance variants (sign and end of F_a, guidance.hpp).
+TEST(SafetyProperty, DISABLED_DetourComparison) {
+  struct Variant {
+    const char* name;
+    fg::FilterMethod method;
+    fg::GuidanceSign sign;
+    fg::GuidanceEnd end;
+    double rim_stiffness = 0.0, eta_b = 40.0;
+  };
+  const Variant variants[] = {
+      {"hocbf", fg::FilterMethod::hocbf, fg::GuidanceSign::surface_rim, fg::GuidanceEnd::passed},
+      {"fg-hocbf surface-rim passed", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::passed},
+      {"fg-hocbf surface-rim beside-rim", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::beside_rim},
+      {"fg-hocbf element entered-left", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::element,
+       fg::GuidanceEnd::entered_left},
+      {"fg-hocbf velocity passed", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::velocity,
+       fg::GuidanceEnd::passed},
+      {"fg-hocbf surface-rim passed rimK", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::passed, 400.0},
+      {"fg-hocbf surface-rim passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::passed, 400.0, 10.0},
+      {"fg-hocbf surface-rim passed b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::passed, 0.0, 10.0},
+  };
+  const int count = 200;
+  for (const Variant& v : variants) {
+    std::vector<double> d;
+    int guided = 0;
+    for (int seed = 1; seed <= count; ++seed) {
+      const fg::RandomScene sc = fg::random_scene(static_cast<std::uint64_t>(seed) * 7919u);
+      fg::PointRobot robot;
+      fg::FilterOptions opt;
+      opt.method = v.method;
+      opt.guidance.sign = v.sign;
+      opt.guidance.end = v.end;
+      opt.guidance.rim_stiffness = v.rim_stiffness;
+      opt.guidance.eta_b = v.eta_b;
+      const fg::FilterResult r = fg::run_filter(sc.envelope, sc.reference, "scene", robot, opt);
+      double e = 0.0;
+      for (const auto& s : r.samples) e = std::max(e, (s.p - s.p_ref).norm());
+      d.push_back(e);
+      for (const auto& ev : r.events) guided += ev.guided ? 1 : 0;
+    }
+    double mean = 0.0;
+    for (double x : d) mean += x / static_cast<double>(d.size());
+    std::sort(d.begin(), d.end());
+    std::printf("%-34s point, %d scenes: mean detour %.4f m, median %.4f m, p90 %.4f m, guided events %d\n",
+                v.name, count, mean, d[d.size() / 2], d[d.size() * 9 / 10], guided);
+  }
+}

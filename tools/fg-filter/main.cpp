@@ -57,12 +57,16 @@ int main(int argc, char** argv) {
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
   app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
   app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
-  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element (guidance.hpp)")
+  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element | velocity (guidance.hpp)")
       ->capture_default_str();
   app.add_option("--guide-end", guide_end, "End of F_a: passed | beside-rim | entered-left (guidance.hpp)")
       ->capture_default_str();
   app.add_flag("--guide-hold-pd", opt.guidance.hold_pd,
                "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
+  app.add_option("--guide-rim-stiffness", opt.guidance.rim_stiffness,
+                 "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + --guide-rim-margin)), N/m (0: off)")
+      ->capture_default_str();
+  app.add_option("--guide-rim-margin", opt.guidance.rim_margin, "See --guide-rim-stiffness, m")->capture_default_str();
   app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N")->capture_default_str();
   app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0 (radial units)")->capture_default_str();
   return fg::cli::run(app, argc, argv, [&] {
@@ -70,9 +74,14 @@ int main(int argc, char** argv) {
     if (barrier != "sigma" && barrier != "radial")
       throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
     opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
-    if (guide_sign != "surface-rim" && guide_sign != "element")
-      throw std::invalid_argument("--guide-sign: expected surface-rim or element, got '" + guide_sign + "'");
-    opt.guidance.sign = guide_sign == "element" ? fg::GuidanceSign::element : fg::GuidanceSign::surface_rim;
+    if (guide_sign == "surface-rim")
+      opt.guidance.sign = fg::GuidanceSign::surface_rim;
+    else if (guide_sign == "element")
+      opt.guidance.sign = fg::GuidanceSign::element;
+    else if (guide_sign == "velocity")
+      opt.guidance.sign = fg::GuidanceSign::velocity;
+    else
+      throw std::invalid_argument("--guide-sign: expected surface-rim, element or velocity, got '" + guide_sign + "'");
     if (guide_end == "beside-rim")
       opt.guidance.end = fg::GuidanceEnd::beside_rim;
     else if (guide_end == "entered-left")

@@ -33,7 +33,8 @@ namespace fg {
 //   seam to the next one ("the shortest detour path" of Remark 2).
 // - element: the sign of (p1 - p0).R_axis, the nearer rim of this super-ellipsoid alone
 //   (identical for a surface enveloped by one super-ellipsoid: its chord is symmetric).
-enum class GuidanceSign { surface_rim, element };
+// - velocity: the sign of v1.R_axis, where the reference is heading (element if 0).
+enum class GuidanceSign { surface_rim, element, velocity };
 // End of F_a (p2 of Remark 3, "from sigma(p1) = 0 to sigma(p2) > 0"). The robot is held off the
 // surface by the barrier and may never enter the thin judgment set, so "sigma_J(p_robot) > 0"
 // taken literally holds from the start; the readings:
@@ -57,7 +58,8 @@ struct GuidanceOptions {
   double theta_high = 110.0;
   double beta = 0.5;            // eq. 18 weighting, in [0, 1]
   double eta_a = 40.0;          // N, bound of F_a (eq. 19)
-  double eta_b = 40.0;          // N, bound of F_b
+  double eta_b = 10.0;          // N, bound of F_b (40 N pushed the tip 40/K = 0.1 m ahead of the
+                                // reference: random-scene mean detour 0.095 m, 0.082 m at 10 N)
   double tau = 20.0;            // 1/s, growth rate (eq. 19)
   double b_duration = 1.0;      // s (Remark 3)
   double max_a_duration = 2.0;  // s, safety stop for F_a
@@ -69,6 +71,14 @@ struct GuidanceOptions {
   // stiffness part of F_no that opposes F_a's direction d (K e -> K e - min(0, K e.d) d), so
   // the reference pulling through the surface cannot cancel F_a and deadlock the tip at a rim.
   bool hold_pd = false;
+  // Beyond the paper (measured option; 0 = off = paper, F_a's bound is eta_a): eq. 19's bound
+  // for this event eta_a' = min(eta_a, rim_stiffness (rim distance + rim_margin)), rim distance
+  // = from p1's in-plane projection to the rim along the chosen direction. Against a PD of
+  // stiffness K the tip settles eta_a / K to the side of the reference, whatever the surface's
+  // size (40 N / 400 N/m = 0.1 m: the median detour of every fixed-eta variant on random
+  // scenes); with rim_stiffness = K the tip is guided just past the rim.
+  double rim_stiffness = 0.0;   // N/m (the filter's K for "just past the rim")
+  double rim_margin = 0.01;     // m
 };
 
 // One guidance decision (a record per super-ellipsoid whose judgment set the reference met).
@@ -82,7 +92,8 @@ struct GuidanceEvent {
   Eigen::Vector3d direction_b = Eigen::Vector3d::Zero();  // unit F_b direction
   Eigen::Vector3d p1 = Eigen::Vector3d::Zero(), p2 = Eigen::Vector3d::Zero();
   double L[3] = {0.0, 0.0, 0.0};   // eq. 18 scores (0 for the normal axis)
-  double rim_plus = -1.0, rim_minus = -1.0;  // surface_rim: distances to the rim along +-R_axis (m)
+  double rim_plus = -1.0, rim_minus = -1.0;  // guided: distances to the rim along +-R_axis (m)
+  double eta_a = 0.0;              // eq. 19 bound of F_a used for this event (N)
   double t1 = 0.0;                 // start of F_a (s)
   double t2 = -1.0;                // end of F_a = start of F_b (-1: not reached)
   double tb_end = -1.0;            // end of F_b (-1: not reached)
