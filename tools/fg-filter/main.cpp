@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
                  "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + --guide-rim-margin)), N/m (0: off)")
       ->capture_default_str();
   app.add_option("--guide-rim-margin", opt.guidance.rim_margin, "See --guide-rim-stiffness, m")->capture_default_str();
-  app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N")->capture_default_str();
-  app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0 (radial units)")->capture_default_str();
+  app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str();
+  app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0, m")->capture_default_str();
   return fg::cli::run(app, argc, argv, [&] {
     opt.method = fg::parse_filter_method(method);
     if (barrier != "sigma" && barrier != "radial")

@@ -69,9 +69,14 @@ python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guid
 check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
 
 $BIN --robot point --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
-check $? 1 "apf: enters the plate -> exit 1"
+check $? 0 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 0"
+read -r worst bad <<< "$(sigma_check "$T/apf.csv")"
+check "$(python3 -c "print(float('$worst') >= 0)")" True "apf (defaults): independent sigma >= 0 ($worst)"
+# A repulsion too weak to stop the tip: APF has no guarantee -> exit 1, or 0 with --allow-unsafe.
+$BIN --robot point --envelope "$ENV" --method apf --apf-gain 1e-9 "$REF" -o "$T/apf.csv" 2> "$T/err"
+check $? 1 "apf (weak gain): enters the plate -> exit 1"
 grep -q "unsafe trajectory: enters superellipsoids\[0\]" "$T/err" || { echo "FAIL: apf message"; fail=1; }
-$BIN --robot point --envelope "$ENV" --method apf --allow-unsafe "$REF" -o "$T/apf.csv" 2> "$T/err"
+$BIN --robot point --envelope "$ENV" --method apf --apf-gain 1e-9 --allow-unsafe "$REF" -o "$T/apf.csv" 2> "$T/err"
 check $? 0 "apf --allow-unsafe: exit 0"
 grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: no warning"; fail=1; }
 
