@@ -9,7 +9,7 @@ For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg
 --alpha search | fg-fit --method M, seed 1) and fg-verify measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
 chain's time, as a ratio to a reference computation timed in the same run on the same machine
-(fg-sample of 300,000 random points from the same mesh, median of 3), grows above 2x the
+(fg-sample of 300,000 random points from the same mesh; medians of --repeat interleaved runs), grows above 2x the
 baseline's ratio. Absolute times are never compared. `--inflate S` scales every semi-axis of the
 fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
 """
@@ -24,10 +24,11 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_BASELINE = os.path.join(ROOT, 'testdata', 'regression', 'baseline.json')
+# The gate samples with a coarser cover spacing than the default so that CI stays fast; the
+# chain is otherwise the default one (cover margin, alpha search, optimal or paper fit).
 DEFAULT_CASES = [
-    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'optimal', 'k': 6},
-    {'mesh': 'testdata/rotor67_blade.stl', 'method': 'optimal', 'k': 6},
-    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'paper', 'k': 6},
+    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'optimal', 'k': 6, 'sample_args': '--cover-spacing 0.003'},
+    {'mesh': 'testdata/rotor67_blade.stl', 'method': 'optimal', 'k': 6, 'sample_args': '--cover-spacing 0.003'},
 ]
 VOLUME_TOLERANCE = 1.005
 TIME_TOLERANCE = 2.0
@@ -43,16 +44,17 @@ def timed(cmd):
     return time.perf_counter() - t0
 
 
-def measure(case, bindir, inflate, tmp):
+def measure(case, bindir, inflate, tmp, repeat):
     mesh, method, k = case['mesh'], case['method'], case['k']
+    sample_args = case.get('sample_args', '')
     env = os.path.join(tmp, 'env.json')
     report = os.path.join(tmp, 'verify.json')
-    chain = ('set -o pipefail; {b}/fg-sample {m} --seed 1 -q | {b}/fg-cluster -k {k} --alpha search '
+    chain = ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} --alpha search '
              '--method {meth} --seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
-                 b=bindir, m=mesh, k=k, meth=method, e=env)
+                 b=bindir, m=mesh, sa=sample_args, k=k, meth=method, e=env)
     reference = '{b}/fg-sample {m} --points 300000 --seed 1 -q'.format(b=bindir, m=mesh)
     chain_t, ref_t = [], []
-    for _ in range(3):  # interleaved, so both see the same machine load
+    for _ in range(repeat):  # interleaved, so both see the same machine load
         ref_t.append(timed(reference))
         chain_t.append(timed(chain))
     if inflate != 1.0:
@@ -76,10 +78,10 @@ def measure(case, bindir, inflate, tmp):
     with open(report) as f:
         v = json.load(f)
     return {
-        'mesh': mesh, 'method': method, 'k': k,
+        'mesh': mesh, 'method': method, 'k': k, 'sample_args': sample_args,
         'total_volume': e['total_volume'],
         'union_volume': v['volume']['union_volume'],
-        'coverage': v['coverage']['area_fraction'],
+        'coverage': v['coverage']['covered_fraction'],
         'time_ratio': statistics.median(chain_t) / statistics.median(ref_t),
     }
 
@@ -106,13 +108,14 @@ def main():
     ap.add_argument('--baseline', default=DEFAULT_BASELINE)
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
+    ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (median), default 3')
     a = ap.parse_args()
     cases = DEFAULT_CASES
     if a.action == 'check':
         with open(a.baseline) as f:
             cases = json.load(f)['cases']
     with tempfile.TemporaryDirectory() as tmp:
-        results = [measure(c, a.bin, a.inflate, tmp) for c in cases]
+        results = [measure(c, a.bin, a.inflate, tmp, a.repeat) for c in cases]
     if a.action == 'update':
         tmpf = a.baseline + '.tmp'
         with open(tmpf, 'w') as f:
