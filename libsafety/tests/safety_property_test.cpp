@@ -112,19 +112,19 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
   };
   const Variant variants[] = {
       {"hocbf", fg::FilterMethod::hocbf, fg::GuidanceSign::surface_rim, fg::GuidanceEnd::passed},
-      {"fg-hocbf surface-rim passed", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+      {"fg-hocbf surface-rim passed b40", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed},
-      {"fg-hocbf surface-rim beside-rim", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+      {"fg-hocbf surface-rim beside-rim b40", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::beside_rim},
-      {"fg-hocbf element entered-left", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::element,
+      {"fg-hocbf element entered-left b40", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::element,
        fg::GuidanceEnd::entered_left},
-      {"fg-hocbf velocity passed", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::velocity,
+      {"fg-hocbf velocity passed b40", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::velocity,
        fg::GuidanceEnd::passed},
-      {"fg-hocbf surface-rim passed rimK", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+      {"fg-hocbf surface-rim passed rimK b40", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 400.0},
       {"fg-hocbf surface-rim passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 400.0, 10.0},
-      {"fg-hocbf surface-rim passed b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+      {"fg-hocbf defaults (rim, passed, b10)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 0.0, 10.0},
   };
   const int count = 200;
@@ -149,7 +149,7 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
     double mean = 0.0;
     for (double x : d) mean += x / static_cast<double>(d.size());
     std::sort(d.begin(), d.end());
-    std::printf("%-34s point, %d scenes: mean detour %.4f m, median %.4f m, p90 %.4f m, guided events %d\n",
+    std::printf("%-38s point, %d scenes: mean detour %.4f m, median %.4f m, p90 %.4f m, guided events %d\n",
                 v.name, count, mean, d[d.size() / 2], d[d.size() * 9 / 10], guided);
   }
 }
