@@ -3,9 +3,15 @@
 # each enveloped by two super-ellipsoids through the envelope chain; a reference from
 # [0.55, 0.2, 0.28] to [0.5, -0.3, 0.28] m spliced smoothly from five straight segments that runs
 # into the surfaces roughly along their normals; FG-HOCBF, HOCBF and APF on the simulated Franka.
+# Per method: safe-METHOD.csv, the deterministic report report-METHOD.json, and fg-filter's
+# wall-clock figures timing-METHOD.json (QP and step times; outside the byte-identical set).
+# filter_table.py recomputes every figure of the table from the safe trajectories.
 FILTER_DIR := $(OUT)/filter
 FILTER_METHODS ?= fg-hocbf hocbf apf
 FILTER_ROBOT ?= franka
+FILTER_K ?= 6
+REF_DURATION ?= 10
+REF_RATE ?= 1000
 SCENE_ARGS ?= --naca 2403 --chord 0.16 --span 0.12 --cascade 3 --gaps 0.2,0.1 --position 0.52,-0.18,0.22
 REF_WAYPOINTS ?= 0.55,0.2,0.28;0.57,0.07,0.28;0.48,-0.08,0.28;0.47,-0.24,0.28;0.5,-0.27,0.28;0.5,-0.3,0.28
 # APF gives no guarantee: its run is written even when it enters an envelope.
@@ -16,20 +22,21 @@ $(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk
 	$(FG_SCENE) $(SCENE_ARGS) -q -o $@
 
 $(FILTER_DIR)/cloud.ply: $(FILTER_DIR)/scene.stl $(FG_SAMPLE)
-	$(FG_SAMPLE) $< --seed $(SEED) -q -o $@
+	$(FG_SAMPLE) $< $(SAMPLE_ARGS) --seed $(SEED) -q -o $@
 
 $(FILTER_DIR)/clustered.ply: $(FILTER_DIR)/cloud.ply $(FG_CLUSTER)
-	$(FG_CLUSTER) $< -k 6 --alpha search --seed $(SEED) -q -o $@
+	$(FG_CLUSTER) $< -k $(FILTER_K) --alpha search $(CLUSTER_ARGS) --seed $(SEED) -q -o $@
 
 $(FILTER_DIR)/envelope.json: $(FILTER_DIR)/clustered.ply $(FG_FIT)
-	$(FG_FIT) $< -q -o $@
+	$(FG_FIT) $< --timing $(FILTER_DIR)/timing-fit-solve.json -q -o $@
 
 $(FILTER_DIR)/verify.json: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/scene.stl $(FG_VERIFY)
-	$(FG_VERIFY) --mesh $(FILTER_DIR)/scene.stl --envelope $< --seed $(SEED) -q -r $@ --require-coverage 1.0
+	$(FG_VERIFY) --mesh $(FILTER_DIR)/scene.stl --envelope $< --seed $(SEED) -q -r $@ \
+	  --timing $(FILTER_DIR)/timing-verify-run.json --require-coverage 1.0
 
 $(FILTER_DIR)/reference.csv: scripts/make_reference.py pipelines/filter-table.mk
 	@mkdir -p $(@D)
-	$(PY) scripts/make_reference.py --waypoints "$(REF_WAYPOINTS)" --duration 10 --rate 1000 -o $@
+	$(PY) scripts/make_reference.py --waypoints "$(REF_WAYPOINTS)" --duration $(REF_DURATION) --rate $(REF_RATE) -o $@
 
 $(FILTER_DIR)/safe-%.csv: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/reference.csv $(FG_FILTER)
 	$(FG_FILTER) --envelope $< --method $* --robot $(FILTER_ROBOT) $(filter_args_$*) -q \
@@ -38,8 +45,8 @@ $(FILTER_DIR)/safe-%.csv: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/reference.cs
 
 FILTER_SAFE := $(foreach m,$(FILTER_METHODS),$(FILTER_DIR)/safe-$(m).csv)
 
-$(OUT)/filter-table.csv: $(FILTER_SAFE) $(FILTER_DIR)/verify.json scripts/filter_table.py
-	$(PY) scripts/filter_table.py --dir $(FILTER_DIR) --methods "$(FILTER_METHODS)" \
+$(OUT)/filter-table.csv: $(FILTER_SAFE) $(FILTER_DIR)/verify.json scripts/filter_table.py scripts/fgpy.py
+	$(PY) scripts/filter_table.py --dir $(FILTER_DIR) --methods "$(FILTER_METHODS)" --robot $(FILTER_ROBOT) \
 	  --csv $@ --md $(OUT)/filter-table.md --timing-csv $(OUT)/timing-filter-table.csv
 
 $(OUT)/fig7.png: $(FILTER_SAFE) $(FG_PLOT)

@@ -2,8 +2,9 @@
 """envelope_table.py: the Fig. 6 comparison table from the runs of pipelines/envelope-table.mk.
 
 For each mesh, method and K it reads $OUT/table/MESH/METHOD-kK.json (the envelope), counts the
-cloud points outside it with the independent evaluation of scripts/fgpy.py, and reads the wall
-time from timing-METHOD-kK.json. Writes a CSV (mesh,method,k,total_volume,points_outside,
+cloud points outside it with the independent evaluation of scripts/fgpy.py, and reads fg-fit's
+solve time from timing-fit-METHOD-kK.json and the wall time of cluster + fit from
+timing-METHOD-kK.json. Writes a CSV (mesh,method,k,total_volume,points_outside,
 ratio_to_optimal) and a Markdown table that are byte-identical across runs, and the solve times
 with their ratio to `optimal` (measured side by side in the same run) to a separate timing CSV. The ordering check of issue 3 (optimal <=
 paper < mvse << sphere) is reported per mesh and K in the Markdown, not enforced here.
@@ -36,12 +37,14 @@ def main():
                 base = os.path.join(a.out, 'table', mesh)
                 env = fgpy.read_envelope(os.path.join(base, '%s-k%s.json' % (meth, k)))
                 outside, _ = fgpy.points_outside(env, cols)
+                with open(os.path.join(base, 'timing-fit-%s-k%s.json' % (meth, k))) as f:
+                    t = json.load(f)['solve_time_s']
                 with open(os.path.join(base, 'timing-%s-k%s.json' % (meth, k))) as f:
-                    t = json.load(f)['wall_s']
+                    wall = json.load(f)['wall_s']
                 vols[meth] = env['total_volume']
-                rows.append([mesh, meth, int(k), env['total_volume'], outside, t])
+                rows.append([mesh, meth, int(k), env['total_volume'], outside, t, wall])
             for r in rows[-len(vols):]:
-                r.append(r[3] / vols['optimal'] if 'optimal' in vols else float('nan'))
+                r.insert(6, r[3] / vols['optimal'] if 'optimal' in vols else float('nan'))
     def write(path, text):
         tmp = path + '.tmp'
         with open(tmp, 'w') as f:
@@ -54,10 +57,10 @@ def main():
     write(a.csv, '\n'.join(out) + '\n')
     # Times measured side by side in the same run, with the ratio to `optimal` on the same input.
     times = {(r[0], r[2], r[1]): r[5] for r in rows}
-    out = ['mesh,method,k,solve_time_s,time_ratio_to_optimal']
+    out = ['mesh,method,k,solve_time_s,time_ratio_to_optimal,cluster_and_fit_wall_s']
     for r in rows:
         ref = times.get((r[0], r[2], 'optimal'))
-        out.append('%s,%s,%d,%.3f,%.2f' % (r[0], r[1], r[2], r[5], r[5] / ref if ref else float('nan')))
+        out.append('%s,%s,%d,%.3f,%.2f,%.3f' % (r[0], r[1], r[2], r[5], r[5] / ref if ref else float('nan'), r[7]))
     write(a.timing_csv, '\n'.join(out) + '\n')
 
     lines = ['# Envelope comparison (paper Fig. 6)', '',

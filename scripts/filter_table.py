@@ -5,7 +5,7 @@ Everything in the main table is recomputed here from the safe trajectories as wr
 independent sigma of scripts/fgpy.py: detour length (max over t of |p_safe(t) - p_ref(t)|, how
 the paper's Fig. 7(c) reports it), RMS error, extra path length, the minimum sigma over all
 super-ellipsoids of the envelope, and whether it agrees with the h_min column fg-filter wrote.
-QP solve times (from the fg-filter timing files) go to a separate timing CSV. Paper: detour
+QP solve times (from fg-filter's --timing files timing-METHOD.json) go to a separate timing CSV. Paper: detour
 0.057 m (FG-HOCBF), 0.094 m (APF), 0.134 m (HOCBF).
 """
 import argparse
@@ -29,6 +29,7 @@ def main():
     ap.add_argument('--csv', required=True)
     ap.add_argument('--md', required=True)
     ap.add_argument('--timing-csv', required=True)
+    ap.add_argument('--robot', default='franka', help='robot model the runs used (for the title)')
     a = ap.parse_args()
     env = fgpy.read_envelope(os.path.join(a.dir, 'envelope.json'))
     ses = env['superellipsoids']
@@ -43,14 +44,9 @@ def main():
         extra = path_length(x, y, z) - path_length(xr, yr, zr)
         rms = math.sqrt(sum(e * e for e in err) / len(err))
         rows.append([m, max(err), rms, extra, smin, agree, 'yes' if smin >= 0 else 'NO'])
-        rep = {}
-        try:
-            with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
-                rep = json.load(f)
-        except (OSError, ValueError):
-            pass
-        trows.append([m, rep.get('qp_median_us', float('nan')), rep.get('qp_max_us', float('nan')),
-                      rep.get('step_median_us', float('nan'))])
+        with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
+            tm = json.load(f)
+        trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
 
     def write(path, text):
         tmp = path + '.tmp'
@@ -61,10 +57,11 @@ def main():
     out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe']
     out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s' % tuple(r) for r in rows]
     write(a.csv, '\n'.join(out) + '\n')
-    out = ['method,qp_median_us,qp_max_us,step_median_us']
-    out += ['%s,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
+    out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor']
+    out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
     write(a.timing_csv, '\n'.join(out) + '\n')
-    L = ['# Simulation 2: FG-HOCBF, HOCBF and APF on the simulated Franka (paper Fig. 7)', '',
+    robot = 'the simulated Franka' if a.robot == 'franka' else 'the %s robot' % a.robot
+    L = ['# Simulation 2: %s on %s (paper Fig. 7)' % (', '.join(m.upper() for m in a.methods.split()), robot), '',
          'Recomputed from the written trajectories (scripts/fgpy.py): detour = max |p_safe - p_ref| '
          '(the paper\'s Fig. 7(c) measure; paper: FG-HOCBF 0.057 m, APF 0.094 m, HOCBF 0.134 m), RMS '
          'tracking error, extra path length, minimum sigma over the envelope (negative = inside), '
