@@ -43,7 +43,12 @@ def main():
         agree = max(abs(s - h) for s, h in zip(sig, c['h_min']))
         extra = path_length(x, y, z) - path_length(xr, yr, zr)
         rms = math.sqrt(sum(e * e for e in err) / len(err))
-        rows.append([m, max(err), rms, extra, smin, agree, 'yes' if smin >= 0 else 'NO'])
+        # fg-filter's own verdict (report-METHOD.json) also covers joint limits and the sigma
+        # between samples; the column before it is sigma at the samples only, recomputed here.
+        with open(os.path.join(a.dir, 'report-%s.json' % m)) as f:
+            rep_safe = json.load(f).get('safe')
+        rows.append([m, max(err), rms, extra, smin, agree, 'yes' if smin >= 0 else 'NO',
+                     'yes' if rep_safe is True else 'NO'])
         with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
             tm = json.load(f)
         trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
@@ -54,8 +59,8 @@ def main():
             f.write(text)
         os.replace(tmp, path)
 
-    out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe']
-    out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s' % tuple(r) for r in rows]
+    out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe,fg_filter_safe']
+    out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s,%s' % tuple(r) for r in rows]
     write(a.csv, '\n'.join(out) + '\n')
     out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor']
     out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
@@ -65,11 +70,12 @@ def main():
          'Recomputed from the written trajectories (scripts/fgpy.py): detour = max |p_safe - p_ref| '
          '(the paper\'s Fig. 7(c) measure; paper: FG-HOCBF 0.057 m, APF 0.094 m, HOCBF 0.134 m), RMS '
          'tracking error, extra path length, minimum sigma over the envelope (negative = inside), '
-         'and the largest difference to the h_min column fg-filter wrote. QP times: '
+         'the largest difference to the h_min column fg-filter wrote, safe = min sigma >= 0 at the samples, '
+         'and fg-filter\'s own verdict (also sigma between samples and the joint limits). QP times: '
          '`timing-filter-table.csv`.', '',
-         '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | h_min agrees to | safe |',
-         '|---|---|---|---|---|---|---|']
-    L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.2g | %s |' % tuple(r) for r in rows]
+         '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | h_min agrees to | safe | fg-filter: safe |',
+         '|---|---|---|---|---|---|---|---|']
+    L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.2g | %s | %s |' % tuple(r) for r in rows]
     write(a.md, '\n'.join(L) + '\n')
 
 
