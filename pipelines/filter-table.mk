@@ -16,6 +16,10 @@ SCENE_ARGS ?= --naca 2403 --chord 0.16 --span 0.12 --cascade 3 --gaps 0.2,0.1 --
 REF_WAYPOINTS ?= 0.55,0.2,0.28;0.57,0.07,0.28;0.48,-0.08,0.28;0.47,-0.24,0.28;0.5,-0.27,0.28;0.5,-0.3,0.28
 # APF gives no guarantee: its run is written even when it enters an envelope.
 filter_args_apf = --allow-unsafe
+# Tip speed barrier for all methods: at fg-filter's default 0.5 m/s the guided Franka came within
+# 0.01 rad/s of a joint velocity limit at full resolution and broke it (-0.14 rad/s) on the 2 mm
+# envelope; 0.3 m/s keeps a 0.25 rad/s margin on this scene.
+FILTER_ARGS ?= --speed-limit 0.3
 
 $(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk
 	@mkdir -p $(@D)
@@ -39,7 +43,7 @@ $(FILTER_DIR)/reference.csv: scripts/make_reference.py pipelines/filter-table.mk
 	$(PY) scripts/make_reference.py --waypoints "$(REF_WAYPOINTS)" --duration $(REF_DURATION) --rate $(REF_RATE) -o $@
 
 $(FILTER_DIR)/safe-%.csv: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/reference.csv $(FG_FILTER)
-	$(FG_FILTER) --envelope $< --method $* --robot $(FILTER_ROBOT) $(filter_args_$*) -q \
+	$(FG_FILTER) --envelope $< --method $* --robot $(FILTER_ROBOT) $(FILTER_ARGS) $(filter_args_$*) -q \
 	  --report $(FILTER_DIR)/report-$*.json --timing $(FILTER_DIR)/timing-$*.json \
 	  $(FILTER_DIR)/reference.csv -o $@
 
