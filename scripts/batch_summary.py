@@ -11,6 +11,9 @@ import json
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fgpy  # noqa: E402
+
 
 def load(path):
     try:
@@ -65,10 +68,7 @@ def main():
         times.append(','.join(fmt(v) for v in [name, get(tim, 'wall_s'), get(tim, 'fit_solve_s'), get(tim, 'verify_s')]))
     sys.stdout.write('\n'.join(rows) + '\n')
     if a.timing_csv:
-        tmp = a.timing_csv + '.tmp'
-        with open(tmp, 'w') as f:
-            f.write('\n'.join(times) + '\n')
-        os.replace(tmp, a.timing_csv)
+        fgpy.write_text_atomic(a.timing_csv, '\n'.join(times) + '\n')
     if bad:
         sys.stderr.write('warning: %s: not every mesh is covered: %s\n' % (a.dir, ', '.join(bad)))
 

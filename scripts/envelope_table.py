@@ -45,11 +45,7 @@ def main():
                 rows.append([mesh, meth, int(k), env['total_volume'], outside, t, wall])
             for r in rows[-len(vols):]:
                 r.insert(6, r[3] / vols['optimal'] if 'optimal' in vols else float('nan'))
-    def write(path, text):
-        tmp = path + '.tmp'
-        with open(tmp, 'w') as f:
-            f.write(text)
-        os.replace(tmp, path)
+    write = fgpy.write_text_atomic
 
     # Deterministic table (byte-identical across runs): no times in it.
     out = ['mesh,method,k,total_volume,points_outside,ratio_to_optimal']

@@ -5,6 +5,7 @@ wrong, these disagree. Nothing here is shared with the C++ code.
 """
 import json
 import math
+import os
 import struct
 
 _PLY_TYPES = {
@@ -69,6 +70,14 @@ def read_ply(path):
         if len(body) != count * size:
             raise ValueError(path + ': body length %d, expected %d' % (len(body), count * size))
     return cols, comments
+
+
+def write_text_atomic(path, text):
+    """Writes text to path through a temporary file beside it and a rename (no partial file)."""
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def read_envelope(path):

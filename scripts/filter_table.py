@@ -53,11 +53,7 @@ def main():
             tm = json.load(f)
         trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
 
-    def write(path, text):
-        tmp = path + '.tmp'
-        with open(tmp, 'w') as f:
-            f.write(text)
-        os.replace(tmp, path)
+    write = fgpy.write_text_atomic
 
     out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe,fg_filter_safe']
     out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s,%s' % tuple(r) for r in rows]
