@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
   app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud");
   app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str();
   app.add_option("--rho", fo.fit.rho, "paper: growth gain of eq. 14")->capture_default_str();
-  app.add_option("--exponent", fo.fit.paper_exponent, "paper: n (optimal: starting n)")->capture_default_str();
-  app.add_option("--max-exponent", fo.fit.max_exponent, "optimal/mvse: n searched in [1, this]")->capture_default_str();
+  app.add_option("--exponent", fo.fit.paper_exponent, "paper, mvse: n (optimal: starting n)")->capture_default_str();
+  app.add_option("--max-exponent", fo.fit.max_exponent, "optimal: n searched in [1, this]")->capture_default_str();
   app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str();
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");

@@ -17,8 +17,10 @@
 //            PCA axes, NLopt BOBYQA, best kept), the centre, and the exponent n in [1, max_exponent]
 //            with a final joint polish. `stages` holds the volume after each step.
 //   sphere:  minimum enclosing sphere (CGAL Min_sphere_of_spheres_d), n = 1, identity rotation.
-//   mvse:    minimum-volume enclosing super-ellipsoid over centre, rotation, semi-axes and n,
-//            started from CGAL Approximate_min_ellipsoid_d (same exact inner axes, NLopt outer).
+//   mvse:    the paper's MVSE baseline: minimum-volume enclosing super-ellipsoid over centre,
+//            rotation and semi-axes at the fixed shape parameter n = paper_exponent (the paper's
+//            n of eq. 7; the exponent is not one of its variables), started from CGAL
+//            Approximate_min_ellipsoid_d (same exact inner axes, NLopt outer).
 // All points are metres in the world frame. Every method returns a super-ellipsoid with
 // level <= 1 - level_margin at every point of `enclose`, or status cannot_enclose.
 #pragma once
@@ -36,8 +38,8 @@ struct FitOptions {
   double thickness = 0.0;       // t (m), > 0 for paper and optimal (eq. 9)
   double c_scale = 1.0;         // paper: c = t * c_scale
   double rho = 0.02;            // paper: growth gain of eq. 14
-  double paper_exponent = 2.0;  // paper: n (the paper writes n >= 2)
-  double max_exponent = 4.0;    // optimal/mvse: n searched in [1, max_exponent]
+  double paper_exponent = 2.0;  // paper and mvse: n (the paper writes n >= 2); optimal: starting n
+  double max_exponent = 4.0;    // optimal: n searched in [1, max_exponent]
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point

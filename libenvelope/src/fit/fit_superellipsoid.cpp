@@ -218,6 +218,17 @@ void polish_joint(Search& s, int maxeval) {
             });
 }
 
+// Rotation and centre together at the exponent of `s.best_se` (mvse).
+void polish_pose(Search& s, int maxeval) {
+  const SuperEllipsoid st = s.best_se;
+  nlopt_min(6, {0, 0, 0, 0, 0, 0}, {-0.3, -0.3, -0.3, -0.3, -0.3, -0.3}, {0.3, 0.3, 0.3, 0.3, 0.3, 0.3},
+            {0.02, 0.02, 0.02, 0.01, 0.01, 0.01}, maxeval, [&](const double* x) {
+              const Mat R = exp_rot(st.rotation, x);
+              const Vec c = st.center + st.rotation * Vec(x[3], x[4], x[5]).cwiseProduct(st.semi_axes);
+              return s.eval(c, R, st.exponent);
+            });
+}
+
 Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
   mean.setZero();
   for (const auto& p : P) mean += p;
@@ -364,11 +375,16 @@ FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
       R = right_handed(R);
     }
   }
-  s.eval(c, R, 1.0);
+  // The paper's MVSE baseline optimises "centre, rotation and semi-axes" (issue 3; the paper's
+  // section V contrasts it with the proposed method, which "only considers the semi-axis length
+  // optimization"): the shape parameter is not a variable. Our reading: n is fixed at the paper's
+  // shape parameter (eq. 7, n >= 2; --exponent, the same n the paper mode uses), so the
+  // comparison isolates clustering and pose. The exponent search is ours (optimal mode).
+  const double n = std::max(1.0, opt.paper_exponent);
+  s.eval(c, R, n);
   polish_rotation(s, opt.evaluations);
   polish_centre(s, opt.evaluations);
-  polish_exponent(s, 24);
-  polish_joint(s, 2 * opt.evaluations);
+  polish_pose(s, 2 * opt.evaluations);
   FitResult r = finish(s, enclose, opt);
   const double v = r.shape.volume();
   r.stages = {v, v, v, v, v};
