@@ -8,6 +8,7 @@
 #include <exception>
 #include <functional>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -42,45 +43,122 @@ bool spans_plane(const std::vector<Eigen::Vector3d>& P) {
   return ev[2] > 0.0 && ev[1] > 1e-12 * ev[2];
 }
 
-}  // namespace
-
-FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                               const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
+void check_inputs(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                  const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
   const std::size_t n = points.size();
   if (n == 0) throw std::invalid_argument("fit_envelope: empty cloud");
   if (normals.size() != n || labels.size() != n)
     throw std::invalid_argument("fit_envelope: points, normals and labels differ in length");
   if (!(opt.cover_radius >= 0.0) || !std::isfinite(opt.cover_radius))
     throw std::invalid_argument("fit_envelope: cover_radius must be >= 0");
-  if (!(opt.fit.thickness >= 0.0) || !std::isfinite(opt.fit.thickness))
-    throw std::invalid_argument("fit_envelope: thickness must be > 0, got " + std::to_string(opt.fit.thickness));
-  std::map<int, std::vector<std::size_t>> members;
+  if (opt.faces && opt.cover_radius > 0.0)
+    throw std::invalid_argument("fit_envelope: cover_radius must be 0 when the faces are given (they are enclosed exactly)");
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels[i] < 0)
+      throw std::invalid_argument("vertex " + std::to_string(i) + ": label " + std::to_string(labels[i]) +
+                                  " (unassigned point: every point must belong to a cluster)");
+}
+
+}  // namespace
+
+std::vector<int> face_owners(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& labels,
+                             const std::vector<std::array<int, 3>>& faces) {
+  const std::size_t n = labels.size();
+  if (points.size() != n) throw std::invalid_argument("face_owners: points and labels differ in length");
+  int max_label = -1;
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] < 0)
       throw std::invalid_argument("vertex " + std::to_string(i) + ": label " + std::to_string(labels[i]) +
                                   " (unassigned point: every point must belong to a cluster)");
-    members[labels[i]].push_back(i);
+    max_label = std::max(max_label, labels[i]);
   }
+  // Cluster centroids of the own points, only needed for three-way ties.
+  std::vector<Eigen::Vector3d> centroid;
+  std::vector<int> owner(faces.size(), -1);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    for (int v : faces[f])
+      if (v < 0 || static_cast<std::size_t>(v) >= n)
+        throw std::invalid_argument("face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
+                                    " out of range (" + std::to_string(n) + " points)");
+    const int a = labels[faces[f][0]], b = labels[faces[f][1]], c = labels[faces[f][2]];
+    if (a == b || a == c) {
+      owner[f] = a;
+      continue;
+    }
+    if (b == c) {
+      owner[f] = b;
+      continue;
+    }
+    if (centroid.empty()) {
+      centroid.assign(static_cast<std::size_t>(max_label) + 1, Eigen::Vector3d::Zero());
+      std::vector<double> count(centroid.size(), 0.0);
+      for (std::size_t i = 0; i < n; ++i) centroid[labels[i]] += points[i], count[labels[i]] += 1.0;
+      for (std::size_t l = 0; l < centroid.size(); ++l)
+        if (count[l] > 0) centroid[l] /= count[l];
+    }
+    const Eigen::Vector3d g = (points[faces[f][0]] + points[faces[f][1]] + points[faces[f][2]]) / 3.0;
+    int best = -1;
+    double best_d = 0.0;
+    for (int l : {a, b, c}) {
+      const double d = (centroid[l] - g).squaredNorm();
+      if (best < 0 || d < best_d || (d == best_d && l < best)) best = l, best_d = d;
+    }
+    owner[f] = best;
+  }
+  return owner;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen::Vector3d>& points,
+                                                         const std::vector<Eigen::Vector3d>& normals,
+                                                         const std::vector<int>& labels,
+                                                         const FitEnvelopeOptions& opt) {
+  check_inputs(points, normals, labels, opt);
+  const int max_label = *std::max_element(labels.begin(), labels.end());
+  std::vector<std::vector<Eigen::Vector3d>> sets(static_cast<std::size_t>(max_label) + 1);
+  const std::size_t n = points.size();
+  if (opt.cover_radius > 0.0) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (const auto& c : cover_hexagon(points[i], normals[i], opt.cover_radius)) sets[labels[i]].push_back(c);
+    return sets;
+  }
+  for (std::size_t i = 0; i < n; ++i) sets[labels[i]].push_back(points[i]);
+  if (!opt.faces) return sets;
+  const std::vector<int> owner = face_owners(points, labels, *opt.faces);
+  // A foreign vertex joins its owner's set once (the first face that brings it).
+  std::set<std::pair<int, int>> added;
+  for (std::size_t f = 0; f < owner.size(); ++f)
+    for (int v : (*opt.faces)[f])
+      if (labels[v] != owner[f] && added.emplace(owner[f], v).second) sets[owner[f]].push_back(points[v]);
+  return sets;
+}
+
+FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                               const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
+  check_inputs(points, normals, labels, opt);
+  if (!(opt.fit.thickness >= 0.0) || !std::isfinite(opt.fit.thickness))
+    throw std::invalid_argument("fit_envelope: thickness must be > 0, got " + std::to_string(opt.fit.thickness));
+  const std::size_t n = points.size();
+  std::map<int, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < n; ++i) members[labels[i]].push_back(i);
+  std::vector<std::vector<Eigen::Vector3d>> sets = enclosure_sets(points, normals, labels, opt);
+  std::vector<long> owned(sets.size(), 0);
+  if (opt.faces)
+    for (int o : face_owners(points, labels, *opt.faces)) ++owned[o];
   std::vector<int> keys;
   std::vector<std::vector<Eigen::Vector3d>> S, E;
   std::vector<Eigen::Vector3d> cn;
+  std::vector<long> faces_of;
   for (const auto& [l, idx] : members) {
-    std::vector<Eigen::Vector3d> s, nn, e;
+    std::vector<Eigen::Vector3d> s, nn;
     for (std::size_t i : idx) s.push_back(points[i]), nn.push_back(normals[i]);
     if (s.size() < 3 || !spans_plane(s))
       throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
                                   " points: a single point or collinear, nothing to fit");
-    if (opt.cover_radius > 0.0) {
-      e.reserve(6 * s.size());
-      for (std::size_t k = 0; k < s.size(); ++k)
-        for (const auto& c : cover_hexagon(s[k], nn[k], opt.cover_radius)) e.push_back(c);
-    } else {
-      e = s;
-    }
     keys.push_back(l);
     cn.push_back(cluster_normal(nn));
+    faces_of.push_back(owned[l]);
     S.push_back(std::move(s));
-    E.push_back(std::move(e));
+    E.push_back(std::move(sets[l]));
   }
 
   FitEnvelopeResult r;
@@ -144,7 +222,7 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
   for (std::size_t k = 0; k < K; ++k) {
     FitResult& f = fits[k];
     SuperEllipsoid se = f.shape;
-    // The guarantee, on the values as they will be written: samples and hexagon corners.
+    // The guarantee, on the values as they will be written: samples and the enclosure set.
     double worst = 0.0;
     for (int pass = 0; pass < 5; ++pass) {
       worst = std::max(max_level(se, S[k]), max_level(se, E[k]));
@@ -160,6 +238,7 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
     r.superellipsoids.push_back(se);
     r.labels.push_back(keys[k]);
     r.points.push_back(static_cast<long>(S[k].size()));
+    r.faces.push_back(faces_of[k]);
     r.total_volume += se.volume();
     r.stages.paper_pose += f.stages.paper_pose;
     r.stages.about_normal += f.stages.about_normal;

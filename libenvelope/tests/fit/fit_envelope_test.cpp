@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
+#include <set>
 
 #include "envelope/cover_hexagon.hpp"
 #include "envelope/kmeans.hpp"
@@ -100,6 +102,191 @@ TEST(FitEnvelope, RejectsDegenerateClustersAndLabels) {
   fo.fit.thickness = -1;
   EXPECT_THROW(fg::fit_envelope(s.points, s.normals, std::vector<int>(s.points.size(), 0), fo), std::invalid_argument);
   EXPECT_THROW(fg::fit_envelope({}, {}, {}, {}), std::invalid_argument);
+}
+
+// The shell as an indexed mesh: exact duplicate corners welded, one unit normal per vertex.
+struct Indexed {
+  std::vector<V> points, normals;
+  std::vector<std::array<int, 3>> faces;
+};
+Indexed indexed_shell() {
+  const fgtest::Shell s = fgtest::make_shell();
+  Indexed m;
+  std::map<std::array<double, 3>, int> id;
+  std::vector<V> nsum;
+  for (const auto& t : s.triangles) {
+    std::array<int, 3> f{};
+    const V n = (t[1] - t[0]).cross(t[2] - t[0]).normalized();
+    for (int k = 0; k < 3; ++k) {
+      const auto [it, fresh] = id.emplace(std::array<double, 3>{t[k].x(), t[k].y(), t[k].z()}, int(m.points.size()));
+      if (fresh) m.points.push_back(t[k]), nsum.push_back(V::Zero());
+      nsum[it->second] += n;
+      f[k] = it->second;
+    }
+    m.faces.push_back(f);
+  }
+  for (const auto& n : nsum) m.normals.push_back(n.normalized());
+  return m;
+}
+
+// Dense barycentric samples of triangle (a, b, c), corners and edges included.
+std::vector<V> on_triangle(const V& a, const V& b, const V& c, int m) {
+  std::vector<V> out;
+  for (int i = 0; i <= m; ++i)
+    for (int j = 0; i + j <= m; ++j) out.push_back(a + (double(i) / m) * (b - a) + (double(j) / m) * (c - a));
+  return out;
+}
+
+// Independent owner: majority label, else the label with the nearest own-point centroid.
+int owner_of(const std::vector<V>& P, const std::vector<int>& L, const std::array<int, 3>& f) {
+  const int a = L[f[0]], b = L[f[1]], c = L[f[2]];
+  if (a == b || a == c) return a;
+  if (b == c) return b;
+  const V g = (P[f[0]] + P[f[1]] + P[f[2]]) / 3.0;
+  int best = -1;
+  double bd = 0;
+  for (int l : {std::min({a, b, c}), a + b + c - std::min({a, b, c}) - std::max({a, b, c}), std::max({a, b, c})}) {
+    V m = V::Zero();
+    double cnt = 0;
+    for (std::size_t i = 0; i < P.size(); ++i)
+      if (L[i] == l) m += P[i], cnt += 1;
+    const double d = (m / cnt - g).squaredNorm();
+    if (best < 0 || d < bd) best = l, bd = d;
+  }
+  return best;
+}
+
+TEST(FitEnvelope, FacesEveryTriangleInsideItsOwnersSuperEllipsoid) {
+  const Indexed m = indexed_shell();
+  for (auto method : {fg::FitMethod::paper, fg::FitMethod::optimal, fg::FitMethod::sphere, fg::FitMethod::mvse})
+    for (int K : {2, 3, 5}) {
+      fg::KMeansOptions ko;
+      ko.k = K, ko.alpha = 0.3;
+      const auto km = fg::normal_kmeans(m.points, m.normals, ko);
+      fg::FitEnvelopeOptions fo;
+      fo.fit.method = method;
+      fo.fit.evaluations = 30;
+      fo.fit.thickness = 0.003;
+      fo.faces = &m.faces;
+      const auto r = fg::fit_envelope(m.points, m.normals, km.labels, fo);
+      ASSERT_EQ(r.status, fg::FitEnvelopeResult::Status::ok);
+      std::map<int, std::size_t> slot;
+      for (std::size_t k = 0; k < r.labels.size(); ++k) slot[r.labels[k]] = k;
+      long owned = 0;
+      for (long c : r.faces) owned += c;
+      EXPECT_EQ(owned, long(m.faces.size()));
+      for (const auto& f : m.faces) {
+        const auto& se = r.superellipsoids[slot.at(owner_of(m.points, km.labels, f))];
+        for (const V& p : on_triangle(m.points[f[0]], m.points[f[1]], m.points[f[2]], 12))
+          ASSERT_LE(se.level(p), 1.0) << "method " << int(method) << " K " << K;
+      }
+      EXPECT_EQ(points_outside(fgtest::make_shell(), r.superellipsoids, 200), 0);
+    }
+}
+
+TEST(FitEnvelope, FacesOfRandomTriangleSoupsAreEnclosed) {
+  std::mt19937_64 g(77);
+  auto u = [&] { return fg::uniform01(g()); };
+  for (int trial = 0; trial < 40; ++trial) {
+    // Four blobs of points; triangles join random vertices, often of different blobs.
+    std::vector<V> P, N;
+    for (int b = 0; b < 4; ++b) {
+      const V c(0.1 * b, 0.05 * (b % 2), 0.02 * u());
+      for (int i = 0; i < 15; ++i) {
+        P.push_back(c + V(0.02 * u(), 0.02 * u(), 0.005 * u()));
+        N.push_back(V(u() - 0.5, u() - 0.5, 1.0).normalized());
+      }
+    }
+    std::vector<std::array<int, 3>> F;
+    const int n = int(P.size());
+    while (F.size() < 30) {
+      const int a = int(u() * n) % n, b = int(u() * n) % n, c = int(u() * n) % n;
+      if (a != b && b != c && a != c) F.push_back({a, b, c});
+    }
+    fg::KMeansOptions ko;
+    ko.k = 2 + trial % 3, ko.alpha = 0.0, ko.seed = std::uint64_t(trial);
+    const auto km = fg::normal_kmeans(P, N, ko);
+    fg::FitEnvelopeOptions fo;
+    fo.fit.method = trial % 2 ? fg::FitMethod::optimal : fg::FitMethod::sphere;
+    fo.fit.evaluations = 20;
+    fo.fit.thickness = 0.005;
+    fo.faces = &F;
+    const auto r = fg::fit_envelope(P, N, km.labels, fo);
+    ASSERT_EQ(r.status, fg::FitEnvelopeResult::Status::ok);
+    std::map<int, std::size_t> slot;
+    for (std::size_t k = 0; k < r.labels.size(); ++k) slot[r.labels[k]] = k;
+    for (const auto& f : F) {
+      const auto& se = r.superellipsoids[slot.at(owner_of(P, km.labels, f))];
+      for (const V& p : on_triangle(P[f[0]], P[f[1]], P[f[2]], 8)) ASSERT_LE(se.level(p), 1.0) << "trial " << trial;
+    }
+    for (std::size_t i = 0; i < P.size(); ++i)
+      ASSERT_LE(r.superellipsoids[slot.at(km.labels[i])].level(P[i]), 1 - 1e-9);
+  }
+}
+
+TEST(FitEnvelope, EnclosureSetsMatchABruteForceConstruction) {
+  const Indexed m = indexed_shell();
+  fg::KMeansOptions ko;
+  ko.k = 4, ko.alpha = 0.5;
+  const auto km = fg::normal_kmeans(m.points, m.normals, ko);
+  const int K = 1 + *std::max_element(km.labels.begin(), km.labels.end());
+  // Points only.
+  auto sets = fg::enclosure_sets(m.points, m.normals, km.labels, {});
+  ASSERT_EQ(int(sets.size()), K);
+  for (int l = 0; l < K; ++l) {
+    std::vector<V> want;
+    for (std::size_t i = 0; i < m.points.size(); ++i)
+      if (km.labels[i] == l) want.push_back(m.points[i]);
+    EXPECT_EQ(sets[l], want);
+  }
+  // Cover hexagons.
+  fg::FitEnvelopeOptions fo;
+  fo.cover_radius = 0.001;
+  sets = fg::enclosure_sets(m.points, m.normals, km.labels, fo);
+  for (int l = 0; l < K; ++l) {
+    std::vector<V> want;
+    for (std::size_t i = 0; i < m.points.size(); ++i)
+      if (km.labels[i] == l)
+        for (const V& c : fg::cover_hexagon(m.points[i], m.normals[i], 0.001)) want.push_back(c);
+    EXPECT_EQ(sets[l], want);
+  }
+  // Faces: own points plus the owned faces' vertices, as sets.
+  fo.cover_radius = 0.0;
+  fo.faces = &m.faces;
+  sets = fg::enclosure_sets(m.points, m.normals, km.labels, fo);
+  std::vector<std::set<int>> want(K);
+  for (std::size_t i = 0; i < m.points.size(); ++i) want[km.labels[i]].insert(int(i));
+  for (const auto& f : m.faces)
+    for (int v : f) want[owner_of(m.points, km.labels, f)].insert(v);
+  bool straddling = false;
+  for (int l = 0; l < K; ++l) {
+    ASSERT_EQ(sets[l].size(), want[l].size()) << "label " << l;
+    std::set<std::array<double, 3>> got, exp;
+    for (const V& p : sets[l]) got.insert({p.x(), p.y(), p.z()});
+    for (int i : want[l]) exp.insert({m.points[i].x(), m.points[i].y(), m.points[i].z()});
+    EXPECT_EQ(got, exp);
+    straddling = straddling || sets[l].size() > std::size_t(std::count(km.labels.begin(), km.labels.end(), l));
+  }
+  EXPECT_TRUE(straddling);  // the test exercises foreign vertices
+  // face_owners agrees with the independent rule.
+  const auto own = fg::face_owners(m.points, km.labels, m.faces);
+  for (std::size_t f = 0; f < m.faces.size(); ++f) EXPECT_EQ(own[f], owner_of(m.points, km.labels, m.faces[f]));
+}
+
+TEST(FitEnvelope, FacesRejectBadIndicesAndACoverRadius) {
+  const Indexed m = indexed_shell();
+  std::vector<int> labels(m.points.size(), 0);
+  fg::FitEnvelopeOptions fo;
+  fo.fit.thickness = 0.003;
+  std::vector<std::array<int, 3>> bad = m.faces;
+  bad.back()[2] = int(m.points.size());
+  fo.faces = &bad;
+  EXPECT_THROW(fg::fit_envelope(m.points, m.normals, labels, fo), std::invalid_argument);
+  bad.back()[2] = -1;
+  EXPECT_THROW(fg::enclosure_sets(m.points, m.normals, labels, fo), std::invalid_argument);
+  fo.faces = &m.faces;
+  fo.cover_radius = 0.001;
+  EXPECT_THROW(fg::fit_envelope(m.points, m.normals, labels, fo), std::invalid_argument);
 }
 
 TEST(CoverHexagon, ContainsTheDiscInThePlane) {
