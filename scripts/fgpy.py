@@ -16,7 +16,15 @@ _PLY_TYPES = {
 
 
 def read_ply(path):
-    """Returns (columns dict name -> list, comments list). Vertex element only."""
+    """Returns (columns dict name -> list, comments list) of the vertex element."""
+    cols, comments, _ = read_ply_with_faces(path)
+    return cols, comments
+
+
+def read_ply_with_faces(path):
+    """Returns (vertex columns, comments, faces): faces is a list of index lists read from an
+    `element face` with a `vertex_indices` (or `vertex_index`) list, [] when there is none.
+    Every element is parsed (in file order), so the body length is checked exactly."""
     with open(path, 'rb') as f:
         data = f.read()
     end = data.find(b'end_header')
@@ -41,35 +49,77 @@ def read_ply(path):
                 elements[-1][2].append((w[4], 'list', w[2], w[3]))
             else:
                 elements[-1][2].append((w[2], w[1]))
-    cols = {}
+    cols, faces = {}, []
+
+    def keep(ename, pname):
+        if ename == 'vertex':
+            return 'vertex'
+        if ename == 'face' and pname in ('vertex_indices', 'vertex_index'):
+            return 'face'
+        return None
+
     if fmt == 'ascii':
         toks = body.split()
         pos = 0
         for name, count, props in elements:
-            if name != 'vertex':
-                break
-            for p in props:
-                cols[p[0]] = []
+            if name == 'vertex':
+                for p in props:
+                    cols[p[0]] = []
             for _ in range(count):
                 for p in props:
-                    cols[p[0]].append(float(toks[pos]))
-                    pos += 1
-        return cols, comments
+                    if p[1] == 'list':
+                        n = int(toks[pos])
+                        vals = [float(t) for t in toks[pos + 1:pos + 1 + n]]
+                        pos += 1 + n
+                    else:
+                        vals = float(toks[pos])
+                        pos += 1
+                    k = keep(name, p[0])
+                    if k == 'vertex':
+                        cols[p[0]].append(vals)
+                    elif k == 'face':
+                        faces.append([int(v) for v in vals])
+        if pos != len(toks):
+            raise ValueError(path + ': %d values, expected %d' % (len(toks), pos))
+        return cols, comments, faces
     order = '<' if fmt == 'binary_little_endian' else '>'
+    off = 0
     for name, count, props in elements:
-        if name != 'vertex':
-            break
-        rec = order + ''.join(_PLY_TYPES[p[1]] for p in props)
-        size = struct.calcsize(rec)
-        for p in props:
-            cols[p[0]] = []
-        for i in range(count):
-            vals = struct.unpack_from(rec, body, i * size)
-            for p, v in zip(props, vals):
-                cols[p[0]].append(v)
-        if len(body) != count * size:
-            raise ValueError(path + ': body length %d, expected %d' % (len(body), count * size))
-    return cols, comments
+        if name == 'vertex':
+            for p in props:
+                cols[p[0]] = []
+        if all(p[1] != 'list' for p in props):
+            rec = order + ''.join(_PLY_TYPES[p[1]] for p in props)
+            size = struct.calcsize(rec)
+            if off + count * size > len(body):
+                raise ValueError(path + ': element %s truncated' % name)
+            if name == 'vertex':
+                for i in range(count):
+                    for p, v in zip(props, struct.unpack_from(rec, body, off + i * size)):
+                        cols[p[0]].append(v)
+            off += count * size
+            continue
+        for _ in range(count):
+            for p in props:
+                if p[1] == 'list':
+                    ct, vt = order + _PLY_TYPES[p[2]], _PLY_TYPES[p[3]]
+                    (n,) = struct.unpack_from(ct, body, off)
+                    off += struct.calcsize(ct)
+                    rec = order + vt * n
+                    vals = list(struct.unpack_from(rec, body, off))
+                    off += struct.calcsize(rec)
+                else:
+                    rec = order + _PLY_TYPES[p[1]]
+                    (vals,) = struct.unpack_from(rec, body, off)
+                    off += struct.calcsize(rec)
+                k = keep(name, p[0])
+                if k == 'vertex':
+                    cols[p[0]].append(vals)
+                elif k == 'face':
+                    faces.append(vals)
+    if off != len(body):
+        raise ValueError(path + ': body length %d, expected %d' % (len(body), off))
+    return cols, comments, faces
 
 
 def write_text_atomic(path, text):

@@ -317,11 +317,46 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
     throw InputError(name + ": element vertex: property label missing");
   const bool has_normals = any_normal;
   const bool has_labels = present[kLabel];
+  const std::size_t body = data.size() - h.body_offset;
+  const std::uint64_t n = vertex->count;
+
+  // The face element's vertex index list, if any: property position in the element, or -1.
+  const Element* face = nullptr;
+  int face_prop = -1;
+  for (const auto& e : h.elements) {
+    if (e.name != "face") continue;
+    for (std::size_t i = 0; i < e.props.size(); ++i) {
+      const auto& p = e.props[i];
+      if (p.name != "vertex_indices" && p.name != "vertex_index") continue;
+      if (!p.is_list) throw InputError(name + ": element face: property " + p.name + " is a scalar, expected a list");
+      if (is_float(p.type))
+        throw InputError(name + ": element face: property " + p.name + " has type " + type_name(p.type) +
+                         ", expected an integer type");
+      face = &e;
+      face_prop = static_cast<int>(i);
+      break;
+    }
+  }
+  if (face) cloud.faces.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(face->count, body / 4)));
+  std::array<double, 3> fv{};
+  auto finish_face = [&](std::uint64_t idx, std::size_t count) {
+    auto where = [&] { return name + ": face " + std::to_string(idx) + ": "; };
+    if (count != 3)
+      throw InputError(where() + "has " + std::to_string(count) + " vertices, expected 3");
+    std::array<int, 3> f{};
+    for (int k = 0; k < 3; ++k) {
+      if (fv[k] < 0 || fv[k] >= static_cast<double>(n))
+        throw InputError(where() + "vertex index " + std::to_string(static_cast<long long>(fv[k])) +
+                         " out of range (" + std::to_string(n) + " vertices)");
+      f[k] = static_cast<int>(fv[k]);
+    }
+    for (int k = 0; k < 3; ++k)
+      if (f[k] == f[(k + 1) % 3]) throw InputError(where() + "repeated vertex index " + std::to_string(f[k]));
+    cloud.faces.push_back(f);
+  };
 
   // Every record needs at least one byte (binary) or two characters (ascii), so a count larger
   // than the body is a truncated file; refuse before allocating.
-  const std::size_t body = data.size() - h.body_offset;
-  const std::uint64_t n = vertex->count;
   std::size_t min_record = h.encoding == PlyEncoding::ascii ? 2 * vertex->props.size() : 0;
   if (h.encoding != PlyEncoding::ascii)
     for (const auto& q : vertex->props) min_record += q.is_list ? type_size(q.count_type) : type_size(q.type);
@@ -371,7 +406,9 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
     };
     for (const auto& e : h.elements) {
       const bool is_vertex = &e == vertex;
+      const bool is_face = &e == face;
       for (std::uint64_t i = 0; i < e.count; ++i) {
+        std::size_t face_count = 0;
         auto tok = next_line();
         if (!tok) throw InputError(name + ": " + e.name + " " + std::to_string(i) + ": truncated body (file ends after " + std::to_string(i) + " of " +
                                    std::to_string(e.count) + ")");
@@ -391,6 +428,8 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
             ++k;
             cnt = static_cast<std::size_t>(c);
           }
+          const bool indices = is_face && static_cast<int>(pi) == face_prop;
+          if (indices) face_count = cnt;
           for (std::size_t j = 0; j < cnt; ++j) {
             if (k >= tok->size()) bad("too few values");
             double x = 0;
@@ -398,11 +437,13 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
               bad("property " + p.name + ": not a valid " + type_name(p.type) + " '" + std::string((*tok)[k]) + "'");
             ++k;
             if (is_vertex && slot_of[pi] >= 0) v[slot_of[pi]] = x;
+            if (indices && j < 3) fv[j] = x;
           }
         }
         if (k != tok->size())
           bad("too many values (expected " + std::to_string(k) + ", got " + std::to_string(tok->size()) + ")");
         if (is_vertex) finish_vertex(i);
+        if (is_face) finish_face(i, face_count);
       }
     }
     if (next_line()) throw InputError(name + ": line " + std::to_string(line_no) + ": trailing data after the last element");
@@ -414,6 +455,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   const char* end = data.data() + data.size();
   for (const auto& e : h.elements) {
     const bool is_vertex = &e == vertex;
+    const bool is_face = &e == face;
     bool fixed = true;
     std::size_t row = 0;
     for (const auto& q : e.props) {
@@ -436,6 +478,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
                        std::to_string(got) + " of " + std::to_string(e.count) + ")");
     }
     for (std::uint64_t i = 0; i < e.count; ++i) {
+      std::size_t face_count = 0;
       auto need = [&](std::size_t bytes) {
         if (static_cast<std::size_t>(end - p) < bytes)
           throw InputError(name + ": " + e.name + " " + std::to_string(i) + ": truncated body (file ends after " +
@@ -452,6 +495,11 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
                              ": negative list count " + fmt_num(c));
           const std::size_t bytes = static_cast<std::size_t>(c) * type_size(q.type);
           need(bytes);
+          if (is_face && static_cast<int>(pi) == face_prop) {
+            face_count = static_cast<std::size_t>(c);
+            for (std::size_t j = 0; j < std::min<std::size_t>(face_count, 3); ++j)
+              fv[j] = load_value(p + j * type_size(q.type), q.type, swap);
+          }
           p += bytes;
           continue;
         }
@@ -461,6 +509,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
         p += sz;
       }
       if (is_vertex) finish_vertex(i);
+      if (is_face) finish_face(i, face_count);
     }
   }
   if (p != end)
@@ -488,6 +537,16 @@ void check_cloud(const PointCloud& c, const PlyWriteOptions& opt) {
   if (!c.labels.empty() && c.labels.size() != n)
     throw std::invalid_argument("write_ply: " + std::to_string(c.labels.size()) + " labels for " +
                                 std::to_string(n) + " points");
+  for (std::size_t f = 0; f < c.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = c.faces[f][k];
+      if (v < 0 || static_cast<std::size_t>(v) >= n)
+        throw std::invalid_argument("write_ply: face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
+                                    " out of range");
+      if (v == c.faces[f][(k + 1) % 3])
+        throw std::invalid_argument("write_ply: face " + std::to_string(f) + ": repeated vertex index " +
+                                    std::to_string(v));
+    }
   for (const auto& s : c.comments)
     if (s.find_first_of("\r\n") != std::string::npos)
       throw std::invalid_argument("write_ply: comment contains a line break");
@@ -541,6 +600,8 @@ void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions
   if (cloud.has_normals())
     for (const char* nm : {"nx", "ny", "nz"}) hdr += std::string("property ") + st + " " + nm + "\n";
   if (cloud.has_labels()) hdr += "property int label\n";
+  if (cloud.has_faces())
+    hdr += "element face " + std::to_string(cloud.faces.size()) + "\nproperty list uchar int vertex_indices\n";
   hdr += "end_header\n";
   out.write(hdr.data(), static_cast<std::streamsize>(hdr.size()));
 
@@ -573,6 +634,19 @@ void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions
       if (cloud.has_labels()) store<std::int32_t>(buf, cloud.labels[i], swap);
     }
     if ((i + 1) % kChunk == 0) {
+      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+      buf.clear();
+    }
+  }
+  for (std::size_t f = 0; f < cloud.faces.size(); ++f) {
+    const auto& t = cloud.faces[f];
+    if (opt.encoding == PlyEncoding::ascii) {
+      buf += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) + '\n';
+    } else {
+      store<std::uint8_t>(buf, 3, swap);
+      for (int k = 0; k < 3; ++k) store<std::int32_t>(buf, t[k], swap);
+    }
+    if ((f + 1) % kChunk == 0) {
       out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
       buf.clear();
     }

@@ -144,6 +144,163 @@ INSTANTIATE_TEST_SUITE_P(All, PlyRoundTrip,
                                                               PlyEncoding::binary_big_endian, PlyEncoding::ascii),
                                             ::testing::Values(PlyScalar::float32, PlyScalar::float64)));
 
+// ---------------------------------------------------------------------------------------------
+// Faces (the mesh cloud of fg-sample --mesh-vertices)
+
+namespace {
+std::vector<std::array<int, 3>> random_faces(std::size_t n_vertices, std::size_t n_faces, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::array<int, 3>> f;
+  while (f.size() < n_faces) {
+    const int a = int(rng() % n_vertices), b = int(rng() % n_vertices), c = int(rng() % n_vertices);
+    if (a != b && b != c && a != c) f.push_back({a, b, c});
+  }
+  return f;
+}
+// A little-endian float cloud of `n` vertices (0 0 0 0 0 1) followed by a face element whose
+// list has count type `ct`, index type `it` and name `prop`; rows are written as given.
+template <typename C, typename I>
+std::string le_faces(std::size_t n, const std::string& ct, const std::string& it, const std::string& prop,
+                     const std::vector<std::vector<long long>>& rows) {
+  std::string s = header("binary_little_endian", "element vertex " + std::to_string(n) + "\n" + kXYZN +
+                                                     "element face " + std::to_string(rows.size()) +
+                                                     "\nproperty list " + ct + " " + it + " " + prop + "\n");
+  for (std::size_t i = 0; i < n; ++i)
+    for (float v : {0.f, 0.f, 0.f, 0.f, 0.f, 1.f}) put(s, v, false);
+  for (const auto& r : rows) {
+    put(s, static_cast<C>(r.size()), false);
+    for (long long v : r) put(s, static_cast<I>(v), false);
+  }
+  return s;
+}
+}  // namespace
+
+TEST_P(PlyRoundTrip, FacesInEveryEncoding) {
+  const auto [enc, scalar] = GetParam();
+  for (int variant = 0; variant < 2; ++variant) {
+    PointCloud c = random_cloud(300, 11 + variant, true, variant == 1);
+    c.faces = random_faces(c.size(), 517, 5 + variant);
+    std::stringstream ss(std::ios::in | std::ios::out | std::ios::binary);
+    fg::write_ply(ss, c, {enc, scalar});
+    const PointCloud r = read_str(ss.str());
+    ASSERT_EQ(r.size(), c.size());
+    EXPECT_EQ(r.faces, c.faces);
+    EXPECT_EQ(r.has_labels(), variant == 1);
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double want = scalar == PlyScalar::float64 ? c.points[i][k] : double(float(c.points[i][k]));
+        ASSERT_EQ(r.points[i][k], want);
+      }
+    // Written again it is the same file.
+    std::stringstream again(std::ios::in | std::ios::out | std::ios::binary);
+    fg::write_ply(again, r, {enc, scalar});
+    if (scalar == PlyScalar::float64) {
+      EXPECT_EQ(again.str(), ss.str());
+    }
+  }
+}
+
+TEST(Ply, WriterFaceElementLayout) {
+  PointCloud c;
+  c.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  c.faces = {{0, 1, 2}};
+  std::ostringstream out(std::ios::binary);
+  fg::write_ply(out, c, {PlyEncoding::binary_big_endian, PlyScalar::float32});
+  std::string expect = header("binary_big_endian",
+                              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                              "element face 1\nproperty list uchar int vertex_indices\n");
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(expect, v, true);
+  put(expect, std::uint8_t{3}, true);
+  for (std::int32_t v : {0, 1, 2}) put(expect, v, true);
+  EXPECT_EQ(out.str(), expect);
+  std::ostringstream a;
+  fg::write_ply(a, c, {PlyEncoding::ascii, PlyScalar::float64});
+  EXPECT_EQ(a.str(), header("ascii", "element vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                                     "element face 1\nproperty list uchar int vertex_indices\n") +
+                         "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  // Without faces the file has no face element (unchanged format).
+  c.faces.clear();
+  std::ostringstream b;
+  fg::write_ply(b, c, {PlyEncoding::ascii, PlyScalar::float64});
+  EXPECT_EQ(b.str().find("face"), std::string::npos);
+}
+
+TEST(Ply, FacesOfEveryIntegerTypeAndBothNames) {
+  const std::vector<std::vector<long long>> rows{{0, 1, 2}, {3, 2, 1}};
+  const std::vector<std::array<int, 3>> want{{0, 1, 2}, {3, 2, 1}};
+  EXPECT_EQ(read_str(le_faces<std::uint8_t, std::int32_t>(4, "uchar", "int", "vertex_indices", rows)).faces, want);
+  EXPECT_EQ(read_str(le_faces<std::uint8_t, std::uint32_t>(4, "uint8", "uint", "vertex_index", rows)).faces, want);
+  EXPECT_EQ(read_str(le_faces<std::int32_t, std::uint16_t>(4, "int", "ushort", "vertex_indices", rows)).faces, want);
+  EXPECT_EQ(read_str(le_faces<std::uint16_t, std::int8_t>(4, "ushort", "char", "vertex_indices", rows)).faces, want);
+  EXPECT_EQ(read_str(le_faces<std::int8_t, std::int16_t>(4, "char", "short", "vertex_index", rows)).faces, want);
+  // Big-endian by hand, with an extra face property before the list.
+  std::string s = header("binary_big_endian", "element vertex 3\n" + kXYZN +
+                                                  "element face 1\nproperty uchar flags\nproperty list ushort uint vertex_indices\n"
+                                                  "element extra 1\nproperty int w\n");
+  for (int i = 0; i < 3; ++i)
+    for (float v : {float(i), 0.f, 0.f, 0.f, 0.f, 1.f}) put(s, v, true);
+  put(s, std::uint8_t{7}, true);
+  put(s, std::uint16_t{3}, true);
+  for (std::uint32_t v : {2u, 0u, 1u}) put(s, v, true);
+  put(s, std::int32_t{-9}, true);
+  EXPECT_EQ(read_str(s).faces, (std::vector<std::array<int, 3>>{{2, 0, 1}}));
+  // Ascii, face element before the vertex element.
+  const std::string a = "ply\nformat ascii 1.0\nelement face 2\nproperty list uchar int vertex_indices\n"
+                        "element vertex 3\nproperty double x\nproperty double y\nproperty double z\nend_header\n"
+                        "3 0 1 2\n3 2 1 0\n0 0 0\n1 0 0\n0 1 0\n";
+  EXPECT_EQ(read_str(a, {.require_normals = false}).faces, (std::vector<std::array<int, 3>>{{0, 1, 2}, {2, 1, 0}}));
+  // A face element without a vertex index list is skipped, as before.
+  const std::string other = header("ascii", "element vertex 1\n" + kXYZN + "element face 1\nproperty int w\n") +
+                            "0 0 0 0 0 1\n5\n";
+  EXPECT_TRUE(read_str(other).faces.empty());
+}
+
+TEST(PlyMalformed, FaceNotATriangle) {
+  EXPECT_EQ(error_of(le_faces<std::uint8_t, std::int32_t>(4, "uchar", "int", "vertex_indices", {{0, 1, 2}, {0, 1, 2, 3}})),
+            "x.ply: face 1: has 4 vertices, expected 3");
+  EXPECT_EQ(error_of(header("ascii", "element vertex 3\n" + kXYZN +
+                                         "element face 1\nproperty list uchar int vertex_indices\n") +
+                     "0 0 0 0 0 1\n0 0 0 0 0 1\n0 0 0 0 0 1\n2 0 1\n"),
+            "x.ply: face 0: has 2 vertices, expected 3");
+}
+
+TEST(PlyMalformed, FaceIndexOutOfRange) {
+  EXPECT_EQ(error_of(le_faces<std::uint8_t, std::int32_t>(3, "uchar", "int", "vertex_indices", {{0, 1, 3}})),
+            "x.ply: face 0: vertex index 3 out of range (3 vertices)");
+  EXPECT_EQ(error_of(le_faces<std::uint8_t, std::int32_t>(3, "uchar", "int", "vertex_indices", {{0, 1, 2}, {-1, 1, 2}})),
+            "x.ply: face 1: vertex index -1 out of range (3 vertices)");
+  EXPECT_EQ(error_of(header("ascii", "element vertex 3\n" + kXYZN +
+                                         "element face 1\nproperty list uchar uint vertex_indices\n") +
+                     "0 0 0 0 0 1\n0 0 0 0 0 1\n0 0 0 0 0 1\n3 0 1 4000000000\n"),
+            "x.ply: face 0: vertex index 4000000000 out of range (3 vertices)");
+}
+
+TEST(PlyMalformed, FaceDegenerate) {
+  EXPECT_EQ(error_of(le_faces<std::uint8_t, std::int32_t>(3, "uchar", "int", "vertex_indices", {{0, 1, 2}, {2, 1, 2}})),
+            "x.ply: face 1: repeated vertex index 2");
+  EXPECT_EQ(error_of(le_faces<std::uint8_t, std::int32_t>(3, "uchar", "int", "vertex_indices", {{1, 1, 0}})),
+            "x.ply: face 0: repeated vertex index 1");
+}
+
+TEST(PlyMalformed, FaceIndexType) {
+  EXPECT_EQ(error_of(header("ascii", "element vertex 0\n" + kXYZN +
+                                         "element face 0\nproperty list uchar float vertex_indices\n")),
+            "x.ply: element face: property vertex_indices has type float, expected an integer type");
+  EXPECT_EQ(error_of(header("ascii", "element vertex 0\n" + kXYZN + "element face 0\nproperty int vertex_index\n")),
+            "x.ply: element face: property vertex_index is a scalar, expected a list");
+}
+
+TEST(Ply, WriterRejectsBadFaces) {
+  PointCloud c;
+  c.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  c.faces = {{0, 1, 3}};
+  std::ostringstream out;
+  EXPECT_THROW(fg::write_ply(out, c), std::invalid_argument);
+  c.faces = {{0, 1, 1}};
+  EXPECT_THROW(fg::write_ply(out, c), std::invalid_argument);
+  EXPECT_TRUE(out.str().empty());
+}
+
 TEST(Ply, WriterHeaderAndBinaryLayout) {
   PointCloud c;
   c.points = {{1.5, -2.0, 0.25}};
@@ -197,7 +354,7 @@ TEST(Ply, AsciiAnyPropertyOrderExtraPropertiesAndElements) {
       "property double nz\r\nproperty float x\r\nproperty uchar red\r\nproperty int label\r\n"
       "property float ny\r\nproperty list uchar int idx\r\nproperty double y\r\nproperty float nx\r\n"
       "property double z\r\n"
-      "element face 1\r\nproperty list uchar int vertex_indices\r\n"
+      "element edge 1\r\nproperty list uchar int vertex_indices\r\n"
       "end_header\r\n"
       "1 0.5 255 2 0 3 1 2 3 -1.25 0 1e-3\r\n"
       "\r\n"

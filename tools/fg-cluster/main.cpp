@@ -1,6 +1,7 @@
 // fg-cluster: normal-weighted k-means (paper eqs. 5, 6) with the alpha search of Remark 1.
 // Reads a PLY cloud with normals, writes it back with `int label`; every input comment is kept
-// and `fghocbf cluster k K alpha A seed S normals M evaluations E volume V` is added.
+// and `fghocbf cluster k K alpha A seed S normals M evaluations E volume V` is added. A face
+// element (fg-sample --mesh-vertices) is written back unchanged; labels are on the vertices.
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -81,6 +82,11 @@ int main(int argc, char** argv) {
     so.method = search_s == "ga" ? fg::AlphaSearchMethod::ga : fg::AlphaSearchMethod::brent;
     so.fit.fit.method = method_of(method_s);
     so.fit.cover_radius = cover_radius_of(cloud, name);
+    if (cloud.has_faces()) {  // mesh cloud: the objective encloses every face (faces pass through)
+      if (so.fit.cover_radius > 0.0)
+        throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
+      so.fit.faces = &cloud.faces;
+    }
     double alpha = 0.0, volume = 0.0;
     int evaluations = 0;
     fg::KMeansResult km;

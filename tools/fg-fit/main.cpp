@@ -1,5 +1,6 @@
 // fg-fit: one super-ellipsoid per cluster of a labelled PLY cloud (paper eqs. 7-14, our exact
 // `optimal` mode, and the sphere / mvse baselines), written as envelope JSON (CONTRACT.md).
+// A cloud with faces (fg-sample --mesh-vertices) is enclosed face by face: "enclosure": "faces".
 // An unlabelled cloud is an error (exit 2): clustering is fg-cluster's job, and silently running
 // a default clustering would hide which alpha/K produced the envelope.
 #include <chrono>
@@ -73,7 +74,11 @@ int main(int argc, char** argv) {
     if (!(fo.fit.thickness >= 0.0) || !std::isfinite(fo.fit.thickness))
       throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(fo.fit.thickness));
     std::string v;
-    if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
+    if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
+      if (comment_value(cloud, "cover_radius", "cover_radius", v))
+        throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
+      fo.faces = &cloud.faces;
+    } else if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
       fo.cover_radius = number(v, name + ": comment cover_radius");
       if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
     } else if (!no_cover) {
@@ -99,6 +104,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
       fg::EnvelopeRecord rec = r.superellipsoids[k].to_record(r.points[k]);
       rec.extra["label"] = r.labels[k];
+      if (fo.faces) rec.extra["faces"] = r.faces[k];
       env.superellipsoids.push_back(rec);
       env.total_volume += rec.volume;
     }
@@ -107,6 +113,8 @@ int main(int argc, char** argv) {
     env.extra["thickness"] = r.thickness;
     env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
     env.extra["cover_radius"] = fo.cover_radius;
+    env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
+    if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
     fg::write_envelope(output, env, {input});
     fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
                   " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +

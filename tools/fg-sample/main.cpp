@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "envelope/mesh_cloud.hpp"
 #include "envelope/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -13,8 +14,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"fg-sample: sample a mesh into a PLY point cloud with outward normals.\n"
                "Default is cover mode (barycentric grid with a cover radius); --points N for "
-               "uniform random points, --spacing H for blue noise. A PLY without faces is a raw "
-               "cloud: its normals are estimated (k-nearest-neighbour PCA).",
+               "uniform random points, --spacing H for blue noise, --mesh-vertices for the mesh's own "
+               "vertices carrying its triangles (exact enclosure in fg-fit). A PLY without faces is a "
+               "raw cloud: its normals are estimated (k-nearest-neighbour PCA).",
                "fg-sample"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
@@ -22,7 +24,8 @@ int main(int argc, char** argv) {
   double scale = 1.0, spacing = 0.0, cover_spacing = 0.0;
   long long points = 0;
   std::vector<double> transform;
-  bool smooth = false, ascii = false, use_float = false;
+  bool smooth = false, ascii = false, use_float = false, mesh_vertices = false;
+  double max_edge = 0.0;
   int knn = 16;
   app.add_option("input", input, "Mesh file (STL, OBJ, PLY, OFF, glTF, ...) or - for stdin");
   app.add_option("-o,--output", output, "Output PLY (default stdout)");
@@ -36,7 +39,14 @@ int main(int argc, char** argv) {
   app.add_option("--knn", knn, "Raw clouds: neighbours for normal estimation")->capture_default_str();
   app.add_flag("--ascii", ascii, "Write ASCII PLY (default binary little-endian)");
   app.add_flag("--float", use_float, "Write float instead of double");
+  auto* o_mesh = app.add_flag("--mesh-vertices", mesh_vertices,
+                              "Mesh mode: welded vertices with angle-weighted outward normals, plus the "
+                              "triangles as PLY faces (fg-fit encloses every triangle exactly; no cover radius)");
+  auto* o_max_edge = app.add_option("--max-edge", max_edge,
+                                    "Mesh mode: midpoint-split triangles until no edge is longer (m); 0 = off");
   o_points->excludes(o_spacing);
+  o_mesh->excludes(o_points)->excludes(o_spacing);
+  o_max_edge->needs(o_mesh);
 
   return fg::cli::run(app, argc, argv, [&] {
     const std::string name = fg::display_name(input);
@@ -68,6 +78,25 @@ int main(int argc, char** argv) {
       bar = std::make_unique<fg::cli::Progress>("sampling", 1000);
       opt.sample.progress = bar->callback();
     }
+    fg::PlyWriteOptions w;
+    if (ascii) w.encoding = fg::PlyEncoding::ascii;
+    if (use_float) w.scalar = fg::PlyScalar::float32;
+    if (mesh_vertices) {
+      if (cover_spacing != 0.0 || smooth) throw fg::InputError("--mesh-vertices: --cover-spacing and --smooth-normals do not apply");
+      if (!(std::isfinite(max_edge) && max_edge >= 0.0))
+        throw fg::InputError("--max-edge: must be a positive number (or 0 for off), got " + fg::format_double(max_edge));
+      fg::MeshCloudOptions mo;
+      mo.max_edge = max_edge;
+      std::vector<std::string> warnings;
+      const fg::MeshCloudResult mc = fg::mesh_cloud_from_file(input, opt.load, mo, &warnings);
+      for (const auto& m : warnings) fg::cli::warn(m);
+      if (mc.triangles_flipped > 0)
+        fg::cli::info(name + ": reoriented " + std::to_string(mc.triangles_flipped) + " triangles outward");
+      fg::cli::debug(name + ": " + std::to_string(mc.cloud.size()) + " vertices, " +
+                     std::to_string(mc.cloud.faces.size()) + " faces");
+      fg::write_ply(output, mc.cloud, w, {input});
+      return;
+    }
     const fg::SurfaceSampleResult res = fg::sample_surface(input, opt);
     if (bar) bar->finish();
     for (const auto& w : res.warnings) fg::cli::warn(w);
@@ -75,9 +104,6 @@ int main(int argc, char** argv) {
       fg::cli::info(name + ": reoriented " + std::to_string(res.triangles_flipped) + " triangles outward");
     fg::cli::debug(name + ": " + std::to_string(res.cloud.size()) + " points" +
                    (res.cover_radius > 0 ? ", cover radius " + fg::format_double(res.cover_radius) : ""));
-    fg::PlyWriteOptions w;
-    if (ascii) w.encoding = fg::PlyEncoding::ascii;
-    if (use_float) w.scalar = fg::PlyScalar::float32;
     fg::write_ply(output, res.cloud, w, {input});
   });
 }

@@ -1,6 +1,7 @@
 // PLY point clouds (CONTRACT.md "Point cloud: PLY").
 #pragma once
 #include <Eigen/Core>
+#include <array>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -13,10 +14,14 @@ struct PointCloud {
   std::vector<Eigen::Vector3d> normals;  // empty, or one unit normal per point
   std::vector<int> labels;               // empty, or one label per point (-1 = unassigned)
   std::vector<std::string> comments;     // PLY `comment` lines, without the keyword
+  // Empty, or mesh triangles: indices into points, three distinct, counter-clockwise seen from
+  // outside when the writer oriented them (`element face`, after the vertex element).
+  std::vector<std::array<int, 3>> faces;
 
   std::size_t size() const { return points.size(); }
   bool has_normals() const { return !normals.empty(); }
   bool has_labels() const { return !labels.empty(); }
+  bool has_faces() const { return !faces.empty(); }
 };
 
 enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
@@ -33,15 +38,19 @@ struct PlyWriteOptions {
 };
 
 // Reads PLY 1.0 (ascii, binary little/big endian), `element vertex N` with x y z [nx ny nz]
-// as float or double in any order, optional int-like `label`; other properties and elements
-// are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
+// as float or double in any order, optional int-like `label`; optional `element face` with
+// `property list <int type> <int type> vertex_indices` (or vertex_index): triangles only ("face
+// I: has M vertices, expected 3"), indices in range ("face I: vertex index J out of range"), no
+// repeated index ("face I: repeated vertex index J"); other properties and elements are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
 // "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
 PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt = {});
 PointCloud read_ply(const std::string& path, const PlyReadOptions& opt = {});
 
-// Writes x y z, then nx ny nz if present, then `int label` if present; comments first.
-// Throws std::invalid_argument if normals/labels sizes do not match points.
+// Writes x y z, then nx ny nz if present, then `int label` if present; comments first; then, if
+// faces are present, `element face F` with `property list uchar int vertex_indices` (a file
+// without faces is unchanged). Throws std::invalid_argument if normals/labels sizes do not match
+// points or a face index is out of range or repeated.
 void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions& opt = {});
 // Atomic (write_atomic); "-" is stdout.
 void write_ply(const std::string& path, const PointCloud& cloud, const PlyWriteOptions& opt = {},
