@@ -1,5 +1,6 @@
 // Cost of the simulated Franka per 1 kHz control step (the real robot's loop gives 1 ms).
 //   FrankaStateUpdate: FK, 6x7 J, dJ dq, M, C dq, g (update_franka_state, full)
+//   FrankaStateUpdateKdl: the same from KDL's solvers (update_franka_state_kdl, the tests' oracle)
 //   FrankaModelUpdate: the above + controller terms, B = J_p M^-1 J_p^T and drift
 //                      (FrankaRobot::set_state; includes one extra FK + J)
 //   FrankaForwardDynamics: one RK4 stage (articulated-body algorithm)
@@ -28,6 +29,17 @@ void FrankaStateUpdate(benchmark::State& st) {
   }
 }
 BENCHMARK(FrankaStateUpdate);
+
+void FrankaStateUpdateKdl(benchmark::State& st) {
+  const fg::FrankaModel m = fg::make_franka_model();
+  fg::FrankaState s(m);
+  const fg::Vector7d q = test_q(), dq = fg::Vector7d::Constant(0.2);
+  for (auto _ : st) {
+    fg::update_franka_state_kdl(m, q, dq, s);
+    benchmark::DoNotOptimize(s.M.data());
+  }
+}
+BENCHMARK(FrankaStateUpdateKdl);
 
 void FrankaModelUpdate(benchmark::State& st) {
   fg::FrankaRobot r;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -110,18 +111,6 @@ struct Resampler {
   }
 };
 
-double min_sigma(const std::vector<SuperEllipsoid>& env, const Eigen::Vector3d& p, int* arg = nullptr) {
-  double m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < env.size(); ++i) {
-    const double s = env[i].sigma(p);
-    if (s < m) {
-      m = s;
-      if (arg) *arg = static_cast<int>(i);
-    }
-  }
-  return m;
-}
-
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -177,6 +166,9 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   QpOptions qo;
   qo.identity_hessian = true;
   std::vector<BarrierRow> rows(nse);
+  std::vector<double> sample_sigma(nse), envelope_smin(nse);
+  for (int i = 0; i < nse; ++i) envelope_smin[i] = envelope[i].semi_axes.minCoeff();
+  std::vector<Eigen::Vector3d> between(opt.check_substeps);
   std::vector<double> prev_psi2(nse, 0.0);
   Eigen::Vector3d prev_F = Eigen::Vector3d::Zero();
   bool have_prev = false;
@@ -190,16 +182,36 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     const TipState& tip = robot.tip();
     s.p = tip.position;
     s.v = tip.velocity;
-    s.h_min = min_sigma(envelope, s.p, &s.h_argmin);
+    s.h_min = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < nse; ++i) {
+      sample_sigma[i] = envelope[i].sigma(s.p);
+      if (sample_sigma[i] < s.h_min) {
+        s.h_min = sample_sigma[i];
+        s.h_argmin = i;
+      }
+    }
     s.h_min_between = s.h_min;
     if (k > 0) {
       const FilterSample& pr = res.samples.back();
+      double reach = 0.0;  // max distance of the resampled points from s.p
       for (int j = 1; j < opt.check_substeps; ++j) {
         const double u = static_cast<double>(j) / opt.check_substeps;
         const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
         const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
-        const Eigen::Vector3d pm = h00 * pr.p + h10 * dt * pr.v + h01 * s.p + h11 * dt * s.v;
-        s.h_min_between = std::min(s.h_min_between, min_sigma(envelope, pm));
+        between[j] = h00 * pr.p + h10 * dt * pr.v + h01 * s.p + h11 * dt * s.v;
+        reach = std::max(reach, (between[j] - s.p).norm());
+      }
+      // Only super-ellipsoids that could go below h_min on these points need them evaluated:
+      // the gauge l^(1/2n) is 1/s_min-Lipschitz (barrier.hpp), so every point within `reach`
+      // has gauge >= gauge(s.p) - reach / s_min; when that bound (less a rounding allowance)
+      // exceeds the gauge of level h_min + 1, sigma_i stays above h_min there and cannot
+      // change h_min_between (the result is the same as evaluating all of them).
+      for (int i = 0; i < nse; ++i) {
+        const double e = 1.0 / (2.0 * envelope[i].exponent);
+        const double lower = std::pow(sample_sigma[i] + 1.0, e) - reach / envelope_smin[i];
+        if (lower > std::pow(std::max(s.h_min + 1.0, 0.0), e) * (1.0 + 1e-9) + 1e-12) continue;
+        for (int j = 1; j < opt.check_substeps; ++j)
+          s.h_min_between = std::min(s.h_min_between, envelope[i].sigma(between[j]));
       }
     }
 #ifdef FG_HAVE_FRANKA

@@ -33,7 +33,7 @@ Vector7d FrankaModel::friction(const Vector7d& dq) const {
   Vector7d f;
   for (int j = 0; j < 7; ++j) {
     const double p1 = friction_phi1[j], p2 = friction_phi2[j], p3 = friction_phi3[j];
-    f[j] = p1 / (1.0 + std::exp(-p2 * (dq[j] + p3))) - p1 / (1.0 + std::exp(-p2 * p3));
+    f[j] = p1 / (1.0 + std::exp(-p2 * (dq[j] + p3))) - friction_at_rest_offset[j];
   }
   return f;
 }
@@ -63,6 +63,8 @@ FrankaModel make_franka_model(const FrankaModelOptions& opt) {
   m.friction_phi1 = vec7(fr, "phi1");
   m.friction_phi2 = vec7(fr, "phi2");
   m.friction_phi3 = vec7(fr, "phi3");
+  for (int j = 0; j < 7; ++j)
+    m.friction_at_rest_offset[j] = m.friction_phi1[j] / (1.0 + std::exp(-m.friction_phi2[j] * m.friction_phi3[j]));
 
   auto chain = std::make_shared<KDL::Chain>();
   const json& dh = data.at("dh");

@@ -44,6 +44,16 @@ struct FrankaState::Solvers {
   std::vector<Matrix6d> body_inertia;
   std::vector<Vector6d> joint_axis;
   Vector6d base_acceleration;  // -gravity (the base accelerates upward)
+
+  // The recursive algorithms of franka_state.cpp use the chain's structure, checked when the
+  // Solvers are built: body i sits in its parent at pose (joint_rotation[i] RotZ(q_i),
+  // joint_origin[i]), and its joint axis is the body's own z axis through its origin
+  // (joint_axis[i] = [0 0 1 0 0 0]); the tool tip is fixed in body 7 at (tip_rotation, tip_offset).
+  static constexpr int kJoints = 7;
+  Eigen::Matrix3d joint_rotation[kJoints];
+  Eigen::Vector3d joint_origin[kJoints];
+  Eigen::Matrix3d tip_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d tip_offset = Eigen::Vector3d::Zero();
 };
 
 }  // namespace fg

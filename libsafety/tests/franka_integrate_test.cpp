@@ -20,7 +20,7 @@ namespace {
 struct Energy {
   explicit Energy(const FrankaModel& m) : model(m), fk(*m.chain), state(m) {}
   double kinetic(const Vector7d& q, const Vector7d& dq) {
-    update_franka_state(model, q, dq, state);
+    update_franka_state_kdl(model, q, dq, state);
     return 0.5 * dq.dot(state.M * dq);
   }
   double potential(const Vector7d& q) {

@@ -191,6 +191,30 @@ TEST(FrankaModel, MassMatrixSymmetricPositiveDefiniteAndEqualsRneColumns) {
   EXPECT_LT(worst, 1e-12);
 }
 
+TEST(FrankaModel, RecursiveAlgorithmsMatchKdlSolvers) {
+  // update_franka_state (own recursions) against update_franka_state_kdl (KDL's FK, Jacobian,
+  // JacDot and ChainDynParam) at random states, with and without the tool.
+  for (const double tool_mass : {0.0, 0.1}) {
+    FrankaModelOptions o;
+    o.tool_mass = tool_mass;
+    o.tool_offset = Eigen::Vector3d(0.01, -0.02, 0.12);
+    const FrankaModel m = make_franka_model(o);
+    FrankaState a(m), b(m);
+    std::mt19937 rng(11);
+    double worst = 0.0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const Vector7d q = random_q(m, rng), dq = random_dq(rng, 2.0);
+      update_franka_state(m, q, dq, a);
+      update_franka_state_kdl(m, q, dq, b);
+      worst = std::max({worst, (a.tip_position - b.tip_position).cwiseAbs().maxCoeff(),
+                        (a.tip_rotation - b.tip_rotation).cwiseAbs().maxCoeff(), (a.J - b.J).cwiseAbs().maxCoeff(),
+                        (a.dJdq - b.dJdq).cwiseAbs().maxCoeff(), (a.M - b.M).cwiseAbs().maxCoeff(),
+                        (a.Cdq - b.Cdq).cwiseAbs().maxCoeff(), (a.g - b.g).cwiseAbs().maxCoeff()});
+    }
+    EXPECT_LT(worst, 1e-11) << "tool mass " << tool_mass;
+  }
+}
+
 TEST(FrankaModel, ArticulatedBodyForwardDynamicsMatchesMassMatrixSolve) {
   // Oracle: M^-1 (tau - C dq - g) with M, C dq, g from KDL's ChainDynParam.
   const FrankaModel m = make_franka_model();
@@ -199,7 +223,7 @@ TEST(FrankaModel, ArticulatedBodyForwardDynamicsMatchesMassMatrixSolve) {
   double worst = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
     const Vector7d q = random_q(m, rng), dq = random_dq(rng, 2.0), tau = random_dq(rng, 10.0);
-    update_franka_state(m, q, dq, s);
+    update_franka_state_kdl(m, q, dq, s);
     const Vector7d ref = s.M.llt().solve(tau - s.Cdq - s.g);
     const Vector7d aba = franka_forward_dynamics(m, q, dq, tau, scratch);
     worst = std::max(worst, (aba - ref).cwiseAbs().maxCoeff() / std::max(1.0, ref.cwiseAbs().maxCoeff()));

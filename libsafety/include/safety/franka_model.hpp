@@ -59,6 +59,7 @@ struct FrankaModel {
   // Joint friction torque (N m) at joint velocity dq, opposing motion, zero at rest:
   // tau_f,j = phi1/(1+exp(-phi2 (dq+phi3))) - phi1/(1+exp(-phi2 phi3))   (panda.md 5.3)
   Vector7d friction(const Vector7d& dq) const;
+  Vector7d friction_at_rest_offset;   // phi1/(1+exp(-phi2 phi3)), N m: friction()'s constant term
 };
 
 // The Panda from the embedded panda.json with the given tool. Throws std::invalid_argument

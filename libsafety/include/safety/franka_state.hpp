@@ -38,10 +38,18 @@ struct FrankaState {
 // What update_franka_state computes. Kinematics = tip pose and J; the rest adds dJ dq, M, C dq, g.
 enum class FrankaUpdate { kinematics, full };
 
-// Sets s.q, s.dq and recomputes every quantity above at (q, dq). Throws std::runtime_error if
-// a KDL solver reports an error (cannot happen for a chain made by make_franka_model).
+// Sets s.q, s.dq and recomputes every quantity above at (q, dq), by the recursive algorithms
+// (forward kinematics, Newton-Euler for C dq, g and dJ dq, composite rigid bodies for M) on the
+// chain's body data, without allocating: about 4x faster than KDL's solvers, which it matches to
+// rounding (franka_model_test).
 void update_franka_state(const FrankaModel& model, const Vector7d& q, const Vector7d& dq,
                          FrankaState& s, FrankaUpdate what = FrankaUpdate::full);
+
+// The same quantities from orocos-kdl's solvers (ChainFkSolverPos_recursive, ChainJntToJacSolver,
+// ChainJntToJacDotSolver, ChainDynParam): the reference the tests compare against. Throws
+// std::runtime_error if a KDL solver reports an error (cannot happen for make_franka_model).
+void update_franka_state_kdl(const FrankaModel& model, const Vector7d& q, const Vector7d& dq,
+                             FrankaState& s, FrankaUpdate what = FrankaUpdate::full);
 
 // Forward dynamics for the simulator: joint acceleration M(q)^-1 (tau - C(q,dq) dq - g(q))
 // (rad/s^2; tau in N m), by Featherstone's articulated-body algorithm on the same chain (O(n),
