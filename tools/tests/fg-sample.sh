@@ -133,6 +133,44 @@ EOF
 "$FG_BIN/fg-scene" -o "$T/blade.obj"
 "$S" "$T/blade.obj" --points 100 --transform 1 0 0 0.1 0 1 0 0 0 0 1 0 -o "$T/obj.ply" && ok "OBJ input with --transform" || bad "OBJ input"
 
+# 6b. Mesh mode: the STL's own corners (welded), its triangles as faces, outward orientation
+# (positive signed volume, independent of the C++ topology code), unit normals agreeing with
+# the winding; --max-edge keeps the surface (area) and bounds every edge.
+"$S" "$MESH" --mesh-vertices -o "$T/mv.ply"
+"$S" "$MESH" --mesh-vertices --max-edge 0.002 -o "$T/mvL.ply"
+if python3 - "$T/mv.ply" "$T/mvL.ply" "$MESH" "$FG_SOURCE_DIR/scripts" <<'EOF'; then ok "mesh vertices: welded corners, faces, outward"; else bad "mesh vertices"; fi
+import math, struct, sys
+sys.path.insert(0, sys.argv[4]); import fgpy
+b = open(sys.argv[3], 'rb').read(); n = struct.unpack_from('<I', b, 80)[0]
+stl = [tuple(struct.unpack_from('<3f', b, 84 + 50 * i + 12 + 12 * k) for k in range(3)) for i in range(n)]
+def check(path, max_edge):
+    c, comments, F = fgpy.read_ply_with_faces(path)
+    P = list(zip(c['x'], c['y'], c['z'])); N = list(zip(c['nx'], c['ny'], c['nz']))
+    assert not any('cover_radius' in x for x in comments), comments
+    assert ('fghocbf faces %d' % len(F)) in comments, comments
+    vol = area = 0.0
+    for f in F:
+        a, b_, c_ = (P[i] for i in f)
+        u = [b_[k] - a[k] for k in range(3)]; v = [c_[k] - a[k] for k in range(3)]
+        cr = (u[1]*v[2]-u[2]*v[1], u[2]*v[0]-u[0]*v[2], u[0]*v[1]-u[1]*v[0])
+        area += 0.5 * math.sqrt(sum(x * x for x in cr))
+        vol += sum(a[k] * cr[k] for k in range(3)) / 6
+        nv = [sum(N[i][k] for i in f) for k in range(3)]
+        assert sum(nv[k] * cr[k] for k in range(3)) > 0, 'normals disagree with the winding'
+        if max_edge:
+            assert max(math.dist(P[f[i]], P[f[(i + 1) % 3]]) for i in range(3)) <= max_edge
+    assert all(abs(math.sqrt(sum(x * x for x in m)) - 1) < 1e-12 for m in N)
+    assert vol > 0, 'inward'
+    return P, F, area
+P, F, A = check(sys.argv[1], 0)
+corners = {p for t in stl for p in t}
+assert set(P) == corners and len(P) == len(corners), (len(P), len(corners))
+assert sorted(tuple(sorted(P[i] for i in f)) for f in F) == sorted(tuple(sorted(t)) for t in stl)
+P2, F2, A2 = check(sys.argv[2], 0.002)
+assert len(F2) > len(F) and abs(A2 - A) < 1e-9 * A, (A, A2)
+print('mesh vertices: %d corners, %d faces; --max-edge 0.002: %d faces, area %.9g vs %.9g' % (len(P), len(F), len(F2), A, A2))
+EOF
+
 # 7. Bad input: exit 2, one line "error: ...", nothing written.
 printf '' > "$T/empty.stl"
 head -c 2000 /dev/urandom > "$T/garbage.stl"
@@ -159,6 +197,9 @@ expect_2 "spacing negative" "$MESH" --spacing -0.1
 expect_2 "scale NaN" "$MESH" --scale nan
 expect_2 "transform wrong count" "$MESH" --transform 1 2 3
 expect_2 "unknown flag" "$MESH" --bogus
+expect_2 "max-edge without mesh mode" "$MESH" --max-edge 0.01
+expect_2 "max-edge negative" "$MESH" --mesh-vertices --max-edge -1
+expect_2 "mesh mode on a raw cloud" "$T/raw.ply" --mesh-vertices
 cp "$MESH" "$T/self.stl"
 set +e; "$S" "$T/self.stl" -o "$T/self.stl" 2>/dev/null; rc=$?; set -e
 cmp -s "$MESH" "$T/self.stl" && [[ $rc -eq 2 ]] && ok "refuses to overwrite its input" || bad "overwrote its input (rc=$rc)"
