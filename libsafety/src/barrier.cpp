@@ -1,6 +1,7 @@
 #include "safety/barrier.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace fg {
@@ -34,6 +35,12 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
   r.a = tip.B.transpose() * g;
   r.rhs = margin - r.psi2_free;
   return r;
+}
+
+double sigma_tolerance(const SuperEllipsoid& se, const Eigen::Vector3d& p) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double scale = p.cwiseAbs().maxCoeff() + se.center.cwiseAbs().maxCoeff();
+  return 8.0 * eps * (std::sqrt(3.0) * se.gradient(p).norm() * scale + se.level(p));
 }
 
 SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance) {

@@ -74,11 +74,11 @@ void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<S
   const Eigen::Vector3d p0(ref.x[0], ref.y[0], ref.z[0]);
   for (std::size_t i = 0; i < env.size(); ++i) {
     const double s = env[i].sigma(p0);
-    if (s < 0.0)
+    if (s < -sigma_tolerance(env[i], p0))  // on the surface within rounding is outside (filter.hpp)
       throw InputError(name + ": row 1: start point " + vec_str(p0) + " inside superellipsoids[" +
                        std::to_string(i) + "] (sigma = " + format_double(s) + ")");
     const double sc = barrier_sets[i].sigma(p0);
-    if (sc < 0.0)
+    if (sc < -sigma_tolerance(barrier_sets[i], p0))
       throw InputError(name + ": row 1: start point " + vec_str(p0) + " within the clearance " +
                        format_double(opt.clearance) + " m of superellipsoids[" + std::to_string(i) + "]");
   }
@@ -191,6 +191,14 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       }
     }
     s.h_min_between = s.h_min;
+    auto check_enters = [&s](const SuperEllipsoid& se, int i, const Eigen::Vector3d& p, double sig) {
+      if (sig < 0.0 && sig < -sigma_tolerance(se, p) && (!s.enters || sig < s.enter_depth)) {
+        s.enters = true;
+        s.enter_depth = sig;
+        s.enter_superellipsoid = i;
+      }
+    };
+    for (int i = 0; i < nse; ++i) check_enters(envelope[i], i, s.p, sample_sigma[i]);
     if (k > 0) {
       const FilterSample& pr = res.samples.back();
       double reach = 0.0;  // max distance of the resampled points from s.p
@@ -201,17 +209,21 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         between[j] = h00 * pr.p + h10 * dt * pr.v + h01 * s.p + h11 * dt * s.v;
         reach = std::max(reach, (between[j] - s.p).norm());
       }
-      // Only super-ellipsoids that could go below h_min on these points need them evaluated:
-      // the gauge l^(1/2n) is 1/s_min-Lipschitz (barrier.hpp), so every point within `reach`
-      // has gauge >= gauge(s.p) - reach / s_min; when that bound (less a rounding allowance)
-      // exceeds the gauge of level h_min + 1, sigma_i stays above h_min there and cannot
-      // change h_min_between (the result is the same as evaluating all of them).
+      // Only super-ellipsoids that could go below max(h_min, 0) on these points need them
+      // evaluated: the gauge l^(1/2n) is 1/s_min-Lipschitz (barrier.hpp), so every point within
+      // `reach` has gauge >= gauge(s.p) - reach / s_min; when that bound (less a rounding
+      // allowance) exceeds the gauge of level max(h_min, 0) + 1, sigma_i stays above h_min and 0
+      // there: it changes neither h_min_between nor the verdict (the same result as evaluating
+      // all of them).
       for (int i = 0; i < nse; ++i) {
         const double e = 1.0 / (2.0 * envelope[i].exponent);
         const double lower = std::pow(sample_sigma[i] + 1.0, e) - reach / envelope_smin[i];
-        if (lower > std::pow(std::max(s.h_min + 1.0, 0.0), e) * (1.0 + 1e-9) + 1e-12) continue;
-        for (int j = 1; j < opt.check_substeps; ++j)
-          s.h_min_between = std::min(s.h_min_between, envelope[i].sigma(between[j]));
+        if (lower > std::pow(std::max(s.h_min + 1.0, 1.0), e) * (1.0 + 1e-9) + 1e-12) continue;
+        for (int j = 1; j < opt.check_substeps; ++j) {
+          const double sig = envelope[i].sigma(between[j]);
+          s.h_min_between = std::min(s.h_min_between, sig);
+          check_enters(envelope[i], i, between[j], sig);
+        }
       }
     }
 #ifdef FG_HAVE_FRANKA

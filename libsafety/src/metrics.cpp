@@ -27,6 +27,11 @@ Metrics compute_metrics(const FilterResult& r) {
       m.min_sigma_superellipsoid = s.h_argmin;
     }
     m.min_sigma_between = std::min(m.min_sigma_between, s.h_min_between);
+    if (s.enters && m.entering_samples++ == 0) {
+      m.enter_t = s.t;
+      m.enter_depth = s.enter_depth;
+      m.enter_superellipsoid = s.enter_superellipsoid;
+    }
     if (k > 0) {
       m.path_length += (s.p - r.samples[k - 1].p).norm();
       m.reference_length += (s.p_ref - r.samples[k - 1].p_ref).norm();
@@ -35,7 +40,7 @@ Metrics compute_metrics(const FilterResult& r) {
   m.max_error = m.detour_length;
   m.rms_error = std::sqrt(se2 / static_cast<double>(r.samples.size()));
   m.extra_path_length = m.path_length - m.reference_length;
-  m.safe = m.min_sigma_between >= 0.0 &&
+  m.safe = m.entering_samples == 0 &&
            (!r.has_joint_limits || (r.position_margin >= 0.0 && r.velocity_margin >= 0.0));
   return m;
 }
@@ -63,6 +68,9 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["extra_path_length"] = m.extra_path_length;
   j["min_sigma"] = {{"value", m.min_sigma}, {"t", m.min_sigma_t}, {"position", v3(m.min_sigma_p)},
                     {"superellipsoid", m.min_sigma_superellipsoid}, {"between_samples", m.min_sigma_between}};
+  j["entering"] = {{"samples", m.entering_samples}, {"first_t", m.enter_t}, {"sigma", m.enter_depth},
+                   {"superellipsoid", m.enter_superellipsoid},
+                   {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
   j["safe"] = m.safe;
   if (r.has_joint_limits) {
     j["joint_margins"] = {

@@ -11,6 +11,7 @@
 
 #include "formats/error.hpp"
 
+#include "safety/metrics.hpp"
 #include "safety/point_robot.hpp"
 
 namespace {
@@ -206,6 +207,115 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
                   static_cast<int>(form), fg::to_string(method), hmin, hb, dev, r.events.size());
     }
   }
+}
+
+// sigma of the same double point in long double: the oracle for the rounding of sigma.
+long double sigma_long(const fg::SuperEllipsoid& se, const Eigen::Vector3d& p) {
+  long double lv = 0.0L;
+  for (int i = 0; i < 3; ++i) {
+    long double q = 0.0L;
+    for (int r = 0; r < 3; ++r) q += static_cast<long double>(se.rotation(r, i)) * (static_cast<long double>(p[r]) - se.center[r]);
+    lv += std::pow(std::fabs(q / se.semi_axes[i]), 2.0L * se.exponent);
+  }
+  return lv - 1.0L;
+}
+
+TEST(Barrier, SigmaToleranceBoundsRoundingOnTheSurfaceAndNoRealIntrusion) {
+  // Points as close to the surface as doubles allow (c + R (s .* y), ||y||_2n = 1): the
+  // computed sigma lies within sigma_tolerance of the long-double sigma of the same point,
+  // and points 1 nm inside along the normal are beyond the tolerance.
+  std::mt19937_64 g(17);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::normal_distribution<double> N(0.0, 1.0);
+  double worst_ratio = 0.0, largest_tol = 0.0;
+  int rounding_negative = 0;
+  for (int k = 0; k < 2000; ++k) {
+    fg::SuperEllipsoid se;
+    se.center = Eigen::Vector3d(0.3 + 0.4 * U(g), -0.3 + 0.6 * U(g), 0.1 + 0.4 * U(g));
+    se.semi_axes = Eigen::Vector3d(0.01 + 0.07 * U(g), 0.01 + 0.07 * U(g), 0.001 + 0.009 * U(g));
+    se.exponent = 1.0 + 2.0 * U(g);
+    se.rotation = Eigen::Quaterniond(N(g), N(g), N(g), N(g)).normalized().toRotationMatrix();
+    Eigen::Vector3d y(N(g), N(g), N(g));
+    double l = 0.0;
+    for (int i = 0; i < 3; ++i) l += std::pow(std::abs(y[i]), 2.0 * se.exponent);
+    y /= std::pow(l, 1.0 / (2.0 * se.exponent));
+    const Eigen::Vector3d p = se.center + se.rotation * se.semi_axes.cwiseProduct(y);
+    const double sig = se.sigma(p), tol = fg::sigma_tolerance(se, p);
+    const double err = std::abs(static_cast<double>(static_cast<long double>(sig) - sigma_long(se, p)));
+    worst_ratio = std::max(worst_ratio, err / tol);
+    largest_tol = std::max(largest_tol, tol);
+    if (sig < 0.0) ++rounding_negative;
+    const Eigen::Vector3d inside = p - 1e-9 * se.gradient(p).normalized();
+    EXPECT_LT(se.sigma(inside), -fg::sigma_tolerance(se, inside)) << k;
+  }
+  std::printf("rounding error / tolerance: max %.3g; largest tolerance %.3g; %d of 2000 surface points have sigma < 0\n",
+              worst_ratio, largest_tol, rounding_negative);
+  EXPECT_LE(worst_ratio, 1.0);
+  EXPECT_GT(rounding_negative, 100);  // the case the tolerance is for does occur
+  EXPECT_LT(largest_tol, 1e-9);
+}
+
+TEST(Filter, VerdictToleratesRoundingOnTheBoundaryButNotIntrusion) {
+  // (1) HOCBF on the point robot driven head-on into the plate with stiff class-K gains
+  // (alpha 100/s) and margin_floor 0: the steady state h = margin / (a1 a2) is 0, so the tip
+  // settles exactly on the boundary and sigma is rounding noise of both signs. Safe.
+  fg::SuperEllipsoid flat = plate();
+  flat.rotation.setIdentity();  // testdata/filter/plate.json
+  const std::vector<fg::SuperEllipsoid> env = {flat};
+  fg::Reference ref = line(Eigen::Vector3d(0.503, 0.002, 0.4), Eigen::Vector3d(0.503, 0.002, 0.2), 1.0, 100);
+  ref.t.push_back(2.0);  // hold the far point for 1 s
+  ref.x.push_back(ref.x.back());
+  ref.y.push_back(ref.y.back());
+  ref.z.push_back(ref.z.back());
+  fg::FilterOptions opt;
+  opt.method = fg::FilterMethod::hocbf;
+  opt.margin_floor = 0.0;
+  opt.barrier.alpha1 = opt.barrier.alpha2 = 100.0;
+  opt.speed_limit = 0.0;
+  fg::PointRobot robot;
+  const fg::FilterResult r = fg::run_filter(env, ref, "ref.csv", robot, opt);
+  int negative = 0;
+  for (const auto& s : r.samples) {
+    EXPECT_FALSE(s.enters) << "t = " << s.t << ", sigma " << s.h_min;
+    if (s.h_min < 0.0 || s.h_min_between < 0.0) ++negative;
+  }
+  EXPECT_LT(std::abs(r.samples.back().h_min), 1e-10);  // on the boundary
+  EXPECT_GT(negative, 0);                               // and rounding took it below 0
+  const fg::Metrics m = fg::compute_metrics(r);
+  EXPECT_LT(m.min_sigma_between, 0.0);
+  EXPECT_TRUE(m.safe);
+  EXPECT_EQ(m.entering_samples, 0);
+
+  // (2) A start point exactly on the surface whose computed sigma is negative by rounding is
+  // accepted (the same tolerance as the verdict), and resting there is safe.
+  std::mt19937_64 g(5);
+  std::normal_distribution<double> N(0.0, 1.0);
+  Eigen::Vector3d p0;
+  double s0 = 1.0;
+  while (!(s0 < 0.0)) {
+    Eigen::Vector3d y(N(g), N(g), N(g));
+    y /= std::pow(std::pow(y.x(), 4) + std::pow(y.y(), 4) + std::pow(y.z(), 4), 0.25);  // n = 2
+    p0 = env[0].center + env[0].rotation * env[0].semi_axes.cwiseProduct(y);
+    s0 = env[0].sigma(p0);
+  }
+  const fg::Reference rest = line(p0, p0, 0.1, 2);
+  fg::PointRobot robot2;
+  fg::FilterResult r2;
+  ASSERT_NO_THROW(r2 = fg::run_filter(env, rest, "rest.csv", robot2, opt));
+  EXPECT_LT(r2.samples.front().h_min, 0.0);
+  EXPECT_TRUE(fg::compute_metrics(r2).safe);
+
+  // (3) Real intrusion: APF with a repulsion too weak to stop the tip (no guarantee) enters.
+  opt.method = fg::FilterMethod::apf;
+  opt.apf.gain = 1e-9;
+  fg::PointRobot robot3;
+  const fg::FilterResult r3 = fg::run_filter(env, ref, "ref.csv", robot3, opt);
+  const fg::Metrics m3 = fg::compute_metrics(r3);
+  std::printf("on the boundary: %d samples below 0, min sigma %.3g, safe; start sigma %.3g; intrusion: min sigma %.3g, "
+              "%ld entering samples\n", negative, m.min_sigma_between, s0, m3.min_sigma_between, m3.entering_samples);
+  EXPECT_FALSE(m3.safe);
+  EXPECT_GT(m3.entering_samples, 0);
+  EXPECT_LT(m3.enter_depth, -1e-6);
 }
 
 TEST(Guidance, DirectionOfEq18ByHand) {

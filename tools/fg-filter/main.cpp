@@ -3,7 +3,8 @@
 //             [ref.csv|-] [-o safe.csv] [--report report.json] [--timing timing.json]
 // The report is deterministic (byte-identical reruns); wall-clock figures go to --timing only.
 // Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
-// Exit 1 when the safe trajectory enters the envelope (sigma < 0 at or between samples) or
+// Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
+// barrier.hpp sigma_tolerance, at or between samples) or
 // breaks a joint limit, unless --allow-unsafe (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
@@ -127,10 +128,10 @@ int main(int argc, char** argv) {
     if (!m.safe) {
       std::ostringstream why;
       why << "unsafe trajectory: ";
-      if (m.min_sigma_between < 0.0)
-        why << "enters superellipsoids[" << m.min_sigma_superellipsoid << "] (min sigma "
-            << fg::format_double(m.min_sigma_between) << ", at samples " << fg::format_double(m.min_sigma)
-            << " at t = " << fg::format_double(m.min_sigma_t) << ")";
+      if (m.entering_samples > 0)
+        why << "enters superellipsoids[" << m.enter_superellipsoid << "] at t = " << fg::format_double(m.enter_t)
+            << " (sigma " << fg::format_double(m.enter_depth) << ", beyond rounding; min sigma "
+            << fg::format_double(m.min_sigma_between) << ", " << m.entering_samples << " samples)";
       else
         why << "breaks a joint limit (position margin " << fg::format_double(res.position_margin)
             << " rad, velocity margin " << fg::format_double(res.velocity_margin) << " rad/s)";

@@ -80,6 +80,17 @@ $BIN --robot point --envelope "$ENV" --method apf --apf-gain 1e-9 --allow-unsafe
 check $? 0 "apf --allow-unsafe: exit 0"
 grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: no warning"; fail=1; }
 
+# On the boundary: head-on into the plate with margin floor 0 and stiff gains the tip settles at
+# h = 0, and rounding puts some samples at sigma ~ -1e-13: within sigma_tolerance, so safe (exit 0),
+# while the independent sigma agrees that it is rounding, not intrusion (> -1e-11).
+$BIN --robot point --envelope "$ENV" --method hocbf --margin-floor 0 --alpha1 100 --alpha2 100 --speed-limit 0 \
+  "$REF" -o "$T/edge.csv" --report "$T/edge.json" 2> "$T/err"
+check $? 0 "hocbf on the boundary (rounding below 0): exit 0"
+read -r worst bad <<< "$(sigma_check "$T/edge.csv")"
+check "$(python3 -c "print(-1e-11 < float('$worst') < 0)")" True "on the boundary: independent sigma in (-1e-11, 0) ($worst)"
+python3 -c "import json; r = json.load(open('$T/edge.json')); assert r['safe'] and r['entering']['samples'] == 0, r['entering']"
+check $? 0 "on the boundary: report safe, 0 entering samples"
+
 # Bad input, one line each, exit 2, nothing written.
 { echo "t,x,y,z"; echo "0,0.5,0,0.4"; echo "0.1,0.5,0,0.39"; echo "0.1,0.5,0,0.38"; } > "$T/nonincr.csv"
 expect_err "non-increasing t" "not strictly increasing" --envelope "$ENV" "$T/nonincr.csv"

@@ -47,4 +47,16 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
 // tests show a point at distance < clearance outside that set.) clearance = 0: unchanged.
 SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance);
 
+// The rounding resolution of sigma at p: a bound on |computed sigma(p) - exact sigma(p)| in
+// double precision, so a computed sigma in [-tol, 0) is "on the surface", not inside it.
+// Derivation: q = R^T (p - center) carries an absolute error of a few eps (|p|_inf + |c|_inf)
+// per component, which moves sigma by at most that times ||grad_q sigma||_1 <= sqrt(3) ||grad||_2;
+// the powers and the sum add a few eps relative to the level. Hence
+//   tol = 8 eps (sqrt(3) ||grad sigma(p)||_2 (|p|_inf + |center|_inf) + level(p)),
+// with a safety factor of about 2 over the error count (a worst case: on random surface points
+// the actual error stays below 1% of it, filter_test). For a 2 mm thick plate near
+// [0.5, 0, 0.3] m (n = 2) this is about 6e-12: the sigma of a point one ulp of its coordinates
+// off the surface. (Rounding is all it absorbs: a tip 1 nm inside that plate gives sigma ~ -2e-6.)
+double sigma_tolerance(const SuperEllipsoid& se, const Eigen::Vector3d& p);
+
 }  // namespace fg

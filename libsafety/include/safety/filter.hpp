@@ -26,6 +26,9 @@
 // Between samples, the tip path is the cubic Hermite curve through (p, v) at both ends (exact
 // for the point robot's constant acceleration) evaluated at check_substeps points; its
 // smallest sigma is h_min_between of the period ending at that sample.
+// Safety verdict: a point enters super-ellipsoid i when sigma_i < -sigma_tolerance(se_i, p)
+// (barrier.hpp: the rounding resolution of sigma there, ~1e-11 for the paper's plates), at the
+// samples and at the between-sample points alike; sigma in [-tol, 0) is on the surface.
 #pragma once
 #include <Eigen/Core>
 #include <functional>
@@ -78,6 +81,9 @@ struct FilterSample {
   double h_min = 0.0;          // min sigma over the envelope at p
   int h_argmin = 0;            // which super-ellipsoid
   double h_min_between = 0.0;  // min sigma on the period ending here (= h_min at k = 0)
+  bool enters = false;         // some sigma_i < -sigma_tolerance at this sample or on the period
+  double enter_depth = 0.0;    // the most negative such sigma_i (0 when !enters)
+  int enter_superellipsoid = -1;
   bool infeasible = false;     // relaxed QP used
   Eigen::VectorXd q, dq, tau;  // joint state (empty for the point robot)
 };

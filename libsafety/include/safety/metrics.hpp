@@ -23,7 +23,12 @@ struct Metrics {
   Eigen::Vector3d min_sigma_p = Eigen::Vector3d::Zero();
   int min_sigma_superellipsoid = 0;
   double min_sigma_between = 0.0;   // including the finer resampling between samples
-  bool safe = true;                 // min_sigma_between >= 0 and no joint limit broken
+  // Samples whose point or period enters the envelope beyond the rounding tolerance
+  // (FilterSample::enters, filter.hpp), and the first of them.
+  long entering_samples = 0;
+  double enter_t = -1.0, enter_depth = 0.0;
+  int enter_superellipsoid = -1;
+  bool safe = true;                 // no sample enters and no joint limit broken
 };
 
 Metrics compute_metrics(const FilterResult& r);
