@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # fg-fit as a binary: the default chain on the bundled blades, checked by an independent
 # Python evaluation of sigma (every point inside, mesh points inside, closed-form volumes),
-# byte-identical reruns, --timing kept out of the JSON, and bad inputs (exit 2, nothing written).
+# byte-identical reruns, --timing kept out of the JSON, the mesh cloud's faces enclosed by every
+# method, and bad inputs (exit 2, nothing written).
 set -u
 : "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
 T="$FG_TMP/fg-fit"; rm -rf "$T"; mkdir -p "$T"
@@ -24,6 +25,28 @@ for b in rotor37_blade.stl rotor67_blade.stl; do
   cmp -s "$T/$b.optimal.json" "$T/$b.again.json" && ok "$b: byte-identical rerun" || bad "$b: rerun differs"
   grep -q solve_time "$T/$b.optimal.json" && bad "$b: solve time in the envelope" || ok "$b: no time in envelope"
   grep -q solve_time_s "$T/$b.optimal.time.json" && ok "$b: --timing written" || bad "$b: --timing missing"
+done
+
+# Mesh cloud (fg-sample --mesh-vertices): every method encloses every triangle (each one's three
+# vertices at sigma <= 0 in one super-ellipsoid, by fgpy's reader and sigma), and fit_check's
+# mesh points are inside; "enclosure": "faces" recorded.
+m=$(blade rotor37_blade.stl)
+"$FG_BIN/fg-sample" -q --mesh-vertices "$m" > "$T/mesh.cloud.ply" &&
+  "$FG_BIN/fg-cluster" -q -k 6 --alpha 0.3 --seed 1 --ascii "$T/mesh.cloud.ply" > "$T/mesh.lab.ply" || bad "mesh cloud: sample/cluster"
+for meth in optimal paper sphere mvse; do
+  if "$FG_BIN/fg-fit" -q --method $meth "$T/mesh.lab.ply" > "$T/mesh.$meth.json" 2> "$T/mesh.err"; then
+    [ -s "$T/mesh.err" ] && bad "mesh $meth: stderr not empty: $(cat "$T/mesh.err")"
+    if out=$(python3 "$check_py" "$T/mesh.$meth.json" "$T/mesh.lab.ply" "$m") &&
+       out2=$(PYTHONPATH="$FG_SOURCE_DIR/scripts" python3 - "$T/mesh.$meth.json" "$T/mesh.lab.ply" <<'EOF'
+import sys, fgpy
+env = fgpy.read_envelope(sys.argv[1]); c, _, F = fgpy.read_ply_with_faces(sys.argv[2])
+P = list(zip(c['x'], c['y'], c['z']))
+assert env['enclosure'] == 'faces' and env['faces'] == len(F) == sum(s['faces'] for s in env['superellipsoids'])
+bad = sum(1 for f in F if not any(all(fgpy.sigma(s, P[v]) <= 0 for v in f) for s in env['superellipsoids']))
+print('%d faces, %d outside' % (len(F), bad)); sys.exit(1 if bad else 0)
+EOF
+); then ok "mesh $meth: $out; $out2"; else bad "mesh $meth: $out ${out2:-}"; fi
+  else bad "mesh $meth: fg-fit exit $?: $(cat "$T/mesh.err")"; fi
 done
 
 # Bad input: one "error:" line, exit 2, no output file.
