@@ -184,6 +184,30 @@ TEST(FitEnvelope, FacesEveryTriangleInsideItsOwnersSuperEllipsoid) {
     }
 }
 
+// The oracle above is not vacuous: fitted to the points alone, straddling triangles poke out.
+TEST(FitEnvelope, WithoutFacesStraddlingTrianglesAreNotEnclosed) {
+  const Indexed m = indexed_shell();
+  fg::KMeansOptions ko;
+  ko.k = 5, ko.alpha = 0.3;
+  const auto km = fg::normal_kmeans(m.points, m.normals, ko);
+  fg::FitEnvelopeOptions fo;
+  fo.fit.evaluations = 30;
+  fo.fit.thickness = 0.003;
+  const auto r = fg::fit_envelope(m.points, m.normals, km.labels, fo);
+  ASSERT_EQ(r.status, fg::FitEnvelopeResult::Status::ok);
+  long outside = 0;
+  for (const auto& f : m.faces) {
+    bool in_one = false;
+    for (const auto& se : r.superellipsoids) {
+      bool all = true;
+      for (int v : f) all = all && se.level(m.points[v]) <= 1.0;
+      in_one = in_one || all;
+    }
+    outside += !in_one;
+  }
+  EXPECT_GT(outside, 0);
+}
+
 TEST(FitEnvelope, FacesOfRandomTriangleSoupsAreEnclosed) {
   std::mt19937_64 g(77);
   auto u = [&] { return fg::uniform01(g()); };
