@@ -13,8 +13,9 @@
 // the envelope holds every face exactly, with no margin (issue 4 "safe by default").
 // Guarantee: every point of its enclosure set (enclosure_sets below: the cluster's own points,
 // plus hexagon corners or owned face vertices) has level <= 1 - level_margin in its cluster's
-// super-ellipsoid (checked after fitting, semi-axes scaled up if needed), else status
-// cannot_enclose.
+// super-ellipsoid (checked after fitting, semi-axes scaled up if needed; with faces up to
+// 1 - 2 level_margin, so that fg-verify's certification with margin level_margin agrees despite
+// rounding), else status cannot_enclose.
 #pragma once
 #include <Eigen/Core>
 #include <array>

@@ -223,11 +223,15 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
     FitResult& f = fits[k];
     SuperEllipsoid se = f.shape;
     // The guarantee, on the values as they will be written: samples and the enclosure set.
+    // With faces the enclosed points are the mesh vertices that fg-verify certifies with the same
+    // margin (certify_margin 1e-9) but sigma evaluated in another order: inflate to twice the
+    // margin so that rounding cannot lose the vertices the fit made active.
+    const double target = 1.0 - (opt.faces ? 2.0 : 1.0) * fo.level_margin;
     double worst = 0.0;
     for (int pass = 0; pass < 5; ++pass) {
       worst = std::max(max_level(se, S[k]), max_level(se, E[k]));
-      if (worst <= 1.0 - fo.level_margin) break;
-      se.semi_axes *= std::pow(worst / (1.0 - fo.level_margin), 0.5 / se.exponent) * (1.0 + 1e-13);
+      if (worst <= target) break;
+      se.semi_axes *= std::pow(worst / target, 0.5 / se.exponent) * (1.0 + 1e-13);
     }
     if (f.status != FitResult::Status::ok || worst > 1.0 - fo.level_margin || !se.semi_axes.allFinite()) {
       r.status = FitEnvelopeResult::Status::cannot_enclose;
