@@ -1,0 +1,144 @@
+#include "envelope/cluster_components.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <set>
+
+#include "envelope/fit_envelope.hpp"
+#include "envelope/tessellate.hpp"
+
+namespace {
+using V = Eigen::Vector3d;
+
+// A "sector": thin curved-ish plates (flat super-ellipsoids) side by side, `gap` apart, as one
+// triangle soup over shared vertices.
+struct Sector {
+  std::vector<V> points, normals;
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> plate;  // plate of every vertex (the truth)
+};
+Sector make_sector(int plates, double gap, int level = 3) {
+  Sector s;
+  for (int p = 0; p < plates; ++p) {
+    fg::SuperEllipsoid se;
+    se.center = V(0.5, p * gap, 0.3);
+    se.rotation = Eigen::AngleAxisd(0.3 * p, V::UnitZ()).toRotationMatrix();
+    se.semi_axes = V(0.05, 0.003, 0.04 + 0.01 * p);
+    se.exponent = 2.0;
+    const fg::TriangleMesh m = fg::tessellate(se, level);
+    const int base = static_cast<int>(s.points.size());
+    std::vector<V> nsum(m.num_vertices(), V::Zero());
+    for (std::size_t t = 0; t < m.num_triangles(); ++t) {
+      const auto& tri = m.triangles[t];
+      s.faces.push_back({base + tri[0], base + tri[1], base + tri[2]});
+      for (int j = 0; j < 3; ++j) nsum[tri[j]] += m.area(t) * m.normal(t);
+    }
+    for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+      s.points.push_back(m.vertices[v]);
+      s.normals.push_back(nsum[v].normalized());
+      s.plate.push_back(p);
+    }
+  }
+  return s;
+}
+
+TEST(MeshComponents, SeparatePartsAndLoneVertices) {
+  // Two triangles sharing an edge, one apart, one vertex on no face.
+  const std::vector<std::array<int, 3>> f{{2, 3, 4}, {3, 4, 5}, {0, 6, 7}};
+  int c = 0;
+  const std::vector<int> part = fg::mesh_components(9, f, &c);
+  EXPECT_EQ(c, 4);
+  EXPECT_EQ(part, (std::vector<int>{0, 1, 2, 2, 2, 2, 0, 0, 3}));
+  EXPECT_THROW(fg::mesh_components(5, f, nullptr), std::invalid_argument);
+}
+
+TEST(SplitClusters, SumsToKAtLeastOneEachAndProportional) {
+  EXPECT_EQ(fg::split_clusters(20, {100, 100, 100, 100, 100}), (std::vector<int>{4, 4, 4, 4, 4}));
+  EXPECT_EQ(fg::split_clusters(3, {1000, 1, 1}), (std::vector<int>{1, 1, 1}));
+  EXPECT_THROW(fg::split_clusters(2, {5, 5, 5}), std::invalid_argument);
+  EXPECT_THROW(fg::split_clusters(4, {5, 0}), std::invalid_argument);
+  for (int k = 4; k < 40; ++k) {
+    const std::vector<long> sizes{7, 300, 45, 128};
+    const std::vector<int> out = fg::split_clusters(k, sizes);
+    int sum = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      sum += out[i];
+      EXPECT_GE(out[i], 1);
+      // Largest remainder: within one of 1 + (K - C) * share.
+      const double ideal = 1.0 + (k - 4) * static_cast<double>(sizes[i]) / 480.0;
+      EXPECT_LT(std::abs(out[i] - ideal), 1.0) << "k " << k << " part " << i;
+    }
+    EXPECT_EQ(sum, k);
+  }
+}
+
+TEST(ClusterComponents, NoClusterSpansTwoPlatesAndEachPartIsItsOwnKMeans) {
+  const Sector s = make_sector(3, 0.012);
+  fg::ComponentClusterOptions o;
+  o.search_alpha = false;
+  o.search.kmeans.k = 9;
+  o.search.kmeans.alpha = 0.0;
+  const fg::ComponentClusterResult r = fg::cluster_components(s.points, s.normals, s.faces, o);
+  ASSERT_EQ(r.labels.size(), s.points.size());
+  EXPECT_EQ(r.part, s.plate);
+  EXPECT_EQ(r.part_k, (std::vector<int>{3, 3, 3}));
+  std::vector<std::set<int>> plates_of(9);
+  for (std::size_t v = 0; v < s.points.size(); ++v) {
+    ASSERT_GE(r.labels[v], 0);
+    ASSERT_LT(r.labels[v], 9);
+    plates_of[r.labels[v]].insert(s.plate[v]);
+  }
+  for (int l = 0; l < 9; ++l) EXPECT_EQ(plates_of[l].size(), 1u) << "cluster " << l;
+  // Part 1 alone through normal_kmeans gives the same labels, offset by 3.
+  std::vector<V> P, N;
+  std::vector<std::size_t> idx;
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    if (s.plate[v] == 1) P.push_back(s.points[v]), N.push_back(s.normals[v]), idx.push_back(v);
+  fg::KMeansOptions ko = o.search.kmeans;
+  ko.k = 3;
+  const fg::KMeansResult km = fg::normal_kmeans(P, N, ko);
+  for (std::size_t j = 0; j < idx.size(); ++j) EXPECT_EQ(r.labels[idx[j]], 3 + km.labels[j]);
+
+  // The whole-cloud k-means on the same sector does join plates (the reason for this function):
+  // with 12 mm between plates 40-60 mm tall, some cluster holds points of two plates.
+  ko.k = 9;
+  const fg::KMeansResult whole = fg::normal_kmeans(s.points, s.normals, ko);
+  std::vector<std::set<int>> whole_plates(9);
+  for (std::size_t v = 0; v < s.points.size(); ++v) whole_plates[whole.labels[v]].insert(s.plate[v]);
+  int spanning = 0;
+  for (const auto& p : whole_plates) spanning += p.size() > 1;
+  EXPECT_GT(spanning, 0);
+}
+
+TEST(ClusterComponents, SearchPerPartEnclosesFacesAndIsDeterministic) {
+  const Sector s = make_sector(2, 0.015);
+  fg::ComponentClusterOptions o;
+  o.search.kmeans.k = 4;
+  o.search.population = 3;
+  o.search.generations = 2;
+  const fg::ComponentClusterResult a = fg::cluster_components(s.points, s.normals, s.faces, o);
+  const fg::ComponentClusterResult b = fg::cluster_components(s.points, s.normals, s.faces, o);
+  ASSERT_EQ(a.status, fg::ComponentClusterResult::Status::ok);
+  EXPECT_EQ(a.labels, b.labels);
+  EXPECT_EQ(a.alphas, b.alphas);
+  ASSERT_EQ(a.alphas.size(), 2u);
+  EXPECT_NEAR(a.volume, a.volumes[0] + a.volumes[1], 1e-18);
+  // The full envelope of these labels (faces enclosed exactly) holds every face's vertices in the
+  // super-ellipsoid of its owner, and its clusters never mix parts.
+  fg::FitEnvelopeOptions fo;
+  fo.faces = &s.faces;
+  const fg::FitEnvelopeResult f = fg::fit_envelope(s.points, s.normals, a.labels, fo);
+  ASSERT_EQ(f.status, fg::FitEnvelopeResult::Status::ok);
+  const std::vector<int> owner = fg::face_owners(s.points, a.labels, s.faces);
+  for (std::size_t t = 0; t < s.faces.size(); ++t) {
+    const auto it = std::find(f.labels.begin(), f.labels.end(), owner[t]);
+    ASSERT_NE(it, f.labels.end());
+    const fg::SuperEllipsoid& se = f.superellipsoids[it - f.labels.begin()];
+    for (int v : s.faces[t]) EXPECT_LE(se.level(s.points[v]), 1.0) << "face " << t;
+    EXPECT_EQ(s.plate[s.faces[t][0]], s.plate[s.faces[t][1]]);
+  }
+}
+
+}  // namespace
