@@ -1,6 +1,8 @@
 // The search over alpha of Remark 1: the alpha in [0, 1] whose normal-weighted k-means
-// (kmeans.hpp) gives the smallest total volume of the super-ellipsoids fitted to its clusters
-// (fit_envelope.hpp: the same fitting code, mode and cover margin fg-fit uses).
+// (kmeans.hpp) gives the smallest total volume of the super-ellipsoids fitted to its clusters.
+// Objective (AlphaObjective): fast (default) = fit_envelope_proxy (fit_proxy.hpp: the same
+// enclosure sets, exact semi-axes at 5 fixed poses, no polish; an upper bound of the optimal
+// fit); full = fit_envelope with the mode fg-fit uses. fg-fit always runs the full fit after.
 //   ga:    real-coded genetic algorithm: `population` individuals, `generations` generations,
 //          tournament selection (size 2), blend crossover (BLX-0.5), uniform mutation (+-0.15,
 //          probability 0.3), the best individual kept; seeded mt19937_64 (own uniform conversion).
@@ -10,6 +12,20 @@
 // alphas are cached, not re-evaluated). An alpha whose clustering cannot be fitted (a degenerate
 // cluster) scores +infinity. Evaluations of one generation / of the grid run concurrently (TBB),
 // results stored by index: the outcome does not depend on scheduling.
+// Measured (bench/fit_bench --study; 20,000 uniform points, K 6, final full optimal volume at the
+// chosen alpha divided by the best of an 11-point alpha grid of full fits; seeds 1-3 = k-means
+// and ga seed):
+//   proxy vs full volume over the grid: Spearman rank correlation 0.945 (rotor37), 1.000
+//   (rotor67); proxy/full 1.45-2.31. Searching the proxy picks the same alphas as searching the
+//   full fit (ga: identical on both blades and all seeds) or alphas as good (brent: final
+//   volume within -2% / +16% of the full-objective search's).
+//   ga 6 x 2 (12 evaluations): 0.99 / 1.55 / 1.64 (rotor37), 0.91 / 2.02 / 2.65 (rotor67);
+//   brent 12 evaluations:      0.99 / 1.14 / 0.97 (rotor37), 0.92 / 0.93 / 1.00 (rotor67).
+//   Budgets, fast objective, mean final volume over seeds 1-5 (rotor37 / rotor67, cm^3):
+//   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
+//   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3.
+// So brent is the default (at the default budget of 12 it is never worse than 1.14x the grid's
+// best; ga needs about 48 evaluations to match it). A larger ga budget can find ~5% less.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -17,16 +33,23 @@
 #include <vector>
 
 #include "envelope/fit_envelope.hpp"
+#include "envelope/fit_proxy.hpp"
 #include "envelope/kmeans.hpp"
 
 namespace fg {
 
 enum class AlphaSearchMethod { ga, brent };
+// The objective per alpha: full = fit_envelope with fit.method; fast = fit_envelope_proxy
+// (fit_proxy.hpp, an upper bound of the optimal fit's volume at a few fixed poses), used only
+// when fit.method is optimal (the other methods are evaluated in full either way).
+enum class AlphaObjective { fast, full };
 
 struct AlphaSearchOptions {
   KMeansOptions kmeans;                         // k, normals, seed, iterations (alpha is searched)
-  FitEnvelopeOptions fit;                       // method, cover radius, thickness
-  AlphaSearchMethod method = AlphaSearchMethod::ga;  // measured better (rotor37, same budget; report)
+  FitEnvelopeOptions fit;                       // method, cover radius, faces, thickness
+  AlphaObjective objective = AlphaObjective::fast;
+  ProxyFitOptions proxy;                        // objective fast
+  AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
   int evaluations = 12;                         // budget (brent); ga uses population x generations
   int population = 6;                           // ga
   int generations = 2;                          // ga
@@ -39,7 +62,7 @@ struct AlphaSearchResult {
   enum class Status { ok, no_feasible_alpha };
   Status status = Status::no_feasible_alpha;
   double alpha = 0.0;
-  double volume = 0.0;                            // m^3, total volume at alpha
+  double volume = 0.0;                            // m^3, objective (proxy or full volume) at alpha
   int evaluations = 0;                            // distinct alphas evaluated
   KMeansResult clustering;                        // at alpha
   std::vector<std::pair<double, double>> history; // (alpha, volume) in evaluation order

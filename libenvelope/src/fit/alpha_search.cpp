@@ -32,7 +32,9 @@ struct Evaluator {
       const KMeansResult km = normal_kmeans(P, N, ko);
       FitEnvelopeOptions fo = opt.fit;
       fo.parallel = opt.parallel;
-      const FitEnvelopeResult f = fit_envelope(P, N, km.labels, fo);
+      const FitEnvelopeResult f = opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
+                                      ? fit_envelope_proxy(P, N, km.labels, fo, opt.proxy)
+                                      : fit_envelope(P, N, km.labels, fo);
       return f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
     } catch (const std::invalid_argument&) {  // a degenerate cluster at this alpha
       return kInf;

@@ -1,6 +1,7 @@
 #include "envelope/kmeans.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <Eigen/Eigenvalues>
@@ -23,42 +24,105 @@ double normal_angle(const Eigen::Vector3d& n, const Eigen::Vector3d& nbar, Norma
 
 namespace {
 
+// One evaluation of eq. 5 for all points against the current centres, returning per point the
+// smallest D_il and its lowest index l: the same values, bit for bit, as computing all N x L
+// terms D_il = ta * theta_il + da * d_il (theta = normal_angle, d = ||p_i - pbar_l||), but with
+// few arccos calls:
+//  - the maxima of eq. 5 come from the cosines and squared distances: d_max = sqrt(max d^2)
+//    (sqrt is correctly rounded, so monotone); theta_max = the largest arccos over the pairs
+//    whose cosine is within 1e-12 of the smallest (arccos has slope <= -1 and glibc's error is
+//    far below 1e-12, so no other pair can reach it);
+//  - a pair is evaluated exactly only if a lower bound of its D_il does not exceed the exact D
+//    of the best candidate: theta = 2 asin(s/2) >= s + s^3/24 + 3 s^5/640, s = sqrt(2 (1 - c))
+//    (the asin series has positive coefficients), shrunk by 1e-9 relative for rounding. Pairs
+//    skipped have D_il strictly above the minimum, so argmin and ties are unchanged.
 struct Workspace {
   const std::vector<Eigen::Vector3d>& P;
   const std::vector<Eigen::Vector3d>& N;
   NormalMode mode;
   double alpha;
-  std::vector<double> theta, dist;  // N x L, row-major by point
+  std::vector<double> cosine, dist;  // N x L, row-major by point: clamped cosines, distances
 };
 
-// Fills theta/dist for the given centres and returns D (N x L) of eq. 5 with the global maxima.
-void distances(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& nb,
-               std::vector<double>& D) {
+void nearest(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& nb,
+             std::vector<int>& label, std::vector<double>& dmin) {
   const std::size_t n = w.P.size(), L = c.size();
-  w.theta.resize(n * L);
+  const bool angles = w.alpha > 0.0;
+  w.cosine.resize(n * L);
   w.dist.resize(n * L);
-  D.resize(n * L);
-  // Per-element writes and max-reductions only: the result does not depend on scheduling.
-  using Pair = std::pair<double, double>;
+  label.resize(n);
+  dmin.resize(n);
+  // Per-element writes and min/max reductions only: the result does not depend on scheduling.
+  using Pair = std::pair<double, double>;  // (smallest cosine, largest squared distance)
   const Pair mx = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 2048), Pair(0.0, 0.0),
+      tbb::blocked_range<std::size_t>(0, n, 2048), Pair(2.0, 0.0),
       [&](const tbb::blocked_range<std::size_t>& r, Pair m) {
         for (std::size_t i = r.begin(); i != r.end(); ++i)
           for (std::size_t l = 0; l < L; ++l) {
-            const double t = w.alpha > 0.0 ? normal_angle(w.N[i], nb[l], w.mode) : 0.0;
-            const double d = (w.P[i] - c[l]).norm();
-            w.theta[i * L + l] = t;
-            w.dist[i * L + l] = d;
-            m.first = std::max(m.first, t);
-            m.second = std::max(m.second, d);
+            const double d2 = (w.P[i] - c[l]).squaredNorm();  // norm() is sqrt(squaredNorm())
+            w.dist[i * L + l] = std::sqrt(d2);
+            m.second = std::max(m.second, d2);
+            if (angles) {
+              double cs = w.N[i].dot(nb[l]);  // as normal_angle
+              if (w.mode == NormalMode::unoriented) cs = std::abs(cs);
+              cs = std::clamp(cs, -1.0, 1.0);
+              w.cosine[i * L + l] = cs;
+              m.first = std::min(m.first, cs);
+            }
           }
         return m;
       },
-      [](Pair a, Pair b) { return Pair(std::max(a.first, b.first), std::max(a.second, b.second)); });
-  const double tmax = mx.first, dmax = mx.second;
+      [](Pair a, Pair b) { return Pair(std::min(a.first, b.first), std::max(a.second, b.second)); });
+  const double dmax = std::sqrt(mx.second);
+  double tmax = 0.0;
+  if (angles) {
+    const double cut = mx.first + 1e-12;
+    tmax = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n * L, 8192), 0.0,
+        [&](const tbb::blocked_range<std::size_t>& r, double m) {
+          for (std::size_t k = r.begin(); k != r.end(); ++k)
+            if (w.cosine[k] <= cut) m = std::max(m, std::acos(w.cosine[k]));
+          return m;
+        },
+        [](double a, double b) { return std::max(a, b); });
+  }
   const double ta = tmax > 0.0 ? w.alpha / tmax : 0.0;
   const double da = dmax > 0.0 ? (1.0 - w.alpha) / dmax : 0.0;
-  for (std::size_t k = 0; k < n * L; ++k) D[k] = ta * w.theta[k] + da * w.dist[k];
+  auto exact = [&](std::size_t k) {
+    const double t = angles ? std::acos(w.cosine[k]) : 0.0;
+    return ta * t + da * w.dist[k];  // eq. 5
+  };
+  auto bound = [&](std::size_t k) {
+    double t = 0.0;
+    if (ta > 0.0) {
+      const double s = std::sqrt(std::max(0.0, 2.0 * (1.0 - w.cosine[k]))), s2 = s * s;
+      t = s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0)));
+    }
+    return (ta * t + da * w.dist[k]) * (1.0 - 1e-9);
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    double lb[64];
+    std::vector<double> lbv;
+    double* b = lb;
+    if (L > 64) lbv.resize(L), b = lbv.data();
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::size_t row = i * L;
+      std::size_t first = 0;
+      for (std::size_t l = 0; l < L; ++l) {
+        b[l] = bound(row + l);
+        if (b[l] < b[first]) first = l;
+      }
+      std::size_t arg = first;
+      double best = exact(row + first);
+      for (std::size_t l = 0; l < L; ++l) {
+        if (l == first || b[l] > best) continue;
+        const double v = exact(row + l);
+        if (v < best || (v == best && l < arg)) best = v, arg = l;
+      }
+      label[i] = static_cast<int>(arg);
+      dmin[i] = best;
+    }
+  });
 }
 
 Eigen::Vector3d mean_normal(const Eigen::Matrix3d& outer, const Eigen::Vector3d& sum, NormalMode mode,
@@ -101,15 +165,13 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
     c.push_back(points[first]);
     nb.push_back(normals[first]);
     chosen[first] = 1;
-    std::vector<double> D, best(n);
+    std::vector<double> dmin, best(n);
+    std::vector<int> lab;
     while (c.size() < K) {
-      distances(w, c, nb, D);
-      const std::size_t L = c.size();
+      nearest(w, c, nb, lab, dmin);
       double total = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
-        double m = D[i * L];
-        for (std::size_t l = 1; l < L; ++l) m = std::min(m, D[i * L + l]);
-        best[i] = chosen[i] ? 0.0 : m * m;
+        best[i] = chosen[i] ? 0.0 : dmin[i] * dmin[i];
         total += best[i];
       }
       std::size_t pick = n;
@@ -133,7 +195,8 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   }
 
   r.labels.assign(n, -1);
-  std::vector<double> D;
+  std::vector<double> dmin;
+  std::vector<int> previous;
   std::vector<Eigen::Vector3d> psum(K);
   std::vector<Eigen::Vector3d> nsum(K);
   std::vector<Eigen::Matrix3d> outer(K);
@@ -141,28 +204,25 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   r.status = KMeansResult::Status::iteration_cap;
   for (int it = 0; it < std::max(1, opt.max_iterations); ++it) {
     r.iterations = it + 1;
-    distances(w, c, nb, D);
-    const std::vector<int> previous = r.labels;
-    for (std::size_t i = 0; i < n; ++i) {
-      std::size_t arg = 0;
-      for (std::size_t l = 1; l < K; ++l)
-        if (D[i * K + l] < D[i * K + arg]) arg = l;
-      r.labels[i] = static_cast<int>(arg);
-    }
-    // Empty clusters: re-seed with the farthest point (from its own centre), one at a time.
+    previous.swap(r.labels);
+    nearest(w, c, nb, r.labels, dmin);
+    // Empty clusters: re-seed with the farthest point (largest D to its own centre), one at a
+    // time. A re-seeded point is alone in its new cluster, so it is never picked again and
+    // dmin (its D to its old centre) is never read for it.
+    std::fill(cnt.begin(), cnt.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++cnt[r.labels[i]];
     for (std::size_t l = 0; l < K; ++l) {
-      std::fill(cnt.begin(), cnt.end(), 0);
-      for (std::size_t i = 0; i < n; ++i) ++cnt[r.labels[i]];
       if (cnt[l] > 0) continue;
       std::size_t far = n;
       double fd = -1.0;
       for (std::size_t i = 0; i < n; ++i) {
         const int li = r.labels[i];
         if (cnt[li] <= 1) continue;  // do not empty another cluster
-        const double d = D[i * K + li];
-        if (d > fd) fd = d, far = i;
+        if (dmin[i] > fd) fd = dmin[i], far = i;
       }
       if (far == n) continue;
+      --cnt[r.labels[far]];
+      ++cnt[l];
       r.labels[far] = static_cast<int>(l);
     }
     // Compared after re-seeding, so a re-seed that repeats itself counts as stable.

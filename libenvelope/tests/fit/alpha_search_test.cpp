@@ -2,11 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
+#include <cstdio>
 
 #include "synthetic_shell.hpp"
 
 namespace {
+
+constexpr double kNearBestFactor = 1.25;
 
 fg::AlphaSearchOptions options(fg::AlphaSearchMethod m, const fgtest::Shell& s) {
   fg::AlphaSearchOptions o;
@@ -22,8 +27,10 @@ fg::AlphaSearchOptions options(fg::AlphaSearchMethod m, const fgtest::Shell& s) 
 
 TEST(AlphaSearch, ResultIsTheBestEvaluatedAndReproducible) {
   const fgtest::Shell s = fgtest::make_shell(6, 4);
+  for (auto obj : {fg::AlphaObjective::fast, fg::AlphaObjective::full})
   for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga}) {
-    const auto o = options(m, s);
+    auto o = options(m, s);
+    o.objective = obj;
     const auto r = fg::search_alpha(s.points, s.normals, o);
     ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
     EXPECT_LE(r.evaluations, m == fg::AlphaSearchMethod::ga ? 12 : 10);
@@ -40,7 +47,8 @@ TEST(AlphaSearch, ResultIsTheBestEvaluatedAndReproducible) {
     ko.alpha = r.alpha;
     const auto km = fg::normal_kmeans(s.points, s.normals, ko);
     EXPECT_EQ(km.labels, r.clustering.labels);
-    const auto f = fg::fit_envelope(s.points, s.normals, km.labels, o.fit);
+    const auto f = obj == fg::AlphaObjective::fast ? fg::fit_envelope_proxy(s.points, s.normals, km.labels, o.fit)
+                                                   : fg::fit_envelope(s.points, s.normals, km.labels, o.fit);
     EXPECT_EQ(f.total_volume, r.volume);
     const auto again = fg::search_alpha(s.points, s.normals, o);
     EXPECT_EQ(again.alpha, r.alpha);
@@ -55,6 +63,49 @@ TEST(AlphaSearch, BrentStartsWithTheGrid) {
   const auto r = fg::search_alpha(s.points, s.normals, o);
   ASSERT_GE(r.history.size(), 6u);
   for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(r.history[i].first, i / 5.0);
+}
+
+TEST(AlphaSearch, DeterministicAcrossThreadCounts) {
+  const fgtest::Shell s = fgtest::make_shell(6, 4);
+  for (auto obj : {fg::AlphaObjective::fast, fg::AlphaObjective::full}) {
+    auto o = options(fg::AlphaSearchMethod::ga, s);
+    o.objective = obj;
+    const auto a = fg::search_alpha(s.points, s.normals, o);
+    o.parallel = false;
+    const auto b = fg::search_alpha(s.points, s.normals, o);
+    o.parallel = true;
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const auto c = fg::search_alpha(s.points, s.normals, o);
+    EXPECT_EQ(a.history, b.history);
+    EXPECT_EQ(a.history, c.history);
+    EXPECT_EQ(a.clustering.labels, c.clustering.labels);
+  }
+}
+
+// The proxy objective is only useful if searching it lands where searching the real volume
+// would: the full (optimal) volume at the alpha it picks, against the best of an 11-point grid
+// of full fits. The factor is what the bundled blades showed (fit_bench --study; README).
+TEST(AlphaSearch, FastObjectiveFindsANearBestAlpha) {
+  const fgtest::Shell s = fgtest::make_shell(6, 4);
+  auto o = options(fg::AlphaSearchMethod::brent, s);
+  o.objective = fg::AlphaObjective::fast;
+  o.evaluations = 12;
+  double grid_best = 1e300;
+  for (int i = 0; i <= 10; ++i) {
+    fg::KMeansOptions ko = o.kmeans;
+    ko.alpha = i / 10.0;
+    const auto km = fg::normal_kmeans(s.points, s.normals, ko);
+    grid_best = std::min(grid_best, fg::fit_envelope(s.points, s.normals, km.labels, o.fit).total_volume);
+  }
+  for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga}) {
+    o.method = m;
+    const auto r = fg::search_alpha(s.points, s.normals, o);
+    ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
+    const double v = fg::fit_envelope(s.points, s.normals, r.clustering.labels, o.fit).total_volume;
+    std::printf("search %d: alpha %.4f full volume %.6g, grid best %.6g, ratio %.4f\n", int(m), r.alpha, v, grid_best,
+                v / grid_best);
+    EXPECT_LE(v, kNearBestFactor * grid_best);
+  }
 }
 
 TEST(AlphaSearch, RejectsBadArguments) {

@@ -1,6 +1,10 @@
 #include "envelope/kmeans.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 
 #include <cmath>
 #include <random>
@@ -48,6 +52,154 @@ void expect_assignment_is_argmin(const std::vector<V>& P, const std::vector<V>& 
     const double mine = D[r.labels[i]];
     for (std::size_t l = 0; l < K; ++l) ASSERT_LE(mine, D[l] + 1e-12) << "point " << i;
   }
+}
+
+// The straightforward algorithm the header describes, every D_il computed with arccos (the
+// implementation before the pruned evaluation): labels, centres and iteration counts must be
+// identical bit for bit, so the pruning changes speed only.
+fg::KMeansResult reference_kmeans(const std::vector<V>& P, const std::vector<V>& N, const fg::KMeansOptions& o) {
+  const std::size_t n = P.size(), K = static_cast<std::size_t>(o.k);
+  auto all_d = [&](const std::vector<V>& c, const std::vector<V>& nb, std::vector<double>& D) {
+    const std::size_t L = c.size();
+    std::vector<double> th(n * L), di(n * L);
+    double tmax = 0, dmax = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t l = 0; l < L; ++l) {
+        th[i * L + l] = o.alpha > 0 ? fg::normal_angle(N[i], nb[l], o.normals) : 0.0;
+        di[i * L + l] = (P[i] - c[l]).norm();
+        tmax = std::max(tmax, th[i * L + l]), dmax = std::max(dmax, di[i * L + l]);
+      }
+    const double ta = tmax > 0 ? o.alpha / tmax : 0, da = dmax > 0 ? (1 - o.alpha) / dmax : 0;
+    D.resize(n * L);
+    for (std::size_t k = 0; k < n * L; ++k) D[k] = ta * th[k] + da * di[k];
+  };
+  std::mt19937_64 rng(o.seed);
+  std::vector<V> c, nb;
+  std::vector<char> chosen(n, 0);
+  const std::size_t first = std::min(n - 1, static_cast<std::size_t>(fg::uniform01(rng()) * static_cast<double>(n)));
+  c.push_back(P[first]), nb.push_back(N[first]), chosen[first] = 1;
+  std::vector<double> D, best(n);
+  while (c.size() < K) {
+    all_d(c, nb, D);
+    const std::size_t L = c.size();
+    double total = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double m = D[i * L];
+      for (std::size_t l = 1; l < L; ++l) m = std::min(m, D[i * L + l]);
+      best[i] = chosen[i] ? 0.0 : m * m;
+      total += best[i];
+    }
+    std::size_t pick = n;
+    if (total > 0) {
+      const double target = fg::uniform01(rng()) * total;
+      double acc = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (best[i] <= 0) continue;
+        acc += best[i], pick = i;
+        if (acc > target) break;
+      }
+    } else {
+      for (std::size_t i = 0; i < n && pick == n; ++i)
+        if (!chosen[i]) pick = i;
+    }
+    c.push_back(P[pick]), nb.push_back(N[pick]), chosen[pick] = 1;
+  }
+  fg::KMeansResult r;
+  r.labels.assign(n, -1);
+  std::vector<long> cnt(K);
+  r.status = fg::KMeansResult::Status::iteration_cap;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    r.iterations = it + 1;
+    all_d(c, nb, D);
+    const std::vector<int> prev = r.labels;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t a = 0;
+      for (std::size_t l = 1; l < K; ++l)
+        if (D[i * K + l] < D[i * K + a]) a = l;
+      r.labels[i] = static_cast<int>(a);
+    }
+    for (std::size_t l = 0; l < K; ++l) {
+      std::fill(cnt.begin(), cnt.end(), 0);
+      for (std::size_t i = 0; i < n; ++i) ++cnt[r.labels[i]];
+      if (cnt[l] > 0) continue;
+      std::size_t far = n;
+      double fd = -1;
+      for (std::size_t i = 0; i < n; ++i)
+        if (cnt[r.labels[i]] > 1 && D[i * K + r.labels[i]] > fd) fd = D[i * K + r.labels[i]], far = i;
+      if (far < n) r.labels[far] = static_cast<int>(l);
+    }
+    const bool changed = r.labels != prev;
+    double move = 0;
+    for (std::size_t l = 0; l < K; ++l) {
+      V ps = V::Zero(), ns = V::Zero();
+      Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+      long m = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (r.labels[i] == static_cast<int>(l)) {
+          ps += P[i], ns += N[i], ++m;
+          if (o.normals == fg::NormalMode::unoriented) outer += N[i] * N[i].transpose();
+        }
+      cnt[l] = m;
+      if (m == 0) continue;
+      const V pc = ps / static_cast<double>(m);
+      V nc = nb[l];
+      if (o.normals == fg::NormalMode::oriented) {
+        if (ns.norm() > 1e-12) nc = ns / ns.norm();
+      } else {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer);
+        V v = es.eigenvectors().col(2).normalized();
+        double sg = v.dot(ns);
+        if (std::abs(sg) <= 1e-12) sg = std::abs(v[0]) > 1e-12 ? v[0] : (std::abs(v[1]) > 1e-12 ? v[1] : v[2]);
+        nc = sg < 0 ? V(-v) : v;
+      }
+      move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
+      c[l] = pc, nb[l] = nc;
+    }
+    if (!changed && move <= o.tolerance) {
+      r.status = fg::KMeansResult::Status::converged;
+      break;
+    }
+  }
+  r.centers = c, r.normals = nb, r.sizes.assign(cnt.begin(), cnt.end());
+  return r;
+}
+
+TEST(NormalKMeans, IdenticalToTheAllPairsArccosAlgorithm) {
+  int runs = 0;
+  for (auto mode : {fg::NormalMode::oriented, fg::NormalMode::unoriented})
+    for (double alpha : {0.0, 0.05, 0.3, 0.6, 0.95, 1.0})
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        std::vector<V> P, N;
+        cloud(seed + 10, 700, P, N);
+        // Jitter the normals so that angles vary continuously (not only four directions).
+        std::mt19937_64 g(seed);
+        for (auto& nrm : N) nrm = (nrm + 0.3 * V(fg::uniform01(g()) - 0.5, fg::uniform01(g()) - 0.5, fg::uniform01(g()) - 0.5)).normalized();
+        fg::KMeansOptions o;
+        o.k = 2 + static_cast<int>(seed) * 2, o.alpha = alpha, o.normals = mode, o.seed = seed, o.max_iterations = 60;
+        const fg::KMeansResult a = fg::normal_kmeans(P, N, o), b = reference_kmeans(P, N, o);
+        ASSERT_EQ(a.labels, b.labels) << alpha << " " << seed;
+        ASSERT_EQ(a.iterations, b.iterations);
+        ASSERT_EQ(a.sizes, b.sizes);
+        ASSERT_EQ(a.status, b.status);
+        for (int l = 0; l < o.k; ++l) {
+          ASSERT_EQ(a.centers[l], b.centers[l]);  // exact: same sums in the same order
+          ASSERT_EQ(a.normals[l], b.normals[l]);
+        }
+        ++runs;
+      }
+  EXPECT_EQ(runs, 36);
+}
+
+TEST(NormalKMeans, SameResultWithOneThread) {
+  std::vector<V> P, N;
+  cloud(5, 5000, P, N);
+  fg::KMeansOptions o;
+  o.k = 6, o.alpha = 0.4;
+  const auto a = fg::normal_kmeans(P, N, o);
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const auto b = fg::normal_kmeans(P, N, o);
+  EXPECT_EQ(a.labels, b.labels);
+  EXPECT_EQ(a.centers, b.centers);
 }
 
 TEST(NormalKMeans, ConvergedAssignmentIsEq5ArgminBruteForce) {
