@@ -97,6 +97,18 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
               ev.sign = vi > 0.0 ? 1.0 : -1.0;
               ev.direction_a = ev.sign * J.rotation.col(ev.axis);
             }
+          } else if (opt_.sign == GuidanceSign::score) {
+            const int nrm = J.shortest_axis();
+            const Eigen::Vector3d d = J.local(p_ref), vl = J.rotation.transpose() * v_ref;
+            double vsum = 0.0;
+            for (int a = 0; a < 3; ++a)
+              if (a != nrm) vsum += std::abs(vl[a]);
+            const double sc = opt_.beta * d[ev.axis] / J.semi_axes[ev.axis] +
+                              (1.0 - opt_.beta) * (vsum > 0.0 ? vl[ev.axis] / vsum : 0.0);
+            if (sc != 0.0) {
+              ev.sign = sc > 0.0 ? 1.0 : -1.0;
+              ev.direction_a = ev.sign * J.rotation.col(ev.axis);
+            }
           } else if (opt_.sign == GuidanceSign::surface_rim) {
             // The nearer rim of the surface: both ways along R_axis from p1's in-plane projection
             // until outside every judgment set (the super-ellipsoids of one surface overlap).
@@ -122,7 +134,11 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
     if (tr.phase == Phase::a) {
       GuidanceEvent& ev = events_[tr.event];
       bool done_a = false;
-      if (opt_.end == GuidanceEnd::passed) {
+      if (opt_.end == GuidanceEnd::cleared) {
+        const int nrm = J.shortest_axis();
+        const double side1 = J.local(ev.p1)[nrm], side = J.local(p)[nrm];
+        done_a = side * side1 < 0.0 && std::abs(side) >= J.semi_axes[nrm] && !inside_any(judge_, in_plane(J, p));
+      } else if (opt_.end == GuidanceEnd::passed) {
         // p2: the robot is on the far side of the surface's mid-plane from p1 and beside the
         // surface (its projection outside every judgment set), or clear of the rim laterally.
         const int nrm = J.shortest_axis();

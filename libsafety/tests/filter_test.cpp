@@ -166,8 +166,9 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
     for (auto method : {fg::FilterMethod::hocbf, fg::FilterMethod::fg_hocbf}) {
       const std::vector<fg::SuperEllipsoid> env = {plate()};
       const Eigen::Vector3d n = env[0].rotation.col(2);
-      const auto ref = line(env[0].center + 0.1 * n + Eigen::Vector3d(0.003, 0.002, 0),
-                            env[0].center - 0.1 * n, 1.0);
+      const Eigen::Vector3d ref_start = env[0].center + 0.1 * n + Eigen::Vector3d(0.003, 0.002, 0),
+                            ref_end = env[0].center - 0.1 * n;
+      const auto ref = line(ref_start, ref_end, 1.0);
       fg::PointRobot robot;
       fg::FilterOptions opt;
       opt.method = method;
@@ -189,8 +190,11 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
       for (const auto& s : r.samples) dev = std::max(dev, (s.p - s.p_ref).norm());
       EXPECT_GT(dev, 0.005);
       // Classical HOCBF stalls in front of the plate (deadlock on a head-on approach);
-      // FG-HOCBF is guided around it (eq. 18 picks +X~: p1 is on the +x side) and ends behind
-      // (F_a until the robot has passed the plate: GuidanceEnd::passed).
+      // FG-HOCBF is guided around it along X~ and ends behind (F_a until the robot has cleared
+      // the plate: GuidanceEnd::cleared). The sign (GuidanceSign::score): p1 is on the +x side
+      // (+0.003 m of a 0.048 m semi-axis) but the reference heads -x (0.003 of its 0.0036 m/s
+      // lateral speed), so the signed eq. 18 score .5 d_x / eta_x + .5 v_x / (|v_x| + |v_y|) is
+      // negative.
       const double zend = env[0].local(r.samples.back().p).z();
       if (method == fg::FilterMethod::hocbf) {
         EXPECT_GT(zend, 0.0);
@@ -200,7 +204,11 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
         ASSERT_EQ(r.events.size(), 1u);
         EXPECT_TRUE(r.events[0].guided);
         EXPECT_EQ(r.events[0].axis, 0);
-        EXPECT_EQ(r.events[0].sign, 1.0);
+        const fg::SuperEllipsoid J = env[0].enlarged(0.5, 0.2);
+        const Eigen::Vector3d d = J.local(r.events[0].p1), vl = J.rotation.transpose() * (ref_end - ref_start);
+        const double score = 0.5 * d.x() / J.semi_axes.x() + 0.5 * vl.x() / (std::abs(vl.x()) + std::abs(vl.y()));
+        EXPECT_LT(score, 0.0);
+        EXPECT_EQ(r.events[0].sign, -1.0);
         EXPECT_GT(r.events[0].t2, r.events[0].t1);
       }
       std::printf("form %d method %s: min sigma %.3g between %.3g detour %.4f m, events %zu\n",
@@ -401,6 +409,7 @@ TEST(Guidance, SignTowardsTheNearerRimOfTheSurfaceAndEndWhenPassed) {
   for (auto sign : {fg::GuidanceSign::surface_rim, fg::GuidanceSign::element}) {
     fg::GuidanceOptions o;
     o.sign = sign;
+    o.end = fg::GuidanceEnd::passed;
     fg::ForceGuidance g({a, b}, o);
     const Eigen::Vector3d front(0.02, 0, 0.05);  // the robot waits in front of the plate
     for (double t = 0; t < 1.0 && g.events().size() < 2; t += 1e-3)
@@ -427,6 +436,36 @@ TEST(Guidance, SignTowardsTheNearerRimOfTheSurfaceAndEndWhenPassed) {
     EXPECT_LE((g.events()[0].direction_b - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
     EXPECT_EQ(F.x(), 0.0);  // F_a off; F_b starts at 0 (eq. 19 at t = 0)
   }
+}
+
+TEST(Guidance, ScoreSignByHandAndClearedEnd) {
+  // One plate, normal z, semi-axes of J = (0.06, 0.036, 0.0075). The reference meets J at
+  // p1 = (0.012, 0, .) moving (-0.06, 0, -0.1): eq. 18 picks x (L_x = .5 .012/.06 + .5 = 0.6),
+  // and the signed score .5 (.012/.06) + .5 (-.06/.06) = -0.4 < 0 chooses -x although p1 is on
+  // the +x side (element and surface_rim would say +x).
+  fg::SuperEllipsoid se;
+  se.semi_axes = Eigen::Vector3d(0.05, 0.03, 0.005);
+  fg::GuidanceOptions o;  // defaults: score, cleared
+  ASSERT_EQ(o.sign, fg::GuidanceSign::score);
+  ASSERT_EQ(o.end, fg::GuidanceEnd::cleared);
+  fg::ForceGuidance g({se}, o);
+  const Eigen::Vector3d v(-0.06, 0, -0.1);
+  const Eigen::Vector3d front(0.012, 0, 0.05);
+  double t = 0;
+  for (; t < 1.0 && g.events().empty(); t += 1e-3) g.update(t, Eigen::Vector3d(0.012, 0, 0.03) + t * v, v, front);
+  ASSERT_EQ(g.events().size(), 1u);
+  const fg::GuidanceEvent& ev = g.events()[0];
+  ASSERT_TRUE(ev.guided);
+  EXPECT_EQ(ev.axis, 0);
+  EXPECT_EQ(ev.sign, -1.0);
+  EXPECT_LE((ev.direction_a - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12);
+  // cleared: beside the rim and past the mid-plane but within J's half-thickness 0.0075 ->
+  // F_a continues; beyond it -> F_a ends.
+  Eigen::Vector3d F = g.update(t + 0.5, Eigen::Vector3d(0, 0, -0.01), v, Eigen::Vector3d(-0.07, 0, -0.005));
+  EXPECT_LT(F.x(), -0.9 * o.eta_a);
+  EXPECT_LT(g.events()[0].t2, 0.0);
+  g.update(t + 0.6, Eigen::Vector3d(0, 0, -0.02), v, Eigen::Vector3d(-0.07, 0, -0.008));
+  EXPECT_NEAR(g.events()[0].t2, t + 0.6, 1e-12);
 }
 
 TEST(Guidance, RimStiffnessScalesTheBoundOfFa) {

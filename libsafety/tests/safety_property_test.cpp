@@ -109,6 +109,7 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
     fg::GuidanceSign sign;
     fg::GuidanceEnd end;
     double rim_stiffness = 0.0, eta_b = 40.0;
+    bool hold_pd = false;
   };
   const Variant variants[] = {
       {"hocbf", fg::FilterMethod::hocbf, fg::GuidanceSign::surface_rim, fg::GuidanceEnd::passed},
@@ -124,8 +125,20 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
        fg::GuidanceEnd::passed, 400.0},
       {"fg-hocbf surface-rim passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 400.0, 10.0},
-      {"fg-hocbf defaults (rim, passed, b10)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+      {"fg-hocbf surface-rim passed b10 (old dflt)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 0.0, 10.0},
+      {"fg-hocbf surface-rim cleared b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
+       fg::GuidanceEnd::cleared, 0.0, 10.0},
+      {"fg-hocbf score passed b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score, fg::GuidanceEnd::passed,
+       0.0, 10.0},
+      {"fg-hocbf score passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
+       fg::GuidanceEnd::passed, 400.0, 10.0},
+      {"fg-hocbf defaults (score, cleared, b10)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
+       fg::GuidanceEnd::cleared, 0.0, 10.0},
+      {"fg-hocbf defaults + rimK 400", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
+       fg::GuidanceEnd::cleared, 400.0, 10.0},
+      {"fg-hocbf defaults + rimK 400 + hold-pd", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
+       fg::GuidanceEnd::cleared, 400.0, 10.0, true},
   };
   const int count = 200;
   for (const Variant& v : variants) {
@@ -140,6 +153,7 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
       opt.guidance.end = v.end;
       opt.guidance.rim_stiffness = v.rim_stiffness;
       opt.guidance.eta_b = v.eta_b;
+      opt.guidance.hold_pd = v.hold_pd;
       const fg::FilterResult r = fg::run_filter(sc.envelope, sc.reference, "scene", robot, opt);
       double e = 0.0;
       for (const auto& s : r.samples) e = std::max(e, (s.p - s.p_ref).norm());
@@ -149,7 +163,35 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
     double mean = 0.0;
     for (double x : d) mean += x / static_cast<double>(d.size());
     std::sort(d.begin(), d.end());
-    std::printf("%-38s point, %d scenes: mean detour %.4f m, median %.4f m, p90 %.4f m, guided events %d\n",
+    std::printf("%-42s point, %d scenes: mean detour %.4f m, median %.4f m, p90 %.4f m, guided events %d\n",
                 v.name, count, mean, d[d.size() / 2], d[d.size() * 9 / 10], guided);
+  }
+}
+
+TEST(SafetyProperty, DISABLED_DetourPerScene) {
+  for (int seed = 1; seed <= 200; ++seed) {
+    const fg::RandomScene sc = fg::random_scene(static_cast<std::uint64_t>(seed) * 7919u);
+    double d[2], fin[2], tmax[2];
+    std::vector<fg::GuidanceEvent> ev;
+    for (int m = 0; m < 2; ++m) {
+      fg::PointRobot robot;
+      fg::FilterOptions opt;
+      opt.method = m == 0 ? fg::FilterMethod::hocbf : fg::FilterMethod::fg_hocbf;
+      const fg::FilterResult r = fg::run_filter(sc.envelope, sc.reference, "scene", robot, opt);
+      d[m] = 0.0;
+      for (const auto& s : r.samples)
+        if ((s.p - s.p_ref).norm() > d[m]) {
+          d[m] = (s.p - s.p_ref).norm();
+          tmax[m] = s.t;
+        }
+      fin[m] = (r.samples.back().p - r.samples.back().p_ref).norm();
+      if (m == 1) ev = r.events;
+    }
+    std::printf("seed %3d nse %d T %.2f hocbf %.4f (t %.2f fin %.4f) fg %.4f (t %.2f fin %.4f)", seed,
+                static_cast<int>(sc.envelope.size()), sc.reference.t.back(), d[0], tmax[0], fin[0], d[1], tmax[1], fin[1]);
+    for (const auto& e : ev)
+      std::printf(" | se %d th %.0f g %d ax %d rim %.3f/%.3f t1 %.2f t2 %.2f", e.superellipsoid, e.theta_deg,
+                  e.guided, e.axis, e.rim_plus, e.rim_minus, e.t1, e.t2);
+    std::printf("\n");
   }
 }

@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
-  std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "surface-rim",
-              guide_end = "passed", method = "fg-hocbf", robot_name = "franka",
+  std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "score",
+              guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
               barrier = "sigma";
   bool allow_unsafe = false;
   double mass = 1.0;
@@ -58,9 +58,9 @@ int main(int argc, char** argv) {
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
   app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
   app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
-  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element | velocity (guidance.hpp)")
+  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
       ->capture_default_str();
-  app.add_option("--guide-end", guide_end, "End of F_a: passed | beside-rim | entered-left (guidance.hpp)")
+  app.add_option("--guide-end", guide_end, "End of F_a: passed | cleared | beside-rim | entered-left (guidance.hpp)")
       ->capture_default_str();
   app.add_flag("--guide-hold-pd", opt.guidance.hold_pd,
                "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
@@ -81,16 +81,22 @@ int main(int argc, char** argv) {
       opt.guidance.sign = fg::GuidanceSign::element;
     else if (guide_sign == "velocity")
       opt.guidance.sign = fg::GuidanceSign::velocity;
+    else if (guide_sign == "score")
+      opt.guidance.sign = fg::GuidanceSign::score;
     else
-      throw std::invalid_argument("--guide-sign: expected surface-rim, element or velocity, got '" + guide_sign + "'");
+      throw std::invalid_argument("--guide-sign: expected surface-rim, element, velocity or score, got '" + guide_sign +
+                                  "'");
     if (guide_end == "beside-rim")
       opt.guidance.end = fg::GuidanceEnd::beside_rim;
     else if (guide_end == "entered-left")
       opt.guidance.end = fg::GuidanceEnd::entered_left;
     else if (guide_end == "passed")
       opt.guidance.end = fg::GuidanceEnd::passed;
+    else if (guide_end == "cleared")
+      opt.guidance.end = fg::GuidanceEnd::cleared;
     else
-      throw std::invalid_argument("--guide-end: expected beside-rim, entered-left or passed, got '" + guide_end + "'");
+      throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" + guide_end +
+                                  "'");
     const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
     std::vector<fg::SuperEllipsoid> ses;
     for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));

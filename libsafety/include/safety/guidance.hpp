@@ -10,7 +10,7 @@
 //   over the two axes other than S~ (moving along the normal is moving into the surface);
 //   L_i = beta |(p1 - p0).R_i| / eta_i + (1 - beta) |v1_i| / sum_j |v1_j| (sum over those two
 //   axes, v1 in local coordinates); the axis with the largest L_i is chosen; its sign: see
-//   GuidanceSign below (default: towards the nearer rim of the whole surface).
+//   GuidanceSign below (default: the signed eq. 18 score).
 // - F_a = eta_a (2 / (1 + exp(-tau t)) - 1) along that direction (eq. 19), t = time since p1;
 //   active from p1 until p2 (see GuidanceEnd below) or after max_a_duration. Generated once per
 //   super-ellipsoid (Remark 3).
@@ -26,7 +26,7 @@
 namespace fg {
 
 // Sign of the chosen eq. 18 axis (the paper does not give it):
-// - surface_rim (default): towards the nearer rim of the SURFACE: from p1 projected onto J's
+// - surface_rim: towards the nearer rim of the SURFACE: from p1 projected onto J's
 //   mid-plane, march (rim_step) both ways along R_axis until outside every judgment set of the
 //   envelope; the shorter way wins (ties: as element). A surface enveloped by several
 //   super-ellipsoids has overlapping judgment sets, and the nearer rim of one of them may be the
@@ -34,11 +34,18 @@ namespace fg {
 // - element: the sign of (p1 - p0).R_axis, the nearer rim of this super-ellipsoid alone
 //   (identical for a surface enveloped by one super-ellipsoid: its chord is symmetric).
 // - velocity: the sign of v1.R_axis, where the reference is heading (element if 0).
-enum class GuidanceSign { surface_rim, element, velocity };
+// - score (default): the sign of eq. 18's own score without the absolute values,
+//   beta (p1 - p0).R_axis / eta_axis + (1 - beta) v1_axis / sum_j |v1_j|: the position and the
+//   velocity vote with the same weights that chose the axis (element if 0). Measured against
+//   surface_rim (the previous default), point robot on 200 random scenes (safety_property_test
+//   DetourComparison): mean detour 0.070 vs 0.082 m; Franka on simulation 2, with end = cleared:
+//   0.147 vs 0.208 m. surface_rim sends the tip against a reference that moves laterally the
+//   other way (simulation 2's middle plate: the tip then waits at the rim until max_a_duration).
+enum class GuidanceSign { surface_rim, element, velocity, score };
 // End of F_a (p2 of Remark 3, "from sigma(p1) = 0 to sigma(p2) > 0"). The robot is held off the
 // surface by the barrier and may never enter the thin judgment set, so "sigma_J(p_robot) > 0"
 // taken literally holds from the start; the readings:
-// - passed (default): the robot is on the far side of J's mid-plane from p1 (it has bypassed the
+// - passed: the robot is on the far side of J's mid-plane from p1 (it has bypassed the
 //   surface: p2 is "a certain distance along the desired direction" and past it) and beside it
 //   (its projection onto the mid-plane outside every judgment set).
 // - beside_rim (the closest literal reading: sigma_J > 0 of the point the robot bypasses): the
@@ -48,8 +55,12 @@ enum class GuidanceSign { surface_rim, element, velocity };
 // - entered_left (the first round's rule): the robot, having been inside J, is outside again,
 //   or is beyond J's rim along the chosen axis within J's normal slab. Stalls with the radial
 //   barrier on the testdata/filter plate.
+// - cleared (default; Remark 3's sigma(p2) > 0 for the slab the robot bypasses): as passed,
+//   but the robot must be beyond J's whole normal half-thickness on the far side, not only past
+//   its mid-plane (a tilted judgment set's mid-plane is off the surface beside the rim: with
+//   passed, F_a ended there on simulation 2 and the PD pulled the tip back onto the face).
 // All end after max_a_duration at the latest.
-enum class GuidanceEnd { beside_rim, entered_left, passed };
+enum class GuidanceEnd { beside_rim, entered_left, passed, cleared };
 
 struct GuidanceOptions {
   double shortest_gain = 0.5;   // judgment set: shortest semi-axis x (1 + 0.5)   (section IV.A)
@@ -63,8 +74,8 @@ struct GuidanceOptions {
   double tau = 20.0;            // 1/s, growth rate (eq. 19)
   double b_duration = 1.0;      // s (Remark 3)
   double max_a_duration = 2.0;  // s, safety stop for F_a
-  GuidanceSign sign = GuidanceSign::surface_rim;
-  GuidanceEnd end = GuidanceEnd::passed;
+  GuidanceSign sign = GuidanceSign::score;
+  GuidanceEnd end = GuidanceEnd::cleared;
   double rim_step = 5e-4;       // m, march step of surface_rim
   double rim_max = 2.0;         // m, march limit
   // Beyond the paper (measured option, off = paper): while F_a is active, the filter drops the
