@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
     }
     env.extra["k"] = static_cast<long>(r.superellipsoids.size());
     if (comment_value(cloud, "cluster", "normals", v)) env.extra["normals"] = v;
+    if (comment_value(cloud, "cluster", "alphas", v)) env.extra["part_alphas"] = v;  // fg-cluster --parts
     env.extra["thickness"] = r.thickness;
     env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
     env.extra["cover_radius"] = fo.cover_radius;
@@ -118,7 +119,9 @@ int main(int argc, char** argv) {
     fg::write_envelope(output, env, {input});
     fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
                   " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
-                  fg::format_double(r.thickness) + " m, cover radius " + fg::format_double(fo.cover_radius) + " m");
+                  fg::format_double(r.thickness) + " m, " +
+                  (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
+                            : "cover radius " + fg::format_double(fo.cover_radius) + " m"));
     if (fo.fit.method == fg::FitMethod::optimal)
       fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
                      ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
