@@ -2,6 +2,9 @@
 // Reads a PLY cloud with normals, writes it back with `int label`; every input comment is kept
 // and `fghocbf cluster k K alpha A seed S normals M evaluations E volume V` is added. A face
 // element (fg-sample --mesh-vertices) is written back unchanged; labels are on the vertices.
+// A mesh cloud of several separate parts (a sector) is clustered part by part (--parts auto,
+// cluster_components.hpp): the comment then reads `... parts P alphas a1,a2,...` and `alpha A`
+// only when every part chose the same alpha.
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -9,6 +12,7 @@
 
 #include "common/cli.hpp"
 #include "envelope/alpha_search.hpp"
+#include "envelope/cluster_components.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -27,6 +31,18 @@ double cover_radius_of(const fg::PointCloud& c, const std::string& name) {
   }
   return 0.0;
 }
+double fixed_alpha(const std::string& s) {
+  std::size_t used = 0;
+  double a = 0.0;
+  try {
+    a = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || !(a >= 0.0 && a <= 1.0))
+    throw fg::InputError("--alpha: must be a number in [0, 1] or 'search', got '" + s + "'");
+  return a;
+}
 fg::FitMethod method_of(const std::string& m) {
   if (m == "paper") return fg::FitMethod::paper;
   if (m == "optimal") return fg::FitMethod::optimal;
@@ -41,7 +57,7 @@ int main(int argc, char** argv) {
                "fg-cluster"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
-  std::string input = "-", output = "-", alpha_s = "search", normals_s = "oriented", search_s = "ga",
+  std::string input = "-", output = "-", alpha_s = "search", normals_s = "oriented", search_s = "brent",
               method_s = "optimal";
   fg::AlphaSearchOptions so;
   bool ascii = false;
@@ -51,7 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--alpha", alpha_s, "Weight of the normal term in [0, 1], or 'search'")->capture_default_str();
   app.add_option("--normals", normals_s, "oriented (eq. 5 as written) | unoriented (|n . n_bar|)")
       ->capture_default_str();
-  app.add_option("--search", search_s, "Alpha search: brent (grid + Brent) | ga (genetic, Remark 1)")
+  app.add_option("--search", search_s, "Alpha search: brent (grid + Brent; measured better, alpha_search.hpp) | ga (genetic, Remark 1)")
       ->capture_default_str();
   app.add_option("--evaluations", so.evaluations, "brent: alphas evaluated")->capture_default_str();
   app.add_option("--population", so.population, "ga: population")->capture_default_str();
@@ -61,6 +77,15 @@ int main(int argc, char** argv) {
   app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse)")
       ->capture_default_str();
   app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured");
+  std::string objective_s = "fast";
+  app.add_option("--objective", objective_s,
+                 "Search objective for --method optimal: fast (proxy fit, fit_proxy.hpp) | full (fg-fit's fit)")
+      ->capture_default_str();
+  std::string parts_s = "auto";
+  app.add_option("--parts", parts_s,
+                 "auto: a mesh cloud of several separate parts (a sector) is clustered part by part, K split "
+                 "by vertex count, so no cluster spans two blades | whole: one k-means over everything")
+      ->capture_default_str();
   app.add_flag("--ascii", ascii, "Write ASCII PLY");
 
   return fg::cli::run(app, argc, argv, [&] {
@@ -80,6 +105,9 @@ int main(int argc, char** argv) {
     so.kmeans.seed = common.seed;
     so.seed = common.seed;
     so.method = search_s == "ga" ? fg::AlphaSearchMethod::ga : fg::AlphaSearchMethod::brent;
+    if (objective_s != "fast" && objective_s != "full")
+      throw fg::InputError("--objective: expected fast or full, got '" + objective_s + "'");
+    so.objective = objective_s == "fast" ? fg::AlphaObjective::fast : fg::AlphaObjective::full;
     so.fit.fit.method = method_of(method_s);
     so.fit.cover_radius = cover_radius_of(cloud, name);
     if (cloud.has_faces()) {  // mesh cloud: the objective encloses every face (faces pass through)
@@ -87,10 +115,32 @@ int main(int argc, char** argv) {
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
       so.fit.faces = &cloud.faces;
     }
+    if (parts_s != "auto" && parts_s != "whole")
+      throw fg::InputError("--parts: expected auto or whole, got '" + parts_s + "'");
     double alpha = 0.0, volume = 0.0;
-    int evaluations = 0;
+    int evaluations = 0, parts = 1;
+    if (cloud.has_faces() && parts_s == "auto") fg::mesh_components(cloud.size(), cloud.faces, &parts);
+    std::string part_alphas;  // "a1,a2,..." when parts > 1
     fg::KMeansResult km;
-    if (alpha_s == "search") {
+    if (parts > 1) {
+      if (so.kmeans.k < parts)
+        throw fg::InputError(name + ": -k: K = " + std::to_string(so.kmeans.k) + " is smaller than the " +
+                             std::to_string(parts) + " separate parts of the mesh (--parts whole to ignore them)");
+      fg::ComponentClusterOptions co;
+      co.search = so;
+      co.search_alpha = alpha_s == "search";
+      if (!co.search_alpha) co.search.kmeans.alpha = alpha = fixed_alpha(alpha_s);
+      const fg::ComponentClusterResult r = fg::cluster_components(cloud.points, cloud.normals, cloud.faces, co);
+      if (r.status != fg::ComponentClusterResult::Status::ok)
+        throw fg::InputError(name + ": part " + std::to_string(r.failed_part) +
+                             ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
+      km.labels = r.labels, km.iterations = r.iterations;
+      volume = r.volume, evaluations = r.evaluations, alpha = r.alphas[0];
+      for (std::size_t c = 0; c < r.alphas.size(); ++c) {
+        part_alphas += (c ? "," : "") + fg::format_double(r.alphas[c]);
+        if (r.alphas[c] != r.alphas[0]) alpha = std::nan("");
+      }
+    } else if (alpha_s == "search") {
       std::unique_ptr<fg::cli::Progress> bar;
       if (fg::cli::progress_enabled()) {
         bar = std::make_unique<fg::cli::Progress>("alpha search", 1000);
@@ -102,25 +152,22 @@ int main(int argc, char** argv) {
         throw fg::InputError(name + ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
       alpha = r.alpha, volume = r.volume, evaluations = r.evaluations, km = r.clustering;
     } else {
-      std::size_t used = 0;
-      try {
-        alpha = std::stod(alpha_s, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != alpha_s.size() || !(alpha >= 0.0 && alpha <= 1.0))
-        throw fg::InputError("--alpha: must be a number in [0, 1] or 'search', got '" + alpha_s + "'");
-      so.kmeans.alpha = alpha;
+      so.kmeans.alpha = alpha = fixed_alpha(alpha_s);
       km = fg::normal_kmeans(cloud.points, cloud.normals, so.kmeans);
     }
     cloud.labels = km.labels;
-    std::string line = "fghocbf cluster k " + std::to_string(so.kmeans.k) + " alpha " + fg::format_double(alpha) +
-                       " seed " + std::to_string(common.seed) + " normals " + normals_s;
+    // One alpha, or (parts searched separately, alphas differing) none and the list per part.
+    const std::string alpha_txt = std::isnan(alpha) ? "" : " alpha " + fg::format_double(alpha);
+    std::string line = "fghocbf cluster k " + std::to_string(so.kmeans.k) + alpha_txt + " seed " +
+                       std::to_string(common.seed) + " normals " + normals_s;
+    if (parts > 1) line += " parts " + std::to_string(parts) + " alphas " + part_alphas;
     if (alpha_s == "search")
       line += " evaluations " + std::to_string(evaluations) + " volume " + fg::format_double(volume) + " search " +
-              search_s;
+              search_s + " objective " +
+              (so.objective == fg::AlphaObjective::fast && so.fit.fit.method == fg::FitMethod::optimal ? "fast" : "full");
     cloud.comments.push_back(line);
-    fg::cli::info(name + ": K " + std::to_string(so.kmeans.k) + ", alpha " + fg::format_double(alpha) +
+    fg::cli::info(name + ": K " + std::to_string(so.kmeans.k) +
+                  (parts > 1 ? " over " + std::to_string(parts) + " parts, alphas " + part_alphas : "," + alpha_txt) +
                   (alpha_s == "search" ? ", total volume " + fg::format_double(volume) + " m^3 after " +
                                              std::to_string(evaluations) + " evaluations"
                                        : "") +
