@@ -46,28 +46,28 @@ void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<S
     throw InputError(name + ": columns have different lengths");
   if (n < 2) throw InputError(name + ": need at least 2 rows, got " + std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
-    const std::string row = name + ": row " + std::to_string(i + 1) + ": ";
+    auto row = [&] { return name + ": row " + std::to_string(i + 1) + ": "; };  // only on error
     bool finite = std::isfinite(ref.t[i]) && std::isfinite(ref.x[i]) && std::isfinite(ref.y[i]) &&
                   std::isfinite(ref.z[i]);
     if (ref.has_velocity)
       finite = finite && std::isfinite(ref.vx[i]) && std::isfinite(ref.vy[i]) && std::isfinite(ref.vz[i]);
-    if (!finite) throw InputError(row + "value is not finite");
+    if (!finite) throw InputError(row() + "value is not finite");
     if (i > 0) {
       const double dt = ref.t[i] - ref.t[i - 1];
       if (!(dt > 0.0))
-        throw InputError(row + "t not strictly increasing (" + format_double(ref.t[i]) + " after " +
+        throw InputError(row() + "t not strictly increasing (" + format_double(ref.t[i]) + " after " +
                          format_double(ref.t[i - 1]) + ")");
       const Eigen::Vector3d d(ref.x[i] - ref.x[i - 1], ref.y[i] - ref.y[i - 1], ref.z[i] - ref.z[i - 1]);
       const double speed = d.norm() / dt;
       if (speed > opt.max_speed)
-        throw InputError(row + "jump the robot cannot follow: " + format_double(speed) +
+        throw InputError(row() + "jump the robot cannot follow: " + format_double(speed) +
                          " m/s since the previous row, above the " + format_double(opt.max_speed) +
                          " m/s Cartesian limit");
     }
     if (ref.has_velocity) {
       const double s = Eigen::Vector3d(ref.vx[i], ref.vy[i], ref.vz[i]).norm();
       if (s > opt.max_speed)
-        throw InputError(row + "velocity " + format_double(s) + " m/s above the " +
+        throw InputError(row() + "velocity " + format_double(s) + " m/s above the " +
                          format_double(opt.max_speed) + " m/s Cartesian limit");
     }
   }
@@ -137,6 +137,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const double t0 = ref.t.front();
   const long K = static_cast<long>(std::floor((ref.t.back() - t0) * opt.rate + 1e-9));
   res.samples.reserve(K + 1);
+  res.step_seconds.reserve(K);
+  if (opt.method != FilterMethod::apf) res.qp_seconds.reserve(K);
 
   const int nse = static_cast<int>(bset.size());
   const bool speed_row = opt.speed_limit > 0.0;
@@ -350,7 +352,7 @@ Table filter_table(const FilterResult& r) {
   for (const auto& s : r.samples) {
     std::vector<double> row = {s.t, s.p.x(), s.p.y(), s.p.z(), s.v.x(), s.v.y(), s.v.z(),
                                s.p_ref.x(), s.p_ref.y(), s.p_ref.z(), s.h_min};
-    for (const Eigen::VectorXd* v : {&s.q, &s.dq, &s.tau})
+    for (const JointVector* v : {&s.q, &s.dq, &s.tau})
       for (std::size_t j = 0; j < nj; ++j) row.push_back(j < static_cast<std::size_t>(v->size()) ? (*v)[j] : 0.0);
     t.rows.push_back(std::move(row));
   }

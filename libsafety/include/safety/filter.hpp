@@ -85,7 +85,7 @@ struct FilterSample {
   double enter_depth = 0.0;    // the most negative such sigma_i (0 when !enters)
   int enter_superellipsoid = -1;
   bool infeasible = false;     // relaxed QP used
-  Eigen::VectorXd q, dq, tau;  // joint state (empty for the point robot)
+  JointVector q, dq, tau;      // joint state (empty for the point robot)
 };
 
 struct FilterResult {

@@ -63,9 +63,9 @@ class FrankaRobot : public Robot {
   // Applies F (N, base frame) for dt seconds (dt > 0; 1e-3 for the Franka's 1 kHz loop).
   // Throws std::invalid_argument for non-finite F or bad dt.
   void step(const Eigen::Vector3d& F, double dt) override;
-  Eigen::VectorXd q() const override { return state_.q; }
-  Eigen::VectorXd dq() const override { return state_.dq; }
-  Eigen::VectorXd tau() const override { return tau_; }  // last commanded (clamped) torque
+  JointVector q() const override { return state_.q; }
+  JointVector dq() const override { return state_.dq; }
+  JointVector tau() const override { return tau_; }  // last commanded (clamped) torque
 
   // Places the arm at an arbitrary joint state (rad, rad/s) without IK; the orientation target
   // is the current tool orientation. For tests and studies.

@@ -10,6 +10,9 @@
 
 namespace fg {
 
+// Joint-space vectors for output: at most 8 joints, stored inline (no heap allocation per step).
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+
 // What the filter needs at one control step (after Robot::update()).
 struct TipState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // tool tip, metres, base frame
@@ -32,9 +35,9 @@ class Robot {
   // integrates, and updates tip().
   virtual void step(const Eigen::Vector3d& F, double dt) = 0;
   // Joint-space state for output (empty for the point robot).
-  virtual Eigen::VectorXd q() const { return {}; }
-  virtual Eigen::VectorXd dq() const { return {}; }
-  virtual Eigen::VectorXd tau() const { return {}; }  // last commanded torque
+  virtual JointVector q() const { return {}; }
+  virtual JointVector dq() const { return {}; }
+  virtual JointVector tau() const { return {}; }  // last commanded torque
 };
 
 }  // namespace fg
