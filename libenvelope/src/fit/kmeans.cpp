@@ -41,35 +41,57 @@ struct Workspace {
   const std::vector<Eigen::Vector3d>& N;
   NormalMode mode;
   double alpha;
-  std::vector<double> cosine, dist;  // N x L, row-major by point: clamped cosines, distances
+  std::vector<double> X, Y, Z, NX, NY, NZ;  // the points and normals, one array per coordinate
+  std::vector<double> cosine, dist;        // L x N, by centre: clamped cosines, distances
+
+  Workspace(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& nn, NormalMode m, double a)
+      : P(p), N(nn), mode(m), alpha(a) {
+    for (auto* v : {&X, &Y, &Z, &NX, &NY, &NZ}) v->resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      X[i] = p[i].x(), Y[i] = p[i].y(), Z[i] = p[i].z(), NX[i] = nn[i].x(), NY[i] = nn[i].y(), NZ[i] = nn[i].z();
+  }
 };
 
 void nearest(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& nb,
              std::vector<int>& label, std::vector<double>& dmin) {
   const std::size_t n = w.P.size(), L = c.size();
-  const bool angles = w.alpha > 0.0;
+  const bool angles = w.alpha > 0.0, unoriented = w.mode == NormalMode::unoriented;
   w.cosine.resize(n * L);
   w.dist.resize(n * L);
   label.resize(n);
   dmin.resize(n);
   // Per-element writes and min/max reductions only: the result does not depend on scheduling.
+  // The sums are in Eigen's order for Vector3d ((x^2 + y^2) + z^2, the same for dot), so the
+  // values equal (p - c).norm() and normal_angle's n . nbar bit for bit (kmeans_test checks).
   using Pair = std::pair<double, double>;  // (smallest cosine, largest squared distance)
   const Pair mx = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 2048), Pair(2.0, 0.0),
       [&](const tbb::blocked_range<std::size_t>& r, Pair m) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i)
-          for (std::size_t l = 0; l < L; ++l) {
-            const double d2 = (w.P[i] - c[l]).squaredNorm();  // norm() is sqrt(squaredNorm())
-            w.dist[i * L + l] = std::sqrt(d2);
-            m.second = std::max(m.second, d2);
-            if (angles) {
-              double cs = w.N[i].dot(nb[l]);  // as normal_angle
-              if (w.mode == NormalMode::unoriented) cs = std::abs(cs);
-              cs = std::clamp(cs, -1.0, 1.0);
-              w.cosine[i * L + l] = cs;
-              m.first = std::min(m.first, cs);
-            }
+        const std::size_t b = r.begin(), e = r.end();
+        for (std::size_t l = 0; l < L; ++l) {
+          const double cx = c[l].x(), cy = c[l].y(), cz = c[l].z();
+          double* dl = w.dist.data() + l * n;
+          double mxd = 0.0;
+          for (std::size_t i = b; i < e; ++i) {
+            const double x = w.X[i] - cx, y = w.Y[i] - cy, z = w.Z[i] - cz;
+            const double d2 = (x * x + y * y) + z * z;
+            dl[i] = std::sqrt(d2);
+            mxd = std::max(mxd, d2);
           }
+          m.second = std::max(m.second, mxd);
+          if (!angles) continue;
+          const double bx = nb[l].x(), by = nb[l].y(), bz = nb[l].z();
+          double* cl = w.cosine.data() + l * n;
+          double mnc = 2.0;
+          for (std::size_t i = b; i < e; ++i) {
+            double cs = (w.NX[i] * bx + w.NY[i] * by) + w.NZ[i] * bz;
+            if (unoriented) cs = std::abs(cs);
+            cs = std::clamp(cs, -1.0, 1.0);
+            cl[i] = cs;
+            mnc = std::min(mnc, cs);
+          }
+          m.first = std::min(m.first, mnc);
+        }
         return m;
       },
       [](Pair a, Pair b) { return Pair(std::min(a.first, b.first), std::max(a.second, b.second)); });
@@ -92,31 +114,23 @@ void nearest(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::vec
     const double t = angles ? std::acos(w.cosine[k]) : 0.0;
     return ta * t + da * w.dist[k];  // eq. 5
   };
-  auto bound = [&](std::size_t k) {
-    double t = 0.0;
-    if (ta > 0.0) {
-      const double s = std::sqrt(std::max(0.0, 2.0 * (1.0 - w.cosine[k]))), s2 = s * s;
-      t = s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0)));
-    }
-    return (ta * t + da * w.dist[k]) * (1.0 - 1e-9);
-  };
+  constexpr double shrink = 1.0 - 1e-9;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    double lb[64];
-    std::vector<double> lbv;
-    double* b = lb;
-    if (L > 64) lbv.resize(L), b = lbv.data();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const std::size_t row = i * L;
-      std::size_t first = 0;
-      for (std::size_t l = 0; l < L; ++l) {
-        b[l] = bound(row + l);
-        if (b[l] < b[first]) first = l;
-      }
+      std::size_t first = 0;  // the nearest centre by distance: usually the answer
+      for (std::size_t l = 1; l < L; ++l)
+        if (w.dist[l * n + i] < w.dist[first * n + i]) first = l;
       std::size_t arg = first;
-      double best = exact(row + first);
+      double best = exact(first * n + i);
       for (std::size_t l = 0; l < L; ++l) {
-        if (l == first || b[l] > best) continue;
-        const double v = exact(row + l);
+        const std::size_t k = l * n + i;
+        if (l == first || da * w.dist[k] * shrink > best) continue;  // the angle term is >= 0
+        if (ta > 0.0) {
+          const double s = std::sqrt(std::max(0.0, 2.0 * (1.0 - w.cosine[k]))), s2 = s * s;
+          const double t = s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0)));
+          if ((ta * t + da * w.dist[k]) * shrink > best) continue;
+        }
+        const double v = exact(k);
         if (v < best || (v == best && l < arg)) best = v, arg = l;
       }
       label[i] = static_cast<int>(arg);
@@ -153,7 +167,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   if (!(opt.alpha >= 0.0 && opt.alpha <= 1.0))
     throw std::invalid_argument("normal_kmeans: alpha must be in [0, 1], got " + std::to_string(opt.alpha));
   const std::size_t K = static_cast<std::size_t>(opt.k);
-  Workspace w{points, normals, opt.normals, opt.alpha, {}, {}};
+  Workspace w(points, normals, opt.normals, opt.alpha);
   KMeansResult r;
 
   // k-means++ on D.
