@@ -26,6 +26,11 @@ done
 
 m=$(blade rotor37_blade.stl)
 "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" > "$T/cloud.ply"
+# --objective: fast (proxy, default) and full are both recorded; same seed and budget.
+for obj in fast full; do
+  "$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 --objective $obj "$T/cloud.ply" > "$T/obj_$obj.ply" 2>/dev/null &&
+    grep -q "^comment fghocbf cluster .* objective $obj\$" "$T/obj_$obj.ply" && ok "--objective $obj recorded" || bad "--objective $obj"
+done
 expect2() {
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out.ply"
@@ -39,6 +44,7 @@ expect2 "alpha > 1" "alpha" "$FG_BIN/fg-cluster" --alpha 1.5 "$T/cloud.ply"
 expect2 "alpha text" "alpha" "$FG_BIN/fg-cluster" --alpha abc "$T/cloud.ply"
 expect2 "bad normals mode" "normals" "$FG_BIN/fg-cluster" --normals sideways "$T/cloud.ply"
 expect2 "bad search" "search" "$FG_BIN/fg-cluster" --search annealing "$T/cloud.ply"
+expect2 "bad objective" "objective" "$FG_BIN/fg-cluster" --objective quick "$T/cloud.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n' > "$T/empty.ply"
 expect2 "empty cloud" "empty" "$FG_BIN/fg-cluster" "$T/empty.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n' > "$T/zero.ply"
