@@ -23,9 +23,10 @@
 //   brent 12 evaluations:      0.99 / 1.14 / 0.97 (rotor37), 0.92 / 0.93 / 1.00 (rotor67).
 //   Budgets, fast objective, mean final volume over seeds 1-5 (rotor37 / rotor67, cm^3):
 //   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
-//   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3.
-// So brent is the default (at the default budget of 12 it is never worse than 1.14x the grid's
-// best; ga needs about 48 evaluations to match it). A larger ga budget can find ~5% less.
+//   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
+//   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
+// So brent is the default (at the default budget of 12 it was never worse than 1.14x the grid's
+// best; ga needs about 48 evaluations to match it). A 4-8x larger budget finds 1-7% less.
 #pragma once
 #include <cstdint>
 #include <functional>
