@@ -18,9 +18,12 @@ namespace fg {
 
 const char* to_string(FilterMethod m) {
   switch (m) {
-    case FilterMethod::fg_hocbf: return "fg-hocbf";
-    case FilterMethod::hocbf: return "hocbf";
-    case FilterMethod::apf: return "apf";
+    case FilterMethod::fg_hocbf:
+      return "fg-hocbf";
+    case FilterMethod::hocbf:
+      return "hocbf";
+    case FilterMethod::apf:
+      return "apf";
   }
   return "?";
 }
@@ -115,7 +118,8 @@ struct Resampler {
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
                         const std::string& name, Robot& robot, const FilterOptions& opt) {
-  if (!(opt.rate > 0.0) || !std::isfinite(opt.rate)) throw std::invalid_argument("run_filter: rate must be > 0");
+  if (!(opt.rate > 0.0) || !std::isfinite(opt.rate))
+    throw std::invalid_argument("run_filter: rate must be > 0");
   if (!(opt.force_limit > 0.0)) throw std::invalid_argument("run_filter: force limit must be > 0");
   if (!(opt.barrier.alpha1 > 0.0) || !(opt.barrier.alpha2 > 0.0))
     throw std::invalid_argument("run_filter: alpha1 and alpha2 must be > 0");
@@ -276,8 +280,9 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       if (speed_row) {
         // h_v = vmax^2 - |v|^2 (relative degree 1): -2 v.(drift + B F) >= -gamma h_v.
         const Eigen::Vector3d a = -2.0 * (tip.B.transpose() * tip.velocity);
-        const double rhs = -opt.speed_gain * (opt.speed_limit * opt.speed_limit - tip.velocity.squaredNorm()) +
-                           2.0 * tip.velocity.dot(tip.drift);
+        const double rhs =
+            -opt.speed_gain * (opt.speed_limit * opt.speed_limit - tip.velocity.squaredNorm()) +
+            2.0 * tip.velocity.dot(tip.drift);
         const double na = a.norm();
         A.row(nse) = na > 1e-300 ? Eigen::RowVector3d(a.transpose() / na) : Eigen::RowVector3d::Zero();
         b[nse] = na > 1e-300 ? rhs / na : (rhs > 0.0 ? 1.0 : -1.0);
@@ -285,7 +290,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       for (int i = 0; i < nse; ++i) {
         rows[i] = barrier_row(bset[i], tip, 0.0, opt.barrier);
         double margin = opt.margin_floor;
-        if (have_prev) margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
+        if (have_prev)
+          margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
         rows[i].rhs += margin;
         // Unit-norm rows (in N): tolerances and the relaxed slack get the units of force.
         const double na = rows[i].a.norm();
@@ -334,7 +340,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.force = F;
     res.samples.push_back(std::move(s));
     robot.step(F, dt);
-    res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
+    res.step_seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
   res.events = guidance.events();
@@ -350,10 +357,11 @@ Table filter_table(const FilterResult& r) {
     for (std::size_t j = 0; j < nj; ++j) t.columns.push_back(pre + std::to_string(j + 1));
   t.rows.reserve(r.samples.size());
   for (const auto& s : r.samples) {
-    std::vector<double> row = {s.t, s.p.x(), s.p.y(), s.p.z(), s.v.x(), s.v.y(), s.v.z(),
-                               s.p_ref.x(), s.p_ref.y(), s.p_ref.z(), s.h_min};
+    std::vector<double> row = {s.t,     s.p.x(),     s.p.y(),     s.p.z(),     s.v.x(), s.v.y(),
+                               s.v.z(), s.p_ref.x(), s.p_ref.y(), s.p_ref.z(), s.h_min};
     for (const JointVector* v : {&s.q, &s.dq, &s.tau})
-      for (std::size_t j = 0; j < nj; ++j) row.push_back(j < static_cast<std::size_t>(v->size()) ? (*v)[j] : 0.0);
+      for (std::size_t j = 0; j < nj; ++j)
+        row.push_back(j < static_cast<std::size_t>(v->size()) ? (*v)[j] : 0.0);
     t.rows.push_back(std::move(row));
   }
   return t;

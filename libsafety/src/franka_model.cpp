@@ -64,33 +64,35 @@ FrankaModel make_franka_model(const FrankaModelOptions& opt) {
   m.friction_phi2 = vec7(fr, "phi2");
   m.friction_phi3 = vec7(fr, "phi3");
   for (int j = 0; j < 7; ++j)
-    m.friction_at_rest_offset[j] = m.friction_phi1[j] / (1.0 + std::exp(-m.friction_phi2[j] * m.friction_phi3[j]));
+    m.friction_at_rest_offset[j] =
+        m.friction_phi1[j] / (1.0 + std::exp(-m.friction_phi2[j] * m.friction_phi3[j]));
 
   auto chain = std::make_shared<KDL::Chain>();
   const json& dh = data.at("dh");
   const json& links = data.at("links");
   for (size_t i = 0; i < 7; ++i) {
     // Craig DH with theta = 0; the joint turns about the frame's own z axis (panda.md 5.4).
-    const KDL::Frame f = KDL::Frame::DH_Craig1989(dh[i].at("a").get<double>(), dh[i].at("alpha").get<double>(),
-                                                  dh[i].at("d").get<double>(), 0.0);
+    const KDL::Frame f = KDL::Frame::DH_Craig1989(
+        dh[i].at("a").get<double>(), dh[i].at("alpha").get<double>(), dh[i].at("d").get<double>(), 0.0);
     const json& l = links[i];
     const json& c = l.at("c");
     const json& I = l.at("I");
     // Barycentric inertia in DH frame i (Gaz et al. 2019, Table IX; panda.md 5.2).
-    const KDL::RotationalInertia Ic(I.at("xx").get<double>(), I.at("yy").get<double>(), I.at("zz").get<double>(),
-                                    I.at("xy").get<double>(), I.at("xz").get<double>(), I.at("yz").get<double>());
-    const KDL::RigidBodyInertia rbi(l.at("m").get<double>(),
-                                    KDL::Vector(c[0].get<double>(), c[1].get<double>(), c[2].get<double>()), Ic);
-    chain->addSegment(KDL::Segment("link" + std::to_string(i + 1),
-                                   KDL::Joint("joint" + std::to_string(i + 1), f.p, f.M * KDL::Vector(0, 0, 1),
-                                              KDL::Joint::RotAxis),
-                                   f, rbi));
+    const KDL::RotationalInertia Ic(I.at("xx").get<double>(), I.at("yy").get<double>(),
+                                    I.at("zz").get<double>(), I.at("xy").get<double>(),
+                                    I.at("xz").get<double>(), I.at("yz").get<double>());
+    const KDL::RigidBodyInertia rbi(
+        l.at("m").get<double>(), KDL::Vector(c[0].get<double>(), c[1].get<double>(), c[2].get<double>()), Ic);
+    chain->addSegment(KDL::Segment(
+        "link" + std::to_string(i + 1),
+        KDL::Joint("joint" + std::to_string(i + 1), f.p, f.M * KDL::Vector(0, 0, 1), KDL::Joint::RotAxis), f,
+        rbi));
   }
   const json& fl = data.at("flange");
-  chain->addSegment(KDL::Segment(
-      "flange", KDL::Joint("flange_fixed", KDL::Joint::Fixed),
-      KDL::Frame::DH_Craig1989(fl.at("a").get<double>(), fl.at("alpha").get<double>(), fl.at("d").get<double>(),
-                               fl.at("theta").get<double>())));
+  chain->addSegment(
+      KDL::Segment("flange", KDL::Joint("flange_fixed", KDL::Joint::Fixed),
+                   KDL::Frame::DH_Craig1989(fl.at("a").get<double>(), fl.at("alpha").get<double>(),
+                                            fl.at("d").get<double>(), fl.at("theta").get<double>())));
   // Endoscope: uniform thin rod from the flange origin to the tip, expressed in the tip frame
   // (KDL attaches a segment's inertia to its tip frame).
   const KDL::Vector tip(opt.tool_offset.x(), opt.tool_offset.y(), opt.tool_offset.z());
@@ -104,8 +106,8 @@ FrankaModel make_franka_model(const FrankaModelOptions& opt) {
     const KDL::RotationalInertia Ic(Irod(0, 0), Irod(1, 1), Irod(2, 2), Irod(0, 1), Irod(0, 2), Irod(1, 2));
     tool_inertia = KDL::RigidBodyInertia(opt.tool_mass, tip * -0.5, Ic);
   }
-  chain->addSegment(KDL::Segment("tool", KDL::Joint("tool_fixed", KDL::Joint::Fixed), KDL::Frame(tip),
-                                 tool_inertia));
+  chain->addSegment(
+      KDL::Segment("tool", KDL::Joint("tool_fixed", KDL::Joint::Fixed), KDL::Frame(tip), tool_inertia));
   m.n_joints = static_cast<int>(chain->getNrOfJoints());
   m.n_segments = static_cast<int>(chain->getNrOfSegments());
   m.chain = std::move(chain);

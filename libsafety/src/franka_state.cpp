@@ -48,7 +48,9 @@ Matrix6d spatial_inertia(const KDL::RigidBodyInertia& rbi) {
 KDL::Vector kdl_vec(const Eigen::Vector3d& v) { return KDL::Vector(v.x(), v.y(), v.z()); }
 
 void check(int rc, const char* what) {
-  if (rc < 0) throw std::runtime_error(std::string("update_franka_state: KDL ") + what + " failed, code " + std::to_string(rc));
+  if (rc < 0)
+    throw std::runtime_error(std::string("update_franka_state: KDL ") + what + " failed, code " +
+                             std::to_string(rc));
 }
 }  // namespace
 
@@ -88,7 +90,8 @@ FrankaState::Solvers::Solvers(const FrankaModel& model)
       body_inertia.back() += spatial_inertia(fixed_from_body * seg.getInertia());
     }
   }
-  base_acceleration << 0, 0, 0, -model.options.gravity.x(), -model.options.gravity.y(), -model.options.gravity.z();
+  base_acceleration << 0, 0, 0, -model.options.gravity.x(), -model.options.gravity.y(),
+      -model.options.gravity.z();
 
   // The structure the recursive algorithms rely on (see franka_state_solvers.hpp).
   if (static_cast<int>(moving.size()) != kJoints) throw std::logic_error("FrankaState: expected 7 joints");
@@ -110,7 +113,8 @@ FrankaState::Solvers::Solvers(const FrankaModel& model)
     if ((joint_axis[i] - ez).cwiseAbs().maxCoeff() > 1e-12 ||
         (rot(ft.M) - joint_rotation[i] * Rz).cwiseAbs().maxCoeff() > 1e-12 ||
         (Eigen::Vector3d(ft.p.x(), ft.p.y(), ft.p.z()) - joint_origin[i]).cwiseAbs().maxCoeff() > 1e-12)
-      throw std::logic_error("FrankaState: joint " + std::to_string(i + 1) + " is not a revolute joint about its body's z axis");
+      throw std::logic_error("FrankaState: joint " + std::to_string(i + 1) +
+                             " is not a revolute joint about its body's z axis");
   }
   tip_rotation = rot(fixed_from_body.M);
   tip_offset = Eigen::Vector3d(fixed_from_body.p.x(), fixed_from_body.p.y(), fixed_from_body.p.z());
@@ -122,7 +126,7 @@ FrankaState::FrankaState(FrankaState&&) noexcept = default;
 FrankaState& FrankaState::operator=(FrankaState&&) noexcept = default;
 
 void update_franka_state_kdl(const FrankaModel& model, const Vector7d& q, const Vector7d& dq, FrankaState& s,
-                         FrankaUpdate what) {
+                             FrankaUpdate what) {
   (void)model;
   FrankaState::Solvers& k = *s.solvers;
   s.q = q;
@@ -140,7 +144,8 @@ void update_franka_state_kdl(const FrankaModel& model, const Vector7d& q, const 
   k.qv.q = k.q;
   k.qv.qdot = k.dq;
   check(k.jacdot.JntToJacDot(k.qv, k.twist), "Jacobian derivative");
-  s.dJdq << k.twist.vel.x(), k.twist.vel.y(), k.twist.vel.z(), k.twist.rot.x(), k.twist.rot.y(), k.twist.rot.z();
+  s.dJdq << k.twist.vel.x(), k.twist.vel.y(), k.twist.vel.z(), k.twist.rot.x(), k.twist.rot.y(),
+      k.twist.rot.z();
   check(k.dyn.JntToMass(k.q, k.M), "mass matrix");
   s.M = k.M.data;
   check(k.dyn.JntToCoriolis(k.q, k.dq, k.out), "Coriolis");

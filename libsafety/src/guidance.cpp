@@ -13,11 +13,11 @@ double sigmoid_magnitude(double eta, double tau, double t) {
 }
 }  // namespace
 
-void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1,
-                        const Eigen::Vector3d& v1, double beta, GuidanceEvent& ev) {
+void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
+                        double beta, GuidanceEvent& ev) {
   const int normal = judge.shortest_axis();
   const Eigen::Vector3d d = judge.rotation.transpose() * (p1 - judge.center);  // (p1-p0).R_i
-  const Eigen::Vector3d vl = judge.rotation.transpose() * v1;                   // v_i1
+  const Eigen::Vector3d vl = judge.rotation.transpose() * v1;                  // v_i1
   double vsum = 0.0;
   for (int i = 0; i < 3; ++i)
     if (i != normal) vsum += std::abs(vl[i]);
@@ -137,7 +137,8 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
       if (opt_.end == GuidanceEnd::cleared) {
         const int nrm = J.shortest_axis();
         const double side1 = J.local(ev.p1)[nrm], side = J.local(p)[nrm];
-        done_a = side * side1 < 0.0 && std::abs(side) >= J.semi_axes[nrm] && !inside_any(judge_, in_plane(J, p));
+        done_a =
+            side * side1 < 0.0 && std::abs(side) >= J.semi_axes[nrm] && !inside_any(judge_, in_plane(J, p));
       } else if (opt_.end == GuidanceEnd::passed) {
         // p2: the robot is on the far side of the surface's mid-plane from p1 and beside the
         // surface (its projection outside every judgment set), or clear of the rim laterally.

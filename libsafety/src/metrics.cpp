@@ -66,11 +66,17 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["path_length"] = m.path_length;
   j["reference_length"] = m.reference_length;
   j["extra_path_length"] = m.extra_path_length;
-  j["min_sigma"] = {{"value", m.min_sigma}, {"t", m.min_sigma_t}, {"position", v3(m.min_sigma_p)},
-                    {"superellipsoid", m.min_sigma_superellipsoid}, {"between_samples", m.min_sigma_between}};
-  j["entering"] = {{"samples", m.entering_samples}, {"first_t", m.enter_t}, {"sigma", m.enter_depth},
-                   {"superellipsoid", m.enter_superellipsoid},
-                   {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
+  j["min_sigma"] = {{"value", m.min_sigma},
+                    {"t", m.min_sigma_t},
+                    {"position", v3(m.min_sigma_p)},
+                    {"superellipsoid", m.min_sigma_superellipsoid},
+                    {"between_samples", m.min_sigma_between}};
+  j["entering"] = {
+      {"samples", m.entering_samples},
+      {"first_t", m.enter_t},
+      {"sigma", m.enter_depth},
+      {"superellipsoid", m.enter_superellipsoid},
+      {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
   j["safe"] = m.safe;
   if (r.has_joint_limits) {
     j["joint_margins"] = {
@@ -125,10 +131,12 @@ nlohmann::json timing_json(const FilterResult& r, double rate) {
   j["qp_solves"] = r.qp_seconds.size();
   j["qp_median_us"] = 1e6 * quantile(r.qp_seconds, 0.5);
   j["qp_p99_us"] = 1e6 * quantile(r.qp_seconds, 0.99);
-  j["qp_max_us"] = r.qp_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.qp_seconds.begin(), r.qp_seconds.end());
+  j["qp_max_us"] =
+      r.qp_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.qp_seconds.begin(), r.qp_seconds.end());
   j["steps"] = r.step_seconds.size();
   j["step_median_us"] = 1e6 * quantile(r.step_seconds, 0.5);
-  j["step_max_us"] = r.step_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.step_seconds.begin(), r.step_seconds.end());
+  j["step_max_us"] =
+      r.step_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.step_seconds.begin(), r.step_seconds.end());
   j["step_fraction_of_1ms"] = 1e3 * quantile(r.step_seconds, 0.5);
   j["total_s"] = total;
   j["realtime_factor"] = total > 0.0 ? simulated / total : 0.0;

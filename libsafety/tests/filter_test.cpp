@@ -10,7 +10,6 @@
 #include <random>
 
 #include "formats/error.hpp"
-
 #include "safety/metrics.hpp"
 #include "safety/point_robot.hpp"
 
@@ -205,8 +204,10 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
         EXPECT_TRUE(r.events[0].guided);
         EXPECT_EQ(r.events[0].axis, 0);
         const fg::SuperEllipsoid J = env[0].enlarged(0.5, 0.2);
-        const Eigen::Vector3d d = J.local(r.events[0].p1), vl = J.rotation.transpose() * (ref_end - ref_start);
-        const double score = 0.5 * d.x() / J.semi_axes.x() + 0.5 * vl.x() / (std::abs(vl.x()) + std::abs(vl.y()));
+        const Eigen::Vector3d d = J.local(r.events[0].p1),
+                              vl = J.rotation.transpose() * (ref_end - ref_start);
+        const double score =
+            0.5 * d.x() / J.semi_axes.x() + 0.5 * vl.x() / (std::abs(vl.x()) + std::abs(vl.y()));
         EXPECT_LT(score, 0.0);
         EXPECT_EQ(r.events[0].sign, -1.0);
         EXPECT_GT(r.events[0].t2, r.events[0].t1);
@@ -222,7 +223,8 @@ long double sigma_long(const fg::SuperEllipsoid& se, const Eigen::Vector3d& p) {
   long double lv = 0.0L;
   for (int i = 0; i < 3; ++i) {
     long double q = 0.0L;
-    for (int r = 0; r < 3; ++r) q += static_cast<long double>(se.rotation(r, i)) * (static_cast<long double>(p[r]) - se.center[r]);
+    for (int r = 0; r < 3; ++r)
+      q += static_cast<long double>(se.rotation(r, i)) * (static_cast<long double>(p[r]) - se.center[r]);
     lv += std::pow(std::fabs(q / se.semi_axes[i]), 2.0L * se.exponent);
   }
   return lv - 1.0L;
@@ -256,8 +258,10 @@ TEST(Barrier, SigmaToleranceBoundsRoundingOnTheSurfaceAndNoRealIntrusion) {
     const Eigen::Vector3d inside = p - 1e-9 * se.gradient(p).normalized();
     EXPECT_LT(se.sigma(inside), -fg::sigma_tolerance(se, inside)) << k;
   }
-  std::printf("rounding error / tolerance: max %.3g; largest tolerance %.3g; %d of 2000 surface points have sigma < 0\n",
-              worst_ratio, largest_tol, rounding_negative);
+  std::printf(
+      "rounding error / tolerance: max %.3g; largest tolerance %.3g; %d of 2000 surface points have sigma < "
+      "0\n",
+      worst_ratio, largest_tol, rounding_negative);
   EXPECT_LE(worst_ratio, 1.0);
   EXPECT_GT(rounding_negative, 100);  // the case the tolerance is for does occur
   EXPECT_LT(largest_tol, 1e-9);
@@ -288,7 +292,7 @@ TEST(Filter, VerdictToleratesRoundingOnTheBoundaryButNotIntrusion) {
     if (s.h_min < 0.0 || s.h_min_between < 0.0) ++negative;
   }
   EXPECT_LT(std::abs(r.samples.back().h_min), 1e-10);  // on the boundary
-  EXPECT_GT(negative, 0);                               // and rounding took it below 0
+  EXPECT_GT(negative, 0);                              // and rounding took it below 0
   const fg::Metrics m = fg::compute_metrics(r);
   EXPECT_LT(m.min_sigma_between, 0.0);
   EXPECT_TRUE(m.safe);
@@ -319,8 +323,11 @@ TEST(Filter, VerdictToleratesRoundingOnTheBoundaryButNotIntrusion) {
   fg::PointRobot robot3;
   const fg::FilterResult r3 = fg::run_filter(env, ref, "ref.csv", robot3, opt);
   const fg::Metrics m3 = fg::compute_metrics(r3);
-  std::printf("on the boundary: %d samples below 0, min sigma %.3g, safe; start sigma %.3g; intrusion: min sigma %.3g, "
-              "%ld entering samples\n", negative, m.min_sigma_between, s0, m3.min_sigma_between, m3.entering_samples);
+  std::printf(
+      "on the boundary: %d samples below 0, min sigma %.3g, safe; start sigma %.3g; intrusion: min sigma "
+      "%.3g, "
+      "%ld entering samples\n",
+      negative, m.min_sigma_between, s0, m3.min_sigma_between, m3.entering_samples);
   EXPECT_FALSE(m3.safe);
   EXPECT_GT(m3.entering_samples, 0);
   EXPECT_LT(m3.enter_depth, -1e-6);
@@ -452,7 +459,8 @@ TEST(Guidance, ScoreSignByHandAndClearedEnd) {
   const Eigen::Vector3d v(-0.06, 0, -0.1);
   const Eigen::Vector3d front(0.012, 0, 0.05);
   double t = 0;
-  for (; t < 1.0 && g.events().empty(); t += 1e-3) g.update(t, Eigen::Vector3d(0.012, 0, 0.03) + t * v, v, front);
+  for (; t < 1.0 && g.events().empty(); t += 1e-3)
+    g.update(t, Eigen::Vector3d(0.012, 0, 0.03) + t * v, v, front);
   ASSERT_EQ(g.events().size(), 1u);
   const fg::GuidanceEvent& ev = g.events()[0];
   ASSERT_TRUE(ev.guided);
@@ -476,7 +484,8 @@ TEST(Guidance, RimStiffnessScalesTheBoundOfFa) {
   o.rim_margin = 0.01;
   fg::ForceGuidance g({se}, o);
   for (double t = 0; t < 1.0 && g.events().empty(); t += 1e-3)
-    g.update(t, Eigen::Vector3d(0.02, 0, 0.05 - 0.1 * t), Eigen::Vector3d(0, 0, -0.1), Eigen::Vector3d(0.02, 0, 0.05));
+    g.update(t, Eigen::Vector3d(0.02, 0, 0.05 - 0.1 * t), Eigen::Vector3d(0, 0, -0.1),
+             Eigen::Vector3d(0.02, 0, 0.05));
   ASSERT_EQ(g.events().size(), 1u);
   EXPECT_EQ(g.events()[0].sign, 1.0);
   EXPECT_NEAR(g.events()[0].rim_plus, 0.04, 5e-4 + 1e-12);

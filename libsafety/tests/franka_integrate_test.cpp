@@ -1,6 +1,8 @@
 // The simulator's integrator: energy conservation of the unforced, undamped arm (tau = 0,
 // gravity on, friction off), with the potential energy computed independently from the link
 // centres of mass; and friction only ever removes energy.
+#include "safety/franka_integrate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 
-#include "safety/franka_integrate.hpp"
 #include "safety/franka_model.hpp"
 #include "safety/franka_state.hpp"
 
@@ -44,8 +45,8 @@ struct Energy {
 
 // Runs `seconds` at 1 kHz under tau = 0 from (q0, 0); returns max |E - E0| / max T (the
 // energy error relative to the energy exchanged between T and V).
-double relative_drift(const FrankaModel& m, const Vector7d& q0, double seconds, const FrankaIntegrateOptions& io,
-                      double* max_kinetic = nullptr) {
+double relative_drift(const FrankaModel& m, const Vector7d& q0, double seconds,
+                      const FrankaIntegrateOptions& io, double* max_kinetic = nullptr) {
   FrankaState scratch(m);
   Energy e(m);
   Vector7d q = q0, dq = Vector7d::Zero();

@@ -1,5 +1,7 @@
 // FrankaModel + FrankaState against panda.json's test vectors (panda.md 5.4), finite
 // differences and an independent RNE computation of M.
+#include "safety/franka_model.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -12,7 +14,6 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "safety/franka_model.hpp"
 #include "safety/franka_state.hpp"
 
 namespace fg {
@@ -71,7 +72,8 @@ TEST(FrankaModel, FlangePoseAtReady) {
   update_franka_state(m, m.q_ready, Vector7d::Zero(), s);
   const auto tv = test_vectors();
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(s.tip_position[i], tv.at("flange_position_at_q_ready")[static_cast<size_t>(i)].get<double>(), kPrinted);
+    EXPECT_NEAR(s.tip_position[i], tv.at("flange_position_at_q_ready")[static_cast<size_t>(i)].get<double>(),
+                kPrinted);
   }
   const double h = std::sqrt(0.5);
   Eigen::Matrix3d R;
@@ -138,7 +140,8 @@ TEST(FrankaModel, JacobianMatchesFiniteDifferencesOfFk) {
       const Eigen::Vector3d dp = (sp.tip_position - sm.tip_position) / (2 * h);
       // Angular velocity from dR R^T (skew part).
       const Eigen::Matrix3d W = (sp.tip_rotation - sm.tip_rotation) / (2 * h) * s.tip_rotation.transpose();
-      const Eigen::Vector3d w(0.5 * (W(2, 1) - W(1, 2)), 0.5 * (W(0, 2) - W(2, 0)), 0.5 * (W(1, 0) - W(0, 1)));
+      const Eigen::Vector3d w(0.5 * (W(2, 1) - W(1, 2)), 0.5 * (W(0, 2) - W(2, 0)),
+                              0.5 * (W(1, 0) - W(0, 1)));
       worst = std::max(worst, (dp - s.J.block<3, 1>(0, j)).cwiseAbs().maxCoeff());
       worst = std::max(worst, (w - s.J.block<3, 1>(3, j)).cwiseAbs().maxCoeff());
     }
@@ -207,9 +210,10 @@ TEST(FrankaModel, RecursiveAlgorithmsMatchKdlSolvers) {
       update_franka_state(m, q, dq, a);
       update_franka_state_kdl(m, q, dq, b);
       worst = std::max({worst, (a.tip_position - b.tip_position).cwiseAbs().maxCoeff(),
-                        (a.tip_rotation - b.tip_rotation).cwiseAbs().maxCoeff(), (a.J - b.J).cwiseAbs().maxCoeff(),
-                        (a.dJdq - b.dJdq).cwiseAbs().maxCoeff(), (a.M - b.M).cwiseAbs().maxCoeff(),
-                        (a.Cdq - b.Cdq).cwiseAbs().maxCoeff(), (a.g - b.g).cwiseAbs().maxCoeff()});
+                        (a.tip_rotation - b.tip_rotation).cwiseAbs().maxCoeff(),
+                        (a.J - b.J).cwiseAbs().maxCoeff(), (a.dJdq - b.dJdq).cwiseAbs().maxCoeff(),
+                        (a.M - b.M).cwiseAbs().maxCoeff(), (a.Cdq - b.Cdq).cwiseAbs().maxCoeff(),
+                        (a.g - b.g).cwiseAbs().maxCoeff()});
     }
     EXPECT_LT(worst, 1e-11) << "tool mass " << tool_mass;
   }
@@ -237,7 +241,8 @@ TEST(FrankaModel, FrictionOpposesMotionAndVanishesAtRest) {
   const Vector7d f = m.friction(Vector7d::Constant(0.5));
   for (int i = 0; i < 7; ++i) EXPECT_GT(f[i], 0.0);
   // Hand check, joint 1: phi1/(1+exp(-phi2 (0.5+phi3))) - phi1/(1+exp(-phi2 phi3)).
-  const double e = 0.54615 / (1 + std::exp(-5.1181 * (0.5 + 0.039533))) - 0.54615 / (1 + std::exp(-5.1181 * 0.039533));
+  const double e =
+      0.54615 / (1 + std::exp(-5.1181 * (0.5 + 0.039533))) - 0.54615 / (1 + std::exp(-5.1181 * 0.039533));
   EXPECT_NEAR(f[0], e, 1e-15);
 }
 

@@ -72,8 +72,10 @@ void run_scenes(const char* label, fg::FilterMethod method, int count, bool fran
       }
     }
   }
-  std::printf("%s: %d runs, worst sigma %.4g, runs with infeasible steps %d, unsafe %d (all reported infeasible: %d)\n",
-              label, tally.runs, tally.worst, tally.infeasible_runs, tally.unsafe, tally.infeasible_and_unsafe);
+  std::printf(
+      "%s: %d runs, worst sigma %.4g, runs with infeasible steps %d, unsafe %d (all reported infeasible: "
+      "%d)\n",
+      label, tally.runs, tally.worst, tally.infeasible_runs, tally.unsafe, tally.infeasible_and_unsafe);
 }
 
 TEST(SafetyProperty, PointRobotHocbf) {
@@ -125,12 +127,12 @@ TEST(SafetyProperty, DISABLED_DetourComparison) {
        fg::GuidanceEnd::passed, 400.0},
       {"fg-hocbf surface-rim passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::passed, 400.0, 10.0},
-      {"fg-hocbf surface-rim passed b10 (old dflt)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
-       fg::GuidanceEnd::passed, 0.0, 10.0},
+      {"fg-hocbf surface-rim passed b10 (old dflt)", fg::FilterMethod::fg_hocbf,
+       fg::GuidanceSign::surface_rim, fg::GuidanceEnd::passed, 0.0, 10.0},
       {"fg-hocbf surface-rim cleared b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::surface_rim,
        fg::GuidanceEnd::cleared, 0.0, 10.0},
-      {"fg-hocbf score passed b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score, fg::GuidanceEnd::passed,
-       0.0, 10.0},
+      {"fg-hocbf score passed b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
+       fg::GuidanceEnd::passed, 0.0, 10.0},
       {"fg-hocbf score passed rimK b10", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
        fg::GuidanceEnd::passed, 400.0, 10.0},
       {"fg-hocbf defaults (score, cleared, b10)", fg::FilterMethod::fg_hocbf, fg::GuidanceSign::score,
@@ -188,7 +190,8 @@ TEST(SafetyProperty, DISABLED_DetourPerScene) {
       if (m == 1) ev = r.events;
     }
     std::printf("seed %3d nse %d T %.2f hocbf %.4f (t %.2f fin %.4f) fg %.4f (t %.2f fin %.4f)", seed,
-                static_cast<int>(sc.envelope.size()), sc.reference.t.back(), d[0], tmax[0], fin[0], d[1], tmax[1], fin[1]);
+                static_cast<int>(sc.envelope.size()), sc.reference.t.back(), d[0], tmax[0], fin[0], d[1],
+                tmax[1], fin[1]);
     for (const auto& e : ev)
       std::printf(" | se %d th %.0f g %d ax %d rim %.3f/%.3f t1 %.2f t2 %.2f", e.superellipsoid, e.theta_deg,
                   e.guided, e.axis, e.rim_plus, e.rim_minus, e.t1, e.t2);

@@ -28,8 +28,8 @@ int main(int argc, char** argv) {
   fg::cli::Common common;
   fg::cli::add_common(app, common);
   std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "score",
-              guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
-              barrier = "sigma";
+                             guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
+                             barrier = "sigma";
   bool allow_unsafe = false;
   double mass = 1.0;
   fg::FilterOptions opt;
@@ -39,18 +39,21 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot_name, "franka | point")->capture_default_str();
   app.add_option("-o,--output", output, "Safe trajectory CSV ('-': stdout)");
   app.add_option("--report", report_path, "JSON report (metrics, QP statistics, guidance events)");
-  app.add_option("--timing", timing_path, "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
+  app.add_option("--timing", timing_path,
+                 "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
   app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
   app.add_option("--rate", opt.rate, "Control rate, Hz")->capture_default_str();
   app.add_option("--mass", mass, "Point robot mass, kg")->capture_default_str();
-  app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")->capture_default_str();
+  app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
+      ->capture_default_str();
   app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str();
   app.add_option("--barrier", barrier, "Barrier form: sigma | radial")->capture_default_str();
   app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--clearance", opt.clearance, "Tool radius kept off the envelope, m")->capture_default_str();
   app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
-  app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")->capture_default_str();
+  app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
+      ->capture_default_str();
   app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str();
   app.add_option("--margin-floor", opt.margin_floor, "Constant sampled-data margin (units of psi2)")
       ->capture_default_str();
@@ -58,16 +61,20 @@ int main(int argc, char** argv) {
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
   app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
   app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
-  app.add_option("--guide-sign", guide_sign, "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
+  app.add_option("--guide-sign", guide_sign,
+                 "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
       ->capture_default_str();
-  app.add_option("--guide-end", guide_end, "End of F_a: passed | cleared | beside-rim | entered-left (guidance.hpp)")
+  app.add_option("--guide-end", guide_end,
+                 "End of F_a: passed | cleared | beside-rim | entered-left (guidance.hpp)")
       ->capture_default_str();
   app.add_flag("--guide-hold-pd", opt.guidance.hold_pd,
                "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
   app.add_option("--guide-rim-stiffness", opt.guidance.rim_stiffness,
-                 "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + --guide-rim-margin)), N/m (0: off)")
+                 "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + "
+                 "--guide-rim-margin)), N/m (0: off)")
       ->capture_default_str();
-  app.add_option("--guide-rim-margin", opt.guidance.rim_margin, "See --guide-rim-stiffness, m")->capture_default_str();
+  app.add_option("--guide-rim-margin", opt.guidance.rim_margin, "See --guide-rim-stiffness, m")
+      ->capture_default_str();
   app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str();
   app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0, m")->capture_default_str();
   return fg::cli::run(app, argc, argv, [&] {
@@ -84,8 +91,8 @@ int main(int argc, char** argv) {
     else if (guide_sign == "score")
       opt.guidance.sign = fg::GuidanceSign::score;
     else
-      throw std::invalid_argument("--guide-sign: expected surface-rim, element, velocity or score, got '" + guide_sign +
-                                  "'");
+      throw std::invalid_argument("--guide-sign: expected surface-rim, element, velocity or score, got '" +
+                                  guide_sign + "'");
     if (guide_end == "beside-rim")
       opt.guidance.end = fg::GuidanceEnd::beside_rim;
     else if (guide_end == "entered-left")
@@ -95,8 +102,8 @@ int main(int argc, char** argv) {
     else if (guide_end == "cleared")
       opt.guidance.end = fg::GuidanceEnd::cleared;
     else
-      throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" + guide_end +
-                                  "'");
+      throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" +
+                                  guide_end + "'");
     const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
     std::vector<fg::SuperEllipsoid> ses;
     for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));
@@ -119,25 +126,29 @@ int main(int argc, char** argv) {
     bar.finish();
     const fg::Metrics m = fg::compute_metrics(res);
     const std::vector<std::string> inputs = {envelope_path, input};
-    fg::write_atomic(output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
+    fg::write_atomic(
+        output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
     if (!report_path.empty())
-      fg::write_atomic(report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; },
-                       inputs);
+      fg::write_atomic(
+          report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; },
+          inputs);
     if (!timing_path.empty())
-      fg::write_atomic(timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; },
-                       inputs);
+      fg::write_atomic(
+          timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; },
+          inputs);
     std::ostringstream msg;
-    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::format_double(m.detour_length)
-        << " m, min sigma " << fg::format_double(m.min_sigma_between) << ", infeasible steps "
-        << res.infeasible_steps;
+    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour "
+        << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
+        << ", infeasible steps " << res.infeasible_steps;
     fg::cli::info(msg.str());
     if (!m.safe) {
       std::ostringstream why;
       why << "unsafe trajectory: ";
       if (m.entering_samples > 0)
-        why << "enters superellipsoids[" << m.enter_superellipsoid << "] at t = " << fg::format_double(m.enter_t)
-            << " (sigma " << fg::format_double(m.enter_depth) << ", beyond rounding; min sigma "
-            << fg::format_double(m.min_sigma_between) << ", " << m.entering_samples << " samples)";
+        why << "enters superellipsoids[" << m.enter_superellipsoid
+            << "] at t = " << fg::format_double(m.enter_t) << " (sigma " << fg::format_double(m.enter_depth)
+            << ", beyond rounding; min sigma " << fg::format_double(m.min_sigma_between) << ", "
+            << m.entering_samples << " samples)";
       else
         why << "breaks a joint limit (position margin " << fg::format_double(res.position_margin)
             << " rad, velocity margin " << fg::format_double(res.velocity_margin) << " rad/s)";

@@ -30,10 +30,10 @@ struct BarrierOptions {
 // The row a.F >= rhs, and the barrier values at the tip.
 struct BarrierRow {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // B^T g  (1/(kg m) for h = sigma)
-  double rhs = 0.0;    // margin - v^T Hh v - g.drift - (a1+a2) hd - a1 a2 h
-  double h = 0.0;      // barrier value
-  double hd = 0.0;     // dh/dt
-  double psi2_free = 0.0;  // psi2 at F = 0 (so psi2(F) = psi2_free + a.F)
+  double rhs = 0.0;                             // margin - v^T Hh v - g.drift - (a1+a2) hd - a1 a2 h
+  double h = 0.0;                               // barrier value
+  double hd = 0.0;                              // dh/dt
+  double psi2_free = 0.0;                       // psi2 at F = 0 (so psi2(F) = psi2_free + a.F)
 };
 
 BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double margin,

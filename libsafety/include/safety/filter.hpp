@@ -52,23 +52,23 @@ FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_
 
 struct FilterOptions {
   FilterMethod method = FilterMethod::fg_hocbf;
-  double rate = 1000.0;           // Hz, control rate (the Franka's 1 kHz)
-  NominalOptions nominal;         // eq. 20 gains
-  BarrierOptions barrier;         // form (sigma | radial), alpha1, alpha2
-  GuidanceOptions guidance;       // eqs. 15-19
+  double rate = 1000.0;      // Hz, control rate (the Franka's 1 kHz)
+  NominalOptions nominal;    // eq. 20 gains
+  BarrierOptions barrier;    // form (sigma | radial), alpha1, alpha2
+  GuidanceOptions guidance;  // eqs. 15-19
   ApfOptions apf;
-  double clearance = 0.0;         // m, tool radius kept off the envelope (conservative growth)
-  double force_limit = 100.0;     // N, |F_i| <= force_limit per axis
-  double speed_limit = 0.5;       // m/s, tip speed kept below by a CBF row (0: off), see above
-  double speed_gain = 20.0;       // 1/s, its class-K gain
-  double margin_gain = 2.0;       // sampled-data margin, see above
-  double margin_floor = 0.2;      // added to the margin (units of psi2): in steady state
-                                  // h >= margin_floor / (a1 a2) (9e-4 at the defaults). Without it
-                                  // the Franka pressed by the PD against a face crept to sigma
-                                  // -3e-5 (paper scene, hocbf): model error of the held force.
-  double slack_penalty = 1e4;     // relaxed QP weight on the slack (rows scaled to unit norm: N)
-  double max_speed = 1.7;         // m/s: reference speeds above it are rejected (Franka limit)
-  int check_substeps = 10;        // between-sample resampling points per period
+  double clearance = 0.0;                // m, tool radius kept off the envelope (conservative growth)
+  double force_limit = 100.0;            // N, |F_i| <= force_limit per axis
+  double speed_limit = 0.5;              // m/s, tip speed kept below by a CBF row (0: off), see above
+  double speed_gain = 20.0;              // 1/s, its class-K gain
+  double margin_gain = 2.0;              // sampled-data margin, see above
+  double margin_floor = 0.2;             // added to the margin (units of psi2): in steady state
+                                         // h >= margin_floor / (a1 a2) (9e-4 at the defaults). Without it
+                                         // the Franka pressed by the PD against a face crept to sigma
+                                         // -3e-5 (paper scene, hocbf): model error of the held force.
+  double slack_penalty = 1e4;            // relaxed QP weight on the slack (rows scaled to unit norm: N)
+  double max_speed = 1.7;                // m/s: reference speeds above it are rejected (Franka limit)
+  int check_substeps = 10;               // between-sample resampling points per period
   std::function<void(double)> progress;  // optional, called with the fraction done
 };
 
@@ -76,23 +76,23 @@ struct FilterSample {
   double t = 0.0;
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  // tip (m, m/s)
   Eigen::Vector3d p_ref = Eigen::Vector3d::Zero(), v_ref = Eigen::Vector3d::Zero();
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();     // applied over the next period (N)
-  Eigen::Vector3d nominal = Eigen::Vector3d::Zero();   // F'_no (N)
-  double h_min = 0.0;          // min sigma over the envelope at p
-  int h_argmin = 0;            // which super-ellipsoid
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();    // applied over the next period (N)
+  Eigen::Vector3d nominal = Eigen::Vector3d::Zero();  // F'_no (N)
+  double h_min = 0.0;                                 // min sigma over the envelope at p
+  int h_argmin = 0;                                   // which super-ellipsoid
   double h_min_between = 0.0;  // min sigma on the period ending here (= h_min at k = 0)
   bool enters = false;         // some sigma_i < -sigma_tolerance at this sample or on the period
   double enter_depth = 0.0;    // the most negative such sigma_i (0 when !enters)
   int enter_superellipsoid = -1;
-  bool infeasible = false;     // relaxed QP used
-  JointVector q, dq, tau;      // joint state (empty for the point robot)
+  bool infeasible = false;  // relaxed QP used
+  JointVector q, dq, tau;   // joint state (empty for the point robot)
 };
 
 struct FilterResult {
   std::vector<FilterSample> samples;
   std::vector<GuidanceEvent> events;
-  std::vector<double> qp_seconds;   // wall time per QP solve (timing only: never in CSV or report)
-  std::vector<double> step_seconds; // wall time per control step (filter, model update, checks)
+  std::vector<double> qp_seconds;    // wall time per QP solve (timing only: never in CSV or report)
+  std::vector<double> step_seconds;  // wall time per control step (filter, model update, checks)
   long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;
   double first_infeasible_t = -1.0;
   std::string robot;

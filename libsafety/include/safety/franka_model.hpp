@@ -45,21 +45,21 @@ struct FrankaModel {
   int n_segments = 9;
   FrankaModelOptions options;
 
-  Vector7d q_ready;                   // rad, libfranka's 'ready' pose
-  Vector7d q_min, q_max;              // rad
-  Vector7d dq_max;                    // rad/s
-  Vector7d ddq_max;                   // rad/s^2
-  Vector7d tau_max;                   // N m (symmetric: |tau_i| <= tau_max_i)
-  Vector7d friction_phi1;             // N m     (Gaz et al. 2019, supplement Table I)
-  Vector7d friction_phi2;             // s/rad
-  Vector7d friction_phi3;             // rad/s
+  Vector7d q_ready;                          // rad, libfranka's 'ready' pose
+  Vector7d q_min, q_max;                     // rad
+  Vector7d dq_max;                           // rad/s
+  Vector7d ddq_max;                          // rad/s^2
+  Vector7d tau_max;                          // N m (symmetric: |tau_i| <= tau_max_i)
+  Vector7d friction_phi1;                    // N m     (Gaz et al. 2019, supplement Table I)
+  Vector7d friction_phi2;                    // s/rad
+  Vector7d friction_phi3;                    // rad/s
   double cartesian_velocity_max = 1.7;       // m/s  (docs, "Limits for Panda")
   double cartesian_acceleration_max = 13.0;  // m/s^2
 
   // Joint friction torque (N m) at joint velocity dq, opposing motion, zero at rest:
   // tau_f,j = phi1/(1+exp(-phi2 (dq+phi3))) - phi1/(1+exp(-phi2 phi3))   (panda.md 5.3)
   Vector7d friction(const Vector7d& dq) const;
-  Vector7d friction_at_rest_offset;   // phi1/(1+exp(-phi2 phi3)), N m: friction()'s constant term
+  Vector7d friction_at_rest_offset;  // phi1/(1+exp(-phi2 phi3)), N m: friction()'s constant term
 };
 
 // The Panda from the embedded panda.json with the given tool. Throws std::invalid_argument

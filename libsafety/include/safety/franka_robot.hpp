@@ -30,13 +30,13 @@
 namespace fg {
 
 struct FrankaRobotOptions {
-  FrankaModelOptions model;           // tool offset (default 0.10 m along flange z) and mass
+  FrankaModelOptions model;              // tool offset (default 0.10 m along flange z) and mass
   double orientation_stiffness = 200.0;  // K_o, N m/rad
-  double orientation_damping = 2.0;     // D_o, N m s/rad
-  double posture_stiffness = 5.0;       // K_n, N m/rad toward q_ready (null space only)
-  double posture_damping = 1.0;         // D_n, N m s/rad (null space only)
-  bool friction = true;                 // joint friction in the plant (and in the drift)
-  int substeps = 1;                     // RK4 substeps per step()
+  double orientation_damping = 2.0;      // D_o, N m s/rad
+  double posture_stiffness = 5.0;        // K_n, N m/rad toward q_ready (null space only)
+  double posture_damping = 1.0;          // D_n, N m s/rad (null space only)
+  bool friction = true;                  // joint friction in the plant (and in the drift)
+  int substeps = 1;                      // RK4 substeps per step()
 };
 
 // Smallest distance to each joint limit over the 7 joints (negative = violated), and which joint.
@@ -92,7 +92,7 @@ class FrankaRobot : public Robot {
   Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
   Vector7d ddq_free_ = Vector7d::Zero();  // M^-1 (tau_ori + tau_null - tau_f)
   Eigen::Matrix<double, 7, 3> Minv_JpT_ = Eigen::Matrix<double, 7, 3>::Zero();  // M^-1 J_p^T
-  Eigen::LLT<Matrix7d> llt_;  // of M at the current state
+  Eigen::LLT<Matrix7d> llt_;                                                    // of M at the current state
   TipState tip_;
   long clamped_steps_ = 0;
   bool last_clamped_ = false;

@@ -63,9 +63,9 @@ enum class GuidanceSign { surface_rim, element, velocity, score };
 enum class GuidanceEnd { beside_rim, entered_left, passed, cleared };
 
 struct GuidanceOptions {
-  double shortest_gain = 0.5;   // judgment set: shortest semi-axis x (1 + 0.5)   (section IV.A)
-  double other_gain = 0.2;      // the others x (1 + 0.2)
-  double theta_low = 70.0;      // degrees: no guidance for theta in (theta_low, theta_high)
+  double shortest_gain = 0.5;  // judgment set: shortest semi-axis x (1 + 0.5)   (section IV.A)
+  double other_gain = 0.2;     // the others x (1 + 0.2)
+  double theta_low = 70.0;     // degrees: no guidance for theta in (theta_low, theta_high)
   double theta_high = 110.0;
   double beta = 0.5;            // eq. 18 weighting, in [0, 1]
   double eta_a = 40.0;          // N, bound of F_a (eq. 19)
@@ -76,8 +76,8 @@ struct GuidanceOptions {
   double max_a_duration = 2.0;  // s, safety stop for F_a
   GuidanceSign sign = GuidanceSign::score;
   GuidanceEnd end = GuidanceEnd::cleared;
-  double rim_step = 5e-4;       // m, march step of surface_rim
-  double rim_max = 2.0;         // m, march limit
+  double rim_step = 5e-4;  // m, march step of surface_rim
+  double rim_max = 2.0;    // m, march limit
   // Beyond the paper (measured option, off = paper): while F_a is active, the filter drops the
   // stiffness part of F_no that opposes F_a's direction d (K e -> K e - min(0, K e.d) d), so
   // the reference pulling through the surface cannot cancel F_a and deadlock the tip at a rim.
@@ -88,26 +88,26 @@ struct GuidanceOptions {
   // stiffness K the tip settles eta_a / K to the side of the reference, whatever the surface's
   // size (40 N / 400 N/m = 0.1 m: the median detour of every fixed-eta variant on random
   // scenes); with rim_stiffness = K the tip is guided just past the rim.
-  double rim_stiffness = 0.0;   // N/m (the filter's K for "just past the rim")
-  double rim_margin = 0.01;     // m
+  double rim_stiffness = 0.0;  // N/m (the filter's K for "just past the rim")
+  double rim_margin = 0.01;    // m
 };
 
 // One guidance decision (a record per super-ellipsoid whose judgment set the reference met).
 struct GuidanceEvent {
   int superellipsoid = -1;
-  double theta_deg = 0.0;          // eq. 17
-  bool guided = false;             // theta outside (70, 110)
-  int axis = -1;                   // chosen local axis (0, 1, 2) of eq. 18
-  double sign = 0.0;               // +1 / -1 along R_axis
+  double theta_deg = 0.0;                                 // eq. 17
+  bool guided = false;                                    // theta outside (70, 110)
+  int axis = -1;                                          // chosen local axis (0, 1, 2) of eq. 18
+  double sign = 0.0;                                      // +1 / -1 along R_axis
   Eigen::Vector3d direction_a = Eigen::Vector3d::Zero();  // unit F_a direction (base frame)
   Eigen::Vector3d direction_b = Eigen::Vector3d::Zero();  // unit F_b direction
   Eigen::Vector3d p1 = Eigen::Vector3d::Zero(), p2 = Eigen::Vector3d::Zero();
-  double L[3] = {0.0, 0.0, 0.0};   // eq. 18 scores (0 for the normal axis)
+  double L[3] = {0.0, 0.0, 0.0};             // eq. 18 scores (0 for the normal axis)
   double rim_plus = -1.0, rim_minus = -1.0;  // guided: distances to the rim along +-R_axis (m)
-  double eta_a = 0.0;              // eq. 19 bound of F_a used for this event (N)
-  double t1 = 0.0;                 // start of F_a (s)
-  double t2 = -1.0;                // end of F_a = start of F_b (-1: not reached)
-  double tb_end = -1.0;            // end of F_b (-1: not reached)
+  double eta_a = 0.0;                        // eq. 19 bound of F_a used for this event (N)
+  double t1 = 0.0;                           // start of F_a (s)
+  double t2 = -1.0;                          // end of F_a = start of F_b (-1: not reached)
+  double tb_end = -1.0;                      // end of F_b (-1: not reached)
 };
 
 class ForceGuidance {
@@ -141,7 +141,7 @@ class ForceGuidance {
 
 // Eq. 18 alone (exposed for tests): the desired axis and sign for judgment set `judge`,
 // intersection point p1 and reference velocity v1 there. Fills axis, sign, L, direction_a.
-void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1,
-                        const Eigen::Vector3d& v1, double beta, GuidanceEvent& ev);
+void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
+                        double beta, GuidanceEvent& ev);
 
 }  // namespace fg

@@ -16,19 +16,19 @@
 namespace fg {
 
 struct Metrics {
-  double detour_length = 0.0, detour_t = 0.0;  // m, s
-  double rms_error = 0.0, max_error = 0.0;     // m
+  double detour_length = 0.0, detour_t = 0.0;                                 // m, s
+  double rms_error = 0.0, max_error = 0.0;                                    // m
   double path_length = 0.0, reference_length = 0.0, extra_path_length = 0.0;  // m
   double min_sigma = 0.0, min_sigma_t = 0.0;
   Eigen::Vector3d min_sigma_p = Eigen::Vector3d::Zero();
   int min_sigma_superellipsoid = 0;
-  double min_sigma_between = 0.0;   // including the finer resampling between samples
+  double min_sigma_between = 0.0;  // including the finer resampling between samples
   // Samples whose point or period enters the envelope beyond the rounding tolerance
   // (FilterSample::enters, filter.hpp), and the first of them.
   long entering_samples = 0;
   double enter_t = -1.0, enter_depth = 0.0;
   int enter_superellipsoid = -1;
-  bool safe = true;                 // no sample enters and no joint limit broken
+  bool safe = true;  // no sample enters and no joint limit broken
 };
 
 Metrics compute_metrics(const FilterResult& r);
