@@ -72,12 +72,18 @@ void BM_cgal_sample_triangle_mesh(benchmark::State& state) {
 }
 BENCHMARK(BM_cgal_sample_triangle_mesh)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
-// Console output plus the times, to print the ratio at the end.
+// Console output plus the times, to print the ratio at the end: the median when run with
+// --benchmark_repetitions (use --benchmark_enable_random_interleaving=true so both sides see
+// the same machine load), else the single result.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   std::map<std::string, double> ms;
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs) ms[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const auto& r : runs) {
+      const std::string name = r.run_name.str();
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") ms[name] = r.GetAdjustedRealTime();
+      else if (r.run_type == Run::RT_Iteration && r.repetitions <= 1) ms[name] = r.GetAdjustedRealTime();
+    }
     ConsoleReporter::ReportRuns(runs);
   }
 };

@@ -31,6 +31,12 @@ double triangle_cover_radius(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 namespace {
 
+// Corners and face normal of one triangle side by side: a random pick touches one record
+// instead of an index triple, three vertices and a normal spread over memory.
+struct TriangleRecord {
+  Eigen::Vector3d a, b, c, normal;
+};
+
 // Per-triangle data every mode needs.
 struct Prepared {
   const TriangleMesh* mesh = nullptr;
@@ -38,9 +44,14 @@ struct Prepared {
   std::vector<Eigen::Vector3d> vertex_normal;  // only with smooth_normals
   std::vector<double> cumulative_area;         // inclusive prefix sums
   double total_area = 0.0;
+  // Random modes: guide[g] = upper_bound(cumulative_area, g * total_area / G), G = guide.size() - 1,
+  // so the triangle of x lies between guide[g - 1] and guide[g + 2] for g = floor(x / step)
+  // even when that floor is off by one from rounding (same answer as a full binary search).
+  std::vector<std::uint32_t> guide;
+  std::vector<TriangleRecord> records;
 };
 
-Prepared prepare(const TriangleMesh& mesh, bool smooth) {
+Prepared prepare(const TriangleMesh& mesh, bool smooth, bool random) {
   Prepared p;
   p.mesh = &mesh;
   const std::size_t nt = mesh.num_triangles();
@@ -54,6 +65,22 @@ Prepared prepare(const TriangleMesh& mesh, bool smooth) {
     p.cumulative_area[t] = acc;
   }
   p.total_area = acc;
+  if (random) {
+    const std::size_t g = std::max<std::size_t>(1, nt);
+    p.guide.resize(g + 1);
+    const double step = acc / static_cast<double>(g);
+    for (std::size_t j = 0; j <= g; ++j)
+      p.guide[j] = static_cast<std::uint32_t>(
+          std::upper_bound(p.cumulative_area.begin(), p.cumulative_area.end(), static_cast<double>(j) * step) -
+          p.cumulative_area.begin());
+    p.records.resize(nt);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 4096), [&](const auto& r) {
+      for (std::size_t t = r.begin(); t != r.end(); ++t) {
+        const Eigen::Vector3i& f = mesh.triangles[t];
+        p.records[t] = {mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]], p.face_normal[t]};
+      }
+    });
+  }
   if (smooth) {
     p.vertex_normal.assign(mesh.num_vertices(), Eigen::Vector3d::Zero());
     for (std::size_t t = 0; t < nt; ++t) {
@@ -71,25 +98,62 @@ Prepared prepare(const TriangleMesh& mesh, bool smooth) {
   return p;
 }
 
-// One area-weighted uniform point: triangle by binary search on the cumulative area, then
-// the square-root barycentric warp (uniform on the triangle).
-void random_point(const Prepared& p, RandomStream& rng, Eigen::Vector3d& pos, Eigen::Vector3d& nrm) {
-  const double x = rng.uniform() * p.total_area;
-  auto it = std::upper_bound(p.cumulative_area.begin(), p.cumulative_area.end(), x);
+// The triangle of x in [0, total_area]: upper_bound on the cumulative area, narrowed by the
+// guide table (same answer as a search over the whole array).
+std::size_t pick_triangle(const Prepared& p, double x) {
+  const std::size_t g = p.guide.size() - 1;
+  const auto b = std::min<std::size_t>(g - 1, static_cast<std::size_t>(x / p.total_area * static_cast<double>(g)));
+  const auto first = p.cumulative_area.begin() + p.guide[b > 0 ? b - 1 : 0];
+  const auto last = p.cumulative_area.begin() + p.guide[std::min(g, b + 2)];
+  auto it = std::upper_bound(first, last, x);
   if (it == p.cumulative_area.end()) --it;  // x rounded up to total
-  const std::size_t t = static_cast<std::size_t>(it - p.cumulative_area.begin());
-  const double r1 = std::sqrt(rng.uniform());
-  const double u2 = rng.uniform();
+  return static_cast<std::size_t>(it - p.cumulative_area.begin());
+}
+
+// The point of triangle t with warped barycentrics (r1 = sqrt(u1), u2): uniform on the triangle.
+void place(const Prepared& p, std::size_t t, double r1, double u2, Eigen::Vector3d& pos, Eigen::Vector3d& nrm) {
   const double w1 = r1 * (1.0 - u2), w2 = r1 * u2, w0 = 1.0 - w1 - w2;
-  const Eigen::Vector3i& f = p.mesh->triangles[t];
-  const auto& v = p.mesh->vertices;
-  pos = w0 * v[f[0]] + w1 * v[f[1]] + w2 * v[f[2]];
-  nrm = p.face_normal[t];
+  const TriangleRecord& tr = p.records[t];
+  pos = w0 * tr.a + w1 * tr.b + w2 * tr.c;
+  nrm = tr.normal;
   if (!p.vertex_normal.empty()) {
+    const Eigen::Vector3i& f = p.mesh->triangles[t];
     const Eigen::Vector3d s =
         w0 * p.vertex_normal[f[0]] + w1 * p.vertex_normal[f[1]] + w2 * p.vertex_normal[f[2]];
     const double l = s.norm();
     if (l > 1e-12) nrm = s / l;
+  }
+}
+
+// One area-weighted uniform point: triangle by the cumulative area, then the square-root
+// barycentric warp. Draws three numbers from rng, in this order: area, warp, split.
+void random_point(const Prepared& p, RandomStream& rng, Eigen::Vector3d& pos, Eigen::Vector3d& nrm) {
+  const std::size_t t = pick_triangle(p, rng.uniform() * p.total_area);
+  const double r1 = std::sqrt(rng.uniform());
+  const double u2 = rng.uniform();
+  place(p, t, r1, u2, pos, nrm);
+}
+
+// random_point for points [begin, end) of one stream, in batches: all random numbers of a batch
+// first (same order as random_point), then the triangle searches with the records prefetched,
+// then the points, so the cache misses of a batch overlap. Same output as the plain loop.
+void random_points(const Prepared& p, RandomStream& rng, std::size_t begin, std::size_t end, PointCloud& cloud) {
+  constexpr std::size_t kBatch = 32;
+  double x[kBatch], r1[kBatch], u2[kBatch];
+  std::size_t tri[kBatch];
+  for (std::size_t i = begin; i < end; i += kBatch) {
+    const std::size_t m = std::min(kBatch, end - i);
+    for (std::size_t j = 0; j < m; ++j) {
+      x[j] = rng.uniform() * p.total_area;
+      r1[j] = std::sqrt(rng.uniform());
+      u2[j] = rng.uniform();
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      tri[j] = pick_triangle(p, x[j]);
+      __builtin_prefetch(&p.records[tri[j]]);
+      __builtin_prefetch(reinterpret_cast<const char*>(&p.records[tri[j]]) + 64);
+    }
+    for (std::size_t j = 0; j < m; ++j) place(p, tri[j], r1[j], u2[j], cloud.points[i + j], cloud.normals[i + j]);
   }
 }
 
@@ -106,9 +170,7 @@ void sample_uniform(const Prepared& p, const SampleOptions& opt, PointCloud& clo
     tbb::parallel_for(tbb::blocked_range<std::size_t>(g0, g1), [&](const auto& r) {
       for (std::size_t c = r.begin(); c != r.end(); ++c) {
         RandomStream rng(opt.seed, c);
-        const std::size_t end = std::min(n, (c + 1) * kChunk);
-        for (std::size_t i = c * kChunk; i < end; ++i)
-          random_point(p, rng, cloud.points[i], cloud.normals[i]);
+        random_points(p, rng, c * kChunk, std::min(n, (c + 1) * kChunk), cloud);
       }
     });
     if (opt.progress) opt.progress(static_cast<double>(g1) / static_cast<double>(chunks));
@@ -272,12 +334,15 @@ SampleResult sample_mesh(const TriangleMesh& input, const SampleOptions& opt) {
   res.topology = mesh_topology(input);
   TriangleMesh oriented;
   const TriangleMesh* mesh = &input;
-  if (opt.orient) {
+  // One closed, consistently wound shell of positive volume is already outward: orient_outward
+  // would flip nothing, so skip it and the copy.
+  const bool already_outward = res.topology.oriented() && res.topology.components == 1 && signed_volume(input) > 0.0;
+  if (opt.orient && !already_outward) {
     oriented = input;
     res.triangles_flipped = orient_outward(oriented);
     mesh = &oriented;
   }
-  const Prepared p = prepare(*mesh, opt.smooth_normals);
+  const Prepared p = prepare(*mesh, opt.smooth_normals, opt.mode != SampleMode::cover);
   if (!(p.total_area > 0.0)) throw std::invalid_argument("sample_mesh: mesh has zero area");
   PointCloud& cloud = res.cloud;
   switch (opt.mode) {

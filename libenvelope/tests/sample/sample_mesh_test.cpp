@@ -13,6 +13,7 @@
 
 #include "envelope/blade_scene.hpp"
 #include "envelope/mesh.hpp"
+#include "envelope/random_stream.hpp"
 #include "envelope/sample_surface.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -236,6 +237,41 @@ TEST(Uniform, DeterministicAndIndependentOfThreadCount) {
   EXPECT_EQ(a, b);
   opt.seed = 2;
   EXPECT_NE(a, ply_bytes(fg::sample_mesh(m, opt).cloud));
+}
+
+// The sampler's contract written out plainly: stream c of RandomStream(seed, c) serves points
+// [c * 65536, (c + 1) * 65536); per point one number picks the triangle by a full binary search
+// on the cumulative area, two more warp the barycentrics. The sampler's guide table and
+// prefetching batches must give the same bits, across a chunk boundary.
+TEST(Uniform, BitIdenticalToAPlainSequentialReimplementation) {
+  const fg::TriangleMesh mesh = fg::load_mesh(data("naca2410_blade.stl"));  // closed, outward
+  fg::SampleOptions o;
+  o.mode = fg::SampleMode::uniform;
+  o.points = 70000;
+  o.seed = 11;
+  const fg::PointCloud got = fg::sample_mesh(mesh, o).cloud;
+  std::vector<double> cum;
+  double acc = 0.0;
+  for (std::size_t t = 0; t < mesh.num_triangles(); ++t) {
+    if (mesh.normal(t).squaredNorm() > 0.0) acc += mesh.area(t);
+    cum.push_back(acc);
+  }
+  std::size_t mismatches = 0;
+  for (std::size_t c = 0; c * 65536 < o.points; ++c) {
+    fg::RandomStream rng(o.seed, c);
+    for (std::size_t i = c * 65536; i < std::min(o.points, (c + 1) * 65536); ++i) {
+      const double x = rng.uniform() * acc;
+      auto it = std::upper_bound(cum.begin(), cum.end(), x);
+      if (it == cum.end()) --it;
+      const auto t = static_cast<std::size_t>(it - cum.begin());
+      const double r1 = std::sqrt(rng.uniform()), u2 = rng.uniform();
+      const double w1 = r1 * (1.0 - u2), w2 = r1 * u2, w0 = 1.0 - w1 - w2;
+      const Eigen::Vector3i& f = mesh.triangles[t];
+      const Eigen::Vector3d p = w0 * mesh.vertices[f[0]] + w1 * mesh.vertices[f[1]] + w2 * mesh.vertices[f[2]];
+      mismatches += !(p == got.points[i] && mesh.normal(t) == got.normals[i]);
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
 }
 
 TEST(Uniform, FlippedTrianglesStillGiveOutwardNormals) {
