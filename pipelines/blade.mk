@@ -1,5 +1,5 @@
 # One blade mesh through the envelope chain:
-#   mesh -> cloud (cover sampling) -> clusters (alpha search) -> envelope -> verification -> picture
+#   mesh -> cloud (fg-sample $(SAMPLE_ARGS): the mesh cloud by default) -> clusters (alpha search) -> envelope -> verification -> picture
 # For a mesh $(MESH_DIR)/NAME.stl the outputs are $(OUT)/blades/NAME/{cloud.ply,clustered.ply,
 # envelope.json,verify.json,envelope.png}. Wall times go to timing-*.json beside them (fg-fit's
 # own solve time to timing-fit-solve.json, fg-verify's to timing-verify-run.json) so that the

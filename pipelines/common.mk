@@ -8,7 +8,7 @@ PY       ?= python3
 MESH_DIR ?= testdata
 TIMEIT   := scripts/timeit.sh
 # Extra flags for every fg-sample / fg-cluster call (empty: the tools' defaults). The CI test uses
-# them for a smaller configuration, e.g. SAMPLE_ARGS="--cover-spacing 0.004" CLUSTER_ARGS="--evaluations 8".
+# them for a smaller configuration, e.g. SAMPLE_ARGS="--mesh-vertices --max-edge 0.004" CLUSTER_ARGS="--evaluations 8".
 SAMPLE_ARGS  ?=
 CLUSTER_ARGS ?=
 

@@ -30,16 +30,24 @@ def main():
          'Made by `make -f Makefile.examples`. Everything here is byte-identical across clean runs '
          'except the files whose names start with `timing`.', '',
          '## Envelopes of the bundled blades', '',
-         '| blade | super-ellipsoids | alpha | total volume (m^3) | union volume (m^3) | coverage | picture |',
-         '|---|---|---|---|---|---|---|']
+         '| blade | super-ellipsoids | alpha | total volume (m^3) | union volume (m^3) | coverage | '
+         'min clearance between blades (m) | passages open (min free gap > 0) | picture |',
+         '|---|---|---|---|---|---|---|---|---|']
     for b in blades:
         env = load(os.path.join(out, 'blades', b, 'envelope.json')) or {}
         ver = load(os.path.join(out, 'blades', b, 'verify.json')) or {}
         cov = (ver.get('coverage') or {}).get('covered_fraction')
         uni = (ver.get('volume') or {}).get('union_volume')
-        L.append('| %s | %d | %s | %.4g | %s | %s | [envelope.png](blades/%s/envelope.png) |' % (
-            b, len(env.get('superellipsoids', [])), env.get('alpha'), env.get('total_volume', float('nan')),
-            '%.4g' % uni if isinstance(uni, float) else 'n/a', cov, b))
+        fs = ver.get('free_space') or {}
+        passages = fs.get('passages') or []
+        clear = fs.get('min_clearance')
+        alpha = env.get('alpha', 'per blade: ' + str(env.get('part_alphas')))
+        L.append('| %s | %d | %s | %.4g | %s | %s | %s | %s | [envelope.png](blades/%s/envelope.png) |' % (
+            b, len(env.get('superellipsoids', [])), alpha, env.get('total_volume', float('nan')),
+            '%.4g' % uni if isinstance(uni, float) else 'n/a', cov,
+            '%.4g' % clear if isinstance(clear, (int, float)) else 'single blade',
+            '%d of %d' % (sum(1 for q in passages if q['free_gap']['min'] > 0), len(passages)) if passages else '-',
+            b))
     L += ['', 'Per blade: `blades/NAME/` holds cloud.ply, clustered.ply, envelope.json, verify.json '
           '(fg-verify report: coverage, union volume, clearance).', '',
           '## Tables and figures', '']

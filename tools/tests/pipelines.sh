@@ -17,12 +17,12 @@ ok() { pass=$((pass + 1)); echo "ok: $*"; }
 bad() { failn=$((failn + 1)); echo "FAIL: $*"; }
 check() { local what=$1; shift; if "$@"; then ok "$what"; else bad "$what"; fi; }
 
-for m in rotor67_blade naca4412_twisted_blade; do cp "testdata/$m.stl" "$T/meshes/"; done
+for m in rotor67_blade naca4412_twisted_blade cascade3_naca2406; do cp "testdata/$m.stl" "$T/meshes/"; done
 for m in naca4412_twisted_blade naca2410_blade; do cp "testdata/$m.stl" "$T/batchmeshes/"; done
 chmod u+w "$T"/meshes/* "$T"/batchmeshes/*
-REDUCED=(BIN="$B" MESH_DIR="$T/meshes" BLADES="rotor67_blade naca4412_twisted_blade"
+REDUCED=(BIN="$B" MESH_DIR="$T/meshes" BLADES="rotor67_blade naca4412_twisted_blade" SECTORS=cascade3_naca2406
          TABLE_MESHES=naca4412_twisted_blade TABLE_K="2 4"
-         SAMPLE_ARGS="--cover-spacing 0.004" CLUSTER_ARGS="--evaluations 4")
+         SAMPLE_ARGS="--mesh-vertices --max-edge 0.004" CLUSTER_ARGS="--evaluations 4")
 mk() { make -f Makefile.examples --no-print-directory "${REDUCED[@]}" "$@"; }
 O=$T/out
 
@@ -34,7 +34,7 @@ for f in README.md envelope-table.csv envelope-table.md timing-envelope-table.cs
          filter/verify.json filter/report-fg-hocbf.json filter/safe-apf.csv; do
   [ -s "$O/$f" ] || missing+=" $f"
 done
-for b in rotor67_blade naca4412_twisted_blade; do
+for b in rotor67_blade naca4412_twisted_blade cascade3_naca2406; do
   for f in cloud.ply clustered.ply envelope.json verify.json envelope.png; do [ -s "$O/blades/$b/$f" ] || missing+=" blades/$b/$f"; done
 done
 check "every target made${missing:+ (missing:$missing)}" test -z "$missing"
@@ -48,6 +48,9 @@ check "envelope-table.csv: 8 rows, every points_outside 0" \
   python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); sys.exit(not (len(r)==8 and all(x['points_outside']=='0' for x in r)))" "$O/envelope-table.csv"
 check "filter-table.csv: 3 methods, FG-HOCBF and HOCBF safe" \
   python3 -c "import csv,sys; r={x['method']:x for x in csv.DictReader(open(sys.argv[1]))}; sys.exit(not (sorted(r)==['apf','fg-hocbf','hocbf'] and r['fg-hocbf']['safe']=='yes' and r['hocbf']['safe']=='yes'))" "$O/filter-table.csv"
+
+check "cascade3_naca2406 (3 blades, K 6 = 2 per blade): both passages open in verify.json" \
+  python3 -c "import json,sys; f=json.load(open(sys.argv[1]))['free_space']; p=f['passages']; sys.exit(not (len(p)>=2 and all(q['free_gap']['min']>0 for q in p) and f['min_clearance']>0))" "$O/blades/cascade3_naca2406/verify.json"
 
 # 2. A failing step fails make and leaves no partial target.
 printf 'solid broken\n facet normal 0 0 1\n' > "$T/bad/broken.stl"
@@ -89,7 +92,7 @@ mk OUT="$T/mb" batch MESHES="$T/batchmeshes/" -q; check "make batch second run: 
 cp -a "$T/mb/batch" "$T/batch.make"
 if command -v parallel > /dev/null; then
   rm -rf "$T/mb/batch"
-  (export BIN="$B" SAMPLE_ARGS="--cover-spacing 0.004" CLUSTER_ARGS="--evaluations 4"
+  (export BIN="$B" SAMPLE_ARGS="--mesh-vertices --max-edge 0.004" CLUSTER_ARGS="--evaluations 4"
    pipelines/parallel.sh "$T/batchmeshes" "$T/mb/batch" :) > "$T/parallel.log" 2>&1; rc=$?
   check "pipelines/parallel.sh (local ':'): exit $rc, tree identical to make batch" \
     pipelines/compare.sh "$T/batch.make" "$T/mb/batch"
@@ -98,7 +101,7 @@ else
   bad "GNU parallel is not installed (Debian package parallel, scripts/deps.sh)"
 fi
 rm -rf "$T/mb/batch"
-(export BIN="$B" SAMPLE_ARGS="--cover-spacing 0.004" CLUSTER_ARGS="--evaluations 4"
+(export BIN="$B" SAMPLE_ARGS="--mesh-vertices --max-edge 0.004" CLUSTER_ARGS="--evaluations 4"
  pipelines/jobs.sh "$T/batchmeshes" "$T/mb/batch" | xargs -P 2 -I{} sh -c {} &&
  python3 scripts/batch_summary.py "$T/mb/batch" > "$T/mb/batch/summary.csv") > "$T/xargs.log" 2>&1; rc=$?
 check "README xargs pipe: exit $rc, tree identical to make batch" pipelines/compare.sh "$T/batch.make" "$T/mb/batch"

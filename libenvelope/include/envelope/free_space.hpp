@@ -22,7 +22,7 @@ namespace fg {
 
 struct FreeSpaceOptions {
   std::size_t max_rays_per_blade = 4000;
-  double max_gap = 0.0;  // metres, longest ray; 0: half the mesh box diagonal
+  double max_gap = 0.0;  // metres, longest ray; 0: the mesh box diagonal (no gap inside the box is longer)
 };
 
 struct PassageStats {

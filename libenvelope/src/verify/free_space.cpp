@@ -91,7 +91,7 @@ FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<S
       hi = hi.cwiseMax(v);
     }
     const double diag = (hi - lo).norm();
-    const double max_gap = opt.max_gap > 0 ? opt.max_gap : 0.5 * diag;
+    const double max_gap = opt.max_gap > 0 ? opt.max_gap : diag;
     const RayScene scene(&mesh, &envelope);
     // Ray origins: evenly strided triangles of each blade.
     std::vector<std::vector<std::size_t>> per_blade(nb);
