@@ -68,14 +68,17 @@ def main():
              '|---|---|---|---|---|---|']
     for r in rows:
         lines.append('| %s | %d | %s | %.4g | %d | %.3f |' % (r[0], r[2], r[1], r[3], r[4], r[6]))
-    lines += ['', '## Ordering optimal <= paper < mvse < sphere', '']
+    lines += ['', '## Ordering', '',
+              "The paper's claim (Fig. 6) read as issue 3 asks: optimal <= paper < mvse < sphere. "
+              'Per mesh and K, whether it holds, and the measured order (volume / optimal):', '']
     by = {}
     for r in rows:
         by.setdefault((r[0], r[2]), {})[r[1]] = r[3]
     for (mesh, k), v in sorted(by.items()):
         if all(m in v for m in ('optimal', 'paper', 'mvse', 'sphere')):
             ok = v['optimal'] <= v['paper'] < v['mvse'] < v['sphere']
-            lines.append('- %s K=%d: %s' % (mesh, k, 'holds' if ok else 'DOES NOT HOLD'))
+            order = ' < '.join('%s %.3g' % (m, v[m] / v['optimal']) for m in sorted(v, key=lambda m: (v[m], m)))
+            lines.append('- %s K=%d: %s (%s)' % (mesh, k, 'holds' if ok else 'does not hold', order))
     write(a.md, '\n'.join(lines) + '\n')
 
 

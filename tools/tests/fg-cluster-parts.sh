@@ -15,9 +15,9 @@ export PYTHONPATH="$FG_SOURCE_DIR/scripts${PYTHONPATH:+:$PYTHONPATH}"
 mesh="$FG_SOURCE_DIR/testdata/rotor37_sector5.stl"
 
 "$FG_BIN/fg-sample" "$mesh" --mesh-vertices -q -o "$T/cloud.ply" || bad "fg-sample"
-"$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha search --population 3 --generations 2 --seed 1 -q -o "$T/parts.ply" ||
+"$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha search --evaluations 6 --seed 1 -q -o "$T/parts.ply" ||
   bad "fg-cluster --parts auto"
-"$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha search --population 3 --generations 2 --seed 1 -q -o "$T/parts2.ply"
+"$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha search --evaluations 6 --seed 1 -q -o "$T/parts2.ply"
 cmp -s "$T/parts.ply" "$T/parts2.ply" && ok "byte-identical rerun" || bad "rerun differs"
 "$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha 0 --parts whole --seed 1 -q -o "$T/whole.ply" || bad "--parts whole"
 

@@ -14,7 +14,7 @@ check_py="$FG_SOURCE_DIR/tools/tests/fit_check.py"
 for b in rotor37_blade.stl rotor67_blade.stl; do
   m=$(blade "$b")
   for run in 1 2; do
-    "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" | "$FG_BIN/fg-cluster" -q -k 6 --alpha search --population 3 --generations 2 --seed 1 --ascii > "$T/$b.$run.ply" &&
+    "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" | "$FG_BIN/fg-cluster" -q -k 6 --alpha search --evaluations 6 --seed 1 --ascii > "$T/$b.$run.ply" &&
       "$FG_BIN/fg-fit" -q "$T/$b.$run.ply" > "$T/$b.$run.json" || bad "$b: chain failed (run $run)"
   done
   cmp -s "$T/$b.1.ply" "$T/$b.2.ply" && cmp -s "$T/$b.1.json" "$T/$b.2.json" && ok "$b: byte-identical" || bad "$b: reruns differ"
