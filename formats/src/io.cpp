@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 #include "formats/error.hpp"
 
@@ -78,7 +79,7 @@ void write_atomic(const std::string& path, const std::function<void(std::ostream
   if (is_stdio(path)) {
     std::ostringstream buf(std::ios::binary);
     write(buf);
-    const std::string s = buf.str();
+    const std::string s = std::move(buf).str();  // C++20: moves the buffer out, no copy of the body
     if (std::fwrite(s.data(), 1, s.size(), stdout) != s.size() || std::fflush(stdout) != 0)
       throw InputError("<stdout>: write failed: " + std::string(std::strerror(errno)));
     return;

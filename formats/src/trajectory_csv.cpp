@@ -167,7 +167,8 @@ Reference to_reference(const Table& table, const std::string& name) {
 
 const std::vector<std::string> kReferenceColumns = {"t", "x", "y", "z"};
 
-std::string csv_text(const Table& table) {
+// Throws std::invalid_argument unless table can be written; called before anything is written.
+void check_table(const Table& table) {
   for (const auto& c : table.comments)
     if (c.find_first_of("\r\n") != std::string::npos)
       throw std::invalid_argument("write_csv: comment contains a line break");
@@ -179,28 +180,56 @@ std::string csv_text(const Table& table) {
     for (std::size_t j = 0; j < i; ++j)
       if (table.columns[j] == c) throw std::invalid_argument("write_csv: duplicate column '" + c + "'");
   }
-  std::string out;
-  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
-  for (std::size_t i = 0; i < table.columns.size(); ++i) {
-    if (i) out += ',';
-    out += table.columns[i];
-  }
-  out += '\n';
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
     if (row.size() != table.columns.size())
       throw std::invalid_argument("write_csv: row " + std::to_string(r) + " has " + std::to_string(row.size()) +
                                   " values for " + std::to_string(table.columns.size()) + " columns");
-    for (std::size_t i = 0; i < row.size(); ++i) {
+    for (std::size_t i = 0; i < row.size(); ++i)
       if (!std::isfinite(row[i]))
         throw std::invalid_argument("write_csv: row " + std::to_string(r) + ", column '" + table.columns[i] +
                                     "': not finite");
-      if (i) out += ',';
-      out += format_double(row[i]);
-    }
-    out += '\n';
   }
-  return out;
+}
+
+// Longest shortest-round-trip text of a double ("-2.2250738585072014e-308") plus its comma.
+constexpr std::size_t kMaxField = 25;
+constexpr std::size_t kChunk = 1 << 18;
+
+// Streams the checked table to `sink(const char*, size)` in chunks of about kChunk bytes. Numbers
+// go straight from std::to_chars (the same shortest form as format_double) into one reused buffer:
+// no string per number, no whole-file string.
+template <typename Sink>
+void emit_csv(const Table& table, Sink&& sink) {
+  std::string head;
+  for (const auto& c : table.comments) head += c.empty() ? "#\n" : "# " + c + "\n";
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    if (i) head += ',';
+    head += table.columns[i];
+  }
+  head += '\n';
+  sink(head.data(), head.size());
+  const std::size_t row_max = table.columns.size() * kMaxField + 1;
+  std::string buf(kChunk + row_max, '\0');
+  char* const begin = buf.data();
+  char* p = begin;
+  for (const auto& row : table.rows) {
+    if (static_cast<std::size_t>(p - begin) + row_max > buf.size()) {
+      sink(begin, static_cast<std::size_t>(p - begin));
+      p = begin;
+    }
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) *p++ = ',';
+      p = std::to_chars(p, p + kMaxField, row[i]).ptr;
+    }
+    *p++ = '\n';
+  }
+  sink(begin, static_cast<std::size_t>(p - begin));
+}
+
+void write_checked(std::ostream& out, const Table& table) {
+  emit_csv(table, [&](const char* d, std::size_t n) { out.write(d, static_cast<std::streamsize>(n)); });
+  if (!out) throw InputError("write_csv: write failed");
 }
 
 }  // namespace
@@ -223,14 +252,13 @@ Reference read_reference(const std::string& path) {
 }
 
 void write_csv(std::ostream& out, const Table& table) {
-  const std::string text = csv_text(table);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!out) throw InputError("write_csv: write failed");
+  check_table(table);
+  write_checked(out, table);
 }
 
 void write_csv(const std::string& path, const Table& table, const std::vector<std::string>& inputs) {
-  const std::string text = csv_text(table);  // throws before any file is touched
-  write_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); }, inputs);
+  check_table(table);  // throws before any file is touched
+  write_atomic(path, [&](std::ostream& out) { write_checked(out, table); }, inputs);
 }
 
 }  // namespace fg

@@ -9,10 +9,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <random>
 #include <sstream>
 
 #include "formats/error.hpp"
+#include "formats/io.hpp"
 
 namespace fs = std::filesystem;
 using fg::InputError;
@@ -289,4 +292,101 @@ TEST(CsvMalformed, RandomDamageIsAnInputErrorOrReads) {
       ADD_FAILURE() << "not an InputError: " << e.what();
     }
   }
+}
+
+namespace {
+
+// The writer as it was before the chunked std::to_chars rewrite (one std::string per number via
+// format_double, appended to one growing string), kept here as the byte-for-byte reference.
+std::string old_csv_text(const Table& table) {
+  std::string out;
+  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    if (i) out += ',';
+    out += table.columns[i];
+  }
+  out += '\n';
+  for (const auto& row : table.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) out += ',';
+      out += fg::format_double(row[i]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+// Every kind of double: raw bit patterns (all exponents, subnormals), trajectory-like magnitudes,
+// integers, and the edge cases 0, -0, 0.1, 1e-300, the smallest subnormal, the largest double.
+double any_double(std::mt19937_64& rng) {
+  static const double edges[] = {0.0, -0.0, 0.1, -0.1, 1e-300, -1e-300, 1.0, -1.0, 1e22, 1e23, 123456789.0,
+                                 std::numeric_limits<double>::denorm_min(), -std::numeric_limits<double>::denorm_min(),
+                                 std::numeric_limits<double>::min(), std::numeric_limits<double>::max(),
+                                 -std::numeric_limits<double>::max(), 2.2250738585072009e-308};
+  switch (rng() % 5) {
+    case 0: {
+      double v;
+      do v = std::bit_cast<double>(rng()); while (!std::isfinite(v));
+      return v;
+    }
+    case 1: return edges[rng() % std::size(edges)];
+    case 2: return static_cast<double>(static_cast<std::int64_t>(rng() % 2000001) - 1000000);
+    default: return std::uniform_real_distribution<double>(-1, 1)(rng) * std::pow(10.0, static_cast<int>(rng() % 9) - 6);
+  }
+}
+
+Table random_table(std::mt19937_64& rng, std::size_t nrow, std::size_t ncol) {
+  Table t;
+  t.comments = {"fghocbf filter seed 7", ""};
+  for (std::size_t c = 0; c < ncol; ++c) t.columns.push_back("c" + std::to_string(c));
+  t.rows.assign(nrow, std::vector<double>(ncol));
+  for (auto& r : t.rows)
+    for (auto& v : r) v = any_double(rng);
+  return t;
+}
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+// The fast writer is byte-identical to the old one on random trajectories, through both the
+// stream and the path version, including tables far larger than one output chunk and rows wider
+// than one chunk; and what it writes reads back bit-exactly.
+TEST(CsvWriterSpeedRewrite, ByteIdenticalToOldFormattingOnRandomTables) {
+  std::mt19937_64 rng(515);
+  TempDir dir("bytes");
+  const std::vector<std::pair<std::size_t, std::size_t>> shapes = {
+      {0, 1}, {1, 1}, {3, 13}, {10000, 13}, {2500, 32}, {1, 20000}, {40, 1}};
+  for (const auto& [nrow, ncol] : shapes) {
+    const Table t = random_table(rng, nrow, ncol);
+    const std::string want = old_csv_text(t);
+    std::ostringstream os(std::ios::binary);
+    fg::write_csv(os, t);
+    ASSERT_EQ(os.str(), want) << nrow << " x " << ncol;
+    const fs::path p = dir.path / "out.csv";
+    fg::write_csv(p.string(), t);
+    ASSERT_EQ(file_text(p), want) << nrow << " x " << ncol;
+    if (nrow == 0) continue;
+    const Table back = read_str(want);
+    ASSERT_EQ(back.rows.size(), nrow);
+    for (std::size_t r = 0; r < nrow; ++r)
+      for (std::size_t c = 0; c < ncol; ++c) ASSERT_TRUE(same_bits(back.rows[r][c], t.rows[r][c])) << r << "," << c;
+  }
+}
+
+// A table rejected by the writer leaves the stream untouched even when the bad value is far past
+// the first output chunk (the check runs before anything is written).
+TEST(CsvWriterSpeedRewrite, LateBadValueWritesNothing) {
+  std::mt19937_64 rng(516);
+  Table t = random_table(rng, 20000, 13);
+  t.rows[19999][12] = std::numeric_limits<double>::quiet_NaN();
+  std::ostringstream os;
+  EXPECT_THROW(fg::write_csv(os, t), std::invalid_argument);
+  EXPECT_TRUE(os.str().empty());
+  t.rows[19999].pop_back();
+  EXPECT_THROW(fg::write_csv(os, t), std::invalid_argument);
+  EXPECT_TRUE(os.str().empty());
 }

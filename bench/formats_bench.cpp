@@ -1,0 +1,125 @@
+// Trajectory CSV writing, the formats/ share of fg-filter's wall time (issue 5): a 10,000-row,
+// 13-column trajectory written by the current writer and by the writer as it was before the
+// std::to_chars rewrite (kept here as `old_*`), side by side in one run, to a file (atomic
+// temp+rename), to /dev/null through a stream, and through the stdout path (buffered in memory,
+// then one fwrite; here the FILE* is /dev/null). A benchmark, not a test: nothing passes or fails.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "formats/io.hpp"
+#include "formats/trajectory_csv.hpp"
+
+namespace {
+
+constexpr std::size_t kRows = 10000, kCols = 13;
+
+// A smooth 10 s trajectory at 1 kHz with noise in the last digits, like fg-filter's output.
+const fg::Table& table() {
+  static const fg::Table t = [] {
+    fg::Table t;
+    t.comments = {"fghocbf fg-filter method fg-hocbf"};
+    t.columns = {"t", "x", "y", "z", "vx", "vy", "vz", "xr", "yr", "zr", "h_min", "fx", "fy"};
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0, 1e-6);
+    for (std::size_t r = 0; r < kRows; ++r) {
+      const double s = 0.001 * static_cast<double>(r);
+      std::vector<double> row(kCols);
+      row[0] = s;
+      for (std::size_t c = 1; c < kCols; ++c) row[c] = 0.3 * std::sin(0.7 * s + static_cast<double>(c)) + noise(rng);
+      t.rows.push_back(std::move(row));
+    }
+    return t;
+  }();
+  return t;
+}
+
+// The writer before the rewrite: one std::string per number, one growing string for the file.
+std::string old_csv_text(const fg::Table& table) {
+  std::string out;
+  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    if (i) out += ',';
+    out += table.columns[i];
+  }
+  out += '\n';
+  for (const auto& row : table.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) out += ',';
+      out += fg::format_double(row[i]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void old_write_csv(std::ostream& out, const fg::Table& t) {
+  const std::string text = old_csv_text(t);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+}
+
+std::string bench_file() {
+  return (std::filesystem::temp_directory_path() / ("fg_formats_bench_" + std::to_string(::getpid()) + ".csv"))
+      .string();
+}
+
+void BM_File_Old(benchmark::State& st) {
+  const std::string p = bench_file();
+  for (auto _ : st) fg::write_atomic(p, [&](std::ostream& o) { old_write_csv(o, table()); });
+  std::filesystem::remove(p);
+}
+void BM_File_New(benchmark::State& st) {
+  const std::string p = bench_file();
+  for (auto _ : st) fg::write_atomic(p, [&](std::ostream& o) { fg::write_csv(o, table()); });
+  std::filesystem::remove(p);
+}
+void BM_DevNull_Old(benchmark::State& st) {
+  std::ofstream o("/dev/null", std::ios::binary);
+  for (auto _ : st) old_write_csv(o, table());
+}
+void BM_DevNull_New(benchmark::State& st) {
+  std::ofstream o("/dev/null", std::ios::binary);
+  for (auto _ : st) fg::write_csv(o, table());
+}
+// The stdout path of write_atomic, old (str() copies the body) and new (moved out).
+void BM_StdoutPath_Old(benchmark::State& st) {
+  std::FILE* f = std::fopen("/dev/null", "wb");
+  for (auto _ : st) {
+    std::ostringstream buf(std::ios::binary);
+    old_write_csv(buf, table());
+    const std::string s = buf.str();
+    std::fwrite(s.data(), 1, s.size(), f);
+  }
+  std::fclose(f);
+}
+void BM_StdoutPath_New(benchmark::State& st) {
+  std::FILE* f = std::fopen("/dev/null", "wb");
+  for (auto _ : st) {
+    std::ostringstream buf(std::ios::binary);
+    fg::write_csv(buf, table());
+    const std::string s = std::move(buf).str();
+    std::fwrite(s.data(), 1, s.size(), f);
+  }
+  std::fclose(f);
+}
+
+}  // namespace
+
+// Interleaved old/new so that machine load hits both alike; report medians of repetitions.
+BENCHMARK(BM_File_Old)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_File_New)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DevNull_Old)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DevNull_New)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StdoutPath_Old)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StdoutPath_New)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
