@@ -6,7 +6,8 @@
                                                  is meant to move it; commit the new file)
 
 For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg-cluster -k K
---alpha search | fg-fit --method M, seed 1) and fg-verify measures union volume and coverage.
+--alpha search --method M (or the case's fixed alpha) | fg-fit --method M, seed 1) and fg-verify
+measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
 chain's time, as a ratio to a reference computation timed in the same run on the same machine
 (fg-sample of 300,000 random points from the same mesh; medians of --repeat interleaved runs), grows above 2x the
@@ -24,12 +25,19 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_BASELINE = os.path.join(ROOT, 'testdata', 'regression', 'baseline.json')
-# The gate samples with a coarser cover spacing than the default so that CI stays fast; the
-# chain is otherwise the default one (cover margin, alpha search, optimal or paper fit).
-DEFAULT_CASES = [
-    {'mesh': 'testdata/rotor37_blade.stl', 'method': 'optimal', 'k': 6, 'sample_args': '--cover-spacing 0.003'},
-    {'mesh': 'testdata/rotor67_blade.stl', 'method': 'optimal', 'k': 6, 'sample_args': '--cover-spacing 0.003'},
-]
+# The gate runs the default chain on the mesh cloud (fg-sample --mesh-vertices; every triangle
+# enclosed exactly) with triangles split to 4 mm instead of the main job's 2 mm so that CI stays
+# fast: every bundled mesh with the optimal fit, and both real blades with every method (the
+# baselines sphere and mvse on Euclidean k-means, alpha = 0, as in the Fig. 6 table).
+_MESH = '--mesh-vertices --max-edge 0.004'
+DEFAULT_CASES = (
+    [{'mesh': 'testdata/%s.stl' % m, 'method': meth, 'k': 6, 'sample_args': _MESH}
+     for m in ('rotor37_blade', 'rotor67_blade') for meth in ('optimal', 'paper')] +
+    [{'mesh': 'testdata/%s.stl' % m, 'method': meth, 'k': 6, 'sample_args': _MESH, 'alpha': 0}
+     for m in ('rotor37_blade', 'rotor67_blade') for meth in ('mvse', 'sphere')] +
+    [{'mesh': 'testdata/%s.stl' % m, 'method': 'optimal', 'k': k, 'sample_args': _MESH}
+     for m, k in (('naca2410_blade', 6), ('naca4412_twisted_blade', 6), ('cascade3_naca2406', 6),
+                  ('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))])
 VOLUME_TOLERANCE = 1.005
 TIME_TOLERANCE = 2.0
 
@@ -49,9 +57,10 @@ def measure(case, bindir, inflate, tmp, repeat):
     sample_args = case.get('sample_args', '')
     env = os.path.join(tmp, 'env.json')
     report = os.path.join(tmp, 'verify.json')
-    chain = ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} --alpha search '
-             '--method {meth} --seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
-                 b=bindir, m=mesh, sa=sample_args, k=k, meth=method, e=env)
+    alpha = '--alpha %r' % case['alpha'] if 'alpha' in case else '--alpha search --method %s' % method
+    chain = ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} {al} '
+             '--seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
+                 b=bindir, m=mesh, sa=sample_args, k=k, al=alpha, meth=method, e=env)
     reference = '{b}/fg-sample {m} --points 300000 --seed 1 -q'.format(b=bindir, m=mesh)
     chain_t, ref_t = [], []
     for _ in range(repeat):  # interleaved, so both see the same machine load
@@ -77,13 +86,16 @@ def measure(case, bindir, inflate, tmp, repeat):
         e = json.load(f)
     with open(report) as f:
         v = json.load(f)
-    return {
+    r = {
         'mesh': mesh, 'method': method, 'k': k, 'sample_args': sample_args,
         'total_volume': e['total_volume'],
         'union_volume': v['volume']['union_volume'],
         'coverage': v['coverage']['covered_fraction'],
         'time_ratio': statistics.median(chain_t) / statistics.median(ref_t),
     }
+    if 'alpha' in case:
+        r['alpha'] = case['alpha']
+    return r
 
 
 def compare(base, cur):
