@@ -90,26 +90,36 @@ void BM_DevNull_New(benchmark::State& st) {
   std::ofstream o("/dev/null", std::ios::binary);
   for (auto _ : st) fg::write_csv(o, table());
 }
-// The stdout path of write_atomic, old (str() copies the body) and new (moved out).
+// fd 1 pointed at /dev/null for the duration of one benchmark (results print after it returns).
+struct StdoutToNull {
+  int saved = ::dup(1);
+  StdoutToNull() {
+    std::fflush(stdout);
+    std::FILE* n = std::fopen("/dev/null", "wb");
+    ::dup2(::fileno(n), 1);
+    std::fclose(n);
+  }
+  ~StdoutToNull() {
+    std::fflush(stdout);
+    ::dup2(saved, 1);
+    ::close(saved);
+  }
+};
+
+// write_atomic("-") as it was (ostringstream, str() copies the body, one fwrite) vs as it is.
 void BM_StdoutPath_Old(benchmark::State& st) {
-  std::FILE* f = std::fopen("/dev/null", "wb");
+  StdoutToNull redirect;
   for (auto _ : st) {
     std::ostringstream buf(std::ios::binary);
     old_write_csv(buf, table());
     const std::string s = buf.str();
-    std::fwrite(s.data(), 1, s.size(), f);
+    std::fwrite(s.data(), 1, s.size(), stdout);
+    std::fflush(stdout);
   }
-  std::fclose(f);
 }
 void BM_StdoutPath_New(benchmark::State& st) {
-  std::FILE* f = std::fopen("/dev/null", "wb");
-  for (auto _ : st) {
-    std::ostringstream buf(std::ios::binary);
-    fg::write_csv(buf, table());
-    const std::string s = std::move(buf).str();
-    std::fwrite(s.data(), 1, s.size(), f);
-  }
-  std::fclose(f);
+  StdoutToNull redirect;
+  for (auto _ : st) fg::write_atomic("-", [&](std::ostream& o) { fg::write_csv(o, table()); });
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -11,8 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
-#include <utility>
+#include <memory>
+#include <streambuf>
 
 #include "formats/error.hpp"
 
@@ -74,14 +75,56 @@ std::string read_all(const std::string& path) {
   return data;
 }
 
+// The stdout body held in memory until the writer succeeded: a list of fixed 1 MiB blocks, so that
+// growing never copies what was written (an ostringstream doubled and copied its buffer, and the
+// fresh pages of every copy cost a page fault each; issue 5: a 6 MB fg-filter CSV).
+class ChunkBuffer : public std::streambuf {
+ public:
+  bool write_to(std::FILE* f) {
+    for (std::size_t i = 0; i < blocks_.size(); ++i) {
+      const std::size_t n = i + 1 == blocks_.size() ? static_cast<std::size_t>(pptr() - pbase()) : kBlock;
+      if (std::fwrite(blocks_[i].get(), 1, n, f) != n) return false;
+    }
+    return std::fflush(f) == 0;
+  }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (traits_type::eq_int_type(ch, traits_type::eof())) return traits_type::not_eof(ch);
+    if (pptr() == epptr()) next_block();
+    *pptr() = traits_type::to_char_type(ch);
+    pbump(1);
+    return ch;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    std::streamsize done = 0;
+    while (done < n) {
+      if (pptr() == epptr()) next_block();
+      const std::streamsize k = std::min<std::streamsize>(n - done, epptr() - pptr());
+      std::memcpy(pptr(), s + done, static_cast<std::size_t>(k));
+      pbump(static_cast<int>(k));
+      done += k;
+    }
+    return n;
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1 << 20;
+  void next_block() {
+    blocks_.push_back(std::make_unique_for_overwrite<char[]>(kBlock));
+    char* b = blocks_.back().get();
+    setp(b, b + kBlock);
+  }
+  std::vector<std::unique_ptr<char[]>> blocks_;
+};
+
 void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,
                   const std::vector<std::string>& inputs) {
   if (is_stdio(path)) {
-    std::ostringstream buf(std::ios::binary);
+    ChunkBuffer chunks;
+    std::ostream buf(&chunks);
     write(buf);
-    const std::string s = std::move(buf).str();  // C++20: moves the buffer out, no copy of the body
-    if (std::fwrite(s.data(), 1, s.size(), stdout) != s.size() || std::fflush(stdout) != 0)
-      throw InputError("<stdout>: write failed: " + std::string(std::strerror(errno)));
+    if (!chunks.write_to(stdout)) throw InputError("<stdout>: write failed: " + std::string(std::strerror(errno)));
     return;
   }
   std::error_code ec;

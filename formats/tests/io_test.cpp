@@ -234,3 +234,39 @@ TEST(ReadAll, DashIsStdin) {
   ASSERT_NE(std::freopen((dir.path / "in.bin").c_str(), "rb", stdin), nullptr);
   EXPECT_EQ(fg::read_all(""), bytes);
 }
+
+// The stdout body is held in 1 MiB blocks: a body of several blocks, written in pieces of every
+// size (single chars, short and long writes, writes straddling and exactly filling a block),
+// comes out byte for byte; a writer that throws after several blocks still prints nothing.
+TEST(WriteAtomic, StdoutLargeBodyAcrossBlocks) {
+  std::mt19937_64 rng(77);
+  std::string body;
+  std::vector<std::size_t> pieces;
+  while (body.size() < (3u << 20) + 12345) {
+    const std::size_t n = (rng() % 4 == 0) ? 1 : (rng() % 3 == 0) ? (rng() % 2000000) : (rng() % 300);
+    pieces.push_back(n);
+    for (std::size_t i = 0; i < n; ++i) body += static_cast<char>(rng() & 0xff);
+  }
+  pieces.push_back((((body.size() >> 20) + 1) << 20) - body.size());  // ends exactly on a block boundary
+  for (std::size_t i = 0; i < pieces.back(); ++i) body += static_cast<char>(rng() & 0xff);
+  auto write_pieces = [&](std::ostream& o) {
+    std::size_t at = 0;
+    for (std::size_t n : pieces) {
+      if (n == 1)
+        o.put(body[at]);
+      else
+        o.write(body.data() + at, static_cast<std::streamsize>(n));
+      at += n;
+    }
+  };
+  testing::internal::CaptureStdout();
+  EXPECT_THROW(fg::write_atomic("-", [&](std::ostream& o) {
+    write_pieces(o);
+    throw InputError("late failure");
+  }),
+               InputError);
+  fg::write_atomic("-", write_pieces);
+  const std::string got = testing::internal::GetCapturedStdout();
+  ASSERT_EQ(got.size(), body.size());
+  EXPECT_TRUE(got == body);
+}
