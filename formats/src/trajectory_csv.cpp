@@ -120,17 +120,18 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
       throw at_line("expected " + std::to_string(ncol) + " fields, got " + std::to_string(fields.size()));
     std::vector<double> row(ncol);
     for (std::size_t i = 0; i < ncol; ++i) {
-      const std::string where = "field " + std::to_string(i + 1) + " ('" + table.columns[i] + "'): ";
+      // Built only on error: a string per field cost as much as parsing the number.
+      auto where = [&] { return "field " + std::to_string(i + 1) + " ('" + table.columns[i] + "'): "; };
       std::string_view f = fields[i];
-      if (f.empty()) throw at_line(where + "empty");
+      if (f.empty()) throw at_line(where() + "empty");
       std::string_view num = f;
       if (num[0] == '+') num.remove_prefix(1);
       double v = 0;
       const auto r = std::from_chars(num.data(), num.data() + num.size(), v);
       if (r.ptr != num.data() + num.size() || num.empty() ||
           (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
-        throw at_line(where + "not a number " + quote(f));
-      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) throw at_line(where + "not finite " + quote(f));
+        throw at_line(where() + "not a number " + quote(f));
+      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) throw at_line(where() + "not finite " + quote(f));
       row[i] = v;
     }
     if (t_col >= 0 && !table.rows.empty()) {
