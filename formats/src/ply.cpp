@@ -583,6 +583,13 @@ void append_ascii(std::string& buf, double v, bool as_float) {
   buf.append(tmp.data(), r.ptr);
 }
 
+// Same text as std::to_string, without a temporary string per value.
+void append_int(std::string& buf, int v) {
+  std::array<char, 16> tmp{};
+  auto r = std::to_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  buf.append(tmp.data(), r.ptr);
+}
+
 }  // namespace
 
 void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions& opt) {
@@ -622,7 +629,10 @@ void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions
         if (k) buf += ' ';
         append_ascii(buf, vals[k], f32);
       }
-      if (cloud.has_labels()) buf += ' ' + std::to_string(cloud.labels[i]);
+      if (cloud.has_labels()) {
+        buf += ' ';
+        append_int(buf, cloud.labels[i]);
+      }
       buf += '\n';
     } else {
       for (std::size_t k = 0; k < nv; ++k) {
@@ -641,7 +651,12 @@ void write_ply(std::ostream& out, const PointCloud& cloud, const PlyWriteOptions
   for (std::size_t f = 0; f < cloud.faces.size(); ++f) {
     const auto& t = cloud.faces[f];
     if (opt.encoding == PlyEncoding::ascii) {
-      buf += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) + '\n';
+      buf += "3";
+      for (int k = 0; k < 3; ++k) {
+        buf += ' ';
+        append_int(buf, t[k]);
+      }
+      buf += '\n';
     } else {
       store<std::uint8_t>(buf, 3, swap);
       for (int k = 0; k < 3; ++k) store<std::int32_t>(buf, t[k], swap);

@@ -713,3 +713,36 @@ TEST(PlyMalformed, EveryTruncationAndRandomDamage) {
     }
   }
 }
+
+// ASCII labels and face indices are written with std::to_chars into the block buffer: the text is
+// the one std::to_string gives (the old writer), checked on random labels (including -1 and large
+// values) and faces, built here line by line with std::to_string and format_double.
+TEST(Ply, WriterAsciiIntegersMatchToString) {
+  std::mt19937_64 rng(91);
+  PointCloud c;
+  const int n = 3000;
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < n; ++i) {
+    c.points.emplace_back(u(rng), u(rng), u(rng));
+    c.labels.push_back(i % 7 == 0 ? -1 : (i % 11 == 0 ? 2147483647 : static_cast<int>(rng() % 100000)));
+  }
+  for (int f = 0; f < 2000; ++f) {
+    const int a = static_cast<int>(rng() % n), b = (a + 1 + static_cast<int>(rng() % (n - 1))) % n;
+    int d = static_cast<int>(rng() % n);
+    while (d == a || d == b) d = (d + 1) % n;
+    c.faces.push_back({a, b, d});
+  }
+  std::ostringstream out;
+  fg::write_ply(out, c, {PlyEncoding::ascii, PlyScalar::float64});
+  std::string body;
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) body += (k ? " " : "") + fg::format_double(c.points[i][k]);
+    body += " " + std::to_string(c.labels[i]) + "\n";
+  }
+  for (const auto& t : c.faces)
+    body += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) + "\n";
+  const std::string text = out.str();
+  const std::string marker = "end_header\n";
+  ASSERT_NE(text.find(marker), std::string::npos);
+  EXPECT_TRUE(text.substr(text.find(marker) + marker.size()) == body);
+}
