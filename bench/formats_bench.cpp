@@ -35,7 +35,8 @@ const fg::Table& table() {
       const double s = 0.001 * static_cast<double>(r);
       std::vector<double> row(kCols);
       row[0] = s;
-      for (std::size_t c = 1; c < kCols; ++c) row[c] = 0.3 * std::sin(0.7 * s + static_cast<double>(c)) + noise(rng);
+      for (std::size_t c = 1; c < kCols; ++c)
+        row[c] = 0.3 * std::sin(0.7 * s + static_cast<double>(c)) + noise(rng);
       t.rows.push_back(std::move(row));
     }
     return t;
@@ -68,7 +69,8 @@ void old_write_csv(std::ostream& out, const fg::Table& t) {
 }
 
 std::string bench_file() {
-  return (std::filesystem::temp_directory_path() / ("fg_formats_bench_" + std::to_string(::getpid()) + ".csv"))
+  return (std::filesystem::temp_directory_path() /
+          ("fg_formats_bench_" + std::to_string(::getpid()) + ".csv"))
       .string();
 }
 
