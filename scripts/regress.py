@@ -10,14 +10,13 @@ For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg
 measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
 chain's time, as a ratio to a reference computation timed in the same run on the same machine
-(fg-sample of 300,000 random points from the same mesh; medians of --repeat interleaved runs), grows above 2x the
+(fg-sample of 300,000 random points from the same mesh; minima of --repeat interleaved runs), grows above 2x the
 baseline's ratio. Absolute times are never compared. `--inflate S` scales every semi-axis of the
 fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
 """
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -91,7 +90,9 @@ def measure(case, bindir, inflate, tmp, repeat):
         'total_volume': e['total_volume'],
         'union_volume': v['volume']['union_volume'],
         'coverage': v['coverage']['covered_fraction'],
-        'time_ratio': statistics.median(chain_t) / statistics.median(ref_t),
+        # Minima: interference from other processes only ever adds time, so the fastest of the
+        # interleaved runs is the least disturbed estimate of each.
+        'time_ratio': min(chain_t) / min(ref_t),
     }
     if 'alpha' in case:
         r['alpha'] = case['alpha']
@@ -120,7 +121,7 @@ def main():
     ap.add_argument('--baseline', default=DEFAULT_BASELINE)
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
-    ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (median), default 3')
+    ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (minimum), default 3')
     a = ap.parse_args()
     cases = DEFAULT_CASES
     if a.action == 'check':

@@ -26,3 +26,5 @@ foreach(_t ${_tool_tests})
   set_tests_properties(tool.${_name} PROPERTIES ENVIRONMENT
     "FG_BIN=${PROJECT_BINARY_DIR}/bin;FG_SOURCE_DIR=${PROJECT_SOURCE_DIR};FG_TMP=${PROJECT_BINARY_DIR}/tooltests" TIMEOUT 600)
 endforeach()
+# The regression gate compares time ratios: it runs alone, not beside another test (ctest -j).
+set_tests_properties(tool.regress PROPERTIES RUN_SERIAL TRUE)
