@@ -1,4 +1,4 @@
-# make -f Makefile.examples batch MESHES=dir/ [BATCH_K=6] [-j2]: envelope and verify every mesh
+# make -f Makefile.examples batch MESHES=dir/ [BATCH_K=6] [-j2]: envelope and verify every mesh (K per blade)
 # in a folder (.stl .obj .ply .off .gltf .glb; each mesh one independent job,
 # pipelines/envelope_one.sh, the same command pipelines/jobs.sh lists for xargs, GNU parallel and
 # Slurm), then one summary CSV $(BATCH_OUT)/summary.csv (mesh, status, K, alpha, total and union

@@ -3,7 +3,9 @@
 # one mesh, into OUTDIR/{cloud.ply,clustered.ply,envelope.json,verify.json} (byte-identical
 # across runs) and OUTDIR/timing.json (wall time, fg-fit solve time, fg-verify run time).
 # A plain command, so make -j, xargs -P, GNU parallel over SSH or a Slurm array can all run it.
-# Environment: BIN (tools, default build/bin), SEED (default 1), SCALE (default 1), K (default 6),
+# K is per blade: a mesh of several separate parts (a sector) gets K clusters per part (fg-cluster
+# --k-per-part; single blades K). Environment: BIN (tools, default build/bin), SEED (default 1),
+# SCALE (default 1), K (default 6),
 # SAMPLE_ARGS, CLUSTER_ARGS (extra flags for fg-sample and fg-cluster, default none).
 # Exit status: 0 when every step ran and the envelope covers the mesh; 1 when every step ran but
 # coverage is below 1 (verify.json is kept and the batch summary lists the mesh as 'uncovered');
@@ -24,7 +26,7 @@ fail() {
 }
 start=$(date +%s%N)
 "$BIN/fg-sample" "$mesh" --scale "$SCALE" "${sample_args[@]}" --seed "$SEED" -q -o "$out/cloud.ply" || fail $? "fg-sample failed"
-"$BIN/fg-cluster" "$out/cloud.ply" -k "$k" --alpha search "${cluster_args[@]}" --seed "$SEED" -q \
+"$BIN/fg-cluster" "$out/cloud.ply" -k "$k" --k-per-part --alpha search "${cluster_args[@]}" --seed "$SEED" -q \
   -o "$out/clustered.ply" || fail $? "fg-cluster failed"
 "$BIN/fg-fit" "$out/clustered.ply" --timing "$out/timing-fit.json" -q -o "$out/envelope.json" || fail $? "fg-fit failed"
 rc=0

@@ -86,6 +86,9 @@ int main(int argc, char** argv) {
                  "auto: a mesh cloud of several separate parts (a sector) is clustered part by part, K split "
                  "by vertex count, so no cluster spans two blades | whole: one k-means over everything")
       ->capture_default_str();
+  bool k_per_part = false;
+  app.add_flag("--k-per-part", k_per_part,
+               "-k counts clusters per separate part (blade) of a mesh cloud: K x parts in total (with --parts auto)");
   app.add_flag("--ascii", ascii, "Write ASCII PLY");
 
   return fg::cli::run(app, argc, argv, [&] {
@@ -120,6 +123,12 @@ int main(int argc, char** argv) {
     double alpha = 0.0, volume = 0.0;
     int evaluations = 0, parts = 1;
     if (cloud.has_faces() && parts_s == "auto") fg::mesh_components(cloud.size(), cloud.faces, &parts);
+    if (k_per_part && parts > 1) {
+      if (static_cast<std::size_t>(so.kmeans.k) * parts > cloud.size())
+        throw fg::InputError(name + ": -k: " + std::to_string(so.kmeans.k) + " per part x " + std::to_string(parts) +
+                             " parts exceeds the number of points");
+      so.kmeans.k *= parts;
+    }
     std::string part_alphas;  // "a1,a2,..." when parts > 1
     fg::KMeansResult km;
     if (parts > 1) {

@@ -68,6 +68,11 @@ print('min_clearance', r['free_space']['min_clearance'], 'closed', closed)
 sys.exit(1 if closed else 0)
 EOF
 
+# --k-per-part: -k 4 per blade on 5 equal blades is the same clustering (and file) as -k 20.
+"$FG_BIN/fg-cluster" "$T/cloud.ply" -k 4 --k-per-part --alpha 0 --seed 1 -q -o "$T/pp4.ply" &&
+  "$FG_BIN/fg-cluster" "$T/cloud.ply" -k 20 --alpha 0 --seed 1 -q -o "$T/pp20.ply" &&
+  cmp -s "$T/pp4.ply" "$T/pp20.ply" && ok "--k-per-part: -k 4 x 5 blades = -k 20, byte for byte" || bad "--k-per-part differs from -k 20"
+
 # Bad input: one line, exit 2, nothing written.
 for args in "-k 3" "-k 20 --parts some"; do
   rm -f "$T/bad.ply"
