@@ -6,14 +6,16 @@
 # K is per blade: a mesh of several separate parts (a sector) gets K clusters per part (fg-cluster
 # --k-per-part; single blades K). Environment: BIN (tools, default build/bin), SEED (default 1),
 # SCALE (default 1), K (default 6),
-# SAMPLE_ARGS, CLUSTER_ARGS (extra flags for fg-sample and fg-cluster, default none).
+# SAMPLE_ARGS (fg-sample flags; unset: --mesh-vertices --max-edge 0.002, as Makefile.examples),
+# CLUSTER_ARGS (extra fg-cluster flags, default none).
 # Exit status: 0 when every step ran and the envelope covers the mesh; 1 when every step ran but
 # coverage is below 1 (verify.json is kept and the batch summary lists the mesh as 'uncovered');
 # 2 (or the failing tool's code) when a step failed: nothing of this job is left but a FAILED file.
 set -euo pipefail
 mesh=$1; out=$2; k=${3:-${K:-6}}
 BIN=${BIN:-build/bin}; SEED=${SEED:-1}; SCALE=${SCALE:-1}
-read -r -a sample_args <<< "${SAMPLE_ARGS:-}"
+# Unset SAMPLE_ARGS: the main job's mesh cloud (so a plain xargs/parallel run matches make batch).
+read -r -a sample_args <<< "${SAMPLE_ARGS-"--mesh-vertices --max-edge 0.002"}"
 read -r -a cluster_args <<< "${CLUSTER_ARGS:-}"
 mkdir -p "$out"
 rm -f "$out"/{cloud.ply,clustered.ply,envelope.json,verify.json,timing.json,timing-fit.json,timing-verify.json,FAILED}
