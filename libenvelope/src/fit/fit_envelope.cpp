@@ -14,10 +14,11 @@
 
 #include "envelope/cover_hexagon.hpp"
 #include "envelope/thickness.hpp"
+#include "fit_common.hpp"
 
 namespace fg {
 
-namespace {
+namespace detail {
 
 Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -31,7 +32,6 @@ Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N) {
   return v;
 }
 
-// Rank of a point set: true if the points span at least a plane.
 bool spans_plane(const std::vector<Eigen::Vector3d>& P) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : P) mean += p;
@@ -42,6 +42,45 @@ bool spans_plane(const std::vector<Eigen::Vector3d>& P) {
   const Eigen::Vector3d ev = es.eigenvalues();
   return ev[2] > 0.0 && ev[1] > 1e-12 * ev[2];
 }
+
+Clusters gather_clusters(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const std::vector<int>& labels, std::vector<std::vector<Eigen::Vector3d>>& sets) {
+  std::map<int, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < points.size(); ++i) members[labels[i]].push_back(i);
+  Clusters c;
+  for (const auto& [l, idx] : members) {
+    std::vector<Eigen::Vector3d> s, nn;
+    for (std::size_t i : idx) s.push_back(points[i]), nn.push_back(normals[i]);
+    if (s.size() < 3 || !spans_plane(s))
+      throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
+                                  " points: a single point or collinear, nothing to fit");
+    c.keys.push_back(l);
+    c.normals.push_back(cluster_normal(nn));
+    c.samples.push_back(std::move(s));
+    c.enclose.push_back(std::move(sets[l]));
+  }
+  return c;
+}
+
+double resolve_thickness(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const FitOptions& fit, bool& measured) {
+  measured = false;
+  if (fit.thickness > 0.0) return fit.thickness;
+  const ThicknessResult t = measure_thickness(points, normals);
+  if (t.status == ThicknessResult::Status::ok) {
+    measured = true;
+    return t.thickness;
+  }
+  if (fit.method == FitMethod::paper)
+    throw std::invalid_argument("thickness: cannot be measured from this cloud (no opposite face): give --thickness");
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return std::max(1e-9, 1e-3 * (hi - lo).norm());
+}
+
+}  // namespace detail
+
+namespace {
 
 void check_inputs(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                   const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
@@ -137,48 +176,20 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
   check_inputs(points, normals, labels, opt);
   if (!(opt.fit.thickness >= 0.0) || !std::isfinite(opt.fit.thickness))
     throw std::invalid_argument("fit_envelope: thickness must be > 0, got " + std::to_string(opt.fit.thickness));
-  const std::size_t n = points.size();
-  std::map<int, std::vector<std::size_t>> members;
-  for (std::size_t i = 0; i < n; ++i) members[labels[i]].push_back(i);
   std::vector<std::vector<Eigen::Vector3d>> sets = enclosure_sets(points, normals, labels, opt);
   std::vector<long> owned(sets.size(), 0);
   if (opt.faces)
     for (int o : face_owners(points, labels, *opt.faces)) ++owned[o];
-  std::vector<int> keys;
-  std::vector<std::vector<Eigen::Vector3d>> S, E;
-  std::vector<Eigen::Vector3d> cn;
+  detail::Clusters cl = detail::gather_clusters(points, normals, labels, sets);
+  const std::vector<int>& keys = cl.keys;
+  const auto &S = cl.samples, &E = cl.enclose;
+  const auto& cn = cl.normals;
   std::vector<long> faces_of;
-  for (const auto& [l, idx] : members) {
-    std::vector<Eigen::Vector3d> s, nn;
-    for (std::size_t i : idx) s.push_back(points[i]), nn.push_back(normals[i]);
-    if (s.size() < 3 || !spans_plane(s))
-      throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
-                                  " points: a single point or collinear, nothing to fit");
-    keys.push_back(l);
-    cn.push_back(cluster_normal(nn));
-    faces_of.push_back(owned[l]);
-    S.push_back(std::move(s));
-    E.push_back(std::move(sets[l]));
-  }
+  for (int l : keys) faces_of.push_back(owned[l]);
 
   FitEnvelopeResult r;
   FitOptions fo = opt.fit;
-  if (fo.thickness > 0.0) {
-    r.thickness = fo.thickness;
-  } else {
-    const ThicknessResult t = measure_thickness(points, normals);
-    if (t.status == ThicknessResult::Status::ok) {
-      r.thickness = t.thickness;
-      r.thickness_measured = true;
-    } else if (fo.method == FitMethod::paper) {
-      throw std::invalid_argument("thickness: cannot be measured from this cloud (no opposite face): give --thickness");
-    } else {
-      Eigen::Vector3d lo = points[0], hi = points[0];
-      for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-      r.thickness = std::max(1e-9, 1e-3 * (hi - lo).norm());
-    }
-    fo.thickness = r.thickness;
-  }
+  fo.thickness = r.thickness = detail::resolve_thickness(points, normals, opt.fit, r.thickness_measured);
 
   const std::size_t K = keys.size();
   std::vector<FitResult> fits(K);

@@ -19,16 +19,11 @@
 
 #include "envelope/convex_hull.hpp"
 #include "envelope/min_volume_axes.hpp"
+#include "fit_common.hpp"
 
 namespace fg {
 
-double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points) {
-  double m = 0.0;
-  for (const auto& p : points) m = std::max(m, se.level(p));
-  return m;
-}
-
-namespace {
+namespace detail {
 
 using Vec = Eigen::Vector3d;
 using Mat = Eigen::Matrix3d;
@@ -42,18 +37,6 @@ Mat right_handed(Mat R) {
   return R;
 }
 
-Mat exp_rot(const Mat& R0, const double* w) {
-  const Vec v(w[0], w[1], w[2]);
-  const double a = v.norm();
-  if (a == 0.0) return R0;
-  return right_handed(R0 * Eigen::AngleAxisd(a, v / a).toRotationMatrix());
-}
-
-// Paper pose (eqs. 9-12).
-struct PaperPose {
-  Vec center;
-  Mat rotation;
-};
 PaperPose paper_pose(const std::vector<Vec>& samples, const Vec& normal, double t) {
   Vec mean = Vec::Zero();
   Vec lo = samples[0], hi = samples[0];
@@ -78,6 +61,44 @@ PaperPose paper_pose(const std::vector<Vec>& samples, const Vec& normal, double 
   pp.rotation.col(1) = Yt;
   pp.rotation.col(2) = Z;
   return pp;
+}
+
+Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
+  mean.setZero();
+  for (const auto& p : P) mean += p;
+  mean /= static_cast<double>(P.size());
+  Mat C = Mat::Zero();
+  for (const auto& p : P) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Mat> es(C);
+  Mat R;
+  R.col(0) = es.eigenvectors().col(2);  // largest spread -> X~
+  R.col(1) = es.eigenvectors().col(1);
+  R.col(2) = es.eigenvectors().col(0);  // smallest -> Z~ (the normal of a flat cluster)
+  return right_handed(R);
+}
+
+}  // namespace detail
+
+double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points) {
+  double m = 0.0;
+  for (const auto& p : points) m = std::max(m, se.level(p));
+  return m;
+}
+
+namespace {
+
+using Vec = Eigen::Vector3d;
+using Mat = Eigen::Matrix3d;
+using detail::paper_pose;
+using detail::PaperPose;
+using detail::pca_axes;
+using detail::right_handed;
+
+Mat exp_rot(const Mat& R0, const double* w) {
+  const Vec v(w[0], w[1], w[2]);
+  const double a = v.norm();
+  if (a == 0.0) return R0;
+  return right_handed(R0 * Eigen::AngleAxisd(a, v / a).toRotationMatrix());
 }
 
 FitResult fit_paper(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
@@ -227,20 +248,6 @@ void polish_pose(Search& s, int maxeval) {
               const Vec c = st.center + st.rotation * Vec(x[3], x[4], x[5]).cwiseProduct(st.semi_axes);
               return s.eval(c, R, st.exponent);
             });
-}
-
-Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
-  mean.setZero();
-  for (const auto& p : P) mean += p;
-  mean /= static_cast<double>(P.size());
-  Mat C = Mat::Zero();
-  for (const auto& p : P) C += (p - mean) * (p - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Mat> es(C);
-  Mat R;
-  R.col(0) = es.eigenvectors().col(2);  // largest spread -> X~
-  R.col(1) = es.eigenvectors().col(1);
-  R.col(2) = es.eigenvectors().col(0);  // smallest -> Z~ (the normal of a flat cluster)
-  return right_handed(R);
 }
 
 FitResult finish(Search& s, const std::vector<Vec>& enclose, const FitOptions& opt) {

@@ -1,0 +1,50 @@
+// Private to the fit part (not installed, not a public header): the pieces fit_envelope,
+// fit_superellipsoid and fit_envelope_proxy share, defined once so that the proxy's poses are
+// exactly poses the optimal fit evaluates (fit_proxy_test's upper bound relies on it).
+#pragma once
+#include <Eigen/Core>
+#include <map>
+#include <vector>
+
+#include "envelope/fit_superellipsoid.hpp"
+
+namespace fg::detail {
+
+// Cluster normal: the mean normal of eq. 6 renormalised, or, when opposite faces cancel it
+// (|mean| < 0.5), the principal eigenvector of sum n n^T signed along the mean (fit_envelope.cpp).
+Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N);
+
+// True if the points span at least a plane (fit_envelope.cpp).
+bool spans_plane(const std::vector<Eigen::Vector3d>& P);
+
+// The clusters of a labelled cloud in label order: own points (samples), the set to enclose
+// (from enclosure_sets, moved out of `sets`) and the cluster normal. Throws std::invalid_argument
+// for a cluster with fewer than 3 points or collinear points (fit_envelope.cpp).
+struct Clusters {
+  std::vector<int> keys;
+  std::vector<std::vector<Eigen::Vector3d>> samples, enclose;
+  std::vector<Eigen::Vector3d> normals;
+};
+Clusters gather_clusters(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const std::vector<int>& labels, std::vector<std::vector<Eigen::Vector3d>>& sets);
+
+// fit_envelope's thickness rule: fit.thickness if > 0; else measured (thickness.hpp); else an
+// error for paper mode and 1e-3 x the cloud's bounding-box diagonal for the others
+// (fit_envelope.cpp). `measured` tells which.
+double resolve_thickness(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const FitOptions& fit, bool& measured);
+
+// Paper pose (eqs. 9-12), fit_superellipsoid.cpp.
+struct PaperPose {
+  Eigen::Vector3d center;
+  Eigen::Matrix3d rotation;
+};
+PaperPose paper_pose(const std::vector<Eigen::Vector3d>& samples, const Eigen::Vector3d& normal, double t);
+
+// Columns normalised, made right-handed and re-orthonormalised (fit_superellipsoid.cpp).
+Eigen::Matrix3d right_handed(Eigen::Matrix3d R);
+
+// PCA axes of P (largest spread first, smallest = Z~), right-handed; mean set (fit_superellipsoid.cpp).
+Eigen::Matrix3d pca_axes(const std::vector<Eigen::Vector3d>& P, Eigen::Vector3d& mean);
+
+}  // namespace fg::detail
