@@ -1,36 +1,195 @@
 #include "envelope/convex_hull.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <iterator>
-#include <map>
+#include <limits>
+#include <numeric>
 #include <stdexcept>
 
 namespace fg {
+namespace {
 
-std::vector<int> convex_hull_vertices(const std::vector<Eigen::Vector3d>& points) {
-  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Vec = Eigen::Vector3d;
+
+// Lexicographic (x, y, z) with operator== on doubles (so -0.0 equals 0.0, as std::map did).
+bool less_xyz(const Vec& a, const Vec& b) {
+  if (a.x() != b.x()) return a.x() < b.x();
+  if (a.y() != b.y()) return a.y() < b.y();
+  return a.z() < b.z();
+}
+bool same_xyz(const Vec& a, const Vec& b) { return a.x() == b.x() && a.y() == b.y() && a.z() == b.z(); }
+
+// The indices `idx` with exact duplicates removed (the lowest index of each group kept), sorted
+// lexicographically by coordinates.
+std::vector<int> unique_points(const std::vector<Vec>& points, std::vector<int> idx) {
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+    if (less_xyz(points[a], points[b])) return true;
+    if (less_xyz(points[b], points[a])) return false;
+    return a < b;
+  });
+  idx.erase(std::unique(idx.begin(), idx.end(), [&](int a, int b) { return same_xyz(points[a], points[b]); }),
+            idx.end());
+  return idx;
+}
+
+// Akl-Toussaint prefilter: Q = the extreme points of the cloud along 24 directions (both signs),
+// P = hull(Q) (CGAL, exact). A point strictly inside P is strictly
+// inside hull(points), hence no hull vertex and not even on its boundary, so dropping it leaves
+// the hull and its vertex set unchanged. "Strictly inside" is decided in double with a margin
+// that bounds the rounding error of the plane test (below), so a point near a face of P is
+// kept: keeping extra points is harmless, losing a vertex is not. Returns the kept indices in
+// ascending order (duplicates of a point are kept or dropped together: same coordinates, same
+// arithmetic), or every index when Q does not span 3-D (P has no interior).
+std::vector<int> outside_inner_polytope(const std::vector<Vec>& points) {
+  const std::size_t m = points.size();
+  std::vector<int> all(m);
+  std::iota(all.begin(), all.end(), 0);
+  // Directions whitened by the cloud's covariance (d = V L^-1/2 u for u on a fixed set): hull
+  // vertices are affine invariant, so a thin sheet gets as good an inner polytope as a ball.
+  Vec mean = Vec::Zero();
+  Vec bmin = points[0], bmax = points[0];
+  for (const Vec& p : points) mean += p, bmin = bmin.cwiseMin(p), bmax = bmax.cwiseMax(p);
+  if (!bmin.allFinite() || !bmax.allFinite()) return all;
+  mean /= static_cast<double>(m);
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const Vec& p : points) C.noalias() += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Vec lam = es.eigenvalues().cwiseMax(1e-12 * std::max(es.eigenvalues()[2], 1e-300));
+  const Eigen::Matrix3d Wt = es.eigenvectors() * lam.cwiseSqrt().cwiseInverse().asDiagonal();
+  static const std::vector<Vec> base = [] {
+    std::vector<Vec> b;
+    const int n = 24;
+    for (int i = 0; i < n; ++i) {  // Fibonacci points on the upper hemisphere
+      const double z = (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * 2.399963229728653;
+      b.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    }
+    return b;
+  }();
+  const std::size_t nd = base.size();
+  std::vector<Vec> dirs(nd);
+  for (std::size_t d = 0; d < nd; ++d) dirs[d] = Wt * base[d];
+  std::vector<int> lo(nd, 0), hi(nd, 0);
+  std::vector<double> vlo(nd), vhi(nd);
+  for (std::size_t d = 0; d < nd; ++d) vlo[d] = vhi[d] = dirs[d].dot(points[0]);
+  for (std::size_t i = 1; i < m; ++i) {
+    const Vec& p = points[i];
+    for (std::size_t d = 0; d < nd; ++d) {
+      const double v = dirs[d].dot(p);
+      if (v < vlo[d]) vlo[d] = v, lo[d] = static_cast<int>(i);
+      if (v > vhi[d]) vhi[d] = v, hi[d] = static_cast<int>(i);
+    }
+  }
+  std::vector<int> q(lo.begin(), lo.end());
+  q.insert(q.end(), hi.begin(), hi.end());
+  q = unique_points(points, q);
+  std::vector<Point> Q;
+  for (int i : q) Q.emplace_back(points[i].x(), points[i].y(), points[i].z());
+  // P must have an interior: four of Q not coplanar (exact predicates; Q's points are distinct,
+  // so if none is off the line Q0 Q1, or off the plane Q0 Q1 Qb, none is anywhere).
+  bool solid = false;
+  std::size_t b = 2;
+  while (b < Q.size() && CGAL::collinear(Q[0], Q[1], Q[b])) ++b;
+  for (std::size_t c = b + 1; c < Q.size() && !solid; ++c)
+    solid = CGAL::orientation(Q[0], Q[1], Q[b], Q[c]) != CGAL::COPLANAR;
+  if (!solid) return all;
+  CGAL::Surface_mesh<Point> mesh;
+  CGAL::convex_hull_3(Q.begin(), Q.end(), mesh);
+  // Face planes n . x <= d, outward; computed value s = fl(n . x) - fl(n . a) with n =
+  // fl((b - a) x (c - a)). Its error against the exact n_exact . (x - a) is below
+  // 27 eps E1 E2 D + 7 eps |n|_1 X (E1, E2 the max-norms of b - a, c - a; D the bounding box's
+  // largest extent, X its largest absolute coordinate; eps = 2^-53), so margin =
+  // 1e-13 (E1 E2 D + |n|_1 X) is more than 30 times that bound: a point with s < -margin is
+  // strictly inside in exact arithmetic.
+  const double D = (bmax - bmin).maxCoeff();
+  const double X = std::max(bmin.cwiseAbs().maxCoeff(), bmax.cwiseAbs().maxCoeff());
+  // Far from under- or overflow, so the relative error bounds below hold.
+  if (!(D > 1e-100) || !(X < 1e100)) return all;
+  std::vector<double> nx, ny, nz, rhs;  // inside iff n . x < rhs = d - margin
+  const Vec centroid = [&] {
+    Vec c = Vec::Zero();
+    for (int i : q) c += points[i];
+    return Vec(c / static_cast<double>(q.size()));
+  }();
+  for (auto f : mesh.faces()) {
+    std::array<Vec, 3> v;
+    int k = 0;
+    for (auto vd : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (k == 3) return all;  // not a triangle: never from convex_hull_3, but stay safe
+      const Point& p = mesh.point(vd);
+      v[k++] = Vec(p.x(), p.y(), p.z());
+    }
+    if (k != 3) return all;
+    const Vec e1 = v[1] - v[0], e2 = v[2] - v[0];
+    Vec n = e1.cross(e2);
+    double d = n.dot(v[0]);
+    const double margin =
+        1e-13 * (e1.cwiseAbs().maxCoeff() * e2.cwiseAbs().maxCoeff() * D + n.cwiseAbs().sum() * X);
+    // Orientation from Q's centroid (strictly inside P): flip if it is on the positive side;
+    // if it is not clearly on one side (a sliver P), do not filter at all.
+    const double sc = n.dot(centroid) - d;
+    if (std::abs(sc) <= 2.0 * margin) return all;
+    if (sc > 0.0) n = -n, d = -d;
+    if (!n.allFinite() || !std::isfinite(d) || !(margin > 1e-280) || !std::isfinite(margin)) return all;
+    nx.push_back(n.x()), ny.push_back(n.y()), nz.push_back(n.z()), rhs.push_back(d - margin);
+  }
+  const std::size_t F = rhs.size();
+  std::vector<int> keep;
+  // Blocks of points in SoA form, faces outer: the inner loop vectorises.
+  constexpr std::size_t block = 64;
+  std::array<double, block> bx, by, bz, worst;
+  for (std::size_t i0 = 0; i0 < m; i0 += block) {
+    const std::size_t nb = std::min(block, m - i0);
+    for (std::size_t j = 0; j < nb; ++j) {
+      bx[j] = points[i0 + j].x(), by[j] = points[i0 + j].y(), bz[j] = points[i0 + j].z();
+      worst[j] = -std::numeric_limits<double>::infinity();
+    }
+    for (std::size_t f = 0; f < F; ++f) {
+      const double a = nx[f], b = ny[f], c = nz[f], r = rhs[f];
+      for (std::size_t j = 0; j < nb; ++j) {
+        const double t = a * bx[j] + b * by[j] + c * bz[j] - r;
+        worst[j] = t > worst[j] ? t : worst[j];
+      }
+    }
+    for (std::size_t j = 0; j < nb; ++j)
+      if (!(worst[j] < 0.0)) keep.push_back(static_cast<int>(i0 + j));
+  }
+  return keep;
+}
+
+}  // namespace
+
+std::vector<int> convex_hull_vertices(const std::vector<Vec>& points) {
   if (points.empty()) throw std::invalid_argument("convex_hull_vertices: empty point set");
   // Exact duplicates removed first (the lowest index represents them); CGAL's quickhull through
   // the index adapter crashed on such inputs, so it runs on plain unique points here.
-  std::map<std::array<double, 3>, int> first;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    first.emplace(std::array<double, 3>{points[i].x(), points[i].y(), points[i].z()}, static_cast<int>(i));
+  const std::vector<int> u = unique_points(points, outside_inner_polytope(points));
   std::vector<int> out;
-  if (first.size() <= 4) {
-    for (const auto& [p, i] : first) out.push_back(i);
+  if (u.size() <= 4) {
+    // Four or fewer distinct points: all of them (the prefilter never drops points then: Q
+    // would be these points and P has no interior point of the set).
+    out = u;
   } else {
-    std::vector<K::Point_3> pts;
-    pts.reserve(first.size());
-    for (const auto& [p, i] : first) pts.emplace_back(p[0], p[1], p[2]);
-    std::vector<K::Point_3> ext;
+    std::vector<Point> pts;
+    pts.reserve(u.size());
+    for (int i : u) pts.emplace_back(points[i].x(), points[i].y(), points[i].z());
+    std::vector<Point> ext;
     CGAL::extreme_points_3(pts, std::back_inserter(ext));
-    for (const auto& e : ext) {
-      const auto it = first.find({e.x(), e.y(), e.z()});
-      if (it != first.end()) out.push_back(it->second);
+    // u is sorted by coordinates: map each extreme point back by binary search.
+    for (const Point& e : ext) {
+      const Vec p(e.x(), e.y(), e.z());
+      const auto it = std::lower_bound(u.begin(), u.end(), p,
+                                       [&](int a, const Vec& b) { return less_xyz(points[a], b); });
+      if (it != u.end() && same_xyz(points[*it], p)) out.push_back(*it);
     }
   }
   std::sort(out.begin(), out.end());
