@@ -10,6 +10,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <memory>
 #include <utility>
 
 namespace fg {
@@ -24,119 +26,357 @@ double normal_angle(const Eigen::Vector3d& n, const Eigen::Vector3d& nbar, Norma
 
 namespace {
 
-// One evaluation of eq. 5 for all points against the current centres, returning per point the
-// smallest D_il and its lowest index l: the same values, bit for bit, as computing all N x L
-// terms D_il = ta * theta_il + da * d_il (theta = normal_angle, d = ||p_i - pbar_l||), but with
-// few arccos calls:
-//  - the maxima of eq. 5 come from the cosines and squared distances: d_max = sqrt(max d^2)
-//    (sqrt is correctly rounded, so monotone); theta_max = the largest arccos over the pairs
-//    whose cosine is within 1e-12 of the smallest (arccos has slope <= -1 and glibc's error is
-//    far below 1e-12, so no other pair can reach it);
-//  - a pair is evaluated exactly only if a lower bound of its D_il does not exceed the exact D
-//    of the best candidate: theta = 2 asin(s/2) >= s + s^3/24 + 3 s^5/640, s = sqrt(2 (1 - c))
-//    (the asin series has positive coefficients), shrunk by 1e-9 relative for rounding. Pairs
-//    skipped have D_il strictly above the minimum, so argmin and ties are unchanged.
-struct Workspace {
-  const std::vector<Eigen::Vector3d>& P;
-  const std::vector<Eigen::Vector3d>& N;
-  NormalMode mode;
-  double alpha;
-  std::vector<double> X, Y, Z, NX, NY, NZ;  // the points and normals, one array per coordinate
-  std::vector<double> cosine, dist;        // L x N, by centre: clamped cosines, distances
+using V = Eigen::Vector3d;
 
-  Workspace(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& nn, NormalMode m, double a)
-      : P(p), N(nn), mode(m), alpha(a) {
-    for (auto* v : {&X, &Y, &Z, &NX, &NY, &NZ}) v->resize(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i)
-      X[i] = p[i].x(), Y[i] = p[i].y(), Z[i] = p[i].z(), NX[i] = nn[i].x(), NY[i] = nn[i].y(), NZ[i] = nn[i].z();
+// ---- Exact evaluation of eq. 5 with few arccos calls and few distance computations ----------
+// Every decision below gives the same result, bit for bit, as computing all N x L terms
+//   D_il = ta * theta_il + da * d_il,  ta = alpha / theta_max,  da = (1 - alpha) / d_max,
+//   theta_il = arccos(clamp(n_i . nbar_l)) (|.| unoriented),  d_il = ||p_i - pbar_l||
+// (kmeans_test checks it against that all-pairs algorithm). The sums are in Eigen's order for
+// Vector3d ((x^2 + y^2) + z^2, the same for dot), so the values equal (p - c).norm() and
+// normal_angle's n . nbar. Three devices, each exact:
+//  1. Angle bounds without arccos: theta = arccos c = 2 asin(s/2), s = sqrt(2 (1 - c)) (the chord).
+//     The asin series has positive coefficients, so its partial sum to x^5 is a lower bound, and
+//     its tail beyond x^5 is at most x^7 (asin 1 - 1 - 1/6 - 3/40) for x = s/2 <= 1: an upper
+//     bound, exact at x = 1. Both are widened by 1e-12 relative for rounding.
+//  2. The maxima of eq. 5 by pruned scans: d_max over a grid of point cells (each cell's farthest
+//     box corner bounds its points), the smallest cosine over cube-map cells of the normals (each
+//     cell is a cap of directions around its mean normal with a cosine radius). Per centre the
+//     cell with the best bound is scanned first, then only the cells whose bound can still reach
+//     the running extreme (bounds widened by 1e-12). theta_max is the largest arccos over the pairs whose cosine
+//     is within 1e-12 of the smallest (arccos has slope <= -1 and glibc's error is far below
+//     1e-12, so no other pair can reach it).
+//  3. Assignment bounds across iterations (Hamerly's and Elkan's algorithms, with one bound per
+//     term of eq. 5): per point an upper bound of its own centre's d and theta; a lower bound hD
+//     of the smallest D to any other centre (in the units of the current iteration: D in new
+//     units >= min(ta'/ta, da'/da) x D in old ones, and a centre move of delta_d, delta_theta
+//     lowers D by at most ta delta_theta + da delta_d); and per other centre lower bounds of d and
+//     theta. When centres move, the triangle inequality (Euclidean, and the angle between unit
+//     vectors, a metric on the sphere; unoriented: the angle to the nearer of +-nbar, also
+//     1-Lipschitz in nbar) moves the bounds by the centre's movement. A point keeps its label
+//     without a full evaluation when its own upper bound of D is below (1 - 1e-9) x every lower
+//     bound (first hD, then the own centre re-evaluated, then centre by centre): its own D is then
+//     strictly below every other D, so argmin and ties are unchanged. Otherwise it is evaluated
+//     against all centres with the bounds of 1., arccos only for the centres whose lower bound
+//     reaches the best upper bound (lowest index on exact ties, as the all-pairs algorithm).
+//     The reference angle is arccos of the computed dot product of possibly non-unit input
+//     normals, not the true angle: each bound move adds 2 eps, eps = 2.3 sqrt(e) + 1e-15 with
+//     e the largest deviation of a computed cosine from the true one (norm errors of the inputs
+//     plus rounding), because |arccos x - arccos y| <= pi sqrt(|x - y| / 2). Unit normals
+//     (e ~ 1e-15) make eps ~ 1e-7; far-from-unit normals only loosen the bounds.
+constexpr double kShrink = 1.0 - 1e-9;
+constexpr double kGrow = 1.0 + 1e-9;
+constexpr double kTail = 2.0 * (M_PI / 2.0 - 1.0 - 1.0 / 6.0 - 3.0 / 40.0) / 128.0;  // x^7 -> s^7
+constexpr double kFar = 1e300;  // "no other centre" (K = 1): finite, so 0 * kFar = 0
+
+inline double chord(double c) { return std::sqrt(std::max(0.0, 2.0 * (1.0 - c))); }
+inline double angle_lo(double s) {
+  const double s2 = s * s;
+  return s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0))) * (1.0 - 1e-12);
+}
+inline double angle_hi(double s) {
+  const double s2 = s * s;
+  return s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0 + s2 * kTail))) * (1.0 + 1e-12);
+}
+
+struct Cloud {
+  std::size_t n = 0;
+  bool unoriented = false;
+  std::vector<double> X, Y, Z, NX, NY, NZ;  // the points and normals, one array per coordinate
+  double dist(std::size_t i, const V& c) const {
+    const double x = X[i] - c.x(), y = Y[i] - c.y(), z = Z[i] - c.z();
+    return std::sqrt((x * x + y * y) + z * z);
+  }
+  double dist2(std::size_t i, const V& c) const {
+    const double x = X[i] - c.x(), y = Y[i] - c.y(), z = Z[i] - c.z();
+    return (x * x + y * y) + z * z;
+  }
+  double cosine(std::size_t i, const V& b) const {
+    double cs = (NX[i] * b.x() + NY[i] * b.y()) + NZ[i] * b.z();
+    if (unoriented) cs = std::abs(cs);
+    return std::clamp(cs, -1.0, 1.0);
   }
 };
 
-void nearest(Workspace& w, const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& nb,
-             std::vector<int>& label, std::vector<double>& dmin) {
-  const std::size_t n = w.P.size(), L = c.size();
-  const bool angles = w.alpha > 0.0, unoriented = w.mode == NormalMode::unoriented;
-  w.cosine.resize(n * L);
-  w.dist.resize(n * L);
-  label.resize(n);
-  dmin.resize(n);
-  // Per-element writes and min/max reductions only: the result does not depend on scheduling.
-  // The sums are in Eigen's order for Vector3d ((x^2 + y^2) + z^2, the same for dot), so the
-  // values equal (p - c).norm() and normal_angle's n . nbar bit for bit (kmeans_test checks).
-  using Pair = std::pair<double, double>;  // (smallest cosine, largest squared distance)
-  const Pair mx = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 2048), Pair(2.0, 0.0),
-      [&](const tbb::blocked_range<std::size_t>& r, Pair m) {
-        const std::size_t b = r.begin(), e = r.end();
-        for (std::size_t l = 0; l < L; ++l) {
-          const double cx = c[l].x(), cy = c[l].y(), cz = c[l].z();
-          double* dl = w.dist.data() + l * n;
-          double mxd = 0.0;
-          for (std::size_t i = b; i < e; ++i) {
-            const double x = w.X[i] - cx, y = w.Y[i] - cy, z = w.Z[i] - cz;
-            const double d2 = (x * x + y * y) + z * z;
-            dl[i] = std::sqrt(d2);
-            mxd = std::max(mxd, d2);
-          }
-          m.second = std::max(m.second, mxd);
-          if (!angles) continue;
-          const double bx = nb[l].x(), by = nb[l].y(), bz = nb[l].z();
-          double* cl = w.cosine.data() + l * n;
-          double mnc = 2.0;
-          for (std::size_t i = b; i < e; ++i) {
-            double cs = (w.NX[i] * bx + w.NY[i] * by) + w.NZ[i] * bz;
-            if (unoriented) cs = std::abs(cs);
-            cs = std::clamp(cs, -1.0, 1.0);
-            cl[i] = cs;
-            mnc = std::min(mnc, cs);
-          }
-          m.first = std::min(m.first, mnc);
-        }
-        return m;
-      },
-      [](Pair a, Pair b) { return Pair(std::min(a.first, b.first), std::max(a.second, b.second)); });
-  const double dmax = std::sqrt(mx.second);
-  double tmax = 0.0;
-  if (angles) {
-    const double cut = mx.first + 1e-12;
-    tmax = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, n * L, 8192), 0.0,
-        [&](const tbb::blocked_range<std::size_t>& r, double m) {
-          for (std::size_t k = r.begin(); k != r.end(); ++k)
-            if (w.cosine[k] <= cut) m = std::max(m, std::acos(w.cosine[k]));
-          return m;
-        },
-        [](double a, double b) { return std::max(a, b); });
-  }
-  const double ta = tmax > 0.0 ? w.alpha / tmax : 0.0;
-  const double da = dmax > 0.0 ? (1.0 - w.alpha) / dmax : 0.0;
-  auto exact = [&](std::size_t k) {
-    const double t = angles ? std::acos(w.cosine[k]) : 0.0;
-    return ta * t + da * w.dist[k];  // eq. 5
-  };
-  constexpr double shrink = 1.0 - 1e-9;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      std::size_t first = 0;  // the nearest centre by distance: usually the answer
-      for (std::size_t l = 1; l < L; ++l)
-        if (w.dist[l * n + i] < w.dist[first * n + i]) first = l;
-      std::size_t arg = first;
-      double best = exact(first * n + i);
-      for (std::size_t l = 0; l < L; ++l) {
-        const std::size_t k = l * n + i;
-        if (l == first || da * w.dist[k] * shrink > best) continue;  // the angle term is >= 0
-        if (ta > 0.0) {
-          const double s = std::sqrt(std::max(0.0, 2.0 * (1.0 - w.cosine[k]))), s2 = s * s;
-          const double t = s * (1.0 + s2 * (1.0 / 24.0 + s2 * (3.0 / 640.0)));
-          if ((ta * t + da * w.dist[k]) * shrink > best) continue;
-        }
-        const double v = exact(k);
-        if (v < best || (v == best && l < arg)) best = v, arg = l;
-      }
-      label[i] = static_cast<int>(arg);
-      dmin[i] = best;
+// Point cells: a G^3 grid over the bounding box, members by cell, each cell's member box.
+struct PointCells {
+  std::vector<std::size_t> order, start;  // members of cell k: order[start[k] .. start[k+1])
+  std::vector<V> lo, hi;                  // member bounding box per non-empty cell
+  explicit PointCells(const Cloud& w) {
+    V bmin(w.X[0], w.Y[0], w.Z[0]), bmax = bmin;
+    for (std::size_t i = 0; i < w.n; ++i) {
+      const V p(w.X[i], w.Y[i], w.Z[i]);
+      bmin = bmin.cwiseMin(p), bmax = bmax.cwiseMax(p);
     }
-  });
+    const int G = std::clamp(static_cast<int>(std::cbrt(static_cast<double>(w.n) / 32.0)), 1, 16);
+    const V ext = (bmax - bmin).cwiseMax(V::Constant(1e-300));
+    std::vector<int> cell(w.n);
+    std::vector<std::size_t> count(static_cast<std::size_t>(G) * G * G + 1, 0);
+    for (std::size_t i = 0; i < w.n; ++i) {
+      int g[3];
+      const double q[3] = {w.X[i], w.Y[i], w.Z[i]};
+      for (int a = 0; a < 3; ++a) g[a] = std::clamp(static_cast<int>((q[a] - bmin[a]) / ext[a] * G), 0, G - 1);
+      cell[i] = (g[0] * G + g[1]) * G + g[2];
+      ++count[cell[i] + 1];
+    }
+    for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+    std::vector<std::size_t> fill(count.begin(), count.end() - 1), all(w.n);
+    for (std::size_t i = 0; i < w.n; ++i) all[fill[cell[i]]++] = i;
+    for (std::size_t k = 0; k + 1 < count.size(); ++k) {
+      if (count[k] == count[k + 1]) continue;
+      start.push_back(order.size());
+      V l(kFar, kFar, kFar), h = -l;
+      for (std::size_t j = count[k]; j < count[k + 1]; ++j) {
+        const std::size_t i = all[j];
+        order.push_back(i);
+        const V p(w.X[i], w.Y[i], w.Z[i]);
+        l = l.cwiseMin(p), h = h.cwiseMax(p);
+      }
+      lo.push_back(l), hi.push_back(h);
+    }
+    start.push_back(order.size());
+  }
+  std::size_t cells() const { return lo.size(); }
+};
+
+// Normal cells: cube-map faces split g x g; each cell a cap (mean direction m, cos radius).
+struct NormalCells {
+  std::vector<std::size_t> order, start;
+  std::vector<V> m;
+  std::vector<double> cosr, sinr;  // cosr <= 0 marks a cell with no useful bound
+  explicit NormalCells(const Cloud& w) {
+    constexpr int g = 8;
+    std::vector<int> cell(w.n);
+    std::vector<std::size_t> count(6 * g * g + 1, 0);
+    for (std::size_t i = 0; i < w.n; ++i) {
+      const double q[3] = {w.NX[i], w.NY[i], w.NZ[i]};
+      int a = 0;
+      for (int k = 1; k < 3; ++k)
+        if (std::abs(q[k]) > std::abs(q[a])) a = k;
+      const double big = std::abs(q[a]) > 0.0 ? std::abs(q[a]) : 1.0;
+      const double u = q[(a + 1) % 3] / big, v = q[(a + 2) % 3] / big;
+      const int cu = std::clamp(static_cast<int>((u + 1.0) * 0.5 * g), 0, g - 1);
+      const int cv = std::clamp(static_cast<int>((v + 1.0) * 0.5 * g), 0, g - 1);
+      const int face = 2 * a + (q[a] < 0.0 ? 1 : 0);
+      cell[i] = (face * g + cu) * g + cv;
+      ++count[cell[i] + 1];
+    }
+    for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+    std::vector<std::size_t> fill(count.begin(), count.end() - 1), all(w.n);
+    for (std::size_t i = 0; i < w.n; ++i) all[fill[cell[i]]++] = i;
+    for (std::size_t k = 0; k + 1 < count.size(); ++k) {
+      if (count[k] == count[k + 1]) continue;
+      start.push_back(order.size());
+      V sum = V::Zero();
+      for (std::size_t j = count[k]; j < count[k + 1]; ++j) {
+        const std::size_t i = all[j];
+        order.push_back(i);
+        sum += V(w.NX[i], w.NY[i], w.NZ[i]);
+      }
+      const double len = sum.norm();
+      const V dir = len > 1e-9 ? V(sum / len) : V(w.NX[all[count[k]]], w.NY[all[count[k]]], w.NZ[all[count[k]]]).normalized();
+      // cos radius over the true unit directions (bounds hold for the unit vectors; the
+      // deviation of the computed cosines is covered by the caller's 1e-12 widening and eps).
+      double cr = 1.0;
+      for (std::size_t j = count[k]; j < count[k + 1]; ++j) {
+        const std::size_t i = all[j];
+        const V nu = V(w.NX[i], w.NY[i], w.NZ[i]);
+        const double len2 = nu.norm();
+        cr = std::min(cr, len2 > 0.0 ? dir.dot(nu) / len2 : -1.0);
+      }
+      cr -= 1e-12;
+      m.push_back(dir);
+      cosr.push_back(cr);
+      sinr.push_back(cr > 0.0 ? std::sqrt(std::max(0.0, 1.0 - cr * cr)) * (1.0 + 1e-12) + 1e-15 : 2.0);
+    }
+    start.push_back(order.size());
+  }
+  std::size_t cells() const { return m.size(); }
+  // A lower bound of the computed cosine (clamped, |.| when unoriented) of every member with b,
+  // for unit normals up to `slack` (the caller's deviation bound e).
+  double lower(std::size_t k, const V& b, bool unoriented, double slack) const {
+    if (cosr[k] <= 0.0) return -1.0 - slack;
+    const double mb = m[k].dot(b), perp = std::sqrt(std::max(0.0, 1.0 - mb * mb));
+    const double lo = (mb >= 0.0 ? cosr[k] * mb : mb) - sinr[k] * perp - 1e-12 - slack;
+    if (!unoriented) return lo;
+    const double hi = (mb >= 0.0 ? mb : cosr[k] * mb) + sinr[k] * perp + 1e-12 + slack;
+    return lo > 0.0 ? lo : (hi < 0.0 ? -hi : -slack);
+  }
+};
+
+struct Engine {
+  Cloud w;
+  double alpha = 0.0;
+  bool track = false;  // alpha > 0: the angle term exists (its bounds are kept)
+  double eps = 0.0;    // angle slack per bound move (header comment, 3.)
+  double deps = 0.0;   // distance slack per bound move
+  double slack = 0.0;  // cosine deviation e of the inputs
+  PointCells pc;
+  NormalCells ncl;
+  Engine(const std::vector<V>& P, const std::vector<V>& N, NormalMode mode)
+      : w(make(P, N, mode)), pc(w), ncl(w) {
+    double dev = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < w.n; ++i) {
+      dev = std::max(dev, std::abs(N[i].norm() - 1.0));
+      scale = std::max(scale, P[i].cwiseAbs().maxCoeff());
+    }
+    slack = dev + 1e-15;
+    eps = 2.3 * std::sqrt(slack + 4e-16) + 1e-15;
+    deps = 1e-12 * (scale + 1e-300);
+  }
+  // Built for exactly these inputs (the cells depend on nothing else).
+  bool same(const std::vector<V>& P, const std::vector<V>& N, NormalMode mode) const {
+    if (P.size() != w.n || (mode == NormalMode::unoriented) != w.unoriented) return false;
+    for (std::size_t i = 0; i < w.n; ++i)
+      if (w.X[i] != P[i].x() || w.Y[i] != P[i].y() || w.Z[i] != P[i].z() || w.NX[i] != N[i].x() ||
+          w.NY[i] != N[i].y() || w.NZ[i] != N[i].z())
+        return false;
+    return true;
+  }
+  static Cloud make(const std::vector<V>& P, const std::vector<V>& N, NormalMode mode) {
+    Cloud c;
+    c.n = P.size();
+    c.unoriented = mode == NormalMode::unoriented;
+    for (auto* v : {&c.X, &c.Y, &c.Z, &c.NX, &c.NY, &c.NZ}) v->resize(c.n);
+    for (std::size_t i = 0; i < c.n; ++i)
+      c.X[i] = P[i].x(), c.Y[i] = P[i].y(), c.Z[i] = P[i].z(), c.NX[i] = N[i].x(), c.NY[i] = N[i].y(),
+      c.NZ[i] = N[i].z();
+    return c;
+  }
+
+  // max over points and centres of d^2 (exact): per centre the cell with the largest bound
+  // first, then every cell whose bound reaches the running maximum (the order cannot matter).
+  double max_dist2(const std::vector<V>& c) const {
+    double m2 = 0.0;
+    thread_local std::vector<double> ub;
+    ub.resize(pc.cells());
+    for (const V& cl : c) {
+      std::size_t top = 0;
+      for (std::size_t k = 0; k < pc.cells(); ++k) {
+        const V f = (pc.lo[k] - cl).cwiseAbs().cwiseMax((pc.hi[k] - cl).cwiseAbs());
+        ub[k] = ((f.x() * f.x() + f.y() * f.y()) + f.z() * f.z()) * (1.0 + 1e-12);
+        if (ub[k] > ub[top]) top = k;
+      }
+      for (std::size_t j = pc.start[top]; j < pc.start[top + 1]; ++j) m2 = std::max(m2, w.dist2(pc.order[j], cl));
+      for (std::size_t k = 0; k < pc.cells(); ++k) {
+        if (k == top || ub[k] < m2) continue;
+        for (std::size_t j = pc.start[k]; j < pc.start[k + 1]; ++j) m2 = std::max(m2, w.dist2(pc.order[j], cl));
+      }
+    }
+    return m2;
+  }
+
+  // theta_max (exact, as described): 0 when the angle term is off. Per centre the cell with the
+  // smallest cosine bound first, then every cell whose bound reaches the running minimum.
+  double max_angle(const std::vector<V>& nb) const {
+    if (!track) return 0.0;
+    const std::size_t C = ncl.cells(), L = nb.size();
+    thread_local std::vector<double> lb;
+    lb.resize(C * L);
+    double mn = 2.0;
+    for (std::size_t l = 0; l < L; ++l) {
+      double* b = lb.data() + l * C;
+      std::size_t low = 0;
+      for (std::size_t k = 0; k < C; ++k) {
+        b[k] = ncl.lower(k, nb[l], w.unoriented, slack);
+        if (b[k] < b[low]) low = k;
+      }
+      for (std::size_t j = ncl.start[low]; j < ncl.start[low + 1]; ++j) mn = std::min(mn, w.cosine(ncl.order[j], nb[l]));
+      for (std::size_t k = 0; k < C; ++k) {
+        if (k == low || b[k] > mn) continue;
+        for (std::size_t j = ncl.start[k]; j < ncl.start[k + 1]; ++j) mn = std::min(mn, w.cosine(ncl.order[j], nb[l]));
+      }
+    }
+    const double cut = mn + 1e-12;
+    double tmax = 0.0;
+    for (std::size_t l = 0; l < L; ++l)
+      for (std::size_t k = 0; k < C; ++k) {
+        if (lb[l * C + k] > cut) continue;
+        for (std::size_t j = ncl.start[k]; j < ncl.start[k + 1]; ++j) {
+          const double cs = w.cosine(ncl.order[j], nb[l]);
+          if (cs <= cut) tmax = std::max(tmax, std::acos(cs));
+        }
+      }
+    return tmax;
+  }
+};
+
+// Exact argmin of eq. 5 for point i over all centres (lowest index on ties) with fresh bounds.
+struct Bounds {
+  double ud, ut;  // upper bounds of d and theta to the point's own centre
+};
+int evaluate_point(const Engine& e, std::size_t i, const std::vector<V>& c, const std::vector<V>& nb, double ta,
+                   double da, Bounds& bd, double* exact_min = nullptr, double* ld = nullptr, double* lt = nullptr) {
+  const std::size_t L = c.size();
+  thread_local std::vector<double> buf;
+  buf.resize(5 * L);
+  double *d = buf.data(), *cs = d + L, *tl = cs + L, *th = tl + L, *hi = th + L;
+  std::size_t b = 0;
+  for (std::size_t l = 0; l < L; ++l) {
+    d[l] = e.w.dist(i, c[l]);
+    if (e.track) {
+      cs[l] = e.w.cosine(i, nb[l]);
+      const double s = chord(cs[l]);
+      tl[l] = angle_lo(s), th[l] = angle_hi(s);
+    } else {
+      cs[l] = 1.0, tl[l] = th[l] = 0.0;
+    }
+    hi[l] = ta * th[l] + da * d[l];
+    if (hi[l] < hi[b]) b = l;
+  }
+  const double cut = hi[b] * kGrow;
+  std::size_t arg = b;
+  double exact_b = -1.0;  // exact theta of arg when computed
+  double best = 0.0;
+  int candidates = 0;
+  for (std::size_t l = 0; l < L; ++l)
+    if ((ta * tl[l] + da * d[l]) * kShrink <= cut) ++candidates;
+  if (candidates > 1 || exact_min) {
+    best = kFar * 10;
+    for (std::size_t l = 0; l < L; ++l) {
+      if ((ta * tl[l] + da * d[l]) * kShrink > cut) continue;
+      const double t = e.track ? std::acos(cs[l]) : 0.0;
+      const double v = ta * t + da * d[l];  // eq. 5
+      if (v < best) best = v, arg = l, exact_b = t;
+    }
+    if (exact_min) *exact_min = best;
+  }
+  bd.ud = d[arg];
+  bd.ut = exact_b >= 0.0 ? exact_b : th[arg];
+  if (ld)
+    for (std::size_t l = 0; l < L; ++l) ld[l] = d[l], lt[l] = tl[l];
+  return static_cast<int>(arg);
+}
+
+// Buffers reused across calls on one thread (fresh pages cost more than the k-means itself on
+// small clouds), with the engine of the last cloud. A call that finds them in use (TBB may run
+// another k-means on this thread while one waits in a parallel loop) takes private ones.
+struct Scratch {
+  bool busy = false;
+  std::unique_ptr<Engine> engine;
+  std::vector<double> D, C, TL, TH, TX, best, hD, SD, ST, dmin;
+  std::vector<Bounds> bd;
+  std::vector<char> chosen, valid;
+  std::vector<int> previous;
+};
+struct ScratchLease {
+  Scratch own;
+  Scratch* s;
+  ScratchLease() {
+    thread_local Scratch shared;
+    s = shared.busy ? &own : &shared;
+    s->busy = true;
+  }
+  ~ScratchLease() { s->busy = false; }
+};
+
+// The scale factors of eq. 5 for the current centres.
+std::pair<double, double> scales(const Engine& e, const std::vector<V>& c, const std::vector<V>& nb) {
+  const double dmax = std::sqrt(e.max_dist2(c));
+  const double tmax = e.max_angle(nb);
+  const double ta = tmax > 0.0 ? e.alpha / tmax : 0.0;
+  const double da = dmax > 0.0 ? (1.0 - e.alpha) / dmax : 0.0;
+  return {ta, da};
 }
 
 Eigen::Vector3d mean_normal(const Eigen::Matrix3d& outer, const Eigen::Vector3d& sum, NormalMode mode,
@@ -167,10 +407,17 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   if (!(opt.alpha >= 0.0 && opt.alpha <= 1.0))
     throw std::invalid_argument("normal_kmeans: alpha must be in [0, 1], got " + std::to_string(opt.alpha));
   const std::size_t K = static_cast<std::size_t>(opt.k);
-  Workspace w(points, normals, opt.normals, opt.alpha);
+  ScratchLease lease;
+  Scratch& S = *lease.s;
+  if (!S.engine || !S.engine->same(points, normals, opt.normals))
+    S.engine = std::make_unique<Engine>(points, normals, opt.normals);
+  Engine& e = *S.engine;
+  e.alpha = opt.alpha;
+  e.track = opt.alpha > 0.0;
   KMeansResult r;
 
-  // k-means++ on D.
+  // k-means++ on D: per chosen centre a column of d_il and cosines (arccos cached when needed),
+  // so a round costs one new column plus the bound checks; the maxima are running extremes.
   std::mt19937_64 rng(opt.seed);
   std::vector<Eigen::Vector3d> c, nb;
   std::vector<char> chosen(n, 0);
@@ -179,15 +426,92 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
     c.push_back(points[first]);
     nb.push_back(normals[first]);
     chosen[first] = 1;
-    std::vector<double> dmin, best(n);
-    std::vector<int> lab;
+    const bool columns = n * K <= 6'000'000;  // else each round evaluates every centre afresh
+    // Column l: d_il, cosine, its arccos bounds, the exact arccos once needed (-1 = not yet).
+    if (columns) {
+      S.D.resize(n * K), S.C.resize(n * K), S.TL.resize(n * K), S.TH.resize(n * K), S.TX.resize(n * K);
+    }
+    std::size_t cols = 0;
+    double dmax = 0.0, mincos = 2.0;
+    auto add_column = [&](const V& cl, const V& bl) {
+      if (!columns) return;
+      double *D = S.D.data() + cols * n, *C = S.C.data() + cols * n, *TL = S.TL.data() + cols * n,
+             *TH = S.TH.data() + cols * n, *TX = S.TX.data() + cols * n;
+      ++cols;
+      using Pair = std::pair<double, double>;
+      const Pair m = tbb::parallel_reduce(
+          tbb::blocked_range<std::size_t>(0, n, 4096), Pair(0.0, 2.0),
+          [&](const tbb::blocked_range<std::size_t>& rg, Pair acc) {
+            for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+              D[i] = e.w.dist(i, cl);
+              acc.first = std::max(acc.first, D[i]);
+              TX[i] = -1.0;
+              if (e.track) {
+                C[i] = e.w.cosine(i, bl), acc.second = std::min(acc.second, C[i]);
+                const double sc = chord(C[i]);
+                TL[i] = angle_lo(sc), TH[i] = angle_hi(sc);
+              } else {
+                C[i] = 1.0, TL[i] = TH[i] = 0.0;
+              }
+            }
+            return acc;
+          },
+          [](Pair a, Pair b) { return Pair(std::max(a.first, b.first), std::min(a.second, b.second)); });
+      dmax = std::max(dmax, m.first);  // max d = sqrt(max d^2): sqrt is monotone
+      mincos = std::min(mincos, m.second);
+    };
+    add_column(c[0], nb[0]);
+    std::vector<double>& best = S.best;
+    best.resize(n);
     while (c.size() < K) {
-      nearest(w, c, nb, lab, dmin);
-      double total = 0.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        best[i] = chosen[i] ? 0.0 : dmin[i] * dmin[i];
-        total += best[i];
+      const std::size_t L = c.size();
+      double ta = 0.0, da = 0.0;
+      if (columns) {
+        double tmax = 0.0;
+        if (e.track) {
+          const double cut = mincos + 1e-12;
+          for (std::size_t k = 0; k < L * n; ++k)
+            if (S.C[k] <= cut) tmax = std::max(tmax, std::acos(S.C[k]));
+        }
+        ta = tmax > 0.0 ? e.alpha / tmax : 0.0;
+        da = dmax > 0.0 ? (1.0 - e.alpha) / dmax : 0.0;
+      } else {
+        std::tie(ta, da) = scales(e, c, nb);
       }
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
+        for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+          if (chosen[i]) {
+            best[i] = 0.0;
+            continue;
+          }
+          double m = 0.0;
+          if (!columns) {
+            Bounds b;
+            evaluate_point(e, i, c, nb, ta, da, b, &m);
+          } else {
+            // The smallest exact D_il over the centres, arccos only where a bound can reach it.
+            double hb = kFar;
+            for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
+              const double t = S.TX[k] >= 0.0 ? S.TX[k] : S.TH[k];
+              hb = std::min(hb, ta * t + da * S.D[k]);
+            }
+            const double cut = hb * kGrow;
+            m = kFar * 10;
+            for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
+              if ((ta * S.TL[k] + da * S.D[k]) * kShrink > cut) continue;
+              double t = 0.0;
+              if (e.track) {
+                if (S.TX[k] < 0.0) S.TX[k] = std::acos(S.C[k]);
+                t = S.TX[k];
+              }
+              m = std::min(m, ta * t + da * S.D[k]);  // eq. 5
+            }
+          }
+          best[i] = m * m;
+        }
+      });
+      double total = 0.0;
+      for (std::size_t i = 0; i < n; ++i) total += best[i];
       std::size_t pick = n;
       if (total > 0.0) {
         const double target = uniform01(rng()) * total;
@@ -205,26 +529,120 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
       c.push_back(points[pick]);
       nb.push_back(normals[pick]);
       chosen[pick] = 1;
+      if (c.size() < K) add_column(c.back(), nb.back());
     }
   }
 
   r.labels.assign(n, -1);
-  std::vector<double> dmin;
-  std::vector<int> previous;
+  std::vector<double>& dmin = S.dmin;
+  std::vector<int>& previous = S.previous;
   std::vector<Eigen::Vector3d> psum(K);
   std::vector<Eigen::Vector3d> nsum(K);
   std::vector<Eigen::Matrix3d> outer(K);
   std::vector<long> cnt(K);
+  std::vector<Bounds>& bd = S.bd;
+  bd.resize(n);
+  std::vector<char>& valid = S.valid;
+  valid.assign(n, 0);
+  // Per point: hD, a lower bound of min over the other centres of D (Hamerly, in the current
+  // units of eq. 5); and (Elkan, unless n K > 10^7) per centre lower bounds of d and theta, kept
+  // as offsets SD = bound + MD[l] against the cumulative moves MD, MT of the centres, so that a
+  // centre move costs nothing per point: the bound now is SD - MD[l].
+  const bool elkan = n * K <= 10'000'000;
+  std::vector<double>&hD = S.hD, &SD = S.SD, &ST = S.ST;
+  hD.assign(n, 0.0), SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
+  std::vector<double> mvd(K, 0.0), mvt(K, 0.0);  // bound moves of each centre since the last pass
+  std::vector<double> MD(K, 0.0), MT(K, 0.0);    // their running sums
+  double ta_prev = 0.0, da_prev = 0.0;
   r.status = KMeansResult::Status::iteration_cap;
   for (int it = 0; it < std::max(1, opt.max_iterations); ++it) {
     r.iterations = it + 1;
-    previous.swap(r.labels);
-    nearest(w, c, nb, r.labels, dmin);
+    previous = r.labels;
+    const auto [ta, da] = scales(e, c, nb);
+    // D in the new units >= ratio x D in the old ones (both terms are >= 0).
+    double ratio = 1.0;
+    for (const auto& [now, before] : {std::pair(ta, ta_prev), std::pair(da, da_prev)})
+      if (before > 0.0) ratio = std::min(ratio, now / before);
+      else if (now > 0.0) ratio = 0.0;
+    ratio *= 1.0 - 1e-12;
+    // The largest move among the other centres: the top two moves decide it for every label.
+    std::size_t top = 0;
+    for (std::size_t l = 1; l < K; ++l)
+      if (ta * mvt[l] + da * mvd[l] > ta * mvt[top] + da * mvd[top]) top = l;
+    double second = 0.0;
+    for (std::size_t l = 0; l < K; ++l)
+      if (l != top) second = std::max(second, ta * mvt[l] + da * mvd[l]);
+    const double first = ta * mvt[top] + da * mvd[top];
+    auto full = [&](std::size_t i) {
+      thread_local std::vector<double> ld, lt;
+      ld.resize(K), lt.resize(K);
+      const int a = evaluate_point(e, i, c, nb, ta, da, bd[i], nullptr, ld.data(), lt.data());
+      double h = kFar;
+      for (std::size_t l = 0; l < K; ++l) {
+        if (l != static_cast<std::size_t>(a)) h = std::min(h, ta * lt[l] + da * ld[l]);
+        if (elkan) SD[i * K + l] = ld[l] + MD[l], ST[i * K + l] = lt[l] + MT[l];
+      }
+      hD[i] = h;
+      return a;
+    };
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
+      for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+        if (!valid[i]) {
+          r.labels[i] = full(i);
+          valid[i] = 1;
+          continue;
+        }
+        Bounds& b = bd[i];
+        const std::size_t a = static_cast<std::size_t>(r.labels[i]);
+        b.ud += mvd[a], b.ut += mvt[a];
+        hD[i] = std::max(0.0, hD[i] * ratio - (a == top ? second : first) * kGrow);
+        double hi = ta * b.ut + da * b.ud;
+        if (hi < hD[i] * kShrink) continue;  // Hamerly: no other centre can be as near
+        b.ud = e.w.dist(i, c[a]);
+        if (e.track) b.ut = angle_hi(chord(e.w.cosine(i, nb[a])));
+        hi = ta * b.ut + da * b.ud;
+        if (hi < hD[i] * kShrink) continue;
+        if (!elkan) {
+          r.labels[i] = full(i);
+          continue;
+        }
+        // Elkan: each other centre by its own bounds, re-evaluated where they overlap.
+        double* sd = SD.data() + i * K;
+        double* st = ST.data() + i * K;
+        double h = kFar;
+        bool keep = true;
+        for (std::size_t l = 0; l < K && keep; ++l) {
+          if (l == a) continue;
+          double lo = ta * std::max(0.0, st[l] - MT[l]) + da * std::max(0.0, sd[l] - MD[l]);
+          if (!(hi < lo * kShrink)) {
+            const double dl = e.w.dist(i, c[l]), tl = e.track ? angle_lo(chord(e.w.cosine(i, nb[l]))) : 0.0;
+            sd[l] = dl + MD[l], st[l] = tl + MT[l];
+            lo = ta * tl + da * dl;
+            keep = hi < lo * kShrink;
+          }
+          h = std::min(h, lo);
+        }
+        if (keep) {
+          hD[i] = h;
+          continue;
+        }
+        r.labels[i] = full(i);
+      }
+    });
+    ta_prev = ta, da_prev = da;
     // Empty clusters: re-seed with the farthest point (largest D to its own centre), one at a
     // time. A re-seeded point is alone in its new cluster, so it is never picked again and
     // dmin (its D to its old centre) is never read for it.
     std::fill(cnt.begin(), cnt.end(), 0);
     for (std::size_t i = 0; i < n; ++i) ++cnt[r.labels[i]];
+    if (std::find(cnt.begin(), cnt.end(), 0L) != cnt.end()) {
+      dmin.resize(n);
+      tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+        const std::size_t a = static_cast<std::size_t>(r.labels[i]);
+        const double t = e.track ? std::acos(e.w.cosine(i, nb[a])) : 0.0;
+        dmin[i] = ta * t + da * e.w.dist(i, c[a]);  // eq. 5
+      });
+    }
     for (std::size_t l = 0; l < K; ++l) {
       if (cnt[l] > 0) continue;
       std::size_t far = n;
@@ -238,6 +656,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
       --cnt[r.labels[far]];
       ++cnt[l];
       r.labels[far] = static_cast<int>(l);
+      valid[far] = 0;
     }
     // Compared after re-seeding, so a re-seed that repeats itself counts as stable.
     const bool changed = r.labels != previous;
@@ -252,12 +671,20 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
     }
     double move = 0.0;
     for (std::size_t l = 0; l < K; ++l) {
+      mvd[l] = mvt[l] = 0.0;
       if (cnt[l] == 0) continue;
       const Eigen::Vector3d pc = psum[l] / static_cast<double>(cnt[l]);
       const Eigen::Vector3d nc = mean_normal(outer[l], nsum[l], opt.normals, nb[l]);
       move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
+      if (pc != c[l]) mvd[l] = (pc - c[l]).norm() * (1.0 + 1e-12) + e.deps;
+      if (e.track && nc != nb[l]) {
+        double s = (nc - nb[l]).norm();
+        if (opt.normals == NormalMode::unoriented) s = std::min(s, (nc + nb[l]).norm());
+        mvt[l] = angle_hi(std::min(2.0, s)) + 2.0 * e.eps;
+      }
       c[l] = pc;
       nb[l] = nc;
+      MD[l] += mvd[l], MT[l] += mvt[l];
     }
     if (!changed && move <= opt.tolerance) {
       r.status = KMeansResult::Status::converged;

@@ -10,6 +10,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "synthetic_shell.hpp"
+
 namespace {
 using V = Eigen::Vector3d;
 
@@ -188,6 +190,61 @@ TEST(NormalKMeans, IdenticalToTheAllPairsArccosAlgorithm) {
         ++runs;
       }
   EXPECT_EQ(runs, 36);
+}
+
+// Larger clouds, so that the pruned maxima (point and normal cells) and the bounds kept across
+// iterations (Hamerly's and Elkan's) are exercised: a blade-like shell (both faces, curved),
+// normals stored at float precision (|n| up to 1e-7 off 1, where the triangle inequality of the
+// true angle does not hold for the computed arccos without the slack), K from 1 to 16.
+TEST(NormalKMeans, IdenticalToTheAllPairsAlgorithmOnLargerClouds) {
+  std::vector<V> P, N;
+  {
+    const fgtest::Shell sh = fgtest::make_shell(8, 9);
+    P = sh.points, N = sh.normals;
+  }
+  ASSERT_GT(P.size(), 2000u);
+  std::vector<V> Nf(N.size());
+  for (std::size_t i = 0; i < N.size(); ++i)
+    Nf[i] = V(static_cast<float>(N[i].x()), static_cast<float>(N[i].y()), static_cast<float>(N[i].z()));
+  double dev = 0;
+  for (const V& n : Nf) dev = std::max(dev, std::abs(n.norm() - 1.0));
+  EXPECT_GT(dev, 1e-9);  // the float normals are not unit to double precision
+  int runs = 0;
+  for (int normals_kind = 0; normals_kind < 2; ++normals_kind)
+    for (auto mode : {fg::NormalMode::oriented, fg::NormalMode::unoriented})
+      for (double alpha : {0.0, 0.15, 0.5, 0.9})
+        for (int k : {1, 3, 7, 16}) {
+          fg::KMeansOptions o;
+          o.k = k, o.alpha = alpha, o.normals = mode, o.seed = static_cast<std::uint64_t>(k + runs), o.max_iterations = 80;
+          const std::vector<V>& NN = normals_kind ? Nf : N;
+          const fg::KMeansResult a = fg::normal_kmeans(P, NN, o), b = reference_kmeans(P, NN, o);
+          ASSERT_EQ(a.labels, b.labels) << alpha << " " << k << " " << normals_kind;
+          ASSERT_EQ(a.iterations, b.iterations);
+          ASSERT_EQ(a.status, b.status);
+          for (int l = 0; l < k; ++l) {
+            ASSERT_EQ(a.centers[l], b.centers[l]);
+            ASSERT_EQ(a.normals[l], b.normals[l]);
+          }
+          ++runs;
+        }
+  EXPECT_EQ(runs, 64);
+}
+
+// The buffers and cell structures are reused between calls on one thread: a second cloud, then
+// the first again, must give what fresh calls give.
+TEST(NormalKMeans, ReusedBuffersDoNotLeakBetweenClouds) {
+  std::vector<V> P1, N1, P2, N2;
+  cloud(21, 3000, P1, N1);
+  cloud(22, 2500, P2, N2);
+  fg::KMeansOptions o;
+  o.k = 5, o.alpha = 0.4;
+  const auto a1 = fg::normal_kmeans(P1, N1, o);
+  const auto a2 = fg::normal_kmeans(P2, N2, o);
+  N1[17] = (N1[17] + V(0.1, 0, 0)).normalized();  // same size, one normal changed
+  const auto a3 = fg::normal_kmeans(P1, N1, o);
+  EXPECT_EQ(a2.labels, reference_kmeans(P2, N2, o).labels);
+  EXPECT_EQ(a3.labels, reference_kmeans(P1, N1, o).labels);
+  EXPECT_NE(a1.iterations, 0);
 }
 
 TEST(NormalKMeans, SameResultWithOneThread) {
