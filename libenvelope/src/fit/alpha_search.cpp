@@ -25,11 +25,16 @@ struct Evaluator {
   int budget;
   int done = 0;
 
-  double single(double a) const {
+  // The clustering of the best alpha so far (smallest volume, ties to the smallest alpha: the
+  // rule of the final choice), so that it is not computed twice.
+  double best_alpha = 0.0, best_volume = kInf;
+  KMeansResult best_clustering;
+
+  double single(double a, KMeansResult& km) const {
     KMeansOptions ko = opt.kmeans;
     ko.alpha = a;
     try {
-      const KMeansResult km = normal_kmeans(P, N, ko);
+      km = normal_kmeans(P, N, ko);
       FitEnvelopeOptions fo = opt.fit;
       fo.parallel = opt.parallel;
       const FitEnvelopeResult f = opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
@@ -50,13 +55,16 @@ struct Evaluator {
           done + static_cast<int>(fresh.size()) < budget)
         fresh.push_back(a);
     std::vector<double> v(fresh.size());
-    auto one = [&](std::size_t i) { v[i] = single(fresh[i]); };
+    std::vector<KMeansResult> km(fresh.size());
+    auto one = [&](std::size_t i) { v[i] = single(fresh[i], km[i]); };
     if (opt.parallel)
       tbb::parallel_for(std::size_t(0), fresh.size(), one);
     else
       for (std::size_t i = 0; i < fresh.size(); ++i) one(i);
     for (std::size_t i = 0; i < fresh.size(); ++i) {
       cache[fresh[i]] = v[i];
+      if (v[i] < best_volume || (v[i] == best_volume && std::isfinite(v[i]) && fresh[i] < best_alpha))
+        best_alpha = fresh[i], best_volume = v[i], best_clustering = std::move(km[i]);
       history.emplace_back(fresh[i], v[i]);
       ++done;
       if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(done) / budget));
@@ -162,7 +170,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     const ThicknessResult t = measure_thickness(points, normals);
     if (t.status == ThicknessResult::Status::ok) o2.fit.fit.thickness = t.thickness;
   }
-  Evaluator ev{points, normals, o2, {}, {}, budget};
+  Evaluator ev{points, normals, o2, {}, {}, budget, 0, 0.0, kInf, {}};
   if (opt.method == AlphaSearchMethod::ga)
     run_ga(ev, o2);
   else
@@ -176,9 +184,8 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
   if (!std::isfinite(best)) return r;
   r.status = AlphaSearchResult::Status::ok;
   r.volume = best;
-  KMeansOptions ko = opt.kmeans;
-  ko.alpha = r.alpha;
-  r.clustering = normal_kmeans(points, normals, ko);
+  if (ev.best_alpha != r.alpha) throw std::logic_error("search_alpha: best clustering bookkeeping");
+  r.clustering = std::move(ev.best_clustering);  // normal_kmeans at r.alpha (deterministic)
   if (opt.progress) opt.progress(1.0);
   return r;
 }
