@@ -159,6 +159,8 @@ int main(int argc, char** argv) {
       if (bar) bar->finish();
       if (r.status != fg::AlphaSearchResult::Status::ok)
         throw fg::InputError(name + ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
+      for (const auto& [a, v] : r.history)  // -v: the search's path, in evaluation order
+        fg::cli::debug(name + ": alpha " + fg::format_double(a) + " objective volume " + fg::format_double(v) + " m^3");
       alpha = r.alpha, volume = r.volume, evaluations = r.evaluations, km = r.clustering;
     } else {
       so.kmeans.alpha = alpha = fixed_alpha(alpha_s);
