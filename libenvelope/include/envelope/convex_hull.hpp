@@ -1,10 +1,12 @@
-// Vertices of the convex hull of a point set (CGAL extreme_points_3, exact predicates).
+// Vertices of the convex hull of a point set (exact predicates: the result is CGAL
+// extreme_points_3's on every input).
 // A convex body (a super-ellipsoid with n >= 1/2) contains the set iff it contains these, so the
 // fits only ever test hull vertices. Coplanar and collinear sets return their 2-D / 1-D hull.
 // Speed: an Akl-Toussaint prefilter first drops the points provably strictly inside the hull of
-// a few extreme points (exact up to a rounding margin that only ever keeps points), so CGAL sees
-// a small fraction of a blade cluster; the result is the same index set as CGAL on every point
-// (convex_hull_test compares it with that path).
+// a few extreme points (exact up to a rounding margin that only ever keeps points); the rest go
+// to our own quickhull with CGAL's exact orientation (behind a rounded plane test with a proven
+// error bound), which hands over to CGAL extreme_points_3 the moment it meets four coplanar
+// points. convex_hull_test compares the index sets with CGAL on every point.
 #pragma once
 #include <Eigen/Core>
 #include <vector>

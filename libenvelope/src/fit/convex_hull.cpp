@@ -166,6 +166,174 @@ std::vector<int> outside_inner_polytope(const std::vector<Vec>& points) {
   return keep;
 }
 
+// Quickhull (Barber, Dobkin, Huhdanpaa 1996) with CGAL's exact orientation predicate, for point
+// sets in general position only: the moment any predicate it evaluates is exactly zero (four
+// coplanar points), it gives up and returns false, and the caller runs CGAL instead. Without a
+// zero, every visibility and outside-set decision is exact, so the vertex set is the hull's,
+// the same as CGAL's. pts are distinct; `vertices` gets indices into pts (unsorted).
+bool general_position_hull(const std::vector<Point>& pts, std::vector<int>& vertices) {
+  const int n = static_cast<int>(pts.size());
+  struct Face {
+    std::array<int, 3> v;   // counter-clockwise seen from outside
+    std::array<int, 3> nb;  // face across edge (v[i], v[i+1])
+    std::vector<int> outside;
+    Vec normal;             // fl((v1 - v0) x (v2 - v0))
+    double offset, margin;  // fl(normal . v0); rounding bound as in outside_inner_polytope
+    bool alive = true;
+  };
+  std::vector<Vec> P(n);
+  Vec lo = Vec::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i = 0; i < n; ++i) {
+    P[i] = Vec(pts[i].x(), pts[i].y(), pts[i].z());
+    lo = lo.cwiseMin(P[i]), hi = hi.cwiseMax(P[i]);
+  }
+  const double D = (hi - lo).maxCoeff(), X = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  const bool filter = D > 1e-100 && X < 1e100;  // else every test exact
+  auto set_plane = [&](Face& f) {
+    const Vec e1 = P[f.v[1]] - P[f.v[0]], e2 = P[f.v[2]] - P[f.v[0]];
+    f.normal = e1.cross(e2);
+    f.offset = f.normal.dot(P[f.v[0]]);
+    f.margin =
+        1e-13 * (e1.cwiseAbs().maxCoeff() * e2.cwiseAbs().maxCoeff() * D + f.normal.cwiseAbs().sum() * X);
+    if (!filter || !std::isfinite(f.margin) || !(f.margin > 1e-280))
+      f.margin = std::numeric_limits<double>::infinity();
+  };
+  std::vector<Face> faces;
+  bool degenerate = false;
+  // Strictly outside f's plane: orientation(v0, v1, v2, q) positive, from the rounded plane when
+  // it is clear of the margin, else exactly.
+  auto above = [&](const Face& f, int q) {
+    const double t = f.normal.dot(P[q]) - f.offset;
+    if (t > f.margin) return true;
+    if (t < -f.margin) return false;
+    const CGAL::Orientation o = CGAL::orientation(pts[f.v[0]], pts[f.v[1]], pts[f.v[2]], pts[q]);
+    if (o == CGAL::COPLANAR) degenerate = true;
+    return o == CGAL::POSITIVE;
+  };
+  // Initial tetrahedron: lowest and highest x, then the first points off their line and plane.
+  int a = 0, b = 0;
+  for (int i = 1; i < n; ++i) {
+    if (pts[i].x() < pts[a].x()) a = i;
+    if (pts[i].x() > pts[b].x()) b = i;
+  }
+  if (a == b) return false;
+  int c = -1, d = -1;
+  for (int i = 0; i < n && c < 0; ++i)
+    if (!CGAL::collinear(pts[a], pts[b], pts[i])) c = i;
+  if (c < 0) return false;
+  for (int i = 0; i < n && d < 0; ++i)
+    if (CGAL::orientation(pts[a], pts[b], pts[c], pts[i]) != CGAL::COPLANAR) d = i;
+  if (d < 0) return false;
+  if (CGAL::orientation(pts[a], pts[b], pts[c], pts[d]) == CGAL::POSITIVE) std::swap(b, c);
+  // orientation(a, b, c, d) negative: faces abc, adb, bdc, cda face outwards.
+  faces.resize(4);
+  faces[0].v = {a, b, c}, faces[1].v = {a, d, b}, faces[2].v = {b, d, c}, faces[3].v = {c, d, a};
+  for (Face& f : faces) set_plane(f);
+  for (int f = 0; f < 4; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const int u = faces[f].v[e], w = faces[f].v[(e + 1) % 3];
+      for (int g = 0; g < 4; ++g)
+        for (int h = 0; h < 3; ++h)
+          if (faces[g].v[h] == w && faces[g].v[(h + 1) % 3] == u) faces[f].nb[e] = g;
+    }
+  for (int i = 0; i < n; ++i) {
+    if (i == a || i == b || i == c || i == d) continue;
+    for (int f = 0; f < 4; ++f)
+      if (above(faces[f], i)) {
+        faces[f].outside.push_back(i);
+        break;
+      }
+    if (degenerate) return false;
+  }
+  std::vector<int> stack = {0, 1, 2, 3}, visible, horizon_face, starts(n, -1);
+  std::vector<std::array<int, 2>> horizon;  // directed edges (u, w) of visible faces, not visible across
+  std::vector<int> seen;                    // seen[f] == round: f already tested visible in this round
+  int round = 0;
+  while (!stack.empty()) {
+    const int f0 = stack.back();
+    stack.pop_back();
+    if (!faces[f0].alive || faces[f0].outside.empty()) continue;
+    // Furthest outside point (rounded distances: any strictly outside point would do).
+    const Face& F0 = faces[f0];
+    const K::Vector_3 nrm = CGAL::cross_product(pts[F0.v[1]] - pts[F0.v[0]], pts[F0.v[2]] - pts[F0.v[0]]);
+    int p = F0.outside[0];
+    double far = -1.0;
+    for (int q : F0.outside) {
+      const double t = nrm * (pts[q] - pts[F0.v[0]]);
+      if (t > far) far = t, p = q;
+    }
+    // Visible faces: flood from f0 (the visible region is connected).
+    ++round;
+    seen.resize(faces.size(), 0);
+    auto is_visible = [&](int f) { return seen[f] == round; };
+    visible = {f0};
+    seen[f0] = round;
+    horizon.clear(), horizon_face.clear();
+    for (std::size_t k = 0; k < visible.size(); ++k) {
+      const int f = visible[k];
+      for (int e = 0; e < 3; ++e) {
+        const int g = faces[f].nb[e];
+        if (is_visible(g)) continue;
+        if (above(faces[g], p)) {
+          seen[g] = round;
+          visible.push_back(g);
+        }
+        if (degenerate) return false;
+      }
+    }
+    for (int f : visible)
+      for (int e = 0; e < 3; ++e)
+        if (!is_visible(faces[f].nb[e])) {
+          horizon.push_back({faces[f].v[e], faces[f].v[(e + 1) % 3]});
+          horizon_face.push_back(faces[f].nb[e]);
+        }
+    // One new face (u, w, p) per horizon edge; in general position the horizon is one simple
+    // loop, so each vertex starts exactly one horizon edge.
+    const int first = static_cast<int>(faces.size());
+    for (std::size_t h = 0; h < horizon.size(); ++h) {
+      if (starts[horizon[h][0]] >= 0) return false;  // not a simple loop: leave it to CGAL
+      starts[horizon[h][0]] = first + static_cast<int>(h);
+    }
+    for (std::size_t h = 0; h < horizon.size(); ++h) {
+      const auto [u, w] = horizon[h];
+      Face nf;
+      nf.v = {u, w, p};
+      set_plane(nf);
+      nf.nb[0] = horizon_face[h];
+      nf.nb[1] = starts[w];  // the new face (w, x, p) shares (p, w)
+      if (nf.nb[1] < 0) return false;
+      nf.nb[2] = -1;  // (p, u): set below from the face (x, u, p)
+      Face& g = faces[horizon_face[h]];
+      for (int e = 0; e < 3; ++e)
+        if (g.v[e] == w && g.v[(e + 1) % 3] == u) g.nb[e] = first + static_cast<int>(h);
+      faces.push_back(std::move(nf));
+    }
+    for (std::size_t h = 0; h < horizon.size(); ++h)
+      faces[faces[first + h].nb[1]].nb[2] = first + static_cast<int>(h);
+    for (std::size_t h = 0; h < horizon.size(); ++h) starts[horizon[h][0]] = -1;
+    // The visible faces' outside points go to the first new face they are above, else inside.
+    for (int f : visible) {
+      faces[f].alive = false;
+      std::vector<int> pool = std::move(faces[f].outside);
+      for (int q : pool) {
+        if (q == p) continue;
+        for (std::size_t g = first; g < faces.size(); ++g)
+          if (above(faces[g], q)) {
+            faces[g].outside.push_back(q);
+            break;
+          }
+        if (degenerate) return false;
+      }
+    }
+    for (std::size_t g = first; g < faces.size(); ++g)
+      if (!faces[g].outside.empty()) stack.push_back(static_cast<int>(g));
+  }
+  vertices.clear();
+  for (const Face& f : faces)
+    if (f.alive) vertices.insert(vertices.end(), f.v.begin(), f.v.end());
+  return true;
+}
+
 }  // namespace
 
 std::vector<int> convex_hull_vertices(const std::vector<Vec>& points) {
@@ -182,14 +350,19 @@ std::vector<int> convex_hull_vertices(const std::vector<Vec>& points) {
     std::vector<Point> pts;
     pts.reserve(u.size());
     for (int i : u) pts.emplace_back(points[i].x(), points[i].y(), points[i].z());
-    std::vector<Point> ext;
-    CGAL::extreme_points_3(pts, std::back_inserter(ext));
-    // u is sorted by coordinates: map each extreme point back by binary search.
-    for (const Point& e : ext) {
-      const Vec p(e.x(), e.y(), e.z());
-      const auto it = std::lower_bound(u.begin(), u.end(), p,
-                                       [&](int a, const Vec& b) { return less_xyz(points[a], b); });
-      if (it != u.end() && same_xyz(points[*it], p)) out.push_back(*it);
+    std::vector<int> hv;
+    if (general_position_hull(pts, hv)) {
+      for (int i : hv) out.push_back(u[i]);
+    } else {
+      std::vector<Point> ext;
+      CGAL::extreme_points_3(pts, std::back_inserter(ext));
+      // u is sorted by coordinates: map each extreme point back by binary search.
+      for (const Point& e : ext) {
+        const Vec p(e.x(), e.y(), e.z());
+        const auto it = std::lower_bound(u.begin(), u.end(), p,
+                                         [&](int a, const Vec& b) { return less_xyz(points[a], b); });
+        if (it != u.end() && same_xyz(points[*it], p)) out.push_back(*it);
+      }
     }
   }
   std::sort(out.begin(), out.end());

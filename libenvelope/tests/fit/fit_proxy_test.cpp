@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -64,6 +65,40 @@ TEST(FitProxy, UpperBoundOfTheOptimalFitAndEnclosesItsSets) {
       ++checked;
     }
   EXPECT_EQ(checked, 36);
+}
+
+TEST(FitProxy, MaxLevelIsMaxLevelOverEveryPointAtEveryExponent) {
+  // The guarantee check evaluates std::pow only near the maximum (integer 2n); the reported
+  // max_level must still be bit for bit max_level() over every point of S and E, and <= 1 - margin.
+  const fgtest::Shell s = fgtest::make_shell(6, 4);
+  int checked = 0;
+  for (double n : {1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0})
+    for (double cover : {0.0, s.cover_radius})
+      for (int K : {2, 5}) {
+        fg::KMeansOptions ko;
+        ko.k = K, ko.alpha = 0.4;
+        const auto km = fg::normal_kmeans(s.points, s.normals, ko);
+        fg::FitEnvelopeOptions fo;
+        fo.cover_radius = cover;
+        fo.fit.thickness = 0.003;
+        fo.fit.paper_exponent = n;  // the proxy's n0
+        const auto p = fg::fit_envelope_proxy(s.points, s.normals, km.labels, fo);
+        ASSERT_EQ(p.status, fg::FitEnvelopeResult::Status::ok);
+        const auto sets = fg::enclosure_sets(s.points, s.normals, km.labels, fo);
+        double worst = 0;
+        for (std::size_t k = 0; k < p.labels.size(); ++k) {
+          EXPECT_EQ(p.superellipsoids[k].exponent, n);
+          std::vector<V> own;
+          for (std::size_t i = 0; i < s.points.size(); ++i)
+            if (km.labels[i] == p.labels[k]) own.push_back(s.points[i]);
+          worst = std::max({worst, fg::max_level(p.superellipsoids[k], own),
+                            fg::max_level(p.superellipsoids[k], sets[p.labels[k]])});
+        }
+        EXPECT_EQ(p.max_level, worst) << "n " << n << " cover " << cover << " K " << K;
+        EXPECT_LE(p.max_level, 1.0 - fo.fit.level_margin);
+        ++checked;
+      }
+  EXPECT_EQ(checked, 28);
 }
 
 TEST(FitProxy, MorePosesNeverWorse) {
