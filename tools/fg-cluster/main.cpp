@@ -77,6 +77,10 @@ int main(int argc, char** argv) {
   app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse)")
       ->capture_default_str();
   app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured");
+  app.add_option("--rerank", so.rerank,
+                 "Objective fast: the R alphas of smallest proxy volume, and alpha 0, refitted with the full fit; the "
+                 "smallest full volume wins (0 = off)")
+      ->capture_default_str();
   std::string objective_s = "fast";
   app.add_option("--objective", objective_s,
                  "Search objective for --method optimal: fast (proxy fit, fit_proxy.hpp) | full (fg-fit's fit)")
@@ -108,6 +112,7 @@ int main(int argc, char** argv) {
     so.kmeans.seed = common.seed;
     so.seed = common.seed;
     so.method = search_s == "ga" ? fg::AlphaSearchMethod::ga : fg::AlphaSearchMethod::brent;
+    if (so.rerank < 0) throw fg::InputError("--rerank: expected an integer >= 0, got " + std::to_string(so.rerank));
     if (objective_s != "fast" && objective_s != "full")
       throw fg::InputError("--objective: expected fast or full, got '" + objective_s + "'");
     so.objective = objective_s == "fast" ? fg::AlphaObjective::fast : fg::AlphaObjective::full;
@@ -161,6 +166,8 @@ int main(int argc, char** argv) {
         throw fg::InputError(name + ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
       for (const auto& [a, v] : r.history)  // -v: the search's path, in evaluation order
         fg::cli::debug(name + ": alpha " + fg::format_double(a) + " objective volume " + fg::format_double(v) + " m^3");
+      for (const auto& [a, v] : r.reranked)
+        fg::cli::debug(name + ": re-ranked alpha " + fg::format_double(a) + " full volume " + fg::format_double(v) + " m^3");
       alpha = r.alpha, volume = r.volume, evaluations = r.evaluations, km = r.clustering;
     } else {
       so.kmeans.alpha = alpha = fixed_alpha(alpha_s);
@@ -175,7 +182,9 @@ int main(int argc, char** argv) {
     if (alpha_s == "search")
       line += " evaluations " + std::to_string(evaluations) + " volume " + fg::format_double(volume) + " search " +
               search_s + " objective " +
-              (so.objective == fg::AlphaObjective::fast && so.fit.fit.method == fg::FitMethod::optimal ? "fast" : "full");
+              (so.objective == fg::AlphaObjective::fast && so.fit.fit.method == fg::FitMethod::optimal
+                   ? "fast" + (so.rerank > 0 ? " rerank " + std::to_string(so.rerank) : std::string())
+                   : "full");
     cloud.comments.push_back(line);
     fg::cli::info(name + ": K " + std::to_string(so.kmeans.k) +
                   (parts > 1 ? " over " + std::to_string(parts) + " parts, alphas " + part_alphas : "," + alpha_txt) +

@@ -26,11 +26,19 @@ done
 
 m=$(blade rotor37_blade.stl)
 "$FG_BIN/fg-sample" -q --cover-spacing 0.003 "$m" > "$T/cloud.ply"
-# --objective: fast (proxy, default) and full are both recorded; same seed and budget.
-for obj in fast full; do
-  "$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 --objective $obj "$T/cloud.ply" > "$T/obj_$obj.ply" 2>/dev/null &&
-    grep -q "^comment fghocbf cluster .* objective $obj\$" "$T/obj_$obj.ply" && ok "--objective $obj recorded" || bad "--objective $obj"
+# --objective: fast (proxy, default, with the re-ranking of the best 2 alphas and alpha 0 by the
+# full fit) and full are both recorded; same seed and budget.
+for obj in "fast rerank 2" full; do
+  o=${obj%% *}
+  "$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 --objective $o "$T/cloud.ply" > "$T/obj_$o.ply" 2>/dev/null &&
+    grep -q "^comment fghocbf cluster .* objective $obj\$" "$T/obj_$o.ply" && ok "--objective $obj recorded" || bad "--objective $obj"
 done
+"$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 --rerank 0 "$T/cloud.ply" > "$T/obj_r0.ply" 2>/dev/null &&
+  grep -q "^comment fghocbf cluster .* objective fast\$" "$T/obj_r0.ply" && ok "--rerank 0 recorded" || bad "--rerank 0"
+# With re-ranking the recorded volume is the full fit's: fg-fit on the output gives it exactly.
+v_rec=$(grep -a -o ' volume [^ ]*' "$T/obj_fast.ply" | head -1 | cut -d' ' -f3)
+v_fit=$("$FG_BIN/fg-fit" "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
+[ -n "$v_rec" ] && [ "$v_rec" = "$v_fit" ] && ok "re-ranked volume = fg-fit's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
 expect2() {
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out.ply"
@@ -45,6 +53,7 @@ expect2 "alpha text" "alpha" "$FG_BIN/fg-cluster" --alpha abc "$T/cloud.ply"
 expect2 "bad normals mode" "normals" "$FG_BIN/fg-cluster" --normals sideways "$T/cloud.ply"
 expect2 "bad search" "search" "$FG_BIN/fg-cluster" --search annealing "$T/cloud.ply"
 expect2 "bad objective" "objective" "$FG_BIN/fg-cluster" --objective quick "$T/cloud.ply"
+expect2 "negative rerank" "rerank" "$FG_BIN/fg-cluster" --rerank -1 "$T/cloud.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n' > "$T/empty.ply"
 expect2 "empty cloud" "empty" "$FG_BIN/fg-cluster" "$T/empty.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n' > "$T/zero.ply"

@@ -52,6 +52,7 @@ struct AlphaSearchOptions {
   ProxyFitOptions proxy;                        // objective fast
   AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
   int evaluations = 12;                         // budget (brent); ga uses population x generations
+  int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
   int population = 6;                           // ga
   int generations = 2;                          // ga
   std::uint64_t seed = 1;                       // ga
@@ -64,6 +65,8 @@ struct AlphaSearchResult {
   Status status = Status::no_feasible_alpha;
   double alpha = 0.0;
   double volume = 0.0;                            // m^3, objective (proxy or full volume) at alpha
+  bool volume_is_full = false;                    // volume from the full fit (re-ranking ran)
+  std::vector<std::pair<double, double>> reranked;  // (alpha, full volume) of the re-ranked candidates
   int evaluations = 0;                            // distinct alphas evaluated
   KMeansResult clustering;                        // at alpha
   std::vector<std::pair<double, double>> history; // (alpha, volume) in evaluation order

@@ -186,6 +186,47 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
   r.volume = best;
   if (ev.best_alpha != r.alpha) throw std::logic_error("search_alpha: best clustering bookkeeping");
   r.clustering = std::move(ev.best_clustering);  // normal_kmeans at r.alpha (deterministic)
+  // Re-ranking (fast objective only): the `rerank` alphas of smallest proxy volume and alpha 0
+  // (Euclidean k-means, the baselines' clustering) fitted in full; the smallest full volume wins
+  // (ties to the smaller alpha). The proxy ranks neighbouring alphas poorly (alpha_search.hpp),
+  // and this makes the result never worse than alpha 0 under the full fit.
+  if (opt.rerank > 0 && opt.objective == AlphaObjective::fast && opt.fit.fit.method == FitMethod::optimal) {
+    std::vector<std::pair<double, double>> byv;  // (proxy volume, alpha), finite only
+    for (const auto& [a, v] : ev.cache)
+      if (std::isfinite(v)) byv.emplace_back(v, a);
+    std::sort(byv.begin(), byv.end());
+    std::vector<double> cand;
+    for (std::size_t i = 0; i < byv.size() && static_cast<int>(cand.size()) < opt.rerank; ++i) cand.push_back(byv[i].second);
+    if (std::find(cand.begin(), cand.end(), 0.0) == cand.end()) cand.push_back(0.0);
+    std::sort(cand.begin(), cand.end());
+    std::vector<double> full(cand.size(), kInf);
+    std::vector<KMeansResult> kms(cand.size());
+    auto one = [&](std::size_t i) {
+      KMeansOptions ko = o2.kmeans;
+      ko.alpha = cand[i];
+      try {
+        kms[i] = normal_kmeans(points, normals, ko);
+        FitEnvelopeOptions fo = o2.fit;
+        fo.parallel = opt.parallel;
+        const FitEnvelopeResult f = fit_envelope(points, normals, kms[i].labels, fo);
+        if (f.status == FitEnvelopeResult::Status::ok) full[i] = f.total_volume;
+      } catch (const std::invalid_argument&) {  // a degenerate cluster at this alpha
+      }
+    };
+    if (opt.parallel)
+      tbb::parallel_for(std::size_t(0), cand.size(), one);
+    else
+      for (std::size_t i = 0; i < cand.size(); ++i) one(i);
+    std::size_t w = cand.size();
+    for (std::size_t i = 0; i < cand.size(); ++i) {
+      r.reranked.emplace_back(cand[i], full[i]);
+      if (full[i] < (w < cand.size() ? full[w] : kInf)) w = i;
+    }
+    if (w < cand.size()) {
+      r.alpha = cand[w], r.volume = full[w], r.clustering = std::move(kms[w]);
+      r.volume_is_full = true;
+    }
+  }
   if (opt.progress) opt.progress(1.0);
   return r;
 }

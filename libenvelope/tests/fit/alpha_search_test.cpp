@@ -25,12 +25,55 @@ fg::AlphaSearchOptions options(fg::AlphaSearchMethod m, const fgtest::Shell& s) 
   return o;
 }
 
+// Re-ranking: the result is the re-ranked candidate of smallest full volume (recomputed
+// independently), the candidates are the `rerank` best proxy alphas plus alpha 0, and the result
+// is never worse than alpha 0 under the full fit.
+TEST(AlphaSearch, RerankedResultIsTheBestFullFit) {
+  const fgtest::Shell s = fgtest::make_shell(6, 4);
+  for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga}) {
+    auto o = options(m, s);
+    o.objective = fg::AlphaObjective::fast;
+    o.rerank = 2;
+    const auto r = fg::search_alpha(s.points, s.normals, o);
+    ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
+    ASSERT_TRUE(r.volume_is_full);
+    // Expected candidates from the history: the two smallest proxy volumes, and 0.
+    std::vector<std::pair<double, double>> h;
+    for (const auto& [a, v] : r.history) h.emplace_back(v, a);
+    std::sort(h.begin(), h.end());
+    std::vector<double> want = {h[0].second, h[1].second};
+    if (std::find(want.begin(), want.end(), 0.0) == want.end()) want.push_back(0.0);
+    std::sort(want.begin(), want.end());
+    std::vector<double> got;
+    for (const auto& [a, v] : r.reranked) got.push_back(a);
+    EXPECT_EQ(got, want);
+    double best = 1e300, at0 = 0;
+    for (double a : want) {
+      fg::KMeansOptions ko = o.kmeans;
+      ko.alpha = a;
+      const auto km = fg::normal_kmeans(s.points, s.normals, ko);
+      const double v = fg::fit_envelope(s.points, s.normals, km.labels, o.fit).total_volume;
+      if (a == 0.0) at0 = v;
+      if (v < best) best = v;
+      if (a == r.alpha) {
+        EXPECT_EQ(km.labels, r.clustering.labels);
+      }
+    }
+    EXPECT_EQ(r.volume, best);
+    EXPECT_LE(r.volume, at0);
+    const auto again = fg::search_alpha(s.points, s.normals, o);
+    EXPECT_EQ(again.alpha, r.alpha);
+    EXPECT_EQ(again.volume, r.volume);
+  }
+}
+
 TEST(AlphaSearch, ResultIsTheBestEvaluatedAndReproducible) {
   const fgtest::Shell s = fgtest::make_shell(6, 4);
   for (auto obj : {fg::AlphaObjective::fast, fg::AlphaObjective::full})
   for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga}) {
     auto o = options(m, s);
     o.objective = obj;
+    o.rerank = 0;  // the search alone (re-ranking: RerankedResultIsTheBestFullFit)
     const auto r = fg::search_alpha(s.points, s.normals, o);
     ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
     EXPECT_LE(r.evaluations, m == fg::AlphaSearchMethod::ga ? 12 : 10);
