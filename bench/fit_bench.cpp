@@ -122,6 +122,7 @@ fg::AlphaSearchOptions search_options(fg::AlphaSearchMethod m, fg::AlphaObjectiv
   o.kmeans.k = 6;
   o.method = m;
   o.objective = obj;
+  o.rerank = 0;  // the search alone (BM_ChainVsMvse sets the re-ranking itself)
   return o;
 }
 
@@ -140,9 +141,11 @@ void BM_AlphaSearch(benchmark::State& st, fg::AlphaSearchMethod m, fg::AlphaObje
 
 // Our chain (default search + final optimal fit, as fg-cluster | fg-fit) and the MVSE baseline
 // (alpha = 0 k-means + mvse fit), each timed in the same iteration; ratio = mvse / ours.
-void BM_ChainVsMvse(benchmark::State& st) {
+// rerank: the search's re-ranking by the full fit (default 2; 0 = the proxy search alone).
+void BM_ChainVsMvse(benchmark::State& st, int rerank) {
   const Cloud& c = rotor37();
-  const fg::AlphaSearchOptions o = search_options(fg::AlphaSearchOptions{}.method, fg::AlphaObjective::fast);
+  fg::AlphaSearchOptions o = search_options(fg::AlphaSearchOptions{}.method, fg::AlphaObjective::fast);
+  o.rerank = rerank;
   double t_ours = 0, t_mvse = 0, v_ours = 0, v_mvse = 0, enclosed = 0;
   for (auto _ : st) {
     auto t0 = std::chrono::steady_clock::now();
@@ -184,7 +187,8 @@ BENCHMARK_CAPTURE(BM_AlphaSearch, ga_full, fg::AlphaSearchMethod::ga, fg::AlphaO
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(BM_AlphaSearch, brent_full, fg::AlphaSearchMethod::brent, fg::AlphaObjective::full)
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK(BM_ChainVsMvse)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(3);
+BENCHMARK_CAPTURE(BM_ChainVsMvse, rerank2, 2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(5);
+BENCHMARK_CAPTURE(BM_ChainVsMvse, rerank0, 0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(5);
 
 // ---- the objective study (--study) ----
 
