@@ -25,6 +25,14 @@
 //   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
 //   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
 //   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
+// Re-ranking (rerank R > 0, fast objective only; default 2): after the search, the R alphas of
+// smallest proxy volume and alpha 0 are fitted in full and the smallest full volume wins (ties
+// to the smaller alpha); `volume` is then that full volume. Reason: on the main job's mesh
+// clouds the proxy ranks neighbouring alphas poorly (its volumes are 2.5-3.5x the full fit's,
+// and near alpha 0 a small change of alpha changes the clustering), and the searched alpha was
+// worse than alpha 0 under the full fit on 6 of the 8 rotor37/rotor67 K 2-8 cases of the
+// envelope table; with re-ranking the result can never be worse than alpha 0 (Euclidean
+// k-means, the baselines' clustering). It costs R + 1 full fits.
 // So brent is the default (at the default budget of 12 it was never worse than 1.14x the grid's
 // best; ga needs about 48 evaluations to match it). A 4-8x larger budget finds 1-7% less.
 #pragma once
