@@ -304,6 +304,7 @@ struct Engine {
 // Exact argmin of eq. 5 for point i over all centres (lowest index on ties) with fresh bounds.
 struct Bounds {
   double ud, ut;  // upper bounds of d and theta to the point's own centre
+  double hD;      // lower bound of D to every other centre (Hamerly), current units
 };
 int evaluate_point(const Engine& e, std::size_t i, const std::vector<V>& c, const std::vector<V>& nb, double ta,
                    double da, Bounds& bd, double* exact_min = nullptr, double* ld = nullptr, double* lt = nullptr) {
@@ -354,7 +355,7 @@ int evaluate_point(const Engine& e, std::size_t i, const std::vector<V>& c, cons
 struct Scratch {
   bool busy = false;
   std::unique_ptr<Engine> engine;
-  std::vector<double> D, C, TL, TH, TX, best, hD, SD, ST, dmin;
+  std::vector<double> D, C, TL, TH, TX, best, SD, ST, dmin;
   std::vector<Bounds> bd;
   std::vector<char> chosen, valid;
   std::vector<int> previous;
@@ -549,8 +550,8 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   // as offsets SD = bound + MD[l] against the cumulative moves MD, MT of the centres, so that a
   // centre move costs nothing per point: the bound now is SD - MD[l].
   const bool elkan = n * K <= 10'000'000;
-  std::vector<double>&hD = S.hD, &SD = S.SD, &ST = S.ST;
-  hD.assign(n, 0.0), SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
+  std::vector<double>&SD = S.SD, &ST = S.ST;
+  SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
   std::vector<double> mvd(K, 0.0), mvt(K, 0.0);  // bound moves of each centre since the last pass
   std::vector<double> MD(K, 0.0), MT(K, 0.0);    // their running sums
   double ta_prev = 0.0, da_prev = 0.0;
@@ -582,7 +583,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
         if (l != static_cast<std::size_t>(a)) h = std::min(h, ta * lt[l] + da * ld[l]);
         if (elkan) SD[i * K + l] = ld[l] + MD[l], ST[i * K + l] = lt[l] + MT[l];
       }
-      hD[i] = h;
+      bd[i].hD = h;
       return a;
     };
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
@@ -595,13 +596,13 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
         Bounds& b = bd[i];
         const std::size_t a = static_cast<std::size_t>(r.labels[i]);
         b.ud += mvd[a], b.ut += mvt[a];
-        hD[i] = std::max(0.0, hD[i] * ratio - (a == top ? second : first) * kGrow);
+        b.hD = std::max(0.0, b.hD * ratio - (a == top ? second : first) * kGrow);
         double hi = ta * b.ut + da * b.ud;
-        if (hi < hD[i] * kShrink) continue;  // Hamerly: no other centre can be as near
+        if (hi < b.hD * kShrink) continue;  // Hamerly: no other centre can be as near
         b.ud = e.w.dist(i, c[a]);
         if (e.track) b.ut = angle_hi(chord(e.w.cosine(i, nb[a])));
         hi = ta * b.ut + da * b.ud;
-        if (hi < hD[i] * kShrink) continue;
+        if (hi < b.hD * kShrink) continue;
         if (!elkan) {
           r.labels[i] = full(i);
           continue;
@@ -623,7 +624,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
           h = std::min(h, lo);
         }
         if (keep) {
-          hD[i] = h;
+          b.hD = h;
           continue;
         }
         r.labels[i] = full(i);
