@@ -16,7 +16,7 @@ namespace fg {
 // points: M x 3 (any frame). Returns indices into points, ascending, without duplicates (of
 // exactly equal points, the lowest index; 0.0 equals -0.0). Four or fewer distinct points: all of
 // them.
-// Throws std::invalid_argument for an empty set.
+// Throws std::invalid_argument for an empty set or a non-finite coordinate.
 std::vector<int> convex_hull_vertices(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace fg

@@ -13,6 +13,7 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 
 namespace fg {
 namespace {
@@ -30,16 +31,27 @@ bool less_xyz(const Vec& a, const Vec& b) {
 bool same_xyz(const Vec& a, const Vec& b) { return a.x() == b.x() && a.y() == b.y() && a.z() == b.z(); }
 
 // The indices `idx` with exact duplicates removed (the lowest index of each group kept), sorted
-// lexicographically by coordinates.
-std::vector<int> unique_points(const std::vector<Vec>& points, std::vector<int> idx) {
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-    if (less_xyz(points[a], points[b])) return true;
-    if (less_xyz(points[b], points[a])) return false;
-    return a < b;
+// lexicographically by coordinates (sorted as contiguous records: no indirection per compare).
+std::vector<int> unique_points(const std::vector<Vec>& points, const std::vector<int>& idx) {
+  struct Rec {
+    double x, y, z;
+    int i;
+  };
+  std::vector<Rec> r;
+  r.reserve(idx.size());
+  for (int i : idx) r.push_back({points[i].x(), points[i].y(), points[i].z(), i});
+  std::sort(r.begin(), r.end(), [](const Rec& a, const Rec& b) {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.z != b.z) return a.z < b.z;
+    return a.i < b.i;
   });
-  idx.erase(std::unique(idx.begin(), idx.end(), [&](int a, int b) { return same_xyz(points[a], points[b]); }),
-            idx.end());
-  return idx;
+  std::vector<int> out;
+  out.reserve(r.size());
+  for (std::size_t k = 0; k < r.size(); ++k)
+    if (k == 0 || !(r[k].x == r[k - 1].x && r[k].y == r[k - 1].y && r[k].z == r[k - 1].z))
+      out.push_back(r[k].i);
+  return out;
 }
 
 // Akl-Toussaint prefilter: Q = the extreme points of the cloud along 24 directions (both signs),
@@ -338,6 +350,10 @@ bool general_position_hull(const std::vector<Point>& pts, std::vector<int>& vert
 
 std::vector<int> convex_hull_vertices(const std::vector<Vec>& points) {
   if (points.empty()) throw std::invalid_argument("convex_hull_vertices: empty point set");
+  // NaN has no place in a hull (and would break the sorts' ordering).
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite())
+      throw std::invalid_argument("convex_hull_vertices: point " + std::to_string(i) + " is not finite");
   // Exact duplicates removed first (the lowest index represents them); CGAL's quickhull through
   // the index adapter crashed on such inputs, so it runs on plain unique points here.
   const std::vector<int> u = unique_points(points, outside_inner_polytope(points));

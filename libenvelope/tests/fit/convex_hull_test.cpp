@@ -200,6 +200,10 @@ TEST(ConvexHull, CubeWithInteriorPoints) {
   P.push_back(V(0.2, 0.3, 0.9));
   EXPECT_EQ(fg::convex_hull_vertices(P), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
   EXPECT_THROW(fg::convex_hull_vertices({}), std::invalid_argument);
+  P[3].y() = std::nan("");
+  EXPECT_THROW(fg::convex_hull_vertices(P), std::invalid_argument);
+  P[3].y() = HUGE_VAL;
+  EXPECT_THROW(fg::convex_hull_vertices(P), std::invalid_argument);
 }
 
 TEST(ConvexHull, CoplanarSetKeepsItsPolygon) {
