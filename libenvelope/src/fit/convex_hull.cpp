@@ -210,7 +210,11 @@ bool general_position_hull(const std::vector<Point>& pts, std::vector<int>& vert
     if (!filter || !std::isfinite(f.margin) || !(f.margin > 1e-280))
       f.margin = std::numeric_limits<double>::infinity();
   };
-  std::vector<Face> faces;
+  // Reused per thread: a new buffer per call of this size (100 B a face, thousands of faces) came
+  // from mmap and cost more in page faults than the hull itself. A huge one is not kept.
+  thread_local std::vector<Face> faces;
+  if (faces.capacity() > (1u << 16)) std::vector<Face>().swap(faces);
+  faces.clear();
   bool degenerate = false;
   // Strictly outside f's plane: orientation(v0, v1, v2, q) positive, from the rounded plane when
   // it is clear of the margin, else exactly.
