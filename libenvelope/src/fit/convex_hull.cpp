@@ -358,30 +358,41 @@ std::vector<int> convex_hull_vertices(const std::vector<Vec>& points) {
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!points[i].allFinite())
       throw std::invalid_argument("convex_hull_vertices: point " + std::to_string(i) + " is not finite");
-  // Exact duplicates removed first (the lowest index represents them); CGAL's quickhull through
-  // the index adapter crashed on such inputs, so it runs on plain unique points here.
-  const std::vector<int> u = unique_points(points, outside_inner_polytope(points));
-  std::vector<int> out;
-  if (u.size() <= 4) {
-    // Four or fewer distinct points: all of them (the prefilter never drops points then: Q
-    // would be these points and P has no interior point of the set).
-    out = u;
-  } else {
+  const std::vector<int> kept = outside_inner_polytope(points);  // ascending
+  auto to_points = [&](const std::vector<int>& idx) {
     std::vector<Point> pts;
-    pts.reserve(u.size());
-    for (int i : u) pts.emplace_back(points[i].x(), points[i].y(), points[i].z());
-    std::vector<int> hv;
-    if (general_position_hull(pts, hv)) {
-      for (int i : hv) out.push_back(u[i]);
+    pts.reserve(idx.size());
+    for (int i : idx) pts.emplace_back(points[i].x(), points[i].y(), points[i].z());
+    return pts;
+  };
+  std::vector<int> out, hv;
+  // Common case first, without a dedupe sort: an exact duplicate among the kept points always
+  // makes the quickhull meet a zero orientation (the copy of a vertex lies on each face through
+  // it), so its success means distinct points, more than four of them.
+  if (kept.size() > 4 && general_position_hull(to_points(kept), hv)) {
+    for (int i : hv) out.push_back(kept[i]);
+  } else {
+    // Exact duplicates removed (the lowest index represents them); CGAL's quickhull through
+    // the index adapter crashed on such inputs, so it runs on plain unique points here.
+    const std::vector<int> u = unique_points(points, kept);
+    if (u.size() <= 4) {
+      // Four or fewer distinct points: all of them (the prefilter never drops points then: Q
+      // would be these points and P has no interior point of the set).
+      out = u;
     } else {
-      std::vector<Point> ext;
-      CGAL::extreme_points_3(pts, std::back_inserter(ext));
-      // u is sorted by coordinates: map each extreme point back by binary search.
-      for (const Point& e : ext) {
-        const Vec p(e.x(), e.y(), e.z());
-        const auto it = std::lower_bound(u.begin(), u.end(), p,
-                                         [&](int a, const Vec& b) { return less_xyz(points[a], b); });
-        if (it != u.end() && same_xyz(points[*it], p)) out.push_back(*it);
+      const std::vector<Point> pts = to_points(u);
+      if (u.size() < kept.size() && general_position_hull(pts, hv)) {
+        for (int i : hv) out.push_back(u[i]);
+      } else {
+        std::vector<Point> ext;
+        CGAL::extreme_points_3(pts, std::back_inserter(ext));
+        // u is sorted by coordinates: map each extreme point back by binary search.
+        for (const Point& e : ext) {
+          const Vec p(e.x(), e.y(), e.z());
+          const auto it = std::lower_bound(u.begin(), u.end(), p,
+                                           [&](int a, const Vec& b) { return less_xyz(points[a], b); });
+          if (it != u.end() && same_xyz(points[*it], p)) out.push_back(*it);
+        }
       }
     }
   }

@@ -72,6 +72,13 @@ TEST(ConvexHull, SameAsTheCgalPathOnRandomClouds) {
       const double phi = 0.6 * r.s(), rad = 1.0 + (r.u() < 0.5 ? 0.0 : 1e-3);
       shell.push_back(offset + V(rad * std::sin(phi), 0.3 * r.s(), rad * std::cos(phi)));
     }
+    // Copies of random points (hull vertices among them) before and after their originals.
+    std::vector<V> copies = sphere;
+    for (int k = 0; k < 1 + m / 10; ++k) {
+      copies.push_back(sphere[r.i(m)]);
+      copies.insert(copies.begin(), sphere[r.i(m)]);
+    }
+    expect_as_reference(copies, "sphere with copies");
     expect_as_reference(box, "box");
     expect_as_reference(ball, "ball");
     expect_as_reference(sphere, "sphere");
