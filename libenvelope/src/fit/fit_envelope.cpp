@@ -45,12 +45,22 @@ bool spans_plane(const std::vector<Eigen::Vector3d>& P) {
 
 Clusters gather_clusters(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                          const std::vector<int>& labels, std::vector<std::vector<Eigen::Vector3d>>& sets) {
-  std::map<int, std::vector<std::size_t>> members;
-  for (std::size_t i = 0; i < points.size(); ++i) members[labels[i]].push_back(i);
+  // By label, ascending, points in input order (labels are >= 0: checked by the callers).
+  std::size_t L = 0;
+  for (int l : labels) L = std::max(L, static_cast<std::size_t>(l) + 1);
+  std::vector<std::size_t> count(L, 0);
+  for (int l : labels) ++count[static_cast<std::size_t>(l)];
+  std::vector<std::vector<Eigen::Vector3d>> ps(L), ns(L);
+  for (std::size_t l = 0; l < L; ++l) ps[l].reserve(count[l]), ns[l].reserve(count[l]);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto l = static_cast<std::size_t>(labels[i]);
+    ps[l].push_back(points[i]), ns[l].push_back(normals[i]);
+  }
   Clusters c;
-  for (const auto& [l, idx] : members) {
-    std::vector<Eigen::Vector3d> s, nn;
-    for (std::size_t i : idx) s.push_back(points[i]), nn.push_back(normals[i]);
+  for (std::size_t lu = 0; lu < L; ++lu) {
+    if (count[lu] == 0) continue;
+    const int l = static_cast<int>(lu);
+    std::vector<Eigen::Vector3d> s = std::move(ps[lu]), nn = std::move(ns[lu]);
     if (s.size() < 3 || !spans_plane(s))
       throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
                                   " points: a single point or collinear, nothing to fit");
