@@ -4,7 +4,9 @@
 // element (fg-sample --mesh-vertices) is written back unchanged; labels are on the vertices.
 // A mesh cloud of several separate parts (a sector) is clustered part by part (--parts auto,
 // cluster_components.hpp): the comment then reads `... parts P alphas a1,a2,...` and `alpha A`
-// only when every part chose the same alpha.
+// only when every part chose the same alpha. With --alpha search the comment ends
+// `search S objective fast rerank R` (V is then the full fit's volume of the re-ranked winner),
+// `objective fast` (--rerank 0: V is the proxy's) or `objective full`.
 #include <cmath>
 #include <memory>
 #include <sstream>
