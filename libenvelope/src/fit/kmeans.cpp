@@ -98,6 +98,15 @@ struct Cloud {
   }
 };
 
+// Point indices grouped by cell (counting sort, input order within a cell): on return
+// count[k] .. count[k + 1] is cell k's range in the result. count[k + 1] holds cell k's size on entry.
+std::vector<std::size_t> by_cell(const std::vector<int>& cell, std::vector<std::size_t>& count) {
+  for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+  std::vector<std::size_t> fill(count.begin(), count.end() - 1), all(cell.size());
+  for (std::size_t i = 0; i < cell.size(); ++i) all[fill[static_cast<std::size_t>(cell[i])]++] = i;
+  return all;
+}
+
 // Point cells: a G^3 grid over the bounding box, members by cell, each cell's member box.
 struct PointCells {
   std::vector<std::size_t> order, start;  // members of cell k: order[start[k] .. start[k+1])
@@ -119,9 +128,7 @@ struct PointCells {
       cell[i] = (g[0] * G + g[1]) * G + g[2];
       ++count[cell[i] + 1];
     }
-    for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
-    std::vector<std::size_t> fill(count.begin(), count.end() - 1), all(w.n);
-    for (std::size_t i = 0; i < w.n; ++i) all[fill[cell[i]]++] = i;
+    const std::vector<std::size_t> all = by_cell(cell, count);
     for (std::size_t k = 0; k + 1 < count.size(); ++k) {
       if (count[k] == count[k + 1]) continue;
       start.push_back(order.size());
@@ -161,9 +168,7 @@ struct NormalCells {
       cell[i] = (face * g + cu) * g + cv;
       ++count[cell[i] + 1];
     }
-    for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
-    std::vector<std::size_t> fill(count.begin(), count.end() - 1), all(w.n);
-    for (std::size_t i = 0; i < w.n; ++i) all[fill[cell[i]]++] = i;
+    const std::vector<std::size_t> all = by_cell(cell, count);
     for (std::size_t k = 0; k + 1 < count.size(); ++k) {
       if (count[k] == count[k + 1]) continue;
       start.push_back(order.size());
