@@ -18,6 +18,7 @@
 // where re-seeding an empty cluster can only cycle). Deterministic: same inputs and seed give identical labels.
 #pragma once
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct KMeansOptions {
   std::uint64_t seed = 1;                      // k-means++ seed
   int max_iterations = 300;                    // iteration cap
   double tolerance = 0.0;                      // centre movement (m) and normal change below which it stops
+  // Speed only (results are identical either way): while N K <= pair_budget, k-means++ keeps a
+  // column of distances, cosines and arccos bounds per centre and the iterations keep per-centre
+  // (Elkan) bounds, 5 and 2 doubles per pair; beyond it they evaluate afresh (Hamerly bound only).
+  std::size_t pair_budget = 4'000'000;
 };
 
 struct KMeansResult {

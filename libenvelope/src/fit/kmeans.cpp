@@ -432,7 +432,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
     c.push_back(points[first]);
     nb.push_back(normals[first]);
     chosen[first] = 1;
-    const bool columns = n * K <= 6'000'000;  // else each round evaluates every centre afresh
+    const bool columns = n * K <= opt.pair_budget;  // else each round evaluates every centre afresh
     // Column l: d_il, cosine, its arccos bounds, the exact arccos once needed (-1 = not yet).
     if (columns) {
       S.D.resize(n * K), S.C.resize(n * K), S.TL.resize(n * K), S.TH.resize(n * K), S.TX.resize(n * K);
@@ -551,10 +551,10 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   std::vector<char>& valid = S.valid;
   valid.assign(n, 0);
   // Per point: hD, a lower bound of min over the other centres of D (Hamerly, in the current
-  // units of eq. 5); and (Elkan, unless n K > 10^7) per centre lower bounds of d and theta, kept
+  // units of eq. 5); and (Elkan, unless n K > pair_budget) per centre lower bounds of d and theta, kept
   // as offsets SD = bound + MD[l] against the cumulative moves MD, MT of the centres, so that a
   // centre move costs nothing per point: the bound now is SD - MD[l].
-  const bool elkan = n * K <= 10'000'000;
+  const bool elkan = n * K <= opt.pair_budget;
   std::vector<double>&SD = S.SD, &ST = S.ST;
   SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
   std::vector<double> mvd(K, 0.0), mvt(K, 0.0);  // bound moves of each centre since the last pass

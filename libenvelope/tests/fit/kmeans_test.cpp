@@ -217,6 +217,8 @@ TEST(NormalKMeans, IdenticalToTheAllPairsAlgorithmOnLargerClouds) {
           fg::KMeansOptions o;
           o.k = k, o.alpha = alpha, o.normals = mode, o.seed = static_cast<std::uint64_t>(k + runs), o.max_iterations = 80;
           const std::vector<V>& NN = normals_kind ? Nf : N;
+          // Half the runs without the k-means++ columns and Elkan bounds (the large-cloud path).
+          if (runs % 2) o.pair_budget = 0;
           const fg::KMeansResult a = fg::normal_kmeans(P, NN, o), b = reference_kmeans(P, NN, o);
           ASSERT_EQ(a.labels, b.labels) << alpha << " " << k << " " << normals_kind;
           ASSERT_EQ(a.iterations, b.iterations);
