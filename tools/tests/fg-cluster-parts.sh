@@ -5,12 +5,7 @@
 # (fg-verify min_clearance > 0 and every passage's minimum free gap > 0), while `--parts whole`
 # (one k-means over the sector) does mix blades; byte-identical reruns; K below the number of
 # blades and a bad --parts value exit 2 with one error line and write nothing.
-set -u
-: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
-T="$FG_TMP/fg-cluster-parts"; rm -rf "$T"; mkdir -p "$T"
-fail=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fail=1; }
+. "$(dirname "$0")/lib.bash" fg-cluster-parts
 export PYTHONPATH="$FG_SOURCE_DIR/scripts${PYTHONPATH:+:$PYTHONPATH}"
 mesh="$FG_SOURCE_DIR/testdata/rotor37_sector5.stl"
 

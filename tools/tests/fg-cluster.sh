@@ -2,13 +2,7 @@
 # fg-cluster as a binary: `fg-sample | fg-cluster -k 6 --alpha search --seed 1 | fg-fit` on the
 # bundled blades (every point and mesh point inside by an independent Python sigma, closed-form
 # volumes, byte-identical reruns), comments passed through, and bad inputs (exit 2, nothing written).
-set -u
-: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
-T="$FG_TMP/fg-cluster"; rm -rf "$T"; mkdir -p "$T"
-fail=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fail=1; }
-blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+. "$(dirname "$0")/lib.bash" fg-cluster
 check_py="$FG_SOURCE_DIR/tools/tests/fit_check.py"
 
 for b in rotor37_blade.stl rotor67_blade.stl; do

@@ -3,13 +3,7 @@
 # Python evaluation of sigma (every point inside, mesh points inside, closed-form volumes),
 # byte-identical reruns, --timing kept out of the JSON, the mesh cloud's faces enclosed by every
 # method, and bad inputs (exit 2, nothing written).
-set -u
-: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
-T="$FG_TMP/fg-fit"; rm -rf "$T"; mkdir -p "$T"
-fail=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fail=1; }
-blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+. "$(dirname "$0")/lib.bash" fg-fit
 check_py="$FG_SOURCE_DIR/tools/tests/fit_check.py"
 
 for b in rotor37_blade.stl rotor67_blade.stl; do

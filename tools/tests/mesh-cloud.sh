@@ -4,13 +4,7 @@
 # triangle certified (fg-verify), and independently (scripts/fgpy.py: the faces read back from the
 # PLY, each triangle's three vertices at sigma <= 0 in one super-ellipsoid); byte-identical reruns;
 # --max-edge keeps coverage 1.0; bad faces and bad flags exit 2 with one error line, nothing written.
-set -u
-: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
-T="$FG_TMP/mesh-cloud"; rm -rf "$T"; mkdir -p "$T"
-fail=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fail=1; }
-blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+. "$(dirname "$0")/lib.bash" mesh-cloud
 export PYTHONPATH="$FG_SOURCE_DIR/scripts${PYTHONPATH:+:$PYTHONPATH}"
 
 # Every face inside one super-ellipsoid, by fgpy's own PLY reader and sigma; prints a summary.

@@ -5,12 +5,7 @@
 # super-ellipsoid deleted (the one enclosing most faces) is rejected: exit 1, coverage < 1, the
 # missing region reported (region count > 0, a worst point outside by > 0 m), and the stderr
 # summary says so.
-set -u
-: "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
-T="$FG_TMP/verify-every-blade"; rm -rf "$T"; mkdir -p "$T"
-fail=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fail=1; }
+. "$(dirname "$0")/lib.bash" verify-every-blade
 n=0
 for mesh in "$FG_SOURCE_DIR"/testdata/*.stl; do
   b=$(basename "$mesh" .stl); n=$((n + 1))
