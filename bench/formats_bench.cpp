@@ -18,6 +18,7 @@
 
 #include "formats/io.hpp"
 #include "formats/trajectory_csv.hpp"
+#include "../formats/tests/reference_csv.hpp"
 
 namespace {
 
@@ -44,24 +45,8 @@ const fg::Table& table() {
   return t;
 }
 
-// The writer before the rewrite: one std::string per number, one growing string for the file.
-std::string old_csv_text(const fg::Table& table) {
-  std::string out;
-  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
-  for (std::size_t i = 0; i < table.columns.size(); ++i) {
-    if (i) out += ',';
-    out += table.columns[i];
-  }
-  out += '\n';
-  for (const auto& row : table.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) out += ',';
-      out += fg::format_double(row[i]);
-    }
-    out += '\n';
-  }
-  return out;
-}
+// The writer before the rewrite (the test's byte-for-byte reference).
+using fgtest::old_csv_text;
 
 void old_write_csv(std::ostream& out, const fg::Table& t) {
   const std::string text = old_csv_text(t);

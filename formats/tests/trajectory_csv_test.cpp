@@ -16,6 +16,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "reference_csv.hpp"
 
 namespace fs = std::filesystem;
 using fg::InputError;
@@ -296,25 +297,7 @@ TEST(CsvMalformed, RandomDamageIsAnInputErrorOrReads) {
 
 namespace {
 
-// The writer as it was before the chunked std::to_chars rewrite (one std::string per number via
-// format_double, appended to one growing string), kept here as the byte-for-byte reference.
-std::string old_csv_text(const Table& table) {
-  std::string out;
-  for (const auto& c : table.comments) out += c.empty() ? "#\n" : "# " + c + "\n";
-  for (std::size_t i = 0; i < table.columns.size(); ++i) {
-    if (i) out += ',';
-    out += table.columns[i];
-  }
-  out += '\n';
-  for (const auto& row : table.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) out += ',';
-      out += fg::format_double(row[i]);
-    }
-    out += '\n';
-  }
-  return out;
-}
+using fgtest::old_csv_text;  // the byte-for-byte reference (reference_csv.hpp)
 
 // Every kind of double: raw bit patterns (all exponents, subnormals), trajectory-like magnitudes,
 // integers, and the edge cases 0, -0, 0.1, 1e-300, the smallest subnormal, the largest double.
