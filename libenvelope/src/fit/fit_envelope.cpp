@@ -157,11 +157,14 @@ std::vector<int> face_owners(const std::vector<Eigen::Vector3d>& points, const s
   return owner;
 }
 
-std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen::Vector3d>& points,
-                                                         const std::vector<Eigen::Vector3d>& normals,
-                                                         const std::vector<int>& labels,
-                                                         const FitEnvelopeOptions& opt) {
-  check_inputs(points, normals, labels, opt);
+namespace {
+
+// enclosure_sets on checked inputs, also handing back the face owners it found (empty without
+// faces), which fit_envelope counts per cluster.
+std::vector<std::vector<Eigen::Vector3d>> build_sets(const std::vector<Eigen::Vector3d>& points,
+                                                     const std::vector<Eigen::Vector3d>& normals,
+                                                     const std::vector<int>& labels, const FitEnvelopeOptions& opt,
+                                                     std::vector<int>& owner) {
   const int max_label = *std::max_element(labels.begin(), labels.end());
   std::vector<std::vector<Eigen::Vector3d>> sets(static_cast<std::size_t>(max_label) + 1);
   const std::size_t n = points.size();
@@ -172,7 +175,7 @@ std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen
   }
   for (std::size_t i = 0; i < n; ++i) sets[labels[i]].push_back(points[i]);
   if (!opt.faces) return sets;
-  const std::vector<int> owner = face_owners(points, labels, *opt.faces);
+  owner = face_owners(points, labels, *opt.faces);
   // A foreign vertex joins its owner's set once (the first face that brings it).
   std::set<std::pair<int, int>> added;
   for (std::size_t f = 0; f < owner.size(); ++f)
@@ -181,15 +184,26 @@ std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen
   return sets;
 }
 
+}  // namespace
+
+std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen::Vector3d>& points,
+                                                         const std::vector<Eigen::Vector3d>& normals,
+                                                         const std::vector<int>& labels,
+                                                         const FitEnvelopeOptions& opt) {
+  check_inputs(points, normals, labels, opt);
+  std::vector<int> owner;
+  return build_sets(points, normals, labels, opt, owner);
+}
+
 FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
   check_inputs(points, normals, labels, opt);
   if (!(opt.fit.thickness >= 0.0) || !std::isfinite(opt.fit.thickness))
     throw std::invalid_argument("fit_envelope: thickness must be > 0, got " + std::to_string(opt.fit.thickness));
-  std::vector<std::vector<Eigen::Vector3d>> sets = enclosure_sets(points, normals, labels, opt);
+  std::vector<int> owner;
+  std::vector<std::vector<Eigen::Vector3d>> sets = build_sets(points, normals, labels, opt, owner);
   std::vector<long> owned(sets.size(), 0);
-  if (opt.faces)
-    for (int o : face_owners(points, labels, *opt.faces)) ++owned[o];
+  for (int o : owner) ++owned[o];
   detail::Clusters cl = detail::gather_clusters(points, normals, labels, sets);
   const std::vector<int>& keys = cl.keys;
   const auto &S = cl.samples, &E = cl.enclose;
