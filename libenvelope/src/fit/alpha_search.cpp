@@ -30,20 +30,26 @@ struct Evaluator {
   double best_alpha = 0.0, best_volume = kInf;
   KMeansResult best_clustering;
 
+  // The objective of one clustering: the proxy (fast objective with the optimal method) or the
+  // full fit; +infinity when the clusters cannot be fitted (a degenerate cluster at this alpha).
+  double volume(const std::vector<int>& labels, bool full) const {
+    FitEnvelopeOptions fo = opt.fit;
+    fo.parallel = opt.parallel;
+    try {
+      const FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
+                                      ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)
+                                      : fit_envelope(P, N, labels, fo);
+      return f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
+    } catch (const std::invalid_argument&) {
+      return kInf;
+    }
+  }
+
   double single(double a, KMeansResult& km) const {
     KMeansOptions ko = opt.kmeans;
     ko.alpha = a;
-    try {
-      km = normal_kmeans(P, N, ko);
-      FitEnvelopeOptions fo = opt.fit;
-      fo.parallel = opt.parallel;
-      const FitEnvelopeResult f = opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
-                                      ? fit_envelope_proxy(P, N, km.labels, fo, opt.proxy)
-                                      : fit_envelope(P, N, km.labels, fo);
-      return f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
-    } catch (const std::invalid_argument&) {  // a degenerate cluster at this alpha
-      return kInf;
-    }
+    km = normal_kmeans(P, N, ko);
+    return volume(km.labels, false);
   }
 
   // Evaluates the new alphas of `as` (concurrently), in budget; returns their volumes.
@@ -201,17 +207,15 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     std::sort(cand.begin(), cand.end());
     std::vector<double> full(cand.size(), kInf);
     std::vector<KMeansResult> kms(cand.size());
-    auto one = [&](std::size_t i) {
-      KMeansOptions ko = o2.kmeans;
-      ko.alpha = cand[i];
-      try {
+    auto one = [&](std::size_t i) {  // the proxy's winner keeps its clustering
+      if (cand[i] == r.alpha) {
+        kms[i] = r.clustering;
+      } else {
+        KMeansOptions ko = o2.kmeans;
+        ko.alpha = cand[i];
         kms[i] = normal_kmeans(points, normals, ko);
-        FitEnvelopeOptions fo = o2.fit;
-        fo.parallel = opt.parallel;
-        const FitEnvelopeResult f = fit_envelope(points, normals, kms[i].labels, fo);
-        if (f.status == FitEnvelopeResult::Status::ok) full[i] = f.total_volume;
-      } catch (const std::invalid_argument&) {  // a degenerate cluster at this alpha
       }
+      full[i] = ev.volume(kms[i].labels, true);
     };
     if (opt.parallel)
       tbb::parallel_for(std::size_t(0), cand.size(), one);
