@@ -1,7 +1,12 @@
 #include "formats/io.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <mutex>
 
 #include <algorithm>
 #include <array>
@@ -118,48 +123,232 @@ class ChunkBuffer : public std::streambuf {
   std::vector<std::unique_ptr<char[]>> blocks_;
 };
 
-void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,
-                  const std::vector<std::string>& inputs) {
+namespace {
+
+// Temporaries of commits under way, for the signal handler: fixed storage, since a handler may
+// only read memory that is never reallocated. A slot is published after its path is complete.
+constexpr int kMaxTemps = 64;
+constexpr std::size_t kMaxTempPath = 4096;
+char g_temp_paths[kMaxTemps][kMaxTempPath];
+std::atomic<bool> g_temp_used[kMaxTemps];
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
+
+extern "C" void remove_temps_and_reraise(int sig) {
+  for (int i = 0; i < kMaxTemps; ++i)
+    if (g_temp_used[i].load(std::memory_order_acquire)) ::unlink(g_temp_paths[i]);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+// Installed once, and only over the default action (a parent's SIG_IGN, e.g. nohup, is kept).
+void install_cleanup_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int sig : kCleanupSignals) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
+      struct sigaction sa {};
+      sa.sa_handler = remove_temps_and_reraise;
+      sigemptyset(&sa.sa_mask);
+      ::sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+int register_temp(const std::string& path) {
+  if (path.size() >= kMaxTempPath) return -1;
+  install_cleanup_handlers();
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (g_temp_used[i].load(std::memory_order_relaxed)) continue;
+    std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
+    g_temp_used[i].store(true, std::memory_order_release);
+    return i;
+  }
+  return -1;
+}
+
+void unregister_temp(int slot) {
+  if (slot >= 0) g_temp_used[slot].store(false, std::memory_order_release);
+}
+
+enum class TargetKind { stdout_stream, device, regular };
+
+struct Target {
+  std::string path;      // as given, for messages
+  std::string resolved;  // symbolic links followed
+  TargetKind kind = TargetKind::regular;
+  bool exists = false;
+  struct stat st {};
+  std::string tmp;  // regular: the temporary written, renamed at the end
+  int slot = -1;
+  std::unique_ptr<ChunkBuffer> buffer;  // stdout and devices
+};
+
+std::string follow_links(const std::string& path) {
+  std::string p = path;
+  for (int depth = 0; depth < 40; ++depth) {
+    struct stat ls {};
+    if (::lstat(p.c_str(), &ls) != 0 || !S_ISLNK(ls.st_mode)) return p;
+    std::error_code ec;
+    fs::path to = fs::read_symlink(p, ec);
+    if (ec) throw InputError(path + ": cannot write: " + ec.message());
+    if (to.is_relative()) to = fs::path(p).parent_path() / to;
+    p = to.string();
+  }
+  throw InputError(path + ": cannot write: too many levels of symbolic links");
+}
+
+Target classify(const std::string& path) {
+  Target t;
+  t.path = path;
   if (is_stdio(path)) {
-    ChunkBuffer chunks;
-    std::ostream buf(&chunks);
-    write(buf);
-    if (!chunks.write_to(stdout)) throw InputError("<stdout>: write failed: " + std::string(std::strerror(errno)));
-    return;
+    t.kind = TargetKind::stdout_stream;
+    return t;
   }
+  t.resolved = follow_links(path);
+  t.exists = ::stat(t.resolved.c_str(), &t.st) == 0;
+  if (!t.exists) {
+    std::error_code ec;
+    const fs::path dir = fs::absolute(t.resolved, ec).parent_path();
+    if (!fs::is_directory(dir, ec)) throw InputError(path + ": cannot write: no such directory " + dir.string());
+    return t;
+  }
+  if (S_ISDIR(t.st.st_mode)) throw InputError(path + ": cannot write: is a directory");
+  t.kind = S_ISREG(t.st.st_mode) ? TargetKind::regular : TargetKind::device;
+  return t;
+}
+
+bool same_file(const struct stat& a, const struct stat& b) { return a.st_dev == b.st_dev && a.st_ino == b.st_ino; }
+
+std::string canonical_or_self(const std::string& p) {
   std::error_code ec;
-  const fs::path target = fs::absolute(path, ec);
+  const fs::path c = fs::weakly_canonical(fs::absolute(p, ec), ec);
+  return ec ? p : c.string();
+}
+
+// Refuses a target that is an input, or the same file as an earlier target.
+void check_distinct(const std::vector<Target>& targets, const std::vector<std::string>& inputs) {
   for (const auto& in : inputs) {
-    if (is_stdio(in)) continue;
-    std::error_code e1, e2;
-    if (fs::exists(in, e1) && fs::exists(target, e2) && fs::equivalent(in, target, e1))
-      throw InputError(path + ": refusing to overwrite an input file");
+    struct stat si {};
+    const bool have = is_stdio(in) ? ::fstat(STDIN_FILENO, &si) == 0 : ::stat(in.c_str(), &si) == 0;
+    if (!have) continue;
+    for (const auto& t : targets)
+      if (t.exists && same_file(si, t.st))
+        throw InputError(t.path + ": refusing to overwrite an input file" +
+                         std::string(is_stdio(in) ? " (standard input)" : ""));
   }
-  const fs::path dir = target.parent_path();
-  if (!fs::is_directory(dir, ec)) throw InputError(path + ": cannot write: no such directory " + dir.string());
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
+  for (std::size_t i = 0; i < targets.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) {
+      const Target &a = targets[j], &b = targets[i];
+      const bool both_stdout = a.kind == TargetKind::stdout_stream && b.kind == TargetKind::stdout_stream;
+      const bool same_existing = a.exists && b.exists && same_file(a.st, b.st);
+      const bool same_new = !a.exists && !b.exists && a.kind == TargetKind::regular && b.kind == TargetKind::regular &&
+                            canonical_or_self(a.resolved) == canonical_or_self(b.resolved);
+      if (both_stdout || same_existing || same_new)
+        throw InputError(b.path + ": refusing to write two outputs to one file (also given as " +
+                         display_name(a.path) + ")");
+    }
+}
+
+mode_t new_file_mode() {
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  return 0666 & ~mask;
+}
+
+void write_temp(Target& t, const OutputSet::Writer& write) {
+  const fs::path dir = fs::absolute(t.resolved).parent_path();
+  std::string tmpl = (dir / ("." + fs::path(t.resolved).filename().string() + ".tmpXXXXXX")).string();
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   const int fd = ::mkstemp(name.data());
-  if (fd < 0) throw InputError(path + ": cannot write: " + std::strerror(errno));
+  if (fd < 0) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  t.tmp = name.data();
+  t.slot = register_temp(t.tmp);
+  // The replaced file's mode and owner, else what the umask gives a new file.
+  ::fchmod(fd, t.exists ? (t.st.st_mode & 07777) : new_file_mode());
+  if (t.exists && ::geteuid() == 0 && ::fchown(fd, t.st.st_uid, t.st.st_gid) != 0) {
+    // best effort: a file system without owners keeps root's
+  }
   ::close(fd);
-  const std::string tmp(name.data());
+  std::ofstream out(t.tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  write(out);
+  out.flush();
+  if (!out) throw InputError(t.path + ": write failed");
+}
+
+void write_stream(const Target& t) {
+  if (t.kind == TargetKind::stdout_stream) {
+    if (!t.buffer->write_to(stdout)) throw InputError("<stdout>: write failed: " + std::string(std::strerror(errno)));
+    return;
+  }
+  const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (!f) {
+    ::close(fd);
+    throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  }
+  const bool ok = t.buffer->write_to(f);
+  const int err = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) throw InputError(t.path + ": write failed: " + std::strerror(ok ? errno : err));
+}
+
+void remove_temps(std::vector<Target>& targets) {
+  for (auto& t : targets) {
+    if (!t.tmp.empty()) ::unlink(t.tmp.c_str());
+    unregister_temp(t.slot);
+    t.tmp.clear();
+    t.slot = -1;
+  }
+}
+
+}  // namespace
+
+OutputSet::OutputSet(std::vector<std::string> inputs) : inputs_(std::move(inputs)) {}
+
+void OutputSet::add(const std::string& path, Writer write) { outputs_.emplace_back(path, std::move(write)); }
+
+void OutputSet::commit() {
+  std::vector<Target> targets;
+  for (const auto& [path, write] : outputs_) targets.push_back(classify(path));
+  check_distinct(targets, inputs_);
   try {
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
-      write(out);
-      out.flush();
-      if (!out) throw InputError(path + ": write failed");
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      Target& t = targets[i];
+      if (t.kind == TargetKind::regular) {
+        write_temp(t, outputs_[i].second);
+      } else {
+        t.buffer = std::make_unique<ChunkBuffer>();
+        std::ostream buf(t.buffer.get());
+        outputs_[i].second(buf);
+      }
     }
-    ::chmod(tmp.c_str(), 0644);
-    std::error_code rec;
-    fs::rename(tmp, target, rec);
-    if (rec) throw InputError(path + ": cannot write: " + rec.message());
+    for (const auto& t : targets)
+      if (t.kind != TargetKind::regular) write_stream(t);
+    for (auto& t : targets) {
+      if (t.kind != TargetKind::regular) continue;
+      std::error_code ec;
+      fs::rename(t.tmp, t.resolved, ec);
+      if (ec) throw InputError(t.path + ": cannot write: " + ec.message());
+      unregister_temp(t.slot);
+      t.tmp.clear();
+      t.slot = -1;
+    }
   } catch (...) {
-    std::remove(tmp.c_str());
+    remove_temps(targets);
     throw;
   }
+  outputs_.clear();
+}
+
+void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,
+                  const std::vector<std::string>& inputs) {
+  OutputSet out(inputs);
+  out.add(path, write);
+  out.commit();
 }
 
 std::string format_double(double v) {

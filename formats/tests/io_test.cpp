@@ -3,18 +3,23 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
 #include "formats/error.hpp"
 
@@ -145,9 +150,195 @@ TEST(WriteAtomic, WritesAndReplaces) {
   fg::write_atomic(p.string(), [](std::ostream& o) { o << "second\n"; });
   EXPECT_EQ(slurp(p), "second\n");
   EXPECT_EQ(dir.names(), std::vector<std::string>{"out.txt"});  // no temporary left
+}
+
+mode_t mode_of(const fs::path& p) {
   struct stat st {};
-  ASSERT_EQ(::stat(p.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 0777, 0644u);
+  EXPECT_EQ(::stat(p.c_str(), &st), 0);
+  return st.st_mode & 07777;
+}
+
+// A new file gets 0666 less the umask; a replaced file keeps its own mode (issue 15: every output
+// used to be forced to 0644, making a 0600 file world-readable).
+TEST(WriteAtomic, ModeFromUmaskOrReplacedFile) {
+  TempDir dir("mode");
+  const mode_t old_mask = ::umask(027);
+  fg::write_atomic((dir.path / "new.txt").string(), [](std::ostream& o) { o << "x"; });
+  EXPECT_EQ(mode_of(dir.path / "new.txt"), 0640u);
+  ::umask(0);
+  fg::write_atomic((dir.path / "new0.txt").string(), [](std::ostream& o) { o << "x"; });
+  EXPECT_EQ(mode_of(dir.path / "new0.txt"), 0666u);
+  ::umask(022);
+  spit(dir.path / "secret.txt", "old");
+  ASSERT_EQ(::chmod((dir.path / "secret.txt").c_str(), 0600), 0);
+  fg::write_atomic((dir.path / "secret.txt").string(), [](std::ostream& o) { o << "new"; });
+  EXPECT_EQ(mode_of(dir.path / "secret.txt"), 0600u);
+  EXPECT_EQ(slurp(dir.path / "secret.txt"), "new");
+  ASSERT_EQ(::chmod((dir.path / "secret.txt").c_str(), 0751), 0);
+  fg::write_atomic((dir.path / "secret.txt").string(), [](std::ostream& o) { o << "again"; });
+  EXPECT_EQ(mode_of(dir.path / "secret.txt"), 0751u);
+  ::umask(old_mask);
+}
+
+bool is_char_device(const fs::path& p) {
+  struct stat st {};
+  return ::lstat(p.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+// Device nodes made here with mknod (never the real /dev ones): written straight, never replaced.
+// 1,3 is the null device, 1,7 the full device (every write fails with ENOSPC).
+TEST(WriteAtomic, DevicesAreWrittenThroughNotReplaced) {
+  TempDir dir("dev");
+  const fs::path null_dev = dir.path / "null", full_dev = dir.path / "full";
+  if (::mknod(null_dev.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0 ||
+      ::mknod(full_dev.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0)
+    GTEST_SKIP() << "mknod not permitted here (needs root)";
+  fg::write_atomic(null_dev.string(), [](std::ostream& o) { o << std::string(100000, 'x'); });
+  EXPECT_TRUE(is_char_device(null_dev));
+  try {
+    fg::write_atomic(full_dev.string(), [](std::ostream& o) { o << std::string(100000, 'x'); });
+    ADD_FAILURE() << "a write to the full device succeeded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), full_dev.string() + ": write failed: No space left on device");
+  }
+  EXPECT_TRUE(is_char_device(full_dev));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"full", "null"}));  // no temporary left
+}
+
+TEST(WriteAtomic, FifoIsWrittenThrough) {
+  TempDir dir("fifo");
+  const fs::path fifo = dir.path / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string got;
+  std::thread reader([&] { got = slurp(fifo); });
+  fg::write_atomic(fifo.string(), [](std::ostream& o) { o << "through the pipe\n"; });
+  reader.join();
+  EXPECT_EQ(got, "through the pipe\n");
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+}
+
+// A symbolic link is followed: its target is replaced (keeping its mode), the link stays a link;
+// a dangling link creates its target; a loop is an error.
+TEST(WriteAtomic, SymlinksAreFollowed) {
+  TempDir dir("link");
+  fs::create_directories(dir.path / "sub");
+  spit(dir.path / "sub" / "real.txt", "old");
+  ASSERT_EQ(::chmod((dir.path / "sub" / "real.txt").c_str(), 0600), 0);
+  fs::create_symlink("sub/real.txt", dir.path / "link.txt");
+  fs::create_symlink("link.txt", dir.path / "link2.txt");
+  fg::write_atomic((dir.path / "link2.txt").string(), [](std::ostream& o) { o << "new"; });
+  EXPECT_TRUE(fs::is_symlink(dir.path / "link.txt"));
+  EXPECT_TRUE(fs::is_symlink(dir.path / "link2.txt"));
+  EXPECT_EQ(slurp(dir.path / "sub" / "real.txt"), "new");
+  EXPECT_EQ(mode_of(dir.path / "sub" / "real.txt"), 0600u);
+  fs::create_symlink("sub/made.txt", dir.path / "dangling.txt");
+  fg::write_atomic((dir.path / "dangling.txt").string(), [](std::ostream& o) { o << "made"; });
+  EXPECT_TRUE(fs::is_symlink(dir.path / "dangling.txt"));
+  EXPECT_EQ(slurp(dir.path / "sub" / "made.txt"), "made");
+  fs::create_symlink("loop_b", dir.path / "loop_a");
+  fs::create_symlink("loop_a", dir.path / "loop_b");
+  EXPECT_THROW(fg::write_atomic((dir.path / "loop_a").string(), [](std::ostream& o) { o << "x"; }), InputError);
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"dangling.txt", "link.txt", "link2.txt", "loop_a", "loop_b", "sub"}));
+}
+
+TEST(WriteAtomic, DirectoryIsRefused) {
+  TempDir dir("isdir");
+  fs::create_directories(dir.path / "d");
+  try {
+    fg::write_atomic((dir.path / "d").string(), [](std::ostream& o) { o << "x"; });
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir.path / "d").string() + ": cannot write: is a directory");
+  }
+}
+
+// Standard input is compared with the target by device and inode (`tool - -o c.ply < c.ply`).
+TEST(WriteAtomic, RefusesStdinAsTarget) {
+  TempDir dir("stdin_target");
+  const fs::path in = dir.path / "c.ply";
+  spit(in, "input data");
+  ASSERT_NE(std::freopen(in.c_str(), "rb", stdin), nullptr);
+  try {
+    fg::write_atomic(in.string(), [](std::ostream& o) { o << "out"; }, {"-"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), in.string() + ": refusing to overwrite an input file (standard input)");
+  }
+  EXPECT_EQ(slurp(in), "input data");
+}
+
+// All outputs of a run are committed together or not at all; two outputs on one file (or both on
+// stdout) are refused before anything is written.
+TEST(OutputSet, AllOrNothing) {
+  TempDir dir("set");
+  const fs::path a = dir.path / "a.csv", b = dir.path / "b.json";
+  {
+    fg::OutputSet out;
+    out.add(a.string(), [](std::ostream& o) { o << "a"; });
+    out.add((dir.path / "missing" / "r.json").string(), [](std::ostream& o) { o << "r"; });
+    EXPECT_THROW(out.commit(), InputError);
+  }
+  EXPECT_TRUE(dir.names().empty());
+  {
+    fg::OutputSet out;
+    out.add(a.string(), [](std::ostream& o) { o << "a"; });
+    out.add(b.string(), [](std::ostream&) { throw std::invalid_argument("report: bad"); });
+    EXPECT_THROW(out.commit(), std::invalid_argument);
+  }
+  EXPECT_TRUE(dir.names().empty());
+  const auto refused = [&](const std::string& p1, const std::string& p2) {
+    fg::OutputSet out;
+    out.add(p1, [](std::ostream& o) { o << "1"; });
+    out.add(p2, [](std::ostream& o) { o << "2"; });
+    try {
+      out.commit();
+      ADD_FAILURE() << p1 << " " << p2;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("refusing to write two outputs to one file"), std::string::npos) << e.what();
+    }
+  };
+  refused(a.string(), a.string());
+  refused(a.string(), (dir.path / "." / "a.csv").string());
+  refused("-", "-");
+  EXPECT_TRUE(dir.names().empty());
+  spit(a, "old");
+  fs::create_symlink("a.csv", dir.path / "alias.csv");
+  refused(a.string(), (dir.path / "alias.csv").string());
+  EXPECT_EQ(slurp(a), "old");
+  fg::OutputSet out;
+  out.add(a.string(), [](std::ostream& o) { o << "A"; });
+  out.add(b.string(), [](std::ostream& o) { o << "B"; });
+  out.commit();
+  EXPECT_EQ(slurp(a), "A");
+  EXPECT_EQ(slurp(b), "B");
+}
+
+// A signal during a commit removes the temporary before the process ends by that signal.
+TEST(OutputSet, SignalRemovesTemporary) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    TempDir dir("signal" + std::to_string(sig));
+    const fs::path p = dir.path / "big.ply";
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      fg::write_atomic(p.string(), [&](std::ostream& o) {
+        o << std::string(1 << 20, 'x');
+        o.flush();
+        ::raise(sig);
+        o << "never";
+      });
+      ::_exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFSIGNALED(status)) << status;
+    if (WIFSIGNALED(status)) {
+      EXPECT_EQ(WTERMSIG(status), sig);
+    }
+    EXPECT_TRUE(dir.names().empty()) << "left: " << (dir.names().empty() ? "" : dir.names()[0]);
+  }
 }
 
 TEST(WriteAtomic, WriterThrowsLeavesNothing) {

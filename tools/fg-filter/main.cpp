@@ -125,17 +125,13 @@ int main(int argc, char** argv) {
     const fg::FilterResult res = fg::run_filter(ses, ref, fg::display_name(input), *robot, opt);
     bar.finish();
     const fg::Metrics m = fg::compute_metrics(res);
-    const std::vector<std::string> inputs = {envelope_path, input};
-    fg::write_atomic(
-        output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
+    fg::OutputSet outputs({envelope_path, input});
+    outputs.add(output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); });
     if (!report_path.empty())
-      fg::write_atomic(
-          report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; },
-          inputs);
+      outputs.add(report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; });
     if (!timing_path.empty())
-      fg::write_atomic(
-          timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; },
-          inputs);
+      outputs.add(timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; });
+    outputs.commit();
     std::ostringstream msg;
     msg << fg::to_string(opt.method) << " on " << res.robot << ": detour "
         << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)

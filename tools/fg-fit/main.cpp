@@ -116,7 +116,11 @@ int main(int argc, char** argv) {
     env.extra["cover_radius"] = fo.cover_radius;
     env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
     if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
-    fg::write_envelope(output, env, {input});
+    fg::OutputSet outputs({input});
+    outputs.add(output, [&](std::ostream& o) { fg::write_envelope(o, env); });
+    if (!timing.empty())
+      outputs.add(timing, [&](std::ostream& o) { o << "{\"solve_time_s\": " << fg::format_double(secs) << "}\n"; });
+    outputs.commit();
     fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
                   " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
                   fg::format_double(r.thickness) + " m, " +
@@ -127,8 +131,5 @@ int main(int argc, char** argv) {
                      ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
                      fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
                      ", exponent " + fg::format_double(r.stages.exponent));
-    if (!timing.empty())
-      fg::write_atomic(timing, [&](std::ostream& o) { o << "{\"solve_time_s\": " << fg::format_double(secs) << "}\n"; },
-                       {input});
   });
 }

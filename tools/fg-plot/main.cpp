@@ -1,4 +1,5 @@
 // fg-plot: PNG pictures of envelopes, trajectories (Fig. 7) and envelope sweeps (Fig. 6).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,11 +41,6 @@ void split_safe(const std::string& spec, std::string& name, std::string& file) {
   if (name.empty() || file.empty()) throw fg::InputError("--safe: expected NAME=FILE, got '" + spec + "'");
 }
 
-void write_png(const std::string& out, const fg::Image& img, const std::vector<std::string>& inputs) {
-  const std::string png = fg::encode_png(img);
-  fg::write_atomic(
-      out, [&](std::ostream& o) { o.write(png.data(), static_cast<std::streamsize>(png.size())); }, inputs);
-}
 
 }  // namespace
 
@@ -102,6 +98,7 @@ int main(int argc, char** argv) {
     if (width < 0 || height < 0) throw fg::InputError("--width/--height: must be positive");
     std::vector<std::string> inputs;
     fg::Image img;
+    std::optional<std::string> video;
     if (*env) {
       fg::PlyReadOptions ro;
       ro.require_normals = false;
@@ -178,12 +175,19 @@ int main(int argc, char** argv) {
       }
       bar.finish();
       inputs = {mesh_path, env_path, safe_path};
-      std::erase_if(inputs, [](const std::string& s) { return s.empty() || s == "-"; });
       img = fg::plot_endoscope_strip(views, labels, so).image;
-      if (!video_path.empty() && !fg::write_endoscope_video(views, video_path, fps, inputs))
-        fg::cli::warn("--video: OpenCV cannot write MJPG video here; wrote only the strip");
+      if (!video_path.empty()) {
+        if (video_path == "-") throw fg::InputError("--video: needs a file name (video cannot go to stdout)");
+        video = fg::encode_endoscope_video(views, fps);
+        if (!video) fg::cli::warn("--video: OpenCV cannot write MJPG video here; wrote only the strip");
+      }
     }
-    std::erase_if(inputs, [](const std::string& s) { return s.empty() || s == "-"; });
-    write_png(out, img, inputs);
+    std::erase_if(inputs, [](const std::string& s) { return s.empty(); });  // not given ("-" is stdin)
+    const std::string png = fg::encode_png(img);
+    fg::OutputSet outputs(inputs);
+    outputs.add(out, [&](std::ostream& o) { o.write(png.data(), static_cast<std::streamsize>(png.size())); });
+    if (video)
+      outputs.add(video_path, [&](std::ostream& o) { o.write(video->data(), static_cast<std::streamsize>(video->size())); });
+    outputs.commit();
   });
 }

@@ -71,13 +71,15 @@ int main(int argc, char** argv) {
     const bool clearance_ok = require_clearance < 0 || res.free_space.min_clearance >= require_clearance;
     if (require_coverage >= 0) j["checks"]["coverage"] = {{"required", require_coverage}, {"pass", coverage_ok}};
     if (require_clearance >= 0) j["checks"]["clearance"] = {{"required", require_clearance}, {"pass", clearance_ok}};
-    if (!export_path.empty()) fg::save_mesh(fg::tessellate(env, export_level), export_path);
+    fg::OutputSet outputs({mesh_path, env_path});
+    const fg::TriangleMesh exported = export_path.empty() ? fg::TriangleMesh{} : fg::tessellate(env, export_level);
+    if (!export_path.empty()) outputs.add(export_path, fg::mesh_writer(exported, export_path));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (timing.empty()) j["timing"] = {{"seconds", seconds}};
-    fg::write_atomic(report, [&](std::ostream& o) { o << j.dump(2) << "\n"; }, {mesh_path, env_path});
+    outputs.add(report, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
     if (!timing.empty())
-      fg::write_atomic(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; },
-                       {mesh_path, env_path});
+      outputs.add(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; });
+    outputs.commit();
 
     std::string line = "coverage " + fg::format_double(c.covered_fraction) + (c.complete ? " (complete" : " (INCOMPLETE") +
                        ", certified " + fg::format_double(c.certified_fraction) + ")";

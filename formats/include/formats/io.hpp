@@ -3,6 +3,7 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fg {
@@ -14,12 +15,41 @@ std::string read_all(const std::string& path);
 // Display name for messages: "<stdin>" for "-" / empty, else the path.
 std::string display_name(const std::string& path);
 
-// Writes an output so that nothing partial is ever left behind. For a file path the body goes
-// to a temporary file beside the target (same folder, so rename is atomic) which is renamed
-// over the target only after `write` returned without throwing; on any exception the temporary
-// is removed and the exception propagates. For "-" or empty, the body is buffered in memory and
-// written to stdout only on success. Refuses (InputError) to overwrite any path in `inputs`
-// (compared after resolving to canonical paths).
+// The outputs of one run, committed together (CONTRACT.md "Streams and exit codes").
+//   OutputSet out({input_path, envelope_path});
+//   out.add(output_path, [&](std::ostream& o) { write_csv(o, table); });
+//   out.add(report_path, [&](std::ostream& o) { o << report.dump(2); });
+//   out.commit();
+// commit() first checks every target (nothing is written when one fails), then runs every writer
+// into a buffer or a temporary file, and only when all succeeded makes them visible:
+// - "-" or empty: stdout, buffered in memory and written at the end.
+// - A regular file, or a path that does not exist yet: a temporary file beside the target (same
+//   folder, so rename is atomic) renamed over it. The new file keeps the mode (and, for root, the
+//   owner) of the file it replaces; a new file gets 0666 less the umask.
+// - A symbolic link: followed (up to 40 levels, dangling links too) and its target written as
+//   above; the link itself stays.
+// - A character or block device, FIFO or socket: opened and written straight, never replaced;
+//   write errors (a full device, a closed pipe) are reported.
+// - A directory: refused.
+// Streams (stdout, devices) are written before the renames, so a failing stream leaves no
+// regular output behind. Refused (InputError, nothing written): a target that is one of
+// `inputs` or another target of the same set (same device and inode; stdin "-" is compared
+// through its descriptor; two "-" targets are two outputs on stdout). On any failure every
+// temporary is removed and the exception propagates; SIGINT, SIGTERM, SIGHUP and SIGPIPE during a
+// commit remove the temporaries before the process ends by that signal.
+class OutputSet {
+ public:
+  using Writer = std::function<void(std::ostream&)>;
+  explicit OutputSet(std::vector<std::string> inputs = {});
+  void add(const std::string& path, Writer write);
+  void commit();
+
+ private:
+  std::vector<std::string> inputs_;
+  std::vector<std::pair<std::string, Writer>> outputs_;
+};
+
+// One output: OutputSet(inputs).add(path, write).commit().
 void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,
                   const std::vector<std::string>& inputs = {});
 

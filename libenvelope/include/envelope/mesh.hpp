@@ -1,6 +1,8 @@
 // Triangle meshes: loading through assimp, writing, and the properties tests and verification
 // need (closed, consistently oriented, signed volume, area).
 #pragma once
+#include <functional>
+#include <iosfwd>
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -34,7 +36,13 @@ TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& 
 
 // Writes STL (binary), OBJ, PLY or glTF/GLB chosen by the extension of path (or `format`
 // as an assimp export id: "stlb", "obj", "plyb", "glb2"); "-" writes to stdout (format needed).
-void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format = "");
+// Refuses (InputError) to write over any of `inputs` (formats/io.hpp OutputSet).
+void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format = "",
+               const std::vector<std::string>& inputs = {});
+// The same bytes as a writer for an OutputSet, so a mesh commits together with a run's other
+// outputs; the export runs (and may throw) here, before anything is written.
+std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const std::string& path,
+                                               const std::string& format = "");
 
 struct MeshTopology {
   std::size_t boundary_edges = 0;      // edges used by one triangle

@@ -1,6 +1,7 @@
 // fg-plot endoscope: frames seen from the tool tip along a safe trajectory (rendered by
 // render_view, libenvelope/verify) laid out as one PNG strip, and optionally an MJPG video.
 #pragma once
+#include <optional>
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct EndoscopeStripOptions {
 // pixel (x + c, y + r). Throws std::invalid_argument on bad shapes.
 Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<std::string>& labels,
                             const EndoscopeStripOptions& opt = {});
+
+// The frames as the bytes of an MJPG .avi at `fps`, or nullopt if OpenCV's video writer cannot
+// open MJPG here.
+std::optional<std::string> encode_endoscope_video(const std::vector<Image>& frames, double fps = 4.0);
 
 // Writes the frames as an MJPG .avi at `fps`, atomically (temporary file beside `path`, renamed
 // on success). Returns false, writing nothing, if OpenCV's video writer cannot open MJPG here.

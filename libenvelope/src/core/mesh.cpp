@@ -254,7 +254,8 @@ std::string export_blob(const TriangleMesh& mesh, const std::string& format) {
 
 }  // namespace
 
-void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format) {
+std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const std::string& path,
+                                               const std::string& format) {
   std::string id = format;
   if (id.empty()) {
     const std::string e = lower_extension(path);
@@ -268,12 +269,14 @@ void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::str
                                   ".ply, .glb or give a format)");
   }
   if (mesh.triangles.empty()) throw std::invalid_argument("save_mesh: mesh has no triangles");
-  if (id == "obj") {
-    write_atomic(path, [&](std::ostream& out) { write_obj(out, mesh); });
-    return;
-  }
-  const std::string bytes = export_blob(mesh, id);
-  write_atomic(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  if (id == "obj") return [&mesh](std::ostream& out) { write_obj(out, mesh); };
+  auto bytes = std::make_shared<const std::string>(export_blob(mesh, id));
+  return [bytes](std::ostream& out) { out.write(bytes->data(), static_cast<std::streamsize>(bytes->size())); };
+}
+
+void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format,
+               const std::vector<std::string>& inputs) {
+  write_atomic(path, mesh_writer(mesh, path, format), inputs);
 }
 
 namespace {

@@ -1,6 +1,11 @@
 #include "envelope/plot_endoscope.hpp"
 
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -9,6 +14,7 @@
 
 #include "draw.hpp"
 #include "formats/error.hpp"
+#include "formats/io.hpp"
 
 namespace fg {
 namespace {
@@ -113,37 +119,46 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
   return fig;
 }
 
-bool write_endoscope_video(const std::vector<Image>& frames, const std::string& path, double fps,
-                           const std::vector<std::string>& inputs) {
-  check_frames(frames, "write_endoscope_video");
-  if (path.empty() || path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+std::optional<std::string> encode_endoscope_video(const std::vector<Image>& frames, double fps) {
+  check_frames(frames, "encode_endoscope_video");
+  // OpenCV writes only to a named file: a private temporary, read back and removed.
   namespace fs = std::filesystem;
-  std::error_code ec;
-  for (const std::string& in : inputs)
-    if (!in.empty() && in != "-" && fs::exists(in, ec) && fs::exists(path, ec) &&
-        fs::equivalent(in, path, ec))
-      throw InputError(path + ": refusing to overwrite an input");
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + ".avi");
+  std::string tmpl = (fs::temp_directory_path() / "fg-video-XXXXXX.avi").string();
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = ::mkstemps(name.data(), 4);
+  if (fd < 0) throw InputError("--video: cannot create a temporary file: " + std::string(std::strerror(errno)));
+  ::close(fd);
+  const std::string tmp(name.data());
   bool ok = false;
   {
     cv::VideoWriter w;
-    if (w.open(tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-               {frames[0].width, frames[0].height}, true) &&
+    if (w.open(tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, {frames[0].width, frames[0].height}, true) &&
         w.isOpened()) {
       for (const Image& f : frames) w.write(as_mat(f));
       ok = true;
     }
   }
-  if (!ok) {
-    fs::remove(tmp, ec);
-    return false;
+  std::optional<std::string> bytes;
+  if (ok) {
+    try {
+      bytes = read_all(tmp);
+    } catch (...) {
+      ::unlink(tmp.c_str());
+      throw;
+    }
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path + ": cannot write: " + ec.message());
-  }
+  ::unlink(tmp.c_str());
+  return bytes;
+}
+
+bool write_endoscope_video(const std::vector<Image>& frames, const std::string& path, double fps,
+                           const std::vector<std::string>& inputs) {
+  if (path.empty() || path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+  const std::optional<std::string> bytes = encode_endoscope_video(frames, fps);
+  if (!bytes) return false;
+  write_atomic(path, [&](std::ostream& o) { o.write(bytes->data(), static_cast<std::streamsize>(bytes->size())); },
+               inputs);
   return true;
 }
 
