@@ -77,8 +77,10 @@ endfunction()
 
 set(FG_VERSION_STRING ${PROJECT_VERSION})
 
+add_subdirectory(geometry)
 add_subdirectory(formats)
 add_subdirectory(libenvelope)
 add_subdirectory(libsafety)
+add_subdirectory(libplot)
 add_subdirectory(tools)
 add_subdirectory(bench)

@@ -19,12 +19,12 @@
 #include <numeric>
 #include <string>
 
-#include "envelope/alpha_search.hpp"
-#include "envelope/fit_envelope.hpp"
-#include "envelope/fit_proxy.hpp"
-#include "envelope/kmeans.hpp"
-#include "envelope/sample_surface.hpp"
-#include "envelope/thickness.hpp"
+#include "envelope/fit/alpha_search.hpp"
+#include "envelope/fit/fit_envelope.hpp"
+#include "envelope/fit/fit_proxy.hpp"
+#include "envelope/fit/kmeans.hpp"
+#include "envelope/sample/sample_surface.hpp"
+#include "envelope/fit/thickness.hpp"
 #include "formats/ply.hpp"
 
 namespace {

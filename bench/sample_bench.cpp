@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "envelope/blade_scene.hpp"
-#include "envelope/mesh.hpp"
-#include "envelope/sample_mesh.hpp"
+#include "envelope/core/blade_scene.hpp"
+#include "envelope/core/mesh.hpp"
+#include "envelope/sample/sample_mesh.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <ctime>
 #include <random>
 
-#include "envelope/embree_scene.hpp"
-#include "envelope/verify_envelope.hpp"
+#include "envelope/verify/embree_scene.hpp"
+#include "envelope/verify/verify_envelope.hpp"
 
 namespace {
 

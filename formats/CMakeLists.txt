@@ -1,5 +1,5 @@
 file(GLOB FG_FORMATS_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(fg_formats STATIC ${FG_FORMATS_SRC})
 target_include_directories(fg_formats PUBLIC include)
-target_link_libraries(fg_formats PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fg_warnings)
+target_link_libraries(fg_formats PUBLIC fg_geometry Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fg_warnings)
 fg_add_gtests(fg_formats tests)

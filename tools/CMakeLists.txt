@@ -4,14 +4,25 @@ target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_
 target_link_libraries(fg_common PUBLIC fg_formats CLI11::CLI11 PRIVATE fg_warnings)
 target_compile_definitions(fg_common PRIVATE FG_VERSION="${FG_VERSION_STRING}")
 
-# One executable per tools/<name>/main.cpp; every tool links both libraries.
+# One executable per tools/<name>/main.cpp, each linking only the library part it calls (so
+# that fg-filter carries no PCL, CGAL, Embree or OpenCV, and only fg-plot carries OpenCV).
+set(FG_TOOL_LIBS_fg-sample fg_envelope_sample)
+set(FG_TOOL_LIBS_fg-cluster fg_envelope_fit)
+set(FG_TOOL_LIBS_fg-fit fg_envelope_fit)
+set(FG_TOOL_LIBS_fg-verify fg_envelope_verify)
+set(FG_TOOL_LIBS_fg-filter fg_safety)
+set(FG_TOOL_LIBS_fg-plot fg_plot fg_envelope_core)
+set(FG_TOOL_LIBS_fg-scene fg_envelope_core)
 file(GLOB FG_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fg-*)
 foreach(_dir ${FG_TOOL_DIRS})
   if(EXISTS ${_dir}/main.cpp)
     get_filename_component(_tool ${_dir} NAME)
     file(GLOB _src CONFIGURE_DEPENDS ${_dir}/*.cpp)
     add_executable(${_tool} ${_src})
-    target_link_libraries(${_tool} PRIVATE fg_common fg_envelope fg_safety fg_warnings)
+    if(NOT DEFINED FG_TOOL_LIBS_${_tool})
+      message(FATAL_ERROR "tools/CMakeLists.txt: say which libraries ${_tool} links (FG_TOOL_LIBS_${_tool})")
+    endif()
+    target_link_libraries(${_tool} PRIVATE fg_common ${FG_TOOL_LIBS_${_tool}} fg_warnings)
     set_target_properties(${_tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
     list(APPEND FG_TOOLS ${_tool})
   endif()

@@ -342,4 +342,31 @@ void write_envelope(const std::string& path, const EnvelopeFile& env, const std:
   write_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); }, inputs);
 }
 
+SuperEllipsoid superellipsoid_from_record(const EnvelopeRecord& r) {
+  SuperEllipsoid s;
+  s.center = r.center;
+  s.rotation = r.rotation;
+  s.semi_axes = r.semi_axes;
+  s.exponent = r.exponent;
+  return s;
+}
+
+EnvelopeRecord to_record(const SuperEllipsoid& s, long points) {
+  EnvelopeRecord r;
+  r.center = s.center;
+  r.rotation = s.rotation;
+  r.semi_axes = s.semi_axes;
+  r.exponent = s.exponent;
+  r.points = points;
+  r.volume = s.volume();
+  return r;
+}
+
+std::vector<SuperEllipsoid> superellipsoids_of(const EnvelopeFile& env) {
+  std::vector<SuperEllipsoid> out;
+  out.reserve(env.superellipsoids.size());
+  for (const EnvelopeRecord& r : env.superellipsoids) out.push_back(superellipsoid_from_record(r));
+  return out;
+}
+
 }  // namespace fg

@@ -309,14 +309,14 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   }
   for (int s : {kX, kY, kZ})
     if (!present[s]) throw InputError(name + ": element vertex: property " + kSlotNames[s] + " missing");
-  const bool any_normal = present[kNX] || present[kNY] || present[kNZ];
-  if (any_normal || opt.require_normals)
+  const bool any_normal = !opt.mesh && (present[kNX] || present[kNY] || present[kNZ]);
+  if (any_normal || (opt.require_normals && !opt.mesh))
     for (int s : {kNX, kNY, kNZ})
       if (!present[s]) throw InputError(name + ": element vertex: property " + kSlotNames[s] + " missing");
   if (opt.require_labels && !present[kLabel])
     throw InputError(name + ": element vertex: property label missing");
   const bool has_normals = any_normal;
-  const bool has_labels = present[kLabel];
+  const bool has_labels = present[kLabel] && !opt.mesh;
   const std::size_t body = data.size() - h.body_offset;
   const std::uint64_t n = vertex->count;
 
@@ -339,7 +339,19 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   }
   if (face) cloud.faces.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(face->count, body / 4)));
   std::array<double, 3> fv{};
+  std::vector<double> polygon;  // opt.mesh: every index of the face
+  auto finish_polygon = [&](std::uint64_t idx) {
+    for (double x : polygon)
+      if (x < 0 || x >= static_cast<double>(n))
+        throw InputError(name + ": face " + std::to_string(idx) + ": vertex index " +
+                         std::to_string(static_cast<long long>(x)) + " out of range (" + std::to_string(n) +
+                         " vertices)");
+    for (std::size_t j = 1; j + 1 < polygon.size(); ++j)
+      cloud.faces.push_back({static_cast<int>(polygon[0]), static_cast<int>(polygon[j]), static_cast<int>(polygon[j + 1])});
+    polygon.clear();
+  };
   auto finish_face = [&](std::uint64_t idx, std::size_t count) {
+    if (opt.mesh) return finish_polygon(idx);
     auto where = [&] { return name + ": face " + std::to_string(idx) + ": "; };
     if (count != 3)
       throw InputError(where() + "has " + std::to_string(count) + " vertices, expected 3");
@@ -437,6 +449,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
               bad("property " + p.name + ": not a valid " + type_name(p.type) + " '" + std::string((*tok)[k]) + "'");
             ++k;
             if (is_vertex && slot_of[pi] >= 0) v[slot_of[pi]] = x;
+            if (indices && opt.mesh) polygon.push_back(x);
             if (indices && j < 3) fv[j] = x;
           }
         }
@@ -499,6 +512,8 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
             face_count = static_cast<std::size_t>(c);
             for (std::size_t j = 0; j < std::min<std::size_t>(face_count, 3); ++j)
               fv[j] = load_value(p + j * type_size(q.type), q.type, swap);
+            if (opt.mesh)
+              for (std::size_t j = 0; j < face_count; ++j) polygon.push_back(load_value(p + j * type_size(q.type), q.type, swap));
           }
           p += bytes;
           continue;

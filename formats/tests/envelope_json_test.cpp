@@ -142,6 +142,26 @@ struct TempDir {
 
 }  // namespace
 
+// Between records and SuperEllipsoid (formats owns the conversion; geometry knows no files).
+TEST(Envelope, RecordRoundTrip) {
+  fg::SuperEllipsoid s;
+  s.center = {0.1, -0.2, 0.3};
+  s.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  s.semi_axes = {0.04, 0.02, 0.005};
+  s.exponent = 1.7;
+  const fg::EnvelopeRecord r = fg::to_record(s, 12);
+  EXPECT_EQ(r.points, 12);
+  EXPECT_DOUBLE_EQ(r.volume, s.volume());
+  const fg::SuperEllipsoid t = fg::superellipsoid_from_record(r);
+  EXPECT_EQ(t.center, s.center);
+  EXPECT_EQ(t.rotation, s.rotation);
+  EXPECT_EQ(t.semi_axes, s.semi_axes);
+  EXPECT_EQ(t.exponent, s.exponent);
+  fg::EnvelopeFile f;
+  f.superellipsoids = {r, r};
+  EXPECT_EQ(fg::superellipsoids_of(f).size(), 2u);
+}
+
 TEST(Envelope, ReadsTheContractExample) {
   const EnvelopeFile env = read_str(kContractExample);
   EXPECT_EQ(env.units, "m");

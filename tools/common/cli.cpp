@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <stdexcept>
 
 #include "formats/error.hpp"
+#include "formats/io.hpp"
 
 #ifndef FG_VERSION
 #define FG_VERSION "0.0.0"
@@ -29,11 +31,31 @@ void error_line(const std::string& msg) {
 }
 }  // namespace
 
+CLI::Validator in_range(double lo, double hi, bool open_low) {
+  const std::string range = (open_low ? "(" : "[") + fg::format_double(lo) + ", " + fg::format_double(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool number = !text.empty() && end == text.c_str() + text.size();
+        if (number && std::isfinite(v) && (open_low ? v > lo : v >= lo) && v <= hi) return "";
+        return "must be a finite number in " + range + ", got '" + text + "'";
+      },
+      "NUMBER in " + range);
+}
+
 void add_common(CLI::App& app, Common& common) {
   g_common = &common;
   app.set_version_flag("--version", std::string(app.get_name().empty() ? "fghocbf" : app.get_name()) +
                                          " (fghocbf) " FG_VERSION);
   app.add_option("--seed", common.seed, "Random seed; same inputs and seed give byte-identical output")
+      ->check(CLI::Validator(
+          [](std::string& t) -> std::string {
+            return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos && t.size() <= 20
+                       ? ""
+                       : "must be an integer in [0, 2^64), got '" + t + "'";
+          },
+          "UINT64"))
       ->capture_default_str();
   app.add_flag("-q,--quiet", common.quiet, "Only errors on stderr");
   app.add_flag("-v,--verbose", common.verbose, "More detail on stderr");

@@ -26,6 +26,12 @@ struct Common {
   bool verbose = false;
 };
 
+// A flag's value must be a finite number in [lo, hi] (NaN, inf and anything else refused, exit 2):
+//   app.add_option("--tolerance", t)->check(fg::cli::in_range(0, 1e3));
+// open_low: (lo, hi] instead, for quantities that must be positive.
+CLI::Validator in_range(double lo, double hi, bool open_low = false);
+inline CLI::Validator positive(double hi) { return in_range(0.0, hi, true); }
+
 // Adds --version, --seed, -q/--quiet, -v/--verbose, --progress.
 void add_common(CLI::App& app, Common& common);
 

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "common/cli.hpp"
-#include "envelope/alpha_search.hpp"
-#include "envelope/cluster_components.hpp"
+#include "envelope/fit/alpha_search.hpp"
+#include "envelope/fit/cluster_components.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -71,14 +71,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--search", search_s, "Alpha search: brent (grid + Brent; measured better, alpha_search.hpp) | ga (genetic, Remark 1)")
       ->capture_default_str();
-  app.add_option("--evaluations", so.evaluations, "brent: alphas evaluated")->capture_default_str();
-  app.add_option("--population", so.population, "ga: population")->capture_default_str();
-  app.add_option("--generations", so.generations, "ga: generations")->capture_default_str();
-  app.add_option("--max-iterations", so.kmeans.max_iterations, "k-means iteration cap")->capture_default_str();
-  app.add_option("--tolerance", so.kmeans.tolerance, "k-means: centre movement (m) to stop")->capture_default_str();
+  app.add_option("--evaluations", so.evaluations, "brent: alphas evaluated")->capture_default_str()
+      ->check(fg::cli::in_range(1, 10000));
+  app.add_option("--population", so.population, "ga: population")->capture_default_str()
+      ->check(fg::cli::in_range(2, 10000));
+  app.add_option("--generations", so.generations, "ga: generations")->capture_default_str()
+      ->check(fg::cli::in_range(1, 10000));
+  app.add_option("--max-iterations", so.kmeans.max_iterations, "k-means iteration cap")->capture_default_str()
+      ->check(fg::cli::in_range(1, 1e6));
+  app.add_option("--tolerance", so.kmeans.tolerance, "k-means: centre movement (m) to stop")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e3));
   app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse)")
       ->capture_default_str();
-  app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured");
+  app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured")
+      ->check(fg::cli::in_range(0, 1e3));
   app.add_option("--rerank", so.rerank,
                  "Objective fast: the R alphas of smallest proxy volume, and alpha 0, refitted with the full fit; the "
                  "smallest full volume wins (0 = off)")

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -104,9 +104,7 @@ int main(int argc, char** argv) {
     else
       throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" +
                                   guide_end + "'");
-    const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
-    std::vector<fg::SuperEllipsoid> ses;
-    for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));
+    const std::vector<fg::SuperEllipsoid> ses = fg::superellipsoids_of(fg::read_envelope(envelope_path));
     const fg::Reference ref = fg::read_reference(input);
     std::unique_ptr<fg::Robot> robot;
     if (robot_name == "point") {

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "common/cli.hpp"
-#include "envelope/fit_envelope.hpp"
+#include "envelope/fit/fit_envelope.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -51,12 +51,18 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
   app.add_option("--method", method_s, "paper | optimal | sphere | mvse")->capture_default_str();
-  app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud");
-  app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str();
-  app.add_option("--rho", fo.fit.rho, "paper: growth gain of eq. 14")->capture_default_str();
-  app.add_option("--exponent", fo.fit.paper_exponent, "paper, mvse: n (optimal: starting n)")->capture_default_str();
-  app.add_option("--max-exponent", fo.fit.max_exponent, "optimal: n searched in [1, this]")->capture_default_str();
-  app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str();
+  app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud")
+      ->check(fg::cli::in_range(0, 1e3));
+  app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str()
+      ->check(fg::cli::positive(1e6));
+  app.add_option("--rho", fo.fit.rho, "paper: growth gain of eq. 14")->capture_default_str()
+      ->check(fg::cli::positive(1e3));
+  app.add_option("--exponent", fo.fit.paper_exponent, "paper, mvse: n (optimal: starting n)")->capture_default_str()
+      ->check(fg::cli::in_range(1, 1e3));
+  app.add_option("--max-exponent", fo.fit.max_exponent, "optimal: n searched in [1, this]")->capture_default_str()
+      ->check(fg::cli::in_range(1, 1e3));
+  app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
+      ->check(fg::cli::in_range(1, 1e7));
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 
@@ -102,7 +108,7 @@ int main(int argc, char** argv) {
     env.has_alpha = comment_value(cloud, "cluster", "alpha", v);
     if (env.has_alpha) env.alpha = number(v, name + ": comment cluster alpha");
     for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
-      fg::EnvelopeRecord rec = r.superellipsoids[k].to_record(r.points[k]);
+      fg::EnvelopeRecord rec = fg::to_record(r.superellipsoids[k], r.points[k]);
       rec.extra["label"] = r.labels[k];
       if (fo.faces) rec.extra["faces"] = r.faces[k];
       env.superellipsoids.push_back(rec);

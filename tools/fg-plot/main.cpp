@@ -4,13 +4,13 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "envelope/mesh.hpp"
-#include "envelope/plot_endoscope.hpp"
-#include "envelope/plot_envelope.hpp"
-#include "envelope/plot_sweep.hpp"
-#include "envelope/plot_trajectories.hpp"
-#include "envelope/render_view.hpp"
-#include "envelope/superellipsoid.hpp"
+#include "envelope/core/mesh.hpp"
+#include "plot/plot_endoscope.hpp"
+#include "plot/plot_envelope.hpp"
+#include "plot/plot_sweep.hpp"
+#include "plot/plot_trajectories.hpp"
+#include "plot/render_view.hpp"
+#include "geometry/superellipsoid.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -20,11 +20,8 @@
 namespace {
 
 std::vector<fg::SuperEllipsoid> load_envelope(const std::string& path) {
-  std::vector<fg::SuperEllipsoid> out;
-  if (path.empty()) return out;
-  for (const fg::EnvelopeRecord& r : fg::read_envelope(path).superellipsoids)
-    out.push_back(fg::SuperEllipsoid::from_record(r));
-  return out;
+  if (path.empty()) return {};
+  return fg::superellipsoids_of(fg::read_envelope(path));
 }
 
 // "--safe NAME=FILE" (or just FILE: the name is the file's stem).
@@ -57,8 +54,10 @@ int main(int argc, char** argv) {
   int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;
   auto size_opts = [&](CLI::App* s) {
     s->add_option("-o,--output", out, "Output PNG (default stdout)");
-    s->add_option("--width", width, "Picture width in pixels");
-    s->add_option("--height", height, "Picture height in pixels");
+    s->add_option("--width", width, "Picture width in pixels")
+      ->check(fg::cli::in_range(0, 8192));
+    s->add_option("--height", height, "Picture height in pixels")
+      ->check(fg::cli::in_range(0, 8192));
     s->add_option("--title", title, "Picture title");
   };
   CLI::App* env =
@@ -85,12 +84,17 @@ int main(int argc, char** argv) {
   endo->add_option("--scale", scale, "Mesh scale (e.g. 0.001 for millimetres)");
   endo->add_option("--envelope", env_path, "Envelope JSON (overlaid semi-transparently)");
   endo->add_option("--safe", safe_path, "Safe trajectory CSV (t,x,y,z[,vx,vy,vz])")->required();
-  endo->add_option("--frames", frames, "Frames along the trajectory")->capture_default_str();
-  endo->add_option("--frame-width", frame_w, "Frame width in pixels")->capture_default_str();
-  endo->add_option("--frame-height", frame_h, "Frame height in pixels")->capture_default_str();
-  endo->add_option("--fov", fov, "Horizontal field of view, degrees")->capture_default_str();
+  endo->add_option("--frames", frames, "Frames along the trajectory")->capture_default_str()
+      ->check(fg::cli::in_range(1, 256));
+  endo->add_option("--frame-width", frame_w, "Frame width in pixels")->capture_default_str()
+      ->check(fg::cli::in_range(16, 4096));
+  endo->add_option("--frame-height", frame_h, "Frame height in pixels")->capture_default_str()
+      ->check(fg::cli::in_range(16, 4096));
+  endo->add_option("--fov", fov, "Horizontal field of view, degrees")->capture_default_str()
+      ->check(fg::cli::in_range(1, 179));
   endo->add_option("--video", video_path, "Also write an MJPG .avi of the frames (where OpenCV can)");
-  endo->add_option("--fps", fps, "Video frame rate")->capture_default_str();
+  endo->add_option("--fps", fps, "Video frame rate")->capture_default_str()
+      ->check(fg::cli::positive(1000));
   endo->add_option("-o,--output", out, "Output PNG strip (default stdout)");
   endo->add_option("--title", title, "Picture title");
 

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "envelope/mesh_cloud.hpp"
-#include "envelope/sample_surface.hpp"
+#include "envelope/sample/mesh_cloud.hpp"
+#include "envelope/sample/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -29,14 +29,17 @@ int main(int argc, char** argv) {
   int knn = 16;
   app.add_option("input", input, "Mesh file (STL, OBJ, PLY, OFF, glTF, ...) or - for stdin");
   app.add_option("-o,--output", output, "Output PLY (default stdout)");
-  app.add_option("--scale", scale, "Multiply coordinates (e.g. 0.001 for millimetres)");
+  app.add_option("--scale", scale, "Multiply coordinates (e.g. 0.001 for millimetres)")
+      ->check(fg::cli::positive(1e6));
   app.add_option("--transform", transform, "Rigid transform after scaling: 16 or 12 numbers, row-major")
       ->expected(12, 16);
-  auto* o_points = app.add_option("--points", points, "Uniform random sampling: exactly N points");
+  auto* o_points = app.add_option("--points", points, "Uniform random sampling: exactly N points")
+      ->check(fg::cli::in_range(1, 1e8));
   auto* o_spacing = app.add_option("--spacing", spacing, "Blue-noise sampling with this minimum spacing (m)");
   app.add_option("--cover-spacing", cover_spacing, "Cover mode sub-triangle edge h (m); default sqrt(area/20000)");
   app.add_flag("--smooth-normals", smooth, "Interpolated area-weighted vertex normals (random modes)");
-  app.add_option("--knn", knn, "Raw clouds: neighbours for normal estimation")->capture_default_str();
+  app.add_option("--knn", knn, "Raw clouds: neighbours for normal estimation")->capture_default_str()
+      ->check(fg::cli::in_range(3, 1000));
   app.add_flag("--ascii", ascii, "Write ASCII PLY (default binary little-endian)");
   app.add_flag("--float", use_float, "Write float instead of double");
   auto* o_mesh = app.add_flag("--mesh-vertices", mesh_vertices,

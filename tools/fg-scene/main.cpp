@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "envelope/blade_scene.hpp"
-#include "envelope/mesh.hpp"
+#include "envelope/core/blade_scene.hpp"
+#include "envelope/core/mesh.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 

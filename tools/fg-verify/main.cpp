@@ -1,5 +1,5 @@
 // fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
-// each passage stays free? (issue 4; library: envelope/verify_envelope.hpp)
+// each passage stays free? (issue 4; library: envelope/verify/verify_envelope.hpp)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "envelope/mesh.hpp"
-#include "envelope/tessellate.hpp"
-#include "envelope/verify_envelope.hpp"
+#include "envelope/core/mesh.hpp"
+#include "geometry/tessellate.hpp"
+#include "envelope/verify/verify_envelope.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -28,13 +28,19 @@ int main(int argc, char** argv) {
   app.add_option("--envelope", env_path, "Envelope JSON, or - for stdin")->required();
   app.add_option("-r,--report", report, "Report JSON (default stdout)");
   app.add_option("--timing", timing, "Write the run time here instead of into the report (report stays byte-identical)");
-  app.add_option("--require-coverage", require_coverage, "Exit 1 if the covered area fraction is below this (1.0: nothing may be outside)");
-  app.add_option("--require-clearance", require_clearance, "Exit 1 if two blades' super-ellipsoids come closer than this (m)");
-  app.add_option("--scale", scale, "Multiply mesh coordinates (e.g. 0.001 for millimetres)");
-  app.add_option("--sample-spacing", spacing, "Coverage sample spacing (m); default mesh box diagonal / 2000");
-  app.add_option("--volume-resolution", resolution, "Union volume: rays along the longest box side")->capture_default_str();
+  app.add_option("--require-coverage", require_coverage, "Exit 1 if the covered area fraction is below this (1.0: nothing may be outside)")
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--require-clearance", require_clearance, "Exit 1 if two blades' super-ellipsoids come closer than this (m)")
+      ->check(fg::cli::in_range(0, 1e3));
+  app.add_option("--scale", scale, "Multiply mesh coordinates (e.g. 0.001 for millimetres)")
+      ->check(fg::cli::positive(1e6));
+  app.add_option("--sample-spacing", spacing, "Coverage sample spacing (m); default mesh box diagonal / 2000")
+      ->check(fg::cli::positive(1e3));
+  app.add_option("--volume-resolution", resolution, "Union volume: rays along the longest box side")->capture_default_str()
+      ->check(fg::cli::in_range(1, 4096));
   app.add_option("--export-envelope", export_path, "Also write the envelope tessellated (STL, OBJ, PLY, glTF by extension)");
-  app.add_option("--export-level", export_level, "Tessellation level for --export-envelope (20*4^L triangles each)")->capture_default_str();
+  app.add_option("--export-level", export_level, "Tessellation level for --export-envelope (20*4^L triangles each)")->capture_default_str()
+      ->check(fg::cli::in_range(0, 8));
 
   return fg::cli::run(app, argc, argv, [&] {
     const auto start = std::chrono::steady_clock::now();
@@ -43,8 +49,7 @@ int main(int argc, char** argv) {
     const std::string env_name = fg::display_name(env_path);
     const fg::EnvelopeFile file = fg::read_envelope(env_path);
     if (file.superellipsoids.empty()) throw fg::InputError(env_name + ": superellipsoids: empty");
-    std::vector<fg::SuperEllipsoid> env;
-    for (const auto& r : file.superellipsoids) env.push_back(fg::SuperEllipsoid::from_record(r));
+    const std::vector<fg::SuperEllipsoid> env = fg::superellipsoids_of(file);
     fg::MeshLoadOptions load;
     load.scale = scale;
     const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, load);

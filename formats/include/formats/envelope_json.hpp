@@ -6,9 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "geometry/superellipsoid.hpp"
+
 namespace fg {
 
-// One super-ellipsoid as stored in the file. The math lives in libenvelope (SuperEllipsoid);
+// One super-ellipsoid as stored in the file. The math lives in geometry/ (SuperEllipsoid);
 // this is only the record.
 struct EnvelopeRecord {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
@@ -44,5 +46,11 @@ EnvelopeFile read_envelope(const std::string& path);
 void write_envelope(std::ostream& out, const EnvelopeFile& env);
 void write_envelope(const std::string& path, const EnvelopeFile& env,
                     const std::vector<std::string>& inputs = {});
+
+// Between a file's records and the geometry (no validation: readers validated the record).
+SuperEllipsoid superellipsoid_from_record(const EnvelopeRecord& r);
+std::vector<SuperEllipsoid> superellipsoids_of(const EnvelopeFile& env);
+// points: how many cloud points it was fitted to; volume from the closed form.
+EnvelopeRecord to_record(const SuperEllipsoid& s, long points);
 
 }  // namespace fg

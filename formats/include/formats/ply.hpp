@@ -30,6 +30,11 @@ enum class PlyScalar { float32, float64 };
 struct PlyReadOptions {
   bool require_normals = true;  // false: a cloud without nx ny nz is accepted (raw scans)
   bool require_labels = false;  // true: the `label` property must be present
+  // true: read a triangle mesh (a mesh file, not a cloud): vertex normals and labels are ignored
+  // (neither required nor checked), every face of 3 or more vertices is split into the fan
+  // (v0, vi, vi+1), faces of fewer are skipped, repeated indices are kept (the mesh loader drops
+  // degenerate triangles); indices must still be in range.
+  bool mesh = false;
 };
 
 struct PlyWriteOptions {

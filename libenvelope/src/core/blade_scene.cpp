@@ -1,4 +1,4 @@
-#include "envelope/blade_scene.hpp"
+#include "envelope/core/blade_scene.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

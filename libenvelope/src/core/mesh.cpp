@@ -1,4 +1,4 @@
-#include "envelope/mesh.hpp"
+#include "envelope/core/mesh.hpp"
 
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
@@ -17,31 +17,20 @@
 #include <memory>
 #include <numeric>
 #include <ostream>
+#include <optional>
+#include <sstream>
+#include <charconv>
+#include <string_view>
+#include <system_error>
 #include <stdexcept>
 #include <string>
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/ply.hpp"
 
 namespace fg {
 
-Eigen::Vector3d TriangleMesh::normal(std::size_t t) const {
-  const Eigen::Vector3i& f = triangles[t];
-  const Eigen::Vector3d c = (vertices[f[1]] - vertices[f[0]]).cross(vertices[f[2]] - vertices[f[0]]);
-  const double n = c.norm();
-  return n > 0.0 ? Eigen::Vector3d(c / n) : Eigen::Vector3d::Zero();
-}
-
-double TriangleMesh::area(std::size_t t) const {
-  const Eigen::Vector3i& f = triangles[t];
-  return 0.5 * (vertices[f[1]] - vertices[f[0]]).cross(vertices[f[2]] - vertices[f[0]]).norm();
-}
-
-double TriangleMesh::total_area() const {
-  double s = 0.0;
-  for (std::size_t t = 0; t < triangles.size(); ++t) s += area(t);
-  return s;
-}
 
 namespace {
 
@@ -90,28 +79,32 @@ void check_options(const MeshLoadOptions& opt, const std::string& name) {
     throw InputError(name + ": --transform: non-finite entry");
 }
 
-// Converts an assimp scene to a shared-vertex mesh: node transforms are already applied
-// (aiProcess_PreTransformVertices); vertices are merged by exact position so that STL
-// (one vertex per corner) gets topology; degenerate triangles are dropped.
-TriangleMesh convert(const aiScene* scene, const std::string& name, const MeshLoadOptions& opt) {
+// One mesh as a file gives it: corner positions (file frame, before --scale/--transform) and
+// triangles indexing them, possibly degenerate, possibly repeating positions.
+struct RawMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<unsigned, 3>> triangles;
+};
+
+// The shared-vertex mesh of one or more raw meshes: vertices are merged by exact position (so
+// that STL, one vertex per corner, gets topology) in order of first use, --scale and --transform
+// applied; degenerate triangles (repeated or collinear corners) are dropped.
+TriangleMesh weld(const std::vector<RawMesh>& parts, const std::string& name, const MeshLoadOptions& opt) {
   TriangleMesh mesh;
   std::map<std::array<double, 3>, int> index;  // ordered: vertex order = first appearance
   std::size_t faces_seen = 0;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* am = scene->mMeshes[m];
-    std::vector<int> remap(am->mNumVertices, -1);
-    for (unsigned f = 0; f < am->mNumFaces; ++f) {
-      const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines are not surface
+  for (const RawMesh& part : parts) {
+    std::vector<int> remap(part.vertices.size(), -1);
+    for (std::size_t f = 0; f < part.triangles.size(); ++f) {
       ++faces_seen;
       Eigen::Vector3i tri;
       for (int k = 0; k < 3; ++k) {
-        const unsigned vi = face.mIndices[k];
-        if (vi >= am->mNumVertices)
+        const unsigned vi = part.triangles[f][k];
+        if (vi >= part.vertices.size())
           throw InputError(name + ": face " + std::to_string(f) + ": vertex index out of range");
         if (remap[vi] < 0) {
-          const aiVector3D& v = am->mVertices[vi];
-          Eigen::Vector4d p(v.x, v.y, v.z, 1.0);
+          Eigen::Vector4d p;
+          p << part.vertices[vi], 1.0;
           if (!p.allFinite())
             throw InputError(name + ": vertex " + std::to_string(vi) + ": non-finite coordinate");
           p.head<3>() *= opt.scale;
@@ -148,6 +141,199 @@ TriangleMesh convert(const aiScene* scene, const std::string& name, const MeshLo
   return mesh;
 }
 
+// An assimp scene's triangles (node transforms already applied: aiProcess_PreTransformVertices);
+// points and lines are not surface.
+std::vector<RawMesh> raw_meshes(const aiScene* scene) {
+  std::vector<RawMesh> parts(scene->mNumMeshes);
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    RawMesh& r = parts[m];
+    r.vertices.resize(am->mNumVertices);
+    for (unsigned v = 0; v < am->mNumVertices; ++v)
+      r.vertices[v] = Eigen::Vector3d(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z);
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices == 3) r.triangles.push_back({face.mIndices[0], face.mIndices[1], face.mIndices[2]});
+    }
+  }
+  return parts;
+}
+
+TriangleMesh convert(const aiScene* scene, const std::string& name, const MeshLoadOptions& opt) {
+  return weld(raw_meshes(scene), name, opt);
+}
+
+std::string lower_extension(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string e = path.substr(dot + 1);
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// ---- Formats read by our own strict code, before any third-party loader sees the bytes --------
+// (issue 15: assimp crashed or hung on truncated PLY meshes and huge face counts). Every count is
+// checked against the file's size before anything is allocated.
+
+bool is_binary_stl(const std::string& b) {
+  if (b.size() < 84) return false;
+  std::uint32_t n = 0;
+  std::memcpy(&n, b.data() + 80, 4);
+  return 84 + 50 * static_cast<std::uint64_t>(n) == b.size();
+}
+
+// 80-byte header, uint32 count, then per triangle 12 floats (normal, 3 corners) and 2 bytes.
+RawMesh read_binary_stl(const std::string& b) {
+  std::uint32_t n = 0;
+  std::memcpy(&n, b.data() + 80, 4);
+  RawMesh r;
+  r.vertices.reserve(3 * std::size_t(n));
+  r.triangles.reserve(n);
+  for (std::uint32_t t = 0; t < n; ++t) {
+    const char* rec = b.data() + 84 + 50 * std::size_t(t);
+    for (int k = 0; k < 3; ++k) {
+      float xyz[3];
+      std::memcpy(xyz, rec + 12 + 12 * k, 12);
+      r.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
+    }
+    r.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  }
+  return r;
+}
+
+bool looks_binary(const std::string& b) {
+  const std::size_t n = std::min<std::size_t>(b.size(), 4096);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(b[i]);
+    if (c == 0 || (c < 32 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v')) return true;
+  }
+  return false;
+}
+
+// ASCII STL: solid [name] (facet normal x y z / outer loop / vertex x y z (3 times) / endloop /
+// endfacet)* endsolid [name], one or more solids; each solid is one part.
+std::vector<RawMesh> read_ascii_stl(const std::string& b, const std::string& name) {
+  std::vector<RawMesh> parts;
+  std::size_t pos = 0, line = 0;
+  std::vector<std::string_view> tok;
+  auto next = [&]() -> bool {  // next non-blank line into tok
+    while (pos < b.size()) {
+      std::size_t nl = b.find('\n', pos);
+      if (nl == std::string::npos) nl = b.size();
+      const std::string_view l(b.data() + pos, nl - pos);
+      pos = nl + 1;
+      ++line;
+      tok.clear();
+      for (std::size_t i = 0; i < l.size();) {
+        while (i < l.size() && std::isspace(static_cast<unsigned char>(l[i]))) ++i;
+        std::size_t j = i;
+        while (j < l.size() && !std::isspace(static_cast<unsigned char>(l[j]))) ++j;
+        if (j > i) tok.push_back(l.substr(i, j - i));
+        i = j;
+      }
+      if (!tok.empty()) return true;
+    }
+    return false;
+  };
+  auto fail = [&](const std::string& what) -> void {
+    throw InputError(name + ": line " + std::to_string(line) + ": " + printable(what));
+  };
+  auto expect = [&](std::initializer_list<const char*> words, const char* what) {
+    if (!next()) throw InputError(name + ": ascii STL ends early: expected '" + what + "'");
+    if (tok.size() < words.size()) fail(std::string("expected '") + what + "'");
+    std::size_t k = 0;
+    for (const char* w : words)
+      if (tok[k++] != w) fail(std::string("expected '") + what + "', got '" + std::string(tok[0]) + "'");
+  };
+  auto number = [&](std::string_view t) {
+    float v = 0;
+    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || ptr != t.data() + t.size()) fail("not a number '" + std::string(t) + "'");
+    return v;
+  };
+  while (next()) {
+    if (tok[0] != "solid") fail("expected 'solid', got '" + std::string(tok[0]) + "'");
+    RawMesh& r = parts.emplace_back();
+    while (true) {
+      if (!next()) throw InputError(name + ": ascii STL ends early: expected 'endsolid'");
+      if (tok[0] == "endsolid") break;
+      if (tok[0] != "facet") fail("expected 'facet' or 'endsolid', got '" + std::string(tok[0]) + "'");
+      expect({"outer", "loop"}, "outer loop");
+      for (int k = 0; k < 3; ++k) {
+        expect({"vertex"}, "vertex x y z");
+        if (tok.size() != 4) fail("expected 'vertex x y z'");
+        r.vertices.emplace_back(number(tok[1]), number(tok[2]), number(tok[3]));
+      }
+      const auto v0 = static_cast<unsigned>(r.vertices.size() - 3);
+      r.triangles.push_back({v0, v0 + 1, v0 + 2});
+      expect({"endloop"}, "endloop");
+      expect({"endfacet"}, "endfacet");
+    }
+  }
+  return parts;
+}
+
+RawMesh read_ply_mesh(const std::string& b, const std::string& name) {
+  std::istringstream in(b);
+  PlyReadOptions po;
+  po.mesh = true;
+  const PointCloud c = read_ply(in, name, po);
+  RawMesh r;
+  r.vertices = c.points;
+  r.triangles.reserve(c.faces.size());
+  for (const auto& f : c.faces)
+    r.triangles.push_back({unsigned(f[0]), unsigned(f[1]), unsigned(f[2])});
+  return r;
+}
+
+// What assimp is given is checked first: its OBJ loader hangs on very long lines and triangulates
+// a polygon in quadratic time, so no line may be longer than kMaxLine and no face may have more
+// than kMaxPolygon corners (documented in formats/README.md, "Meshes").
+constexpr std::size_t kMaxLine = 1 << 20;
+constexpr std::size_t kMaxPolygon = 1024;
+
+void check_for_assimp(const std::string& b, const std::string& name) {
+  std::size_t line = 0;
+  for (std::size_t pos = 0; pos < b.size();) {
+    std::size_t nl = b.find('\n', pos);
+    if (nl == std::string::npos) nl = b.size();
+    ++line;
+    if (nl - pos > kMaxLine)
+      throw InputError(name + ": line " + std::to_string(line) + ": longer than " + std::to_string(kMaxLine) +
+                       " bytes (not a mesh file this tool reads)");
+    if (b.compare(pos, 2, "f ") == 0) {
+      std::size_t corners = 0;
+      for (std::size_t i = pos + 1; i < nl; ++i)
+        if (!std::isspace(static_cast<unsigned char>(b[i])) && std::isspace(static_cast<unsigned char>(b[i - 1])))
+          ++corners;
+      if (corners > kMaxPolygon)
+        throw InputError(name + ": line " + std::to_string(line) + ": face with " + std::to_string(corners) +
+                         " corners (at most " + std::to_string(kMaxPolygon) + ")");
+    }
+    pos = nl + 1;
+  }
+}
+
+// STL and PLY by our own readers; nullopt: another format, for assimp.
+std::optional<std::vector<RawMesh>> read_own_format(const std::string& b, const std::string& name,
+                                                    const std::string& extension) {
+  if (is_binary_stl(b)) return std::vector<RawMesh>{read_binary_stl(b)};
+  if (b.compare(0, 3, "ply") == 0) return std::vector<RawMesh>{read_ply_mesh(b, name)};
+  const bool stl_ext = extension == "stl";
+  if (starts_with_word(b, "solid") && !looks_binary(b)) return read_ascii_stl(b, name);
+  if (stl_ext || starts_with_word(b, "solid")) {
+    std::uint32_t n = 0;
+    if (b.size() >= 84) std::memcpy(&n, b.data() + 80, 4);
+    throw InputError(name + ": not a valid STL file: " +
+                     (b.size() < 84 ? "shorter than a binary STL header (84 bytes)"
+                                    : "binary STL of " + std::to_string(n) + " triangles must have " +
+                                          std::to_string(84 + 50 * std::uint64_t(n)) + " bytes, file has " +
+                                          std::to_string(b.size())));
+  }
+  return std::nullopt;
+}
+
 constexpr unsigned kImportFlags =
     aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType;
 
@@ -169,6 +355,8 @@ TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& 
                                    const MeshLoadOptions& opt) {
   check_options(opt, name);
   if (bytes.empty()) throw InputError(name + ": empty file");
+  if (auto own = read_own_format(bytes, name, lower_extension(name))) return weld(*own, name, opt);
+  check_for_assimp(bytes, name);
   Assimp::Importer imp;
   const std::string hint = sniff_format(bytes);
   const aiScene* scene = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags,
@@ -182,6 +370,8 @@ TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt) {
   const std::string bytes = read_all(path);  // also reports missing files and directories
   if (bytes.empty()) throw InputError(name + ": empty file");
   if (path.empty() || path == "-") return load_mesh_from_memory(bytes, name, opt);
+  if (auto own = read_own_format(bytes, name, lower_extension(path))) return weld(*own, name, opt);
+  check_for_assimp(bytes, name);
   // From the file itself, so that formats with side files (OBJ materials, glTF buffers) work.
   Assimp::Importer imp;
   const aiScene* scene = imp.ReadFile(path, kImportFlags);
@@ -199,14 +389,6 @@ TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt) {
 
 namespace {
 
-std::string lower_extension(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot + 1);
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 // OBJ is written directly: shortest round-trip numbers, no material side file.
 void write_obj(std::ostream& out, const TriangleMesh& mesh) {
@@ -277,157 +459,6 @@ std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const s
 void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format,
                const std::vector<std::string>& inputs) {
   write_atomic(path, mesh_writer(mesh, path, format), inputs);
-}
-
-namespace {
-
-// One record per directed triangle edge, sorted by undirected key: equal keys are adjacent.
-struct EdgeUse {
-  std::uint64_t key;
-  std::uint32_t tri;
-  bool forward;  // traversed from the smaller to the larger vertex index
-};
-
-std::vector<EdgeUse> edge_uses(const TriangleMesh& mesh) {
-  std::vector<EdgeUse> e;
-  e.reserve(mesh.triangles.size() * 3);
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = static_cast<std::uint32_t>(mesh.triangles[t][k]);
-      const auto b = static_cast<std::uint32_t>(mesh.triangles[t][(k + 1) % 3]);
-      const std::uint64_t key =
-          (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      e.push_back({key, static_cast<std::uint32_t>(t), a < b});
-    }
-  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.key != y.key ? x.key < y.key : x.tri < y.tri;
-  });
-  return e;
-}
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-}  // namespace
-
-MeshTopology mesh_topology(const TriangleMesh& mesh) {
-  MeshTopology topo;
-  const std::vector<EdgeUse> e = edge_uses(mesh);
-  UnionFind uf(mesh.triangles.size());
-  for (std::size_t i = 0; i < e.size();) {
-    std::size_t j = i;
-    while (j < e.size() && e[j].key == e[i].key) ++j;
-    const std::size_t uses = j - i;
-    if (uses == 1) ++topo.boundary_edges;
-    else if (uses > 2) ++topo.nonmanifold_edges;
-    else if (e[i].forward == e[i + 1].forward) ++topo.inconsistent_edges;
-    const std::uint32_t t0 = e[i].tri;
-    for (auto it = e.begin() + static_cast<std::ptrdiff_t>(i) + 1; it != e.begin() + static_cast<std::ptrdiff_t>(j); ++it)
-      uf.unite(t0, it->tri);
-    i = j;
-  }
-  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    if (uf.find(t) == t) ++topo.components;
-  return topo;
-}
-
-namespace {
-
-// Divergence theorem about a reference point (reduces cancellation far from the origin).
-double signed_volume_of(const TriangleMesh& mesh, const std::vector<std::uint32_t>& tris,
-                        const Eigen::Vector3d& ref) {
-  double v = 0.0;
-  for (std::uint32_t t : tris) {
-    const Eigen::Vector3i& f = mesh.triangles[t];
-    v += (mesh.vertices[f[0]] - ref)
-             .dot((mesh.vertices[f[1]] - ref).cross(mesh.vertices[f[2]] - ref));
-  }
-  return v / 6.0;
-}
-
-Eigen::Vector3d vertex_mean(const TriangleMesh& mesh) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& v : mesh.vertices) c += v;
-  return mesh.vertices.empty() ? c : Eigen::Vector3d(c / static_cast<double>(mesh.vertices.size()));
-}
-
-}  // namespace
-
-double signed_volume(const TriangleMesh& mesh) {
-  std::vector<std::uint32_t> all(mesh.triangles.size());
-  std::iota(all.begin(), all.end(), 0u);
-  return signed_volume_of(mesh, all, vertex_mean(mesh));
-}
-
-std::size_t orient_outward(TriangleMesh& mesh) {
-  const std::size_t nt = mesh.triangles.size();
-  const std::vector<EdgeUse> e = edge_uses(mesh);
-  // Neighbours across manifold edges; `same` when both traverse the edge the same way.
-  struct Link {
-    std::uint32_t other;
-    bool same;
-  };
-  std::vector<std::vector<Link>> links(nt);
-  std::vector<char> open(nt, 0);  // touches a boundary or non-manifold edge
-  for (std::size_t i = 0; i < e.size();) {
-    std::size_t j = i;
-    while (j < e.size() && e[j].key == e[i].key) ++j;
-    if (j - i == 2) {
-      const bool same = e[i].forward == e[i + 1].forward;
-      links[e[i].tri].push_back({e[i + 1].tri, same});
-      links[e[i + 1].tri].push_back({e[i].tri, same});
-    } else {
-      for (std::size_t k = i; k < j; ++k) open[e[k].tri] = 1;
-    }
-    i = j;
-  }
-  std::vector<char> flip(nt, 0), seen(nt, 0);
-  std::size_t flipped = 0;
-  const Eigen::Vector3d ref = vertex_mean(mesh);
-  for (std::uint32_t seed = 0; seed < nt; ++seed) {
-    if (seen[seed]) continue;
-    std::vector<std::uint32_t> comp;
-    std::deque<std::uint32_t> queue{seed};
-    seen[seed] = 1;
-    bool closed = true;
-    while (!queue.empty()) {
-      const std::uint32_t t = queue.front();
-      queue.pop_front();
-      comp.push_back(t);
-      if (open[t]) closed = false;
-      for (const Link& l : links[t]) {
-        if (seen[l.other]) continue;
-        seen[l.other] = 1;
-        flip[l.other] = static_cast<char>(flip[t] ^ (l.same ? 1 : 0));
-        queue.push_back(l.other);
-      }
-    }
-    if (!closed) {
-      for (std::uint32_t t : comp) flip[t] = 0;  // open: keep the file's winding
-      continue;
-    }
-    for (std::uint32_t t : comp)
-      if (flip[t]) std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
-    if (signed_volume_of(mesh, comp, ref) < 0.0) {
-      for (std::uint32_t t : comp) {
-        std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
-        flip[t] ^= 1;
-      }
-    }
-    for (std::uint32_t t : comp) flipped += flip[t] ? 1 : 0;
-  }
-  return flipped;
 }
 
 }  // namespace fg

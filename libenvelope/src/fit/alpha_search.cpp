@@ -1,4 +1,4 @@
-#include "envelope/alpha_search.hpp"
+#include "envelope/fit/alpha_search.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -9,7 +9,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "envelope/thickness.hpp"
+#include "envelope/fit/thickness.hpp"
 
 namespace fg {
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/cluster_components.hpp"
+#include "envelope/fit/cluster_components.hpp"
 
 #include <algorithm>
 #include <numeric>

@@ -1,4 +1,4 @@
-#include "envelope/convex_hull.hpp"
+#include "envelope/fit/convex_hull.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>

@@ -1,4 +1,4 @@
-#include "envelope/cover_hexagon.hpp"
+#include "envelope/fit/cover_hexagon.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <map>
 #include <vector>
 
-#include "envelope/fit_superellipsoid.hpp"
+#include "envelope/fit/fit_superellipsoid.hpp"
 
 namespace fg::detail {
 

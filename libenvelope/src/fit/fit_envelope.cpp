@@ -1,4 +1,4 @@
-#include "envelope/fit_envelope.hpp"
+#include "envelope/fit/fit_envelope.hpp"
 
 #include <pthread.h>
 
@@ -12,8 +12,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "envelope/cover_hexagon.hpp"
-#include "envelope/thickness.hpp"
+#include "envelope/fit/cover_hexagon.hpp"
+#include "envelope/fit/thickness.hpp"
 #include "fit_common.hpp"
 
 namespace fg {

@@ -1,4 +1,4 @@
-#include "envelope/fit_proxy.hpp"
+#include "envelope/fit/fit_proxy.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "envelope/convex_hull.hpp"
-#include "envelope/min_volume_axes.hpp"
+#include "envelope/fit/convex_hull.hpp"
+#include "envelope/fit/min_volume_axes.hpp"
 #include "fit_common.hpp"
 
 namespace fg {

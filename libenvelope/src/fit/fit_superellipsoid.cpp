@@ -1,4 +1,4 @@
-#include "envelope/fit_superellipsoid.hpp"
+#include "envelope/fit/fit_superellipsoid.hpp"
 
 #include <CGAL/Approximate_min_ellipsoid_d.h>
 #include <CGAL/Approximate_min_ellipsoid_d_traits_3.h>
@@ -17,8 +17,8 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 
-#include "envelope/convex_hull.hpp"
-#include "envelope/min_volume_axes.hpp"
+#include "envelope/fit/convex_hull.hpp"
+#include "envelope/fit/min_volume_axes.hpp"
 #include "fit_common.hpp"
 
 namespace fg {

@@ -1,4 +1,4 @@
-#include "envelope/kmeans.hpp"
+#include "envelope/fit/kmeans.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

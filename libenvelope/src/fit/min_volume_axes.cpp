@@ -1,4 +1,4 @@
-#include "envelope/min_volume_axes.hpp"
+#include "envelope/fit/min_volume_axes.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 
 namespace fg {
 namespace {

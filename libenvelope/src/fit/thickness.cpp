@@ -1,4 +1,4 @@
-#include "envelope/thickness.hpp"
+#include "envelope/fit/thickness.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // The only translation unit that includes PCL.
-#include "envelope/estimate_normals.hpp"
+#include "envelope/sample/estimate_normals.hpp"
 
 #include <pcl/common/eigen.h>
 #include <pcl/point_cloud.h>

@@ -1,4 +1,4 @@
-#include "envelope/mesh_cloud.hpp"
+#include "envelope/sample/mesh_cloud.hpp"
 
 #include <Eigen/Geometry>
 #include <array>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "envelope/sample_surface.hpp"
+#include "envelope/sample/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 

@@ -1,4 +1,4 @@
-#include "envelope/sample_mesh.hpp"
+#include "envelope/sample/sample_mesh.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -14,7 +14,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "envelope/random_stream.hpp"
+#include "geometry/random_stream.hpp"
 #include "formats/io.hpp"
 
 namespace fg {

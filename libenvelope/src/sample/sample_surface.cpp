@@ -1,4 +1,4 @@
-#include "envelope/sample_surface.hpp"
+#include "envelope/sample/sample_surface.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "envelope/embree_scene.hpp"
+#include "envelope/verify/embree_scene.hpp"
 
 #include <Eigen/Geometry>
 #include <embree3/rtcore.h>
@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "envelope/ray_superellipsoid.hpp"
-#include "envelope/tessellate.hpp"
+#include "geometry/ray_superellipsoid.hpp"
+#include "geometry/tessellate.hpp"
 
 namespace fg {
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/free_space.hpp"
+#include "envelope/verify/free_space.hpp"
 
 #include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
@@ -9,8 +9,8 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "envelope/clearance.hpp"
-#include "envelope/embree_scene.hpp"
+#include "geometry/clearance.hpp"
+#include "envelope/verify/embree_scene.hpp"
 
 namespace fg {
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/union_volume.hpp"
+#include "envelope/verify/union_volume.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "envelope/embree_scene.hpp"
+#include "envelope/verify/embree_scene.hpp"
 
 namespace fg {
 

@@ -1,4 +1,4 @@
-#include "envelope/verify_coverage.hpp"
+#include "envelope/verify/verify_coverage.hpp"
 
 #include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
@@ -10,7 +10,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "envelope/ray_superellipsoid.hpp"
+#include "geometry/ray_superellipsoid.hpp"
 
 namespace fg {
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/verify_envelope.hpp"
+#include "envelope/verify/verify_envelope.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>

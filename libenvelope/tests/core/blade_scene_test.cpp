@@ -1,4 +1,4 @@
-#include "envelope/blade_scene.hpp"
+#include "envelope/core/blade_scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "envelope/mesh.hpp"
+#include "envelope/core/mesh.hpp"
 
 namespace {
 

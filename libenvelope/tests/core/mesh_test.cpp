@@ -1,8 +1,9 @@
-#include "envelope/mesh.hpp"
+#include "envelope/core/mesh.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -202,13 +203,14 @@ TEST(Mesh, ObjRoundTripKeepsPositions) {
   std::filesystem::remove_all(dir);
 }
 
-void expect_input_error(const std::string& bytes, const std::string& needle) {
+// The name gives the extension: ".stl" makes a file that is no STL an error of its own.
+void expect_input_error(const std::string& bytes, const std::string& needle, const std::string& name = "bad.mesh") {
   try {
-    fg::load_mesh_from_memory(bytes, "bad.stl");
+    fg::load_mesh_from_memory(bytes, name);
     FAIL() << "no error for " << needle;
   } catch (const fg::InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("bad.stl: "), std::string::npos) << what;
+    EXPECT_NE(what.find(name + ": "), std::string::npos) << what;
     EXPECT_NE(what.find(needle), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   }
@@ -223,6 +225,101 @@ TEST(Mesh, BadInputs) {
   fg::MeshLoadOptions nan;
   nan.scale = std::nan("");
   EXPECT_THROW(fg::load_mesh_from_memory(ascii_stl(box({0, 0, 0}, {1, 1, 1})), "x", nan), fg::InputError);
+}
+
+// STL and PLY meshes are read by our own strict code (issue 15: assimp crashed on truncated PLY
+// meshes, hung on a header cut short, read face rows as vertices); OBJ lines are checked first.
+std::string binary_stl(const fg::TriangleMesh& m) {
+  std::string b(80, ' ');
+  const auto n = static_cast<std::uint32_t>(m.num_triangles());
+  b.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : m.triangles) {
+    float rec[12] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) rec[3 + 3 * k + d] = static_cast<float>(m.vertices[t[k]][d]);
+    b.append(reinterpret_cast<const char*>(rec), sizeof rec);
+    b.append(2, '\0');
+  }
+  return b;
+}
+
+std::string ply_mesh(const std::string& format, const std::string& faces_header, const std::string& body) {
+  return "ply\nformat " + format + " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n" +
+         faces_header + "end_header\n" + body;
+}
+
+TEST(Mesh, OwnStlReadersMatchTheMesh) {
+  const fg::TriangleMesh ref = box({0.25, -0.5, 0.125}, {0.75, 0.5, 1.0});
+  for (const std::string& bytes : {binary_stl(ref), ascii_stl(ref), "solid a\r\n" + ascii_stl(ref).substr(11)}) {
+    const fg::TriangleMesh m = fg::load_mesh_from_memory(bytes, "box.stl");
+    ASSERT_EQ(m.num_triangles(), 12u);
+    ASSERT_EQ(m.num_vertices(), 8u);
+    for (std::size_t t = 0; t < 12; ++t)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(m.vertices[m.triangles[t][k]], ref.vertices[ref.triangles[t][k]]);
+  }
+  // A binary STL whose 80-byte header starts with "solid" (common) is still binary.
+  std::string b = binary_stl(ref);
+  b.replace(0, 5, "solid");
+  EXPECT_EQ(fg::load_mesh_from_memory(b, "box.stl").num_triangles(), 12u);
+  // Two solids: both read.
+  EXPECT_EQ(fg::load_mesh_from_memory(ascii_stl(ref) + ascii_stl(box({2, 2, 2}, {3, 3, 3})), "two.stl").num_triangles(), 24u);
+}
+
+TEST(Mesh, MalformedStlIsOneClearError) {
+  const fg::TriangleMesh ref = box({0, 0, 0}, {1, 1, 1});
+  const std::string bin = binary_stl(ref), asc = ascii_stl(ref);
+  expect_input_error(bin.substr(0, bin.size() - 7), "not a valid STL file: binary STL of 12 triangles must have 684 bytes, file has 677", "bad.stl");
+  std::string huge = bin.substr(0, 84);
+  const std::uint32_t n = 100000000u;
+  huge.replace(80, 4, reinterpret_cast<const char*>(&n), 4);
+  huge.replace(0, 5, "solid");
+  expect_input_error(huge, "not a valid STL file: binary STL of 100000000 triangles must have 5000000084 bytes, file has 84", "bad.stl");
+  expect_input_error(asc.substr(0, asc.rfind("endfacet", asc.size() / 2)), "ascii STL ends early: expected 'endfacet'");
+  std::string bad = asc;
+  bad.replace(bad.find("vertex 0 0 0"), 12, "vertex 0 x 0");
+  expect_input_error(bad, "line 4: not a number 'x'");
+  bad = asc;
+  bad.replace(bad.find("endloop"), 7, "endlop");
+  expect_input_error(bad, "expected 'endloop', got 'endlop'");
+  // An unreadable file named .stl never reaches assimp.
+  const std::string dir = tmpdir();
+  std::ofstream(dir + "/short.stl", std::ios::binary) << "abc";
+  try {
+    fg::load_mesh(dir + "/short.stl");
+    ADD_FAILURE();
+  } catch (const fg::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a valid STL file: shorter than a binary STL header"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Mesh, PlyMeshesThroughTheStrictReader) {
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string verts = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n";
+  // A quad is split into a fan; normals need not be unit in a mesh file.
+  const fg::TriangleMesh q = fg::load_mesh_from_memory(ply_mesh("ascii", faces, verts + "4 0 1 2 3\n"), "q.ply");
+  EXPECT_EQ(q.num_triangles(), 2u);
+  EXPECT_NEAR(q.total_area(), 1.0, 1e-12);
+  expect_input_error(ply_mesh("ascii", faces, verts + "3 0 1 9\n"), "face 0: vertex index 9 out of range");
+  // Vertex count larger than the vertex rows: face rows are not read as vertices.
+  expect_input_error(ply_mesh("ascii", faces, "0 0 0\n1 0 0\n1 1 0\n3 0 1 2\n"), "vertex 3: too many values");
+  expect_input_error(ply_mesh("ascii", faces, verts), "truncated body");
+  // Binary, truncated half-way, and a face count of 255 with no data behind it.
+  std::string bin = ply_mesh("binary_little_endian", faces, "");
+  for (float f : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f, 0.f}) bin.append(reinterpret_cast<const char*>(&f), 4);
+  const std::string full = bin + std::string("\x03\0\0\0\0\x01\0\0\0\x02\0\0\0", 13);
+  EXPECT_EQ(fg::load_mesh_from_memory(full, "b.ply").num_triangles(), 1u);
+  expect_input_error(full.substr(0, full.size() - 20), "truncated body");
+  expect_input_error(bin + "\xff" + std::string(12, '\0'), "truncated body");
+  // A header cut short is an error, not a hang.
+  expect_input_error("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n", "header");
+}
+
+TEST(Mesh, ObjPrecheck) {
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
+  for (int i = 0; i < 2000; ++i) obj += " " + std::to_string(1 + i % 3);
+  expect_input_error(obj + "\n", "line 4: face with 2000 corners (at most 1024)");
+  expect_input_error("v 0 0 0\n# " + std::string(2 << 20, 'x') + "\n", "line 2: longer than 1048576 bytes");
 }
 
 TEST(Mesh, RealBladesAreClosedAndOutward) {

@@ -1,4 +1,4 @@
-#include "envelope/alpha_search.hpp"
+#include "envelope/fit/alpha_search.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "envelope/cluster_components.hpp"
+#include "envelope/fit/cluster_components.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <set>
 
-#include "envelope/fit_envelope.hpp"
-#include "envelope/tessellate.hpp"
+#include "envelope/fit/fit_envelope.hpp"
+#include "geometry/tessellate.hpp"
 
 namespace {
 using V = Eigen::Vector3d;

@@ -1,4 +1,4 @@
-#include "envelope/convex_hull.hpp"
+#include "envelope/fit/convex_hull.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/convex_hull_3.h>
@@ -12,9 +12,9 @@
 #include <random>
 #include <string>
 
-#include "envelope/cover_hexagon.hpp"
-#include "envelope/kmeans.hpp"
-#include "envelope/mesh.hpp"
+#include "envelope/fit/cover_hexagon.hpp"
+#include "envelope/fit/kmeans.hpp"
+#include "envelope/core/mesh.hpp"
 
 namespace {
 using V = Eigen::Vector3d;

@@ -1,4 +1,4 @@
-#include "envelope/fit_envelope.hpp"
+#include "envelope/fit/fit_envelope.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <random>
 #include <set>
 
-#include "envelope/cover_hexagon.hpp"
-#include "envelope/kmeans.hpp"
+#include "envelope/fit/cover_hexagon.hpp"
+#include "envelope/fit/kmeans.hpp"
 #include "synthetic_shell.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/fit_proxy.hpp"
+#include "envelope/fit/fit_proxy.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -8,7 +8,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "envelope/kmeans.hpp"
+#include "envelope/fit/kmeans.hpp"
 #include "synthetic_shell.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "envelope/fit_superellipsoid.hpp"
+#include "envelope/fit/fit_superellipsoid.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "envelope/kmeans.hpp"
+#include "envelope/fit/kmeans.hpp"
 
 namespace {
 using V = Eigen::Vector3d;

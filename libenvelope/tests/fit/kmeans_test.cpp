@@ -1,4 +1,4 @@
-#include "envelope/kmeans.hpp"
+#include "envelope/fit/kmeans.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

@@ -1,4 +1,4 @@
-#include "envelope/min_volume_axes.hpp"
+#include "envelope/fit/min_volume_axes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <nlopt.hpp>
 #include <random>
 
-#include "envelope/kmeans.hpp"
-#include "envelope/superellipsoid.hpp"
+#include "envelope/fit/kmeans.hpp"
+#include "geometry/superellipsoid.hpp"
 
 namespace {
 using V = Eigen::Vector3d;

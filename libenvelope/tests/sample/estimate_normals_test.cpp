@@ -1,4 +1,4 @@
-#include "envelope/estimate_normals.hpp"
+#include "envelope/sample/estimate_normals.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "envelope/mesh.hpp"
-#include "envelope/sample_mesh.hpp"
+#include "envelope/core/mesh.hpp"
+#include "envelope/sample/sample_mesh.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
-// Tests for envelope/mesh_cloud.hpp on meshes made here: a cube (known angle-weighted corner
+// Tests for envelope/sample/mesh_cloud.hpp on meshes made here: a cube (known angle-weighted corner
 // normals), an icosahedron (convex: outward = away from the centre) and a twisted box given as
 // an STL-like triangle soup (every corner repeated).
-#include "envelope/mesh_cloud.hpp"
+#include "envelope/sample/mesh_cloud.hpp"
 
 #include <gtest/gtest.h>
 

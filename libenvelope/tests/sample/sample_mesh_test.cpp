@@ -1,4 +1,4 @@
-#include "envelope/sample_mesh.hpp"
+#include "envelope/sample/sample_mesh.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -11,10 +11,10 @@
 #include <random>
 #include <sstream>
 
-#include "envelope/blade_scene.hpp"
-#include "envelope/mesh.hpp"
-#include "envelope/random_stream.hpp"
-#include "envelope/sample_surface.hpp"
+#include "envelope/core/blade_scene.hpp"
+#include "envelope/core/mesh.hpp"
+#include "geometry/random_stream.hpp"
+#include "envelope/sample/sample_surface.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
 

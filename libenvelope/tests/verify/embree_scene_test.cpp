@@ -1,14 +1,14 @@
 // Oracle: brute force over every primitive with the direct double-precision intersectors
 // (super-ellipsoids: intersect_ray_superellipsoid, itself tested against ray marching;
 // triangles: a plane/barycentric test written here).
-#include "envelope/embree_scene.hpp"
+#include "envelope/verify/embree_scene.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <random>
 
-#include "envelope/ray_superellipsoid.hpp"
+#include "geometry/ray_superellipsoid.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -1,7 +1,7 @@
 // Oracle: two box blades facing each other across a gap, each in a sphere; every ray from a
 // facing face is straight across, so true gap = 2 and the free gap is closed form per ray
 // (2 - the two chords leaving the spheres), evaluated here for the same triangle centroids.
-#include "envelope/free_space.hpp"
+#include "envelope/verify/free_space.hpp"
 
 #include <gtest/gtest.h>
 

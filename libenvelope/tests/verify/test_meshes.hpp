@@ -3,7 +3,7 @@
 #include <map>
 #include <tuple>
 
-#include "envelope/mesh.hpp"
+#include "envelope/core/mesh.hpp"
 
 namespace fgtest {
 

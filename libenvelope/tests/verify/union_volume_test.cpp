@@ -1,6 +1,6 @@
 // Oracles: the closed-form volume for one super-ellipsoid (issue 4: within 0.1%), Monte Carlo
 // for overlapping ones, the plain sum for disjoint ones.
-#include "envelope/union_volume.hpp"
+#include "envelope/verify/union_volume.hpp"
 
 #include <gtest/gtest.h>
 

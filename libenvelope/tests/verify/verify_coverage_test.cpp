@@ -1,7 +1,7 @@
 // Oracles: a box inside a sphere (fully covered, certified), a box poking out of a sphere
 // (covered area from an independent fine grid over each face, worst outside distance
 // |corner| - r in closed form), seed independence of the verdict, determinism.
-#include "envelope/verify_coverage.hpp"
+#include "envelope/verify/verify_coverage.hpp"
 
 #include <gtest/gtest.h>
 

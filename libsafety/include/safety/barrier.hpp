@@ -14,7 +14,7 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 #include "safety/robot.hpp"
 
 namespace fg {

@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 #include "formats/trajectory_csv.hpp"
 #include "safety/apf.hpp"
 #include "safety/barrier.hpp"

@@ -21,7 +21,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 
 namespace fg {
 

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "envelope/superellipsoid.hpp"
+#include "geometry/superellipsoid.hpp"
 #include "formats/trajectory_csv.hpp"
 
 namespace fg {

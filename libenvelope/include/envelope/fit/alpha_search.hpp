@@ -1,0 +1,88 @@
+// The search over alpha of Remark 1: the alpha in [0, 1] whose normal-weighted k-means
+// (kmeans.hpp) gives the smallest total volume of the super-ellipsoids fitted to its clusters.
+// Objective (AlphaObjective): fast (default) = fit_envelope_proxy (fit_proxy.hpp: the same
+// enclosure sets, exact semi-axes at 5 fixed poses, no polish; an upper bound of the optimal
+// fit); full = fit_envelope with the mode fg-fit uses. fg-fit always runs the full fit after.
+//   ga:    real-coded genetic algorithm: `population` individuals, `generations` generations,
+//          tournament selection (size 2), blend crossover (BLX-0.5), uniform mutation (+-0.15,
+//          probability 0.3), the best individual kept; seeded mt19937_64 (own uniform conversion).
+//   brent: a uniform grid over [0, 1] (half the budget, at least 5 points), then Brent's
+//          parabolic/golden minimisation in the bracket around the best grid point.
+// Both spend at most `evaluations` distinct alphas (ga: population x generations; repeated
+// alphas are cached, not re-evaluated). An alpha whose clustering cannot be fitted (a degenerate
+// cluster) scores +infinity. Evaluations of one generation / of the grid run concurrently (TBB),
+// results stored by index: the outcome does not depend on scheduling.
+// Measured (bench/fit_bench --study; 20,000 uniform points, K 6, final full optimal volume at the
+// chosen alpha divided by the best of an 11-point alpha grid of full fits; seeds 1-3 = k-means
+// and ga seed):
+//   proxy vs full volume over the grid: Spearman rank correlation 0.945 (rotor37), 1.000
+//   (rotor67); proxy/full 1.45-2.31. Searching the proxy picks the same alphas as searching the
+//   full fit (ga: identical on both blades and all seeds) or alphas as good (brent: final
+//   volume within -2% / +16% of the full-objective search's).
+//   ga 6 x 2 (12 evaluations): 0.99 / 1.55 / 1.64 (rotor37), 0.91 / 2.02 / 2.65 (rotor67);
+//   brent 12 evaluations:      0.99 / 1.14 / 0.97 (rotor37), 0.92 / 0.93 / 1.00 (rotor67).
+//   Budgets, fast objective, mean final volume over seeds 1-5 (rotor37 / rotor67, cm^3):
+//   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
+//   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
+//   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
+// Re-ranking (rerank R > 0, fast objective only; default 2): after the search, the R alphas of
+// smallest proxy volume and alpha 0 are fitted in full and the smallest full volume wins (ties
+// to the smaller alpha); `volume` is then that full volume. Reason: on the main job's mesh
+// clouds the proxy ranks neighbouring alphas poorly (its volumes are 2.5-3.5x the full fit's,
+// and near alpha 0 a small change of alpha changes the clustering), and the searched alpha was
+// worse than alpha 0 under the full fit on 6 of the 8 rotor37/rotor67 K 2-8 cases of the
+// envelope table; with re-ranking the result can never be worse than alpha 0 (Euclidean
+// k-means, the baselines' clustering). It costs R + 1 full fits.
+// So brent is the default (at the default budget of 12 it was never worse than 1.14x the grid's
+// best; ga needs about 48 evaluations to match it). A 4-8x larger budget finds 1-7% less.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "envelope/fit/fit_envelope.hpp"
+#include "envelope/fit/fit_proxy.hpp"
+#include "envelope/fit/kmeans.hpp"
+
+namespace fg {
+
+enum class AlphaSearchMethod { ga, brent };
+// The objective per alpha: full = fit_envelope with fit.method; fast = fit_envelope_proxy
+// (fit_proxy.hpp, an upper bound of the optimal fit's volume at a few fixed poses), used only
+// when fit.method is optimal (the other methods are evaluated in full either way).
+enum class AlphaObjective { fast, full };
+
+struct AlphaSearchOptions {
+  KMeansOptions kmeans;                         // k, normals, seed, iterations (alpha is searched)
+  FitEnvelopeOptions fit;                       // method, cover radius, faces, thickness
+  AlphaObjective objective = AlphaObjective::fast;
+  ProxyFitOptions proxy;                        // objective fast
+  AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
+  int evaluations = 12;                         // budget (brent); ga uses population x generations
+  int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
+  int population = 6;                           // ga
+  int generations = 2;                          // ga
+  std::uint64_t seed = 1;                       // ga
+  bool parallel = true;
+  std::function<void(double)> progress;         // fraction done in [0, 1], or empty
+};
+
+struct AlphaSearchResult {
+  enum class Status { ok, no_feasible_alpha };
+  Status status = Status::no_feasible_alpha;
+  double alpha = 0.0;
+  double volume = 0.0;                            // m^3, objective (proxy or full volume) at alpha
+  bool volume_is_full = false;                    // volume from the full fit (re-ranking ran)
+  std::vector<std::pair<double, double>> reranked;  // (alpha, full volume) of the re-ranked candidates
+  int evaluations = 0;                            // distinct alphas evaluated
+  KMeansResult clustering;                        // at alpha
+  std::vector<std::pair<double, double>> history; // (alpha, volume) in evaluation order
+};
+
+// points, normals: N x 3 (metres, unit normals). Throws std::invalid_argument as normal_kmeans
+// does, and for a budget < 1.
+AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points,
+                               const std::vector<Eigen::Vector3d>& normals, const AlphaSearchOptions& opt = {});
+
+}  // namespace fg

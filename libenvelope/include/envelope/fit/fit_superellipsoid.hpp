@@ -1,0 +1,70 @@
+// One super-ellipsoid around one cluster (paper section III.B-C, and the baselines).
+//   paper:   centre p0 = c0 - (t/2) n0 (eq. 9; c0 the cluster point nearest the cluster mean, n0
+//            the cluster normal of eq. 6); Z~ = n0, X~ = world X (or Y, whichever the cluster
+//            extends along more) projected onto the plane orthogonal to n0 (eqs. 10-12);
+//            initial semi-axes by the "Pythagorean theorem": with h = half the world-axis extents
+//            of the enclosure set, a0 = ||diag(h) X~||, b0 = ||diag(h) Y~|| (the half-extent box
+//            measured along each local axis); c = t * c_scale, raised to 2^(1/2n) max|q_z| when
+//            that is larger (eqs. 13-14 only grow a and b, so a point beyond the z-slab could never
+//            be enclosed); then while a point is outside, p_out = the point of largest level,
+//            sigma_x += rho if |(p_out - p0).X~| / a >= |(p_out - p0).Y~| / b else sigma_y += rho,
+//            and a = sigma_x a0, b = sigma_y b0 (eqs. 13-14; absolute values: the literal signed
+//            test grows the wrong axis for points on the negative side; divided by a, b: with raw
+//            projections and a0 >> b0 the loop can grow a forever). Exponent paper_exponent.
+//   optimal: (ours) exact minimum-volume semi-axes for a pose (min_volume_axes.hpp) over the
+//            hull vertices, then searches that each keep every point enclosed: the rotation about
+//            the normal (grid + golden section), the full rotation (from those axes and from
+//            PCA axes, NLopt BOBYQA, best kept), the centre, and the exponent n in [1, max_exponent]
+//            with a final joint polish. `stages` holds the volume after each step.
+//   sphere:  minimum enclosing sphere (CGAL Min_sphere_of_spheres_d), n = 1, identity rotation.
+//   mvse:    the paper's MVSE baseline: minimum-volume enclosing super-ellipsoid over centre,
+//            rotation and semi-axes at the fixed shape parameter n = paper_exponent (the paper's
+//            n of eq. 7; the exponent is not one of its variables), started from CGAL
+//            Approximate_min_ellipsoid_d (same exact inner axes, NLopt outer).
+// All points are metres in the world frame. Every method returns a super-ellipsoid with
+// level <= 1 - level_margin at every point of `enclose`, or status cannot_enclose.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "geometry/superellipsoid.hpp"
+
+namespace fg {
+
+enum class FitMethod { paper, optimal, sphere, mvse };
+
+struct FitOptions {
+  FitMethod method = FitMethod::optimal;
+  double thickness = 0.0;       // t (m), > 0 for paper and optimal (eq. 9)
+  double c_scale = 1.0;         // paper: c = t * c_scale
+  double rho = 0.02;            // paper: growth gain of eq. 14
+  double paper_exponent = 2.0;  // paper and mvse: n (the paper writes n >= 2); optimal: starting n
+  double max_exponent = 4.0;    // optimal: n searched in [1, max_exponent]
+  double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
+  int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
+  double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
+};
+
+struct FitStages {  // volumes (m^3) after each optimal-mode step
+  double paper_pose = 0, about_normal = 0, full_rotation = 0, centre = 0, exponent = 0;
+};
+
+struct FitResult {
+  enum class Status { ok, cannot_enclose };
+  Status status = Status::cannot_enclose;
+  SuperEllipsoid shape;
+  double max_level = 0.0;  // largest level over `enclose`
+  FitStages stages;
+  int evaluations = 0;     // inner exact solves (optimal/mvse)
+};
+
+// samples: the cluster's cloud points (M >= 1); normal: the cluster normal (unit, eq. 6);
+// enclose: the set to enclose (the samples, or their cover hexagons), non-empty.
+// Throws std::invalid_argument for empty sets, thickness <= 0 where needed, bad options.
+FitResult fit_superellipsoid(const std::vector<Eigen::Vector3d>& samples, const Eigen::Vector3d& normal,
+                             const std::vector<Eigen::Vector3d>& enclose, const FitOptions& opt = {});
+
+// Largest level sum_j |q_j/s_j|^(2n) over the points (the guarantee check).
+double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace fg

@@ -1,1 +1,0 @@
-// Placeholder for an area of libenvelope that has no sources yet.

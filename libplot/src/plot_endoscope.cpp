@@ -1,0 +1,165 @@
+#include "plot/plot_endoscope.hpp"
+
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+#include <system_error>
+
+#include "draw.hpp"
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
+namespace fg {
+namespace {
+int col(const Table& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i)
+    if (t.columns[i] == name) return static_cast<int>(i);
+  return -1;
+}
+cv::Mat as_mat(const Image& f) {
+  return cv::Mat(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.bgr.data()));
+}
+void check_frames(const std::vector<Image>& frames, const char* who) {
+  if (frames.empty()) throw std::invalid_argument(std::string(who) + ": no frames");
+  for (const Image& f : frames)
+    if (f.width != frames[0].width || f.height != frames[0].height || f.width < 8 || f.height < 8 ||
+        f.bgr.size() != static_cast<std::size_t>(f.width) * f.height * 3)
+      throw std::invalid_argument(std::string(who) + ": frames must share one size >= 8 x 8");
+}
+}  // namespace
+
+std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file) {
+  if (frames < 1)
+    throw std::invalid_argument("tip_samples: frames must be >= 1, got " + std::to_string(frames));
+  for (const char* c : {"t", "x", "y", "z"})
+    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+  const std::size_t n = safe.rows.size();
+  if (n == 0) throw InputError(file + ": no rows");
+  for (std::size_t r = 0; r < n; ++r)
+    if (safe.rows[r].size() != safe.columns.size())
+      throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
+  const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
+  const int jx = col(safe, "vx"), jy = col(safe, "vy"), jz = col(safe, "vz");
+  auto pos = [&](std::size_t r) {
+    return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]);
+  };
+  std::vector<TipSample> out;
+  for (int i = 0; i < frames; ++i) {
+    const std::size_t r =
+        frames == 1 ? (n - 1) / 2
+                    : static_cast<std::size_t>(std::lround(static_cast<double>(i) * (n - 1) / (frames - 1)));
+    TipSample s;
+    s.t = safe.rows[r][it];
+    s.position = pos(r);
+    if (jx >= 0 && jy >= 0 && jz >= 0) {
+      s.velocity = Eigen::Vector3d(safe.rows[r][jx], safe.rows[r][jy], safe.rows[r][jz]);
+    } else if (n > 1) {
+      const std::size_t a = r == 0 ? 0 : r - 1, b = r + 1 == n ? r : r + 1;
+      const double dt = safe.rows[b][it] - safe.rows[a][it];
+      if (dt > 0) s.velocity = (pos(b) - pos(a)) / dt;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<std::string>& labels,
+                            const EndoscopeStripOptions& opt) {
+  check_frames(frames, "plot_endoscope_strip");
+  if (labels.size() != frames.size())
+    throw std::invalid_argument("plot_endoscope_strip: one label per frame needed");
+  if (opt.columns < 1) throw std::invalid_argument("plot_endoscope_strip: columns must be >= 1");
+  const int n = static_cast<int>(frames.size());
+  const int cols = std::min(opt.columns, n), rows = (n + cols - 1) / cols;
+  const int fw = frames[0].width, fh = frames[0].height, gap = 14, label_h = 28, top = 75, legend_h = 40;
+  const int width = std::max(cols * (fw + gap) + gap, 640);
+  const int height = top + rows * (fh + label_h + gap) + legend_h;
+  cv::Mat img = plot::new_canvas(width, height);
+  Figure fig;
+  const int x0 = (width - (cols * (fw + gap) - gap)) / 2;
+  for (int i = 0; i < n; ++i) {
+    PanelMap p;
+    p.name = "frame" + std::to_string(i);
+    p.x = x0 + (i % cols) * (fw + gap);
+    p.y = top + (i / cols) * (fh + label_h + gap);
+    p.width = fw;
+    p.height = fh;
+    p.u_lo = 0;
+    p.u_hi = fw;
+    p.v_lo = 0;
+    p.v_hi = fh;
+    as_mat(frames[i]).copyTo(img(cv::Rect(p.x, p.y, fw, fh)));
+    cv::rectangle(img, {p.x - 1, p.y - 1}, {p.x + fw, p.y + fh}, plot::cv_color(kAxis), 1, cv::LINE_8);
+    plot::put_text(img, labels[i], p.x + fw / 2, p.y + fh + 19, 0.5, kAxis, 1);
+    fig.panels.push_back(p);
+  }
+  std::vector<plot::LegendEntry> entries{
+      {"blade (headlight shading)", Color{170, 170, 170}, plot::LegendEntry::box}};
+  for (std::size_t k = 0; k < opt.envelope_colors.size() && k < 6; ++k)
+    entries.push_back(
+        {"super-ellipsoid " + std::to_string(k), opt.envelope_colors[k], plot::LegendEntry::box});
+  // One row of legend entries along the bottom.
+  int lx = gap;
+  for (const plot::LegendEntry& e : entries) {
+    plot::draw_legend(img, lx, height - legend_h + 8, "", {e});
+    lx += 40 + static_cast<int>(e.label.size()) * 9;
+    if (lx > width - 150) break;
+  }
+  plot::draw_figure_title(
+      img, opt.title,
+      std::to_string(n) + " frames; camera at the tip looking along the velocity; envelope tinted");
+  fig.image = plot::to_image(img);
+  return fig;
+}
+
+std::optional<std::string> encode_endoscope_video(const std::vector<Image>& frames, double fps) {
+  check_frames(frames, "encode_endoscope_video");
+  // OpenCV writes only to a named file: a private temporary, read back and removed.
+  namespace fs = std::filesystem;
+  std::string tmpl = (fs::temp_directory_path() / "fg-video-XXXXXX.avi").string();
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = ::mkstemps(name.data(), 4);
+  if (fd < 0) throw InputError("--video: cannot create a temporary file: " + std::string(std::strerror(errno)));
+  ::close(fd);
+  const std::string tmp(name.data());
+  bool ok = false;
+  {
+    cv::VideoWriter w;
+    if (w.open(tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, {frames[0].width, frames[0].height}, true) &&
+        w.isOpened()) {
+      for (const Image& f : frames) w.write(as_mat(f));
+      ok = true;
+    }
+  }
+  std::optional<std::string> bytes;
+  if (ok) {
+    try {
+      bytes = read_all(tmp);
+    } catch (...) {
+      ::unlink(tmp.c_str());
+      throw;
+    }
+  }
+  ::unlink(tmp.c_str());
+  return bytes;
+}
+
+bool write_endoscope_video(const std::vector<Image>& frames, const std::string& path, double fps,
+                           const std::vector<std::string>& inputs) {
+  if (path.empty() || path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+  const std::optional<std::string> bytes = encode_endoscope_video(frames, fps);
+  if (!bytes) return false;
+  write_atomic(path, [&](std::ostream& o) { o.write(bytes->data(), static_cast<std::streamsize>(bytes->size())); },
+               inputs);
+  return true;
+}
+
+}  // namespace fg

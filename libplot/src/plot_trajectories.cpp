@@ -1,0 +1,231 @@
+#include "plot/plot_trajectories.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "draw.hpp"
+#include "formats/error.hpp"
+
+namespace fg {
+namespace {
+const Color kObstacleFill{222, 228, 238};
+const Color kObstacleLine{90, 100, 125};
+
+std::vector<Eigen::Vector3d> ref_points(const Reference& r) {
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t i = 0; i < r.t.size(); ++i) out.emplace_back(r.x[i], r.y[i], r.z[i]);
+  return out;
+}
+
+Eigen::Vector3d interpolate(const Reference& r, double t) {
+  const auto& T = r.t;
+  if (t <= T.front()) return {r.x.front(), r.y.front(), r.z.front()};
+  if (t >= T.back()) return {r.x.back(), r.y.back(), r.z.back()};
+  const std::size_t j = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
+  const double w = (t - T[j - 1]) / (T[j] - T[j - 1]);
+  return Eigen::Vector3d(r.x[j - 1], r.y[j - 1], r.z[j - 1]) * (1 - w) +
+         Eigen::Vector3d(r.x[j], r.y[j], r.z[j]) * w;
+}
+
+// Column index by name (-1 if absent); local so the picture code needs only the Table record.
+int col(const Table& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i)
+    if (t.columns[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::string mm(double metres) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.1f mm", metres * 1e3);
+  return b;
+}
+}  // namespace
+
+TrajectorySeries series_from_table(const Table& safe, const std::string& name, const Reference& ref,
+                                   const std::string& file) {
+  for (const char* c : {"t", "x", "y", "z"})
+    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+  if (safe.rows.empty()) throw InputError(file + ": no rows");
+  const bool own_ref = col(safe, "xr") >= 0 && col(safe, "yr") >= 0 && col(safe, "zr") >= 0;
+  if (!own_ref && ref.t.empty())
+    throw InputError(file + ": no xr,yr,zr columns and no reference trajectory to compare with");
+  TrajectorySeries s;
+  s.name = name;
+  const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
+  const int jx = col(safe, "xr"), jy = col(safe, "yr"), jz = col(safe, "zr");
+  for (std::size_t r = 0; r < safe.rows.size(); ++r) {
+    const auto& row = safe.rows[r];
+    if (row.size() != safe.columns.size())
+      throw InputError(file + ": row " + std::to_string(r + 1) + ": expected " +
+                       std::to_string(safe.columns.size()) + " fields, got " + std::to_string(row.size()));
+    s.t.push_back(row[it]);
+    s.position.emplace_back(row[ix], row[iy], row[iz]);
+    s.reference.push_back(own_ref ? Eigen::Vector3d(row[jx], row[jy], row[jz]) : interpolate(ref, row[it]));
+  }
+  return s;
+}
+
+double detour_length(const TrajectorySeries& s) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < s.position.size() && i < s.reference.size(); ++i)
+    d = std::max(d, (s.position[i] - s.reference[i]).norm());
+  return d;
+}
+
+TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                                   const std::vector<TrajectorySeries>& safe,
+                                   const PlotTrajectoriesOptions& opt) {
+  if (opt.width < 600 || opt.height < 450)
+    throw std::invalid_argument("plot_trajectories: picture must be at least 600 x 450 pixels");
+  if (ref.t.empty() || ref.x.size() != ref.t.size() || ref.y.size() != ref.t.size() ||
+      ref.z.size() != ref.t.size())
+    throw std::invalid_argument("plot_trajectories: the reference needs t, x, y, z of one length >= 1");
+  if (safe.empty()) throw std::invalid_argument("plot_trajectories: no safe trajectory given");
+  for (const TrajectorySeries& s : safe)
+    if (s.t.empty() || s.position.size() != s.t.size() || s.reference.size() != s.t.size())
+      throw std::invalid_argument("plot_trajectories: series '" + s.name +
+                                  "' is empty or has mismatched lengths");
+
+  TrajectoryFigure fig;
+  for (std::size_t i = 0; i < safe.size(); ++i) {
+    fig.detour.push_back(detour_length(safe[i]));
+    fig.colors.push_back(method_color(safe[i].name, static_cast<int>(i)));
+  }
+  const std::vector<Eigen::Vector3d> refp = ref_points(ref);
+  std::vector<Eigen::Vector3d> extent = refp;
+  for (const TrajectorySeries& s : safe) extent.insert(extent.end(), s.position.begin(), s.position.end());
+  for (const SuperEllipsoid& se : envelope) {
+    Eigen::Vector3d lo, hi;
+    se.aabb(lo, hi);
+    for (int k = 0; k < 8; ++k)
+      extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
+  }
+
+  cv::Mat img = plot::new_canvas(opt.width, opt.height);
+  const int legend_w = 240, top = 75;
+  const int cell_w = (opt.width - legend_w) / 2, cell_h = (opt.height - top) / 2;
+  auto area_of = [&](int i) {
+    const cv::Rect cell((i % 2) * cell_w, top + (i / 2) * cell_h, cell_w, cell_h);
+    return cv::Rect(cell.x + 90, cell.y + 32, cell.width - 110, cell.height - 95);
+  };
+
+  // (a) 3-D view and (b) top view.
+  Eigen::Vector3d toward;
+  const Eigen::Matrix<double, 2, 3> obl = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward);
+  const struct {
+    const char* name;
+    const char* title;
+    Eigen::Matrix<double, 2, 3> view;
+  } views[2] = {{"3d", "(a) 3-D trajectories (oblique view)", obl},
+                {"top", "(b) Top view (XY)", plot::view_xy()}};
+  for (int vi = 0; vi < 2; ++vi) {
+    double ulo, uhi, vlo, vhi;
+    plot::view_range(extent, views[vi].view, 0.06, 1e-3, &ulo, &uhi, &vlo, &vhi);
+    PanelMap p = plot::make_panel(views[vi].name, area_of(vi), views[vi].view, ulo, uhi, vlo, vhi, true);
+    plot::AxisStyle st;
+    st.title = views[vi].title;
+    st.ticks = vi == 1;
+    st.u_scale = st.v_scale = 1000.0;
+    if (vi == 1) {
+      st.x_label = "x [mm]";
+      st.y_label = "y [mm]";
+    }
+    plot::draw_axes(img, p, st);
+    cv::Mat roi = plot::panel_roi(img, p);
+    for (const SuperEllipsoid& se : envelope) {
+      std::vector<cv::Point> hull;
+      for (const Eigen::Vector2d& h : plot::silhouette(p, se)) hull.push_back(plot::to_roi(p, h));
+      if (hull.size() >= 3) cv::fillConvexPoly(roi, hull, plot::cv_color(kObstacleFill), cv::LINE_8);
+    }
+    for (const SuperEllipsoid& se : envelope) plot::draw_outline(img, p, se, kObstacleLine, 1);
+    plot::draw_polyline(img, p, refp, kReference, 2, true);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_polyline(img, p, safe[i].position, fig.colors[i], 2, false);
+    cv::circle(roi, plot::to_roi(p, p.to_pixel(refp.front())), 6, plot::cv_color(kReference), 2, cv::LINE_AA);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_marker(img, p, p.to_pixel(safe[i].position.back()), fig.colors[i], 5);
+    plot::draw_scale_bar(img, p);
+    plot::draw_triad(img, p);
+    plot::draw_frame(img, p);
+    fig.panels.push_back(p);
+  }
+
+  // (c) detour length per method.
+  {
+    const double dmax = *std::max_element(fig.detour.begin(), fig.detour.end());
+    PanelMap p =
+        plot::make_panel("detour", area_of(2), plot::view_xy(), 0.0, static_cast<double>(safe.size()), 0.0,
+                         dmax > 0 ? dmax * 1.18 : 1e-3, false);
+    plot::AxisStyle st;
+    st.title = "(c) Detour length max |p - p_ref|";
+    st.y_label = "detour length [mm]";
+    st.v_scale = 1000.0;
+    st.u_ticks = false;
+    plot::draw_axes(img, p, st);
+    for (std::size_t i = 0; i < safe.size(); ++i) {
+      const Eigen::Vector2d a = p.to_pixel(i + 0.15, fig.detour[i]), b = p.to_pixel(i + 0.85, 0.0);
+      cv::rectangle(img, plot::round_pt(a), plot::round_pt(b), plot::cv_color(fig.colors[i]), cv::FILLED,
+                    cv::LINE_8);
+      const Eigen::Vector2d c = p.to_pixel(i + 0.5, fig.detour[i]);
+      plot::put_text(img, mm(fig.detour[i]), static_cast<int>(c[0]), static_cast<int>(c[1]) - 8, 0.45, kAxis,
+                     1);
+      plot::put_text(img, safe[i].name, static_cast<int>(c[0]), p.y + p.height + 22, 0.5, kAxis, 1);
+    }
+    plot::draw_frame(img, p);
+    fig.panels.push_back(p);
+  }
+
+  // (d) tracking error over time.
+  {
+    double t0 = safe[0].t.front(), t1 = safe[0].t.back(), emax = 0.0;
+    std::vector<std::vector<Eigen::Vector3d>> curves(safe.size());
+    for (std::size_t i = 0; i < safe.size(); ++i) {
+      t0 = std::min(t0, safe[i].t.front());
+      t1 = std::max(t1, safe[i].t.back());
+      for (std::size_t k = 0; k < safe[i].t.size(); ++k) {
+        const double e = (safe[i].position[k] - safe[i].reference[k]).norm();
+        curves[i].emplace_back(safe[i].t[k], e, 0.0);
+        emax = std::max(emax, e);
+      }
+    }
+    if (!(t1 > t0)) t1 = t0 + 1.0;
+    const double tpad = 0.02 * (t1 - t0);  // keeps the end markers off the frame
+    t0 -= tpad;
+    t1 += tpad;
+    PanelMap p = plot::make_panel("error", area_of(3), plot::view_xy(), t0, t1, 0.0,
+                                  emax > 0 ? emax * 1.1 : 1e-3, false);
+    plot::AxisStyle st;
+    st.title = "(d) Tracking error |p(t) - p_ref(t)|";
+    st.x_label = "t [s]";
+    st.y_label = "error [mm]";
+    st.v_scale = 1000.0;
+    plot::draw_axes(img, p, st);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_polyline(img, p, curves[i], fig.colors[i], 2, false);
+    for (std::size_t i = 0; i < safe.size(); ++i)
+      plot::draw_marker(img, p, p.to_pixel(curves[i].back()), fig.colors[i], 4);
+    plot::draw_frame(img, p);
+    fig.panels.push_back(p);
+  }
+
+  std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    entries.push_back(
+        {safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
+  if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
+  int y = plot::draw_legend(img, opt.width - legend_w + 15, top + 20, "Trajectories", entries);
+  plot::put_text(img, "disc: last sample", opt.width - legend_w + 15, y + 16, 0.42, Color{70, 70, 70});
+  plot::put_text(img, "ring: reference start", opt.width - legend_w + 15, y + 36, 0.42, Color{70, 70, 70});
+
+  std::string sub = "detour length:";
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
+  plot::draw_figure_title(img, opt.title, sub);
+  fig.image = plot::to_image(img);
+  return fig;
+}
+
+}  // namespace fg

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Bad option values and malformed meshes (issue 15), tool by tool: exit 2, exactly one stderr line
+# starting `error:` that names the problem, nothing written, within a time limit (a hang is a
+# failure, not a wait).
+. "$(dirname "$0")/lib.bash" bad-input
+B=$FG_BIN
+MESH=$(blade rotor37_blade.stl)
+"$B/fg-sample" -q "$MESH" --mesh-vertices --max-edge 0.01 -o "$T/cloud.ply" &&
+  "$B/fg-cluster" -q -k 2 --alpha 0 "$T/cloud.ply" -o "$T/lab.ply" &&
+  "$B/fg-fit" -q "$T/lab.ply" -o "$T/env.json" || { bad "set-up chain"; exit 1; }
+
+expect2() {  # name, stderr substring, command... (its output, if any, goes to $T/out)
+  local name=$1 want=$2; shift 2
+  rm -f "$T/out"
+  timeout 20 "$@" > "$T/stdout" 2> "$T/err"; local rc=$?
+  if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
+     [ ! -s "$T/stdout" ]; then ok "$name"
+  else bad "$name: exit $rc, stderr: $(head -c 300 "$T/err")"; fi
+}
+
+# Option values: NaN, negative, zero or beyond a bound.
+for v in nan -1 1.5; do
+  expect2 "fg-verify --require-coverage $v" "require-coverage" "$B/fg-verify" --mesh "$MESH" --envelope "$T/env.json" --require-coverage $v -r "$T/out"
+done
+for v in 0 -1 nan; do
+  expect2 "fg-verify --sample-spacing $v" "sample-spacing" "$B/fg-verify" --mesh "$MESH" --envelope "$T/env.json" --sample-spacing $v -r "$T/out"
+done
+expect2 "fg-verify --volume-resolution 100000" "volume-resolution" "$B/fg-verify" --mesh "$MESH" --envelope "$T/env.json" --volume-resolution 100000 -r "$T/out"
+expect2 "fg-cluster --max-iterations -1" "max-iterations" "$B/fg-cluster" -k 2 --max-iterations -1 "$T/cloud.ply" -o "$T/out"
+expect2 "fg-cluster --tolerance nan" "tolerance" "$B/fg-cluster" -k 2 --tolerance nan "$T/cloud.ply" -o "$T/out"
+expect2 "fg-fit --evaluations -1" "evaluations" "$B/fg-fit" --evaluations -1 "$T/lab.ply" -o "$T/out"
+expect2 "fg-fit --exponent inf" "exponent" "$B/fg-fit" --exponent inf "$T/lab.ply" -o "$T/out"
+for tool in fg-sample fg-fit; do
+  expect2 "$tool --seed -1" "seed.*must be an integer" "$B/$tool" --seed -1 "$( [ $tool = fg-sample ] && echo "$MESH" || echo "$T/lab.ply")" -o "$T/out"
+done
+expect2 "fg-sample --scale nan" "scale" "$B/fg-sample" --scale nan "$MESH" -o "$T/out"
+expect2 "fg-plot --width 100000" "width" "$B/fg-plot" envelope --cloud "$T/lab.ply" --width 100000 -o "$T/out"
+expect2 "fg-plot endoscope --fov 0" "fov" "$B/fg-plot" endoscope --mesh "$MESH" --safe /dev/null --fov 0 -o "$T/out"
+
+# Malformed meshes, for each tool that reads a mesh (fg-sample, fg-verify, fg-plot).
+python3 - "$T" <<'PY'
+import struct, sys
+T = sys.argv[1]
+def ply(fmt, body, nv=4, nf=1):
+    return (f"ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n"
+            f"element face {nf}\nproperty list uchar int vertex_indices\nend_header\n").encode() + body
+verts = struct.pack('<12f', 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0)
+face = struct.pack('<B3i', 3, 0, 1, 2)
+open(f"{T}/trunc_bin.ply", "wb").write(ply("binary_little_endian", verts + face)[:-20])
+open(f"{T}/count255.ply", "wb").write(ply("binary_little_endian", verts + b"\xff" + b"\0" * 12))
+open(f"{T}/trunc_ascii.ply", "wb").write(ply("ascii", b"0 0 0\n1 0 0\n"))
+open(f"{T}/more_vertices.ply", "wb").write(ply("ascii", b"0 0 0\n1 0 0\n1 1 0\n3 0 1 2\n"))
+open(f"{T}/header_cut.ply", "wb").write(b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n")
+open(f"{T}/trunc.stl", "wb").write(b"\0" * 80 + struct.pack('<I', 1000) + b"\0" * 100)
+open(f"{T}/long_face.obj", "w").write("v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3" * 30000 + "\n")
+PY
+for m in trunc_bin.ply:"truncated body" count255.ply:"truncated body" trunc_ascii.ply:"truncated body" \
+         more_vertices.ply:"too many values" header_cut.ply:"header" trunc.stl:"not a valid STL file" \
+         long_face.obj:"face with 90000 corners"; do
+  f=${m%%:*} want=${m#*:}
+  expect2 "fg-sample $f" "$want" "$B/fg-sample" "$T/$f" --mesh-vertices -o "$T/out"
+  expect2 "fg-verify $f" "$want" "$B/fg-verify" --mesh "$T/$f" --envelope "$T/env.json" -r "$T/out"
+  expect2 "fg-plot $f" "$want" "$B/fg-plot" envelope --cloud "$T/lab.ply" --mesh "$T/$f" -o "$T/out"
+done
+exit $fail
