@@ -51,4 +51,12 @@ SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearan
   return out;
 }
 
+SuperEllipsoid offset_superellipsoid(const SuperEllipsoid& se, double clearance) {
+  const SuperEllipsoid gauge = clearance_superellipsoid(se, clearance);  // checks the argument
+  if (clearance == 0.0) return gauge;
+  SuperEllipsoid box = se;
+  box.semi_axes = (se.semi_axes.array() + clearance) * std::pow(3.0, 1.0 / (2.0 * se.exponent));
+  return box.semi_axes.prod() < gauge.semi_axes.prod() ? box : gauge;
+}
+
 }  // namespace fg

@@ -3,16 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
-#if __has_include("safety/franka_robot.hpp")
-#include "safety/franka_robot.hpp"
+#include "filter_franka.hpp"
 #define FG_HAVE_FRANKA 1
-#endif
 
 namespace fg {
 
@@ -42,7 +42,7 @@ std::string vec_str(const Eigen::Vector3d& p) {
 }
 
 void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<SuperEllipsoid>& barrier_sets,
-                     const Reference& ref, const std::string& name, const FilterOptions& opt) {
+                     const Reference& ref, const std::string& name, const FilterOptions& opt, double clearance) {
   const std::size_t n = ref.t.size();
   if (ref.x.size() != n || ref.y.size() != n || ref.z.size() != n ||
       (ref.has_velocity && (ref.vx.size() != n || ref.vy.size() != n || ref.vz.size() != n)))
@@ -83,7 +83,7 @@ void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<S
     const double sc = barrier_sets[i].sigma(p0);
     if (sc < -sigma_tolerance(barrier_sets[i], p0))
       throw InputError(name + ": row 1: start point " + vec_str(p0) + " within the clearance " +
-                       format_double(opt.clearance) + " m of superellipsoids[" + std::to_string(i) + "]");
+                       format_double(clearance) + " m of superellipsoids[" + std::to_string(i) + "]");
   }
 }
 
@@ -114,6 +114,41 @@ struct Resampler {
   }
 };
 
+void record_margins(const FrankaRobot& fr, long k, double t, FilterResult& res) {
+  const FrankaLimitMargins mg = fr.margins();
+  if (!res.has_joint_limits || mg.position < res.position_margin) {
+    res.position_margin = mg.position;
+    res.position_joint = mg.position_joint;
+    res.position_t = t;
+  }
+  if (!res.has_joint_limits || mg.velocity < res.velocity_margin) {
+    res.velocity_margin = mg.velocity;
+    res.velocity_joint = mg.velocity_joint;
+    res.velocity_t = t;
+  }
+  if (k > 0 && (res.torque_t == 0.0 || mg.torque < res.torque_margin)) {  // tau after a step
+    res.torque_margin = mg.torque;
+    res.torque_joint = mg.torque_joint;
+    res.torque_t = t;
+  }
+  res.has_joint_limits = true;
+  res.clamped_steps = fr.clamped_steps();
+}
+
+void fill_franka_result(const FrankaRobot& fr, const FrankaFilterSide& side, FilterResult& res) {
+  const FrankaModel& m = fr.model();
+  res.q_min = m.q_min;
+  res.q_max = m.q_max;
+  res.dq_max = m.dq_max;
+  res.ddq_max = m.ddq_max;
+  res.jerk_max = franka_jerk_max();
+  res.tau_max = m.tau_max;
+  res.taudot_max = franka_taudot_max();
+  res.tau_before = side.tau_before();
+  if (side.whole_body())
+    for (const auto& c : side.whole_body()->capsules()) res.body_names.push_back(c.name);
+}
+
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -129,13 +164,26 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       !(opt.slack_penalty > 0.0))
     throw std::invalid_argument("run_filter: margin gain/floor >= 0, check substeps >= 1, slack penalty > 0");
   if (envelope.empty()) throw std::invalid_argument("run_filter: empty envelope");
+  FrankaRobot* franka = dynamic_cast<FrankaRobot*>(&robot);
+  const double clearance = opt.clearance >= 0.0 ? opt.clearance : franka ? opt.whole_body.tool_radius : 0.0;
   std::vector<SuperEllipsoid> bset;
-  for (const auto& se : envelope) bset.push_back(clearance_superellipsoid(se, opt.clearance));
-  check_reference(envelope, bset, ref, name, opt);
+  for (const auto& se : envelope) bset.push_back(offset_superellipsoid(se, clearance));
+  check_reference(envelope, bset, ref, name, opt, clearance);
+  if (franka) check_reference_reachable(franka->model(), ref, name);
 
   FilterResult res;
   res.robot = robot.name();
+  res.clearance = clearance;
+  res.goal = Eigen::Vector3d(ref.x.back(), ref.y.back(), ref.z.back());
   robot.reset(Eigen::Vector3d(ref.x[0], ref.y[0], ref.z[0]));
+  std::unique_ptr<FrankaFilterSide> side;
+  if (franka) {
+    side = std::make_unique<FrankaFilterSide>(envelope, *franka, opt, clearance, name);
+    fill_franka_result(*franka, *side, res);
+  }
+  ConstraintRows extra;
+  const int nx = side ? side->max_rows() : 0;  // extra rows (body, joint limits), after the box
+  extra.reserve(static_cast<std::size_t>(nx));
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate;
   const double t0 = ref.t.front();
@@ -150,8 +198,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const bool use_qp = opt.method != FilterMethod::apf;
   ForceGuidance guidance(envelope, opt.guidance);
   // QP of eq. 21: rows 0..nb-1 barriers, then the force box.
-  Eigen::MatrixXd A(nb + 6, 3), Ar(nb + 7, 4);
-  Eigen::VectorXd b(nb + 6), br(nb + 7), f(3), fr(4);
+  Eigen::MatrixXd A(nb + 6 + nx, 3), Ar(nb + 7 + nx, 4);
+  Eigen::VectorXd b(nb + 6 + nx), br(nb + 7 + nx), f(3), fr(4);
   A.setZero();
   Ar.setZero();
   for (int j = 0; j < 3; ++j) {
@@ -167,7 +215,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   br[nb] = 0.0;
   Eigen::MatrixXd Hr = Eigen::MatrixXd::Identity(4, 4);
   Hr(3, 3) = opt.slack_penalty;
-  QpWorkspace ws(3, nb + 6), wsr(4, nb + 7);
+  for (int i = 0; i < nx; ++i) b[nb + 6 + i] = br[nb + 7 + i] = -1.0;  // unused: 0 >= -1
+  QpWorkspace ws(3, nb + 6 + nx), wsr(4, nb + 7 + nx);
   QpResult qr, qrr;
   QpOptions qo;
   qo.identity_hessian = true;
@@ -232,31 +281,15 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         }
       }
     }
-#ifdef FG_HAVE_FRANKA
-    if (const auto* fr = dynamic_cast<const FrankaRobot*>(&robot)) {
-      const FrankaLimitMargins mg = fr->margins();
-      if (!res.has_joint_limits || mg.position < res.position_margin) {
-        res.position_margin = mg.position;
-        res.position_joint = mg.position_joint;
-        res.position_t = t;
-      }
-      if (!res.has_joint_limits || mg.velocity < res.velocity_margin) {
-        res.velocity_margin = mg.velocity;
-        res.velocity_joint = mg.velocity_joint;
-        res.velocity_t = t;
-      }
-      if (k > 0 && (res.torque_t == 0.0 || mg.torque < res.torque_margin)) {  // tau after a step
-        res.torque_margin = mg.torque;
-        res.torque_joint = mg.torque_joint;
-        res.torque_t = t;
-      }
-      res.has_joint_limits = true;
-      res.clamped_steps = fr->clamped_steps();
+    if (franka) {
+      side->begin_step();
+      side->check(s, res);
+      record_margins(*franka, k, t, res);
     }
-#endif
     s.q = robot.q();
     s.dq = robot.dq();
     s.tau = robot.tau();
+    if (k == K && k > 0 && franka) s.tau = res.samples.back().tau;  // repeats the last period's torque
     if (k == K) {
       res.samples.push_back(std::move(s));
       break;
@@ -299,15 +332,36 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         A.row(i) = sc * rows[i].a.transpose();
         b[i] = na > 1e-300 ? sc * rows[i].rhs : (rows[i].rhs > 0.0 ? 1.0 : -1.0);
       }
+      if (side) {
+        side->rows(opt, dt, extra);
+        for (int r = 0; r < nx; ++r) {
+          const bool used = r < static_cast<int>(extra.size());
+          const double na = used ? extra.a[r].norm() : 0.0;
+          A.row(nb + 6 + r) = na > 1e-300 ? Eigen::RowVector3d(extra.a[r].transpose() / na) : Eigen::RowVector3d::Zero();
+          b[nb + 6 + r] = !used ? -1.0 : na > 1e-300 ? extra.b[r] / na : (extra.b[r] > 0.0 ? 1.0 : -1.0);
+        }
+      }
       f = -Fn;
       const auto c0 = std::chrono::steady_clock::now();
       solve_qp(Eigen::MatrixXd(), f, A, b, ws, qr, qo);
       bool ok = qr.status == QpStatus::optimal;
+      if (!ok && std::getenv("FG_DEBUG_ROWS") && res.infeasible_steps < 3) {
+        for (int i = 0; i < nb + 6 + nx; ++i)
+          if (qr.farkas[i] > 0.0 || i < nb)
+            std::fprintf(stderr, "t %.3f row %d a [%g %g %g] b %g y %g %s\n", t, i, A(i, 0), A(i, 1), A(i, 2), b[i], qr.farkas[i],
+                         i >= nb + 6 ? side->row_name(extra.kind[i - nb - 6], extra.index[i - nb - 6]).c_str() : "");
+        std::fprintf(stderr, "Fn %g %g %g\n", Fn.x(), Fn.y(), Fn.z());
+      }
       if (!ok) {
         if (qr.status == QpStatus::max_iterations) ++res.qp_max_iterations;
         for (int i = 0; i < nb; ++i) {
           Ar.block<1, 3>(i, 0) = A.row(i);
           br[i] = b[i];
+        }
+        for (int r = 0; r < nx; ++r) {  // slack on the used extra rows too
+          Ar.block<1, 3>(nb + 7 + r, 0) = A.row(nb + 6 + r);
+          Ar(nb + 7 + r, 3) = r < static_cast<int>(extra.size()) ? 1.0 : 0.0;
+          br[nb + 7 + r] = b[nb + 6 + r];
         }
         fr << -Fn, 0.0;
         solve_qp(Hr, fr, Ar, br, wsr, qrr);
@@ -324,11 +378,12 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         if (res.infeasible_reasons.size() < 10) {
           std::ostringstream os;
           os << "t = " << format_double(t) << ": " << to_string(qr.status) << "; conflicting rows:";
-          for (int i = 0; i < nb + 6; ++i)
+          for (int i = 0; i < nb + 6 + nx; ++i)
             if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
-              os << (i < nse  ? " barrier[" + std::to_string(i) + "]"
-                     : i < nb ? std::string(" speed-limit")
-                              : " force-limit[" + std::to_string(i - nb) + "]");
+              os << (i < nse      ? " barrier[" + std::to_string(i) + "]"
+                     : i < nb     ? std::string(" speed-limit")
+                     : i < nb + 6 ? " force-limit[" + std::to_string(i - nb) + "]"
+                                  : " " + side->row_name(extra.kind[i - nb - 6], extra.index[i - nb - 6]));
           os << "; relaxed QP " << to_string(qrr.status) << ", slack " << format_double(qrr.x[3]);
           res.infeasible_reasons.push_back(os.str());
         }
@@ -338,6 +393,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       have_prev = true;
     }
     s.force = F;
+    if (side) {
+      side->commit(extra, F);
+      s.tau = franka->command(F).cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
+    }
     res.samples.push_back(std::move(s));
     robot.step(F, dt);
     res.step_seconds.push_back(
@@ -345,6 +404,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
   res.events = guidance.events();
+  if (side && side->whole_body()) {
+    res.late_rows = side->whole_body()->late_rows();
+    res.first_late = side->whole_body()->first_late();
+  }
   if (opt.progress) opt.progress(1.0);
   return res;
 }
@@ -355,6 +418,11 @@ Table filter_table(const FilterResult& r) {
   const std::size_t nj = r.samples.empty() ? 0 : static_cast<std::size_t>(r.samples.front().q.size());
   for (const char* pre : {"q", "dq", "tau"})
     for (std::size_t j = 0; j < nj; ++j) t.columns.push_back(pre + std::to_string(j + 1));
+  const bool body = !r.body_names.empty();
+  if (body) {
+    t.columns.push_back("h_body_min");
+    t.columns.push_back("body");
+  }
   t.rows.reserve(r.samples.size());
   for (const auto& s : r.samples) {
     std::vector<double> row = {s.t,     s.p.x(),     s.p.y(),     s.p.z(),     s.v.x(), s.v.y(),
@@ -362,6 +430,10 @@ Table filter_table(const FilterResult& r) {
     for (const JointVector* v : {&s.q, &s.dq, &s.tau})
       for (std::size_t j = 0; j < nj; ++j)
         row.push_back(j < static_cast<std::size_t>(v->size()) ? (*v)[j] : 0.0);
+    if (body) {
+      row.push_back(s.h_body_min);
+      row.push_back(static_cast<double>(s.body_argmin));
+    }
     t.rows.push_back(std::move(row));
   }
   return t;

@@ -25,6 +25,8 @@ void check_options(const FrankaRobotOptions& o) {
     if (!(g >= 0.0) || !std::isfinite(g)) throw std::invalid_argument("FrankaRobot: gains must be finite and >= 0");
   }
   if (o.substeps < 1) throw std::invalid_argument("FrankaRobot: substeps must be >= 1");
+  if (!(o.gain_ramp_time >= 0.0) || !std::isfinite(o.gain_ramp_time))
+    throw std::invalid_argument("FrankaRobot: gain ramp time must be finite and >= 0");
 }
 
 }  // namespace
@@ -61,6 +63,7 @@ void FrankaRobot::set_state(const Vector7d& q, const Vector7d& dq) {
   if (!q.allFinite() || !dq.allFinite()) throw std::invalid_argument("FrankaRobot::set_state: non-finite state");
   update_franka_state(model_, q, dq, state_, FrankaUpdate::kinematics);
   R_target_ = state_.tip_rotation;
+  time_ = 0.0;
   refresh();
   tau_unclamped_ = command(Eigen::Vector3d::Zero());
   tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
@@ -81,13 +84,18 @@ void FrankaRobot::refresh() {
   const Eigen::Vector3d w = Jo * s.dq;
   const Eigen::Vector3d f_ori = opt_.orientation_stiffness * rotation_error(s.tip_rotation, R_target_) -
                                 opt_.orientation_damping * w;
-  const Vector7d tau_ori = Jo.transpose() * f_ori;
+  double ramp = 1.0;  // FrankaRobotOptions::gain_ramp_time
+  if (opt_.gain_ramp_time > 0.0 && time_ < opt_.gain_ramp_time) {
+    const double u = time_ / opt_.gain_ramp_time;
+    ramp = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+  }
+  const Vector7d tau_ori = ramp * (Jo.transpose() * f_ori);
 
   // Null-space posture: tau_null = tau0 - J^T Lambda J M^-1 tau0.
   const Vector7d tau0 = opt_.posture_stiffness * (model_.q_ready - s.q) - opt_.posture_damping * s.dq;
   const Eigen::Matrix<double, 6, 6> A = s.J * Minv_JT;  // J M^-1 J^T = Lambda^-1
   const Eigen::Matrix<double, 6, 1> JMt0 = s.J * llt_.solve(tau0);
-  const Vector7d tau_null = tau0 - s.J.transpose() * A.ldlt().solve(JMt0);
+  const Vector7d tau_null = ramp * (tau0 - s.J.transpose() * A.ldlt().solve(JMt0));
 
   tau_task_ = tau_ori + tau_null + s.Cdq + s.g;
   const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
@@ -122,6 +130,7 @@ void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {
   franka_integrate(model_, scratch_, q, dq, tau_, dt, io, &ddq0);
   state_.q = q;
   state_.dq = dq;
+  time_ += dt;
   refresh();
 }
 

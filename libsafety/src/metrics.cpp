@@ -2,10 +2,53 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "formats/io.hpp"
 
 namespace fg {
 
-Metrics compute_metrics(const FilterResult& r) {
+namespace {
+
+void raise(Metrics::LimitRatio& l, double ratio, int joint, double t) {
+  if (ratio > l.ratio || l.joint < 0) l = {ratio, joint, t};
+}
+
+// Metrics::within_limits' ratios from the written q, dq, tau columns.
+void limit_ratios(const FilterResult& r, Metrics& m) {
+  const std::size_t n = r.samples.size();
+  if (n < 2 || r.samples.front().q.size() != 7 || r.q_min.size() != 7) return;
+  const double dt = r.samples[1].t - r.samples[0].t;
+  Eigen::Matrix<double, 7, 1> ddq_prev = Eigen::Matrix<double, 7, 1>::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    const FilterSample& s = r.samples[k];
+    for (int i = 0; i < 7; ++i) {
+      const double mid = 0.5 * (r.q_max[i] + r.q_min[i]), half = 0.5 * (r.q_max[i] - r.q_min[i]);
+      raise(m.q, std::abs(s.q[i] - mid) / half, i, s.t);
+      raise(m.dq, std::abs(s.dq[i]) / r.dq_max[i], i, s.t);
+      raise(m.tau, std::abs(s.tau[i]) / r.tau_max[i], i, s.t);
+      if (k + 1 < n) {  // the last row's tau repeats the one before: no new command
+        const double prev = k == 0 ? r.tau_before[i] : r.samples[k - 1].tau[i];
+        raise(m.dtau, std::abs(s.tau[i] - prev) / dt / r.taudot_max[i], i, s.t);
+      }
+    }
+    if (k + 1 == n) break;
+    const FilterSample& nx = r.samples[k + 1];
+    const double h = nx.t - s.t;
+    for (int i = 0; i < 7; ++i) {
+      raise(m.dq, std::abs(nx.q[i] - s.q[i]) / h / r.dq_max[i], i, s.t);
+      const double ddq = (nx.dq[i] - s.dq[i]) / h;
+      raise(m.ddq, std::abs(ddq) / r.ddq_max[i], i, s.t);
+      raise(m.jerk, std::abs(ddq - ddq_prev[i]) / h / r.jerk_max[i], i, s.t);
+      ddq_prev[i] = ddq;
+    }
+  }
+}
+
+}  // namespace
+
+Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
   Metrics m;
   if (r.samples.empty()) return m;
   double se2 = 0.0;
@@ -40,10 +83,71 @@ Metrics compute_metrics(const FilterResult& r) {
   m.max_error = m.detour_length;
   m.rms_error = std::sqrt(se2 / static_cast<double>(r.samples.size()));
   m.extra_path_length = m.path_length - m.reference_length;
-  m.safe = m.entering_samples == 0 &&
-           (!r.has_joint_limits || (r.position_margin >= 0.0 && r.velocity_margin >= 0.0));
+  for (long c : r.body_inside_samples) m.body_inside_samples += c;
+  m.collision_free = m.entering_samples == 0 && m.body_inside_samples == 0 && r.late_rows == 0;
+  limit_ratios(r, m);
+  m.within_limits = m.q.ratio <= 1.0 && m.dq.ratio <= 1.0 && m.ddq.ratio <= 1.0 && m.jerk.ratio <= 1.0 &&
+                    m.tau.ratio <= 1.0 && m.dtau.ratio <= 1.0;
+  m.goal_distance = (r.samples.back().p - r.goal).norm();
+  m.task_done = m.goal_distance <= goal_tolerance;
+  m.safe = m.collision_free && m.within_limits;
   return m;
 }
+
+namespace {
+
+// Every option that changes the result, the per-body and per-limit figures, the task.
+void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+  using nlohmann::json;
+  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json bodies = json::object();
+  bodies["tip"] = {{"inside_samples", m.entering_samples}, {"min_sigma", m.min_sigma_between}};
+  for (std::size_t c = 0; c < r.body_names.size() && c < r.body_min.size(); ++c) {
+    const double mn = r.body_min[c];
+    bodies[r.body_names[c]] = {{"inside_samples", r.body_inside_samples[c]},
+                               {"first_inside_t", r.body_first_inside_t[c]},
+                               {"min_sigma", std::isfinite(mn) ? json(mn) : json(nullptr)}};
+  }
+  j["bodies"] = bodies;
+  j["late_rows"] = {{"count", r.late_rows}, {"first", r.first_late}};
+  auto lim = [](const Metrics::LimitRatio& l) { return json{{"ratio", l.ratio}, {"joint", l.joint + 1}, {"t", l.t}}; };
+  j["limits"] = {{"q", lim(m.q)},     {"dq", lim(m.dq)},   {"ddq", lim(m.ddq)},
+                 {"jerk", lim(m.jerk)}, {"tau", lim(m.tau)}, {"dtau", lim(m.dtau)},
+                 {"rule", "finite differences of the written q, dq, tau at the control period; ratio <= 1 is within "
+                          "panda.md's limit; at rest holding g(q0) before t0"}};
+  j["task"] = {{"goal", v3(r.goal)},
+               {"goal_tolerance", opt.goal_tolerance},
+               {"final_distance", m.goal_distance},
+               {"max_tracking_error", m.max_error}};
+  const JointLimitOptions& jl = opt.joint_limits;
+  j["options"] = {
+      {"clearance", r.clearance},
+      {"force_limit", opt.force_limit},
+      {"speed_limit", opt.speed_limit},
+      {"speed_gain", opt.speed_gain},
+      {"margin_gain", opt.margin_gain},
+      {"margin_floor", opt.margin_floor},
+      {"slack_penalty", opt.slack_penalty},
+      {"max_speed", opt.max_speed},
+      {"check_substeps", opt.check_substeps},
+      {"stiffness", opt.nominal.stiffness},
+      {"damping", opt.nominal.damping},
+      {"guidance", {{"beta", opt.guidance.beta}, {"eta_a", opt.guidance.eta_a}, {"eta_b", opt.guidance.eta_b},
+                    {"tau", opt.guidance.tau}, {"hold_pd", opt.guidance.hold_pd},
+                    {"rim_stiffness", opt.guidance.rim_stiffness}, {"rim_margin", opt.guidance.rim_margin},
+                    {"sign", static_cast<int>(opt.guidance.sign)}, {"end", static_cast<int>(opt.guidance.end)}}},
+      {"apf", {{"gain", opt.apf.gain}, {"range", opt.apf.rho0}}},
+      {"whole_body", {{"enabled", opt.whole_body.enabled}, {"tool_length", opt.whole_body.tool_length},
+                      {"tool_radius", opt.whole_body.tool_radius}, {"cull_distance", opt.whole_body.cull_distance}}},
+      {"joint_limits", {{"enabled", jl.enabled}, {"position_margin", jl.position_margin},
+                        {"position_alpha1", jl.position_alpha1}, {"position_alpha2", jl.position_alpha2},
+                        {"velocity_gain", jl.velocity_gain}, {"velocity_fraction", jl.velocity_fraction},
+                        {"torque_fraction", jl.torque_fraction}, {"dtau_fraction", jl.dtau_fraction},
+                        {"ddq_fraction", jl.ddq_fraction}, {"jerk_fraction", jl.jerk_fraction}}},
+      {"goal_tolerance", opt.goal_tolerance}};
+}
+
+}  // namespace
 
 nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt) {
   using nlohmann::json;
@@ -57,7 +161,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["barrier"] = opt.barrier.form == BarrierForm::sigma ? "sigma" : "radial";
   j["alpha1"] = opt.barrier.alpha1;
   j["alpha2"] = opt.barrier.alpha2;
-  j["clearance"] = opt.clearance;
+  j["clearance"] = r.clearance;
   j["samples"] = r.samples.size();
   j["detour_length"] = m.detour_length;
   j["detour_t"] = m.detour_t;
@@ -78,6 +182,10 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
       {"superellipsoid", m.enter_superellipsoid},
       {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
   j["safe"] = m.safe;
+  j["collision_free"] = m.collision_free;
+  j["within_limits"] = m.within_limits;
+  j["task_done"] = m.task_done;
+  verdict_json(m, r, opt, j);
   if (r.has_joint_limits) {
     j["joint_margins"] = {
         {"position", {{"margin", r.position_margin}, {"joint", r.position_joint + 1}, {"t", r.position_t}}},
@@ -111,6 +219,39 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   }
   j["guidance_events"] = ev;
   return j;
+}
+
+std::string verdict_message(const Metrics& m, const FilterResult& r) {
+  std::ostringstream why;
+  const char* sep = "";
+  if (m.entering_samples > 0) {
+    why << sep << "enters superellipsoids[" << m.enter_superellipsoid << "] at t = " << format_double(m.enter_t)
+        << " (sigma " << format_double(m.enter_depth) << ", beyond rounding; min sigma "
+        << format_double(m.min_sigma_between) << ", " << m.entering_samples << " samples)";
+    sep = "; ";
+  }
+  for (std::size_t c = 0; c < r.body_inside_samples.size(); ++c)
+    if (r.body_inside_samples[c] > 0) {
+      why << sep << r.body_names[c] << " inside the envelope grown by its radius at t = "
+          << format_double(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples)";
+      sep = "; ";
+    }
+  if (r.late_rows > 0) {
+    why << sep << r.late_rows << " whole-body rows started outside their safe set (" << r.first_late << ")";
+    sep = "; ";
+  }
+  const std::pair<const char*, const Metrics::LimitRatio*> lims[] = {{"q", &m.q},     {"dq", &m.dq},   {"ddq", &m.ddq},
+                                                                     {"jerk", &m.jerk}, {"tau", &m.tau}, {"dtau", &m.dtau}};
+  for (const auto& [name, l] : lims)
+    if (l->ratio > 1.0) {
+      why << sep << "breaks the " << name << " limit: " << format_double(l->ratio) << " x the limit (joint "
+          << l->joint + 1 << ", t = " << format_double(l->t) << ")";
+      sep = "; ";
+    }
+  if (!m.task_done) why << sep << "task not done: the tip ends " << format_double(m.goal_distance) << " m from the goal";
+  if (why.str().empty()) return "";
+  const bool unsafe = !m.collision_free || !m.within_limits;
+  return std::string(unsafe ? "unsafe trajectory: " : "") + why.str() + (r.infeasible_steps > 0 ? " (infeasible steps " + std::to_string(r.infeasible_steps) + ")" : "");
 }
 
 namespace {

@@ -50,7 +50,28 @@ int main(int argc, char** argv) {
   app.add_option("--barrier", barrier, "Barrier form: sigma | radial")->capture_default_str();
   app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
-  app.add_option("--clearance", opt.clearance, "Tool radius kept off the envelope, m")->capture_default_str();
+  app.add_option("--clearance", opt.clearance,
+                 "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
+                 "point robot)")
+      ->capture_default_str();
+  double tool_length = opt.whole_body.tool_length;
+  app.add_option("--tool-length", tool_length, "Franka: endoscope length, flange to tip along flange z, m")
+      ->capture_default_str();
+  app.add_option("--tool-radius", opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
+      ->capture_default_str();
+  app.add_option("--cull-distance", opt.whole_body.cull_distance,
+                 "Franka: whole-body pairs farther than this from a barrier set's bounding sphere get no row, m")
+      ->capture_default_str();
+  bool no_whole_body = false, no_joint_limits = false;
+  app.add_flag("--no-whole-body", no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
+  app.add_flag("--no-joint-limits", no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  app.add_option("--goal-tolerance", opt.goal_tolerance,
+                 "Task done when the last tip position is within this of the last reference point, m")
+      ->capture_default_str();
+  double ramp_time = 0.5;
+  app.add_option("--gain-ramp", ramp_time,
+                 "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")
+      ->capture_default_str();
   app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
   app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
       ->capture_default_str();
@@ -104,6 +125,14 @@ int main(int argc, char** argv) {
     else
       throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" +
                                   guide_end + "'");
+    if (!(tool_length > 0.0)) throw std::invalid_argument("--tool-length: must be > 0 m, got " + fg::format_double(tool_length));
+    if (!(opt.whole_body.tool_radius > 0.0))
+      throw std::invalid_argument("--tool-radius: must be > 0 m, got " + fg::format_double(opt.whole_body.tool_radius));
+    if (!(opt.goal_tolerance > 0.0))
+      throw std::invalid_argument("--goal-tolerance: must be > 0 m, got " + fg::format_double(opt.goal_tolerance));
+    opt.whole_body.tool_length = tool_length;
+    opt.whole_body.enabled = !no_whole_body;
+    opt.joint_limits.enabled = !no_joint_limits;
     const fg::EnvelopeFile env = fg::read_envelope(envelope_path);
     std::vector<fg::SuperEllipsoid> ses;
     for (const auto& rec : env.superellipsoids) ses.push_back(fg::SuperEllipsoid::from_record(rec));
@@ -113,7 +142,10 @@ int main(int argc, char** argv) {
       robot = std::make_unique<fg::PointRobot>(fg::PointRobotOptions{mass});
     } else if (robot_name == "franka") {
 #ifdef FG_HAVE_FRANKA
-      robot = std::make_unique<fg::FrankaRobot>();
+      fg::FrankaRobotOptions ro;
+      ro.model.tool_offset = Eigen::Vector3d(0.0, 0.0, tool_length);
+      ro.gain_ramp_time = ramp_time;
+      robot = std::make_unique<fg::FrankaRobot>(ro);
 #else
       throw std::invalid_argument("--robot franka: not built into this version");
 #endif
@@ -124,7 +156,7 @@ int main(int argc, char** argv) {
     opt.progress = [&](double f) { bar.update(static_cast<std::uint64_t>(f * 1000)); };
     const fg::FilterResult res = fg::run_filter(ses, ref, fg::display_name(input), *robot, opt);
     bar.finish();
-    const fg::Metrics m = fg::compute_metrics(res);
+    const fg::Metrics m = fg::compute_metrics(res, opt.goal_tolerance);
     const std::vector<std::string> inputs = {envelope_path, input};
     fg::write_atomic(
         output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
@@ -141,21 +173,12 @@ int main(int argc, char** argv) {
         << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
         << ", infeasible steps " << res.infeasible_steps;
     fg::cli::info(msg.str());
-    if (!m.safe) {
-      std::ostringstream why;
-      why << "unsafe trajectory: ";
-      if (m.entering_samples > 0)
-        why << "enters superellipsoids[" << m.enter_superellipsoid
-            << "] at t = " << fg::format_double(m.enter_t) << " (sigma " << fg::format_double(m.enter_depth)
-            << ", beyond rounding; min sigma " << fg::format_double(m.min_sigma_between) << ", "
-            << m.entering_samples << " samples)";
-      else
-        why << "breaks a joint limit (position margin " << fg::format_double(res.position_margin)
-            << " rad, velocity margin " << fg::format_double(res.velocity_margin) << " rad/s)";
+    const std::string why = fg::verdict_message(m, res);
+    if (!why.empty()) {
       if (allow_unsafe)
-        fg::cli::warn(why.str() + " (--allow-unsafe)");
+        fg::cli::warn(why + " (--allow-unsafe)");
       else
-        throw fg::CheckFailed(why.str());
+        throw fg::CheckFailed(why);
     }
   });
 }

@@ -47,6 +47,15 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
 // tests show a point at distance < clearance outside that set.) clearance = 0: unchanged.
 SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance);
 
+// A set holding every point within `clearance` (m) of the super-ellipsoid, less conservative
+// for thin plates than clearance_superellipsoid: the smaller-volume of that one and the box
+// growth, semi-axes (s + clearance) 3^(1/2n) with the same n, centre and rotation. The box growth
+// is conservative: the solid lies in the box |q_i| <= s_i, the clearance-neighbourhood of that
+// box in the box s_i + clearance, and that box in the super-ellipsoid 3^(1/2n) (s + clearance)
+// (each of the three terms is then <= 1/3). For the paper's plates (s_min ~ 2 mm, n = 4) and a
+// 4 mm tool this grows the long axes by ~25% instead of ~175%. clearance = 0: unchanged.
+SuperEllipsoid offset_superellipsoid(const SuperEllipsoid& se, double clearance);
+
 // The rounding resolution of sigma at p: a bound on |computed sigma(p) - exact sigma(p)| in
 // double precision, so a computed sigma in [-tol, 0) is "on the surface", not inside it.
 // Derivation: q = R^T (p - center) carries an absolute error of a few eps (|p|_inf + |c|_inf)

@@ -32,6 +32,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,9 +41,11 @@
 #include "safety/apf.hpp"
 #include "safety/barrier.hpp"
 #include "safety/guidance.hpp"
+#include "safety/joint_limit_rows.hpp"
 #include "safety/nominal.hpp"
 #include "safety/qp.hpp"
 #include "safety/robot.hpp"
+#include "safety/whole_body_rows.hpp"
 
 namespace fg {
 
@@ -57,7 +60,14 @@ struct FilterOptions {
   BarrierOptions barrier;    // form (sigma | radial), alpha1, alpha2
   GuidanceOptions guidance;  // eqs. 15-19
   ApfOptions apf;
-  double clearance = 0.0;                // m, tool radius kept off the envelope (conservative growth)
+  // m, kept between the tip and the envelope (barrier.hpp offset_superellipsoid). < 0: automatic,
+  // the tool radius (whole_body.tool_radius) on the Franka, 0 on the point robot.
+  double clearance = -1.0;
+  // Franka only (ignored for the point robot): whole-body rows (tool shaft, links 4-7) and
+  // joint-limit rows in the same QP (whole_body_rows.hpp, joint_limit_rows.hpp).
+  WholeBodyOptions whole_body;
+  JointLimitOptions joint_limits;
+  double goal_tolerance = 0.01;  // m: task done when the last tip position is this close to the last reference point
   double force_limit = 100.0;            // N, |F_i| <= force_limit per axis
   double speed_limit = 0.5;              // m/s, tip speed kept below by a CBF row (0: off), see above
   double speed_gain = 20.0;              // 1/s, its class-K gain
@@ -85,7 +95,16 @@ struct FilterSample {
   double enter_depth = 0.0;    // the most negative such sigma_i (0 when !enters)
   int enter_superellipsoid = -1;
   bool infeasible = false;  // relaxed QP used
-  JointVector q, dq, tau;   // joint state (empty for the point robot)
+  // joint state (empty for the point robot). tau: the torque commanded over [t, t + dt)
+  // (gravity included); the last sample repeats the one before it.
+  JointVector q, dq, tau;
+  // Whole-body figures (Franka with whole_body.enabled; else +inf / -1): the smallest sigma of
+  // the radius-grown envelope over every body capsule's axis (whole_body_rows.hpp), and which.
+  double h_body_min = std::numeric_limits<double>::infinity();
+  int body_argmin = -1;
+  bool body_inside = false;  // some capsule axis point inside its grown set (beyond rounding)
+  int body_inside_capsule = -1, body_inside_superellipsoid = -1;
+  double body_inside_sigma = 0.0;
 };
 
 struct FilterResult {
@@ -104,9 +123,23 @@ struct FilterResult {
   int position_joint = 0, velocity_joint = 0, torque_joint = 0;              // 0-based
   double position_t = 0.0, velocity_t = 0.0, torque_t = 0.0;                 // s
   long clamped_steps = 0;  // Franka steps whose torque was clamped (affine model broken)
+  // Franka: the body capsule names (index = FilterSample::body_argmin), the limits the verdict
+  // checks (panda.md 3: q_min, q_max, dq_max, ddq_max, jerk_max, tau_max, taudot_max), the
+  // torque held before t0 (g(q0), at rest), and pairs whose row started outside C1 (late).
+  std::vector<std::string> body_names;
+  std::vector<double> body_min;                // per capsule: smallest sigma over the run (+inf: never evaluated, > 0)
+  std::vector<long> body_inside_samples;       // per capsule: samples with it inside its grown set
+  std::vector<double> body_first_inside_t;     // per capsule (-1: never)
+  JointVector q_min, q_max, dq_max, ddq_max, jerk_max, tau_max, taudot_max, tau_before;
+  long late_rows = 0;
+  std::string first_late;
+  double clearance = 0.0;  // the tip clearance used (m)
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // last reference point
 };
 
-// Runs the filter. envelope: the super-ellipsoids (validated); ref: the reference (t strictly
+// Runs the filter. For the Franka, every reference row is first checked by IK
+// (FrankaRobot::reachable): an unreachable one is an InputError, as is a start pose with a
+// body capsule inside its grown set. envelope: the super-ellipsoids (validated); ref: the reference (t strictly
 // increasing, finite; at least 2 rows); name: the reference's display name for messages.
 // Throws InputError ("<name>: row k: ...") for a NaN, non-increasing t, a speed above
 // max_speed, a first point inside an envelope (sigma < 0) or inside a clearance set; the robot's
@@ -115,7 +148,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
                         const std::string& name, Robot& robot, const FilterOptions& opt = {});
 
 // The output table of CONTRACT.md: t,x,y,z,vx,vy,vz,xr,yr,zr,h_min, then q1..q7, dq1..dq7,
-// tau1..tau7 when the robot has joints.
+// tau1..tau7 when the robot has joints, then h_body_min,body when the whole body was checked
+// (body = index into FilterResult::body_names).
 Table filter_table(const FilterResult& r);
 
 }  // namespace fg

@@ -37,6 +37,11 @@ struct FrankaRobotOptions {
   double posture_damping = 1.0;          // D_n, N m s/rad (null space only)
   bool friction = true;                  // joint friction in the plant (and in the drift)
   int substeps = 1;                      // RK4 substeps per step()
+  // Orientation and posture terms ramped on by the quintic 10u^3 - 15u^4 + 6u^5,
+  // u = t / gain_ramp_time (t = time since reset), so that the first torque is g(q0) (the
+  // gravity-compensating torque the arm holds at rest) and the torque and its rate have no step
+  // at t = 0. 0: off (full gains at once).
+  double gain_ramp_time = 0.0;  // s
 };
 
 // Smallest distance to each joint limit over the 7 joints (negative = violated), and which joint.
@@ -78,6 +83,12 @@ class FrankaRobot : public Robot {
   const FrankaModel& model() const { return model_; }
   const FrankaState& state() const { return state_; }
   const Eigen::Matrix3d& orientation_target() const { return R_target_; }
+  // The closed loop's affine joint model at the current state (see above):
+  //   ddq(F) = ddq_free() + ddq_per_force() F   (rad/s^2),  tau(F) = tau_task() + J_p^T F  (N m).
+  const Vector7d& ddq_free() const { return ddq_free_; }
+  const Eigen::Matrix<double, 7, 3>& ddq_per_force() const { return Minv_JpT_; }
+  const Vector7d& tau_task() const { return tau_task_; }
+  double time() const { return time_; }  // s since reset / set_state
 
  private:
   void refresh();  // recomputes state_, the controller terms and tip_
@@ -96,6 +107,7 @@ class FrankaRobot : public Robot {
   TipState tip_;
   long clamped_steps_ = 0;
   bool last_clamped_ = false;
+  double time_ = 0.0;
 };
 
 }  // namespace fg

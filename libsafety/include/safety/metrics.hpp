@@ -28,13 +28,41 @@ struct Metrics {
   long entering_samples = 0;
   double enter_t = -1.0, enter_depth = 0.0;
   int enter_superellipsoid = -1;
-  bool safe = true;  // no sample enters and no joint limit broken
+  bool safe = true;  // collision_free && within_limits
+
+  // The verdict (issue 12), three separate answers; fg-filter exits 1 when any is false.
+  // collision_free: the tip never enters the envelope (above) and no body capsule's axis enters
+  //   its radius-grown set at a sample (FilterResult::body_inside_samples), and no whole-body row
+  //   started outside its safe set (late_rows).
+  // within_limits: every worst ratio below is <= 1. Ratios, by finite differences of the written
+  //   columns at the control period dt (the arm at rest before t0, holding tau_before):
+  //   q: max |q - mid| / half-range; dq: max(|dq|, |q(k+1) - q(k)| / dt) / dq_max;
+  //   ddq: |dq(k+1) - dq(k)| / dt / ddq_max (dq(-1) = 0); jerk: |ddq(k+1) - ddq(k)| / dt / jerk_max
+  //   (ddq(-1) = 0); tau: |tau| / tau_max; dtau: |tau(k) - tau(k-1)| / dt / taudot_max
+  //   (tau(-1) = tau_before; the last row repeats the torque before it and is not a new command).
+  //   Robots without joints: true, ratios 0.
+  // task_done: |p(last) - goal| <= goal_tolerance.
+  struct LimitRatio {
+    double ratio = 0.0;
+    int joint = -1;  // 0-based
+    double t = 0.0;
+  };
+  bool collision_free = true, within_limits = true, task_done = true;
+  LimitRatio q, dq, ddq, jerk, tau, dtau;
+  double goal_distance = 0.0;  // m
+  long body_inside_samples = 0;
 };
 
-Metrics compute_metrics(const FilterResult& r);
+// goal_tolerance: m (task_done).
+Metrics compute_metrics(const FilterResult& r, double goal_tolerance = 0.01);
 
 // The JSON report: metrics, options summary and events (deterministic: no wall-clock figure).
 nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt);
+
+// One line naming every failed part of the verdict ("unsafe trajectory: enters
+// superellipsoids[0] at t = ...; link4 inside ...; breaks a limit: dq ratio 1.02 (joint 4, t =
+// ...); task not done: ..."), or "" when collision_free, within_limits and task_done.
+std::string verdict_message(const Metrics& m, const FilterResult& r);
 
 // Wall-clock figures of a run, in microseconds: qp_median_us, qp_max_us, qp_p99_us,
 // step_median_us, step_max_us, steps, total_s (sum of step times, s), realtime_factor

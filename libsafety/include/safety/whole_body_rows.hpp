@@ -1,0 +1,102 @@
+// Whole-body barriers for the Franka: one relative-degree-2 barrier row (eqs. 2-4, 21) per
+// (body capsule, super-ellipsoid) pair, on the same tip force F as the tip's rows, through the
+// Jacobian of the capsule axis point where the pair's barrier is smallest.
+//
+// Pair (c, i): barrier set = offset_superellipsoid(envelope[i], radius_c) (barrier.hpp: holds
+// every point within radius_c of the super-ellipsoid), h = its sigma at the capsule axis point
+// p* = argmin over the axis segment (segment_sigma.hpp). The row treats p* as a point fixed to
+// its link, with J* = point_jacobian, and the closed loop's affine joint model
+// ddq = ddq0 + Bq F (franka_robot.hpp):  p*dd = J* ddq0 + dJ* dq + J* Bq F  (B = J* Bq, not
+// symmetric), then barrier_row (barrier.hpp). For an interior p* the minimum slides along the
+// axis; d^2/dt^2 of min_s h = h_tt - h_st^2 / h_ss (h_ss = d^T Hess d > 0, d = axis vector), so
+// the row subtracts h_st^2 / h_ss from psi2 (sigma form; the radial form omits it).
+// Sampled-data margin: as the tip's (filter.hpp), per pair.
+// Culling: a pair gets no row while the axis segment is farther than cull_distance from the
+// barrier set's bounding sphere (centre, radius |semi_axes|_2: the set lies in its box). A pair
+// coming into range must already satisfy psi1 = hd + a1 h >= 0 (the state is inside the
+// HOCBF's safe set C1 ^ C2 when its row starts, so Definition 2 applies from then on); a pair
+// that does not is counted in late_rows() (a failed assumption, reported by the filter).
+// The tool capsule's tip end is the tip's own row when tip_clearance >= tool radius: no
+// duplicate row there.
+#pragma once
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "envelope/superellipsoid.hpp"
+#include "safety/barrier.hpp"
+#include "safety/constraint_rows.hpp"
+#include "safety/franka_bodies.hpp"
+
+namespace fg {
+
+struct WholeBodyOptions {
+  bool enabled = true;
+  double tool_length = 0.10;   // m, flange to tip along flange z
+  double tool_radius = 0.004;  // m, endoscope shaft radius
+  double cull_distance = 0.10; // m, see above
+};
+
+// The smallest barrier value over all pairs at one state, and who holds it.
+struct BodyCheck {
+  double h_min = std::numeric_limits<double>::infinity();  // min sigma of the offset sets on the axes
+  int capsule = -1, superellipsoid = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  bool inside = false;  // some pair's sigma < -sigma_tolerance (a body part inside its offset set)
+  int inside_capsule = -1, inside_superellipsoid = -1;
+  double inside_sigma = 0.0;
+  static constexpr int kMaxCapsules = 16;
+  double capsule_min[kMaxCapsules];  // per capsule: its smallest sigma (+inf when all pairs outside
+                                     // and pruned: then > 0 by segment_sigma_lower_bound)
+  bool capsule_inside[kMaxCapsules];
+  BodyCheck() {
+    for (int c = 0; c < kMaxCapsules; ++c) {
+      capsule_min[c] = std::numeric_limits<double>::infinity();
+      capsule_inside[c] = false;
+    }
+  }
+};
+
+class WholeBodyRows {
+ public:
+  // envelope: validated super-ellipsoids; tip_clearance: the tip row's clearance (m).
+  // Throws std::invalid_argument for a tool length or radius <= 0 or a negative cull distance.
+  WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const WholeBodyOptions& opt, double tip_clearance);
+
+  const std::vector<BodyCapsule>& capsules() const { return caps_; }
+  int superellipsoids() const { return nse_; }
+  int pairs() const { return static_cast<int>(grown_.size()); }  // capsule c, se i: c * nse + i
+  const SuperEllipsoid& barrier_set(int pair) const { return grown_[pair]; }
+
+  // Appends the rows of the pairs in range at the state (frames fr at q, joint velocity dq),
+  // with the affine model (ddq0, Bq). margin_floor, margin_gain: the sampled-data margin.
+  void append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0,
+                   const Eigen::Matrix<double, 7, 3>& Bq, const BarrierOptions& bo, double margin_floor,
+                   double margin_gain, ConstraintRows& rows);
+  // After the QP: records psi2(x_k, F) of the rows just appended (for the next margin).
+  void commit(const ConstraintRows& rows, const Eigen::Vector3d& F);
+
+  // Every pair evaluated exactly (no culling; pairs that cannot hold the minimum skipped by
+  // segment_sigma_lower_bound): the whole-body figures of one sample.
+  BodyCheck check(const FrankaFrames& fr) const;
+
+  long late_rows() const { return late_rows_; }
+  const std::string& first_late() const { return first_late_; }
+
+ private:
+  std::vector<BodyCapsule> caps_;
+  std::vector<SuperEllipsoid> grown_;
+  std::vector<double> bound_radius_;
+  int nse_ = 0;
+  double cull_ = 0.0;
+  bool tip_covers_tool_end_ = false;
+  std::vector<double> psi2_free_, prev_psi2_;
+  std::vector<Eigen::Vector3d> a_;
+  std::vector<char> active_, was_active_;
+  bool have_prev_ = false;
+  long late_rows_ = 0;
+  std::string first_late_;
+};
+
+}  // namespace fg

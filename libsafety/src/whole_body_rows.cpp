@@ -1,0 +1,118 @@
+#include "safety/whole_body_rows.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "formats/io.hpp"
+#include "safety/segment_sigma.hpp"
+
+namespace fg {
+
+WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const WholeBodyOptions& opt,
+                             double tip_clearance)
+    : caps_(franka_body_capsules(opt.tool_length, opt.tool_radius)),
+      nse_(static_cast<int>(envelope.size())),
+      cull_(opt.cull_distance) {
+  if (!(opt.cull_distance >= 0.0)) throw std::invalid_argument("WholeBodyRows: cull distance must be >= 0");
+  tip_covers_tool_end_ = tip_clearance >= opt.tool_radius;
+  if (static_cast<int>(caps_.size()) > BodyCheck::kMaxCapsules) throw std::logic_error("WholeBodyRows: too many capsules");
+  for (const auto& c : caps_)
+    for (const auto& se : envelope) {
+      grown_.push_back(offset_superellipsoid(se, c.radius));
+      bound_radius_.push_back(grown_.back().semi_axes.norm());
+    }
+  const std::size_t n = grown_.size();
+  psi2_free_.assign(n, 0.0);
+  prev_psi2_.assign(n, 0.0);
+  a_.assign(n, Eigen::Vector3d::Zero());
+  active_.assign(n, 0);
+  was_active_.assign(n, 0);
+}
+
+void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0,
+                                const Eigen::Matrix<double, 7, 3>& Bq, const BarrierOptions& bo,
+                                double margin_floor, double margin_gain, ConstraintRows& rows) {
+  std::swap(active_, was_active_);
+  std::fill(active_.begin(), active_.end(), 0);
+  for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
+    const BodyCapsule& cap = caps_[c];
+    const Eigen::Vector3d A = fr.point(cap.frame, cap.a), B = fr.point(cap.frame, cap.b);
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();  // angular velocity of the capsule's frame
+    for (int j = 1; j <= std::min(cap.frame, 7); ++j) w += dq[j - 1] * fr.R[j].col(2);
+    for (int i = 0; i < nse_; ++i) {
+      const int k = c * nse_ + i;
+      const SuperEllipsoid& se = grown_[k];
+      if (point_segment_distance(se.center, A, B) > bound_radius_[k] + cull_) continue;
+      const SegmentSigma ss = segment_min_sigma(se, A, B);
+      if (c == 0 && tip_covers_tool_end_ && ss.s >= 1.0 - 1e-9) continue;  // the tip row
+      const Eigen::Matrix<double, 3, 7> J = point_jacobian(fr, cap.frame, ss.p);
+      TipState ts;
+      ts.position = ss.p;
+      ts.velocity = J * dq;
+      ts.drift = J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq);
+      ts.B = J * Bq;
+      BarrierRow br = barrier_row(se, ts, 0.0, bo);
+      if (bo.form == BarrierForm::sigma && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
+        const Eigen::Vector3d d = B - A;
+        const Eigen::Matrix3d H = se.hessian(ss.p);
+        const double hss = d.dot(H * d);
+        const double hst = d.dot(H * ts.velocity) + se.gradient(ss.p).dot(w.cross(d));
+        if (hss > 0.0) {
+          br.psi2_free -= hst * hst / hss;
+          br.rhs += hst * hst / hss;
+        }
+      }
+      if (!was_active_[k] && have_prev_ && br.hd + bo.alpha1 * br.h < 0.0 && late_rows_++ == 0)
+        first_late_ = cap.name + " / superellipsoids[" + std::to_string(i) + "]: psi1 = " +
+                      format_double(br.hd + bo.alpha1 * br.h) + " when its row started";
+      double margin = margin_floor;
+      if (was_active_[k]) margin += margin_gain * std::abs(br.psi2_free + br.a.dot(a_[k]) - prev_psi2_[k]);
+      active_[k] = 1;
+      psi2_free_[k] = br.psi2_free;
+      a_[k] = br.a;
+      rows.add(br.a, br.rhs + margin, RowKind::body, k);
+    }
+  }
+  have_prev_ = true;
+}
+
+void WholeBodyRows::commit(const ConstraintRows& rows, const Eigen::Vector3d& F) {
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (rows.kind[r] != RowKind::body) continue;
+    const int k = rows.index[r];
+    prev_psi2_[k] = psi2_free_[k] + a_[k].dot(F);
+    a_[k] = F;  // the held force, for the next step's margin (psi2(x_k+1, F_k))
+  }
+}
+
+BodyCheck WholeBodyRows::check(const FrankaFrames& fr) const {
+  BodyCheck out;
+  for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
+    const BodyCapsule& cap = caps_[c];
+    const Eigen::Vector3d A = fr.point(cap.frame, cap.a), B = fr.point(cap.frame, cap.b);
+    for (int i = 0; i < nse_; ++i) {
+      const SuperEllipsoid& se = grown_[c * nse_ + i];
+      const double lb = segment_sigma_lower_bound(se, A, B);
+      if (lb >= out.capsule_min[c] && lb > 0.0) continue;  // cannot hold the capsule's minimum, and outside
+      const SegmentSigma ss = segment_min_sigma(se, A, B);
+      out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
+      if (ss.sigma < out.h_min) {
+        out.h_min = ss.sigma;
+        out.capsule = c;
+        out.superellipsoid = i;
+        out.point = ss.p;
+      }
+      if (ss.sigma < 0.0 && ss.sigma < -sigma_tolerance(se, ss.p) && (!out.inside || ss.sigma < out.inside_sigma)) {
+        out.inside = true;
+        out.inside_capsule = c;
+        out.inside_superellipsoid = i;
+        out.inside_sigma = ss.sigma;
+      }
+      if (ss.sigma < 0.0 && ss.sigma < -sigma_tolerance(se, ss.p)) out.capsule_inside[c] = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace fg
