@@ -178,12 +178,9 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   robot.reset(Eigen::Vector3d(ref.x[0], ref.y[0], ref.z[0]));
   std::unique_ptr<FrankaFilterSide> side;
   if (franka) {
-    side = std::make_unique<FrankaFilterSide>(envelope, *franka, opt, clearance, name);
+    side = std::make_unique<FrankaFilterSide>(envelope, bset, *franka, opt, clearance, name);
     fill_franka_result(*franka, *side, res);
   }
-  ConstraintRows extra;
-  const int nx = side ? side->max_rows() : 0;  // extra rows (body, joint limits), after the box
-  extra.reserve(static_cast<std::size_t>(nx));
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate;
   const double t0 = ref.t.front();
@@ -198,8 +195,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const bool use_qp = opt.method != FilterMethod::apf;
   ForceGuidance guidance(envelope, opt.guidance);
   // QP of eq. 21: rows 0..nb-1 barriers, then the force box.
-  Eigen::MatrixXd A(nb + 6 + nx, 3), Ar(nb + 7 + nx, 4);
-  Eigen::VectorXd b(nb + 6 + nx), br(nb + 7 + nx), f(3), fr(4);
+  Eigen::MatrixXd A(nb + 6, 3), Ar(nb + 7, 4);
+  Eigen::VectorXd b(nb + 6), br(nb + 7), f(3), fr(4);
   A.setZero();
   Ar.setZero();
   for (int j = 0; j < 3; ++j) {
@@ -215,8 +212,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   br[nb] = 0.0;
   Eigen::MatrixXd Hr = Eigen::MatrixXd::Identity(4, 4);
   Hr(3, 3) = opt.slack_penalty;
-  for (int i = 0; i < nx; ++i) b[nb + 6 + i] = br[nb + 7 + i] = -1.0;  // unused: 0 >= -1
-  QpWorkspace ws(3, nb + 6 + nx), wsr(4, nb + 7 + nx);
+  QpWorkspace ws(3, nb + 6), wsr(4, nb + 7);
   QpResult qr, qrr;
   QpOptions qo;
   qo.identity_hessian = true;
@@ -307,7 +303,25 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     }
     s.nominal = Fn;
     Eigen::Vector3d F;
-    if (!use_qp) {
+    Vector7d torque = Vector7d::Zero();
+    if (side && use_qp) {  // the torque QP (filter_franka.hpp)
+      const auto c0 = std::chrono::steady_clock::now();
+      const FrankaStep st = side->solve(Fn, opt, dt);
+      res.qp_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count());
+      ++res.qp_solves;
+      if (st.status == QpStatus::max_iterations) ++res.qp_max_iterations;
+      torque = st.tau;
+      F = Fn;  // the nominal: the torque QP has no tip force of its own
+      if (st.infeasible) {
+        s.infeasible = true;
+        if (res.infeasible_steps == 0) res.first_infeasible_t = t;
+        ++res.infeasible_steps;
+        if (res.infeasible_reasons.size() < 10) res.infeasible_reasons.push_back("t = " + format_double(t) + ": " + st.reason);
+      }
+    } else if (side) {  // apf on the Franka: the force through the controller, limits unchecked by rows
+      F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
+      torque = franka->command(F);
+    } else if (!use_qp) {
       F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
     } else {
       if (speed_row) {
@@ -332,36 +346,15 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         A.row(i) = sc * rows[i].a.transpose();
         b[i] = na > 1e-300 ? sc * rows[i].rhs : (rows[i].rhs > 0.0 ? 1.0 : -1.0);
       }
-      if (side) {
-        side->rows(opt, dt, extra);
-        for (int r = 0; r < nx; ++r) {
-          const bool used = r < static_cast<int>(extra.size());
-          const double na = used ? extra.a[r].norm() : 0.0;
-          A.row(nb + 6 + r) = na > 1e-300 ? Eigen::RowVector3d(extra.a[r].transpose() / na) : Eigen::RowVector3d::Zero();
-          b[nb + 6 + r] = !used ? -1.0 : na > 1e-300 ? extra.b[r] / na : (extra.b[r] > 0.0 ? 1.0 : -1.0);
-        }
-      }
       f = -Fn;
       const auto c0 = std::chrono::steady_clock::now();
       solve_qp(Eigen::MatrixXd(), f, A, b, ws, qr, qo);
       bool ok = qr.status == QpStatus::optimal;
-      if (!ok && std::getenv("FG_DEBUG_ROWS") && res.infeasible_steps < 3) {
-        for (int i = 0; i < nb + 6 + nx; ++i)
-          if (qr.farkas[i] > 0.0 || i < nb)
-            std::fprintf(stderr, "t %.3f row %d a [%g %g %g] b %g y %g %s\n", t, i, A(i, 0), A(i, 1), A(i, 2), b[i], qr.farkas[i],
-                         i >= nb + 6 ? side->row_name(extra.kind[i - nb - 6], extra.index[i - nb - 6]).c_str() : "");
-        std::fprintf(stderr, "Fn %g %g %g\n", Fn.x(), Fn.y(), Fn.z());
-      }
       if (!ok) {
         if (qr.status == QpStatus::max_iterations) ++res.qp_max_iterations;
         for (int i = 0; i < nb; ++i) {
           Ar.block<1, 3>(i, 0) = A.row(i);
           br[i] = b[i];
-        }
-        for (int r = 0; r < nx; ++r) {  // slack on the used extra rows too
-          Ar.block<1, 3>(nb + 7 + r, 0) = A.row(nb + 6 + r);
-          Ar(nb + 7 + r, 3) = r < static_cast<int>(extra.size()) ? 1.0 : 0.0;
-          br[nb + 7 + r] = b[nb + 6 + r];
         }
         fr << -Fn, 0.0;
         solve_qp(Hr, fr, Ar, br, wsr, qrr);
@@ -378,12 +371,11 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
         if (res.infeasible_reasons.size() < 10) {
           std::ostringstream os;
           os << "t = " << format_double(t) << ": " << to_string(qr.status) << "; conflicting rows:";
-          for (int i = 0; i < nb + 6 + nx; ++i)
+          for (int i = 0; i < nb + 6; ++i)
             if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
-              os << (i < nse      ? " barrier[" + std::to_string(i) + "]"
-                     : i < nb     ? std::string(" speed-limit")
-                     : i < nb + 6 ? " force-limit[" + std::to_string(i - nb) + "]"
-                                  : " " + side->row_name(extra.kind[i - nb - 6], extra.index[i - nb - 6]));
+              os << (i < nse  ? " barrier[" + std::to_string(i) + "]"
+                     : i < nb ? std::string(" speed-limit")
+                              : " force-limit[" + std::to_string(i - nb) + "]");
           os << "; relaxed QP " << to_string(qrr.status) << ", slack " << format_double(qrr.x[3]);
           res.infeasible_reasons.push_back(os.str());
         }
@@ -394,11 +386,13 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     }
     s.force = F;
     if (side) {
-      side->commit(extra, F);
-      s.tau = franka->command(F).cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
+      s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
+      res.samples.push_back(std::move(s));
+      franka->apply_torque(torque, dt);
+    } else {
+      res.samples.push_back(std::move(s));
+      robot.step(F, dt);
     }
-    res.samples.push_back(std::move(s));
-    robot.step(F, dt);
     res.step_seconds.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));

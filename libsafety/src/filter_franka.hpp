@@ -1,6 +1,15 @@
-// Private to filter.cpp: the Franka's part of one filter step - whole-body rows and joint-limit
-// rows (whole_body_rows.hpp, joint_limit_rows.hpp), the whole-body check of each sample, and
-// the state both need between steps (previous torque and acceleration, for the rate rows).
+// Private to filter.cpp: the Franka's filter step. The decision is the joint torque tau held
+// over the period (not the tip force): one QP with every row on tau,
+//   minimise 1/2 (tau - tau_nom)^T M^-1 (tau - tau_nom)     (Gauss's principle: the smallest
+//                                                            change of acceleration, in the
+//                                                            kinetic-energy metric)
+//   tau_nom = J_p^T F'_no + tau_task  (the controller of franka_robot.hpp on the nominal force)
+//   s.t. the tip rows of eq. 21 (one per super-ellipsoid), the speed row, the whole-body rows
+//        (whole_body_rows.hpp), the joint-limit rows (joint_limit_rows.hpp; the torque box).
+// Without an active row tau = tau_nom: the tip sees F'_no exactly as in the force QP (eq. 21).
+// Rows in acceleration form are mapped to tau through ddq = M^-1 (tau - C dq - g - tau_f).
+// Infeasible: the relaxed QP with one slack on every row but the torque box (always
+// feasible), counted and reported as infeasible, never silent.
 #pragma once
 #include <memory>
 #include <string>
@@ -11,6 +20,7 @@
 #include "safety/franka_bodies.hpp"
 #include "safety/franka_robot.hpp"
 #include "safety/joint_limit_rows.hpp"
+#include "safety/qp.hpp"
 #include "safety/whole_body_rows.hpp"
 
 namespace fg {
@@ -19,32 +29,52 @@ namespace fg {
 // ready pose): at most 400 rows evenly spread, plus the last. InputError "<name>: row k: ...".
 void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name);
 
+struct FrankaStep {
+  Vector7d tau = Vector7d::Zero();  // N m, to apply over the period
+  bool infeasible = false;
+  QpStatus status = QpStatus::optimal;  // of the first QP
+  std::string reason;                   // when infeasible: the conflicting rows
+  double slack = 0.0;
+};
+
 class FrankaFilterSide {
  public:
   // After robot.reset(): checks that no body starts inside a barrier set (InputError naming
-  // the body) and records the torque the arm holds before t0 (g(q0)).
-  FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope, FrankaRobot& robot, const FilterOptions& opt,
-                   double clearance, const std::string& name);
+  // the body) and records the torque the arm holds before t0 (g(q0)). tip_sets: the tip's
+  // barrier sets (clearance-grown envelope).
+  FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope, const std::vector<SuperEllipsoid>& tip_sets,
+                   FrankaRobot& robot, const FilterOptions& opt, double clearance, const std::string& name);
   // At the start of each step: the link frames of the current state.
   void begin_step();
-  // Whole-body figures of the current state into s (h_body_min, ...).
-  // Also updates res's per-capsule minima and counts.
+  // Whole-body figures of the current state into s (h_body_min, ...); also updates res's
+  // per-capsule minima and counts.
   void check(FilterSample& s, FilterResult& res) const;
-  // The extra QP rows at the current state.
-  void rows(const FilterOptions& opt, double dt, ConstraintRows& out);
-  // After the QP: F is the force applied over the coming period.
-  void commit(const ConstraintRows& rows, const Eigen::Vector3d& F);
-  // Upper bound on how many rows rows() appends.
-  int max_rows() const;
-  std::string row_name(RowKind k, int index) const;
+  // The QP above at the current state for the nominal force Fn (N); remembers what the next
+  // step's margins and rate rows need.
+  FrankaStep solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt);
   const WholeBodyRows* whole_body() const { return wb_.get(); }
   const Vector7d& tau_before() const { return tau_before_; }
 
  private:
+  void build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt);
+  std::string row_name(int r) const;
+
   FrankaRobot& robot_;
+  const std::vector<SuperEllipsoid>& tip_sets_;
   std::unique_ptr<WholeBodyRows> wb_;
   FrankaFrames frames_;
   Vector7d tau_prev_ = Vector7d::Zero(), ddq_prev_ = Vector7d::Zero(), tau_before_ = Vector7d::Zero();
+  // the affine model of the step: ddq = ddq0_ + Minv_ tau
+  Matrix7d Minv_ = Matrix7d::Identity();
+  Vector7d ddq0_ = Vector7d::Zero();
+  ConstraintRows rows_;
+  std::vector<double> tip_psi2_free_, tip_prev_psi2_;
+  std::vector<ConstraintRows::Row> tip_a_;
+  bool have_prev_ = false;
+  Eigen::MatrixXd H_, A_, Hr_, Ar_;
+  Eigen::VectorXd f_, b_, fr_, br_;
+  QpWorkspace ws_, wsr_;
+  QpResult qr_, qrr_;
 };
 
 }  // namespace fg

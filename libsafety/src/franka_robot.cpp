@@ -114,8 +114,18 @@ Vector7d FrankaRobot::command(const Eigen::Vector3d& F) const {
 
 void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {
   if (!F.allFinite()) throw std::invalid_argument("FrankaRobot::step: force is not finite");
+  apply_torque(command(F), dt);
+}
+
+Vector7d FrankaRobot::plant_bias() const {
+  const Vector7d tau_f = opt_.friction ? model_.friction(state_.dq) : Vector7d::Zero();
+  return state_.Cdq + state_.g + tau_f;
+}
+
+void FrankaRobot::apply_torque(const Vector7d& tau, double dt) {
+  if (!tau.allFinite()) throw std::invalid_argument("FrankaRobot::apply_torque: torque is not finite");
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("FrankaRobot::step: dt must be positive");
-  tau_unclamped_ = command(F);
+  tau_unclamped_ = tau;
   tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
   last_clamped_ = (tau_ != tau_unclamped_);
   if (last_clamped_) ++clamped_steps_;

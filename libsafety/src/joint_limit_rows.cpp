@@ -6,6 +6,8 @@ namespace fg {
 
 const char* to_string(RowKind k) {
   switch (k) {
+    case RowKind::tip: return "barrier";
+    case RowKind::speed: return "speed-limit";
     case RowKind::body: return "body";
     case RowKind::q_lower: return "q-min";
     case RowKind::q_upper: return "q-max";
@@ -45,19 +47,19 @@ void append_joint_limit_rows(const FrankaModel& model, const JointAffineModel& m
   const JointLimitTargets L = joint_limit_targets(model, dt, opt);
   const double b1 = opt.position_alpha1, b2 = opt.position_alpha2;
   for (int i = 0; i < 7; ++i) {
-    const Eigen::Vector3d bq = m.Bq.row(i).transpose(), bt = m.Bt.row(i).transpose();
+    const ConstraintRows::Row bq = m.Bq.row(i).transpose(), bt = m.Bt.row(i).transpose();
     for (int sgn : {1, -1}) {
       // position: h = sgn (q - lim), hd = sgn dq, hdd = sgn (ddq0 + bq.F)
       const double lim = sgn > 0 ? model.q_min[i] + opt.position_margin : model.q_max[i] - opt.position_margin;
       const double h = sgn * (m.q[i] - lim), hd = sgn * m.dq[i];
-      rows.add(sgn * bq, -sgn * m.ddq0[i] - (b1 + b2) * hd - b1 * b2 * h,
+      rows.add(double(sgn) * bq, -sgn * m.ddq0[i] - (b1 + b2) * hd - b1 * b2 * h,
                sgn > 0 ? RowKind::q_lower : RowKind::q_upper, i);
       // velocity: h = lim - sgn dq, hd = -sgn ddq  ->  -sgn bq.F >= sgn ddq0 - gain h
-      rows.add(-sgn * bq, sgn * m.ddq0[i] - opt.velocity_gain * (L.dq[i] - sgn * m.dq[i]), RowKind::dq, i);
-      rows.add(-sgn * bt, sgn * m.tau0[i] - L.tau[i], RowKind::tau, i);
-      rows.add(-sgn * bt, sgn * (m.tau0[i] - tau_prev[i]) - L.dtau[i], RowKind::dtau, i);
-      rows.add(-sgn * bq, sgn * m.ddq0[i] - L.ddq[i], RowKind::ddq, i);
-      rows.add(-sgn * bq, sgn * (m.ddq0[i] - ddq_prev[i]) - L.jerk[i] * dt, RowKind::jerk, i);
+      rows.add(-double(sgn) * bq, sgn * m.ddq0[i] - opt.velocity_gain * (L.dq[i] - sgn * m.dq[i]), RowKind::dq, i);
+      rows.add(-double(sgn) * bt, sgn * m.tau0[i] - L.tau[i], RowKind::tau, i);
+      rows.add(-double(sgn) * bt, sgn * (m.tau0[i] - tau_prev[i]) - L.dtau[i], RowKind::dtau, i);
+      rows.add(-double(sgn) * bq, sgn * m.ddq0[i] - L.ddq[i], RowKind::ddq, i);
+      rows.add(-double(sgn) * bq, sgn * (m.ddq0[i] - ddq_prev[i]) - L.jerk[i] * dt, RowKind::jerk, i);
     }
   }
 }

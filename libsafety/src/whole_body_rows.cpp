@@ -13,7 +13,9 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
                              double tip_clearance)
     : caps_(franka_body_capsules(opt.tool_length, opt.tool_radius)),
       nse_(static_cast<int>(envelope.size())),
-      cull_(opt.cull_distance) {
+      cull_(opt.cull_distance),
+      form_(opt.form),
+      sliding_(opt.sliding_correction) {
   if (!(opt.cull_distance >= 0.0)) throw std::invalid_argument("WholeBodyRows: cull distance must be >= 0");
   tip_covers_tool_end_ = tip_clearance >= opt.tool_radius;
   if (static_cast<int>(caps_.size()) > BodyCheck::kMaxCapsules) throw std::logic_error("WholeBodyRows: too many capsules");
@@ -25,14 +27,24 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   const std::size_t n = grown_.size();
   psi2_free_.assign(n, 0.0);
   prev_psi2_.assign(n, 0.0);
-  a_.assign(n, Eigen::Vector3d::Zero());
+  a_.assign(n, ConstraintRows::Row::Zero());
   active_.assign(n, 0);
   was_active_.assign(n, 0);
 }
 
-void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0,
-                                const Eigen::Matrix<double, 7, 3>& Bq, const BarrierOptions& bo,
-                                double margin_floor, double margin_gain, ConstraintRows& rows) {
+void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const Eigen::Matrix<double, 3, 7>& B,
+                           ConstraintRows::Row& a) {
+  const double gd = row.a.dot(drift);
+  a = B.transpose() * row.a;
+  row.rhs -= gd;
+  row.psi2_free += gd;
+}
+
+void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0, const Matrix7d& Bq,
+                                const BarrierOptions& bo, double margin_floor, double margin_gain,
+                                ConstraintRows& rows) {
+  BarrierOptions bof = bo;
+  bof.form = form_;
   std::swap(active_, was_active_);
   std::fill(active_.begin(), active_.end(), 0);
   for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
@@ -47,17 +59,24 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       const SegmentSigma ss = segment_min_sigma(se, A, B);
       if (c == 0 && tip_covers_tool_end_ && ss.s >= 1.0 - 1e-9) continue;  // the tip row
       const Eigen::Matrix<double, 3, 7> J = point_jacobian(fr, cap.frame, ss.p);
-      TipState ts;
+      TipState ts;  // acceleration form: drift 0, B = I
       ts.position = ss.p;
       ts.velocity = J * dq;
-      ts.drift = J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq);
-      ts.B = J * Bq;
-      BarrierRow br = barrier_row(se, ts, 0.0, bo);
-      if (bo.form == BarrierForm::sigma && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
+      BarrierRow br = barrier_row(se, ts, 0.0, bof);
+      ConstraintRows::Row a;
+      accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq), J * Bq, a);
+      if (sliding_ && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
         const Eigen::Vector3d d = B - A;
-        const Eigen::Matrix3d H = se.hessian(ss.p);
+        Eigen::Matrix3d H = se.hessian(ss.p);
+        Eigen::Vector3d g = se.gradient(ss.p);
+        if (form_ == BarrierForm::radial) {  // phi(sigma) = (sigma + 1)^e - 1, e = 1/2n
+          const double e = 1.0 / (2.0 * se.exponent), l = ss.sigma + 1.0;
+          const double d1 = e * std::pow(l, e - 1.0), d2 = e * (e - 1.0) * std::pow(l, e - 2.0);
+          H = (d1 * H + d2 * g * g.transpose()).eval();
+          g *= d1;
+        }
         const double hss = d.dot(H * d);
-        const double hst = d.dot(H * ts.velocity) + se.gradient(ss.p).dot(w.cross(d));
+        const double hst = d.dot(H * ts.velocity) + g.dot(w.cross(d));
         if (hss > 0.0) {
           br.psi2_free -= hst * hst / hss;
           br.rhs += hst * hst / hss;
@@ -66,23 +85,24 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       if (!was_active_[k] && have_prev_ && br.hd + bo.alpha1 * br.h < 0.0 && late_rows_++ == 0)
         first_late_ = cap.name + " / superellipsoids[" + std::to_string(i) + "]: psi1 = " +
                       format_double(br.hd + bo.alpha1 * br.h) + " when its row started";
+      if (ss.sigma <= -1.0) continue;  // the radial form is undefined at the centre: no row (reported inside)
       double margin = margin_floor;
-      if (was_active_[k]) margin += margin_gain * std::abs(br.psi2_free + br.a.dot(a_[k]) - prev_psi2_[k]);
+      if (was_active_[k]) margin += margin_gain * std::abs(br.psi2_free + a.dot(a_[k]) - prev_psi2_[k]);
       active_[k] = 1;
       psi2_free_[k] = br.psi2_free;
-      a_[k] = br.a;
-      rows.add(br.a, br.rhs + margin, RowKind::body, k);
+      a_[k] = a;
+      rows.add(a, br.rhs + margin, RowKind::body, k);
     }
   }
   have_prev_ = true;
 }
 
-void WholeBodyRows::commit(const ConstraintRows& rows, const Eigen::Vector3d& F) {
+void WholeBodyRows::commit(const ConstraintRows& rows, const Vector7d& u) {
   for (std::size_t r = 0; r < rows.size(); ++r) {
     if (rows.kind[r] != RowKind::body) continue;
     const int k = rows.index[r];
-    prev_psi2_[k] = psi2_free_[k] + a_[k].dot(F);
-    a_[k] = F;  // the held force, for the next step's margin (psi2(x_k+1, F_k))
+    prev_psi2_[k] = psi2_free_[k] + a_[k].dot(u);
+    a_[k] = u;  // the held decision, for the next step's margin (psi2(x_k+1, u_k))
   }
 }
 

@@ -1,6 +1,7 @@
-// Linear rows a . F >= b on the filter's decision, the Cartesian force F on the tool tip (N,
-// base frame), with a tag saying what each row keeps: the rows that whole_body_rows.hpp and
-// joint_limit_rows.hpp add to the QP of eq. 21 next to the tip's barrier rows.
+// Linear rows a . tau >= b on the Franka filter's decision, the joint torque tau (N m, 7) held
+// over the coming period, with a tag saying what each row keeps: the tip's barrier rows (eq.
+// 21), the speed row, the whole-body rows (whole_body_rows.hpp) and the joint-limit rows
+// (joint_limit_rows.hpp) of one QP.
 #pragma once
 #include <Eigen/Core>
 #include <string>
@@ -8,14 +9,15 @@
 
 namespace fg {
 
-enum class RowKind { body, q_lower, q_upper, dq, tau, dtau, ddq, jerk };
+enum class RowKind { tip, speed, body, q_lower, q_upper, dq, tau, dtau, ddq, jerk };
 const char* to_string(RowKind k);
 
 struct ConstraintRows {
-  std::vector<Eigen::Vector3d> a;  // row normals (units depend on the kind; the filter scales each to |a| = 1)
+  using Row = Eigen::Matrix<double, 7, 1>;
+  std::vector<Row> a;  // row normals (units depend on the kind; the filter scales each to |a| = 1)
   std::vector<double> b;
   std::vector<RowKind> kind;
-  std::vector<int> index;  // body pair index (body) or joint 0..6
+  std::vector<int> index;  // super-ellipsoid (tip), body pair (body) or joint 0..6
   void reserve(std::size_t n) {
     a.reserve(n);
     b.reserve(n);
@@ -29,7 +31,7 @@ struct ConstraintRows {
     index.clear();
   }
   std::size_t size() const { return a.size(); }
-  void add(const Eigen::Vector3d& ai, double bi, RowKind k, int i) {
+  void add(const Row& ai, double bi, RowKind k, int i) {
     a.push_back(ai);
     b.push_back(bi);
     kind.push_back(k);

@@ -89,6 +89,12 @@ class FrankaRobot : public Robot {
   const Eigen::Matrix<double, 7, 3>& ddq_per_force() const { return Minv_JpT_; }
   const Vector7d& tau_task() const { return tau_task_; }
   double time() const { return time_; }  // s since reset / set_state
+  // The plant's torque bias at the current state, C dq + g + tau_f(dq) (N m): the plant is
+  // M ddq = tau - plant_bias().
+  Vector7d plant_bias() const;
+  // Applies the joint torque tau (N m) for dt seconds instead of the controller's map (the
+  // filter's torque QP); clamped to +-tau_max (counted in clamped_steps) and integrated as step().
+  void apply_torque(const Vector7d& tau, double dt);
 
  private:
   void refresh();  // recomputes state_, the controller terms and tip_

@@ -1,7 +1,8 @@
-// The Franka's joint limits (panda.md 3) as rows on the tip force F of the filter's QP, from the
-// closed loop's affine model at the current state (franka_robot.hpp):
-//   ddq(F) = ddq0 + Bq F  (rad/s^2),   tau(F) = tau0 + Bt F  (N m),
-// both held over the coming period. Per joint i and sign sgn = +-1 (rows a . F >= b):
+// The Franka's joint limits (panda.md 3) as rows on the filter's decision u (the joint torque),
+// from the affine model at the current state:
+//   ddq(u) = ddq0 + Bq u  (rad/s^2),   tau(u) = tau0 + Bt u  (N m),
+// both held over the coming period (for u = tau: Bq = M^-1, ddq0 = -M^-1 (C dq + g + tau_f),
+// Bt = I, tau0 = 0). Per joint i and sign sgn = +-1 (rows a . u >= b):
 //   position, relative degree 2 (HOCBF, eqs. 2-4): h = sgn (q_i - limit_i) with the limit moved
 //     inward by position_margin; hdd + (b1 + b2) hd + b1 b2 h >= 0
 //   velocity, relative degree 1 (CBF): h = dq_lim_i - sgn dq_i; hd + velocity_gain h >= 0
@@ -39,8 +40,8 @@ struct JointLimitOptions {
 struct JointAffineModel {
   Vector7d q = Vector7d::Zero(), dq = Vector7d::Zero();   // rad, rad/s
   Vector7d ddq0 = Vector7d::Zero(), tau0 = Vector7d::Zero();
-  Eigen::Matrix<double, 7, 3> Bq = Eigen::Matrix<double, 7, 3>::Zero();  // rad/s^2 per N
-  Eigen::Matrix<double, 7, 3> Bt = Eigen::Matrix<double, 7, 3>::Zero();  // N m per N (= J_p^T)
+  Matrix7d Bq = Matrix7d::Zero();  // rad/s^2 per unit of u
+  Matrix7d Bt = Matrix7d::Zero();  // N m per unit of u
 };
 
 // Appends the 6 x 7 x 2 = 84 rows above to `rows` (nothing when !opt.enabled). dt: control

@@ -1,15 +1,17 @@
 // Whole-body barriers for the Franka: one relative-degree-2 barrier row (eqs. 2-4, 21) per
-// (body capsule, super-ellipsoid) pair, on the same tip force F as the tip's rows, through the
-// Jacobian of the capsule axis point where the pair's barrier is smallest.
+// (body capsule, super-ellipsoid) pair, on the same decision u (the joint torque) as the tip's
+// rows, through the Jacobian of the capsule axis point where the pair's barrier is smallest.
 //
 // Pair (c, i): barrier set = offset_superellipsoid(envelope[i], radius_c) (barrier.hpp: holds
 // every point within radius_c of the super-ellipsoid), h = its sigma at the capsule axis point
 // p* = argmin over the axis segment (segment_sigma.hpp). The row treats p* as a point fixed to
-// its link, with J* = point_jacobian, and the closed loop's affine joint model
-// ddq = ddq0 + Bq F (franka_robot.hpp):  p*dd = J* ddq0 + dJ* dq + J* Bq F  (B = J* Bq, not
-// symmetric), then barrier_row (barrier.hpp). For an interior p* the minimum slides along the
+// its link, with J* = point_jacobian, and the affine joint model ddq = ddq0 + Bq u:
+// p*dd = J* ddq0 + dJ* dq + J* Bq u; barrier_row (barrier.hpp) in acceleration form, mapped
+// through J* Bq (accel_row_to_decision). For an interior p* the minimum slides along the
 // axis; d^2/dt^2 of min_s h = h_tt - h_st^2 / h_ss (h_ss = d^T Hess d > 0, d = axis vector), so
-// the row subtracts h_st^2 / h_ss from psi2 (sigma form; the radial form omits it).
+// the row can subtract h_st^2 / h_ss from psi2 (WholeBodyOptions::sliding_correction; h = sigma or the radial form, whose Hessian is
+// phi' Hess sigma + phi'' grad grad^T for phi(sigma) = (sigma + 1)^(1/2n) - 1; both convex
+// along the axis, with the same minimiser).
 // Sampled-data margin: as the tip's (filter.hpp), per pair.
 // Culling: a pair gets no row while the axis segment is farther than cull_distance from the
 // barrier set's bounding sphere (centre, radius |semi_axes|_2: the set lies in its box). A pair
@@ -36,6 +38,17 @@ struct WholeBodyOptions {
   double tool_length = 0.10;   // m, flange to tip along flange z
   double tool_radius = 0.004;  // m, endoscope shaft radius
   double cull_distance = 0.10; // m, see above
+  // Barrier form of the body rows (alpha1, alpha2 from the filter's BarrierOptions). Radial by
+  // default: the sigma form of a thin plate (n = 4: sigma ~ distance^8) asks for accelerations
+  // that change faster than the joint jerk and torque-rate rows allow (the paper scene's guided
+  // run went infeasible at t = 3.1 s with sigma body rows, not with radial ones).
+  BarrierForm form = BarrierForm::radial;
+  // Subtract the sliding term h_st^2 / h_ss (above). Off by default: where the axis runs nearly
+  // parallel to a face h_ss is small and the term spikes; on the paper scene's guided run it
+  // made 32 steps infeasible (against rate rows), 0 without it. Without it the row is exact for
+  // a minimum at an axis end and an estimate inside; the samples' whole-body check
+  // (check()) and the property test measure the result.
+  bool sliding_correction = false;
 };
 
 // The smallest barrier value over all pairs at one state, and who holds it.
@@ -58,6 +71,12 @@ struct BodyCheck {
   }
 };
 
+// A barrier row in acceleration form (barrier_row with drift 0, B = I: grad . pdd >= rhs)
+// mapped to the decision: pdd = drift + B u  ->  (B^T grad) . u >= rhs - grad . drift; psi2_free
+// becomes psi2 at u = 0.
+void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const Eigen::Matrix<double, 3, 7>& B,
+                           ConstraintRows::Row& a);
+
 class WholeBodyRows {
  public:
   // envelope: validated super-ellipsoids; tip_clearance: the tip row's clearance (m).
@@ -71,11 +90,10 @@ class WholeBodyRows {
 
   // Appends the rows of the pairs in range at the state (frames fr at q, joint velocity dq),
   // with the affine model (ddq0, Bq). margin_floor, margin_gain: the sampled-data margin.
-  void append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0,
-                   const Eigen::Matrix<double, 7, 3>& Bq, const BarrierOptions& bo, double margin_floor,
-                   double margin_gain, ConstraintRows& rows);
-  // After the QP: records psi2(x_k, F) of the rows just appended (for the next margin).
-  void commit(const ConstraintRows& rows, const Eigen::Vector3d& F);
+  void append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0, const Matrix7d& Bq,
+                   const BarrierOptions& bo, double margin_floor, double margin_gain, ConstraintRows& rows);
+  // After the QP: records psi2(x_k, u) of the rows just appended (for the next margin).
+  void commit(const ConstraintRows& rows, const Vector7d& u);
 
   // Every pair evaluated exactly (no culling; pairs that cannot hold the minimum skipped by
   // segment_sigma_lower_bound): the whole-body figures of one sample.
@@ -90,9 +108,11 @@ class WholeBodyRows {
   std::vector<double> bound_radius_;
   int nse_ = 0;
   double cull_ = 0.0;
+  BarrierForm form_ = BarrierForm::radial;
+  bool sliding_ = false;
   bool tip_covers_tool_end_ = false;
   std::vector<double> psi2_free_, prev_psi2_;
-  std::vector<Eigen::Vector3d> a_;
+  std::vector<ConstraintRows::Row> a_;  // row normal in u; after commit, the held u
   std::vector<char> active_, was_active_;
   bool have_prev_ = false;
   long late_rows_ = 0;
