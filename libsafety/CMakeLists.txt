@@ -12,3 +12,10 @@ configure_file(src/franka_panda_json.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/franka_panda_json.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FG_PANDA_JSON})
 target_include_directories(fg_safety PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# The full 300-scene whole-body property run (about 90 s): not in the default suite, which runs
+# its first 100 (WholeBodyProperty.FrankaPlates100); run it with `ctest -L long`.
+add_test(NAME WholeBodyProperty.FrankaPlates300
+  COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=WholeBodyProperty.DISABLED_FrankaPlates300)
+set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long
+  ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

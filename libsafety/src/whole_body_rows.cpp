@@ -1,5 +1,7 @@
 #include "safety/whole_body_rows.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>

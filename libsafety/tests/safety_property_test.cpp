@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 
 #include "safety/filter.hpp"
 #include "safety/point_robot.hpp"
@@ -33,7 +34,7 @@ double exact_between(const std::vector<fg::SuperEllipsoid>& env, const fg::Filte
 }
 
 struct Tally {
-  int runs = 0, unsafe = 0, infeasible_runs = 0, infeasible_and_unsafe = 0;
+  int runs = 0, unsafe = 0, infeasible_runs = 0, infeasible_and_unsafe = 0, rejected = 0;
   double worst = 1e9;
 };
 
@@ -52,6 +53,12 @@ void run_scenes(const char* label, fg::FilterMethod method, int count, bool fran
     try {
       r = fg::run_filter(sc.envelope, sc.reference, "scene", *robot, opt);
     } catch (const std::exception& e) {
+      // The Franka's whole-body check rejects a scene whose super-ellipsoid already holds a link
+      // at the start (exit 2 in fg-filter): invalid input for the whole body, not a failure.
+      if (franka && std::string(e.what()).find("start pose has") != std::string::npos) {
+        ++tally.rejected;
+        continue;
+      }
       ADD_FAILURE() << label << " seed " << seed << ": " << e.what();
       continue;
     }
@@ -96,6 +103,8 @@ TEST(SafetyProperty, FrankaSubset) {
   run_scenes("franka fg-hocbf", fg::FilterMethod::fg_hocbf, 10, true, t);
   run_scenes("franka hocbf", fg::FilterMethod::hocbf, 10, true, t);
   EXPECT_LE(t.infeasible_runs, t.runs / 5);
+  EXPECT_LE(t.rejected, 4);  // start poses with a link inside (seed 8: link7b)
+  std::printf("franka: %d scenes rejected (a body inside at the start)\n", t.rejected);
 }
 #endif
 

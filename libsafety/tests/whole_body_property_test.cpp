@@ -1,0 +1,313 @@
+// Whole-body safety and executability as a property, on the simulated Franka: seeded random
+// scenes of thin plates in the workspace with references crossing them, of three kinds -
+// through a vertical plate, under a horizontal plate (the tip passes below it but the shaft
+// above the tip would cut it), and through the gap between two plates. Every run is checked
+// from its written columns only, by code of this file (independent of the filter's):
+//  - forward kinematics from q by the Craig DH table (panda.md 1), the capsules restated from
+//    franka_arm.xacro (franka_bodies.hpp): no capsule axis point (every 2 mm) inside a plate,
+//    and every point of a fine grid on each plate's surface (41 x 96, parametric) at least the
+//    capsule radius from the axis segment;
+//  - the limits of panda.md 3 by finite differences of q, dq, tau at 1 kHz (rest before t0,
+//    holding g(q0); the last row repeats the torque before it);
+//  - the goal: reached within the tolerance, or the report says task_done false.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "formats/error.hpp"
+#include "safety/filter.hpp"
+#include "safety/franka_robot.hpp"
+#include "safety/metrics.hpp"
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+struct Plate {
+  Vec3 c;
+  Eigen::Matrix3d R;  // columns = axes
+  Vec3 s;
+  double n;
+  double sigma(const Vec3& p) const {
+    const Vec3 q = R.transpose() * (p - c);
+    double l = 0.0;
+    for (int i = 0; i < 3; ++i) l += std::pow(std::abs(q[i] / s[i]), 2.0 * n);
+    return l - 1.0;
+  }
+  fg::SuperEllipsoid se() const {
+    fg::SuperEllipsoid e;
+    e.center = c;
+    e.rotation = R;
+    e.semi_axes = s;
+    e.exponent = n;
+    return e;
+  }
+};
+
+// Craig DH (panda.md 1): T = RotX(alpha) TransX(a) RotZ(q) TransZ(d); frames 1..7, 8 = flange.
+std::array<Eigen::Isometry3d, 9> fk(const Eigen::Matrix<double, 7, 1>& q) {
+  const double a[8] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088, 0}, d[8] = {0.333, 0, 0.316, 0, 0.384, 0, 0, 0.107};
+  const double al[8] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2, 0};
+  std::array<Eigen::Isometry3d, 9> T;
+  T[0].setIdentity();
+  for (int i = 0; i < 8; ++i) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.rotate(Eigen::AngleAxisd(al[i], Vec3::UnitX()));
+    t.translate(Vec3(a[i], 0, 0));
+    t.rotate(Eigen::AngleAxisd(i < 7 ? q[i] : 0.0, Vec3::UnitZ()));
+    t.translate(Vec3(0, 0, d[i]));
+    T[i + 1] = T[i] * t;
+  }
+  return T;
+}
+
+struct Cap {
+  int frame;
+  Vec3 a, b;
+  double r;
+};
+
+std::vector<Cap> capsules(double tool_length, double tool_radius) {
+  const double h = std::sqrt(0.5);
+  auto z = [](int f, double cz, double l, double r, double cy = 0) {
+    return Cap{f, Vec3(0, cy, cz - l / 2), Vec3(0, cy, cz + l / 2), r};
+  };
+  return {Cap{8, Vec3::Zero(), Vec3(0, 0, tool_length), tool_radius},
+          z(7, 0.01, 0.14, 0.04),
+          Cap{7, Vec3(0.06 * h, 0.06 * h, 0.082) - 0.005 * Vec3(h, h, 0), Vec3(0.06 * h, 0.06 * h, 0.082) + 0.005 * Vec3(h, h, 0), 0.03},
+          z(6, -0.03, 0.08, 0.05),
+          z(5, -0.26, 0.10, 0.06),
+          z(5, -0.13, 0.14, 0.025, 0.08),
+          z(4, 0.0, 0.12, 0.06)};
+}
+
+// Points on the plate's surface (the parametric form of sigma = 0: q1 = s1 c(eta) c(omega),
+// q2 = s2 c(eta) s(omega), q3 = s3 s(eta) with c(x) = sgn(cos x) |cos x|^(1/n), s likewise).
+std::vector<Vec3> surface_points(const Plate& p) {
+  std::vector<Vec3> out;
+  auto pw = [&](double x) { return (x < 0 ? -1.0 : 1.0) * std::pow(std::abs(x), 1.0 / p.n); };
+  const int ne = 40, no = 96;
+  for (int i = 0; i <= ne; ++i) {
+    const double eta = -M_PI / 2 + M_PI * i / ne;
+    for (int j = 0; j < no; ++j) {
+      const double om = 2 * M_PI * j / no;
+      const Vec3 q(p.s[0] * pw(std::cos(eta)) * pw(std::cos(om)), p.s[1] * pw(std::cos(eta)) * pw(std::sin(om)),
+                   p.s[2] * pw(std::sin(eta)));
+      out.push_back(p.c + p.R * q);
+    }
+  }
+  return out;
+}
+
+double segment_distance(const Vec3& x, const Vec3& A, const Vec3& B) {
+  const Vec3 d = B - A;
+  const double t = std::clamp((x - A).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (A + t * d - x).norm();
+}
+
+// Clearance of the capsule from the plates: min over surface points of (distance to the axis
+// segment - radius), and -1 when an axis point (every 2 mm) is inside a plate. Plates far from
+// the capsule (bounding spheres apart) are skipped.
+double capsule_clearance(const Cap& c, const Eigen::Isometry3d& T, const std::vector<Plate>& plates,
+                         const std::vector<std::vector<Vec3>>& surf) {
+  const Vec3 A = T * c.a, B = T * c.b;
+  double m = 1e300;
+  const int n = std::max(2, static_cast<int>(std::ceil((B - A).norm() / 0.002)) + 1);
+  for (std::size_t k = 0; k < plates.size(); ++k) {
+    const Plate& p = plates[k];
+    if (((A + B) / 2 - p.c).norm() > (B - A).norm() / 2 + c.r + p.s.norm() + 0.01) continue;
+    for (int i = 0; i < n; ++i)
+      if (p.sigma(A + (B - A) * (static_cast<double>(i) / (n - 1))) < 0.0) return -1.0;
+    for (const Vec3& x : surf[k]) m = std::min(m, segment_distance(x, A, B) - c.r);
+  }
+  return m;
+}
+
+Eigen::Matrix3d frame_with_normal(const Vec3& nrm, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(0, 2 * M_PI);
+  const Vec3 z = nrm.normalized();
+  Vec3 x = (std::abs(z.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(z).normalized();
+  x = Eigen::AngleAxisd(U(rng) * 0.05, z) * x;  // small in-plane turn
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;  // thin axis = normal
+  return R;
+}
+
+struct Scene {
+  std::vector<Plate> plates;
+  fg::Reference ref;
+  int kind = 0;
+};
+
+// A min-jerk straight reference from p0 to p1 over T seconds at 100 Hz, with velocities.
+fg::Reference min_jerk(const Vec3& p0, const Vec3& p1, double T) {
+  fg::Reference r;
+  r.has_velocity = true;
+  for (int k = 0; k <= static_cast<int>(std::round(T * 100)); ++k) {
+    const double t = k / 100.0, u = t / T;
+    const double s = u * u * u * (10 - 15 * u + 6 * u * u), ds = 30 * u * u * (1 - u) * (1 - u) / T;
+    const Vec3 p = p0 + s * (p1 - p0), v = ds * (p1 - p0);
+    r.t.push_back(t);
+    r.x.push_back(p.x());
+    r.y.push_back(p.y());
+    r.z.push_back(p.z());
+    r.vx.push_back(v.x());
+    r.vy.push_back(v.y());
+    r.vz.push_back(v.z());
+  }
+  return r;
+}
+
+Scene make_scene(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  auto u = [&](double a, double b) { return a + (b - a) * U(rng); };
+  Scene sc;
+  sc.kind = static_cast<int>(seed % 3);
+  const Vec3 c(u(0.45, 0.6), u(-0.15, 0.15), u(0.24, 0.34));
+  const double n = u(2.0, 4.0), len = u(0.16, 0.26), T = len / u(0.08, 0.15) * 1.875;  // peak speed 1.875x mean
+  const Vec3 side = U(rng) < 0.5 ? Vec3::UnitX() : Vec3::UnitY();
+  if (sc.kind == 0) {  // through a vertical plate, normal along x or y
+    sc.plates.push_back({c, frame_with_normal(side, rng), Vec3(u(0.03, 0.06), u(0.03, 0.06), u(0.002, 0.005)), n});
+    const Vec3 off = sc.plates[0].R.col(0) * u(-0.02, 0.02) + sc.plates[0].R.col(1) * u(-0.02, 0.02);
+    sc.ref = min_jerk(c + off - side * len / 2, c + off + side * len / 2, T);
+  } else if (sc.kind == 1) {  // under a horizontal plate: the shaft would cut it
+    sc.plates.push_back({c, frame_with_normal(Vec3::UnitZ(), rng), Vec3(u(0.03, 0.05), u(0.03, 0.05), u(0.002, 0.004)), n});
+    const Vec3 below = c - Vec3(0, 0, u(0.03, 0.06));
+    sc.ref = min_jerk(below - side * len / 2, below + side * len / 2, T);
+  } else {  // through the gap between two vertical plates (normals along `other`)
+    const Vec3 other = side.x() > 0 ? Vec3::UnitY() : Vec3::UnitX();
+    const double gap = u(0.03, 0.06), t = u(0.002, 0.004), w = u(0.03, 0.05);
+    for (int sgn : {-1, 1})
+      sc.plates.push_back({c + sgn * other * (gap / 2 + t), frame_with_normal(other, rng), Vec3(w, u(0.03, 0.05), t), n});
+    sc.ref = min_jerk(c - side * len / 2, c + side * len / 2, T);
+  }
+  return sc;
+}
+
+struct Outcome {
+  bool ran = false;
+  double body_min = 1e300;  // independent clearance (m): min distance to the plates minus the radius
+  double worst_ratio = 0.0;
+  const char* worst_what = "";
+  bool goal_reached = false, report_task_done = false, report_ok = false;
+  long infeasible = 0;
+};
+
+void check_limits(const fg::FilterResult& r, const fg::FrankaModel& m, Outcome& o) {
+  const double jerk[7] = {7500, 3750, 5000, 6250, 7500, 10000, 10000};  // panda.md 3
+  const std::size_t n = r.samples.size();
+  const double dt = 1e-3;
+  Eigen::Matrix<double, 7, 1> ddq_prev = Eigen::Matrix<double, 7, 1>::Zero();
+  auto bump = [&](double ratio, const char* what) {
+    if (ratio > o.worst_ratio) {
+      o.worst_ratio = ratio;
+      o.worst_what = what;
+    }
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& s = r.samples[k];
+    for (int i = 0; i < 7; ++i) {
+      bump((s.q[i] - m.q_min[i]) < 0 ? 2.0 : 0.0, "q_min");
+      bump((m.q_max[i] - s.q[i]) < 0 ? 2.0 : 0.0, "q_max");
+      bump(std::abs(s.dq[i]) / m.dq_max[i], "dq");
+      bump(std::abs(s.tau[i]) / m.tau_max[i], "tau");
+      if (k + 1 < n) {
+        const double prev = k == 0 ? r.tau_before[i] : r.samples[k - 1].tau[i];
+        bump(std::abs(s.tau[i] - prev) / dt / 1000.0, "dtau");
+      }
+      if (k + 1 < n) {
+        const auto& nx = r.samples[k + 1];
+        bump(std::abs(nx.q[i] - s.q[i]) / dt / m.dq_max[i], "dq (fd)");
+        const double ddq = (nx.dq[i] - s.dq[i]) / dt;
+        bump(std::abs(ddq) / m.ddq_max[i], "ddq");
+        bump(std::abs(ddq - ddq_prev[i]) / dt / jerk[i], "jerk");
+        ddq_prev[i] = ddq;
+      }
+    }
+  }
+}
+
+Outcome run_scene(const Scene& sc, fg::FilterMethod method) {
+  Outcome o;
+  fg::FrankaRobotOptions ro;
+  ro.gain_ramp_time = 0.5;  // as fg-filter
+  fg::FrankaRobot robot(ro);
+  fg::FilterOptions opt;
+  opt.method = method;
+  opt.barrier.form = fg::BarrierForm::radial;  // fg-filter's --barrier auto on the Franka
+  opt.check_substeps = 4;
+  std::vector<fg::SuperEllipsoid> env;
+  for (const Plate& p : sc.plates) env.push_back(p.se());
+  fg::FilterResult r;
+  try {
+    r = fg::run_filter(env, sc.ref, "scene", robot, opt);
+  } catch (const fg::InputError&) {
+    return o;  // invalid scene (a start inside a grown plate, unreachable): not run
+  }
+  o.ran = true;
+  const auto caps = capsules(0.10, 0.004);
+  std::vector<std::vector<Vec3>> surf;
+  for (const Plate& p : sc.plates) surf.push_back(surface_points(p));
+  for (const auto& s : r.samples) {
+    const auto T = fk(s.q);
+    for (const Cap& c : caps) o.body_min = std::min(o.body_min, capsule_clearance(c, T[c.frame], sc.plates, surf));
+  }
+  check_limits(r, robot.model(), o);
+  const Vec3 goal(sc.ref.x.back(), sc.ref.y.back(), sc.ref.z.back());
+  o.goal_reached = (r.samples.back().p - goal).norm() <= opt.goal_tolerance;
+  const fg::Metrics m = fg::compute_metrics(r, opt.goal_tolerance);
+  o.report_task_done = m.task_done;
+  o.report_ok = m.collision_free && m.within_limits;
+  o.infeasible = r.infeasible_steps;
+  return o;
+}
+
+void run_many(int count, std::uint64_t base) {
+  int ran = 0, inside = 0, over = 0, done = 0, kinds[3] = {0, 0, 0}, infeasible_runs = 0, mismatch = 0;
+  double worst_body = 1e300, worst_ratio = 0.0;
+  for (int i = 0; i < count; ++i) {
+    const Scene sc = make_scene(base + static_cast<std::uint64_t>(i));
+    const Outcome o = run_scene(sc, i % 2 ? fg::FilterMethod::hocbf : fg::FilterMethod::fg_hocbf);
+    if (!o.ran) continue;
+    ++ran;
+    ++kinds[sc.kind];
+    worst_body = std::min(worst_body, o.body_min);
+    worst_ratio = std::max(worst_ratio, o.worst_ratio);
+    if (o.infeasible > 0) ++infeasible_runs;
+    if (o.body_min < 0.0) {
+      ++inside;
+      ADD_FAILURE() << "scene " << i << " (kind " << sc.kind << "): a body part inside a plate, sigma " << o.body_min
+                    << ", infeasible steps " << o.infeasible;
+    }
+    if (o.worst_ratio > 1.0) {
+      ++over;
+      ADD_FAILURE() << "scene " << i << " (kind " << sc.kind << "): " << o.worst_what << " at " << o.worst_ratio
+                    << " x its limit, infeasible steps " << o.infeasible;
+    }
+    if (o.goal_reached) ++done;
+    if (o.goal_reached != o.report_task_done) ++mismatch;
+    EXPECT_EQ(o.goal_reached, o.report_task_done) << "scene " << i;
+    if (o.body_min >= 0.0 && o.worst_ratio <= 1.0) {
+      EXPECT_TRUE(o.report_ok) << "scene " << i << ": the report flags a run the independent check finds clean";
+    }
+  }
+  std::printf(
+      "whole body: %d scenes run of %d (kinds %d/%d/%d), body inside %d, limit violations %d, worst independent "
+      "clearance %.4g m, worst limit ratio %.4f, goal reached %d, runs with infeasible steps %d, verdict mismatches %d\n",
+      ran, count, kinds[0], kinds[1], kinds[2], inside, over, worst_body, worst_ratio, done, infeasible_runs, mismatch);
+  EXPECT_GE(ran, count * 8 / 10);
+}
+
+TEST(WholeBodyProperty, FrankaPlates100) { run_many(100, 1000); }
+
+// The full 300 (the first 100 are the test above): ctest -L long, or --gtest_also_run_disabled_tests.
+TEST(WholeBodyProperty, DISABLED_FrankaPlates300) { run_many(300, 1000); }
+
+}  // namespace
