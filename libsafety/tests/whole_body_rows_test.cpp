@@ -1,0 +1,126 @@
+// whole_body_rows.hpp: a body row's psi2 against finite differences of the barrier along the
+// motion of its (link-fixed) point, the whole-body check against an unpruned scan, culling, and
+// offset_superellipsoid (barrier.hpp) against sampled neighbourhoods.
+#include "safety/whole_body_rows.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "safety/segment_sigma.hpp"
+
+namespace {
+
+fg::SuperEllipsoid plate(const Eigen::Vector3d& c, double n) {
+  fg::SuperEllipsoid se;
+  se.center = c;
+  se.semi_axes = Eigen::Vector3d(0.05, 0.04, 0.003);
+  se.exponent = n;
+  return se;
+}
+
+TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
+  const fg::FrankaModel model = fg::make_franka_model();
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> N(0.0, 1.0);
+  fg::FrankaFrames fr, fe;
+  fg::franka_frames(model, model.q_ready, fr);
+  const Eigen::Vector3d tip = fr.point(8, Eigen::Vector3d(0, 0, 0.1));
+  int checked = 0;
+  for (int t = 0; t < 30; ++t) {
+    // A plate beside the tool shaft, so that the tool's row is interior or at the flange end.
+    // thin axis along x, 2-5 cm beside the shaft: outside every grown set
+    fg::SuperEllipsoid se = plate(tip + Eigen::Vector3d(0.02 + 0.03 * std::abs(N(rng)) / 2, 0.01 * N(rng), 0.05), 2.0 + t % 3);
+    se.rotation << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+    const std::vector<fg::SuperEllipsoid> env = {se};
+    fg::WholeBodyOptions wo;
+    wo.cull_distance = 1.0;
+    fg::WholeBodyRows wb(env, wo, 0.0);  // tip clearance 0: no tool-end skipping
+    fg::Vector7d dq, ddq0, u;
+    for (int i = 0; i < 7; ++i) {
+      dq[i] = 0.3 * N(rng);
+      ddq0[i] = N(rng);
+      u[i] = N(rng);
+    }
+    const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
+    fg::BarrierOptions bo;
+    fg::ConstraintRows rows;
+    wb.append_rows(fr, dq, ddq0, Bq, bo, 0.0, 0.0, rows);
+    const fg::Vector7d ddq = ddq0 + Bq * u;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const int k = rows.index[r], c = k / wb.superellipsoids();
+      const fg::BodyCapsule& cap = wb.capsules()[c];
+      const fg::SuperEllipsoid& set = wb.barrier_set(k);
+      const fg::SegmentSigma ss = fg::segment_min_sigma(set, fr.point(cap.frame, cap.a), fr.point(cap.frame, cap.b));
+      const Eigen::Vector3d local = fr.R[cap.frame].transpose() * (ss.p - fr.o[cap.frame]);
+      auto h = [&](double s) {  // the radial barrier at the link-fixed point along q(s)
+        fg::franka_frames(model, model.q_ready + s * dq + 0.5 * s * s * ddq, fe);
+        return set.radial(fe.point(cap.frame, local));
+      };
+      const double e = 1e-4, h0 = h(0), hp = h(e), hm = h(-e);
+      const double hd = (hp - hm) / (2 * e), hdd = (hp - 2 * h0 + hm) / (e * e);
+      if (h0 <= 0.0) continue;  // only outside (the radial form's domain of use)
+      const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h0;
+      EXPECT_NEAR(rows.a[r].dot(u) - rows.b[r], psi2, 1e-4 * (1 + std::abs(psi2))) << cap.name << " t " << t;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+TEST(WholeBodyRows, CheckMatchesAnUnprunedScanAndCullingDropsFarPairs) {
+  const fg::FrankaModel model = fg::make_franka_model();
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  fg::FrankaFrames fr;
+  for (int t = 0; t < 40; ++t) {
+    fg::Vector7d q = model.q_ready;
+    for (int i = 0; i < 7; ++i) q[i] += 0.3 * U(rng);
+    fg::franka_frames(model, q, fr);
+    std::vector<fg::SuperEllipsoid> env;
+    for (int i = 0; i < 3; ++i) env.push_back(plate(Eigen::Vector3d(0.5 + 0.2 * U(rng), 0.2 * U(rng), 0.35 + 0.2 * U(rng)), 2 + i));
+    const fg::WholeBodyRows wb(env, fg::WholeBodyOptions{}, 0.004);
+    const fg::BodyCheck c = wb.check(fr);
+    double scan = 1e300;
+    for (int k = 0; k < wb.pairs(); ++k) {
+      const fg::BodyCapsule& cap = wb.capsules()[k / wb.superellipsoids()];
+      scan = std::min(scan, fg::segment_min_sigma(wb.barrier_set(k), fr.point(cap.frame, cap.a), fr.point(cap.frame, cap.b)).sigma);
+    }
+    EXPECT_NEAR(c.h_min, scan, 1e-12 * (1 + std::abs(scan))) << t;
+    EXPECT_EQ(c.inside, scan < -1e-9) << t;
+  }
+  // Far away: no rows at all.
+  fg::franka_frames(model, model.q_ready, fr);
+  fg::WholeBodyRows far({plate(Eigen::Vector3d(3, 3, 3), 2)}, fg::WholeBodyOptions{}, 0.004);
+  fg::ConstraintRows rows;
+  far.append_rows(fr, fg::Vector7d::Zero(), fg::Vector7d::Zero(), fg::Matrix7d::Identity(), fg::BarrierOptions{}, 0.2, 2.0, rows);
+  EXPECT_EQ(rows.size(), 0u);
+  EXPECT_EQ(far.late_rows(), 0);
+}
+
+TEST(WholeBodyRows, OffsetSuperellipsoidHoldsTheNeighbourhood) {
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int points = 0;
+  for (int t = 0; t < 200; ++t) {
+    fg::SuperEllipsoid se;
+    se.rotation = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+    se.semi_axes = Eigen::Vector3d(0.02 + 0.06 * U(rng), 0.02 + 0.06 * U(rng), 0.002 + 0.01 * U(rng));
+    se.exponent = 1.0 + 3.0 * U(rng);
+    const double r = t % 2 ? 0.004 : 0.06 * U(rng);
+    const fg::SuperEllipsoid grown = fg::offset_superellipsoid(se, r);
+    for (int i = 0; i < 200; ++i) {  // surface point + offset shorter than r: inside the grown set
+      const Eigen::Vector3d d = Eigen::Vector3d::Random().normalized();
+      const Eigen::Vector3d s = se.center + d / std::pow(se.level(se.center + d) , 1.0 / (2 * se.exponent));
+      const Eigen::Vector3d p = s + 0.999 * r * U(rng) * Eigen::Vector3d::Random().normalized();
+      EXPECT_LT(grown.sigma(p), 0.0) << t;
+      ++points;
+    }
+    EXPECT_LE(grown.semi_axes.prod(), fg::clearance_superellipsoid(se, r).semi_axes.prod() * (1 + 1e-15));
+  }
+  EXPECT_EQ(points, 40000);
+  EXPECT_EQ(fg::offset_superellipsoid(fg::SuperEllipsoid{}, 0.0).semi_axes, Eigen::Vector3d::Ones());
+}
+
+}  // namespace
