@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "formats/io.hpp"
+#include "safety/joint_trajectory.hpp"
 
 namespace fg {
 
@@ -115,6 +116,15 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                  {"jerk", lim(m.jerk)}, {"tau", lim(m.tau)}, {"dtau", lim(m.dtau)},
                  {"rule", "finite differences of the written q, dq, tau at the control period; ratio <= 1 is within "
                           "panda.md's limit; at rest holding g(q0) before t0"}};
+  if (r.samples.size() > 1 && r.samples.front().q.size() == 7 &&
+      std::abs(r.samples[1].t - r.samples[0].t - 1e-3) < 1e-9) {
+    const JointTrajectoryRatios jt = joint_trajectory_ratios(r);
+    j["libfranka_rate_limiter"] = {
+        {"q", jt.q}, {"dq", jt.dq}, {"ddq", jt.ddq}, {"jerk", jt.jerk},
+        {"passes", jt.q <= 1.0 && jt.dq <= 1.0 && jt.ddq <= 1.0 && jt.jerk <= 1.0},
+        {"rule", "differences of the written q at 1 ms against libfranka 0.8.0 rate_limiting.h's joint limits "
+                 "(the --joint-trajectory file replayed by a JointPositions generator)"}};
+  }
   j["task"] = {{"goal", v3(r.goal)},
                {"goal_tolerance", opt.goal_tolerance},
                {"final_distance", m.goal_distance},

@@ -16,6 +16,7 @@
 #include "formats/io.hpp"
 #include "formats/trajectory_csv.hpp"
 #include "safety/filter.hpp"
+#include "safety/joint_trajectory.hpp"
 #include "safety/metrics.hpp"
 #include "safety/point_robot.hpp"
 #if __has_include("safety/franka_robot.hpp")
@@ -39,6 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot_name, "franka | point")->capture_default_str();
   app.add_option("-o,--output", output, "Safe trajectory CSV ('-': stdout)");
   app.add_option("--report", report_path, "JSON report (metrics, QP statistics, guidance events)");
+  std::string joint_path;
+  app.add_option("--joint-trajectory", joint_path,
+                 "Franka at 1 kHz: write t,q1..q7,dq1..dq7 for a libfranka motion generator (docs/replay.md)");
   app.add_option("--timing", timing_path,
                  "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
   app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
@@ -134,6 +138,8 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--tool-radius: must be > 0 m, got " + fg::format_double(opt.whole_body.tool_radius));
     if (!(opt.goal_tolerance > 0.0))
       throw std::invalid_argument("--goal-tolerance: must be > 0 m, got " + fg::format_double(opt.goal_tolerance));
+    if (!joint_path.empty() && (robot_name != "franka" || opt.rate != 1000.0))
+      throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
     opt.whole_body.tool_length = tool_length;
     opt.whole_body.enabled = !no_whole_body;
     opt.joint_limits.enabled = !no_joint_limits;
@@ -162,6 +168,9 @@ int main(int argc, char** argv) {
     bar.finish();
     const fg::Metrics m = fg::compute_metrics(res, opt.goal_tolerance);
     const std::vector<std::string> inputs = {envelope_path, input};
+    if (!joint_path.empty())
+      fg::write_atomic(
+          joint_path, [&](std::ostream& os) { fg::write_csv(os, fg::joint_trajectory_table(res)); }, inputs);
     fg::write_atomic(
         output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); }, inputs);
     if (!report_path.empty())
