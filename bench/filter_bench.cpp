@@ -1,12 +1,20 @@
 // One control step of the safety filter: model update (point robot, and the Franka when built),
 // 12 barrier rows (barrier.hpp), the QP of eq. 21 (qp.hpp). Reports the step time and its ratio
 // to the Franka's 1 ms control period (counter "of_1ms_period"). Not a test.
+// BM_FilterFranka*: whole runs of run_filter on a paper-like scene (three plates of two
+// super-ellipsoids, 10 s reference), side by side: the torque QP with whole-body and joint-limit
+// rows, with joint limits only, and with the tip rows only; counters = medians over the run's
+// steps of the QP step (rows + solve: qp_med_us) and of the whole step (model update, rows,
+// solve, the samples' whole-body check: step_med_us).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "safety/barrier.hpp"
+#include "safety/filter.hpp"
 #include "safety/nominal.hpp"
 #include "safety/point_robot.hpp"
 #include "safety/qp.hpp"
@@ -112,6 +120,78 @@ void BM_QpOnly12Barriers(benchmark::State& state) {
   state.counters["active"] = r.active;
 }
 BENCHMARK(BM_QpOnly12Barriers);
+
+#ifdef FG_HAVE_FRANKA
+std::vector<fg::SuperEllipsoid> paper_like() {
+  std::vector<fg::SuperEllipsoid> env;
+  for (double y : {-0.1776, 0.0224, 0.1224})
+    for (double x : {0.5567, 0.4836}) {
+      fg::SuperEllipsoid se;
+      se.center = Eigen::Vector3d(x, y, 0.28);
+      se.rotation = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();  // thin axis along y
+      se.semi_axes = Eigen::Vector3d(0.046, 0.068, 0.0027);
+      se.exponent = 4.0;
+      env.push_back(se);
+    }
+  return env;
+}
+
+fg::Reference paper_like_reference() {
+  const Eigen::Vector3d w[] = {{0.55, 0.2, 0.28}, {0.57, 0.07, 0.28}, {0.48, -0.08, 0.28},
+                               {0.47, -0.24, 0.28}, {0.5, -0.27, 0.28}, {0.5, -0.3, 0.28}};
+  double total = 0.0;
+  for (int i = 0; i < 5; ++i) total += (w[i + 1] - w[i]).norm();
+  fg::Reference r;
+  for (int k = 0; k <= 1000; ++k) {  // 10 s at 100 Hz, min-jerk along the polyline
+    const double u = k / 1000.0, s = total * u * u * u * (10 - 15 * u + 6 * u * u);
+    double acc = 0.0;
+    int i = 0;
+    while (i < 4 && acc + (w[i + 1] - w[i]).norm() < s) acc += (w[i + 1] - w[i]).norm(), ++i;
+    const Eigen::Vector3d p = w[i] + (w[i + 1] - w[i]).normalized() * std::min(s - acc, (w[i + 1] - w[i]).norm());
+    r.t.push_back(k / 100.0);
+    r.x.push_back(p.x());
+    r.y.push_back(p.y());
+    r.z.push_back(p.z());
+  }
+  return r;
+}
+
+double median_us(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return 1e6 * v[v.size() / 2];
+}
+
+void filter_run(benchmark::State& state, bool whole_body, bool joint_limits) {
+  const auto env = paper_like();
+  const fg::Reference ref = paper_like_reference();
+  fg::FilterOptions opt;
+  opt.barrier.form = fg::BarrierForm::radial;  // fg-filter's --barrier auto on the Franka
+  opt.speed_limit = 0.3;
+  opt.whole_body.enabled = whole_body;
+  opt.joint_limits.enabled = joint_limits;
+  double qp = 0.0, step = 0.0;
+  long infeasible = 0;
+  for (auto _ : state) {
+    fg::FrankaRobotOptions ro;
+    ro.gain_ramp_time = 0.5;
+    fg::FrankaRobot robot(ro);
+    const fg::FilterResult r = fg::run_filter(env, ref, "bench", robot, opt);
+    qp = median_us(r.qp_seconds);
+    step = median_us(r.step_seconds);
+    infeasible = r.infeasible_steps;
+  }
+  state.counters["qp_med_us"] = qp;
+  state.counters["step_med_us"] = step;
+  state.counters["infeasible"] = static_cast<double>(infeasible);
+}
+
+void BM_FilterFrankaWholeBodyAndLimits(benchmark::State& s) { filter_run(s, true, true); }
+void BM_FilterFrankaLimitsOnly(benchmark::State& s) { filter_run(s, false, true); }
+void BM_FilterFrankaTipOnly(benchmark::State& s) { filter_run(s, false, false); }
+BENCHMARK(BM_FilterFrankaWholeBodyAndLimits)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FilterFrankaLimitsOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FilterFrankaTipOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
+#endif
 
 }  // namespace
 
