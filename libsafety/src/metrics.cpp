@@ -110,6 +110,7 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                                {"min_sigma", std::isfinite(mn) ? json(mn) : json(nullptr)}};
   }
   j["bodies"] = bodies;
+  j["body_names"] = r.body_names;  // index = the CSV's body column
   j["late_rows"] = {{"count", r.late_rows}, {"first", r.first_late}};
   auto lim = [](const Metrics::LimitRatio& l) { return json{{"ratio", l.ratio}, {"joint", l.joint + 1}, {"t", l.t}}; };
   j["limits"] = {{"q", lim(m.q)},     {"dq", lim(m.dq)},   {"ddq", lim(m.ddq)},
