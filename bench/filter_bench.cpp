@@ -165,7 +165,6 @@ void filter_run(benchmark::State& state, bool whole_body, bool joint_limits) {
   const auto env = paper_like();
   const fg::Reference ref = paper_like_reference();
   fg::FilterOptions opt;
-  opt.barrier.form = fg::BarrierForm::radial;  // fg-filter's --barrier auto on the Franka
   opt.speed_limit = 0.3;
   opt.whole_body.enabled = whole_body;
   opt.joint_limits.enabled = joint_limits;

@@ -241,7 +241,6 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method) {
   fg::FrankaRobot robot(ro);
   fg::FilterOptions opt;
   opt.method = method;
-  opt.barrier.form = fg::BarrierForm::radial;  // fg-filter's --barrier auto on the Franka
   opt.check_substeps = 4;
   std::vector<fg::SuperEllipsoid> env;
   for (const Plate& p : sc.plates) env.push_back(p.se());

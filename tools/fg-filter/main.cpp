@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   fg::cli::add_common(app, common);
   std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "score",
                              guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
-                             barrier = "auto";
+                             barrier = "sigma", body_barrier = "radial";
   bool allow_unsafe = false;
   double mass = 1.0;
   fg::FilterOptions opt;
@@ -51,9 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
       ->capture_default_str();
   app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str();
-  app.add_option("--barrier", barrier,
-                 "Barrier form: sigma | radial | auto (radial on the Franka, whose joint-rate rows the steep sigma "
-                 "form of thin plates overruns; sigma on the point robot)")
+  app.add_option("--barrier", barrier, "Barrier form of the tip rows: sigma | radial")->capture_default_str();
+  app.add_option("--body-barrier", body_barrier, "Franka: barrier form of the whole-body rows: sigma | radial")
       ->capture_default_str();
   app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
@@ -107,10 +106,12 @@ int main(int argc, char** argv) {
   app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0, m")->capture_default_str();
   return fg::cli::run(app, argc, argv, [&] {
     opt.method = fg::parse_filter_method(method);
-    if (barrier != "sigma" && barrier != "radial" && barrier != "auto")
-      throw std::invalid_argument("--barrier: expected sigma, radial or auto, got '" + barrier + "'");
-    if (barrier == "auto") barrier = robot_name == "franka" ? "radial" : "sigma";
+    if (barrier != "sigma" && barrier != "radial")
+      throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
     opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
+    if (body_barrier != "sigma" && body_barrier != "radial")
+      throw std::invalid_argument("--body-barrier: expected sigma or radial, got '" + body_barrier + "'");
+    opt.whole_body.form = body_barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
     if (guide_sign == "surface-rim")
       opt.guidance.sign = fg::GuidanceSign::surface_rim;
     else if (guide_sign == "element")

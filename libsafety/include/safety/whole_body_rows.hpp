@@ -39,13 +39,13 @@ struct WholeBodyOptions {
   double tool_radius = 0.004;  // m, endoscope shaft radius
   double cull_distance = 0.10; // m, see above
   // Barrier form of the body rows (alpha1, alpha2 from the filter's BarrierOptions). Radial by
-  // default: the sigma form of a thin plate (n = 4: sigma ~ distance^8) asks for accelerations
-  // that change faster than the joint jerk and torque-rate rows allow (the paper scene's guided
-  // run went infeasible at t = 3.1 s with sigma body rows, not with radial ones).
+  // default: homogeneous of degree 1 (a gauge distance), better conditioned than sigma for thin
+  // plates (n = 4: sigma ~ distance^8); both gave 0 infeasible steps on the paper scene
+  // (docs/filter.md).
   BarrierForm form = BarrierForm::radial;
   // Subtract the sliding term h_st^2 / h_ss (above). Off by default: where the axis runs nearly
   // parallel to a face h_ss is small and the term spikes; on the paper scene's guided run it
-  // made 32 steps infeasible (against rate rows), 0 without it. Without it the row is exact for
+  // made 6-32 steps infeasible (against the rate rows; docs/filter.md), 0 without it. Without it the row is exact for
   // a minimum at an axis end and an estimate inside; the samples' whole-body check
   // (check()) and the property test measure the result.
   bool sliding_correction = false;
