@@ -143,7 +143,10 @@ FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOption
   const int m = static_cast<int>(A_.rows()), used = static_cast<int>(rows_.size());
   for (int r = 0; r < m; ++r) {  // unit rows (N m): tolerances and slack in torque units
     const double na = r < used ? rows_.a[r].norm() : 0.0;
-    A_.row(r) = na > 1e-300 ? Eigen::RowVectorXd(rows_.a[r].transpose() / na) : Eigen::RowVectorXd::Zero(7);
+    if (na > 1e-300)
+      A_.row(r) = rows_.a[r].transpose() / na;
+    else
+      A_.row(r).setZero();
     b_[r] = r >= used ? -1.0 : na > 1e-300 ? rows_.b[r] / na : (rows_.b[r] > 0.0 ? 1.0 : -1.0);
   }
   const Vector7d tau_nom = robot_.command(Fn);

@@ -58,7 +58,7 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       const int k = c * nse_ + i;
       const SuperEllipsoid& se = grown_[k];
       if (point_segment_distance(se.center, A, B) > bound_radius_[k] + cull_) continue;
-      const SegmentSigma ss = segment_min_sigma(se, A, B);
+      const SegmentSigma ss = segment_min_sigma(se, A, B, 1e-7);  // the row's point: 1e-7 of the axis
       if (c == 0 && tip_covers_tool_end_ && ss.s >= 1.0 - 1e-9) continue;  // the tip row
       const Eigen::Matrix<double, 3, 7> J = point_jacobian(fr, cap.frame, ss.p);
       TipState ts;  // acceleration form: drift 0, B = I

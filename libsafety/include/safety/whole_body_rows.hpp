@@ -37,7 +37,7 @@ struct WholeBodyOptions {
   bool enabled = true;
   double tool_length = 0.10;   // m, flange to tip along flange z
   double tool_radius = 0.004;  // m, endoscope shaft radius
-  double cull_distance = 0.10; // m, see above
+  double cull_distance = 0.05; // m, see above (0.10: QP step median 18 us, 0.05: 15 us, paper scene)
   // Barrier form of the body rows (alpha1, alpha2 from the filter's BarrierOptions). Radial by
   // default: homogeneous of degree 1 (a gauge distance), better conditioned than sigma for thin
   // plates (n = 4: sigma ~ distance^8); both gave 0 infeasible steps on the paper scene
