@@ -145,6 +145,7 @@ void fill_franka_result(const FrankaRobot& fr, const FrankaFilterSide& side, Fil
   res.tau_max = m.tau_max;
   res.taudot_max = franka_taudot_max();
   res.tau_before = side.tau_before();
+  res.gain_ramp_time = fr.options().gain_ramp_time;
   if (side.whole_body())
     for (const auto& c : side.whole_body()->capsules()) res.body_names.push_back(c.name);
 }
@@ -222,6 +223,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   std::vector<Eigen::Vector3d> between(opt.check_substeps);
   std::vector<double> prev_psi2(nse, 0.0);
   Eigen::Vector3d prev_F = Eigen::Vector3d::Zero();
+  Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
   bool have_prev = false;
 
   for (long k = 0; k <= K; ++k) {
@@ -293,7 +295,14 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
     Eigen::Vector3d Fn = Fno;
     if (opt.method == FilterMethod::fg_hocbf) {
-      Fn += guidance.update(t, s.p_ref, s.v_ref, s.p);
+      const Eigen::Vector3d G = guidance.update(t, s.p_ref, s.v_ref, s.p);
+      if (franka && opt.guide_slew > 0.0) {  // ramp F_a / F_b on and off (filter.hpp guide_slew)
+        const double step = opt.guide_slew * dt, d = (G - guide_applied).norm();
+        guide_applied = d > step ? Eigen::Vector3d(guide_applied + (G - guide_applied) * (step / d)) : G;
+      } else {
+        guide_applied = G;
+      }
+      Fn += guide_applied;
       const Eigen::Vector3d& d = guidance.active_a();
       if (opt.guidance.hold_pd && d.squaredNorm() > 0.0) {
         const Eigen::Vector3d u = d.normalized();

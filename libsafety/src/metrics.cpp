@@ -157,6 +157,8 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                         {"velocity_gain", jl.velocity_gain}, {"velocity_fraction", jl.velocity_fraction},
                         {"torque_fraction", jl.torque_fraction}, {"dtau_fraction", jl.dtau_fraction},
                         {"ddq_fraction", jl.ddq_fraction}, {"jerk_fraction", jl.jerk_fraction}}},
+      {"guide_slew", opt.guide_slew},
+      {"gain_ramp_time", r.gain_ramp_time},
       {"goal_tolerance", opt.goal_tolerance}};
 }
 

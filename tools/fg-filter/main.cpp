@@ -74,6 +74,9 @@ int main(int argc, char** argv) {
   app.add_option("--goal-tolerance", opt.goal_tolerance,
                  "Task done when the last tip position is within this of the last reference point, m")
       ->capture_default_str();
+  app.add_option("--guide-slew", opt.guide_slew,
+                 "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
+      ->capture_default_str();
   double ramp_time = 0.5;
   app.add_option("--gain-ramp", ramp_time,
                  "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")

@@ -67,6 +67,10 @@ struct FilterOptions {
   // joint-limit rows in the same QP (whole_body_rows.hpp, joint_limit_rows.hpp).
   WholeBodyOptions whole_body;
   JointLimitOptions joint_limits;
+  // N/s, Franka only: the guiding force of eqs. 18-19 (F_a + F_b) enters the nominal through a
+  // rate limit of this many N per second, so that it ramps on and off instead of stepping when
+  // F_a ends or F_b starts and stops. 0: off (the force as guidance.hpp gives it).
+  double guide_slew = 400.0;
   double goal_tolerance = 0.01;  // m: task done when the last tip position is this close to the last reference point
   double force_limit = 100.0;            // N, |F_i| <= force_limit per axis
   double speed_limit = 0.5;              // m/s, tip speed kept below by a CBF row (0: off), see above
@@ -86,7 +90,8 @@ struct FilterSample {
   double t = 0.0;
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  // tip (m, m/s)
   Eigen::Vector3d p_ref = Eigen::Vector3d::Zero(), v_ref = Eigen::Vector3d::Zero();
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();    // applied over the next period (N)
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();    // applied over the next period (N); on the
+                                                      // Franka (torque QP) the nominal F'_no
   Eigen::Vector3d nominal = Eigen::Vector3d::Zero();  // F'_no (N)
   double h_min = 0.0;                                 // min sigma over the envelope at p
   int h_argmin = 0;                                   // which super-ellipsoid
@@ -134,6 +139,7 @@ struct FilterResult {
   long late_rows = 0;
   std::string first_late;
   double clearance = 0.0;  // the tip clearance used (m)
+  double gain_ramp_time = 0.0;  // Franka: FrankaRobotOptions::gain_ramp_time of the run (s)
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // last reference point
 };
 

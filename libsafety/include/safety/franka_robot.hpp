@@ -89,6 +89,7 @@ class FrankaRobot : public Robot {
   const Eigen::Matrix<double, 7, 3>& ddq_per_force() const { return Minv_JpT_; }
   const Vector7d& tau_task() const { return tau_task_; }
   double time() const { return time_; }  // s since reset / set_state
+  const FrankaRobotOptions& options() const { return opt_; }
   // The plant's torque bias at the current state, C dq + g + tau_f(dq) (N m): the plant is
   // M ddq = tau - plant_bias().
   Vector7d plant_bias() const;
