@@ -200,6 +200,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["collision_free"] = m.collision_free;
   j["within_limits"] = m.within_limits;
   j["task_done"] = m.task_done;
+  j["feasible"] = r.infeasible_steps == 0;
   verdict_json(m, r, opt, j);
   if (r.has_joint_limits) {
     j["joint_margins"] = {
@@ -236,7 +237,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   return j;
 }
 
-std::string verdict_message(const Metrics& m, const FilterResult& r) {
+std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_task) {
   std::ostringstream why;
   const char* sep = "";
   if (m.entering_samples > 0) {
@@ -263,10 +264,22 @@ std::string verdict_message(const Metrics& m, const FilterResult& r) {
           << l->joint + 1 << ", t = " << format_double(l->t) << ")";
       sep = "; ";
     }
-  if (!m.task_done) why << sep << "task not done: the tip ends " << format_double(m.goal_distance) << " m from the goal";
+  const bool qp_failed = r.has_joint_limits && r.infeasible_steps > 0;  // the Franka's torque QP
+  if (qp_failed) {
+    why << sep << "the QP was infeasible at " << r.infeasible_steps << " steps, first at t = "
+        << format_double(r.first_infeasible_t) << " (" << (r.infeasible_reasons.empty() ? "" : r.infeasible_reasons[0])
+        << ")";
+    sep = "; ";
+  }
+  if (!m.task_done && with_task) why << sep << task_message(m);
   if (why.str().empty()) return "";
-  const bool unsafe = !m.collision_free || !m.within_limits;
-  return std::string(unsafe ? "unsafe trajectory: " : "") + why.str() + (r.infeasible_steps > 0 ? " (infeasible steps " + std::to_string(r.infeasible_steps) + ")" : "");
+  const bool unsafe = !m.collision_free || !m.within_limits || qp_failed;
+  return std::string(unsafe ? "unsafe trajectory: " : "") + why.str() +
+         (r.infeasible_steps > 0 && !qp_failed ? " (infeasible steps " + std::to_string(r.infeasible_steps) + ")" : "");
+}
+
+std::string task_message(const Metrics& m) {
+  return m.task_done ? "" : "task not done: the tip ends " + format_double(m.goal_distance) + " m from the goal";
 }
 
 namespace {

@@ -4,8 +4,10 @@
 // The report is deterministic (byte-identical reruns); wall-clock figures go to --timing only.
 // Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
 // Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
-// barrier.hpp sigma_tolerance, at or between samples) or
-// breaks a joint limit, unless --allow-unsafe (warning, exit 0). Bad input: exit 2.
+// barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
+// a joint limit breaks (finite differences of the written columns), the Franka's QP was
+// infeasible at a step, or (--require-task) the goal is not reached; unless --allow-unsafe
+// (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
 
@@ -71,6 +73,9 @@ int main(int argc, char** argv) {
   bool no_whole_body = false, no_joint_limits = false;
   app.add_flag("--no-whole-body", no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
   app.add_flag("--no-joint-limits", no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  bool require_task = false;
+  app.add_flag("--require-task", require_task,
+               "Exit 1 also when the task is not done (the report's task_done is always written)");
   app.add_option("--goal-tolerance", opt.goal_tolerance,
                  "Task done when the last tip position is within this of the last reference point, m")
       ->capture_default_str();
@@ -190,7 +195,8 @@ int main(int argc, char** argv) {
         << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
         << ", infeasible steps " << res.infeasible_steps;
     fg::cli::info(msg.str());
-    const std::string why = fg::verdict_message(m, res);
+    const std::string why = fg::verdict_message(m, res, require_task);
+    if (!require_task && !m.task_done) fg::cli::warn(fg::task_message(m) + " (exit 1 with --require-task)");
     if (!why.empty()) {
       if (allow_unsafe)
         fg::cli::warn(why + " (--allow-unsafe)");

@@ -111,9 +111,10 @@ assert r['limits']['dtau']['ratio'] <= 1 and r['limits']['jerk']['ratio'] <= 1
 check $? 0 "beside: report verdict true/true/true, every body part listed, options recorded"
 
 # Under the plate: the tip alone would pass 2.5 cm below it, the shaft above the tip would cut
-# it. The whole body keeps out: collision free, within limits, the task not done (exit 1).
-$BIN --envelope "$ENV" "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
-check $? 1 "under the plate: exit 1"
+# it. The whole body keeps out: collision free, within limits, the task not done (exit 1 with
+# --require-task).
+$BIN --envelope "$ENV" --require-task "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
+check $? 1 "under the plate (--require-task): exit 1"
 grep -q "task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "under: the only failure is the task ($(tail -1 "$T/err"))"
 read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/u.csv")"
 check "$(python3 -c "print($tip_err < 1e-9, $shaft >= 0, $worst <= 1)")" "True True True" "under: own FK: shaft sigma >= 0 ($shaft), limits ($worst $what)"

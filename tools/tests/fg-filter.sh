@@ -22,11 +22,6 @@ expect_err() {  # name, expected substring, args...
   [ ! -e "$T/out.csv" ] || { echo "FAIL: $name: output written"; fail=1; }
 }
 
-task_only() {  # the run's stderr names the task and nothing unsafe; the report agrees
-  grep -q "task not done" "$T/err" && ! grep -q "unsafe" "$T/err"
-  check $? 0 "$1: the only failure is task not done"
-}
-
 sigma_check() {  # csv: independent sigma from x,y,z vs h_min; prints the minimum
   python3 - "$ENV" "$1" <<'PY'
 import csv, json, sys
@@ -60,11 +55,8 @@ assert all(k in t and t[k] > 0 for k in keys), t
 s = open('$T/$m.a.json').read(); assert '_us' not in s and 'solve_s' not in s and 'median' not in s
 "
   check $? 0 "$m: timing file has qp_median_us/qp_max_us/step_median_us, report has none"
-  # The reference ends under the plate: the safe tip cannot be at its last point at t = 1 s, so
-  # the verdict's task_done fails (exit 1, "task not done" only: no safety or limit failure).
   $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
-  check $? 1 "$m: exit 1 (task not done)"
-  task_only "$m"
+  check $? 0 "$m: exit 0"
   check "$(grep -v '^#' "$T/$m.csv" | head -1)" "t,x,y,z,vx,vy,vz,xr,yr,zr,h_min" "$m: header"
   check "$(grep -v '^#' "$T/$m.csv" | wc -l)" 1002 "$m: header + 1001 rows at 1 kHz"
   read -r worst bad <<< "$(sigma_check "$T/$m.csv")"
@@ -75,19 +67,23 @@ s = open('$T/$m.a.json').read(); assert '_us' not in s and 'solve_s' not in s an
 done
 python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guidance_events'][0]['guided']; assert r['qp']['infeasible_steps'] == 0" 
 check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
+# The verdict's three answers: ref_through ends under the plate, so the safe tip is not at its
+# last point at t = 1 s: task_done false (a warning; exit 1 only with --require-task).
 python3 -c "
 import json; r = json.load(open('$T/fg-hocbf.json'))
-assert r['collision_free'] and r['within_limits'] and not r['task_done'], r
+assert r['collision_free'] and r['within_limits'] and not r['task_done'] and r['feasible'], r
 assert r['task']['final_distance'] > r['task']['goal_tolerance'] == 0.01, r['task']
 assert r['options']['goal_tolerance'] == 0.01 and r['options']['clearance'] == 0
 "
 check $? 0 "fg-hocbf: report verdict collision_free, within_limits, not task_done; options recorded"
-$BIN --robot point --envelope "$ENV" --method fg-hocbf --goal-tolerance 0.05 "$REF" -o "$T/gt.csv" 2> "$T/err"
-check $? 0 "fg-hocbf --goal-tolerance 0.05: the guided tip ends within 5 cm of the goal -> exit 0"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 1 "fg-hocbf --require-task: the task is not done -> exit 1"
+grep -q "error: task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "--require-task: the only failure named is the task"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task --goal-tolerance 0.05 "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 0 "fg-hocbf --require-task --goal-tolerance 0.05: the guided tip ends within 5 cm -> exit 0"
 
 $BIN --robot point --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
-check $? 1 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 1, task not done"
-task_only "apf (defaults)"
+check $? 0 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 0"
 read -r worst bad <<< "$(sigma_check "$T/apf.csv")"
 check "$(python3 -c "print(float('$worst') >= 0)")" True "apf (defaults): independent sigma >= 0 ($worst)"
 # A repulsion too weak to stop the tip: APF has no guarantee -> exit 1, or 0 with --allow-unsafe.
@@ -103,8 +99,7 @@ grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: n
 # while the independent sigma agrees that it is rounding, not intrusion (> -1e-11).
 $BIN --robot point --envelope "$ENV" --method hocbf --margin-floor 0 --alpha1 100 --alpha2 100 --speed-limit 0 \
   "$REF" -o "$T/edge.csv" --report "$T/edge.json" 2> "$T/err"
-check $? 1 "hocbf on the boundary (rounding below 0): exit 1 for the task only"
-task_only "hocbf on the boundary"
+check $? 0 "hocbf on the boundary (rounding below 0): exit 0"
 read -r worst bad <<< "$(sigma_check "$T/edge.csv")"
 check "$(python3 -c "print(-1e-11 < float('$worst') < 0)")" True "on the boundary: independent sigma in (-1e-11, 0) ($worst)"
 python3 -c "import json; r = json.load(open('$T/edge.json')); assert r['safe'] and r['entering']['samples'] == 0, r['entering']"

@@ -60,9 +60,13 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance = 0.01);
 nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt);
 
 // One line naming every failed part of the verdict ("unsafe trajectory: enters
-// superellipsoids[0] at t = ...; link4 inside ...; breaks a limit: dq ratio 1.02 (joint 4, t =
-// ...); task not done: ..."), or "" when collision_free, within_limits and task_done.
-std::string verdict_message(const Metrics& m, const FilterResult& r);
+// superellipsoids[0] at t = ...; link4 inside ...; breaks the dq limit: 1.02 x the limit
+// (joint 4, t = ...); the QP was infeasible at 3 steps ...; task not done: ..."), or "" when
+// collision_free, within_limits, the Franka's QP feasible at every step and (with_task)
+// task_done. fg-filter exits 1 when it is not "".
+std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_task = true);
+// "task not done: the tip ends ... m from the goal", or "" when task_done.
+std::string task_message(const Metrics& m);
 
 // Wall-clock figures of a run, in microseconds: qp_median_us, qp_max_us, qp_p99_us,
 // step_median_us, step_max_us, steps, total_s (sum of step times, s), realtime_factor
