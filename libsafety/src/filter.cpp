@@ -150,10 +150,7 @@ void fill_franka_result(const FrankaRobot& fr, const FrankaFilterSide& side, Fil
     for (const auto& c : side.whole_body()->capsules()) res.body_names.push_back(c.name);
 }
 
-}  // namespace
-
-FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
-                        const std::string& name, Robot& robot, const FilterOptions& opt) {
+void check_filter_options(const std::vector<SuperEllipsoid>& envelope, const FilterOptions& opt) {
   if (!(opt.rate > 0.0) || !std::isfinite(opt.rate))
     throw std::invalid_argument("run_filter: rate must be > 0");
   if (!(opt.force_limit > 0.0)) throw std::invalid_argument("run_filter: force limit must be > 0");
@@ -165,6 +162,200 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       !(opt.slack_penalty > 0.0))
     throw std::invalid_argument("run_filter: margin gain/floor >= 0, check substeps >= 1, slack penalty > 0");
   if (envelope.empty()) throw std::invalid_argument("run_filter: empty envelope");
+}
+
+void record_infeasible(double t, const std::string& reason, FilterSample& s, FilterResult& res) {
+  s.infeasible = true;
+  if (res.infeasible_steps == 0) res.first_infeasible_t = t;
+  ++res.infeasible_steps;
+  if (res.infeasible_reasons.size() < 10) res.infeasible_reasons.push_back("t = " + format_double(t) + ": " + reason);
+}
+
+// The tip's figures of one sample (filter.hpp): h_min and its argmin, entering, and the
+// between-sample points of the period ending at s (cubic Hermite through both samples).
+class TipCheck {
+ public:
+  TipCheck(const std::vector<SuperEllipsoid>& env, int substeps)
+      : env_(env), smin_(env.size()), sigma_(env.size()), between_(substeps), substeps_(substeps) {
+    for (std::size_t i = 0; i < env.size(); ++i) smin_[i] = env[i].semi_axes.minCoeff();
+  }
+  void run(const FilterSample* prev, double dt, FilterSample& s) {
+    const int nse = static_cast<int>(env_.size());
+    s.h_min = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < nse; ++i) {
+      sigma_[i] = env_[i].sigma(s.p);
+      if (sigma_[i] < s.h_min) {
+        s.h_min = sigma_[i];
+        s.h_argmin = i;
+      }
+    }
+    s.h_min_between = s.h_min;
+    for (int i = 0; i < nse; ++i) enters(i, s.p, sigma_[i], s);
+    if (!prev) return;
+    double reach = 0.0;  // max distance of the resampled points from s.p
+    for (int j = 1; j < substeps_; ++j) {
+      const double u = static_cast<double>(j) / substeps_;
+      const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+      const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+      between_[j] = h00 * prev->p + h10 * dt * prev->v + h01 * s.p + h11 * dt * s.v;
+      reach = std::max(reach, (between_[j] - s.p).norm());
+    }
+    // Only super-ellipsoids that could go below max(h_min, 0) on these points need them
+    // evaluated: the gauge l^(1/2n) is 1/s_min-Lipschitz (barrier.hpp), so every point within
+    // `reach` has gauge >= gauge(s.p) - reach / s_min; when that bound (less a rounding
+    // allowance) exceeds the gauge of level max(h_min, 0) + 1, sigma_i stays above h_min and 0
+    // there: it changes neither h_min_between nor the verdict (the same result as evaluating
+    // all of them).
+    for (int i = 0; i < nse; ++i) {
+      const double e = 1.0 / (2.0 * env_[i].exponent);
+      const double lower = std::pow(sigma_[i] + 1.0, e) - reach / smin_[i];
+      if (lower > std::pow(std::max(s.h_min + 1.0, 1.0), e) * (1.0 + 1e-9) + 1e-12) continue;
+      for (int j = 1; j < substeps_; ++j) {
+        const double sig = env_[i].sigma(between_[j]);
+        s.h_min_between = std::min(s.h_min_between, sig);
+        enters(i, between_[j], sig, s);
+      }
+    }
+  }
+
+ private:
+  void enters(int i, const Eigen::Vector3d& p, double sig, FilterSample& s) const {
+    if (sig < 0.0 && sig < -sigma_tolerance(env_[i], p) && (!s.enters || sig < s.enter_depth)) {
+      s.enters = true;
+      s.enter_depth = sig;
+      s.enter_superellipsoid = i;
+    }
+  }
+  const std::vector<SuperEllipsoid>& env_;
+  std::vector<double> smin_, sigma_;
+  std::vector<Eigen::Vector3d> between_;
+  int substeps_;
+};
+
+// The force QP of eq. 21 (filter.hpp): rows 0..nb-1 barriers (then the speed row), then the
+// force box; the relaxed QP when infeasible. For robots other than the Franka.
+class ForceQp {
+ public:
+  ForceQp(int nse, const FilterOptions& opt)
+      : nse_(nse), nb_(nse + (opt.speed_limit > 0.0 ? 1 : 0)), A_(nb_ + 6, 3), Ar_(nb_ + 7, 4), b_(nb_ + 6),
+        br_(nb_ + 7), f_(3), fr_(4), Hr_(Eigen::MatrixXd::Identity(4, 4)), ws_(3, nb_ + 6), wsr_(4, nb_ + 7),
+        rows_(nse), prev_psi2_(nse, 0.0) {
+    A_.setZero();
+    Ar_.setZero();
+    for (int j = 0; j < 3; ++j) {
+      A_(nb_ + j, j) = 1.0;
+      A_(nb_ + 3 + j, j) = -1.0;
+      b_[nb_ + j] = b_[nb_ + 3 + j] = -opt.force_limit;
+      Ar_(nb_ + 1 + j, j) = 1.0;
+      Ar_(nb_ + 4 + j, j) = -1.0;
+      br_[nb_ + 1 + j] = br_[nb_ + 4 + j] = -opt.force_limit;
+    }
+    for (int i = 0; i < nb_; ++i) Ar_(i, 3) = 1.0;  // slack on every barrier row
+    Ar_(nb_, 3) = 1.0;                               // s >= 0
+    br_[nb_] = 0.0;
+    Hr_(3, 3) = opt.slack_penalty;
+    qo_.identity_hessian = true;
+  }
+  Eigen::Vector3d solve(const TipState& tip, const Eigen::Vector3d& Fn, const std::vector<SuperEllipsoid>& bset,
+                        const FilterOptions& opt, double t, FilterSample& s, FilterResult& res);
+
+ private:
+  int nse_, nb_;
+  Eigen::MatrixXd A_, Ar_;
+  Eigen::VectorXd b_, br_, f_, fr_;
+  Eigen::MatrixXd Hr_;
+  QpWorkspace ws_, wsr_;
+  QpResult qr_, qrr_;
+  QpOptions qo_;
+  std::vector<BarrierRow> rows_;
+  std::vector<double> prev_psi2_;
+  Eigen::Vector3d prev_F_ = Eigen::Vector3d::Zero();
+  bool have_prev_ = false;
+};
+
+Eigen::Vector3d ForceQp::solve(const TipState& tip, const Eigen::Vector3d& Fn, const std::vector<SuperEllipsoid>& bset,
+                               const FilterOptions& opt, double t, FilterSample& s, FilterResult& res) {
+  if (nb_ > nse_) {
+    // h_v = vmax^2 - |v|^2 (relative degree 1): -2 v.(drift + B F) >= -gamma h_v.
+    const Eigen::Vector3d a = -2.0 * (tip.B.transpose() * tip.velocity);
+    const double rhs = -opt.speed_gain * (opt.speed_limit * opt.speed_limit - tip.velocity.squaredNorm()) +
+                       2.0 * tip.velocity.dot(tip.drift);
+    const double na = a.norm();
+    A_.row(nse_) = na > 1e-300 ? Eigen::RowVector3d(a.transpose() / na) : Eigen::RowVector3d::Zero();
+    b_[nse_] = na > 1e-300 ? rhs / na : (rhs > 0.0 ? 1.0 : -1.0);
+  }
+  for (int i = 0; i < nse_; ++i) {
+    rows_[i] = barrier_row(bset[i], tip, 0.0, opt.barrier);
+    double margin = opt.margin_floor;
+    if (have_prev_) margin += opt.margin_gain * std::abs(rows_[i].psi2_free + rows_[i].a.dot(prev_F_) - prev_psi2_[i]);
+    rows_[i].rhs += margin;
+    // Unit-norm rows (in N): tolerances and the relaxed slack get the units of force.
+    const double na = rows_[i].a.norm();
+    const double sc = na > 1e-300 ? 1.0 / na : 0.0;
+    A_.row(i) = sc * rows_[i].a.transpose();
+    b_[i] = na > 1e-300 ? sc * rows_[i].rhs : (rows_[i].rhs > 0.0 ? 1.0 : -1.0);
+  }
+  f_ = -Fn;
+  const auto c0 = std::chrono::steady_clock::now();
+  solve_qp(Eigen::MatrixXd(), f_, A_, b_, ws_, qr_, qo_);
+  const bool ok = qr_.status == QpStatus::optimal;
+  if (!ok) {
+    if (qr_.status == QpStatus::max_iterations) ++res.qp_max_iterations;
+    for (int i = 0; i < nb_; ++i) {
+      Ar_.block<1, 3>(i, 0) = A_.row(i);
+      br_[i] = b_[i];
+    }
+    fr_ << -Fn, 0.0;
+    solve_qp(Hr_, fr_, Ar_, br_, wsr_, qrr_);
+  }
+  res.qp_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count());
+  ++res.qp_solves;
+  const Eigen::Vector3d F = ok ? Eigen::Vector3d(qr_.x) : Eigen::Vector3d(qrr_.x.head<3>());
+  if (!ok) {
+    std::ostringstream os;
+    os << to_string(qr_.status) << "; conflicting rows:";
+    for (int i = 0; i < nb_ + 6; ++i)
+      if (qr_.status == QpStatus::infeasible && qr_.farkas[i] > 0.0)
+        os << (i < nse_  ? " barrier[" + std::to_string(i) + "]"
+               : i < nb_ ? std::string(" speed-limit")
+                         : " force-limit[" + std::to_string(i - nb_) + "]");
+    os << "; relaxed QP " << to_string(qrr_.status) << ", slack " << format_double(qrr_.x[3]);
+    record_infeasible(t, os.str(), s, res);
+  }
+  for (int i = 0; i < nse_; ++i) prev_psi2_[i] = rows_[i].psi2_free + rows_[i].a.dot(F);
+  prev_F_ = F;
+  have_prev_ = true;
+  return F;
+}
+
+// F'_no of eq. 20 plus the guidance of eqs. 15-19 (fg-hocbf), the latter through the Franka's
+// slew limit (FilterOptions::guide_slew); guide_applied carries it between steps.
+Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno, ForceGuidance& guidance, bool slew,
+                               double dt, const FilterOptions& opt, Eigen::Vector3d& guide_applied) {
+  Eigen::Vector3d Fn = Fno;
+  if (opt.method != FilterMethod::fg_hocbf) return Fn;
+  const Eigen::Vector3d G = guidance.update(s.t, s.p_ref, s.v_ref, s.p);
+  if (slew && opt.guide_slew > 0.0) {
+    const double step = opt.guide_slew * dt, d = (G - guide_applied).norm();
+    guide_applied = d > step ? Eigen::Vector3d(guide_applied + (G - guide_applied) * (step / d)) : G;
+  } else {
+    guide_applied = G;
+  }
+  Fn += guide_applied;
+  const Eigen::Vector3d& d = guidance.active_a();
+  if (opt.guidance.hold_pd && d.squaredNorm() > 0.0) {
+    const Eigen::Vector3d u = d.normalized();
+    const double ke = opt.nominal.stiffness * (s.p_ref - s.p).dot(u);
+    if (ke < 0.0) Fn -= ke * u;  // guidance.hpp hold_pd
+  }
+  return Fn;
+}
+
+}  // namespace
+
+FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                        const std::string& name, Robot& robot, const FilterOptions& opt) {
+  check_filter_options(envelope, opt);
   FrankaRobot* franka = dynamic_cast<FrankaRobot*>(&robot);
   const double clearance = opt.clearance >= 0.0 ? opt.clearance : franka ? opt.whole_body.tool_radius : 0.0;
   std::vector<SuperEllipsoid> bset;
@@ -183,48 +374,16 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     fill_franka_result(*franka, *side, res);
   }
   Resampler rs(ref);
-  const double dt = 1.0 / opt.rate;
-  const double t0 = ref.t.front();
+  const double dt = 1.0 / opt.rate, t0 = ref.t.front();
   const long K = static_cast<long>(std::floor((ref.t.back() - t0) * opt.rate + 1e-9));
   res.samples.reserve(K + 1);
   res.step_seconds.reserve(K);
-  if (opt.method != FilterMethod::apf) res.qp_seconds.reserve(K);
-
-  const int nse = static_cast<int>(bset.size());
-  const bool speed_row = opt.speed_limit > 0.0;
-  const int nb = nse + (speed_row ? 1 : 0);  // barrier rows, then the speed row
   const bool use_qp = opt.method != FilterMethod::apf;
+  if (use_qp) res.qp_seconds.reserve(K);
   ForceGuidance guidance(envelope, opt.guidance);
-  // QP of eq. 21: rows 0..nb-1 barriers, then the force box.
-  Eigen::MatrixXd A(nb + 6, 3), Ar(nb + 7, 4);
-  Eigen::VectorXd b(nb + 6), br(nb + 7), f(3), fr(4);
-  A.setZero();
-  Ar.setZero();
-  for (int j = 0; j < 3; ++j) {
-    A(nb + j, j) = 1.0;
-    A(nb + 3 + j, j) = -1.0;
-    b[nb + j] = b[nb + 3 + j] = -opt.force_limit;
-    Ar(nb + 1 + j, j) = 1.0;
-    Ar(nb + 4 + j, j) = -1.0;
-    br[nb + 1 + j] = br[nb + 4 + j] = -opt.force_limit;
-  }
-  for (int i = 0; i < nb; ++i) Ar(i, 3) = 1.0;  // slack on every barrier row
-  Ar(nb, 3) = 1.0;                              // s >= 0
-  br[nb] = 0.0;
-  Eigen::MatrixXd Hr = Eigen::MatrixXd::Identity(4, 4);
-  Hr(3, 3) = opt.slack_penalty;
-  QpWorkspace ws(3, nb + 6), wsr(4, nb + 7);
-  QpResult qr, qrr;
-  QpOptions qo;
-  qo.identity_hessian = true;
-  std::vector<BarrierRow> rows(nse);
-  std::vector<double> sample_sigma(nse), envelope_smin(nse);
-  for (int i = 0; i < nse; ++i) envelope_smin[i] = envelope[i].semi_axes.minCoeff();
-  std::vector<Eigen::Vector3d> between(opt.check_substeps);
-  std::vector<double> prev_psi2(nse, 0.0);
-  Eigen::Vector3d prev_F = Eigen::Vector3d::Zero();
+  TipCheck tip_check(envelope, opt.check_substeps);
+  ForceQp force_qp(static_cast<int>(bset.size()), opt);
   Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
-  bool have_prev = false;
 
   for (long k = 0; k <= K; ++k) {
     const auto step0 = std::chrono::steady_clock::now();
@@ -235,50 +394,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     const TipState& tip = robot.tip();
     s.p = tip.position;
     s.v = tip.velocity;
-    s.h_min = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < nse; ++i) {
-      sample_sigma[i] = envelope[i].sigma(s.p);
-      if (sample_sigma[i] < s.h_min) {
-        s.h_min = sample_sigma[i];
-        s.h_argmin = i;
-      }
-    }
-    s.h_min_between = s.h_min;
-    auto check_enters = [&s](const SuperEllipsoid& se, int i, const Eigen::Vector3d& p, double sig) {
-      if (sig < 0.0 && sig < -sigma_tolerance(se, p) && (!s.enters || sig < s.enter_depth)) {
-        s.enters = true;
-        s.enter_depth = sig;
-        s.enter_superellipsoid = i;
-      }
-    };
-    for (int i = 0; i < nse; ++i) check_enters(envelope[i], i, s.p, sample_sigma[i]);
-    if (k > 0) {
-      const FilterSample& pr = res.samples.back();
-      double reach = 0.0;  // max distance of the resampled points from s.p
-      for (int j = 1; j < opt.check_substeps; ++j) {
-        const double u = static_cast<double>(j) / opt.check_substeps;
-        const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
-        const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
-        between[j] = h00 * pr.p + h10 * dt * pr.v + h01 * s.p + h11 * dt * s.v;
-        reach = std::max(reach, (between[j] - s.p).norm());
-      }
-      // Only super-ellipsoids that could go below max(h_min, 0) on these points need them
-      // evaluated: the gauge l^(1/2n) is 1/s_min-Lipschitz (barrier.hpp), so every point within
-      // `reach` has gauge >= gauge(s.p) - reach / s_min; when that bound (less a rounding
-      // allowance) exceeds the gauge of level max(h_min, 0) + 1, sigma_i stays above h_min and 0
-      // there: it changes neither h_min_between nor the verdict (the same result as evaluating
-      // all of them).
-      for (int i = 0; i < nse; ++i) {
-        const double e = 1.0 / (2.0 * envelope[i].exponent);
-        const double lower = std::pow(sample_sigma[i] + 1.0, e) - reach / envelope_smin[i];
-        if (lower > std::pow(std::max(s.h_min + 1.0, 1.0), e) * (1.0 + 1e-9) + 1e-12) continue;
-        for (int j = 1; j < opt.check_substeps; ++j) {
-          const double sig = envelope[i].sigma(between[j]);
-          s.h_min_between = std::min(s.h_min_between, sig);
-          check_enters(envelope[i], i, between[j], sig);
-        }
-      }
-    }
+    tip_check.run(k > 0 ? &res.samples.back() : nullptr, dt, s);
     if (franka) {
       side->begin_step();
       side->check(s, res);
@@ -293,25 +409,9 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       break;
     }
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
-    Eigen::Vector3d Fn = Fno;
-    if (opt.method == FilterMethod::fg_hocbf) {
-      const Eigen::Vector3d G = guidance.update(t, s.p_ref, s.v_ref, s.p);
-      if (franka && opt.guide_slew > 0.0) {  // ramp F_a / F_b on and off (filter.hpp guide_slew)
-        const double step = opt.guide_slew * dt, d = (G - guide_applied).norm();
-        guide_applied = d > step ? Eigen::Vector3d(guide_applied + (G - guide_applied) * (step / d)) : G;
-      } else {
-        guide_applied = G;
-      }
-      Fn += guide_applied;
-      const Eigen::Vector3d& d = guidance.active_a();
-      if (opt.guidance.hold_pd && d.squaredNorm() > 0.0) {
-        const Eigen::Vector3d u = d.normalized();
-        const double ke = opt.nominal.stiffness * (s.p_ref - s.p).dot(u);
-        if (ke < 0.0) Fn -= ke * u;  // guidance.hpp hold_pd
-      }
-    }
+    const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, franka != nullptr, dt, opt, guide_applied);
     s.nominal = Fn;
-    Eigen::Vector3d F;
+    Eigen::Vector3d F = Fn;  // on the Franka's torque QP: the nominal (no tip force of its own)
     Vector7d torque = Vector7d::Zero();
     if (side && use_qp) {  // the torque QP (filter_franka.hpp)
       const auto c0 = std::chrono::steady_clock::now();
@@ -320,90 +420,21 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       ++res.qp_solves;
       if (st.status == QpStatus::max_iterations) ++res.qp_max_iterations;
       torque = st.tau;
-      F = Fn;  // the nominal: the torque QP has no tip force of its own
-      if (st.infeasible) {
-        s.infeasible = true;
-        if (res.infeasible_steps == 0) res.first_infeasible_t = t;
-        ++res.infeasible_steps;
-        if (res.infeasible_reasons.size() < 10) res.infeasible_reasons.push_back("t = " + format_double(t) + ": " + st.reason);
-      }
-    } else if (side) {  // apf on the Franka: the force through the controller, limits unchecked by rows
+      if (st.infeasible) record_infeasible(t, st.reason, s, res);
+    } else if (!use_qp) {  // apf (on the Franka through its controller; no limit rows)
       F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
-      torque = franka->command(F);
-    } else if (!use_qp) {
-      F = (Fno + apf_repulsion(envelope, s.p, opt.apf)).cwiseMax(-opt.force_limit).cwiseMin(opt.force_limit);
+      if (franka) torque = franka->command(F);
     } else {
-      if (speed_row) {
-        // h_v = vmax^2 - |v|^2 (relative degree 1): -2 v.(drift + B F) >= -gamma h_v.
-        const Eigen::Vector3d a = -2.0 * (tip.B.transpose() * tip.velocity);
-        const double rhs =
-            -opt.speed_gain * (opt.speed_limit * opt.speed_limit - tip.velocity.squaredNorm()) +
-            2.0 * tip.velocity.dot(tip.drift);
-        const double na = a.norm();
-        A.row(nse) = na > 1e-300 ? Eigen::RowVector3d(a.transpose() / na) : Eigen::RowVector3d::Zero();
-        b[nse] = na > 1e-300 ? rhs / na : (rhs > 0.0 ? 1.0 : -1.0);
-      }
-      for (int i = 0; i < nse; ++i) {
-        rows[i] = barrier_row(bset[i], tip, 0.0, opt.barrier);
-        double margin = opt.margin_floor;
-        if (have_prev)
-          margin += opt.margin_gain * std::abs(rows[i].psi2_free + rows[i].a.dot(prev_F) - prev_psi2[i]);
-        rows[i].rhs += margin;
-        // Unit-norm rows (in N): tolerances and the relaxed slack get the units of force.
-        const double na = rows[i].a.norm();
-        const double sc = na > 1e-300 ? 1.0 / na : 0.0;
-        A.row(i) = sc * rows[i].a.transpose();
-        b[i] = na > 1e-300 ? sc * rows[i].rhs : (rows[i].rhs > 0.0 ? 1.0 : -1.0);
-      }
-      f = -Fn;
-      const auto c0 = std::chrono::steady_clock::now();
-      solve_qp(Eigen::MatrixXd(), f, A, b, ws, qr, qo);
-      bool ok = qr.status == QpStatus::optimal;
-      if (!ok) {
-        if (qr.status == QpStatus::max_iterations) ++res.qp_max_iterations;
-        for (int i = 0; i < nb; ++i) {
-          Ar.block<1, 3>(i, 0) = A.row(i);
-          br[i] = b[i];
-        }
-        fr << -Fn, 0.0;
-        solve_qp(Hr, fr, Ar, br, wsr, qrr);
-      }
-      res.qp_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count());
-      ++res.qp_solves;
-      if (ok) {
-        F = qr.x;
-      } else {
-        F = qrr.x.head<3>();
-        s.infeasible = true;
-        if (res.infeasible_steps == 0) res.first_infeasible_t = t;
-        ++res.infeasible_steps;
-        if (res.infeasible_reasons.size() < 10) {
-          std::ostringstream os;
-          os << "t = " << format_double(t) << ": " << to_string(qr.status) << "; conflicting rows:";
-          for (int i = 0; i < nb + 6; ++i)
-            if (qr.status == QpStatus::infeasible && qr.farkas[i] > 0.0)
-              os << (i < nse  ? " barrier[" + std::to_string(i) + "]"
-                     : i < nb ? std::string(" speed-limit")
-                              : " force-limit[" + std::to_string(i - nb) + "]");
-          os << "; relaxed QP " << to_string(qrr.status) << ", slack " << format_double(qrr.x[3]);
-          res.infeasible_reasons.push_back(os.str());
-        }
-      }
-      for (int i = 0; i < nse; ++i) prev_psi2[i] = rows[i].psi2_free + rows[i].a.dot(F);
-      prev_F = F;
-      have_prev = true;
+      F = force_qp.solve(tip, Fn, bset, opt, t, s, res);
     }
     s.force = F;
-    if (side) {
-      s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
-      res.samples.push_back(std::move(s));
+    if (franka) s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
+    res.samples.push_back(std::move(s));
+    if (franka)
       franka->apply_torque(torque, dt);
-    } else {
-      res.samples.push_back(std::move(s));
+    else
       robot.step(F, dt);
-    }
-    res.step_seconds.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
+    res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
   res.events = guidance.events();
