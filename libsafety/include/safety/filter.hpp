@@ -19,6 +19,13 @@
 // min 1/2||F - F'||^2 + 1/2 slack_penalty s^2, force box kept hard (always feasible),
 // is solved instead and the step is counted and reported as infeasible (never silent).
 //
+// On the Franka (FrankaRobot) the decision is the joint torque instead (src/filter_franka.hpp,
+// docs/filter.md): one QP, min 1/2 (tau - tau_nom)^T M^-1 (tau - tau_nom) with tau_nom the
+// controller's torque for F'_no, subject to the same tip rows and speed row mapped to tau, the
+// whole-body rows (whole_body_rows.hpp) and the joint-limit rows (joint_limit_rows.hpp); the
+// torque box replaces the force box (force_limit applies to the point robot and to apf only).
+// Every reference row is first checked for reach by IK; the arm starts at rest holding g(q0).
+//
 // The reference is resampled at the control rate: linear interpolation of position; velocity
 // from its vx,vy,vz columns (linearly interpolated) or, without them, from central differences
 // at the reference's own samples (one-sided at the ends), linearly interpolated.
@@ -72,7 +79,7 @@ struct FilterOptions {
   // F_a ends or F_b starts and stops. 0: off (the force as guidance.hpp gives it).
   double guide_slew = 400.0;
   double goal_tolerance = 0.01;  // m: task done when the last tip position is this close to the last reference point
-  double force_limit = 100.0;            // N, |F_i| <= force_limit per axis
+  double force_limit = 100.0;            // N, |F_i| <= force_limit per axis (point robot, apf)
   double speed_limit = 0.5;              // m/s, tip speed kept below by a CBF row (0: off), see above
   double speed_gain = 20.0;              // 1/s, its class-K gain
   double margin_gain = 2.0;              // sampled-data margin, see above
