@@ -4,8 +4,10 @@
 // The report is deterministic (byte-identical reruns); wall-clock figures go to --timing only.
 // Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
 // Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
-// barrier.hpp sigma_tolerance, at or between samples) or
-// breaks a joint limit, unless --allow-unsafe (warning, exit 0). Bad input: exit 2.
+// barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
+// a joint limit breaks (finite differences of the written columns), the Franka's QP was
+// infeasible at a step, or (--require-task) the goal is not reached; unless --allow-unsafe
+// (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
 
@@ -16,20 +18,18 @@
 #include "formats/io.hpp"
 #include "formats/trajectory_csv.hpp"
 #include "safety/filter.hpp"
+#include "safety/joint_trajectory.hpp"
 #include "safety/metrics.hpp"
 #include "safety/point_robot.hpp"
-#if __has_include("safety/franka_robot.hpp")
 #include "safety/franka_robot.hpp"
-#define FG_HAVE_FRANKA 1
-#endif
 
 int main(int argc, char** argv) {
-  CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF"};
+  CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF", "fg-filter"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
   std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "score",
                              guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
-                             barrier = "sigma";
+                             barrier = "sigma", body_barrier = "radial";
   bool allow_unsafe = false;
   double mass = 1.0;
   fg::FilterOptions opt;
@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot_name, "franka | point")->capture_default_str();
   app.add_option("-o,--output", output, "Safe trajectory CSV ('-': stdout)");
   app.add_option("--report", report_path, "JSON report (metrics, QP statistics, guidance events)");
+  std::string joint_path;
+  app.add_option("--joint-trajectory", joint_path,
+                 "Franka at 1 kHz: write t,q1..q7,dq1..dq7 for a libfranka motion generator (docs/replay.md)");
   app.add_option("--timing", timing_path,
                  "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
   app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
@@ -47,10 +50,39 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
       ->capture_default_str();
   app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str();
-  app.add_option("--barrier", barrier, "Barrier form: sigma | radial")->capture_default_str();
+  app.add_option("--barrier", barrier, "Barrier form of the tip rows: sigma | radial")->capture_default_str();
+  app.add_option("--body-barrier", body_barrier, "Franka: barrier form of the whole-body rows: sigma | radial")
+      ->capture_default_str();
   app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
   app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
-  app.add_option("--clearance", opt.clearance, "Tool radius kept off the envelope, m")->capture_default_str();
+  app.add_option("--clearance", opt.clearance,
+                 "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
+                 "point robot)")
+      ->capture_default_str();
+  double tool_length = opt.whole_body.tool_length;
+  app.add_option("--tool-length", tool_length, "Franka: endoscope length, flange to tip along flange z, m")
+      ->capture_default_str();
+  app.add_option("--tool-radius", opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
+      ->capture_default_str();
+  app.add_option("--cull-distance", opt.whole_body.cull_distance,
+                 "Franka: whole-body pairs farther than this from a barrier set's bounding sphere get no row, m")
+      ->capture_default_str();
+  bool no_whole_body = false, no_joint_limits = false;
+  app.add_flag("--no-whole-body", no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
+  app.add_flag("--no-joint-limits", no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  bool require_task = false;
+  app.add_flag("--require-task", require_task,
+               "Exit 1 also when the task is not done (the report's task_done is always written)");
+  app.add_option("--goal-tolerance", opt.goal_tolerance,
+                 "Task done when the last tip position is within this of the last reference point, m")
+      ->capture_default_str();
+  app.add_option("--guide-slew", opt.guide_slew,
+                 "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
+      ->capture_default_str();
+  double ramp_time = 0.5;
+  app.add_option("--gain-ramp", ramp_time,
+                 "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")
+      ->capture_default_str();
   app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
   app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
       ->capture_default_str();
@@ -82,6 +114,9 @@ int main(int argc, char** argv) {
     if (barrier != "sigma" && barrier != "radial")
       throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
     opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
+    if (body_barrier != "sigma" && body_barrier != "radial")
+      throw std::invalid_argument("--body-barrier: expected sigma or radial, got '" + body_barrier + "'");
+    opt.whole_body.form = body_barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
     if (guide_sign == "surface-rim")
       opt.guidance.sign = fg::GuidanceSign::surface_rim;
     else if (guide_sign == "element")
@@ -104,17 +139,26 @@ int main(int argc, char** argv) {
     else
       throw std::invalid_argument("--guide-end: expected beside-rim, entered-left, passed or cleared, got '" +
                                   guide_end + "'");
+    if (!(tool_length > 0.0)) throw std::invalid_argument("--tool-length: must be > 0 m, got " + fg::format_double(tool_length));
+    if (!(opt.whole_body.tool_radius > 0.0))
+      throw std::invalid_argument("--tool-radius: must be > 0 m, got " + fg::format_double(opt.whole_body.tool_radius));
+    if (!(opt.goal_tolerance > 0.0))
+      throw std::invalid_argument("--goal-tolerance: must be > 0 m, got " + fg::format_double(opt.goal_tolerance));
+    if (!joint_path.empty() && (robot_name != "franka" || opt.rate != 1000.0))
+      throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
+    opt.whole_body.tool_length = tool_length;
+    opt.whole_body.enabled = !no_whole_body;
+    opt.joint_limits.enabled = !no_joint_limits;
     const std::vector<fg::SuperEllipsoid> ses = fg::superellipsoids_of(fg::read_envelope(envelope_path));
     const fg::Reference ref = fg::read_reference(input);
     std::unique_ptr<fg::Robot> robot;
     if (robot_name == "point") {
       robot = std::make_unique<fg::PointRobot>(fg::PointRobotOptions{mass});
     } else if (robot_name == "franka") {
-#ifdef FG_HAVE_FRANKA
-      robot = std::make_unique<fg::FrankaRobot>();
-#else
-      throw std::invalid_argument("--robot franka: not built into this version");
-#endif
+      fg::FrankaRobotOptions ro;
+      ro.model.tool_offset = Eigen::Vector3d(0.0, 0.0, tool_length);
+      ro.gain_ramp_time = ramp_time;
+      robot = std::make_unique<fg::FrankaRobot>(ro);
     } else {
       throw std::invalid_argument("--robot: expected point or franka, got '" + robot_name + "'");
     }
@@ -122,8 +166,10 @@ int main(int argc, char** argv) {
     opt.progress = [&](double f) { bar.update(static_cast<std::uint64_t>(f * 1000)); };
     const fg::FilterResult res = fg::run_filter(ses, ref, fg::display_name(input), *robot, opt);
     bar.finish();
-    const fg::Metrics m = fg::compute_metrics(res);
+    const fg::Metrics m = fg::compute_metrics(res, opt.goal_tolerance);
     fg::OutputSet outputs({envelope_path, input});
+    if (!joint_path.empty())
+      outputs.add(joint_path, [&](std::ostream& os) { fg::write_csv(os, fg::joint_trajectory_table(res)); });
     outputs.add(output, [&](std::ostream& os) { fg::write_csv(os, fg::filter_table(res)); });
     if (!report_path.empty())
       outputs.add(report_path, [&](std::ostream& os) { os << fg::metrics_json(m, res, opt).dump(2) << "\n"; });
@@ -135,21 +181,13 @@ int main(int argc, char** argv) {
         << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
         << ", infeasible steps " << res.infeasible_steps;
     fg::cli::info(msg.str());
-    if (!m.safe) {
-      std::ostringstream why;
-      why << "unsafe trajectory: ";
-      if (m.entering_samples > 0)
-        why << "enters superellipsoids[" << m.enter_superellipsoid
-            << "] at t = " << fg::format_double(m.enter_t) << " (sigma " << fg::format_double(m.enter_depth)
-            << ", beyond rounding; min sigma " << fg::format_double(m.min_sigma_between) << ", "
-            << m.entering_samples << " samples)";
-      else
-        why << "breaks a joint limit (position margin " << fg::format_double(res.position_margin)
-            << " rad, velocity margin " << fg::format_double(res.velocity_margin) << " rad/s)";
+    const std::string why = fg::verdict_message(m, res, require_task);
+    if (!require_task && !m.task_done) fg::cli::warn(fg::task_message(m) + " (exit 1 with --require-task)");
+    if (!why.empty()) {
       if (allow_unsafe)
-        fg::cli::warn(why.str() + " (--allow-unsafe)");
+        fg::cli::warn(why + " (--allow-unsafe)");
       else
-        throw fg::CheckFailed(why.str());
+        throw fg::CheckFailed(why);
     }
   });
 }

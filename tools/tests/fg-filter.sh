@@ -67,6 +67,20 @@ s = open('$T/$m.a.json').read(); assert '_us' not in s and 'solve_s' not in s an
 done
 python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guidance_events'][0]['guided']; assert r['qp']['infeasible_steps'] == 0" 
 check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
+# The verdict's three answers: ref_through ends under the plate, so the safe tip is not at its
+# last point at t = 1 s: task_done false (a warning; exit 1 only with --require-task).
+python3 -c "
+import json; r = json.load(open('$T/fg-hocbf.json'))
+assert r['collision_free'] and r['within_limits'] and not r['task_done'] and r['feasible'], r
+assert r['task']['final_distance'] > r['task']['goal_tolerance'] == 0.01, r['task']
+assert r['options']['goal_tolerance'] == 0.01 and r['options']['clearance'] == 0
+"
+check $? 0 "fg-hocbf: report verdict collision_free, within_limits, not task_done; options recorded"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 1 "fg-hocbf --require-task: the task is not done -> exit 1"
+grep -q "error: task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "--require-task: the only failure named is the task"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task --goal-tolerance 0.05 "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 0 "fg-hocbf --require-task --goal-tolerance 0.05: the guided tip ends within 5 cm -> exit 0"
 
 $BIN --robot point --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
 check $? 0 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 0"
