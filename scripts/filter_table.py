@@ -22,6 +22,43 @@ def path_length(xs, ys, zs):
     return sum(math.dist((xs[i - 1], ys[i - 1], zs[i - 1]), (xs[i], ys[i], zs[i])) for i in range(1, len(xs)))
 
 
+PANDA = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'testdata', 'franka', 'panda.json')
+
+
+LIMITS = ['q', 'dq', 'ddq', 'jerk', 'tau', 'dtau']
+
+
+def limit_ratios(c):
+    """Worst ratio to each Panda limit (panda.md section 3) by finite differences of the written
+    q, dq, tau columns, independent of fg-filter's own figures: q as |q - mid| / half range,
+    dq (column and dq from q), ddq and jerk from dq, tau, dtau/dt (the last row repeats the one
+    before it, so it is not a new command). None when the run has no joint columns."""
+    if 'q1' not in c:
+        return None
+    lim = json.load(open(PANDA))['limits']
+    t = c['t']
+    n = len(t)
+    r = {'q': 0.0, 'dq': 0.0, 'ddq': 0.0, 'jerk': 0.0, 'tau': 0.0, 'dtau': 0.0}
+    for j in range(7):
+        q, dq, tau = c['q%d' % (j + 1)], c['dq%d' % (j + 1)], c['tau%d' % (j + 1)]
+        mid = 0.5 * (lim['q_max'][j] + lim['q_min'][j])
+        half = 0.5 * (lim['q_max'][j] - lim['q_min'][j])
+        r['q'] = max(r['q'], max(abs(v - mid) / half for v in q))
+        r['dq'] = max(r['dq'], max(abs(v) for v in dq) / lim['qdot_max'][j])
+        r['tau'] = max(r['tau'], max(abs(v) for v in tau) / lim['tau_max'][j])
+        ddq_prev = 0.0
+        for k in range(n - 1):
+            h = t[k + 1] - t[k]
+            r['dq'] = max(r['dq'], abs(q[k + 1] - q[k]) / h / lim['qdot_max'][j])
+            ddq = (dq[k + 1] - dq[k]) / h
+            r['ddq'] = max(r['ddq'], abs(ddq) / lim['qddot_max'][j])
+            r['jerk'] = max(r['jerk'], abs(ddq - ddq_prev) / h / lim['qdddot_max'][j])
+            ddq_prev = ddq
+            if k + 2 < n:
+                r['dtau'] = max(r['dtau'], abs(tau[k + 1] - tau[k]) / h / lim['taudot_max'][j])
+    return r
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--dir', required=True)
@@ -47,16 +84,21 @@ def main():
         # between samples; the column before it is sigma at the samples only, recomputed here.
         with open(os.path.join(a.dir, 'report-%s.json' % m)) as f:
             rep_safe = json.load(f).get('safe')
-        rows.append([m, max(err), rms, extra, smin, agree, 'yes' if smin >= 0 else 'NO',
-                     'yes' if rep_safe is True else 'NO'])
+        body_min = min(c['h_body_min']) if 'h_body_min' in c else float('nan')
+        lr = limit_ratios(c)
+        ratios = [lr[k] for k in LIMITS] if lr else [float('nan')] * len(LIMITS)
+        rows.append([m, max(err), rms, extra, smin, body_min] + ratios +
+                    [agree, 'yes' if smin >= 0 else 'NO', 'yes' if rep_safe is True else 'NO'])
         with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
             tm = json.load(f)
         trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
 
     write = fgpy.write_text_atomic
 
-    out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,h_min_max_abs_diff,safe,fg_filter_safe']
-    out += ['%s,%.6f,%.6f,%.6f,%.6g,%.3g,%s,%s' % tuple(r) for r in rows]
+    out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,min_sigma_bodies,' +
+           ','.join('max_%s_ratio' % k for k in LIMITS) + ',h_min_max_abs_diff,safe,fg_filter_safe']
+    out += ['%s,%.6f,%.6f,%.6f,%.6g,%.6g,' % tuple(r[:6]) + ','.join('%.4f' % v for v in r[6:12]) +
+            ',%.3g,%s,%s' % tuple(r[12:]) for r in rows]
     write(a.csv, '\n'.join(out) + '\n')
     out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor']
     out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
@@ -66,12 +108,17 @@ def main():
          'Recomputed from the written trajectories (scripts/fgpy.py): detour = max |p_safe - p_ref| '
          '(the paper\'s Fig. 7(c) measure; paper: FG-HOCBF 0.057 m, APF 0.094 m, HOCBF 0.134 m), RMS '
          'tracking error, extra path length, minimum sigma over the envelope (negative = inside), '
+         'the smallest sigma over every body part (the h_body_min column: shaft, links 4-7), the worst '
+         'ratio to each Panda joint limit by finite differences of the written q, dq, tau columns '
+         '(q: |q - mid| / half range; <= 1 is within), '
          'the largest difference to the h_min column fg-filter wrote, safe = min sigma >= 0 at the samples, '
          'and fg-filter\'s own verdict (also sigma between samples and the joint limits). QP times: '
          '`timing-filter-table.csv`.', '',
-         '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | h_min agrees to | safe | fg-filter: safe |',
-         '|---|---|---|---|---|---|---|---|']
-    L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.2g | %s | %s |' % tuple(r) for r in rows]
+         '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | min sigma, bodies | ' +
+         ' | '.join('%s / limit' % k for k in LIMITS) + ' | h_min agrees to | safe | fg-filter: safe |',
+         '|' + '---|' * (9 + len(LIMITS))]
+    L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.4g | ' % tuple(r[:6]) + ' | '.join('%.3f' % v for v in r[6:12]) +
+          ' | %.2g | %s | %s |' % tuple(r[12:]) for r in rows]
     write(a.md, '\n'.join(L) + '\n')
 
 
