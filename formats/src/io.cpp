@@ -12,6 +12,7 @@
 #include <array>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -349,6 +350,24 @@ void write_atomic(const std::string& path, const std::function<void(std::ostream
   OutputSet out(inputs);
   out.add(path, write);
   out.commit();
+}
+
+std::optional<double> parse_double(const std::string& s) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+double parse_finite(const std::string& s, const std::string& what) {
+  const std::optional<double> v = parse_double(s);
+  if (!v) throw InputError(what + ": not a number '" + s + "'");
+  return *v;
 }
 
 std::string format_double(double v) {

@@ -461,3 +461,19 @@ TEST(WriteAtomic, StdoutLargeBodyAcrossBlocks) {
   ASSERT_EQ(got.size(), body.size());
   EXPECT_TRUE(got == body);
 }
+
+// One number parser for every text field (the sweep table, PLY comments, --alpha): the whole
+// string, finite, else nullopt / InputError naming the field.
+TEST(ParseDouble, WholeStringFiniteOnly) {
+  EXPECT_EQ(fg::parse_double("0.25"), 0.25);
+  EXPECT_EQ(fg::parse_double("-1e-3"), -1e-3);
+  for (const char* bad : {"", "x", "1x", "0.5 ", "nan", "inf", "-inf", "1e400"})
+    EXPECT_FALSE(fg::parse_double(bad).has_value()) << bad;
+  EXPECT_EQ(fg::parse_finite("3", "t.csv: line 2: k"), 3.0);
+  try {
+    fg::parse_finite("abc", "t.csv: line 2: k");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "t.csv: line 2: k: not a number 'abc'");
+  }
+}

@@ -28,18 +28,6 @@ std::vector<std::string> split(const std::string& line) {
   if (!line.empty() && line.back() == ',') out.push_back("");
   return out;
 }
-double number(const std::string& s, const std::string& where) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || !std::isfinite(v))
-    throw InputError(where + ": not a number '" + s + "'");
-  return v;
-}
 }  // namespace
 
 std::vector<SweepRow> read_sweep_table(std::istream& in, const std::string& name) {
@@ -76,10 +64,10 @@ std::vector<SweepRow> read_sweep_table(std::istream& in, const std::string& name
     r.method = f[col[1]];
     if (r.mesh.empty()) throw InputError(where + ": mesh: empty");
     if (r.method.empty()) throw InputError(where + ": method: empty");
-    r.k = number(f[col[2]], where + ": k");
+    r.k = parse_finite(f[col[2]], where + ": k");
     if (r.k < 1 || r.k != std::floor(r.k))
       throw InputError(where + ": k must be an integer >= 1, got " + f[col[2]]);
-    r.total_volume = number(f[col[3]], where + ": total_volume");
+    r.total_volume = parse_finite(f[col[3]], where + ": total_volume");
     if (!(r.total_volume > 0))
       throw InputError(where + ": total_volume must be > 0 (log axis), got " + f[col[3]]);
     rows.push_back(r);

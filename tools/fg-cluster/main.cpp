@@ -10,6 +10,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <optional>
 #include <string>
 
 #include "common/cli.hpp"
@@ -34,16 +35,10 @@ double cover_radius_of(const fg::PointCloud& c, const std::string& name) {
   return 0.0;
 }
 double fixed_alpha(const std::string& s) {
-  std::size_t used = 0;
-  double a = 0.0;
-  try {
-    a = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || !(a >= 0.0 && a <= 1.0))
+  const std::optional<double> a = fg::parse_double(s);
+  if (!a || !(*a >= 0.0 && *a <= 1.0))
     throw fg::InputError("--alpha: must be a number in [0, 1] or 'search', got '" + s + "'");
-  return a;
+  return *a;
 }
 fg::FitMethod method_of(const std::string& m) {
   if (m == "paper") return fg::FitMethod::paper;

@@ -28,17 +28,6 @@ bool comment_value(const fg::PointCloud& c, const std::string& first, const std:
   }
   return false;
 }
-double number(const std::string& s, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || !std::isfinite(v)) throw fg::InputError(what + ": not a number '" + s + "'");
-  return v;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,7 +74,7 @@ int main(int argc, char** argv) {
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
       fo.faces = &cloud.faces;
     } else if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
-      fo.cover_radius = number(v, name + ": comment cover_radius");
+      fo.cover_radius = fg::parse_finite(v, name + ": comment cover_radius");
       if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
     } else if (!no_cover) {
       fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
@@ -106,7 +95,7 @@ int main(int argc, char** argv) {
     fg::EnvelopeFile env;
     env.method = method_s;
     env.has_alpha = comment_value(cloud, "cluster", "alpha", v);
-    if (env.has_alpha) env.alpha = number(v, name + ": comment cluster alpha");
+    if (env.has_alpha) env.alpha = fg::parse_finite(v, name + ": comment cluster alpha");
     for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
       fg::EnvelopeRecord rec = fg::to_record(r.superellipsoids[k], r.points[k]);
       rec.extra["label"] = r.labels[k];

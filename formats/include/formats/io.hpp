@@ -1,6 +1,7 @@
 // Streams and files: `-` is stdin/stdout; outputs are written atomically.
 #pragma once
 #include <functional>
+#include <optional>
 #include <iosfwd>
 #include <string>
 #include <utility>
@@ -52,6 +53,11 @@ class OutputSet {
 // One output: OutputSet(inputs).add(path, write).commit().
 void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write,
                   const std::vector<std::string>& inputs = {});
+
+// The whole of s as a finite double (leading spaces allowed, as strtod), or nullopt.
+std::optional<double> parse_double(const std::string& s);
+// The same, or InputError("<what>: not a number '<s>'").
+double parse_finite(const std::string& s, const std::string& what);
 
 // Shortest text form of a double that reads back to the same value ("%.17g" fallback).
 std::string format_double(double v);
