@@ -101,15 +101,22 @@ struct Reader {
     r.exponent = number(member(j, where, "exponent"), where + ".exponent");
     if (!(r.exponent >= 1)) fail(where + ".exponent", "must be >= 1, got " + format_double(r.exponent));
 
-    const json& pts = member(j, where, "points");
-    if (!pts.is_number_integer()) fail(where + ".points", std::string("must be an integer, got ") + kind(pts));
-    if (pts.is_number_unsigned() ? pts.get<std::uint64_t>() > static_cast<std::uint64_t>(LONG_MAX)
-                                 : pts.get<std::int64_t>() < 0)
-      fail(where + ".points", "must be >= 0, got " + pts.dump());
-    r.points = pts.get<long>();
-
-    r.volume = number(member(j, where, "volume"), where + ".volume");
-    if (!(r.volume >= 0)) fail(where + ".volume", "must be >= 0, got " + format_double(r.volume));
+    // points and volume are fg-fit's; a hand-written envelope may leave them out (CONTRACT.md):
+    // then points is 0 and volume the closed form.
+    if (auto pi = j.find("points"); pi != j.end()) {
+      const json& pts = *pi;
+      if (!pts.is_number_integer()) fail(where + ".points", std::string("must be an integer, got ") + kind(pts));
+      if (pts.is_number_unsigned() ? pts.get<std::uint64_t>() > static_cast<std::uint64_t>(LONG_MAX)
+                                   : pts.get<std::int64_t>() < 0)
+        fail(where + ".points", "must be >= 0, got " + pts.dump());
+      r.points = pts.get<long>();
+    }
+    if (auto vi = j.find("volume"); vi != j.end()) {
+      r.volume = number(*vi, where + ".volume");
+      if (!(r.volume >= 0)) fail(where + ".volume", "must be >= 0, got " + format_double(r.volume));
+    } else {
+      r.volume = superellipsoid_volume(r.semi_axes[0], r.semi_axes[1], r.semi_axes[2], r.exponent);
+    }
 
     for (auto it = j.begin(); it != j.end(); ++it)
       if (!kRecordKeys.count(it.key())) r.extra[it.key()] = it.value();
@@ -132,9 +139,11 @@ struct Reader {
     if (ver.get<std::int64_t>() < 1) fail("version", "must be >= 1, got " + ver.dump());
 
     EnvelopeFile env;
-    env.units = string(member(j, "", "units"), "units");
+    // Only what a reader needs is required (a hand-written list of obstacles): units defaults to
+    // "m" (any other value is refused), method to "hand-made", total_volume to the sum.
+    if (j.contains("units")) env.units = string(j["units"], "units");
     if (env.units != "m") fail("units", "must be \"m\", got \"" + detail::printable(env.units) + "\"");
-    env.method = string(member(j, "", "method"), "method");
+    env.method = j.contains("method") ? string(j["method"], "method") : "hand-made";
     auto al = j.find("alpha");
     env.has_alpha = al != j.end() && !al->is_null();
     if (env.has_alpha) env.alpha = number(*al, "alpha");
@@ -145,8 +154,13 @@ struct Reader {
     for (std::size_t i = 0; i < se.size(); ++i)
       env.superellipsoids.push_back(record(se[i], "superellipsoids[" + std::to_string(i) + "]"));
 
-    env.total_volume = number(member(j, "", "total_volume"), "total_volume");
-    if (!(env.total_volume >= 0)) fail("total_volume", "must be >= 0, got " + format_double(env.total_volume));
+    if (j.contains("total_volume")) {
+      env.total_volume = number(j["total_volume"], "total_volume");
+      if (!(env.total_volume >= 0)) fail("total_volume", "must be >= 0, got " + format_double(env.total_volume));
+    } else {
+      env.total_volume = 0.0;
+      for (const EnvelopeRecord& r : env.superellipsoids) env.total_volume += r.volume;
+    }
 
     for (auto it = j.begin(); it != j.end(); ++it)
       if (!kTopKeys.count(it.key())) env.extra[it.key()] = it.value();

@@ -162,6 +162,25 @@ TEST(Envelope, RecordRoundTrip) {
   EXPECT_EQ(fg::superellipsoids_of(f).size(), 2u);
 }
 
+// A hand-written envelope (a user listing obstacles) needs only format, version and each
+// super-ellipsoid's center, rotation, semi_axes and exponent (CONTRACT.md: points and volume are
+// fg-fit's; issue 12: only the keys a reader needs are required).
+TEST(Envelope, HandWrittenNeedsOnlyTheGeometry) {
+  const std::string text = R"({"format": "fghocbf.envelope", "version": 1, "superellipsoids": [
+    {"center": [0.5, 0, 0.3], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [0.04, 0.03, 0.005], "exponent": 2},
+    {"center": [0.5, 0.2, 0.3], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [0.04, 0.03, 0.005], "exponent": 1, "points": 7}]})";
+  std::istringstream in(text);
+  const fg::EnvelopeFile e = fg::read_envelope(in, "hand.json");
+  ASSERT_EQ(e.superellipsoids.size(), 2u);
+  EXPECT_EQ(e.units, "m");
+  EXPECT_EQ(e.method, "hand-made");
+  EXPECT_EQ(e.superellipsoids[0].points, 0);
+  EXPECT_EQ(e.superellipsoids[1].points, 7);
+  EXPECT_DOUBLE_EQ(e.superellipsoids[0].volume, fg::superellipsoid_volume(0.04, 0.03, 0.005, 2));
+  EXPECT_DOUBLE_EQ(e.superellipsoids[1].volume, 4.0 / 3.0 * M_PI * 0.04 * 0.03 * 0.005);
+  EXPECT_DOUBLE_EQ(e.total_volume, e.superellipsoids[0].volume + e.superellipsoids[1].volume);
+}
+
 TEST(Envelope, ReadsTheContractExample) {
   const EnvelopeFile env = read_str(kContractExample);
   EXPECT_EQ(env.units, "m");
@@ -349,7 +368,7 @@ TEST(EnvelopeMalformed, UnknownVersion) {
 
 TEST(EnvelopeMalformed, TopLevelFields) {
   EXPECT_EQ(error_after([](json& j) { j["units"] = "mm"; }), "e.json: units: must be \"m\", got \"mm\"");
-  EXPECT_EQ(error_after([](json& j) { j.erase("units"); }), "e.json: units: missing");
+  EXPECT_EQ(error_after([](json& j) { j["units"] = "mm"; }), "e.json: units: must be \"m\", got \"mm\"");
   EXPECT_EQ(error_after([](json& j) { j["method"] = 3; }), "e.json: method: must be a string, got an integer");
   EXPECT_EQ(error_after([](json& j) { j["alpha"] = "high"; }), "e.json: alpha: must be a number, got a string");
   EXPECT_EQ(error_after([](json& j) { j["superellipsoids"] = json::array(); }),
@@ -358,7 +377,7 @@ TEST(EnvelopeMalformed, TopLevelFields) {
             "e.json: superellipsoids: must be an array, got an object");
   EXPECT_EQ(error_after([](json& j) { j.erase("superellipsoids"); }), "e.json: superellipsoids: missing");
   EXPECT_EQ(error_after([](json& j) { j["total_volume"] = -1; }), "e.json: total_volume: must be >= 0, got -1");
-  EXPECT_EQ(error_after([](json& j) { j.erase("total_volume"); }), "e.json: total_volume: missing");
+  EXPECT_EQ(error_after([](json& j) { j["total_volume"] = -1; }), "e.json: total_volume: must be >= 0, got -1");
 }
 
 TEST(EnvelopeMalformed, RecordFields) {
@@ -396,7 +415,7 @@ TEST(EnvelopeMalformed, RecordFields) {
   EXPECT_EQ(rec([](json& r) { r["points"] = 12.5; }),
             "e.json: superellipsoids[2].points: must be an integer, got a number");
   EXPECT_EQ(rec([](json& r) { r["volume"] = -1e-9; }), "e.json: superellipsoids[2].volume: must be >= 0, got -1e-09");
-  EXPECT_EQ(rec([](json& r) { r.erase("volume"); }), "e.json: superellipsoids[2]: missing key 'volume'");
+  EXPECT_EQ(rec([](json& r) { r["volume"] = -1; }), "e.json: superellipsoids[2].volume: must be >= 0, got -1");
   EXPECT_EQ(error_after([](json& j) { j["superellipsoids"][0] = 3; }),
             "e.json: superellipsoids[0]: must be an object, got an integer");
 }

@@ -123,4 +123,12 @@ if "$BIN" --help 2>&1 | grep -q franka; then
   rc=$?
   if [ $rc -eq 2 ]; then echo "ok: unreachable start: exit 2 ($(cat "$T/err"))"; else echo "FAIL: unreachable start rc $rc"; fail=1; fi
 fi
+# A hand-written envelope: only format, version and the geometry of each super-ellipsoid.
+printf '%s' '{"format": "fghocbf.envelope", "version": 1, "superellipsoids": [{"center": [0.5, 0.0, 0.3],
+  "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [0.04, 0.03, 0.005], "exponent": 2}]}' > "$T/hand.json"
+for robot in point franka; do
+  "$BIN" -q --robot $robot --envelope "$T/hand.json" "$REF" -o "$T/hand-$robot.csv" 2> "$T/err"; rc=$?
+  if [ $rc -le 1 ] && [ -s "$T/hand-$robot.csv" ] && ! grep -q "missing" "$T/err"; then echo "ok: hand-written envelope accepted ($robot, exit $rc)"
+  else echo "FAIL: hand-written envelope ($robot): exit $rc, $(cat "$T/err")"; fail=1; fi
+done
 exit $fail
