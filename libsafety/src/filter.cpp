@@ -375,7 +375,13 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   }
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate, t0 = ref.t.front();
-  const long K = static_cast<long>(std::floor((ref.t.back() - t0) * opt.rate + 1e-9));
+  // A bound on the run's memory (about 300 bytes a sample), checked before the cast to an integer.
+  const double span = (ref.t.back() - t0) * opt.rate;
+  if (!(span <= double(kMaxFilterSamples)))
+    throw InputError(name + ": the reference spans " + format_double(ref.t.back() - t0) + " s, " +
+                     format_double(std::floor(span)) + " samples at " + format_double(opt.rate) +
+                     " Hz: more than the limit of " + std::to_string(kMaxFilterSamples));
+  const long K = static_cast<long>(std::floor(span + 1e-9));
   res.samples.reserve(K + 1);
   res.step_seconds.reserve(K);
   const bool use_qp = opt.method != FilterMethod::apf;

@@ -45,16 +45,22 @@ int main(int argc, char** argv) {
   app.add_option("--timing", timing_path,
                  "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
   app.add_flag("--allow-unsafe", allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
-  app.add_option("--rate", opt.rate, "Control rate, Hz")->capture_default_str();
-  app.add_option("--mass", mass, "Point robot mass, kg")->capture_default_str();
+  app.add_option("--rate", opt.rate, "Control rate, Hz")->capture_default_str()
+      ->check(fg::cli::positive(1e5));
+  app.add_option("--mass", mass, "Point robot mass, kg")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
   app.add_option("--stiffness", opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
-      ->capture_default_str();
-  app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+  app.add_option("--damping", opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e5));
   app.add_option("--barrier", barrier, "Barrier form of the tip rows: sigma | radial")->capture_default_str();
   app.add_option("--body-barrier", body_barrier, "Franka: barrier form of the whole-body rows: sigma | radial")
       ->capture_default_str();
-  app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str();
-  app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str();
+  app.add_option("--alpha1", opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
+  app.add_option("--alpha2", opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
   app.add_option("--clearance", opt.clearance,
                  "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
                  "point robot)")
@@ -78,21 +84,31 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--guide-slew", opt.guide_slew,
                  "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
   double ramp_time = 0.5;
   app.add_option("--gain-ramp", ramp_time,
                  "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")
-      ->capture_default_str();
-  app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 100));
+  app.add_option("--force-limit", opt.force_limit, "Per-axis force limit, N")->capture_default_str()
+      ->check(fg::cli::positive(1e6));
   app.add_option("--speed-limit", opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
-      ->capture_default_str();
-  app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 10));
+  app.add_option("--margin-gain", opt.margin_gain, "Sampled-data margin gain")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
   app.add_option("--margin-floor", opt.margin_floor, "Constant sampled-data margin (units of psi2)")
-      ->capture_default_str();
-  app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str();
-  app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str();
-  app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str();
-  app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+  app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
+  app.add_option("--guide-force-b", opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
+  app.add_option("--guide-rate", opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
   app.add_option("--guide-sign", guide_sign,
                  "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
       ->capture_default_str();
@@ -104,11 +120,15 @@ int main(int argc, char** argv) {
   app.add_option("--guide-rim-stiffness", opt.guidance.rim_stiffness,
                  "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + "
                  "--guide-rim-margin)), N/m (0: off)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e7));
   app.add_option("--guide-rim-margin", opt.guidance.rim_margin, "See --guide-rim-stiffness, m")
-      ->capture_default_str();
-  app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str();
-  app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0, m")->capture_default_str();
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--apf-gain", opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e3));
+  app.add_option("--apf-range", opt.apf.rho0, "APF influence range rho0, m")->capture_default_str()
+      ->check(fg::cli::positive(10));
   return fg::cli::run(app, argc, argv, [&] {
     opt.method = fg::parse_filter_method(method);
     if (barrier != "sigma" && barrier != "radial")

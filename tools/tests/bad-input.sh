@@ -37,6 +37,15 @@ expect2 "fg-sample --scale nan" "scale" "$B/fg-sample" --scale nan "$MESH" -o "$
 expect2 "fg-plot --width 100000" "width" "$B/fg-plot" envelope --cloud "$T/lab.ply" --width 100000 -o "$T/out"
 expect2 "fg-plot endoscope --fov 0" "fov" "$B/fg-plot" endoscope --mesh "$MESH" --safe /dev/null --fov 0 -o "$T/out"
 
+# fg-filter: option values, and a reference whose time span would need unbounded memory.
+PLATE=$FG_SOURCE_DIR/testdata/filter/plate.json
+REF=$FG_SOURCE_DIR/testdata/filter/ref_through.csv
+for a in "--stiffness -400" "--apf-range 0" "--guide-rim-stiffness nan" "--rate inf" "--alpha1 0" "--beta 2"; do
+  expect2 "fg-filter $a" "${a%% *}: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" $a -o "$T/out"
+done
+printf 't,x,y,z\n0,0.5,0,0.5\n1e308,0.5,0,0.5\n' > "$T/long_t.csv"
+expect2 "fg-filter: 1e308 s reference" "more than the limit of 2000000" "$B/fg-filter" --robot point --envelope "$PLATE" "$T/long_t.csv" -o "$T/out"
+
 # Malformed meshes, for each tool that reads a mesh (fg-sample, fg-verify, fg-plot).
 python3 - "$T" <<'PY'
 import struct, sys

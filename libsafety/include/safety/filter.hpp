@@ -56,6 +56,10 @@
 
 namespace fg {
 
+// The most control steps one run_filter call simulates (2e6: 33 min at 1 kHz, about 600 MB of
+// samples); a longer reference is refused as input before anything is allocated.
+inline constexpr long kMaxFilterSamples = 2000000;
+
 enum class FilterMethod { fg_hocbf, hocbf, apf };
 const char* to_string(FilterMethod m);
 FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
