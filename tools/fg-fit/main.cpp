@@ -57,9 +57,10 @@ int main(int argc, char** argv) {
 
   return fg::cli::run(app, argc, argv, [&] {
     const std::string name = fg::display_name(input);
-    fg::PlyReadOptions ro;
-    ro.require_labels = true;
-    const fg::PointCloud cloud = fg::read_ply(input, ro);
+    const fg::PointCloud cloud = fg::read_ply(input);
+    if (!cloud.has_labels())
+      throw fg::InputError(name + ": element vertex: property label missing (an unclustered cloud: run fg-cluster "
+                                  "first, e.g. fg-cluster -k 6 cloud.ply | fg-fit)");
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
     if (method_s == "paper") fo.fit.method = fg::FitMethod::paper;
     else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
@@ -69,6 +70,7 @@ int main(int argc, char** argv) {
     if (!(fo.fit.thickness >= 0.0) || !std::isfinite(fo.fit.thickness))
       throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(fo.fit.thickness));
     std::string v;
+    bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
       if (comment_value(cloud, "cover_radius", "cover_radius", v))
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
@@ -77,7 +79,7 @@ int main(int argc, char** argv) {
       fo.cover_radius = fg::parse_finite(v, name + ": comment cover_radius");
       if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
     } else if (!no_cover) {
-      fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
+      warn_points_only = true;
     }
     for (std::size_t i = 0; i < cloud.size(); ++i)
       if (cloud.labels[i] < 0)
@@ -116,6 +118,8 @@ int main(int argc, char** argv) {
     if (!timing.empty())
       outputs.add(timing, [&](std::ostream& o) { o << "{\"solve_time_s\": " << fg::format_double(secs) << "}\n"; });
     outputs.commit();
+    if (warn_points_only)
+      fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
     fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
                   " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
                   fg::format_double(r.thickness) + " m, " +

@@ -37,6 +37,12 @@ expect2 "fg-sample --scale nan" "scale" "$B/fg-sample" --scale nan "$MESH" -o "$
 expect2 "fg-plot --width 100000" "width" "$B/fg-plot" envelope --cloud "$T/lab.ply" --width 100000 -o "$T/out"
 expect2 "fg-plot endoscope --fov 0" "fov" "$B/fg-plot" endoscope --mesh "$MESH" --safe /dev/null --fov 0 -o "$T/out"
 
+# fg-fit: an unclustered cloud says what to run; a failing run with a points-only cloud prints its
+# error alone (the cover_radius warning only after a success).
+expect2 "fg-fit: unclustered cloud" "property label missing (an unclustered cloud: run fg-cluster first" "$B/fg-fit" "$T/cloud.ply" -o "$T/out"
+"$B/fg-sample" -q "$MESH" --points 300 --seed 1 -o "$T/points.ply" && "$B/fg-cluster" -q -k 2 "$T/points.ply" -o "$T/points_lab.ply"
+expect2 "fg-fit: points-only cloud, failing output: one line" "no such directory" "$B/fg-fit" "$T/points_lab.ply" -o "$T/missing/out.json"
+
 # fg-filter: option values, and a reference whose time span would need unbounded memory.
 PLATE=$FG_SOURCE_DIR/testdata/filter/plate.json
 REF=$FG_SOURCE_DIR/testdata/filter/ref_through.csv
