@@ -109,8 +109,6 @@ int main(int argc, char** argv) {
       throw fg::InputError("--normals: expected oriented or unoriented, got '" + normals_s + "'");
     if (search_s != "ga" && search_s != "brent")
       throw fg::InputError("--search: expected ga or brent, got '" + search_s + "'");
-    if (!(so.fit.fit.thickness >= 0.0))
-      throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(so.fit.fit.thickness));
     so.kmeans.normals = normals_s == "oriented" ? fg::NormalMode::oriented : fg::NormalMode::unoriented;
     so.kmeans.seed = common.seed;
     so.seed = common.seed;

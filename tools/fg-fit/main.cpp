@@ -67,8 +67,6 @@ int main(int argc, char** argv) {
     else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
     else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
     else throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + method_s + "'");
-    if (!(fo.fit.thickness >= 0.0) || !std::isfinite(fo.fit.thickness))
-      throw fg::InputError("--thickness: must be > 0 (or 0 to measure), got " + fg::format_double(fo.fit.thickness));
     std::string v;
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster

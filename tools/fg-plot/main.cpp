@@ -148,9 +148,6 @@ int main(int argc, char** argv) {
       img = fg::plot_sweep(fg::read_sweep_table(table_path), opt).image;
       inputs = {table_path};
     } else if (*endo) {
-      if (frames < 1 || frames > 256)
-        throw fg::InputError("--frames: must be 1..256, got " + std::to_string(frames));
-      if (!(fps > 0)) throw fg::InputError("--fps: must be positive");
       fg::MeshLoadOptions mo;
       mo.scale = scale;
       const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, mo);

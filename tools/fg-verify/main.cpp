@@ -44,8 +44,6 @@ int main(int argc, char** argv) {
 
   return fg::cli::run(app, argc, argv, [&] {
     const auto start = std::chrono::steady_clock::now();
-    if (!(std::isfinite(scale) && scale > 0)) throw fg::InputError("--scale: must be a positive number, got " + fg::format_double(scale));
-    if (require_coverage > 1.0) throw fg::InputError("--require-coverage: must be <= 1, got " + fg::format_double(require_coverage));
     const std::string env_name = fg::display_name(env_path);
     const fg::EnvelopeFile file = fg::read_envelope(env_path);
     if (file.superellipsoids.empty()) throw fg::InputError(env_name + ": superellipsoids: empty");
