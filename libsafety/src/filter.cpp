@@ -35,6 +35,14 @@ FilterMethod parse_filter_method(const std::string& s) {
   throw std::invalid_argument("unknown method '" + s + "' (expected fg-hocbf, hocbf or apf)");
 }
 
+const char* to_string(GuidanceMode m) { return m == GuidanceMode::paper ? "paper" : "plan"; }
+
+GuidanceMode parse_guidance_mode(const std::string& s) {
+  if (s == "plan") return GuidanceMode::plan;
+  if (s == "paper") return GuidanceMode::paper;
+  throw std::invalid_argument("unknown guidance '" + s + "' (expected plan or paper)");
+}
+
 namespace {
 
 std::string vec_str(const Eigen::Vector3d& p) {
@@ -330,11 +338,28 @@ Eigen::Vector3d ForceQp::solve(const TipState& tip, const Eigen::Vector3d& Fn, c
 
 // F'_no of eq. 20 plus the guidance of eqs. 15-19 (fg-hocbf), the latter through the Franka's
 // slew limit (FilterOptions::guide_slew); guide_applied carries it between steps.
-Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno, ForceGuidance& guidance, bool slew,
-                               double dt, const FilterOptions& opt, Eigen::Vector3d& guide_applied) {
+// The plan's state between steps: its clock (guidance_plan.hpp 4).
+struct PlanState {
+  std::size_t cursor = 0;
+  double te = -std::numeric_limits<double>::infinity();
+};
+
+Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno, ForceGuidance& guidance,
+                               const GuidancePlan* plan, PlanState& ps, bool slew, double dt, const FilterOptions& opt,
+                               Eigen::Vector3d& guide_applied) {
   Eigen::Vector3d Fn = Fno;
   if (opt.method != FilterMethod::fg_hocbf) return Fn;
-  const Eigen::Vector3d G = guidance.update(s.t, s.p_ref, s.v_ref, s.p);
+  Eigen::Vector3d G;
+  if (plan) {  // guidance_plan.hpp 4: the PD of eq. 20 on the planned detour, on the plan's clock
+    Eigen::Vector3d o, od;
+    const double te = plan->clock(s.t, s.p, ps.cursor);
+    plan->offset(te, o, od);
+    const double rate = std::isfinite(ps.te) ? std::clamp((te - ps.te) / dt, 0.0, 2.0) : 1.0;  // dt_e / dt
+    ps.te = te;
+    G = opt.nominal.stiffness * o + opt.nominal.damping * rate * od;
+  } else {
+    G = guidance.update(s.t, s.p_ref, s.v_ref, s.p);
+  }
   if (slew && opt.guide_slew > 0.0) {
     const double step = opt.guide_slew * dt, d = (G - guide_applied).norm();
     guide_applied = d > step ? Eigen::Vector3d(guide_applied + (G - guide_applied) * (step / d)) : G;
@@ -349,6 +374,43 @@ Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno
     if (ke < 0.0) Fn -= ke * u;  // guidance.hpp hold_pd
   }
   return Fn;
+}
+
+// The planner's inputs (guidance_plan.hpp): the reference on its grid, the tip (grown by the
+// clearance) and, on the Franka with the whole body on, the capsules rigid with the tool (frames 7
+// and 8: the orientation is held at its target) relative to the tip at the start pose.
+GuidancePlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Reference& ref, const FrankaRobot* franka,
+                       double clearance, const FilterOptions& opt) {
+  Resampler rs(ref);
+  std::vector<double> times;
+  std::vector<Eigen::Vector3d> pos;
+  const double t0 = ref.t.front(), t1 = ref.t.back(), h = opt.plan.grid_step;
+  if (!(h > 0.0)) throw std::invalid_argument("guidance plan: the grid step must be > 0");
+  const long n = static_cast<long>(std::ceil((t1 - t0) / h - 1e-9));
+  for (long i = 0; i <= n; ++i) {
+    const double t = std::min(t1, t0 + static_cast<double>(i) * h);
+    Eigen::Vector3d p, v;
+    rs.at(t, p, v);
+    times.push_back(t0 + static_cast<double>(i) * h);
+    pos.push_back(p);
+  }
+  std::vector<PlanBody> bodies(1);
+  bodies[0].radius = clearance;
+  if (franka && opt.whole_body.enabled) {
+    FrankaFrames fr;
+    const JointVector q = franka->q();
+    franka_frames(franka->model(), Vector7d(q.head<7>()), fr);
+    const Eigen::Vector3d tip = franka->tip().position;
+    for (const BodyCapsule& c : franka_body_capsules(opt.whole_body.tool_length, opt.whole_body.tool_radius)) {
+      if (c.frame < 7) continue;  // links 4-6 move relative to the tool
+      PlanBody b;
+      b.a = fr.point(c.frame, c.a) - tip;
+      b.b = fr.point(c.frame, c.b) - tip;
+      b.radius = c.radius;
+      bodies.push_back(b);
+    }
+  }
+  return GuidancePlan(envelope, times, pos, bodies, opt.plan);
 }
 
 }  // namespace
@@ -387,6 +449,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const bool use_qp = opt.method != FilterMethod::apf;
   if (use_qp) res.qp_seconds.reserve(K);
   ForceGuidance guidance(envelope, opt.guidance);
+  std::unique_ptr<GuidancePlan> plan;
+  PlanState plan_state;
+  if (opt.method == FilterMethod::fg_hocbf && opt.guidance_mode == GuidanceMode::plan)
+    plan = std::make_unique<GuidancePlan>(make_plan(envelope, ref, franka, clearance, opt));
   TipCheck tip_check(envelope, opt.check_substeps);
   ForceQp force_qp(static_cast<int>(bset.size()), opt);
   Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
@@ -415,7 +481,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       break;
     }
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
-    const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, franka != nullptr, dt, opt, guide_applied);
+    const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, plan.get(), plan_state, franka != nullptr, dt, opt, guide_applied);
     s.nominal = Fn;
     Eigen::Vector3d F = Fn;  // on the Franka's torque QP: the nominal (no tip force of its own)
     Vector7d torque = Vector7d::Zero();
@@ -444,6 +510,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
   res.events = guidance.events();
+  if (plan) {
+    res.detours = plan->detours();
+    res.plan_residual = plan->residual_conflicts();
+  }
   if (side && side->whole_body()) {
     res.late_rows = side->whole_body()->late_rows();
     res.first_late = side->whole_body()->first_late();

@@ -56,9 +56,29 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
   m.min_sigma = r.samples.front().h_min;
   m.min_sigma_between = r.samples.front().h_min_between;
   m.min_sigma_p = r.samples.front().p;
+  Eigen::Vector3d side = Eigen::Vector3d::Zero();  // direction last counted (smoothness)
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     const FilterSample& s = r.samples[k];
     const double e = (s.p - s.p_ref).norm();
+    {
+      Eigen::Vector3d el = s.p - s.p_ref;
+      const double vn = s.v_ref.norm();
+      if (vn > 1e-9) el -= el.dot(s.v_ref / vn) * (s.v_ref / vn);
+      const double l = el.norm();
+      if (l > m.peak_lateral) {
+        m.peak_lateral = l;
+        m.peak_lateral_t = s.t;
+      }
+      if (l >= Metrics::reversal_threshold) {
+        const Eigen::Vector3d u = el / l;
+        if (side.squaredNorm() == 0.0) {
+          side = u;
+        } else if (u.dot(side) < 0.0) {
+          ++m.lateral_reversals;
+          side = u;
+        }
+      }
+    }
     se2 += e * e;
     if (e > m.detour_length) {
       m.detour_length = e;
@@ -158,6 +178,11 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                         {"torque_fraction", jl.torque_fraction}, {"dtau_fraction", jl.dtau_fraction},
                         {"ddq_fraction", jl.ddq_fraction}, {"jerk_fraction", jl.jerk_fraction}}},
       {"guide_slew", opt.guide_slew},
+      {"guidance_mode", to_string(opt.guidance_mode)},
+      {"plan", {{"grid_step", opt.plan.grid_step}, {"margin", opt.plan.margin}, {"lead", opt.plan.lead},
+                {"tail", opt.plan.tail}, {"lateral_accel", opt.plan.lateral_accel},
+                {"min_transition", opt.plan.min_transition}, {"max_offset", opt.plan.max_offset},
+                {"directions", opt.plan.directions}}},
       {"gain_ramp_time", r.gain_ramp_time},
       {"goal_tolerance", opt.goal_tolerance}};
 }
@@ -185,6 +210,12 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["path_length"] = m.path_length;
   j["reference_length"] = m.reference_length;
   j["extra_path_length"] = m.extra_path_length;
+  j["smoothness"] = {{"extra_path_length", m.extra_path_length},
+                     {"peak_lateral_deviation", m.peak_lateral},
+                     {"peak_lateral_t", m.peak_lateral_t},
+                     {"lateral_reversals", m.lateral_reversals},
+                     {"rule", "lateral deviation = the part of p - p_ref across the reference velocity; a reversal = "
+                              "its direction turning by more than 90 degrees (samples with >= 5 mm of it)"}};
   j["min_sigma"] = {{"value", m.min_sigma},
                     {"t", m.min_sigma_t},
                     {"position", v3(m.min_sigma_p)},
@@ -234,6 +265,25 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                   {"fb_end", e.tb_end}});
   }
   j["guidance_events"] = ev;
+  if (opt.method == FilterMethod::fg_hocbf) {
+    j["guidance"] = to_string(opt.guidance_mode);
+    json dt = json::array();
+    for (const auto& d : r.detours)
+      dt.push_back({{"conflict", json::array({d.conflict_begin, d.conflict_end})},
+                    {"hold", json::array({d.hold_begin, d.hold_end})},
+                    {"rise", d.rise},
+                    {"fall", d.fall},
+                    {"open", d.open},
+                    {"offset", v3(d.offset)},
+                    {"shift", d.shift},
+                    {"opposite_shift", d.opposite_shift},
+                    {"superellipsoid", d.superellipsoid},
+                    {"merged_conflicts", d.merged}});
+    if (opt.guidance_mode == GuidanceMode::plan) {
+      j["planned_detours"] = dt;
+      j["plan_residual_conflicts"] = r.plan_residual;
+    }
+  }
   return j;
 }
 

@@ -172,6 +172,7 @@ TEST(Filter, HocbfKeepsThePlateOutsideAtAndBetweenSamples) {
       fg::FilterOptions opt;
       opt.method = method;
       opt.barrier.form = form;
+      opt.guidance_mode = fg::GuidanceMode::paper;  // eq. 18's events (the plan: guidance_plan_test)
       const auto r = fg::run_filter(env, ref, "ref.csv", robot, opt);
       ASSERT_EQ(r.samples.size(), 1001u);
       double hmin = 1e9, hb = 1e9;

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "formats/error.hpp"
@@ -191,6 +192,34 @@ Scene make_scene(std::uint64_t seed) {
   return sc;
 }
 
+// A cascade of 2-4 parallel vertical plates (normal along `side`), gaps 0.04-0.1 m, staggered
+// sideways, and a reference crossing all of them (the paper's simulation 2 in miniature).
+Scene make_cascade(std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 7919 + 17);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  auto u = [&](double a, double b) { return a + (b - a) * U(rng); };
+  Scene sc;
+  sc.kind = 3;
+  const Vec3 side = U(rng) < 0.5 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 across = side.x() > 0 ? Vec3::UnitY() : Vec3::UnitX();
+  const int count = 2 + static_cast<int>(U(rng) * 3);
+  const double n = u(2.0, 4.0);
+  Vec3 c(u(0.45, 0.55), u(-0.1, 0.1), u(0.24, 0.32));
+  c -= side * 0.05 * (count - 1);
+  double along = 0.0;
+  for (int i = 0; i < count; ++i) {
+    const Vec3 ci = c + side * along + across * u(-0.03, 0.03);
+    sc.plates.push_back({ci, frame_with_normal(side, rng), Vec3(u(0.03, 0.06), u(0.03, 0.06), u(0.002, 0.004)), n});
+    along += u(0.04, 0.1);
+  }
+  along -= 0.0;
+  const double len = along + u(0.1, 0.16), speed = u(0.06, 0.12);
+  const Vec3 mid = c + side * (sc.plates.size() > 1 ? (sc.plates.back().c - c).dot(side) / 2 : 0.0);
+  const Vec3 a = mid - side * len / 2 + across * u(-0.01, 0.01), b = mid + side * len / 2 + across * u(-0.01, 0.01);
+  sc.ref = min_jerk(a, b, len / speed * 1.875);
+  return sc;
+}
+
 struct Outcome {
   bool ran = false;
   double body_min = 1e300;  // independent clearance (m): min distance to the plates minus the radius
@@ -198,6 +227,8 @@ struct Outcome {
   const char* worst_what = "";
   bool goal_reached = false, report_task_done = false, report_ok = false;
   long infeasible = 0;
+  double detour = 0.0, extra_path = 0.0;  // from the written p and p_ref columns
+  long reversals = 0;
 };
 
 void check_limits(const fg::FilterResult& r, const fg::FrankaModel& m, Outcome& o) {
@@ -234,13 +265,14 @@ void check_limits(const fg::FilterResult& r, const fg::FrankaModel& m, Outcome& 
   }
 }
 
-Outcome run_scene(const Scene& sc, fg::FilterMethod method) {
+Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode guidance = fg::GuidanceMode::plan) {
   Outcome o;
   fg::FrankaRobotOptions ro;
   ro.gain_ramp_time = 0.5;  // as fg-filter
   fg::FrankaRobot robot(ro);
   fg::FilterOptions opt;
   opt.method = method;
+  opt.guidance_mode = guidance;
   opt.check_substeps = 4;
   std::vector<fg::SuperEllipsoid> env;
   for (const Plate& p : sc.plates) env.push_back(p.se());
@@ -265,6 +297,16 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method) {
   o.report_task_done = m.task_done;
   o.report_ok = m.collision_free && m.within_limits;
   o.infeasible = r.infeasible_steps;
+  double path = 0.0, rpath = 0.0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    o.detour = std::max(o.detour, (r.samples[k].p - r.samples[k].p_ref).norm());
+    if (k > 0) {
+      path += (r.samples[k].p - r.samples[k - 1].p).norm();
+      rpath += (r.samples[k].p_ref - r.samples[k - 1].p_ref).norm();
+    }
+  }
+  o.extra_path = path - rpath;
+  o.reversals = m.lateral_reversals;
   return o;
 }
 
@@ -308,5 +350,72 @@ TEST(WholeBodyProperty, FrankaPlates100) { run_many(100, 1000); }
 
 // The full 300 (the first 100 are the test above): ctest -L long, or --gtest_also_run_disabled_tests.
 TEST(WholeBodyProperty, DISABLED_FrankaPlates300) { run_many(300, 1000); }
+
+// Issue 13: FG-HOCBF (planned guidance, the default) against plain HOCBF on the same scenes -
+// the property generator's scenes and multi-plate cascades (gaps 0.04-0.1 m) - every run
+// checked as above (bodies by FK from q, limits by finite differences). Detour = max |p - p_ref|
+// from the written columns. Required: FG-HOCBF's mean and p90 detour each <= 0.8 x HOCBF's,
+// the goal reached at least as often, 0 body or limit violations for both. The paper's guidance
+// and APF run too when FG_GUIDANCE_CSV names a file (per-scene rows for the histogram:
+// scripts/guidance_histogram.py; make -f Makefile.examples guidance-comparison).
+double p90(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[static_cast<std::size_t>(std::ceil(0.9 * v.size())) - 1];
+}
+
+void compare_guidance(int count, std::uint64_t base) {
+  const char* csv_path = std::getenv("FG_GUIDANCE_CSV");
+  std::FILE* csv = csv_path ? std::fopen(csv_path, "w") : nullptr;
+  if (csv) std::fprintf(csv, "scene,kind,method,detour,extra_path,reversals,goal,body_min,worst_ratio\n");
+  std::vector<double> dfg, dh;
+  int goals_fg = 0, goals_h = 0, ran = 0, violations = 0;
+  for (int i = 0; i < count; ++i) {
+    const std::uint64_t seed = base + static_cast<std::uint64_t>(i);
+    const Scene sc = i % 10 < 7 ? make_scene(seed) : make_cascade(seed);
+    const Outcome fg = run_scene(sc, fg::FilterMethod::fg_hocbf);
+    const Outcome h = run_scene(sc, fg::FilterMethod::hocbf);
+    if (!fg.ran || !h.ran) continue;
+    ++ran;
+    for (const Outcome* o : {&fg, &h})
+      if (o->body_min < 0.0 || o->worst_ratio > 1.0) {
+        ++violations;
+        ADD_FAILURE() << "scene " << i << " kind " << sc.kind << (o == &fg ? " fg-hocbf" : " hocbf") << ": body "
+                      << o->body_min << ", " << o->worst_what << " " << o->worst_ratio;
+      }
+    dfg.push_back(fg.detour);
+    dh.push_back(h.detour);
+    goals_fg += fg.goal_reached;
+    goals_h += h.goal_reached;
+    if (csv) {
+      auto row = [&](const char* name, const Outcome& o) {
+        std::fprintf(csv, "%d,%d,%s,%.6f,%.6f,%ld,%d,%.6f,%.4f\n", i, sc.kind, name, o.detour, o.extra_path,
+                     o.reversals, o.goal_reached ? 1 : 0, o.body_min, o.worst_ratio);
+      };
+      row("fg-hocbf", fg);
+      row("hocbf", h);
+      row("fg-hocbf-paper", run_scene(sc, fg::FilterMethod::fg_hocbf, fg::GuidanceMode::paper));
+      row("apf", run_scene(sc, fg::FilterMethod::apf));
+    }
+  }
+  if (csv) std::fclose(csv);
+  double mfg = 0.0, mh = 0.0;
+  for (double d : dfg) mfg += d;
+  for (double d : dh) mh += d;
+  mfg /= std::max<std::size_t>(1, dfg.size());
+  mh /= std::max<std::size_t>(1, dh.size());
+  std::printf("guidance: %d scenes run of %d; detour mean fg-hocbf %.4f hocbf %.4f (ratio %.3f), p90 %.4f %.4f (ratio "
+              "%.3f); goal reached %d vs %d; violations %d\n",
+              ran, count, mfg, mh, mfg / mh, p90(dfg), p90(dh), p90(dfg) / p90(dh), goals_fg, goals_h, violations);
+  EXPECT_GE(ran, count * 8 / 10);
+  EXPECT_LE(mfg, 0.8 * mh);
+  EXPECT_LE(p90(dfg), 0.8 * p90(dh));
+  EXPECT_GE(goals_fg, goals_h);
+  EXPECT_EQ(violations, 0);
+}
+
+TEST(GuidanceComparison, Scenes30) { compare_guidance(30, 5000); }
+
+// The full 300 (ctest -L long).
+TEST(GuidanceComparison, DISABLED_Scenes300) { compare_guidance(300, 5000); }
 
 }  // namespace

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   fg::cli::add_common(app, common);
   std::string envelope_path, input = "-", output = "-", report_path, timing_path, guide_sign = "score",
                              guide_end = "cleared", method = "fg-hocbf", robot_name = "franka",
-                             barrier = "sigma", body_barrier = "radial";
+                             barrier = "radial", body_barrier = "radial";
   bool allow_unsafe = false;
   double mass = 1.0;
   fg::FilterOptions opt;
@@ -76,9 +76,10 @@ int main(int argc, char** argv) {
   bool no_whole_body = false, no_joint_limits = false;
   app.add_flag("--no-whole-body", no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
   app.add_flag("--no-joint-limits", no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
-  bool require_task = false;
-  app.add_flag("--require-task", require_task,
-               "Exit 1 also when the task is not done (the report's task_done is always written)");
+  bool require_task = false, allow_unfinished = false;
+  app.add_flag("--require-task", require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
+  app.add_flag("--allow-unfinished", allow_unfinished,
+               "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
   app.add_option("--goal-tolerance", opt.goal_tolerance,
                  "Task done when the last tip position is within this of the last reference point, m")
       ->capture_default_str();
@@ -101,6 +102,24 @@ int main(int argc, char** argv) {
   app.add_option("--margin-floor", opt.margin_floor, "Constant sampled-data margin (units of psi2)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e6));
+  std::string guidance_mode = "plan";
+  app.add_option("--guidance", guidance_mode,
+                 "fg-hocbf's guiding force: plan (the detour planned from the whole reference, "
+                 "guidance_plan.hpp) | paper (eqs. 15-19 as the paper gives them, guidance.hpp)")
+      ->capture_default_str();
+  app.add_option("--plan-margin", opt.plan.margin, "Guidance plan: margin kept beyond the grown envelope, m")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--plan-lateral-accel", opt.plan.lateral_accel,
+                 "Guidance plan: peak acceleration of the planned detour's transitions, m/s^2")
+      ->capture_default_str()
+      ->check(fg::cli::positive(100));
+  app.add_option("--plan-lead", opt.plan.lead, "Guidance plan: the detour is complete this long before a conflict, s")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 10));
+  app.add_option("--plan-max-offset", opt.plan.max_offset, "Guidance plan: largest detour searched, m")
+      ->capture_default_str()
+      ->check(fg::cli::positive(2));
   app.add_option("--beta", opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str()
       ->check(fg::cli::in_range(0, 1));
   app.add_option("--guide-force", opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str()
@@ -131,6 +150,9 @@ int main(int argc, char** argv) {
       ->check(fg::cli::positive(10));
   return fg::cli::run(app, argc, argv, [&] {
     opt.method = fg::parse_filter_method(method);
+    opt.guidance_mode = fg::parse_guidance_mode(guidance_mode);
+    if (require_task && allow_unfinished)
+      throw std::invalid_argument("--require-task and --allow-unfinished contradict each other");
     if (barrier != "sigma" && barrier != "radial")
       throw std::invalid_argument("--barrier: expected sigma or radial, got '" + barrier + "'");
     opt.barrier.form = barrier == "sigma" ? fg::BarrierForm::sigma : fg::BarrierForm::radial;
@@ -201,8 +223,8 @@ int main(int argc, char** argv) {
         << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
         << ", infeasible steps " << res.infeasible_steps;
     fg::cli::info(msg.str());
-    const std::string why = fg::verdict_message(m, res, require_task);
-    if (!require_task && !m.task_done) fg::cli::warn(fg::task_message(m) + " (exit 1 with --require-task)");
+    const std::string why = fg::verdict_message(m, res, !allow_unfinished);
+    if (allow_unfinished && !m.task_done) fg::cli::warn(fg::task_message(m) + " (--allow-unfinished)");
     if (!why.empty()) {
       if (allow_unsafe)
         fg::cli::warn(why + " (--allow-unsafe)");

@@ -111,13 +111,23 @@ assert r['limits']['dtau']['ratio'] <= 1 and r['limits']['jerk']['ratio'] <= 1
 check $? 0 "beside: report verdict true/true/true, every body part listed, options recorded"
 
 # Under the plate: the tip alone would pass 2.5 cm below it, the shaft above the tip would cut
-# it. The whole body keeps out: collision free, within limits, the task not done (exit 1 with
-# --require-task).
-$BIN --envelope "$ENV" --require-task "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
-check $? 1 "under the plate (--require-task): exit 1"
+# it. The whole body keeps out: collision free, within limits. The paper's guidance (the tip
+# only) does not see the shaft's conflict: the task is not done (exit 1, the default). The
+# planned guidance plans for the shaft too and goes round: the task is done (exit 0).
+$BIN --envelope "$ENV" --guidance paper "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
+check $? 1 "under the plate (--guidance paper): exit 1"
 grep -q "task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "under: the only failure is the task ($(tail -1 "$T/err"))"
 read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/u.csv")"
 check "$(python3 -c "print($tip_err < 1e-9, $shaft >= 0, $worst <= 1)")" "True True True" "under: own FK: shaft sigma >= 0 ($shaft), limits ($worst $what)"
+$BIN --envelope "$ENV" "$T/under.csv" -o "$T/up.csv" --report "$T/up.json" 2> "$T/err"
+check $? 0 "under the plate (planned guidance): exit 0 ($(tail -1 "$T/err"))"
+read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/up.csv")"
+check "$(python3 -c "print($tip_err < 1e-9, $shaft >= 0, $worst <= 1)")" "True True True" "under, planned: own FK: shaft sigma >= 0 ($shaft), limits ($worst $what)"
+python3 -c "
+import json; r = json.load(open('$T/up.json'))
+assert r['task_done'] and r['collision_free'] and r['within_limits'] and r['planned_detours'][0]['open'], r
+"
+check $? 0 "under, planned: the report has an open detour and the task done"
 $BIN --envelope "$ENV" --no-whole-body "$T/under.csv" -o "$T/un.csv" --report "$T/un.json" 2> "$T/err"
 read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/un.csv")"
 check "$(python3 -c "print($shaft < 0)")" True "under, tip rows only (--no-whole-body): the shaft cuts the plate (own FK sigma $shaft)"

@@ -41,9 +41,9 @@ PY
 
 for m in fg-hocbf hocbf; do
   # Determinism: the report has no wall-clock figure (those go to --timing); two runs compare equal.
-  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.a.csv" --report "$T/$m.a.json" \
+  $BIN --robot point --envelope "$ENV" --method $m --allow-unfinished "$REF" -o "$T/$m.a.csv" --report "$T/$m.a.json" \
     --timing "$T/$m.ta.json" 2> /dev/null
-  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.b.csv" --report "$T/$m.b.json" \
+  $BIN --robot point --envelope "$ENV" --method $m --allow-unfinished "$REF" -o "$T/$m.b.csv" --report "$T/$m.b.json" \
     --timing "$T/$m.tb.json" 2> /dev/null
   cmp -s "$T/$m.a.json" "$T/$m.b.json"; check $? 0 "$m: report byte-identical across runs"
   cmp -s "$T/$m.a.csv" "$T/$m.b.csv"; check $? 0 "$m: CSV byte-identical across runs"
@@ -55,35 +55,53 @@ assert all(k in t and t[k] > 0 for k in keys), t
 s = open('$T/$m.a.json').read(); assert '_us' not in s and 'solve_s' not in s and 'median' not in s
 "
   check $? 0 "$m: timing file has qp_median_us/qp_max_us/step_median_us, report has none"
-  $BIN --robot point --envelope "$ENV" --method $m "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
-  check $? 0 "$m: exit 0"
+  $BIN --robot point --envelope "$ENV" --method $m --allow-unfinished "$REF" -o "$T/$m.csv" --report "$T/$m.json" 2> "$T/err"
+  check $? 0 "$m: exit 0 (--allow-unfinished: hocbf stalls in front of the plate)"
   check "$(grep -v '^#' "$T/$m.csv" | head -1)" "t,x,y,z,vx,vy,vz,xr,yr,zr,h_min" "$m: header"
   check "$(grep -v '^#' "$T/$m.csv" | wc -l)" 1002 "$m: header + 1001 rows at 1 kHz"
   read -r worst bad <<< "$(sigma_check "$T/$m.csv")"
   check "$bad" 0 "$m: h_min equals independent sigma"
   check "$(python3 -c "print(float('$worst') >= 0)")" True "$m: independent sigma >= 0 ($worst)"
-  $BIN --robot point --envelope "$ENV" --method $m - < "$REF" > "$T/$m.2.csv" 2> /dev/null
+  $BIN --robot point --envelope "$ENV" --method $m --allow-unfinished - < "$REF" > "$T/$m.2.csv" 2> /dev/null
   cmp -s "$T/$m.csv" "$T/$m.2.csv"; check $? 0 "$m: stdin/stdout rerun byte-identical"
 done
-python3 -c "import json; r = json.load(open('$T/fg-hocbf.json')); assert r['guidance_events'][0]['guided']; assert r['qp']['infeasible_steps'] == 0" 
-check $? 0 "fg-hocbf: report has a guided event and no infeasible step"
-# The verdict's three answers: ref_through ends under the plate, so the safe tip is not at its
-# last point at t = 1 s: task_done false (a warning; exit 1 only with --require-task).
+# The default guidance (plan) goes round the plate and reaches the goal; its report lists the
+# planned detour (open, on the nearer side) and the smoothness figures.
 python3 -c "
 import json; r = json.load(open('$T/fg-hocbf.json'))
+assert r['guidance'] == 'plan' and r['planned_detours'][0]['open'] and r['plan_residual_conflicts'] == 0, r
+d = r['planned_detours'][0]; assert d['shift'] <= d['opposite_shift'], d
+assert r['qp']['infeasible_steps'] == 0 and r['collision_free'] and r['within_limits'] and r['task_done'], r
+s = r['smoothness']; assert s['lateral_reversals'] == 0 and 0 < s['peak_lateral_deviation'] <= r['detour_length'] + 1e-12, s
+assert r['options']['goal_tolerance'] == 0.01 and r['options']['clearance'] == 0 and r['options']['guidance_mode'] == 'plan'
+"
+check $? 0 "fg-hocbf (plan): report has an open planned detour, the verdict and the task done"
+# The paper's guidance (eqs. 15-19): a guided event; ref_through ends under the plate, and the
+# guided tip is not at the last point at t = 1 s: task_done false, exit 1 (the default), or a
+# warning and exit 0 with --allow-unfinished.
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --guidance paper --allow-unfinished "$REF" -o "$T/pp.csv" \
+  --report "$T/pp.json" 2> /dev/null
+python3 -c "
+import json; r = json.load(open('$T/pp.json'))
+assert r['guidance'] == 'paper' and r['guidance_events'][0]['guided'] and r['qp']['infeasible_steps'] == 0, r
 assert r['collision_free'] and r['within_limits'] and not r['task_done'] and r['feasible'], r
 assert r['task']['final_distance'] > r['task']['goal_tolerance'] == 0.01, r['task']
-assert r['options']['goal_tolerance'] == 0.01 and r['options']['clearance'] == 0
 "
-check $? 0 "fg-hocbf: report verdict collision_free, within_limits, not task_done; options recorded"
-$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
-check $? 1 "fg-hocbf --require-task: the task is not done -> exit 1"
-grep -q "error: task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "--require-task: the only failure named is the task"
-$BIN --robot point --envelope "$ENV" --method fg-hocbf --require-task --goal-tolerance 0.05 "$REF" -o "$T/rt.csv" 2> "$T/err"
-check $? 0 "fg-hocbf --require-task --goal-tolerance 0.05: the guided tip ends within 5 cm -> exit 0"
+check $? 0 "fg-hocbf --guidance paper: a guided event; collision_free, within_limits, not task_done"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --guidance paper "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 1 "fg-hocbf --guidance paper: the task is not done -> exit 1"
+grep -q "error: task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "task not done: the only failure named is the task"
+$BIN --robot point --envelope "$ENV" --method fg-hocbf --guidance paper --goal-tolerance 0.05 "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 0 "fg-hocbf --guidance paper --goal-tolerance 0.05: the guided tip ends within 5 cm -> exit 0"
+$BIN --robot point --envelope "$ENV" --method hocbf "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 1 "hocbf (stalls in front of the plate): exit 1 by default"
+$BIN --robot point --envelope "$ENV" --method hocbf --allow-unfinished --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 2 "--allow-unfinished with --require-task: exit 2"
+$BIN --robot point --envelope "$ENV" --guidance sideways "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 2 "--guidance sideways: exit 2"
 
-$BIN --robot point --envelope "$ENV" --method apf "$REF" -o "$T/apf.csv" 2> "$T/err"
-check $? 0 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 0"
+$BIN --robot point --envelope "$ENV" --method apf --allow-unfinished "$REF" -o "$T/apf.csv" 2> "$T/err"
+check $? 0 "apf (defaults): stays out of the plate (stalls in front of it) -> exit 0 (--allow-unfinished)"
 read -r worst bad <<< "$(sigma_check "$T/apf.csv")"
 check "$(python3 -c "print(float('$worst') >= 0)")" True "apf (defaults): independent sigma >= 0 ($worst)"
 # A repulsion too weak to stop the tip: APF has no guarantee -> exit 1, or 0 with --allow-unsafe.
@@ -97,7 +115,7 @@ grep -q "warning" "$T/err" || grep -q "allow-unsafe" "$T/err" || { echo "FAIL: n
 # On the boundary: head-on into the plate with margin floor 0 and stiff gains the tip settles at
 # h = 0, and rounding puts some samples at sigma ~ -1e-13: within sigma_tolerance, so safe (exit 0),
 # while the independent sigma agrees that it is rounding, not intrusion (> -1e-11).
-$BIN --robot point --envelope "$ENV" --method hocbf --margin-floor 0 --alpha1 100 --alpha2 100 --speed-limit 0 \
+$BIN --robot point --envelope "$ENV" --method hocbf --allow-unfinished --margin-floor 0 --alpha1 100 --alpha2 100 --speed-limit 0 \
   "$REF" -o "$T/edge.csv" --report "$T/edge.json" 2> "$T/err"
 check $? 0 "hocbf on the boundary (rounding below 0): exit 0"
 read -r worst bad <<< "$(sigma_check "$T/edge.csv")"

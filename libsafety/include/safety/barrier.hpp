@@ -22,7 +22,7 @@ namespace fg {
 enum class BarrierForm { sigma, radial };
 
 struct BarrierOptions {
-  BarrierForm form = BarrierForm::sigma;
+  BarrierForm form = BarrierForm::radial;  // sigma: eq. 15 literally (slow near thin plates: docs/guidance.md)
   double alpha1 = 15.0;  // 1/s, class-K gains of eq. 21 (linear)
   double alpha2 = 15.0;  // 1/s
 };

@@ -3,7 +3,9 @@
 //
 // Per control period k (t_k = t_0 + k / rate, F held constant over the period):
 //   F_no  = K (p_r - p) + D (v_r - v)                                   (eq. 20)
-//   fg-hocbf: F'_no = F_no + F_a + F_b (guidance.hpp); hocbf: F'_no = F_no
+//   fg-hocbf: F'_no = F_no + the guiding force: guidance_mode plan (default, guidance_plan.hpp:
+//             K o + D do/dt of the planned detour o) or paper (F_a + F_b, guidance.hpp)
+//   hocbf: F'_no = F_no
 //   F_safe = argmin 1/2 ||F - F'_no||^2  (the squared norm; same minimiser as eq. 21's norm)
 //            s.t. one HOCBF row per super-ellipsoid (barrier.hpp), |F_i| <= force_limit
 //   apf: F = clamp(F_no + F_rep, +-force_limit), no QP (apf.hpp)
@@ -48,6 +50,7 @@
 #include "safety/apf.hpp"
 #include "safety/barrier.hpp"
 #include "safety/guidance.hpp"
+#include "safety/guidance_plan.hpp"
 #include "safety/joint_limit_rows.hpp"
 #include "safety/nominal.hpp"
 #include "safety/qp.hpp"
@@ -61,6 +64,10 @@ namespace fg {
 inline constexpr long kMaxFilterSamples = 2000000;
 
 enum class FilterMethod { fg_hocbf, hocbf, apf };
+// fg-hocbf's guiding force: plan (guidance_plan.hpp, the default) or paper (eqs. 15-19, guidance.hpp).
+enum class GuidanceMode { plan, paper };
+const char* to_string(GuidanceMode m);
+GuidanceMode parse_guidance_mode(const std::string& s);  // throws std::invalid_argument
 const char* to_string(FilterMethod m);
 FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
 
@@ -69,7 +76,9 @@ struct FilterOptions {
   double rate = 1000.0;      // Hz, control rate (the Franka's 1 kHz)
   NominalOptions nominal;    // eq. 20 gains
   BarrierOptions barrier;    // form (sigma | radial), alpha1, alpha2
-  GuidanceOptions guidance;  // eqs. 15-19
+  GuidanceMode guidance_mode = GuidanceMode::plan;
+  GuidanceOptions guidance;   // eqs. 15-19 (guidance_mode paper)
+  GuidancePlanOptions plan;   // guidance_mode plan
   ApfOptions apf;
   // m, kept between the tip and the envelope (barrier.hpp offset_superellipsoid). < 0: automatic,
   // the tool radius (whole_body.tool_radius) on the Franka, 0 on the point robot.
@@ -125,7 +134,9 @@ struct FilterSample {
 
 struct FilterResult {
   std::vector<FilterSample> samples;
-  std::vector<GuidanceEvent> events;
+  std::vector<GuidanceEvent> events;    // guidance_mode paper
+  std::vector<PlannedDetour> detours;   // guidance_mode plan
+  long plan_residual = 0;               // GuidancePlan::residual_conflicts()
   std::vector<double> qp_seconds;    // wall time per QP solve (timing only: never in CSV or report)
   std::vector<double> step_seconds;  // wall time per control step (filter, model update, checks)
   long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;

@@ -2,6 +2,11 @@
 // - detour length: max over samples of |p(t) - p_ref(t)| (how the paper's Fig. 7 reports it),
 //   and when; RMS and max tracking error (the max equals the detour length by this definition);
 // - extra path length: length of the safe polyline minus that of the resampled reference (m);
+// - smoothness (issue 13): the lateral deviation e_lat = e - (e.u) u, e = p - p_ref, u the unit
+//   reference velocity (e itself where the reference is at rest); its peak (m), and its
+//   reversals: the times its direction, over the samples with |e_lat| >= reversal_threshold
+//   (5 mm), turns by more than 90 degrees from the direction last counted (the first such
+//   sample starts it) - a swing from one side of the reference to the other;
 // - min sigma over the run at samples (where, when, which super-ellipsoid) and between samples;
 // - joint limit margins (robots with joint limits only);
 // - QP statistics: solves, infeasible steps and reasons;
@@ -19,6 +24,9 @@ struct Metrics {
   double detour_length = 0.0, detour_t = 0.0;                                 // m, s
   double rms_error = 0.0, max_error = 0.0;                                    // m
   double path_length = 0.0, reference_length = 0.0, extra_path_length = 0.0;  // m
+  double peak_lateral = 0.0, peak_lateral_t = 0.0;                            // m, s
+  long lateral_reversals = 0;
+  static constexpr double reversal_threshold = 0.005;                         // m
   double min_sigma = 0.0, min_sigma_t = 0.0;
   Eigen::Vector3d min_sigma_p = Eigen::Vector3d::Zero();
   int min_sigma_superellipsoid = 0;

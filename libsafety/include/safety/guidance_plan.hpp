@@ -1,0 +1,135 @@
+// Planned force guidance: fg-hocbf's default (`--guidance plan`), beyond the paper (issue 13).
+//
+// The paper's guidance (guidance.hpp, `--guidance paper`) reacts when the reference meets a
+// judgment set (eqs. 15-17), picks an axis by eq. 18's proxy score, pushes with a fixed bound
+// (eq. 19) until p2 and each super-ellipsoid decides alone. This filter is offline: the whole
+// reference is known before the first step, so the detour is planned from the geometry instead.
+//  1. Conflicts. On a time grid (grid_step) the reference pose - the tip and the bodies rigid
+//     with the tool (the endoscope; on the Franka also link 7 and the flange, the orientation
+//     being held fixed) - is tested against the envelope grown by each body's radius + margin.
+//     A maximal run of conflicting grid times is a conflict; its window is [first - lead,
+//     last + tail]. Conflicts whose windows, transitions included, overlap are merged: one
+//     detour per obstacle however many super-ellipsoids envelope it (one blade = one obstacle;
+//     a cascade whose gaps are too short to return in between = one obstacle).
+//  2. Side and size (eq. 18 asks "which way round is shortest"; here it is measured). For each of
+//     `directions` unit vectors d perpendicular to the reference's mean direction over the
+//     window, the smallest shift s (a march by offset_step, then bisection to offset_tolerance)
+//     such that the shifted poses p_ref(t) + s d over the window are clear of EVERY grown set:
+//     the other super-ellipsoids of the same blade and those of the neighbouring blades count,
+//     so the chosen side is open. The smallest s wins (the nearer open rim).
+//  3. Profile. o(t) = 0 outside detours; per detour a quintic smoothstep S(u) = 10u^3 - 15u^4 +
+//     6u^5 (zero velocity and acceleration at both ends, so o is C2) from 0 to s d over T before
+//     the window, s d held over it, back to 0 over T after it, with
+//     T = max(min_transition, sqrt(10/sqrt(3) s / lateral_accel)) (10/sqrt(3) s / T^2 is the
+//     quintic's peak acceleration). Two detours too close to return to 0 in between are joined by
+//     one transition from the first shift to the second over the gap (it needs at least
+//     min_transition and the time its own size asks; closer than that they are merged into one
+//     detour and planned again over the joined window). The planned path is checked on the grid,
+//     transitions included; a detour whose transition conflicts gets a window one transition
+//     longer on that side and is planned again (at most max_replans rounds).
+//  4. Force. F_guide = K o + D do/dt, added to F_no (eq. 20): F'_no = K (p_ref + o - p) +
+//     D (v_ref + do/dt - v), the PD tracks the planned detour. F_a's role (towards the open rim,
+//     its size scaled to how far the rim is, ending once the rim is passed) and F_b's (back to
+//     the reference, without the overshoot of a step) are the rise and the fall of o.
+//     The plan's clock waits for the tip (closed loop): o is evaluated at
+//     t_e = min(t, tau_tip + lead), tau_tip = the grid time of the planned path point nearest the
+//     tip (searched forward from the last one, so it never decreases). A tip held back by a
+//     barrier keeps its shift until it has passed, instead of being pulled back onto the face
+//     when the reference's clock says the detour is over.
+// The QP's barrier and limit rows are unchanged: the plan moves the nominal only, safety never
+// depends on it. A conflict with no open side within max_offset gets no detour (recorded).
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "geometry/superellipsoid.hpp"
+
+namespace fg {
+
+struct GuidancePlanOptions {
+  double grid_step = 0.005;       // s, planning grid
+  double margin = 0.005;          // m, kept beyond each body's grown sets by the planned poses
+  double lead = 0.15;             // s, the shift is complete this long before the conflict
+  double tail = 0.15;             // s, and held this long after it
+  double lateral_accel = 1.0;     // m/s^2, peak acceleration of the offset's transitions
+  double min_transition = 0.3;    // s, shortest transition
+  double max_offset = 0.25;       // m, largest shift searched
+  double offset_step = 0.002;     // m, march step of the shift search
+  double offset_tolerance = 2e-4; // m, bisection tolerance
+  int directions = 32;            // candidate directions (evenly spaced around the path)
+  int max_replans = 6;
+};
+
+// A body rigid with the tip at the fixed tool orientation: the segment [a, b] (m, relative to
+// the tip, base frame) and every point within radius of it. The tip itself is a = b = 0.
+struct PlanBody {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+struct PlannedDetour {
+  double conflict_begin = 0.0, conflict_end = 0.0;  // s: the reference pose conflicts (grid)
+  double hold_begin = 0.0, hold_end = 0.0;          // s: the full shift is held
+  double rise = 0.0, fall = 0.0;                    // s: transition durations before / after
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero(); // m, the shift s d (0 when no open side)
+  double shift = 0.0;                               // m, |offset|
+  double opposite_shift = -1.0;                     // m, the smallest shift on the other half
+                                                    // of the directions (-1: none open)
+  int superellipsoid = -1;                          // the most penetrated at the conflict
+  int merged = 1;                                   // conflicts merged into this detour
+  bool joined_next = false;                         // goes straight to the next detour's shift
+  bool open = false;                                // a clear shift was found
+};
+
+class GuidancePlan {
+ public:
+  GuidancePlan() = default;
+  // envelope: as given (not grown); times/positions: the reference on the planning grid
+  // (uniform step, at least two points); bodies: PlanBody list (the tip first).
+  GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
+               const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
+               const GuidancePlanOptions& opt = {});
+  // The planned offset o(t) (m) and do/dt (m/s), base frame.
+  void offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const;
+  // The plan's clock t_e for the tip at p at time t (see 4 above); cursor: the grid index of
+  // tau_tip, 0 before the first call, advanced by the call.
+  double clock(double t, const Eigen::Vector3d& p, std::size_t& cursor) const;
+  const std::vector<PlannedDetour>& detours() const { return detours_; }
+  // Grid times of the final planned path still in conflict (0 when every detour is open and
+  // its transitions are clear).
+  long residual_conflicts() const { return residual_; }
+
+ private:
+  struct Set {
+    SuperEllipsoid se;
+    int body = 0, source = 0;
+    double reach = 0.0;  // bounding radius of the grown set
+  };
+  bool pose_conflicts(const Eigen::Vector3d& p, int* which = nullptr) const;
+  bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift) const;
+  void plan_detour(PlannedDetour& d) const;
+  void build_profile();
+  std::size_t index(double t) const;
+  struct Piece {  // o = a + (b - a) S((t - t0) / (t1 - t0)) on [t0, t1]
+    double t0, t1;
+    Eigen::Vector3d a, b;
+  };
+  std::vector<Piece> pieces_;  // sorted, disjoint
+  std::vector<Eigen::Vector3d> planned_;  // p_ + o on the grid
+
+  GuidancePlanOptions opt_;
+  std::vector<double> t_;
+  std::vector<Eigen::Vector3d> p_;
+  std::vector<PlanBody> bodies_;
+  std::vector<std::vector<Eigen::Vector3d>> body_points_;  // per body: points along its segment
+  std::vector<Set> sets_;
+  std::vector<PlannedDetour> detours_;
+  long residual_ = 0;
+  mutable std::size_t last_fail_ = 0;  // window_clear's hint (planning is single-threaded)
+};
+
+// S(u) = 10u^3 - 15u^4 + 6u^5 and S'(u) (exposed for tests).
+double smoothstep5(double u);
+double smoothstep5_rate(double u);
+
+}  // namespace fg

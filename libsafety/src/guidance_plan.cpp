@@ -1,0 +1,335 @@
+#include "safety/guidance_plan.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "safety/barrier.hpp"
+
+namespace fg {
+
+double smoothstep5(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+}
+
+double smoothstep5_rate(double u) {
+  if (u <= 0.0 || u >= 1.0) return 0.0;
+  return 30.0 * u * u * (1.0 - u) * (1.0 - u);
+}
+
+namespace {
+
+constexpr double kQuinticPeakAccel = 10.0 / std::numbers::sqrt3;  // max |S''| on [0, 1]
+
+double transition_time(double shift, const GuidancePlanOptions& o) {
+  return std::max(o.min_transition, std::sqrt(kQuinticPeakAccel * shift / o.lateral_accel));
+}
+
+void check_options(const GuidancePlanOptions& o) {
+  const bool ok = o.grid_step > 0.0 && o.margin >= 0.0 && o.lead >= 0.0 && o.tail >= 0.0 && o.lateral_accel > 0.0 &&
+                  o.min_transition > 0.0 && o.max_offset > 0.0 && o.offset_step > 0.0 && o.offset_tolerance > 0.0 &&
+                  o.directions >= 2 && o.directions <= 4096 && o.max_replans >= 0 && std::isfinite(o.max_offset) &&
+                  std::isfinite(o.lateral_accel);
+  if (!ok) throw std::invalid_argument("guidance plan: options out of range");
+}
+
+}  // namespace
+
+GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
+                           const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
+                           const GuidancePlanOptions& opt)
+    : opt_(opt), t_(times), p_(positions), bodies_(bodies) {
+  check_options(opt);
+  if (t_.size() < 2 || t_.size() != p_.size() || bodies_.empty())
+    throw std::invalid_argument("guidance plan: needs a reference of two or more grid points and a body");
+  // Points along each body's segment, at most 5 mm apart (the sets are grown by the margin).
+  for (const PlanBody& b : bodies_) {
+    const int n = std::max(1, static_cast<int>(std::ceil((b.b - b.a).norm() / 0.005)) + 1);
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < n; ++i) pts.push_back(n == 1 ? b.a : Eigen::Vector3d(b.a + (b.b - b.a) * (double(i) / (n - 1))));
+    body_points_.push_back(std::move(pts));
+  }
+  for (std::size_t j = 0; j < envelope.size(); ++j)
+    for (std::size_t b = 0; b < bodies_.size(); ++b) {
+      Set s;
+      s.se = offset_superellipsoid(envelope[j], bodies_[b].radius + opt_.margin);
+      s.body = static_cast<int>(b);
+      s.source = static_cast<int>(j);
+      // A point q is outside the set when |q - c| exceeds the set's bounding radius: the set lies
+      // in its box of semi-axes s (|q_i| <= s_i), so within |s| of the centre.
+      s.reach = s.se.semi_axes.norm();
+      sets_.push_back(s);
+    }
+
+  // 1. Conflicts of the reference itself.
+  std::vector<PlannedDetour> raw;
+  for (std::size_t i = 0; i < p_.size();) {
+    int which = -1;
+    if (!pose_conflicts(p_[i], &which)) {
+      ++i;
+      continue;
+    }
+    std::size_t k = i;
+    while (k + 1 < p_.size() && pose_conflicts(p_[k + 1])) ++k;
+    PlannedDetour d;
+    d.conflict_begin = t_[i];
+    d.conflict_end = t_[k];
+    d.hold_begin = t_[i] - opt_.lead;
+    d.hold_end = t_[k] + opt_.tail;
+    d.superellipsoid = which;
+    raw.push_back(d);
+    i = k + 1;
+  }
+  for (PlannedDetour& d : raw) plan_detour(d);
+
+  // 2-3. Join or merge neighbouring detours, grow windows whose transitions conflict, replan.
+  for (int round = 0;; ++round) {
+    bool changed = false;
+    std::vector<PlannedDetour> next;
+    for (PlannedDetour& d : raw) d.joined_next = false;
+    for (PlannedDetour& d : raw) {
+      if (next.empty()) {
+        next.push_back(d);
+        continue;
+      }
+      PlannedDetour& m = next.back();
+      m.joined_next = false;
+      const double gap = d.hold_begin - m.hold_end;
+      if (gap >= m.fall + d.rise) {  // back to 0 in between
+        next.push_back(d);
+        continue;
+      }
+      const double direct = transition_time((d.offset - m.offset).norm(), opt_);
+      if (m.open && d.open && gap >= direct) {  // one transition from m's shift to d's
+        m.joined_next = true;
+        next.push_back(d);
+        continue;
+      }
+      m.hold_end = std::max(m.hold_end, d.hold_end);  // too close: one detour over both
+      m.conflict_end = std::max(m.conflict_end, d.conflict_end);
+      m.merged += d.merged;
+      plan_detour(m);
+      changed = true;
+    }
+    raw.swap(next);
+    detours_ = raw;
+    build_profile();
+    if (round >= opt_.max_replans) break;
+    for (std::size_t k = 0; k < raw.size(); ++k) {
+      PlannedDetour& d = raw[k];
+      if (!d.open) continue;
+      // The transition into d (a rise, or the joined transition from the previous detour) and
+      // the one out of it (a fall; a joined one is checked as the next detour's way in).
+      const bool joined_in = k > 0 && raw[k - 1].joined_next;
+      const double in0 = joined_in ? raw[k - 1].hold_end : d.hold_begin - d.rise;
+      bool in_bad = false, out_bad = false;
+      for (std::size_t i = index(in0); i < p_.size() && t_[i] < d.hold_begin; ++i)
+        if (t_[i] > in0 && pose_conflicts(planned_[i])) in_bad = true;
+      if (!d.joined_next)
+        for (std::size_t i = index(d.hold_end); i < p_.size() && t_[i] < d.hold_end + d.fall; ++i)
+          if (t_[i] > d.hold_end && pose_conflicts(planned_[i])) out_bad = true;
+      if (in_bad && joined_in) {  // a joined transition that conflicts: merge the two
+        PlannedDetour& m = raw[k - 1];
+        m.hold_end = d.hold_end;
+        m.conflict_end = d.conflict_end;
+        m.merged += d.merged;
+        m.joined_next = d.joined_next;
+        plan_detour(m);
+        raw.erase(raw.begin() + static_cast<long>(k));
+        changed = true;
+        break;  // indices moved: next round
+      }
+      if (in_bad) d.hold_begin -= std::max(d.rise, opt_.min_transition);
+      if (out_bad) d.hold_end += std::max(d.fall, opt_.min_transition);
+      if (in_bad || out_bad) {
+        plan_detour(d);
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (pose_conflicts(planned_[i])) ++residual_;
+}
+
+void GuidancePlan::build_profile() {
+  pieces_.clear();
+  auto add = [&](double t0, double t1, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    if (t1 - t0 > 1e-12) pieces_.push_back({t0, t1, a, b});
+  };
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const PlannedDetour* prev = nullptr;  // the previous open detour
+  for (const PlannedDetour& d : detours_) {
+    if (!d.open) continue;
+    if (prev && prev->joined_next)
+      add(prev->hold_end, d.hold_begin, prev->offset, d.offset);
+    else
+      add(d.hold_begin - d.rise, d.hold_begin, zero, d.offset);
+    add(d.hold_begin, d.hold_end, d.offset, d.offset);
+    if (!d.joined_next) add(d.hold_end, d.hold_end + d.fall, d.offset, zero);
+    prev = &d;
+  }
+  planned_.resize(p_.size());
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    Eigen::Vector3d o, od;
+    offset(t_[i], o, od);
+    planned_[i] = p_[i] + o;
+  }
+}
+
+void GuidancePlan::offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const {
+  o.setZero();
+  od.setZero();
+  auto it = std::upper_bound(pieces_.begin(), pieces_.end(), t, [](double x, const Piece& p) { return x < p.t0; });
+  if (it == pieces_.begin()) return;
+  const Piece& pc = *(it - 1);
+  if (t > pc.t1) return;
+  const double T = pc.t1 - pc.t0, u = (t - pc.t0) / T;
+  o = pc.a + (pc.b - pc.a) * smoothstep5(u);
+  od = (pc.b - pc.a) * (smoothstep5_rate(u) / T);
+}
+
+double GuidancePlan::clock(double t, const Eigen::Vector3d& p, std::size_t& cursor) const {
+  if (planned_.empty()) return t;
+  std::size_t best = std::min(cursor, planned_.size() - 1);
+  double bd = (p - planned_[best]).squaredNorm();
+  const std::size_t end = std::min(planned_.size(), best + 41);  // 0.2 s ahead at the default grid
+  for (std::size_t j = best + 1; j < end; ++j) {
+    const double d = (p - planned_[j]).squaredNorm();
+    if (d < bd) {
+      bd = d;
+      best = j;
+    }
+  }
+  cursor = best;
+  return std::min(t, t_[best] + opt_.lead);
+}
+
+std::size_t GuidancePlan::index(double t) const {
+  const double u = (t - t_.front()) / opt_.grid_step;
+  if (!(u > 0.0)) return 0;
+  return std::min(t_.size() - 1, static_cast<std::size_t>(std::floor(u)));
+}
+
+bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
+  double worst = 0.0;
+  bool hit = false;
+  for (const Set& s : sets_) {
+    const PlanBody& b = bodies_[s.body];
+    // Cull: the body's segment farther from the set's centre than the set's bounding radius.
+    const Eigen::Vector3d A = p + b.a, d = b.b - b.a, c = s.se.center;
+    const double dd = d.squaredNorm();
+    const double u = dd > 0.0 ? std::clamp((c - A).dot(d) / dd, 0.0, 1.0) : 0.0;
+    if ((A + u * d - c).squaredNorm() > s.reach * s.reach) continue;
+    for (const Eigen::Vector3d& q : body_points_[s.body]) {
+      const Eigen::Vector3d x = p + q;
+      if ((x - c).squaredNorm() > s.reach * s.reach) continue;
+      const double sg = s.se.sigma(x);
+      if (sg <= 0.0) {
+        if (!which) return true;
+        if (!hit || sg < worst) {
+          worst = sg;
+          *which = s.source;
+        }
+        hit = true;
+      }
+    }
+  }
+  return hit;
+}
+
+bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift) const {
+  // The grid point that failed last is tried first: neighbouring shifts fail at the same place.
+  if (last_fail_ >= i0 && last_fail_ <= i1 && pose_conflicts(p_[last_fail_] + shift)) return false;
+  for (std::size_t i = i0; i <= i1; ++i)
+    if (pose_conflicts(p_[i] + shift)) {
+      last_fail_ = i;
+      return false;
+    }
+  return true;
+}
+
+void GuidancePlan::plan_detour(PlannedDetour& d) const {
+  const double t0 = t_.front(), t1 = t_.back();
+  d.hold_begin = std::max(d.hold_begin, t0);
+  d.hold_end = std::min(d.hold_end, t1);
+  const std::size_t i0 = index(d.hold_begin), i1 = std::max(i0, index(d.hold_end));
+  Eigen::Vector3d m = p_[i1] - p_[i0];
+  if (m.norm() < 1e-9) m = p_[std::min(i1 + 1, p_.size() - 1)] - p_[i0 > 0 ? i0 - 1 : 0];
+  if (m.norm() < 1e-9) m = Eigen::Vector3d::UnitX();
+  m.normalize();
+  Eigen::Vector3d e1 = m.cross(Eigen::Vector3d::UnitZ());
+  if (e1.norm() < 1e-6) e1 = m.cross(Eigen::Vector3d::UnitX());
+  e1.normalize();
+  const Eigen::Vector3d e2 = m.cross(e1);
+  // A coarse window (every 4th grid point) for the march, the full one to confirm.
+  auto coarse_clear = [&](const Eigen::Vector3d& shift) {
+    if (last_fail_ >= i0 && last_fail_ <= i1 && pose_conflicts(p_[last_fail_] + shift)) return false;
+    for (std::size_t i = i0; i <= i1; i += 4)
+      if (pose_conflicts(p_[i] + shift)) {
+        last_fail_ = i;
+        return false;
+      }
+    return !pose_conflicts(p_[i1] + shift);
+  };
+  // Candidates: a circle across the path and, when a super-ellipsoid is known, a circle in the
+  // plane of its two longest semi-axes (round the blade's rim within its own surface).
+  std::vector<Eigen::Vector3d> dirs;
+  for (int k = 0; k < opt_.directions; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / opt_.directions;
+    dirs.push_back(std::cos(a) * e1 + std::sin(a) * e2);
+  }
+  if (d.superellipsoid >= 0) {
+    const SuperEllipsoid& se = sets_[static_cast<std::size_t>(d.superellipsoid) * bodies_.size()].se;
+    const int nrm = se.shortest_axis();
+    const Eigen::Vector3d f1 = se.rotation.col((nrm + 1) % 3), f2 = se.rotation.col((nrm + 2) % 3);
+    for (int k = 0; k < opt_.directions; ++k) {
+      const double a = 2.0 * std::numbers::pi * k / opt_.directions;
+      dirs.push_back(std::cos(a) * f1 + std::sin(a) * f2);
+    }
+  }
+  double best = -1.0;
+  Eigen::Vector3d best_dir = Eigen::Vector3d::Zero();
+  std::vector<double> shift_of(dirs.size(), -1.0);
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    const Eigen::Vector3d& dir = dirs[k];
+    double s = 0.0;
+    bool found = false;
+    while (s <= opt_.max_offset) {
+      if (coarse_clear(s * dir) && window_clear(i0, i1, s * dir)) {
+        found = true;
+        break;
+      }
+      s += opt_.offset_step;
+    }
+    if (!found) continue;
+    double lo = std::max(0.0, s - opt_.offset_step), hi = s;  // hi clear; lo not (or 0)
+    if (lo > 0.0 || !window_clear(i0, i1, Eigen::Vector3d::Zero()))
+      while (hi - lo > opt_.offset_tolerance) {
+        const double mid = 0.5 * (lo + hi);
+        (window_clear(i0, i1, mid * dir) ? hi : lo) = mid;
+      }
+    shift_of[k] = hi;
+    if (best < 0.0 || hi < best) {
+      best = hi;
+      best_dir = dir;
+    }
+  }
+  d.open = best >= 0.0;
+  d.shift = d.open ? best : 0.0;
+  d.offset = d.shift * best_dir;
+  d.opposite_shift = -1.0;
+  if (d.open)
+    for (std::size_t k = 0; k < dirs.size(); ++k)
+      if (shift_of[k] >= 0.0 && dirs[k].dot(best_dir) < 0.0 && (d.opposite_shift < 0.0 || shift_of[k] < d.opposite_shift))
+        d.opposite_shift = shift_of[k];
+  // Transitions: as long as the shift needs, cut short only by the reference's ends.
+  const double T = transition_time(d.shift, opt_);
+  d.rise = std::clamp(d.hold_begin - t0, 0.0, T);
+  d.fall = std::clamp(t1 - d.hold_end, 0.0, T);
+}
+
+}  // namespace fg
