@@ -7,15 +7,21 @@
 # wall-clock figures timing-METHOD.json (QP and step times; outside the byte-identical set).
 # filter_table.py recomputes every figure of the table from the safe trajectories.
 FILTER_DIR := $(OUT)/filter
-FILTER_METHODS ?= fg-hocbf hocbf apf
+# fg-hocbf: the default (planned guidance, radial tip barrier); fg-hocbf-paper: the paper's
+# reading (eqs. 15-19 guidance, eq. 15's sigma as the tip barrier) for the Fig. 7 comparison.
+FILTER_METHODS ?= fg-hocbf fg-hocbf-paper hocbf apf
 FILTER_ROBOT ?= franka
 FILTER_K ?= 6
 REF_DURATION ?= 10
 REF_RATE ?= 1000
 SCENE_ARGS ?= --naca 2403 --chord 0.16 --span 0.12 --cascade 3 --gaps 0.2,0.1 --position 0.52,-0.18,0.22
 REF_WAYPOINTS ?= 0.55,0.2,0.28;0.57,0.07,0.28;0.48,-0.08,0.28;0.47,-0.24,0.28;0.5,-0.27,0.28;0.5,-0.3,0.28
-# APF gives no guarantee: its run is written even when it enters an envelope.
-filter_args_apf = --allow-unsafe
+# APF gives no guarantee: its run is written even when it enters an envelope. HOCBF and APF stall
+# in front of the first plate by design: their unfinished task is a warning, not a failed run.
+filter_args_apf = --allow-unsafe --allow-unfinished
+filter_args_hocbf = --allow-unfinished
+filter_args_fg-hocbf-paper = --guidance paper --barrier sigma
+filter_method = $(if $(filter fg-hocbf-paper,$(1)),fg-hocbf,$(1))
 # Tip speed barrier for all methods: at fg-filter's default 0.5 m/s the guided Franka came within
 # 0.01 rad/s of a joint velocity limit at full resolution and broke it (-0.14 rad/s) on the 2 mm
 # envelope; 0.3 m/s keeps a 0.25 rad/s margin on this scene.
@@ -43,7 +49,7 @@ $(FILTER_DIR)/reference.csv: scripts/make_reference.py pipelines/filter-table.mk
 	$(PY) scripts/make_reference.py --waypoints "$(REF_WAYPOINTS)" --duration $(REF_DURATION) --rate $(REF_RATE) -o $@
 
 $(FILTER_DIR)/safe-%.csv: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/reference.csv $(FG_FILTER)
-	$(FG_FILTER) --envelope $< --method $* --robot $(FILTER_ROBOT) $(FILTER_ARGS) $(filter_args_$*) -q \
+	$(FG_FILTER) --envelope $< --method $(call filter_method,$*) --robot $(FILTER_ROBOT) $(FILTER_ARGS) $(filter_args_$*) -q \
 	  --report $(FILTER_DIR)/report-$*.json --timing $(FILTER_DIR)/timing-$*.json \
 	  $(FILTER_DIR)/reference.csv -o $@
 

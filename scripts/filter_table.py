@@ -59,6 +59,34 @@ def limit_ratios(c):
     return r
 
 
+def lateral(c):
+    """Peak lateral deviation and its reversals (issue 13's smoothness), recomputed: e = p - p_ref
+    less its part along the reference velocity (central differences of the xr, yr, zr columns);
+    a reversal = its direction turning by more than 90 degrees from the last counted one, over
+    the samples with at least 5 mm of it (safety/metrics.hpp's rule)."""
+    x, y, z, xr, yr, zr = c['x'], c['y'], c['z'], c['xr'], c['yr'], c['zr']
+    n = len(x)
+    peak, rev, side = 0.0, 0, None
+    for i in range(n):
+        a, b = max(0, i - 1), min(n - 1, i + 1)
+        v = (xr[b] - xr[a], yr[b] - yr[a], zr[b] - zr[a])
+        e = [x[i] - xr[i], y[i] - yr[i], z[i] - zr[i]]
+        vn = math.sqrt(sum(t * t for t in v))
+        if vn > 1e-12:
+            u = [t / vn for t in v]
+            d = sum(e[k] * u[k] for k in range(3))
+            e = [e[k] - d * u[k] for k in range(3)]
+        l = math.sqrt(sum(t * t for t in e))
+        peak = max(peak, l)
+        if l >= 0.005:
+            u = [t / l for t in e]
+            if side is None:
+                side = u
+            elif sum(u[k] * side[k] for k in range(3)) < 0:
+                rev, side = rev + 1, u
+    return peak, rev
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--dir', required=True)
@@ -87,8 +115,11 @@ def main():
         body_min = min(c['h_body_min']) if 'h_body_min' in c else float('nan')
         lr = limit_ratios(c)
         ratios = [lr[k] for k in LIMITS] if lr else [float('nan')] * len(LIMITS)
+        lat, rev = lateral(c)
+        goal = math.dist((x[-1], y[-1], z[-1]), (xr[-1], yr[-1], zr[-1])) <= 0.01
         rows.append([m, max(err), rms, extra, smin, body_min] + ratios +
-                    [agree, 'yes' if smin >= 0 else 'NO', 'yes' if rep_safe is True else 'NO'])
+                    [agree, 'yes' if smin >= 0 else 'NO', 'yes' if rep_safe is True else 'NO',
+                     lat, rev, 'yes' if goal else 'NO'])
         with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
             tm = json.load(f)
         trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
@@ -96,9 +127,10 @@ def main():
     write = fgpy.write_text_atomic
 
     out = ['method,detour_m,rms_error_m,extra_path_m,min_sigma,min_sigma_bodies,' +
-           ','.join('max_%s_ratio' % k for k in LIMITS) + ',h_min_max_abs_diff,safe,fg_filter_safe']
+           ','.join('max_%s_ratio' % k for k in LIMITS) + ',h_min_max_abs_diff,safe,fg_filter_safe,' +
+           'peak_lateral_m,lateral_reversals,goal_reached']
     out += ['%s,%.6f,%.6f,%.6f,%.6g,%.6g,' % tuple(r[:6]) + ','.join('%.4f' % v for v in r[6:12]) +
-            ',%.3g,%s,%s' % tuple(r[12:]) for r in rows]
+            ',%.3g,%s,%s,%.6f,%d,%s' % tuple(r[12:]) for r in rows]
     write(a.csv, '\n'.join(out) + '\n')
     out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor']
     out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
@@ -112,13 +144,18 @@ def main():
          'ratio to each Panda joint limit by finite differences of the written q, dq, tau columns '
          '(q: |q - mid| / half range; <= 1 is within), '
          'the largest difference to the h_min column fg-filter wrote, safe = min sigma >= 0 at the samples, '
-         'and fg-filter\'s own verdict (also sigma between samples and the joint limits). QP times: '
+         'and fg-filter\'s own verdict (also sigma between samples and the joint limits); smoothness: '
+         'the peak lateral deviation (the part of p - p_ref across the reference velocity) and its '
+         'reversals (its direction turning by more than 90 degrees, samples with >= 5 mm of it); goal = '
+         'the last tip position within 0.01 m of the last reference point. fg-hocbf = the planned guidance '
+         '(the default), fg-hocbf-paper = eqs. 15-19 as the paper gives them. QP times: '
          '`timing-filter-table.csv`.', '',
          '| method | detour (m) | RMS error (m) | extra path (m) | min sigma | min sigma, bodies | ' +
-         ' | '.join('%s / limit' % k for k in LIMITS) + ' | h_min agrees to | safe | fg-filter: safe |',
-         '|' + '---|' * (9 + len(LIMITS))]
+         ' | '.join('%s / limit' % k for k in LIMITS) + ' | h_min agrees to | safe | fg-filter: safe | '
+         'peak lateral (m) | reversals | goal |',
+         '|' + '---|' * (12 + len(LIMITS))]
     L += ['| %s | %.4f | %.4f | %.4f | %.4g | %.4g | ' % tuple(r[:6]) + ' | '.join('%.3f' % v for v in r[6:12]) +
-          ' | %.2g | %s | %s |' % tuple(r[12:]) for r in rows]
+          ' | %.2g | %s | %s | %.4f | %d | %s |' % tuple(r[12:]) for r in rows]
     write(a.md, '\n'.join(L) + '\n')
 
 
