@@ -54,9 +54,12 @@ SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearan
 SuperEllipsoid offset_superellipsoid(const SuperEllipsoid& se, double clearance) {
   const SuperEllipsoid gauge = clearance_superellipsoid(se, clearance);  // checks the argument
   if (clearance == 0.0) return gauge;
-  SuperEllipsoid box = se;
-  box.semi_axes = (se.semi_axes.array() + clearance) * std::pow(3.0, 1.0 / (2.0 * se.exponent));
-  return box.semi_axes.prod() < gauge.semi_axes.prod() ? box : gauge;
+  // The mixed growth (barrier.hpp): (s_i + c) (1 + theta_max - theta_min)^(1/2n), theta_i = s_i / (s_i + c).
+  const Eigen::Array3d theta = se.semi_axes.array() / (se.semi_axes.array() + clearance);
+  SuperEllipsoid mixed = se;
+  mixed.semi_axes = (se.semi_axes.array() + clearance) *
+                    std::pow(1.0 + theta.maxCoeff() - theta.minCoeff(), 1.0 / (2.0 * se.exponent));
+  return mixed.semi_axes.prod() < gauge.semi_axes.prod() ? mixed : gauge;
 }
 
 }  // namespace fg

@@ -1,5 +1,6 @@
 #include "safety/filter.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -345,18 +346,19 @@ struct PlanState {
 };
 
 Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno, ForceGuidance& guidance,
-                               const GuidancePlan* plan, PlanState& ps, bool slew, double dt, const FilterOptions& opt,
-                               Eigen::Vector3d& guide_applied) {
+                               const GuidancePlan* plan, PlanState& ps, const Eigen::Matrix3d& tip_mobility, bool slew,
+                               double dt, const FilterOptions& opt, Eigen::Vector3d& guide_applied) {
   Eigen::Vector3d Fn = Fno;
   if (opt.method != FilterMethod::fg_hocbf) return Fn;
   Eigen::Vector3d G;
   if (plan) {  // guidance_plan.hpp 4: the PD of eq. 20 on the planned detour, on the plan's clock
-    Eigen::Vector3d o, od;
+    Eigen::Vector3d o, od, odd;
     const double te = plan->clock(s.t, s.p, ps.cursor);
-    plan->offset(te, o, od);
+    plan->offset(te, o, od, odd);
     const double rate = std::isfinite(ps.te) ? std::clamp((te - ps.te) / dt, 0.0, 2.0) : 1.0;  // dt_e / dt
     ps.te = te;
     G = opt.nominal.stiffness * o + opt.nominal.damping * rate * od;
+    if (odd.squaredNorm() > 0.0) G += tip_mobility.ldlt().solve(odd * (rate * rate));  // Lambda odd, Lambda = B^-1
   } else {
     G = guidance.update(s.t, s.p_ref, s.v_ref, s.p);
   }
@@ -481,7 +483,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       break;
     }
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
-    const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, plan.get(), plan_state, franka != nullptr, dt, opt, guide_applied);
+    const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, plan.get(), plan_state, tip.B, franka != nullptr, dt, opt,
+                                             guide_applied);
     s.nominal = Fn;
     Eigen::Vector3d F = Fn;  // on the Franka's torque QP: the nominal (no tip force of its own)
     Vector7d torque = Vector7d::Zero();

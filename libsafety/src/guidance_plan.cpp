@@ -20,6 +20,11 @@ double smoothstep5_rate(double u) {
   return 30.0 * u * u * (1.0 - u) * (1.0 - u);
 }
 
+double smoothstep5_accel(double u) {
+  if (u <= 0.0 || u >= 1.0) return 0.0;
+  return 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u);
+}
+
 namespace {
 
 constexpr double kQuinticPeakAccel = 10.0 / std::numbers::sqrt3;  // max |S''| on [0, 1]
@@ -131,7 +136,13 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
       if (!d.joined_next)
         for (std::size_t i = index(d.hold_end); i < p_.size() && t_[i] < d.hold_end + d.fall; ++i)
           if (t_[i] > d.hold_end && pose_conflicts(planned_[i])) out_bad = true;
-      if (in_bad && joined_in) {  // a joined transition that conflicts: merge the two
+      if (in_bad && joined_in && !d.prefers_previous) {  // first: the side nearest the previous shift
+        d.prefers_previous = true;
+        plan_detour(d, &raw[k - 1].offset);
+        changed = true;
+        continue;
+      }
+      if (in_bad && joined_in) {  // a joined transition that still conflicts: merge the two
         PlannedDetour& m = raw[k - 1];
         m.hold_end = d.hold_end;
         m.conflict_end = d.conflict_end;
@@ -181,8 +192,14 @@ void GuidancePlan::build_profile() {
 }
 
 void GuidancePlan::offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const {
+  Eigen::Vector3d odd;
+  offset(t, o, od, odd);
+}
+
+void GuidancePlan::offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od, Eigen::Vector3d& odd) const {
   o.setZero();
   od.setZero();
+  odd.setZero();
   auto it = std::upper_bound(pieces_.begin(), pieces_.end(), t, [](double x, const Piece& p) { return x < p.t0; });
   if (it == pieces_.begin()) return;
   const Piece& pc = *(it - 1);
@@ -190,6 +207,7 @@ void GuidancePlan::offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) con
   const double T = pc.t1 - pc.t0, u = (t - pc.t0) / T;
   o = pc.a + (pc.b - pc.a) * smoothstep5(u);
   od = (pc.b - pc.a) * (smoothstep5_rate(u) / T);
+  odd = (pc.b - pc.a) * (smoothstep5_accel(u) / (T * T));
 }
 
 double GuidancePlan::clock(double t, const Eigen::Vector3d& p, std::size_t& cursor) const {
@@ -252,7 +270,7 @@ bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vec
   return true;
 }
 
-void GuidancePlan::plan_detour(PlannedDetour& d) const {
+void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) const {
   const double t0 = t_.front(), t1 = t_.back();
   d.hold_begin = std::max(d.hold_begin, t0);
   d.hold_end = std::min(d.hold_end, t1);
@@ -313,9 +331,17 @@ void GuidancePlan::plan_detour(PlannedDetour& d) const {
         (window_clear(i0, i1, mid * dir) ? hi : lo) = mid;
       }
     shift_of[k] = hi;
-    if (best < 0.0 || hi < best) {
-      best = hi;
-      best_dir = dir;
+  }
+  // The smallest shift; with `prefer` (the previous detour's shift), the smallest shift plus
+  // the transition from it, so that a joined transition is short.
+  double best_cost = 0.0;
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    if (shift_of[k] < 0.0) continue;
+    const double cost = shift_of[k] + (prefer ? (shift_of[k] * dirs[k] - *prefer).norm() : 0.0);
+    if (best < 0.0 || cost < best_cost) {
+      best = shift_of[k];
+      best_cost = cost;
+      best_dir = dirs[k];
     }
   }
   d.open = best >= 0.0;

@@ -59,7 +59,7 @@ TEST(GuidancePlan, ChoosesTheNearerOpenRim) {
   EXPECT_NEAR(d.offset.x(), 0.5 + rim - 0.52, 2 * o.offset_tolerance + 1e-9);
   EXPECT_NEAR(d.offset.y(), 0.0, 1e-9);
   EXPECT_NEAR(d.offset.z(), 0.0, 1e-9);
-  EXPECT_GT(d.opposite_shift, d.shift + 0.02);  // the other half: over or under (0.066 m), or -x
+  EXPECT_GT(d.opposite_shift, d.shift + 0.01);  // the other half: over or under (0.06 m), or -x
   EXPECT_EQ(plan.residual_conflicts(), 0);
   // The planned path is clear of the plate at every grid point.
   for (std::size_t i = 0; i < t.size(); ++i) {

@@ -99,6 +99,48 @@ TEST(WholeBodyRows, CheckMatchesAnUnprunedScanAndCullingDropsFarPairs) {
   EXPECT_EQ(far.late_rows(), 0);
 }
 
+// The worst points of the neighbourhood: every point of a dense parametric grid of the surface,
+// moved 0.999 c along its outward normal and along each signed axis (where the mixed growth's
+// bound is tightest), on thin plates and round bodies, n from 1 to 6, c from 0.1 mm to 6 cm.
+TEST(WholeBodyRows, OffsetSuperellipsoidHoldsTheNeighbourhoodAtItsWorstPoints) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  long points = 0;
+  for (int t = 0; t < 120; ++t) {
+    fg::SuperEllipsoid se;
+    se.rotation = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+    se.center = Eigen::Vector3d(U(rng), U(rng), U(rng));
+    se.semi_axes = t % 3 ? Eigen::Vector3d(0.02 + 0.08 * U(rng), 0.02 + 0.08 * U(rng), 0.001 + 0.01 * U(rng))
+                         : Eigen::Vector3d(0.01 + 0.05 * U(rng), 0.01 + 0.05 * U(rng), 0.01 + 0.05 * U(rng));
+    se.exponent = 1.0 + 5.0 * U(rng);
+    const double c = std::pow(10.0, -4.0 + 2.8 * U(rng));
+    const fg::SuperEllipsoid grown = fg::offset_superellipsoid(se, c);
+    auto pw = [&](double x) { return (x < 0 ? -1.0 : 1.0) * std::pow(std::abs(x), 1.0 / se.exponent); };
+    for (int i = 0; i <= 24; ++i) {
+      const double eta = -M_PI / 2 + M_PI * i / 24;
+      for (int j = 0; j < 48; ++j) {
+        const double om = 2 * M_PI * j / 48;
+        const Eigen::Vector3d q(se.semi_axes[0] * pw(std::cos(eta)) * pw(std::cos(om)),
+                                se.semi_axes[1] * pw(std::cos(eta)) * pw(std::sin(om)), se.semi_axes[2] * pw(std::sin(eta)));
+        const Eigen::Vector3d y = se.center + se.rotation * q;
+        const Eigen::Vector3d g = se.gradient(y);
+        std::vector<Eigen::Vector3d> dirs;
+        if (g.norm() > 0) dirs.push_back(g.normalized());
+        for (int a = 0; a < 3; ++a) {
+          dirs.push_back(se.rotation.col(a));
+          dirs.push_back(-se.rotation.col(a));
+        }
+        for (const Eigen::Vector3d& d : dirs) {
+          const Eigen::Vector3d p = y + 0.999 * c * d;
+          if (!(grown.sigma(p) < 0.0)) ADD_FAILURE() << "t " << t << " c " << c << " n " << se.exponent;
+          ++points;
+        }
+      }
+    }
+  }
+  EXPECT_GT(points, 120L * 25 * 48 * 6);
+}
+
 TEST(WholeBodyRows, OffsetSuperellipsoidHoldsTheNeighbourhood) {
   std::mt19937_64 rng(19);
   std::uniform_real_distribution<double> U(0.0, 1.0);

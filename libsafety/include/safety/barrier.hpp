@@ -47,13 +47,17 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
 // tests show a point at distance < clearance outside that set.) clearance = 0: unchanged.
 SuperEllipsoid clearance_superellipsoid(const SuperEllipsoid& se, double clearance);
 
-// A set holding every point within `clearance` (m) of the super-ellipsoid, less conservative
-// for thin plates than clearance_superellipsoid: the smaller-volume of that one and the box
-// growth, semi-axes (s + clearance) 3^(1/2n) with the same n, centre and rotation. The box growth
-// is conservative: the solid lies in the box |q_i| <= s_i, the clearance-neighbourhood of that
-// box in the box s_i + clearance, and that box in the super-ellipsoid 3^(1/2n) (s + clearance)
-// (each of the three terms is then <= 1/3). For the paper's plates (s_min ~ 2 mm, n = 4) and a
-// 4 mm tool this grows the long axes by ~25% instead of ~175%. clearance = 0: unchanged.
+// A set holding every point within `clearance` c (m) of the super-ellipsoid, less conservative
+// for thin plates than clearance_superellipsoid: the smaller-volume of that one and the mixed
+// growth, semi-axes (s_i + c) k with k = (1 + theta_max - theta_min)^(1/2n), theta_i = s_i / (s_i + c),
+// the same n, centre and rotation. Proof (n >= 1): a point within c is x = y + d with
+// sum (|y_i| / s_i)^2n <= 1 and |d| <= c. Per axis, |x_i| / (s_i + c) <= theta_i u_i + (1 - theta_i) w_i
+// with u_i = |y_i| / s_i and w_i = |d_i| / c. That is a convex combination, so its 2n-th power is
+// <= theta_i u_i^2n + (1 - theta_i) w_i^2n, and sum w_i^2n <= sum w_i^2 <= 1 (w_i <= 1, 2n >= 2).
+// Summed over the axes this is <= theta_max + (1 - theta_min) = k^2n. (The earlier box growth,
+// factor 3^(1/2n), also holds, but k < 2^(1/2n) < 3^(1/2n) always.) For the paper's plates
+// (s_min ~ 2 mm, n = 4) and a 4 mm tool the long axes grow by ~12% instead of ~175% (gauge) or
+// ~20% (box). clearance = 0: unchanged.
 SuperEllipsoid offset_superellipsoid(const SuperEllipsoid& se, double clearance);
 
 // The rounding resolution of sigma at p: a bound on |computed sigma(p) - exact sigma(p)| in

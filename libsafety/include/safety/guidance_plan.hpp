@@ -24,11 +24,16 @@
 //     quintic's peak acceleration). Two detours too close to return to 0 in between are joined by
 //     one transition from the first shift to the second over the gap (it needs at least
 //     min_transition and the time its own size asks; closer than that they are merged into one
-//     detour and planned again over the joined window). The planned path is checked on the grid,
+//     detour and planned again over the joined window). A joined transition that conflicts is
+//     first replanned with the second shift chosen for |shift| + |shift - first shift|, then,
+//     if it still conflicts, the two are merged. The planned path is checked on the grid,
 //     transitions included; a detour whose transition conflicts gets a window one transition
 //     longer on that side and is planned again (at most max_replans rounds).
-//  4. Force. F_guide = K o + D do/dt, added to F_no (eq. 20): F'_no = K (p_ref + o - p) +
-//     D (v_ref + do/dt - v), the PD tracks the planned detour. F_a's role (towards the open rim,
+//  4. Force. F_guide = K o + D do/dt + Lambda d2o/dt2, added to F_no (eq. 20): F'_no =
+//     K (p_ref + o - p) + D (v_ref + do/dt - v) + Lambda d2o/dt2, the PD tracks the planned
+//     detour, with the detour's own acceleration fed forward through the tip's operational-space
+//     inertia Lambda = B^-1 (robot.hpp): without it the Franka's tip (about 3 kg at K = 400,
+//     D = 40: damping ratio ~0.6) overshot a 7.8 cm shift by 7.5 mm on simulation 2. F_a's role (towards the open rim,
 //     its size scaled to how far the rim is, ending once the rim is passed) and F_b's (back to
 //     the reference, without the overshoot of a step) are the rise and the fall of o.
 //     The plan's clock waits for the tip (closed loop): o is evaluated at
@@ -78,6 +83,7 @@ struct PlannedDetour {
   int superellipsoid = -1;                          // the most penetrated at the conflict
   int merged = 1;                                   // conflicts merged into this detour
   bool joined_next = false;                         // goes straight to the next detour's shift
+  bool prefers_previous = false;                    // replanned for a short joined transition
   bool open = false;                                // a clear shift was found
 };
 
@@ -91,6 +97,8 @@ class GuidancePlan {
                const GuidancePlanOptions& opt = {});
   // The planned offset o(t) (m) and do/dt (m/s), base frame.
   void offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const;
+  // ... and d2o/dt2 (m/s^2).
+  void offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od, Eigen::Vector3d& odd) const;
   // The plan's clock t_e for the tip at p at time t (see 4 above); cursor: the grid index of
   // tau_tip, 0 before the first call, advanced by the call.
   double clock(double t, const Eigen::Vector3d& p, std::size_t& cursor) const;
@@ -107,7 +115,8 @@ class GuidancePlan {
   };
   bool pose_conflicts(const Eigen::Vector3d& p, int* which = nullptr) const;
   bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift) const;
-  void plan_detour(PlannedDetour& d) const;
+  // prefer: choose the shift minimising |shift| + |shift - *prefer| instead of |shift|.
+  void plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer = nullptr) const;
   void build_profile();
   std::size_t index(double t) const;
   struct Piece {  // o = a + (b - a) S((t - t0) / (t1 - t0)) on [t0, t1]
@@ -131,5 +140,6 @@ class GuidancePlan {
 // S(u) = 10u^3 - 15u^4 + 6u^5 and S'(u) (exposed for tests).
 double smoothstep5(double u);
 double smoothstep5_rate(double u);
+double smoothstep5_accel(double u);
 
 }  // namespace fg
