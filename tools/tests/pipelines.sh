@@ -46,8 +46,8 @@ check "check_envelope.py: optimal K=4 encloses its cloud" \
   python3 scripts/check_envelope.py "$O/blades/naca4412_twisted_blade/cloud.ply" "$O/table/naca4412_twisted_blade/optimal-k4.json"
 check "envelope-table.csv: 8 rows, every points_outside 0" \
   python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); sys.exit(not (len(r)==8 and all(x['points_outside']=='0' for x in r)))" "$O/envelope-table.csv"
-check "filter-table.csv: 3 methods, FG-HOCBF and HOCBF safe" \
-  python3 -c "import csv,sys; r={x['method']:x for x in csv.DictReader(open(sys.argv[1]))}; sys.exit(not (sorted(r)==['apf','fg-hocbf','hocbf'] and r['fg-hocbf']['safe']=='yes' and r['hocbf']['safe']=='yes'))" "$O/filter-table.csv"
+check "filter-table.csv: 4 methods, FG-HOCBF (both guidances) and HOCBF safe, FG-HOCBF reaches the goal" \
+  python3 -c "import csv,sys; r={x['method']:x for x in csv.DictReader(open(sys.argv[1]))}; sys.exit(not (sorted(r)==['apf','fg-hocbf','fg-hocbf-paper','hocbf'] and all(r[m]['safe']=='yes' and r[m]['fg_filter_safe']=='yes' for m in ('fg-hocbf','fg-hocbf-paper','hocbf')) and r['fg-hocbf']['goal_reached']=='yes'))" "$O/filter-table.csv"
 
 check "cascade3_naca2406 (3 blades, K 6 = 2 per blade): both passages open in verify.json" \
   python3 -c "import json,sys; f=json.load(open(sys.argv[1]))['free_space']; p=f['passages']; sys.exit(not (len(p)>=2 and all(q['free_gap']['min']>0 for q in p) and f['min_clearance']>0))" "$O/blades/cascade3_naca2406/verify.json"
