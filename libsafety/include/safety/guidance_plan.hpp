@@ -53,7 +53,8 @@ namespace fg {
 
 struct GuidancePlanOptions {
   double grid_step = 0.005;       // s, planning grid
-  double margin = 0.005;          // m, kept beyond each body's grown sets by the planned poses
+  double margin = 0.003;          // m, kept beyond each body's grown sets by the planned poses (0.005: random-scene
+                                  // mean detour 0.0460, p90 0.0708; 0.003: 0.0447, 0.0680; GuidanceComparison.Scenes30)
   double lead = 0.15;             // s, the shift is complete this long before the conflict
   double tail = 0.15;             // s, and held this long after it
   double lateral_accel = 1.0;     // m/s^2, peak acceleration of the offset's transitions
