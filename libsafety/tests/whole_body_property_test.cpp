@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 #include "formats/error.hpp"
 #include "safety/filter.hpp"
@@ -227,6 +228,7 @@ struct Outcome {
   const char* worst_what = "";
   bool goal_reached = false, report_task_done = false, report_ok = false;
   long infeasible = 0;
+  std::string first_infeasible;  // the filter's reason for the first infeasible step
   double detour = 0.0, extra_path = 0.0;  // from the written p and p_ref columns
   long reversals = 0;
 };
@@ -297,6 +299,7 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode gui
   o.report_task_done = m.task_done;
   o.report_ok = m.collision_free && m.within_limits;
   o.infeasible = r.infeasible_steps;
+  if (!r.infeasible_reasons.empty()) o.first_infeasible = r.infeasible_reasons.front();
   double path = 0.0, rpath = 0.0;
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     o.detour = std::max(o.detour, (r.samples[k].p - r.samples[k].p_ref).norm());
@@ -386,6 +389,7 @@ void compare_guidance(int count, std::uint64_t base) {
         std::printf("scene %d kind %d %s: body %.3g, %s %.3g, infeasible steps %ld, the report's verdict %s\n", i,
                     sc.kind, o == &fg ? "fg-hocbf" : "hocbf", o->body_min, o->worst_what, o->worst_ratio,
                     o->infeasible, o->report_ok ? "clean" : "flags it");
+        if (!o->first_infeasible.empty()) std::printf("  first infeasible step: %s\n", o->first_infeasible.c_str());
         if (o == &fg) {
           ++violations;
           ADD_FAILURE() << "scene " << i << ": fg-hocbf violation";
