@@ -13,20 +13,33 @@ double sigmoid_magnitude(double eta, double tau, double t) {
 }
 }  // namespace
 
-void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
-                        double beta, GuidanceEvent& ev) {
+namespace {
+// Eq. 18's score of local axis i for the reference at p1 with velocity v1: beta |d_i| / eta_i +
+// (1 - beta) |v_i| / sum_j |v_j| (j over the two in-plane axes), or with the signs kept
+// (signed = true: the GuidanceSign::score reading of the sign).
+double eq18_score(const SuperEllipsoid& judge, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, double beta,
+                  int i, bool signed_terms) {
   const int normal = judge.shortest_axis();
   const Eigen::Vector3d d = judge.rotation.transpose() * (p1 - judge.center);  // (p1-p0).R_i
   const Eigen::Vector3d vl = judge.rotation.transpose() * v1;                  // v_i1
   double vsum = 0.0;
-  for (int i = 0; i < 3; ++i)
-    if (i != normal) vsum += std::abs(vl[i]);
+  for (int a = 0; a < 3; ++a)
+    if (a != normal) vsum += std::abs(vl[a]);
+  const double di = signed_terms ? d[i] : std::abs(d[i]), vi = signed_terms ? vl[i] : std::abs(vl[i]);
+  return beta * di / judge.semi_axes[i] + (1.0 - beta) * (vsum > 0.0 ? vi / vsum : 0.0);  // eq. 18
+}
+}  // namespace
+
+void guidance_direction(const SuperEllipsoid& judge, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
+                        double beta, GuidanceEvent& ev) {
+  const int normal = judge.shortest_axis();
+  const Eigen::Vector3d d = judge.rotation.transpose() * (p1 - judge.center);
+  const Eigen::Vector3d vl = judge.rotation.transpose() * v1;
   int best = -1;
   for (int i = 0; i < 3; ++i) {
     ev.L[i] = 0.0;
     if (i == normal) continue;
-    ev.L[i] = beta * std::abs(d[i]) / judge.semi_axes[i] +
-              (1.0 - beta) * (vsum > 0.0 ? std::abs(vl[i]) / vsum : 0.0);  // eq. 18
+    ev.L[i] = eq18_score(judge, p1, v1, beta, i, false);
     if (best < 0 || ev.L[i] > ev.L[best]) best = i;
   }
   ev.axis = best;
@@ -98,13 +111,7 @@ Eigen::Vector3d ForceGuidance::update(double t, const Eigen::Vector3d& p_ref, co
               ev.direction_a = ev.sign * J.rotation.col(ev.axis);
             }
           } else if (opt_.sign == GuidanceSign::score) {
-            const int nrm = J.shortest_axis();
-            const Eigen::Vector3d d = J.local(p_ref), vl = J.rotation.transpose() * v_ref;
-            double vsum = 0.0;
-            for (int a = 0; a < 3; ++a)
-              if (a != nrm) vsum += std::abs(vl[a]);
-            const double sc = opt_.beta * d[ev.axis] / J.semi_axes[ev.axis] +
-                              (1.0 - opt_.beta) * (vsum > 0.0 ? vl[ev.axis] / vsum : 0.0);
+            const double sc = eq18_score(J, p_ref, v_ref, opt_.beta, ev.axis, true);
             if (sc != 0.0) {
               ev.sign = sc > 0.0 ? 1.0 : -1.0;
               ev.direction_a = ev.sign * J.rotation.col(ev.axis);
