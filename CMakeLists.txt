@@ -11,6 +11,39 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# Robustness builds (issue 15, docs/robustness.md); each in its own build folder.
+#   FG_SANITIZE: ASan + UBSan on the whole project (scripts/sanitize.sh, build-asan/).
+#   FG_FUZZ: libFuzzer targets for every reader, clang only (scripts/fuzz.sh, build-fuzz/).
+# Both define EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen would stop trusting malloc's
+# alignment and use its own aligned allocator, while the packaged KDL (built without ASan) frees
+# Eigen memory with plain free - a false bad-free in every KDL::ChainIkSolverPos_LMA destructor.
+option(FG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FG_FUZZ "Build the libFuzzer targets (clang; implies ASan + UBSan)" OFF)
+if(FG_SANITIZE OR FG_FUZZ)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FG_FUZZ needs clang (CC=clang CXX=clang++ cmake -DFG_FUZZ=ON ...)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
+# fg_add_fuzzers(<lib> <dir>): one libFuzzer executable per <dir>/*_fuzz.cpp, into build/fuzz/.
+function(fg_add_fuzzers lib dir)
+  file(GLOB _fuzzers CONFIGURE_DEPENDS ${dir}/*_fuzz.cpp)
+  foreach(_f ${_fuzzers})
+    get_filename_component(_name ${_f} NAME_WE)
+    add_executable(${_name} ${_f})
+    target_link_libraries(${_name} PRIVATE ${lib})
+    target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
+    set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+    set_property(GLOBAL APPEND PROPERTY FG_FUZZERS ${_name})
+  endforeach()
+endfunction()
+
 # Every dependency is found here, with an imported target, even before its first use.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)                       # Eigen3::Eigen
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search features)  # pcl_* targets
@@ -56,7 +89,14 @@ endif()
 # Warnings as errors on our own code only (set per target, not globally).
 add_library(fg_warnings INTERFACE)
 # -Wrestrict: GCC 12 false positives in std::string operator+ (GCC bug 105329).
-target_compile_options(fg_warnings INTERFACE -Wall -Wextra -Werror -Wno-restrict)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(fg_warnings INTERFACE -Wall -Wextra -Werror -Wno-restrict)
+else()  # clang (the fuzz build): its warnings differ from GCC's; reported, not fatal
+  target_compile_options(fg_warnings INTERFACE -Wall -Wextra)
+endif()
+if(FG_SANITIZE)  # GCC's -fsanitize changes what its flow warnings see: reported, not fatal
+  target_compile_options(fg_warnings INTERFACE -Wno-error)
+endif()
 
 enable_testing()
 include(GoogleTest)
@@ -84,3 +124,10 @@ add_subdirectory(libsafety)
 add_subdirectory(libplot)
 add_subdirectory(tools)
 add_subdirectory(bench)
+if(FG_FUZZ)
+  add_subdirectory(formats/fuzz)
+  add_subdirectory(libenvelope/fuzz)
+  add_subdirectory(libplot/fuzz)
+  get_property(_fuzzers GLOBAL PROPERTY FG_FUZZERS)
+  add_custom_target(fuzzers DEPENDS ${_fuzzers})
+endif()

@@ -5,18 +5,15 @@
 #include <string_view>
 
 #include "formats/error.hpp"
+#include "formats/io.hpp"
 
 namespace fg::detail {
 
 using fg::printable;  // formats/error.hpp
 
-// The rest of a stream, read in blocks. Throws InputError("<name>: read error").
-inline std::string read_stream(std::istream& in, const std::string& name) {
-  std::string out;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) out.append(buf, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw InputError(name + ": read error");
-  return out;
+// The rest of a stream, at most kMaxInputBytes (formats/io.hpp read_all).
+inline std::string read_stream(std::istream& in, const std::string& name, std::size_t max = kMaxInputBytes) {
+  return fg::read_all(in, name, max);
 }
 
 }  // namespace fg::detail

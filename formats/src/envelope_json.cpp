@@ -151,6 +151,9 @@ struct Reader {
     const json& se = member(j, "", "superellipsoids");
     if (!se.is_array()) fail("superellipsoids", std::string("must be an array, got ") + kind(se));
     if (se.empty()) fail("superellipsoids", "must not be empty");
+    if (se.size() > kMaxSuperellipsoids)
+      fail("superellipsoids", std::to_string(se.size()) + " entries, more than the limit of " +
+                                  std::to_string(kMaxSuperellipsoids));
     for (std::size_t i = 0; i < se.size(); ++i)
       env.superellipsoids.push_back(record(se[i], "superellipsoids[" + std::to_string(i) + "]"));
 
@@ -339,11 +342,11 @@ std::string envelope_text(const EnvelopeFile& env) {
 }  // namespace
 
 EnvelopeFile read_envelope(std::istream& in, const std::string& name) {
-  const std::string text = detail::read_stream(in, name);
+  const std::string text = detail::read_stream(in, name, kMaxEnvelopeBytes);
   return read_envelope_text(text, name);
 }
 
-EnvelopeFile read_envelope(const std::string& path) { return read_envelope_text(read_all(path), display_name(path)); }
+EnvelopeFile read_envelope(const std::string& path) { return read_envelope_text(read_all(path, kMaxEnvelopeBytes), display_name(path)); }
 
 void write_envelope(std::ostream& out, const EnvelopeFile& env) {
   const std::string text = envelope_text(env);

@@ -30,15 +30,22 @@ static bool is_stdio(const std::string& path) { return path.empty() || path == "
 
 std::string display_name(const std::string& path) { return is_stdio(path) ? "<stdin>" : path; }
 
+[[noreturn]] static void too_large(const std::string& name, std::size_t max, const std::string& how) {
+  const std::string limit = max % (1u << 20) == 0 ? std::to_string(max >> 20) + " MiB" : std::to_string(max) + " bytes";
+  throw InputError(name + ": input larger than the limit of " + limit + " (" + how + ")");
+}
+
 // Reads the rest of f in blocks into a string that grows geometrically (an ostringstream fed
-// from rdbuf() copied its whole buffer again and again: seconds for a 50 MB cloud).
-static bool read_blocks(std::FILE* f, std::string& out) {
+// from rdbuf() copied its whole buffer again and again: seconds for a 50 MB cloud), at most
+// kMaxInputBytes + 1 bytes: more is refused (an endless device such as /dev/zero, issue 15).
+static bool read_blocks(std::FILE* f, std::string& out, const std::string& name, std::size_t max) {
   std::size_t used = out.size();
   if (out.size() < (1u << 16)) out.resize(1u << 16);
   while (true) {
-    if (used == out.size()) out.resize(out.size() * 2);
+    if (used == out.size()) out.resize(std::min(out.size() * 2, max + 1));
     const std::size_t got = std::fread(out.data() + used, 1, out.size() - used, f);
     used += got;
+    if (used > max) too_large(name, max, "a stream or device read past it");
     if (got == 0) break;
   }
   const bool ok = !std::ferror(f);
@@ -46,19 +53,22 @@ static bool read_blocks(std::FILE* f, std::string& out) {
   return ok;
 }
 
-std::string read_all(const std::string& path) {
+std::string read_all(const std::string& path, std::size_t max) {
   std::string data;
   if (is_stdio(path)) {
     std::cout.flush();
-    if (!read_blocks(stdin, data)) throw InputError("<stdin>: read error: " + std::string(std::strerror(errno)));
+    if (!read_blocks(stdin, data, "<stdin>", max))
+      throw InputError("<stdin>: read error: " + std::string(std::strerror(errno)));
     return data;
   }
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path + ": cannot open: is a directory");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(f, &std::fclose);
   // A regular file is read in one go into a buffer of its size; the loop still catches growth.
   const auto size = fs::file_size(path, ec);
+  if (!ec && size > max) too_large(path, max, std::to_string(size) + " bytes");
   std::size_t used = 0;
   if (!ec && size > 0) {
     data.resize(static_cast<std::size_t>(size));
@@ -70,15 +80,25 @@ std::string read_all(const std::string& path) {
     const int c = std::fgetc(f);  // more than stat said (growing file, /dev/stdin, a pipe)?
     if (c != EOF) {
       std::ungetc(c, f);
-      ok = read_blocks(f, data);
+      ok = read_blocks(f, data, path, max);
     } else {
       ok = !std::ferror(f);
     }
   }
   const int err = errno;
-  std::fclose(f);
   if (!ok) throw InputError(path + ": read error: " + std::strerror(err));
   return data;
+}
+
+std::string read_all(std::istream& in, const std::string& name, std::size_t max) {
+  std::string out;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    out.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (out.size() > max) too_large(name, max, "a stream read past it");
+  }
+  if (in.bad()) throw InputError(name + ": read error");
+  return out;
 }
 
 // The stdout body held in memory until the writer succeeded: a list of fixed 1 MiB blocks, so that

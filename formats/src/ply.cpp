@@ -286,6 +286,9 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   for (const auto& e : h.elements)
     if (e.name == "vertex") vertex = &e;
   if (!vertex) throw InputError(name + ": header: no element vertex");
+  if (vertex->count > kMaxPlyVertices)
+    throw InputError(name + ": element vertex: " + std::to_string(vertex->count) + " vertices, more than the limit of " +
+                     std::to_string(kMaxPlyVertices));
 
   // Map vertex property index -> slot.
   std::vector<int> slot_of(vertex->props.size(), -1);
@@ -337,6 +340,9 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
       break;
     }
   }
+  if (face && face->count > kMaxPlyFaces)
+    throw InputError(name + ": element face: " + std::to_string(face->count) + " faces, more than the limit of " +
+                     std::to_string(kMaxPlyFaces));
   if (face) cloud.faces.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(face->count, body / 4)));
   std::array<double, 3> fv{};
   std::vector<double> polygon;  // opt.mesh: every index of the face

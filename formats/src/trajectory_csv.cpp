@@ -1,6 +1,7 @@
 // Trajectory CSV reader and writer (CONTRACT.md "Trajectory: CSV").
 #include "formats/trajectory_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <istream>
@@ -39,10 +40,12 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split_commas(std::string_view line) {
+// At most max_fields + 1 fields: the caller reports a line with more, without splitting all of it.
+std::vector<std::string_view> split_commas(std::string_view line, std::size_t max_fields) {
   std::vector<std::string_view> out;
   std::size_t b = 0;
   while (true) {
+    if (out.size() > max_fields) return out;
     const std::size_t c = line.find(',', b);
     if (c == std::string_view::npos) {
       out.push_back(trim(line.substr(b)));
@@ -91,7 +94,9 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
       table.comments.emplace_back(c);
       continue;
     }
-    const auto fields = split_commas(line);
+    const auto fields = split_commas(line, kMaxCsvColumns);
+    if (fields.size() > kMaxCsvColumns)
+      throw at_line("header: more than the limit of " + std::to_string(kMaxCsvColumns) + " columns");
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const std::string where = "header column " + std::to_string(i + 1) + ": ";
       if (fields[i].empty()) throw at_line(where + "empty name");
@@ -115,9 +120,15 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
   const std::size_t ncol = table.columns.size();
   while (next(line)) {
     if (trim(line).empty() || line[0] == '#') continue;
-    const auto fields = split_commas(line);
+    if (table.rows.size() >= kMaxCsvRows)
+      throw at_line("more than the limit of " + std::to_string(kMaxCsvRows) + " rows");
+    if ((table.rows.size() + 1) * ncol > kMaxCsvCells)
+      throw at_line("more than the limit of " + std::to_string(kMaxCsvCells) + " values (rows x columns)");
+    const auto fields = split_commas(line, ncol);
     if (fields.size() != ncol)
-      throw at_line("expected " + std::to_string(ncol) + " fields, got " + std::to_string(fields.size()));
+      throw at_line("expected " + std::to_string(ncol) + " fields, got " +
+                    std::to_string(fields.size() > ncol ? std::count(line.begin(), line.end(), ',') + 1
+                                                         : static_cast<std::ptrdiff_t>(fields.size())));
     std::vector<double> row(ncol);
     for (std::size_t i = 0; i < ncol; ++i) {
       // Built only on error: a string per field cost as much as parsing the number.

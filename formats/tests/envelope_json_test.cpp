@@ -461,3 +461,15 @@ TEST(EnvelopeMalformed, DeepNesting) {
   text.replace(text.find("\"format\""), 8, "\"deep\": " + std::string(60, '[') + std::string(60, ']') + ",\n  \"format\"");
   EXPECT_EQ(read_str(text).extra.at("deep").dump(), std::string(60, '[') + std::string(60, ']'));
 }
+
+// Issue 15: at most kMaxSuperellipsoids entries (20,000 identical ones hung verification).
+TEST(EnvelopeMalformed, TooManySuperellipsoids) {
+  const std::string se = R"({"center": [0, 0, 0], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [1, 1, 1], "exponent": 1})";
+  auto env = [&](std::size_t n) {
+    std::string s = R"({"format": "fghocbf.envelope", "version": 1, "superellipsoids": [)";
+    for (std::size_t i = 0; i < n; ++i) s += (i ? "," : "") + se;
+    return s + "]}";
+  };
+  EXPECT_EQ(read_str(env(fg::kMaxSuperellipsoids)).superellipsoids.size(), fg::kMaxSuperellipsoids);
+  EXPECT_EQ(error_of(env(fg::kMaxSuperellipsoids + 1)), "e.json: superellipsoids: 1001 entries, more than the limit of 1000");
+}

@@ -477,3 +477,34 @@ TEST(ParseDouble, WholeStringFiniteOnly) {
     EXPECT_EQ(std::string(e.what()), "t.csv: line 2: k: not a number 'abc'");
   }
 }
+
+// Issue 15: an endless device or stream costs at most kMaxInputBytes; a regular file beyond it is
+// refused from its size.
+TEST(ReadAll, BoundedForDevicesStreamsAndLargeFiles) {
+  try {
+    fg::read_all("/dev/zero");
+    FAIL() << "no error";
+  } catch (const fg::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "/dev/zero: input larger than the limit of 128 MiB (a stream or device read past it)");
+  }
+  try {
+    fg::read_all("/dev/zero", 1000);
+    FAIL() << "no error";
+  } catch (const fg::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "/dev/zero: input larger than the limit of 1000 bytes (a stream or device read past it)");
+  }
+  std::istringstream in(std::string(5000, 'x'));
+  EXPECT_THROW(fg::read_all(in, "s", 4096), fg::InputError);
+  std::istringstream fits(std::string(4096, 'x'));
+  EXPECT_EQ(fg::read_all(fits, "s", 4096).size(), 4096u);
+  const fs::path big = fs::temp_directory_path() / ("fg_io_big_" + std::to_string(::getpid()));
+  { std::ofstream f(big); }
+  fs::resize_file(big, (std::uintmax_t{200} << 20));  // sparse: no disk used
+  try {
+    fg::read_all(big.string());
+    ADD_FAILURE() << "no error";
+  } catch (const fg::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), big.string() + ": input larger than the limit of 128 MiB (209715200 bytes)");
+  }
+  fs::remove(big);
+}

@@ -746,3 +746,15 @@ TEST(Ply, WriterAsciiIntegersMatchToString) {
   ASSERT_NE(text.find(marker), std::string::npos);
   EXPECT_TRUE(text.substr(text.find(marker) + marker.size()) == body);
 }
+
+// Issue 15: counts beyond the work bounds are refused from the header; float overflow is not finite.
+TEST(PlyMalformed, WorkBoundsAndFloatOverflow) {
+  const std::string h = "ply\nformat ascii 1.0\nelement vertex 100000000000\nproperty float x\nproperty float y\nproperty float z\n";
+  EXPECT_EQ(error_of(h + "end_header\n0 0 0\n", {.require_normals = false}),
+            "x.ply: element vertex: 100000000000 vertices, more than the limit of 10000000");
+  const std::string f = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                        "element face 30000000\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n";
+  EXPECT_EQ(error_of(f, {.require_normals = false}), "x.ply: element face: 30000000 faces, more than the limit of 20000000");
+  const std::string o = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  EXPECT_EQ(error_of(o + "1e39 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x is not finite (inf)");
+}

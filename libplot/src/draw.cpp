@@ -65,16 +65,22 @@ void put_text_vertical(cv::Mat& img, const std::string& s, int x, int y, double 
 
 std::vector<double> nice_ticks(double lo, double hi, int target, double* step_out) {
   std::vector<double> out;
-  if (!(hi > lo)) return out;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return out;
   const double raw = (hi - lo) / std::max(target, 1);
+  if (!std::isfinite(raw) || !(raw > 0)) return out;  // hi - lo overflowed, or underflowed to 0
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   const double r = raw / mag;
   const double step = (r < 1.5 ? 1.0 : r < 3.0 ? 2.0 : r < 7.0 ? 5.0 : 10.0) * mag;
+  if (!std::isfinite(step) || !(step > 0)) return out;
   const double k0 = std::ceil(lo / step - 1e-9);
-  for (int i = 0;; ++i) {
+  // About `target` ticks; the bound also ends the loop where (k0 + i) * step stops growing (a range
+  // narrow against its magnitude, issue 15).
+  const int max_ticks = 4 * std::max(target, 1) + 4;
+  for (int i = 0; i < max_ticks; ++i) {
     double v = (k0 + i) * step;
-    if (v > hi + 1e-9 * step) break;
+    if (!std::isfinite(v) || v > hi + 1e-9 * step) break;
     if (std::abs(v) < 1e-9 * step) v = 0.0;
+    if (!out.empty() && !(v > out.back())) break;
     out.push_back(v);
   }
   if (step_out) *step_out = step;
@@ -186,7 +192,7 @@ void draw_axes(cv::Mat& img, const PanelMap& p, const AxisStyle& st) {
     if (st.u_ticks && st.integer_x && step < 1.0) {
       step = 1.0;
       ut.clear();
-      for (double v = std::ceil(p.u_lo); v <= p.u_hi; v += 1.0) ut.push_back(v);
+      for (double v = std::ceil(p.u_lo); v <= p.u_hi && ut.size() < 1000; v += 1.0) ut.push_back(v);
     }
     for (double v : ut) {
       const int col = static_cast<int>(std::lround(p.to_pixel(v / st.u_scale, p.log_v ? 1.0 : 0.0)[0]));

@@ -47,6 +47,16 @@ std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::str
       throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
   const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
   const int jx = col(safe, "vx"), jy = col(safe, "vy"), jz = col(safe, "vz");
+  if ((jx >= 0 || jy >= 0 || jz >= 0) && !(jx >= 0 && jy >= 0 && jz >= 0))
+    throw InputError(file + ": header: vx, vy, vz come together or not at all");
+  for (std::size_t r = 0; r < n; ++r) {
+    const auto& row = safe.rows[r];
+    for (int c : {ix, iy, iz, jx, jy, jz})
+      if (c >= 0 && !(std::abs(row[c]) <= kMaxPlotCoordinate))
+        throw InputError(file + ": row " + std::to_string(r + 1) + ": " + safe.columns[c] + " = " +
+                         format_double(row[c]) + " is outside the plotting range (|c| <= " +
+                         format_double(kMaxPlotCoordinate) + ")");
+  }
   auto pos = [&](std::size_t r) {
     return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]);
   };

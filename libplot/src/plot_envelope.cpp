@@ -22,14 +22,17 @@ Figure plot_envelope(const PointCloud& cloud, const std::vector<SuperEllipsoid>&
   if (cloud.points.empty() && envelope.empty())
     throw std::invalid_argument("plot_envelope: nothing to draw (no points, no super-ellipsoids)");
 
-  // Everything that must be in view.
+  // Everything that must be in view, within the plotting range.
+  check_plot_range(cloud.points, "cloud point");
   std::vector<Eigen::Vector3d> extent = cloud.points;
-  for (const SuperEllipsoid& se : envelope) {
+  for (std::size_t i = 0; i < envelope.size(); ++i) {
     Eigen::Vector3d lo, hi;
-    se.aabb(lo, hi);
+    envelope[i].aabb(lo, hi);
+    check_plot_range({lo, hi}, "super-ellipsoid " + std::to_string(i) + " bounding box corner");
     for (int k = 0; k < 8; ++k)
       extent.emplace_back(k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]);
   }
+  if (mesh) check_plot_range(mesh->vertices, "mesh vertex");
   if (mesh) extent.insert(extent.end(), mesh->vertices.begin(), mesh->vertices.end());
 
   const std::size_t stride =

@@ -6,6 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "formats/error.hpp"
+#include "formats/io.hpp"
+
 namespace fg {
 
 Color Image::at(int col, int row) const {
@@ -82,6 +85,14 @@ std::string encode_png(const Image& image) {
   if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 6}))
     throw std::runtime_error("encode_png: OpenCV could not encode the image");
   return std::string(buf.begin(), buf.end());
+}
+
+void check_plot_range(const std::vector<Eigen::Vector3d>& points, const std::string& what) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!(std::abs(points[i][k]) <= kMaxPlotCoordinate))
+        throw InputError(what + " " + std::to_string(i) + ": coordinate " + format_double(points[i][k]) +
+                         " m is outside the plotting range (|c| <= " + format_double(kMaxPlotCoordinate) + " m)");
 }
 
 }  // namespace fg

@@ -70,6 +70,9 @@ std::vector<SweepRow> read_sweep_table(std::istream& in, const std::string& name
     r.total_volume = parse_finite(f[col[3]], where + ": total_volume");
     if (!(r.total_volume > 0))
       throw InputError(where + ": total_volume must be > 0 (log axis), got " + f[col[3]]);
+    if (r.k > kMaxSweepK) throw InputError(where + ": k must be at most " + format_double(kMaxSweepK) + ", got " + f[col[2]]);
+    if (rows.size() >= kMaxSweepRows)
+      throw InputError(where + ": more than the limit of " + std::to_string(kMaxSweepRows) + " rows");
     rows.push_back(r);
   }
   if (in.bad()) throw InputError(name + ": read error");
@@ -78,7 +81,7 @@ std::vector<SweepRow> read_sweep_table(std::istream& in, const std::string& name
 }
 
 std::vector<SweepRow> read_sweep_table(const std::string& path) {
-  std::istringstream in(read_all(path));
+  std::istringstream in(read_all(path, kMaxSweepBytes));
   return read_sweep_table(in, display_name(path));
 }
 
@@ -102,6 +105,12 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
     methods_set.insert(r.method);
   }
   const std::vector<std::string> methods(methods_set.begin(), methods_set.end());
+  if (meshes.size() > kMaxSweepPanels)
+    throw InputError("sweep table: " + std::to_string(meshes.size()) + " meshes, more than the limit of " +
+                     std::to_string(kMaxSweepPanels) + " panels in one figure (plot one mesh at a time)");
+  if (methods.size() > kMaxSweepPanels)
+    throw InputError("sweep table: " + std::to_string(methods.size()) + " methods, more than the limit of " +
+                     std::to_string(kMaxSweepPanels) + " in one figure");
   const int n = static_cast<int>(meshes.size());
   const int cols = n == 1 ? 1 : 2, nrows = (n + cols - 1) / cols;
   const int top = 75, legend_w = 240;

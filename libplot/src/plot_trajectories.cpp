@@ -8,6 +8,7 @@
 
 #include "draw.hpp"
 #include "formats/error.hpp"
+#include "formats/io.hpp"
 
 namespace fg {
 namespace {
@@ -48,7 +49,11 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
                                    const std::string& file) {
   for (const char* c : {"t", "x", "y", "z"})
     if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
-  if (safe.rows.empty()) throw InputError(file + ": no rows");
+  if (safe.rows.size() < 2)
+    throw InputError(file + ": need at least 2 rows, got " + std::to_string(safe.rows.size()));
+  const int vx = col(safe, "vx"), vy = col(safe, "vy"), vz = col(safe, "vz");
+  if ((vx >= 0 || vy >= 0 || vz >= 0) && !(vx >= 0 && vy >= 0 && vz >= 0))
+    throw InputError(file + ": header: vx, vy, vz come together or not at all");
   const bool own_ref = col(safe, "xr") >= 0 && col(safe, "yr") >= 0 && col(safe, "zr") >= 0;
   if (!own_ref && ref.t.empty())
     throw InputError(file + ": no xr,yr,zr columns and no reference trajectory to compare with");
@@ -65,6 +70,11 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
     s.position.emplace_back(row[ix], row[iy], row[iz]);
     s.reference.push_back(own_ref ? Eigen::Vector3d(row[jx], row[jy], row[jz]) : interpolate(ref, row[it]));
   }
+  check_plot_range(s.position, file + ": row");
+  check_plot_range(s.reference, file + ": reference at row");
+  if (!(std::abs(s.t.front()) <= kMaxPlotTime && std::abs(s.t.back()) <= kMaxPlotTime))
+    throw InputError(file + ": t spans " + format_double(s.t.front()) + " .. " + format_double(s.t.back()) +
+                     " s, outside the plotting range (|t| <= " + format_double(kMaxPlotTime) + " s)");
   return s;
 }
 
@@ -88,6 +98,22 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     if (s.t.empty() || s.position.size() != s.t.size() || s.reference.size() != s.t.size())
       throw std::invalid_argument("plot_trajectories: series '" + s.name +
                                   "' is empty or has mismatched lengths");
+
+  check_plot_range(ref_points(ref), "reference point");
+  if (!(std::abs(ref.t.front()) <= kMaxPlotTime && std::abs(ref.t.back()) <= kMaxPlotTime))
+    throw InputError("reference: t spans " + format_double(ref.t.front()) + " .. " + format_double(ref.t.back()) +
+                     " s, outside the plotting range (|t| <= " + format_double(kMaxPlotTime) + " s)");
+  for (const TrajectorySeries& s : safe) {
+    check_plot_range(s.position, s.name + ": point");
+    check_plot_range(s.reference, s.name + ": reference point");
+    if (!(std::abs(s.t.front()) <= kMaxPlotTime && std::abs(s.t.back()) <= kMaxPlotTime))
+      throw InputError(s.name + ": t outside the plotting range (|t| <= " + format_double(kMaxPlotTime) + " s)");
+  }
+  for (std::size_t i = 0; i < envelope.size(); ++i) {
+    Eigen::Vector3d lo, hi;
+    envelope[i].aabb(lo, hi);
+    check_plot_range({lo, hi}, "super-ellipsoid " + std::to_string(i) + " bounding box corner");
+  }
 
   TrajectoryFigure fig;
   for (std::size_t i = 0; i < safe.size(); ++i) {

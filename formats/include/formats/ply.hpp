@@ -2,6 +2,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ struct PointCloud {
   bool has_labels() const { return !labels.empty(); }
   bool has_faces() const { return !faces.empty(); }
 };
+
+inline constexpr std::uint64_t kMaxPlyVertices = 10'000'000;
+inline constexpr std::uint64_t kMaxPlyFaces = 20'000'000;
 
 enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
 enum class PlyScalar { float32, float64 };
@@ -49,6 +53,10 @@ struct PlyWriteOptions {
 // repeated index ("face I: repeated vertex index J"); other properties and elements are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
 // "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
+// Work bounds (issue 15): besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
+// and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 10000000"),
+// checked from the header before anything is allocated; a count larger than the body can hold is
+// a truncated file.
 PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt = {});
 PointCloud read_ply(const std::string& path, const PlyReadOptions& opt = {});
 

@@ -73,10 +73,19 @@ std::string sniff_format(const std::string& b) {
 
 void check_options(const MeshLoadOptions& opt, const std::string& name) {
   if (!std::isfinite(opt.scale) || opt.scale <= 0.0)
-    throw InputError(name + ": --scale: must be a positive finite number, got " +
+    throw InputError(name + ": mesh scale: must be a positive finite number, got " +
                      format_double(opt.scale));
   if (!opt.transform.allFinite())
-    throw InputError(name + ": --transform: non-finite entry");
+    throw InputError(name + ": mesh transform: non-finite entry");
+  // CONTRACT.md: a rigid transform (rotation, then translation); scaling is `scale`'s job.
+  const Eigen::Matrix3d r = opt.transform.topLeftCorner<3, 3>();
+  const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (off > 1e-6 || r.determinant() < 0)
+    throw InputError(name + ": mesh transform: not rigid (rotation part " +
+                     (off > 1e-6 ? "not orthonormal, max |R^T R - I| = " + format_double(off) : std::string("a reflection")) +
+                     ")");
+  if (opt.transform.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+    throw InputError(name + ": mesh transform: not rigid (last row must be 0 0 0 1)");
 }
 
 // One mesh as a file gives it: corner positions (file frame, before --scale/--transform) and
@@ -318,8 +327,12 @@ void check_for_assimp(const std::string& b, const std::string& name) {
 // STL and PLY by our own readers; nullopt: another format, for assimp.
 std::optional<std::vector<RawMesh>> read_own_format(const std::string& b, const std::string& name,
                                                     const std::string& extension) {
+  // A name's extension and its content agree (issue 15: an STL named .ply was read silently).
+  const bool ply_magic = b.compare(0, 3, "ply") == 0;
+  if (extension == "ply" && !ply_magic) throw InputError(name + ": not a PLY file (missing 'ply' magic)");
+  if (extension == "stl" && ply_magic) throw InputError(name + ": not a valid STL file: a PLY file named .stl");
   if (is_binary_stl(b)) return std::vector<RawMesh>{read_binary_stl(b)};
-  if (b.compare(0, 3, "ply") == 0) return std::vector<RawMesh>{read_ply_mesh(b, name)};
+  if (ply_magic) return std::vector<RawMesh>{read_ply_mesh(b, name)};
   const bool stl_ext = extension == "stl";
   if (starts_with_word(b, "solid") && !looks_binary(b)) return read_ascii_stl(b, name);
   if (stl_ext || starts_with_word(b, "solid")) {
@@ -362,6 +375,15 @@ TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& 
   const aiScene* scene = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags,
                                                 hint.c_str());
   return import(imp, scene, name, opt);
+}
+
+TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::string& name,
+                                      const MeshLoadOptions& opt) {
+  check_options(opt, name);
+  if (bytes.empty()) throw InputError(name + ": empty file");
+  if (auto own = read_own_format(bytes, name, lower_extension(name))) return weld(*own, name, opt);
+  check_for_assimp(bytes, name);
+  return {};
 }
 
 TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt) {

@@ -132,10 +132,23 @@ MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt
       T.push_back(t);
     }
   }
-  if (opt.max_edge > 0.0)
+  if (opt.max_edge > 0.0) {
+    // Work bound (issue 15): every final triangle has edges <= max_edge, so an area at most
+    // sqrt(3)/4 max_edge^2; refuse before splitting when that already needs too many triangles.
+    double area = 0.0;
+    for (const Tri& t : T) area += 0.5 * (V[t[1]] - V[t[0]]).cross(V[t[2]] - V[t[0]]).norm();
+    const double at_least = area / (0.4330127018922193 * opt.max_edge * opt.max_edge);
+    if (!(at_least <= static_cast<double>(kMaxSplitTriangles)))
+      throw InputError("mesh_cloud: splitting every edge to at most " + format_double(opt.max_edge) +
+                       " m needs at least " + format_double(std::ceil(at_least)) + " triangles, more than the limit of " +
+                       std::to_string(kMaxSplitTriangles));
     while (subdivide_pass(V, T, opt.max_edge)) {
       if (++res.passes > 64) throw std::logic_error("mesh_cloud: subdivision does not converge");
+      if (T.size() > kMaxSplitTriangles)
+        throw InputError("mesh_cloud: splitting every edge to at most " + format_double(opt.max_edge) +
+                         " m makes more than the limit of " + std::to_string(kMaxSplitTriangles) + " triangles");
     }
+  }
 
   // Vertex normals: angle-weighted face normals, fallbacks as documented.
   std::vector<Eigen::Vector3d> by_angle(V.size(), Eigen::Vector3d::Zero()), by_area = by_angle, first = by_angle;

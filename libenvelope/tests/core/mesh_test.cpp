@@ -336,3 +336,31 @@ TEST(Mesh, RealBladesAreClosedAndOutward) {
 }
 
 }  // namespace
+
+// Issue 15: the transform is rigid; a name's extension and its content agree; the checks alone.
+TEST(Mesh, RigidTransformAndExtensionMatchContent) {
+  const std::string stl = fg::read_all(std::string(FG_SOURCE_DIR) + "/testdata/naca2410_blade.stl");
+  fg::MeshLoadOptions scaled;
+  scaled.transform(0, 0) = 2.0;
+  try {
+    fg::load_mesh_from_memory(stl, "b.stl", scaled);
+    FAIL() << "no error";
+  } catch (const fg::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.stl: mesh transform: not rigid (rotation part not orthonormal"), std::string::npos) << e.what();
+  }
+  fg::MeshLoadOptions mirrored;
+  mirrored.transform(0, 0) = -1.0;
+  EXPECT_THROW(fg::load_mesh_from_memory(stl, "b.stl", mirrored), fg::InputError);
+  fg::MeshLoadOptions rotated;
+  rotated.transform.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_GT(fg::load_mesh_from_memory(stl, "b.stl", rotated).triangles.size(), 0u);
+  expect_input_error(stl, "not a PLY file (missing 'ply' magic)", "b.ply");
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  expect_input_error(ply, "a PLY file named .stl", "m.stl");
+  EXPECT_EQ(fg::read_mesh_without_assimp(ply, "m.ply").triangles.size(), 1u);
+  EXPECT_TRUE(fg::read_mesh_without_assimp("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "m.obj").triangles.empty());
+  std::string face = "v 0 0 0\nf";
+  for (int i = 0; i < 2000; ++i) face += " 1";
+  EXPECT_THROW(fg::read_mesh_without_assimp(face + "\n", "m.obj"), fg::InputError);
+}

@@ -59,6 +59,14 @@ Color outline_color(int i);
 Color method_color(const std::string& name, int index);
 inline constexpr Color kReference{40, 40, 40};
 
+// Plotting range (issue 15): every world coordinate drawn lies within +-kMaxPlotCoordinate metres
+// and every time within +-kMaxPlotTime seconds; beyond, the figures refuse the input (InputError)
+// instead of allocating for it (1e308 coordinates cost gigabytes and hung the axis ticks).
+inline constexpr double kMaxPlotCoordinate = 1e6;
+inline constexpr double kMaxPlotTime = 1e6;
+// Throws InputError("<what> <i>: coordinate <v> m is outside the plotting range (|c| <= 1e+06 m)").
+void check_plot_range(const std::vector<Eigen::Vector3d>& points, const std::string& what);
+
 // PNG bytes of the image (lossless, no timestamp or other varying chunk: same image, same bytes).
 std::string encode_png(const Image& image);
 

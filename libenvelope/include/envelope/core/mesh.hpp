@@ -23,6 +23,12 @@ TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt = {})
 TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& name,
                                    const MeshLoadOptions& opt = {});
 
+// What load_mesh does before assimp, alone (tests, fuzzing): STL and PLY bytes are read by our
+// own readers and welded; any other bytes get the pre-check assimp's input gets (line length,
+// OBJ face corners) and, when they pass, an empty mesh. Never calls assimp. Throws InputError.
+TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::string& name,
+                                      const MeshLoadOptions& opt = {});
+
 // Writes STL (binary), OBJ, PLY or glTF/GLB chosen by the extension of path (or `format`
 // as an assimp export id: "stlb", "obj", "plyb", "glb2"); "-" writes to stdout (format needed).
 // Refuses (InputError) to write over any of `inputs` (formats/io.hpp OutputSet).

@@ -11,6 +11,10 @@
 
 namespace fg {
 
+// Work bound (issue 15): splitting to max_edge may make at most this many triangles (InputError
+// beyond it, before any splitting when the area alone already needs more).
+inline constexpr std::size_t kMaxSplitTriangles = 4'000'000;
+
 struct MeshCloudOptions {
   // Split triangles at edge midpoints until no edge is longer than this (m); 0 = no splitting.
   // Splits depend only on the edge, so both triangles of an edge split it at the same new

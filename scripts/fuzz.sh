@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang 14, -fsanitize=fuzzer,address,undefined; CMake -DFG_FUZZ=ON)
+# into build-fuzz/ and runs each for SECONDS (default 60) at nice 19, from a seed corpus made of
+# testdata (testdata/malformed and the bundled meshes, clouds, envelopes, CSVs). New corpus entries
+# stay in build-fuzz/corpus/<target>/; a crash leaves build-fuzz/findings/<target>/crash-*.
+# Prints one summary line per target: seconds, executions, exec/s, coverage (libFuzzer cov:),
+# findings. Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECONDS_PER=${1:-60}; shift || true
+BUILD=${FG_FUZZ_BUILD_DIR:-build-fuzz}
+ALL=(ply_cloud_fuzz ply_mesh_fuzz mesh_fuzz envelope_json_fuzz trajectory_csv_fuzz sweep_csv_fuzz)
+TARGETS=("$@"); [ ${#TARGETS[@]} -gt 0 ] || TARGETS=("${ALL[@]}")
+[ -f "$BUILD/CMakeCache.txt" ] ||
+  CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_FUZZ=ON >/dev/null
+nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}" --target "${TARGETS[@]}" 2>&1 | grep -E 'error|warning: ' || true
+for t in "${TARGETS[@]}"; do [ -x "$BUILD/fuzz/$t" ] || { echo "fuzz.sh: $t did not build" >&2; exit 1; }; done
+
+seed() {  # target -> seed files (copied into the corpus folder once)
+  local d=$BUILD/corpus/$1; mkdir -p "$d"
+  [ -n "$(ls -A "$d")" ] && return 0
+  case $1 in
+    ply_cloud_fuzz|ply_mesh_fuzz) cp testdata/malformed/ply/* testdata/formats/*.ply "$d"/ 2>/dev/null || true ;;
+    mesh_fuzz)  # first byte: 0 .stl, 1 .ply, 2 .obj
+      local i=0
+      for f in testdata/malformed/stl/* testdata/malformed/ply/* testdata/malformed/obj/*; do
+        case $f in *.stl) p='\x00' ;; *.ply) p='\x01' ;; *) p='\x02' ;; esac
+        { printf "$p"; head -c 65536 "$f"; } > "$d/seed$((i++))"
+      done
+      { printf '\x00'; cat testdata/naca2410_blade.stl; } > "$d/blade_stl" ;;
+    envelope_json_fuzz) cp testdata/malformed/envelope/* testdata/formats/*.json testdata/filter/*.json "$d"/ 2>/dev/null || true ;;
+    trajectory_csv_fuzz) cp testdata/malformed/csv/* testdata/formats/*.csv testdata/filter/*.csv "$d"/ 2>/dev/null || true ;;
+    sweep_csv_fuzz) cp testdata/malformed/sweep/* "$d"/ 2>/dev/null || true
+      printf 'mesh,method,k,total_volume\nblade,fg,1,1e-5\nblade,fg,2,8e-6\nblade,obb,1,2e-5\n' > "$d/table.csv" ;;
+  esac
+}
+
+mkdir -p "$BUILD/findings" "$BUILD/logs"
+for t in "${TARGETS[@]}"; do
+  seed "$t"
+  mkdir -p "$BUILD/findings/$t"
+  log=$BUILD/logs/$t.log
+  # -rss_limit_mb: the 200 MB bound of issue 15 with ASan's overhead; -timeout: a hang is a finding.
+  ( cd "$BUILD/findings/$t" && nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=10 \
+      -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 "../../corpus/$t" ) > "$log" 2>&1 || true
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  eps=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
+  finds=$(ls "$BUILD/findings/$t" | grep -c -E '^(crash|timeout|oom|leak)-' || true)
+  echo "$t: ${SECONDS_PER} s, $execs runs, $eps exec/s, cov $cov, findings $finds"
+done

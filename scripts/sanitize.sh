@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CMake -DFG_SANITIZE=ON,
+# GCC, RelWithDebInfo) in build-asan/, at nice 19. Any sanitizer report fails the test it
+# happens in (halt_on_error, exit code 23 for ASan). Usage:
+#   scripts/sanitize.sh            the whole project and every test (slow: about an hour on 2 cores)
+#   scripts/sanitize.sh --short    formats unit tests and the tool tests (what CI could run)
+#   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${FG_ASAN_BUILD_DIR:-build-asan}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:exitcode=23:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# Leaks inside system libraries we do not own (suppressions, one per line, documented there).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
+[ -f "$BUILD/CMakeCache.txt" ] ||
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
+ARGS=("$@")
+if [ "${1:-}" = --short ]; then
+  # formats unit tests and the tool tests: the tools and the formats tests only.
+  targets=$(cd "$BUILD" && make help | grep -o -E '(fg-[a-z]+|[a-z_]+_test)$' |
+            grep -E '^fg-|^(envelope_json|examples|io|ply|trajectory_csv)_test$' | tr '\n' ' ')
+  nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}" --target $targets
+  cd "$BUILD"
+  fail=0
+  for t in formats/*_test; do nice -n 19 "./$t" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }; done
+  nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -R '^tool\.' || fail=1
+  exit $fail
+else
+  nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}"
+fi
+cd "$BUILD"
+nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 "${ARGS[@]}"
