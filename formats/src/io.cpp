@@ -20,6 +20,7 @@
 #include <iostream>
 #include <memory>
 #include <streambuf>
+#include <vector>
 
 #include "formats/error.hpp"
 
@@ -35,21 +36,34 @@ std::string display_name(const std::string& path) { return is_stdio(path) ? "<st
   throw InputError(name + ": input larger than the limit of " + limit + " (" + how + ")");
 }
 
-// Reads the rest of f in blocks into a string that grows geometrically (an ostringstream fed
-// from rdbuf() copied its whole buffer again and again: seconds for a 50 MB cloud), at most
-// kMaxInputBytes + 1 bytes: more is refused (an endless device such as /dev/zero, issue 15).
+// Reads the rest of f onto out in fixed 1 MiB blocks, joined once at the end: growing one buffer
+// geometrically held the old and the new buffer at once (1.5 to 2 times the limit for /dev/zero),
+// and an ostringstream copied itself again and again (seconds for a 50 MB cloud). At most max
+// bytes in all; more is refused (an endless device such as /dev/zero, issue 15), having held at
+// most max bytes.
 static bool read_blocks(std::FILE* f, std::string& out, const std::string& name, std::size_t max) {
-  std::size_t used = out.size();
-  if (out.size() < (1u << 16)) out.resize(1u << 16);
+  constexpr std::size_t kBlock = std::size_t{1} << 20;
+  std::vector<std::unique_ptr<char[]>> blocks;
+  std::size_t total = out.size(), last = kBlock;
   while (true) {
-    if (used == out.size()) out.resize(std::min(out.size() * 2, max + 1));
-    const std::size_t got = std::fread(out.data() + used, 1, out.size() - used, f);
-    used += got;
-    if (used > max) too_large(name, max, "a stream or device read past it");
+    if (last == kBlock) {
+      blocks.push_back(std::make_unique_for_overwrite<char[]>(kBlock));
+      last = 0;
+    }
+    const std::size_t got = std::fread(blocks.back().get() + last, 1, kBlock - last, f);
+    last += got;
+    total += got;
+    if (total > max) too_large(name, max, "a stream or device read past it");
     if (got == 0) break;
   }
   const bool ok = !std::ferror(f);
-  out.resize(used);
+  std::size_t used = out.size();
+  out.resize(total);
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    const std::size_t n = i + 1 == blocks.size() ? last : kBlock;
+    std::memcpy(out.data() + used, blocks[i].get(), n);
+    used += n;
+  }
   return ok;
 }
 
@@ -94,8 +108,8 @@ std::string read_all(std::istream& in, const std::string& name, std::size_t max)
   std::string out;
   char buf[1 << 16];
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    if (out.size() + static_cast<std::size_t>(in.gcount()) > max) too_large(name, max, "a stream read past it");
     out.append(buf, static_cast<std::size_t>(in.gcount()));
-    if (out.size() > max) too_large(name, max, "a stream read past it");
   }
   if (in.bad()) throw InputError(name + ": read error");
   return out;

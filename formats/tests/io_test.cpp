@@ -485,7 +485,7 @@ TEST(ReadAll, BoundedForDevicesStreamsAndLargeFiles) {
     fg::read_all("/dev/zero");
     FAIL() << "no error";
   } catch (const fg::InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "/dev/zero: input larger than the limit of 128 MiB (a stream or device read past it)");
+    EXPECT_EQ(std::string(e.what()), "/dev/zero: input larger than the limit of 64 MiB (a stream or device read past it)");
   }
   try {
     fg::read_all("/dev/zero", 1000);
@@ -504,7 +504,7 @@ TEST(ReadAll, BoundedForDevicesStreamsAndLargeFiles) {
     fg::read_all(big.string());
     ADD_FAILURE() << "no error";
   } catch (const fg::InputError& e) {
-    EXPECT_EQ(std::string(e.what()), big.string() + ": input larger than the limit of 128 MiB (209715200 bytes)");
+    EXPECT_EQ(std::string(e.what()), big.string() + ": input larger than the limit of 64 MiB (209715200 bytes)");
   }
   fs::remove(big);
 }

@@ -639,8 +639,10 @@ TEST(PlyMalformed, TruncatedBody) {
   s.resize(s.size() - 1);
   EXPECT_EQ(error_of(s), "x.ply: vertex 2: truncated body (file ends after 2 of 3)");
   // A count far beyond the body is reported, not allocated.
+  EXPECT_EQ(error_of(header("binary_little_endian", "element vertex 4000000\n" + kXYZN)),
+            "x.ply: vertex 0: truncated body (file ends after 0 of 4000000)");
   EXPECT_EQ(error_of(header("binary_little_endian", "element vertex 4000000000000\n" + kXYZN)),
-            "x.ply: vertex 0: truncated body (file ends after 0 of 4000000000000)");
+            "x.ply: element vertex: 4000000000000 vertices, more than the limit of 5000000");
   EXPECT_EQ(error_of(header("ascii", "element vertex 3\n" + kXYZN) + "0 0 0 0 0 1\n0 0 0 0 0 1\n"),
             "x.ply: vertex 2: truncated body (file ends after 2 of 3)");
   // A later element is truncated too (list).
@@ -751,10 +753,10 @@ TEST(Ply, WriterAsciiIntegersMatchToString) {
 TEST(PlyMalformed, WorkBoundsAndFloatOverflow) {
   const std::string h = "ply\nformat ascii 1.0\nelement vertex 100000000000\nproperty float x\nproperty float y\nproperty float z\n";
   EXPECT_EQ(error_of(h + "end_header\n0 0 0\n", {.require_normals = false}),
-            "x.ply: element vertex: 100000000000 vertices, more than the limit of 10000000");
+            "x.ply: element vertex: 100000000000 vertices, more than the limit of 5000000");
   const std::string f = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
                         "element face 30000000\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n";
-  EXPECT_EQ(error_of(f, {.require_normals = false}), "x.ply: element face: 30000000 faces, more than the limit of 20000000");
+  EXPECT_EQ(error_of(f, {.require_normals = false}), "x.ply: element face: 30000000 faces, more than the limit of 10000000");
   const std::string o = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_EQ(error_of(o + "1e39 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x is not finite (inf)");
 }

@@ -380,9 +380,9 @@ TEST(CsvMalformed, WorkBounds) {
   std::string rows = "t\n";
   rows.reserve(16'000'000);
   for (std::size_t i = 0; i <= fg::kMaxCsvRows; ++i) rows += "1\n";
-  EXPECT_EQ(error_of(rows, {}), "r.csv: line 2000002: more than the limit of 2000000 rows");
+  EXPECT_EQ(error_of(rows, {}), "r.csv: line 1000002: more than the limit of 1000000 rows");
   std::string wide;
-  for (int i = 0; i < 5000; ++i) wide += (i ? ",c" : "c") + std::to_string(i);
-  EXPECT_EQ(error_of(wide + "\n", {}), "r.csv: line 1: header: more than the limit of 4096 columns");
+  for (int i = 0; i < 100001; ++i) wide += (i ? ",c" : "c") + std::to_string(i);
+  EXPECT_EQ(error_of(wide + "\n", {}), "r.csv: line 1: header: more than the limit of 100000 columns");
   EXPECT_EQ(error_of("t,x,y,z\n0,1,2,3" + std::string(100000, ',') + "\n"), "r.csv: line 2: expected 4 fields, got 100004");
 }

@@ -21,15 +21,17 @@ bounded() {  # name, stderr substring, stdin file, command... (its output, if an
   t1=$(date +%s%N)
   kb=$(tail -1 "$T/mem")
   local ms=$(( (t1 - t0) / 1000000 ))
+  # Under the sanitizers (scripts/sanitize.sh sets FG_SANITIZED) time and memory are ASan's, not ours.
+  local fast=1; [ -n "${FG_SANITIZED:-}" ] || { [ $ms -le 2000 ] && [ "$kb" -le 204800 ]; } || fast=0
   if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
-     [ ! -s "$T/stdout" ] && [ $ms -le 2000 ] && [ "$kb" -le 204800 ]; then ok "$name ($ms ms, $((kb / 1024)) MB)"
+     [ ! -s "$T/stdout" ] && [ $fast = 1 ]; then ok "$name ($ms ms, $((kb / 1024)) MB)"
   else bad "$name: exit $rc, $ms ms, $kb kB, stderr: $(head -c 300 "$T/err")"; fi
 }
 
 # 1. Endless devices: /dev/zero (reading it is safe) as a path and as stdin, for every reader.
 Z=/dev/zero N=/dev/null L="larger than the limit of"
-bounded "fg-cluster /dev/zero" "$L 128 MiB" $N "$B/fg-cluster" -k 2 $Z -o "$T/out"
-bounded "fg-cluster < /dev/zero" "$L 128 MiB" $Z "$B/fg-cluster" -k 2 - -o "$T/out"
+bounded "fg-cluster /dev/zero" "$L 64 MiB" $N "$B/fg-cluster" -k 2 $Z -o "$T/out"
+bounded "fg-cluster < /dev/zero" "$L 64 MiB" $Z "$B/fg-cluster" -k 2 - -o "$T/out"
 bounded "fg-fit /dev/zero" "$L" $N "$B/fg-fit" $Z -o "$T/out"
 bounded "fg-fit < /dev/zero" "$L" $Z "$B/fg-fit" -o "$T/out"
 bounded "fg-filter /dev/zero" "$L" $N "$B/fg-filter" --robot point --envelope "$PLATE" $Z -o "$T/out"
@@ -50,7 +52,7 @@ if mknod "$T/zero" c 1 5 2>/dev/null; then
 else ok "mknod not permitted here: skipped the mknod'ed device case"; fi
 # A regular file over the limit is refused from its size, before reading (sparse: no disk used).
 truncate -s 200M "$T/big.ply"
-bounded "fg-cluster on a 200 MB file" "$L 128 MiB (209715200 bytes)" $N "$B/fg-cluster" -k 2 "$T/big.ply" -o "$T/out"
+bounded "fg-cluster on a 200 MB file" "$L 64 MiB (209715200 bytes)" $N "$B/fg-cluster" -k 2 "$T/big.ply" -o "$T/out"
 rm -f "$T/big.ply"
 
 # 2. Work bounds: super-ellipsoids per envelope, vertices per cloud, rows per table, sweep panels.
@@ -73,7 +75,7 @@ open(f"{T}/one_row.csv", "w").write("t,x,y,z\n0,0.5,0,0.5\n")
 open(f"{T}/long.csv", "w").write("t,x,y,z\n0,0.5,0,0.5\n1e9,0.5,0.1,0.5\n")
 open(f"{T}/vx_only.csv", "w").write("t,x,y,z,vx\n0,0.5,0,0.5,0\n1,0.5,0.1,0.5,0\n")
 open(f"{T}/sweep1000.csv", "w").write("mesh,method,k,total_volume\n" + "".join(f"m{i},fg,{k},1e-5\n" for i in range(1000) for k in (1, 2)))
-open(f"{T}/rows.csv", "w").write("t,x,y,z\n" + "".join(f"{i},0.5,0,0.5\n" for i in range(2000001)))
+open(f"{T}/rows.csv", "w").write("t,x,y,z\n" + "".join(f"{i},0.5,0,0.5\n" for i in range(1000001)))
 open(f"{T}/face20k.obj", "w").write("".join(f"v {i} {i*i % 7} 0\n" for i in range(20000)) + "f " + " ".join(str(i + 1) for i in range(20000)) + "\n")
 PY
 bounded "fg-verify: 20,000 identical super-ellipsoids" "superellipsoids: 20000 entries, more than the limit of 1000" /dev/null \
@@ -82,9 +84,9 @@ bounded "fg-plot: 20,000 identical super-ellipsoids" "more than the limit of 100
   "$B/fg-plot" envelope --cloud "$T/lab.ply" --envelope "$T/env20000.json" -o "$T/out"
 bounded "fg-filter: 20,000 identical super-ellipsoids" "more than the limit of 1000" /dev/null \
   "$B/fg-filter" --robot point --envelope "$T/env20000.json" "$REF" -o "$T/out"
-bounded "fg-cluster: 1e11 vertices in the header" "element vertex: 100000000000 vertices, more than the limit of 10000000" /dev/null \
+bounded "fg-cluster: 1e11 vertices in the header" "element vertex: 100000000000 vertices, more than the limit of 5000000" /dev/null \
   "$B/fg-cluster" -k 2 "$T/huge_count.ply" -o "$T/out"
-bounded "fg-filter: 2,000,001 rows" "more than the limit of 2000000 rows" /dev/null \
+bounded "fg-filter: 1,000,001 rows" "more than the limit of 1000000 rows" /dev/null \
   "$B/fg-filter" --robot point --envelope "$PLATE" "$T/rows.csv" -o "$T/out"
 bounded "fg-plot sweep: 1,000 meshes" "1000 meshes, more than the limit of 16 panels" /dev/null \
   "$B/fg-plot" sweep --table "$T/sweep1000.csv" -o "$T/out"
@@ -113,7 +115,7 @@ bounded "fg-sample: float 1e39 in a PLY mesh" "vertex 1: x is not finite" /dev/n
 # 4. Safe-trajectory tables fg-plot cannot draw honestly.
 bounded "fg-plot trajectories: one-row CSV" "need at least 2 rows, got 1" /dev/null \
   "$B/fg-plot" trajectories --ref "$REF" --safe "$T/one_row.csv" -o "$T/out"
-bounded "fg-plot trajectories: CSV spanning 1e9 s" "t spans 0 .. 1000000000 s, $P" /dev/null \
+bounded "fg-plot trajectories: CSV spanning 1e9 s" "t spans 0 .. 1e+09 s, $P" /dev/null \
   "$B/fg-plot" trajectories --ref "$REF" --safe "$T/long.csv" -o "$T/out"
 bounded "fg-plot trajectories: vx only" "vx, vy, vz come together" /dev/null \
   "$B/fg-plot" trajectories --ref "$REF" --safe "$T/vx_only.csv" -o "$T/out"

@@ -10,15 +10,15 @@
 
 namespace fg {
 
-// Largest input a reader takes, per file or stream: 128 MiB (a cloud of 2.5 million points with
+// Largest input a reader takes, per file or stream: 64 MiB (a cloud of 1.2 million points with
 // double normals and labels; the bundled meshes are under 3 MB). A regular file beyond it is refused
 // before it is read; stdin, a pipe or a device (/dev/zero) is refused as soon as the bytes read pass
 // it, so an endless stream costs at most this much memory and well under a second.
-inline constexpr std::size_t kMaxInputBytes = std::size_t{128} << 20;
+inline constexpr std::size_t kMaxInputBytes = std::size_t{64} << 20;
 
 // The whole content of a file, or of stdin when path is "-" or empty. Binary.
 // Throws InputError("<path>: cannot open: <reason>") when the file cannot be read, and
-// InputError("<path>: input larger than the limit of 128 MiB ...") beyond kMaxInputBytes.
+// InputError("<path>: input larger than the limit of 64 MiB ...") beyond kMaxInputBytes.
 // max_bytes: a smaller limit for a format whose files are small (envelope JSON: 4 MiB).
 std::string read_all(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 // The same for a stream already open (`name` in messages).

@@ -25,8 +25,8 @@ struct PointCloud {
   bool has_faces() const { return !faces.empty(); }
 };
 
-inline constexpr std::uint64_t kMaxPlyVertices = 10'000'000;
-inline constexpr std::uint64_t kMaxPlyFaces = 20'000'000;
+inline constexpr std::uint64_t kMaxPlyVertices = 5'000'000;
+inline constexpr std::uint64_t kMaxPlyFaces = 10'000'000;
 
 enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
 enum class PlyScalar { float32, float64 };
@@ -54,7 +54,7 @@ struct PlyWriteOptions {
 // "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
 // Work bounds (issue 15): besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
-// and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 10000000"),
+// and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 5000000"),
 // checked from the header before anything is allocated; a count larger than the body can hold is
 // a truncated file.
 PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt = {});

@@ -23,9 +23,9 @@ struct Table {
 // `required` columns must be present ("missing column 'z'"); if `t` is required it must be
 // strictly increasing ("line 9: t not strictly increasing (0.5 after 0.5)").
 // Work bounds (issue 15): at most kMaxCsvRows rows, kMaxCsvColumns columns and kMaxCsvCells
-// values in all ("line 2000002: more than the limit of 2000000 rows"), besides kMaxInputBytes.
-inline constexpr std::size_t kMaxCsvRows = 2'000'000;
-inline constexpr std::size_t kMaxCsvColumns = 4096;
+// values in all ("line 1000002: more than the limit of 1000000 rows"), besides kMaxInputBytes.
+inline constexpr std::size_t kMaxCsvRows = 1'000'000;
+inline constexpr std::size_t kMaxCsvColumns = 100'000;
 inline constexpr std::size_t kMaxCsvCells = 20'000'000;
 Table read_csv(std::istream& in, const std::string& name, const std::vector<std::string>& required = {});
 Table read_csv(const std::string& path, const std::vector<std::string>& required = {});
