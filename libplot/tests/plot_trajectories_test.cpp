@@ -86,9 +86,32 @@ TEST(PlotTrajectories, SeriesFromTable) {
   EXPECT_NEAR(a.reference[2].x(), 0.6, 1e-15);
   EXPECT_EQ(a.position[0], Eigen::Vector3d(0.5, 0.1, 0.3));
   t.columns = {"t", "x", "y", "z", "xr", "yr", "zr"};
-  t.rows = {{0.0, 0.5, 0.1, 0.3, 9, 8, 7}};
+  t.rows = {{0.0, 0.5, 0.1, 0.3, 9, 8, 7}, {1.0, 0.5, 0.1, 0.3, 9, 8, 6}};
   const TrajectorySeries b = series_from_table(t, "apf", ref, "a.csv");
   EXPECT_EQ(b.reference[0], Eigen::Vector3d(9, 8, 7));
+  // Issue 15: one row, vx without vy and vz, a time span or a coordinate beyond the plotting range.
+  auto error_of = [&](const Table& bad) {
+    try {
+      series_from_table(bad, "apf", ref, "a.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Table one;
+  one.columns = {"t", "x", "y", "z"};
+  one.rows = {{0.0, 0.5, 0.1, 0.3}};
+  EXPECT_EQ(error_of(one), "a.csv: need at least 2 rows, got 1");
+  Table vx = one;
+  vx.columns.push_back("vx");
+  vx.rows = {{0.0, 0.5, 0.1, 0.3, 0}, {1.0, 0.5, 0.1, 0.3, 0}};
+  EXPECT_EQ(error_of(vx), "a.csv: header: vx, vy, vz come together or not at all");
+  Table span = one;
+  span.rows = {{0.0, 0.5, 0.1, 0.3}, {1e9, 0.5, 0.1, 0.3}};
+  EXPECT_EQ(error_of(span), "a.csv: t spans 0 .. 1e+09 s, outside the plotting range (|t| <= 1e+06 s)");
+  Table far = one;
+  far.rows = {{0.0, 0.5, 0.1, 0.3}, {1.0, 1e308, 0.1, 0.3}};
+  EXPECT_EQ(error_of(far), "a.csv: row 1: coordinate 1e+308 m is outside the plotting range (|c| <= 1e+06 m)");
   t.columns = {"t", "x", "z"};
   t.rows = {{0.0, 0.5, 0.3}};
   try {
