@@ -127,4 +127,13 @@ bounded "fg-sample --transform with a scale" "not rigid" /dev/null \
   "$B/fg-sample" "$MESH" --transform 2 0 0 0 0 2 0 0 0 0 2 0 -o "$T/out"
 bounded "fg-sample --transform with a reflection" "not rigid" /dev/null \
   "$B/fg-sample" "$MESH" --transform -1 0 0 0 0 1 0 0 0 0 1 0 -o "$T/out"
+
+# 6. A degenerate cluster (one point, two, collinear, identical): one error line from fg-fit.
+i=0
+for body in "0 0 0 0 0 1 0" "0 0 0 0 0 1 0\n0.1 0 0 0 0 1 0" "0 0 0 0 0 1 0\n0.1 0 0 0 0 1 0\n0.2 0 0 0 0 1 0" \
+            "0 0 0 0 0 1 0\n0 0 0 0 0 1 0\n0 0 0 0 0 1 0\n0 0 0 0 0 1 0"; do
+  n=$(printf "$body\n" | wc -l); i=$((i + 1))
+  printf "ply\nformat ascii 1.0\nelement vertex $n\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nproperty int label\nend_header\n$body\n" > "$T/degenerate$i.ply"
+  bounded "fg-fit: degenerate cluster of $n points ($i)" "cluster 0: $n points: a single point or collinear" /dev/null "$B/fg-fit" "$T/degenerate$i.ply" -o "$T/out"
+done
 exit $fail
