@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Input and work bounds (issue 15, docs/robustness.md): endless devices, oversized counts, extreme
 # coordinates, extreme tables. Each case: exit 2, one stderr line `error: ...` naming the problem,
-# nothing written, within 2 s of wall time and 200 MB of peak memory (/usr/bin/time %M).
+# nothing written, within 2 s of CPU time and 200 MB of peak memory (/usr/bin/time %U %S %M).
 . "$(dirname "$0")/lib.bash" limits
 B=$FG_BIN
 MESH=$(blade rotor37_blade.stl)
@@ -15,17 +15,17 @@ printf 't,x,y,z\n0,0.5,0,0.5\n1,0.5,0.1,0.5\n' > "$T/safe.csv"
 bounded() {  # name, stderr substring, stdin file, command... (its output, if any, goes to $T/out)
   local name=$1 want=$2 in=$3; shift 3
   rm -f "$T/out"
-  local t0 t1 rc kb
-  t0=$(date +%s%N)
-  /usr/bin/time -o "$T/mem" -f %M timeout 20 "$@" < "$in" > "$T/stdout" 2> "$T/err"; rc=$?
-  t1=$(date +%s%N)
-  kb=$(tail -1 "$T/mem")
-  local ms=$(( (t1 - t0) / 1000000 ))
+  local rc
+  /usr/bin/time -o "$T/res" -f '%e %U %S %M' timeout 20 "$@" < "$in" > "$T/stdout" 2> "$T/err"; rc=$?
+  # The 2 s bound is on CPU time (user + system): wall time depends on what else the machine runs
+  # (ctest -j2 beside two other builds); a hang still ends at the 20 s timeout.
+  local wall cpu kb
+  read -r wall cpu kb < <(tail -1 "$T/res" | awk '{ printf "%s %d %d\n", $1, ($2 + $3) * 1000, $4 }')
   # Under the sanitizers (scripts/sanitize.sh sets FG_SANITIZED) time and memory are ASan's, not ours.
-  local fast=1; [ -n "${FG_SANITIZED:-}" ] || { [ $ms -le 2000 ] && [ "$kb" -le 204800 ]; } || fast=0
+  local fast=1; [ -n "${FG_SANITIZED:-}" ] || { [ "$cpu" -le 2000 ] && [ "$kb" -le 204800 ]; } || fast=0
   if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
-     [ ! -s "$T/stdout" ] && [ $fast = 1 ]; then ok "$name ($ms ms, $((kb / 1024)) MB)"
-  else bad "$name: exit $rc, $ms ms, $kb kB, stderr: $(head -c 300 "$T/err")"; fi
+     [ ! -s "$T/stdout" ] && [ $fast = 1 ]; then ok "$name (cpu $cpu ms, wall $wall s, $((kb / 1024)) MB)"
+  else bad "$name: exit $rc, cpu $cpu ms, wall $wall s, $kb kB, stderr: $(head -c 300 "$T/err")"; fi
 }
 
 # 1. Endless devices: /dev/zero (reading it is safe) as a path and as stdin, for every reader.
