@@ -40,9 +40,12 @@ for t in "${TARGETS[@]}"; do
   seed "$t"
   mkdir -p "$BUILD/findings/$t"
   log=$BUILD/logs/$t.log
+  # Inputs up to 64 KiB (envelopes 16 KiB: each is parsed, written and read back); the readers'
+  # size limits are tested by tools/tests/limits.sh, not here.
+  max_len=65536; [ "$t" = envelope_json_fuzz ] && max_len=16384
   # -rss_limit_mb: the 200 MB bound of issue 15 with ASan's overhead; -timeout: a hang is a finding.
-  ( cd "$BUILD/findings/$t" && nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=10 \
-      -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 "../../corpus/$t" ) > "$log" 2>&1 || true
+  ( cd "$BUILD/findings/$t" && exec nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=10 \
+      -rss_limit_mb=2048 -max_len=$max_len -print_final_stats=1 "../../corpus/$t" ) > "$log" 2>&1 || true
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   eps=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)

@@ -7,6 +7,7 @@
 #include "envelope/core/mesh.hpp"
 #include "plot/plot_endoscope.hpp"
 #include "plot/plot_envelope.hpp"
+#include "plot/plot_image.hpp"
 #include "plot/plot_sweep.hpp"
 #include "plot/plot_trajectories.hpp"
 #include "plot/render_view.hpp"
@@ -151,7 +152,13 @@ int main(int argc, char** argv) {
       fg::MeshLoadOptions mo;
       mo.scale = scale;
       const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, mo);
+      fg::check_plot_range(mesh.vertices, fg::display_name(mesh_path) + ": vertex");
       const std::vector<fg::SuperEllipsoid> ses = load_envelope(env_path);
+      for (std::size_t i = 0; i < ses.size(); ++i) {
+        Eigen::Vector3d lo, hi;
+        ses[i].aabb(lo, hi);
+        fg::check_plot_range({lo, hi}, "super-ellipsoid " + std::to_string(i) + " bounding box corner");
+      }
       const auto samples =
           fg::tip_samples(fg::read_csv(safe_path, {"t", "x", "y", "z"}), frames, fg::display_name(safe_path));
       fg::RenderViewOptions ro;

@@ -106,6 +106,14 @@ bounded "fg-plot trajectories: reference at 1e308" "$P" /dev/null \
   "$B/fg-plot" trajectories --ref "$T/far.csv" --safe "$T/safe.csv" -o "$T/out"
 bounded "fg-plot endoscope: safe CSV at 1e308" "$P" /dev/null \
   "$B/fg-plot" endoscope --mesh "$MESH" --safe "$T/far.csv" -o "$T/out"
+printf 'solid far\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e30 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid far\n' > "$T/far.stl"
+sed 's/1e30/1e300/' "$T/far.stl" > "$T/overflow.stl"
+bounded "fg-plot endoscope: mesh at 1e30" "vertex 1: coordinate 1.0000000150474662e+30 m is $P" /dev/null \
+  "$B/fg-plot" endoscope --mesh "$T/far.stl" --safe "$T/safe.csv" -o "$T/out"
+bounded "fg-plot envelope: mesh at 1e30" "mesh vertex 1: coordinate 1.0000000150474662e+30 m is $P" /dev/null \
+  "$B/fg-plot" envelope --cloud "$T/lab.ply" --mesh "$T/far.stl" -o "$T/out"
+bounded "fg-sample: ASCII STL vertex 1e300 (float overflow)" "line 5: '1e300' is outside the float range of STL" /dev/null \
+  "$B/fg-sample" "$T/overflow.stl" -o "$T/out"
 for tool in fg-cluster fg-plot; do
   args=(-k 2 "$T/f39.ply"); [ $tool = fg-plot ] && args=(envelope --cloud "$T/f39.ply")
   bounded "$tool: float 1e39 (overflow to inf)" "vertex 10: x is not finite" /dev/null "$B/$tool" "${args[@]}" -o "$T/out"

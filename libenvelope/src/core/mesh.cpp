@@ -258,6 +258,8 @@ std::vector<RawMesh> read_ascii_stl(const std::string& b, const std::string& nam
   auto number = [&](std::string_view t) {
     float v = 0;
     const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc::result_out_of_range && ptr == t.data() + t.size())
+      fail("'" + std::string(t) + "' is outside the float range of STL");
     if (ec != std::errc() || ptr != t.data() + t.size()) fail("not a number '" + std::string(t) + "'");
     return v;
   };
