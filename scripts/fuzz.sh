@@ -23,7 +23,7 @@ seed() {  # target -> seed files (copied into the corpus folder once)
     ply_cloud_fuzz|ply_mesh_fuzz) cp testdata/malformed/ply/* testdata/formats/*.ply "$d"/ 2>/dev/null || true ;;
     mesh_fuzz)  # first byte: 0 .stl, 1 .ply, 2 .obj
       local i=0
-      for f in testdata/malformed/stl/* testdata/malformed/ply/* testdata/malformed/obj/*; do
+      for f in testdata/malformed/mesh/* testdata/malformed/ply/*; do
         case $f in *.stl) p='\x00' ;; *.ply) p='\x01' ;; *) p='\x02' ;; esac
         { printf "$p"; head -c 65536 "$f"; } > "$d/seed$((i++))"
       done
@@ -43,12 +43,14 @@ for t in "${TARGETS[@]}"; do
   # Inputs up to 64 KiB (envelopes 16 KiB: each is parsed, written and read back); the readers'
   # size limits are tested by tools/tests/limits.sh, not here.
   max_len=65536; [ "$t" = envelope_json_fuzz ] && max_len=16384
-  # -rss_limit_mb: the 200 MB bound of issue 15 with ASan's overhead; -timeout: a hang is a finding.
-  ( cd "$BUILD/findings/$t" && exec nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=10 \
+  # -timeout 30 s: a hang is a finding (10 s fired falsely on a starved nice-19 process at load 18).
+  start=$(date +%s)
+  ( cd "$BUILD/findings/$t" && exec nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=30 \
       -rss_limit_mb=2048 -max_len=$max_len -print_final_stats=1 "../../corpus/$t" ) > "$log" 2>&1 || true
+  took=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   eps=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
   finds=$(ls "$BUILD/findings/$t" | grep -c -E '^(crash|timeout|oom|leak)-' || true)
-  echo "$t: ${SECONDS_PER} s, $execs runs, $eps exec/s, cov $cov, findings $finds"
+  echo "$t: $took s (of $SECONDS_PER), $execs runs, $eps exec/s, cov $cov, findings $finds"
 done

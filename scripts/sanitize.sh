@@ -24,10 +24,11 @@ if [ "${1:-}" = --short ]; then
   cd "$BUILD"
   fail=0
   for t in formats/*_test; do nice -n 19 "./$t" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }; done
-  nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -R '^tool\.' || fail=1
+  # tool.regress compares time ratios (meaningless under ASan); FG_TOOL_TESTS narrows the set.
+  nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -R "${FG_TOOL_TESTS:-^tool\.}" -E '^tool\.regress$' || fail=1
   exit $fail
 else
   nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}"
 fi
 cd "$BUILD"
-nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 "${ARGS[@]}"
+nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -E '^tool\.regress$' "${ARGS[@]}"
