@@ -25,3 +25,12 @@ fg_add_gtests(fg_envelope_core tests/core assimp::assimp)
 fg_add_gtests(fg_envelope_sample tests/sample CGAL::CGAL)
 fg_add_gtests(fg_envelope_fit tests/fit CGAL::CGAL ${FG_NLOPT})
 fg_add_gtests(fg_envelope_verify tests/verify embree)
+
+# Issue 14's dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
+# 2 mm versions are disabled in the default suite and run with `ctest -L long`.
+target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)
+foreach(_long RandomBladeShells100 BundledBladesMainJobCloud)
+  add_test(NAME OptimalDominates.${_long}
+    COMMAND optimal_dominates_test --gtest_also_run_disabled_tests --gtest_filter=OptimalDominates.DISABLED_${_long})
+  set_tests_properties(OptimalDominates.${_long} PROPERTIES LABELS long ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()

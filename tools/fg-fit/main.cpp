@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
       fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
                      ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
                      fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
-                     ", exponent " + fg::format_double(r.stages.exponent));
+                     ", exponent " + fg::format_double(r.stages.exponent) +
+                     ", best baseline " + fg::format_double(r.stages.best_baseline) + ", kept " + fg::format_double(r.stages.kept));
   });
 }

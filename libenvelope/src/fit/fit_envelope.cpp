@@ -284,6 +284,8 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
     r.stages.full_rotation += f.stages.full_rotation;
     r.stages.centre += f.stages.centre;
     r.stages.exponent += f.stages.exponent;
+    r.stages.best_baseline += f.stages.best_baseline;
+    r.stages.kept += f.stages.kept;
     r.evaluations += f.evaluations;
   }
   return r;

@@ -165,7 +165,7 @@ FitEnvelopeResult fit_envelope_proxy(const std::vector<Vec>& points, const std::
     r.total_volume += f.shape.volume();
     r.evaluations += f.solves;
   }
-  r.stages = {r.total_volume, r.total_volume, r.total_volume, r.total_volume, r.total_volume};
+  r.stages = {r.total_volume, r.total_volume, r.total_volume, r.total_volume, r.total_volume, r.total_volume, r.total_volume};
   return r;
 }
 

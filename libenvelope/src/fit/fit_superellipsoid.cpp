@@ -266,16 +266,14 @@ FitResult finish(Search& s, const std::vector<Vec>& enclose, const FitOptions& o
   return r;
 }
 
-FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
-                      const FitOptions& opt) {
-  std::vector<Vec> H;
-  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
-  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent};
+// The optimal search from the paper pose (eqs. 9-12): rotation about the normal (grid over
+// [0, pi/2), a quarter turn swaps a and b, then golden section), full rotation from that optimum
+// and from PCA axes (best kept), centre, exponent, joint polish. `st` gets the stage volumes.
+void search_from_paper_pose(Search& s, const std::vector<Vec>& samples, const Vec& normal, const FitOptions& opt,
+                            FitStages& st) {
   const PaperPose pp = paper_pose(samples, normal, opt.thickness);
   const double n0 = std::clamp(opt.paper_exponent, 1.0, std::max(1.0, opt.max_exponent));
-  FitStages st;
   st.paper_pose = std::exp(s.eval(pp.center, pp.rotation, n0));
-  // Rotation about the normal: grid over [0, pi/2) (a quarter turn swaps a and b), then golden.
   auto rz = [&](double th) { return Mat(pp.rotation * Eigen::AngleAxisd(th, Vec::UnitZ()).toRotationMatrix()); };
   const int grid = 24;
   const double h = 0.5 * M_PI / grid;
@@ -298,14 +296,13 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
     }
   }
   st.about_normal = std::exp(s.best);
-  // Full rotation from the about-normal optimum and from PCA axes; best kept.
   {
     const SuperEllipsoid from_normal = s.best_se;
     polish_rotation(s, opt.evaluations);
     const double fa = s.best;
     Vec mean;
-    const Mat Rp = pca_axes(H, mean);
-    Search t{H, s.mo, opt.max_exponent};
+    const Mat Rp = pca_axes(s.H, mean);
+    Search t{s.H, s.mo, opt.max_exponent};
     t.eval(from_normal.center, Rp, n0);
     polish_rotation(t, opt.evaluations);
     s.evaluations += t.evaluations;
@@ -317,7 +314,56 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
   polish_exponent(s, 24);
   polish_joint(s, 2 * opt.evaluations);
   st.exponent = std::exp(s.best);
-  FitResult r = finish(s, enclose, opt);
+}
+
+FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt);
+FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt);
+
+// Optimal mode: the pose-and-shape problem (centre, full rotation, semi-axes, n) searched from
+// the paper pose AND from the best of the baselines (paper, mvse, sphere: each a point of the
+// same search space), and the smallest enclosing result of all of them kept. So optimal is never
+// larger than any baseline on the same cluster, by construction (issue 14), not by luck of the
+// start. Ties go to the earlier candidate (own search, seeded search, paper, mvse, sphere).
+FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
+                      const FitOptions& opt) {
+  std::vector<Vec> H;
+  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+  const MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
+  Search s{H, mo, opt.max_exponent};
+  FitStages st;
+  search_from_paper_pose(s, samples, normal, opt, st);
+  FitResult own = finish(s, enclose, opt);
+
+  std::vector<FitResult> base = {fit_paper(samples, normal, enclose, opt), fit_mvse(enclose, opt),
+                                 fit_sphere(enclose, opt)};
+  int evals = own.evaluations;
+  const FitResult* seed = nullptr;
+  for (const auto& b : base) {
+    evals += b.evaluations;
+    if (b.status == FitResult::Status::ok && (!seed || b.shape.volume() < seed->shape.volume())) seed = &b;
+  }
+  std::vector<FitResult> cand;
+  cand.push_back(std::move(own));
+  if (seed) {
+    Search t{H, mo, opt.max_exponent};
+    const SuperEllipsoid& b = seed->shape;
+    t.eval(b.center, b.rotation, std::clamp(b.exponent, 1.0, std::max(1.0, opt.max_exponent)));
+    polish_rotation(t, opt.evaluations);
+    polish_centre(t, opt.evaluations);
+    polish_exponent(t, 24);
+    polish_joint(t, 2 * opt.evaluations);
+    cand.push_back(finish(t, enclose, opt));
+    evals += t.evaluations;
+  }
+  st.best_baseline = seed ? seed->shape.volume() : 0.0;
+  for (auto& b : base) cand.push_back(std::move(b));
+  std::size_t best = cand.size();
+  for (std::size_t i = 0; i < cand.size(); ++i)
+    if (cand[i].status == FitResult::Status::ok && (best == cand.size() || cand[i].shape.volume() < cand[best].shape.volume()))
+      best = i;
+  FitResult r = best < cand.size() ? cand[best] : cand[0];
+  r.evaluations = evals;
+  st.kept = r.shape.volume();
   r.stages = st;
   return r;
 }
@@ -347,7 +393,7 @@ FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
     r.shape.semi_axes *= std::sqrt(r.max_level / (1.0 - opt.level_margin)) * (1.0 + 1e-13);
   }
   const double v = r.shape.volume();
-  r.stages = {v, v, v, v, v};
+  r.stages = {v, v, v, v, v, v, v};
   return r;
 }
 
@@ -394,7 +440,7 @@ FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
   polish_pose(s, 2 * opt.evaluations);
   FitResult r = finish(s, enclose, opt);
   const double v = r.shape.volume();
-  r.stages = {v, v, v, v, v};
+  r.stages = {v, v, v, v, v, v, v};
   return r;
 }
 

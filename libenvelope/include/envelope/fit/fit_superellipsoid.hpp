@@ -15,7 +15,11 @@
 //            hull vertices, then searches that each keep every point enclosed: the rotation about
 //            the normal (grid + golden section), the full rotation (from those axes and from
 //            PCA axes, NLopt BOBYQA, best kept), the centre, and the exponent n in [1, max_exponent]
-//            with a final joint polish. `stages` holds the volume after each step.
+//            with a final joint polish. `stages` holds the volume after each step. The same
+//            search (rotation, centre, n, joint) is also run from the best of the three
+//            baselines below, and the smallest of all results (both searches and the baselines
+//            themselves) is returned: optimal's volume is <= paper's, mvse's and sphere's on the
+//            same cluster by construction, and its cost is theirs plus the two searches.
 //   sphere:  minimum enclosing sphere (CGAL Min_sphere_of_spheres_d), n = 1, identity rotation.
 //   mvse:    the paper's MVSE baseline: minimum-volume enclosing super-ellipsoid over centre,
 //            rotation and semi-axes at the fixed shape parameter n = paper_exponent (the paper's
@@ -45,8 +49,10 @@ struct FitOptions {
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
 };
 
-struct FitStages {  // volumes (m^3) after each optimal-mode step
+struct FitStages {  // volumes (m^3) after each optimal-mode step (search from the paper pose)
   double paper_pose = 0, about_normal = 0, full_rotation = 0, centre = 0, exponent = 0;
+  double best_baseline = 0;  // optimal: the smallest of paper, mvse, sphere (the second seed)
+  double kept = 0;           // the volume returned (<= exponent and <= best_baseline)
 };
 
 struct FitResult {

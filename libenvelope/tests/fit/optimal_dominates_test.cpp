@@ -1,0 +1,136 @@
+// Issue 14: fit_superellipsoid's optimal mode is never larger than any baseline (paper, mvse,
+// sphere) on the same cluster, and every point and triangle stays inside its owner. Oracles:
+// the baselines themselves, fitted by fit_envelope on the very same labels; the enclosure is
+// re-checked here from the written shapes (face owners recomputed, every vertex of every
+// triangle tested in its owner: a convex super-ellipsoid holding the corners holds the triangle).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "envelope/core/blade_scene.hpp"
+#include "envelope/core/mesh.hpp"
+#include "envelope/fit/fit_envelope.hpp"
+#include "envelope/fit/kmeans.hpp"
+#include "envelope/sample/mesh_cloud.hpp"
+
+namespace {
+
+constexpr double kRel = 1e-12;  // floating noise only
+
+struct Counts {
+  long clusters = 0, compared = 0, outside = 0;
+};
+
+// Points of label l inside superellipsoids[l's slot], and every face vertex inside its owner.
+long outside(const fg::PointCloud& c, const std::vector<int>& labels, const fg::FitEnvelopeResult& r) {
+  std::vector<int> slot(r.labels.empty() ? 0 : static_cast<std::size_t>(r.labels.back()) + 1, -1);
+  for (std::size_t i = 0; i < r.labels.size(); ++i) slot[r.labels[i]] = static_cast<int>(i);
+  long out = 0;
+  for (std::size_t i = 0; i < c.points.size(); ++i)
+    if (!(r.superellipsoids[slot[labels[i]]].level(c.points[i]) <= 1.0 - 1e-9)) ++out;
+  const std::vector<int> owner = fg::face_owners(c.points, labels, c.faces);
+  for (std::size_t f = 0; f < c.faces.size(); ++f) {
+    bool in = true;
+    for (int v : c.faces[f]) in = in && r.superellipsoids[slot[owner[f]]].level(c.points[v]) <= 1.0 - 1e-9;
+    if (!in) ++out;
+  }
+  return out;
+}
+
+// Fits every method on the same labels and checks optimal <= each baseline per cluster.
+void check_cloud(const fg::PointCloud& c, int K, const std::string& what, Counts& n) {
+  fg::KMeansOptions ko;
+  ko.k = K, ko.alpha = 0.0, ko.seed = 1;
+  const auto km = fg::normal_kmeans(c.points, c.normals, ko);
+  fg::FitEnvelopeOptions fo;
+  fo.faces = &c.faces;
+  fo.fit.method = fg::FitMethod::optimal;
+  const auto opt = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+  ASSERT_EQ(opt.status, fg::FitEnvelopeResult::Status::ok) << what;
+  EXPECT_EQ(outside(c, km.labels, opt), 0) << what << " optimal";
+  n.clusters += static_cast<long>(opt.superellipsoids.size());
+  for (auto m : {fg::FitMethod::paper, fg::FitMethod::mvse, fg::FitMethod::sphere}) {
+    fo.fit.method = m;
+    fo.fit.thickness = opt.thickness;  // the same t (paper needs it; optimal measured it)
+    const auto b = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    ASSERT_EQ(b.status, fg::FitEnvelopeResult::Status::ok) << what;
+    ASSERT_EQ(b.labels, opt.labels);
+    for (std::size_t i = 0; i < b.superellipsoids.size(); ++i) {
+      ++n.compared;
+      EXPECT_LE(opt.superellipsoids[i].volume(), b.superellipsoids[i].volume() * (1 + kRel))
+          << what << " cluster " << opt.labels[i] << " method " << static_cast<int>(m);
+    }
+    EXPECT_LE(opt.total_volume, b.total_volume * (1 + kRel)) << what;
+  }
+  fo.fit.thickness = 0.0;
+}
+
+std::string testdata(const std::string& name) {
+  const char* src = std::getenv("FG_SOURCE_DIR");
+  return std::string(src ? src : FG_SOURCE_DIR) + "/testdata/" + name;
+}
+
+// A random blade-like shell: one NACA blade of random size, camber, thickness, twist, lean and
+// sweep, as a mesh cloud (triangles split to about chord / 12).
+fg::PointCloud random_shell(std::mt19937_64& g) {
+  auto u = [&](double a, double b) { return a + (b - a) * fg::uniform01(g()); };
+  fg::BladeSceneOptions so;
+  so.blade.chord = u(0.03, 0.12);
+  so.blade.chord_tip = so.blade.chord * u(0.5, 1.2);
+  so.blade.span = u(0.05, 0.25);
+  so.blade.camber = u(0.0, 0.08);
+  so.blade.camber_pos = u(0.3, 0.6);
+  so.blade.thickness = u(0.04, 0.15);
+  so.blade.twist_hub = u(-0.3, 0.3);
+  so.blade.twist_tip = so.blade.twist_hub + u(-0.9, 0.9);
+  so.blade.lean = u(-0.3, 0.3);
+  so.blade.sweep = u(-0.3, 0.3);
+  so.blade.chord_points = 16;
+  so.blade.span_stations = 8;
+  so.rpy = Eigen::Vector3d(u(-3, 3), u(-1.5, 1.5), u(-3, 3));
+  fg::MeshCloudOptions mo;
+  mo.max_edge = so.blade.chord / 12;
+  return fg::mesh_cloud(fg::make_blade_scene(so), mo).cloud;
+}
+
+void random_shells(int count) {
+  std::mt19937_64 g(14);
+  Counts n;
+  for (int s = 0; s < count; ++s) {
+    const fg::PointCloud c = random_shell(g);
+    const int K = 2 + static_cast<int>(g() % 7);  // 2..8
+    check_cloud(c, K, "shell " + std::to_string(s) + " K " + std::to_string(K), n);
+  }
+  EXPECT_GT(n.compared, 3 * count);
+}
+
+TEST(OptimalDominates, EveryClusterOfEveryBundledBlade) {
+  Counts n;
+  for (const std::string b : {"rotor37_blade", "rotor67_blade", "naca2410_blade", "naca4412_twisted_blade"}) {
+    fg::MeshCloudOptions mo;
+    mo.max_edge = 0.004;  // the regression gate's cloud; the main job's 2 mm is the long test
+    const fg::PointCloud c = fg::mesh_cloud(fg::load_mesh(testdata(b + ".stl")), mo).cloud;
+    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " K " + std::to_string(K), n);
+  }
+  EXPECT_EQ(n.compared, 3 * (2 + 4 + 6 + 8) * 4);
+}
+
+TEST(OptimalDominates, RandomBladeShells) { random_shells(12); }
+
+// The issue's 100 shells and the main job's 2 mm clouds: `ctest -L long`.
+TEST(OptimalDominates, DISABLED_RandomBladeShells100) { random_shells(100); }
+
+TEST(OptimalDominates, DISABLED_BundledBladesMainJobCloud) {
+  Counts n;
+  for (const std::string b : {"rotor37_blade", "rotor67_blade", "naca2410_blade", "naca4412_twisted_blade"}) {
+    fg::MeshCloudOptions mo;
+    mo.max_edge = 0.002;
+    const fg::PointCloud c = fg::mesh_cloud(fg::load_mesh(testdata(b + ".stl")), mo).cloud;
+    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " 2mm K " + std::to_string(K), n);
+  }
+}
+
+}  // namespace
