@@ -29,7 +29,7 @@ fg_add_gtests(fg_envelope_verify tests/verify embree)
 # Issue 14's dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
 # 2 mm versions are disabled in the default suite and run with `ctest -L long`.
 target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)
-foreach(_long RandomBladeShells100 BundledBladesMainJobCloud)
+foreach(_long RandomBladeShells100 BundledBladesSplitClouds)
   add_test(NAME OptimalDominates.${_long}
     COMMAND optimal_dominates_test --gtest_also_run_disabled_tests --gtest_filter=OptimalDominates.DISABLED_${_long})
   set_tests_properties(OptimalDominates.${_long} PROPERTIES LABELS long ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

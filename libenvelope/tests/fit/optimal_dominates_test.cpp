@@ -40,6 +40,10 @@ long outside(const fg::PointCloud& c, const std::vector<int>& labels, const fg::
   return out;
 }
 
+const char* name(fg::FitMethod m) {
+  return m == fg::FitMethod::paper ? "paper" : m == fg::FitMethod::mvse ? "mvse" : "sphere";
+}
+
 // Fits every method on the same labels and checks optimal <= each baseline per cluster.
 void check_cloud(const fg::PointCloud& c, int K, const std::string& what, Counts& n) {
   fg::KMeansOptions ko;
@@ -61,7 +65,7 @@ void check_cloud(const fg::PointCloud& c, int K, const std::string& what, Counts
     for (std::size_t i = 0; i < b.superellipsoids.size(); ++i) {
       ++n.compared;
       EXPECT_LE(opt.superellipsoids[i].volume(), b.superellipsoids[i].volume() * (1 + kRel))
-          << what << " cluster " << opt.labels[i] << " method " << static_cast<int>(m);
+          << what << " cluster " << opt.labels[i] << " loses to " << name(m);
     }
     EXPECT_LE(opt.total_volume, b.total_volume * (1 + kRel)) << what;
   }
@@ -107,30 +111,28 @@ void random_shells(int count) {
   EXPECT_GT(n.compared, 3 * count);
 }
 
-TEST(OptimalDominates, EveryClusterOfEveryBundledBlade) {
+// Every bundled single blade as a mesh cloud with triangles split to max_edge, K = 2, 4, 6, 8.
+void bundled_blades(double max_edge) {
   Counts n;
   for (const std::string b : {"rotor37_blade", "rotor67_blade", "naca2410_blade", "naca4412_twisted_blade"}) {
     fg::MeshCloudOptions mo;
-    mo.max_edge = 0.004;  // the regression gate's cloud; the main job's 2 mm is the long test
+    mo.max_edge = max_edge;
     const fg::PointCloud c = fg::mesh_cloud(fg::load_mesh(testdata(b + ".stl")), mo).cloud;
-    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " K " + std::to_string(K), n);
+    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " max_edge " + std::to_string(max_edge) + " K " + std::to_string(K), n);
   }
   EXPECT_EQ(n.compared, 3 * (2 + 4 + 6 + 8) * 4);
 }
 
-TEST(OptimalDominates, RandomBladeShells) { random_shells(12); }
+// The default suite: the meshes' own vertices (no splitting) and 6 shells, about 25 s.
+TEST(OptimalDominates, EveryClusterOfEveryBundledBlade) { bundled_blades(0.0); }
+TEST(OptimalDominates, RandomBladeShells) { random_shells(6); }
 
-// The 100 shells and the main job's 2 mm clouds: `ctest -L long`.
+// The 100 shells, and the regression gate's 4 mm and the main job's 2 mm clouds:
+// `ctest -L long` (about 2 and 3 minutes).
 TEST(OptimalDominates, DISABLED_RandomBladeShells100) { random_shells(100); }
-
-TEST(OptimalDominates, DISABLED_BundledBladesMainJobCloud) {
-  Counts n;
-  for (const std::string b : {"rotor37_blade", "rotor67_blade", "naca2410_blade", "naca4412_twisted_blade"}) {
-    fg::MeshCloudOptions mo;
-    mo.max_edge = 0.002;
-    const fg::PointCloud c = fg::mesh_cloud(fg::load_mesh(testdata(b + ".stl")), mo).cloud;
-    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " 2mm K " + std::to_string(K), n);
-  }
+TEST(OptimalDominates, DISABLED_BundledBladesSplitClouds) {
+  bundled_blades(0.004);
+  bundled_blades(0.002);
 }
 
 }  // namespace
