@@ -52,6 +52,11 @@ int main(int argc, char** argv) {
       ->check(fg::cli::in_range(1, 1e3));
   app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e7));
+  app.add_option("--refine", fo.refine,
+                 "optimal: rounds of Lloyd on volume after the fit (each element moves to the super-ellipsoid "
+                 "holding it deepest, changed clusters refitted; never larger), 0 = off")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 
@@ -109,6 +114,11 @@ int main(int argc, char** argv) {
     env.extra["thickness"] = r.thickness;
     env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
     env.extra["cover_radius"] = fo.cover_radius;
+    if (fo.refine > 0 && fo.fit.method == fg::FitMethod::optimal) {
+      env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
+      env.extra["refine_moves"] = r.refine_moves;
+      env.extra["unrefined_volume"] = r.unrefined_volume;
+    }
     env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
     if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
     fg::OutputSet outputs({input});

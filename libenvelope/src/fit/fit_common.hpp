@@ -47,4 +47,28 @@ Eigen::Matrix3d right_handed(Eigen::Matrix3d R);
 // PCA axes of P (largest spread first, smallest = Z~), right-handed; mean set (fit_superellipsoid.cpp).
 Eigen::Matrix3d pca_axes(const std::vector<Eigen::Vector3d>& P, Eigen::Vector3d& mean);
 
+// The elements a partition assigns (refine_partition.cpp): element e is the pool points
+// index[start[e] .. start[e+1]) - one cloud point, its 6 cover-hexagon corners, or a mesh
+// triangle's 3 vertices. A cluster must enclose every point of every element it owns.
+struct ElementSets {
+  std::vector<Eigen::Vector3d> pool;
+  std::vector<int> index, start;  // start has one entry more than there are elements
+};
+
+struct RefineStats {
+  int iterations = 0;            // assign + refit rounds that moved something
+  long moved = 0;                // element moves summed over rounds
+  std::vector<double> volumes;   // total volume before the first round and after each
+};
+
+// Lloyd on volume: owner (one cluster slot 0..K-1 per element) and shapes (one per slot,
+// each enclosing its elements with level <= 1 - fit.level_margin) are refined in place by
+// rounds of assign (each element to the shape that holds it deepest, among those holding it) and
+// warm refit of the changed clusters, at most `iterations` rounds, until nothing moves or a
+// round gains less than 0.01%. The total volume never grows; each shape keeps enclosing its
+// elements. Deterministic (per-element and per-cluster slots).
+RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
+                             const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
+                             int iterations, bool parallel);
+
 }  // namespace fg::detail

@@ -195,6 +195,75 @@ std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen
   return build_sets(points, normals, labels, opt, owner);
 }
 
+namespace {
+
+// The elements of the cloud (one point, its hexagon corners, or a mesh triangle), their owner
+// slots, Lloyd on volume over them (refine_partition.cpp), then the clusters' sets, counts and
+// shapes replaced by the refined ones. The enclosure sets become the points of the owned
+// elements (with faces: the vertices of the owned triangles, and any point on no triangle).
+void refine_clusters(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                     const std::vector<int>& labels, const std::vector<int>& face_owner, const FitEnvelopeOptions& opt,
+                     const FitOptions& fo, const std::vector<int>& keys, detail::Clusters& cl,
+                     std::vector<FitResult>& fits, std::vector<long>& points_of, std::vector<long>& faces_of,
+                     FitEnvelopeResult& r) {
+  for (const auto& f : fits)
+    if (f.status != FitResult::Status::ok) return;
+  const std::size_t K = keys.size(), n = points.size();
+  std::vector<int> slot(static_cast<std::size_t>(keys.back()) + 1, -1);
+  for (std::size_t k = 0; k < K; ++k) slot[keys[k]] = static_cast<int>(k);
+  detail::ElementSets el;
+  std::vector<int> owner;
+  el.start.push_back(0);
+  auto close = [&](int o) { owner.push_back(o), el.start.push_back(static_cast<int>(el.index.size())); };
+  if (opt.cover_radius > 0.0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (const auto& c : cover_hexagon(points[i], normals[i], opt.cover_radius))
+        el.index.push_back(static_cast<int>(el.pool.size())), el.pool.push_back(c);
+      close(slot[labels[i]]);
+    }
+  } else {
+    el.pool = points;
+    std::vector<char> on_face(n, 0);
+    if (opt.faces)
+      for (std::size_t f = 0; f < opt.faces->size(); ++f) {
+        for (int v : (*opt.faces)[f]) el.index.push_back(v), on_face[v] = 1;
+        close(slot[face_owner[f]]);
+      }
+    for (std::size_t i = 0; i < n; ++i)
+      if (!on_face[i]) el.index.push_back(static_cast<int>(i)), close(slot[labels[i]]);
+  }
+  std::vector<SuperEllipsoid> shapes;
+  for (const auto& f : fits) shapes.push_back(f.shape);
+  r.unrefined_volume = 0.0;
+  for (const auto& s : shapes) r.unrefined_volume += s.volume();
+  const detail::RefineStats st =
+      detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel);
+  r.refine_rounds = st.iterations, r.refine_moves = st.moved;
+  // New sets (each pool point once per cluster), counts and shapes.
+  std::vector<std::vector<Eigen::Vector3d>> sets(K);
+  std::vector<std::vector<char>> seen(K, std::vector<char>(el.pool.size(), 0));
+  std::fill(points_of.begin(), points_of.end(), 0L);
+  std::fill(faces_of.begin(), faces_of.end(), 0L);
+  const std::size_t faces = opt.faces ? opt.faces->size() : 0;
+  for (std::size_t e = 0; e < owner.size(); ++e) {
+    const int k = owner[e];
+    if (e < faces) ++faces_of[k];
+    if (opt.cover_radius > 0.0) ++points_of[k];
+    for (int j = el.start[e]; j < el.start[e + 1]; ++j)
+      if (!seen[k][el.index[j]]) {
+        seen[k][el.index[j]] = 1, sets[k].push_back(el.pool[el.index[j]]);
+        if (opt.cover_radius == 0.0) ++points_of[k];
+      }
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    cl.samples[k] = sets[k];
+    cl.enclose[k] = std::move(sets[k]);
+    fits[k].shape = shapes[k];
+  }
+}
+
+}  // namespace
+
 FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                const std::vector<int>& labels, const FitEnvelopeOptions& opt) {
   check_inputs(points, normals, labels, opt);
@@ -206,7 +275,7 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
   for (int o : owner) ++owned[o];
   detail::Clusters cl = detail::gather_clusters(points, normals, labels, sets);
   const std::vector<int>& keys = cl.keys;
-  const auto &S = cl.samples, &E = cl.enclose;
+  auto &S = cl.samples, &E = cl.enclose;
   const auto& cn = cl.normals;
   std::vector<long> faces_of;
   for (int l : keys) faces_of.push_back(owned[l]);
@@ -252,6 +321,10 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  std::vector<long> points_of(K);
+  for (std::size_t k = 0; k < K; ++k) points_of[k] = static_cast<long>(S[k].size());
+  if (opt.refine > 0 && fo.method == FitMethod::optimal && K > 1)
+    refine_clusters(points, normals, labels, owner, opt, fo, keys, cl, fits, points_of, faces_of, r);
 
   r.status = FitEnvelopeResult::Status::ok;
   for (std::size_t k = 0; k < K; ++k) {
@@ -276,7 +349,7 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
     r.max_level = std::max(r.max_level, worst);
     r.superellipsoids.push_back(se);
     r.labels.push_back(keys[k]);
-    r.points.push_back(static_cast<long>(S[k].size()));
+    r.points.push_back(points_of[k]);
     r.faces.push_back(faces_of[k]);
     r.total_volume += se.volume();
     r.stages.paper_pose += f.stages.paper_pose;

@@ -324,39 +324,63 @@ FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt);
 // same search space), and the smallest enclosing result of all of them kept. So optimal is never
 // larger than any baseline on the same cluster, by construction (issue 14), not by luck of the
 // start. Ties go to the earlier candidate (own search, seeded search, paper, mvse, sphere).
+// The search (rotation, centre, n, joint) started from a given shape; the shape's own volume at
+// its pose is the first evaluation, so the result is never larger than it.
+FitResult search_from_shape(const std::vector<Vec>& H, const MinAxesOptions& mo, const SuperEllipsoid& b,
+                            const std::vector<Vec>& enclose, const FitOptions& opt, bool full) {
+  Search t{H, mo, opt.max_exponent};
+  t.eval(b.center, b.rotation, std::clamp(b.exponent, 1.0, std::max(1.0, opt.max_exponent)));
+  if (full) {
+    polish_rotation(t, opt.evaluations);
+    polish_centre(t, opt.evaluations);
+    polish_exponent(t, 24);
+  }
+  polish_joint(t, 2 * opt.evaluations);
+  return finish(t, enclose, opt);
+}
+
+// A shape as a finished candidate (its own semi-axes, checked over `enclose`).
+FitResult as_candidate(const SuperEllipsoid& se, const std::vector<Vec>& enclose, const FitOptions& opt) {
+  FitResult r;
+  r.shape = se;
+  r.max_level = max_level(se, enclose);
+  if (r.max_level <= 1.0 - opt.level_margin) r.status = FitResult::Status::ok;
+  return r;
+}
+
 FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
                       const FitOptions& opt) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
   const MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
-  Search s{H, mo, opt.max_exponent};
-  FitStages st;
-  search_from_paper_pose(s, samples, normal, opt, st);
-  FitResult own = finish(s, enclose, opt);
-
-  std::vector<FitResult> base = {fit_paper(samples, normal, enclose, opt), fit_mvse(enclose, opt),
-                                 fit_sphere(enclose, opt)};
-  int evals = own.evaluations;
-  const FitResult* seed = nullptr;
-  for (const auto& b : base) {
-    evals += b.evaluations;
-    if (b.status == FitResult::Status::ok && (!seed || b.shape.volume() < seed->shape.volume())) seed = &b;
-  }
   std::vector<FitResult> cand;
-  cand.push_back(std::move(own));
-  if (seed) {
-    Search t{H, mo, opt.max_exponent};
-    const SuperEllipsoid& b = seed->shape;
-    t.eval(b.center, b.rotation, std::clamp(b.exponent, 1.0, std::max(1.0, opt.max_exponent)));
-    polish_rotation(t, opt.evaluations);
-    polish_centre(t, opt.evaluations);
-    polish_exponent(t, 24);
-    polish_joint(t, 2 * opt.evaluations);
-    cand.push_back(finish(t, enclose, opt));
-    evals += t.evaluations;
+  FitStages st;
+  int evals = 0;
+  if (opt.warm_start) {
+    cand.push_back(search_from_shape(H, mo, *opt.warm_start, enclose, opt, !opt.warm_start_only));
+    cand.push_back(as_candidate(*opt.warm_start, enclose, opt));
+    evals += cand.front().evaluations;
   }
-  st.best_baseline = seed ? seed->shape.volume() : 0.0;
-  for (auto& b : base) cand.push_back(std::move(b));
+  if (!opt.warm_start || !opt.warm_start_only) {
+    Search s{H, mo, opt.max_exponent};
+    search_from_paper_pose(s, samples, normal, opt, st);
+    cand.push_back(finish(s, enclose, opt));
+    evals += cand.back().evaluations;
+
+    std::vector<FitResult> base = {fit_paper(samples, normal, enclose, opt), fit_mvse(enclose, opt),
+                                   fit_sphere(enclose, opt)};
+    const FitResult* seed = nullptr;
+    for (const auto& b : base) {
+      evals += b.evaluations;
+      if (b.status == FitResult::Status::ok && (!seed || b.shape.volume() < seed->shape.volume())) seed = &b;
+    }
+    if (seed) {
+      cand.push_back(search_from_shape(H, mo, seed->shape, enclose, opt, true));
+      evals += cand.back().evaluations;
+    }
+    st.best_baseline = seed ? seed->shape.volume() : 0.0;
+    for (auto& b : base) cand.push_back(std::move(b));
+  }
   std::size_t best = cand.size();
   for (std::size_t i = 0; i < cand.size(); ++i)
     if (cand[i].status == FitResult::Status::ok && (best == cand.size() || cand[i].shape.volume() < cand[best].shape.volume()))

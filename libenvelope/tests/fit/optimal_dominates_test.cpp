@@ -135,4 +135,45 @@ TEST(OptimalDominates, DISABLED_BundledBladesSplitClouds) {
   bundled_blades(0.002);
 }
 
+// Lloyd on volume (fit_envelope's refine): never larger than the unrefined optimal fit, every
+// point and every triangle inside its (refined) owner, deterministic across thread counts.
+TEST(RefinePartition, NeverLargerAndEveryTriangleInsideItsOwner) {
+  std::mt19937_64 g(7);
+  long gained = 0;
+  for (int s = 0; s < 4; ++s) {
+    const fg::PointCloud c = random_shell(g);
+    fg::KMeansOptions ko;
+    ko.k = 5, ko.alpha = 0.0;
+    const auto km = fg::normal_kmeans(c.points, c.normals, ko);
+    fg::FitEnvelopeOptions fo;
+    fo.faces = &c.faces;
+    fo.fit.evaluations = 30;
+    const auto plain = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.refine = 8;
+    const auto ref = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.parallel = false;
+    const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    ASSERT_EQ(ref.status, fg::FitEnvelopeResult::Status::ok);
+    EXPECT_NEAR(ref.unrefined_volume, plain.total_volume, 1e-8 * plain.total_volume);  // before the final margin
+    EXPECT_LE(ref.total_volume, plain.total_volume * (1 + kRel)) << "shell " << s;
+    gained += ref.total_volume < plain.total_volume * (1 - 1e-3);
+    EXPECT_EQ(ref.total_volume, serial.total_volume);
+    // Independent check: every triangle has all three vertices inside SOME super-ellipsoid and
+    // every point too (the refined owners are not the labels, so test the union).
+    long out = 0;
+    for (const auto& f : c.faces) {
+      bool in = false;
+      for (const auto& se : ref.superellipsoids) {
+        bool all = true;
+        for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
+        in = in || all;
+      }
+      out += !in;
+    }
+    EXPECT_EQ(out, 0) << "shell " << s;
+    EXPECT_LE(ref.max_level, 1.0 - 1e-9);
+  }
+  EXPECT_GE(gained, 1);  // it does something on these shells
+}
+
 }  // namespace

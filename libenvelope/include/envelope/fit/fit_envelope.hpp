@@ -33,6 +33,13 @@ struct FitEnvelopeOptions {
   // 0 (the faces already make the enclosure exact; both together is an error). Not owned.
   const std::vector<std::array<int, 3>>* faces = nullptr;
   bool parallel = true;       // fit clusters concurrently (deterministic either way)
+  // Optimal only: rounds of Lloyd on volume after the fit (0 = off). Each round moves every
+  // element (a point, its cover hexagon, or a mesh triangle) to the super-ellipsoid that holds
+  // it deepest (smallest level) among those that already hold it, then refits the changed
+  // clusters from their current shapes; the total volume never grows and every element stays
+  // inside its owner. The envelope's clusters are then these refined sets, not the input labels
+  // (`points`, `faces` count the refined membership; every point is still enclosed).
+  int refine = 0;
 };
 
 struct FitEnvelopeResult {
@@ -48,6 +55,9 @@ struct FitEnvelopeResult {
   FitStages stages;                             // summed over clusters
   double max_level = 0.0;                       // worst level over every checked point
   int evaluations = 0;
+  double unrefined_volume = 0.0;                // with refine: total volume before it
+  int refine_rounds = 0;                        // with refine: rounds that moved something
+  long refine_moves = 0;                        // with refine: element moves summed over rounds
   std::string message;                          // why, when cannot_enclose
 };
 

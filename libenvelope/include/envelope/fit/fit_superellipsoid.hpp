@@ -47,6 +47,12 @@ struct FitOptions {
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
+  // Optimal only: a shape to start from (not owned; e.g. the previous fit of a cluster that lost
+  // points). With warm_start_only the search runs from it alone (rotation, centre, n, joint;
+  // `evaluations` each): a cheap refit whose volume is <= the warm start's when the warm start
+  // encloses `enclose` (it is one of the candidates). Otherwise it is one more seed.
+  const SuperEllipsoid* warm_start = nullptr;
+  bool warm_start_only = false;
 };
 
 struct FitStages {  // volumes (m^3) after each optimal-mode step (search from the paper pose)
