@@ -45,7 +45,8 @@ fg::FitMethod method_of(const std::string& m) {
   if (m == "optimal") return fg::FitMethod::optimal;
   if (m == "sphere") return fg::FitMethod::sphere;
   if (m == "mvse") return fg::FitMethod::mvse;
-  throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + m + "'");
+  if (m == "mvee") return fg::FitMethod::mvee;
+  throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + m + "'");
 }
 }  // namespace
 
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
       ->check(fg::cli::in_range(1, 1e6));
   app.add_option("--tolerance", so.kmeans.tolerance, "k-means: centre movement (m) to stop")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e3));
-  app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse)")
+  app.add_option("--method", method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse|mvee)")
       ->capture_default_str();
   app.add_option("--thickness", so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured")
       ->check(fg::cli::in_range(0, 1e3));

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
-  app.add_option("--method", method_s, "paper | optimal | sphere | mvse")->capture_default_str();
+  app.add_option("--method", method_s, "paper | optimal | sphere | mvse | mvee (CGAL min ellipsoid, n = 1)")->capture_default_str();
   app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud")
       ->check(fg::cli::in_range(0, 1e3));
   app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str()
@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
     else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
     else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
-    else throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + method_s + "'");
+    else if (method_s == "mvee") fo.fit.method = fg::FitMethod::mvee;
+    else throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + method_s + "'");
     std::string v;
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster

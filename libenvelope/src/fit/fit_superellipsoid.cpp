@@ -9,6 +9,7 @@
 #include <CGAL/Min_sphere_of_spheres_d.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -318,6 +319,7 @@ void search_from_paper_pose(Search& s, const std::vector<Vec>& samples, const Ve
 
 FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt);
 FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt);
+FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt);
 
 // Optimal mode: the pose-and-shape problem (centre, full rotation, semi-axes, n) searched from
 // the paper pose AND from the best of the baselines (paper, mvse, sphere: each a point of the
@@ -421,36 +423,123 @@ FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
   return r;
 }
 
+// CGAL Approximate_min_ellipsoid_d (eps 0.01) of the hull vertices H: centre, axes (columns,
+// longest first, right-handed) and semi-axis lengths. False when H is flat or too small.
+bool cgal_min_ellipsoid(const std::vector<Vec>& H, Vec& c, Mat& R, Vec& lengths) {
+  if (H.size() < 4) return false;
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Traits = CGAL::Approximate_min_ellipsoid_d_traits_3<K, CGAL::MP_Float>;
+  using AME = CGAL::Approximate_min_ellipsoid_d<Traits>;
+  std::vector<K::Point_3> pts;
+  for (const auto& p : H) pts.emplace_back(p.x(), p.y(), p.z());
+  Traits traits;
+  AME ame(0.01, pts.begin(), pts.end(), traits);
+  if (!ame.is_full_dimensional()) return false;
+  auto ci = ame.center_cartesian_begin();
+  for (int j = 0; j < 3; ++j, ++ci) c[j] = *ci;
+  auto li = ame.axes_lengths_begin();
+  std::vector<std::pair<double, Vec>> ax;
+  for (int k = 0; k < 3; ++k, ++li) {
+    Vec d;
+    auto di = ame.axis_direction_cartesian_begin(k);
+    for (int j = 0; j < 3; ++j, ++di) d[j] = *di;
+    ax.emplace_back(*li, d);
+  }
+  std::sort(ax.begin(), ax.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  for (int k = 0; k < 3; ++k) R.col(k) = ax[k].second, lengths[k] = ax[k].first;
+  R = right_handed(R);
+  return true;
+}
+
+// Khachiyan's algorithm for the minimum-volume enclosing ellipsoid of H (Todd and Yildirim's
+// rank-one update form, tolerance on the step): weights u on the points, centre c = sum u_i p_i,
+// shape A = (sum u_i p_i p_i^T - c c^T)^-1 / 3. False for a flat set (singular moments).
+bool khachiyan_mvee(const std::vector<Vec>& H, Vec& c, Mat& R, Vec& semi_axes) {
+  const std::size_t m = H.size();
+  if (m < 4) return false;
+  using V4 = Eigen::Vector4d;
+  std::vector<V4> Q(m);
+  for (std::size_t i = 0; i < m; ++i) Q[i] << H[i], 1.0;
+  std::vector<double> u(m, 1.0 / static_cast<double>(m));
+  for (int it = 0; it < 100000; ++it) {
+    Eigen::Matrix4d X = Eigen::Matrix4d::Zero();
+    for (std::size_t i = 0; i < m; ++i) X.noalias() += u[i] * Q[i] * Q[i].transpose();
+    bool invertible = false;
+    Eigen::Matrix4d Xi;
+    X.computeInverseWithCheck(Xi, invertible, 0.0);
+    if (!invertible) return false;
+    std::size_t j = 0;
+    double Mj = -1.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double Mi = Q[i].dot(Xi * Q[i]);
+      if (Mi > Mj) Mj = Mi, j = i;
+    }
+    const double step = (Mj - 4.0) / (4.0 * (Mj - 1.0));
+    if (!(step > 1e-7)) break;
+    for (auto& w : u) w *= 1.0 - step;
+    u[j] += step;
+  }
+  c.setZero();
+  Mat S = Mat::Zero();
+  for (std::size_t i = 0; i < m; ++i) c += u[i] * H[i], S += u[i] * H[i] * H[i].transpose();
+  S -= c * c.transpose();
+  Eigen::SelfAdjointEigenSolver<Mat> es(S);  // A = S^-1 / 3: the same axes, lengths sqrt(3 eig)
+  if (!(es.eigenvalues().minCoeff() > 0.0)) return false;
+  for (int k = 0; k < 3; ++k) {  // longest first
+    R.col(k) = es.eigenvectors().col(2 - k);
+    semi_axes[k] = std::sqrt(3.0 * es.eigenvalues()[2 - k]);
+  }
+  R = right_handed(R);
+  return true;
+}
+
+// The outside anchor (issue 14): a plain minimum-volume enclosing ellipsoid (n = 1) of the
+// cluster, Khachiyan's algorithm (khachiyan_mvee) to a step below 1e-7, scaled up only as far as
+// needed to hold every point with the margin (a flat set: exact axes at the PCA pose). Our own
+// code standing in for CGAL's Approximate_min_ellipsoid_d: on the 20k clouds of issue 14 it lands
+// within 1.5% of the issue's CGAL figures (docs/envelope.md); about 1 s per 20k cloud (thin
+// clusters need many of Khachiyan's first-order steps).
+FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
+  std::vector<Vec> H;
+  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+  Vec c, len;
+  Mat R;
+  SuperEllipsoid se;
+  se.exponent = 1.0;
+  if (khachiyan_mvee(H, c, R, len)) {
+    se.center = c, se.rotation = R, se.semi_axes = len.cwiseMax(opt.min_semi_axis);
+  } else {
+    Vec mean;
+    se.rotation = pca_axes(H, mean), se.center = mean;
+    const MinAxesResult m = min_volume_axes(H, mean, se.rotation, 1.0, {opt.min_semi_axis, 1e-10, opt.level_margin});
+    se.semi_axes = m.semi_axes;
+  }
+  FitResult r;
+  r.shape = se;
+  for (int pass = 0; pass < 5; ++pass) {
+    r.max_level = max_level(r.shape, enclose);
+    if (r.max_level <= 1.0 - opt.level_margin) {
+      r.status = FitResult::Status::ok;
+      break;
+    }
+    r.shape.semi_axes *= std::sqrt(r.max_level / (1.0 - opt.level_margin)) * (1.0 + 1e-13);
+  }
+  const double v = r.shape.volume();
+  r.stages = {v, v, v, v, v, v, v};
+  return r;
+}
+
 FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
   Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent};
-  Vec mean;
+  Vec mean, len;
   Mat R = pca_axes(H, mean);
   Vec c = mean;
-  if (H.size() >= 4) {
-    using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-    using Traits = CGAL::Approximate_min_ellipsoid_d_traits_3<K, CGAL::MP_Float>;
-    using AME = CGAL::Approximate_min_ellipsoid_d<Traits>;
-    std::vector<K::Point_3> pts;
-    for (const auto& p : H) pts.emplace_back(p.x(), p.y(), p.z());
-    Traits traits;
-    AME ame(0.01, pts.begin(), pts.end(), traits);
-    if (ame.is_full_dimensional()) {
-      auto ci = ame.center_cartesian_begin();
-      for (int j = 0; j < 3; ++j, ++ci) c[j] = *ci;
-      auto li = ame.axes_lengths_begin();
-      std::vector<std::pair<double, Vec>> ax;
-      for (int k = 0; k < 3; ++k, ++li) {
-        Vec d;
-        auto di = ame.axis_direction_cartesian_begin(k);
-        for (int j = 0; j < 3; ++j, ++di) d[j] = *di;
-        ax.emplace_back(*li, d);
-      }
-      std::sort(ax.begin(), ax.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-      for (int k = 0; k < 3; ++k) R.col(k) = ax[k].second;
-      R = right_handed(R);
-    }
+  {
+    Vec c2;
+    Mat R2;
+    if (cgal_min_ellipsoid(H, c2, R2, len)) c = c2, R = R2;
   }
   // The paper's MVSE baseline optimises "centre, rotation and semi-axes" (issue 3; the paper's
   // section V contrasts it with the proposed method, which "only considers the semi-axis length
@@ -485,6 +574,7 @@ FitResult fit_superellipsoid(const std::vector<Vec>& samples, const Vec& normal,
     case FitMethod::optimal: return fit_optimal(samples, normal, enclose, opt);
     case FitMethod::sphere: return fit_sphere(enclose, opt);
     case FitMethod::mvse: return fit_mvse(enclose, opt);
+    case FitMethod::mvee: return fit_mvee(enclose, opt);
   }
   return {};
 }

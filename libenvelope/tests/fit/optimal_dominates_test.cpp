@@ -41,7 +41,7 @@ long outside(const fg::PointCloud& c, const std::vector<int>& labels, const fg::
 }
 
 const char* name(fg::FitMethod m) {
-  return m == fg::FitMethod::paper ? "paper" : m == fg::FitMethod::mvse ? "mvse" : "sphere";
+  return m == fg::FitMethod::paper ? "paper" : m == fg::FitMethod::mvse ? "mvse" : m == fg::FitMethod::mvee ? "mvee" : "sphere";
 }
 
 // Fits every method on the same labels and checks optimal <= each baseline per cluster.

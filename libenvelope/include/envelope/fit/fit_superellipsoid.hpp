@@ -25,6 +25,10 @@
 //            rotation and semi-axes at the fixed shape parameter n = paper_exponent (the paper's
 //            n of eq. 7; the exponent is not one of its variables), started from CGAL
 //            Approximate_min_ellipsoid_d (same exact inner axes, NLopt outer).
+//   mvee:    the outside anchor: a plain minimum-volume enclosing ellipsoid (n = 1) per cluster,
+//            our Khachiyan iteration (step below 1e-7) over the hull vertices, scaled up only as
+//            far as needed to hold every point with the margin (a flat set: exact axes at the
+//            PCA pose). Not one of optimal's seeds (slow on thin clusters); measured instead.
 // All points are metres in the world frame. Every method returns a super-ellipsoid with
 // level <= 1 - level_margin at every point of `enclose`, or status cannot_enclose.
 #pragma once
@@ -35,7 +39,7 @@
 
 namespace fg {
 
-enum class FitMethod { paper, optimal, sphere, mvse };
+enum class FitMethod { paper, optimal, sphere, mvse, mvee };
 
 struct FitOptions {
   FitMethod method = FitMethod::optimal;
