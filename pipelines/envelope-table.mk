@@ -1,4 +1,5 @@
 # The comparison of the paper's Fig. 6: sphere, mvse, paper and optimal envelopes of every blade
+# (and mvee, the outside anchor: a plain minimum-volume ellipsoid, n = 1, per Euclidean cluster)
 # in TABLE_MESHES for every K in TABLE_K, then one table (CSV and Markdown) of total volume,
 # points outside (must be 0, counted by an independent evaluation) and solution time.
 # Runs share the blade's cloud ($(OUT)/blades/NAME/cloud.ply). Per run: the envelope
@@ -6,12 +7,13 @@
 # of cluster + fit timing-METHOD-kK.json; the times go to timing-envelope-table.csv only.
 TABLE_MESHES ?= rotor37_blade rotor67_blade
 TABLE_K ?= 2 4 6 8
-TABLE_METHODS ?= sphere mvse paper optimal
+TABLE_METHODS ?= sphere mvee mvse paper optimal
 
 # Clustering per method: the baselines use Euclidean k-means (alpha = 0) as the paper does; ours
 # search alpha with the objective of the fit that follows.
 cluster_args_sphere  = --alpha 0
 cluster_args_mvse    = --alpha 0
+cluster_args_mvee    = --alpha 0
 cluster_args_paper   = --alpha search --method paper
 cluster_args_optimal = --alpha search --method optimal
 

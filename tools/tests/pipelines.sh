@@ -44,8 +44,8 @@ check "out/README.md links $(echo "$links" | wc -w) files, all present${dead:+ (
 # Independent check (scripts/fgpy.py, python) of one table envelope and the rows of the table.
 check "check_envelope.py: optimal K=4 encloses its cloud" \
   python3 scripts/check_envelope.py "$O/blades/naca4412_twisted_blade/cloud.ply" "$O/table/naca4412_twisted_blade/optimal-k4.json"
-check "envelope-table.csv: 8 rows, every points_outside 0" \
-  python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); sys.exit(not (len(r)==8 and all(x['points_outside']=='0' for x in r)))" "$O/envelope-table.csv"
+check "envelope-table.csv: 10 rows (5 methods incl. mvee, K 2 and 4), every points_outside 0" \
+  python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); sys.exit(not (len(r)==10 and all(x['points_outside']=='0' for x in r)))" "$O/envelope-table.csv"
 check "filter-table.csv: 3 methods, FG-HOCBF and HOCBF safe" \
   python3 -c "import csv,sys; r={x['method']:x for x in csv.DictReader(open(sys.argv[1]))}; sys.exit(not (sorted(r)==['apf','fg-hocbf','hocbf'] and r['fg-hocbf']['safe']=='yes' and r['hocbf']['safe']=='yes'))" "$O/filter-table.csv"
 
@@ -69,7 +69,7 @@ sleep 1; touch "$T/touch.ref"; sleep 1
 touch "$T/meshes/naca4412_twisted_blade.stl"
 mk OUT="$O" -j2 > "$T/run3.log" 2>&1; rc=$?
 redone=$(stamp | tr '\n' ' ')
-expect="README.md blades/naca4412_twisted_blade/cloud.ply blades/naca4412_twisted_blade/clustered.ply blades/naca4412_twisted_blade/envelope.json blades/naca4412_twisted_blade/envelope.png blades/naca4412_twisted_blade/verify.json envelope-sweep.png envelope-table.csv envelope-table.md table/naca4412_twisted_blade/mvse-k2.json table/naca4412_twisted_blade/mvse-k4.json table/naca4412_twisted_blade/optimal-k2.json table/naca4412_twisted_blade/optimal-k4.json table/naca4412_twisted_blade/paper-k2.json table/naca4412_twisted_blade/paper-k4.json table/naca4412_twisted_blade/sphere-k2.json table/naca4412_twisted_blade/sphere-k4.json "
+expect="README.md blades/naca4412_twisted_blade/cloud.ply blades/naca4412_twisted_blade/clustered.ply blades/naca4412_twisted_blade/envelope.json blades/naca4412_twisted_blade/envelope.png blades/naca4412_twisted_blade/verify.json envelope-sweep.png envelope-table.csv envelope-table.md table/naca4412_twisted_blade/mvee-k2.json table/naca4412_twisted_blade/mvee-k4.json table/naca4412_twisted_blade/mvse-k2.json table/naca4412_twisted_blade/mvse-k4.json table/naca4412_twisted_blade/optimal-k2.json table/naca4412_twisted_blade/optimal-k4.json table/naca4412_twisted_blade/paper-k2.json table/naca4412_twisted_blade/paper-k4.json table/naca4412_twisted_blade/sphere-k2.json table/naca4412_twisted_blade/sphere-k4.json "
 check "touch naca4412 mesh: exit $rc, redone exactly its blade, its table runs, the table, sweep, index" \
   test "$rc" -eq 0 -a "$redone" = "$expect"
 [ "$redone" = "$expect" ] || echo "  redone: $redone"
