@@ -2,8 +2,9 @@
 // k-means' distances (eq. 5). See fit_common.hpp for the contract.
 //   assign: every element (a point, its cover hexagon, or a mesh triangle) moves to the
 //           super-ellipsoid in which its largest level (over the element's points) is smallest,
-//           among those that already hold it with the fit's margin (its own one always does). A super-ellipsoid therefore only receives
-//           elements it already encloses, so its current shape stays feasible;
+//           among those that already hold it with the fit's margin (its own one always does). A
+//           super-ellipsoid therefore only receives elements it already encloses, so its current shape stays
+//           feasible;
 //   refit:  every cluster whose set changed is refitted from its current shape (warm start,
 //           fit_superellipsoid's warm_start_only), which can only shrink it.
 // So the total volume never grows and every element is inside its owner at every step. A move
@@ -65,7 +66,8 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
 
 }  // namespace
 
-RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
+RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
+                             std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
                              int iterations, bool parallel) {
   RefineStats st;

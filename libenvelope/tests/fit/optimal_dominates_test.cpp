@@ -41,7 +41,10 @@ long outside(const fg::PointCloud& c, const std::vector<int>& labels, const fg::
 }
 
 const char* name(fg::FitMethod m) {
-  return m == fg::FitMethod::paper ? "paper" : m == fg::FitMethod::mvse ? "mvse" : m == fg::FitMethod::mvee ? "mvee" : "sphere";
+  return m == fg::FitMethod::paper  ? "paper"
+         : m == fg::FitMethod::mvse ? "mvse"
+         : m == fg::FitMethod::mvee ? "mvee"
+                                    : "sphere";
 }
 
 // Fits every method on the same labels and checks optimal <= each baseline per cluster.
@@ -118,7 +121,8 @@ void bundled_blades(double max_edge) {
     fg::MeshCloudOptions mo;
     mo.max_edge = max_edge;
     const fg::PointCloud c = fg::mesh_cloud(fg::load_mesh(testdata(b + ".stl")), mo).cloud;
-    for (int K : {2, 4, 6, 8}) check_cloud(c, K, b + " max_edge " + std::to_string(max_edge) + " K " + std::to_string(K), n);
+    for (int K : {2, 4, 6, 8})
+      check_cloud(c, K, b + " max_edge " + std::to_string(max_edge) + " K " + std::to_string(K), n);
   }
   EXPECT_EQ(n.compared, 3 * (2 + 4 + 6 + 8) * 4);
 }
@@ -154,7 +158,8 @@ TEST(RefinePartition, NeverLargerAndEveryTriangleInsideItsOwner) {
     fo.parallel = false;
     const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
     ASSERT_EQ(ref.status, fg::FitEnvelopeResult::Status::ok);
-    EXPECT_NEAR(ref.unrefined_volume, plain.total_volume, 1e-8 * plain.total_volume);  // before the final margin
+    EXPECT_NEAR(ref.unrefined_volume, plain.total_volume,
+                1e-8 * plain.total_volume);  // before the final margin
     EXPECT_LE(ref.total_volume, plain.total_volume * (1 + kRel)) << "shell " << s;
     gained += ref.total_volume < plain.total_volume * (1 - 1e-3);
     EXPECT_EQ(ref.total_volume, serial.total_volume);
