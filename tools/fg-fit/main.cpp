@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
-  app.add_option("--method", method_s, "paper | optimal | sphere | mvse")->capture_default_str();
+  app.add_option("--method", method_s, "paper | optimal | sphere | mvse | mvee (CGAL min ellipsoid, n = 1)")->capture_default_str();
   app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud")
       ->check(fg::cli::in_range(0, 1e3));
   app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str()
@@ -52,6 +52,11 @@ int main(int argc, char** argv) {
       ->check(fg::cli::in_range(1, 1e3));
   app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e7));
+  app.add_option("--refine", fo.refine,
+                 "optimal: rounds of Lloyd on volume after the fit (each element moves to the super-ellipsoid "
+                 "holding it deepest, changed clusters refitted; never larger), 0 = off")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 
@@ -66,7 +71,8 @@ int main(int argc, char** argv) {
     else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
     else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
     else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
-    else throw fg::InputError("--method: expected paper, optimal, sphere or mvse, got '" + method_s + "'");
+    else if (method_s == "mvee") fo.fit.method = fg::FitMethod::mvee;
+    else throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + method_s + "'");
     std::string v;
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
@@ -109,6 +115,11 @@ int main(int argc, char** argv) {
     env.extra["thickness"] = r.thickness;
     env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
     env.extra["cover_radius"] = fo.cover_radius;
+    if (fo.refine > 0 && fo.fit.method == fg::FitMethod::optimal) {
+      env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
+      env.extra["refine_moves"] = r.refine_moves;
+      env.extra["unrefined_volume"] = r.unrefined_volume;
+    }
     env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
     if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
     fg::OutputSet outputs({input});
@@ -127,6 +138,7 @@ int main(int argc, char** argv) {
       fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
                      ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
                      fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
-                     ", exponent " + fg::format_double(r.stages.exponent));
+                     ", exponent " + fg::format_double(r.stages.exponent) +
+                     ", best baseline " + fg::format_double(r.stages.best_baseline) + ", kept " + fg::format_double(r.stages.kept));
   });
 }

@@ -15,12 +15,20 @@
 //            hull vertices, then searches that each keep every point enclosed: the rotation about
 //            the normal (grid + golden section), the full rotation (from those axes and from
 //            PCA axes, NLopt BOBYQA, best kept), the centre, and the exponent n in [1, max_exponent]
-//            with a final joint polish. `stages` holds the volume after each step.
+//            with a final joint polish. `stages` holds the volume after each step. The same
+//            search (rotation, centre, n, joint) is also run from the best of the three
+//            baselines below, and the smallest of all results (both searches and the baselines
+//            themselves) is returned: optimal's volume is <= paper's, mvse's and sphere's on the
+//            same cluster by construction, and its cost is theirs plus the two searches.
 //   sphere:  minimum enclosing sphere (CGAL Min_sphere_of_spheres_d), n = 1, identity rotation.
 //   mvse:    the paper's MVSE baseline: minimum-volume enclosing super-ellipsoid over centre,
 //            rotation and semi-axes at the fixed shape parameter n = paper_exponent (the paper's
 //            n of eq. 7; the exponent is not one of its variables), started from CGAL
 //            Approximate_min_ellipsoid_d (same exact inner axes, NLopt outer).
+//   mvee:    the outside anchor: a plain minimum-volume enclosing ellipsoid (n = 1) per cluster,
+//            our Khachiyan iteration (step below 1e-7) over the hull vertices, scaled up only as
+//            far as needed to hold every point with the margin (a flat set: exact axes at the
+//            PCA pose). Not one of optimal's seeds (slow on thin clusters); measured instead.
 // All points are metres in the world frame. Every method returns a super-ellipsoid with
 // level <= 1 - level_margin at every point of `enclose`, or status cannot_enclose.
 #pragma once
@@ -31,7 +39,7 @@
 
 namespace fg {
 
-enum class FitMethod { paper, optimal, sphere, mvse };
+enum class FitMethod { paper, optimal, sphere, mvse, mvee };
 
 struct FitOptions {
   FitMethod method = FitMethod::optimal;
@@ -43,10 +51,18 @@ struct FitOptions {
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
+  // Optimal only: a shape to start from (not owned; e.g. the previous fit of a cluster that lost
+  // points). With warm_start_only the search runs from it alone (rotation, centre, n, joint;
+  // `evaluations` each): a cheap refit whose volume is <= the warm start's when the warm start
+  // encloses `enclose` (it is one of the candidates). Otherwise it is one more seed.
+  const SuperEllipsoid* warm_start = nullptr;
+  bool warm_start_only = false;
 };
 
-struct FitStages {  // volumes (m^3) after each optimal-mode step
+struct FitStages {  // volumes (m^3) after each optimal-mode step (search from the paper pose)
   double paper_pose = 0, about_normal = 0, full_rotation = 0, centre = 0, exponent = 0;
+  double best_baseline = 0;  // optimal: the smallest of paper, mvse, sphere (the second seed)
+  double kept = 0;           // the volume returned (<= exponent and <= best_baseline)
 };
 
 struct FitResult {
