@@ -16,6 +16,7 @@
 #include "common/cli.hpp"
 #include "envelope/fit/alpha_search.hpp"
 #include "envelope/fit/cluster_components.hpp"
+#include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
   bool ascii = false;
   app.add_option("input", input, "PLY cloud with normals, - for stdin");
   app.add_option("-o,--output", output, "Output PLY (default stdout)");
-  app.add_option("-k", so.kmeans.k, "Number of clusters K")->capture_default_str();
+  app.add_option("-k", so.kmeans.k, "Number of clusters K")->capture_default_str()
+      ->check(fg::cli::in_range(1, static_cast<double>(fg::kMaxSuperellipsoids)));
   app.add_option("--alpha", alpha_s, "Weight of the normal term in [0, 1], or 'search'")->capture_default_str();
   app.add_option("--normals", normals_s, "oriented (eq. 5 as written) | unoriented (|n . n_bar|)")
       ->capture_default_str();
@@ -135,6 +137,10 @@ int main(int argc, char** argv) {
         throw fg::InputError(name + ": -k: " + std::to_string(so.kmeans.k) + " per part x " + std::to_string(parts) +
                              " parts exceeds the number of points");
       so.kmeans.k *= parts;
+      if (static_cast<std::size_t>(so.kmeans.k) > fg::kMaxSuperellipsoids)
+        throw fg::InputError(name + ": -k: " + std::to_string(so.kmeans.k / parts) + " per part x " +
+                             std::to_string(parts) + " parts is more than the " +
+                             std::to_string(fg::kMaxSuperellipsoids) + " super-ellipsoids an envelope may hold");
     }
     std::string part_alphas;  // "a1,a2,..." when parts > 1
     fg::KMeansResult km;

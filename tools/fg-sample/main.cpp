@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--transform", transform, "Rigid transform after scaling: 16 or 12 numbers, row-major")
       ->expected(12, 16);
   auto* o_points = app.add_option("--points", points, "Uniform random sampling: exactly N points")
-      ->check(fg::cli::in_range(1, 1e8));
+      ->check(fg::cli::in_range(1, static_cast<double>(fg::kMaxPlyVertices)));  // what a PLY reader takes back
   auto* o_spacing = app.add_option("--spacing", spacing, "Blue-noise sampling with this minimum spacing (m)");
   app.add_option("--cover-spacing", cover_spacing, "Cover mode sub-triangle edge h (m); default sqrt(area/20000)");
   app.add_flag("--smooth-normals", smooth, "Interpolated area-weighted vertex normals (random modes)");

@@ -50,7 +50,7 @@ for a in "--stiffness -400" "--apf-range 0" "--guide-rim-stiffness nan" "--rate 
   expect2 "fg-filter $a" "${a%% *}: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" $a -o "$T/out"
 done
 printf 't,x,y,z\n0,0.5,0,0.5\n1e308,0.5,0,0.5\n' > "$T/long_t.csv"
-expect2 "fg-filter: 1e308 s reference" "more than the limit of 2000000" "$B/fg-filter" --robot point --envelope "$PLATE" "$T/long_t.csv" -o "$T/out"
+expect2 "fg-filter: 1e308 s reference" "more than the limit of 500000" "$B/fg-filter" --robot point --envelope "$PLATE" "$T/long_t.csv" -o "$T/out"
 
 # Malformed meshes, for each tool that reads a mesh (fg-sample, fg-verify, fg-plot).
 python3 - "$T" <<'PY'

@@ -40,8 +40,10 @@ expect2() {
   if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.ply" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
   else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
 }
-expect2 "K > points" "K = 99999999" "$FG_BIN/fg-cluster" -k 99999999 "$T/cloud.ply"
-expect2 "K = 0" "K = 0" "$FG_BIN/fg-cluster" -k 0 "$T/cloud.ply"
+expect2 "K > the envelope limit" "a finite number in" "$FG_BIN/fg-cluster" -k 99999999 "$T/cloud.ply"
+expect2 "K = 0" "a finite number in" "$FG_BIN/fg-cluster" -k 0 "$T/cloud.ply"
+"$FG_BIN/fg-sample" -q --points 20 --seed 1 "$m" > "$T/small.ply"
+expect2 "K > points" "K = 30" "$FG_BIN/fg-cluster" -k 30 "$T/small.ply"
 expect2 "alpha > 1" "alpha" "$FG_BIN/fg-cluster" --alpha 1.5 "$T/cloud.ply"
 expect2 "alpha text" "alpha" "$FG_BIN/fg-cluster" --alpha abc "$T/cloud.ply"
 expect2 "bad normals mode" "normals" "$FG_BIN/fg-cluster" --normals sideways "$T/cloud.ply"

@@ -59,9 +59,11 @@
 
 namespace fg {
 
-// The most control steps one run_filter call simulates (2e6: 33 min at 1 kHz, about 600 MB of
-// samples); a longer reference is refused as input before anything is allocated.
-inline constexpr long kMaxFilterSamples = 2000000;
+// The most control steps one run_filter call simulates: 500,000 (8.3 min at 1 kHz, about 150 MB of
+// samples), so that the written CSV (up to 36 columns on the Franka: 18M values) stays within
+// what the project's CSV readers take back (formats/trajectory_csv.hpp: 1M rows, 20M values);
+// a longer reference is refused as input before anything is allocated.
+inline constexpr long kMaxFilterSamples = 500000;
 
 enum class FilterMethod { fg_hocbf, hocbf, apf };
 // fg-hocbf's guiding force: plan (guidance_plan.hpp, the default) or paper (eqs. 15-19, guidance.hpp).
