@@ -69,7 +69,14 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
       sets_.push_back(s);
     }
 
-  // 1. Conflicts of the reference itself.
+  std::vector<PlannedDetour> raw = find_conflicts();  // 1
+  join_and_grow(raw);                                 // 2-3
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (pose_conflicts(planned_[i])) ++residual_;
+}
+
+// 1. The conflicts of the reference itself, each planned alone.
+std::vector<PlannedDetour> GuidancePlan::find_conflicts() const {
   std::vector<PlannedDetour> raw;
   for (std::size_t i = 0; i < p_.size();) {
     int which = -1;
@@ -90,7 +97,12 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
   }
   for (PlannedDetour& d : raw) plan_detour(d);
 
-  // 2-3. Join or merge neighbouring detours, grow windows whose transitions conflict, replan.
+  return raw;
+}
+
+// 2-3. Join or merge neighbouring detours, grow windows whose transitions conflict, replan;
+// leaves the result in detours_ and its profile built.
+void GuidancePlan::join_and_grow(std::vector<PlannedDetour>& raw) {
   for (int round = 0;; ++round) {
     bool changed = false;
     std::vector<PlannedDetour> next;
@@ -162,8 +174,6 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
     }
     if (!changed) break;
   }
-  for (std::size_t i = 0; i < p_.size(); ++i)
-    if (pose_conflicts(planned_[i])) ++residual_;
 }
 
 void GuidancePlan::build_profile() {

@@ -119,6 +119,8 @@ class GuidancePlan {
   // prefer: choose the shift minimising |shift| + |shift - *prefer| instead of |shift|.
   void plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer = nullptr) const;
   void build_profile();
+  std::vector<PlannedDetour> find_conflicts() const;
+  void join_and_grow(std::vector<PlannedDetour>& raw);
   std::size_t index(double t) const;
   struct Piece {  // o = a + (b - a) S((t - t0) / (t1 - t0)) on [t0, t1]
     double t0, t1;
