@@ -394,22 +394,12 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
   return r;
 }
 
-FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
-  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-  using Traits = CGAL::Min_sphere_of_points_d_traits_3<K, double>;
-  using MS = CGAL::Min_sphere_of_spheres_d<Traits>;
-  std::vector<K::Point_3> pts;
-  for (int i : convex_hull_vertices(enclose)) pts.emplace_back(enclose[i].x(), enclose[i].y(), enclose[i].z());
-  MS ms(pts.begin(), pts.end());
-  Vec c;
-  auto it = ms.center_cartesian_begin();
-  for (int j = 0; j < 3; ++j, ++it) c[j] = CGAL::to_double(*it);
-  const double rad = std::max(opt.min_semi_axis, CGAL::to_double(ms.radius()));
+// An ellipsoid (n = 1) scaled up until it holds every point of `enclose` within the level margin
+// (its level falls as 1 / scale^2; at most 5 passes, status ok once it holds), as a finished
+// result whose every stage is its volume: the sphere and mvee baselines.
+FitResult scaled_to_enclose(const SuperEllipsoid& se, const std::vector<Vec>& enclose, const FitOptions& opt) {
   FitResult r;
-  r.shape.center = c;
-  r.shape.rotation.setIdentity();
-  r.shape.semi_axes = Vec::Constant(rad);
-  r.shape.exponent = 1.0;
+  r.shape = se;
   for (int pass = 0; pass < 5; ++pass) {
     r.max_level = max_level(r.shape, enclose);
     if (r.max_level <= 1.0 - opt.level_margin) {
@@ -421,6 +411,25 @@ FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
   const double v = r.shape.volume();
   r.stages = {v, v, v, v, v, v, v};
   return r;
+}
+
+FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Traits = CGAL::Min_sphere_of_points_d_traits_3<K, double>;
+  using MS = CGAL::Min_sphere_of_spheres_d<Traits>;
+  std::vector<K::Point_3> pts;
+  for (int i : convex_hull_vertices(enclose)) pts.emplace_back(enclose[i].x(), enclose[i].y(), enclose[i].z());
+  MS ms(pts.begin(), pts.end());
+  Vec c;
+  auto it = ms.center_cartesian_begin();
+  for (int j = 0; j < 3; ++j, ++it) c[j] = CGAL::to_double(*it);
+  const double rad = std::max(opt.min_semi_axis, CGAL::to_double(ms.radius()));
+  SuperEllipsoid se;
+  se.center = c;
+  se.rotation.setIdentity();
+  se.semi_axes = Vec::Constant(rad);
+  se.exponent = 1.0;
+  return scaled_to_enclose(se, enclose, opt);
 }
 
 // CGAL Approximate_min_ellipsoid_d (eps 0.01) of the hull vertices H: centre, axes (columns,
@@ -514,19 +523,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
     const MinAxesResult m = min_volume_axes(H, mean, se.rotation, 1.0, {opt.min_semi_axis, 1e-10, opt.level_margin});
     se.semi_axes = m.semi_axes;
   }
-  FitResult r;
-  r.shape = se;
-  for (int pass = 0; pass < 5; ++pass) {
-    r.max_level = max_level(r.shape, enclose);
-    if (r.max_level <= 1.0 - opt.level_margin) {
-      r.status = FitResult::Status::ok;
-      break;
-    }
-    r.shape.semi_axes *= std::sqrt(r.max_level / (1.0 - opt.level_margin)) * (1.0 + 1e-13);
-  }
-  const double v = r.shape.volume();
-  r.stages = {v, v, v, v, v, v, v};
-  return r;
+  return scaled_to_enclose(se, enclose, opt);
 }
 
 FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
