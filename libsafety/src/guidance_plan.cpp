@@ -269,15 +269,16 @@ bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
   return hit;
 }
 
-bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift) const {
+bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift,
+                                std::size_t stride) const {
   // The grid point that failed last is tried first: neighbouring shifts fail at the same place.
   if (last_fail_ >= i0 && last_fail_ <= i1 && pose_conflicts(p_[last_fail_] + shift)) return false;
-  for (std::size_t i = i0; i <= i1; ++i)
+  for (std::size_t i = i0; i <= i1; i += stride)
     if (pose_conflicts(p_[i] + shift)) {
       last_fail_ = i;
       return false;
     }
-  return true;
+  return stride == 1 || !pose_conflicts(p_[i1] + shift);
 }
 
 void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) const {
@@ -293,16 +294,6 @@ void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) 
   if (e1.norm() < 1e-6) e1 = m.cross(Eigen::Vector3d::UnitX());
   e1.normalize();
   const Eigen::Vector3d e2 = m.cross(e1);
-  // A coarse window (every 4th grid point) for the march, the full one to confirm.
-  auto coarse_clear = [&](const Eigen::Vector3d& shift) {
-    if (last_fail_ >= i0 && last_fail_ <= i1 && pose_conflicts(p_[last_fail_] + shift)) return false;
-    for (std::size_t i = i0; i <= i1; i += 4)
-      if (pose_conflicts(p_[i] + shift)) {
-        last_fail_ = i;
-        return false;
-      }
-    return !pose_conflicts(p_[i1] + shift);
-  };
   // Candidates: a circle across the path and, when a super-ellipsoid is known, a circle in the
   // plane of its two longest semi-axes (round the blade's rim within its own surface).
   std::vector<Eigen::Vector3d> dirs;
@@ -327,7 +318,8 @@ void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) 
     double s = 0.0;
     bool found = false;
     while (s <= opt_.max_offset) {
-      if (coarse_clear(s * dir) && window_clear(i0, i1, s * dir)) {
+      // every 4th grid point first (cheap to fail), then all of them
+      if (window_clear(i0, i1, s * dir, 4) && window_clear(i0, i1, s * dir)) {
         found = true;
         break;
       }

@@ -115,7 +115,8 @@ class GuidancePlan {
     double reach = 0.0;  // bounding radius of the grown set
   };
   bool pose_conflicts(const Eigen::Vector3d& p, int* which = nullptr) const;
-  bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift) const;
+  // Every grid point i0, i0 + stride, ... and i1 clear of every grown set at the shift.
+  bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift, std::size_t stride = 1) const;
   // prefer: choose the shift minimising |shift| + |shift - *prefer| instead of |shift|.
   void plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer = nullptr) const;
   void build_profile();
