@@ -4,13 +4,7 @@
 # nothing written, within 2 s of CPU time and 200 MB of peak memory (/usr/bin/time %U %S %M).
 . "$(dirname "$0")/lib.bash" limits
 B=$FG_BIN
-MESH=$(blade rotor37_blade.stl)
-PLATE=$FG_SOURCE_DIR/testdata/filter/plate.json
-REF=$FG_SOURCE_DIR/testdata/filter/ref_through.csv
-"$B/fg-sample" -q "$MESH" --mesh-vertices --max-edge 0.01 -o "$T/cloud.ply" &&
-  "$B/fg-cluster" -q -k 2 --alpha 0 "$T/cloud.ply" -o "$T/lab.ply" &&
-  "$B/fg-fit" -q "$T/lab.ply" -o "$T/env.json" || { bad "set-up chain"; exit 1; }
-printf 't,x,y,z\n0,0.5,0,0.5\n1,0.5,0.1,0.5\n' > "$T/safe.csv"
+small_inputs
 
 bounded() {  # name, stderr substring, stdin file, command... (its output, if any, goes to $T/out)
   local name=$1 want=$2 in=$3; shift 3

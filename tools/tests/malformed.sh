@@ -6,13 +6,7 @@
 . "$(dirname "$0")/lib.bash" malformed
 B=$FG_BIN
 M=$FG_SOURCE_DIR/testdata/malformed
-MESH=$(blade rotor37_blade.stl)
-PLATE=$FG_SOURCE_DIR/testdata/filter/plate.json
-REF=$FG_SOURCE_DIR/testdata/filter/ref_through.csv
-"$B/fg-sample" -q "$MESH" --mesh-vertices --max-edge 0.01 -o "$T/cloud.ply" &&
-  "$B/fg-cluster" -q -k 2 --alpha 0 "$T/cloud.ply" -o "$T/lab.ply" &&
-  "$B/fg-fit" -q "$T/lab.ply" -o "$T/env.json" || { bad "set-up chain"; exit 1; }
-printf 't,x,y,z\n0,0.5,0,0.5\n1,0.5,0.1,0.5\n' > "$T/safe.csv"
+small_inputs
 
 run() {  # label, code, substring, stdin file or "", command...
   local label=$1 code=$2 want=$3 in=$4; shift 4
