@@ -1,7 +1,7 @@
 file(GLOB FG_SAFETY_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(fg_safety STATIC ${FG_SAFETY_SRC})
 target_include_directories(fg_safety PUBLIC include)
-target_link_libraries(fg_safety PUBLIC fg_geometry fg_formats Eigen3::Eigen PRIVATE fg::kdl ${FG_NLOPT} fg_warnings)
+target_link_libraries(fg_safety PUBLIC fg_geometry fg_formats Eigen3::Eigen PRIVATE fg::kdl ${FG_NLOPT} Threads::Threads fg_warnings)
 fg_add_gtests(fg_safety tests fg::kdl ${FG_NLOPT})
 
 # The Franka Panda data (testdata/franka/panda.json) is embedded at build time, so that the

@@ -13,9 +13,12 @@ namespace fg {
 void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name) {
   const std::size_t n = ref.t.size();
   const std::size_t stride = std::max<std::size_t>(1, n / 400);
+  FrankaIkOptions io;  // each point seeded from the last reachable one's solution (faster)
   auto check = [&](std::size_t i) {
     const Eigen::Vector3d p(ref.x[i], ref.y[i], ref.z[i]);
-    const FrankaIkResult ik = solve_franka_ik(model, p);
+    const FrankaIkResult ik = solve_franka_ik(model, p, io);
+    io.use_seed = true;
+    io.seed = ik.q;
     if (ik.status != FrankaIkResult::Status::ok)
       throw InputError(name + ": row " + std::to_string(i + 1) + ": point [" + format_double(p.x()) + ", " +
                        format_double(p.y()) + ", " + format_double(p.z()) + "] m is out of the arm's reach (" +
@@ -69,7 +72,7 @@ void FrankaFilterSide::begin_step() { franka_frames(robot_.model(), robot_.state
 
 void FrankaFilterSide::check(FilterSample& s, FilterResult& res) const {
   if (!wb_) return;
-  const BodyCheck c = wb_->check(frames_);
+  const BodyCheck c = wb_->check(frames_, &res.body_min);
   const std::size_t n = wb_->capsules().size();
   if (res.body_min.size() != n) {
     res.body_min.assign(n, std::numeric_limits<double>::infinity());

@@ -53,7 +53,9 @@ FrankaIkResult solve_franka_ik(const FrankaModel& model, const Eigen::Vector3d& 
   Eigen::Matrix<double, 6, 1> L = Eigen::Matrix<double, 6, 1>::Ones();
   KDL::ChainIkSolverPos_LMA lma(chain, L, 1e-14, opt.max_iterations, 1e-15);
 
-  std::vector<Vector7d> seeds{model.q_ready};
+  std::vector<Vector7d> seeds;
+  if (opt.use_seed) seeds.push_back(opt.seed);
+  seeds.push_back(model.q_ready);
   Vector7d turned = model.q_ready;
   turned[0] = std::clamp(std::atan2(tip.y(), tip.x()), model.q_min[0], model.q_max[0]);
   seeds.push_back(turned);
@@ -89,6 +91,7 @@ FrankaIkResult solve_franka_ik(const FrankaModel& model, const Eigen::Vector3d& 
                : in_limits ? FrankaIkResult::Status::ok
                            : FrankaIkResult::Status::joint_limits;
     if (r.status == FrankaIkResult::Status::ok) return r;
+    if (opt.use_seed && &seed == &seeds.front()) continue;  // the extra seed's failures do not count
     // Keep the most useful failure: a converged one (joint limits) over a non-converged one.
     const bool better = (r.status == FrankaIkResult::Status::joint_limits &&
                          best.status != FrankaIkResult::Status::joint_limits) ||

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <thread>
 
 #include "safety/barrier.hpp"
+#include "safety/segment_sigma.hpp"
 
 namespace fg {
 
@@ -66,6 +68,7 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
       // A point q is outside the set when |q - c| exceeds the set's bounding radius: the set lies
       // in its box of semi-axes s (|q_i| <= s_i), so within |s| of the centre.
       s.reach = s.se.semi_axes.norm();
+      s.outside_d2 = std::pow(3.0, 1.0 - 1.0 / s.se.exponent) * (1.0 + 1e-12);  // segment_sigma.hpp
       sets_.push_back(s);
     }
 
@@ -252,6 +255,8 @@ bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
     const double dd = d.squaredNorm();
     const double u = dd > 0.0 ? std::clamp((c - A).dot(d) / dd, 0.0, 1.0) : 0.0;
     if ((A + u * d - c).squaredNorm() > s.reach * s.reach) continue;
+    // ... or proven outside along the whole segment (segment_sigma.hpp), which holds the points.
+    if (scaled_segment_distance2(s.se, A, A + d) > s.outside_d2) continue;
     for (const Eigen::Vector3d& q : body_points_[s.body]) {
       const Eigen::Vector3d x = p + q;
       if ((x - c).squaredNorm() > s.reach * s.reach) continue;
@@ -269,13 +274,14 @@ bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
   return hit;
 }
 
-bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift,
-                                std::size_t stride) const {
-  // The grid point that failed last is tried first: neighbouring shifts fail at the same place.
-  if (last_fail_ >= i0 && last_fail_ <= i1 && pose_conflicts(p_[last_fail_] + shift)) return false;
+bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift, std::size_t stride,
+                                std::size_t* hint) const {
+  // The grid point that failed last (hint, per thread) is tried first: neighbouring shifts fail
+  // at the same place. The result does not depend on it.
+  if (hint && *hint >= i0 && *hint <= i1 && pose_conflicts(p_[*hint] + shift)) return false;
   for (std::size_t i = i0; i <= i1; i += stride)
     if (pose_conflicts(p_[i] + shift)) {
-      last_fail_ = i;
+      if (hint) *hint = i;
       return false;
     }
   return stride == 1 || !pose_conflicts(p_[i1] + shift);
@@ -313,26 +319,36 @@ void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) 
   double best = -1.0;
   Eigen::Vector3d best_dir = Eigen::Vector3d::Zero();
   std::vector<double> shift_of(dirs.size(), -1.0);
-  for (std::size_t k = 0; k < dirs.size(); ++k) {
+  // The smallest clear shift along direction k (-1: none up to max_offset). Independent per
+  // direction, so the directions are split over two threads (the result does not depend on it).
+  auto search = [&](std::size_t k, std::size_t* hint) {
     const Eigen::Vector3d& dir = dirs[k];
     double s = 0.0;
     bool found = false;
     while (s <= opt_.max_offset) {
       // every 4th grid point first (cheap to fail), then all of them
-      if (window_clear(i0, i1, s * dir, 4) && window_clear(i0, i1, s * dir)) {
+      if (window_clear(i0, i1, s * dir, 4, hint) && window_clear(i0, i1, s * dir, 1, hint)) {
         found = true;
         break;
       }
       s += opt_.offset_step;
     }
-    if (!found) continue;
+    if (!found) return;
     double lo = std::max(0.0, s - opt_.offset_step), hi = s;  // hi clear; lo not (or 0)
-    if (lo > 0.0 || !window_clear(i0, i1, Eigen::Vector3d::Zero()))
+    if (lo > 0.0 || !window_clear(i0, i1, Eigen::Vector3d::Zero(), 1, hint))
       while (hi - lo > opt_.offset_tolerance) {
         const double mid = 0.5 * (lo + hi);
-        (window_clear(i0, i1, mid * dir) ? hi : lo) = mid;
+        (window_clear(i0, i1, mid * dir, 1, hint) ? hi : lo) = mid;
       }
     shift_of[k] = hi;
+  };
+  {
+    std::size_t hint_a = i0, hint_b = i0;
+    std::thread other([&] {
+      for (std::size_t k = 1; k < dirs.size(); k += 2) search(k, &hint_b);
+    });
+    for (std::size_t k = 0; k < dirs.size(); k += 2) search(k, &hint_a);
+    other.join();
   }
   // The smallest shift; with `prefer` (the previous detour's shift), the smallest shift plus
   // the transition from it, so that a joined transition is short.

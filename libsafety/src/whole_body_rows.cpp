@@ -24,7 +24,6 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   for (const auto& c : caps_)
     for (const auto& se : envelope) {
       grown_.push_back(offset_superellipsoid(se, c.radius));
-      bound_radius_.push_back(grown_.back().semi_axes.norm());
     }
   const std::size_t n = grown_.size();
   psi2_free_.assign(n, 0.0);
@@ -32,6 +31,10 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   a_.assign(n, ConstraintRows::Row::Zero());
   active_.assign(n, 0);
   was_active_.assign(n, 0);
+  checked_.assign(n, 0);
+  check_ss_.resize(n);
+  check_a_.resize(n);
+  check_b_.resize(n);
 }
 
 void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const Eigen::Matrix<double, 3, 7>& B,
@@ -57,8 +60,11 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
     for (int i = 0; i < nse_; ++i) {
       const int k = c * nse_ + i;
       const SuperEllipsoid& se = grown_[k];
-      if (point_segment_distance(se.center, A, B) > bound_radius_[k] + cull_) continue;
-      const SegmentSigma ss = segment_min_sigma(se, A, B, 1e-7);  // the row's point: 1e-7 of the axis
+      if (segment_distance_lower_bound(se, A, B) > cull_) continue;
+      // The row's point: the sample check's minimiser when it evaluated this pair at this state
+      // (to 1e-10 of the axis), else found here to 1e-7.
+      const SegmentSigma ss = checked_[k] && check_a_[k] == A && check_b_[k] == B ? check_ss_[k]
+                                                                                  : segment_min_sigma(se, A, B, 1e-7);
       if (c == 0 && tip_covers_tool_end_ && ss.s >= 1.0 - 1e-9) continue;  // the tip row
       const Eigen::Matrix<double, 3, 7> J = point_jacobian(fr, cap.frame, ss.p);
       TipState ts;  // acceleration form: drift 0, B = I
@@ -108,31 +114,53 @@ void WholeBodyRows::commit(const ConstraintRows& rows, const Vector7d& u) {
   }
 }
 
-BodyCheck WholeBodyRows::check(const FrankaFrames& fr) const {
+BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>* floors) const {
   BodyCheck out;
-  for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
+  // Every pair's lower bound first (cheap), then the exact minimum in increasing order of the
+  // bound, so the pair holding the sample's minimum usually comes first and prunes the rest.
+  const int nc = static_cast<int>(caps_.size());
+  lb_.resize(grown_.size());
+  order_.resize(grown_.size());
+  for (int c = 0; c < nc; ++c) {
     const BodyCapsule& cap = caps_[c];
-    const Eigen::Vector3d A = fr.point(cap.frame, cap.a), B = fr.point(cap.frame, cap.b);
-    for (int i = 0; i < nse_; ++i) {
-      const SuperEllipsoid& se = grown_[c * nse_ + i];
-      const double lb = segment_sigma_lower_bound(se, A, B);
-      if (lb >= out.capsule_min[c] && lb > 0.0) continue;  // cannot hold the capsule's minimum, and outside
-      const SegmentSigma ss = segment_min_sigma(se, A, B);
-      out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
-      if (ss.sigma < out.h_min) {
-        out.h_min = ss.sigma;
-        out.capsule = c;
-        out.superellipsoid = i;
-        out.point = ss.p;
-      }
-      if (ss.sigma < 0.0 && ss.sigma < -sigma_tolerance(se, ss.p) && (!out.inside || ss.sigma < out.inside_sigma)) {
-        out.inside = true;
-        out.inside_capsule = c;
-        out.inside_superellipsoid = i;
-        out.inside_sigma = ss.sigma;
-      }
-      if (ss.sigma < 0.0 && ss.sigma < -sigma_tolerance(se, ss.p)) out.capsule_inside[c] = true;
+    ends_[2 * c] = fr.point(cap.frame, cap.a);
+    ends_[2 * c + 1] = fr.point(cap.frame, cap.b);
+    for (int i = 0; i < nse_; ++i)
+      lb_[c * nse_ + i] = segment_sigma_lower_bound(grown_[c * nse_ + i], ends_[2 * c], ends_[2 * c + 1]);
+  }
+  for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<int>(k);
+  std::fill(checked_.begin(), checked_.end(), 0);
+  std::stable_sort(order_.begin(), order_.end(), [&](int x, int y) { return lb_[x] < lb_[y]; });
+  for (const int k : order_) {
+    const int c = k / nse_, i = k % nse_;
+    const double lb = lb_[k];
+    // Skipped: outside for sure, and unable to lower the sample's minimum or the capsule's
+    // (the run's so far, when given; else the sample's).
+    const double cap_floor = floors && static_cast<int>(floors->size()) == nc
+                                 ? std::min((*floors)[c], out.capsule_min[c]) : out.capsule_min[c];
+    if (lb > 0.0 && lb >= out.h_min && lb >= cap_floor) continue;
+    const SuperEllipsoid& se = grown_[k];
+    const SegmentSigma ss = segment_min_sigma(se, ends_[2 * c], ends_[2 * c + 1]);
+    checked_[k] = 1;
+    check_ss_[k] = ss;
+    check_a_[k] = ends_[2 * c];
+    check_b_[k] = ends_[2 * c + 1];
+    out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
+    if (ss.sigma < out.h_min || (ss.sigma == out.h_min && k < out.capsule * nse_ + out.superellipsoid)) {
+      out.h_min = ss.sigma;
+      out.capsule = c;
+      out.superellipsoid = i;
+      out.point = ss.p;
     }
+    const bool inside = ss.sigma < 0.0 && ss.sigma < -sigma_tolerance(se, ss.p);
+    if (inside && (!out.inside || ss.sigma < out.inside_sigma ||
+                   (ss.sigma == out.inside_sigma && k < out.inside_capsule * nse_ + out.inside_superellipsoid))) {
+      out.inside = true;
+      out.inside_capsule = c;
+      out.inside_superellipsoid = i;
+      out.inside_sigma = ss.sigma;
+    }
+    if (inside) out.capsule_inside[c] = true;
   }
   return out;
 }

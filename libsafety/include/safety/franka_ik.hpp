@@ -14,6 +14,12 @@ struct FrankaIkOptions {
   double position_tolerance = 1e-7;     // m, accepted FK error of the tip position
   double orientation_tolerance = 1e-7;  // rad, accepted FK error of the orientation
   int max_iterations = 1000;            // per seed
+  // Tried before the standard seeds (q_ready, and q_ready turned toward the tip) when set: e.g.
+  // the solution for a neighbouring point. A solution from it is returned only when ok (then
+  // it proves the point reachable as well as any other seed would); else the standard seeds
+  // decide, as without it.
+  bool use_seed = false;
+  Vector7d seed = Vector7d::Zero();
 };
 
 struct FrankaIkResult {

@@ -113,10 +113,13 @@ class GuidancePlan {
     SuperEllipsoid se;
     int body = 0, source = 0;
     double reach = 0.0;  // bounding radius of the grown set
+    double outside_d2 = 0.0;  // a body segment with scaled_segment_distance2 above it is outside
   };
   bool pose_conflicts(const Eigen::Vector3d& p, int* which = nullptr) const;
   // Every grid point i0, i0 + stride, ... and i1 clear of every grown set at the shift.
-  bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift, std::size_t stride = 1) const;
+  // hint: a grid index tried first (updated to the last failing one); per thread.
+  bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift, std::size_t stride = 1,
+                    std::size_t* hint = nullptr) const;
   // prefer: choose the shift minimising |shift| + |shift - *prefer| instead of |shift|.
   void plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer = nullptr) const;
   void build_profile();
@@ -138,7 +141,6 @@ class GuidancePlan {
   std::vector<Set> sets_;
   std::vector<PlannedDetour> detours_;
   long residual_ = 0;
-  mutable std::size_t last_fail_ = 0;  // window_clear's hint (planning is single-threaded)
 };
 
 // S(u) = 10u^3 - 15u^4 + 6u^5 and S'(u) (exposed for tests).

@@ -2,7 +2,9 @@
 // point" of a capsule's axis, through which a body gets its barrier row (whole_body_rows.hpp).
 // sigma is convex along any line for n >= 1 (a sum of |affine|^(2n)), so d sigma / ds is
 // nondecreasing in s and the minimiser is found by bisection on its sign, safeguarded Newton
-// steps, to |ds| <= s_tol. Ties (a flat minimum) resolve to the smallest s.
+// steps, to |ds| <= s_tol. Ties (a flat minimum) resolve to the smallest s. The derivatives are
+// taken in the scaled local frame (one power per axis per step); sigma at the result is
+// SuperEllipsoid::sigma's.
 #pragma once
 #include <Eigen/Core>
 
@@ -20,10 +22,24 @@ struct SegmentSigma {
 SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                double s_tol = 1e-10);
 
-// A lower bound on sigma over the segment, from its distance D to the centre: every point has
-// |q|_2 >= D, so some |q_i| >= D / sqrt(3) and sigma >= (D / (sqrt(3) s_max))^(2n) - 1.
-// Cheap (no power per point): for skipping pairs that cannot hold the minimum.
+// A lower bound on sigma over the segment: in the scaled local frame u = R^T (p - c) / s_axes
+// (sigma = sum_i |u_i|^(2n) - 1) the segment keeps |u|_2 >= D_u, its distance to the origin there,
+// and the power-mean inequality gives sum_i |u_i|^(2n) >= 3 (|u|_2^2 / 3)^n, so
+// sigma >= 3^(1-n) D_u^(2n) - 1 (less a relative 1e-12 for rounding). Cheap (one power): for
+// skipping pairs that cannot hold the minimum or cannot be inside. Tight for thin sets (a plate's
+// short axis scales its distance), unlike a bound from the centre distance / largest semi-axis.
 double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+// D_u^2 of the bound above: the squared distance from the origin to the segment in the scaled
+// local frame. The segment is outside the set wherever D_u^2 > 3^(1 - 1/n) (no power per call
+// when the threshold is kept per set).
+double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+// A lower bound (m) on the Euclidean distance from the segment to the super-ellipsoid's solid
+// (negative: no bound, the segment may touch it): the larger of the centre distance less |s|_2
+// and (g - 1) s_min, g a lower bound of the gauge |u|_(2n) on the segment (proof in the source).
+// For culling pairs that cannot come close (whole_body_rows.hpp).
+double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 // Distance (m) from point c to the segment [a, b].
 double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b);

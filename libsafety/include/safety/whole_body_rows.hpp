@@ -13,8 +13,9 @@
 // phi' Hess sigma + phi'' grad grad^T for phi(sigma) = (sigma + 1)^(1/2n) - 1; both convex
 // along the axis, with the same minimiser).
 // Sampled-data margin: as the tip's (filter.hpp), per pair.
-// Culling: a pair gets no row while the axis segment is farther than cull_distance from the
-// barrier set's bounding sphere (centre, radius |semi_axes|_2: the set lies in its box). A pair
+// Culling: a pair gets no row while the axis segment is provably farther than cull_distance from
+// the barrier set (segment_distance_lower_bound: the larger of a bounding-sphere and a gauge
+// bound, segment_sigma.hpp). A pair
 // coming into range must already satisfy psi1 = hd + a1 h >= 0 (the state is inside the
 // HOCBF's safe set C1 ^ C2 when its row starts, so Definition 2 applies from then on); a pair
 // that does not is counted in late_rows() (a failed assumption, reported by the filter).
@@ -30,6 +31,7 @@
 #include "safety/barrier.hpp"
 #include "safety/constraint_rows.hpp"
 #include "safety/franka_bodies.hpp"
+#include "safety/segment_sigma.hpp"
 
 namespace fg {
 
@@ -37,7 +39,7 @@ struct WholeBodyOptions {
   bool enabled = true;
   double tool_length = 0.10;   // m, flange to tip along flange z
   double tool_radius = 0.004;  // m, endoscope shaft radius
-  double cull_distance = 0.05; // m, see above (0.10: QP step median 18 us, 0.05: 15 us, paper scene)
+  double cull_distance = 0.05; // m, see above
   // Barrier form of the body rows (alpha1, alpha2 from the filter's BarrierOptions). Radial by
   // default: homogeneous of degree 1 (a gauge distance), better conditioned than sigma for thin
   // plates (n = 4: sigma ~ distance^8); both gave 0 infeasible steps on the paper scene
@@ -60,8 +62,9 @@ struct BodyCheck {
   int inside_capsule = -1, inside_superellipsoid = -1;
   double inside_sigma = 0.0;
   static constexpr int kMaxCapsules = 16;
-  double capsule_min[kMaxCapsules];  // per capsule: its smallest sigma (+inf when all pairs outside
-                                     // and pruned: then > 0 by segment_sigma_lower_bound)
+  double capsule_min[kMaxCapsules];  // per capsule: its smallest sigma over the pairs evaluated (+inf
+                                     // when all were pruned: then > 0 by segment_sigma_lower_bound);
+                                     // with floors (check()), only its minimum with the floor is exact
   bool capsule_inside[kMaxCapsules];
   BodyCheck() {
     for (int c = 0; c < kMaxCapsules; ++c) {
@@ -95,9 +98,13 @@ class WholeBodyRows {
   // After the QP: records psi2(x_k, u) of the rows just appended (for the next margin).
   void commit(const ConstraintRows& rows, const Vector7d& u);
 
-  // Every pair evaluated exactly (no culling; pairs that cannot hold the minimum skipped by
-  // segment_sigma_lower_bound): the whole-body figures of one sample.
-  BodyCheck check(const FrankaFrames& fr) const;
+  // The whole-body figures of one sample, exact: h_min, its holder, and the inside flags (no
+  // culling; a pair is skipped only when segment_sigma_lower_bound proves it outside and unable to
+  // hold the sample's minimum or its capsule's). floors (one per capsule, optional): the run's
+  // smallest sigma per capsule so far; a pair that cannot go below it is skipped too, so
+  // capsule_min[c] is exact only as min(capsule_min[c], floors[c]), which is all a run-wise
+  // minimum needs.
+  BodyCheck check(const FrankaFrames& fr, const std::vector<double>* floors = nullptr) const;
 
   long late_rows() const { return late_rows_; }
   const std::string& first_late() const { return first_late_; }
@@ -105,13 +112,20 @@ class WholeBodyRows {
  private:
   std::vector<BodyCapsule> caps_;
   std::vector<SuperEllipsoid> grown_;
-  std::vector<double> bound_radius_;
   int nse_ = 0;
   double cull_ = 0.0;
   BarrierForm form_ = BarrierForm::radial;
   bool sliding_ = false;
   bool tip_covers_tool_end_ = false;
   std::vector<double> psi2_free_, prev_psi2_;
+  mutable std::vector<double> lb_;  // check()'s scratch: per pair, the lower bound
+  mutable std::vector<int> order_;
+  mutable Eigen::Vector3d ends_[2 * BodyCheck::kMaxCapsules];
+  // The last check()'s minimisers per pair, with the segment they were found on: append_rows at
+  // the same state reuses them.
+  mutable std::vector<char> checked_;
+  mutable std::vector<SegmentSigma> check_ss_;
+  mutable std::vector<Eigen::Vector3d> check_a_, check_b_;
   std::vector<ConstraintRows::Row> a_;  // row normal in u; after commit, the held u
   std::vector<char> active_, was_active_;
   bool have_prev_ = false;
