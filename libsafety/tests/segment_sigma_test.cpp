@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -53,6 +55,50 @@ TEST(SegmentSigma, DegenerateAndEndpointCases) {
   const fg::SegmentSigma mid = fg::segment_min_sigma(se, Eigen::Vector3d(-1, 0.2, 0), Eigen::Vector3d(1, 0.2, 0));
   EXPECT_NEAR(mid.s, 0.5, 1e-8);
   EXPECT_NEAR(fg::point_segment_distance(Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(1, 0, 0)), 1.0, 1e-15);
+}
+
+// segment_distance_lower_bound never above the distance to points on the surface (support
+// points in 4000 directions, against 201 points of the segment), and the culling threshold of
+// scaled_segment_distance2 agrees in sign with segment_sigma_lower_bound.
+TEST(SegmentSigma, DistanceBoundBelowSampledDistance) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> N(0.0, 0.1);
+  int positive = 0;
+  for (int t = 0; t < 200; ++t) {
+    const fg::SuperEllipsoid se = random_se(rng);
+    const Eigen::Vector3d a = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
+    const Eigen::Vector3d b = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
+    std::vector<Eigen::Vector3d> surf;
+    for (int k = 0; k < 4000; ++k) surf.push_back(se.support_point(Eigen::Vector3d(N(rng), N(rng), N(rng))));
+    double sampled = 1e300;
+    for (int i = 0; i <= 200; ++i) {
+      const Eigen::Vector3d p = a + (b - a) * (i / 200.0);
+      for (const auto& q : surf) sampled = std::min(sampled, (p - q).norm());
+      if (se.sigma(p) <= 0.0) sampled = 0.0;
+    }
+    const double lb = fg::segment_distance_lower_bound(se, a, b);
+    EXPECT_LE(lb, sampled) << t;
+    if (lb > 0.0) ++positive;
+    const double d2 = fg::scaled_segment_distance2(se, a, b);
+    const double thr = std::pow(3.0, 1.0 - 1.0 / se.exponent) * (1.0 + 1e-12);
+    if (d2 > thr) {
+      EXPECT_GT(fg::segment_sigma_lower_bound(se, a, b), -1e-9) << t;
+    }
+  }
+  EXPECT_GT(positive, 50);  // the bound is not vacuous
+}
+
+// The gauge bound is what makes thin sets cullable: 5 cm off a 2 mm plate's face the bound
+// from the centre distance alone is negative.
+TEST(SegmentSigma, ThinPlateBoundIsTight) {
+  fg::SuperEllipsoid se;
+  se.semi_axes = Eigen::Vector3d(0.05, 0.07, 0.002);
+  se.exponent = 4.0;
+  const Eigen::Vector3d a(-0.02, 0.0, 0.052), b(0.02, 0.0, 0.052);
+  const double lb = fg::segment_distance_lower_bound(se, a, b);
+  EXPECT_GT(lb, 0.03);
+  EXPECT_LE(lb, 0.05);
+  EXPECT_GT(fg::segment_sigma_lower_bound(se, a, b), 1e6);
 }
 
 }  // namespace
