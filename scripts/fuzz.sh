@@ -43,9 +43,11 @@ for t in "${TARGETS[@]}"; do
   # Inputs up to 64 KiB (envelopes 16 KiB: each is parsed, written and read back); the readers'
   # size limits are tested by tools/tests/limits.sh, not here.
   max_len=65536; [ "$t" = envelope_json_fuzz ] && max_len=16384
-  # -timeout 30 s: a hang is a finding (10 s fired falsely on a starved nice-19 process at load 18).
+  # -timeout (FG_FUZZ_TIMEOUT, default 30 s): a hang is a finding. 10 s fired falsely on a starved
+  # nice-19 process at load 18, and 30 s did at load 5-6 (units that replay in 5-12 ms): on a
+  # shared machine use 300. Replay a finding with `build-fuzz/fuzz/<target> <file>`.
   start=$(date +%s)
-  ( cd "$BUILD/findings/$t" && exec nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout=30 \
+  ( cd "$BUILD/findings/$t" && exec nice -n 19 "../../fuzz/$t" -max_total_time="$SECONDS_PER" -timeout="${FG_FUZZ_TIMEOUT:-30}" \
       -rss_limit_mb=2048 -max_len=$max_len -print_final_stats=1 "../../corpus/$t" ) > "$log" 2>&1 || true
   took=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
