@@ -1,6 +1,7 @@
 #include "geometry/superellipsoid.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -57,6 +58,20 @@ Eigen::Vector3d SuperEllipsoid::radial_gradient(const Eigen::Vector3d& p) const 
   if (l <= 0.0) return Eigen::Vector3d::Zero();
   const double e = 1.0 / (2.0 * exponent);
   return e * std::pow(l, e - 1.0) * gradient(p);
+}
+
+void SuperEllipsoid::radial_derivatives(const Eigen::Vector3d& p, double& r, Eigen::Vector3d& g,
+                                        Eigen::Matrix3d& H) const {
+  g = gradient(p);
+  H = hessian(p);
+  const double l = level(p);
+  const double e = 1.0 / (2.0 * exponent);
+  const double ll = std::max(l, 1e-300);
+  const double c1 = e * std::pow(ll, e - 1.0);
+  const double c2 = e * (e - 1.0) * std::pow(ll, e - 2.0);
+  r = std::pow(l, e) - 1.0;
+  H = c1 * H + c2 * g * g.transpose();
+  g *= c1;
 }
 
 double SuperEllipsoid::volume() const {

@@ -59,6 +59,19 @@ TEST(SuperEllipsoid, GradientAndHessianMatchFiniteDifferences) {
       fdr[j] = (s.radial(p + e) - s.radial(p - e)) / (2 * h);
     }
     EXPECT_LT((s.radial_gradient(p) - fdr).norm(), 1e-5 * (1.0 + fdr.norm()));
+    // radial_derivatives: the value and gradient as radial()/radial_gradient(), the Hessian
+    // against differences of radial_gradient.
+    double r;
+    Eigen::Vector3d rg;
+    Eigen::Matrix3d rH, fdrh;
+    s.radial_derivatives(p, r, rg, rH);
+    EXPECT_NEAR(r, s.radial(p), 1e-14 * (1.0 + std::abs(r)));
+    EXPECT_LT((rg - s.radial_gradient(p)).norm(), 1e-12 * (1.0 + rg.norm()));
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(j);
+      fdrh.col(j) = (s.radial_gradient(p + e) - s.radial_gradient(p - e)) / (2 * h);
+    }
+    EXPECT_LT((rH - fdrh).norm(), 1e-4 * (1.0 + rH.norm())) << "trial " << trial;
   }
 }
 

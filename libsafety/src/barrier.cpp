@@ -11,21 +11,14 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
   const Eigen::Vector3d& p = tip.position;
   const Eigen::Vector3d& v = tip.velocity;
   double h;
-  Eigen::Vector3d g = se.gradient(p);
-  Eigen::Matrix3d Hh = se.hessian(p);
+  Eigen::Vector3d g;
+  Eigen::Matrix3d Hh;
   if (opt.form == BarrierForm::sigma) {
+    g = se.gradient(p);
+    Hh = se.hessian(p);
     h = se.sigma(p);
   } else {
-    // r = l^e - 1, e = 1/2n:  grad r = e l^(e-1) grad l,
-    // Hess r = e l^(e-1) Hess l + e (e-1) l^(e-2) grad l grad l^T.
-    const double l = se.level(p);
-    const double e = 1.0 / (2.0 * se.exponent);
-    const double ll = std::max(l, 1e-300);
-    const double c1 = e * std::pow(ll, e - 1.0);
-    const double c2 = e * (e - 1.0) * std::pow(ll, e - 2.0);
-    h = std::pow(l, e) - 1.0;
-    Hh = c1 * Hh + c2 * g * g.transpose();
-    g *= c1;
+    se.radial_derivatives(p, h, g, Hh);  // geometry/superellipsoid.hpp
   }
   BarrierRow r;
   r.h = h;

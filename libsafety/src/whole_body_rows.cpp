@@ -75,13 +75,14 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq), J * Bq, a);
       if (sliding_ && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
         const Eigen::Vector3d d = B - A;
-        Eigen::Matrix3d H = se.hessian(ss.p);
-        Eigen::Vector3d g = se.gradient(ss.p);
+        Eigen::Matrix3d H;
+        Eigen::Vector3d g;
         if (form_ == BarrierForm::radial) {  // phi(sigma) = (sigma + 1)^e - 1, e = 1/2n
-          const double e = 1.0 / (2.0 * se.exponent), l = ss.sigma + 1.0;
-          const double d1 = e * std::pow(l, e - 1.0), d2 = e * (e - 1.0) * std::pow(l, e - 2.0);
-          H = (d1 * H + d2 * g * g.transpose()).eval();
-          g *= d1;
+          double r;
+          se.radial_derivatives(ss.p, r, g, H);
+        } else {
+          H = se.hessian(ss.p);
+          g = se.gradient(ss.p);
         }
         const double hss = d.dot(H * d);
         const double hst = d.dot(H * ts.velocity) + g.dot(w.cross(d));

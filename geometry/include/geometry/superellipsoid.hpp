@@ -29,6 +29,11 @@ struct SuperEllipsoid {
   // so it grows like distance / size. Same zero set and sign as sigma.
   double radial(const Eigen::Vector3d& p) const;
   Eigen::Vector3d radial_gradient(const Eigen::Vector3d& p) const;
+  // The radial form's value r, gradient g and Hessian H at p together (one level, gradient and
+  // Hessian of sigma): with l = sigma + 1 and e = 1/2n, grad r = e l^(e-1) grad l and
+  // Hess r = e l^(e-1) Hess l + e (e-1) l^(e-2) grad l grad l^T (l floored at 1e-300, the
+  // centre, where the form is not differentiable). For the barrier rows (libsafety).
+  void radial_derivatives(const Eigen::Vector3d& p, double& r, Eigen::Vector3d& g, Eigen::Matrix3d& H) const;
 
   // Closed-form volume 8abc Gamma(1+1/2n)^3 / Gamma(1+3/2n) (m^3).
   double volume() const;
