@@ -17,11 +17,12 @@ target_include_directories(fg_safety PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generat
 # its first 100 (WholeBodyProperty.FrankaPlates100); run it with `ctest -L long`.
 add_test(NAME WholeBodyProperty.FrankaPlates300
   COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=WholeBodyProperty.DISABLED_FrankaPlates300)
-set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long
+# COST: ctest -j starts the longest tests first (a clean clone has no timing data of its own).
+set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long COST 70
   ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 # Issue 13's 300-scene guidance comparison (FG-HOCBF vs HOCBF; with FG_GUIDANCE_CSV also the
 # paper's guidance and APF): ctest -L long.
 add_test(NAME GuidanceComparison.Scenes300
   COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300)
-set_tests_properties(GuidanceComparison.Scenes300 PROPERTIES LABELS long)
+set_tests_properties(GuidanceComparison.Scenes300 PROPERTIES LABELS long COST 220)

@@ -52,13 +52,6 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
   check_options(opt);
   if (t_.size() < 2 || t_.size() != p_.size() || bodies_.empty())
     throw std::invalid_argument("guidance plan: needs a reference of two or more grid points and a body");
-  // Points along each body's segment, at most 5 mm apart (the sets are grown by the margin).
-  for (const PlanBody& b : bodies_) {
-    const int n = std::max(1, static_cast<int>(std::ceil((b.b - b.a).norm() / 0.005)) + 1);
-    std::vector<Eigen::Vector3d> pts;
-    for (int i = 0; i < n; ++i) pts.push_back(n == 1 ? b.a : Eigen::Vector3d(b.a + (b.b - b.a) * (double(i) / (n - 1))));
-    body_points_.push_back(std::move(pts));
-  }
   for (std::size_t j = 0; j < envelope.size(); ++j)
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
       Set s;
@@ -250,25 +243,22 @@ bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
   bool hit = false;
   for (const Set& s : sets_) {
     const PlanBody& b = bodies_[s.body];
-    // Cull: the body's segment farther from the set's centre than the set's bounding radius.
-    const Eigen::Vector3d A = p + b.a, d = b.b - b.a, c = s.se.center;
+    // Cull: the body's segment farther from the set's centre than the set's bounding radius, or
+    // proven outside along its whole length (segment_sigma.hpp).
+    const Eigen::Vector3d A = p + b.a, B = p + b.b, d = b.b - b.a, c = s.se.center;
     const double dd = d.squaredNorm();
     const double u = dd > 0.0 ? std::clamp((c - A).dot(d) / dd, 0.0, 1.0) : 0.0;
     if ((A + u * d - c).squaredNorm() > s.reach * s.reach) continue;
-    // ... or proven outside along the whole segment (segment_sigma.hpp), which holds the points.
-    if (scaled_segment_distance2(s.se, A, A + d) > s.outside_d2) continue;
-    for (const Eigen::Vector3d& q : body_points_[s.body]) {
-      const Eigen::Vector3d x = p + q;
-      if ((x - c).squaredNorm() > s.reach * s.reach) continue;
-      const double sg = s.se.sigma(x);
-      if (sg <= 0.0) {
-        if (!which) return true;
-        if (!hit || sg < worst) {
-          worst = sg;
-          *which = s.source;
-        }
-        hit = true;
+    if (scaled_segment_distance2(s.se, A, B) > s.outside_d2) continue;
+    // Exact along the segment: its smallest sigma (segment_min_sigma; sigma is convex along it).
+    const double sg = segment_min_sigma(s.se, A, B, 1e-9).sigma;
+    if (sg <= 0.0) {
+      if (!which) return true;
+      if (!hit || sg < worst) {
+        worst = sg;
+        *which = s.source;
       }
+      hit = true;
     }
   }
   return hit;

@@ -70,22 +70,29 @@ TEST(GuidancePlan, ChoosesTheNearerOpenRim) {
 }
 
 TEST(GuidancePlan, AvoidsASideBlockedByANeighbouringBlade) {
-  // The same plate, and a taller second one beside its near (+x) rim in the same plane, 1 cm
-  // away: the tip cannot pass between them, so the +x side is closed; the plan goes another way
-  // (over, under or round the far rim: whichever is shortest; only +x is excluded here).
+  // The same plate, and a taller second one beside its near (+x) rim in the same plane, 6 mm
+  // away: a tip of 4 mm radius (the endoscope's) cannot pass between them, so the +x side is
+  // closed; the plan goes another way (over, under or round the far rim: whichever is
+  // shortest; only +x is excluded here).
   const fg::SuperEllipsoid a = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05),
-                           b = plate(Vec3(0.61, 0.0, 0.3), 0.05, 0.12);
+                           b = plate(Vec3(0.606, 0.0, 0.3), 0.05, 0.12);
   std::vector<double> t;
   std::vector<Vec3> p;
   line(0.52, 0.3, 0.1, -0.1, 0.1, 0.005, t, p);
-  const fg::GuidancePlan plan({a, b}, t, p, std::vector<fg::PlanBody>(1));
+  std::vector<fg::PlanBody> tip(1);
+  tip[0].radius = 0.004;
+  const fg::GuidancePlan plan({a, b}, t, p, tip);
   ASSERT_EQ(plan.detours().size(), 1u);
   const auto& d = plan.detours()[0];
   ASSERT_TRUE(d.open);
   EXPECT_LT(d.offset.x(), 0.01) << d.offset.transpose();
   EXPECT_EQ(plan.residual_conflicts(), 0);
-  const fg::GuidancePlan alone({a}, t, p, std::vector<fg::PlanBody>(1));
+  const fg::GuidancePlan alone({a}, t, p, tip);
   EXPECT_GT(alone.detours()[0].offset.x(), 0.0);  // without the neighbour: the +x side
+  // A point tip (radius 0) fits the 6 mm gap, and with no margin the plan takes it: the gap
+  // is open geometry, the barrier rows keep the clearance.
+  const fg::GuidancePlan point({a, b}, t, p, std::vector<fg::PlanBody>(1));
+  EXPECT_GT(point.detours()[0].offset.x(), 0.0);
 }
 
 TEST(GuidancePlan, ProfileIsSmoothAndZeroAwayFromDetours) {

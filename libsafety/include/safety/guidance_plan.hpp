@@ -6,7 +6,8 @@
 // reference is known before the first step, so the detour is planned from the geometry instead.
 //  1. Conflicts. On a time grid (grid_step) the reference pose - the tip and the bodies rigid
 //     with the tool (the endoscope; on the Franka also link 7 and the flange, the orientation
-//     being held fixed) - is tested against the envelope grown by each body's radius + margin.
+//     being held fixed) - is tested against the envelope grown by each body's radius + margin,
+//     exactly along each body's axis segment (its smallest sigma, segment_sigma.hpp).
 //     A maximal run of conflicting grid times is a conflict; its window is [first - lead,
 //     last + tail]. Conflicts whose windows, transitions included, overlap are merged: one
 //     detour per obstacle however many super-ellipsoids envelope it (one blade = one obstacle;
@@ -53,11 +54,16 @@ namespace fg {
 
 struct GuidancePlanOptions {
   double grid_step = 0.005;       // s, planning grid
-  double margin = 0.003;          // m, kept beyond each body's grown sets by the planned poses (0.005: random-scene
-                                  // mean detour 0.0460, p90 0.0708; 0.003: 0.0447, 0.0680; GuidanceComparison.Scenes30)
+  // m, kept beyond each body's grown sets by the planned poses. 0: the barrier rows keep the
+  // clearance, and the check is exact along each body's segment (no sampling gap to cover).
+  // Measured (docs/guidance.md): 0.005 -> 0.003 -> 0 each lowered the random-scene detours, and
+  // simulation 2's detour from 0.083 m (0.003) to 0.071 m.
+  double margin = 0.0;
   double lead = 0.15;             // s, the shift is complete this long before the conflict
   double tail = 0.15;             // s, and held this long after it
-  double lateral_accel = 1.0;     // m/s^2, peak acceleration of the offset's transitions
+  // m/s^2, peak acceleration of the offset's transitions: 0.5 (was 1.0) makes them longer and
+  // flatter, simulation 2's extra path 0.150 -> 0.148 m at margin 0 (docs/guidance.md).
+  double lateral_accel = 0.5;
   double min_transition = 0.3;    // s, shortest transition
   double max_offset = 0.25;       // m, largest shift searched
   double offset_step = 0.002;     // m, march step of the shift search
@@ -137,7 +143,6 @@ class GuidancePlan {
   std::vector<double> t_;
   std::vector<Eigen::Vector3d> p_;
   std::vector<PlanBody> bodies_;
-  std::vector<std::vector<Eigen::Vector3d>> body_points_;  // per body: points along its segment
   std::vector<Set> sets_;
   std::vector<PlannedDetour> detours_;
   long residual_ = 0;
