@@ -38,6 +38,9 @@ int col(const Table& t, const std::string& name) {
   return -1;
 }
 
+// |p(t_i) - p_ref(t_i)| (m): the tracking error of Fig. 7(d), whose maximum is the detour of Fig. 7(c).
+double tracking_error(const TrajectorySeries& s, std::size_t i) { return (s.position[i] - s.reference[i]).norm(); }
+
 std::string mm(double metres) {
   char b[48];
   std::snprintf(b, sizeof b, "%.1f mm", metres * 1e3);
@@ -81,13 +84,14 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
 double detour_length(const TrajectorySeries& s) {
   double d = 0.0;
   for (std::size_t i = 0; i < s.position.size() && i < s.reference.size(); ++i)
-    d = std::max(d, (s.position[i] - s.reference[i]).norm());
+    d = std::max(d, tracking_error(s, i));
   return d;
 }
 
-TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
-                                   const std::vector<TrajectorySeries>& safe,
-                                   const PlotTrajectoriesOptions& opt) {
+namespace {
+
+void check_inputs(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                  const std::vector<TrajectorySeries>& safe, const PlotTrajectoriesOptions& opt) {
   if (opt.width < 600 || opt.height < 450)
     throw std::invalid_argument("plot_trajectories: picture must be at least 600 x 450 pixels");
   if (ref.t.empty() || ref.x.size() != ref.t.size() || ref.y.size() != ref.t.size() ||
@@ -114,7 +118,133 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
     envelope[i].aabb(lo, hi);
     check_plot_range({lo, hi}, "super-ellipsoid " + std::to_string(i) + " bounding box corner");
   }
+}
 
+// The layout: two columns of panels left of the legend, below the title.
+struct Layout {
+  int legend_w = 240, top = 75, cell_w = 0, cell_h = 0;
+  explicit Layout(const PlotTrajectoriesOptions& opt)
+      : cell_w((opt.width - 240) / 2), cell_h((opt.height - 75) / 2) {}
+  cv::Rect area(int i) const {
+    const cv::Rect cell((i % 2) * cell_w, top + (i / 2) * cell_h, cell_w, cell_h);
+    return cv::Rect(cell.x + 90, cell.y + 32, cell.width - 110, cell.height - 95);
+  }
+};
+
+// (a) 3-D view or (b) top view: the filled obstacles, the reference, the safe trajectories.
+PanelMap draw_view(cv::Mat& img, const cv::Rect& area, int vi, const char* name, const char* title,
+                   const Eigen::Matrix<double, 2, 3>& view, const std::vector<Eigen::Vector3d>& extent,
+                   const std::vector<SuperEllipsoid>& envelope, const std::vector<Eigen::Vector3d>& refp,
+                   const std::vector<TrajectorySeries>& safe, const std::vector<Color>& colors) {
+  double ulo, uhi, vlo, vhi;
+  plot::view_range(extent, view, 0.06, 1e-3, &ulo, &uhi, &vlo, &vhi);
+  PanelMap p = plot::make_panel(name, area, view, ulo, uhi, vlo, vhi, true);
+  plot::AxisStyle st;
+  st.title = title;
+  st.ticks = vi == 1;
+  st.u_scale = st.v_scale = 1000.0;
+  if (vi == 1) {
+    st.x_label = "x [mm]";
+    st.y_label = "y [mm]";
+  }
+  plot::draw_axes(img, p, st);
+  cv::Mat roi = plot::panel_roi(img, p);
+  for (const SuperEllipsoid& se : envelope) {
+    std::vector<cv::Point> hull;
+    for (const Eigen::Vector2d& h : plot::silhouette(p, se)) hull.push_back(plot::to_roi(p, h));
+    if (hull.size() >= 3) cv::fillConvexPoly(roi, hull, plot::cv_color(kObstacleFill), cv::LINE_8);
+  }
+  for (const SuperEllipsoid& se : envelope) plot::draw_outline(img, p, se, kObstacleLine, 1);
+  plot::draw_polyline(img, p, refp, kReference, 2, true);
+  for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_polyline(img, p, safe[i].position, colors[i], 2, false);
+  cv::circle(roi, plot::to_roi(p, p.to_pixel(refp.front())), 6, plot::cv_color(kReference), 2, cv::LINE_AA);
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    plot::draw_marker(img, p, p.to_pixel(safe[i].position.back()), colors[i], 5);
+  plot::draw_scale_bar(img, p);
+  plot::draw_triad(img, p);
+  plot::draw_frame(img, p);
+  return p;
+}
+
+// (c) detour length per method.
+PanelMap draw_detour_panel(cv::Mat& img, const cv::Rect& area, const std::vector<TrajectorySeries>& safe,
+                           const TrajectoryFigure& fig) {
+  const double dmax = *std::max_element(fig.detour.begin(), fig.detour.end());
+  PanelMap p = plot::make_panel("detour", area, plot::view_xy(), 0.0, static_cast<double>(safe.size()), 0.0,
+                                dmax > 0 ? dmax * 1.18 : 1e-3, false);
+  plot::AxisStyle st;
+  st.title = "(c) Detour length max |p - p_ref|";
+  st.y_label = "detour length [mm]";
+  st.v_scale = 1000.0;
+  st.u_ticks = false;
+  plot::draw_axes(img, p, st);
+  for (std::size_t i = 0; i < safe.size(); ++i) {
+    const Eigen::Vector2d a = p.to_pixel(i + 0.15, fig.detour[i]), b = p.to_pixel(i + 0.85, 0.0);
+    cv::rectangle(img, plot::round_pt(a), plot::round_pt(b), plot::cv_color(fig.colors[i]), cv::FILLED,
+                  cv::LINE_8);
+    const Eigen::Vector2d c = p.to_pixel(i + 0.5, fig.detour[i]);
+    plot::put_text(img, mm(fig.detour[i]), static_cast<int>(c[0]), static_cast<int>(c[1]) - 8, 0.45, kAxis, 1);
+    plot::put_text(img, safe[i].name, static_cast<int>(c[0]), p.y + p.height + 22, 0.5, kAxis, 1);
+  }
+  plot::draw_frame(img, p);
+  return p;
+}
+
+// (d) tracking error over time.
+PanelMap draw_error_panel(cv::Mat& img, const cv::Rect& area, const std::vector<TrajectorySeries>& safe,
+                          const std::vector<Color>& colors) {
+  double t0 = safe[0].t.front(), t1 = safe[0].t.back(), emax = 0.0;
+  std::vector<std::vector<Eigen::Vector3d>> curves(safe.size());
+  for (std::size_t i = 0; i < safe.size(); ++i) {
+    t0 = std::min(t0, safe[i].t.front());
+    t1 = std::max(t1, safe[i].t.back());
+    for (std::size_t k = 0; k < safe[i].t.size(); ++k) {
+      const double e = tracking_error(safe[i], k);
+      curves[i].emplace_back(safe[i].t[k], e, 0.0);
+      emax = std::max(emax, e);
+    }
+  }
+  if (!(t1 > t0)) t1 = t0 + 1.0;
+  const double tpad = 0.02 * (t1 - t0);  // keeps the end markers off the frame
+  t0 -= tpad;
+  t1 += tpad;
+  PanelMap p = plot::make_panel("error", area, plot::view_xy(), t0, t1, 0.0, emax > 0 ? emax * 1.1 : 1e-3, false);
+  plot::AxisStyle st;
+  st.title = "(d) Tracking error |p(t) - p_ref(t)|";
+  st.x_label = "t [s]";
+  st.y_label = "error [mm]";
+  st.v_scale = 1000.0;
+  plot::draw_axes(img, p, st);
+  for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_polyline(img, p, curves[i], colors[i], 2, false);
+  for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_marker(img, p, p.to_pixel(curves[i].back()), colors[i], 4);
+  plot::draw_frame(img, p);
+  return p;
+}
+
+// The legend and the title line with each method's detour.
+void draw_legend_and_title(cv::Mat& img, const std::vector<SuperEllipsoid>& envelope,
+                           const std::vector<TrajectorySeries>& safe, const TrajectoryFigure& fig,
+                           const PlotTrajectoriesOptions& opt, const Layout& lay) {
+  std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    entries.push_back({safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
+  if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
+  const int x = opt.width - lay.legend_w + 15;
+  int y = plot::draw_legend(img, x, lay.top + 20, "Trajectories", entries);
+  plot::put_text(img, "disc: last sample", x, y + 16, 0.42, Color{70, 70, 70});
+  plot::put_text(img, "ring: reference start", x, y + 36, 0.42, Color{70, 70, 70});
+
+  std::string sub = "detour length:";
+  for (std::size_t i = 0; i < safe.size(); ++i) sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
+  plot::draw_figure_title(img, opt.title, sub);
+}
+
+}  // namespace
+
+TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+                                   const std::vector<TrajectorySeries>& safe,
+                                   const PlotTrajectoriesOptions& opt) {
+  check_inputs(envelope, ref, safe, opt);
   TrajectoryFigure fig;
   for (std::size_t i = 0; i < safe.size(); ++i) {
     fig.detour.push_back(detour_length(safe[i]));
@@ -131,125 +261,16 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   }
 
   cv::Mat img = plot::new_canvas(opt.width, opt.height);
-  const int legend_w = 240, top = 75;
-  const int cell_w = (opt.width - legend_w) / 2, cell_h = (opt.height - top) / 2;
-  auto area_of = [&](int i) {
-    const cv::Rect cell((i % 2) * cell_w, top + (i / 2) * cell_h, cell_w, cell_h);
-    return cv::Rect(cell.x + 90, cell.y + 32, cell.width - 110, cell.height - 95);
-  };
-
-  // (a) 3-D view and (b) top view.
+  const Layout lay(opt);
   Eigen::Vector3d toward;
   const Eigen::Matrix<double, 2, 3> obl = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward);
-  const struct {
-    const char* name;
-    const char* title;
-    Eigen::Matrix<double, 2, 3> view;
-  } views[2] = {{"3d", "(a) 3-D trajectories (oblique view)", obl},
-                {"top", "(b) Top view (XY)", plot::view_xy()}};
-  for (int vi = 0; vi < 2; ++vi) {
-    double ulo, uhi, vlo, vhi;
-    plot::view_range(extent, views[vi].view, 0.06, 1e-3, &ulo, &uhi, &vlo, &vhi);
-    PanelMap p = plot::make_panel(views[vi].name, area_of(vi), views[vi].view, ulo, uhi, vlo, vhi, true);
-    plot::AxisStyle st;
-    st.title = views[vi].title;
-    st.ticks = vi == 1;
-    st.u_scale = st.v_scale = 1000.0;
-    if (vi == 1) {
-      st.x_label = "x [mm]";
-      st.y_label = "y [mm]";
-    }
-    plot::draw_axes(img, p, st);
-    cv::Mat roi = plot::panel_roi(img, p);
-    for (const SuperEllipsoid& se : envelope) {
-      std::vector<cv::Point> hull;
-      for (const Eigen::Vector2d& h : plot::silhouette(p, se)) hull.push_back(plot::to_roi(p, h));
-      if (hull.size() >= 3) cv::fillConvexPoly(roi, hull, plot::cv_color(kObstacleFill), cv::LINE_8);
-    }
-    for (const SuperEllipsoid& se : envelope) plot::draw_outline(img, p, se, kObstacleLine, 1);
-    plot::draw_polyline(img, p, refp, kReference, 2, true);
-    for (std::size_t i = 0; i < safe.size(); ++i)
-      plot::draw_polyline(img, p, safe[i].position, fig.colors[i], 2, false);
-    cv::circle(roi, plot::to_roi(p, p.to_pixel(refp.front())), 6, plot::cv_color(kReference), 2, cv::LINE_AA);
-    for (std::size_t i = 0; i < safe.size(); ++i)
-      plot::draw_marker(img, p, p.to_pixel(safe[i].position.back()), fig.colors[i], 5);
-    plot::draw_scale_bar(img, p);
-    plot::draw_triad(img, p);
-    plot::draw_frame(img, p);
-    fig.panels.push_back(p);
-  }
-
-  // (c) detour length per method.
-  {
-    const double dmax = *std::max_element(fig.detour.begin(), fig.detour.end());
-    PanelMap p =
-        plot::make_panel("detour", area_of(2), plot::view_xy(), 0.0, static_cast<double>(safe.size()), 0.0,
-                         dmax > 0 ? dmax * 1.18 : 1e-3, false);
-    plot::AxisStyle st;
-    st.title = "(c) Detour length max |p - p_ref|";
-    st.y_label = "detour length [mm]";
-    st.v_scale = 1000.0;
-    st.u_ticks = false;
-    plot::draw_axes(img, p, st);
-    for (std::size_t i = 0; i < safe.size(); ++i) {
-      const Eigen::Vector2d a = p.to_pixel(i + 0.15, fig.detour[i]), b = p.to_pixel(i + 0.85, 0.0);
-      cv::rectangle(img, plot::round_pt(a), plot::round_pt(b), plot::cv_color(fig.colors[i]), cv::FILLED,
-                    cv::LINE_8);
-      const Eigen::Vector2d c = p.to_pixel(i + 0.5, fig.detour[i]);
-      plot::put_text(img, mm(fig.detour[i]), static_cast<int>(c[0]), static_cast<int>(c[1]) - 8, 0.45, kAxis,
-                     1);
-      plot::put_text(img, safe[i].name, static_cast<int>(c[0]), p.y + p.height + 22, 0.5, kAxis, 1);
-    }
-    plot::draw_frame(img, p);
-    fig.panels.push_back(p);
-  }
-
-  // (d) tracking error over time.
-  {
-    double t0 = safe[0].t.front(), t1 = safe[0].t.back(), emax = 0.0;
-    std::vector<std::vector<Eigen::Vector3d>> curves(safe.size());
-    for (std::size_t i = 0; i < safe.size(); ++i) {
-      t0 = std::min(t0, safe[i].t.front());
-      t1 = std::max(t1, safe[i].t.back());
-      for (std::size_t k = 0; k < safe[i].t.size(); ++k) {
-        const double e = (safe[i].position[k] - safe[i].reference[k]).norm();
-        curves[i].emplace_back(safe[i].t[k], e, 0.0);
-        emax = std::max(emax, e);
-      }
-    }
-    if (!(t1 > t0)) t1 = t0 + 1.0;
-    const double tpad = 0.02 * (t1 - t0);  // keeps the end markers off the frame
-    t0 -= tpad;
-    t1 += tpad;
-    PanelMap p = plot::make_panel("error", area_of(3), plot::view_xy(), t0, t1, 0.0,
-                                  emax > 0 ? emax * 1.1 : 1e-3, false);
-    plot::AxisStyle st;
-    st.title = "(d) Tracking error |p(t) - p_ref(t)|";
-    st.x_label = "t [s]";
-    st.y_label = "error [mm]";
-    st.v_scale = 1000.0;
-    plot::draw_axes(img, p, st);
-    for (std::size_t i = 0; i < safe.size(); ++i)
-      plot::draw_polyline(img, p, curves[i], fig.colors[i], 2, false);
-    for (std::size_t i = 0; i < safe.size(); ++i)
-      plot::draw_marker(img, p, p.to_pixel(curves[i].back()), fig.colors[i], 4);
-    plot::draw_frame(img, p);
-    fig.panels.push_back(p);
-  }
-
-  std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
-  for (std::size_t i = 0; i < safe.size(); ++i)
-    entries.push_back(
-        {safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
-  if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
-  int y = plot::draw_legend(img, opt.width - legend_w + 15, top + 20, "Trajectories", entries);
-  plot::put_text(img, "disc: last sample", opt.width - legend_w + 15, y + 16, 0.42, Color{70, 70, 70});
-  plot::put_text(img, "ring: reference start", opt.width - legend_w + 15, y + 36, 0.42, Color{70, 70, 70});
-
-  std::string sub = "detour length:";
-  for (std::size_t i = 0; i < safe.size(); ++i)
-    sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
-  plot::draw_figure_title(img, opt.title, sub);
+  fig.panels.push_back(draw_view(img, lay.area(0), 0, "3d", "(a) 3-D trajectories (oblique view)", obl, extent,
+                                 envelope, refp, safe, fig.colors));
+  fig.panels.push_back(draw_view(img, lay.area(1), 1, "top", "(b) Top view (XY)", plot::view_xy(), extent, envelope,
+                                 refp, safe, fig.colors));
+  fig.panels.push_back(draw_detour_panel(img, lay.area(2), safe, fig));
+  fig.panels.push_back(draw_error_panel(img, lay.area(3), safe, fig.colors));
+  draw_legend_and_title(img, envelope, safe, fig, opt, lay);
   fig.image = plot::to_image(img);
   return fig;
 }

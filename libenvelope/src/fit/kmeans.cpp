@@ -385,8 +385,13 @@ std::pair<double, double> scales(const Engine& e, const std::vector<V>& c, const
   return {ta, da};
 }
 
-Eigen::Vector3d mean_normal(const Eigen::Matrix3d& outer, const Eigen::Vector3d& sum, NormalMode mode,
-                            const Eigen::Vector3d& previous) {
+// The k-means' own eq. 6 normal of a cluster, in its NormalMode: oriented, the normalised sum
+// (the previous nbar when opposite faces cancel it); unoriented, the principal eigenvector of
+// sum n n^T signed along the sum (else the first nonzero component positive). Not the fit's
+// mode_free_cluster_normal (fit_envelope.cpp): that one does not know the mode the labels came
+// from; see docs/design.md, eq. 6.
+Eigen::Vector3d kmeans_update_normal(const Eigen::Matrix3d& outer, const Eigen::Vector3d& sum, NormalMode mode,
+                                     const Eigen::Vector3d& previous) {
   if (mode == NormalMode::oriented) {
     const double len = sum.norm();
     return len > 1e-12 ? Eigen::Vector3d(sum / len) : previous;  // opposite faces cancel: keep
@@ -398,10 +403,8 @@ Eigen::Vector3d mean_normal(const Eigen::Matrix3d& outer, const Eigen::Vector3d&
   return s < 0 ? Eigen::Vector3d(-v) : v;
 }
 
-}  // namespace
 
-KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                           const KMeansOptions& opt) {
+void check_arguments(const std::vector<V>& points, const std::vector<V>& normals, const KMeansOptions& opt) {
   const std::size_t n = points.size();
   if (n == 0) throw std::invalid_argument("normal_kmeans: empty cloud");
   if (normals.size() != n)
@@ -412,6 +415,337 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
                                 std::to_string(n) + "] (number of points)");
   if (!(opt.alpha >= 0.0 && opt.alpha <= 1.0))
     throw std::invalid_argument("normal_kmeans: alpha must be in [0, 1], got " + std::to_string(opt.alpha));
+}
+
+// k-means++ on D: per chosen centre a column of d_il and cosines (arccos cached when needed),
+// so a round costs one new column plus the bound checks; the maxima are running extremes.
+// Column l: d_il, cosine, its arccos bounds, the exact arccos once needed (-1 = not yet).
+struct SeedColumns {
+  const Engine& e;
+  Scratch& S;
+  const std::size_t n;
+  const bool on;  // n K <= pair_budget; else each round evaluates every centre afresh
+  std::size_t cols = 0;
+  double dmax = 0.0, mincos = 2.0;
+
+  SeedColumns(const Engine& e, Scratch& S, std::size_t n, std::size_t K, std::size_t pair_budget)
+      : e(e), S(S), n(n), on(n * K <= pair_budget) {
+    if (on) {
+      S.D.resize(n * K), S.C.resize(n * K), S.TL.resize(n * K), S.TH.resize(n * K), S.TX.resize(n * K);
+    }
+  }
+
+  void add(const V& cl, const V& bl) {
+    if (!on) return;
+    double *D = S.D.data() + cols * n, *C = S.C.data() + cols * n, *TL = S.TL.data() + cols * n,
+           *TH = S.TH.data() + cols * n, *TX = S.TX.data() + cols * n;
+    ++cols;
+    using Pair = std::pair<double, double>;
+    const Pair m = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n, 4096), Pair(0.0, 2.0),
+        [&](const tbb::blocked_range<std::size_t>& rg, Pair acc) {
+          for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+            D[i] = e.w.dist(i, cl);
+            acc.first = std::max(acc.first, D[i]);
+            TX[i] = -1.0;
+            if (e.track) {
+              C[i] = e.w.cosine(i, bl), acc.second = std::min(acc.second, C[i]);
+              const double sc = chord(C[i]);
+              TL[i] = angle_lo(sc), TH[i] = angle_hi(sc);
+            } else {
+              C[i] = 1.0, TL[i] = TH[i] = 0.0;
+            }
+          }
+          return acc;
+        },
+        [](Pair a, Pair b) { return Pair(std::max(a.first, b.first), std::min(a.second, b.second)); });
+    dmax = std::max(dmax, m.first);  // max d = sqrt(max d^2): sqrt is monotone
+    mincos = std::min(mincos, m.second);
+  }
+
+  // The scale factors of eq. 5 over the first L columns.
+  std::pair<double, double> scales(std::size_t L) const {
+    double tmax = 0.0;
+    if (e.track) {
+      const double cut = mincos + 1e-12;
+      for (std::size_t k = 0; k < L * n; ++k)
+        if (S.C[k] <= cut) tmax = std::max(tmax, std::acos(S.C[k]));
+    }
+    const double ta = tmax > 0.0 ? e.alpha / tmax : 0.0;
+    const double da = dmax > 0.0 ? (1.0 - e.alpha) / dmax : 0.0;
+    return {ta, da};
+  }
+
+  // The smallest exact D_il of point i over the first L centres, arccos only where a bound can
+  // reach it.
+  double nearest(std::size_t i, std::size_t L, double ta, double da) const {
+    double hb = kFar;
+    for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
+      const double t = S.TX[k] >= 0.0 ? S.TX[k] : S.TH[k];
+      hb = std::min(hb, ta * t + da * S.D[k]);
+    }
+    const double cut = hb * kGrow;
+    double m = kFar * 10;
+    for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
+      if ((ta * S.TL[k] + da * S.D[k]) * kShrink > cut) continue;
+      double t = 0.0;
+      if (e.track) {
+        if (S.TX[k] < 0.0) S.TX[k] = std::acos(S.C[k]);
+        t = S.TX[k];
+      }
+      m = std::min(m, ta * t + da * S.D[k]);  // eq. 5
+    }
+    return m;
+  }
+};
+
+// The next k-means++ centre: a point drawn with probability proportional to best (D^2 to the
+// nearest chosen centre); the first unchosen point when every D is 0.
+std::size_t draw_seed(const std::vector<double>& best, const std::vector<char>& chosen, std::mt19937_64& rng) {
+  const std::size_t n = best.size();
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) total += best[i];
+  std::size_t pick = n;
+  if (total > 0.0) {
+    const double target = uniform01(rng()) * total;
+    double acc = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (best[i] <= 0.0) continue;
+      acc += best[i];
+      pick = i;
+      if (acc > target) break;
+    }
+  } else {
+    for (std::size_t i = 0; i < n && pick == n; ++i)
+      if (!chosen[i]) pick = i;
+  }
+  return pick;
+}
+
+// Initialisation (k-means++ on D): the K starting centres c and normals nb.
+void init_centres(const Engine& e, Scratch& S, const std::vector<V>& points, const std::vector<V>& normals,
+                  const KMeansOptions& opt, std::size_t K, std::vector<V>& c, std::vector<V>& nb) {
+  const std::size_t n = points.size();
+  std::mt19937_64 rng(opt.seed);
+  std::vector<char> chosen(n, 0);
+  const std::size_t first = std::min(n - 1, static_cast<std::size_t>(uniform01(rng()) * static_cast<double>(n)));
+  c.push_back(points[first]);
+  nb.push_back(normals[first]);
+  chosen[first] = 1;
+  SeedColumns columns(e, S, n, K, opt.pair_budget);
+  columns.add(c[0], nb[0]);
+  std::vector<double>& best = S.best;
+  best.resize(n);
+  while (c.size() < K) {
+    const std::size_t L = c.size();
+    const auto [ta, da] = columns.on ? columns.scales(L) : scales(e, c, nb);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
+      for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+        if (chosen[i]) {
+          best[i] = 0.0;
+          continue;
+        }
+        double m = 0.0;
+        if (!columns.on) {
+          Bounds b;
+          evaluate_point(e, i, c, nb, ta, da, b, &m);
+        } else {
+          m = columns.nearest(i, L, ta, da);
+        }
+        best[i] = m * m;
+      }
+    });
+    const std::size_t pick = draw_seed(best, chosen, rng);
+    c.push_back(points[pick]);
+    nb.push_back(normals[pick]);
+    chosen[pick] = 1;
+    if (c.size() < K) columns.add(c.back(), nb.back());
+  }
+}
+
+// Lloyd's iterations with the assignment bounds they carry from one pass to the next.
+// Per point: hD, a lower bound of min over the other centres of D (Hamerly, in the current
+// units of eq. 5); and (Elkan, unless n K > pair_budget) per centre lower bounds of d and theta, kept
+// as offsets SD = bound + MD[l] against the cumulative moves MD, MT of the centres, so that a
+// centre move costs nothing per point: the bound now is SD - MD[l].
+struct Lloyd {
+  const Engine& e;
+  const std::size_t n, K;
+  const bool elkan;
+  std::vector<Bounds>& bd;
+  std::vector<char>& valid;
+  std::vector<double>& SD;
+  std::vector<double>& ST;
+  std::vector<double> mvd, mvt;  // bound moves of each centre since the last pass
+  std::vector<double> MD, MT;    // their running sums
+  double ta_prev = 0.0, da_prev = 0.0;
+  // This pass: the scales of eq. 5, the factor from the last pass's units, the top two moves.
+  double ta = 0.0, da = 0.0, ratio = 1.0, first = 0.0, second = 0.0;
+  std::size_t top = 0;
+
+  Lloyd(const Engine& e, Scratch& S, std::size_t n, std::size_t K, std::size_t pair_budget)
+      : e(e), n(n), K(K), elkan(n * K <= pair_budget), bd(S.bd), valid(S.valid), SD(S.SD), ST(S.ST),
+        mvd(K, 0.0), mvt(K, 0.0), MD(K, 0.0), MT(K, 0.0) {
+    bd.resize(n);
+    valid.assign(n, 0);
+    SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
+  }
+
+  void begin_pass(const std::vector<V>& c, const std::vector<V>& nb) {
+    std::tie(ta, da) = scales(e, c, nb);
+    // D in the new units >= ratio x D in the old ones (both terms are >= 0).
+    ratio = 1.0;
+    for (const auto& [now, before] : {std::pair(ta, ta_prev), std::pair(da, da_prev)})
+      if (before > 0.0) ratio = std::min(ratio, now / before);
+      else if (now > 0.0) ratio = 0.0;
+    ratio *= 1.0 - 1e-12;
+    // The largest move among the other centres: the top two moves decide it for every label.
+    top = 0;
+    for (std::size_t l = 1; l < K; ++l)
+      if (ta * mvt[l] + da * mvd[l] > ta * mvt[top] + da * mvd[top]) top = l;
+    second = 0.0;
+    for (std::size_t l = 0; l < K; ++l)
+      if (l != top) second = std::max(second, ta * mvt[l] + da * mvd[l]);
+    first = ta * mvt[top] + da * mvd[top];
+  }
+
+  // Point i against every centre, its bounds refreshed.
+  int full(std::size_t i, const std::vector<V>& c, const std::vector<V>& nb) {
+    thread_local std::vector<double> ld, lt;
+    ld.resize(K), lt.resize(K);
+    const int a = evaluate_point(e, i, c, nb, ta, da, bd[i], nullptr, ld.data(), lt.data());
+    double h = kFar;
+    for (std::size_t l = 0; l < K; ++l) {
+      if (l != static_cast<std::size_t>(a)) h = std::min(h, ta * lt[l] + da * ld[l]);
+      if (elkan) SD[i * K + l] = ld[l] + MD[l], ST[i * K + l] = lt[l] + MT[l];
+    }
+    bd[i].hD = h;
+    return a;
+  }
+
+  // Elkan: each other centre by its own bounds, re-evaluated where they overlap. True when the
+  // own centre a (upper bound hi of D) stays strictly nearest.
+  bool elkan_keeps(std::size_t i, std::size_t a, double hi, const std::vector<V>& c, const std::vector<V>& nb) {
+    double* sd = SD.data() + i * K;
+    double* st = ST.data() + i * K;
+    double h = kFar;
+    bool keep = true;
+    for (std::size_t l = 0; l < K && keep; ++l) {
+      if (l == a) continue;
+      double lo = ta * std::max(0.0, st[l] - MT[l]) + da * std::max(0.0, sd[l] - MD[l]);
+      if (!(hi < lo * kShrink)) {
+        const double dl = e.w.dist(i, c[l]), tl = e.track ? angle_lo(chord(e.w.cosine(i, nb[l]))) : 0.0;
+        sd[l] = dl + MD[l], st[l] = tl + MT[l];
+        lo = ta * tl + da * dl;
+        keep = hi < lo * kShrink;
+      }
+      h = std::min(h, lo);
+    }
+    if (keep) bd[i].hD = h;
+    return keep;
+  }
+
+  // The assignment step (eq. 5) for point i labelled a: the label kept when the bounds prove it.
+  int assign_point(std::size_t i, int label, const std::vector<V>& c, const std::vector<V>& nb) {
+    if (!valid[i]) {
+      valid[i] = 1;
+      return full(i, c, nb);
+    }
+    Bounds& b = bd[i];
+    const std::size_t a = static_cast<std::size_t>(label);
+    b.ud += mvd[a], b.ut += mvt[a];
+    b.hD = std::max(0.0, b.hD * ratio - (a == top ? second : first) * kGrow);
+    double hi = ta * b.ut + da * b.ud;
+    if (hi < b.hD * kShrink) return label;  // Hamerly: no other centre can be as near
+    b.ud = e.w.dist(i, c[a]);
+    if (e.track) b.ut = angle_hi(chord(e.w.cosine(i, nb[a])));
+    hi = ta * b.ut + da * b.ud;
+    if (hi < b.hD * kShrink) return label;
+    if (!elkan) return full(i, c, nb);
+    if (elkan_keeps(i, a, hi, c, nb)) return label;
+    return full(i, c, nb);
+  }
+
+  void assign(const std::vector<V>& c, const std::vector<V>& nb, std::vector<int>& labels) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
+      for (std::size_t i = rg.begin(); i != rg.end(); ++i) labels[i] = assign_point(i, labels[i], c, nb);
+    });
+    ta_prev = ta, da_prev = da;
+  }
+
+  // Empty clusters: re-seed with the farthest point (largest D to its own centre), one at a
+  // time. A re-seeded point is alone in its new cluster, so it is never picked again and
+  // dmin (its D to its old centre) is never read for it. cnt: the cluster sizes, kept current.
+  void reseed(const std::vector<V>& c, const std::vector<V>& nb, std::vector<int>& labels, std::vector<long>& cnt,
+              std::vector<double>& dmin) {
+    std::fill(cnt.begin(), cnt.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++cnt[labels[i]];
+    if (std::find(cnt.begin(), cnt.end(), 0L) != cnt.end()) {
+      dmin.resize(n);
+      tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+        const std::size_t a = static_cast<std::size_t>(labels[i]);
+        const double t = e.track ? std::acos(e.w.cosine(i, nb[a])) : 0.0;
+        dmin[i] = ta * t + da * e.w.dist(i, c[a]);  // eq. 5
+      });
+    }
+    for (std::size_t l = 0; l < K; ++l) {
+      if (cnt[l] > 0) continue;
+      std::size_t far = n;
+      double fd = -1.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const int li = labels[i];
+        if (cnt[li] <= 1) continue;  // do not empty another cluster
+        if (dmin[i] > fd) fd = dmin[i], far = i;
+      }
+      if (far == n) continue;
+      --cnt[labels[far]];
+      ++cnt[l];
+      labels[far] = static_cast<int>(l);
+      valid[far] = 0;
+    }
+  }
+
+  // The update step (eq. 6): centres and normals from the clusters, the bound moves they cause.
+  // Returns the largest move of a centre or normal.
+  double update(const std::vector<V>& points, const std::vector<V>& normals, NormalMode mode,
+                const std::vector<int>& labels, std::vector<long>& cnt, std::vector<V>& c, std::vector<V>& nb) {
+    std::vector<V> psum(K, V::Zero()), nsum(K, V::Zero());
+    std::vector<Eigen::Matrix3d> outer(K, Eigen::Matrix3d::Zero());
+    std::fill(cnt.begin(), cnt.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int l = labels[i];
+      psum[l] += points[i];
+      nsum[l] += normals[i];
+      if (mode == NormalMode::unoriented) outer[l] += normals[i] * normals[i].transpose();
+      ++cnt[l];
+    }
+    double move = 0.0;
+    for (std::size_t l = 0; l < K; ++l) {
+      mvd[l] = mvt[l] = 0.0;
+      if (cnt[l] == 0) continue;
+      const V pc = psum[l] / static_cast<double>(cnt[l]);
+      const V nc = kmeans_update_normal(outer[l], nsum[l], mode, nb[l]);
+      move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
+      if (pc != c[l]) mvd[l] = (pc - c[l]).norm() * (1.0 + 1e-12) + e.deps;
+      if (e.track && nc != nb[l]) {
+        double s = (nc - nb[l]).norm();
+        if (mode == NormalMode::unoriented) s = std::min(s, (nc + nb[l]).norm());
+        mvt[l] = angle_hi(std::min(2.0, s)) + 2.0 * e.eps;
+      }
+      c[l] = pc;
+      nb[l] = nc;
+      MD[l] += mvd[l], MT[l] += mvt[l];
+    }
+    return move;
+  }
+};
+
+}  // namespace
+
+KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                           const KMeansOptions& opt) {
+  check_arguments(points, normals, opt);
+  const std::size_t n = points.size();
   const std::size_t K = static_cast<std::size_t>(opt.k);
   ScratchLease lease;
   Scratch& S = *lease.s;
@@ -422,276 +756,22 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   e.track = opt.alpha > 0.0;
   KMeansResult r;
 
-  // k-means++ on D: per chosen centre a column of d_il and cosines (arccos cached when needed),
-  // so a round costs one new column plus the bound checks; the maxima are running extremes.
-  std::mt19937_64 rng(opt.seed);
   std::vector<Eigen::Vector3d> c, nb;
-  std::vector<char> chosen(n, 0);
-  {
-    const std::size_t first = std::min(n - 1, static_cast<std::size_t>(uniform01(rng()) * static_cast<double>(n)));
-    c.push_back(points[first]);
-    nb.push_back(normals[first]);
-    chosen[first] = 1;
-    const bool columns = n * K <= opt.pair_budget;  // else each round evaluates every centre afresh
-    // Column l: d_il, cosine, its arccos bounds, the exact arccos once needed (-1 = not yet).
-    if (columns) {
-      S.D.resize(n * K), S.C.resize(n * K), S.TL.resize(n * K), S.TH.resize(n * K), S.TX.resize(n * K);
-    }
-    std::size_t cols = 0;
-    double dmax = 0.0, mincos = 2.0;
-    auto add_column = [&](const V& cl, const V& bl) {
-      if (!columns) return;
-      double *D = S.D.data() + cols * n, *C = S.C.data() + cols * n, *TL = S.TL.data() + cols * n,
-             *TH = S.TH.data() + cols * n, *TX = S.TX.data() + cols * n;
-      ++cols;
-      using Pair = std::pair<double, double>;
-      const Pair m = tbb::parallel_reduce(
-          tbb::blocked_range<std::size_t>(0, n, 4096), Pair(0.0, 2.0),
-          [&](const tbb::blocked_range<std::size_t>& rg, Pair acc) {
-            for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
-              D[i] = e.w.dist(i, cl);
-              acc.first = std::max(acc.first, D[i]);
-              TX[i] = -1.0;
-              if (e.track) {
-                C[i] = e.w.cosine(i, bl), acc.second = std::min(acc.second, C[i]);
-                const double sc = chord(C[i]);
-                TL[i] = angle_lo(sc), TH[i] = angle_hi(sc);
-              } else {
-                C[i] = 1.0, TL[i] = TH[i] = 0.0;
-              }
-            }
-            return acc;
-          },
-          [](Pair a, Pair b) { return Pair(std::max(a.first, b.first), std::min(a.second, b.second)); });
-      dmax = std::max(dmax, m.first);  // max d = sqrt(max d^2): sqrt is monotone
-      mincos = std::min(mincos, m.second);
-    };
-    add_column(c[0], nb[0]);
-    std::vector<double>& best = S.best;
-    best.resize(n);
-    while (c.size() < K) {
-      const std::size_t L = c.size();
-      double ta = 0.0, da = 0.0;
-      if (columns) {
-        double tmax = 0.0;
-        if (e.track) {
-          const double cut = mincos + 1e-12;
-          for (std::size_t k = 0; k < L * n; ++k)
-            if (S.C[k] <= cut) tmax = std::max(tmax, std::acos(S.C[k]));
-        }
-        ta = tmax > 0.0 ? e.alpha / tmax : 0.0;
-        da = dmax > 0.0 ? (1.0 - e.alpha) / dmax : 0.0;
-      } else {
-        std::tie(ta, da) = scales(e, c, nb);
-      }
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
-        for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
-          if (chosen[i]) {
-            best[i] = 0.0;
-            continue;
-          }
-          double m = 0.0;
-          if (!columns) {
-            Bounds b;
-            evaluate_point(e, i, c, nb, ta, da, b, &m);
-          } else {
-            // The smallest exact D_il over the centres, arccos only where a bound can reach it.
-            double hb = kFar;
-            for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
-              const double t = S.TX[k] >= 0.0 ? S.TX[k] : S.TH[k];
-              hb = std::min(hb, ta * t + da * S.D[k]);
-            }
-            const double cut = hb * kGrow;
-            m = kFar * 10;
-            for (std::size_t l = 0, k = i; l < L; ++l, k += n) {
-              if ((ta * S.TL[k] + da * S.D[k]) * kShrink > cut) continue;
-              double t = 0.0;
-              if (e.track) {
-                if (S.TX[k] < 0.0) S.TX[k] = std::acos(S.C[k]);
-                t = S.TX[k];
-              }
-              m = std::min(m, ta * t + da * S.D[k]);  // eq. 5
-            }
-          }
-          best[i] = m * m;
-        }
-      });
-      double total = 0.0;
-      for (std::size_t i = 0; i < n; ++i) total += best[i];
-      std::size_t pick = n;
-      if (total > 0.0) {
-        const double target = uniform01(rng()) * total;
-        double acc = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-          if (best[i] <= 0.0) continue;
-          acc += best[i];
-          pick = i;
-          if (acc > target) break;
-        }
-      } else {
-        for (std::size_t i = 0; i < n && pick == n; ++i)
-          if (!chosen[i]) pick = i;
-      }
-      c.push_back(points[pick]);
-      nb.push_back(normals[pick]);
-      chosen[pick] = 1;
-      if (c.size() < K) add_column(c.back(), nb.back());
-    }
-  }
+  init_centres(e, S, points, normals, opt, K, c, nb);
 
   r.labels.assign(n, -1);
-  std::vector<double>& dmin = S.dmin;
-  std::vector<int>& previous = S.previous;
-  std::vector<Eigen::Vector3d> psum(K);
-  std::vector<Eigen::Vector3d> nsum(K);
-  std::vector<Eigen::Matrix3d> outer(K);
   std::vector<long> cnt(K);
-  std::vector<Bounds>& bd = S.bd;
-  bd.resize(n);
-  std::vector<char>& valid = S.valid;
-  valid.assign(n, 0);
-  // Per point: hD, a lower bound of min over the other centres of D (Hamerly, in the current
-  // units of eq. 5); and (Elkan, unless n K > pair_budget) per centre lower bounds of d and theta, kept
-  // as offsets SD = bound + MD[l] against the cumulative moves MD, MT of the centres, so that a
-  // centre move costs nothing per point: the bound now is SD - MD[l].
-  const bool elkan = n * K <= opt.pair_budget;
-  std::vector<double>&SD = S.SD, &ST = S.ST;
-  SD.resize(elkan ? n * K : 0), ST.resize(elkan ? n * K : 0);
-  std::vector<double> mvd(K, 0.0), mvt(K, 0.0);  // bound moves of each centre since the last pass
-  std::vector<double> MD(K, 0.0), MT(K, 0.0);    // their running sums
-  double ta_prev = 0.0, da_prev = 0.0;
+  Lloyd lloyd(e, S, n, K, opt.pair_budget);
   r.status = KMeansResult::Status::iteration_cap;
   for (int it = 0; it < std::max(1, opt.max_iterations); ++it) {
     r.iterations = it + 1;
-    previous = r.labels;
-    const auto [ta, da] = scales(e, c, nb);
-    // D in the new units >= ratio x D in the old ones (both terms are >= 0).
-    double ratio = 1.0;
-    for (const auto& [now, before] : {std::pair(ta, ta_prev), std::pair(da, da_prev)})
-      if (before > 0.0) ratio = std::min(ratio, now / before);
-      else if (now > 0.0) ratio = 0.0;
-    ratio *= 1.0 - 1e-12;
-    // The largest move among the other centres: the top two moves decide it for every label.
-    std::size_t top = 0;
-    for (std::size_t l = 1; l < K; ++l)
-      if (ta * mvt[l] + da * mvd[l] > ta * mvt[top] + da * mvd[top]) top = l;
-    double second = 0.0;
-    for (std::size_t l = 0; l < K; ++l)
-      if (l != top) second = std::max(second, ta * mvt[l] + da * mvd[l]);
-    const double first = ta * mvt[top] + da * mvd[top];
-    auto full = [&](std::size_t i) {
-      thread_local std::vector<double> ld, lt;
-      ld.resize(K), lt.resize(K);
-      const int a = evaluate_point(e, i, c, nb, ta, da, bd[i], nullptr, ld.data(), lt.data());
-      double h = kFar;
-      for (std::size_t l = 0; l < K; ++l) {
-        if (l != static_cast<std::size_t>(a)) h = std::min(h, ta * lt[l] + da * ld[l]);
-        if (elkan) SD[i * K + l] = ld[l] + MD[l], ST[i * K + l] = lt[l] + MT[l];
-      }
-      bd[i].hD = h;
-      return a;
-    };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& rg) {
-      for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
-        if (!valid[i]) {
-          r.labels[i] = full(i);
-          valid[i] = 1;
-          continue;
-        }
-        Bounds& b = bd[i];
-        const std::size_t a = static_cast<std::size_t>(r.labels[i]);
-        b.ud += mvd[a], b.ut += mvt[a];
-        b.hD = std::max(0.0, b.hD * ratio - (a == top ? second : first) * kGrow);
-        double hi = ta * b.ut + da * b.ud;
-        if (hi < b.hD * kShrink) continue;  // Hamerly: no other centre can be as near
-        b.ud = e.w.dist(i, c[a]);
-        if (e.track) b.ut = angle_hi(chord(e.w.cosine(i, nb[a])));
-        hi = ta * b.ut + da * b.ud;
-        if (hi < b.hD * kShrink) continue;
-        if (!elkan) {
-          r.labels[i] = full(i);
-          continue;
-        }
-        // Elkan: each other centre by its own bounds, re-evaluated where they overlap.
-        double* sd = SD.data() + i * K;
-        double* st = ST.data() + i * K;
-        double h = kFar;
-        bool keep = true;
-        for (std::size_t l = 0; l < K && keep; ++l) {
-          if (l == a) continue;
-          double lo = ta * std::max(0.0, st[l] - MT[l]) + da * std::max(0.0, sd[l] - MD[l]);
-          if (!(hi < lo * kShrink)) {
-            const double dl = e.w.dist(i, c[l]), tl = e.track ? angle_lo(chord(e.w.cosine(i, nb[l]))) : 0.0;
-            sd[l] = dl + MD[l], st[l] = tl + MT[l];
-            lo = ta * tl + da * dl;
-            keep = hi < lo * kShrink;
-          }
-          h = std::min(h, lo);
-        }
-        if (keep) {
-          b.hD = h;
-          continue;
-        }
-        r.labels[i] = full(i);
-      }
-    });
-    ta_prev = ta, da_prev = da;
-    // Empty clusters: re-seed with the farthest point (largest D to its own centre), one at a
-    // time. A re-seeded point is alone in its new cluster, so it is never picked again and
-    // dmin (its D to its old centre) is never read for it.
-    std::fill(cnt.begin(), cnt.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) ++cnt[r.labels[i]];
-    if (std::find(cnt.begin(), cnt.end(), 0L) != cnt.end()) {
-      dmin.resize(n);
-      tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-        const std::size_t a = static_cast<std::size_t>(r.labels[i]);
-        const double t = e.track ? std::acos(e.w.cosine(i, nb[a])) : 0.0;
-        dmin[i] = ta * t + da * e.w.dist(i, c[a]);  // eq. 5
-      });
-    }
-    for (std::size_t l = 0; l < K; ++l) {
-      if (cnt[l] > 0) continue;
-      std::size_t far = n;
-      double fd = -1.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const int li = r.labels[i];
-        if (cnt[li] <= 1) continue;  // do not empty another cluster
-        if (dmin[i] > fd) fd = dmin[i], far = i;
-      }
-      if (far == n) continue;
-      --cnt[r.labels[far]];
-      ++cnt[l];
-      r.labels[far] = static_cast<int>(l);
-      valid[far] = 0;
-    }
+    S.previous = r.labels;
+    lloyd.begin_pass(c, nb);
+    lloyd.assign(c, nb, r.labels);
+    lloyd.reseed(c, nb, r.labels, cnt, S.dmin);
     // Compared after re-seeding, so a re-seed that repeats itself counts as stable.
-    const bool changed = r.labels != previous;
-    // Eq. 6.
-    for (std::size_t l = 0; l < K; ++l) psum[l].setZero(), nsum[l].setZero(), outer[l].setZero(), cnt[l] = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const int l = r.labels[i];
-      psum[l] += points[i];
-      nsum[l] += normals[i];
-      if (opt.normals == NormalMode::unoriented) outer[l] += normals[i] * normals[i].transpose();
-      ++cnt[l];
-    }
-    double move = 0.0;
-    for (std::size_t l = 0; l < K; ++l) {
-      mvd[l] = mvt[l] = 0.0;
-      if (cnt[l] == 0) continue;
-      const Eigen::Vector3d pc = psum[l] / static_cast<double>(cnt[l]);
-      const Eigen::Vector3d nc = mean_normal(outer[l], nsum[l], opt.normals, nb[l]);
-      move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
-      if (pc != c[l]) mvd[l] = (pc - c[l]).norm() * (1.0 + 1e-12) + e.deps;
-      if (e.track && nc != nb[l]) {
-        double s = (nc - nb[l]).norm();
-        if (opt.normals == NormalMode::unoriented) s = std::min(s, (nc + nb[l]).norm());
-        mvt[l] = angle_hi(std::min(2.0, s)) + 2.0 * e.eps;
-      }
-      c[l] = pc;
-      nb[l] = nc;
-      MD[l] += mvd[l], MT[l] += mvt[l];
-    }
+    const bool changed = r.labels != S.previous;
+    const double move = lloyd.update(points, normals, opt.normals, r.labels, cnt, c, nb);
     if (!changed && move <= opt.tolerance) {
       r.status = KMeansResult::Status::converged;
       break;

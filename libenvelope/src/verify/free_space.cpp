@@ -11,14 +11,10 @@
 
 #include "geometry/clearance.hpp"
 #include "envelope/verify/embree_scene.hpp"
+#include "union_find.hpp"
 
 namespace fg {
 namespace {
-
-std::size_t find(std::vector<std::size_t>& parent, std::size_t x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
 
 // Linear interpolation between order statistics; v sorted.
 double quantile(const std::vector<double>& v, double q) {
@@ -32,17 +28,13 @@ double quantile(const std::vector<double>& v, double q) {
 }  // namespace
 
 std::vector<std::size_t> mesh_components_by_triangle(const TriangleMesh& mesh, std::size_t* count) {
-  std::vector<std::size_t> parent(mesh.vertices.size());
-  std::iota(parent.begin(), parent.end(), std::size_t(0));
+  UnionFind uf(mesh.vertices.size());
   for (const auto& t : mesh.triangles)
-    for (int k = 1; k < 3; ++k) {
-      const std::size_t a = find(parent, std::size_t(t[0])), b = find(parent, std::size_t(t[k]));
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (int k = 1; k < 3; ++k) uf.unite(std::size_t(t[0]), std::size_t(t[k]));
   std::map<std::size_t, std::size_t> label;  // root -> blade, numbered by first triangle
   std::vector<std::size_t> out(mesh.triangles.size());
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    const std::size_t r = find(parent, std::size_t(mesh.triangles[i][0]));
+    const std::size_t r = uf.find(std::size_t(mesh.triangles[i][0]));
     auto it = label.emplace(r, label.size()).first;
     out[i] = it->second;
   }
@@ -50,24 +42,13 @@ std::vector<std::size_t> mesh_components_by_triangle(const TriangleMesh& mesh, s
   return out;
 }
 
-FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
-                                   const FreeSpaceOptions& opt) {
-  if (mesh.triangles.empty()) throw std::invalid_argument("measure_free_space: mesh has no triangles");
-  if (envelope.empty()) throw std::invalid_argument("measure_free_space: envelope has no super-ellipsoids");
-  FreeSpaceResult res;
-  const std::vector<std::size_t> blade = mesh_components_by_triangle(mesh, &res.blades);
-  const std::size_t nb = res.blades;
+namespace {
 
-  // Blade of each vertex, orientation of each blade.
-  std::vector<std::size_t> vblade(mesh.vertices.size(), 0);
-  std::vector<double> bvol(nb, 0.0);
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    const auto& t = mesh.triangles[i];
-    for (int k = 0; k < 3; ++k) vblade[std::size_t(t[k])] = blade[i];
-    bvol[blade[i]] += mesh.vertices[std::size_t(t[0])].dot(mesh.vertices[std::size_t(t[1])].cross(mesh.vertices[std::size_t(t[2])]));
-  }
-  // Super-ellipsoids to blades.
-  res.superellipsoid_blade.assign(envelope.size(), 0);
+// The blade of each super-ellipsoid: the one most of the vertices it holds belong to, else the
+// blade of the vertex nearest its centre.
+std::vector<std::size_t> superellipsoid_blades(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                                               const std::vector<std::size_t>& vblade, std::size_t nb) {
+  std::vector<std::size_t> out(envelope.size(), 0);
   for (std::size_t j = 0; j < envelope.size(); ++j) {
     std::vector<std::size_t> count(nb, 0);
     double nearest = INFINITY;
@@ -81,88 +62,102 @@ FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<S
       }
     }
     const auto best = std::max_element(count.begin(), count.end());
-    res.superellipsoid_blade[j] = *best > 0 ? std::size_t(best - count.begin()) : nearest_blade;
+    out[j] = *best > 0 ? std::size_t(best - count.begin()) : nearest_blade;
   }
+  return out;
+}
 
-  if (nb >= 2) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-    for (const auto& v : mesh.vertices) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    const double diag = (hi - lo).norm();
-    const double max_gap = opt.max_gap > 0 ? opt.max_gap : diag;
-    const RayScene scene(&mesh, &envelope);
-    // Ray origins: evenly strided triangles of each blade.
-    std::vector<std::vector<std::size_t>> per_blade(nb);
-    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) per_blade[blade[i]].push_back(i);
-    std::vector<std::size_t> origins;
-    for (const auto& tris : per_blade) {
-      const std::size_t m = std::max<std::size_t>(1, opt.max_rays_per_blade);
-      const std::size_t stride = (tris.size() + m - 1) / m;
-      for (std::size_t k = 0; k < tris.size(); k += std::max<std::size_t>(1, stride)) origins.push_back(tris[k]);
-    }
-    struct RaySample {
-      bool crossed = false;
-      std::size_t a = 0, b = 0;
-      double true_gap = 0, free_gap = 0;
-    };
-    std::vector<RaySample> samples(origins.size());
-    tbb::parallel_for(std::size_t(0), origins.size(), [&](std::size_t k) {
-      const std::size_t t = origins[k];
-      const auto& tri = mesh.triangles[t];
-      const Eigen::Vector3d& A = mesh.vertices[std::size_t(tri[0])];
-      const Eigen::Vector3d& B = mesh.vertices[std::size_t(tri[1])];
-      const Eigen::Vector3d& C = mesh.vertices[std::size_t(tri[2])];
-      Eigen::Vector3d n = (B - A).cross(C - A);
-      if (!(n.norm() > 0)) return;
-      n.normalize();
-      if (bvol[blade[t]] < 0) n = -n;
-      const Eigen::Vector3d o = (A + B + C) / 3.0;
-      const SceneHit h = scene.first_hit(o, n, 1e-9 * diag, max_gap, RayScene::Target::mesh);
-      if (h.kind != SceneHit::Kind::mesh || blade[h.primitive] == blade[t]) return;
-      std::vector<SceneInterval> iv;
-      scene.envelope_intervals(o, n, 0.0, h.t, iv);
-      RaySample& s = samples[k];
-      s.crossed = true;
-      s.a = std::min(blade[t], blade[h.primitive]);
-      s.b = std::max(blade[t], blade[h.primitive]);
-      s.true_gap = h.t;
-      s.free_gap = std::max(0.0, h.t - union_length(iv, 0.0, h.t));
-    });
-    std::map<std::pair<std::size_t, std::size_t>, std::pair<std::vector<double>, std::vector<double>>> by_pair;
-    for (const auto& s : samples) {
-      if (!s.crossed) continue;
-      auto& [free, ratio] = by_pair[{s.a, s.b}];
-      free.push_back(s.free_gap);
-      ratio.push_back(s.true_gap > 0 ? s.free_gap / s.true_gap : 0.0);
-    }
-    std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> truth;
-    for (const auto& s : samples)
-      if (s.crossed) truth[{s.a, s.b}].push_back(s.true_gap);
-    for (auto& [key, fr] : by_pair) {
-      auto& [free, ratio] = fr;
-      auto& tg = truth[key];
-      std::sort(free.begin(), free.end());
-      std::sort(ratio.begin(), ratio.end());
-      std::sort(tg.begin(), tg.end());
-      PassageStats p;
-      p.blade_a = key.first;
-      p.blade_b = key.second;
-      p.rays = free.size();
-      p.true_min = tg.front();
-      p.true_median = quantile(tg, 0.5);
-      p.free_min = free.front();
-      p.free_p5 = quantile(free, 0.05);
-      p.free_median = quantile(free, 0.5);
-      p.ratio_min = ratio.front();
-      p.ratio_p5 = quantile(ratio, 0.05);
-      p.ratio_median = quantile(ratio, 0.5);
-      res.passages.push_back(p);
-    }
+struct RaySample {
+  bool crossed = false;
+  std::size_t a = 0, b = 0;
+  double true_gap = 0, free_gap = 0;
+};
+
+// Rays along the outward normal from evenly strided triangles of each blade to the next blade:
+// the true gap and the part of it outside the envelope.
+std::vector<RaySample> passage_rays(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                                    const std::vector<std::size_t>& blade, const std::vector<double>& bvol,
+                                    std::size_t nb, const FreeSpaceOptions& opt) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
   }
+  const double diag = (hi - lo).norm();
+  const double max_gap = opt.max_gap > 0 ? opt.max_gap : diag;
+  const RayScene scene(&mesh, &envelope);
+  std::vector<std::vector<std::size_t>> per_blade(nb);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) per_blade[blade[i]].push_back(i);
+  std::vector<std::size_t> origins;
+  for (const auto& tris : per_blade) {
+    const std::size_t m = std::max<std::size_t>(1, opt.max_rays_per_blade);
+    const std::size_t stride = (tris.size() + m - 1) / m;
+    for (std::size_t k = 0; k < tris.size(); k += std::max<std::size_t>(1, stride)) origins.push_back(tris[k]);
+  }
+  std::vector<RaySample> samples(origins.size());
+  tbb::parallel_for(std::size_t(0), origins.size(), [&](std::size_t k) {
+    const std::size_t t = origins[k];
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d& A = mesh.vertices[std::size_t(tri[0])];
+    const Eigen::Vector3d& B = mesh.vertices[std::size_t(tri[1])];
+    const Eigen::Vector3d& C = mesh.vertices[std::size_t(tri[2])];
+    Eigen::Vector3d n = (B - A).cross(C - A);
+    if (!(n.norm() > 0)) return;
+    n.normalize();
+    if (bvol[blade[t]] < 0) n = -n;
+    const Eigen::Vector3d o = (A + B + C) / 3.0;
+    const SceneHit h = scene.first_hit(o, n, 1e-9 * diag, max_gap, RayScene::Target::mesh);
+    if (h.kind != SceneHit::Kind::mesh || blade[h.primitive] == blade[t]) return;
+    std::vector<SceneInterval> iv;
+    scene.envelope_intervals(o, n, 0.0, h.t, iv);
+    RaySample& s = samples[k];
+    s.crossed = true;
+    s.a = std::min(blade[t], blade[h.primitive]);
+    s.b = std::max(blade[t], blade[h.primitive]);
+    s.true_gap = h.t;
+    s.free_gap = std::max(0.0, h.t - union_length(iv, 0.0, h.t));
+  });
+  return samples;
+}
 
-  // Exact clearance between super-ellipsoids of different blades.
+// The statistics of the rays per pair of blades, by pair.
+std::vector<PassageStats> passage_stats(const std::vector<RaySample>& samples) {
+  std::map<std::pair<std::size_t, std::size_t>, std::pair<std::vector<double>, std::vector<double>>> by_pair;
+  for (const auto& s : samples) {
+    if (!s.crossed) continue;
+    auto& [free, ratio] = by_pair[{s.a, s.b}];
+    free.push_back(s.free_gap);
+    ratio.push_back(s.true_gap > 0 ? s.free_gap / s.true_gap : 0.0);
+  }
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> truth;
+  for (const auto& s : samples)
+    if (s.crossed) truth[{s.a, s.b}].push_back(s.true_gap);
+  std::vector<PassageStats> out;
+  for (auto& [key, fr] : by_pair) {
+    auto& [free, ratio] = fr;
+    auto& tg = truth[key];
+    std::sort(free.begin(), free.end());
+    std::sort(ratio.begin(), ratio.end());
+    std::sort(tg.begin(), tg.end());
+    PassageStats p;
+    p.blade_a = key.first;
+    p.blade_b = key.second;
+    p.rays = free.size();
+    p.true_min = tg.front();
+    p.true_median = quantile(tg, 0.5);
+    p.free_min = free.front();
+    p.free_p5 = quantile(free, 0.05);
+    p.free_median = quantile(free, 0.5);
+    p.ratio_min = ratio.front();
+    p.ratio_p5 = quantile(ratio, 0.05);
+    p.ratio_median = quantile(ratio, 0.5);
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Exact clearance between super-ellipsoids of different blades: the smallest per pair of blades.
+void blade_clearances(const std::vector<SuperEllipsoid>& envelope, FreeSpaceResult& res) {
   std::map<std::pair<std::size_t, std::size_t>, BladeClearance> best;
   for (std::size_t i = 0; i < envelope.size(); ++i)
     for (std::size_t j = i + 1; j < envelope.size(); ++j) {
@@ -188,6 +183,29 @@ FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<S
     res.has_clearance = true;
     res.clearances.push_back(bc);
   }
+}
+
+}  // namespace
+
+FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                                   const FreeSpaceOptions& opt) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("measure_free_space: mesh has no triangles");
+  if (envelope.empty()) throw std::invalid_argument("measure_free_space: envelope has no super-ellipsoids");
+  FreeSpaceResult res;
+  const std::vector<std::size_t> blade = mesh_components_by_triangle(mesh, &res.blades);
+  const std::size_t nb = res.blades;
+
+  // Blade of each vertex, orientation of each blade.
+  std::vector<std::size_t> vblade(mesh.vertices.size(), 0);
+  std::vector<double> bvol(nb, 0.0);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    for (int k = 0; k < 3; ++k) vblade[std::size_t(t[k])] = blade[i];
+    bvol[blade[i]] += mesh.vertices[std::size_t(t[0])].dot(mesh.vertices[std::size_t(t[1])].cross(mesh.vertices[std::size_t(t[2])]));
+  }
+  res.superellipsoid_blade = superellipsoid_blades(mesh, envelope, vblade, nb);
+  if (nb >= 2) res.passages = passage_stats(passage_rays(mesh, envelope, blade, bvol, nb, opt));
+  blade_clearances(envelope, res);
   return res;
 }
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "geometry/ray_superellipsoid.hpp"
+#include "union_find.hpp"
 
 namespace fg {
 namespace {
@@ -38,11 +39,6 @@ struct TriangleResult {
 struct Box {
   Eigen::Vector3d lo, hi;
 };
-
-std::size_t find(std::vector<std::size_t>& parent, std::size_t x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
 
 }  // namespace
 
@@ -77,16 +73,10 @@ double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipso
   return best;
 }
 
-CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
-                               const CoverageOptions& opt) {
-  if (mesh.triangles.empty()) throw std::invalid_argument("verify_coverage: mesh has no triangles");
-  if (envelope.empty()) throw std::invalid_argument("verify_coverage: envelope has no super-ellipsoids");
-  double area = 0.0;
-  for (const auto& t : mesh.triangles)
-    area += 0.5 * (mesh.vertices[std::size_t(t[1])] - mesh.vertices[std::size_t(t[0])])
-                      .cross(mesh.vertices[std::size_t(t[2])] - mesh.vertices[std::size_t(t[0])])
-                      .norm();
-  const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : std::sqrt(area / double(opt.auto_samples));
+namespace {
+
+// Each super-ellipsoid's bounding box, padded for rounding.
+std::vector<Box> envelope_boxes(const std::vector<SuperEllipsoid>& envelope) {
   std::vector<Box> boxes(envelope.size());
   for (std::size_t j = 0; j < envelope.size(); ++j) {
     envelope[j].aabb(boxes[j].lo, boxes[j].hi);
@@ -94,32 +84,53 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
     boxes[j].lo.array() -= pad;
     boxes[j].hi.array() += pad;
   }
+  return boxes;
+}
 
-  std::vector<TriangleResult> tr(mesh.triangles.size());
-  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
-    TriangleResult& R = tr[t];
-    const Eigen::Vector3d& A = mesh.vertices[std::size_t(mesh.triangles[t][0])];
-    const Eigen::Vector3d& B = mesh.vertices[std::size_t(mesh.triangles[t][1])];
-    const Eigen::Vector3d& C = mesh.vertices[std::size_t(mesh.triangles[t][2])];
-    R.area = 0.5 * (B - A).cross(C - A).norm();
+// The check of one triangle A B C (index t): certified by its corners, else stratified samples
+// and the exact inside intervals of its edges.
+struct TriangleCheck {
+  const std::vector<SuperEllipsoid>& envelope;
+  const CoverageOptions& opt;
+  const std::vector<Box>& boxes;
+  const double spacing;
+  const Eigen::Vector3d &A, &B, &C;
+  TriangleResult R;
+  std::vector<std::size_t> cand;  // the super-ellipsoids whose box meets the triangle's
+
+  bool inside(const Eigen::Vector3d& p) const {
+    for (std::size_t j : cand)
+      if (envelope[j].sigma(p) <= 0.0) return true;
+    return false;
+  }
+
+  // True when one candidate holds all three corners with the certify margin.
+  bool certify() {
     const Eigen::Vector3d lo = A.cwiseMin(B).cwiseMin(C), hi = A.cwiseMax(B).cwiseMax(C);
-    std::vector<std::size_t> cand;
     for (std::size_t j = 0; j < envelope.size(); ++j)
       if ((boxes[j].lo.array() <= hi.array()).all() && (lo.array() <= boxes[j].hi.array()).all()) cand.push_back(j);
     for (std::size_t j : cand) {
       const double m = -opt.certify_margin;
-      if (envelope[j].sigma(A) <= m && envelope[j].sigma(B) <= m && envelope[j].sigma(C) <= m) {
-        R.certified = true;
-        return;
-      }
+      if (envelope[j].sigma(A) <= m && envelope[j].sigma(B) <= m && envelope[j].sigma(C) <= m) return true;
     }
-    auto inside = [&](const Eigen::Vector3d& p) {
-      for (std::size_t j : cand)
-        if (envelope[j].sigma(p) <= 0.0) return true;
-      return false;
-    };
-    // Outside samples are ranked by the cheap centre-ray distance (an upper bound of the
-    // outside distance); only the few highest get the full outside_distance.
+    return false;
+  }
+
+  void record_outside(const Eigen::Vector3d& p) {
+    int nearest = -1;
+    const double d = outside_distance(p, envelope, &nearest);
+    R.outside = true;
+    if (d > R.max_outside || R.nearest < 0) {
+      R.max_outside = d;
+      R.worst = p;
+      R.nearest = nearest;
+    }
+  }
+
+  // Stratified samples: one uniform point in each of k^2 congruent sub-triangles. Outside
+  // samples are ranked by the cheap centre-ray distance (an upper bound of the outside
+  // distance); only the few highest get the full outside_distance.
+  void sample(std::size_t t) {
     constexpr std::size_t kRanked = 4;
     std::vector<std::pair<double, Eigen::Vector3d>> ranked;
     auto rank_outside = [&](const Eigen::Vector3d& p) {
@@ -134,23 +145,12 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
         if (d > lowest->first) *lowest = {d, p};
       }
     };
-    auto record_outside = [&](const Eigen::Vector3d& p) {
-      int nearest = -1;
-      const double d = outside_distance(p, envelope, &nearest);
-      R.outside = true;
-      if (d > R.max_outside || R.nearest < 0) {
-        R.max_outside = d;
-        R.worst = p;
-        R.nearest = nearest;
-      }
-    };
-    // Stratified samples: one uniform point in each of k^2 congruent sub-triangles.
     const double longest = std::max({(B - A).norm(), (C - B).norm(), (A - C).norm()});
     const int k = std::clamp(int(std::ceil(longest / spacing)), opt.min_subdivisions, opt.max_subdivisions);
     std::mt19937_64 rng(splitmix(opt.seed ^ splitmix(std::uint64_t(t))));
     const Eigen::Vector3d eu = (B - A) / k, ev = (C - A) / k;
     auto grid = [&](int i, int j) -> Eigen::Vector3d { return A + i * eu + j * ev; };
-    auto sample = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+    auto one = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
       const double s = std::sqrt(uniform01(rng)), r2 = uniform01(rng);
       const Eigen::Vector3d x = (1 - s) * p + s * (1 - r2) * q + s * r2 * r;
       ++R.samples;
@@ -161,11 +161,14 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
     };
     for (int i = 0; i < k; ++i)
       for (int j = 0; i + j < k; ++j) {
-        sample(grid(i, j), grid(i + 1, j), grid(i, j + 1));
-        if (i + j <= k - 2) sample(grid(i + 1, j), grid(i + 1, j + 1), grid(i, j + 1));
+        one(grid(i, j), grid(i + 1, j), grid(i, j + 1));
+        if (i + j <= k - 2) one(grid(i + 1, j), grid(i + 1, j + 1), grid(i, j + 1));
       }
     for (const auto& [d, p] : ranked) record_outside(p);
-    // Edges: the exact inside intervals of the candidates must cover [0, 1].
+  }
+
+  // Edges: the exact inside intervals of the candidates must cover [0, 1].
+  void check_edges() {
     const Eigen::Vector3d* V[3] = {&A, &B, &C};
     for (int e = 0; e < 3; ++e) {
       const Eigen::Vector3d& a = *V[e];
@@ -198,12 +201,14 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
         }
       }
     }
-  });
+  }
+};
 
+// The totals over all triangles; uncovered: the triangles with a point outside, ascending.
+CoverageResult summarise(const std::vector<TriangleResult>& tr, std::vector<std::size_t>& uncovered) {
   CoverageResult res;
-  res.triangles = mesh.triangles.size();
+  res.triangles = tr.size();
   double certified = 0.0, covered = 0.0;
-  std::vector<std::size_t> uncovered;
   for (std::size_t t = 0; t < tr.size(); ++t) {
     const TriangleResult& R = tr[t];
     res.total_area += R.area;
@@ -232,22 +237,25 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
   res.certified_fraction = res.total_area > 0 ? certified / res.total_area : 0.0;
   res.covered_fraction = res.total_area > 0 ? covered / res.total_area : 0.0;
   if (res.complete) res.covered_fraction = 1.0;
+  return res;
+}
 
-  // Regions: uncovered triangles joined through shared vertices.
-  std::vector<std::size_t> parent(uncovered.size());
-  std::iota(parent.begin(), parent.end(), std::size_t(0));
+// Regions: uncovered triangles joined through shared vertices, worst first.
+std::vector<UncoveredRegion> uncovered_regions(const TriangleMesh& mesh, const std::vector<TriangleResult>& tr,
+                                               const std::vector<std::size_t>& uncovered, const CoverageOptions& opt) {
+  UnionFind uf(uncovered.size());
   std::map<int, std::size_t> owner;  // vertex -> first uncovered triangle (position in uncovered)
   for (std::size_t i = 0; i < uncovered.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       auto [it, fresh] = owner.emplace(mesh.triangles[uncovered[i]][k], i);
-      if (!fresh) parent[find(parent, i)] = find(parent, it->second);
+      if (!fresh) uf.attach(i, it->second);
     }
   std::map<std::size_t, UncoveredRegion> regions;  // keyed by root: ordered
   std::map<std::size_t, double> weight;
   for (std::size_t i = 0; i < uncovered.size(); ++i) {
     const std::size_t t = uncovered[i];
     const TriangleResult& R = tr[t];
-    UncoveredRegion& g = regions[find(parent, i)];
+    UncoveredRegion& g = regions[uf.find(i)];
     if (g.triangles.size() < opt.max_region_triangles) g.triangles.push_back(t);
     ++g.triangle_count;
     const Eigen::Vector3d c = (mesh.vertices[std::size_t(mesh.triangles[t][0])] + mesh.vertices[std::size_t(mesh.triangles[t][1])] +
@@ -257,15 +265,51 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
     g.area_outside += R.samples ? R.area * double(R.samples - R.samples_inside) / double(R.samples) : 0.0;
     g.worst_point = (R.max_outside > g.max_outside || g.triangle_count == 1) ? R.worst : g.worst_point;
     g.max_outside = std::max(g.max_outside, R.max_outside);
-    weight[find(parent, i)] += w;
+    weight[uf.find(i)] += w;
   }
+  std::vector<UncoveredRegion> out;
   for (auto& [root, g] : regions) {
     g.centroid /= weight[root];
-    res.regions.push_back(std::move(g));
+    out.push_back(std::move(g));
   }
-  res.region_count = res.regions.size();
-  std::stable_sort(res.regions.begin(), res.regions.end(),
+  std::stable_sort(out.begin(), out.end(),
                    [](const UncoveredRegion& a, const UncoveredRegion& b) { return a.max_outside > b.max_outside; });
+  return out;
+}
+
+}  // namespace
+
+CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                               const CoverageOptions& opt) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("verify_coverage: mesh has no triangles");
+  if (envelope.empty()) throw std::invalid_argument("verify_coverage: envelope has no super-ellipsoids");
+  double area = 0.0;
+  for (const auto& t : mesh.triangles)
+    area += 0.5 * (mesh.vertices[std::size_t(t[1])] - mesh.vertices[std::size_t(t[0])])
+                      .cross(mesh.vertices[std::size_t(t[2])] - mesh.vertices[std::size_t(t[0])])
+                      .norm();
+  const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : std::sqrt(area / double(opt.auto_samples));
+  const std::vector<Box> boxes = envelope_boxes(envelope);
+
+  std::vector<TriangleResult> tr(mesh.triangles.size());
+  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
+    TriangleCheck check{envelope, opt, boxes, spacing, mesh.vertices[std::size_t(mesh.triangles[t][0])],
+                        mesh.vertices[std::size_t(mesh.triangles[t][1])],
+                        mesh.vertices[std::size_t(mesh.triangles[t][2])], {}, {}};
+    check.R.area = 0.5 * (check.B - check.A).cross(check.C - check.A).norm();
+    if (check.certify()) {
+      check.R.certified = true;
+    } else {
+      check.sample(t);
+      check.check_edges();
+    }
+    tr[t] = check.R;
+  });
+
+  std::vector<std::size_t> uncovered;
+  CoverageResult res = summarise(tr, uncovered);
+  res.regions = uncovered_regions(mesh, tr, uncovered, opt);
+  res.region_count = res.regions.size();
   if (res.regions.size() > opt.max_regions) res.regions.resize(opt.max_regions);
   return res;
 }
