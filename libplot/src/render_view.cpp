@@ -1,6 +1,8 @@
 #include "plot/render_view.hpp"
 
-#include <embree3/rtcore.h>
+#include "envelope/embree/embree_device.hpp"
+#include "geometry/ray_superellipsoid.hpp"
+#include "plot/plot_image.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,39 +13,24 @@
 
 namespace fg {
 namespace {
-// The plots' cluster palette (plot_image.cpp), repeated here so verify does not link the plots.
-constexpr std::uint8_t kPalette[12][3] = {{31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},
-                                          {148, 103, 189}, {140, 86, 75},   {227, 119, 194}, {188, 189, 34},
-                                          {23, 190, 207},  {174, 199, 232}, {255, 152, 150}, {197, 176, 213}};
-
-// Ray-box slab test against the super-ellipsoid's local box [-s, s]: the line's parameter range.
-bool slab(const SuperEllipsoid& se, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* t0,
-          double* t1) {
-  const Eigen::Vector3d ol = se.local(o), dl = se.rotation.transpose() * d;
-  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 3; ++i) {
-    const double s = se.semi_axes[i];
-    if (std::abs(dl[i]) < 1e-300) {
-      if (std::abs(ol[i]) > s) return false;
-      continue;
-    }
-    double a = (-s - ol[i]) / dl[i], b = (s - ol[i]) / dl[i];
-    if (a > b) std::swap(a, b);
-    lo = std::max(lo, a);
-    hi = std::min(hi, b);
-  }
-  *t0 = lo;
-  *t1 = hi;
-  return lo <= hi;
-}
-
-struct Device {
-  RTCDevice dev = nullptr;
+// The scene of the blade mesh, vertices relative to the camera (float precision where it
+// matters, near the tip), released with it.
+struct MeshScene {
   RTCScene scene = nullptr;
-  ~Device() {
-    if (scene) rtcReleaseScene(scene);
-    if (dev) rtcReleaseDevice(dev);
+  MeshScene(RTCDevice dev, const TriangleMesh& mesh, const Eigen::Vector3d& camera) : scene(rtcNewScene(dev)) {
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    if (!mesh.triangles.empty()) {
+      RTCGeometry geom = triangle_geometry(dev, mesh, camera);
+      rtcAttachGeometry(scene, geom);
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene);
   }
+  ~MeshScene() {
+    if (scene) rtcReleaseScene(scene);
+  }
+  MeshScene(const MeshScene&) = delete;
+  MeshScene& operator=(const MeshScene&) = delete;
 };
 }  // namespace
 
@@ -57,38 +44,9 @@ ViewCamera tip_camera(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const 
 
 double ray_enter_superellipsoid(const SuperEllipsoid& se, const Eigen::Vector3d& o,
                                 const Eigen::Vector3d& d) {
-  double t0, t1;
-  if (!slab(se, o, d, &t0, &t1)) return -1.0;
-  auto f = [&](double t) { return se.level(o + t * d); };
-  if (t0 <= 0.0 && f(0.0) <= 1.0) return 0.0;
-  // level is convex along the line (a sum of convex |.|^(2n) of affine functions): golden-section
-  // search for its minimum inside the slab, then bisection on the decreasing side.
-  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = t0, b = t1;
-  double c = b - g * (b - a), e = a + g * (b - a), fc = f(c), fe = f(e);
-  for (int it = 0; it < 80 && b - a > 1e-12 * (1.0 + b); ++it) {
-    if (fc < fe) {
-      b = e;
-      e = c;
-      fe = fc;
-      c = b - g * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = e;
-      fc = fe;
-      e = a + g * (b - a);
-      fe = f(e);
-    }
-  }
-  const double tm = 0.5 * (a + b);
-  if (f(tm) > 1.0) return -1.0;
-  double lo = t0, hi = tm;  // f(lo) >= 1 >= f(hi)
-  for (int it = 0; it < 100 && hi - lo > 1e-13 * (1.0 + hi); ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (f(mid) > 1.0 ? lo : hi) = mid;
-  }
-  return hi;
+  const RayInterval r = intersect_ray_superellipsoid(se, o, d);
+  if (!r.hit || r.t_exit < 0.0) return -1.0;
+  return std::max(0.0, r.t_enter);
 }
 
 RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
@@ -109,27 +67,8 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
   right.normalize();
   const Eigen::Vector3d up = right.cross(fwd);
 
-  Device d;
-  d.dev = rtcNewDevice("threads=1");
-  if (!d.dev) throw std::runtime_error("render_view: Embree device could not be created");
-  d.scene = rtcNewScene(d.dev);
-  rtcSetSceneFlags(d.scene, RTC_SCENE_FLAG_ROBUST);
-  if (!mesh.triangles.empty()) {
-    RTCGeometry geom = rtcNewGeometry(d.dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Vertices relative to the camera: float precision where it matters, near the tip.
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof(float), mesh.vertices.size()));
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
-      for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh.vertices[i][k] - cam.position[k]);
-    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-      for (int k = 0; k < 3; ++k) ib[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(d.scene, geom);
-    rtcReleaseGeometry(geom);
-  }
-  rtcCommitScene(d.scene);
+  const EmbreeDevice device("threads=1");
+  const MeshScene d(device.get(), mesh, cam.position);
 
   RenderedView out;
   out.width = opt.width;
@@ -176,11 +115,12 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
         }
       }
       if (best >= 0) {
-        const std::uint8_t* rgb = opt.palette_rgb.empty() ? kPalette[best % 12] : &opt.palette_rgb[3 * best];
+        const std::uint8_t* own = opt.palette_rgb.empty() ? nullptr : &opt.palette_rgb[3 * best];
+        const Color rgb = own ? Color{own[0], own[1], own[2]} : cluster_color(best);
         const double a = opt.envelope_alpha;
-        px[0] = (1 - a) * px[0] + a * rgb[2];
-        px[1] = (1 - a) * px[1] + a * rgb[1];
-        px[2] = (1 - a) * px[2] + a * rgb[0];
+        px[0] = (1 - a) * px[0] + a * rgb.b;
+        px[1] = (1 - a) * px[1] + a * rgb.g;
+        px[2] = (1 - a) * px[2] + a * rgb.r;
         ++out.envelope_pixels;
       }
       std::uint8_t* o = &out.bgr[(static_cast<std::size_t>(r) * opt.width + c) * 3];

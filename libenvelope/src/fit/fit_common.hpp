@@ -10,9 +10,12 @@
 
 namespace fg::detail {
 
-// Cluster normal: the mean normal of eq. 6 renormalised, or, when opposite faces cancel it
-// (|mean| < 0.5), the principal eigenvector of sum n n^T signed along the mean (fit_envelope.cpp).
-Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N);
+// The fit's cluster normal: the mean normal of eq. 6 renormalised, or, when opposite faces cancel
+// it (|mean| < 0.5), the principal eigenvector of sum n n^T signed along the mean
+// (fit_envelope.cpp). Mode-free on purpose: fg-fit takes labels from anywhere (fg-cluster in
+// either NormalMode, another tool, a hand-made cloud), so it cannot use the k-means' own rule
+// (kmeans.cpp kmeans_update_normal), whose oriented form keeps a cancelled mean.
+Eigen::Vector3d mode_free_cluster_normal(const std::vector<Eigen::Vector3d>& N);
 
 // True if the points span at least a plane (fit_envelope.cpp).
 bool spans_plane(const std::vector<Eigen::Vector3d>& P);

@@ -20,7 +20,7 @@ namespace fg {
 
 namespace detail {
 
-Eigen::Vector3d cluster_normal(const std::vector<Eigen::Vector3d>& N) {
+Eigen::Vector3d mode_free_cluster_normal(const std::vector<Eigen::Vector3d>& N) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
   for (const auto& n : N) sum += n, outer += n * n.transpose();
@@ -65,7 +65,7 @@ Clusters gather_clusters(const std::vector<Eigen::Vector3d>& points, const std::
       throw std::invalid_argument("cluster " + std::to_string(l) + ": " + std::to_string(s.size()) +
                                   " points: a single point or collinear, nothing to fit");
     c.keys.push_back(l);
-    c.normals.push_back(cluster_normal(nn));
+    c.normals.push_back(mode_free_cluster_normal(nn));
     c.samples.push_back(std::move(s));
     c.enclose.push_back(std::move(sets[l]));
   }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "envelope/embree/embree_device.hpp"
 #include "geometry/ray_superellipsoid.hpp"
 #include "geometry/tessellate.hpp"
 
@@ -105,24 +106,11 @@ double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
   return e2.dot(q) / det;
 }
 
-RTCGeometry triangle_geometry(RTCDevice dev, const TriangleMesh& m) {
-  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), m.vertices.size()));
-  for (std::size_t i = 0; i < m.vertices.size(); ++i)
-    for (int k = 0; k < 3; ++k) v[3 * i + std::size_t(k)] = float(m.vertices[i][k]);
-  auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), m.triangles.size()));
-  for (std::size_t i = 0; i < m.triangles.size(); ++i)
-    for (int k = 0; k < 3; ++k) ix[3 * i + std::size_t(k)] = unsigned(m.triangles[i][k]);
-  rtcCommitGeometry(g);
-  return g;
-}
-
 }  // namespace
 
 struct RayScene::Impl {
-  RTCDevice device = nullptr;
+  EmbreeDevice embree;
+  RTCDevice device = embree.get();
   RTCScene scenes[3] = {nullptr, nullptr, nullptr};  // all, mesh, envelope
   const TriangleMesh* mesh = nullptr;
   const std::vector<SuperEllipsoid>* envelope = nullptr;
@@ -135,7 +123,6 @@ struct RayScene::Impl {
   ~Impl() {
     for (RTCScene s : scenes)
       if (s) rtcReleaseScene(s);
-    if (device) rtcReleaseDevice(device);
   }
 
   void add_envelope(RTCScene scene) {
@@ -162,8 +149,6 @@ RayScene::RayScene(const TriangleMesh* mesh, const std::vector<SuperEllipsoid>* 
   I.mesh = mesh && !mesh->triangles.empty() ? mesh : nullptr;
   I.envelope = envelope && !envelope->empty() ? envelope : nullptr;
   I.opt = opt;
-  I.device = rtcNewDevice(nullptr);
-  if (!I.device) throw std::runtime_error("embree: cannot create device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   if (I.envelope) {
     I.user.envelope = I.envelope;
     if (opt.envelope_as_triangles) {
@@ -208,6 +193,22 @@ void init_ray(RTCRayHit& rh, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
+
+// One query: the closest hit (out null) or every interval (collect into out), in ctx and rh.
+void intersect(RTCScene scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_near,
+               double t_far, std::vector<SceneInterval>* out, QueryContext& ctx, RTCRayHit& rh) {
+  rtcInitIntersectContext(&ctx.rtc);
+  ctx.origin = origin;
+  ctx.direction = direction;
+  ctx.t_near = t_near;
+  ctx.t_far = t_far;
+  ctx.collect = out != nullptr;
+  ctx.out = out;
+  ctx.best_t = INFINITY;
+  ctx.best_id = 0;
+  init_ray(rh, origin, direction, t_near, t_far);
+  rtcIntersect1(scene, &ctx.rtc, &rh);
+}
 }  // namespace
 
 SceneHit RayScene::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_near,
@@ -215,18 +216,8 @@ SceneHit RayScene::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3
   const Impl& I = *impl_;
   const int k = target == Target::all ? 0 : (target == Target::mesh ? 1 : 2);
   QueryContext ctx;
-  rtcInitIntersectContext(&ctx.rtc);
-  ctx.origin = origin;
-  ctx.direction = direction;
-  ctx.t_near = t_near;
-  ctx.t_far = t_far;
-  ctx.collect = false;
-  ctx.out = nullptr;
-  ctx.best_t = INFINITY;
-  ctx.best_id = 0;
   RTCRayHit rh;
-  init_ray(rh, origin, direction, t_near, t_far);
-  rtcIntersect1(I.scenes[k], &ctx.rtc, &rh);
+  intersect(I.scenes[k], origin, direction, t_near, t_far, nullptr, ctx, rh);
   SceneHit h;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
   if (rh.hit.geomID == I.mesh_geom[k]) {
@@ -268,18 +259,8 @@ void RayScene::envelope_intervals(const Eigen::Vector3d& origin, const Eigen::Ve
   out.clear();
   if (!I.envelope) return;
   QueryContext ctx;
-  rtcInitIntersectContext(&ctx.rtc);
-  ctx.origin = origin;
-  ctx.direction = direction;
-  ctx.t_near = t_near;
-  ctx.t_far = t_far;
-  ctx.collect = true;
-  ctx.out = &out;
-  ctx.best_t = INFINITY;
-  ctx.best_id = 0;
   RTCRayHit rh;
-  init_ray(rh, origin, direction, t_near, t_far);
-  rtcIntersect1(I.scenes[2], &ctx.rtc, &rh);
+  intersect(I.scenes[2], origin, direction, t_near, t_far, &out, ctx, rh);
   std::sort(out.begin(), out.end(), [](const SceneInterval& a, const SceneInterval& b) {
     return a.t_enter != b.t_enter ? a.t_enter < b.t_enter : a.superellipsoid < b.superellipsoid;
   });

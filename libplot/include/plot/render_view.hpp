@@ -50,7 +50,7 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
                          const ViewCamera& camera, const RenderViewOptions& opt = {});
 
 // Distance t >= 0 along the unit ray o + t d where it first enters the solid sigma <= 0, or a
-// negative value for a miss; 0 if o is inside. Uses the convexity of sigma along a line.
+// negative value for a miss; 0 if o is inside. geometry's exact intersect_ray_superellipsoid.
 double ray_enter_superellipsoid(const SuperEllipsoid& se, const Eigen::Vector3d& o, const Eigen::Vector3d& d);
 
 }  // namespace fg
