@@ -1,5 +1,7 @@
 #include "geometry/triangle_mesh.hpp"
 
+#include "geometry/union_find.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -54,26 +56,12 @@ std::vector<EdgeUse> edge_uses(const TriangleMesh& mesh) {
   return e;
 }
 
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 }  // namespace
 
 MeshTopology mesh_topology(const TriangleMesh& mesh) {
   MeshTopology topo;
   const std::vector<EdgeUse> e = edge_uses(mesh);
-  UnionFind uf(mesh.triangles.size());
+  BasicUnionFind<std::uint32_t> uf(mesh.triangles.size());
   for (std::size_t i = 0; i < e.size();) {
     std::size_t j = i;
     while (j < e.size() && e[j].key == e[i].key) ++j;

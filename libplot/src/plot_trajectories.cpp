@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "draw.hpp"
+#include "geometry/detour.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 
@@ -39,7 +40,7 @@ int col(const Table& t, const std::string& name) {
 }
 
 // |p(t_i) - p_ref(t_i)| (m): the tracking error of Fig. 7(d), whose maximum is the detour of Fig. 7(c).
-double tracking_error(const TrajectorySeries& s, std::size_t i) { return (s.position[i] - s.reference[i]).norm(); }
+double tracking_error(const TrajectorySeries& s, std::size_t i) { return fg::tracking_error(s.position[i], s.reference[i]); }
 
 std::string mm(double metres) {
   char b[48];
@@ -81,12 +82,7 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
   return s;
 }
 
-double detour_length(const TrajectorySeries& s) {
-  double d = 0.0;
-  for (std::size_t i = 0; i < s.position.size() && i < s.reference.size(); ++i)
-    d = std::max(d, tracking_error(s, i));
-  return d;
-}
+double detour_length(const TrajectorySeries& s) { return detour(s.position, s.reference).length; }
 
 namespace {
 

@@ -1,5 +1,7 @@
 #include "safety/metrics.hpp"
 
+#include "geometry/detour.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -59,7 +61,7 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
   Eigen::Vector3d side = Eigen::Vector3d::Zero();  // direction last counted (smoothness)
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     const FilterSample& s = r.samples[k];
-    const double e = (s.p - s.p_ref).norm();
+    const double e = tracking_error(s.p, s.p_ref);
     {
       Eigen::Vector3d el = s.p - s.p_ref;
       const double vn = s.v_ref.norm();
@@ -80,10 +82,6 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
       }
     }
     se2 += e * e;
-    if (e > m.detour_length) {
-      m.detour_length = e;
-      m.detour_t = s.t;
-    }
     if (s.h_min < m.min_sigma) {
       m.min_sigma = s.h_min;
       m.min_sigma_t = s.t;
@@ -100,6 +98,16 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
       m.path_length += (s.p - r.samples[k - 1].p).norm();
       m.reference_length += (s.p_ref - r.samples[k - 1].p_ref).norm();
     }
+  }
+  {  // the detour (geometry/detour.hpp)
+    std::vector<Eigen::Vector3d> p(r.samples.size()), ref(r.samples.size());
+    for (std::size_t k = 0; k < r.samples.size(); ++k) {
+      p[k] = r.samples[k].p;
+      ref[k] = r.samples[k].p_ref;
+    }
+    const Detour d = detour(p, ref);
+    m.detour_length = d.length;
+    if (d.length > 0.0) m.detour_t = r.samples[d.index].t;
   }
   m.max_error = m.detour_length;
   m.rms_error = std::sqrt(se2 / static_cast<double>(r.samples.size()));

@@ -11,7 +11,7 @@
 
 #include "geometry/clearance.hpp"
 #include "envelope/verify/embree_scene.hpp"
-#include "union_find.hpp"
+#include "geometry/union_find.hpp"
 
 namespace fg {
 namespace {

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "geometry/ray_superellipsoid.hpp"
-#include "union_find.hpp"
+#include "geometry/union_find.hpp"
 
 namespace fg {
 namespace {
