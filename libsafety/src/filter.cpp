@@ -415,6 +415,32 @@ GuidancePlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Refere
   return GuidancePlan(envelope, times, pos, bodies, opt.plan);
 }
 
+// The number of control periods of the run (the reference's span at opt.rate), within the
+// run's memory bound (about 300 bytes a sample), checked before the cast to an integer.
+long period_count(const Reference& ref, const FilterOptions& opt, const std::string& name) {
+  const double t0 = ref.t.front();
+  const double span = (ref.t.back() - t0) * opt.rate;
+  if (!(span <= double(kMaxFilterSamples)))
+    throw InputError(name + ": the reference spans " + format_double(ref.t.back() - t0) + " s, " +
+                     format_double(std::floor(span)) + " samples at " + format_double(opt.rate) +
+                     " Hz: more than the limit of " + std::to_string(kMaxFilterSamples));
+  return static_cast<long>(std::floor(span + 1e-9));
+}
+
+// After the loop: the guidance events or planned detours, and the whole-body rows' late starts.
+void record_guidance_and_rows(const ForceGuidance& guidance, const GuidancePlan* plan, const FrankaFilterSide* side,
+                              FilterResult& res) {
+  res.events = guidance.events();
+  if (plan) {
+    res.detours = plan->detours();
+    res.plan_residual = plan->residual_conflicts();
+  }
+  if (side && side->whole_body()) {
+    res.late_rows = side->whole_body()->late_rows();
+    res.first_late = side->whole_body()->first_late();
+  }
+}
+
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -439,13 +465,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   }
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate, t0 = ref.t.front();
-  // A bound on the run's memory (about 300 bytes a sample), checked before the cast to an integer.
-  const double span = (ref.t.back() - t0) * opt.rate;
-  if (!(span <= double(kMaxFilterSamples)))
-    throw InputError(name + ": the reference spans " + format_double(ref.t.back() - t0) + " s, " +
-                     format_double(std::floor(span)) + " samples at " + format_double(opt.rate) +
-                     " Hz: more than the limit of " + std::to_string(kMaxFilterSamples));
-  const long K = static_cast<long>(std::floor(span + 1e-9));
+  const long K = period_count(ref, opt, name);
   res.samples.reserve(K + 1);
   res.step_seconds.reserve(K);
   const bool use_qp = opt.method != FilterMethod::apf;
@@ -512,15 +532,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
-  res.events = guidance.events();
-  if (plan) {
-    res.detours = plan->detours();
-    res.plan_residual = plan->residual_conflicts();
-  }
-  if (side && side->whole_body()) {
-    res.late_rows = side->whole_body()->late_rows();
-    res.first_late = side->whole_body()->first_late();
-  }
+  record_guidance_and_rows(guidance, plan.get(), side.get(), res);
   if (opt.progress) opt.progress(1.0);
   return res;
 }

@@ -132,6 +132,10 @@ class ForceGuidance {
     bool robot_inside = false;
     int event = -1;
   };
+  // update()'s steps: an event when the reference enters judgment set i (eqs. 17-18), and the
+  // end of its F_a (GuidanceOptions::end).
+  GuidanceEvent start_event(std::size_t i, double t, const Eigen::Vector3d& p_ref, const Eigen::Vector3d& v_ref) const;
+  bool a_finished(Track& tr, const GuidanceEvent& ev, const SuperEllipsoid& J, const Eigen::Vector3d& p) const;
   GuidanceOptions opt_;
   std::vector<SuperEllipsoid> env_, judge_;
   std::vector<Track> track_;
