@@ -9,7 +9,6 @@
 // `objective fast` (--rerank 0: V is the proxy's) or `objective full`.
 #include <cmath>
 #include <memory>
-#include <sstream>
 #include <optional>
 #include <string>
 
@@ -20,21 +19,9 @@
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace {
-double cover_radius_of(const fg::PointCloud& c, const std::string& name) {
-  for (const auto& line : c.comments) {
-    std::istringstream in(line);
-    std::string a, b;
-    double r = 0.0;
-    if (in >> a >> b && a == "fghocbf" && b == "cover_radius") {
-      if (!(in >> r) || !std::isfinite(r) || r < 0.0)
-        throw fg::InputError(name + ": comment '" + line + "': cover_radius must be a number >= 0");
-      return r;
-    }
-  }
-  return 0.0;
-}
 double fixed_alpha(const std::string& s) {
   const std::optional<double> a = fg::parse_double(s);
   if (!a || !(*a >= 0.0 && *a <= 1.0))
@@ -121,7 +108,7 @@ int main(int argc, char** argv) {
       throw fg::InputError("--objective: expected fast or full, got '" + objective_s + "'");
     so.objective = objective_s == "fast" ? fg::AlphaObjective::fast : fg::AlphaObjective::full;
     so.fit.fit.method = method_of(method_s);
-    so.fit.cover_radius = cover_radius_of(cloud, name);
+    so.fit.cover_radius = fg::read_metadata(cloud.comments, name).cover_radius.value_or(0.0);
     if (cloud.has_faces()) {  // mesh cloud: the objective encloses every face (faces pass through)
       if (so.fit.cover_radius > 0.0)
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
@@ -184,16 +171,16 @@ int main(int argc, char** argv) {
     cloud.labels = km.labels;
     // One alpha, or (parts searched separately, alphas differing) none and the list per part.
     const std::string alpha_txt = std::isnan(alpha) ? "" : " alpha " + fg::format_double(alpha);
-    std::string line = "fghocbf cluster k " + std::to_string(so.kmeans.k) + alpha_txt + " seed " +
-                       std::to_string(common.seed) + " normals " + normals_s;
-    if (parts > 1) line += " parts " + std::to_string(parts) + " alphas " + part_alphas;
-    if (alpha_s == "search")
-      line += " evaluations " + std::to_string(evaluations) + " volume " + fg::format_double(volume) + " search " +
-              search_s + " objective " +
-              (so.objective == fg::AlphaObjective::fast && so.fit.fit.method == fg::FitMethod::optimal
-                   ? "fast" + (so.rerank > 0 ? " rerank " + std::to_string(so.rerank) : std::string())
-                   : "full");
-    cloud.comments.push_back(line);
+    fg::ClusterMetadata meta{.k = so.kmeans.k, .seed = common.seed, .normals = normals_s};
+    if (!std::isnan(alpha)) meta.alpha = alpha;
+    if (parts > 1) meta.parts = parts, meta.part_alphas = part_alphas;
+    if (alpha_s == "search") {
+      const bool fast = so.objective == fg::AlphaObjective::fast && so.fit.fit.method == fg::FitMethod::optimal;
+      meta.search = fg::ClusterMetadata::Search{.evaluations = evaluations, .volume = volume, .method = search_s,
+                                                .objective = fast ? "fast" : "full"};
+      if (fast && so.rerank > 0) meta.search->rerank = so.rerank;
+    }
+    fg::append_metadata(cloud.comments, {.cluster = meta});
     fg::cli::info(name + ": K " + std::to_string(so.kmeans.k) +
                   (parts > 1 ? " over " + std::to_string(parts) + " parts, alphas " + part_alphas : "," + alpha_txt) +
                   (alpha_s == "search" ? ", total volume " + fg::format_double(volume) + " m^3 after " +

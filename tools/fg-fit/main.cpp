@@ -5,7 +5,6 @@
 // a default clustering would hide which alpha/K produced the envelope.
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "common/cli.hpp"
@@ -14,21 +13,7 @@
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
-
-namespace {
-// Value after `key` in the first `fghocbf ... key value` comment containing it (as text).
-bool comment_value(const fg::PointCloud& c, const std::string& first, const std::string& key, std::string& out) {
-  for (const auto& line : c.comments) {
-    std::istringstream in(line);
-    std::string a, b, w;
-    if (!(in >> a >> b) || a != "fghocbf" || b != first) continue;
-    if (first == key) return static_cast<bool>(in >> out);
-    while (in >> w)
-      if (w == key) return static_cast<bool>(in >> out);
-  }
-  return false;
-}
-}  // namespace
+#include "formats/ply_metadata.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"fg-fit: super-ellipsoid envelope of a labelled PLY cloud (eqs. 7-14)", "fg-fit"};
@@ -73,15 +58,14 @@ int main(int argc, char** argv) {
     else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
     else if (method_s == "mvee") fo.fit.method = fg::FitMethod::mvee;
     else throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + method_s + "'");
-    std::string v;
+    const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
-      if (comment_value(cloud, "cover_radius", "cover_radius", v))
+      if (meta.cover_radius)
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
       fo.faces = &cloud.faces;
-    } else if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
-      fo.cover_radius = fg::parse_finite(v, name + ": comment cover_radius");
-      if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
+    } else if (!no_cover && meta.cover_radius) {
+      fo.cover_radius = *meta.cover_radius;
     } else if (!no_cover) {
       warn_points_only = true;
     }
@@ -100,8 +84,8 @@ int main(int argc, char** argv) {
 
     fg::EnvelopeFile env;
     env.method = method_s;
-    env.has_alpha = comment_value(cloud, "cluster", "alpha", v);
-    if (env.has_alpha) env.alpha = fg::parse_finite(v, name + ": comment cluster alpha");
+    env.has_alpha = meta.cluster && meta.cluster->alpha;
+    if (env.has_alpha) env.alpha = *meta.cluster->alpha;
     for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
       fg::EnvelopeRecord rec = fg::to_record(r.superellipsoids[k], r.points[k]);
       rec.extra["label"] = r.labels[k];
@@ -110,8 +94,9 @@ int main(int argc, char** argv) {
       env.total_volume += rec.volume;
     }
     env.extra["k"] = static_cast<long>(r.superellipsoids.size());
-    if (comment_value(cloud, "cluster", "normals", v)) env.extra["normals"] = v;
-    if (comment_value(cloud, "cluster", "alphas", v)) env.extra["part_alphas"] = v;  // fg-cluster --parts
+    if (meta.cluster && !meta.cluster->normals.empty()) env.extra["normals"] = meta.cluster->normals;
+    if (meta.cluster && !meta.cluster->part_alphas.empty())  // fg-cluster --parts
+      env.extra["part_alphas"] = meta.cluster->part_alphas;
     env.extra["thickness"] = r.thickness;
     env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
     env.extra["cover_radius"] = fo.cover_radius;

@@ -11,6 +11,7 @@
 #include "envelope/sample/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace fg {
 
@@ -178,8 +179,7 @@ MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt
     c.normals[i] = n;
   }
   c.faces = T;
-  c.comments.push_back("fghocbf sampler mesh-vertices max_edge " + format_double(opt.max_edge));
-  c.comments.push_back("fghocbf faces " + std::to_string(T.size()));
+  append_metadata(c.comments, {.sampler = "mesh-vertices", .max_edge = opt.max_edge, .faces = T.size()});
   return res;
 }
 
@@ -207,7 +207,8 @@ MeshCloudResult mesh_cloud_from_file(const std::string& path, const MeshLoadOpti
                         (t.inconsistent_edges > 0 ? ", which is inconsistent on " + std::to_string(t.inconsistent_edges) +
                                                         " edges"
                                                   : ""));
-  res.cloud.comments.insert(res.cloud.comments.begin(), "fghocbf input triangles " + std::to_string(res.input_triangles));
+  const auto head = write_metadata({.input_triangles = res.input_triangles});
+  res.cloud.comments.insert(res.cloud.comments.begin(), head.begin(), head.end());
   return res;
 }
 

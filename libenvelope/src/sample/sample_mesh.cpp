@@ -16,6 +16,7 @@
 
 #include "geometry/random_stream.hpp"
 #include "formats/io.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace fg {
 
@@ -348,25 +349,22 @@ SampleResult sample_mesh(const TriangleMesh& input, const SampleOptions& opt) {
   switch (opt.mode) {
     case SampleMode::uniform:
       sample_uniform(p, opt, cloud);
-      cloud.comments.push_back("fghocbf sampler uniform seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf points " + std::to_string(opt.points));
+      append_metadata(cloud.comments, {.sampler = "uniform", .sampler_seed = opt.seed, .points = opt.points});
       break;
     case SampleMode::blue_noise:
       sample_blue_noise(p, opt, cloud);
-      cloud.comments.push_back("fghocbf sampler blue-noise seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf spacing " + format_double(opt.spacing));
+      append_metadata(cloud.comments, {.sampler = "blue-noise", .sampler_seed = opt.seed, .spacing = opt.spacing});
       break;
     case SampleMode::cover: {
       const double h = opt.cover_spacing > 0.0 ? opt.cover_spacing : std::sqrt(p.total_area / 20000.0);
       res.cover_spacing = h;
       sample_cover(p, h, cloud, res.cover_radius, opt);
-      cloud.comments.push_back("fghocbf sampler cover seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf sampler cover spacing " + format_double(h));
-      cloud.comments.push_back("fghocbf cover_radius " + format_double(res.cover_radius));
+      append_metadata(cloud.comments, {.sampler = "cover", .sampler_seed = opt.seed, .cover_spacing = h,
+                                       .cover_radius = res.cover_radius});
       break;
     }
   }
-  if (opt.smooth_normals) cloud.comments.push_back("fghocbf normals smooth");
+  append_metadata(cloud.comments, {.smooth_normals = opt.smooth_normals});
   return res;
 }
 

@@ -7,6 +7,7 @@
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace fg {
 
@@ -49,15 +50,14 @@ SurfaceSampleResult from_cloud(const std::string& bytes, const std::string& name
   for (const auto& p : src.points) out.points.push_back(rot * (opt.load.scale * p) + shift);
   if (src.has_normals()) {
     for (const auto& n : src.normals) out.normals.push_back((rot * n).normalized());
-    out.comments.push_back("fghocbf sampler given-normals seed " + std::to_string(opt.sample.seed));
+    append_metadata(out.comments, {.sampler = "given-normals", .sampler_seed = opt.sample.seed});
   } else {
     try {
       out.normals = estimate_normals(out.points, opt.normals).normals;
     } catch (const std::invalid_argument& e) {
       throw InputError(name + ": " + std::string(e.what()).substr(std::string("estimate_normals: ").size()));
     }
-    out.comments.push_back("fghocbf sampler estimated-normals seed " + std::to_string(opt.sample.seed));
-    out.comments.push_back("fghocbf knn " + std::to_string(opt.normals.knn));
+    append_metadata(out.comments, {.sampler = "estimated-normals", .sampler_seed = opt.sample.seed, .knn = opt.normals.knn});
   }
   if (src.has_labels()) out.labels = src.labels;
   return res;
@@ -94,8 +94,8 @@ SurfaceSampleResult sample_surface(const std::string& path, const SurfaceSampleO
                              " boundary, " + std::to_string(t.nonmanifold_edges) +
                              " non-manifold edges): normals follow the file's winding");
   }
-  res.cloud.comments.insert(res.cloud.comments.begin(),
-                            "fghocbf input triangles " + std::to_string(res.input_triangles));
+  const auto head = write_metadata({.input_triangles = res.input_triangles});
+  res.cloud.comments.insert(res.cloud.comments.begin(), head.begin(), head.end());
   return res;
 }
 
