@@ -277,12 +277,42 @@ std::string fmt_num(double v) { return format_double(v); }
 
 }  // namespace
 
-static PointCloud read_ply_data(std::string_view data, const std::string& name, const PlyReadOptions& opt) {
-  const Header h = parse_header(data, name);
-  PointCloud cloud;
-  cloud.comments = h.comments;
+namespace {
 
+// Reads the body of a parsed header into a cloud, in named steps: where each vertex property goes
+// (map_vertex), the face element's index list (map_face), allocation bounded by the body's size
+// (reserve), then the ascii or binary records, each checked when complete (finish_vertex,
+// finish_face).
+struct BodyReader {
+  std::string_view data;
+  const std::string& name;
+  const PlyReadOptions& opt;
+  const Header& h;
+  PointCloud cloud;
   const Element* vertex = nullptr;
+  std::vector<int> slot_of{};  // vertex property index -> slot, or -1
+  std::array<bool, kNumSlots> present{};
+  bool has_normals = false, has_labels = false;
+  std::uint64_t n = 0;  // vertices
+  // The face element's vertex index list, if any: property position in the element, or -1.
+  const Element* face = nullptr;
+  int face_prop = -1;
+  std::array<double, 3> fv{};      // the first three indices of the current face
+  std::vector<double> polygon{};   // opt.mesh: every index of the face
+  std::array<double, kNumSlots> v{};  // the current vertex
+
+  std::size_t body() const { return data.size() - h.body_offset; }
+  void map_vertex();
+  void map_face();
+  void reserve();
+  void finish_polygon(std::uint64_t idx);
+  void finish_face(std::uint64_t idx, std::size_t count);
+  void finish_vertex(std::uint64_t idx);
+  void read_ascii();
+  void read_binary();
+};
+
+void BodyReader::map_vertex() {
   for (const auto& e : h.elements)
     if (e.name == "vertex") vertex = &e;
   if (!vertex) throw InputError(name + ": header: no element vertex");
@@ -291,8 +321,7 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
                      std::to_string(kMaxPlyVertices));
 
   // Map vertex property index -> slot.
-  std::vector<int> slot_of(vertex->props.size(), -1);
-  std::array<bool, kNumSlots> present{};
+  slot_of.assign(vertex->props.size(), -1);
   for (std::size_t i = 0; i < vertex->props.size(); ++i) {
     const auto& p = vertex->props[i];
     for (int s = 0; s < kNumSlots; ++s) {
@@ -318,14 +347,12 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
       if (!present[s]) throw InputError(name + ": element vertex: property " + kSlotNames[s] + " missing");
   if (opt.require_labels && !present[kLabel])
     throw InputError(name + ": element vertex: property label missing");
-  const bool has_normals = any_normal;
-  const bool has_labels = present[kLabel] && !opt.mesh;
-  const std::size_t body = data.size() - h.body_offset;
-  const std::uint64_t n = vertex->count;
+  has_normals = any_normal;
+  has_labels = present[kLabel] && !opt.mesh;
+  n = vertex->count;
+}
 
-  // The face element's vertex index list, if any: property position in the element, or -1.
-  const Element* face = nullptr;
-  int face_prop = -1;
+void BodyReader::map_face() {
   for (const auto& e : h.elements) {
     if (e.name != "face") continue;
     for (std::size_t i = 0; i < e.props.size(); ++i) {
@@ -343,132 +370,134 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   if (face && face->count > kMaxPlyFaces)
     throw InputError(name + ": element face: " + std::to_string(face->count) + " faces, more than the limit of " +
                      std::to_string(kMaxPlyFaces));
-  if (face) cloud.faces.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(face->count, body / 4)));
-  std::array<double, 3> fv{};
-  std::vector<double> polygon;  // opt.mesh: every index of the face
-  auto finish_polygon = [&](std::uint64_t idx) {
-    for (double x : polygon)
-      if (x < 0 || x >= static_cast<double>(n))
-        throw InputError(name + ": face " + std::to_string(idx) + ": vertex index " +
-                         std::to_string(static_cast<long long>(x)) + " out of range (" + std::to_string(n) +
-                         " vertices)");
-    for (std::size_t j = 1; j + 1 < polygon.size(); ++j)
-      cloud.faces.push_back({static_cast<int>(polygon[0]), static_cast<int>(polygon[j]), static_cast<int>(polygon[j + 1])});
-    polygon.clear();
-  };
-  auto finish_face = [&](std::uint64_t idx, std::size_t count) {
-    if (opt.mesh) return finish_polygon(idx);
-    auto where = [&] { return name + ": face " + std::to_string(idx) + ": "; };
-    if (count != 3)
-      throw InputError(where() + "has " + std::to_string(count) + " vertices, expected 3");
-    std::array<int, 3> f{};
-    for (int k = 0; k < 3; ++k) {
-      if (fv[k] < 0 || fv[k] >= static_cast<double>(n))
-        throw InputError(where() + "vertex index " + std::to_string(static_cast<long long>(fv[k])) +
-                         " out of range (" + std::to_string(n) + " vertices)");
-      f[k] = static_cast<int>(fv[k]);
-    }
-    for (int k = 0; k < 3; ++k)
-      if (f[k] == f[(k + 1) % 3]) throw InputError(where() + "repeated vertex index " + std::to_string(f[k]));
-    cloud.faces.push_back(f);
-  };
+  if (face) cloud.faces.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(face->count, body() / 4)));
+}
 
+void BodyReader::reserve() {
   // Every record needs at least one byte (binary) or two characters (ascii), so a count larger
   // than the body is a truncated file; refuse before allocating.
   std::size_t min_record = h.encoding == PlyEncoding::ascii ? 2 * vertex->props.size() : 0;
   if (h.encoding != PlyEncoding::ascii)
     for (const auto& q : vertex->props) min_record += q.is_list ? type_size(q.count_type) : type_size(q.type);
   const std::size_t reserve_n =
-      static_cast<std::size_t>(std::min<std::uint64_t>(n, body / std::max<std::size_t>(min_record, 1)));
+      static_cast<std::size_t>(std::min<std::uint64_t>(n, body() / std::max<std::size_t>(min_record, 1)));
   cloud.points.reserve(reserve_n);
   if (has_normals) cloud.normals.reserve(reserve_n);
   if (has_labels) cloud.labels.reserve(reserve_n);
+}
 
-  std::array<double, kNumSlots> v{};
-  auto finish_vertex = [&](std::uint64_t idx) {
-    auto where = [&] { return name + ": vertex " + std::to_string(idx) + ": "; };
-    for (int s = 0; s < kNumSlots; ++s) {
-      if (!present[s] || s == kLabel) continue;
-      if (!std::isfinite(v[s])) throw InputError(where() + kSlotNames[s] + " is not finite (" + fmt_num(v[s]) + ")");
-    }
-    cloud.points.emplace_back(v[kX], v[kY], v[kZ]);
-    if (has_normals) {
-      const Eigen::Vector3d nrm(v[kNX], v[kNY], v[kNZ]);
-      const double len = nrm.norm();
-      if (!(std::abs(len - 1.0) <= 1e-4)) throw InputError(where() + "normal has length " + fmt_num(len));
-      cloud.normals.push_back(nrm);
-    }
-    if (has_labels) {
-      if (v[kLabel] < -1 || v[kLabel] > std::numeric_limits<int>::max())
-        throw InputError(where() + "label " + std::to_string(static_cast<long long>(v[kLabel])) +
-                         " out of range (must be >= -1)");
-      cloud.labels.push_back(static_cast<int>(v[kLabel]));
-    }
-  };
+void BodyReader::finish_polygon(std::uint64_t idx) {
+  for (double x : polygon)
+    if (x < 0 || x >= static_cast<double>(n))
+      throw InputError(name + ": face " + std::to_string(idx) + ": vertex index " +
+                       std::to_string(static_cast<long long>(x)) + " out of range (" + std::to_string(n) +
+                       " vertices)");
+  for (std::size_t j = 1; j + 1 < polygon.size(); ++j)
+    cloud.faces.push_back({static_cast<int>(polygon[0]), static_cast<int>(polygon[j]), static_cast<int>(polygon[j + 1])});
+  polygon.clear();
+}
 
-  if (h.encoding == PlyEncoding::ascii) {
-    std::size_t pos = h.body_offset;
-    std::size_t line_no = h.body_line - 1;
-    // Next non-blank line, or nullopt at end of data.
-    auto next_line = [&]() -> std::optional<std::vector<std::string_view>> {
-      while (pos < data.size()) {
-        std::size_t nl = data.find('\n', pos);
-        if (nl == std::string_view::npos) nl = data.size();
-        std::string_view line = data.substr(pos, nl - pos);
-        pos = nl + 1;
-        ++line_no;
-        auto tok = split_ws(line);
-        if (!tok.empty()) return tok;
-      }
-      return std::nullopt;
-    };
-    for (const auto& e : h.elements) {
-      const bool is_vertex = &e == vertex;
-      const bool is_face = &e == face;
-      for (std::uint64_t i = 0; i < e.count; ++i) {
-        std::size_t face_count = 0;
-        auto tok = next_line();
-        if (!tok) throw InputError(name + ": " + e.name + " " + std::to_string(i) + ": truncated body (file ends after " + std::to_string(i) + " of " +
-                                   std::to_string(e.count) + ")");
-        std::size_t k = 0;
-        auto bad = [&](const std::string& what) {
-          throw InputError(name + ": line " + std::to_string(line_no) + ": " + e.name + " " + std::to_string(i) +
-                           ": " + detail::printable(what));
-        };
-        for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
-          const auto& p = e.props[pi];
-          std::size_t cnt = 1;
-          if (p.is_list) {
-            double c = 0;
-            if (k >= tok->size()) bad("too few values");
-            if (!parse_ascii_value((*tok)[k], p.count_type, c) || c < 0)
-              bad("property " + p.name + ": bad list count '" + std::string((*tok)[k]) + "'");
-            ++k;
-            cnt = static_cast<std::size_t>(c);
-          }
-          const bool indices = is_face && static_cast<int>(pi) == face_prop;
-          if (indices) face_count = cnt;
-          for (std::size_t j = 0; j < cnt; ++j) {
-            if (k >= tok->size()) bad("too few values");
-            double x = 0;
-            if (!parse_ascii_value((*tok)[k], p.type, x))
-              bad("property " + p.name + ": not a valid " + type_name(p.type) + " '" + std::string((*tok)[k]) + "'");
-            ++k;
-            if (is_vertex && slot_of[pi] >= 0) v[slot_of[pi]] = x;
-            if (indices && opt.mesh) polygon.push_back(x);
-            if (indices && j < 3) fv[j] = x;
-          }
-        }
-        if (k != tok->size())
-          bad("too many values (expected " + std::to_string(k) + ", got " + std::to_string(tok->size()) + ")");
-        if (is_vertex) finish_vertex(i);
-        if (is_face) finish_face(i, face_count);
-      }
-    }
-    if (next_line()) throw InputError(name + ": line " + std::to_string(line_no) + ": trailing data after the last element");
-    return cloud;
+void BodyReader::finish_face(std::uint64_t idx, std::size_t count) {
+  if (opt.mesh) return finish_polygon(idx);
+  auto where = [&] { return name + ": face " + std::to_string(idx) + ": "; };
+  if (count != 3)
+    throw InputError(where() + "has " + std::to_string(count) + " vertices, expected 3");
+  std::array<int, 3> f{};
+  for (int k = 0; k < 3; ++k) {
+    if (fv[k] < 0 || fv[k] >= static_cast<double>(n))
+      throw InputError(where() + "vertex index " + std::to_string(static_cast<long long>(fv[k])) +
+                       " out of range (" + std::to_string(n) + " vertices)");
+    f[k] = static_cast<int>(fv[k]);
   }
+  for (int k = 0; k < 3; ++k)
+    if (f[k] == f[(k + 1) % 3]) throw InputError(where() + "repeated vertex index " + std::to_string(f[k]));
+  cloud.faces.push_back(f);
+}
 
+void BodyReader::finish_vertex(std::uint64_t idx) {
+  auto where = [&] { return name + ": vertex " + std::to_string(idx) + ": "; };
+  for (int s = 0; s < kNumSlots; ++s) {
+    if (!present[s] || s == kLabel) continue;
+    if (!std::isfinite(v[s])) throw InputError(where() + kSlotNames[s] + " is not finite (" + fmt_num(v[s]) + ")");
+  }
+  cloud.points.emplace_back(v[kX], v[kY], v[kZ]);
+  if (has_normals) {
+    const Eigen::Vector3d nrm(v[kNX], v[kNY], v[kNZ]);
+    const double len = nrm.norm();
+    if (!(std::abs(len - 1.0) <= 1e-4)) throw InputError(where() + "normal has length " + fmt_num(len));
+    cloud.normals.push_back(nrm);
+  }
+  if (has_labels) {
+    if (v[kLabel] < -1 || v[kLabel] > std::numeric_limits<int>::max())
+      throw InputError(where() + "label " + std::to_string(static_cast<long long>(v[kLabel])) +
+                       " out of range (must be >= -1)");
+    cloud.labels.push_back(static_cast<int>(v[kLabel]));
+  }
+}
+
+void BodyReader::read_ascii() {
+  std::size_t pos = h.body_offset;
+  std::size_t line_no = h.body_line - 1;
+  // Next non-blank line, or nullopt at end of data.
+  auto next_line = [&]() -> std::optional<std::vector<std::string_view>> {
+    while (pos < data.size()) {
+      std::size_t nl = data.find('\n', pos);
+      if (nl == std::string_view::npos) nl = data.size();
+      std::string_view line = data.substr(pos, nl - pos);
+      pos = nl + 1;
+      ++line_no;
+      auto tok = split_ws(line);
+      if (!tok.empty()) return tok;
+    }
+    return std::nullopt;
+  };
+  for (const auto& e : h.elements) {
+    const bool is_vertex = &e == vertex;
+    const bool is_face = &e == face;
+    for (std::uint64_t i = 0; i < e.count; ++i) {
+      std::size_t face_count = 0;
+      auto tok = next_line();
+      if (!tok) throw InputError(name + ": " + e.name + " " + std::to_string(i) + ": truncated body (file ends after " + std::to_string(i) + " of " +
+                                 std::to_string(e.count) + ")");
+      std::size_t k = 0;
+      auto bad = [&](const std::string& what) {
+        throw InputError(name + ": line " + std::to_string(line_no) + ": " + e.name + " " + std::to_string(i) +
+                         ": " + detail::printable(what));
+      };
+      for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
+        const auto& p = e.props[pi];
+        std::size_t cnt = 1;
+        if (p.is_list) {
+          double c = 0;
+          if (k >= tok->size()) bad("too few values");
+          if (!parse_ascii_value((*tok)[k], p.count_type, c) || c < 0)
+            bad("property " + p.name + ": bad list count '" + std::string((*tok)[k]) + "'");
+          ++k;
+          cnt = static_cast<std::size_t>(c);
+        }
+        const bool indices = is_face && static_cast<int>(pi) == face_prop;
+        if (indices) face_count = cnt;
+        for (std::size_t j = 0; j < cnt; ++j) {
+          if (k >= tok->size()) bad("too few values");
+          double x = 0;
+          if (!parse_ascii_value((*tok)[k], p.type, x))
+            bad("property " + p.name + ": not a valid " + type_name(p.type) + " '" + std::string((*tok)[k]) + "'");
+          ++k;
+          if (is_vertex && slot_of[pi] >= 0) v[slot_of[pi]] = x;
+          if (indices && opt.mesh) polygon.push_back(x);
+          if (indices && j < 3) fv[j] = x;
+        }
+      }
+      if (k != tok->size())
+        bad("too many values (expected " + std::to_string(k) + ", got " + std::to_string(tok->size()) + ")");
+      if (is_vertex) finish_vertex(i);
+      if (is_face) finish_face(i, face_count);
+    }
+  }
+  if (next_line()) throw InputError(name + ": line " + std::to_string(line_no) + ": trailing data after the last element");
+}
+
+void BodyReader::read_binary() {
   const bool swap = (h.encoding == PlyEncoding::binary_big_endian) != (std::endian::native == std::endian::big);
   const char* p = data.data() + h.body_offset;
   const char* end = data.data() + data.size();
@@ -536,7 +565,22 @@ static PointCloud read_ply_data(std::string_view data, const std::string& name, 
   if (p != end)
     throw InputError(name + ": trailing bytes after the last element (" + std::to_string(end - p) +
                      (end - p == 1 ? " byte)" : " bytes)"));
-  return cloud;
+}
+
+}  // namespace
+
+static PointCloud read_ply_data(std::string_view data, const std::string& name, const PlyReadOptions& opt) {
+  const Header h = parse_header(data, name);
+  BodyReader r{data, name, opt, h, {}};
+  r.cloud.comments = h.comments;
+  r.map_vertex();
+  r.map_face();
+  r.reserve();
+  if (h.encoding == PlyEncoding::ascii)
+    r.read_ascii();
+  else
+    r.read_binary();
+  return std::move(r.cloud);
 }
 
 PointCloud read_ply(std::istream& in, const std::string& name, const PlyReadOptions& opt) {

@@ -137,7 +137,7 @@ std::optional<std::string> encode_endoscope_video(const std::vector<Image>& fram
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   const int fd = ::mkstemps(name.data(), 4);
-  if (fd < 0) throw InputError("--video: cannot create a temporary file: " + std::string(std::strerror(errno)));
+  if (fd < 0) throw InputError("endoscope video: cannot create a temporary file: " + std::string(std::strerror(errno)));
   ::close(fd);
   const std::string tmp(name.data());
   bool ok = false;
@@ -164,7 +164,7 @@ std::optional<std::string> encode_endoscope_video(const std::vector<Image>& fram
 
 bool write_endoscope_video(const std::vector<Image>& frames, const std::string& path, double fps,
                            const std::vector<std::string>& inputs) {
-  if (path.empty() || path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+  if (path.empty() || path == "-") throw InputError("endoscope video: needs a file name (video cannot go to stdout)");
   const std::optional<std::string> bytes = encode_endoscope_video(frames, fps);
   if (!bytes) return false;
   write_atomic(path, [&](std::ostream& o) { o.write(bytes->data(), static_cast<std::streamsize>(bytes->size())); },

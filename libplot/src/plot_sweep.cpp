@@ -91,7 +91,7 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
   for (const SweepRow& r : all)
     if (opt.mesh.empty() || r.mesh == opt.mesh) rows.push_back(r);
   if (rows.empty()) {
-    if (!opt.mesh.empty()) throw InputError("--mesh: no rows for mesh '" + opt.mesh + "'");
+    if (!opt.mesh.empty()) throw InputError("plot_sweep: no rows for mesh '" + opt.mesh + "'");
     throw std::invalid_argument("plot_sweep: no rows");
   }
   for (const SweepRow& r : rows)

@@ -9,10 +9,10 @@ namespace fg {
 namespace {
 void check(const FilterResult& r) {
   if (r.samples.size() < 2 || r.samples.front().q.size() != 7)
-    throw std::invalid_argument("joint trajectory: the run has no joint state (use --robot franka)");
+    throw std::invalid_argument("joint trajectory: the run has no joint state (a Franka run)");
   const double dt = r.samples[1].t - r.samples[0].t;
   if (std::abs(dt - 1e-3) > 1e-9)
-    throw std::invalid_argument("joint trajectory: needs the 1 kHz control rate (--rate 1000), got a period of " +
+    throw std::invalid_argument("joint trajectory: needs the 1 kHz control rate, got a period of " +
                                 std::to_string(dt) + " s");
 }
 }  // namespace

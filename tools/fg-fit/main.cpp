@@ -8,8 +8,9 @@
 #include <string>
 
 #include "common/cli.hpp"
+#include "common/fit_method.hpp"
+#include "envelope_file.hpp"
 #include "envelope/fit/fit_envelope.hpp"
-#include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -52,12 +53,7 @@ int main(int argc, char** argv) {
       throw fg::InputError(name + ": element vertex: property label missing (an unclustered cloud: run fg-cluster "
                                   "first, e.g. fg-cluster -k 6 cloud.ply | fg-fit)");
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
-    if (method_s == "paper") fo.fit.method = fg::FitMethod::paper;
-    else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
-    else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
-    else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
-    else if (method_s == "mvee") fo.fit.method = fg::FitMethod::mvee;
-    else throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + method_s + "'");
+    fo.fit.method = fg::cli::parse_fit_method(method_s);
     const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
@@ -82,31 +78,7 @@ int main(int argc, char** argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.status != fg::FitEnvelopeResult::Status::ok) throw fg::CheckFailed(name + ": " + r.message);
 
-    fg::EnvelopeFile env;
-    env.method = method_s;
-    env.has_alpha = meta.cluster && meta.cluster->alpha;
-    if (env.has_alpha) env.alpha = *meta.cluster->alpha;
-    for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
-      fg::EnvelopeRecord rec = fg::to_record(r.superellipsoids[k], r.points[k]);
-      rec.extra["label"] = r.labels[k];
-      if (fo.faces) rec.extra["faces"] = r.faces[k];
-      env.superellipsoids.push_back(rec);
-      env.total_volume += rec.volume;
-    }
-    env.extra["k"] = static_cast<long>(r.superellipsoids.size());
-    if (meta.cluster && !meta.cluster->normals.empty()) env.extra["normals"] = meta.cluster->normals;
-    if (meta.cluster && !meta.cluster->part_alphas.empty())  // fg-cluster --parts
-      env.extra["part_alphas"] = meta.cluster->part_alphas;
-    env.extra["thickness"] = r.thickness;
-    env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
-    env.extra["cover_radius"] = fo.cover_radius;
-    if (fo.refine > 0 && fo.fit.method == fg::FitMethod::optimal) {
-      env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
-      env.extra["refine_moves"] = r.refine_moves;
-      env.extra["unrefined_volume"] = r.unrefined_volume;
-    }
-    env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
-    if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
+    const fg::EnvelopeFile env = fg::fit_tool::envelope_file(r, fo, meta, cloud, method_s);
     fg::OutputSet outputs({input});
     outputs.add(output, [&](std::ostream& o) { fg::write_envelope(o, env); });
     if (!timing.empty())
@@ -114,16 +86,6 @@ int main(int argc, char** argv) {
     outputs.commit();
     if (warn_points_only)
       fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
-    fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
-                  " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
-                  fg::format_double(r.thickness) + " m, " +
-                  (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
-                            : "cover radius " + fg::format_double(fo.cover_radius) + " m"));
-    if (fo.fit.method == fg::FitMethod::optimal)
-      fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
-                     ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
-                     fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
-                     ", exponent " + fg::format_double(r.stages.exponent) +
-                     ", best baseline " + fg::format_double(r.stages.best_baseline) + ", kept " + fg::format_double(r.stages.kept));
+    fg::fit_tool::report(r, fo, cloud, name, method_s);
   });
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "summary.hpp"
 #include "envelope/core/mesh.hpp"
 #include "geometry/tessellate.hpp"
 #include "envelope/verify/verify_envelope.hpp"
@@ -84,16 +85,7 @@ int main(int argc, char** argv) {
       outputs.add(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; });
     outputs.commit();
 
-    std::string line = "coverage " + fg::format_double(c.covered_fraction) + (c.complete ? " (complete" : " (INCOMPLETE") +
-                       ", certified " + fg::format_double(c.certified_fraction) + ")";
-    if (!c.complete) line += ", worst " + fg::format_double(c.worst_outside) + " m outside";
-    if (res.union_volume) line += ", union " + fg::format_double(res.union_volume->volume) + " m^3";
-    if (res.tightness) line += ", tightness " + fg::format_double(*res.tightness);
-    if (!res.blade_volume) line += ", open mesh";
-    for (const auto& p : res.free_space.passages)
-      line += ", passage " + std::to_string(p.blade_a) + "-" + std::to_string(p.blade_b) + " free min " + fg::format_double(p.free_min) + " m";
-    if (res.free_space.has_clearance) line += ", clearance " + fg::format_double(res.free_space.min_clearance) + " m";
-    fg::cli::info(line);
+    fg::cli::info(fg::verify_tool::summary_line(res));
     if (!coverage_ok)
       throw fg::CheckFailed("coverage " + fg::format_double(c.covered_fraction) + " below required " + fg::format_double(require_coverage) +
                             ": " + std::to_string(c.uncovered_triangles) + " triangles in " + std::to_string(c.region_count) +

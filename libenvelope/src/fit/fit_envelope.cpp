@@ -82,7 +82,7 @@ double resolve_thickness(const std::vector<Eigen::Vector3d>& points, const std::
     return t.thickness;
   }
   if (fit.method == FitMethod::paper)
-    throw std::invalid_argument("thickness: cannot be measured from this cloud (no opposite face): give --thickness");
+    throw std::invalid_argument("thickness: cannot be measured from this cloud (no opposite face): give a thickness");
   Eigen::Vector3d lo = points[0], hi = points[0];
   for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   return std::max(1e-9, 1e-3 * (hi - lo).norm());

@@ -176,7 +176,7 @@ NormalEstimationResult estimate_normals(const std::vector<Eigen::Vector3d>& poin
                                         const NormalEstimationOptions& opt) {
   const std::size_t n = points.size();
   if (n < 3) throw std::invalid_argument("estimate_normals: need at least 3 points, got " + std::to_string(n));
-  if (opt.knn < 3) throw std::invalid_argument("estimate_normals: --knn must be at least 3, got " + std::to_string(opt.knn));
+  if (opt.knn < 3) throw std::invalid_argument("estimate_normals: knn must be at least 3, got " + std::to_string(opt.knn));
   if (!(opt.plane_angle_deg > 0.0 && opt.plane_angle_deg < 90.0))
     throw std::invalid_argument("estimate_normals: plane_angle_deg must be in (0, 90), got " +
                                 std::to_string(opt.plane_angle_deg));

@@ -187,11 +187,11 @@ MeshCloudResult mesh_cloud_from_file(const std::string& path, const MeshLoadOpti
                                      const MeshCloudOptions& opt, std::vector<std::string>* warnings) {
   const std::string name = display_name(path);
   if (!std::isfinite(load.scale) || load.scale <= 0.0)
-    throw InputError(name + ": --scale: must be a positive finite number, got " + format_double(load.scale));
-  if (!load.transform.allFinite()) throw InputError(name + ": --transform: non-finite entry");
+    throw InputError(name + ": scale: must be a positive finite number, got " + format_double(load.scale));
+  if (!load.transform.allFinite()) throw InputError(name + ": transform: non-finite entry");
   const std::string bytes = read_all(path);
   if (bytes.empty()) throw InputError(name + ": empty file");
-  if (is_point_cloud_ply(bytes)) throw InputError(name + ": no faces: --mesh-vertices needs a triangle mesh");
+  if (is_point_cloud_ply(bytes)) throw InputError(name + ": no faces: a mesh cloud needs a triangle mesh");
   const bool stdio = path.empty() || path == "-";
   const TriangleMesh mesh = stdio ? load_mesh_from_memory(bytes, name, load) : load_mesh(path, load);
   MeshCloudResult res;

@@ -195,7 +195,7 @@ void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& 
   const double h = opt.spacing;
   const double darts = std::ceil(opt.darts_per_area * p.total_area / (h * h));
   if (!(darts <= 2e8))
-    throw std::invalid_argument("sample_mesh: --spacing " + format_double(h) +
+    throw std::invalid_argument("sample_mesh: spacing " + format_double(h) +
                                 " is too small for this mesh (would throw " +
                                 format_double(darts) + " darts, limit 2e8)");
   const auto total = static_cast<std::size_t>(std::max(1.0, darts));
@@ -250,7 +250,7 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
     const Eigen::Vector3d &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
     const double longest = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
     const double mt = std::max(1.0, std::ceil(longest / h));
-    if (mt > 1e5) throw std::invalid_argument("sample_mesh: --cover-spacing " + format_double(h) +
+    if (mt > 1e5) throw std::invalid_argument("sample_mesh: cover spacing " + format_double(h) +
                                               " is too small for triangle " + std::to_string(t));
     m[t] = static_cast<std::uint32_t>(mt);
     r = std::max(r, triangle_cover_radius(a, b, c) / mt);
@@ -259,7 +259,7 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
     offset[t + 1] = offset[t] + k * (k + 1) / 2;
   }
   if (offset[nt] > 400'000'000)
-    throw std::invalid_argument("sample_mesh: --cover-spacing " + format_double(h) +
+    throw std::invalid_argument("sample_mesh: cover spacing " + format_double(h) +
                                 " gives " + std::to_string(offset[nt]) + " points (limit 4e8)");
   // Sample positions are rounded to double: allow for a few ulps of the coordinates.
   radius = r * (1.0 + 1e-12) + 16.0 * std::numeric_limits<double>::epsilon() * extent;
@@ -321,16 +321,16 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
 SampleResult sample_mesh(const TriangleMesh& input, const SampleOptions& opt) {
   if (input.triangles.empty()) throw std::invalid_argument("sample_mesh: mesh has no triangles");
   if (opt.mode == SampleMode::uniform && opt.points == 0)
-    throw std::invalid_argument("sample_mesh: --points must be positive");
+    throw std::invalid_argument("sample_mesh: points must be positive");
   if (opt.mode == SampleMode::blue_noise && !(std::isfinite(opt.spacing) && opt.spacing > 0.0))
-    throw std::invalid_argument("sample_mesh: --spacing must be a positive number, got " +
+    throw std::invalid_argument("sample_mesh: spacing must be a positive number, got " +
                                 format_double(opt.spacing));
   if (opt.mode == SampleMode::cover && !(std::isfinite(opt.cover_spacing) && opt.cover_spacing >= 0.0))
-    throw std::invalid_argument("sample_mesh: --cover-spacing must be a positive number, got " +
+    throw std::invalid_argument("sample_mesh: cover spacing must be >= 0, got " +
                                 format_double(opt.cover_spacing));
   if (opt.mode == SampleMode::cover && opt.smooth_normals)
     throw std::invalid_argument(
-        "sample_mesh: --smooth-normals needs --points or --spacing (cover mode uses face normals)");
+        "sample_mesh: smooth normals need the uniform or blue-noise mode (cover mode uses face normals)");
   SampleResult res;
   res.topology = mesh_topology(input);
   TriangleMesh oriented;

@@ -30,8 +30,8 @@ namespace {
 
 void check_load(const MeshLoadOptions& load, const std::string& name) {
   if (!std::isfinite(load.scale) || load.scale <= 0.0)
-    throw InputError(name + ": --scale: must be a positive finite number, got " + format_double(load.scale));
-  if (!load.transform.allFinite()) throw InputError(name + ": --transform: non-finite entry");
+    throw InputError(name + ": scale: must be a positive finite number, got " + format_double(load.scale));
+  if (!load.transform.allFinite()) throw InputError(name + ": transform: non-finite entry");
 }
 
 SurfaceSampleResult from_cloud(const std::string& bytes, const std::string& name,

@@ -1,0 +1,183 @@
+#include "flags.hpp"
+
+#include "choice.hpp"
+#include "cli.hpp"
+#include "formats/io.hpp"
+#include "safety/franka_robot.hpp"
+#include "safety/point_robot.hpp"
+
+namespace fg::filter_tool {
+
+namespace {
+
+// Inputs, outputs, robot, barrier, QP rows and limits (in --help order).
+void add_control_flags(CLI::App& app, Flags& f) {
+  app.add_option("reference", f.input, "Reference CSV (t,x,y,z[,vx,vy,vz]); '-' or none: stdin");
+  app.add_option("--envelope", f.envelope_path, "Envelope JSON")->required();
+  app.add_option("--method", f.method, "fg-hocbf | hocbf | apf")->capture_default_str();
+  app.add_option("--robot", f.robot_name, "franka | point")->capture_default_str();
+  app.add_option("-o,--output", f.output, "Safe trajectory CSV ('-': stdout)");
+  app.add_option("--report", f.report_path, "JSON report (metrics, QP statistics, guidance events)");
+  app.add_option("--joint-trajectory", f.joint_path,
+                 "Franka at 1 kHz: write t,q1..q7,dq1..dq7 for a libfranka motion generator (docs/replay.md)");
+  app.add_option("--timing", f.timing_path,
+                 "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
+  app.add_flag("--allow-unsafe", f.allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
+  app.add_option("--rate", f.opt.rate, "Control rate, Hz")->capture_default_str()
+      ->check(fg::cli::positive(1e5));
+  app.add_option("--mass", f.mass, "Point robot mass, kg")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
+  app.add_option("--stiffness", f.opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+  app.add_option("--damping", f.opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e5));
+  app.add_option("--barrier", f.barrier, "Barrier form of the tip rows: sigma | radial")->capture_default_str();
+  app.add_option("--body-barrier", f.body_barrier, "Franka: barrier form of the whole-body rows: sigma | radial")
+      ->capture_default_str();
+  app.add_option("--alpha1", f.opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
+  app.add_option("--alpha2", f.opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
+  app.add_option("--clearance", f.opt.clearance,
+                 "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
+                 "point robot)")
+      ->capture_default_str();
+  app.add_option("--tool-length", f.tool_length, "Franka: endoscope length, flange to tip along flange z, m")
+      ->capture_default_str();
+  app.add_option("--tool-radius", f.opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
+      ->capture_default_str();
+  app.add_option("--cull-distance", f.opt.whole_body.cull_distance,
+                 "Franka: whole-body pairs farther than this from a barrier set's bounding sphere get no row, m")
+      ->capture_default_str();
+  app.add_flag("--no-whole-body", f.no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
+  app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
+  app.add_flag("--allow-unfinished", f.allow_unfinished,
+               "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
+  app.add_option("--goal-tolerance", f.opt.goal_tolerance,
+                 "Task done when the last tip position is within this of the last reference point, m")
+      ->capture_default_str();
+  app.add_option("--guide-slew", f.opt.guide_slew,
+                 "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+  app.add_option("--gain-ramp", f.ramp_time,
+                 "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 100));
+  app.add_option("--force-limit", f.opt.force_limit, "Per-axis force limit, N")->capture_default_str()
+      ->check(fg::cli::positive(1e6));
+  app.add_option("--speed-limit", f.opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 10));
+  app.add_option("--margin-gain", f.opt.margin_gain, "Sampled-data margin gain")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+  app.add_option("--margin-floor", f.opt.margin_floor, "Constant sampled-data margin (units of psi2)")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e6));
+}
+
+// The guiding force (eqs. 15-19 and the planned detour) and the APF baseline.
+void add_guidance_flags(CLI::App& app, Flags& f) {
+  app.add_option("--guidance", f.guidance_mode,
+                 "fg-hocbf's guiding force: plan (the detour planned from the whole reference, "
+                 "guidance_plan.hpp) | paper (eqs. 15-19 as the paper gives them, guidance.hpp)")
+      ->capture_default_str();
+  app.add_option("--plan-margin", f.opt.plan.margin, "Guidance plan: margin kept beyond the grown envelope, m")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--plan-lateral-accel", f.opt.plan.lateral_accel,
+                 "Guidance plan: peak acceleration of the planned detour's transitions, m/s^2")
+      ->capture_default_str()
+      ->check(fg::cli::positive(100));
+  app.add_option("--plan-lead", f.opt.plan.lead, "Guidance plan: the detour is complete this long before a conflict, s")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 10));
+  app.add_option("--plan-max-offset", f.opt.plan.max_offset, "Guidance plan: largest detour searched, m")
+      ->capture_default_str()
+      ->check(fg::cli::positive(2));
+  app.add_option("--beta", f.opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--guide-force", f.opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
+  app.add_option("--guide-force-b", f.opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e4));
+  app.add_option("--guide-rate", f.opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str()
+      ->check(fg::cli::positive(1e4));
+  app.add_option("--guide-sign", f.guide_sign,
+                 "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
+      ->capture_default_str();
+  app.add_option("--guide-end", f.guide_end,
+                 "End of F_a: passed | cleared | beside-rim | entered-left (guidance.hpp)")
+      ->capture_default_str();
+  app.add_flag("--guide-hold-pd", f.opt.guidance.hold_pd,
+               "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
+  app.add_option("--guide-rim-stiffness", f.opt.guidance.rim_stiffness,
+                 "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + "
+                 "--guide-rim-margin)), N/m (0: off)")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e7));
+  app.add_option("--guide-rim-margin", f.opt.guidance.rim_margin, "See --guide-rim-stiffness, m")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
+  app.add_option("--apf-gain", f.opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e3));
+  app.add_option("--apf-range", f.opt.apf.rho0, "APF influence range rho0, m")->capture_default_str()
+      ->check(fg::cli::positive(10));
+}
+
+}  // namespace
+
+void add_flags(CLI::App& app, Flags& f) {
+  add_control_flags(app, f);
+  add_guidance_flags(app, f);
+}
+
+namespace {
+void require_positive(double v, const std::string& flag) {
+  if (!(v > 0.0)) throw std::invalid_argument(flag + ": must be > 0 m, got " + format_double(v));
+}
+}  // namespace
+
+void check_flags(Flags& f) {
+  FilterOptions& opt = f.opt;
+  opt.method = parse_filter_method(f.method);
+  opt.guidance_mode = parse_guidance_mode(f.guidance_mode);
+  if (f.require_task && f.allow_unfinished)
+    throw std::invalid_argument("--require-task and --allow-unfinished contradict each other");
+  const cli::Choices<BarrierForm> forms = {{"sigma", BarrierForm::sigma}, {"radial", BarrierForm::radial}};
+  opt.barrier.form = cli::parse_choice("--barrier", f.barrier, forms);
+  opt.whole_body.form = cli::parse_choice("--body-barrier", f.body_barrier, forms);
+  opt.guidance.sign = cli::parse_choice<GuidanceSign>("--guide-sign", f.guide_sign,
+                                                      {{"surface-rim", GuidanceSign::surface_rim},
+                                                       {"element", GuidanceSign::element},
+                                                       {"velocity", GuidanceSign::velocity},
+                                                       {"score", GuidanceSign::score}});
+  opt.guidance.end = cli::parse_choice<GuidanceEnd>("--guide-end", f.guide_end,
+                                                    {{"beside-rim", GuidanceEnd::beside_rim},
+                                                     {"entered-left", GuidanceEnd::entered_left},
+                                                     {"passed", GuidanceEnd::passed},
+                                                     {"cleared", GuidanceEnd::cleared}});
+  require_positive(f.tool_length, "--tool-length");
+  require_positive(opt.whole_body.tool_radius, "--tool-radius");
+  require_positive(opt.goal_tolerance, "--goal-tolerance");
+  if (!f.joint_path.empty() && (f.robot_name != "franka" || opt.rate != 1000.0))
+    throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
+  opt.whole_body.tool_length = f.tool_length;
+  opt.whole_body.enabled = !f.no_whole_body;
+  opt.joint_limits.enabled = !f.no_joint_limits;
+}
+
+std::unique_ptr<Robot> make_robot(const Flags& f) {
+  enum class Kind { point, franka };
+  if (cli::parse_choice<Kind>("--robot", f.robot_name, {{"point", Kind::point}, {"franka", Kind::franka}}) ==
+      Kind::point)
+    return std::make_unique<PointRobot>(PointRobotOptions{f.mass});
+  FrankaRobotOptions ro;
+  ro.model.tool_offset = Eigen::Vector3d(0.0, 0.0, f.tool_length);
+  ro.gain_ramp_time = f.ramp_time;
+  return std::make_unique<FrankaRobot>(ro);
+}
+
+}  // namespace fg::filter_tool

@@ -1,0 +1,53 @@
+#include "envelope_file.hpp"
+
+#include "cli.hpp"
+#include "formats/io.hpp"
+
+namespace fg::fit_tool {
+
+EnvelopeFile envelope_file(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const CloudMetadata& meta,
+                           const PointCloud& cloud, const std::string& method_s) {
+  EnvelopeFile env;
+  env.method = method_s;
+  env.has_alpha = meta.cluster && meta.cluster->alpha;
+  if (env.has_alpha) env.alpha = *meta.cluster->alpha;
+  for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
+    EnvelopeRecord rec = to_record(r.superellipsoids[k], r.points[k]);
+    rec.extra["label"] = r.labels[k];
+    if (fo.faces) rec.extra["faces"] = r.faces[k];
+    env.superellipsoids.push_back(rec);
+    env.total_volume += rec.volume;
+  }
+  env.extra["k"] = static_cast<long>(r.superellipsoids.size());
+  if (meta.cluster && !meta.cluster->normals.empty()) env.extra["normals"] = meta.cluster->normals;
+  if (meta.cluster && !meta.cluster->part_alphas.empty())  // fg-cluster --parts
+    env.extra["part_alphas"] = meta.cluster->part_alphas;
+  env.extra["thickness"] = r.thickness;
+  env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
+  env.extra["cover_radius"] = fo.cover_radius;
+  if (fo.refine > 0 && fo.fit.method == FitMethod::optimal) {
+    env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
+    env.extra["refine_moves"] = r.refine_moves;
+    env.extra["unrefined_volume"] = r.unrefined_volume;
+  }
+  env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
+  if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
+  return env;
+}
+
+void report(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const PointCloud& cloud,
+            const std::string& name, const std::string& method_s) {
+  cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
+                " super-ellipsoids, total volume " + format_double(r.total_volume) + " m^3, t " +
+                format_double(r.thickness) + " m, " +
+                (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
+                          : "cover radius " + format_double(fo.cover_radius) + " m"));
+  if (fo.fit.method == FitMethod::optimal)
+    cli::debug("volume after each step: paper pose " + format_double(r.stages.paper_pose) +
+                   ", about normal " + format_double(r.stages.about_normal) + ", full rotation " +
+                   format_double(r.stages.full_rotation) + ", centre " + format_double(r.stages.centre) +
+                   ", exponent " + format_double(r.stages.exponent) +
+                   ", best baseline " + format_double(r.stages.best_baseline) + ", kept " + format_double(r.stages.kept));
+}
+
+}  // namespace fg::fit_tool

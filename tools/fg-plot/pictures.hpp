@@ -1,0 +1,35 @@
+// fg-plot's flags (one subcommand per picture) and the picture each subcommand draws from them
+// (main.cpp parses, calls the one that was given, and writes the PNG and video).
+#pragma once
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plot/plot_image.hpp"
+
+namespace fg::plot_tool {
+
+struct Flags {
+  std::string out = "-", cloud_path, env_path, mesh_path, ref_path, table_path, only_mesh, title;
+  std::vector<std::string> safe_specs;
+  std::string safe_path, video_path;
+  double scale = 1.0, fov = 70.0, fps = 4.0;
+  int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;
+  CLI::App *envelope = nullptr, *trajectories = nullptr, *sweep = nullptr, *endoscope = nullptr;
+};
+
+void add_flags(CLI::App& app, Flags& f);
+
+struct Picture {
+  Image image;
+  std::vector<std::string> inputs;  // files read ("" for a flag not given)
+  std::optional<std::string> video; // endoscope --video: the encoded MJPG bytes
+};
+
+Picture envelope_picture(const Flags& f);
+Picture trajectories_picture(const Flags& f);
+Picture sweep_picture(const Flags& f);
+Picture endoscope_picture(const Flags& f);
+
+}  // namespace fg::plot_tool

@@ -1,0 +1,27 @@
+// fg-sample's flags, and the checks that turn them into the library's SurfaceSampleOptions.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "envelope/sample/sample_surface.hpp"
+
+namespace fg::sample_tool {
+
+struct Flags {
+  std::string input = "-", output = "-";
+  double scale = 1.0, spacing = 0.0, cover_spacing = 0.0, max_edge = 0.0;
+  long long points = 0;
+  std::vector<double> transform;
+  bool smooth = false, ascii = false, use_float = false, mesh_vertices = false;
+  int knn = 16;
+  CLI::Option* o_points = nullptr;
+  CLI::Option* o_spacing = nullptr;
+};
+
+void add_flags(CLI::App& app, Flags& f);
+// The sampling the flags ask for (InputError naming the bad flag).
+SurfaceSampleOptions sample_options(const Flags& f, std::uint64_t seed);
+
+}  // namespace fg::sample_tool
