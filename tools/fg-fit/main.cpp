@@ -5,30 +5,16 @@
 // a default clustering would hide which alpha/K produced the envelope.
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "common/cli.hpp"
+#include "common/fit_method.hpp"
+#include "envelope_file.hpp"
 #include "envelope/fit/fit_envelope.hpp"
-#include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
-
-namespace {
-// Value after `key` in the first `fghocbf ... key value` comment containing it (as text).
-bool comment_value(const fg::PointCloud& c, const std::string& first, const std::string& key, std::string& out) {
-  for (const auto& line : c.comments) {
-    std::istringstream in(line);
-    std::string a, b, w;
-    if (!(in >> a >> b) || a != "fghocbf" || b != first) continue;
-    if (first == key) return static_cast<bool>(in >> out);
-    while (in >> w)
-      if (w == key) return static_cast<bool>(in >> out);
-  }
-  return false;
-}
-}  // namespace
+#include "formats/ply_metadata.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"fg-fit: super-ellipsoid envelope of a labelled PLY cloud (eqs. 7-14)", "fg-fit"};
@@ -67,21 +53,15 @@ int main(int argc, char** argv) {
       throw fg::InputError(name + ": element vertex: property label missing (an unclustered cloud: run fg-cluster "
                                   "first, e.g. fg-cluster -k 6 cloud.ply | fg-fit)");
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
-    if (method_s == "paper") fo.fit.method = fg::FitMethod::paper;
-    else if (method_s == "optimal") fo.fit.method = fg::FitMethod::optimal;
-    else if (method_s == "sphere") fo.fit.method = fg::FitMethod::sphere;
-    else if (method_s == "mvse") fo.fit.method = fg::FitMethod::mvse;
-    else if (method_s == "mvee") fo.fit.method = fg::FitMethod::mvee;
-    else throw fg::InputError("--method: expected paper, optimal, sphere, mvse or mvee, got '" + method_s + "'");
-    std::string v;
+    fo.fit.method = fg::cli::parse_fit_method(method_s);
+    const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
     bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
     if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
-      if (comment_value(cloud, "cover_radius", "cover_radius", v))
+      if (meta.cover_radius)
         throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
       fo.faces = &cloud.faces;
-    } else if (!no_cover && comment_value(cloud, "cover_radius", "cover_radius", v)) {
-      fo.cover_radius = fg::parse_finite(v, name + ": comment cover_radius");
-      if (fo.cover_radius < 0.0) throw fg::InputError(name + ": comment cover_radius: must be >= 0");
+    } else if (!no_cover && meta.cover_radius) {
+      fo.cover_radius = *meta.cover_radius;
     } else if (!no_cover) {
       warn_points_only = true;
     }
@@ -98,30 +78,7 @@ int main(int argc, char** argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.status != fg::FitEnvelopeResult::Status::ok) throw fg::CheckFailed(name + ": " + r.message);
 
-    fg::EnvelopeFile env;
-    env.method = method_s;
-    env.has_alpha = comment_value(cloud, "cluster", "alpha", v);
-    if (env.has_alpha) env.alpha = fg::parse_finite(v, name + ": comment cluster alpha");
-    for (std::size_t k = 0; k < r.superellipsoids.size(); ++k) {
-      fg::EnvelopeRecord rec = fg::to_record(r.superellipsoids[k], r.points[k]);
-      rec.extra["label"] = r.labels[k];
-      if (fo.faces) rec.extra["faces"] = r.faces[k];
-      env.superellipsoids.push_back(rec);
-      env.total_volume += rec.volume;
-    }
-    env.extra["k"] = static_cast<long>(r.superellipsoids.size());
-    if (comment_value(cloud, "cluster", "normals", v)) env.extra["normals"] = v;
-    if (comment_value(cloud, "cluster", "alphas", v)) env.extra["part_alphas"] = v;  // fg-cluster --parts
-    env.extra["thickness"] = r.thickness;
-    env.extra["thickness_source"] = r.thickness_measured ? "measured" : (fo.fit.thickness > 0 ? "flag" : "fallback");
-    env.extra["cover_radius"] = fo.cover_radius;
-    if (fo.refine > 0 && fo.fit.method == fg::FitMethod::optimal) {
-      env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
-      env.extra["refine_moves"] = r.refine_moves;
-      env.extra["unrefined_volume"] = r.unrefined_volume;
-    }
-    env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";
-    if (fo.faces) env.extra["faces"] = static_cast<long>(cloud.faces.size());
+    const fg::EnvelopeFile env = fg::fit_tool::envelope_file(r, fo, meta, cloud, method_s);
     fg::OutputSet outputs({input});
     outputs.add(output, [&](std::ostream& o) { fg::write_envelope(o, env); });
     if (!timing.empty())
@@ -129,16 +86,6 @@ int main(int argc, char** argv) {
     outputs.commit();
     if (warn_points_only)
       fg::cli::warn("cloud has no cover_radius: the envelope encloses the points, not necessarily the mesh");
-    fg::cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
-                  " super-ellipsoids, total volume " + fg::format_double(r.total_volume) + " m^3, t " +
-                  fg::format_double(r.thickness) + " m, " +
-                  (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
-                            : "cover radius " + fg::format_double(fo.cover_radius) + " m"));
-    if (fo.fit.method == fg::FitMethod::optimal)
-      fg::cli::debug("volume after each step: paper pose " + fg::format_double(r.stages.paper_pose) +
-                     ", about normal " + fg::format_double(r.stages.about_normal) + ", full rotation " +
-                     fg::format_double(r.stages.full_rotation) + ", centre " + fg::format_double(r.stages.centre) +
-                     ", exponent " + fg::format_double(r.stages.exponent) +
-                     ", best baseline " + fg::format_double(r.stages.best_baseline) + ", kept " + fg::format_double(r.stages.kept));
+    fg::fit_tool::report(r, fo, cloud, name, method_s);
   });
 }

@@ -11,6 +11,7 @@
 #include "envelope/sample/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace fg {
 
@@ -178,8 +179,7 @@ MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt
     c.normals[i] = n;
   }
   c.faces = T;
-  c.comments.push_back("fghocbf sampler mesh-vertices max_edge " + format_double(opt.max_edge));
-  c.comments.push_back("fghocbf faces " + std::to_string(T.size()));
+  append_metadata(c.comments, {.sampler = "mesh-vertices", .max_edge = opt.max_edge, .faces = T.size()});
   return res;
 }
 
@@ -187,11 +187,11 @@ MeshCloudResult mesh_cloud_from_file(const std::string& path, const MeshLoadOpti
                                      const MeshCloudOptions& opt, std::vector<std::string>* warnings) {
   const std::string name = display_name(path);
   if (!std::isfinite(load.scale) || load.scale <= 0.0)
-    throw InputError(name + ": --scale: must be a positive finite number, got " + format_double(load.scale));
-  if (!load.transform.allFinite()) throw InputError(name + ": --transform: non-finite entry");
+    throw InputError(name + ": scale: must be a positive finite number, got " + format_double(load.scale));
+  if (!load.transform.allFinite()) throw InputError(name + ": transform: non-finite entry");
   const std::string bytes = read_all(path);
   if (bytes.empty()) throw InputError(name + ": empty file");
-  if (is_point_cloud_ply(bytes)) throw InputError(name + ": no faces: --mesh-vertices needs a triangle mesh");
+  if (is_point_cloud_ply(bytes)) throw InputError(name + ": no faces: a mesh cloud needs a triangle mesh");
   const bool stdio = path.empty() || path == "-";
   const TriangleMesh mesh = stdio ? load_mesh_from_memory(bytes, name, load) : load_mesh(path, load);
   MeshCloudResult res;
@@ -207,7 +207,8 @@ MeshCloudResult mesh_cloud_from_file(const std::string& path, const MeshLoadOpti
                         (t.inconsistent_edges > 0 ? ", which is inconsistent on " + std::to_string(t.inconsistent_edges) +
                                                         " edges"
                                                   : ""));
-  res.cloud.comments.insert(res.cloud.comments.begin(), "fghocbf input triangles " + std::to_string(res.input_triangles));
+  const auto head = write_metadata({.input_triangles = res.input_triangles});
+  res.cloud.comments.insert(res.cloud.comments.begin(), head.begin(), head.end());
   return res;
 }
 

@@ -16,6 +16,7 @@
 
 #include "geometry/random_stream.hpp"
 #include "formats/io.hpp"
+#include "formats/ply_metadata.hpp"
 
 namespace fg {
 
@@ -194,7 +195,7 @@ void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& 
   const double h = opt.spacing;
   const double darts = std::ceil(opt.darts_per_area * p.total_area / (h * h));
   if (!(darts <= 2e8))
-    throw std::invalid_argument("sample_mesh: --spacing " + format_double(h) +
+    throw std::invalid_argument("sample_mesh: spacing " + format_double(h) +
                                 " is too small for this mesh (would throw " +
                                 format_double(darts) + " darts, limit 2e8)");
   const auto total = static_cast<std::size_t>(std::max(1.0, darts));
@@ -249,7 +250,7 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
     const Eigen::Vector3d &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
     const double longest = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
     const double mt = std::max(1.0, std::ceil(longest / h));
-    if (mt > 1e5) throw std::invalid_argument("sample_mesh: --cover-spacing " + format_double(h) +
+    if (mt > 1e5) throw std::invalid_argument("sample_mesh: cover spacing " + format_double(h) +
                                               " is too small for triangle " + std::to_string(t));
     m[t] = static_cast<std::uint32_t>(mt);
     r = std::max(r, triangle_cover_radius(a, b, c) / mt);
@@ -258,7 +259,7 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
     offset[t + 1] = offset[t] + k * (k + 1) / 2;
   }
   if (offset[nt] > 400'000'000)
-    throw std::invalid_argument("sample_mesh: --cover-spacing " + format_double(h) +
+    throw std::invalid_argument("sample_mesh: cover spacing " + format_double(h) +
                                 " gives " + std::to_string(offset[nt]) + " points (limit 4e8)");
   // Sample positions are rounded to double: allow for a few ulps of the coordinates.
   radius = r * (1.0 + 1e-12) + 16.0 * std::numeric_limits<double>::epsilon() * extent;
@@ -320,16 +321,16 @@ void sample_cover(const Prepared& p, double h, PointCloud& cloud, double& radius
 SampleResult sample_mesh(const TriangleMesh& input, const SampleOptions& opt) {
   if (input.triangles.empty()) throw std::invalid_argument("sample_mesh: mesh has no triangles");
   if (opt.mode == SampleMode::uniform && opt.points == 0)
-    throw std::invalid_argument("sample_mesh: --points must be positive");
+    throw std::invalid_argument("sample_mesh: points must be positive");
   if (opt.mode == SampleMode::blue_noise && !(std::isfinite(opt.spacing) && opt.spacing > 0.0))
-    throw std::invalid_argument("sample_mesh: --spacing must be a positive number, got " +
+    throw std::invalid_argument("sample_mesh: spacing must be a positive number, got " +
                                 format_double(opt.spacing));
   if (opt.mode == SampleMode::cover && !(std::isfinite(opt.cover_spacing) && opt.cover_spacing >= 0.0))
-    throw std::invalid_argument("sample_mesh: --cover-spacing must be a positive number, got " +
+    throw std::invalid_argument("sample_mesh: cover spacing must be >= 0, got " +
                                 format_double(opt.cover_spacing));
   if (opt.mode == SampleMode::cover && opt.smooth_normals)
     throw std::invalid_argument(
-        "sample_mesh: --smooth-normals needs --points or --spacing (cover mode uses face normals)");
+        "sample_mesh: smooth normals need the uniform or blue-noise mode (cover mode uses face normals)");
   SampleResult res;
   res.topology = mesh_topology(input);
   TriangleMesh oriented;
@@ -348,25 +349,22 @@ SampleResult sample_mesh(const TriangleMesh& input, const SampleOptions& opt) {
   switch (opt.mode) {
     case SampleMode::uniform:
       sample_uniform(p, opt, cloud);
-      cloud.comments.push_back("fghocbf sampler uniform seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf points " + std::to_string(opt.points));
+      append_metadata(cloud.comments, {.sampler = "uniform", .sampler_seed = opt.seed, .points = opt.points});
       break;
     case SampleMode::blue_noise:
       sample_blue_noise(p, opt, cloud);
-      cloud.comments.push_back("fghocbf sampler blue-noise seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf spacing " + format_double(opt.spacing));
+      append_metadata(cloud.comments, {.sampler = "blue-noise", .sampler_seed = opt.seed, .spacing = opt.spacing});
       break;
     case SampleMode::cover: {
       const double h = opt.cover_spacing > 0.0 ? opt.cover_spacing : std::sqrt(p.total_area / 20000.0);
       res.cover_spacing = h;
       sample_cover(p, h, cloud, res.cover_radius, opt);
-      cloud.comments.push_back("fghocbf sampler cover seed " + std::to_string(opt.seed));
-      cloud.comments.push_back("fghocbf sampler cover spacing " + format_double(h));
-      cloud.comments.push_back("fghocbf cover_radius " + format_double(res.cover_radius));
+      append_metadata(cloud.comments, {.sampler = "cover", .sampler_seed = opt.seed, .cover_spacing = h,
+                                       .cover_radius = res.cover_radius});
       break;
     }
   }
-  if (opt.smooth_normals) cloud.comments.push_back("fghocbf normals smooth");
+  append_metadata(cloud.comments, {.smooth_normals = opt.smooth_normals});
   return res;
 }
 
