@@ -21,14 +21,19 @@ fg::SuperEllipsoid random_se(std::mt19937_64& rng) {
   return se;
 }
 
+// c plus a normal offset per coordinate, drawn x, y, z in order.
+Eigen::Vector3d around(const Eigen::Vector3d& c, std::normal_distribution<double>& N, std::mt19937_64& rng) {
+  const double x = N(rng), y = N(rng), z = N(rng);
+  return c + Eigen::Vector3d(x, y, z);
+}
+
 TEST(SegmentSigma, MinimumMatchesBruteForce) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> N(0.0, 0.08);
   double worst = 0.0;
   for (int t = 0; t < 500; ++t) {
     const fg::SuperEllipsoid se = random_se(rng);
-    const Eigen::Vector3d a = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
-    const Eigen::Vector3d b = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
+    const Eigen::Vector3d a = around(se.center, N, rng), b = around(se.center, N, rng);
     const fg::SegmentSigma r = fg::segment_min_sigma(se, a, b);
     double brute = 1e300;
     for (int i = 0; i <= 20000; ++i) brute = std::min(brute, se.sigma(a + (b - a) * (i / 20000.0)));
@@ -66,8 +71,7 @@ TEST(SegmentSigma, DistanceBoundBelowSampledDistance) {
   int positive = 0;
   for (int t = 0; t < 200; ++t) {
     const fg::SuperEllipsoid se = random_se(rng);
-    const Eigen::Vector3d a = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
-    const Eigen::Vector3d b = se.center + Eigen::Vector3d(N(rng), N(rng), N(rng));
+    const Eigen::Vector3d a = around(se.center, N, rng), b = around(se.center, N, rng);
     std::vector<Eigen::Vector3d> surf;
     for (int k = 0; k < 4000; ++k) surf.push_back(se.support_point(Eigen::Vector3d(N(rng), N(rng), N(rng))));
     double sampled = 1e300;

@@ -7,6 +7,9 @@
 
 namespace fg {
 
+// Uniform double in [0, 1) from one 64-bit draw (its top 53 bits): identical on every library.
+inline double uniform01(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+
 class RandomStream {
  public:
   // Independent streams for parallel chunks: the engine is seeded from a SplitMix64 mix of
@@ -15,9 +18,10 @@ class RandomStream {
       : engine_(mix(mix(seed) ^ (stream * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull))) {}
 
   // Uniform in [0, 1): the top 53 bits of one engine output.
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double uniform() { return uniform01(engine_()); }
   std::uint64_t next() { return engine_(); }
 
+  // SplitMix64's output mix (also for deriving seeds elsewhere, e.g. verify's per-triangle streams).
   static std::uint64_t mix(std::uint64_t z) {
     z += 0x9E3779B97F4A7C15ull;
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;

@@ -16,8 +16,6 @@
 
 namespace fg {
 
-double uniform01(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
-
 double normal_angle(const Eigen::Vector3d& n, const Eigen::Vector3d& nbar, NormalMode mode) {
   double c = n.dot(nbar);
   if (mode == NormalMode::unoriented) c = std::abs(c);

@@ -11,19 +11,11 @@
 #include <stdexcept>
 
 #include "geometry/ray_superellipsoid.hpp"
+#include "geometry/random_stream.hpp"
 #include "geometry/union_find.hpp"
 
 namespace fg {
 namespace {
-
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
 
 struct TriangleResult {
   bool certified = false;
@@ -147,11 +139,11 @@ struct TriangleCheck {
     };
     const double longest = std::max({(B - A).norm(), (C - B).norm(), (A - C).norm()});
     const int k = std::clamp(int(std::ceil(longest / spacing)), opt.min_subdivisions, opt.max_subdivisions);
-    std::mt19937_64 rng(splitmix(opt.seed ^ splitmix(std::uint64_t(t))));
+    std::mt19937_64 rng(RandomStream::mix(opt.seed ^ RandomStream::mix(std::uint64_t(t))));
     const Eigen::Vector3d eu = (B - A) / k, ev = (C - A) / k;
     auto grid = [&](int i, int j) -> Eigen::Vector3d { return A + i * eu + j * ev; };
     auto one = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
-      const double s = std::sqrt(uniform01(rng)), r2 = uniform01(rng);
+      const double s = std::sqrt(uniform01(rng())), r2 = uniform01(rng());
       const Eigen::Vector3d x = (1 - s) * p + s * (1 - r2) * q + s * r2 * r;
       ++R.samples;
       if (inside(x))

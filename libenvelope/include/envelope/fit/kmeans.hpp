@@ -22,6 +22,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "geometry/random_stream.hpp"  // uniform01
+
 namespace fg {
 
 enum class NormalMode { oriented, unoriented };
@@ -57,7 +59,5 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points,
 // The angle term of eq. 5 for one point and one centre normal (radians, clamped arccos).
 double normal_angle(const Eigen::Vector3d& n, const Eigen::Vector3d& nbar, NormalMode mode);
 
-// Uniform double in [0, 1) from one 64-bit draw (top 53 bits): identical on every library.
-double uniform01(std::uint64_t bits);
 
 }  // namespace fg
