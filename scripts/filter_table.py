@@ -122,7 +122,8 @@ def main():
                      lat, rev, 'yes' if goal else 'NO'])
         with open(os.path.join(a.dir, 'timing-%s.json' % m)) as f:
             tm = json.load(f)
-        trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor']])
+        trows.append([m, tm['qp_median_us'], tm['qp_p99_us'], tm['qp_max_us'], tm['step_median_us'], tm['realtime_factor'],
+                      tm.get('realtime_factor_cpu', float('nan'))])
 
     write = fgpy.write_text_atomic
 
@@ -132,8 +133,8 @@ def main():
     out += ['%s,%.6f,%.6f,%.6f,%.6g,%.6g,' % tuple(r[:6]) + ','.join('%.4f' % v for v in r[6:12]) +
             ',%.3g,%s,%s,%.6f,%d,%s' % tuple(r[12:]) for r in rows]
     write(a.csv, '\n'.join(out) + '\n')
-    out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor']
-    out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
+    out = ['method,qp_median_us,qp_p99_us,qp_max_us,step_median_us,realtime_factor,realtime_factor_cpu']
+    out += ['%s,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f' % tuple(r) for r in trows]
     write(a.timing_csv, '\n'.join(out) + '\n')
     robot = 'the simulated Franka' if a.robot == 'franka' else 'the %s robot' % a.robot
     L = ['# Simulation 2: %s on %s (paper Fig. 7)' % (', '.join(m.upper() for m in a.methods.split()), robot), '',

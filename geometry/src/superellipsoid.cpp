@@ -60,16 +60,43 @@ Eigen::Vector3d SuperEllipsoid::radial_gradient(const Eigen::Vector3d& p) const 
   return e * std::pow(l, e - 1.0) * gradient(p);
 }
 
+namespace {
+// The level l = sigma + 1, its gradient and Hessian with one power per axis, w = |u|^(2n-2)
+// (u = q / s): |u|^(2n) = w u^2, the gradient's 2n |u|^(2n-1) sign(u) / s = 2n w u / s, the
+// Hessian's 2n (2n-1) w / s^2 (as level(), gradient() and hessian(), to rounding). l itself,
+// not sigma: near the centre sigma + 1 would lose l's digits.
+double level_derivatives(const SuperEllipsoid& se, const Eigen::Vector3d& p, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+  const Eigen::Vector3d q = se.local(p);
+  const double two_n = 2.0 * se.exponent;
+  double l = 0.0;
+  Eigen::Vector3d gq, hq;
+  for (int i = 0; i < 3; ++i) {
+    const double s = se.semi_axes[i], u = q[i] / s;
+    const double w = se.exponent == 1.0 ? 1.0 : std::pow(std::abs(u), two_n - 2.0);
+    l += w * u * u;
+    gq[i] = two_n * w * u / s;
+    hq[i] = two_n * (two_n - 1.0) * w / (s * s);
+  }
+  g = se.rotation * gq;
+  H = se.rotation * hq.asDiagonal() * se.rotation.transpose();
+  return l;
+}
+}  // namespace
+
+void SuperEllipsoid::sigma_derivatives(const Eigen::Vector3d& p, double& h, Eigen::Vector3d& g,
+                                       Eigen::Matrix3d& H) const {
+  h = level_derivatives(*this, p, g, H) - 1.0;
+}
+
 void SuperEllipsoid::radial_derivatives(const Eigen::Vector3d& p, double& r, Eigen::Vector3d& g,
                                         Eigen::Matrix3d& H) const {
-  g = gradient(p);
-  H = hessian(p);
-  const double l = level(p);
+  const double l = level_derivatives(*this, p, g, H);
   const double e = 1.0 / (2.0 * exponent);
   const double ll = std::max(l, 1e-300);
-  const double c1 = e * std::pow(ll, e - 1.0);
-  const double c2 = e * (e - 1.0) * std::pow(ll, e - 2.0);
-  r = std::pow(l, e) - 1.0;
+  const double le = std::pow(ll, e);  // l^e; then l^(e-1) = l^e / l, l^(e-2) = l^e / l^2
+  const double c1 = e * le / ll;
+  const double c2 = c1 * (e - 1.0) / ll;
+  r = (l > 0.0 ? le : 0.0) - 1.0;
   H = c1 * H + c2 * g * g.transpose();
   g *= c1;
 }

@@ -72,6 +72,18 @@ TEST(SuperEllipsoid, GradientAndHessianMatchFiniteDifferences) {
       fdrh.col(j) = (s.radial_gradient(p + e) - s.radial_gradient(p - e)) / (2 * h);
     }
     EXPECT_LT((rH - fdrh).norm(), 1e-4 * (1.0 + rH.norm())) << "trial " << trial;
+    // sigma_derivatives against sigma(), gradient() and hessian() (each with its own powers),
+    // and the radial Hessian against the chain rule on those.
+    double sh;
+    Eigen::Vector3d sg;
+    Eigen::Matrix3d sH;
+    s.sigma_derivatives(p, sh, sg, sH);
+    EXPECT_NEAR(sh, s.sigma(p), 1e-13 * (1.0 + std::abs(sh)));
+    EXPECT_LT((sg - gr).norm(), 1e-13 * (1.0 + gr.norm()));
+    EXPECT_LT((sH - H).norm(), 1e-13 * (1.0 + H.norm()));
+    const double l = s.level(p), en = 1.0 / (2.0 * s.exponent);
+    const Eigen::Matrix3d chain = en * std::pow(l, en - 1.0) * H + en * (en - 1.0) * std::pow(l, en - 2.0) * gr * gr.transpose();
+    EXPECT_LT((rH - chain).norm(), 1e-12 * (1.0 + chain.norm())) << "trial " << trial;
   }
 }
 

@@ -7,16 +7,14 @@
 namespace fg {
 
 BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double margin,
-                       const BarrierOptions& opt) {
+                       const BarrierOptions& opt, Eigen::Vector3d* g_out, Eigen::Matrix3d* H_out) {
   const Eigen::Vector3d& p = tip.position;
   const Eigen::Vector3d& v = tip.velocity;
   double h;
   Eigen::Vector3d g;
   Eigen::Matrix3d Hh;
   if (opt.form == BarrierForm::sigma) {
-    g = se.gradient(p);
-    Hh = se.hessian(p);
-    h = se.sigma(p);
+    se.sigma_derivatives(p, h, g, Hh);  // geometry/superellipsoid.hpp
   } else {
     se.radial_derivatives(p, h, g, Hh);  // geometry/superellipsoid.hpp
   }
@@ -27,6 +25,8 @@ BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double mar
   r.psi2_free = v.dot(Hh * v) + g.dot(tip.drift) + a12 * r.hd + a1a2 * h;  // eq. 21 at F = 0
   r.a = tip.B.transpose() * g;
   r.rhs = margin - r.psi2_free;
+  if (g_out) *g_out = g;
+  if (H_out) *H_out = Hh;
   return r;
 }
 

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -441,6 +442,14 @@ void record_guidance_and_rows(const ForceGuidance& guidance, const GuidancePlan*
   }
 }
 
+// CPU time of the calling thread (s): what the control loop costs on a core of its own, apart
+// from preemption by other processes (the wall-clock step times include it).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -468,6 +477,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const long K = period_count(ref, opt, name);
   res.samples.reserve(K + 1);
   res.step_seconds.reserve(K);
+  res.control_seconds.reserve(K);
   const bool use_qp = opt.method != FilterMethod::apf;
   if (use_qp) res.qp_seconds.reserve(K);
   ForceGuidance guidance(envelope, opt.guidance);
@@ -479,6 +489,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   ForceQp force_qp(static_cast<int>(bset.size()), opt);
   Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
 
+  const double cpu0 = thread_cpu_seconds();
   for (long k = 0; k <= K; ++k) {
     const auto step0 = std::chrono::steady_clock::now();
     const double t = t0 + static_cast<double>(k) * dt;
@@ -525,13 +536,20 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.force = F;
     if (franka) s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
     res.samples.push_back(std::move(s));
-    if (franka)
+    double plant = 0.0;
+    if (franka) {
       franka->apply_torque(torque, dt);
-    else
+      plant = franka->last_integrate_seconds();
+    } else {
+      const auto p0 = std::chrono::steady_clock::now();
       robot.step(F, dt);
+      plant = std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
+    }
     res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
+    res.control_seconds.push_back(res.step_seconds.back() - plant);
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
+  res.loop_cpu_seconds = thread_cpu_seconds() - cpu0;
   record_guidance_and_rows(guidance, plan.get(), side.get(), res);
   if (opt.progress) opt.progress(1.0);
   return res;

@@ -1,5 +1,6 @@
 #include "safety/franka_robot.hpp"
 
+#include <chrono>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
@@ -137,7 +138,9 @@ void FrankaRobot::apply_torque(const Vector7d& tau, double dt) {
   FrankaIntegrateOptions io;
   io.substeps = opt_.substeps;
   io.friction = opt_.friction;
+  const auto t0 = std::chrono::steady_clock::now();
   franka_integrate(model_, scratch_, q, dq, tau_, dt, io, &ddq0);
+  last_integrate_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   state_.q = q;
   state_.dq = dq;
   time_ += dt;

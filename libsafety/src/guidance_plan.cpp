@@ -61,7 +61,7 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
       // A point q is outside the set when |q - c| exceeds the set's bounding radius: the set lies
       // in its box of semi-axes s (|q_i| <= s_i), so within |s| of the centre.
       s.reach = s.se.semi_axes.norm();
-      s.outside_d2 = std::pow(3.0, 1.0 - 1.0 / s.se.exponent) * (1.0 + 1e-12);  // segment_sigma.hpp
+      s.outside_d2 = scaled_segment_outside_threshold(s.se.exponent);
       sets_.push_back(s);
     }
 
@@ -250,10 +250,14 @@ bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
     const double u = dd > 0.0 ? std::clamp((c - A).dot(d) / dd, 0.0, 1.0) : 0.0;
     if ((A + u * d - c).squaredNorm() > s.reach * s.reach) continue;
     if (scaled_segment_distance2(s.se, A, B) > s.outside_d2) continue;
-    // Exact along the segment: its smallest sigma (segment_min_sigma; sigma is convex along it).
+    // Exact along the segment: does it reach sigma <= 0 (segment_enters; sigma is convex along
+    // it)? Only a caller asking which set is worst needs the smallest sigma itself.
+    if (!which) {
+      if (segment_enters(s.se, A, B)) return true;
+      continue;
+    }
     const double sg = segment_min_sigma(s.se, A, B, 1e-9).sigma;
     if (sg <= 0.0) {
-      if (!which) return true;
       if (!hit || sg < worst) {
         worst = sg;
         *which = s.source;

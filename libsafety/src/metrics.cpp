@@ -365,8 +365,14 @@ nlohmann::json timing_json(const FilterResult& r, double rate) {
   j["step_max_us"] =
       r.step_seconds.empty() ? 0.0 : 1e6 * *std::max_element(r.step_seconds.begin(), r.step_seconds.end());
   j["step_fraction_of_1ms"] = 1e3 * quantile(r.step_seconds, 0.5);
+  // The controller's share of a step: the step less the simulated plant's integration.
+  j["control_step_median_us"] = 1e6 * quantile(r.control_seconds, 0.5);
+  j["control_step_p99_us"] = 1e6 * quantile(r.control_seconds, 0.99);
   j["total_s"] = total;
   j["realtime_factor"] = total > 0.0 ? simulated / total : 0.0;
+  // The same on CPU time (the loop's thread): the step cost without the machine's other load.
+  j["loop_cpu_s"] = r.loop_cpu_seconds;
+  j["realtime_factor_cpu"] = r.loop_cpu_seconds > 0.0 ? simulated / r.loop_cpu_seconds : 0.0;
   return j;
 }
 

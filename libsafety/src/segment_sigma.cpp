@@ -17,7 +17,7 @@ struct ScaledSegment {
 }  // namespace
 
 SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                               double s_tol) {
+                               double s_tol, double s_hint) {
   const Eigen::Vector3d d = b - a;
   const ScaledSegment g(se, a, b);
   const double two_n = 2.0 * se.exponent;
@@ -32,18 +32,26 @@ SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& 
     }
   };
   SegmentSigma r;
-  double lo = 0.0, hi = 1.0, slope = 0.0, curv = 0.0;
-  bool at_end = d.squaredNorm() == 0.0;
-  if (!at_end) {
-    derivs(0.0, slope, curv);
-    at_end = slope >= 0.0;
+  double lo = 0.0, hi = 1.0, slope = 0.0, curv = 0.0, s = 0.5;
+  bool search = d.squaredNorm() != 0.0;  // a point: s = 0
+  // Ends first: the slope's sign there decides an end minimum (convexity). With a hint at an
+  // end, only that end is tried first; with one inside, the search starts there (the bracket
+  // stays [0, 1], so a wrong hint costs steps, never the result).
+  const bool hint_in = s_hint > 0.0 && s_hint < 1.0;
+  if (search && s_hint == 1.0) {
+    derivs(1.0, slope, curv);
+    if (slope <= 0.0) r.s = 1.0, search = false;
   }
-  if (at_end) {
-    r.s = 0.0;
-  } else if (derivs(1.0, slope, curv), slope <= 0.0) {
-    r.s = 1.0;
-  } else {
-    double s = 0.5;
+  if (search && !hint_in) {
+    derivs(0.0, slope, curv);
+    if (slope >= 0.0) r.s = 0.0, search = false;
+  }
+  if (search && !hint_in && s_hint != 1.0) {
+    derivs(1.0, slope, curv);
+    if (slope <= 0.0) r.s = 1.0, search = false;
+  }
+  if (search) {
+    if (hint_in) s = s_hint;
     for (int it = 0; it < 200 && hi - lo > s_tol; ++it) {
       derivs(s, slope, curv);
       if (slope < 0.0)
@@ -60,10 +68,57 @@ SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& 
       s = next;
     }
     r.s = std::clamp(0.5 * (lo + hi), 0.0, 1.0);
+    // From an inside hint, a bracket that never left an end converged onto that end: the end
+    // itself when its slope says so (as the ends-first order would have found it).
+    if (hint_in && lo == 0.0 && (derivs(0.0, slope, curv), slope >= 0.0)) r.s = 0.0;
+    if (hint_in && hi == 1.0 && (derivs(1.0, slope, curv), slope <= 0.0)) r.s = 1.0;
   }
   r.p = a + r.s * d;
   r.sigma = se.sigma(r.p);
   return r;
+}
+
+bool segment_enters(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const ScaledSegment g(se, a, b);
+  const double two_n = 2.0 * se.exponent;
+  // sigma(s) and its slope, one power per axis (sigma = sum |u|^(2n-2) u^2 - 1).
+  auto eval = [&](double s, double& f, double& slope) {
+    f = -1.0;
+    slope = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double u = g.ua[i] + s * g.ud[i];
+      const double p2 = se.exponent == 1.0 ? 1.0 : std::pow(std::abs(u), two_n - 2.0);
+      f += p2 * u * u;
+      slope += two_n * p2 * u * g.ud[i];
+    }
+  };
+  double lo = 0.0, hi = 1.0, flo, slo, fhi, shi;
+  eval(0.0, flo, slo);
+  if (flo <= 0.0) return true;
+  if (slo >= 0.0 || g.ud.squaredNorm() == 0.0) return false;  // convex: the minimum is at s = 0
+  eval(1.0, fhi, shi);
+  if (fhi <= 0.0) return true;
+  if (shi <= 0.0) return false;  // the minimum is at s = 1
+  // Inside (lo, hi), sigma >= max of the two end tangents (convexity); their crossing is the
+  // lowest that bound can be. Above 0 there: never enters. Else sigma is evaluated at the
+  // crossing, which becomes the new end on the side of its slope's sign.
+  for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+    const double sc = std::clamp((fhi - flo + slo * lo - shi * hi) / (slo - shi), lo, hi);
+    const double bound = flo + slo * (sc - lo);
+    if (bound > 1e-12 * (1.0 + std::abs(flo) + std::abs(fhi))) return false;
+    // Every third step the midpoint instead, so the bracket keeps shrinking.
+    const double sx = it % 3 == 2 ? 0.5 * (lo + hi) : sc;
+    double f, slope;
+    eval(sx, f, slope);
+    if (f <= 0.0) return true;
+    if (slope < 0.0)
+      lo = sx, flo = f, slo = slope;
+    else if (slope > 0.0)
+      hi = sx, fhi = f, shi = slope;
+    else
+      return false;  // the minimum itself, above 0
+  }
+  return std::min(flo, fhi) <= 0.0;
 }
 
 double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -87,7 +142,14 @@ double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d
   return lb - 1e-12 * std::abs(lb + 1.0);
 }
 
+double segment_gauge_factor(double exponent) { return std::pow(3.0, 1.0 / (2.0 * exponent) - 0.5); }
+
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return segment_distance_lower_bound(se, a, b, segment_gauge_factor(se.exponent));
+}
+
+double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    double gauge_factor) {
   // (1) The set lies in its box, so within |s|_2 of the centre.
   const double by_centre = point_segment_distance(se.center, a, b) - se.semi_axes.norm();
   // (2) The gauge g(p) = |u|_(2n) is a norm of p - c; with q in the set (g(q) <= 1),
@@ -95,9 +157,14 @@ double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vecto
   // |u|_(2n) >= 3^(1/(2n) - 1/2) |u|_2 >= 3^(1/(2n) - 1/2) D_u on the segment.
   const ScaledSegment g(se, a, b);
   const double Du = point_segment_distance(Eigen::Vector3d::Zero(), g.ua, g.ua + g.ud);
-  const double gauge = std::pow(3.0, 1.0 / (2.0 * se.exponent) - 0.5) * Du;
+  const double gauge = gauge_factor * Du;
   const double by_gauge = (gauge - 1.0) * se.semi_axes.minCoeff();
   return (1.0 - 1e-12) * std::max(by_centre, by_gauge);
+}
+
+double scaled_segment_outside_threshold(double exponent) {
+  // D_u^2 > 3^(1 - 1/n) gives segment_sigma_lower_bound > 0 (power means, as above).
+  return std::pow(3.0, 1.0 - 1.0 / exponent) * (1.0 + 1e-12);
 }
 
 }  // namespace fg

@@ -24,6 +24,7 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   for (const auto& c : caps_)
     for (const auto& se : envelope) {
       grown_.push_back(offset_superellipsoid(se, c.radius));
+      gauge_factor_.push_back(segment_gauge_factor(grown_.back().exponent));
     }
   const std::size_t n = grown_.size();
   psi2_free_.assign(n, 0.0);
@@ -35,6 +36,7 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   check_ss_.resize(n);
   check_a_.resize(n);
   check_b_.resize(n);
+  hint_.assign(n, -1.0);
 }
 
 void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const Eigen::Matrix<double, 3, 7>& B,
@@ -60,30 +62,24 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
     for (int i = 0; i < nse_; ++i) {
       const int k = c * nse_ + i;
       const SuperEllipsoid& se = grown_[k];
-      if (segment_distance_lower_bound(se, A, B) > cull_) continue;
+      if (segment_distance_lower_bound(se, A, B, gauge_factor_[k]) > cull_) continue;
       // The row's point: the sample check's minimiser when it evaluated this pair at this state
       // (to 1e-10 of the axis), else found here to 1e-7.
-      const SegmentSigma ss = checked_[k] && check_a_[k] == A && check_b_[k] == B ? check_ss_[k]
-                                                                                  : segment_min_sigma(se, A, B, 1e-7);
+      const bool reuse = checked_[k] && check_a_[k] == A && check_b_[k] == B;
+      const SegmentSigma ss = reuse ? check_ss_[k] : segment_min_sigma(se, A, B, 1e-7, hint_[k]);
+      hint_[k] = ss.s;
       if (c == 0 && tip_covers_tool_end_ && ss.s >= 1.0 - 1e-9) continue;  // the tip row
       const Eigen::Matrix<double, 3, 7> J = point_jacobian(fr, cap.frame, ss.p);
       TipState ts;  // acceleration form: drift 0, B = I
       ts.position = ss.p;
       ts.velocity = J * dq;
-      BarrierRow br = barrier_row(se, ts, 0.0, bof);
+      Eigen::Vector3d g;  // the barrier's gradient and Hessian at the point (radial or sigma form)
+      Eigen::Matrix3d H;
+      BarrierRow br = barrier_row(se, ts, 0.0, bof, &g, &H);
       ConstraintRows::Row a;
       accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq), J * Bq, a);
       if (sliding_ && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
         const Eigen::Vector3d d = B - A;
-        Eigen::Matrix3d H;
-        Eigen::Vector3d g;
-        if (form_ == BarrierForm::radial) {  // phi(sigma) = (sigma + 1)^e - 1, e = 1/2n
-          double r;
-          se.radial_derivatives(ss.p, r, g, H);
-        } else {
-          H = se.hessian(ss.p);
-          g = se.gradient(ss.p);
-        }
         const double hss = d.dot(H * d);
         const double hst = d.dot(H * ts.velocity) + g.dot(w.cross(d));
         if (hss > 0.0) {
@@ -141,7 +137,8 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
                                  ? std::min((*floors)[c], out.capsule_min[c]) : out.capsule_min[c];
     if (lb > 0.0 && lb >= out.h_min && lb >= cap_floor) continue;
     const SuperEllipsoid& se = grown_[k];
-    const SegmentSigma ss = segment_min_sigma(se, ends_[2 * c], ends_[2 * c + 1]);
+    const SegmentSigma ss = segment_min_sigma(se, ends_[2 * c], ends_[2 * c + 1], 1e-10, hint_[k]);
+    hint_[k] = ss.s;
     checked_[k] = 1;
     check_ss_[k] = ss;
     check_a_[k] = ends_[2 * c];

@@ -66,7 +66,7 @@ TEST(Barrier, RowMatchesFiniteDifferences) {
       const double hd = (4 * d1(e / 2) - d1(e)) / 3;
       const double hdd = (4 * d2(e / 2) - d2(e)) / 3;
       const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h(0);
-      EXPECT_NEAR(row.h, h(0), 1e-12);
+      EXPECT_NEAR(row.h, h(0), 1e-14 * (1 + std::abs(h(0))));  // to rounding (one power per axis)
       EXPECT_NEAR(row.hd, hd, 1e-7 * (1 + std::abs(hd)));
       EXPECT_NEAR(row.psi2_free + row.a.dot(F), psi2, 1e-5 * (1 + std::abs(psi2)));
     }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -45,8 +46,36 @@ TEST(SegmentSigma, MinimumMatchesBruteForce) {
     // The bound holds at every scanned point.
     const double lb = fg::segment_sigma_lower_bound(se, a, b);
     EXPECT_LE(lb, brute + 1e-12 * (1.0 + std::abs(brute))) << t;
+    // Any hint (both ends, the answer itself, a nearby and a random point) gives the same
+    // minimiser to the tolerance, and never a larger sigma than the scan.
+    for (const double hint : {0.0, 1.0, r.s, std::clamp(r.s + 0.01, 0.0, 1.0), std::uniform_real_distribution<double>(0, 1)(rng)}) {
+      const fg::SegmentSigma h = fg::segment_min_sigma(se, a, b, 1e-10, hint);
+      EXPECT_NEAR(h.s, r.s, 2e-10) << t << " hint " << hint;
+      EXPECT_LE(h.sigma, brute + 1e-9 * (1.0 + std::abs(brute))) << t << " hint " << hint;
+    }
   }
   std::printf("segment min: brute force above the bisection by at most %.2e (relative)\n", worst);
+}
+
+// segment_enters agrees with the sign of the minimum (brute force over 20001 points, and the
+// minimiser), away from ties within 1e-9 of the surface; half the cases enter.
+TEST(SegmentSigma, EntersAgreesWithTheMinimum) {
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> N(0.0, 0.05);
+  int entering = 0, compared = 0;
+  for (int t = 0; t < 2000; ++t) {
+    const fg::SuperEllipsoid se = random_se(rng);
+    const Eigen::Vector3d a = around(se.center, N, rng), b = around(se.center, N, rng);
+    double brute = 1e300;
+    for (int i = 0; i <= 20000; ++i) brute = std::min(brute, se.sigma(a + (b - a) * (i / 20000.0)));
+    const double m = std::min(brute, fg::segment_min_sigma(se, a, b).sigma);
+    if (std::abs(m) < 1e-9) continue;
+    ++compared;
+    entering += m < 0.0;
+    EXPECT_EQ(fg::segment_enters(se, a, b), m < 0.0) << t << " min " << m;
+  }
+  EXPECT_GT(entering, compared / 5);
+  EXPECT_LT(entering, compared * 4 / 5);
 }
 
 TEST(SegmentSigma, DegenerateAndEndpointCases) {
@@ -84,9 +113,10 @@ TEST(SegmentSigma, DistanceBoundBelowSampledDistance) {
     EXPECT_LE(lb, sampled) << t;
     if (lb > 0.0) ++positive;
     const double d2 = fg::scaled_segment_distance2(se, a, b);
-    const double thr = std::pow(3.0, 1.0 - 1.0 / se.exponent) * (1.0 + 1e-12);
+    const double thr = fg::scaled_segment_outside_threshold(se.exponent);
     if (d2 > thr) {
       EXPECT_GT(fg::segment_sigma_lower_bound(se, a, b), -1e-9) << t;
+      EXPECT_GT(sampled, 0.0) << t;  // and no sampled point of the segment is inside
     }
   }
   EXPECT_GT(positive, 50);  // the bound is not vacuous

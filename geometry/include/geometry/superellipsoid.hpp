@@ -34,6 +34,9 @@ struct SuperEllipsoid {
   // Hess r = e l^(e-1) Hess l + e (e-1) l^(e-2) grad l grad l^T (l floored at 1e-300, the
   // centre, where the form is not differentiable). For the barrier rows (libsafety).
   void radial_derivatives(const Eigen::Vector3d& p, double& r, Eigen::Vector3d& g, Eigen::Matrix3d& H) const;
+  // sigma, its gradient and Hessian at p together, with one power per axis (the barrier rows'
+  // sigma form; radial_derivatives builds on it).
+  void sigma_derivatives(const Eigen::Vector3d& p, double& h, Eigen::Vector3d& g, Eigen::Matrix3d& H) const;
 
   // Closed-form volume 8abc Gamma(1+1/2n)^3 / Gamma(1+3/2n) (m^3).
   double volume() const;

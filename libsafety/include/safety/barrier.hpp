@@ -37,7 +37,8 @@ struct BarrierRow {
 };
 
 BarrierRow barrier_row(const SuperEllipsoid& se, const TipState& tip, double margin,
-                       const BarrierOptions& opt = {});
+                       const BarrierOptions& opt = {},
+                       Eigen::Vector3d* g_out = nullptr, Eigen::Matrix3d* H_out = nullptr);
 
 // The clearance set for a tool of radius `clearance` (m): the super-ellipsoid with every
 // semi-axis scaled by (1 + clearance / s_min). Conservative for every n >= 1: the gauge

@@ -141,6 +141,8 @@ struct FilterResult {
   long plan_residual = 0;               // GuidancePlan::residual_conflicts()
   std::vector<double> qp_seconds;    // wall time per QP solve (timing only: never in CSV or report)
   std::vector<double> step_seconds;  // wall time per control step (filter, model update, checks)
+  std::vector<double> control_seconds;  // the same less the simulated plant (the Franka's integrator, the point robot's step)
+  double loop_cpu_seconds = 0.0;      // the control loop's CPU time on its thread (no preemption, no I/O)
   long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;
   double first_infeasible_t = -1.0;
   std::string robot;

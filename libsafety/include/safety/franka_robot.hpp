@@ -80,6 +80,9 @@ class FrankaRobot : public Robot {
   FrankaLimitMargins margins() const;
   long clamped_steps() const { return clamped_steps_; }  // steps with any |tau_i| > tau_max_i
   bool last_step_clamped() const { return last_clamped_; }
+  // Wall time (s) of the last apply_torque's integration of the rigid-body dynamics: the
+  // simulated plant, which a real robot replaces (the model refresh after it is the controller's).
+  double last_integrate_seconds() const { return last_integrate_seconds_; }
   const FrankaModel& model() const { return model_; }
   const FrankaState& state() const { return state_; }
   const Eigen::Matrix3d& orientation_target() const { return R_target_; }
@@ -114,6 +117,7 @@ class FrankaRobot : public Robot {
   TipState tip_;
   long clamped_steps_ = 0;
   bool last_clamped_ = false;
+  double last_integrate_seconds_ = 0.0;
   double time_ = 0.0;
 };
 

@@ -19,8 +19,18 @@ struct SegmentSigma {
 };
 
 // a, b: segment ends (m, base frame; a == b allowed). s_tol: tolerance on s (default 1e-10).
+// s_hint (optional, in [0, 1]; outside: none): where the minimum is expected, e.g. the last
+// control step's minimiser of the same pair. An end hint tries that end first; an inside hint
+// starts the search there, so a good hint takes one or two derivative evaluations instead of
+// four to six. The result is the same minimiser to s_tol with or without it (tested).
 SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                               double s_tol = 1e-10);
+                               double s_tol = 1e-10, double s_hint = -1.0);
+
+// Whether the segment reaches into the set: min over it of sigma <= 0, decided without the
+// minimiser itself - a point with sigma <= 0 proves it, and convexity (sigma above each end's
+// tangent) proves the contrary as soon as the tangents cross above 0 (a relative 1e-12 kept for
+// rounding). One power per axis per evaluation. For the guidance plan's conflict test.
+bool segment_enters(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 // A lower bound on sigma over the segment: in the scaled local frame u = R^T (p - c) / s_axes
 // (sigma = sum_i |u_i|^(2n) - 1) the segment keeps |u|_2 >= D_u, its distance to the origin there,
@@ -35,11 +45,20 @@ double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d
 // when the threshold is kept per set).
 double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+// The threshold on scaled_segment_distance2 above which the segment is outside the set:
+// 3^(1 - 1/n), raised by a relative 1e-12 so that rounding in D_u^2 never calls a touching
+// segment outside. Keep it per set (one power).
+double scaled_segment_outside_threshold(double exponent);
+
 // A lower bound (m) on the Euclidean distance from the segment to the super-ellipsoid's solid
 // (negative: no bound, the segment may touch it): the larger of the centre distance less |s|_2
 // and (g - 1) s_min, g a lower bound of the gauge |u|_(2n) on the segment (proof in the source).
 // For culling pairs that cannot come close (whole_body_rows.hpp).
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+// The same with its constant 3^(1/(2n) - 1/2) given (segment_gauge_factor(n), kept per set).
+double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    double gauge_factor);
+double segment_gauge_factor(double exponent);
 
 // Distance (m) from point c to the segment [a, b].
 double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b);

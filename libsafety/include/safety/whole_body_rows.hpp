@@ -112,6 +112,7 @@ class WholeBodyRows {
  private:
   std::vector<BodyCapsule> caps_;
   std::vector<SuperEllipsoid> grown_;
+  std::vector<double> gauge_factor_;  // segment_gauge_factor per pair
   int nse_ = 0;
   double cull_ = 0.0;
   BarrierForm form_ = BarrierForm::radial;
@@ -126,6 +127,9 @@ class WholeBodyRows {
   mutable std::vector<char> checked_;
   mutable std::vector<SegmentSigma> check_ss_;
   mutable std::vector<Eigen::Vector3d> check_a_, check_b_;
+  // Per pair, the minimiser's s where it was last found (a step earlier, usually): the next
+  // search's hint (segment_min_sigma). -1: none yet.
+  mutable std::vector<double> hint_;
   std::vector<ConstraintRows::Row> a_;  // row normal in u; after commit, the held u
   std::vector<char> active_, was_active_;
   bool have_prev_ = false;
