@@ -66,7 +66,8 @@ def main():
     rows = table(os.path.join(out, 'filter-table.csv'))
     if rows:
         L.append('- [filter-table.md](filter-table.md) ([CSV](filter-table.csv)): the paper\'s simulation 2 '
-                 '(detour: %s); [fig7.png](fig7.png); [endoscope.png](endoscope.png); QP times in '
+                 '(detour: %s); [fig7.png](fig7.png); [endoscope.png](endoscope.png); the arm clearing the '
+                 'plates, links 4-7 and the endoscope as capsules: [arm.png](arm.png); QP times in '
                  '[timing-filter-table.csv](timing-filter-table.csv).' % ', '.join(
                      '%s %.4f m%s' % (r['method'], float(r['detour_m']), '' if r['safe'] == 'yes' else ' (UNSAFE)')
                      for r in rows))

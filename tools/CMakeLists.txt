@@ -11,7 +11,7 @@ set(FG_TOOL_LIBS_fg-cluster fg_envelope_fit)
 set(FG_TOOL_LIBS_fg-fit fg_envelope_fit)
 set(FG_TOOL_LIBS_fg-verify fg_envelope_verify)
 set(FG_TOOL_LIBS_fg-filter fg_safety)
-set(FG_TOOL_LIBS_fg-plot fg_plot fg_envelope_core)
+set(FG_TOOL_LIBS_fg-plot fg_plot fg_envelope_core fg_safety)  # fg_safety: the Franka FK for the arm picture and the endoscope camera
 set(FG_TOOL_LIBS_fg-scene fg_envelope_core)
 file(GLOB FG_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fg-*)
 foreach(_dir ${FG_TOOL_DIRS})

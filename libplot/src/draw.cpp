@@ -50,6 +50,17 @@ void put_text(cv::Mat& img, const std::string& s, int x, int y, double scale, Co
   cv::putText(img, s, {x0, y}, kFont, scale, cv_color(c), thickness, cv::LINE_AA);
 }
 
+int text_width(const std::string& s, double scale, int thickness) {
+  int baseline = 0;
+  return cv::getTextSize(s, kFont, scale, thickness, &baseline).width;
+}
+
+int legend_width(const std::vector<LegendEntry>& entries) {
+  int w = 0;
+  for (const LegendEntry& e : entries) w = std::max(w, 30 + text_width(e.label, 0.45));
+  return w;
+}
+
 void put_text_vertical(cv::Mat& img, const std::string& s, int x, int y, double scale, Color c) {
   int baseline = 0;
   const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &baseline);

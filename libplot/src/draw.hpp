@@ -19,6 +19,8 @@ cv::Point round_pt(const Eigen::Vector2d& p);
 // Text with FONT_HERSHEY_SIMPLEX; align 0 left, 1 centred, 2 right of x; y is the baseline.
 void put_text(cv::Mat& img, const std::string& s, int x, int y, double scale, Color c, int align = 0,
               int thickness = 1);
+// Width in pixels of put_text's rendering of s.
+int text_width(const std::string& s, double scale, int thickness = 1);
 // Text rotated 90 degrees counter-clockwise, centred on (x, y).
 void put_text_vertical(cv::Mat& img, const std::string& s, int x, int y, double scale, Color c);
 
@@ -64,7 +66,9 @@ struct LegendEntry {
   Color color;
   enum Kind { box, line, dashed, outline } kind = box;
 };
-// Entries from (x, y) downwards; returns the row below the last entry.
+// Entries from (x, y) downwards; returns the row below the last entry. legend_width: the widest
+// entry's width in pixels (swatch, gap and label), so a caller can make room for it.
+int legend_width(const std::vector<LegendEntry>& entries);
 int draw_legend(cv::Mat& img, int x, int y, const std::string& heading,
                 const std::vector<LegendEntry>& entries);
 void draw_figure_title(cv::Mat& img, const std::string& title, const std::string& subtitle);

@@ -61,10 +61,7 @@ std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::str
     return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]);
   };
   std::vector<TipSample> out;
-  for (int i = 0; i < frames; ++i) {
-    const std::size_t r =
-        frames == 1 ? (n - 1) / 2
-                    : static_cast<std::size_t>(std::lround(static_cast<double>(i) * (n - 1) / (frames - 1)));
+  for (const std::size_t r : frame_rows(n, frames)) {
     TipSample s;
     s.t = safe.rows[r][it];
     s.position = pos(r);
@@ -124,8 +121,53 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
   }
   plot::draw_figure_title(
       img, opt.title,
-      std::to_string(n) + " frames; camera at the tip looking along the velocity; envelope tinted");
+      std::to_string(n) + " frames; " + opt.camera_note + "; envelope tinted");
   fig.image = plot::to_image(img);
+  return fig;
+}
+
+ViewCamera tool_camera(const ArmPose& pose) {
+  ViewCamera c;
+  c.position = pose.tip;
+  c.forward = pose.tool_axes.col(2);
+  c.up = pose.tool_axes.col(0);
+  return c;
+}
+
+EndoscopeShots endoscope_shots(const Table& safe, int frames, const ArmKinematics& kinematics,
+                               const std::string& file) {
+  EndoscopeShots out;
+  if (kinematics && joint_columns(safe) > 0) {
+    out.from_q = true;
+    for (const ArmPose& p : arm_poses(safe, frames, kinematics, file)) out.shots.push_back({p.t, tool_camera(p)});
+    return out;
+  }
+  for (const TipSample& s : tip_samples(safe, frames, file))
+    out.shots.push_back({s.t, tip_camera(s.position, s.velocity)});
+  return out;
+}
+
+EndoscopeFigure plot_endoscope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                               const std::vector<EndoscopeShot>& shots, RenderViewOptions view,
+                               EndoscopeStripOptions strip, const std::function<void(std::size_t)>& on_frame) {
+  if (view.palette_rgb.empty())
+    for (std::size_t i = 0; i < envelope.size(); ++i) {
+      const Color c = cluster_color(static_cast<int>(i));
+      view.palette_rgb.insert(view.palette_rgb.end(), {c.r, c.g, c.b});
+    }
+  if (strip.envelope_colors.empty())
+    for (std::size_t i = 0; i < envelope.size(); ++i) strip.envelope_colors.push_back(cluster_color(static_cast<int>(i)));
+  EndoscopeFigure fig;
+  std::vector<std::string> labels;
+  for (const EndoscopeShot& s : shots) {
+    const RenderedView v = render_view(mesh, envelope, s.camera, view);
+    fig.frames.push_back(Image{v.width, v.height, v.bgr});
+    fig.envelope_pixels.push_back(v.envelope_pixels);
+    fig.blade_pixels.push_back(v.blade_pixels);
+    labels.push_back("t = " + format_double(std::round(s.t * 1000.0) / 1000.0) + " s");
+    if (on_frame) on_frame(fig.frames.size() - 1);
+  }
+  static_cast<Figure&>(fig) = plot_endoscope_strip(fig.frames, labels, strip);
   return fig;
 }
 

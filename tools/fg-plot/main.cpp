@@ -1,4 +1,5 @@
-// fg-plot: PNG pictures of envelopes, trajectories (Fig. 7) and envelope sweeps (Fig. 6).
+// fg-plot: PNG pictures of envelopes, trajectories (Fig. 7), envelope sweeps (Fig. 6), the
+// endoscope view and the arm along a safe trajectory.
 #include <string>
 #include <vector>
 
@@ -8,7 +9,7 @@
 #include "pictures.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"fg-plot: PNG pictures of envelopes, trajectories and envelope sweeps", "fg-plot"};
+  CLI::App app{"fg-plot: PNG pictures of envelopes, trajectories, envelope sweeps, the endoscope view and the arm", "fg-plot"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
   app.require_subcommand(1);
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
     else if (*f.trajectories) p = fg::plot_tool::trajectories_picture(f);
     else if (*f.sweep) p = fg::plot_tool::sweep_picture(f);
     else if (*f.endoscope) p = fg::plot_tool::endoscope_picture(f);
+    else if (*f.arm) p = fg::plot_tool::arm_picture(f);
     std::erase_if(p.inputs, [](const std::string& s) { return s.empty(); });  // not given ("-" is stdin)
     const std::string png = fg::encode_png(p.image);
     fg::OutputSet outputs(p.inputs);

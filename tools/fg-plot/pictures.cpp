@@ -11,6 +11,9 @@
 #include "formats/ply.hpp"
 #include "formats/trajectory_csv.hpp"
 #include "geometry/superellipsoid.hpp"
+#include "franka_arm.hpp"
+#include "plot/arm_pose.hpp"
+#include "plot/plot_arm.hpp"
 #include "plot/plot_endoscope.hpp"
 #include "plot/plot_envelope.hpp"
 #include "plot/plot_sweep.hpp"
@@ -19,39 +22,31 @@
 
 namespace fg::plot_tool {
 
-void add_flags(CLI::App& app, Flags& f) {
-  auto size_opts = [&](CLI::App* s) {
-    s->add_option("-o,--output", f.out, "Output PNG (default stdout)");
-    s->add_option("--width", f.width, "Picture width in pixels")
-      ->check(cli::in_range(0, 8192));
-    s->add_option("--height", f.height, "Picture height in pixels")
-      ->check(cli::in_range(0, 8192));
-    s->add_option("--title", f.title, "Picture title");
-  };
-  CLI::App* env = f.envelope =
-      app.add_subcommand("envelope", "Clustered cloud and super-ellipsoid outlines: XY, XZ, YZ, oblique");
-  env->add_option("--cloud", f.cloud_path, "Clustered PLY cloud (label property optional)")->required();
-  env->add_option("--envelope", f.env_path, "Envelope JSON");
-  env->add_option("--mesh", f.mesh_path, "Blade mesh drawn underneath");
-  env->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
-  size_opts(env);
-  CLI::App* tra = f.trajectories =
-      app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
-  tra->add_option("--envelope", f.env_path, "Envelope JSON (obstacle outlines)");
-  tra->add_option("--ref", f.ref_path, "Reference trajectory CSV (t,x,y,z)")->required();
-  tra->add_option("--safe", f.safe_specs, "NAME=FILE safe trajectory CSV, repeatable")->required();
-  size_opts(tra);
-  CLI::App* swp = f.sweep =
-      app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
-  swp->add_option("--table", f.table_path, "Envelope table CSV (mesh,method,k,total_volume,...)")->required();
-  swp->add_option("--mesh", f.only_mesh, "Only this mesh (default: one panel per mesh)");
-  size_opts(swp);
+namespace {
+
+void add_size_flags(CLI::App* s, Flags& f) {
+  s->add_option("-o,--output", f.out, "Output PNG (default stdout)");
+  s->add_option("--width", f.width, "Picture width in pixels")->check(cli::in_range(0, 8192));
+  s->add_option("--height", f.height, "Picture height in pixels")->check(cli::in_range(0, 8192));
+  s->add_option("--title", f.title, "Picture title");
+}
+
+void add_tool_flags(CLI::App* s, Flags& f) {
+  s->add_option("--tool-length", f.tool_length, "Franka: endoscope length, flange to tip, m (as fg-filter's)")
+      ->capture_default_str()->check(cli::positive(10));
+  s->add_option("--tool-radius", f.tool_radius, "Franka: endoscope shaft radius, m (as fg-filter's)")
+      ->capture_default_str()->check(cli::positive(1));
+}
+
+void add_endoscope_flags(CLI::App& app, Flags& f) {
   CLI::App* endo = f.endoscope = app.add_subcommand(
       "endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
   endo->add_option("--mesh", f.mesh_path, "Blade mesh")->required();
   endo->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
   endo->add_option("--envelope", f.env_path, "Envelope JSON (overlaid semi-transparently)");
-  endo->add_option("--safe", f.safe_path, "Safe trajectory CSV (t,x,y,z[,vx,vy,vz])")->required();
+  endo->add_option("--safe", f.safe_path,
+                   "Safe trajectory CSV (t,x,y,z; with q1..q7 the camera looks along the tool axis, "
+                   "else along the velocity)")->required();
   endo->add_option("--frames", f.frames, "Frames along the trajectory")->capture_default_str()
       ->check(cli::in_range(1, 256));
   endo->add_option("--frame-width", f.frame_w, "Frame width in pixels")->capture_default_str()
@@ -61,11 +56,54 @@ void add_flags(CLI::App& app, Flags& f) {
   endo->add_option("--fov", f.fov, "Horizontal field of view, degrees")->capture_default_str()
       ->check(cli::in_range(1, 179));
   endo->add_option("--video", f.video_path, "Also write an MJPG .avi of the frames (where OpenCV can)");
-  endo->add_option("--fps", f.fps, "Video frame rate")->capture_default_str()
-      ->check(cli::positive(1000));
+  endo->add_option("--fps", f.fps, "Video frame rate")->capture_default_str()->check(cli::positive(1000));
+  add_tool_flags(endo, f);
   endo->add_option("-o,--output", f.out, "Output PNG strip (default stdout)");
   endo->add_option("--title", f.title, "Picture title");
+}
 
+void add_arm_flags(CLI::App& app, Flags& f) {
+  CLI::App* arm = f.arm = app.add_subcommand(
+      "arm", "The Franka's links 4-7 and endoscope as capsules at a few instants of a safe trajectory");
+  arm->add_option("--envelope", f.env_path, "Envelope JSON");
+  arm->add_option("--safe", f.safe_path, "fg-filter's Franka output CSV (t,x,y,z,...,q1..q7)")->required();
+  arm->add_option("--frames", f.frames, "Instants along the trajectory (1-12)")->check(cli::in_range(1, 12));
+  arm->add_option("--frame-width", f.frame_w, "Panel width in pixels")->check(cli::in_range(120, 4096));
+  arm->add_option("--frame-height", f.frame_h, "Panel height in pixels")->check(cli::in_range(100, 4096));
+  arm->add_option("--azimuth", f.azimuth, "Oblique view: azimuth from +x about +z, degrees")->capture_default_str()
+      ->check(cli::in_range(-360, 360));
+  arm->add_option("--elevation", f.elevation, "Oblique view: elevation above the xy plane, degrees")
+      ->capture_default_str()->check(cli::in_range(-90, 90));
+  add_tool_flags(arm, f);
+  arm->add_option("-o,--output", f.out, "Output PNG (default stdout)");
+  arm->add_option("--title", f.title, "Picture title");
+}
+
+}  // namespace
+
+void add_flags(CLI::App& app, Flags& f) {
+  f.tool_length = default_tool_length();
+  f.tool_radius = default_tool_radius();
+  CLI::App* env = f.envelope =
+      app.add_subcommand("envelope", "Clustered cloud and super-ellipsoid outlines: XY, XZ, YZ, oblique");
+  env->add_option("--cloud", f.cloud_path, "Clustered PLY cloud (label property optional)")->required();
+  env->add_option("--envelope", f.env_path, "Envelope JSON");
+  env->add_option("--mesh", f.mesh_path, "Blade mesh drawn underneath");
+  env->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
+  add_size_flags(env, f);
+  CLI::App* tra = f.trajectories =
+      app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
+  tra->add_option("--envelope", f.env_path, "Envelope JSON (obstacle outlines)");
+  tra->add_option("--ref", f.ref_path, "Reference trajectory CSV (t,x,y,z)")->required();
+  tra->add_option("--safe", f.safe_specs, "NAME=FILE safe trajectory CSV, repeatable")->required();
+  add_size_flags(tra, f);
+  CLI::App* swp = f.sweep =
+      app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
+  swp->add_option("--table", f.table_path, "Envelope table CSV (mesh,method,k,total_volume,...)")->required();
+  swp->add_option("--mesh", f.only_mesh, "Only this mesh (default: one panel per mesh)");
+  add_size_flags(swp, f);
+  add_endoscope_flags(app, f);
+  add_arm_flags(app, f);
 }
 
 namespace {
@@ -150,48 +188,65 @@ Picture sweep_picture(const Flags& f) {
   return p;
 }
 
-Picture endoscope_picture(const Flags& f) {
-  Picture p;
-  MeshLoadOptions mo;
-  mo.scale = f.scale;
-  const TriangleMesh mesh = load_mesh(f.mesh_path, mo);
-  check_plot_range(mesh.vertices, display_name(f.mesh_path) + ": vertex");
-  const std::vector<SuperEllipsoid> ses = load_envelope(f.env_path);
+static std::vector<SuperEllipsoid> checked_envelope(const std::string& path) {
+  const std::vector<SuperEllipsoid> ses = load_envelope(path);
   for (std::size_t i = 0; i < ses.size(); ++i) {
     Eigen::Vector3d lo, hi;
     ses[i].aabb(lo, hi);
     check_plot_range({lo, hi}, "super-ellipsoid " + std::to_string(i) + " bounding box corner");
   }
-  const auto samples =
-      tip_samples(read_csv(f.safe_path, {"t", "x", "y", "z"}), f.frames, display_name(f.safe_path));
+  return ses;
+}
+
+Picture endoscope_picture(const Flags& f) {
+  if (f.video_path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+  Picture p;
+  MeshLoadOptions mo;
+  mo.scale = f.scale;
+  const TriangleMesh mesh = load_mesh(f.mesh_path, mo);
+  check_plot_range(mesh.vertices, display_name(f.mesh_path) + ": vertex");
+  const std::vector<SuperEllipsoid> ses = checked_envelope(f.env_path);
+  const Table safe = read_csv(f.safe_path, {"t", "x", "y", "z"});
+  const EndoscopeShots shots = endoscope_shots(safe, f.frames, franka_kinematics(f.tool_length, f.tool_radius),
+                                               display_name(f.safe_path));
   RenderViewOptions ro;
   ro.width = f.frame_w;
   ro.height = f.frame_h;
   ro.fov_deg = f.fov;
   EndoscopeStripOptions so;
-  for (std::size_t i = 0; i < ses.size(); ++i) {
-    const Color c = cluster_color(static_cast<int>(i));
-    ro.palette_rgb.insert(ro.palette_rgb.end(), {c.r, c.g, c.b});
-    so.envelope_colors.push_back(c);
-  }
   if (!f.title.empty()) so.title = f.title;
-  std::vector<Image> views;
-  std::vector<std::string> labels;
-  cli::Progress bar("rendering", samples.size());
-  for (const TipSample& s : samples) {
-    const RenderedView v = render_view(mesh, ses, tip_camera(s.position, s.velocity), ro);
-    views.push_back(Image{v.width, v.height, v.bgr});
-    labels.push_back("t = " + format_double(std::round(s.t * 1000.0) / 1000.0) + " s");
-    bar.update(views.size());
-  }
+  if (shots.from_q) so.camera_note = "camera at the tip looking along the tool axis (from q)";
+  cli::Progress bar("rendering", shots.shots.size());
+  const EndoscopeFigure fig =
+      plot_endoscope(mesh, ses, shots.shots, ro, so, [&](std::size_t k) { bar.update(k + 1); });
   bar.finish();
+  const auto seen = std::count_if(fig.envelope_pixels.begin(), fig.envelope_pixels.end(), [](std::size_t n) { return n > 0; });
+  cli::info("endoscope: " + std::to_string(seen) + " of " + std::to_string(fig.frames.size()) +
+            " frames show the envelope (camera " + (shots.from_q ? "along the tool axis" : "along the velocity") + ")");
   p.inputs = {f.mesh_path, f.env_path, f.safe_path};
-  p.image = plot_endoscope_strip(views, labels, so).image;
+  p.image = fig.image;
   if (!f.video_path.empty()) {
-    if (f.video_path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
-    p.video = encode_endoscope_video(views, f.fps);
+    p.video = encode_endoscope_video(fig.frames, f.fps);
     if (!p.video) cli::warn("--video: OpenCV cannot write MJPG video here; wrote only the strip");
   }
+  return p;
+}
+
+Picture arm_picture(const Flags& f) {
+  Picture p;
+  const std::vector<SuperEllipsoid> ses = checked_envelope(f.env_path);
+  const Table safe = read_csv(f.safe_path, {"t", "x", "y", "z"});
+  const std::string name = display_name(f.safe_path);
+  const int frames = f.arm->count("--frames") ? f.frames : 6;
+  const std::vector<ArmPose> poses = arm_poses(safe, frames, franka_kinematics(f.tool_length, f.tool_radius), name);
+  PlotArmOptions opt;
+  if (f.arm->count("--frame-width")) opt.frame_width = f.frame_w;
+  if (f.arm->count("--frame-height")) opt.frame_height = f.frame_h;
+  opt.azimuth_deg = f.azimuth;
+  opt.elevation_deg = f.elevation;
+  if (!f.title.empty()) opt.title = f.title;
+  p.image = plot_arm(ses, tip_path(safe, name), poses, opt).image;
+  p.inputs = {f.env_path, f.safe_path};
   return p;
 }
 

@@ -14,9 +14,10 @@ struct Flags {
   std::string out = "-", cloud_path, env_path, mesh_path, ref_path, table_path, only_mesh, title;
   std::vector<std::string> safe_specs;
   std::string safe_path, video_path;
-  double scale = 1.0, fov = 70.0, fps = 4.0;
+  double scale = 1.0, fov = 70.0, fps = 4.0, azimuth = -60.0, elevation = 30.0;
+  double tool_length = 0.0, tool_radius = 0.0;  // set to fg-filter's defaults by add_flags
   int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;
-  CLI::App *envelope = nullptr, *trajectories = nullptr, *sweep = nullptr, *endoscope = nullptr;
+  CLI::App *envelope = nullptr, *trajectories = nullptr, *sweep = nullptr, *endoscope = nullptr, *arm = nullptr;
 };
 
 void add_flags(CLI::App& app, Flags& f);
@@ -31,5 +32,6 @@ Picture envelope_picture(const Flags& f);
 Picture trajectories_picture(const Flags& f);
 Picture sweep_picture(const Flags& f);
 Picture endoscope_picture(const Flags& f);
+Picture arm_picture(const Flags& f);
 
 }  // namespace fg::plot_tool

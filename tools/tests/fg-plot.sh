@@ -80,6 +80,21 @@ sed -e 's/0.5, 0.1, 0.3/0.0, 0.195, 0.02/' -e 's/0.56, 0.16, 0.31/0.0, 0.235, 0.
   --frame-width 160 --frame-height 120 -o "$T/endo2.png" -q
 cmp "$T/endo.png" "$T/endo2.png" || fail "endoscope strip not deterministic"
 
+# The arm (issue 12 item 7) on a real Franka run of fg-filter: links 4-7 and the endoscope.
+awk 'BEGIN { print "t,x,y,z"; for (i = 0; i <= 500; i++) { t = i * 0.002; printf "%g,%g,0.0,0.35\n", t, 0.45 + 0.1*t } }' > "$T/arm-ref.csv"
+"$FG_BIN/fg-filter" --envelope "$T/env.json" --robot franka "$T/arm-ref.csv" -q -o "$T/arm-safe.csv"
+"$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -o "$T/arm.png" -q
+check_png "$T/arm.png" 1099 1219
+"$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -q > "$T/arm2.png"
+cmp "$T/arm.png" "$T/arm2.png" || fail "arm picture not deterministic"
+# The endoscope looks along the tool axis when the CSV has q, along the velocity when not.
+"$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/arm-safe.csv" --frames 2 \
+  --frame-width 160 --frame-height 120 -o "$T/endo-q.png" 2> "$T/endo-q.err"
+grep -q "camera along the tool axis" "$T/endo-q.err" || fail "endoscope with q: $(cat "$T/endo-q.err")"
+"$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/pass.csv" --frames 4 \
+  --frame-width 160 --frame-height 120 -o "$T/endo3.png" 2> "$T/endo3.err"
+grep -q "camera along the velocity" "$T/endo3.err" || fail "endoscope without q: $(cat "$T/endo3.err")"
+
 # Bad input: exit 2, exactly one line starting "error: " that contains $2, and no output file.
 expect_bad() {  # name, expected substring, args...
   local name=$1 want=$2; shift 2
@@ -110,4 +125,11 @@ expect_bad "missing mesh" "nope.stl" endoscope --mesh "$T/nope.stl" --safe "$T/p
 [ ! -e "$T/bad.avi" ] || fail "video written on bad input"
 expect_bad "zero frames" "--frames" endoscope --mesh "$BLADE" --safe "$T/pass.csv" --frames 0
 expect_bad "video to stdout" "--video" endoscope --mesh "$BLADE" --safe "$T/pass.csv" --frames 1 --video -
+expect_bad "arm without q columns" "no joint columns" arm --safe "$T/pass.csv"
+expect_bad "arm with another tool" "tip from q" arm --safe "$T/arm-safe.csv" --tool-length 0.2
+expect_bad "arm too many frames" "--frames" arm --safe "$T/arm-safe.csv" --frames 13
+expect_bad "arm zero radius" "--tool-radius" arm --safe "$T/arm-safe.csv" --tool-radius 0
+awk -F, 'NR > 1 { $12 = "nan" } { print }' OFS=, "$T/arm-safe.csv" > "$T/arm-nan.csv"
+expect_bad "arm q not finite" "q1" arm --safe "$T/arm-nan.csv"
+expect_bad "arm missing csv" "nope.csv" arm --safe "$T/nope.csv"
 echo "fg-plot: all checks passed"

@@ -6,8 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "plot/plot_image.hpp"
+#include <functional>
+
 #include "formats/trajectory_csv.hpp"
+#include "geometry/superellipsoid.hpp"
+#include "geometry/triangle_mesh.hpp"
+#include "plot/arm_pose.hpp"
+#include "plot/plot_image.hpp"
+#include "plot/render_view.hpp"
 
 namespace fg {
 
@@ -28,6 +34,7 @@ struct EndoscopeStripOptions {
   int columns = 4;  // frames per row of the strip
   std::string title = "Endoscope view from the tool tip along the safe trajectory";
   std::vector<Color> envelope_colors;  // legend swatches, one per super-ellipsoid (may be empty)
+  std::string camera_note = "camera at the tip looking along the velocity";  // in the subtitle
 };
 
 // frames: non-empty, all the same size (>= 8 x 8); labels: one per frame. Panels "frame0",
@@ -45,5 +52,40 @@ std::optional<std::string> encode_endoscope_video(const std::vector<Image>& fram
 // Throws InputError for "-" or an input path as target.
 bool write_endoscope_video(const std::vector<Image>& frames, const std::string& path, double fps = 4.0,
                            const std::vector<std::string>& inputs = {});
+
+// One endoscope frame: its time (s) and camera.
+struct EndoscopeShot {
+  double t = 0;
+  ViewCamera camera;
+};
+
+// The camera of the real tool at an arm pose: at the tip, looking along the tool's z axis (the
+// endoscope's shaft, the flange z axis), up = the tool's x axis.
+ViewCamera tool_camera(const ArmPose& pose);
+
+// `frames` shots at frame_rows of a safe trajectory. With a kinematics and q1..qN columns in the
+// table: tool_camera of arm_poses (the real viewing axis, from q); otherwise (no kinematics, or a
+// point-robot table without q) tip_camera along the velocity of tip_samples. from_q tells which.
+// Throws as arm_poses / tip_samples.
+struct EndoscopeShots {
+  std::vector<EndoscopeShot> shots;
+  bool from_q = false;
+};
+EndoscopeShots endoscope_shots(const Table& safe, int frames, const ArmKinematics& kinematics,
+                               const std::string& file);
+
+struct EndoscopeFigure : Figure {
+  std::vector<Image> frames;                 // the rendered views, in order
+  std::vector<std::size_t> envelope_pixels;  // per frame: pixels showing an envelope surface
+  std::vector<std::size_t> blade_pixels;     // per frame: pixels showing the blade
+};
+
+// Renders every shot (render_view with `view`; its palette and the strip's legend colours are
+// cluster_color(i) when left empty), labels them "t = ... s" and lays them out as a strip.
+// on_frame(k) is called after frame k is rendered (progress), if given.
+EndoscopeFigure plot_endoscope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                               const std::vector<EndoscopeShot>& shots, RenderViewOptions view = {},
+                               EndoscopeStripOptions strip = {},
+                               const std::function<void(std::size_t)>& on_frame = {});
 
 }  // namespace fg
