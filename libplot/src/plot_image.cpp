@@ -1,5 +1,6 @@
 #include "plot/plot_image.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
@@ -66,14 +67,16 @@ Color outline_color(int i) {
                static_cast<std::uint8_t>(c.b * 0.55)};
 }
 
-Color method_color(const std::string& name, int index) {
-  if (name == "fg-hocbf") return Color{214, 39, 40};
-  if (name == "hocbf") return Color{31, 119, 180};
-  if (name == "apf") return Color{44, 160, 44};
-  // Skip the three reserved colours so an unknown method never looks like a known one.
+Color method_color(const std::string& name, int index, const MethodColors& table) {
+  for (const auto& [method, color] : table)
+    if (method == name) return color;
   static constexpr std::array<Color, 5> kOthers{
       {{255, 127, 14}, {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}}};
-  return kOthers[static_cast<std::size_t>(index < 0 ? 0 : index) % kOthers.size()];
+  std::vector<Color> free;
+  for (const Color& c : kOthers)
+    if (std::none_of(table.begin(), table.end(), [&](const auto& e) { return e.second == c; })) free.push_back(c);
+  if (free.empty()) free.assign(kOthers.begin(), kOthers.end());
+  return free[static_cast<std::size_t>(index < 0 ? 0 : index) % free.size()];
 }
 
 std::string encode_png(const Image& image) {

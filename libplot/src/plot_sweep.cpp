@@ -152,7 +152,7 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
       PanelMap lin = p;
       lin.log_v = false;
       for (const SweepRow& r : m) pts.emplace_back(r.k, std::log10(r.total_volume), 0.0);
-      const Color c = method_color(methods[j], static_cast<int>(j));
+      const Color c = method_color(methods[j], static_cast<int>(j), opt.method_colors);
       plot::draw_polyline(img, lin, pts, c, 2, false);
       for (const SweepRow& r : m) plot::draw_marker(img, p, p.to_pixel(r.k, r.total_volume), c, 5);
     }
@@ -162,7 +162,7 @@ Figure plot_sweep(const std::vector<SweepRow>& all, const PlotSweepOptions& opt)
   }
   std::vector<plot::LegendEntry> entries;
   for (std::size_t j = 0; j < methods.size(); ++j)
-    entries.push_back({methods[j], method_color(methods[j], static_cast<int>(j)), plot::LegendEntry::line});
+    entries.push_back({methods[j], method_color(methods[j], static_cast<int>(j), opt.method_colors), plot::LegendEntry::line});
   plot::draw_legend(img, opt.width - legend_w + 15, top + 20, "Envelope method", entries);
   char sub[128];
   std::snprintf(sub, sizeof sub, "%zu rows, %d mesh%s, %zu method%s; lower is a larger operational space",

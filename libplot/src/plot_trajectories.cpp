@@ -116,11 +116,26 @@ void check_inputs(const std::vector<SuperEllipsoid>& envelope, const Reference& 
   }
 }
 
-// The layout: two columns of panels left of the legend, below the title.
+// The legend's entries: the reference, each method with its detour, the obstacles.
+std::vector<plot::LegendEntry> legend_entries(const std::vector<SuperEllipsoid>& envelope,
+                                              const std::vector<TrajectorySeries>& safe,
+                                              const TrajectoryFigure& fig) {
+  std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
+  for (std::size_t i = 0; i < safe.size(); ++i)
+    entries.push_back({safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
+  if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
+  return entries;
+}
+
+// The layout: two columns of panels left of the legend, below the title. The legend column is
+// 240 pixels, wider when an entry needs it (15 left, 12 right of the entries), at most half the
+// picture.
 struct Layout {
   int legend_w = 240, top = 75, cell_w = 0, cell_h = 0;
-  explicit Layout(const PlotTrajectoriesOptions& opt)
-      : cell_w((opt.width - 240) / 2), cell_h((opt.height - 75) / 2) {}
+  Layout(const PlotTrajectoriesOptions& opt, int entries_w)
+      : legend_w(std::clamp(entries_w + 27, 240, opt.width / 2)),
+        cell_w((opt.width - legend_w) / 2),
+        cell_h((opt.height - 75) / 2) {}
   cv::Rect area(int i) const {
     const cv::Rect cell((i % 2) * cell_w, top + (i / 2) * cell_h, cell_w, cell_h);
     return cv::Rect(cell.x + 90, cell.y + 32, cell.width - 110, cell.height - 95);
@@ -221,10 +236,7 @@ PanelMap draw_error_panel(cv::Mat& img, const cv::Rect& area, const std::vector<
 void draw_legend_and_title(cv::Mat& img, const std::vector<SuperEllipsoid>& envelope,
                            const std::vector<TrajectorySeries>& safe, const TrajectoryFigure& fig,
                            const PlotTrajectoriesOptions& opt, const Layout& lay) {
-  std::vector<plot::LegendEntry> entries{{"reference", kReference, plot::LegendEntry::dashed}};
-  for (std::size_t i = 0; i < safe.size(); ++i)
-    entries.push_back({safe[i].name + " (" + mm(fig.detour[i]) + ")", fig.colors[i], plot::LegendEntry::line});
-  if (!envelope.empty()) entries.push_back({"super-ellipsoids", kObstacleFill, plot::LegendEntry::box});
+  const std::vector<plot::LegendEntry> entries = legend_entries(envelope, safe, fig);
   const int x = opt.width - lay.legend_w + 15;
   int y = plot::draw_legend(img, x, lay.top + 20, "Trajectories", entries);
   plot::put_text(img, "disc: last sample", x, y + 16, 0.42, Color{70, 70, 70});
@@ -244,7 +256,7 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   TrajectoryFigure fig;
   for (std::size_t i = 0; i < safe.size(); ++i) {
     fig.detour.push_back(detour_length(safe[i]));
-    fig.colors.push_back(method_color(safe[i].name, static_cast<int>(i)));
+    fig.colors.push_back(method_color(safe[i].name, static_cast<int>(i), opt.method_colors));
   }
   const std::vector<Eigen::Vector3d> refp = ref_points(ref);
   std::vector<Eigen::Vector3d> extent = refp;
@@ -257,7 +269,7 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   }
 
   cv::Mat img = plot::new_canvas(opt.width, opt.height);
-  const Layout lay(opt);
+  const Layout lay(opt, plot::legend_width(legend_entries(envelope, safe, fig)));
   Eigen::Vector3d toward;
   const Eigen::Matrix<double, 2, 3> obl = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward);
   fig.panels.push_back(draw_view(img, lay.area(0), 0, "3d", "(a) 3-D trajectories (oblique view)", obl, extent,

@@ -176,5 +176,44 @@ TEST(PlotTrajectories, DeterministicAndBadArguments) {
   EXPECT_THROW(plot_trajectories(s.envelope, s.ref, bad), std::invalid_argument);
 }
 
+// The caller's method -> colour table colours the series; names not in it take the palette
+// without the table's colours.
+TEST(PlotTrajectories, MethodColoursComeFromTheCaller) {
+  const Scene s = make_scene();
+  PlotTrajectoriesOptions opt;
+  const Color red{214, 39, 40}, orange{255, 127, 14};
+  opt.method_colors = {{"hocbf", red}, {"apf", orange}};
+  const TrajectoryFigure f = plot_trajectories(s.envelope, s.ref, s.safe, opt);
+  EXPECT_EQ(f.colors[1], red);
+  EXPECT_EQ(f.colors[2], orange);
+  EXPECT_NE(f.colors[0], orange);  // fg-hocbf is not in the table: the palette skips orange
+  EXPECT_EQ(f.colors[0], method_color("fg-hocbf", 0, opt.method_colors));
+  // The tip's end disc in the top panel has the series' colour.
+  const Eigen::Vector2i px = f.panel("top").pixel(s.safe[1].position.back());
+  EXPECT_TRUE(test::color_near(f.image, px, red, 1, 0));
+  EXPECT_EQ(method_color("x", 0), orange);  // no table: the palette from its first colour
+}
+
+// Fig. 7's legend: a long method name with its detour stays inside the picture (it ran off the
+// right edge at a fixed 240-pixel legend column: "fg-hocbf-paper (119.1 mm)").
+TEST(PlotTrajectories, LegendFitsLongNames) {
+  Scene s = make_scene();
+  s.safe[0].name = "fg-hocbf-paper";
+  s.safe[1].name = "a-rather-long-method-name";
+  for (const int width : {1600, 1200}) {
+    PlotTrajectoriesOptions opt;
+    opt.width = width;
+    const TrajectoryFigure f = plot_trajectories(s.envelope, s.ref, s.safe, opt);
+    test::dump("trajectories_long_names", f.image);
+    int rightmost = 0;
+    for (int r = 0; r < f.image.height; ++r)
+      for (int c = 0; c < f.image.width; ++c)
+        if (f.image.at(c, r) != kBackground) rightmost = std::max(rightmost, c);
+    EXPECT_LT(rightmost, f.image.width - 8) << width;
+    // The panels moved left to make room, and none reaches into the legend column.
+    EXPECT_LT(f.panel("top").x + f.panel("top").width, f.image.width - 240) << width;
+  }
+}
+
 }  // namespace
 }  // namespace fg

@@ -24,6 +24,11 @@ namespace fg::plot_tool {
 
 namespace {
 
+// fg-plot's method styles (Fig. 7 and the sweep): the filter's three methods in fixed colours;
+// any other name takes libplot's palette of the rest.
+const MethodColors kMethodColors{{"fg-hocbf", Color{214, 39, 40}}, {"hocbf", Color{31, 119, 180}},
+                                 {"apf", Color{44, 160, 44}}};
+
 void add_size_flags(CLI::App* s, Flags& f) {
   s->add_option("-o,--output", f.out, "Output PNG (default stdout)");
   s->add_option("--width", f.width, "Picture width in pixels")->check(cli::in_range(0, 8192));
@@ -163,6 +168,7 @@ Picture trajectories_picture(const Flags& f) {
     p.inputs.push_back(file);
   }
   PlotTrajectoriesOptions opt;
+  opt.method_colors = kMethodColors;
   if (f.width) opt.width = f.width;
   if (f.height) opt.height = f.height;
   if (!f.title.empty()) opt.title = f.title;
@@ -176,6 +182,7 @@ Picture trajectories_picture(const Flags& f) {
 Picture sweep_picture(const Flags& f) {
   Picture p;
   PlotSweepOptions opt;
+  opt.method_colors = kMethodColors;
   opt.mesh = f.only_mesh;
   if (f.width) opt.width = f.width;
   if (f.height) opt.height = f.height;

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fg {
@@ -54,9 +55,12 @@ inline constexpr Color kAxis{0, 0, 0};
 Color cluster_color(int i);
 // Super-ellipsoid i's outline: cluster_color(i) with each channel scaled by 0.55 (truncated).
 Color outline_color(int i);
-// Method colours: "fg-hocbf" red, "hocbf" blue, "apf" green; other names take the palette from
-// the series index. The reference trajectory is kReference.
-Color method_color(const std::string& name, int index);
+// Method -> colour, the caller's styles (libplot knows no method names; fg-plot passes its own).
+using MethodColors = std::vector<std::pair<std::string, Color>>;
+// The colour `table` gives `name` (first match); a name not in it takes a fixed 5-colour palette
+// (orange, purple, brown, pink, cyan) by series index, skipping the colours the table uses, so
+// no unlisted method looks like a listed one. The reference trajectory is kReference.
+Color method_color(const std::string& name, int index, const MethodColors& table = {});
 inline constexpr Color kReference{40, 40, 40};
 
 // Plotting range (issue 15): every world coordinate drawn lies within +-kMaxPlotCoordinate metres

@@ -1,7 +1,7 @@
 // fg-plot sweep: total envelope volume against K for each envelope method (the paper's Fig. 6
 // comparison), from the envelope table the pipelines write.
 //   One panel per mesh (named by the mesh), log10 volume axis; method j (methods sorted by name)
-//   is drawn in method_color(name, j) as a line through its points ordered by K, with a filled
+//   is drawn in method_color(name, j, opt.method_colors) as a line through its points ordered by K, with a filled
 //   disc (radius 5, exact colour, no anti-aliasing) on every point; later methods draw over earlier.
 #pragma once
 #include <iosfwd>
@@ -37,6 +37,7 @@ struct PlotSweepOptions {
   int width = 1400, height = 0;  // height 0: 520 pixels per row of panels + title
   std::string mesh;              // non-empty: only this mesh (InputError if absent from the rows)
   std::string title = "Total envelope volume against K (Fig. 6)";
+  MethodColors method_colors;    // the caller's method -> colour table (plot_image.hpp)
 };
 
 // Panels in mesh name order, two per row (one if a single mesh). Each panel: u = K, v = volume

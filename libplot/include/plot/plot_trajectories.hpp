@@ -3,7 +3,7 @@
 //   Panels: "3d" (oblique orthographic view), "top" (XY, looking down -z), both with the
 //   super-ellipsoid outlines filled light; "detour" (bar chart of the detour length per method,
 //   mm); "error" (tracking error |p(t) - p_ref(t)| over t, mm against s). The reference is a dark
-//   dashed line, method i is drawn in method_color(name, i); each safe trajectory's last point
+//   dashed line, method i is drawn in method_color(name, i, opt.method_colors); each safe trajectory's last point
 //   carries a filled disc (radius 5, exact colour) in the 3d and top panels, and each error
 //   curve's last point one of radius 4.
 #pragma once
@@ -40,6 +40,7 @@ struct PlotTrajectoriesOptions {
   double azimuth_deg = -60.0;       // "3d" panel view direction, as in PlotEnvelopeOptions
   double elevation_deg = 30.0;
   std::string title = "Reference and safe trajectories (Fig. 7)";
+  MethodColors method_colors;  // the caller's method -> colour table (plot_image.hpp); empty: palette
 };
 
 struct TrajectoryFigure : Figure {
