@@ -27,6 +27,27 @@ std::vector<std::size_t> frame_rows(std::size_t n, int frames) {
   return out;
 }
 
+std::vector<std::size_t> frame_rows(const Table& safe, int frames, const TimeWindow& window, const std::string& file) {
+  if (frames < 1) throw std::invalid_argument("frame_rows: frames must be >= 1, got " + std::to_string(frames));
+  if (!(window.from <= window.to)) throw std::invalid_argument("frame_rows: the window's from is after its to");
+  const int it = col(safe, "t");
+  if (it < 0) throw InputError(file + ": header: missing column 't'");
+  std::size_t first = safe.rows.size(), last = 0;
+  for (std::size_t r = 0; r < safe.rows.size(); ++r) {
+    if (static_cast<std::size_t>(it) >= safe.rows[r].size()) throw InputError(row_name(file, r) + ": wrong field count");
+    const double t = safe.rows[r][static_cast<std::size_t>(it)];
+    if (t >= window.from && t <= window.to) {
+      first = std::min(first, r);
+      last = r;
+    }
+  }
+  if (first == safe.rows.size())
+    throw InputError(file + ": no row with t in [" + format_double(window.from) + ", " + format_double(window.to) + "] s");
+  std::vector<std::size_t> rows = frame_rows(last - first + 1, frames);
+  for (std::size_t& r : rows) r += first;
+  return rows;
+}
+
 int joint_columns(const Table& safe) {
   int n = 0;
   while (col(safe, "q" + std::to_string(n + 1)) >= 0) ++n;
@@ -34,7 +55,7 @@ int joint_columns(const Table& safe) {
 }
 
 std::vector<ArmPose> arm_poses(const Table& safe, int frames, const ArmKinematics& kinematics,
-                               const std::string& file, double tip_tolerance) {
+                               const std::string& file, const TimeWindow& window, double tip_tolerance) {
   if (!kinematics) throw std::invalid_argument("arm_poses: no kinematics given");
   if (frames < 1) throw std::invalid_argument("arm_poses: frames must be >= 1, got " + std::to_string(frames));
   for (const char* c : {"t", "x", "y", "z"})
@@ -45,7 +66,7 @@ std::vector<ArmPose> arm_poses(const Table& safe, int frames, const ArmKinematic
   const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
   const int ih = col(safe, "h_body_min"), ib = col(safe, "body");
   std::vector<ArmPose> out;
-  for (const std::size_t r : frame_rows(safe.rows.size(), frames)) {
+  for (const std::size_t r : frame_rows(safe, frames, window, file)) {
     const std::vector<double>& row = safe.rows[r];
     if (row.size() != safe.columns.size()) throw InputError(row_name(file, r) + ": wrong field count");
     std::vector<double> q;

@@ -35,7 +35,8 @@ void check_frames(const std::vector<Image>& frames, const char* who) {
 }
 }  // namespace
 
-std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file) {
+std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file,
+                                   const TimeWindow& window) {
   if (frames < 1)
     throw std::invalid_argument("tip_samples: frames must be >= 1, got " + std::to_string(frames));
   for (const char* c : {"t", "x", "y", "z"})
@@ -61,7 +62,7 @@ std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::str
     return Eigen::Vector3d(safe.rows[r][ix], safe.rows[r][iy], safe.rows[r][iz]);
   };
   std::vector<TipSample> out;
-  for (const std::size_t r : frame_rows(n, frames)) {
+  for (const std::size_t r : frame_rows(safe, frames, window, file)) {
     TipSample s;
     s.t = safe.rows[r][it];
     s.position = pos(r);
@@ -135,14 +136,14 @@ ViewCamera tool_camera(const ArmPose& pose) {
 }
 
 EndoscopeShots endoscope_shots(const Table& safe, int frames, const ArmKinematics& kinematics,
-                               const std::string& file) {
+                               const std::string& file, const TimeWindow& window) {
   EndoscopeShots out;
   if (kinematics && joint_columns(safe) > 0) {
     out.from_q = true;
-    for (const ArmPose& p : arm_poses(safe, frames, kinematics, file)) out.shots.push_back({p.t, tool_camera(p)});
+    for (const ArmPose& p : arm_poses(safe, frames, kinematics, file, window)) out.shots.push_back({p.t, tool_camera(p)});
     return out;
   }
-  for (const TipSample& s : tip_samples(safe, frames, file))
+  for (const TipSample& s : tip_samples(safe, frames, file, window))
     out.shots.push_back({s.t, tip_camera(s.position, s.velocity)});
   return out;
 }

@@ -101,6 +101,13 @@ TEST(ArmPoses, RowsKinematicsAndChecks) {
   EXPECT_EQ(p[1].nearest_body, 1);
   EXPECT_EQ(p[2].bodies.size(), 2u);
   EXPECT_EQ(frame_rows(11, 1), std::vector<std::size_t>{5});
+  // A time window: frames spread over the rows inside it only (t = 0.1 i here).
+  EXPECT_EQ(frame_rows(t, 3, TimeWindow{0.25, 0.75}, "a.csv"), (std::vector<std::size_t>{3, 5, 7}));
+  const std::vector<ArmPose> w = arm_poses(t, 2, toy_arm(), "a.csv", TimeWindow{0.5, 1e9});
+  EXPECT_EQ(w[0].row, 5u);
+  EXPECT_EQ(w[1].row, 10u);
+  EXPECT_THROW(frame_rows(t, 3, TimeWindow{2.0, 3.0}, "a.csv"), InputError);
+  EXPECT_THROW(frame_rows(t, 3, TimeWindow{0.7, 0.2}, "a.csv"), std::invalid_argument);
   EXPECT_EQ(joint_columns(t), 2);
   // A kinematics whose tip misses x,y,z (another tool) is refused, naming the row.
   Table off = t;

@@ -41,6 +41,10 @@ void add_tool_flags(CLI::App* s, Flags& f) {
       ->capture_default_str()->check(cli::positive(10));
   s->add_option("--tool-radius", f.tool_radius, "Franka: endoscope shaft radius, m (as fg-filter's)")
       ->capture_default_str()->check(cli::positive(1));
+  s->add_option("--from", f.window.from, "Spread the frames over rows with t >= this, s (default: first row)")
+      ->check(cli::in_range(-kMaxPlotTime, kMaxPlotTime));
+  s->add_option("--to", f.window.to, "... and t <= this, s (default: last row)")
+      ->check(cli::in_range(-kMaxPlotTime, kMaxPlotTime));
 }
 
 void add_endoscope_flags(CLI::App& app, Flags& f) {
@@ -207,6 +211,7 @@ static std::vector<SuperEllipsoid> checked_envelope(const std::string& path) {
 
 Picture endoscope_picture(const Flags& f) {
   if (f.video_path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
+  if (!(f.window.from <= f.window.to)) throw InputError("--from: must not be after --to");
   Picture p;
   MeshLoadOptions mo;
   mo.scale = f.scale;
@@ -215,7 +220,7 @@ Picture endoscope_picture(const Flags& f) {
   const std::vector<SuperEllipsoid> ses = checked_envelope(f.env_path);
   const Table safe = read_csv(f.safe_path, {"t", "x", "y", "z"});
   const EndoscopeShots shots = endoscope_shots(safe, f.frames, franka_kinematics(f.tool_length, f.tool_radius),
-                                               display_name(f.safe_path));
+                                               display_name(f.safe_path), f.window);
   RenderViewOptions ro;
   ro.width = f.frame_w;
   ro.height = f.frame_h;
@@ -240,12 +245,13 @@ Picture endoscope_picture(const Flags& f) {
 }
 
 Picture arm_picture(const Flags& f) {
+  if (!(f.window.from <= f.window.to)) throw InputError("--from: must not be after --to");
   Picture p;
   const std::vector<SuperEllipsoid> ses = checked_envelope(f.env_path);
   const Table safe = read_csv(f.safe_path, {"t", "x", "y", "z"});
   const std::string name = display_name(f.safe_path);
   const int frames = f.arm->count("--frames") ? f.frames : 6;
-  const std::vector<ArmPose> poses = arm_poses(safe, frames, franka_kinematics(f.tool_length, f.tool_radius), name);
+  const std::vector<ArmPose> poses = arm_poses(safe, frames, franka_kinematics(f.tool_length, f.tool_radius), name, f.window);
   PlotArmOptions opt;
   if (f.arm->count("--frame-width")) opt.frame_width = f.frame_w;
   if (f.arm->count("--frame-height")) opt.frame_height = f.frame_h;

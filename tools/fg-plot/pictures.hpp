@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "plot/arm_pose.hpp"
 #include "plot/plot_image.hpp"
 
 namespace fg::plot_tool {
@@ -16,6 +17,7 @@ struct Flags {
   std::string safe_path, video_path;
   double scale = 1.0, fov = 70.0, fps = 4.0, azimuth = -60.0, elevation = 30.0;
   double tool_length = 0.0, tool_radius = 0.0;  // set to fg-filter's defaults by add_flags
+  TimeWindow window;                             // --from/--to
   int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;
   CLI::App *envelope = nullptr, *trajectories = nullptr, *sweep = nullptr, *endoscope = nullptr, *arm = nullptr;
 };

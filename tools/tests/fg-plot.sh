@@ -94,6 +94,11 @@ grep -q "camera along the tool axis" "$T/endo-q.err" || fail "endoscope with q: 
 "$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/pass.csv" --frames 4 \
   --frame-width 160 --frame-height 120 -o "$T/endo3.png" 2> "$T/endo3.err"
 grep -q "camera along the velocity" "$T/endo3.err" || fail "endoscope without q: $(cat "$T/endo3.err")"
+# --from/--to: the frames spread over that span only; the last instant is the span's last row.
+"$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 2 --from 0.25 --to 0.5 -o "$T/arm-w.png" -q
+"$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 2 -o "$T/arm-2.png" -q
+check_png "$T/arm-w.png" 1099 1219
+cmp -s "$T/arm-2.png" "$T/arm-w.png" && fail "arm --from/--to changed nothing"
 
 # Bad input: exit 2, exactly one line starting "error: " that contains $2, and no output file.
 expect_bad() {  # name, expected substring, args...
@@ -132,4 +137,6 @@ expect_bad "arm zero radius" "--tool-radius" arm --safe "$T/arm-safe.csv" --tool
 awk -F, 'NR > 1 { $12 = "nan" } { print }' OFS=, "$T/arm-safe.csv" > "$T/arm-nan.csv"
 expect_bad "arm q not finite" "q1" arm --safe "$T/arm-nan.csv"
 expect_bad "arm missing csv" "nope.csv" arm --safe "$T/nope.csv"
+expect_bad "arm window reversed" "--from" arm --safe "$T/arm-safe.csv" --from 0.8 --to 0.2
+expect_bad "endoscope empty window" "no row with t in" endoscope --mesh "$BLADE" --safe "$T/pass.csv" --from 5 --to 6
 echo "fg-plot: all checks passed"

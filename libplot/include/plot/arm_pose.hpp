@@ -38,16 +38,28 @@ using ArmKinematics = std::function<void(const std::vector<double>& q, ArmPose& 
 // middle row. Throws std::invalid_argument for frames < 1 or n = 0.
 std::vector<std::size_t> frame_rows(std::size_t n, int frames);
 
+// The span of t (s) the frames are spread over: rows with from <= t <= to (default: all).
+struct TimeWindow {
+  double from = -std::numeric_limits<double>::infinity();
+  double to = std::numeric_limits<double>::infinity();
+};
+
+// frame_rows over the rows of `safe` inside the window (first to last such row; t is column
+// "t"). Throws InputError "<file>: no row with t in [from, to]" if none, std::invalid_argument
+// for frames < 1 or from > to.
+std::vector<std::size_t> frame_rows(const Table& safe, int frames, const TimeWindow& window, const std::string& file);
+
 // Number of joint columns q1, q2, ... present in order (0 if there is no q1).
 int joint_columns(const Table& safe);
 
-// The arm at frame_rows(rows, frames) of a safe-trajectory table (t,x,y,z and q1..qN needed;
+// The arm at frame_rows(safe, frames, window) of a safe-trajectory table (t,x,y,z and q1..qN needed;
 // h_body_min and body read when present). Checks the kinematics against the table: the tip from
 // q must lie within tip_tolerance (m) of the row's x,y,z, else the tool (its length) is not the
 // one the run used. Throws InputError "<file>: ..." for missing columns, no rows, non-finite
 // values or a tip mismatch; std::invalid_argument for frames < 1 or an empty kinematics.
 std::vector<ArmPose> arm_poses(const Table& safe, int frames, const ArmKinematics& kinematics,
-                               const std::string& file, double tip_tolerance = 1e-6);
+                               const std::string& file, const TimeWindow& window = {},
+                               double tip_tolerance = 1e-6);
 
 // The tip path x,y,z of every row (m, base frame). Throws InputError "<file>: ..." for missing
 // columns, no rows, a wrong field count or a coordinate outside the plotting range.

@@ -28,7 +28,9 @@ struct TipSample {
 // first to the last (row round(i (N-1) / (frames-1)); a single frame is the middle row). Velocity
 // from vx,vy,vz when present, else a central difference (one-sided at the ends).
 // Throws InputError "<file>: ..." for missing columns or no rows, std::invalid_argument for frames < 1.
-std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file);
+// window: only rows with t inside it (frame_rows of arm_pose.hpp).
+std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::string& file,
+                                   const TimeWindow& window = {});
 
 struct EndoscopeStripOptions {
   int columns = 4;  // frames per row of the strip
@@ -72,7 +74,7 @@ struct EndoscopeShots {
   bool from_q = false;
 };
 EndoscopeShots endoscope_shots(const Table& safe, int frames, const ArmKinematics& kinematics,
-                               const std::string& file);
+                               const std::string& file, const TimeWindow& window = {});
 
 struct EndoscopeFigure : Figure {
   std::vector<Image> frames;                 // the rendered views, in order
