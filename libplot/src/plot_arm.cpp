@@ -13,7 +13,7 @@ namespace fg {
 namespace {
 const Color kPathAhead{185, 185, 185};
 const Color kPathDone{40, 40, 40};
-constexpr int kViews = 3;  // oblique, top, front
+constexpr int kViews = 4;  // oblique (whole arm), then close-ups: oblique, top, front
 
 void check_arm_inputs(const std::vector<Eigen::Vector3d>& path, const std::vector<ArmPose>& poses,
                       const PlotArmOptions& opt) {
@@ -50,6 +50,24 @@ std::vector<Eigen::Vector3d> scene_points(const std::vector<SuperEllipsoid>& env
           pts.push_back(e + c.radius * Eigen::Vector3d::Unit(k));
           pts.push_back(e - c.radius * Eigen::Vector3d::Unit(k));
         }
+  return pts;
+}
+
+// The close-ups' extent: the envelope and the tip path (with no envelope: the path and the tool).
+std::vector<Eigen::Vector3d> close_up_points(const std::vector<SuperEllipsoid>& envelope,
+                                             const std::vector<Eigen::Vector3d>& path,
+                                             const std::vector<ArmPose>& poses) {
+  std::vector<Eigen::Vector3d> pts = path;
+  for (const SuperEllipsoid& se : envelope) {
+    Eigen::Vector3d lo, hi;
+    se.aabb(lo, hi);
+    pts.push_back(lo);
+    pts.push_back(hi);
+  }
+  if (envelope.empty())
+    for (const ArmPose& p : poses)
+      for (const Capsule& c : p.bodies)
+        if (c.name == "tool") pts.insert(pts.end(), {c.a, c.b});
   return pts;
 }
 
@@ -100,20 +118,22 @@ Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<E
   const int width = std::max({gap + n * (fw + gap), 2 * gap + legend_w, 40 + plot::text_width(opt.title, 0.85, 2)});
   const int height = top + kViews * (row_title + fh + label_h) + legend_h;
   cv::Mat img = plot::new_canvas(width, height);
-  const std::vector<Eigen::Vector3d> pts = scene_points(envelope, path, poses);
-  const Eigen::Matrix<double, 2, 3> views[kViews] = {
-      plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, nullptr), plot::view_xy(), plot::view_xz()};
-  const char* names[kViews] = {"oblique", "top", "front"};
-  char rt[kViews][96];
-  std::snprintf(rt[0], sizeof rt[0], "(a) oblique view (azimuth %g, elevation %g deg)", opt.azimuth_deg,
-                opt.elevation_deg);
-  std::snprintf(rt[1], sizeof rt[1], "(b) top view (XY, looking down)");
-  std::snprintf(rt[2], sizeof rt[2], "(c) front view (XZ, looking along +y)");
+  const std::vector<Eigen::Vector3d> whole = scene_points(envelope, path, poses),
+                                     close = close_up_points(envelope, path, poses);
+  const Eigen::Matrix<double, 2, 3> oblique = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, nullptr);
+  const Eigen::Matrix<double, 2, 3> views[kViews] = {oblique, oblique, plot::view_xy(), plot::view_xz()};
+  const char* names[kViews] = {"oblique", "close", "top", "front"};
+  char rt[kViews][128];
+  std::snprintf(rt[0], sizeof rt[0], "(a) the whole arm, oblique view (azimuth %g, elevation %g deg)",
+                opt.azimuth_deg, opt.elevation_deg);
+  std::snprintf(rt[1], sizeof rt[1], "(b) close-up on the envelope, the same view");
+  std::snprintf(rt[2], sizeof rt[2], "(c) close-up, top view (XY, looking down)");
+  std::snprintf(rt[3], sizeof rt[3], "(d) close-up, front view (XZ, looking along +y)");
   const int x0 = (width - (n * (fw + gap) - gap)) / 2;
   Figure fig;
   for (int v = 0; v < kViews; ++v) {
     double ulo, uhi, vlo, vhi;
-    plot::view_range(pts, views[v], 0.04, 1e-3, &ulo, &uhi, &vlo, &vhi);
+    plot::view_range(v == 0 ? whole : close, views[v], v == 0 ? 0.04 : 0.12, 1e-3, &ulo, &uhi, &vlo, &vhi);
     const int y = top + v * (row_title + fh + label_h) + row_title;
     plot::put_text(img, rt[v], x0, y - 8, 0.5, kAxis);
     for (int i = 0; i < n; ++i) {

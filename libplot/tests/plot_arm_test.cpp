@@ -156,8 +156,9 @@ TEST(PlotArm, CapsuleSeenWhereThePanelSaysAndThroughTheEnvelope) {
   PlotArmOptions opt;
   const Figure f = plot_arm({se}, tip_path(t, "a.csv"), poses, opt);
   test::dump("plot_arm", f.image);
-  ASSERT_EQ(f.panels.size(), 6u);
-  const Eigen::Vector3d mid1 = 0.5 * (poses[1].bodies[1].a + poses[1].bodies[1].b);
+  ASSERT_EQ(f.panels.size(), 8u);
+  // A point on the link's axis 10 mm from the shaft (inside the close-up, clear of the path).
+  const Eigen::Vector3d mid1 = poses[1].bodies[1].a + Eigen::Vector3d(0.01, 0, 0);
   // Looking down on the horizontal link's top: its normal faces the viewer, the full colour.
   EXPECT_TRUE(test::close_color(f.image.at(f.panel("top1").pixel(mid1)[0], f.panel("top1").pixel(mid1)[1]),
                                 opt.link_color, 3));

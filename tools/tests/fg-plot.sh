@@ -84,7 +84,7 @@ cmp "$T/endo.png" "$T/endo2.png" || fail "endoscope strip not deterministic"
 awk 'BEGIN { print "t,x,y,z"; for (i = 0; i <= 500; i++) { t = i * 0.002; printf "%g,%g,0.0,0.35\n", t, 0.45 + 0.1*t } }' > "$T/arm-ref.csv"
 "$FG_BIN/fg-filter" --envelope "$T/env.json" --robot franka "$T/arm-ref.csv" -q -o "$T/arm-safe.csv"
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -o "$T/arm.png" -q
-check_png "$T/arm.png" 1099 1219
+check_png "$T/arm.png" 1099 1427
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -q > "$T/arm2.png"
 cmp "$T/arm.png" "$T/arm2.png" || fail "arm picture not deterministic"
 # The endoscope looks along the tool axis when the CSV has q, along the velocity when not.
@@ -97,7 +97,7 @@ grep -q "camera along the velocity" "$T/endo3.err" || fail "endoscope without q:
 # --from/--to: the frames spread over that span only; the last instant is the span's last row.
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 2 --from 0.25 --to 0.5 -o "$T/arm-w.png" -q
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 2 -o "$T/arm-2.png" -q
-check_png "$T/arm-w.png" 1099 1219
+check_png "$T/arm-w.png" 1099 1427
 cmp -s "$T/arm-2.png" "$T/arm-w.png" && fail "arm --from/--to changed nothing"
 
 # Bad input: exit 2, exactly one line starting "error: " that contains $2, and no output file.
