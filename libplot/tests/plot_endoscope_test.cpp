@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "formats/error.hpp"
+#include "plot/render_view.hpp"
 #include "plot_test_util.hpp"
 
 namespace fg {
@@ -86,6 +87,39 @@ TEST(EndoscopeVideo, WritesAllFramesOrNothing) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().rfind(".tmp-", 0), std::string::npos) << "temporary left";
   EXPECT_THROW(write_endoscope_video(frames, "-"), InputError);
+}
+
+// plot_endoscope = render_view per shot (cluster colours when none given) + the strip, with each
+// frame's pixel counts: a camera facing a sphere counts its pixels, one facing away none.
+TEST(PlotEndoscope, RendersEachShotAndCountsTheEnvelope) {
+  TriangleMesh wall;
+  wall.vertices = {{2, -1, -1}, {2, 1, -1}, {2, 1, 1}, {2, -1, 1}};
+  wall.triangles = {{0, 2, 1}, {0, 3, 2}};
+  SuperEllipsoid s;
+  s.center = {1, 0, 0};
+  s.semi_axes = {0.2, 0.2, 0.2};
+  s.exponent = 1;
+  std::vector<EndoscopeShot> shots(2);
+  shots[0].camera.forward = {1, 0, 0};
+  shots[1].t = 0.5;
+  shots[1].camera.forward = {-1, 0, 0};
+  RenderViewOptions ro;
+  ro.width = 64;
+  ro.height = 48;
+  const EndoscopeFigure f = plot_endoscope(wall, {s}, shots, ro);
+  ASSERT_EQ(f.frames.size(), 2u);
+  EXPECT_GT(f.envelope_pixels[0], 100u);
+  EXPECT_GT(f.blade_pixels[0], f.envelope_pixels[0]);
+  EXPECT_EQ(f.envelope_pixels[1], 0u);
+  EXPECT_EQ(f.blade_pixels[1], 0u);
+  // The same as the steps by hand, with the palette's first colour.
+  ro.palette_rgb = {cluster_color(0).r, cluster_color(0).g, cluster_color(0).b};
+  const RenderedView v = render_view(wall, {s}, shots[0].camera, ro);
+  EXPECT_EQ(f.frames[0].bgr, v.bgr);
+  EndoscopeStripOptions so;
+  so.envelope_colors = {cluster_color(0)};
+  const Figure strip = plot_endoscope_strip(f.frames, {"t = 0 s", "t = 0.5 s"}, so);
+  EXPECT_EQ(encode_png(strip.image), encode_png(f.image));
 }
 
 }  // namespace
