@@ -108,11 +108,12 @@ Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<E
   check_arm_inputs(path, poses, opt);
   const int n = static_cast<int>(poses.size()), fw = opt.frame_width, fh = opt.frame_height;
   const int gap = 16, top = 75, row_title = 24, label_h = 44, legend_h = 40;
-  const std::vector<plot::LegendEntry> entries{{"endoscope (tool capsule)", opt.tool_color, plot::LegendEntry::box},
-                                               {"links 4-7 (capsules)", opt.link_color, plot::LegendEntry::box},
-                                               {"envelope (see-through)", opt.envelope_color, plot::LegendEntry::box},
-                                               {"tip path, travelled", kPathDone, plot::LegendEntry::line},
-                                               {"tip path, ahead", kPathAhead, plot::LegendEntry::line}};
+  std::vector<plot::LegendEntry> entries{{"endoscope (tool capsule)", opt.tool_color, plot::LegendEntry::box},
+                                         {"links 4-7 (capsules)", opt.link_color, plot::LegendEntry::box},
+                                         {"envelope (see-through)", opt.envelope_color, plot::LegendEntry::box},
+                                         {"tip path, travelled", kPathDone, plot::LegendEntry::line},
+                                         {"tip path, ahead", kPathAhead, plot::LegendEntry::line}};
+  if (envelope.empty()) entries.erase(entries.begin() + 2);
   int legend_w = 0;
   for (const plot::LegendEntry& e : entries) legend_w += plot::legend_width({e}) + 30;
   const int width = std::max({gap + n * (fw + gap), 2 * gap + legend_w, 40 + plot::text_width(opt.title, 0.85, 2)});
