@@ -76,9 +76,9 @@ void add_arm_flags(CLI::App& app, Flags& f) {
       "arm", "The Franka's links 4-7 and endoscope as capsules at a few instants of a safe trajectory");
   arm->add_option("--envelope", f.env_path, "Envelope JSON");
   arm->add_option("--safe", f.safe_path, "fg-filter's Franka output CSV (t,x,y,z,...,q1..q7)")->required();
-  arm->add_option("--frames", f.frames, "Instants along the trajectory (1-12)")->check(cli::in_range(1, 12));
-  arm->add_option("--frame-width", f.frame_w, "Panel width in pixels")->check(cli::in_range(120, 4096));
-  arm->add_option("--frame-height", f.frame_h, "Panel height in pixels")->check(cli::in_range(100, 4096));
+  arm->add_option("--frames", f.frames, "Instants along the trajectory, 1-12 (default 6)")->check(cli::in_range(1, 12));
+  arm->add_option("--frame-width", f.frame_w, "Panel width in pixels (default 330)")->check(cli::in_range(120, 4096));
+  arm->add_option("--frame-height", f.frame_h, "Panel height in pixels (default 260)")->check(cli::in_range(100, 4096));
   arm->add_option("--azimuth", f.azimuth, "Oblique view: azimuth from +x about +z, degrees")->capture_default_str()
       ->check(cli::in_range(-360, 360));
   arm->add_option("--elevation", f.elevation, "Oblique view: elevation above the xy plane, degrees")

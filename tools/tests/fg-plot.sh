@@ -91,6 +91,9 @@ cmp "$T/arm.png" "$T/arm2.png" || fail "arm picture not deterministic"
 "$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/arm-safe.csv" --frames 2 \
   --frame-width 160 --frame-height 120 -o "$T/endo-q.png" 2> "$T/endo-q.err"
 grep -q "camera along the tool axis" "$T/endo-q.err" || fail "endoscope with q: $(cat "$T/endo-q.err")"
+"$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/arm-safe.csv" --frames 2 \
+  --frame-width 160 --frame-height 120 -q -o "$T/endo-q2.png"
+cmp "$T/endo-q.png" "$T/endo-q2.png" || fail "endoscope from q not deterministic"
 "$P" endoscope --mesh "$BLADE" --envelope "$T/blade-env.json" --safe "$T/pass.csv" --frames 4 \
   --frame-width 160 --frame-height 120 -o "$T/endo3.png" 2> "$T/endo3.err"
 grep -q "camera along the velocity" "$T/endo3.err" || fail "endoscope without q: $(cat "$T/endo3.err")"
