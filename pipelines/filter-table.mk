@@ -64,11 +64,13 @@ $(OUT)/fig7.png: $(FILTER_SAFE) $(FG_PLOT)
 	  $(foreach m,$(FILTER_METHODS),--safe $(m)=$(FILTER_DIR)/safe-$(m).csv) -q -o $@
 
 # The endoscope's own view: the camera at the tip looking along the tool axis (from the q
-# columns), 8 frames over the passage through the plates (t 2-8 s: on the FG-HOCBF run the tip
-# crosses the first plate's plane at about 2.4 s and the last's at about 6.7 s, and its tracking
-# error exceeds 5 mm from 2.0 s to 7.3 s; before and after, the scope looks down into empty space:
-# over the whole run 3 of 8 frames show the envelope, over 2-8 s 6 of 8).
-ENDOSCOPE_ARGS ?= --frames 8 --from 2 --to 8
+# columns), 8 frames over the passage through the plates, 20-80% of the reference's duration
+# (t 2-8 s at the default 10 s: on the FG-HOCBF run the tip crosses the first plate's plane at
+# about 2.4 s and the last's at about 6.7 s, and its tracking error exceeds 5 mm from 2.0 s to
+# 7.3 s; before and after, the scope looks down into empty space: over the whole run 3 of 8
+# frames show the envelope, over 2-8 s 6 of 8; docs/pictures.md).
+ENDOSCOPE_ARGS ?= --frames 8 --from $(shell awk 'BEGIN { print 0.2 * $(REF_DURATION) }') \
+  --to $(shell awk 'BEGIN { print 0.8 * $(REF_DURATION) }')
 $(OUT)/endoscope.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/scene.stl $(FG_PLOT)
 	$(FG_PLOT) endoscope --mesh $(FILTER_DIR)/scene.stl --envelope $(FILTER_DIR)/envelope.json \
 	  --safe $< $(ENDOSCOPE_ARGS) -q -o $@
