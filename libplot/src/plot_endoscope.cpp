@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -146,6 +147,11 @@ EndoscopeShots endoscope_shots(const Table& safe, int frames, const ArmKinematic
   for (const TipSample& s : tip_samples(safe, frames, file, window))
     out.shots.push_back({s.t, tip_camera(s.position, s.velocity)});
   return out;
+}
+
+std::size_t EndoscopeFigure::frames_showing_envelope() const {
+  return static_cast<std::size_t>(
+      std::count_if(envelope_pixels.begin(), envelope_pixels.end(), [](std::size_t n) { return n > 0; }));
 }
 
 EndoscopeFigure plot_endoscope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,

@@ -112,6 +112,7 @@ TEST(PlotEndoscope, RendersEachShotAndCountsTheEnvelope) {
   EXPECT_GT(f.blade_pixels[0], f.envelope_pixels[0]);
   EXPECT_EQ(f.envelope_pixels[1], 0u);
   EXPECT_EQ(f.blade_pixels[1], 0u);
+  EXPECT_EQ(f.frames_showing_envelope(), 1u);
   // The same as the steps by hand, with the palette's first colour.
   ro.palette_rgb = {cluster_color(0).r, cluster_color(0).g, cluster_color(0).b};
   const RenderedView v = render_view(wall, {s}, shots[0].camera, ro);

@@ -232,8 +232,7 @@ Picture endoscope_picture(const Flags& f) {
   const EndoscopeFigure fig =
       plot_endoscope(mesh, ses, shots.shots, ro, so, [&](std::size_t k) { bar.update(k + 1); });
   bar.finish();
-  const auto seen = std::count_if(fig.envelope_pixels.begin(), fig.envelope_pixels.end(), [](std::size_t n) { return n > 0; });
-  cli::info("endoscope: " + std::to_string(seen) + " of " + std::to_string(fig.frames.size()) +
+  cli::info("endoscope: " + std::to_string(fig.frames_showing_envelope()) + " of " + std::to_string(fig.frames.size()) +
             " frames show the envelope (camera " + (shots.from_q ? "along the tool axis" : "along the velocity") + ")");
   p.inputs = {f.mesh_path, f.env_path, f.safe_path};
   p.image = fig.image;

@@ -80,6 +80,7 @@ struct EndoscopeFigure : Figure {
   std::vector<Image> frames;                 // the rendered views, in order
   std::vector<std::size_t> envelope_pixels;  // per frame: pixels showing an envelope surface
   std::vector<std::size_t> blade_pixels;     // per frame: pixels showing the blade
+  std::size_t frames_showing_envelope() const;  // frames with envelope_pixels > 0
 };
 
 // Renders every shot (render_view with `view`; its palette and the strip's legend colours are
