@@ -63,9 +63,23 @@ $(OUT)/fig7.png: $(FILTER_SAFE) $(FG_PLOT)
 	$(FG_PLOT) trajectories --envelope $(FILTER_DIR)/envelope.json --ref $(FILTER_DIR)/reference.csv \
 	  $(foreach m,$(FILTER_METHODS),--safe $(m)=$(FILTER_DIR)/safe-$(m).csv) -q -o $@
 
+# The endoscope's own view: the camera at the tip looking along the tool axis (from the q
+# columns), 8 frames over the passage through the plates, 20-80% of the reference's duration
+# (t 2-8 s at the default 10 s: on the FG-HOCBF run the tip crosses the first plate's plane at
+# about 2.4 s and the last's at about 6.7 s, and its tracking error exceeds 5 mm from 2.0 s to
+# 7.3 s; before and after, the scope looks down into empty space: over the whole run 3 of 8
+# frames show the envelope, over 2-8 s 6 of 8; docs/pictures.md).
+ENDOSCOPE_ARGS ?= --frames 8 --from $(shell awk 'BEGIN { print 0.2 * $(REF_DURATION) }') \
+  --to $(shell awk 'BEGIN { print 0.8 * $(REF_DURATION) }')
 $(OUT)/endoscope.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/scene.stl $(FG_PLOT)
 	$(FG_PLOT) endoscope --mesh $(FILTER_DIR)/scene.stl --envelope $(FILTER_DIR)/envelope.json \
-	  --safe $< --frames 8 -q -o $@
+	  --safe $< $(ENDOSCOPE_ARGS) -q -o $@
 
-filter-table: $(OUT)/filter-table.csv $(OUT)/fig7.png $(OUT)/endoscope.png
+# The whole arm (links 4-7 and the endoscope as the filter's capsules) at 6 instants of the
+# FG-HOCBF run, with the envelope (issue 12 item 7). fg-plot refuses a CSV written with another
+# tool (its tip from q would not match x,y,z): pass the run's --tool-length/--tool-radius here too.
+$(OUT)/arm.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/envelope.json $(FG_PLOT)
+	$(FG_PLOT) arm --envelope $(FILTER_DIR)/envelope.json --safe $< --frames 6 -q -o $@
+
+filter-table: $(OUT)/filter-table.csv $(OUT)/fig7.png $(OUT)/endoscope.png $(OUT)/arm.png
 .PHONY: filter-table
