@@ -30,7 +30,7 @@ O=$T/out
 if mk OUT="$O" -j2 > "$T/run1.log" 2>&1; then ok "make -j2 (reduced) exit 0"; else bad "make -j2 exit $? (tail: $(tail -3 "$T/run1.log"))"; fi
 missing=""
 for f in README.md envelope-table.csv envelope-table.md timing-envelope-table.csv envelope-sweep.png \
-         filter-table.csv filter-table.md timing-filter-table.csv fig7.png endoscope.png \
+         filter-table.csv filter-table.md timing-filter-table.csv fig7.png endoscope.png arm.png \
          filter/verify.json filter/report-fg-hocbf.json filter/safe-apf.csv; do
   [ -s "$O/$f" ] || missing+=" $f"
 done
