@@ -53,6 +53,22 @@ Eigen::Matrix<double, 3, 7> point_jacobian(const FrankaFrames& fr, int f, const 
 
 Eigen::Vector3d point_bias_acceleration(const FrankaFrames& fr, int f, const Eigen::Vector3d& p,
                                         const Vector7d& dq) {
+  FrankaOriginVelocities fv;
+  franka_origin_velocities(fr, dq, fv);
+  return point_bias_acceleration(fr, fv, f, p, dq);
+}
+
+void franka_origin_velocities(const FrankaFrames& fr, const Vector7d& dq, FrankaOriginVelocities& out) {
+  out.vo[0].setZero();
+  for (int j = 1; j <= 7; ++j) {
+    Eigen::Vector3d voj = Eigen::Vector3d::Zero();  // velocity of o_j: joints k < j
+    for (int k = 1; k < j; ++k) voj += dq[k - 1] * fr.R[k].col(2).cross(fr.o[j] - fr.o[k]);
+    out.vo[j] = voj;
+  }
+}
+
+Eigen::Vector3d point_bias_acceleration(const FrankaFrames& fr, const FrankaOriginVelocities& fv, int f,
+                                        const Eigen::Vector3d& p, const Vector7d& dq) {
   // Column j of J is z_j x (p - o_j); z_j and o_j are fixed in link j-1 (and z_j in link j), so
   // d/dt z_j = w_j x z_j and d/dt (p - o_j) = v_p - v_oj, with w_j = sum_{k<=j} z_k dq_k.
   const int last = std::min(f, 7);
@@ -61,10 +77,8 @@ Eigen::Vector3d point_bias_acceleration(const FrankaFrames& fr, int f, const Eig
   Eigen::Vector3d w = Eigen::Vector3d::Zero(), acc = Eigen::Vector3d::Zero();
   for (int j = 1; j <= last; ++j) {
     const Eigen::Vector3d z = fr.R[j].col(2);
-    Eigen::Vector3d voj = Eigen::Vector3d::Zero();  // velocity of o_j: joints k < j
-    for (int k = 1; k < j; ++k) voj += dq[k - 1] * fr.R[k].col(2).cross(fr.o[j] - fr.o[k]);
     w += dq[j - 1] * z;
-    acc += dq[j - 1] * (w.cross(z).cross(p - fr.o[j]) + z.cross(vp - voj));
+    acc += dq[j - 1] * (w.cross(z).cross(p - fr.o[j]) + z.cross(vp - fv.vo[j]));
   }
   return acc;
 }

@@ -54,6 +54,8 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
   bof.form = form_;
   std::swap(active_, was_active_);
   std::fill(active_.begin(), active_.end(), 0);
+  FrankaOriginVelocities fv;  // shared by this step's rows (point_bias_acceleration)
+  franka_origin_velocities(fr, dq, fv);
   for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
     const BodyCapsule& cap = caps_[c];
     const Eigen::Vector3d A = fr.point(cap.frame, cap.a), B = fr.point(cap.frame, cap.b);
@@ -77,7 +79,7 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       Eigen::Matrix3d H;
       BarrierRow br = barrier_row(se, ts, 0.0, bof, &g, &H);
       ConstraintRows::Row a;
-      accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, cap.frame, ss.p, dq), J * Bq, a);
+      accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, fv, cap.frame, ss.p, dq), J * Bq, a);
       if (sliding_ && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
         const Eigen::Vector3d d = B - A;
         const double hss = d.dot(H * d);

@@ -74,6 +74,9 @@ TEST(FrankaBodies, JacobianAndBiasMatchFiniteDifferences) {
       const Eigen::Vector3d fd = (fg::point_jacobian(f1, f, f1.point(f, local)) * dq -
                                   fg::point_jacobian(f2, f, f2.point(f, local)) * dq) / (2 * e);
       worst_b = std::max(worst_b, (fd - fg::point_bias_acceleration(f0, f, p, dq)).norm());
+      fg::FrankaOriginVelocities fv;  // the shared-velocities overload: the same, bit for bit
+      fg::franka_origin_velocities(f0, dq, fv);
+      EXPECT_EQ(fg::point_bias_acceleration(f0, fv, f, p, dq), fg::point_bias_acceleration(f0, f, p, dq));
     }
   }
   std::printf("point Jacobian vs FD %.2e m/rad, bias vs FD %.2e m/s^2\n", worst_j, worst_b);

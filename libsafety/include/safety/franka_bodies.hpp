@@ -62,4 +62,14 @@ Eigen::Matrix<double, 3, 7> point_jacobian(const FrankaFrames& fr, int f, const 
 Eigen::Vector3d point_bias_acceleration(const FrankaFrames& fr, int f, const Eigen::Vector3d& p,
                                         const Vector7d& dq);
 
+// The velocities of the joint origins o_j (j = 1..7) at dq, from the joints before each: what
+// point_bias_acceleration recomputes for every point. Kept per control step, several body rows
+// share them (the overload below gives the same result, bit for bit).
+struct FrankaOriginVelocities {
+  std::array<Eigen::Vector3d, 8> vo;  // vo[j], j = 1..7 (vo[0] unused)
+};
+void franka_origin_velocities(const FrankaFrames& fr, const Vector7d& dq, FrankaOriginVelocities& out);
+Eigen::Vector3d point_bias_acceleration(const FrankaFrames& fr, const FrankaOriginVelocities& fv, int f,
+                                        const Eigen::Vector3d& p, const Vector7d& dq);
+
 }  // namespace fg
