@@ -128,18 +128,26 @@ double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a
   return (a + s * d - c).norm();
 }
 
-double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double scaled_segment_distance(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const ScaledSegment g(se, a, b);
-  const double Du = point_segment_distance(Eigen::Vector3d::Zero(), g.ua, g.ua + g.ud);
+  return point_segment_distance(Eigen::Vector3d::Zero(), g.ua, g.ua + g.ud);
+}
+
+double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double Du = scaled_segment_distance(se, a, b);
   return Du * Du;
 }
 
-double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double sigma_lower_bound_at_scaled_distance(double du, double exponent) {
   // |u|_2 >= D_u on the segment; power means: sum |u_i|^(2n) >= 3 (|u|_2^2 / 3)^n.
-  const double lb = 3.0 * std::pow(scaled_segment_distance2(se, a, b) / 3.0, se.exponent) - 1.0;
+  const double lb = 3.0 * std::pow(du * du / 3.0, exponent) - 1.0;
   // Rounding: the bound is used to skip pairs; shave a relative 1e-12 (and never above sigma at
   // a segment end, which it bounds exactly in exact arithmetic).
   return lb - 1e-12 * std::abs(lb + 1.0);
+}
+
+double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return sigma_lower_bound_at_scaled_distance(scaled_segment_distance(se, a, b), se.exponent);
 }
 
 double segment_gauge_factor(double exponent) { return std::pow(3.0, 1.0 / (2.0 * exponent) - 0.5); }
@@ -150,14 +158,17 @@ double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vecto
 
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                     double gauge_factor) {
+  return distance_lower_bound_at_scaled_distance(se, a, b, scaled_segment_distance(se, a, b), gauge_factor);
+}
+
+double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const Eigen::Vector3d& a,
+                                               const Eigen::Vector3d& b, double du, double gauge_factor) {
   // (1) The set lies in its box, so within |s|_2 of the centre.
   const double by_centre = point_segment_distance(se.center, a, b) - se.semi_axes.norm();
   // (2) The gauge g(p) = |u|_(2n) is a norm of p - c; with q in the set (g(q) <= 1),
   // g(p) <= g(q) + g(p - q) <= 1 + |p - q|_2 / s_min, so dist >= (g(p) - 1) s_min, and
   // |u|_(2n) >= 3^(1/(2n) - 1/2) |u|_2 >= 3^(1/(2n) - 1/2) D_u on the segment.
-  const ScaledSegment g(se, a, b);
-  const double Du = point_segment_distance(Eigen::Vector3d::Zero(), g.ua, g.ua + g.ud);
-  const double gauge = gauge_factor * Du;
+  const double gauge = gauge_factor * du;
   const double by_gauge = (gauge - 1.0) * se.semi_axes.minCoeff();
   return (1.0 - 1e-12) * std::max(by_centre, by_gauge);
 }

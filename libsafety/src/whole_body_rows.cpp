@@ -64,7 +64,10 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
     for (int i = 0; i < nse_; ++i) {
       const int k = c * nse_ + i;
       const SuperEllipsoid& se = grown_[k];
-      if (segment_distance_lower_bound(se, A, B, gauge_factor_[k]) > cull_) continue;
+      // D_u from this state's check when it saw the same segment (the same bits), else anew.
+      const bool same = du_valid_ && ends_[2 * c] == A && ends_[2 * c + 1] == B;
+      const double du = same ? du_[k] : scaled_segment_distance(se, A, B);
+      if (distance_lower_bound_at_scaled_distance(se, A, B, du, gauge_factor_[k]) > cull_) continue;
       // The row's point: the sample check's minimiser when it evaluated this pair at this state
       // (to 1e-10 of the axis), else found here to 1e-7.
       const bool reuse = checked_[k] && check_a_[k] == A && check_b_[k] == B;
@@ -119,13 +122,18 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
   // bound, so the pair holding the sample's minimum usually comes first and prunes the rest.
   const int nc = static_cast<int>(caps_.size());
   lb_.resize(grown_.size());
+  du_.resize(grown_.size());
+  du_valid_ = true;
   order_.resize(grown_.size());
   for (int c = 0; c < nc; ++c) {
     const BodyCapsule& cap = caps_[c];
     ends_[2 * c] = fr.point(cap.frame, cap.a);
     ends_[2 * c + 1] = fr.point(cap.frame, cap.b);
-    for (int i = 0; i < nse_; ++i)
-      lb_[c * nse_ + i] = segment_sigma_lower_bound(grown_[c * nse_ + i], ends_[2 * c], ends_[2 * c + 1]);
+    for (int i = 0; i < nse_; ++i) {
+      const int k = c * nse_ + i;
+      du_[k] = scaled_segment_distance(grown_[k], ends_[2 * c], ends_[2 * c + 1]);
+      lb_[k] = sigma_lower_bound_at_scaled_distance(du_[k], grown_[k].exponent);
+    }
   }
   for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<int>(k);
   std::fill(checked_.begin(), checked_.end(), 0);

@@ -50,6 +50,13 @@ double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d&
 // segment outside. Keep it per set (one power).
 double scaled_segment_outside_threshold(double exponent);
 
+// The pieces of the bounds above, for a caller that keeps D_u per pair and step (the whole-body
+// check and rows share it): D_u itself, and each bound from it (the same bits as the calls above).
+double scaled_segment_distance(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+double sigma_lower_bound_at_scaled_distance(double du, double exponent);
+double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const Eigen::Vector3d& a,
+                                               const Eigen::Vector3d& b, double du, double gauge_factor);
+
 // A lower bound (m) on the Euclidean distance from the segment to the super-ellipsoid's solid
 // (negative: no bound, the segment may touch it): the larger of the centre distance less |s|_2
 // and (g - 1) s_min, g a lower bound of the gauge |u|_(2n) on the segment (proof in the source).

@@ -120,6 +120,8 @@ class WholeBodyRows {
   bool tip_covers_tool_end_ = false;
   std::vector<double> psi2_free_, prev_psi2_;
   mutable std::vector<double> lb_;  // check()'s scratch: per pair, the lower bound
+  mutable std::vector<double> du_;  // and D_u (segment_sigma.hpp), for append_rows at the same state
+  mutable bool du_valid_ = false;
   mutable std::vector<int> order_;
   mutable Eigen::Vector3d ends_[2 * BodyCheck::kMaxCapsules];
   // The last check()'s minimisers per pair, with the segment they were found on: append_rows at
