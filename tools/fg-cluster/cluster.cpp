@@ -136,6 +136,7 @@ void search(const PointCloud& cloud, Flags& f, const std::string& name, Clusteri
   for (const auto& [a, v] : r.reranked)
     cli::debug(name + ": re-ranked alpha " + format_double(a) + " full volume " + format_double(v) + " m^3");
   c.alpha = r.alpha, c.volume = r.volume, c.evaluations = r.evaluations, c.km = r.clustering;
+  if (r.volume_is_full) c.fitted = r.fit.fitted;
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ struct Clustering {
   int evaluations = 0;
   int parts = 1;            // separate parts clustered one by one
   std::string part_alphas;  // "a1,a2,..." when parts > 1
+  std::vector<KnownFit> fitted;  // the search's full fit of these clusters (fit_cache.hpp), or empty
 };
 
 // Checks the flags against the cloud (InputError naming `name` or the flag), completes f.so (seed,

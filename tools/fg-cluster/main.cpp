@@ -6,11 +6,13 @@
 // cluster_components.hpp): the comment then reads `... parts P alphas a1,a2,...` and `alpha A`
 // only when every part chose the same alpha. With --alpha search the comment ends
 // `search S objective fast rerank R` (V is then the full fit's volume of the re-ranked winner),
-// `objective fast` (--rerank 0: V is the proxy's) or `objective full`.
+// `objective fast` (--rerank 0: V is the proxy's) or `objective full`; after a re-ranking, one
+// `fghocbf fit <digest> <shape>` line per cluster carries its full fit to fg-fit (fit_cache.hpp).
 #include <cmath>
 #include <string>
 
 #include "cluster.hpp"
+#include "envelope/fit/fit_cache.hpp"
 #include "common/cli.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -42,6 +44,10 @@ int main(int argc, char** argv) {
       if (fast && f.so.rerank > 0) meta.search->rerank = f.so.rerank;
     }
     fg::append_metadata(cloud.comments, {.cluster = meta});
+    // The search's full fit of these clusters, for fg-fit to take instead of refitting them
+    // (fit_cache.hpp); lines of an earlier clustering of the same cloud are dropped.
+    std::erase_if(cloud.comments, [](const std::string& l) { return l.rfind("fghocbf fit ", 0) == 0; });
+    for (const auto& k : c.fitted) cloud.comments.push_back(fg::known_fit_comment(k));
     fg::cli::info(name + ": K " + std::to_string(f.so.kmeans.k) +
                   (c.parts > 1 ? " over " + std::to_string(c.parts) + " parts, alphas " + c.part_alphas : "," + alpha_txt) +
                   (f.alpha_s == "search" ? ", total volume " + fg::format_double(c.volume) + " m^3 after " +

@@ -10,6 +10,7 @@
 #include "common/cli.hpp"
 #include "common/fit_method.hpp"
 #include "envelope_file.hpp"
+#include "envelope/fit/fit_cache.hpp"
 #include "envelope/fit/fit_envelope.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -68,6 +69,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < cloud.size(); ++i)
       if (cloud.labels[i] < 0)
         throw fg::InputError(name + ": vertex " + std::to_string(i) + ": label -1 (unassigned): every point must be in a cluster");
+    const std::vector<fg::KnownFit> known = fg::read_known_fits(cloud.comments);  // fg-cluster's (fit_cache.hpp)
+    fo.known = &known;
     const auto t0 = std::chrono::steady_clock::now();
     fg::FitEnvelopeResult r;
     try {
@@ -77,6 +80,7 @@ int main(int argc, char** argv) {
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.status != fg::FitEnvelopeResult::Status::ok) throw fg::CheckFailed(name + ": " + r.message);
+    if (r.reused > 0) fg::cli::debug(name + ": " + std::to_string(r.reused) + " clusters as fitted by fg-cluster's search");
 
     const fg::EnvelopeFile env = fg::fit_tool::envelope_file(r, fo, meta, cloud, method_s);
     fg::OutputSet outputs({input});

@@ -33,6 +33,23 @@ done
 v_rec=$(grep -a -o ' volume [^ ]*' "$T/obj_fast.ply" | head -1 | cut -d' ' -f3)
 v_fit=$("$FG_BIN/fg-fit" "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
 [ -n "$v_rec" ] && [ "$v_rec" = "$v_fit" ] && ok "re-ranked volume = fg-fit's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
+# The re-ranked winner's full fit goes down the pipe (fit_cache.hpp): one 'fghocbf fit' line per
+# cluster; fg-fit takes it and writes the bytes of a cold fit (the same cloud without the lines).
+[ "$(grep -a -c '^comment fghocbf fit [0-9a-f]\{16\} ' "$T/obj_fast.ply")" -eq 4 ] && ok "4 fit lines after re-ranking" || bad "fit lines"
+grep -a -q '^comment fghocbf fit ' "$T/obj_r0.ply" && bad "fit lines without re-ranking" || ok "no fit lines with --rerank 0"
+python3 - "$T/obj_fast.ply" "$T/obj_cold.ply" <<'EOF'
+import sys
+b = open(sys.argv[1], 'rb').read(); e = b.index(b'end_header\n') + 11
+h = [l for l in b[:e].decode().split('\n') if not l.startswith('comment fghocbf fit ')]
+open(sys.argv[2], 'wb').write('\n'.join(h).encode() + b[e:])
+EOF
+"$FG_BIN/fg-fit" -q "$T/obj_fast.ply" -o "$T/fit_cached.json" && "$FG_BIN/fg-fit" -q "$T/obj_cold.ply" -o "$T/fit_cold.json" &&
+  cmp -s "$T/fit_cached.json" "$T/fit_cold.json" && ok "fg-fit with the search's fits = cold fit, byte for byte" || bad "cached fit differs"
+# Determinism independent of the thread count: one core against all of them.
+taskset -c 0 "$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 "$T/cloud.ply" > "$T/obj_1core.ply" 2>/dev/null &&
+  cmp -s "$T/obj_fast.ply" "$T/obj_1core.ply" && ok "fg-cluster on one core: the same bytes" || bad "fg-cluster on one core differs"
+taskset -c 0 "$FG_BIN/fg-fit" -q "$T/obj_cold.ply" -o "$T/fit_1core.json" && cmp -s "$T/fit_cold.json" "$T/fit_1core.json" &&
+  ok "fg-fit on one core: the same bytes" || bad "fg-fit on one core differs"
 expect2() {
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out.ply"

@@ -32,14 +32,16 @@ struct Evaluator {
 
   // The objective of one clustering: the proxy (fast objective with the optimal method) or the
   // full fit; +infinity when the clusters cannot be fitted (a degenerate cluster at this alpha).
-  double volume(const std::vector<int>& labels, bool full) const {
+  double volume(const std::vector<int>& labels, bool full, FitEnvelopeResult* keep = nullptr) const {
     FitEnvelopeOptions fo = opt.fit;
     fo.parallel = opt.parallel;
     try {
-      const FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
-                                      ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)
-                                      : fit_envelope(P, N, labels, fo);
-      return f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
+      FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
+                                ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)
+                                : fit_envelope(P, N, labels, fo);
+      const double v = f.status == FitEnvelopeResult::Status::ok ? f.total_volume : kInf;
+      if (keep) *keep = std::move(f);
+      return v;
     } catch (const std::invalid_argument&) {
       return kInf;
     }
@@ -207,6 +209,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     std::sort(cand.begin(), cand.end());
     std::vector<double> full(cand.size(), kInf);
     std::vector<KMeansResult> kms(cand.size());
+    std::vector<FitEnvelopeResult> fits(cand.size());
     auto one = [&](std::size_t i) {  // the proxy's winner keeps its clustering
       if (cand[i] == r.alpha) {
         kms[i] = r.clustering;
@@ -215,7 +218,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
         ko.alpha = cand[i];
         kms[i] = normal_kmeans(points, normals, ko);
       }
-      full[i] = ev.volume(kms[i].labels, true);
+      full[i] = ev.volume(kms[i].labels, true, &fits[i]);
     };
     if (opt.parallel)
       tbb::parallel_for(std::size_t(0), cand.size(), one);
@@ -229,6 +232,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     if (w < cand.size()) {
       r.alpha = cand[w], r.volume = full[w], r.clustering = std::move(kms[w]);
       r.volume_is_full = true;
+      r.fit = std::move(fits[w]);
     }
   }
   if (opt.progress) opt.progress(1.0);

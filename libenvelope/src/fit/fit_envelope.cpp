@@ -197,6 +197,41 @@ std::vector<std::vector<Eigen::Vector3d>> enclosure_sets(const std::vector<Eigen
 
 namespace {
 
+// one(k) for k in [0, K): each in its own thread (large stack, as a precaution for CGAL's hull on
+// big near-coplanar hexagon sets) when parallel; results go to per-cluster slots only, so
+// scheduling cannot change them.
+void for_each_cluster(std::size_t K, bool parallel, const std::function<void(std::size_t)>& one) {
+  if (parallel) {
+    std::vector<pthread_t> th(K);
+    std::vector<std::function<void()>> jobs(K);
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    pthread_attr_setstacksize(&attr, std::size_t(512) << 20);
+    auto entry = [](void* p) -> void* {
+      (*static_cast<std::function<void()>*>(p))();
+      return nullptr;
+    };
+    std::vector<char> started(K, 0);
+    for (std::size_t k = 0; k < K; ++k) {
+      jobs[k] = [&, k] { one(k); };
+      started[k] = pthread_create(&th[k], &attr, entry, &jobs[k]) == 0;
+      if (!started[k]) one(k);
+    }
+    for (std::size_t k = 0; k < K; ++k)
+      if (started[k]) pthread_join(th[k], nullptr);
+    pthread_attr_destroy(&attr);
+  } else {
+    for (std::size_t k = 0; k < K; ++k) one(k);
+  }
+}
+
+const SuperEllipsoid* known_shape(const std::vector<KnownFit>* known, std::uint64_t digest) {
+  if (known)
+    for (const auto& k : *known)
+      if (k.digest == digest) return &k.shape;
+  return nullptr;
+}
+
 // The elements of the cloud (one point, its hexagon corners, or a mesh triangle), their owner
 // slots, Lloyd on volume over them (refine_partition.cpp), then the clusters' sets, counts and
 // shapes replaced by the refined ones. The enclosure sets become the points of the owned
@@ -286,45 +321,35 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
 
   const std::size_t K = keys.size();
   std::vector<FitResult> fits(K);
-  // Each cluster in its own thread (large stack, as a precaution for CGAL's hull on big
-  // near-coplanar hexagon sets). Results go to per-cluster slots only, so scheduling cannot
-  // change them.
   std::vector<std::exception_ptr> errors(K);
+  std::vector<KnownFit> fitted(K);
+  std::vector<char> reused(K, 0);
   auto one = [&](std::size_t k) {
     try {
-      fits[k] = fit_superellipsoid(S[k], cn[k], E[k], fo);
+      fitted[k].digest = cluster_digest(S[k], cn[k], E[k], fo);
+      if (const SuperEllipsoid* known = known_shape(opt.known, fitted[k].digest)) {
+        FitResult c;
+        c.shape = *known;
+        c.max_level = max_level(c.shape, E[k]);
+        if (c.max_level <= 1.0 - fo.level_margin) c.status = FitResult::Status::ok, fits[k] = c, reused[k] = 1;
+      }
+      if (!reused[k]) fits[k] = fit_superellipsoid(S[k], cn[k], E[k], fo);
+      fitted[k].shape = fits[k].shape;
     } catch (...) {
       errors[k] = std::current_exception();
     }
   };
-  if (opt.parallel) {
-    std::vector<pthread_t> th(K);
-    std::vector<std::function<void()>> jobs(K);
-    pthread_attr_t attr;
-    pthread_attr_init(&attr);
-    pthread_attr_setstacksize(&attr, std::size_t(512) << 20);
-    auto entry = [](void* p) -> void* {
-      (*static_cast<std::function<void()>*>(p))();
-      return nullptr;
-    };
-    std::vector<char> started(K, 0);
-    for (std::size_t k = 0; k < K; ++k) {
-      jobs[k] = [&, k] { one(k); };
-      started[k] = pthread_create(&th[k], &attr, entry, &jobs[k]) == 0;
-      if (!started[k]) one(k);
-    }
-    for (std::size_t k = 0; k < K; ++k)
-      if (started[k]) pthread_join(th[k], nullptr);
-    pthread_attr_destroy(&attr);
-  } else {
-    for (std::size_t k = 0; k < K; ++k) one(k);
-  }
+  for_each_cluster(K, opt.parallel, one);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  for (char u : reused) r.reused += u;
+  r.fitted = std::move(fitted);
   std::vector<long> points_of(K);
   for (std::size_t k = 0; k < K; ++k) points_of[k] = static_cast<long>(S[k].size());
-  if (opt.refine > 0 && fo.method == FitMethod::optimal && K > 1)
+  if (opt.refine > 0 && fo.method == FitMethod::optimal && K > 1) {
     refine_clusters(points, normals, labels, owner, opt, fo, keys, cl, fits, points_of, faces_of, r);
+    if (r.refine_moves > 0) r.fitted.clear();
+  }
 
   r.status = FitEnvelopeResult::Status::ok;
   for (std::size_t k = 0; k < K; ++k) {

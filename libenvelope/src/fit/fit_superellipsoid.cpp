@@ -160,11 +160,26 @@ struct Search {
 
   Search(const std::vector<Vec>& h, const MinAxesOptions& m, double nmax) : H(h), mo(m), max_exponent(nmax) {}
 
+  void keep_binding(const MinAxesResult& m) {
+    double top = 0.0;
+    for (double l : m.multipliers) top = std::max(top, l);
+    binding.clear();
+    for (std::size_t i = 0; i < m.active.size(); ++i)
+      if (m.multipliers[i] > 1e-6 * top) binding.push_back(m.active[i]);
+  }
+
+  // The previous solve's binding points start the next one's constraint set: the poses an
+  // outer search visits are close, so their active sets mostly agree (min_volume_axes.hpp).
+  std::vector<int> binding;
+
   double eval(const Vec& c, const Mat& R, double n) {
     ++evaluations;
     if (!(n >= 1.0) || !c.allFinite()) return 1e300;
-    const MinAxesResult m = min_volume_axes(H, c, R, n, mo);
+    MinAxesOptions o = mo;
+    o.start = &binding;
+    const MinAxesResult m = min_volume_axes(H, c, R, n, o);
     if (m.status != MinAxesResult::Status::optimal) return 1e300;
+    keep_binding(m);
     if (m.log_volume < best) {
       best = m.log_volume;
       best_se.center = c;

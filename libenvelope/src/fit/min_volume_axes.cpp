@@ -102,6 +102,9 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
       if (W[i][j] > W[best][j]) best = static_cast<int>(i);
     add(best);
   }
+  if (opt.start)
+    for (int i : *opt.start)
+      if (i >= 0 && static_cast<std::size_t>(i) < m) add(i);
   Eigen::Vector3d u;
   std::vector<double> lev(m);
   std::vector<int> order(m);

@@ -132,6 +132,35 @@ TEST(MinVolumeAxes, MatchesNloptCobyla) {
   }
 }
 
+// A start set (the previous solve's binding points, as the fit's searches pass it) changes only
+// the work: the same optimum to the gap, even from a poor start (another case's indices), and
+// with out-of-range indices ignored.
+TEST(MinVolumeAxes, StartSetGivesTheSameOptimum) {
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Case k = random_case(seed);
+    const fg::MinAxesResult cold = fg::min_volume_axes(k.P, k.c, k.R, k.n);
+    std::vector<int> active;
+    for (std::size_t i = 0; i < cold.active.size(); ++i)
+      if (cold.multipliers[i] > 1e-6) active.push_back(cold.active[i]);
+    const std::vector<int> poor{0, 1, 2, 3, -4, static_cast<int>(k.P.size()) + 9};
+    for (const std::vector<int>* start : {static_cast<const std::vector<int>*>(&active), &poor}) {
+      fg::MinAxesOptions o;
+      o.start = start;
+      const fg::MinAxesResult warm = fg::min_volume_axes(k.P, k.c, k.R, k.n, o);
+      ASSERT_EQ(warm.status, fg::MinAxesResult::Status::optimal);
+      EXPECT_NEAR(warm.log_volume, cold.log_volume, 1e-8) << seed;
+      double lv = 0.0;
+      for (const auto& p : k.P) {
+        const V q = (k.R.transpose() * (p - k.c)).cwiseAbs();
+        double s = 0.0;
+        for (int j = 0; j < 3; ++j) s += std::pow(q[j] / warm.semi_axes[j], 2.0 * k.n);
+        lv = std::max(lv, s);
+      }
+      EXPECT_LE(lv, 1.0 - o.level_margin) << seed;
+    }
+  }
+}
+
 TEST(MinVolumeAxes, FlatSetUsesTheLowerBound) {
   std::vector<V> P{V(1, 0, 0), V(-1, 0, 0), V(0, 1, 0), V(0, -1, 0)};
   fg::MinAxesOptions o;

@@ -77,6 +77,8 @@ struct AlphaSearchResult {
   std::vector<std::pair<double, double>> reranked;  // (alpha, full volume) of the re-ranked candidates
   int evaluations = 0;                            // distinct alphas evaluated
   KMeansResult clustering;                        // at alpha
+  FitEnvelopeResult fit;                          // re-ranking ran: the full fit of `clustering`
+                                                  // (its `fitted` digests and shapes: fit_cache.hpp)
   std::vector<std::pair<double, double>> history; // (alpha, volume) in evaluation order
 };
 

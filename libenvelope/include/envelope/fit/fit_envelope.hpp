@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "envelope/fit/fit_cache.hpp"
 #include "envelope/fit/fit_superellipsoid.hpp"
 
 namespace fg {
@@ -40,6 +41,10 @@ struct FitEnvelopeOptions {
   // inside its owner. The envelope's clusters are then these refined sets, not the input labels
   // (`points`, `faces` count the refined membership; every point is still enclosed).
   int refine = 0;
+  // Shapes already fitted to clusters (fit_cache.hpp; not owned, nullptr = none): a cluster whose
+  // digest matches one is given that shape instead of being fitted again, if it encloses the
+  // cluster's set (else it is fitted as usual). The result is the cold fit's.
+  const std::vector<KnownFit>* known = nullptr;
 };
 
 struct FitEnvelopeResult {
@@ -59,6 +64,11 @@ struct FitEnvelopeResult {
   int refine_rounds = 0;                        // with refine: rounds that moved something
   long refine_moves = 0;                        // with refine: element moves summed over rounds
   std::string message;                          // why, when cannot_enclose
+  // Per super-ellipsoid, the cluster's digest and the fit before the final enclosure pass
+  // (fit_cache.hpp), what a later fit_envelope of the same clusters may take as `known`; empty
+  // when refinement changed the clusters.
+  std::vector<KnownFit> fitted;
+  int reused = 0;                               // clusters taken from `known`
 };
 
 // The owner label of each face (faces: F triangles of indices into labels): the label at least

@@ -18,6 +18,10 @@ struct MinAxesOptions {
   double min_semi_axis = 1e-5;  // metres: lower bound on each s_j (flat or collinear clusters)
   double gap = 1e-10;           // barrier duality gap in log-volume units (relative volume error)
   double level_margin = 1e-9;   // every point ends with level <= 1 - level_margin
+  // Indices into `points` that join the first constraint set (not owned; nullptr = none), e.g.
+  // the active set of the previous solve at a nearby pose: fewer constraint-generation rounds.
+  // The result is the same optimum either way (to the gap); only the work depends on it.
+  const std::vector<int>* start = nullptr;
 };
 
 struct MinAxesResult {
