@@ -9,15 +9,21 @@
 
 namespace fg::sample_tool {
 
+// Mesh mode without --max-edge: split to this fraction of the bounding-box diagonal (the issue-14
+// measurements, docs/envelope.md).
+inline constexpr double kDefaultMaxEdgeFraction = 0.02;
+
 struct Flags {
   std::string input = "-", output = "-";
   double scale = 1.0, spacing = 0.0, cover_spacing = 0.0, max_edge = 0.0;
   long long points = 0;
   std::vector<double> transform;
-  bool smooth = false, ascii = false, use_float = false, mesh_vertices = false;
+  bool smooth = false, ascii = false, use_float = false, mesh_vertices = false, cover = false;
   int knn = 16;
   CLI::Option* o_points = nullptr;
   CLI::Option* o_spacing = nullptr;
+  CLI::Option* o_max_edge = nullptr;
+  CLI::Option* o_cover_spacing = nullptr;
 };
 
 void add_flags(CLI::App& app, Flags& f);

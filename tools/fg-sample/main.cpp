@@ -20,11 +20,12 @@ void report(const std::string& name, const std::vector<std::string>& warnings, s
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"fg-sample: sample a mesh into a PLY point cloud with outward normals.\n"
-               "Default is cover mode (barycentric grid with a cover radius); --points N for "
-               "uniform random points, --spacing H for blue noise, --mesh-vertices for the mesh's own "
-               "vertices carrying its triangles (exact enclosure in fg-fit). A PLY without faces is a "
-               "raw cloud: its normals are estimated (k-nearest-neighbour PCA).",
+  CLI::App app{"fg-sample: a mesh into a PLY point cloud with outward normals.\n"
+               "Default for a mesh: its own welded vertices carrying its triangles as PLY faces, split to "
+               "--max-edge (fg-fit then encloses every triangle exactly: certified, and tighter and faster than "
+               "cover mode, docs/envelope.md). --cover for cover mode (barycentric grid with a cover radius), "
+               "--points N for uniform random points, --spacing H for blue noise (these two enclose the points "
+               "only). A PLY without faces is a raw cloud: its normals are estimated (k-nearest-neighbour PCA).",
                "fg-sample"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
@@ -42,12 +43,9 @@ int main(int argc, char** argv) {
     if (f.ascii) w.encoding = fg::PlyEncoding::ascii;
     if (f.use_float) w.scalar = fg::PlyScalar::float32;
     if (!opt.load.transform.allFinite()) throw fg::InputError(name + ": --transform: non-finite entry");
-    if (f.mesh_vertices) {
-      if (f.cover_spacing != 0.0 || f.smooth) throw fg::InputError("--mesh-vertices: --cover-spacing and --smooth-normals do not apply");
-      if (!(std::isfinite(f.max_edge) && f.max_edge >= 0.0))
-        throw fg::InputError("--max-edge: must be a positive number (or 0 for off), got " + fg::format_double(f.max_edge));
+    if (f.mesh_vertices) {  // explicit: a triangle mesh is required
       std::vector<std::string> warnings;
-      const fg::MeshCloudResult mc = fg::mesh_cloud_from_file(f.input, opt.load, {.max_edge = f.max_edge}, &warnings);
+      const fg::MeshCloudResult mc = fg::mesh_cloud_from_file(f.input, opt.load, opt.mesh, &warnings);
       report(name, warnings, mc.triangles_flipped);
       fg::cli::debug(name + ": " + std::to_string(mc.cloud.size()) + " vertices, " +
                      std::to_string(mc.cloud.faces.size()) + " faces");
@@ -57,7 +55,8 @@ int main(int argc, char** argv) {
     if (bar) bar->finish();
     report(name, res.warnings, res.triangles_flipped);
     fg::cli::debug(name + ": " + std::to_string(res.cloud.size()) + " points" +
-                   (res.cover_radius > 0 ? ", cover radius " + fg::format_double(res.cover_radius) : ""));
+                   (res.cover_radius > 0 ? ", cover radius " + fg::format_double(res.cover_radius) : "") +
+                   (res.mesh_cloud ? ", " + std::to_string(res.cloud.faces.size()) + " faces" : ""));
     fg::write_ply(f.output, res.cloud, w, {f.input});
   });
 }

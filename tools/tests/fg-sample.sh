@@ -111,10 +111,29 @@ cmp -s "$T/a.ply" "$T/d.ply" && bad "seed 2 equals seed 1" || ok "another seed g
 # 3. -o writes the same bytes atomically.
 "$S" "$MESH" --points 5000 --seed 1 -o "$T/o.ply"
 cmp -s "$T/a.ply" "$T/o.ply" && ok "-o file equals stdout" || bad "-o differs"
-# 4. Cover mode (default) carries its radius; blue noise works.
-"$S" "$MESH" -o "$T/cover.ply"
+# 4. The default on a mesh is the mesh cloud (issue 14), split to 0.02 x the box diagonal; cover
+# mode (--cover, or implied by --cover-spacing) carries its radius; blue noise works.
+"$S" "$MESH" -o "$T/default.ply"
+python3 - "$T/default.ply" "$MESH" "$FG_SOURCE_DIR/scripts" <<'EOF2' && ok "default: the mesh cloud, max_edge 0.02 x diagonal" || bad "default mode"
+import struct, sys
+sys.path.insert(0, sys.argv[3]); import fgpy
+c, comments, F = fgpy.read_ply_with_faces(sys.argv[1])
+b = open(sys.argv[2], 'rb').read(); n = struct.unpack_from('<I', b, 80)[0]
+P = [struct.unpack_from('<3f', b, 84 + 50 * i + 12 + 12 * k) for i in range(n) for k in range(3)]
+d = sum((max(p[j] for p in P) - min(p[j] for p in P)) ** 2 for j in range(3)) ** 0.5
+line = [x for x in comments if x.startswith('fghocbf sampler mesh-vertices max_edge ')]
+assert len(line) == 1 and abs(float(line[0].split()[-1]) - 0.02 * d) < 1e-12 * d, (line, 0.02 * d)
+assert len(F) > n and not any('cover_radius' in x for x in comments) and ('fghocbf faces %d' % len(F)) in comments
+print('default: %d vertices, %d faces, max_edge %s (0.02 x %.6g)' % (len(c['x']), len(F), line[0].split()[-1], d))
+EOF2
+L=$(grep -a -m1 '^comment fghocbf sampler mesh-vertices max_edge ' "$T/default.ply" | awk '{print $NF}')
+"$S" "$MESH" --mesh-vertices --max-edge "$L" -o "$T/mv_diag.ply"
+cmp -s "$T/default.ply" "$T/mv_diag.ply" && ok "default = --mesh-vertices --max-edge <0.02 diagonal>" || bad "default differs from the explicit mesh mode"
+"$S" "$MESH" --cover -o "$T/cover.ply"
 grep -a -q "^comment fghocbf cover_radius " "$T/cover.ply" && grep -a -q "^comment fghocbf sampler cover spacing " "$T/cover.ply" \
   && ok "cover mode comments" || bad "cover comments missing"
+"$S" "$MESH" --cover-spacing 0.004 -o "$T/cover4.ply"
+grep -a -q "^comment fghocbf cover_radius " "$T/cover4.ply" && ok "--cover-spacing implies cover mode" || bad "--cover-spacing"
 "$S" "$MESH" --spacing 0.002 --seed 3 -o "$T/bn.ply" && grep -a -q "sampler blue-noise seed 3" "$T/bn.ply" && ok "blue noise" || bad "blue noise"
 # 5. A raw cloud (PLY with x y z only) gets estimated normals, same points.
 python3 - "$T/a.ply" "$T/raw.ply" <<'EOF'
@@ -136,7 +155,7 @@ EOF
 # 6b. Mesh mode: the STL's own corners (welded), its triangles as faces, outward orientation
 # (positive signed volume, independent of the C++ topology code), unit normals agreeing with
 # the winding; --max-edge keeps the surface (area) and bounds every edge.
-"$S" "$MESH" --mesh-vertices -o "$T/mv.ply"
+"$S" "$MESH" --mesh-vertices -o "$T/mv.ply"  # explicit --mesh-vertices: no splitting unless --max-edge
 "$S" "$MESH" --mesh-vertices --max-edge 0.002 -o "$T/mvL.ply"
 if python3 - "$T/mv.ply" "$T/mvL.ply" "$MESH" "$FG_SOURCE_DIR/scripts" <<'EOF'; then ok "mesh vertices: welded corners, faces, outward"; else bad "mesh vertices"; fi
 import math, struct, sys
@@ -197,7 +216,10 @@ expect_2 "spacing negative" "$MESH" --spacing -0.1
 expect_2 "scale NaN" "$MESH" --scale nan
 expect_2 "transform wrong count" "$MESH" --transform 1 2 3
 expect_2 "unknown flag" "$MESH" --bogus
-expect_2 "max-edge without mesh mode" "$MESH" --max-edge 0.01
+expect_2 "max-edge with cover mode" "$MESH" --max-edge 0.01 --cover
+expect_2 "max-edge with random points" "$MESH" --max-edge 0.01 --points 100
+expect_2 "cover with random points" "$MESH" --cover --points 100
+expect_2 "smooth normals in mesh mode" "$MESH" --smooth-normals
 expect_2 "max-edge negative" "$MESH" --mesh-vertices --max-edge -1
 expect_2 "mesh mode on a raw cloud" "$T/raw.ply" --mesh-vertices
 cp "$MESH" "$T/self.stl"

@@ -93,6 +93,6 @@ expect2 "fg-fit: faces and a cover radius" "faces and a cover_radius" "$FG_BIN/f
 "$FG_BIN/fg-sample" -q --points 50 "$m" > "$T/raw.ply"
 expect2 "fg-sample: --mesh-vertices on a point cloud" "no faces" "$FG_BIN/fg-sample" --mesh-vertices "$T/raw.ply"
 expect2 "fg-sample: negative --max-edge" "max-edge" "$FG_BIN/fg-sample" --mesh-vertices --max-edge -1 "$m"
-expect2 "fg-sample: --max-edge without --mesh-vertices" "max-edge" "$FG_BIN/fg-sample" --max-edge 0.01 "$m"
+expect2 "fg-sample: --max-edge with --cover" "max-edge" "$FG_BIN/fg-sample" --max-edge 0.01 --cover "$m"
 expect2 "fg-sample: --mesh-vertices with --points" "points" "$FG_BIN/fg-sample" --mesh-vertices --points 10 "$m"
 exit $fail

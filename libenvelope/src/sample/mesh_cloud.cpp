@@ -84,12 +84,28 @@ bool subdivide_pass(std::vector<Eigen::Vector3d>& V, std::vector<Tri>& T, double
   return true;
 }
 
-}  // namespace
-
-MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt) {
+// The split length: max_edge, or max_edge_fraction x the bounding-box diagonal of the
+// triangles' corners (checked arguments).
+double split_length(const TriangleMesh& mesh, const MeshCloudOptions& opt) {
   if (!(opt.max_edge >= 0.0) || !std::isfinite(opt.max_edge))
     throw std::invalid_argument("mesh_cloud: max_edge must be >= 0 (0 = no splitting), got " +
                                 format_double(opt.max_edge));
+  if (!(opt.max_edge_fraction >= 0.0) || !std::isfinite(opt.max_edge_fraction) ||
+      (opt.max_edge_fraction > 0.0 && opt.max_edge > 0.0))
+    throw std::invalid_argument("mesh_cloud: max_edge_fraction must be >= 0, and 0 when max_edge is given, got " +
+                                format_double(opt.max_edge_fraction));
+  if (opt.max_edge_fraction == 0.0 || mesh.triangles.empty()) return opt.max_edge;
+  Eigen::Vector3d lo = mesh.vertices[mesh.triangles[0][0]], hi = lo;
+  for (const auto& t : mesh.triangles)
+    for (int v : t) lo = lo.cwiseMin(mesh.vertices[v]), hi = hi.cwiseMax(mesh.vertices[v]);
+  return opt.max_edge_fraction * (hi - lo).norm();
+}
+
+}  // namespace
+
+MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt_in) {
+  MeshCloudOptions opt = opt_in;
+  opt.max_edge = split_length(mesh, opt_in);
   MeshCloudResult res;
   res.input_triangles = mesh.num_triangles();
   // Weld by exact position; drop triangles that become degenerate (repeated index or zero area).
@@ -201,12 +217,7 @@ MeshCloudResult mesh_cloud_from_file(const std::string& path, const MeshLoadOpti
     throw InputError(name + ": " + std::string(e.what()).substr(std::string("mesh_cloud: ").size()));
   }
   const MeshTopology& t = res.topology;
-  if (warnings && !t.closed())
-    warnings->push_back(name + ": mesh is open (" + std::to_string(t.boundary_edges) + " boundary, " +
-                        std::to_string(t.nonmanifold_edges) + " non-manifold edges): normals follow the file's winding" +
-                        (t.inconsistent_edges > 0 ? ", which is inconsistent on " + std::to_string(t.inconsistent_edges) +
-                                                        " edges"
-                                                  : ""));
+  if (warnings && !t.closed()) warnings->push_back(open_mesh_warning(name, t));
   const auto head = write_metadata({.input_triangles = res.input_triangles});
   res.cloud.comments.insert(res.cloud.comments.begin(), head.begin(), head.end());
   return res;

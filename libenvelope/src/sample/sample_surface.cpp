@@ -63,7 +63,34 @@ SurfaceSampleResult from_cloud(const std::string& bytes, const std::string& name
   return res;
 }
 
+// The mesh cloud of a loaded mesh as a sample result, with mesh_cloud_from_file's warning.
+SurfaceSampleResult mesh_cloud_result(const TriangleMesh& mesh, const std::string& name, const MeshCloudOptions& mo) {
+  MeshCloudResult mc;
+  try {
+    mc = mesh_cloud(mesh, mo);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(name + ": " + std::string(e.what()).substr(std::string("mesh_cloud: ").size()));
+  }
+  SurfaceSampleResult res;
+  res.cloud = std::move(mc.cloud);
+  res.mesh_cloud = true;
+  res.input_triangles = mc.input_triangles;
+  res.topology = mc.topology;
+  res.triangles_flipped = mc.triangles_flipped;
+  if (!mc.topology.closed()) res.warnings.push_back(open_mesh_warning(name, mc.topology));
+  const auto head = write_metadata({.input_triangles = res.input_triangles});
+  res.cloud.comments.insert(res.cloud.comments.begin(), head.begin(), head.end());
+  return res;
+}
+
 }  // namespace
+
+std::string open_mesh_warning(const std::string& name, const MeshTopology& t) {
+  return name + ": mesh is open (" + std::to_string(t.boundary_edges) + " boundary, " +
+         std::to_string(t.nonmanifold_edges) + " non-manifold edges): normals follow the file's winding" +
+         (t.inconsistent_edges > 0 ? ", which is inconsistent on " + std::to_string(t.inconsistent_edges) + " edges"
+                                   : "");
+}
 
 SurfaceSampleResult sample_surface(const std::string& path, const SurfaceSampleOptions& opt) {
   const std::string name = display_name(path);
@@ -76,6 +103,7 @@ SurfaceSampleResult sample_surface(const std::string& path, const SurfaceSampleO
   } else {
     const bool stdio = path.empty() || path == "-";
     const TriangleMesh mesh = stdio ? load_mesh_from_memory(bytes, name, opt.load) : load_mesh(path, opt.load);
+    if (opt.mesh_cloud) return mesh_cloud_result(mesh, name, opt.mesh);
     SampleResult s = sample_mesh(mesh, opt.sample);
     res.cloud = std::move(s.cloud);
     res.input_triangles = mesh.num_triangles();

@@ -161,6 +161,26 @@ TEST(MeshCloud, Deterministic) {
   EXPECT_EQ(a.cloud.faces, b.cloud.faces);
 }
 
+// fg-sample's default: the split length as a fraction of the corners' bounding-box diagonal.
+TEST(MeshCloud, MaxEdgeFractionSplitsToThatShareOfTheDiagonal) {
+  const fg::TriangleMesh ico = icosahedron(0.01, false);
+  Eigen::Vector3d lo = ico.vertices[0], hi = lo;
+  for (const auto& v : ico.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  fg::MeshCloudOptions by_fraction, by_length;
+  by_fraction.max_edge_fraction = 0.1;
+  by_length.max_edge = 0.1 * (hi - lo).norm();
+  const auto a = fg::mesh_cloud(ico, by_fraction), b = fg::mesh_cloud(ico, by_length);
+  EXPECT_GT(a.cloud.faces.size(), ico.triangles.size());
+  EXPECT_EQ(a.cloud.points, b.cloud.points);
+  EXPECT_EQ(a.cloud.faces, b.cloud.faces);
+  EXPECT_EQ(a.cloud.comments, b.cloud.comments);  // the length used is the one written
+  fg::MeshCloudOptions both = by_length;
+  both.max_edge_fraction = 0.1;
+  EXPECT_THROW(fg::mesh_cloud(ico, both), std::invalid_argument);
+  by_fraction.max_edge_fraction = -0.1;
+  EXPECT_THROW(fg::mesh_cloud(ico, by_fraction), std::invalid_argument);
+}
+
 TEST(MeshCloud, RejectsBadOptionsAndEmptyMeshes) {
   fg::MeshCloudOptions o;
   o.max_edge = -1;

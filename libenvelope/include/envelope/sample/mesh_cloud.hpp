@@ -21,6 +21,10 @@ struct MeshCloudOptions {
   // vertex and a closed mesh stays closed. Gives k-means an even density and makes triangles
   // that straddle clusters small.
   double max_edge = 0.0;
+  // > 0 (with max_edge 0): split to this fraction of the bounding-box diagonal of the triangles'
+  // corners instead (fg-sample's default, 0.02: about 2 mm on the 98 mm rotor37 blade); the
+  // length used is the one written in the comment.
+  double max_edge_fraction = 0.0;
   bool orient = true;  // orient_outward on a copy first (closed components; as sample_mesh does)
 };
 
@@ -43,7 +47,8 @@ struct MeshCloudResult {
 // <= max_edge, or splits it into four similar halves); new vertices numbered in first-use order
 // over the triangles; passes repeat until no edge is longer (the longest edge halves per pass).
 // Comments: "fghocbf sampler mesh-vertices max_edge <L>", "fghocbf faces <F>". Throws
-// std::invalid_argument for max_edge < 0 or non-finite, and for a mesh with no triangles.
+// std::invalid_argument for max_edge or max_edge_fraction < 0 or non-finite, both > 0, and for a
+// mesh with no triangles.
 MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt = {});
 
 // fg-sample's mesh mode: loads path (any format assimp reads; "-" or "" is stdin, format
