@@ -22,8 +22,8 @@ void report(const std::string& name, const std::vector<std::string>& warnings, s
 int main(int argc, char** argv) {
   CLI::App app{"fg-sample: a mesh into a PLY point cloud with outward normals.\n"
                "Default for a mesh: its own welded vertices carrying its triangles as PLY faces, split to "
-               "--max-edge (fg-fit then encloses every triangle exactly: certified, and tighter and faster than "
-               "cover mode, docs/envelope.md). --cover for cover mode (barycentric grid with a cover radius), "
+               "--max-edge (fg-fit then encloses every triangle exactly: certified like cover mode, several times "
+               "faster, tighter on 4 of the 7 bundled meshes: docs/envelope.md). --cover for cover mode (barycentric grid with a cover radius), "
                "--points N for uniform random points, --spacing H for blue noise (these two enclose the points "
                "only). A PLY without faces is a raw cloud: its normals are estimated (k-nearest-neighbour PCA).",
                "fg-sample"};
