@@ -114,8 +114,35 @@ double segment_distance(const Vec3& x, const Vec3& A, const Vec3& B) {
 // Clearance of the capsule from the plates: min over surface points of (distance to the axis
 // segment - radius), and -1 when an axis point (every 2 mm) is inside a plate. Plates far from
 // the capsule (bounding spheres apart) are skipped.
+// A plate's surface points in patches of 16 neighbours (along omega), each with a bounding
+// sphere: every point x of a patch has |x - centre| <= radius, so its distance to a segment is
+// at least the centre's less the radius, and a patch that cannot go below a given floor is
+// skipped without changing any minimum at or under that floor.
+struct Patch {
+  Vec3 centre;
+  double radius = 0.0;
+  std::vector<Vec3> pts;
+};
+
+std::vector<Patch> patches(const std::vector<Vec3>& pts) {
+  std::vector<Patch> out;
+  for (std::size_t i = 0; i < pts.size(); i += 16) {
+    Patch p;
+    p.pts.assign(pts.begin() + static_cast<std::ptrdiff_t>(i), pts.begin() + static_cast<std::ptrdiff_t>(std::min(pts.size(), i + 16)));
+    p.centre = Vec3::Zero();
+    for (const Vec3& x : p.pts) p.centre += x;
+    p.centre /= static_cast<double>(p.pts.size());
+    for (const Vec3& x : p.pts) p.radius = std::max(p.radius, (x - p.centre).norm());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// The capsule's clearance to the plates (m; -1 when its axis enters one), exact whenever it is
+// below `floor` (the run's smallest so far); above it, only "at least floor" is known, which is
+// all a run-wise minimum needs.
 double capsule_clearance(const Cap& c, const Eigen::Isometry3d& T, const std::vector<Plate>& plates,
-                         const std::vector<std::vector<Vec3>>& surf) {
+                         const std::vector<std::vector<Patch>>& surf, double floor) {
   const Vec3 A = T * c.a, B = T * c.b;
   double m = 1e300;
   const int n = std::max(2, static_cast<int>(std::ceil((B - A).norm() / 0.002)) + 1);
@@ -124,7 +151,10 @@ double capsule_clearance(const Cap& c, const Eigen::Isometry3d& T, const std::ve
     if (((A + B) / 2 - p.c).norm() > (B - A).norm() / 2 + c.r + p.s.norm() + 0.01) continue;
     for (int i = 0; i < n; ++i)
       if (p.sigma(A + (B - A) * (static_cast<double>(i) / (n - 1))) < 0.0) return -1.0;
-    for (const Vec3& x : surf[k]) m = std::min(m, segment_distance(x, A, B) - c.r);
+    for (const Patch& q : surf[k]) {
+      if (segment_distance(q.centre, A, B) - q.radius - c.r >= std::min(m, floor)) continue;
+      for (const Vec3& x : q.pts) m = std::min(m, segment_distance(x, A, B) - c.r);
+    }
   }
   return m;
 }
@@ -286,11 +316,12 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode gui
   }
   o.ran = true;
   const auto caps = capsules(0.10, 0.004);
-  std::vector<std::vector<Vec3>> surf;
-  for (const Plate& p : sc.plates) surf.push_back(surface_points(p));
+  std::vector<std::vector<Patch>> surf;
+  for (const Plate& p : sc.plates) surf.push_back(patches(surface_points(p)));
   for (const auto& s : r.samples) {
     const auto T = fk(s.q);
-    for (const Cap& c : caps) o.body_min = std::min(o.body_min, capsule_clearance(c, T[c.frame], sc.plates, surf));
+    for (const Cap& c : caps)
+      o.body_min = std::min(o.body_min, capsule_clearance(c, T[c.frame], sc.plates, surf, o.body_min));
   }
   check_limits(r, robot.model(), o);
   const Vec3 goal(sc.ref.x.back(), sc.ref.y.back(), sc.ref.z.back());
