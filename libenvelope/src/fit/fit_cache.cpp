@@ -30,6 +30,33 @@ struct Fnv {
   }
 };
 
+// A checksum of the line's digest and its 16 shape numbers (as doubles): a shape edited or
+// damaged in transit no longer matches it, and the line is skipped (refitted) instead of a
+// different shape being taken because it happens to enclose the set.
+std::uint64_t shape_checksum(std::uint64_t digest, const SuperEllipsoid& e) {
+  Fnv f;
+  f.bytes(&digest, sizeof digest);
+  f.vec(e.center);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) f.num(e.rotation(i, j));
+  f.vec(e.semi_axes);
+  f.num(e.exponent);
+  return f.h;
+}
+
+std::string hex16(std::uint64_t x) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(x));
+  return hex;
+}
+
+bool parse_hex16(const std::string& s, std::uint64_t& out) {
+  if (s.size() != 16) return false;
+  char* end = nullptr;
+  out = std::strtoull(s.c_str(), &end, 16);
+  return *end == '\0' && s.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
 }  // namespace
 
 std::uint64_t cluster_digest(const std::vector<Eigen::Vector3d>& samples, const Eigen::Vector3d& normal,
@@ -49,15 +76,13 @@ std::uint64_t cluster_digest(const std::vector<Eigen::Vector3d>& samples, const 
 }
 
 std::string known_fit_comment(const KnownFit& k) {
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(k.digest));
-  std::string s = std::string("fghocbf fit ") + hex;
+  std::string s = "fghocbf fit " + hex16(k.digest);
   const SuperEllipsoid& e = k.shape;
   for (int j = 0; j < 3; ++j) s += " " + format_double(e.center[j]);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) s += " " + format_double(e.rotation(i, j));
   for (int j = 0; j < 3; ++j) s += " " + format_double(e.semi_axes[j]);
-  return s + " " + format_double(e.exponent);
+  return s + " " + format_double(e.exponent) + " " + hex16(shape_checksum(k.digest, e));
 }
 
 std::vector<KnownFit> read_known_fits(const std::vector<std::string>& comments) {
@@ -65,11 +90,10 @@ std::vector<KnownFit> read_known_fits(const std::vector<std::string>& comments) 
   for (const auto& line : comments) {
     std::istringstream in(line);
     std::string a, b, hex;
-    if (!(in >> a >> b >> hex) || a != "fghocbf" || b != "fit" || hex.size() != 16) continue;
-    char* end = nullptr;
+    if (!(in >> a >> b >> hex) || a != "fghocbf" || b != "fit") continue;
     KnownFit k;
-    k.digest = std::strtoull(hex.c_str(), &end, 16);
-    if (*end != '\0') continue;
+    if (!parse_hex16(hex, k.digest)) continue;
+    char* end = nullptr;
     double v[16];
     std::string w;
     int got = 0;
@@ -77,7 +101,9 @@ std::vector<KnownFit> read_known_fits(const std::vector<std::string>& comments) 
       v[got] = std::strtod(w.c_str(), &end);
       if (*end != '\0' || w.empty()) break;
     }
-    if (got != 16 || (in >> w)) continue;
+    std::string sum_hex;
+    std::uint64_t sum = 0;
+    if (got != 16 || !(in >> sum_hex) || !parse_hex16(sum_hex, sum) || (in >> w)) continue;
     k.shape.center = Eigen::Vector3d(v[0], v[1], v[2]);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) k.shape.rotation(i, j) = v[3 + 3 * i + j];
@@ -86,6 +112,7 @@ std::vector<KnownFit> read_known_fits(const std::vector<std::string>& comments) 
     if (!k.shape.center.allFinite() || !k.shape.rotation.allFinite() ||
         !(k.shape.semi_axes.minCoeff() > 0.0) || !(k.shape.exponent >= 1.0))
       continue;
+    if (shape_checksum(k.digest, k.shape) != sum) continue;  // edited or damaged: refit instead
     out.push_back(k);
   }
   return out;

@@ -30,7 +30,18 @@ TEST(FitCache, CommentReadsBackToTheSameDigestAndShape) {
   ASSERT_EQ(r.fitted.size(), r.superellipsoids.size());
   std::vector<std::string> comments{"fghocbf cluster k 4", "fghocbf fit 0123", "fghocbf fit zz"};
   for (const auto& k : r.fitted) comments.push_back(fg::known_fit_comment(k));
-  comments.push_back(fg::known_fit_comment(r.fitted[0]) + " 7");  // one number too many: skipped
+  comments.push_back(fg::known_fit_comment(r.fitted[0]) + " 7");  // one token too many: skipped
+  {  // one shape number changed (the exponent becomes 7, still a valid shape): the checksum fails
+    std::string edited = fg::known_fit_comment(r.fitted[0]);
+    const std::size_t sum = edited.rfind(' '), n = edited.rfind(' ', sum - 1);
+    edited.replace(n + 1, sum - n - 1, "7");
+    comments.push_back(edited);
+  }
+  {  // the checksum itself damaged
+    std::string damaged = fg::known_fit_comment(r.fitted[0]);
+    damaged.back() = damaged.back() == '0' ? '1' : '0';
+    comments.push_back(damaged);
+  }
   const std::vector<fg::KnownFit> back = fg::read_known_fits(comments);
   ASSERT_EQ(back.size(), r.fitted.size());
   for (std::size_t k = 0; k < back.size(); ++k) {

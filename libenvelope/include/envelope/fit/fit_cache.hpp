@@ -27,12 +27,14 @@ struct KnownFit {
 std::uint64_t cluster_digest(const std::vector<Eigen::Vector3d>& samples, const Eigen::Vector3d& normal,
                              const std::vector<Eigen::Vector3d>& enclose, const FitOptions& opt);
 
-// "fghocbf fit <digest, 16 hex digits> cx cy cz r00 r01 r02 r10 r11 r12 r20 r21 r22 a b c n",
-// every number in shortest round-trip form (the shape reads back to the same doubles).
+// "fghocbf fit <digest, 16 hex digits> cx cy cz r00 r01 r02 r10 r11 r12 r20 r21 r22 a b c n
+// <checksum, 16 hex digits>", every number in shortest round-trip form (the shape reads back to
+// the same doubles); the checksum covers the digest and the 16 numbers.
 std::string known_fit_comment(const KnownFit& f);
 
 // The known fits in PLY comment lines (the lines above; any other line is skipped, and so is a
-// malformed "fghocbf fit" line: a cache entry that cannot be read is only a fit not saved).
+// malformed "fghocbf fit" line or one whose checksum does not match its numbers: a cache entry
+// that cannot be read or trusted is only a fit not saved).
 std::vector<KnownFit> read_known_fits(const std::vector<std::string>& comments);
 
 }  // namespace fg
