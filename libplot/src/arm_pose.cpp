@@ -9,11 +9,6 @@
 
 namespace fg {
 namespace {
-int col(const Table& t, const std::string& name) {
-  for (std::size_t i = 0; i < t.columns.size(); ++i)
-    if (t.columns[i] == name) return static_cast<int>(i);
-  return -1;
-}
 std::string row_name(const std::string& file, std::size_t r) { return file + ": row " + std::to_string(r + 1); }
 }  // namespace
 
@@ -30,7 +25,7 @@ std::vector<std::size_t> frame_rows(std::size_t n, int frames) {
 std::vector<std::size_t> frame_rows(const Table& safe, int frames, const TimeWindow& window, const std::string& file) {
   if (frames < 1) throw std::invalid_argument("frame_rows: frames must be >= 1, got " + std::to_string(frames));
   if (!(window.from <= window.to)) throw std::invalid_argument("frame_rows: the window's from is after its to");
-  const int it = col(safe, "t");
+  const int it = safe.column("t");
   if (it < 0) throw InputError(file + ": header: missing column 't'");
   std::size_t first = safe.rows.size(), last = 0;
   for (std::size_t r = 0; r < safe.rows.size(); ++r) {
@@ -50,7 +45,7 @@ std::vector<std::size_t> frame_rows(const Table& safe, int frames, const TimeWin
 
 int joint_columns(const Table& safe) {
   int n = 0;
-  while (col(safe, "q" + std::to_string(n + 1)) >= 0) ++n;
+  while (safe.column("q" + std::to_string(n + 1)) >= 0) ++n;
   return n;
 }
 
@@ -59,18 +54,18 @@ std::vector<ArmPose> arm_poses(const Table& safe, int frames, const ArmKinematic
   if (!kinematics) throw std::invalid_argument("arm_poses: no kinematics given");
   if (frames < 1) throw std::invalid_argument("arm_poses: frames must be >= 1, got " + std::to_string(frames));
   for (const char* c : {"t", "x", "y", "z"})
-    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+    if (safe.column(c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   const int nq = joint_columns(safe);
   if (nq == 0) throw InputError(file + ": header: no joint columns q1, q2, ... (the arm needs a Franka run's output)");
   if (safe.rows.empty()) throw InputError(file + ": no rows");
-  const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
-  const int ih = col(safe, "h_body_min"), ib = col(safe, "body");
+  const int it = safe.column("t"), ix = safe.column("x"), iy = safe.column("y"), iz = safe.column("z");
+  const int ih = safe.column("h_body_min"), ib = safe.column("body");
   std::vector<ArmPose> out;
   for (const std::size_t r : frame_rows(safe, frames, window, file)) {
     const std::vector<double>& row = safe.rows[r];
     if (row.size() != safe.columns.size()) throw InputError(row_name(file, r) + ": wrong field count");
     std::vector<double> q;
-    for (int j = 0; j < nq; ++j) q.push_back(row[col(safe, "q" + std::to_string(j + 1))]);
+    for (int j = 0; j < nq; ++j) q.push_back(row[safe.column("q" + std::to_string(j + 1))]);
     for (int c : {it, ix, iy, iz})
       if (!std::isfinite(row[c])) throw InputError(row_name(file, r) + ": " + safe.columns[c] + " is not finite");
     for (int j = 0; j < nq; ++j)
@@ -96,9 +91,9 @@ std::vector<ArmPose> arm_poses(const Table& safe, int frames, const ArmKinematic
 
 std::vector<Eigen::Vector3d> tip_path(const Table& safe, const std::string& file) {
   for (const char* c : {"x", "y", "z"})
-    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+    if (safe.column(c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   if (safe.rows.empty()) throw InputError(file + ": no rows");
-  const int ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
+  const int ix = safe.column("x"), iy = safe.column("y"), iz = safe.column("z");
   std::vector<Eigen::Vector3d> out;
   out.reserve(safe.rows.size());
   for (std::size_t r = 0; r < safe.rows.size(); ++r) {

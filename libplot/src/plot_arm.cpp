@@ -32,17 +32,22 @@ void check_arm_inputs(const std::vector<Eigen::Vector3d>& path, const std::vecto
   }
 }
 
-// Everything that is drawn, as points for the panels' common extent.
-std::vector<Eigen::Vector3d> scene_points(const std::vector<SuperEllipsoid>& envelope,
-                                          const std::vector<Eigen::Vector3d>& path,
-                                          const std::vector<ArmPose>& poses) {
-  std::vector<Eigen::Vector3d> pts = path;
+// The envelope's axis-aligned boxes (two corners each), for an extent.
+void add_box_corners(const std::vector<SuperEllipsoid>& envelope, std::vector<Eigen::Vector3d>& pts) {
   for (const SuperEllipsoid& se : envelope) {
     Eigen::Vector3d lo, hi;
     se.aabb(lo, hi);
     pts.push_back(lo);
     pts.push_back(hi);
   }
+}
+
+// Everything that is drawn, as points for the panels' common extent.
+std::vector<Eigen::Vector3d> scene_points(const std::vector<SuperEllipsoid>& envelope,
+                                          const std::vector<Eigen::Vector3d>& path,
+                                          const std::vector<ArmPose>& poses) {
+  std::vector<Eigen::Vector3d> pts = path;
+  add_box_corners(envelope, pts);
   for (const ArmPose& p : poses)
     for (const Capsule& c : p.bodies)
       for (const Eigen::Vector3d& e : {c.a, c.b})
@@ -58,12 +63,7 @@ std::vector<Eigen::Vector3d> close_up_points(const std::vector<SuperEllipsoid>& 
                                              const std::vector<Eigen::Vector3d>& path,
                                              const std::vector<ArmPose>& poses) {
   std::vector<Eigen::Vector3d> pts = path;
-  for (const SuperEllipsoid& se : envelope) {
-    Eigen::Vector3d lo, hi;
-    se.aabb(lo, hi);
-    pts.push_back(lo);
-    pts.push_back(hi);
-  }
+  add_box_corners(envelope, pts);
   if (envelope.empty())
     for (const ArmPose& p : poses)
       for (const Capsule& c : p.bodies)

@@ -19,11 +19,6 @@
 
 namespace fg {
 namespace {
-int col(const Table& t, const std::string& name) {
-  for (std::size_t i = 0; i < t.columns.size(); ++i)
-    if (t.columns[i] == name) return static_cast<int>(i);
-  return -1;
-}
 cv::Mat as_mat(const Image& f) {
   return cv::Mat(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.bgr.data()));
 }
@@ -41,14 +36,14 @@ std::vector<TipSample> tip_samples(const Table& safe, int frames, const std::str
   if (frames < 1)
     throw std::invalid_argument("tip_samples: frames must be >= 1, got " + std::to_string(frames));
   for (const char* c : {"t", "x", "y", "z"})
-    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+    if (safe.column(c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   const std::size_t n = safe.rows.size();
   if (n == 0) throw InputError(file + ": no rows");
   for (std::size_t r = 0; r < n; ++r)
     if (safe.rows[r].size() != safe.columns.size())
       throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
-  const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
-  const int jx = col(safe, "vx"), jy = col(safe, "vy"), jz = col(safe, "vz");
+  const int it = safe.column("t"), ix = safe.column("x"), iy = safe.column("y"), iz = safe.column("z");
+  const int jx = safe.column("vx"), jy = safe.column("vy"), jz = safe.column("vz");
   if ((jx >= 0 || jy >= 0 || jz >= 0) && !(jx >= 0 && jy >= 0 && jz >= 0))
     throw InputError(file + ": header: vx, vy, vz come together or not at all");
   for (std::size_t r = 0; r < n; ++r) {

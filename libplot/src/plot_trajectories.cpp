@@ -33,11 +33,6 @@ Eigen::Vector3d interpolate(const Reference& r, double t) {
 }
 
 // Column index by name (-1 if absent); local so the picture code needs only the Table record.
-int col(const Table& t, const std::string& name) {
-  for (std::size_t i = 0; i < t.columns.size(); ++i)
-    if (t.columns[i] == name) return static_cast<int>(i);
-  return -1;
-}
 
 // |p(t_i) - p_ref(t_i)| (m): the tracking error of Fig. 7(d), whose maximum is the detour of Fig. 7(c).
 double tracking_error(const TrajectorySeries& s, std::size_t i) { return fg::tracking_error(s.position[i], s.reference[i]); }
@@ -52,19 +47,19 @@ std::string mm(double metres) {
 TrajectorySeries series_from_table(const Table& safe, const std::string& name, const Reference& ref,
                                    const std::string& file) {
   for (const char* c : {"t", "x", "y", "z"})
-    if (col(safe, c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
+    if (safe.column(c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   if (safe.rows.size() < 2)
     throw InputError(file + ": need at least 2 rows, got " + std::to_string(safe.rows.size()));
-  const int vx = col(safe, "vx"), vy = col(safe, "vy"), vz = col(safe, "vz");
+  const int vx = safe.column("vx"), vy = safe.column("vy"), vz = safe.column("vz");
   if ((vx >= 0 || vy >= 0 || vz >= 0) && !(vx >= 0 && vy >= 0 && vz >= 0))
     throw InputError(file + ": header: vx, vy, vz come together or not at all");
-  const bool own_ref = col(safe, "xr") >= 0 && col(safe, "yr") >= 0 && col(safe, "zr") >= 0;
+  const bool own_ref = safe.column("xr") >= 0 && safe.column("yr") >= 0 && safe.column("zr") >= 0;
   if (!own_ref && ref.t.empty())
     throw InputError(file + ": no xr,yr,zr columns and no reference trajectory to compare with");
   TrajectorySeries s;
   s.name = name;
-  const int it = col(safe, "t"), ix = col(safe, "x"), iy = col(safe, "y"), iz = col(safe, "z");
-  const int jx = col(safe, "xr"), jy = col(safe, "yr"), jz = col(safe, "zr");
+  const int it = safe.column("t"), ix = safe.column("x"), iy = safe.column("y"), iz = safe.column("z");
+  const int jx = safe.column("xr"), jy = safe.column("yr"), jz = safe.column("zr");
   for (std::size_t r = 0; r < safe.rows.size(); ++r) {
     const auto& row = safe.rows[r];
     if (row.size() != safe.columns.size())

@@ -442,6 +442,19 @@ void record_guidance_and_rows(const ForceGuidance& guidance, const GuidancePlan*
   }
 }
 
+// Applies the period's command (the Franka's torque, else the point robot's force) and returns
+// the simulated plant's share of its wall time (s): the Franka's integration, the point robot's
+// whole step.
+double step_plant(Robot& robot, FrankaRobot* franka, const Vector7d& torque, const Eigen::Vector3d& F, double dt) {
+  if (franka) {
+    franka->apply_torque(torque, dt);
+    return franka->last_integrate_seconds();
+  }
+  const auto p0 = std::chrono::steady_clock::now();
+  robot.step(F, dt);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
+}
+
 // CPU time of the calling thread (s): what the control loop costs on a core of its own, apart
 // from preemption by other processes (the wall-clock step times include it).
 double thread_cpu_seconds() {
@@ -536,15 +549,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.force = F;
     if (franka) s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
     res.samples.push_back(std::move(s));
-    double plant = 0.0;
-    if (franka) {
-      franka->apply_torque(torque, dt);
-      plant = franka->last_integrate_seconds();
-    } else {
-      const auto p0 = std::chrono::steady_clock::now();
-      robot.step(F, dt);
-      plant = std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
-    }
+    const double plant = step_plant(robot, franka, torque, F, dt);
     res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     res.control_seconds.push_back(res.step_seconds.back() - plant);
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
