@@ -21,6 +21,18 @@ double segment_distance(const Capsule& c, const Eigen::Vector3d& x) {
   return (x - (c.a + s * ba)).norm();
 }
 
+// Sphere tracing along o + s d (steps never cross the surface): the first hit within 5 m, or a
+// value >= 5 for a miss.
+double sphere_trace(const Capsule& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  double s = 0;
+  for (int i = 0; i < 10000 && s < 5; ++i) {
+    const double g = segment_distance(c, o + s * d) - c.radius;
+    if (g < 1e-12) break;
+    s += g;
+  }
+  return s;
+}
+
 TEST(RayCapsule, AgreesWithSphereTracing) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -35,12 +47,7 @@ TEST(RayCapsule, AgreesWithSphereTracing) {
       d = -Eigen::Vector3d::UnitZ();
       const Eigen::Vector3d o2 = c.a + Eigen::Vector3d(U(rng), U(rng), 0) * 0.1 + Eigen::Vector3d(0, 0, 2);
       const double t = plot::ray_capsule(c, o2, d);
-      double s = 0;  // sphere tracing: steps never cross the surface
-      for (int i = 0; i < 10000 && s < 5; ++i) {
-        const double g = segment_distance(c, o2 + s * d) - c.radius;
-        if (g < 1e-12) break;
-        s += g;
-      }
+      const double s = sphere_trace(c, o2, d);
       if (s < 5) {
         ++hits;
         EXPECT_NEAR(t, s, 1e-9);
@@ -50,12 +57,7 @@ TEST(RayCapsule, AgreesWithSphereTracing) {
       continue;
     }
     const double t = plot::ray_capsule(c, o, d);
-    double s = 0;
-    for (int i = 0; i < 10000 && s < 5; ++i) {
-      const double g = segment_distance(c, o + s * d) - c.radius;
-      if (g < 1e-12) break;
-      s += g;
-    }
+    const double s = sphere_trace(c, o, d);
     if (s < 5) {
       ++hits;
       EXPECT_NEAR(t, s, 1e-8) << k;

@@ -153,12 +153,8 @@ double segment_sigma_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d
 double segment_gauge_factor(double exponent) { return std::pow(3.0, 1.0 / (2.0 * exponent) - 0.5); }
 
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return segment_distance_lower_bound(se, a, b, segment_gauge_factor(se.exponent));
-}
-
-double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    double gauge_factor) {
-  return distance_lower_bound_at_scaled_distance(se, a, b, scaled_segment_distance(se, a, b), gauge_factor);
+  return distance_lower_bound_at_scaled_distance(se, a, b, scaled_segment_distance(se, a, b),
+                                                 segment_gauge_factor(se.exponent));
 }
 
 double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const Eigen::Vector3d& a,

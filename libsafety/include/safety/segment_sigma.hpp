@@ -62,9 +62,7 @@ double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const E
 // and (g - 1) s_min, g a lower bound of the gauge |u|_(2n) on the segment (proof in the source).
 // For culling pairs that cannot come close (whole_body_rows.hpp).
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
-// The same with its constant 3^(1/(2n) - 1/2) given (segment_gauge_factor(n), kept per set).
-double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    double gauge_factor);
+// Its constant 3^(1/(2n) - 1/2), for a caller that keeps it per set.
 double segment_gauge_factor(double exponent);
 
 // Distance (m) from point c to the segment [a, b].
