@@ -65,6 +65,8 @@ void append(TriangleMesh& out, const SuperEllipsoid& s, const Sphere& sph) {
   for (const auto& t : sph.f) out.triangles.emplace_back(t + Eigen::Vector3i::Constant(base));
 }
 
+double signed_pow(double t, double e) { return (t < 0 ? -1.0 : 1.0) * std::pow(std::abs(t), e); }
+
 void check_level(int level) {
   if (level < 0 || level > 8)
     throw std::invalid_argument("tessellate: level must be in 0..8, got " + std::to_string(level));
@@ -85,6 +87,28 @@ TriangleMesh tessellate(const std::vector<SuperEllipsoid>& envelope, int level) 
   TriangleMesh m;
   for (const auto& s : envelope) append(m, s, sph);
   return m;
+}
+
+std::vector<Eigen::Vector3d> surface_grid(const SuperEllipsoid& se, int n_eta, int n_omega) {
+  if (n_eta < 2 || n_omega < 1)
+    throw std::invalid_argument("surface_grid: need n_eta >= 2 and n_omega >= 1, got " + std::to_string(n_eta) +
+                                " x " + std::to_string(n_omega));
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(static_cast<std::size_t>(n_eta) * n_omega);
+  const double e =
+      1.0 / se.exponent;  // eq. 7 with powers 2n: x = a f(cos eta) f(cos omega), f = sign |.|^(1/n)
+  const double pi = 3.14159265358979323846;
+  for (int i = 0; i < n_eta; ++i) {
+    const double eta = -0.5 * pi + pi * i / (n_eta - 1);
+    for (int j = 0; j < n_omega; ++j) {
+      const double om = -pi + 2.0 * pi * j / n_omega;
+      const double ce = signed_pow(std::cos(eta), e), sn = signed_pow(std::sin(eta), e);
+      const Eigen::Vector3d q(se.semi_axes[0] * ce * signed_pow(std::cos(om), e),
+                              se.semi_axes[1] * ce * signed_pow(std::sin(om), e), se.semi_axes[2] * sn);
+      out.push_back(se.center + se.rotation * q);
+    }
+  }
+  return out;
 }
 
 }  // namespace fg

@@ -64,4 +64,31 @@ TEST(Tessellate, ManyBodiesAndBadLevel) {
   EXPECT_THROW(fg::tessellate(body(1), -1), std::invalid_argument);
 }
 
+TEST(SurfaceGrid, OnTheSurfaceWithPolesAndAxisEnds) {
+  for (double n : {1.0, 2.0, 5.0}) {
+    const fg::SuperEllipsoid s = body(n);
+    const std::vector<Eigen::Vector3d> g = fg::surface_grid(s, 7, 12);
+    ASSERT_EQ(g.size(), 7u * 12u);
+    for (const auto& p : g) EXPECT_NEAR(s.sigma(p), 0.0, 1e-12) << n;
+    // eta = -pi/2 (first row) and +pi/2 (last row): the poles -c and +c of the third axis; the
+    // other two coordinates are a cos(pi/2)^(1/n) in floating point (1e-17^(1/n), not 0).
+    const double off = 1e-3 * s.semi_axes.maxCoeff();
+    for (int j = 0; j < 12; ++j) {
+      const Eigen::Vector3d lo = s.local(g[j]), hi = s.local(g[6 * 12 + j]);
+      EXPECT_NEAR(lo[2], -s.semi_axes[2], 1e-15);
+      EXPECT_NEAR(hi[2], s.semi_axes[2], 1e-15);
+      EXPECT_LT(lo.head<2>().norm(), off);
+      EXPECT_LT(hi.head<2>().norm(), off);
+    }
+    // eta = 0 (row 3): omega = -pi (j = 0) is -a on the first axis, omega = 0 (j = 6) +a, omega =
+    // pi/2 (j = 9) +b on the second.
+    EXPECT_NEAR(s.local(g[3 * 12 + 0])[0], -s.semi_axes[0], 1e-15);
+    EXPECT_NEAR(s.local(g[3 * 12 + 6])[0], s.semi_axes[0], 1e-15);
+    EXPECT_NEAR(s.local(g[3 * 12 + 9])[1], s.semi_axes[1], 1e-15);
+    EXPECT_LT((s.local(g[3 * 12 + 6]) - Eigen::Vector3d(s.semi_axes[0], 0, 0)).norm(), off);
+  }
+  EXPECT_THROW(fg::surface_grid(body(1), 1, 12), std::invalid_argument);
+  EXPECT_THROW(fg::surface_grid(body(1), 5, 0), std::invalid_argument);
+}
+
 }  // namespace

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/tessellate.hpp"
+
 namespace fg::plot {
 namespace {
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
@@ -18,7 +20,6 @@ cv::Point sub_pt(const PanelMap& p, const Eigen::Vector2d& px) {
   return {static_cast<int>(std::lround((px[0] - p.x) * kSub)),
           static_cast<int>(std::lround((px[1] - p.y) * kSub))};
 }
-double signed_pow(double t, double e) { return (t < 0 ? -1.0 : 1.0) * std::pow(std::abs(t), e); }
 }  // namespace
 
 cv::Scalar cv_color(Color c) { return cv::Scalar(c.b, c.g, c.r); }
@@ -304,28 +305,9 @@ void draw_figure_title(cv::Mat& img, const std::string& title, const std::string
   if (!subtitle.empty()) put_text(img, subtitle, img.cols / 2, 56, 0.48, Color{70, 70, 70}, 1);
 }
 
-std::vector<Eigen::Vector3d> surface_samples(const SuperEllipsoid& se, int n_eta, int n_omega) {
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(static_cast<std::size_t>(n_eta) * n_omega);
-  const double e =
-      1.0 / se.exponent;  // eq. 7 with powers 2n: x = a f(cos eta) f(cos omega), f = sign |.|^(1/n)
-  const double pi = 3.14159265358979323846;
-  for (int i = 0; i < n_eta; ++i) {
-    const double eta = -0.5 * pi + pi * i / (n_eta - 1);
-    for (int j = 0; j < n_omega; ++j) {
-      const double om = -pi + 2.0 * pi * j / n_omega;
-      const double ce = signed_pow(std::cos(eta), e), sn = signed_pow(std::sin(eta), e);
-      const Eigen::Vector3d q(se.semi_axes[0] * ce * signed_pow(std::cos(om), e),
-                              se.semi_axes[1] * ce * signed_pow(std::sin(om), e), se.semi_axes[2] * sn);
-      out.push_back(se.center + se.rotation * q);
-    }
-  }
-  return out;
-}
-
 std::vector<Eigen::Vector2d> silhouette(const PanelMap& p, const SuperEllipsoid& se) {
   std::vector<cv::Point2f> px;
-  for (const Eigen::Vector3d& q : surface_samples(se, 61, 120)) {
+  for (const Eigen::Vector3d& q : surface_grid(se, 61, 120)) {
     const Eigen::Vector2d c = p.to_pixel(q);
     px.emplace_back(static_cast<float>(c[0]), static_cast<float>(c[1]));
   }

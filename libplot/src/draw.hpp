@@ -73,11 +73,8 @@ int draw_legend(cv::Mat& img, int x, int y, const std::string& heading,
                 const std::vector<LegendEntry>& entries);
 void draw_figure_title(cv::Mat& img, const std::string& title, const std::string& subtitle);
 
-// Points on the surface of se (the superquadric parametrisation with exponent 1/n, eq. 7),
-// n_eta x n_omega of them, world frame.
-std::vector<Eigen::Vector3d> surface_samples(const SuperEllipsoid& se, int n_eta, int n_omega);
 // The projected outline (silhouette) of se in image pixels: a super-ellipsoid with n >= 1 is
-// convex, so its projection is the convex hull of projected surface samples.
+// convex, so its projection is the convex hull of projected surface points (surface_grid).
 std::vector<Eigen::Vector2d> silhouette(const PanelMap& p, const SuperEllipsoid& se);
 void draw_outline(cv::Mat& img, const PanelMap& p, const SuperEllipsoid& se, Color c, int thickness);
 // Flat-shaded mesh, far triangles first (painter's order on depth along `toward_viewer`).

@@ -6,7 +6,6 @@
 
 #include "choice.hpp"
 #include "cli.hpp"
-#include "envelope/fit/cluster_components.hpp"
 #include "fit_method.hpp"
 #include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
@@ -65,12 +64,35 @@ double fixed_alpha(const std::string& s) {
   return *a;
 }
 
-// The flags that do not depend on the cloud's parts, checked in the order the tool always did.
-void check_options(const PointCloud& cloud, Flags& f, std::uint64_t seed, const std::string& name) {
-  AlphaSearchOptions& so = f.so;
-  if (so.kmeans.k < 1 || static_cast<std::size_t>(so.kmeans.k) > cloud.size())
-    throw InputError(name + ": -k: K = " + std::to_string(so.kmeans.k) + " must be in [1, " +
-                     std::to_string(cloud.size()) + "] (number of points)");
+// The library's status in words, naming the flags it came from (`k`: the K asked for).
+void check(const ClusterCloudResult& c, int k, std::size_t n, const std::string& name) {
+  using S = ClusterCloudResult::Status;
+  const std::string ks = std::to_string(k), parts = std::to_string(c.parts);
+  switch (c.status) {
+    case S::ok: return;
+    case S::k_out_of_range:
+      throw InputError(name + ": -k: K = " + ks + " must be in [1, " + std::to_string(n) + "] (number of points)");
+    case S::faces_and_cover_radius:
+      throw InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
+    case S::k_per_part_points:
+      throw InputError(name + ": -k: " + ks + " per part x " + parts + " parts exceeds the number of points");
+    case S::k_per_part_limit:
+      throw InputError(name + ": -k: " + ks + " per part x " + parts + " parts is more than the " +
+                       std::to_string(kMaxSuperellipsoids) + " super-ellipsoids an envelope may hold");
+    case S::k_below_parts:
+      throw InputError(name + ": -k: K = " + std::to_string(c.k) + " is smaller than the " + parts +
+                       " separate parts of the mesh (--parts whole to ignore them)");
+    case S::no_feasible_alpha:
+      throw InputError(name + (c.failed_part >= 0 ? ": part " + std::to_string(c.failed_part) : std::string()) +
+                       ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
+  }
+}
+
+}  // namespace
+
+ClusterCloudOptions options(const PointCloud& cloud, const Flags& f, std::uint64_t seed, const std::string& name) {
+  ClusterCloudOptions o;
+  AlphaSearchOptions& so = o.search = f.so;
   so.kmeans.normals = cli::parse_choice<NormalMode>(
       "--normals", f.normals_s, {{"oriented", NormalMode::oriented}, {"unoriented", NormalMode::unoriented}});
   so.method = cli::parse_choice<AlphaSearchMethod>("--search", f.search_s,
@@ -82,81 +104,25 @@ void check_options(const PointCloud& cloud, Flags& f, std::uint64_t seed, const 
                                                    {{"fast", AlphaObjective::fast}, {"full", AlphaObjective::full}});
   so.fit.fit.method = cli::parse_fit_method(f.method_s);
   so.fit.cover_radius = read_metadata(cloud.comments, name).cover_radius.value_or(0.0);
-  if (cloud.has_faces()) {  // mesh cloud: the objective encloses every face (faces pass through)
-    if (so.fit.cover_radius > 0.0)
-      throw InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
-    so.fit.faces = &cloud.faces;
-  }
+  o.split_parts = cli::parse_choice<bool>("--parts", f.parts_s, {{"auto", true}, {"whole", false}});
+  o.k_per_part = f.k_per_part;
+  if (f.alpha_s != "search") o.alpha = fixed_alpha(f.alpha_s);
+  return o;
 }
 
-// -k per part (--k-per-part): K x parts clusters in total.
-void scale_k_per_part(const PointCloud& cloud, KMeansOptions& km, int parts, const std::string& name) {
-  if (static_cast<std::size_t>(km.k) * parts > cloud.size())
-    throw InputError(name + ": -k: " + std::to_string(km.k) + " per part x " + std::to_string(parts) +
-                     " parts exceeds the number of points");
-  km.k *= parts;
-  if (static_cast<std::size_t>(km.k) > kMaxSuperellipsoids)
-    throw InputError(name + ": -k: " + std::to_string(km.k / parts) + " per part x " + std::to_string(parts) +
-                     " parts is more than the " + std::to_string(kMaxSuperellipsoids) +
-                     " super-ellipsoids an envelope may hold");
-}
-
-void cluster_parts(const PointCloud& cloud, const Flags& f, const std::string& name, Clustering& c) {
-  if (f.so.kmeans.k < c.parts)
-    throw InputError(name + ": -k: K = " + std::to_string(f.so.kmeans.k) + " is smaller than the " +
-                     std::to_string(c.parts) + " separate parts of the mesh (--parts whole to ignore them)");
-  ComponentClusterOptions co;
-  co.search = f.so;
-  co.search_alpha = f.alpha_s == "search";
-  if (!co.search_alpha) co.search.kmeans.alpha = c.alpha = fixed_alpha(f.alpha_s);
-  const ComponentClusterResult r = cluster_components(cloud.points, cloud.normals, cloud.faces, co);
-  if (r.status != ComponentClusterResult::Status::ok)
-    throw InputError(name + ": part " + std::to_string(r.failed_part) +
-                     ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
-  c.km.labels = r.labels, c.km.iterations = r.iterations;
-  c.volume = r.volume, c.evaluations = r.evaluations, c.alpha = r.alphas[0];
-  for (std::size_t i = 0; i < r.alphas.size(); ++i) {
-    c.part_alphas += (i ? "," : "") + format_double(r.alphas[i]);
-    if (r.alphas[i] != r.alphas[0]) c.alpha = std::nan("");
-  }
-}
-
-void search(const PointCloud& cloud, Flags& f, const std::string& name, Clustering& c) {
+ClusterCloudResult cluster(const PointCloud& cloud, ClusterCloudOptions o, const std::string& name) {
   std::unique_ptr<cli::Progress> bar;
-  if (cli::progress_enabled()) {
+  if (!o.alpha && cli::progress_enabled()) {
     bar = std::make_unique<cli::Progress>("alpha search", 1000);
-    f.so.progress = bar->callback();
+    o.search.progress = bar->callback();
   }
-  const AlphaSearchResult r = search_alpha(cloud.points, cloud.normals, f.so);
+  const ClusterCloudResult c = cluster_cloud(cloud.points, cloud.normals, cloud.faces, o);
   if (bar) bar->finish();
-  if (r.status != AlphaSearchResult::Status::ok)
-    throw InputError(name + ": no alpha in [0, 1] gives clusters that can be fitted (K too large?)");
-  for (const auto& [a, v] : r.history)  // -v: the search's path, in evaluation order
+  check(c, o.search.kmeans.k, cloud.size(), name);
+  for (const auto& [a, v] : c.history)  // -v: the search's path, in evaluation order
     cli::debug(name + ": alpha " + format_double(a) + " objective volume " + format_double(v) + " m^3");
-  for (const auto& [a, v] : r.reranked)
+  for (const auto& [a, v] : c.reranked)
     cli::debug(name + ": re-ranked alpha " + format_double(a) + " full volume " + format_double(v) + " m^3");
-  c.alpha = r.alpha, c.volume = r.volume, c.evaluations = r.evaluations, c.km = r.clustering;
-  if (r.volume_is_full) c.fitted = r.fit.fitted;
-}
-
-}  // namespace
-
-Clustering cluster(const PointCloud& cloud, Flags& f, std::uint64_t seed, const std::string& name) {
-  check_options(cloud, f, seed, name);
-  enum class Parts { automatic, whole };
-  const Parts parts_mode =
-      cli::parse_choice<Parts>("--parts", f.parts_s, {{"auto", Parts::automatic}, {"whole", Parts::whole}});
-  Clustering c;
-  if (cloud.has_faces() && parts_mode == Parts::automatic) mesh_components(cloud.size(), cloud.faces, &c.parts);
-  if (f.k_per_part && c.parts > 1) scale_k_per_part(cloud, f.so.kmeans, c.parts, name);
-  if (c.parts > 1) {
-    cluster_parts(cloud, f, name, c);
-  } else if (f.alpha_s == "search") {
-    search(cloud, f, name, c);
-  } else {
-    f.so.kmeans.alpha = c.alpha = fixed_alpha(f.alpha_s);
-    c.km = normal_kmeans(cloud.points, cloud.normals, f.so.kmeans);
-  }
   return c;
 }
 

@@ -1,11 +1,11 @@
-// fg-cluster's flags and the run they describe: checks against the cloud, then k-means, the alpha
-// search, or both part by part (main.cpp reads the cloud, calls cluster(), writes the result).
+// fg-cluster's flags, turned into cluster_cloud's options, and the library's statuses worded for
+// them (main.cpp reads the cloud, calls cluster(), writes the result).
 #pragma once
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
 
-#include "envelope/fit/alpha_search.hpp"
+#include "envelope/fit/cluster_cloud.hpp"
 #include "formats/ply.hpp"
 
 namespace fg::cluster_tool {
@@ -19,18 +19,12 @@ struct Flags {
 
 void add_flags(CLI::App& app, Flags& f);
 
-struct Clustering {
-  KMeansResult km;          // labels and iterations
-  double alpha = 0.0;       // NaN: parts chose different alphas (see part_alphas)
-  double volume = 0.0;      // objective volume of the searched alpha, m^3
-  int evaluations = 0;
-  int parts = 1;            // separate parts clustered one by one
-  std::string part_alphas;  // "a1,a2,..." when parts > 1
-  std::vector<KnownFit> fitted;  // the search's full fit of these clusters (fit_cache.hpp), or empty
-};
+// The flags as cluster_cloud's options (cluster_cloud.hpp): the seed, the choices and the alpha
+// parsed (InputError naming the flag), the cloud's cover radius read from its comments.
+ClusterCloudOptions options(const PointCloud& cloud, const Flags& f, std::uint64_t seed, const std::string& name);
 
-// Checks the flags against the cloud (InputError naming `name` or the flag), completes f.so (seed,
-// choices, the cloud's cover radius or faces) and clusters. cloud must outlive f.so (faces).
-Clustering cluster(const PointCloud& cloud, Flags& f, std::uint64_t seed, const std::string& name);
+// cluster_cloud on the cloud; a status other than ok becomes an InputError naming `name` and the
+// flag. -v prints the search's path.
+ClusterCloudResult cluster(const PointCloud& cloud, ClusterCloudOptions o, const std::string& name);
 
 }  // namespace fg::cluster_tool

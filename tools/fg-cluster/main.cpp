@@ -30,27 +30,30 @@ int main(int argc, char** argv) {
     const std::string name = fg::display_name(f.input);
     fg::PointCloud cloud = fg::read_ply(f.input);
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
-    const fg::cluster_tool::Clustering c = fg::cluster_tool::cluster(cloud, f, common.seed, name);
+    const fg::ClusterCloudOptions o = fg::cluster_tool::options(cloud, f, common.seed, name);
+    const fg::ClusterCloudResult c = fg::cluster_tool::cluster(cloud, o, name);
+    std::string part_alphas;
+    for (std::size_t i = 0; i < c.part_alphas.size(); ++i) part_alphas += (i ? "," : "") + fg::format_double(c.part_alphas[i]);
     cloud.labels = c.km.labels;
     // One alpha, or (parts searched separately, alphas differing) none and the list per part.
     const std::string alpha_txt = std::isnan(c.alpha) ? "" : " alpha " + fg::format_double(c.alpha);
-    fg::ClusterMetadata meta{.k = f.so.kmeans.k, .seed = common.seed, .normals = f.normals_s};
+    fg::ClusterMetadata meta{.k = c.k, .seed = common.seed, .normals = f.normals_s};
     if (!std::isnan(c.alpha)) meta.alpha = c.alpha;
-    if (c.parts > 1) meta.parts = c.parts, meta.part_alphas = c.part_alphas;
-    if (f.alpha_s == "search") {
-      const bool fast = f.so.objective == fg::AlphaObjective::fast && f.so.fit.fit.method == fg::FitMethod::optimal;
+    if (c.parts > 1) meta.parts = c.parts, meta.part_alphas = part_alphas;
+    if (!o.alpha) {
+      const bool fast = o.search.objective == fg::AlphaObjective::fast && o.search.fit.fit.method == fg::FitMethod::optimal;
       meta.search = fg::ClusterMetadata::Search{.evaluations = c.evaluations, .volume = c.volume, .method = f.search_s,
                                                 .objective = fast ? "fast" : "full"};
-      if (fast && f.so.rerank > 0) meta.search->rerank = f.so.rerank;
+      if (fast && o.search.rerank > 0) meta.search->rerank = o.search.rerank;
     }
     fg::append_metadata(cloud.comments, {.cluster = meta});
     // The search's full fit of these clusters, for fg-fit to take instead of refitting them
     // (fit_cache.hpp); lines of an earlier clustering of the same cloud are dropped.
     std::erase_if(cloud.comments, [](const std::string& l) { return l.rfind("fghocbf fit ", 0) == 0; });
     for (const auto& k : c.fitted) cloud.comments.push_back(fg::known_fit_comment(k));
-    fg::cli::info(name + ": K " + std::to_string(f.so.kmeans.k) +
-                  (c.parts > 1 ? " over " + std::to_string(c.parts) + " parts, alphas " + c.part_alphas : "," + alpha_txt) +
-                  (f.alpha_s == "search" ? ", total volume " + fg::format_double(c.volume) + " m^3 after " +
+    fg::cli::info(name + ": K " + std::to_string(c.k) +
+                  (c.parts > 1 ? " over " + std::to_string(c.parts) + " parts, alphas " + part_alphas : "," + alpha_txt) +
+                  (!o.alpha ? ", total volume " + fg::format_double(c.volume) + " m^3 after " +
                                              std::to_string(c.evaluations) + " evaluations"
                                        : "") +
                   ", " + std::to_string(c.km.iterations) + " k-means iterations");

@@ -21,4 +21,11 @@ TriangleMesh tessellate(const SuperEllipsoid& s, int level);
 // All of them in one mesh (one closed shell each, in order).
 TriangleMesh tessellate(const std::vector<SuperEllipsoid>& envelope, int level);
 
+// Points on the surface by the superquadric parametrisation of eq. 7 (exponent 1/n): n_eta
+// latitudes eta = -pi/2 + pi i / (n_eta - 1) (both poles included) by n_omega longitudes
+// omega = -pi + 2 pi j / n_omega, eta-major, world frame. For outlines (libplot's silhouettes);
+// denser towards the corners of a flat body than tessellate's radial map. Throws
+// std::invalid_argument for n_eta < 2 or n_omega < 1.
+std::vector<Eigen::Vector3d> surface_grid(const SuperEllipsoid& s, int n_eta, int n_omega);
+
 }  // namespace fg

@@ -1,0 +1,90 @@
+#include "envelope/fit/cluster_cloud.hpp"
+
+#include <cmath>
+
+#include "envelope/fit/cluster_components.hpp"
+#include "formats/envelope_json.hpp"
+
+namespace fg {
+namespace {
+
+using Status = ClusterCloudResult::Status;
+
+void by_parts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+              const std::vector<std::array<int, 3>>& faces, const ClusterCloudOptions& opt, ClusterCloudResult& c) {
+  if (c.k < c.parts) {
+    c.status = Status::k_below_parts;
+    return;
+  }
+  ComponentClusterOptions co;
+  co.search = opt.search;
+  co.search.kmeans.k = c.k;
+  co.search_alpha = !opt.alpha;
+  if (opt.alpha) co.search.kmeans.alpha = *opt.alpha;
+  const ComponentClusterResult r = cluster_components(points, normals, faces, co);
+  if (r.status != ComponentClusterResult::Status::ok) {
+    c.status = Status::no_feasible_alpha, c.failed_part = r.failed_part;
+    return;
+  }
+  c.km.labels = r.labels, c.km.iterations = r.iterations;
+  c.volume = r.volume, c.evaluations = r.evaluations, c.alpha = r.alphas[0], c.part_alphas = r.alphas;
+  for (const double a : r.alphas)
+    if (a != r.alphas[0]) c.alpha = std::nan("");
+}
+
+void searched(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+              AlphaSearchOptions so, ClusterCloudResult& c) {
+  so.kmeans.k = c.k;
+  const AlphaSearchResult r = search_alpha(points, normals, so);
+  if (r.status != AlphaSearchResult::Status::ok) {
+    c.status = Status::no_feasible_alpha;
+    return;
+  }
+  c.alpha = r.alpha, c.volume = r.volume, c.evaluations = r.evaluations, c.km = r.clustering;
+  c.history = r.history, c.reranked = r.reranked;
+  if (r.volume_is_full) c.fitted = r.fit.fitted;
+}
+
+}  // namespace
+
+ClusterCloudResult cluster_cloud(const std::vector<Eigen::Vector3d>& points,
+                                 const std::vector<Eigen::Vector3d>& normals,
+                                 const std::vector<std::array<int, 3>>& faces, const ClusterCloudOptions& opt) {
+  ClusterCloudResult c;
+  c.k = opt.search.kmeans.k;
+  if (c.k < 1 || static_cast<std::size_t>(c.k) > points.size()) {
+    c.status = Status::k_out_of_range;
+    return c;
+  }
+  AlphaSearchOptions so = opt.search;
+  if (!faces.empty()) {  // mesh cloud: the objective encloses every face
+    if (so.fit.cover_radius > 0.0) {
+      c.status = Status::faces_and_cover_radius;
+      return c;
+    }
+    so.fit.faces = &faces;
+  }
+  if (!faces.empty() && opt.split_parts) mesh_components(points.size(), faces, &c.parts);
+  if (opt.k_per_part && c.parts > 1) {
+    if (static_cast<std::size_t>(c.k) * c.parts > points.size()) {
+      c.status = Status::k_per_part_points;
+      return c;
+    }
+    c.k *= c.parts;
+    if (static_cast<std::size_t>(c.k) > kMaxSuperellipsoids) {
+      c.status = Status::k_per_part_limit;
+      return c;
+    }
+  }
+  if (c.parts > 1) {
+    by_parts(points, normals, faces, opt, c);
+  } else if (!opt.alpha) {
+    searched(points, normals, so, c);
+  } else {
+    so.kmeans.k = c.k, so.kmeans.alpha = c.alpha = *opt.alpha;
+    c.km = normal_kmeans(points, normals, so.kmeans);
+  }
+  return c;
+}
+
+}  // namespace fg
