@@ -55,15 +55,9 @@ FrankaFilterSide::FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope,
   rows_.reserve(static_cast<std::size_t>(m));
   H_.setZero(7, 7);
   f_.setZero(7);
-  A_.setZero(m, 7);
-  b_.setConstant(m, -1.0);  // unused rows: 0 >= -1
   Hr_.setZero(8, 8);
   Hr_(7, 7) = opt.slack_penalty;
   fr_.setZero(8);
-  Ar_.setZero(m + 1, 8);
-  Ar_(m, 7) = 1.0;  // s >= 0
-  br_.setConstant(m + 1, -1.0);
-  br_[m] = 0.0;
   ws_.resize(7, m);
   wsr_.resize(8, m + 1);
 }
@@ -139,18 +133,22 @@ void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOpti
 
 FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
-  Minv_ = st.M.llt().solve(Matrix7d::Identity());
+  Minv_ = robot_.mass_llt().solve(Matrix7d::Identity());
   Minv_ = 0.5 * (Minv_ + Minv_.transpose()).eval();
   ddq0_ = -Minv_ * robot_.plant_bias();
   build_rows(st.J.topRows<3>() * st.dq, opt, dt);
-  const int m = static_cast<int>(A_.rows()), used = static_cast<int>(rows_.size());
-  for (int r = 0; r < m; ++r) {  // unit rows (N m): tolerances and slack in torque units
-    const double na = r < used ? rows_.a[r].norm() : 0.0;
+  // The QP holds this step's rows only (at most the constructor's count: no reallocation of the
+  // workspaces), each scaled to a unit row (N m): tolerances and slack in torque units.
+  const int m = static_cast<int>(rows_.size());
+  A_.resize(m, 7);
+  b_.resize(m);
+  for (int r = 0; r < m; ++r) {
+    const double na = rows_.a[r].norm();
     if (na > 1e-300)
       A_.row(r) = rows_.a[r].transpose() / na;
     else
       A_.row(r).setZero();
-    b_[r] = r >= used ? -1.0 : na > 1e-300 ? rows_.b[r] / na : (rows_.b[r] > 0.0 ? 1.0 : -1.0);
+    b_[r] = na > 1e-300 ? rows_.b[r] / na : (rows_.b[r] > 0.0 ? 1.0 : -1.0);
   }
   const Vector7d tau_nom = robot_.command(Fn);
   H_ = Minv_;
@@ -164,17 +162,21 @@ FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOption
     out.infeasible = true;
     Hr_.topLeftCorner<7, 7>() = Minv_;
     fr_.head<7>() = f_;
-    for (int r = 0; r < m; ++r) {  // slack on every used row but the torque box
+    Ar_.setZero(m + 1, 8);
+    br_.resize(m + 1);
+    for (int r = 0; r < m; ++r) {  // slack on every row but the torque box
       Ar_.block(r, 0, 1, 7) = A_.row(r);
-      Ar_(r, 7) = r < used && rows_.kind[r] != RowKind::tau ? 1.0 : 0.0;
+      Ar_(r, 7) = rows_.kind[r] != RowKind::tau ? 1.0 : 0.0;
       br_[r] = b_[r];
     }
+    Ar_(m, 7) = 1.0;  // s >= 0
+    br_[m] = 0.0;
     solve_qp(Hr_, fr_, Ar_, br_, wsr_, qrr_);
     out.tau = qrr_.x.head<7>();
     out.slack = qrr_.x[7];
     std::ostringstream os;
     os << to_string(qr_.status) << "; conflicting rows:";
-    for (int r = 0; r < used; ++r)
+    for (int r = 0; r < m; ++r)
       if (qr_.status == QpStatus::infeasible && qr_.farkas[r] > 0.0) os << " " << row_name(r);
     os << "; relaxed QP " << to_string(qrr_.status) << ", slack " << format_double(out.slack) << " N m";
     out.reason = os.str();

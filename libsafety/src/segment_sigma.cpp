@@ -164,9 +164,12 @@ double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const E
   // (2) The gauge g(p) = |u|_(2n) is a norm of p - c; with q in the set (g(q) <= 1),
   // g(p) <= g(q) + g(p - q) <= 1 + |p - q|_2 / s_min, so dist >= (g(p) - 1) s_min, and
   // |u|_(2n) >= 3^(1/(2n) - 1/2) |u|_2 >= 3^(1/(2n) - 1/2) D_u on the segment.
-  const double gauge = gauge_factor * du;
-  const double by_gauge = (gauge - 1.0) * se.semi_axes.minCoeff();
+  const double by_gauge = (gauge_factor * du - 1.0) * se.semi_axes.minCoeff();
   return (1.0 - 1e-12) * std::max(by_centre, by_gauge);
+}
+
+double gauge_distance_lower_bound(double du, double gauge_factor, double s_min) {
+  return (1.0 - 1e-12) * ((gauge_factor * du - 1.0) * s_min);
 }
 
 double scaled_segment_outside_threshold(double exponent) {

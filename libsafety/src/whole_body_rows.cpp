@@ -25,6 +25,7 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
     for (const auto& se : envelope) {
       grown_.push_back(offset_superellipsoid(se, c.radius));
       gauge_factor_.push_back(segment_gauge_factor(grown_.back().exponent));
+      s_min_.push_back(grown_.back().semi_axes.minCoeff());
     }
   const std::size_t n = grown_.size();
   psi2_free_.assign(n, 0.0);
@@ -67,7 +68,9 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       // D_u from this state's check when it saw the same segment (the same bits), else anew.
       const bool same = du_valid_ && ends_[2 * c] == A && ends_[2 * c + 1] == B;
       const double du = same ? du_[k] : scaled_segment_distance(se, A, B);
-      if (distance_lower_bound_at_scaled_distance(se, A, B, du, gauge_factor_[k]) > cull_) continue;
+      if (gauge_distance_lower_bound(du, gauge_factor_[k], s_min_[k]) > cull_ ||
+          distance_lower_bound_at_scaled_distance(se, A, B, du, gauge_factor_[k]) > cull_)
+        continue;
       // The row's point: the sample check's minimiser when it evaluated this pair at this state
       // (to 1e-10 of the axis), else found here to 1e-7.
       const bool reuse = checked_[k] && check_a_[k] == A && check_b_[k] == B;
@@ -118,13 +121,15 @@ void WholeBodyRows::commit(const ConstraintRows& rows, const Vector7d& u) {
 
 BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>* floors) const {
   BodyCheck out;
-  // Every pair's lower bound first (cheap), then the exact minimum in increasing order of the
-  // bound, so the pair holding the sample's minimum usually comes first and prunes the rest.
+  // Every pair's D_u first (cheap; append_rows reuses it), then the exact minimum: first the pair
+  // of the smallest D_u, which usually holds the sample's minimum and so prunes the rest, then
+  // the others in index order. The order changes only which pairs are evaluated (and so their
+  // hints), not the minimum: a pair is skipped only when a lower bound of its sigma cannot lower
+  // the sample's minimum or its capsule's.
   const int nc = static_cast<int>(caps_.size());
-  lb_.resize(grown_.size());
   du_.resize(grown_.size());
   du_valid_ = true;
-  order_.resize(grown_.size());
+  int first = 0;
   for (int c = 0; c < nc; ++c) {
     const BodyCapsule& cap = caps_[c];
     ends_[2 * c] = fr.point(cap.frame, cap.a);
@@ -132,20 +137,25 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
     for (int i = 0; i < nse_; ++i) {
       const int k = c * nse_ + i;
       du_[k] = scaled_segment_distance(grown_[k], ends_[2 * c], ends_[2 * c + 1]);
-      lb_[k] = sigma_lower_bound_at_scaled_distance(du_[k], grown_[k].exponent);
+      if (du_[k] < du_[first]) first = k;
     }
   }
-  for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<int>(k);
   std::fill(checked_.begin(), checked_.end(), 0);
-  std::stable_sort(order_.begin(), order_.end(), [&](int x, int y) { return lb_[x] < lb_[y]; });
-  for (const int k : order_) {
+  const int np = static_cast<int>(grown_.size());
+  for (int j = -1; j < np; ++j) {
+    const int k = j < 0 ? first : j;
+    if (j == first) continue;
     const int c = k / nse_, i = k % nse_;
-    const double lb = lb_[k];
     // Skipped: outside for sure, and unable to lower the sample's minimum or the capsule's
     // (the run's so far, when given; else the sample's).
     const double cap_floor = floors && static_cast<int>(floors->size()) == nc
                                  ? std::min((*floors)[c], out.capsule_min[c]) : out.capsule_min[c];
-    if (lb > 0.0 && lb >= out.h_min && lb >= cap_floor) continue;
+    const auto cannot_lower = [&](double lb) { return lb > 0.0 && lb >= out.h_min && lb >= cap_floor; };
+    // The bound of sigma_lower_bound_at_scaled_distance without its power first: for D_u^2 >= 3
+    // and n >= 1, 3 (D_u^2 / 3)^n >= D_u^2, so the bound is at least D_u^2 - 1 (shaved alike).
+    const double du2 = du_[k] * du_[k];
+    if (du2 >= 3.0 && cannot_lower((du2 - 1.0) - 1e-12 * du2)) continue;
+    if (cannot_lower(sigma_lower_bound_at_scaled_distance(du_[k], grown_[k].exponent))) continue;
     const SuperEllipsoid& se = grown_[k];
     const SegmentSigma ss = segment_min_sigma(se, ends_[2 * c], ends_[2 * c + 1], 1e-10, hint_[k]);
     hint_[k] = ss.s;

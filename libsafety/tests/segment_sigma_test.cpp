@@ -112,6 +112,10 @@ TEST(SegmentSigma, DistanceBoundBelowSampledDistance) {
     const double lb = fg::segment_distance_lower_bound(se, a, b);
     EXPECT_LE(lb, sampled) << t;
     if (lb > 0.0) ++positive;
+    // The gauge bound alone (the rows' first, cheaper test) is never above the full bound.
+    const double gf = fg::segment_gauge_factor(se.exponent);
+    EXPECT_LE(fg::gauge_distance_lower_bound(fg::scaled_segment_distance(se, a, b), gf, se.semi_axes.minCoeff()), lb)
+        << t;
     const double d2 = fg::scaled_segment_distance2(se, a, b);
     const double thr = fg::scaled_segment_outside_threshold(se.exponent);
     if (d2 > thr) {

@@ -85,6 +85,7 @@ class FrankaRobot : public Robot {
   double last_integrate_seconds() const { return last_integrate_seconds_; }
   const FrankaModel& model() const { return model_; }
   const FrankaState& state() const { return state_; }
+  const Eigen::LLT<Matrix7d>& mass_llt() const { return llt_; }  // Cholesky of state().M
   const Eigen::Matrix3d& orientation_target() const { return R_target_; }
   // The closed loop's affine joint model at the current state (see above):
   //   ddq(F) = ddq_free() + ddq_per_force() F   (rad/s^2),  tau(F) = tau_task() + J_p^T F  (N m).

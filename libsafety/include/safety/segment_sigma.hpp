@@ -64,6 +64,10 @@ double distance_lower_bound_at_scaled_distance(const SuperEllipsoid& se, const E
 double segment_distance_lower_bound(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 // Its constant 3^(1/(2n) - 1/2), for a caller that keeps it per set.
 double segment_gauge_factor(double exponent);
+// Its gauge bound alone, (g - 1) s_min (s_min = the smallest semi-axis), shaved alike: never above
+// distance_lower_bound_at_scaled_distance, so a pair it puts beyond a distance is beyond it by
+// both (the centre bound need not be computed).
+double gauge_distance_lower_bound(double du, double gauge_factor, double s_min);
 
 // Distance (m) from point c to the segment [a, b].
 double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b);

@@ -113,16 +113,15 @@ class WholeBodyRows {
   std::vector<BodyCapsule> caps_;
   std::vector<SuperEllipsoid> grown_;
   std::vector<double> gauge_factor_;  // segment_gauge_factor per pair
+  std::vector<double> s_min_;         // and the grown set's smallest semi-axis
   int nse_ = 0;
   double cull_ = 0.0;
   BarrierForm form_ = BarrierForm::radial;
   bool sliding_ = false;
   bool tip_covers_tool_end_ = false;
   std::vector<double> psi2_free_, prev_psi2_;
-  mutable std::vector<double> lb_;  // check()'s scratch: per pair, the lower bound
-  mutable std::vector<double> du_;  // and D_u (segment_sigma.hpp), for append_rows at the same state
+  mutable std::vector<double> du_;  // check()'s scratch: per pair, D_u (segment_sigma.hpp), for append_rows at the same state
   mutable bool du_valid_ = false;
-  mutable std::vector<int> order_;
   mutable Eigen::Vector3d ends_[2 * BodyCheck::kMaxCapsules];
   // The last check()'s minimisers per pair, with the segment they were found on: append_rows at
   // the same state reuses them.
