@@ -455,6 +455,15 @@ double step_plant(Robot& robot, FrankaRobot* franka, const Vector7d& torque, con
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
 }
 
+// Touches every page of v's reserved storage, so that the loop's push_backs take no page fault:
+// a 1 kHz loop must not, and on this machine a first-touch fault costs several microseconds
+// (perf: 9% of simulation 2's loop before this).
+template <class T>
+void prefault(std::vector<T>& v) {
+  v.resize(v.capacity());
+  v.clear();
+}
+
 // CPU time of the calling thread (s): what the control loop costs on a core of its own, apart
 // from preemption by other processes (the wall-clock step times include it).
 double thread_cpu_seconds() {
@@ -493,6 +502,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   res.control_seconds.reserve(K);
   const bool use_qp = opt.method != FilterMethod::apf;
   if (use_qp) res.qp_seconds.reserve(K);
+  prefault(res.samples);
+  prefault(res.step_seconds);
+  prefault(res.control_seconds);
+  prefault(res.qp_seconds);
   ForceGuidance guidance(envelope, opt.guidance);
   std::unique_ptr<GuidancePlan> plan;
   PlanState plan_state;

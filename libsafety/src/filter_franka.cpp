@@ -133,8 +133,7 @@ void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOpti
 
 FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
-  Minv_ = robot_.mass_llt().solve(Matrix7d::Identity());
-  Minv_ = 0.5 * (Minv_ + Minv_.transpose()).eval();
+  Minv_ = robot_.mass_inverse();  // exactly symmetric
   ddq0_ = -Minv_ * robot_.plant_bias();
   build_rows(st.J.topRows<3>() * st.dq, opt, dt);
   // The QP holds this step's rows only (at most the constructor's count: no reallocation of the

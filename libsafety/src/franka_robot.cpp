@@ -72,13 +72,39 @@ void FrankaRobot::set_state(const Vector7d& q, const Vector7d& dq) {
   last_clamped_ = false;
 }
 
+namespace {
+// M^-1 = L^-T L^-1 from M's Cholesky factor L, by fixed-size loops (Eigen's solve against an
+// identity takes its blocked path, which costs more than the rest of the refresh at 7 x 7).
+// Exactly symmetric: the lower triangle is computed and mirrored.
+Matrix7d cholesky_inverse(const Matrix7d& L) {  // L: the lower triangle (the rest is ignored)
+  Matrix7d Li = Matrix7d::Zero();  // L^-1, lower triangular (forward substitution per column)
+  for (int j = 0; j < 7; ++j) {
+    Li(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < 7; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v += L(i, k) * Li(k, j);
+      Li(i, j) = -v / L(i, i);
+    }
+  }
+  Matrix7d Mi;
+  for (int j = 0; j < 7; ++j)
+    for (int i = j; i < 7; ++i) {
+      double v = 0.0;
+      for (int k = i; k < 7; ++k) v += Li(k, i) * Li(k, j);
+      Mi(i, j) = Mi(j, i) = v;
+    }
+  return Mi;
+}
+}  // namespace
+
 void FrankaRobot::refresh() {
   FrankaState& s = state_;
   update_franka_state(model_, s.q, s.dq, s);
   const auto Jp = s.J.topRows<3>();
   const auto Jo = s.J.bottomRows<3>();
   llt_.compute(s.M);
-  const Eigen::Matrix<double, 7, 6> Minv_JT = llt_.solve(s.J.transpose());
+  Minv_ = cholesky_inverse(llt_.matrixLLT());
+  const Eigen::Matrix<double, 7, 6> Minv_JT = Minv_ * s.J.transpose();
   Minv_JpT_ = Minv_JT.leftCols<3>();
 
   // Orientation PD (fixed target: tool vertical, fixed yaw).

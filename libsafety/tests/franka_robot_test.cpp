@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -223,6 +224,22 @@ TEST(FrankaRobot, DeterministicBitForBit) {
   }
   EXPECT_EQ(a.q(), b.q());
   EXPECT_EQ(a.dq(), b.dq());
+}
+
+// mass_inverse (a hand-written Cholesky inverse) against Eigen's LU inverse of M, exactly
+// symmetric, on random states.
+TEST(FrankaRobot, MassInverseIsTheInverseOfM) {
+  FrankaRobot r;
+  std::mt19937 rng(5);
+  for (int t = 0; t < 50; ++t) {
+    const Sample s = random_sample(rng, r.model());
+    r.set_state(s.q, s.dq);
+    const Matrix7d& Mi = r.mass_inverse();
+    const Matrix7d ref = r.state().M.inverse();
+    EXPECT_LT((Mi - ref).norm(), 1e-12 * ref.norm()) << t;
+    EXPECT_EQ(Mi, Mi.transpose());
+    EXPECT_LT((r.state().M * Mi - Matrix7d::Identity()).norm(), 1e-11) << t;
+  }
 }
 
 TEST(FrankaRobot, RejectsBadArguments) {

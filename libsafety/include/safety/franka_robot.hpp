@@ -85,7 +85,7 @@ class FrankaRobot : public Robot {
   double last_integrate_seconds() const { return last_integrate_seconds_; }
   const FrankaModel& model() const { return model_; }
   const FrankaState& state() const { return state_; }
-  const Eigen::LLT<Matrix7d>& mass_llt() const { return llt_; }  // Cholesky of state().M
+  const Matrix7d& mass_inverse() const { return Minv_; }  // M^-1 at the current state (exactly symmetric)
   const Eigen::Matrix3d& orientation_target() const { return R_target_; }
   // The closed loop's affine joint model at the current state (see above):
   //   ddq(F) = ddq_free() + ddq_per_force() F   (rad/s^2),  tau(F) = tau_task() + J_p^T F  (N m).
@@ -115,6 +115,7 @@ class FrankaRobot : public Robot {
   Vector7d ddq_free_ = Vector7d::Zero();  // M^-1 (tau_ori + tau_null - tau_f)
   Eigen::Matrix<double, 7, 3> Minv_JpT_ = Eigen::Matrix<double, 7, 3>::Zero();  // M^-1 J_p^T
   Eigen::LLT<Matrix7d> llt_;                                                    // of M at the current state
+  Matrix7d Minv_ = Matrix7d::Identity();                                        // M^-1 from llt_
   TipState tip_;
   long clamped_steps_ = 0;
   bool last_clamped_ = false;
