@@ -82,8 +82,26 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
   if (opt.columns < 1) throw std::invalid_argument("plot_endoscope_strip: columns must be >= 1");
   const int n = static_cast<int>(frames.size());
   const int cols = std::min(opt.columns, n), rows = (n + cols - 1) / cols;
-  const int fw = frames[0].width, fh = frames[0].height, gap = 14, label_h = 28, top = 75, legend_h = 40;
+  const int fw = frames[0].width, fh = frames[0].height, gap = 14, label_h = 28, top = 75;
   const int width = std::max(cols * (fw + gap) + gap, 640);
+  // The legend: the blade and every super-ellipsoid, in rows along the bottom (each entry's swatch,
+  // gap and label; a row is full at the figure's width).
+  std::vector<plot::LegendEntry> entries{
+      {"blade (headlight shading)", Color{170, 170, 170}, plot::LegendEntry::box}};
+  for (std::size_t k = 0; k < opt.envelope_colors.size(); ++k)
+    entries.push_back({"super-ellipsoid " + std::to_string(k), opt.envelope_colors[k], plot::LegendEntry::box});
+  auto entry_width = [](const plot::LegendEntry& e) { return plot::legend_width({e}) + 24; };
+  struct Slot {
+    int x, row;
+  };
+  std::vector<Slot> slot;
+  int lx = gap, lrow = 0;
+  for (const plot::LegendEntry& e : entries) {
+    if (lx > gap && lx + entry_width(e) > width - gap) lx = gap, ++lrow;
+    slot.push_back({lx, lrow});
+    lx += entry_width(e);
+  }
+  const int legend_h = 18 + 22 * (lrow + 1);
   const int height = top + rows * (fh + label_h + gap) + legend_h;
   cv::Mat img = plot::new_canvas(width, height);
   Figure fig;
@@ -104,18 +122,8 @@ Figure plot_endoscope_strip(const std::vector<Image>& frames, const std::vector<
     plot::put_text(img, labels[i], p.x + fw / 2, p.y + fh + 19, 0.5, kAxis, 1);
     fig.panels.push_back(p);
   }
-  std::vector<plot::LegendEntry> entries{
-      {"blade (headlight shading)", Color{170, 170, 170}, plot::LegendEntry::box}};
-  for (std::size_t k = 0; k < opt.envelope_colors.size() && k < 6; ++k)
-    entries.push_back(
-        {"super-ellipsoid " + std::to_string(k), opt.envelope_colors[k], plot::LegendEntry::box});
-  // One row of legend entries along the bottom.
-  int lx = gap;
-  for (const plot::LegendEntry& e : entries) {
-    plot::draw_legend(img, lx, height - legend_h + 8, "", {e});
-    lx += 40 + static_cast<int>(e.label.size()) * 9;
-    if (lx > width - 150) break;
-  }
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    plot::draw_legend(img, slot[i].x, height - legend_h + 8 + 22 * slot[i].row, "", {entries[i]});
   plot::draw_figure_title(
       img, opt.title,
       std::to_string(n) + " frames; " + opt.camera_note + "; envelope tinted");

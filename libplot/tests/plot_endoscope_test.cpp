@@ -62,6 +62,25 @@ TEST(EndoscopeStrip, FramesLandWhereThePanelsSay) {
   EXPECT_THROW(plot_endoscope_strip(frames, labels), std::invalid_argument);
 }
 
+// Every super-ellipsoid has a swatch in the legend: rows wrap at the figure's width, and the
+// figure grows by a row for each.
+TEST(EndoscopeStrip, LegendListsEverySuperEllipsoidInRows) {
+  const std::vector<Image> frames{solid(64, 48, Color{10, 10, 10})};
+  auto swatches = [&](const Figure& f, Color c) {  // pixels of colour c below the frame
+    long n = 0;
+    for (int y = f.panel("frame0").y + 60; y < f.image.height; ++y)
+      for (int x = 0; x < f.image.width; ++x) n += f.image.at(x, y) == c;
+    return n;
+  };
+  EndoscopeStripOptions few, many;
+  few.envelope_colors = {{250, 0, 0}, {0, 250, 0}};
+  for (int k = 0; k < 20; ++k) many.envelope_colors.push_back(Color{static_cast<std::uint8_t>(100 + 5 * k), 7, 9});
+  const Figure a = plot_endoscope_strip(frames, {"t"}, few), b = plot_endoscope_strip(frames, {"t"}, many);
+  EXPECT_EQ(a.image.width, b.image.width);
+  EXPECT_GE(b.image.height, a.image.height + 3 * 22);  // 21 entries on at least 4 more rows than 3 entries
+  for (const Color& c : many.envelope_colors) EXPECT_GT(swatches(b, c), 200) << int(c.r);  // a 21 x 14 box each
+}
+
 TEST(EndoscopeVideo, WritesAllFramesOrNothing) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fg_plot_video_test";
   std::filesystem::create_directories(dir);

@@ -42,12 +42,19 @@ void report(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const Poin
                 format_double(r.thickness) + " m, " +
                 (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
                           : "cover radius " + format_double(fo.cover_radius) + " m"));
-  if (fo.fit.method == FitMethod::optimal)
-    cli::debug("volume after each step: paper pose " + format_double(r.stages.paper_pose) +
-                   ", about normal " + format_double(r.stages.about_normal) + ", full rotation " +
-                   format_double(r.stages.full_rotation) + ", centre " + format_double(r.stages.centre) +
-                   ", exponent " + format_double(r.stages.exponent) +
-                   ", best baseline " + format_double(r.stages.best_baseline) + ", kept " + format_double(r.stages.kept));
+  if (fo.fit.method != FitMethod::optimal) return;
+  // Clusters taken from fg-cluster's fits (fit_cache.hpp) went through no stage here.
+  const std::size_t fitted_here = r.superellipsoids.size() - static_cast<std::size_t>(r.reused);
+  if (fitted_here == 0) {
+    cli::debug("volume after each step: none measured (every cluster as fitted by fg-cluster's search)");
+    return;
+  }
+  cli::debug("volume after each step" +
+             (r.reused > 0 ? " (the " + std::to_string(fitted_here) + " clusters fitted here)" : std::string()) +
+             ": paper pose " + format_double(r.stages.paper_pose) + ", about normal " +
+             format_double(r.stages.about_normal) + ", full rotation " + format_double(r.stages.full_rotation) +
+             ", centre " + format_double(r.stages.centre) + ", exponent " + format_double(r.stages.exponent) +
+             ", best baseline " + format_double(r.stages.best_baseline) + ", kept " + format_double(r.stages.kept));
 }
 
 }  // namespace fg::fit_tool
