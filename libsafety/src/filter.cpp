@@ -456,8 +456,8 @@ double step_plant(Robot& robot, FrankaRobot* franka, const Vector7d& torque, con
 }
 
 // Touches every page of v's reserved storage, so that the loop's push_backs take no page fault:
-// a 1 kHz loop must not, and on this machine a first-touch fault costs several microseconds
-// (perf: 9% of simulation 2's loop before this).
+// a 1 kHz loop must not, and on this machine first-touch faults were a large share of
+// simulation 2's loop before this (perf record of fg-filter).
 template <class T>
 void prefault(std::vector<T>& v) {
   v.resize(v.capacity());
