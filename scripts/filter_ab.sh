@@ -7,6 +7,8 @@
 #   scripts/filter_ab.sh OUT BIN_A BIN_B [ROUNDS=3]
 # OUT: a main job's output folder (make -f Makefile.examples OUT=...), BIN_A/B: fg-filter binaries
 # (e.g. a copy of build/bin/fg-filter built at an older commit, and the current one).
+# FG_CPU=N pins every run to CPU N (taskset): on this machine's two vCPUs the same binary runs
+# at different speeds, so compare on one CPU.
 set -euo pipefail
 OUT=$1 A=$2 B=$3 ROUNDS=${4:-3}
 E=$OUT/filter
@@ -15,7 +17,7 @@ trap 'rm -rf "$T"' EXIT
 for r in $(seq "$ROUNDS"); do
   for X in A B; do
     BIN=${!X}
-    "$BIN" --envelope "$E/envelope.json" --method fg-hocbf --robot franka --speed-limit 0.3 -q \
+    ${FG_CPU:+taskset -c "$FG_CPU"} "$BIN" --envelope "$E/envelope.json" --method fg-hocbf --robot franka --speed-limit 0.3 -q \
       --report "$T/r.json" --timing "$T/t.json" "$E/reference.csv" -o "$T/s.csv"
     python3 - "$T/t.json" "$X" "$T/$X.txt" <<'PY'
 import json, sys
