@@ -3,7 +3,9 @@
 # GCC, RelWithDebInfo) in build-asan/, at nice 19. Any sanitizer report fails the test it
 # happens in (halt_on_error, exit code 23 for ASan). Usage:
 #   scripts/sanitize.sh            the whole project and every test (slow: about an hour on 2 cores)
-#   scripts/sanitize.sh --short    formats unit tests and the tool tests (what CI could run)
+#   scripts/sanitize.sh --short    formats unit tests and the tool tests
+#   scripts/sanitize.sh --ci       the formats and geometry unit tests (what .ci/run runs: the
+#                                  tools under ASan take about half an hour to build on 2 cores)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +18,21 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_su
 [ -f "$BUILD/CMakeCache.txt" ] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
 ARGS=("$@")
-if [ "${1:-}" = --short ]; then
+if [ "${1:-}" = --ci ]; then
+  targets=$(cd "$BUILD" && make help | grep -o -E '[a-z_]+_test$' |
+            grep -E '^(envelope_json|examples|io|ply|ply_metadata|trajectory_csv|clearance|ray_superellipsoid|superellipsoid|tessellate)_test$' |
+            tr '\n' ' ')
+  nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}" --target $targets
+  cd "$BUILD"
+  fail=0
+  for t in $targets; do
+    exe=formats/$t
+    [ -x "$exe" ] || exe=geometry/$t
+    [ -x "$exe" ] || { echo "FAIL $t: not built"; fail=1; continue; }
+    nice -n 19 "./$exe" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }
+  done
+  exit $fail
+elif [ "${1:-}" = --short ]; then
   # formats unit tests and the tool tests: the tools and the formats tests only.
   targets=$(cd "$BUILD" && make help | grep -o -E '(fg-[a-z]+|[a-z_]+_test)$' |
             grep -E '^fg-|^(envelope_json|examples|io|ply|trajectory_csv)_test$' | tr '\n' ' ')
