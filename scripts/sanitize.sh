@@ -4,8 +4,8 @@
 # happens in (halt_on_error, exit code 23 for ASan). Usage:
 #   scripts/sanitize.sh            the whole project and every test (slow: about an hour on 2 cores)
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
-#   scripts/sanitize.sh --ci       the formats and geometry unit tests (what .ci/run runs: the
-#                                  tools under ASan take about half an hour to build on 2 cores)
+#   scripts/sanitize.sh --formats  the formats and geometry unit tests only (a fresh build of the
+#                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +18,7 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_su
 [ -f "$BUILD/CMakeCache.txt" ] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
 ARGS=("$@")
-if [ "${1:-}" = --ci ]; then
+if [ "${1:-}" = --formats ]; then
   targets=$(cd "$BUILD" && make help | grep -o -E '[a-z_]+_test$' |
             grep -E '^(envelope_json|examples|io|ply|ply_metadata|trajectory_csv|clearance|ray_superellipsoid|superellipsoid|tessellate)_test$' |
             tr '\n' ' ')
