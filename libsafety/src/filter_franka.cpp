@@ -136,8 +136,8 @@ FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOption
   Minv_ = robot_.mass_inverse();  // exactly symmetric
   ddq0_ = -Minv_ * robot_.plant_bias();
   build_rows(st.J.topRows<3>() * st.dq, opt, dt);
-  // The QP holds this step's rows only (at most the constructor's count: no reallocation of the
-  // workspaces), each scaled to a unit row (N m): tolerances and slack in torque units.
+  // The QP holds this step's rows only (the QP workspaces keep the constructor's capacity), each
+  // scaled to a unit row (N m): tolerances and slack in torque units.
   const int m = static_cast<int>(rows_.size());
   A_.resize(m, 7);
   b_.resize(m);

@@ -74,7 +74,8 @@ void FrankaRobot::set_state(const Vector7d& q, const Vector7d& dq) {
 
 namespace {
 // M^-1 = L^-T L^-1 from M's Cholesky factor L, by fixed-size loops (Eigen's solve against an
-// identity takes its blocked path, which costs more than the rest of the refresh at 7 x 7).
+// identity takes its general blocked path, a sizeable share of the refresh at 7 x 7:
+// scripts/filter_profile.sh).
 // Exactly symmetric: the lower triangle is computed and mirrored.
 Matrix7d cholesky_inverse(const Matrix7d& L) {  // L: the lower triangle (the rest is ignored)
   Matrix7d Li = Matrix7d::Zero();  // L^-1, lower triangular (forward substitution per column)
