@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "geometry/whole_power.hpp"
+
 namespace fg {
 namespace {
 
@@ -16,21 +18,12 @@ struct AbsPow {
   explicit AbsPow(double p_) : p(p_), ip(0) {
     if (p_ == std::floor(p_) && p_ <= 64) ip = int(p_);
   }
-  static double ipow(double x, int k) {
-    double r = 1.0;
-    while (k) {
-      if (k & 1) r *= x;
-      x *= x;
-      k >>= 1;
-    }
-    return r;
-  }
   // value, first and second derivative of |x|^p at x.
   void eval(double x, double& v, double& d1, double& d2) const {
     const double a = std::abs(x);
     double am2;  // |x|^(p-2)
     if (ip >= 2)
-      am2 = ipow(a, ip - 2);
+      am2 = whole_power(a, static_cast<unsigned>(ip - 2));
     else
       am2 = a > 0 ? std::pow(a, p - 2.0) : 0.0;
     const double am1 = am2 * a;

@@ -3,22 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/whole_power.hpp"
+
 namespace fg {
 
 namespace {
-// x^e for x >= 0: by repeated squaring when e is a whole number up to 64 (the fits' common n = 4
-// gives 2n - 2 = 6; a few multiplications instead of pow, within a few ulps of it), else std::pow.
-double power(double x, double e) {
-  if (e >= 0.0 && e <= 64.0 && e == std::floor(e)) {
-    unsigned k = static_cast<unsigned>(e);
-    double r = 1.0, b = x;
-    for (; k; k >>= 1, b *= b)
-      if (k & 1u) r *= b;
-    return r;
-  }
-  return std::pow(x, e);
-}
-
 // The segment in the super-ellipsoid's scaled local frame: u(s) = ua + s ud, u = R^T (p - c) / s_axes,
 // so sigma(s) = sum_i |u_i(s)|^(2n) - 1 with no matrix product per evaluation.
 struct ScaledSegment {
@@ -39,7 +28,7 @@ SegmentSigma segment_min_sigma(const SuperEllipsoid& se, const Eigen::Vector3d& 
     slope = curv = 0.0;
     for (int i = 0; i < 3; ++i) {
       const double u = g.ua[i] + s * g.ud[i], au = std::abs(u);
-      const double p2 = power(au, two_n - 2.0);  // |u|^(2n-2)
+      const double p2 = power_of(au, two_n - 2.0);  // |u|^(2n-2)
       slope += two_n * p2 * u * g.ud[i];                                           // 2n |u|^(2n-2) u ud
       curv += two_n * (two_n - 1.0) * p2 * g.ud[i] * g.ud[i];
     }
@@ -100,7 +89,7 @@ bool segment_enters(const SuperEllipsoid& se, const Eigen::Vector3d& a, const Ei
     slope = 0.0;
     for (int i = 0; i < 3; ++i) {
       const double u = g.ua[i] + s * g.ud[i];
-      const double p2 = power(std::abs(u), two_n - 2.0);
+      const double p2 = power_of(std::abs(u), two_n - 2.0);
       f += p2 * u * u;
       slope += two_n * p2 * u * g.ud[i];
     }
@@ -153,7 +142,7 @@ double scaled_segment_distance2(const SuperEllipsoid& se, const Eigen::Vector3d&
 
 double sigma_lower_bound_at_scaled_distance(double du, double exponent) {
   // |u|_2 >= D_u on the segment; power means: sum |u_i|^(2n) >= 3 (|u|_2^2 / 3)^n.
-  const double lb = 3.0 * power(du * du / 3.0, exponent) - 1.0;
+  const double lb = 3.0 * power_of(du * du / 3.0, exponent) - 1.0;
   // Rounding: the bound is used to skip pairs; shave a relative 1e-12 (and never above sigma at
   // a segment end, which it bounds exactly in exact arithmetic).
   return lb - 1e-12 * std::abs(lb + 1.0);

@@ -13,6 +13,7 @@
 #include "envelope/fit/convex_hull.hpp"
 #include "envelope/fit/min_volume_axes.hpp"
 #include "fit_common.hpp"
+#include "geometry/whole_power.hpp"
 
 namespace fg {
 namespace {
@@ -46,12 +47,7 @@ double exact_max_level(const SuperEllipsoid& se, const std::vector<Vec>& P, Leve
   const double two_n = 2.0 * se.exponent;
   const int k = static_cast<int>(two_n);
   if (!(two_n == k && k >= 2 && k <= 16)) return max_level(se, P);
-  auto power = [k](double r) {
-    double acc = 1.0, b = r;
-    for (int e = k; e > 0; e >>= 1, b *= b)
-      if (e & 1) acc *= b;
-    return acc;
-  };
+  auto power = [k](double r) { return whole_power(r, static_cast<unsigned>(k)); };
   std::vector<double>& fast = scratch.fast;
   fast.resize(P.size());
   double top = 0.0;
