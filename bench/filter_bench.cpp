@@ -168,7 +168,7 @@ void filter_run(benchmark::State& state, bool whole_body, bool joint_limits) {
   opt.speed_limit = 0.3;
   opt.whole_body.enabled = whole_body;
   opt.joint_limits.enabled = joint_limits;
-  double qp = 0.0, step = 0.0, control = 0.0, rt_cpu = 0.0;
+  double qp = 0.0, step = 0.0, control = 0.0, rt_cpu = 0.0, rt_run = 0.0;
   long infeasible = 0;
   for (auto _ : state) {
     fg::FrankaRobotOptions ro;
@@ -179,10 +179,12 @@ void filter_run(benchmark::State& state, bool whole_body, bool joint_limits) {
     step = median_us(r.step_seconds);
     control = median_us(r.control_seconds);
     rt_cpu = r.loop_cpu_seconds > 0.0 ? static_cast<double>(r.samples.size() - 1) / opt.rate / r.loop_cpu_seconds : 0.0;
+    rt_run = r.run_wall_seconds > 0.0 ? static_cast<double>(r.samples.size() - 1) / opt.rate / r.run_wall_seconds : 0.0;
     infeasible = r.infeasible_steps;
   }
   state.counters["control_med_us"] = control;  // the step less the simulated plant's integration
   state.counters["realtime_cpu"] = rt_cpu;     // simulated time / the loop's thread CPU time
+  state.counters["realtime_run"] = rt_run;     // simulated time / wall time of loop + verification thread
   state.counters["qp_med_us"] = qp;
   state.counters["step_med_us"] = step;
   state.counters["infeasible"] = static_cast<double>(infeasible);

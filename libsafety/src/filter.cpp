@@ -3,6 +3,11 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <ctime>
 #include <cmath>
 #include <cstdio>
@@ -242,6 +247,122 @@ class TipCheck {
   int substeps_;
 };
 
+// CPU time of the calling thread (s): what the control loop costs on a core of its own, apart
+// from preemption by other processes (the wall-clock step times include it).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The verdict's per-sample work: the tip's figures (TipCheck) and, on the Franka, the whole-body
+// check (BodyVerifier), on the samples the loop has written, in their order. Nothing in it feeds
+// the control (the QP's rows are built from the state, never from these figures), so with
+// FilterOptions::verify_thread it runs on a second thread beside the loop: the loop says how
+// many samples are written every kBatch periods and at its end (one lock per batch, not per
+// period), the verifier works through them and finish() waits for it. Each sample's figures
+// depend only on that sample, its predecessor and the running per-capsule minima, taken in the
+// same order, so inline and threaded runs give the same bits (tested). The samples live in
+// res.samples, reserved for the whole run before the loop: the loop's push_backs never move
+// them, and the two threads touch different members of a sample (the loop reads p, v and tau of
+// the last one; the verifier writes only the figures).
+class SampleVerifier {
+ public:
+  static constexpr long kBatch = 64;
+  SampleVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaRobot* franka, double clearance,
+                 const FilterOptions& opt, double dt, FilterResult& res)
+      : tip_(envelope, opt.check_substeps), dt_(dt), res_(res), base_(res.samples.data()) {
+    if (franka && opt.whole_body.enabled)
+      body_ = std::make_unique<BodyVerifier>(envelope, franka->model(), opt, clearance);
+    if (opt.verify_thread) thread_ = std::thread([this] { run(); });
+  }
+  SampleVerifier(const SampleVerifier&) = delete;
+  SampleVerifier& operator=(const SampleVerifier&) = delete;
+  ~SampleVerifier() {  // a loop that threw: stop without finishing
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      abort_ = true;
+    }
+    cv_.notify_one();
+    thread_.join();
+  }
+  // The loop's side, after it pushed sample n - 1.
+  void written(long n) {
+    if (!thread_.joinable()) {
+      const double c0 = thread_cpu_seconds();
+      for (; next_ < n; ++next_) verify(next_);
+      res_.verify_cpu_seconds += thread_cpu_seconds() - c0;
+      return;
+    }
+    if (n % kBatch != 0) return;
+    publish(n, false);
+  }
+  // Every sample written (n of them): waits for the verifier, rethrows what it threw.
+  void finish(long n) {
+    if (thread_.joinable()) {
+      const auto w0 = std::chrono::steady_clock::now();
+      publish(n, true);
+      thread_.join();
+      res_.verify_wait_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      res_.verify_cpu_seconds = worker_cpu_;
+      if (error_) std::rethrow_exception(error_);
+    } else {
+      written(n);
+    }
+  }
+
+ private:
+  void publish(long n, bool done) {
+    {
+      std::lock_guard<std::mutex> l(m_);
+      available_ = n;
+      done_ = done;
+    }
+    cv_.notify_one();
+  }
+  void verify(long k) {
+    FilterSample& s = base_[k];
+    tip_.run(k > 0 ? &base_[k - 1] : nullptr, dt_, s);
+    if (body_) body_->check(s, res_);
+  }
+  void run() {
+    const double c0 = thread_cpu_seconds();
+    try {
+      for (;;) {
+        long n = 0;
+        bool done = false;
+        {
+          std::unique_lock<std::mutex> l(m_);
+          cv_.wait(l, [&] { return abort_ || done_ || available_ > next_; });
+          if (abort_) break;
+          n = available_;
+          done = done_;
+        }
+        for (; next_ < n; ++next_) verify(next_);
+        if (done) break;
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+    worker_cpu_ = thread_cpu_seconds() - c0;
+  }
+
+  TipCheck tip_;
+  std::unique_ptr<BodyVerifier> body_;
+  double dt_;
+  FilterResult& res_;
+  FilterSample* base_;
+  long next_ = 0;  // the next sample to verify (the verifier's own)
+  std::thread thread_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  long available_ = 0;
+  bool done_ = false, abort_ = false;
+  std::exception_ptr error_;
+  double worker_cpu_ = 0.0;
+};
+
 // The force QP of eq. 21 (filter.hpp): rows 0..nb-1 barriers (then the speed row), then the
 // force box; the relaxed QP when infeasible. For robots other than the Franka.
 class ForceQp {
@@ -464,14 +585,6 @@ void prefault(std::vector<T>& v) {
   v.clear();
 }
 
-// CPU time of the calling thread (s): what the control loop costs on a core of its own, apart
-// from preemption by other processes (the wall-clock step times include it).
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -511,11 +624,12 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   PlanState plan_state;
   if (opt.method == FilterMethod::fg_hocbf && opt.guidance_mode == GuidanceMode::plan)
     plan = std::make_unique<GuidancePlan>(make_plan(envelope, ref, franka, clearance, opt));
-  TipCheck tip_check(envelope, opt.check_substeps);
   ForceQp force_qp(static_cast<int>(bset.size()), opt);
   Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
 
   const double cpu0 = thread_cpu_seconds();
+  const auto wall0 = std::chrono::steady_clock::now();
+  SampleVerifier verifier(envelope, franka, clearance, opt, dt, res);  // after the reserve: res.samples stays put
   for (long k = 0; k <= K; ++k) {
     const auto step0 = std::chrono::steady_clock::now();
     const double t = t0 + static_cast<double>(k) * dt;
@@ -525,10 +639,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     const TipState& tip = robot.tip();
     s.p = tip.position;
     s.v = tip.velocity;
-    tip_check.run(k > 0 ? &res.samples.back() : nullptr, dt, s);
     if (franka) {
       side->begin_step();
-      side->check(s, res);
       record_margins(*franka, k, t, res);
     }
     s.q = robot.q();
@@ -539,6 +651,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
       res.samples.push_back(std::move(s));
       break;
     }
+
     const Eigen::Vector3d Fno = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
     const Eigen::Vector3d Fn = guided_nominal(s, Fno, guidance, plan.get(), plan_state, tip.B, franka != nullptr, dt, opt,
                                              guide_applied);
@@ -562,11 +675,14 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.force = F;
     if (franka) s.tau = torque.cwiseMax(-franka->model().tau_max).cwiseMin(franka->model().tau_max);
     res.samples.push_back(std::move(s));
+    verifier.written(static_cast<long>(res.samples.size()));
     const double plant = step_plant(robot, franka, torque, F, dt);
     res.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count());
     res.control_seconds.push_back(res.step_seconds.back() - plant);
     if (opt.progress && (k % 1000 == 0)) opt.progress(static_cast<double>(k) / static_cast<double>(K));
   }
+  verifier.finish(static_cast<long>(res.samples.size()));
+  res.run_wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.loop_cpu_seconds = thread_cpu_seconds() - cpu0;
   record_guidance_and_rows(guidance, plan.get(), side.get(), res);
   if (opt.progress) opt.progress(1.0);

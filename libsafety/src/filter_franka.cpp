@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <sstream>
+#include <kdl/chain.hpp>
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -64,10 +65,16 @@ FrankaFilterSide::FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope,
 
 void FrankaFilterSide::begin_step() { franka_frames(robot_.model(), robot_.state().q, frames_); }
 
-void FrankaFilterSide::check(FilterSample& s, FilterResult& res) const {
-  if (!wb_) return;
-  const BodyCheck c = wb_->check(frames_, &res.body_min);
-  const std::size_t n = wb_->capsules().size();
+BodyVerifier::BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model,
+                           const FilterOptions& opt, double clearance)
+    : model_(model), wb_(envelope, opt.whole_body, clearance) {
+  model_.chain = std::make_shared<const KDL::Chain>(*model.chain);
+}
+
+void BodyVerifier::check(FilterSample& s, FilterResult& res) {
+  franka_frames(model_, Vector7d(s.q.head<7>()), frames_);
+  const BodyCheck c = wb_.check(frames_, &res.body_min);
+  const std::size_t n = wb_.capsules().size();
   if (res.body_min.size() != n) {
     res.body_min.assign(n, std::numeric_limits<double>::infinity());
     res.body_inside_samples.assign(n, 0);

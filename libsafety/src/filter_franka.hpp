@@ -37,6 +37,26 @@ struct FrankaStep {
   double slack = 0.0;
 };
 
+// The samples' whole-body check, the verdict's (not the rows'): its own WholeBodyRows, so that
+// its scratch (pair hints, D_u) is not shared with the QP's rows and it can run on another
+// thread than the loop (SampleVerifier, filter.cpp); the link frames from each sample's q, on its
+// own copy of the model's KDL chain: KDL's Joint::pose caches its last angle and pose in mutable
+// members, so one chain must not be evaluated by two threads (found: a shared chain gave the
+// threaded check other minima than the inline one).
+class BodyVerifier {
+ public:
+  BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model, const FilterOptions& opt,
+               double clearance);
+  // Whole-body figures of the sample's state into s (h_body_min, ...); also updates res's
+  // per-capsule minima and counts (samples taken in order).
+  void check(FilterSample& s, FilterResult& res);
+
+ private:
+  FrankaModel model_;  // chain deep-copied
+  WholeBodyRows wb_;
+  FrankaFrames frames_;
+};
+
 class FrankaFilterSide {
  public:
   // After robot.reset(): checks that no body starts inside a barrier set (InputError naming
@@ -46,9 +66,6 @@ class FrankaFilterSide {
                    FrankaRobot& robot, const FilterOptions& opt, double clearance, const std::string& name);
   // At the start of each step: the link frames of the current state.
   void begin_step();
-  // Whole-body figures of the current state into s (h_body_min, ...); also updates res's
-  // per-capsule minima and counts.
-  void check(FilterSample& s, FilterResult& res) const;
   // The QP above at the current state for the nominal force Fn (N); remembers what the next
   // step's margins and rate rows need.
   FrankaStep solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt);

@@ -373,6 +373,12 @@ nlohmann::json timing_json(const FilterResult& r, double rate) {
   // The same on CPU time (the loop's thread): the step cost without the machine's other load.
   j["loop_cpu_s"] = r.loop_cpu_seconds;
   j["realtime_factor_cpu"] = r.loop_cpu_seconds > 0.0 ? simulated / r.loop_cpu_seconds : 0.0;
+  // The samples' verification (FilterOptions::verify_thread: on a second thread) and the whole
+  // run's wall time, loop and verification, start to finish.
+  j["verify_cpu_s"] = r.verify_cpu_seconds;
+  j["verify_wait_s"] = r.verify_wait_seconds;
+  j["run_wall_s"] = r.run_wall_seconds;
+  j["realtime_factor_run"] = r.run_wall_seconds > 0.0 ? simulated / r.run_wall_seconds : 0.0;
   return j;
 }
 

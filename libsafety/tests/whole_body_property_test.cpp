@@ -385,6 +385,55 @@ TEST(WholeBodyProperty, FrankaPlates100) { run_many(100, 1000); }
 // The full 300 (the first 100 are the test above): ctest -L long, or --gtest_also_run_disabled_tests.
 TEST(WholeBodyProperty, DISABLED_FrankaPlates300) { run_many(300, 1000); }
 
+// The samples' verification on its own thread (FilterOptions::verify_thread, the default) gives
+// the inline verification's bits: every written column (h_min, h_body_min, the body index, q, dq,
+// tau, ...) and the report's figures (per-body minima and inside counts, the limit ratios), on
+// Franka scenes of every kind, three-plate cascades among them, with hocbf (whose shaft may enter:
+// the inside counts are compared too) and fg-hocbf. Fails on a chain shared between the two
+// threads (KDL's Joint::pose caches its last pose), which changed the threaded check's minima.
+TEST(WholeBodyProperty, VerifierThreadGivesTheInlineBits) {
+  int compared = 0, with_inside = 0;
+  for (std::uint64_t seed = 1000; seed < 1009; ++seed) {
+    const Scene sc = seed < 1006 ? make_scene(seed) : make_cascade(seed);
+    for (auto method : {fg::FilterMethod::hocbf, fg::FilterMethod::fg_hocbf}) {
+      std::vector<fg::SuperEllipsoid> env;
+      for (const Plate& p : sc.plates) env.push_back(p.se());
+      fg::FilterResult r[2];
+      bool ran = true;
+      for (int threaded = 0; threaded < 2 && ran; ++threaded) {
+        fg::FrankaRobotOptions ro;
+        ro.gain_ramp_time = 0.5;
+        fg::FrankaRobot robot(ro);
+        fg::FilterOptions opt;
+        opt.method = method;
+        opt.check_substeps = 4;
+        opt.verify_thread = threaded == 1;
+        try {
+          r[threaded] = fg::run_filter(env, sc.ref, "scene", robot, opt);
+        } catch (const fg::InputError&) {
+          ran = false;
+        }
+      }
+      if (!ran) continue;
+      ++compared;
+      const fg::Table a = fg::filter_table(r[0]), b = fg::filter_table(r[1]);
+      ASSERT_EQ(a.columns, b.columns);
+      ASSERT_EQ(a.rows.size(), b.rows.size());
+      for (std::size_t k = 0; k < a.rows.size(); ++k) ASSERT_EQ(a.rows[k], b.rows[k]) << "seed " << seed << " row " << k;
+      EXPECT_EQ(r[0].body_min, r[1].body_min);
+      EXPECT_EQ(r[0].body_inside_samples, r[1].body_inside_samples);
+      EXPECT_EQ(r[0].body_first_inside_t, r[1].body_first_inside_t);
+      const fg::FilterOptions opt;
+      EXPECT_EQ(fg::metrics_json(fg::compute_metrics(r[0]), r[0], opt).dump(),
+                fg::metrics_json(fg::compute_metrics(r[1]), r[1], opt).dump());
+      for (long c : r[0].body_inside_samples) with_inside += c > 0;
+      EXPECT_GT(r[1].verify_cpu_seconds, 0.0);
+    }
+  }
+  EXPECT_GE(compared, 12);
+  std::printf("compared %d runs, %d body parts inside somewhere\n", compared, with_inside);
+}
+
 // Issue 13: FG-HOCBF (planned guidance, the default) against plain HOCBF on the same scenes -
 // the property generator's scenes and multi-plate cascades (gaps 0.04-0.1 m) - every run
 // checked as above (bodies by FK from q, limits by finite differences). Detour = max |p - p_ref|

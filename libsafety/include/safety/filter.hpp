@@ -105,6 +105,10 @@ struct FilterOptions {
   double slack_penalty = 1e4;            // relaxed QP weight on the slack (rows scaled to unit norm: N)
   double max_speed = 1.7;                // m/s: reference speeds above it are rejected (Franka limit)
   int check_substeps = 10;               // between-sample resampling points per period
+  // The samples' verification (the tip's figures above, the whole-body check) on a second
+  // thread beside the control loop; false: inline, after each step's state. The same results
+  // either way (it does not feed the control; filter.cpp SampleVerifier).
+  bool verify_thread = true;
   std::function<void(double)> progress;  // optional, called with the fraction done
 };
 
@@ -143,6 +147,9 @@ struct FilterResult {
   std::vector<double> step_seconds;  // wall time per control step (filter, model update, checks)
   std::vector<double> control_seconds;  // the same less the simulated plant (the Franka's integrator, the point robot's step)
   double loop_cpu_seconds = 0.0;      // the control loop's CPU time on its thread (no preemption, no I/O)
+  double verify_cpu_seconds = 0.0;    // the samples' verification's CPU time (its thread, or inline: in the loop's)
+  double verify_wait_seconds = 0.0;   // wall time the loop waited at its end for the verification to finish
+  double run_wall_seconds = 0.0;      // wall time from the loop's start to the verification's end
   long qp_solves = 0, infeasible_steps = 0, qp_max_iterations = 0;
   double first_infeasible_t = -1.0;
   std::string robot;
