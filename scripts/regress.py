@@ -9,18 +9,23 @@ For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg
 --alpha search --method M (or the case's fixed alpha) | fg-fit --method M, seed 1) and fg-verify
 measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
-chain's time, as a ratio to a reference computation timed in the same run on the same machine
-(fg-sample of 300,000 random points from the same mesh; minima of --repeat interleaved runs), grows above 2x the
-baseline's ratio. Absolute times are never compared. `--inflate S` scales every semi-axis of the
+chain's CPU time (user + system, every process of the pipe and their threads), as a ratio to a
+reference computation's CPU time in the same run on the same machine (fg-sample of 5,000,000
+random points from the same mesh; minima of --repeat interleaved runs), grows above 2x the
+baseline's ratio. Absolute times are never compared. CPU time, not wall time: the gate runs
+beside other tests (ctest -j2), which take the chain's second core and would double its wall
+time without any change of ours. The reference is 5M points, not the 300,000 of sessions 2-8:
+those took 0.03 s on session 9's machine, mostly process start-up, so the ratios moved 2-4x
+between machine kinds with the same code. `--inflate S` scales every semi-axis of the
 fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
 """
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
-import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_BASELINE = os.path.join(ROOT, 'testdata', 'regression', 'baseline.json')
@@ -46,9 +51,11 @@ def run(cmd, **kw):
 
 
 def timed(cmd):
-    t0 = time.perf_counter()
+    """CPU seconds (user + system) of cmd and every process it started (waited-for children)."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     run(cmd, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def measure(case, bindir, inflate, tmp, repeat):
@@ -60,7 +67,7 @@ def measure(case, bindir, inflate, tmp, repeat):
     chain = ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} {al} '
              '--seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
                  b=bindir, m=mesh, sa=sample_args, k=k, al=alpha, meth=method, e=env)
-    reference = '{b}/fg-sample {m} --points 300000 --seed 1 -q'.format(b=bindir, m=mesh)
+    reference = '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=mesh)
     chain_t, ref_t = [], []
     for _ in range(repeat):  # interleaved, so both see the same machine load
         ref_t.append(timed(reference))
