@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   fg::cli::add_common(app, common);
   std::string input = "-", output = "-", method_s = "optimal", timing;
   fg::FitEnvelopeOptions fo;
+  // Lloyd on volume is on by default in the tool (issue 14; off in the library's options): 10
+  // rounds, which stop early once a round gains less than 0.01% (docs/envelope.md).
+  fo.refine = 10;
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
@@ -41,9 +44,14 @@ int main(int argc, char** argv) {
       ->check(fg::cli::in_range(1, 1e7));
   app.add_option("--refine", fo.refine,
                  "optimal: rounds of Lloyd on volume after the fit (each element moves to the super-ellipsoid "
-                 "holding it deepest, changed clusters refitted; never larger), 0 = off")
+                 "holding it deepest, changed clusters refitted; never larger), 0 = off (the input labels' clusters)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e4));
+  app.add_option("--merge-split", fo.merge_split,
+                 "optimal, with --refine: at most this many merge-split moves after the rounds (split the largest "
+                 "cluster, merge a nearby pair; taken only when the total volume falls), 0 = none")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e3));
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 

@@ -61,6 +61,7 @@ struct ElementSets {
 struct RefineStats {
   int iterations = 0;            // assign + refit rounds that moved something
   long moved = 0;                // element moves summed over rounds
+  int merge_splits = 0;          // merge-split moves taken
   std::vector<double> volumes;   // total volume before the first round and after each
 };
 
@@ -69,9 +70,12 @@ struct RefineStats {
 // rounds of assign (each element to the shape that holds it deepest, among those holding it) and
 // warm refit of the changed clusters, at most `iterations` rounds, until nothing moves or a
 // round gains less than 0.01%. The total volume never grows; each shape keeps enclosing its
-// elements. Deterministic (per-element and per-cluster slots).
+// elements. Deterministic (per-element and per-cluster slots). Then up to merge_split_moves
+// merge-split moves (split the largest cluster, merge the pair of other clusters that gains most
+// into one slot, K kept; cold optimal fits of the new sets), each followed by Lloyd rounds again;
+// a move is taken only when it lowers the total and every element is inside its new owner.
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel);
+                             int iterations, bool parallel, int merge_split_moves = 0);
 
 }  // namespace fg::detail

@@ -11,6 +11,8 @@
 // that would leave a cluster degenerate (fewer than 4 points or flat) is undone.
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 
@@ -66,16 +68,16 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
 
 }  // namespace
 
-RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
-                             std::vector<SuperEllipsoid>& shapes,
-                             const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel) {
-  RefineStats st;
+namespace {
+
+// Lloyd rounds (assign, then warm refit of the changed clusters) until nothing moves, a round
+// gains less than 0.01%, or `iterations` rounds; adds to st.
+void lloyd_rounds(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
+                  const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit, int iterations,
+                  bool parallel, std::vector<int>& mark, RefineStats& st) {
   const int K = static_cast<int>(shapes.size());
   double total = 0.0;
   for (const auto& s : shapes) total += s.volume();
-  st.volumes.push_back(total);
-  std::vector<int> mark(el.pool.size(), -1);
   const double keep_level = 1.0 - fit.level_margin;
   for (int it = 0; it < iterations; ++it) {
     std::vector<int> before = owner;
@@ -116,6 +118,162 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
     ++st.iterations;
     if (now > total * (1.0 - 1e-4)) break;  // converged: less than 0.01% gained
     total = now;
+  }
+}
+
+// The centroid of element e's points.
+Eigen::Vector3d element_centroid(const ElementSets& el, std::size_t e) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int j = el.start[e]; j < el.start[e + 1]; ++j) c += el.pool[el.index[j]];
+  return c / static_cast<double>(el.start[e + 1] - el.start[e]);
+}
+
+// A cold optimal fit of a set (its samples = its enclosure set), or nothing when the set is
+// degenerate or the fit cannot enclose it.
+bool fit_set(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& normal, const FitOptions& fit,
+             SuperEllipsoid& out) {
+  if (P.size() < 4 || !spans_plane(P)) return false;
+  FitOptions fo = fit;
+  fo.method = FitMethod::optimal;
+  fo.warm_start = nullptr;
+  fo.warm_start_only = false;
+  const FitResult r = fit_superellipsoid(P, normal, P, fo);
+  if (r.status != FitResult::Status::ok || r.max_level > 1.0 - fit.level_margin) return false;
+  out = r.shape;
+  return true;
+}
+
+// One merge-split move (issue 14's "split the worst cluster and merge the best pair"), K kept:
+// the cluster of largest volume w is split in two at the median of its elements' centroids along
+// their principal axis, and a pair (i, j) of the other clusters is merged into slot i, so that
+// the second half of w takes slot j. The halves and every pair's union get cold optimal fits (in
+// parallel), and the pair of largest gain is taken when the move lowers the total volume by more
+// than 0.01%. Every element stays inside its (new) owner: each fit encloses its whole set with
+// the fit's margin, checked again per element before the move is taken. Returns whether a move
+// was taken.
+bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
+                 std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
+                 std::vector<int>& mark) {
+  const int K = static_cast<int>(shapes.size());
+  if (K < 3) return false;
+  int w = 0;
+  for (int k = 1; k < K; ++k)
+    if (shapes[k].volume() > shapes[w].volume()) w = k;
+  // w's elements ordered along the principal axis of their centroids (ties by index).
+  std::vector<std::size_t> we;
+  std::vector<Eigen::Vector3d> cen;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == w) we.push_back(e), cen.push_back(element_centroid(el, e)), mean += cen.back();
+  if (we.size() < 2) return false;
+  mean /= static_cast<double>(we.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& c : cen) C += (c - mean) * (c - mean).transpose();
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(2);
+  std::vector<std::size_t> order(we.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return (cen[a] - mean).dot(axis) < (cen[b] - mean).dot(axis);
+  });
+  std::vector<char> second(owner.size(), 0);  // element of w going to the second half
+  for (std::size_t i = order.size() / 2; i < order.size(); ++i) second[we[order[i]]] = 1;
+  // The split halves (the same for every pair): w keeps the first, the pair's freed slot takes
+  // the second.
+  std::vector<int> halves(owner);
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == w && second[e]) halves[e] = -2;  // the second half, slot not yet known
+  SuperEllipsoid split[2];
+  {
+    std::vector<int> m0(mark), m1(mark), tmp(halves);
+    for (int& o : tmp) o = o == -2 ? K : o;  // the second half under a temporary slot K
+    std::vector<Eigen::Vector3d> P0 = owned_points(el, tmp, w, m0), P1 = owned_points(el, tmp, K, m1);
+    char ok[2] = {0, 0};
+    auto one = [&](std::size_t t) { ok[t] = fit_set(t == 0 ? P0 : P1, normals[w], fit, split[t]); };
+    if (parallel)
+      tbb::parallel_for(std::size_t(0), std::size_t(2), one);
+    else
+      for (std::size_t t = 0; t < 2; ++t) one(t);
+    if (!ok[0] || !ok[1]) return false;
+  }
+  // Every pair of the other clusters, merged (cold optimal fits, in parallel).
+  std::vector<std::pair<int, int>> cand;
+  for (int i = 0; i < K; ++i)
+    for (int j = i + 1; j < K; ++j)
+      if (i != w && j != w) cand.push_back({i, j});
+  const std::size_t nc = cand.size();
+  std::vector<SuperEllipsoid> merged(nc);
+  std::vector<Eigen::Vector3d> mnormal(nc);
+  std::vector<char> mok(nc, 0);
+  auto merge_one = [&](std::size_t c) {
+    const int i = cand[c].first, j = cand[c].second;
+    std::vector<int> next(owner), m(mark);
+    long ni = 0, nj = 0;
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      ni += owner[e] == i, nj += owner[e] == j;
+      if (owner[e] == j) next[e] = i;
+    }
+    // The merged cluster's normal: the element-weighted mean of the two (eq. 6's mean), else i's.
+    Eigen::Vector3d nm = static_cast<double>(ni) * normals[i] + static_cast<double>(nj) * normals[j];
+    nm = nm.norm() > 1e-9 * static_cast<double>(ni + nj) ? Eigen::Vector3d(nm.normalized()) : normals[i];
+    mnormal[c] = nm;
+    mok[c] = fit_set(owned_points(el, next, i, m), nm, fit, merged[c]);
+  };
+  if (parallel)
+    tbb::parallel_for(std::size_t(0), nc, merge_one);
+  else
+    for (std::size_t c = 0; c < nc; ++c) merge_one(c);
+  // The pair of largest gain (first in pair order on ties), if it gains more than 0.01%.
+  double total = 0.0;
+  for (const auto& sh : shapes) total += sh.volume();
+  const double keep_level = 1.0 - fit.level_margin;
+  long best = -1;
+  double best_gain = 1e-4 * total;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!mok[c]) continue;
+    const int i = cand[c].first, j = cand[c].second;
+    const double gain = shapes[i].volume() + shapes[j].volume() + shapes[w].volume() -
+                        (merged[c].volume() + split[0].volume() + split[1].volume());
+    if (gain > best_gain) best_gain = gain, best = static_cast<long>(c);
+  }
+  if (best < 0) return false;
+  const int i = cand[best].first, j = cand[best].second;
+  std::vector<int> next(owner);
+  for (std::size_t e = 0; e < owner.size(); ++e) {
+    if (owner[e] == j) next[e] = i;
+    if (halves[e] == -2) next[e] = j;
+  }
+  const int slot[3] = {i, w, j};
+  const SuperEllipsoid* fitted[3] = {&merged[best], &split[0], &split[1]};
+  for (std::size_t e = 0; e < next.size(); ++e)  // every element of the three inside its new owner
+    for (int t = 0; t < 3; ++t)
+      if (next[e] == slot[t] && element_level(*fitted[t], el, e) > keep_level) return false;
+  owner.swap(next);
+  for (int t = 0; t < 3; ++t) shapes[slot[t]] = *fitted[t];
+  normals[i] = mnormal[best];
+  normals[j] = normals[w];
+  return true;
+}
+
+}  // namespace
+
+RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
+                             std::vector<SuperEllipsoid>& shapes,
+                             const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
+                             int iterations, bool parallel, int merge_split_moves) {
+  RefineStats st;
+  double total = 0.0;
+  for (const auto& s : shapes) total += s.volume();
+  st.volumes.push_back(total);
+  std::vector<int> mark(el.pool.size(), -1);
+  std::vector<Eigen::Vector3d> normals = cluster_normals;
+  lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+  for (int m = 0; m < merge_split_moves; ++m) {
+    if (!merge_split(el, owner, shapes, normals, fit, parallel, mark)) break;
+    ++st.merge_splits;
+    double now = 0.0;
+    for (const auto& s : shapes) now += s.volume();
+    st.volumes.push_back(now);
+    lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
   }
   return st;
 }

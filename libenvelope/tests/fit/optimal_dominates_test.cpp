@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -179,6 +180,87 @@ TEST(RefinePartition, NeverLargerAndEveryTriangleInsideItsOwner) {
     EXPECT_LE(ref.max_level, 1.0 - 1e-9);
   }
   EXPECT_GE(gained, 1);  // it does something on these shells
+}
+
+// Merge-split moves (FitEnvelopeOptions::merge_split) after the Lloyd rounds: never larger than
+// the Lloyd rounds alone (a move is taken only when it lowers the total, and the first phase is
+// the same), every triangle still inside one super-ellipsoid, serial and parallel the same bits.
+TEST(RefinePartition, MergeSplitNeverLargerAndEveryTriangleInside) {
+  std::mt19937_64 g(11);
+  int taken = 0;
+  for (int s = 0; s < 4; ++s) {
+    const fg::PointCloud c = random_shell(g);
+    fg::KMeansOptions ko;
+    ko.k = 6, ko.alpha = 0.0;
+    const auto km = fg::normal_kmeans(c.points, c.normals, ko);
+    fg::FitEnvelopeOptions fo;
+    fo.faces = &c.faces;
+    fo.fit.evaluations = 30;
+    fo.refine = 8;
+    const auto lloyd = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.merge_split = 2;
+    const auto ms = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.parallel = false;
+    const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    ASSERT_EQ(ms.status, fg::FitEnvelopeResult::Status::ok);
+    EXPECT_LE(ms.total_volume, lloyd.total_volume * (1 + kRel)) << "shell " << s;
+    EXPECT_EQ(ms.total_volume, serial.total_volume);
+    EXPECT_EQ(ms.merge_splits, serial.merge_splits);
+    ASSERT_EQ(ms.superellipsoids.size(), lloyd.superellipsoids.size());  // K kept
+    taken += ms.merge_splits;
+    long out = 0;
+    for (const auto& f : c.faces) {
+      bool in = false;
+      for (const auto& se : ms.superellipsoids) {
+        bool all = true;
+        for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
+        in = in || all;
+      }
+      out += !in;
+    }
+    EXPECT_EQ(out, 0) << "shell " << s;
+  }
+  std::printf("merge-split moves taken on 4 shells: %d\n", taken);
+}
+
+// A scene built for the move: a square plate cut into two clusters (merging them costs almost
+// nothing) and an L of two thin strips in one cluster (one super-ellipsoid around an L is large;
+// split at the median along its principal axis, each arm gets a thin one). The move must be
+// taken, lower the total, keep every point inside, and give the same bits serially.
+TEST(RefinePartition, MergeSplitTakesTheMoveOnAnLAndASplitPlate) {
+  std::vector<Eigen::Vector3d> P, N;
+  std::vector<int> L;
+  auto add = [&](double x, double y, int label) {
+    for (double z : {-0.001, 0.001}) P.emplace_back(x, y, z), N.emplace_back(0, 0, 1), L.push_back(label);
+  };
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j) add(0.3 + 0.005 * i, 0.005 * j, i < 10 ? 0 : 1);
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 2; ++j) {
+      add(0.005 * i, 0.005 * j, 2);         // the arm along x
+      if (i > 2) add(0.005 * j, 0.005 * i, 2);  // the arm along y
+    }
+  fg::FitEnvelopeOptions fo;
+  fo.fit.evaluations = 30;
+  fo.refine = 4;
+  const auto lloyd = fg::fit_envelope(P, N, L, fo);
+  fo.merge_split = 1;
+  const auto ms = fg::fit_envelope(P, N, L, fo);
+  fo.parallel = false;
+  const auto serial = fg::fit_envelope(P, N, L, fo);
+  ASSERT_EQ(ms.status, fg::FitEnvelopeResult::Status::ok);
+  EXPECT_EQ(ms.merge_splits, 1);
+  EXPECT_LT(ms.total_volume, 0.5 * lloyd.total_volume);
+  EXPECT_EQ(ms.total_volume, serial.total_volume);
+  ASSERT_EQ(ms.superellipsoids.size(), 3u);
+  long out = 0;
+  for (const auto& p : P) {
+    bool in = false;
+    for (const auto& se : ms.superellipsoids) in = in || se.level(p) <= 1.0 - 1e-9;
+    out += !in;
+  }
+  EXPECT_EQ(out, 0);
+  std::printf("L scene: Lloyd alone %g m^3, with the move %g m^3\n", lloyd.total_volume, ms.total_volume);
 }
 
 }  // namespace

@@ -41,6 +41,10 @@ struct FitEnvelopeOptions {
   // inside its owner. The envelope's clusters are then these refined sets, not the input labels
   // (`points`, `faces` count the refined membership; every point is still enclosed).
   int refine = 0;
+  // With refine: at most this many merge-split moves after the Lloyd rounds (refine_partition:
+  // split the largest cluster in two, merge a nearby pair into one super-ellipsoid, K kept; taken
+  // only when the total volume falls, each followed by Lloyd rounds again). 0 = none.
+  int merge_split = 0;
   // Shapes already fitted to clusters (fit_cache.hpp; not owned, nullptr = none): a cluster whose
   // digest matches one is given that shape instead of being fitted again, if it encloses the
   // cluster's set (else it is fitted as usual). The result is the cold fit's.
@@ -63,6 +67,7 @@ struct FitEnvelopeResult {
   double unrefined_volume = 0.0;                // with refine: total volume before it
   int refine_rounds = 0;                        // with refine: rounds that moved something
   long refine_moves = 0;                        // with refine: element moves summed over rounds
+  int merge_splits = 0;                         // with refine: merge-split moves taken
   std::string message;                          // why, when cannot_enclose
   // Per super-ellipsoid, the cluster's digest and the fit before the final enclosure pass
   // (fit_cache.hpp), what a later fit_envelope of the same clusters may take as `known`; empty
