@@ -6,10 +6,14 @@
 # interleaved runs; the default chain's ratio to the mvse chain per blade.
 #   mvee      fg-cluster --alpha 0 | fg-fit --method mvee      (the outside anchor, n = 1)
 #   mvse      fg-cluster --alpha 0 | fg-fit --method mvse      (our MVSE baseline)
-#   default   fg-cluster --alpha search | fg-fit               (the default chain)
-#   a0        fg-cluster --alpha 0 | fg-fit                    (optimal, no alpha search)
-#   a0+R      fg-cluster --alpha 0 | fg-fit --refine 10        (Lloyd on volume)
-#   search+R  fg-cluster --alpha search | fg-fit --refine 10
+#   default   fg-cluster --alpha search | fg-fit               (the default chain: Lloyd on volume and
+#                                                              boundary shifts, --refine 10 --shift 3, are
+#                                                              fg-fit's default since session 9)
+#   search    fg-cluster --alpha search | fg-fit --refine 0    (the default chain before session 9)
+#   a0        fg-cluster --alpha 0 | fg-fit --refine 0         (optimal, no alpha search, no refinement)
+#   a0+R      fg-cluster --alpha 0 | fg-fit --shift 0          (Lloyd on volume only)
+#   a0+RS     fg-cluster --alpha 0 | fg-fit                    (Lloyd and the shifts: the default fit)
+#   a0+RS+MS  fg-cluster --alpha 0 | fg-fit --merge-split 2    (and merge-split moves)
 # Usage: scripts/envelope_bench.sh [BUILD_DIR] [REPEAT] [BLADES...]
 #
 # scripts/envelope_bench.sh sample-modes [BUILD_DIR] [MESHES...]: fg-sample's modes through the
@@ -51,11 +55,11 @@ shift 2 2>/dev/null || shift $#
 BLADES=${*:-rotor37_blade rotor67_blade naca2410_blade naca4412_twisted_blade}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-declare -A CL=([mvee]="--alpha 0" [mvse]="--alpha 0" [default]="--alpha search" [a0]="--alpha 0"
-               [a0+R]="--alpha 0" [search+R]="--alpha search")
-declare -A FI=([mvee]="--method mvee" [mvse]="--method mvse" [default]="" [a0]="" [a0+R]="--refine 10"
-               [search+R]="--refine 10")
-ORDER="mvee mvse default a0 a0+R search+R"
+declare -A CL=([mvee]="--alpha 0" [mvse]="--alpha 0" [default]="--alpha search" [search]="--alpha search"
+               [a0]="--alpha 0" [a0+R]="--alpha 0" [a0+RS]="--alpha 0" [a0+RS+MS]="--alpha 0")
+declare -A FI=([mvee]="--method mvee" [mvse]="--method mvse" [default]="" [search]="--refine 0" [a0]="--refine 0"
+               [a0+R]="--shift 0" [a0+RS]="" [a0+RS+MS]="--merge-split 2")
+ORDER=${ORDER:-"mvee mvse default search a0 a0+R a0+RS a0+RS+MS"}
 printf '%-24s %-9s %10s %9s %8s %8s\n' blade chain volume_m3 tightness wall_s cpu_s
 for b in $BLADES; do
   "$BIN/fg-sample" "testdata/$b.stl" --points 20000 --seed 1 -q -o "$T/$b.ply"
@@ -85,12 +89,17 @@ PY
     done
   done
   med() { printf '%s\n' $1 | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+  declare -A V=()
   for c in $ORDER; do
     vol=$(python3 -c "import json; print(json.load(open('$T/$b.$c.json'))['total_volume'])")
+    V[$c]=$vol
     printf '%-24s %-9s %10.4e %9.4f %8.3f %8.3f\n' "$b" "$c" "$vol" "$(python3 -c "print($vb / $vol)")" \
       "$(med "${W[$c]}")" "$(med "${C[$c]}")"
   done
+  [ -n "${V[mvee]:-}" ] && for c in $ORDER; do
+    [ "$c" = mvee ] || printf '%-24s tightness %s / mvee %.3f\n' "$b" "$c" "$(python3 -c "print(${V[mvee]} / ${V[$c]})")"
+  done
   printf '%-24s default / mvse chain: wall %.2f, cpu %.2f (medians)\n' "$b" \
     "$(echo "$(med "${W[default]}") / $(med "${W[mvse]}")" | bc -l)" "$(echo "$(med "${C[default]}") / $(med "${C[mvse]}")" | bc -l)"
-  unset W C
+  unset W C V
 done

@@ -29,6 +29,7 @@ EnvelopeFile envelope_file(const FitEnvelopeResult& r, const FitEnvelopeOptions&
     env.extra["refine_rounds"] = static_cast<long>(r.refine_rounds);
     env.extra["refine_moves"] = r.refine_moves;
     if (fo.merge_split > 0) env.extra["merge_splits"] = r.merge_splits;
+    if (fo.shift > 0) env.extra["shifts"] = r.shifts;
     env.extra["unrefined_volume"] = r.unrefined_volume;
   }
   env.extra["enclosure"] = fo.faces ? "faces" : fo.cover_radius > 0 ? "cover" : "points";

@@ -24,8 +24,10 @@ int main(int argc, char** argv) {
   std::string input = "-", output = "-", method_s = "optimal", timing;
   fg::FitEnvelopeOptions fo;
   // Lloyd on volume is on by default in the tool (issue 14; off in the library's options): 10
-  // rounds, which stop early once a round gains less than 0.01% (docs/envelope.md).
+  // rounds, which stop early once a round gains less than 0.01%, and 3 boundary shifts
+  // (docs/envelope.md).
   fo.refine = 10;
+  fo.shift = 3;  // and up to 3 boundary shifts (the neighbour grows), each followed by rounds again
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
@@ -50,6 +52,11 @@ int main(int argc, char** argv) {
   app.add_option("--merge-split", fo.merge_split,
                  "optimal, with --refine: at most this many merge-split moves after the rounds (split the largest "
                  "cluster, merge a nearby pair; taken only when the total volume falls), 0 = none")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1e3));
+  app.add_option("--shift", fo.shift,
+                 "optimal, with --refine: at most this many boundary shifts after the rounds (elements near a "
+                 "neighbour move to it, which grows; taken only when the total volume falls), 0 = none")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e3));
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");

@@ -29,10 +29,14 @@ for obj in "fast rerank 2" full; do
 done
 "$FG_BIN/fg-cluster" -q -k 4 --alpha search --population 2 --generations 2 --rerank 0 "$T/cloud.ply" > "$T/obj_r0.ply" 2>/dev/null &&
   grep -q "^comment fghocbf cluster .* objective fast\$" "$T/obj_r0.ply" && ok "--rerank 0 recorded" || bad "--rerank 0"
-# With re-ranking the recorded volume is the full fit's: fg-fit on the output gives it exactly.
+# With re-ranking the recorded volume is the full fit's: fg-fit on the output without refinement
+# gives it exactly; fg-fit's default (Lloyd on volume after the fit) is never larger.
 v_rec=$(grep -a -o ' volume [^ ]*' "$T/obj_fast.ply" | head -1 | cut -d' ' -f3)
-v_fit=$("$FG_BIN/fg-fit" "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
-[ -n "$v_rec" ] && [ "$v_rec" = "$v_fit" ] && ok "re-ranked volume = fg-fit's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
+v_fit=$("$FG_BIN/fg-fit" --refine 0 "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
+[ -n "$v_rec" ] && [ "$v_rec" = "$v_fit" ] && ok "re-ranked volume = fg-fit --refine 0's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
+v_def=$("$FG_BIN/fg-fit" "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
+[ -n "$v_def" ] && python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= float(sys.argv[2]) else 1)" "$v_def" "$v_fit" &&
+  ok "fg-fit's default (refined) $v_def <= $v_fit" || bad "refined volume $v_def vs unrefined $v_fit"
 # The re-ranked winner's full fit goes down the pipe (fit_cache.hpp): one 'fghocbf fit' line per
 # cluster; fg-fit takes it and writes the bytes of a cold fit (the same cloud without the lines).
 [ "$(grep -a -c '^comment fghocbf fit [0-9a-f]\{16\} ' "$T/obj_fast.ply")" -eq 4 ] && ok "4 fit lines after re-ranking" || bad "fit lines"

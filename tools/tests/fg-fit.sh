@@ -45,11 +45,13 @@ done
 
 # Refinement (--refine): a point or triangle may move to another super-ellipsoid than its label's;
 # fit_check then checks the union (every point, every face's three vertices in one common
-# super-ellipsoid) and that the volume did not grow.
+# super-ellipsoid) and that the volume did not grow against the unrefined fit (--refine 0; the
+# default is --refine 10).
+"$FG_BIN/fg-fit" -q --refine 0 "$T/mesh.lab.ply" > "$T/mesh.unrefined.json" || bad "mesh --refine 0"
 if "$FG_BIN/fg-fit" -q --refine 5 "$T/mesh.lab.ply" > "$T/mesh.refined.json" &&
    out=$(python3 "$check_py" "$T/mesh.refined.json" "$T/mesh.lab.ply" "$m") &&
    python3 -c "import json, sys; a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
-sys.exit(0 if a['total_volume'] <= b['total_volume'] and a['refine_moves'] > 0 else 1)" "$T/mesh.refined.json" "$T/mesh.optimal.json"
+sys.exit(0 if a['total_volume'] <= b['total_volume'] and a['refine_moves'] > 0 else 1)" "$T/mesh.refined.json" "$T/mesh.unrefined.json"
 then ok "mesh --refine 5: $out"; else bad "mesh --refine 5: ${out:-fg-fit or volume check failed}"; fi
 
 # Bad input: one "error:" line, exit 2, no output file.

@@ -62,6 +62,7 @@ struct RefineStats {
   int iterations = 0;            // assign + refit rounds that moved something
   long moved = 0;                // element moves summed over rounds
   int merge_splits = 0;          // merge-split moves taken
+  int shifts = 0;                // boundary shifts taken
   std::vector<double> volumes;   // total volume before the first round and after each
 };
 
@@ -74,8 +75,10 @@ struct RefineStats {
 // merge-split moves (split the largest cluster, merge the pair of other clusters that gains most
 // into one slot, K kept; cold optimal fits of the new sets), each followed by Lloyd rounds again;
 // a move is taken only when it lowers the total and every element is inside its new owner.
+// Before those, up to shift_moves boundary shifts (elements of one cluster near another move to
+// it, the other grows; the pair and band of largest gain), each followed by Lloyd rounds.
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel, int merge_split_moves = 0);
+                             int iterations, bool parallel, int merge_split_moves = 0, int shift_moves = 0);
 
 }  // namespace fg::detail

@@ -272,8 +272,8 @@ void refine_clusters(const std::vector<Eigen::Vector3d>& points, const std::vect
   r.unrefined_volume = 0.0;
   for (const auto& s : shapes) r.unrefined_volume += s.volume();
   const detail::RefineStats st =
-      detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel, opt.merge_split);
-  r.refine_rounds = st.iterations, r.refine_moves = st.moved, r.merge_splits = st.merge_splits;
+      detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel, opt.merge_split, opt.shift);
+  r.refine_rounds = st.iterations, r.refine_moves = st.moved, r.merge_splits = st.merge_splits, r.shifts = st.shifts;
   // New sets (each pool point once per cluster), counts and shapes.
   std::vector<std::vector<Eigen::Vector3d>> sets(K);
   std::vector<std::vector<char>> seen(K, std::vector<char>(el.pool.size(), 0));
@@ -348,7 +348,7 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
   for (std::size_t k = 0; k < K; ++k) points_of[k] = static_cast<long>(S[k].size());
   if (opt.refine > 0 && fo.method == FitMethod::optimal && K > 1) {
     refine_clusters(points, normals, labels, owner, opt, fo, keys, cl, fits, points_of, faces_of, r);
-    if (r.refine_moves > 0 || r.merge_splits > 0) r.fitted.clear();
+    if (r.refine_moves > 0 || r.merge_splits > 0 || r.shifts > 0) r.fitted.clear();
   }
 
   r.status = FitEnvelopeResult::Status::ok;

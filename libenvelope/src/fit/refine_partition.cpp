@@ -254,12 +254,116 @@ bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<Sup
   return true;
 }
 
+// A warm refit of set P from `from` (its pose; semi-axes first grown until it holds P with the
+// margin, so that the warm start is feasible and the result no larger than it).
+bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& normal, const SuperEllipsoid& from,
+              const FitOptions& fit, SuperEllipsoid& out) {
+  if (P.size() < 4 || !spans_plane(P)) return false;
+  SuperEllipsoid start = from;
+  const double target = 1.0 - fit.level_margin;
+  const double worst = max_level(start, P);
+  if (worst > target) start.semi_axes *= std::pow(worst / target, 0.5 / start.exponent) * (1.0 + 1e-12);
+  FitOptions fo = fit;
+  fo.method = FitMethod::optimal;
+  fo.warm_start = &start;
+  fo.warm_start_only = true;
+  const FitResult r = fit_superellipsoid(P, normal, P, fo);
+  const bool start_ok = max_level(start, P) <= target;
+  if (r.status == FitResult::Status::ok && r.max_level <= target && (!start_ok || r.shape.volume() <= start.volume()))
+    out = r.shape;
+  else if (start_ok)
+    out = start;
+  else
+    return false;
+  return true;
+}
+
+// One boundary shift (issue 14's "reassign boundary elements to the neighbouring super-ellipsoid
+// whose volume grows least"): for every ordered pair (i, j) and each band tau, the elements of i
+// whose level in j is at most tau (those just outside j, and any inside it) move to j; i is
+// refitted warm (a subset: its shape stays feasible, it can only shrink) and j warm from its shape
+// grown to hold them. The candidate of largest gain is taken when i's and j's volumes together
+// fall by more than 0.01% of the total. Lloyd's zero-growth moves cannot make these: j must grow.
+bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
+                      const std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
+                      const std::vector<int>& mark) {
+  const int K = static_cast<int>(shapes.size());
+  static constexpr double kBands[] = {1.1, 1.5};  // 3.0 measured: never the best (session 9)
+  struct Cand {
+    int i = 0, j = 0;
+    double tau = 0.0;
+    bool ok = false;
+    SuperEllipsoid si, sj;
+    double gain = 0.0;
+  };
+  // Candidates are screened with a third of the fit's evaluations per search step; the one taken
+  // is refitted with the full budget, and taken only if it still gains.
+  FitOptions screen = fit;
+  screen.evaluations = std::max(5, fit.evaluations / 3);
+  std::vector<Cand> cand;
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j < K; ++j)
+      if (i != j)
+        for (double tau : kBands) {
+          Cand c;
+          c.i = i, c.j = j, c.tau = tau;
+          cand.push_back(c);
+        }
+  auto one = [&](std::size_t c) {
+    Cand& cd = cand[c];
+    std::vector<int> next(owner), m(mark);
+    long moved = 0, left = 0;
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      if (owner[e] != cd.i) continue;
+      if (element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j, ++moved;
+      else ++left;
+    }
+    if (moved == 0 || left == 0) return;
+    SuperEllipsoid a, b;
+    if (!warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], shapes[cd.i], screen, a)) return;
+    if (!warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], shapes[cd.j], screen, b)) return;
+    cd.si = a, cd.sj = b, cd.ok = true;
+    cd.gain = shapes[cd.i].volume() + shapes[cd.j].volume() - a.volume() - b.volume();
+  };
+  if (parallel)
+    tbb::parallel_for(std::size_t(0), cand.size(), one);
+  else
+    for (std::size_t c = 0; c < cand.size(); ++c) one(c);
+  double total = 0.0;
+  for (const auto& sh : shapes) total += sh.volume();
+  long best = -1;
+  double best_gain = 1e-4 * total;
+  for (std::size_t c = 0; c < cand.size(); ++c)
+    if (cand[c].ok && cand[c].gain > best_gain) best_gain = cand[c].gain, best = static_cast<long>(c);
+  if (best < 0) return false;
+  Cand& cd = cand[best];
+  std::vector<int> next(owner);
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == cd.i && element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j;
+  {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed)
+    std::vector<int> m(mark);
+    SuperEllipsoid a, b;
+    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, fit, a) && a.volume() < cd.si.volume()) cd.si = a;
+    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, fit, b) && b.volume() < cd.sj.volume()) cd.sj = b;
+    if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > 1e-4 * total)) return false;
+  }
+  const double keep_level = 1.0 - fit.level_margin;
+  for (std::size_t e = 0; e < next.size(); ++e)  // every element of the two inside its new owner
+    if ((next[e] == cd.i && element_level(cd.si, el, e) > keep_level) ||
+        (next[e] == cd.j && element_level(cd.sj, el, e) > keep_level))
+      return false;
+  owner.swap(next);
+  shapes[cd.i] = cd.si;
+  shapes[cd.j] = cd.sj;
+  return true;
+}
+
 }  // namespace
 
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
                              std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel, int merge_split_moves) {
+                             int iterations, bool parallel, int merge_split_moves, int shift_moves) {
   RefineStats st;
   double total = 0.0;
   for (const auto& s : shapes) total += s.volume();
@@ -267,6 +371,14 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
   std::vector<int> mark(el.pool.size(), -1);
   std::vector<Eigen::Vector3d> normals = cluster_normals;
   lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+  for (int m = 0; m < shift_moves; ++m) {
+    if (!shift_boundaries(el, owner, shapes, normals, fit, parallel, mark)) break;
+    ++st.shifts;
+    double now = 0.0;
+    for (const auto& s : shapes) now += s.volume();
+    st.volumes.push_back(now);
+    lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+  }
   for (int m = 0; m < merge_split_moves; ++m) {
     if (!merge_split(el, owner, shapes, normals, fit, parallel, mark)) break;
     ++st.merge_splits;

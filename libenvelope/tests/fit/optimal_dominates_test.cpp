@@ -223,6 +223,47 @@ TEST(RefinePartition, MergeSplitNeverLargerAndEveryTriangleInside) {
   std::printf("merge-split moves taken on 4 shells: %d\n", taken);
 }
 
+// Boundary shifts (FitEnvelopeOptions::shift) after the Lloyd rounds: never larger than the Lloyd
+// rounds alone, every triangle inside one super-ellipsoid, serial and parallel the same bits, and
+// at least one shift taken on these shells (the neighbour must grow, which Lloyd cannot do).
+TEST(RefinePartition, ShiftNeverLargerAndEveryTriangleInside) {
+  std::mt19937_64 g(5);
+  int taken = 0;
+  for (int s = 0; s < 3; ++s) {
+    const fg::PointCloud c = random_shell(g);
+    fg::KMeansOptions ko;
+    ko.k = 5, ko.alpha = 0.0;
+    const auto km = fg::normal_kmeans(c.points, c.normals, ko);
+    fg::FitEnvelopeOptions fo;
+    fo.faces = &c.faces;
+    fo.fit.evaluations = 30;
+    fo.refine = 8;
+    const auto lloyd = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.shift = 2;
+    const auto sh = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    fo.parallel = false;
+    const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    ASSERT_EQ(sh.status, fg::FitEnvelopeResult::Status::ok);
+    EXPECT_LE(sh.total_volume, lloyd.total_volume * (1 + kRel)) << "shell " << s;
+    EXPECT_EQ(sh.total_volume, serial.total_volume);
+    EXPECT_EQ(sh.shifts, serial.shifts);
+    taken += sh.shifts;
+    long out = 0;
+    for (const auto& f : c.faces) {
+      bool in = false;
+      for (const auto& se : sh.superellipsoids) {
+        bool all = true;
+        for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
+        in = in || all;
+      }
+      out += !in;
+    }
+    EXPECT_EQ(out, 0) << "shell " << s;
+    std::printf("shell %d: Lloyd %g, with shifts %g m^3 (%d shifts)\n", s, lloyd.total_volume, sh.total_volume, sh.shifts);
+  }
+  EXPECT_GE(taken, 1);
+}
+
 // A scene built for the move: a square plate cut into two clusters (merging them costs almost
 // nothing) and an L of two thin strips in one cluster (one super-ellipsoid around an L is large;
 // split at the median along its principal axis, each arm gets a thin one). The move must be

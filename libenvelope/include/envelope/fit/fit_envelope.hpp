@@ -45,6 +45,11 @@ struct FitEnvelopeOptions {
   // split the largest cluster in two, merge a nearby pair into one super-ellipsoid, K kept; taken
   // only when the total volume falls, each followed by Lloyd rounds again). 0 = none.
   int merge_split = 0;
+  // With refine: at most this many boundary shifts after the Lloyd rounds, before the
+  // merge-split moves (refine_partition: the elements of one cluster within a band of another's
+  // level move to it, which grows; the pair of largest gain, taken only when the total falls,
+  // each followed by Lloyd rounds). 0 = none.
+  int shift = 0;
   // Shapes already fitted to clusters (fit_cache.hpp; not owned, nullptr = none): a cluster whose
   // digest matches one is given that shape instead of being fitted again, if it encloses the
   // cluster's set (else it is fitted as usual). The result is the cold fit's.
@@ -68,6 +73,7 @@ struct FitEnvelopeResult {
   int refine_rounds = 0;                        // with refine: rounds that moved something
   long refine_moves = 0;                        // with refine: element moves summed over rounds
   int merge_splits = 0;                         // with refine: merge-split moves taken
+  int shifts = 0;                               // with refine: boundary shifts taken
   std::string message;                          // why, when cannot_enclose
   // Per super-ellipsoid, the cluster's digest and the fit before the final enclosure pass
   // (fit_cache.hpp), what a later fit_envelope of the same clusters may take as `known`; empty
