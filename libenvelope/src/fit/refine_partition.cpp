@@ -143,6 +143,30 @@ bool fit_set(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norma
   return true;
 }
 
+// Marks in `halves` (a copy of owner) the second half of cluster w's elements as -2: those past
+// the median of their centroids along the principal axis of the centroids (ties by index).
+// False when w has fewer than two elements.
+bool split_at_median(const ElementSets& el, const std::vector<int>& owner, int w, std::vector<int>& halves) {
+  std::vector<std::size_t> we;
+  std::vector<Eigen::Vector3d> cen;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == w) we.push_back(e), cen.push_back(element_centroid(el, e)), mean += cen.back();
+  if (we.size() < 2) return false;
+  mean /= static_cast<double>(we.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& c : cen) C += (c - mean) * (c - mean).transpose();
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(2);
+  std::vector<std::size_t> order(we.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return (cen[a] - mean).dot(axis) < (cen[b] - mean).dot(axis);
+  });
+  halves = owner;
+  for (std::size_t i = order.size() / 2; i < order.size(); ++i) halves[we[order[i]]] = -2;
+  return true;
+}
+
 // One merge-split move (issue 14's "split the worst cluster and merge the best pair"), K kept:
 // the cluster of largest volume w is split in two at the median of its elements' centroids along
 // their principal axis, and a pair (i, j) of the other clusters is merged into slot i, so that
@@ -159,29 +183,10 @@ bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<Sup
   int w = 0;
   for (int k = 1; k < K; ++k)
     if (shapes[k].volume() > shapes[w].volume()) w = k;
-  // w's elements ordered along the principal axis of their centroids (ties by index).
-  std::vector<std::size_t> we;
-  std::vector<Eigen::Vector3d> cen;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::size_t e = 0; e < owner.size(); ++e)
-    if (owner[e] == w) we.push_back(e), cen.push_back(element_centroid(el, e)), mean += cen.back();
-  if (we.size() < 2) return false;
-  mean /= static_cast<double>(we.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& c : cen) C += (c - mean) * (c - mean).transpose();
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(2);
-  std::vector<std::size_t> order(we.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return (cen[a] - mean).dot(axis) < (cen[b] - mean).dot(axis);
-  });
-  std::vector<char> second(owner.size(), 0);  // element of w going to the second half
-  for (std::size_t i = order.size() / 2; i < order.size(); ++i) second[we[order[i]]] = 1;
-  // The split halves (the same for every pair): w keeps the first, the pair's freed slot takes
-  // the second.
-  std::vector<int> halves(owner);
-  for (std::size_t e = 0; e < owner.size(); ++e)
-    if (owner[e] == w && second[e]) halves[e] = -2;  // the second half, slot not yet known
+  // w's elements split at the median along the principal axis: w keeps the first half, the
+  // pair's freed slot takes the second (-2 in halves).
+  std::vector<int> halves;
+  if (!split_at_median(el, owner, w, halves)) return false;
   SuperEllipsoid split[2];
   {
     std::vector<int> m0(mark), m1(mark), tmp(halves);
