@@ -6,6 +6,9 @@
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
 #   scripts/sanitize.sh --formats  the formats and geometry unit tests only (a fresh build of the
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
+#   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats and geometry unit tests and
+#                                  the tool tests of fg-filter, the one tool built without PCL and
+#                                  CGAL (a fresh build of these: about 4 min on session 9's machine)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,19 +21,24 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_su
 [ -f "$BUILD/CMakeCache.txt" ] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
 ARGS=("$@")
-if [ "${1:-}" = --formats ]; then
+if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
   targets=$(cd "$BUILD" && make help | grep -o -E '[a-z_]+_test$' |
-            grep -E '^(envelope_json|examples|io|ply|ply_metadata|trajectory_csv|clearance|ray_superellipsoid|superellipsoid|tessellate)_test$' |
+            grep -E '^(envelope_json|examples|io|ply|ply_metadata|trajectory_csv|clearance|ray_superellipsoid|superellipsoid|tessellate|whole_power)_test$' |
             tr '\n' ' ')
+  [ "$1" = --ci ] && targets="$targets fg-filter"
   nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}" --target $targets
   cd "$BUILD"
   fail=0
   for t in $targets; do
+    [ "$t" = fg-filter ] && continue
     exe=formats/$t
     [ -x "$exe" ] || exe=geometry/$t
     [ -x "$exe" ] || { echo "FAIL $t: not built"; fail=1; continue; }
     nice -n 19 "./$exe" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }
   done
+  if [ "$1" = --ci ]; then  # fg-filter's tool tests: every Franka and point-robot run, bad input
+    nice -n 19 ctest --output-on-failure --timeout 600 -R '^tool\.fg-filter' || fail=1
+  fi
   exit $fail
 elif [ "${1:-}" = --short ]; then
   # formats unit tests and the tool tests: the tools and the formats tests only.
