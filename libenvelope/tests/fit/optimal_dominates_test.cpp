@@ -182,86 +182,69 @@ TEST(RefinePartition, NeverLargerAndEveryTriangleInsideItsOwner) {
   EXPECT_GE(gained, 1);  // it does something on these shells
 }
 
-// Merge-split moves (FitEnvelopeOptions::merge_split) after the Lloyd rounds: never larger than
-// the Lloyd rounds alone (a move is taken only when it lowers the total, and the first phase is
-// the same), every triangle still inside one super-ellipsoid, serial and parallel the same bits.
-TEST(RefinePartition, MergeSplitNeverLargerAndEveryTriangleInside) {
-  std::mt19937_64 g(11);
-  int taken = 0;
-  for (int s = 0; s < 4; ++s) {
-    const fg::PointCloud c = random_shell(g);
-    fg::KMeansOptions ko;
-    ko.k = 6, ko.alpha = 0.0;
-    const auto km = fg::normal_kmeans(c.points, c.normals, ko);
-    fg::FitEnvelopeOptions fo;
-    fo.faces = &c.faces;
-    fo.fit.evaluations = 30;
-    fo.refine = 8;
-    const auto lloyd = fg::fit_envelope(c.points, c.normals, km.labels, fo);
-    fo.merge_split = 2;
-    const auto ms = fg::fit_envelope(c.points, c.normals, km.labels, fo);
-    fo.parallel = false;
-    const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
-    ASSERT_EQ(ms.status, fg::FitEnvelopeResult::Status::ok);
-    EXPECT_LE(ms.total_volume, lloyd.total_volume * (1 + kRel)) << "shell " << s;
-    EXPECT_EQ(ms.total_volume, serial.total_volume);
-    EXPECT_EQ(ms.merge_splits, serial.merge_splits);
-    ASSERT_EQ(ms.superellipsoids.size(), lloyd.superellipsoids.size());  // K kept
-    taken += ms.merge_splits;
-    long out = 0;
-    for (const auto& f : c.faces) {
-      bool in = false;
-      for (const auto& se : ms.superellipsoids) {
-        bool all = true;
-        for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
-        in = in || all;
-      }
-      out += !in;
+// Triangles of c whose three vertices are in no single super-ellipsoid of env.
+long faces_outside(const fg::PointCloud& c, const std::vector<fg::SuperEllipsoid>& env) {
+  long out = 0;
+  for (const auto& f : c.faces) {
+    bool in = false;
+    for (const auto& se : env) {
+      bool all = true;
+      for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
+      in = in || all;
     }
-    EXPECT_EQ(out, 0) << "shell " << s;
+    out += !in;
   }
-  std::printf("merge-split moves taken on 4 shells: %d\n", taken);
+  return out;
 }
 
-// Boundary shifts (FitEnvelopeOptions::shift) after the Lloyd rounds: never larger than the Lloyd
-// rounds alone, every triangle inside one super-ellipsoid, serial and parallel the same bits, and
-// at least one shift taken on these shells (the neighbour must grow, which Lloyd cannot do).
-TEST(RefinePartition, ShiftNeverLargerAndEveryTriangleInside) {
-  std::mt19937_64 g(5);
-  int taken = 0;
-  for (int s = 0; s < 3; ++s) {
+// A refinement move after the Lloyd rounds on `shells` random shells at K = k (enable turns it
+// on; taken reads how many were taken): never larger than the Lloyd rounds alone (a move is taken
+// only when it lowers the total, and the first phase is the same), K kept, every triangle still
+// inside one super-ellipsoid, serial and parallel the same bits. Returns the moves taken.
+int check_move_on_shells(std::uint64_t seed, int shells, int k, void (*enable)(fg::FitEnvelopeOptions&),
+                         int (*taken)(const fg::FitEnvelopeResult&)) {
+  std::mt19937_64 g(seed);
+  int total = 0;
+  for (int s = 0; s < shells; ++s) {
     const fg::PointCloud c = random_shell(g);
     fg::KMeansOptions ko;
-    ko.k = 5, ko.alpha = 0.0;
+    ko.k = k, ko.alpha = 0.0;
     const auto km = fg::normal_kmeans(c.points, c.normals, ko);
     fg::FitEnvelopeOptions fo;
     fo.faces = &c.faces;
     fo.fit.evaluations = 30;
     fo.refine = 8;
     const auto lloyd = fg::fit_envelope(c.points, c.normals, km.labels, fo);
-    fo.shift = 2;
-    const auto sh = fg::fit_envelope(c.points, c.normals, km.labels, fo);
+    enable(fo);
+    const auto mv = fg::fit_envelope(c.points, c.normals, km.labels, fo);
     fo.parallel = false;
     const auto serial = fg::fit_envelope(c.points, c.normals, km.labels, fo);
-    ASSERT_EQ(sh.status, fg::FitEnvelopeResult::Status::ok);
-    EXPECT_LE(sh.total_volume, lloyd.total_volume * (1 + kRel)) << "shell " << s;
-    EXPECT_EQ(sh.total_volume, serial.total_volume);
-    EXPECT_EQ(sh.shifts, serial.shifts);
-    taken += sh.shifts;
-    long out = 0;
-    for (const auto& f : c.faces) {
-      bool in = false;
-      for (const auto& se : sh.superellipsoids) {
-        bool all = true;
-        for (int v : f) all = all && se.level(c.points[v]) <= 1.0 - 1e-9;
-        in = in || all;
-      }
-      out += !in;
-    }
-    EXPECT_EQ(out, 0) << "shell " << s;
-    std::printf("shell %d: Lloyd %g, with shifts %g m^3 (%d shifts)\n", s, lloyd.total_volume, sh.total_volume, sh.shifts);
+    EXPECT_EQ(mv.status, fg::FitEnvelopeResult::Status::ok);
+    EXPECT_LE(mv.total_volume, lloyd.total_volume * (1 + kRel)) << "shell " << s;
+    EXPECT_EQ(mv.total_volume, serial.total_volume);
+    EXPECT_EQ(taken(mv), taken(serial));
+    EXPECT_EQ(mv.superellipsoids.size(), lloyd.superellipsoids.size());  // K kept
+    EXPECT_EQ(faces_outside(c, mv.superellipsoids), 0) << "shell " << s;
+    std::printf("shell %d: Lloyd %g, with the move %g m^3 (%d taken)\n", s, lloyd.total_volume, mv.total_volume,
+                taken(mv));
+    total += taken(mv);
   }
-  EXPECT_GE(taken, 1);
+  return total;
+}
+
+// Merge-split moves (FitEnvelopeOptions::merge_split): the checks above (none is taken on these
+// shells: see the L scene below for one that must be).
+TEST(RefinePartition, MergeSplitNeverLargerAndEveryTriangleInside) {
+  check_move_on_shells(11, 4, 6, [](fg::FitEnvelopeOptions& o) { o.merge_split = 2; },
+                       [](const fg::FitEnvelopeResult& r) { return r.merge_splits; });
+}
+
+// Boundary shifts (FitEnvelopeOptions::shift): the checks above, and at least one shift taken on
+// these shells (the neighbour must grow, which Lloyd cannot do).
+TEST(RefinePartition, ShiftNeverLargerAndEveryTriangleInside) {
+  EXPECT_GE(check_move_on_shells(5, 3, 5, [](fg::FitEnvelopeOptions& o) { o.shift = 2; },
+                                 [](const fg::FitEnvelopeResult& r) { return r.shifts; }),
+            1);
 }
 
 // A scene built for the move: a square plate cut into two clusters (merging them costs almost
