@@ -370,28 +370,27 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
                              int iterations, bool parallel, int merge_split_moves, int shift_moves) {
   RefineStats st;
-  double total = 0.0;
-  for (const auto& s : shapes) total += s.volume();
-  st.volumes.push_back(total);
+  const auto total_volume = [&] {
+    double v = 0.0;
+    for (const auto& s : shapes) v += s.volume();
+    return v;
+  };
+  st.volumes.push_back(total_volume());
   std::vector<int> mark(el.pool.size(), -1);
   std::vector<Eigen::Vector3d> normals = cluster_normals;
   lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
-  for (int m = 0; m < shift_moves; ++m) {
-    if (!shift_boundaries(el, owner, shapes, normals, fit, parallel, mark)) break;
-    ++st.shifts;
-    double now = 0.0;
-    for (const auto& s : shapes) now += s.volume();
-    st.volumes.push_back(now);
-    lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
-  }
-  for (int m = 0; m < merge_split_moves; ++m) {
-    if (!merge_split(el, owner, shapes, normals, fit, parallel, mark)) break;
-    ++st.merge_splits;
-    double now = 0.0;
-    for (const auto& s : shapes) now += s.volume();
-    st.volumes.push_back(now);
-    lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
-  }
+  // Each kind of move, at most its count, each taken move followed by Lloyd rounds again.
+  const auto moves = [&](int count, int& taken, auto&& move) {
+    for (int m = 0; m < count; ++m) {
+      if (!move()) break;
+      ++taken;
+      st.volumes.push_back(total_volume());
+      lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+    }
+  };
+  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, mark); });
+  moves(merge_split_moves, st.merge_splits,
+        [&] { return merge_split(el, owner, shapes, normals, fit, parallel, mark); });
   return st;
 }
 
