@@ -129,11 +129,14 @@ def main():
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
     ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (minimum), default 3')
+    ap.add_argument('--cases', type=int, default=0, help='check only the first CASES cases (0: all)')
     a = ap.parse_args()
     cases = DEFAULT_CASES
     if a.action == 'check':
         with open(a.baseline) as f:
             cases = json.load(f)['cases']
+        if a.cases > 0:
+            cases = cases[:a.cases]
     with tempfile.TemporaryDirectory() as tmp:
         results = [measure(c, a.bin, a.inflate, tmp, a.repeat) for c in cases]
     if a.action == 'update':

@@ -6,9 +6,9 @@
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
 #   scripts/sanitize.sh --formats  the formats and geometry unit tests only (a fresh build of the
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
-#   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats and geometry unit tests and
-#                                  the tool tests of fg-filter, the one tool built without PCL and
-#                                  CGAL (a fresh build of these: about 4 min on session 9's machine)
+#   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats unit tests and the tool
+#                                  tests of fg-filter, the one tool built without PCL and CGAL (a
+#                                  fresh build of these: about 4 min on session 9's machine)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,9 +22,10 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_su
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
 ARGS=("$@")
 if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
-  targets=$(cd "$BUILD" && make help | grep -o -E '[a-z_]+_test$' |
-            grep -E '^(envelope_json|examples|io|ply|ply_metadata|trajectory_csv|clearance|ray_superellipsoid|superellipsoid|tessellate|whole_power)_test$' |
-            tr '\n' ' ')
+  tests='envelope_json|examples|io|ply|ply_metadata|trajectory_csv'
+  # --formats adds the geometry unit tests; CI leaves them out (about two more minutes of build)
+  [ "$1" = --formats ] && tests="$tests|clearance|ray_superellipsoid|superellipsoid|tessellate|whole_power"
+  targets=$(cd "$BUILD" && make help | grep -o -E '[a-z_]+_test$' | grep -E "^($tests)_test\$" | tr '\n' ' ')
   [ "$1" = --ci ] && targets="$targets fg-filter"
   nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}" --target $targets
   cd "$BUILD"

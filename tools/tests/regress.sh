@@ -11,7 +11,8 @@ out=$(python3 scripts/regress.py check --bin "$FG_BIN" 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 0 ] && ok "gate passes on the current code" || bad "gate fails on the current code (exit $rc)"
 
-out=$(python3 scripts/regress.py check --bin "$FG_BIN" --inflate 1.01 --repeat 1 2>&1); rc=$?
+# (on the first two cases: showing that the gate can fail needs no more)
+out=$(python3 scripts/regress.py check --bin "$FG_BIN" --inflate 1.01 --repeat 1 --cases 2 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 1 ] && ok "a 1% looser envelope fails the gate" || bad "a looser envelope did not fail (exit $rc)"
 echo "$out" | grep -q "total volume .* over the baseline" && ok "the failure names the volume" || bad "no volume message"
