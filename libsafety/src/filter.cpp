@@ -585,6 +585,19 @@ void prefault(std::vector<T>& v) {
   v.clear();
 }
 
+// The loop's buffers for K periods, reserved and prefaulted: the samples (K + 1; the verifier
+// relies on them never moving), step, control and QP times.
+void reserve_loop_buffers(long K, bool use_qp, FilterResult& res) {
+  res.samples.reserve(K + 1);
+  res.step_seconds.reserve(K);
+  res.control_seconds.reserve(K);
+  if (use_qp) res.qp_seconds.reserve(K);
+  prefault(res.samples);
+  prefault(res.step_seconds);
+  prefault(res.control_seconds);
+  prefault(res.qp_seconds);
+}
+
 }  // namespace
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -610,15 +623,8 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate, t0 = ref.t.front();
   const long K = period_count(ref, opt, name);
-  res.samples.reserve(K + 1);
-  res.step_seconds.reserve(K);
-  res.control_seconds.reserve(K);
   const bool use_qp = opt.method != FilterMethod::apf;
-  if (use_qp) res.qp_seconds.reserve(K);
-  prefault(res.samples);
-  prefault(res.step_seconds);
-  prefault(res.control_seconds);
-  prefault(res.qp_seconds);
+  reserve_loop_buffers(K, use_qp, res);
   ForceGuidance guidance(envelope, opt.guidance);
   std::unique_ptr<GuidancePlan> plan;
   PlanState plan_state;

@@ -10,6 +10,7 @@
 #include "common/cli.hpp"
 #include "common/fit_method.hpp"
 #include "envelope_file.hpp"
+#include "flags.hpp"
 #include "envelope/fit/fit_cache.hpp"
 #include "envelope/fit/fit_envelope.hpp"
 #include "formats/error.hpp"
@@ -23,11 +24,6 @@ int main(int argc, char** argv) {
   fg::cli::add_common(app, common);
   std::string input = "-", output = "-", method_s = "optimal", timing;
   fg::FitEnvelopeOptions fo;
-  // Lloyd on volume is on by default in the tool (issue 14; off in the library's options): 10
-  // rounds, which stop early once a round gains less than 0.01%, and 3 boundary shifts
-  // (docs/envelope.md).
-  fo.refine = 10;
-  fo.shift = 3;  // and up to 3 boundary shifts (the neighbour grows), each followed by rounds again
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
@@ -44,21 +40,7 @@ int main(int argc, char** argv) {
       ->check(fg::cli::in_range(1, 1e3));
   app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e7));
-  app.add_option("--refine", fo.refine,
-                 "optimal: rounds of Lloyd on volume after the fit (each element moves to the super-ellipsoid "
-                 "holding it deepest, changed clusters refitted; never larger), 0 = off (the input labels' clusters)")
-      ->capture_default_str()
-      ->check(fg::cli::in_range(0, 1e4));
-  app.add_option("--merge-split", fo.merge_split,
-                 "optimal, with --refine: at most this many merge-split moves after the rounds (split the largest "
-                 "cluster, merge a nearby pair; taken only when the total volume falls), 0 = none")
-      ->capture_default_str()
-      ->check(fg::cli::in_range(0, 1e3));
-  app.add_option("--shift", fo.shift,
-                 "optimal, with --refine: at most this many boundary shifts after the rounds (elements near a "
-                 "neighbour move to it, which grows; taken only when the total volume falls), 0 = none")
-      ->capture_default_str()
-      ->check(fg::cli::in_range(0, 1e3));
+  fg::fit_tool::add_refine_options(app, fo);
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 
@@ -71,19 +53,8 @@ int main(int argc, char** argv) {
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
     fo.fit.method = fg::cli::parse_fit_method(method_s);
     const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
-    bool warn_points_only = false;  // said only when the run succeeds, so that a failure stays one line
-    if (cloud.has_faces()) {  // mesh cloud: every triangle enclosed exactly by its owner cluster
-      if (meta.cover_radius)
-        throw fg::InputError(name + ": the cloud has faces and a cover_radius comment: expected one of them");
-      fo.faces = &cloud.faces;
-    } else if (!no_cover && meta.cover_radius) {
-      fo.cover_radius = *meta.cover_radius;
-    } else if (!no_cover) {
-      warn_points_only = true;
-    }
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      if (cloud.labels[i] < 0)
-        throw fg::InputError(name + ": vertex " + std::to_string(i) + ": label -1 (unassigned): every point must be in a cluster");
+    // the points-only warning is said only when the run succeeds, so that a failure stays one line
+    const bool warn_points_only = fg::fit_tool::choose_enclosure(cloud, meta, no_cover, name, fo);
     const std::vector<fg::KnownFit> known = fg::read_known_fits(cloud.comments);  // fg-cluster's (fit_cache.hpp)
     fo.known = &known;
     const auto t0 = std::chrono::steady_clock::now();
