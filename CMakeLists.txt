@@ -19,10 +19,27 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Eigen memory with plain free - a false bad-free in every KDL::ChainIkSolverPos_LMA destructor.
 option(FG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FG_FUZZ "Build the libFuzzer targets (clang; implies ASan + UBSan)" OFF)
+# FG_SANITIZE_FAST: the whole-suite sanitizer build (scripts/sanitize.sh without --ci/--formats,
+# build-asan-fast/). It leaves out four per-pointer checks that stop GCC from optimising Eigen's
+# fixed-size expressions - ASan's use-after-scope (13x on the fit code) and UBSan's null,
+# alignment and pointer-overflow (6x each; null dereferences still end in ASan's SEGV report).
+# Both builds add float-cast-overflow (an out-of-range float-to-integer cast; not in -fsanitize=undefined).
+# Measured: FitSuperellipsoid's EveryPoint.../3 takes 24.3 s in the full build, 1.21 s in this
+# one, 0.83 s in Release (docs/robustness.md). The full set stays in FG_SANITIZE alone (CI).
+option(FG_SANITIZE_FAST "FG_SANITIZE without the four checks that cost 6-13x in Eigen code" OFF)
 if(FG_SANITIZE OR FG_FUZZ)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
-  add_link_options(-fsanitize=address,undefined)
+  if(FG_SANITIZE_FAST)
+    add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+                        -fno-sanitize=null,alignment,pointer-overflow
+                        -fno-sanitize-address-use-after-scope -fno-omit-frame-pointer
+                        -fno-sanitize-recover=all -g)
+    add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  else()
+    add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                        -fno-sanitize-recover=all -g)
+    add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  endif()
 endif()
 if(FG_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

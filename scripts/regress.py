@@ -58,7 +58,7 @@ def timed(cmd):
     return (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
-def measure(case, bindir, inflate, tmp, repeat):
+def measure(case, bindir, inflate, tmp, repeat, time_gate=True):
     mesh, method, k = case['mesh'], case['method'], case['k']
     sample_args = case.get('sample_args', '')
     env = os.path.join(tmp, 'env.json')
@@ -70,7 +70,8 @@ def measure(case, bindir, inflate, tmp, repeat):
     reference = '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=mesh)
     chain_t, ref_t = [], []
     for _ in range(repeat):  # interleaved, so both see the same machine load
-        ref_t.append(timed(reference))
+        if time_gate:
+            ref_t.append(timed(reference))
         chain_t.append(timed(chain))
     if inflate != 1.0:
         with open(env) as f:
@@ -99,7 +100,7 @@ def measure(case, bindir, inflate, tmp, repeat):
         'coverage': v['coverage']['covered_fraction'],
         # Minima: interference from other processes only ever adds time, so the fastest of the
         # interleaved runs is the least disturbed estimate of each.
-        'time_ratio': min(chain_t) / min(ref_t),
+        'time_ratio': min(chain_t) / min(ref_t) if time_gate else float('nan'),
     }
     if 'alpha' in case:
         r['alpha'] = case['alpha']
@@ -116,7 +117,7 @@ def compare(base, cur):
         fails.append('%s: total volume %.6g m^3 is %.2f%% over the baseline %.6g (limit 0.5%%)' % (
             name, cur['total_volume'], 100 * (cur['total_volume'] / base['total_volume'] - 1),
             base['total_volume']))
-    if cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
+    if cur['time_ratio'] == cur['time_ratio'] and cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
         fails.append('%s: time ratio to the reference %.3f is over 2x the baseline %.3f' % (
             name, cur['time_ratio'], base['time_ratio']))
     return fails
@@ -130,7 +131,11 @@ def main():
     ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
     ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (minimum), default 3')
     ap.add_argument('--cases', type=int, default=0, help='check only the first CASES cases (0: all)')
+    ap.add_argument('--no-time', action='store_true',
+                    help='check: volumes and coverage only, no time ratio (sanitizer builds)')
     a = ap.parse_args()
+    if a.no_time and a.action == 'update':
+        ap.error('--no-time: the baseline needs the time ratios')
     cases = DEFAULT_CASES
     if a.action == 'check':
         with open(a.baseline) as f:
@@ -138,7 +143,7 @@ def main():
         if a.cases > 0:
             cases = cases[:a.cases]
     with tempfile.TemporaryDirectory() as tmp:
-        results = [measure(c, a.bin, a.inflate, tmp, a.repeat) for c in cases]
+        results = [measure(c, a.bin, a.inflate, tmp, a.repeat, not a.no_time) for c in cases]
     if a.action == 'update':
         tmpf = a.baseline + '.tmp'
         with open(tmpf, 'w') as f:

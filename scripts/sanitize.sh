@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CMake -DFG_SANITIZE=ON,
-# GCC, RelWithDebInfo) in build-asan/, at nice 19. Any sanitizer report fails the test it
+# GCC, RelWithDebInfo) in build-asan-fast/ (--ci, --formats: build-asan/), at nice 19. Any sanitizer report fails the test it
 # happens in (halt_on_error, exit code 23 for ASan). Usage:
 #   scripts/sanitize.sh            the whole project and every test (slow: about an hour on 2 cores)
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
@@ -12,14 +12,20 @@
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BUILD=${FG_ASAN_BUILD_DIR:-build-asan}
+# --ci and --formats build every check (FG_SANITIZE, build-asan/); the whole suite and --short
+# build FG_SANITIZE_FAST (build-asan-fast/): without ASan's use-after-scope and UBSan's null,
+# alignment and pointer-overflow checks, which make Eigen code 6-20x slower (CMakeLists.txt).
+case "${1:-}" in
+  --ci|--formats) BUILD=${FG_ASAN_BUILD_DIR:-build-asan}; FAST=OFF ;;
+  *) BUILD=${FG_ASAN_BUILD_DIR:-build-asan-fast}; FAST=ON ;;
+esac
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:exitcode=23:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
 export FG_SANITIZED=1  # tools/tests/limits.sh: no wall-time / memory bounds under ASan
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 # Leaks inside system libraries we do not own (suppressions, one per line, documented there).
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 [ -f "$BUILD/CMakeCache.txt" ] ||
-  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON >/dev/null
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON -DFG_SANITIZE_FAST=$FAST >/dev/null
 ARGS=("$@")
 if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
   tests='envelope_json|examples|io|ply|ply_metadata|trajectory_csv'
@@ -49,11 +55,11 @@ elif [ "${1:-}" = --short ]; then
   cd "$BUILD"
   fail=0
   for t in formats/*_test; do nice -n 19 "./$t" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }; done
-  # tool.regress compares time ratios (meaningless under ASan); FG_TOOL_TESTS narrows the set.
-  nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -R "${FG_TOOL_TESTS:-^tool\.}" -E '^tool\.regress$' || fail=1
+  # tool.regress checks volumes and coverage only here (FG_SANITIZED); FG_TOOL_TESTS narrows the set.
+  nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -R "${FG_TOOL_TESTS:-^tool\.}" || fail=1
   exit $fail
 else
   nice -n 19 cmake --build "$BUILD" -j"${FG_JOBS:-2}"
 fi
 cd "$BUILD"
-nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 -E '^tool\.regress$' "${ARGS[@]}"
+nice -n 19 ctest --output-on-failure -j"${FG_JOBS:-2}" --timeout 3000 "${ARGS[@]}"

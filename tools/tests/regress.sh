@@ -7,12 +7,16 @@ pass=0; fail=0
 ok() { echo "ok: $1"; pass=$((pass + 1)); }
 bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
 
-out=$(python3 scripts/regress.py check --bin "$FG_BIN" 2>&1); rc=$?
+# Under the sanitizers (scripts/sanitize.sh sets FG_SANITIZED) times mean nothing: the gate
+# checks volumes and coverage only there, one run per case.
+T=()
+[ "${FG_SANITIZED:-0}" = 1 ] && T=(--no-time --repeat 1) && echo "sanitizer build: no time ratios"
+out=$(python3 scripts/regress.py check --bin "$FG_BIN" "${T[@]}" 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 0 ] && ok "gate passes on the current code" || bad "gate fails on the current code (exit $rc)"
 
 # (on the first two cases: showing that the gate can fail needs no more)
-out=$(python3 scripts/regress.py check --bin "$FG_BIN" --inflate 1.01 --repeat 1 --cases 2 2>&1); rc=$?
+out=$(python3 scripts/regress.py check --bin "$FG_BIN" "${T[@]}" --inflate 1.01 --repeat 1 --cases 2 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 1 ] && ok "a 1% looser envelope fails the gate" || bad "a looser envelope did not fail (exit $rc)"
 echo "$out" | grep -q "total volume .* over the baseline" && ok "the failure names the volume" || bad "no volume message"
