@@ -20,8 +20,10 @@
 # chain `fg-sample MESH MODE --seed 1 | fg-cluster -k 6 --seed 1 | fg-fit` (alpha search) on
 # every bundled mesh, then fg-verify: points, total volume, wall time of the three steps,
 # certified and covered fraction. Modes: cover (--cover), me0 (--mesh-vertices, no split), me002
-# (--mesh-vertices --max-edge 0.002), default (no flag: the mesh cloud at 0.02 x the diagonal);
-# MODES="..." runs a subset.
+# (--mesh-vertices --max-edge 0.002), default (no flag: the mesh cloud at 0.02 x the diagonal),
+# whole (the default cloud clustered with fg-cluster --parts whole: one k-means over every blade
+# of a sector, as cover mode's faceless cloud must be - like for like on the sectors, but its
+# super-ellipsoids may close a passage); MODES="..." runs a subset.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = sample-modes ]; then
@@ -29,13 +31,14 @@ if [ "${1:-}" = sample-modes ]; then
   shift 2 2>/dev/null || shift $#
   T=$(mktemp -d)
   trap 'rm -rf "$T"' EXIT
-  declare -A SA=([cover]="--cover" [me0]="--mesh-vertices" [me002]="--mesh-vertices --max-edge 0.002" [default]="")
+  declare -A SA=([cover]="--cover" [me0]="--mesh-vertices" [me002]="--mesh-vertices --max-edge 0.002" [default]="" [whole]="")
+  declare -A SC=([whole]="--parts whole")
   printf '%-24s %-8s %8s %11s %8s %9s %9s\n' mesh mode points volume_m3 wall_s certified covered
   for m in ${*:-rotor37_blade rotor67_blade naca2410_blade naca4412_twisted_blade cascade3_naca2406 rotor37_sector5 hecc_impeller_sector3}; do
     for mode in ${MODES:-cover me0 me002 default}; do
       s=$(date +%s.%N)
       "$BIN/fg-sample" "testdata/$m.stl" ${SA[$mode]} --seed 1 -q -o "$T/c.ply"
-      "$BIN/fg-cluster" "$T/c.ply" -k 6 --seed 1 -q -o "$T/l.ply"
+      "$BIN/fg-cluster" "$T/c.ply" -k 6 --seed 1 ${SC[$mode]:-} -q -o "$T/l.ply"
       "$BIN/fg-fit" "$T/l.ply" -q -o "$T/e.json" 2>/dev/null
       e=$(date +%s.%N)
       "$BIN/fg-verify" --mesh "testdata/$m.stl" --envelope "$T/e.json" -q -r "$T/v.json" 2>/dev/null || true
