@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CMake -DFG_SANITIZE=ON,
-# GCC, RelWithDebInfo) in build-asan-fast/ (--ci, --formats: build-asan/), at nice 19. Any sanitizer report fails the test it
-# happens in (halt_on_error, exit code 23 for ASan). Usage:
-#   scripts/sanitize.sh            the whole project and every test (slow: about an hour on 2 cores)
+# GCC, RelWithDebInfo) in build-asan-fast/ (--ci, --formats: build-asan/), at nice 19. Any
+# sanitizer report fails the test it happens in (halt_on_error, exit code 23 for ASan). Usage:
+#   scripts/sanitize.sh            the whole project and every test (29 min with a fresh build on
+#                                  session 10's 2 cores)
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
 #   scripts/sanitize.sh --formats  the formats and geometry unit tests only (a fresh build of the
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
