@@ -23,7 +23,8 @@
 # (--mesh-vertices --max-edge 0.002), default (no flag: the mesh cloud at 0.02 x the diagonal),
 # whole (the default cloud clustered with fg-cluster --parts whole: one k-means over every blade
 # of a sector, as cover mode's faceless cloud must be - like for like on the sectors, but its
-# super-ellipsoids may close a passage); MODES="..." runs a subset.
+# super-ellipsoids may close a passage), area (the default cloud, fg-cluster --weights area: the
+# vertices weigh their share of the area in k-means); MODES="..." runs a subset.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = sample-modes ]; then
@@ -31,8 +32,8 @@ if [ "${1:-}" = sample-modes ]; then
   shift 2 2>/dev/null || shift $#
   T=$(mktemp -d)
   trap 'rm -rf "$T"' EXIT
-  declare -A SA=([cover]="--cover" [me0]="--mesh-vertices" [me002]="--mesh-vertices --max-edge 0.002" [default]="" [whole]="")
-  declare -A SC=([whole]="--parts whole")
+  declare -A SA=([cover]="--cover" [me0]="--mesh-vertices" [me002]="--mesh-vertices --max-edge 0.002" [default]="" [whole]="" [area]="")
+  declare -A SC=([whole]="--parts whole" [area]="--weights area")
   printf '%-24s %-8s %8s %11s %8s %9s %9s\n' mesh mode points volume_m3 wall_s certified covered
   for m in ${*:-rotor37_blade rotor67_blade naca2410_blade naca4412_twisted_blade cascade3_naca2406 rotor37_sector5 hecc_impeller_sector3}; do
     for mode in ${MODES:-cover me0 me002 default}; do

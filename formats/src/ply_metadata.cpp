@@ -61,6 +61,7 @@ std::string cluster_line(const ClusterMetadata& c) {
   if (c.alpha) line += " alpha " + format_double(*c.alpha);
   line += " seed " + std::to_string(c.seed) + " normals " + c.normals;
   if (c.parts) line += " parts " + std::to_string(*c.parts) + " alphas " + c.part_alphas;
+  if (!c.weights.empty()) line += " weights " + c.weights;
   if (c.search) {
     const ClusterMetadata::Search& s = *c.search;
     line += " evaluations " + std::to_string(s.evaluations) + " volume " + format_double(s.volume) + " search " +
@@ -81,6 +82,7 @@ std::optional<ClusterMetadata> read_cluster(const std::vector<std::vector<std::s
   c.normals = word_after(lines, "normals").value_or("");
   c.parts = int_after<int>(lines, "parts");
   c.part_alphas = word_after(lines, "alphas").value_or("");
+  c.weights = word_after(lines, "weights").value_or("");
   if (const auto m = word_after(lines, "search")) {
     ClusterMetadata::Search s;
     s.method = *m;

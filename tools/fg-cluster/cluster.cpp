@@ -51,6 +51,10 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_flag("--k-per-part", f.k_per_part,
                "-k counts clusters per separate part (blade) of a mesh cloud: K x parts in total (with --parts auto)");
+  app.add_option("--weights", f.weights_s,
+                 "none: every point weighs 1 (eq. 5-6) | area: a mesh cloud's vertices weigh their share of "
+                 "the surface area in k-means (needs faces)")
+      ->capture_default_str();
   app.add_flag("--ascii", f.ascii, "Write ASCII PLY");
 
 }
@@ -106,6 +110,9 @@ ClusterCloudOptions options(const PointCloud& cloud, const Flags& f, std::uint64
   so.fit.cover_radius = read_metadata(cloud.comments, name).cover_radius.value_or(0.0);
   o.split_parts = cli::parse_choice<bool>("--parts", f.parts_s, {{"auto", true}, {"whole", false}});
   o.k_per_part = f.k_per_part;
+  o.area_weights = cli::parse_choice<bool>("--weights", f.weights_s, {{"none", false}, {"area", true}});
+  if (o.area_weights && cloud.faces.empty())
+    throw InputError(name + ": --weights area needs a mesh cloud (a PLY with faces, e.g. from fg-sample)");
   if (f.alpha_s != "search") o.alpha = fixed_alpha(f.alpha_s);
   return o;
 }

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     fg::ClusterMetadata meta{.k = c.k, .seed = common.seed, .normals = f.normals_s};
     if (!std::isnan(c.alpha)) meta.alpha = c.alpha;
     if (c.parts > 1) meta.parts = c.parts, meta.part_alphas = part_alphas;
+    if (o.area_weights) meta.weights = "area";
     if (!o.alpha) {
       const bool fast = o.search.objective == fg::AlphaObjective::fast && o.search.fit.fit.method == fg::FitMethod::optimal;
       meta.search = fg::ClusterMetadata::Search{.evaluations = c.evaluations, .volume = c.volume, .method = f.search_s,

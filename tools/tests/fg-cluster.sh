@@ -71,6 +71,20 @@ expect2 "bad normals mode" "normals" "$FG_BIN/fg-cluster" --normals sideways "$T
 expect2 "bad search" "search" "$FG_BIN/fg-cluster" --search annealing "$T/cloud.ply"
 expect2 "bad objective" "objective" "$FG_BIN/fg-cluster" --objective quick "$T/cloud.ply"
 expect2 "negative rerank" "rerank" "$FG_BIN/fg-cluster" --rerank -1 "$T/cloud.ply"
+expect2 "bad weights" "weights" "$FG_BIN/fg-cluster" --weights heavy "$T/cloud.ply"
+expect2 "area weights without faces" "needs a mesh cloud" "$FG_BIN/fg-cluster" --weights area "$T/cloud.ply"
+
+# --weights area on a mesh cloud: recorded in the cluster comment, the labels differ from the
+# unweighted ones, and fg-fit's envelope holds every point and triangle (independent check).
+mesh_cloud="$T/meshcloud.ply"
+"$FG_BIN/fg-sample" -q "$m" > "$mesh_cloud"
+"$FG_BIN/fg-cluster" -q -k 6 --alpha 0.3 --weights area --ascii "$mesh_cloud" > "$T/area.ply" &&
+  "$FG_BIN/fg-cluster" -q -k 6 --alpha 0.3 --ascii "$mesh_cloud" > "$T/noweights.ply" &&
+  "$FG_BIN/fg-fit" -q "$T/area.ply" > "$T/area.json" || bad "--weights area chain failed"
+grep -q '^comment fghocbf cluster k 6 alpha 0.3 .* weights area' "$T/area.ply" && ok "--weights area recorded" || bad "--weights area not recorded"
+grep -q '^comment fghocbf cluster .*weights' "$T/noweights.ply" && bad "weights recorded without --weights" || ok "no weights key by default"
+cmp -s "$T/area.ply" "$T/noweights.ply" && bad "--weights area changed nothing" || ok "--weights area changes the clustering"
+if out=$(python3 "$check_py" "$T/area.json" "$T/area.ply" "$m"); then ok "--weights area: $out"; else bad "--weights area: $out"; fi
 printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n' > "$T/empty.ply"
 expect2 "empty cloud" "empty" "$FG_BIN/fg-cluster" "$T/empty.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n' > "$T/zero.ply"

@@ -20,6 +20,7 @@ struct ClusterMetadata {
   std::string normals{};           // oriented | unoriented
   std::optional<int> parts{};      // separate parts clustered one by one (fg-cluster --parts auto), > 1
   std::string part_alphas{};       // with parts: "a1,a2,...", one alpha per part, as written
+  std::string weights{};           // "area" with fg-cluster --weights area, else empty (none)
   struct Search {                // present when alpha was searched
     int evaluations = 0;
     double volume = 0.0;         // m^3, the search's objective volume

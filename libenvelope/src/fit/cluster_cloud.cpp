@@ -20,6 +20,7 @@ void by_parts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eige
   co.search = opt.search;
   co.search.kmeans.k = c.k;
   co.search_alpha = !opt.alpha;
+  co.area_weights = opt.area_weights;
   if (opt.alpha) co.search.kmeans.alpha = *opt.alpha;
   const ComponentClusterResult r = cluster_components(points, normals, faces, co);
   if (r.status != ComponentClusterResult::Status::ok) {
@@ -65,6 +66,12 @@ ClusterCloudResult cluster_cloud(const std::vector<Eigen::Vector3d>& points,
     so.fit.faces = &faces;
   }
   if (!faces.empty() && opt.split_parts) mesh_components(points.size(), faces, &c.parts);
+  std::vector<double> weights;  // one part: the whole cloud's area shares
+  so.kmeans.weights = nullptr;
+  if (opt.area_weights && !faces.empty() && c.parts == 1) {
+    weights = mesh_vertex_areas(points, faces);
+    so.kmeans.weights = &weights;
+  }
   if (opt.k_per_part && c.parts > 1) {
     if (static_cast<std::size_t>(c.k) * c.parts > points.size()) {
       c.status = Status::k_per_part_points;

@@ -91,11 +91,15 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
     std::vector<Eigen::Vector3d> P, N;
     P.reserve(members[c].size()), N.reserve(members[c].size());
     for (int v : members[c]) P.push_back(points[v]), N.push_back(normals[v]);
+    std::vector<double> W;
+    if (opt.area_weights) W = mesh_vertex_areas(P, part_faces[c]);
+    const std::vector<double>* weights = opt.area_weights ? &W : nullptr;
     KMeansResult km;
     if (opt.search_alpha) {
       AlphaSearchOptions so = opt.search;
       so.kmeans.k = r.part_k[c];
       so.fit.faces = &part_faces[c];
+      so.kmeans.weights = weights;
       const AlphaSearchResult s = search_alpha(P, N, so);
       if (s.status != AlphaSearchResult::Status::ok) {
         r.status = ComponentClusterResult::Status::no_feasible_alpha;
@@ -110,6 +114,7 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
     } else {
       KMeansOptions ko = opt.search.kmeans;
       ko.k = r.part_k[c];
+      ko.weights = weights;
       km = normal_kmeans(P, N, ko);
       r.alphas.push_back(ko.alpha);
     }

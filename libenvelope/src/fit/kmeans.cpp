@@ -413,6 +413,13 @@ void check_arguments(const std::vector<V>& points, const std::vector<V>& normals
                                 std::to_string(n) + "] (number of points)");
   if (!(opt.alpha >= 0.0 && opt.alpha <= 1.0))
     throw std::invalid_argument("normal_kmeans: alpha must be in [0, 1], got " + std::to_string(opt.alpha));
+  if (opt.weights) {
+    if (opt.weights->size() != n)
+      throw std::invalid_argument("normal_kmeans: " + std::to_string(opt.weights->size()) + " weights for " +
+                                  std::to_string(n) + " points");
+    for (const double w : *opt.weights)
+      if (!(w > 0.0) || !std::isfinite(w)) throw std::invalid_argument("normal_kmeans: weights must be finite and > 0");
+  }
 }
 
 // k-means++ on D: per chosen centre a column of d_il and cosines (arccos cached when needed),
@@ -526,7 +533,13 @@ void init_centres(const Engine& e, Scratch& S, const std::vector<V>& points, con
   const std::size_t n = points.size();
   std::mt19937_64 rng(opt.seed);
   std::vector<char> chosen(n, 0);
-  const std::size_t first = std::min(n - 1, static_cast<std::size_t>(uniform01(rng()) * static_cast<double>(n)));
+  const std::vector<double>* w = opt.weights;
+  std::size_t first = 0;
+  if (w) {
+    first = draw_seed(*w, chosen, rng);  // proportional to w (all > 0)
+  } else {
+    first = std::min(n - 1, static_cast<std::size_t>(uniform01(rng()) * static_cast<double>(n)));
+  }
   c.push_back(points[first]);
   nb.push_back(normals[first]);
   chosen[first] = 1;
@@ -550,7 +563,7 @@ void init_centres(const Engine& e, Scratch& S, const std::vector<V>& points, con
         } else {
           m = columns.nearest(i, L, ta, da);
         }
-        best[i] = m * m;
+        best[i] = w ? (*w)[i] * m * m : m * m;
       }
     });
     const std::size_t pick = draw_seed(best, chosen, rng);
@@ -706,22 +719,32 @@ struct Lloyd {
   // The update step (eq. 6): centres and normals from the clusters, the bound moves they cause.
   // Returns the largest move of a centre or normal.
   double update(const std::vector<V>& points, const std::vector<V>& normals, NormalMode mode,
-                const std::vector<int>& labels, std::vector<long>& cnt, std::vector<V>& c, std::vector<V>& nb) {
+                const std::vector<double>* weights, const std::vector<int>& labels, std::vector<long>& cnt,
+                std::vector<V>& c, std::vector<V>& nb) {
     std::vector<V> psum(K, V::Zero()), nsum(K, V::Zero());
     std::vector<Eigen::Matrix3d> outer(K, Eigen::Matrix3d::Zero());
+    std::vector<double> wsum(K, 0.0);
     std::fill(cnt.begin(), cnt.end(), 0);
     for (std::size_t i = 0; i < n; ++i) {
       const int l = labels[i];
+      ++cnt[l];
+      if (weights) {  // eq. 6 with weights
+        const double w = (*weights)[i];
+        psum[l] += w * points[i];
+        nsum[l] += w * normals[i];
+        if (mode == NormalMode::unoriented) outer[l] += w * normals[i] * normals[i].transpose();
+        wsum[l] += w;
+        continue;
+      }
       psum[l] += points[i];
       nsum[l] += normals[i];
       if (mode == NormalMode::unoriented) outer[l] += normals[i] * normals[i].transpose();
-      ++cnt[l];
     }
     double move = 0.0;
     for (std::size_t l = 0; l < K; ++l) {
       mvd[l] = mvt[l] = 0.0;
       if (cnt[l] == 0) continue;
-      const V pc = psum[l] / static_cast<double>(cnt[l]);
+      const V pc = psum[l] / (weights ? wsum[l] : static_cast<double>(cnt[l]));
       const V nc = kmeans_update_normal(outer[l], nsum[l], mode, nb[l]);
       move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
       if (pc != c[l]) mvd[l] = (pc - c[l]).norm() * (1.0 + 1e-12) + e.deps;
@@ -769,7 +792,7 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
     lloyd.reseed(c, nb, r.labels, cnt, S.dmin);
     // Compared after re-seeding, so a re-seed that repeats itself counts as stable.
     const bool changed = r.labels != S.previous;
-    const double move = lloyd.update(points, normals, opt.normals, r.labels, cnt, c, nb);
+    const double move = lloyd.update(points, normals, opt.normals, opt.weights, r.labels, cnt, c, nb);
     if (!changed && move <= opt.tolerance) {
       r.status = KMeansResult::Status::converged;
       break;
@@ -779,6 +802,24 @@ KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points, const std
   r.normals = nb;
   r.sizes.assign(cnt.begin(), cnt.end());
   return r;
+}
+
+std::vector<double> mesh_vertex_areas(const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<std::array<int, 3>>& faces) {
+  std::vector<double> a(points.size(), 0.0);
+  for (const auto& f : faces) {
+    for (const int v : f)
+      if (v < 0 || static_cast<std::size_t>(v) >= points.size())
+        throw std::invalid_argument("mesh_vertex_areas: face index " + std::to_string(v) + " out of range");
+    const double third = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]).norm() / 6.0;
+    for (const int v : f) a[v] += third;
+  }
+  double least = 0.0;
+  for (const double x : a)
+    if (x > 0.0 && (least == 0.0 || x < least)) least = x;
+  for (double& x : a)
+    if (!(x > 0.0)) x = least > 0.0 ? least : 1.0;
+  return a;
 }
 
 }  // namespace fg

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -368,6 +369,96 @@ TEST(NormalKMeans, RejectsBadArguments) {
   EXPECT_THROW(fg::normal_kmeans({}, {}, o), std::invalid_argument);
   N.pop_back();
   EXPECT_THROW(fg::normal_kmeans(P, N, o), std::invalid_argument);
+}
+
+// Weights (KMeansOptions::weights): all ones are the unweighted k-means, bit for bit.
+TEST(NormalKMeansWeights, OnesGiveTheUnweightedResult) {
+  for (auto mode : {fg::NormalMode::oriented, fg::NormalMode::unoriented})
+    for (double alpha : {0.0, 0.4, 0.8})
+      for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+        std::vector<V> P, N;
+        cloud(seed, 900, P, N);
+        fg::KMeansOptions o;
+        o.k = 5, o.alpha = alpha, o.normals = mode, o.seed = seed;
+        const fg::KMeansResult a = fg::normal_kmeans(P, N, o);
+        const std::vector<double> ones(P.size(), 1.0);
+        o.weights = &ones;
+        const fg::KMeansResult b = fg::normal_kmeans(P, N, o);
+        ASSERT_EQ(a.labels, b.labels) << alpha << " " << seed;
+        for (int l = 0; l < 5; ++l) {
+          EXPECT_EQ(a.centers[l], b.centers[l]);
+          EXPECT_EQ(a.normals[l], b.normals[l]);
+        }
+      }
+}
+
+// Weighted: the assignment is still eq. 5's argmin, the centres are the weighted means (eq. 6
+// with weights), the sizes still count points; uneven weights change the clustering.
+TEST(NormalKMeansWeights, CentresAreWeightedMeansAndAssignmentIsArgmin) {
+  int differs = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    std::vector<V> P, N;
+    cloud(seed, 800, P, N);
+    std::vector<double> w(P.size());
+    std::mt19937_64 g(seed + 100);
+    for (std::size_t i = 0; i < w.size(); ++i) w[i] = P[i].x() > 1.0 ? 20.0 : 0.05 + fg::uniform01(g());
+    fg::KMeansOptions o;
+    o.k = 4, o.alpha = 0.3, o.seed = seed;
+    const fg::KMeansResult plain = fg::normal_kmeans(P, N, o);
+    o.weights = &w;
+    const fg::KMeansResult r = fg::normal_kmeans(P, N, o);
+    ASSERT_EQ(r.status, fg::KMeansResult::Status::converged);
+    expect_assignment_is_argmin(P, N, r, o.alpha, o.normals);
+    for (int l = 0; l < 4; ++l) {
+      V ps = V::Zero(), ns = V::Zero();
+      double ws = 0.0;
+      long m = 0;
+      for (std::size_t i = 0; i < P.size(); ++i)
+        if (r.labels[i] == l) ps += w[i] * P[i], ns += w[i] * N[i], ws += w[i], ++m;
+      ASSERT_GT(m, 0);
+      EXPECT_EQ(m, r.sizes[l]);
+      EXPECT_LT((ps / ws - r.centers[l]).norm(), 1e-12);
+      if (ns.norm() > 1e-9) {
+        EXPECT_LT((ns.normalized() - r.normals[l]).norm(), 1e-12);
+      }
+    }
+    differs += plain.labels != r.labels;
+  }
+  EXPECT_GT(differs, 0);  // the weights are used
+}
+
+TEST(NormalKMeansWeights, RejectsBadWeights) {
+  std::vector<V> P, N;
+  cloud(1, 40, P, N);
+  fg::KMeansOptions o;
+  o.k = 3;
+  for (const double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    std::vector<double> w(P.size(), 1.0);
+    w[7] = bad;
+    o.weights = &w;
+    EXPECT_THROW(fg::normal_kmeans(P, N, o), std::invalid_argument) << bad;
+  }
+  const std::vector<double> short_w(P.size() - 1, 1.0);
+  o.weights = &short_w;
+  EXPECT_THROW(fg::normal_kmeans(P, N, o), std::invalid_argument);
+}
+
+// A unit square as two triangles, plus an unused vertex: each vertex has a third of the area of
+// the triangles that use it; the unused one gets the smallest positive share.
+TEST(MeshVertexAreas, ThirdOfEachTriangleAndPositiveForUnused) {
+  const std::vector<V> P = {V(0, 0, 0), V(1, 0, 0), V(1, 1, 0), V(0, 1, 0), V(5, 5, 5)};
+  const std::vector<std::array<int, 3>> F = {{0, 1, 2}, {0, 2, 3}};
+  const std::vector<double> a = fg::mesh_vertex_areas(P, F);
+  ASSERT_EQ(a.size(), 5u);
+  EXPECT_NEAR(a[0], 1.0 / 3.0, 1e-15);
+  EXPECT_NEAR(a[1], 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(a[2], 1.0 / 3.0, 1e-15);
+  EXPECT_NEAR(a[3], 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(a[4], 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(a[0] + a[1] + a[2] + a[3], 1.0, 1e-15);
+  EXPECT_THROW(fg::mesh_vertex_areas(P, {{0, 1, 9}}), std::invalid_argument);
+  const std::vector<double> none = fg::mesh_vertex_areas(P, {});
+  for (const double x : none) EXPECT_EQ(x, 1.0);
 }
 
 TEST(Uniform01, TopBitsInUnitInterval) {

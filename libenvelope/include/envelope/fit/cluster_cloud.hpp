@@ -24,6 +24,9 @@ struct ClusterCloudOptions {
   std::optional<double> alpha;  // a fixed alpha in [0, 1]; empty = searched (Remark 1)
   bool split_parts = true;      // a mesh cloud of several separate parts: cluster part by part
   bool k_per_part = false;      // search.kmeans.k counts clusters per separate part
+  // A mesh cloud's k-means weighs each vertex by its share of the area (mesh_vertex_areas; part
+  // by part with split_parts). Ignored without faces; sets search.kmeans.weights.
+  bool area_weights = false;
 };
 
 struct ClusterCloudResult {

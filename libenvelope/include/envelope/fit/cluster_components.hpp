@@ -32,6 +32,7 @@ std::vector<int> split_clusters(int k, const std::vector<long>& sizes);
 struct ComponentClusterOptions {
   AlphaSearchOptions search;   // search.kmeans.k is the TOTAL K; search.fit.faces is ignored (set per part)
   bool search_alpha = true;    // false: normal_kmeans at search.kmeans.alpha
+  bool area_weights = false;   // k-means weighs each vertex by its area share within its part
 };
 
 struct ComponentClusterResult {

@@ -18,6 +18,7 @@
 // where re-seeding an empty cluster can only cycle). Deterministic: same inputs and seed give identical labels.
 #pragma once
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -39,6 +40,13 @@ struct KMeansOptions {
   // column of distances, cosines and arccos bounds per centre and the iterations keep per-centre
   // (Elkan) bounds, 5 and 2 doubles per pair; beyond it they evaluate afresh (Hamerly bound only).
   std::size_t pair_budget = 4'000'000;
+  // Point weights (not owned; nullptr = every point weighs 1): k-means of a weighted cloud, e.g.
+  // a mesh cloud's vertices with their share of the surface area (mesh_vertex_areas), so that a
+  // mesh's uneven vertex density does not pull the clusters (a uniform surface sample has none).
+  // Centres and normals become weighted means (eq. 6 with weights), k-means++ draws its first
+  // centre with probability proportional to w and the next ones to w D^2. Finite and > 0 each.
+  // Not the paper's (its k-means runs on uniform samples); fg-cluster --weights area.
+  const std::vector<double>* weights = nullptr;
 };
 
 struct KMeansResult {
@@ -55,6 +63,12 @@ struct KMeansResult {
 // N == 0, sizes that differ, K < 1 or K > N, alpha outside [0, 1].
 KMeansResult normal_kmeans(const std::vector<Eigen::Vector3d>& points,
                            const std::vector<Eigen::Vector3d>& normals, const KMeansOptions& opt = {});
+
+// Each vertex's share of the mesh's area: a third of the area of every triangle that uses it.
+// A vertex that no triangle of positive area uses gets the smallest positive share (1 when
+// there is none), so every weight is > 0. faces index into `points`.
+std::vector<double> mesh_vertex_areas(const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<std::array<int, 3>>& faces);
 
 // The angle term of eq. 5 for one point and one centre normal (radians, clamped arccos).
 double normal_angle(const Eigen::Vector3d& n, const Eigen::Vector3d& nbar, NormalMode mode);
