@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <set>
 
+#include "envelope/fit/cluster_cloud.hpp"
 #include "envelope/fit/fit_envelope.hpp"
 #include "synthetic_sector.hpp"
 
@@ -80,6 +81,60 @@ TEST(ClusterComponents, NoClusterSpansTwoPlatesAndEachPartIsItsOwnKMeans) {
   int spanning = 0;
   for (const auto& p : whole_plates) spanning += p.size() > 1;
   EXPECT_GT(spanning, 0);
+}
+
+// area_weights: each part's k-means weighs its vertices by their area share WITHIN the part
+// (mesh_vertex_areas of the part's own triangles), checked against normal_kmeans on part 1 alone.
+TEST(ClusterComponents, AreaWeightsArePerPartVertexAreas) {
+  const Sector s = make_sector(3, 0.012);
+  fg::ComponentClusterOptions o;
+  o.search_alpha = false;
+  o.search.kmeans.k = 9;
+  o.search.kmeans.alpha = 0.2;
+  o.area_weights = true;
+  const fg::ComponentClusterResult r = fg::cluster_components(s.points, s.normals, s.faces, o);
+  o.area_weights = false;
+  const fg::ComponentClusterResult plain = fg::cluster_components(s.points, s.normals, s.faces, o);
+  ASSERT_EQ(r.labels.size(), s.points.size());
+  EXPECT_NE(r.labels, plain.labels);  // the tessellation's areas are uneven: the weights matter
+  std::vector<V> P, N;
+  std::vector<int> local(s.points.size(), -1);
+  std::vector<std::size_t> idx;
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    if (s.plate[v] == 1) {
+      local[v] = static_cast<int>(P.size());
+      P.push_back(s.points[v]), N.push_back(s.normals[v]), idx.push_back(v);
+    }
+  std::vector<std::array<int, 3>> F;
+  for (const auto& f : s.faces)
+    if (s.plate[f[0]] == 1) F.push_back({local[f[0]], local[f[1]], local[f[2]]});
+  const std::vector<double> w = fg::mesh_vertex_areas(P, F);
+  fg::KMeansOptions ko = o.search.kmeans;
+  ko.k = 3;
+  ko.weights = &w;
+  const fg::KMeansResult km = fg::normal_kmeans(P, N, ko);
+  for (std::size_t j = 0; j < idx.size(); ++j) EXPECT_EQ(r.labels[idx[j]], 3 + km.labels[j]);
+}
+
+// One part through cluster_cloud (a fixed alpha): the whole cloud's vertex areas as weights.
+TEST(ClusterCloud, AreaWeightsOnOnePartAreTheMeshVertexAreas) {
+  const Sector s = make_sector(1, 0.012);
+  fg::ClusterCloudOptions o;
+  o.search.kmeans.k = 4;
+  o.alpha = 0.2;
+  o.area_weights = true;
+  const fg::ClusterCloudResult r = fg::cluster_cloud(s.points, s.normals, s.faces, o);
+  ASSERT_EQ(r.status, fg::ClusterCloudResult::Status::ok);
+  const std::vector<double> w = fg::mesh_vertex_areas(s.points, s.faces);
+  fg::KMeansOptions ko = o.search.kmeans;
+  ko.alpha = 0.2;
+  ko.weights = &w;
+  EXPECT_EQ(r.km.labels, fg::normal_kmeans(s.points, s.normals, ko).labels);
+  ko.weights = nullptr;
+  EXPECT_NE(r.km.labels, fg::normal_kmeans(s.points, s.normals, ko).labels);
+  // Without faces there are no areas: the flag changes nothing.
+  const fg::ClusterCloudResult nofaces = fg::cluster_cloud(s.points, s.normals, {}, o);
+  EXPECT_EQ(nofaces.km.labels, fg::normal_kmeans(s.points, s.normals, ko).labels);
 }
 
 TEST(ClusterComponents, SearchPerPartEnclosesFacesAndIsDeterministic) {
