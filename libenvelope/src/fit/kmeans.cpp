@@ -725,26 +725,20 @@ struct Lloyd {
     std::vector<Eigen::Matrix3d> outer(K, Eigen::Matrix3d::Zero());
     std::vector<double> wsum(K, 0.0);
     std::fill(cnt.begin(), cnt.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {  // eq. 6, with weights (1 x v is exact: unweighted bits)
       const int l = labels[i];
+      const double w = weights ? (*weights)[i] : 1.0;
+      psum[l] += w * points[i];
+      nsum[l] += w * normals[i];
+      if (mode == NormalMode::unoriented) outer[l] += w * normals[i] * normals[i].transpose();
+      wsum[l] += w;
       ++cnt[l];
-      if (weights) {  // eq. 6 with weights
-        const double w = (*weights)[i];
-        psum[l] += w * points[i];
-        nsum[l] += w * normals[i];
-        if (mode == NormalMode::unoriented) outer[l] += w * normals[i] * normals[i].transpose();
-        wsum[l] += w;
-        continue;
-      }
-      psum[l] += points[i];
-      nsum[l] += normals[i];
-      if (mode == NormalMode::unoriented) outer[l] += normals[i] * normals[i].transpose();
     }
     double move = 0.0;
     for (std::size_t l = 0; l < K; ++l) {
       mvd[l] = mvt[l] = 0.0;
       if (cnt[l] == 0) continue;
-      const V pc = psum[l] / (weights ? wsum[l] : static_cast<double>(cnt[l]));
+      const V pc = psum[l] / wsum[l];
       const V nc = kmeans_update_normal(outer[l], nsum[l], mode, nb[l]);
       move = std::max({move, (pc - c[l]).norm(), (nc - nb[l]).norm()});
       if (pc != c[l]) mvd[l] = (pc - c[l]).norm() * (1.0 + 1e-12) + e.deps;
