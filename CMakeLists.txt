@@ -25,7 +25,8 @@ option(FG_FUZZ "Build the libFuzzer targets (clang; implies ASan + UBSan)" OFF)
 # alignment and pointer-overflow (6x each; null dereferences still end in ASan's SEGV report).
 # Both builds add float-cast-overflow (an out-of-range float-to-integer cast; not in -fsanitize=undefined).
 # Measured: FitSuperellipsoid's EveryPoint.../3 takes 24.3 s in the full build, 1.21 s in this
-# one, 0.83 s in Release (docs/robustness.md). The full set stays in FG_SANITIZE alone (CI).
+# one, 0.83 s in Release (scripts/sanitizer_flags_bench.sh, docs/robustness.md). The full set
+# stays in FG_SANITIZE alone (CI).
 option(FG_SANITIZE_FAST "FG_SANITIZE without the four checks that cost 6-13x in Eigen code" OFF)
 if(FG_SANITIZE OR FG_FUZZ)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)

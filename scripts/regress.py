@@ -21,6 +21,7 @@ fitted envelope by S before measuring (used by the test that shows a looser enve
 """
 import argparse
 import json
+import math
 import os
 import resource
 import subprocess
@@ -117,7 +118,7 @@ def compare(base, cur):
         fails.append('%s: total volume %.6g m^3 is %.2f%% over the baseline %.6g (limit 0.5%%)' % (
             name, cur['total_volume'], 100 * (cur['total_volume'] / base['total_volume'] - 1),
             base['total_volume']))
-    if cur['time_ratio'] == cur['time_ratio'] and cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
+    if not math.isnan(cur['time_ratio']) and cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
         fails.append('%s: time ratio to the reference %.3f is over 2x the baseline %.3f' % (
             name, cur['time_ratio'], base['time_ratio']))
     return fails
