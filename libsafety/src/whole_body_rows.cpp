@@ -28,11 +28,6 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
       s_min_.push_back(grown_.back().semi_axes.minCoeff());
     }
   const std::size_t n = grown_.size();
-  psi2_free_.assign(n, 0.0);
-  prev_psi2_.assign(n, 0.0);
-  a_.assign(n, ConstraintRows::Row::Zero());
-  active_.assign(n, 0);
-  was_active_.assign(n, 0);
   checked_.assign(n, 0);
   check_ss_.resize(n);
   check_a_.resize(n);
@@ -49,12 +44,10 @@ void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const 
 }
 
 void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0, const Matrix7d& Bq,
-                                const BarrierOptions& bo, double margin_floor, double margin_gain,
+                                const BarrierOptions& bo, BarrierRowBuilder<7>& builder, int id_offset,
                                 ConstraintRows& rows) {
   BarrierOptions bof = bo;
   bof.form = form_;
-  std::swap(active_, was_active_);
-  std::fill(active_.begin(), active_.end(), 0);
   FrankaOriginVelocities fv;  // shared by this step's rows (point_bias_acceleration)
   franka_origin_velocities(fr, dq, fv);
   for (int c = 0; c < static_cast<int>(caps_.size()); ++c) {
@@ -95,28 +88,14 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
           br.rhs += hst * hst / hss;
         }
       }
-      if (!was_active_[k] && have_prev_ && br.hd + bo.alpha1 * br.h < 0.0 && late_rows_++ == 0)
+      if (!builder.was_built(id_offset + k) && have_prev_ && br.hd + bo.alpha1 * br.h < 0.0 && late_rows_++ == 0)
         first_late_ = cap.name + " / superellipsoids[" + std::to_string(i) + "]: psi1 = " +
                       format_double(br.hd + bo.alpha1 * br.h) + " when its row started";
       if (ss.sigma <= -1.0) continue;  // the radial form is undefined at the centre: no row (reported inside)
-      double margin = margin_floor;
-      if (was_active_[k]) margin += margin_gain * std::abs(br.psi2_free + a.dot(a_[k]) - prev_psi2_[k]);
-      active_[k] = 1;
-      psi2_free_[k] = br.psi2_free;
-      a_[k] = a;
-      rows.add(a, br.rhs + margin, RowKind::body, k);
+      rows.add(a, builder.rhs(id_offset + k, br.psi2_free, a), RowKind::body, k);
     }
   }
   have_prev_ = true;
-}
-
-void WholeBodyRows::commit(const ConstraintRows& rows, const Vector7d& u) {
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    if (rows.kind[r] != RowKind::body) continue;
-    const int k = rows.index[r];
-    prev_psi2_[k] = psi2_free_[k] + a_[k].dot(u);
-    a_[k] = u;  // the held decision, for the next step's margin (psi2(x_k+1, u_k))
-  }
 }
 
 BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>* floors) const {

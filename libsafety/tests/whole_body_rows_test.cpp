@@ -46,7 +46,9 @@ TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
     const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
     fg::BarrierOptions bo;
     fg::ConstraintRows rows;
-    wb.append_rows(fr, dq, ddq0, Bq, bo, 0.0, 0.0, rows);
+    fg::BarrierRowBuilder<7> builder(wb.pairs(), 0.0, 0.0);
+    builder.begin_step();
+    wb.append_rows(fr, dq, ddq0, Bq, bo, builder, 0, rows);
     const fg::Vector7d ddq = ddq0 + Bq * u;
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const int k = rows.index[r], c = k / wb.superellipsoids();
@@ -94,7 +96,10 @@ TEST(WholeBodyRows, CheckMatchesAnUnprunedScanAndCullingDropsFarPairs) {
   fg::franka_frames(model, model.q_ready, fr);
   fg::WholeBodyRows far({plate(Eigen::Vector3d(3, 3, 3), 2)}, fg::WholeBodyOptions{}, 0.004);
   fg::ConstraintRows rows;
-  far.append_rows(fr, fg::Vector7d::Zero(), fg::Vector7d::Zero(), fg::Matrix7d::Identity(), fg::BarrierOptions{}, 0.2, 2.0, rows);
+  fg::BarrierRowBuilder<7> builder(far.pairs(), 0.2, 2.0);
+  builder.begin_step();
+  far.append_rows(fr, fg::Vector7d::Zero(), fg::Vector7d::Zero(), fg::Matrix7d::Identity(), fg::BarrierOptions{}, builder, 0,
+                  rows);
   EXPECT_EQ(rows.size(), 0u);
   EXPECT_EQ(far.late_rows(), 0);
 }

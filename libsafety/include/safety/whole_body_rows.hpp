@@ -12,7 +12,8 @@
 // the row can subtract h_st^2 / h_ss from psi2 (WholeBodyOptions::sliding_correction; h = sigma or the radial form, whose Hessian is
 // phi' Hess sigma + phi'' grad grad^T for phi(sigma) = (sigma + 1)^(1/2n) - 1; both convex
 // along the axis, with the same minimiser).
-// Sampled-data margin: as the tip's (filter.hpp), per pair.
+// Sampled-data margin: as the tip's, per pair, from the QP's one BarrierRowBuilder (row id
+// id_offset + pair).
 // Culling: a pair gets no row while the axis segment is provably farther than cull_distance from
 // the barrier set (segment_distance_lower_bound: the larger of a bounding-sphere and a gauge
 // bound, segment_sigma.hpp). A pair
@@ -29,6 +30,7 @@
 
 #include "geometry/superellipsoid.hpp"
 #include "safety/barrier.hpp"
+#include "safety/barrier_row_builder.hpp"
 #include "safety/constraint_rows.hpp"
 #include "safety/franka_bodies.hpp"
 #include "safety/segment_sigma.hpp"
@@ -92,11 +94,10 @@ class WholeBodyRows {
   const SuperEllipsoid& barrier_set(int pair) const { return grown_[pair]; }
 
   // Appends the rows of the pairs in range at the state (frames fr at q, joint velocity dq),
-  // with the affine model (ddq0, Bq). margin_floor, margin_gain: the sampled-data margin.
+  // with the affine model (ddq0, Bq); their right-hand sides (and the sampled-data margin) from
+  // `builder`, row id id_offset + pair, for a step begun there (BarrierRowBuilder::begin_step).
   void append_rows(const FrankaFrames& fr, const Vector7d& dq, const Vector7d& ddq0, const Matrix7d& Bq,
-                   const BarrierOptions& bo, double margin_floor, double margin_gain, ConstraintRows& rows);
-  // After the QP: records psi2(x_k, u) of the rows just appended (for the next margin).
-  void commit(const ConstraintRows& rows, const Vector7d& u);
+                   const BarrierOptions& bo, BarrierRowBuilder<7>& builder, int id_offset, ConstraintRows& rows);
 
   // The whole-body figures of one sample, exact: h_min, its holder, and the inside flags (no
   // culling; a pair is skipped only when segment_sigma_lower_bound proves it outside and unable to
@@ -119,7 +120,6 @@ class WholeBodyRows {
   BarrierForm form_ = BarrierForm::radial;
   bool sliding_ = false;
   bool tip_covers_tool_end_ = false;
-  std::vector<double> psi2_free_, prev_psi2_;
   mutable std::vector<double> du_;  // check()'s scratch: per pair, D_u (segment_sigma.hpp), for append_rows at the same state
   mutable bool du_valid_ = false;
   mutable Eigen::Vector3d ends_[2 * BodyCheck::kMaxCapsules];
@@ -131,8 +131,6 @@ class WholeBodyRows {
   // Per pair, the minimiser's s where it was last found (a step earlier, usually): the next
   // search's hint (segment_min_sigma). -1: none yet.
   mutable std::vector<double> hint_;
-  std::vector<ConstraintRows::Row> a_;  // row normal in u; after commit, the held u
-  std::vector<char> active_, was_active_;
   bool have_prev_ = false;
   long late_rows_ = 0;
   std::string first_late_;

@@ -1,13 +1,16 @@
-#include "filter_franka.hpp"
+#include "franka_controller.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <chrono>
 #include <sstream>
 #include <kdl/chain.hpp>
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "safety/apf.hpp"
 #include "safety/franka_ik.hpp"
+#include "sample_verifier.hpp"
 
 namespace fg {
 
@@ -32,11 +35,15 @@ void check_reference_reachable(const FrankaModel& model, const Reference& ref, c
   check(n - 1);
 }
 
-FrankaFilterSide::FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope,
+FrankaTorqueQp::FrankaTorqueQp(const std::vector<SuperEllipsoid>& envelope,
                                    const std::vector<SuperEllipsoid>& tip_sets, FrankaRobot& robot,
                                    const FilterOptions& opt, double clearance, const std::string& name)
-    : robot_(robot), tip_sets_(tip_sets) {
+    : robot_(robot),
+      tip_sets_(tip_sets),
+      barrier_rows_(0, opt.margin_floor, opt.margin_gain) {
   if (opt.whole_body.enabled) wb_ = std::make_unique<WholeBodyRows>(envelope, opt.whole_body, clearance);
+  barrier_rows_ = BarrierRowBuilder<7>(static_cast<int>(tip_sets.size()) + (wb_ ? wb_->pairs() : 0), opt.margin_floor,
+                                       opt.margin_gain);
   franka_frames(robot.model(), robot.state().q, frames_);
   tau_before_ = robot.state().g;  // at rest: the gravity-compensating torque
   tau_prev_ = tau_before_;
@@ -49,9 +56,6 @@ FrankaFilterSide::FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope,
                        " m (sigma " + format_double(c.inside_sigma) + ")");
   }
   const std::size_t nse = tip_sets.size();
-  tip_psi2_free_.assign(nse, 0.0);
-  tip_prev_psi2_.assign(nse, 0.0);
-  tip_a_.assign(nse, ConstraintRows::Row::Zero());
   const int m = static_cast<int>(nse) + 1 + (wb_ ? wb_->pairs() : 0) + 84;
   rows_.reserve(static_cast<std::size_t>(m));
   H_.setZero(7, 7);
@@ -63,36 +67,9 @@ FrankaFilterSide::FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope,
   wsr_.resize(8, m + 1);
 }
 
-void FrankaFilterSide::begin_step() { franka_frames(robot_.model(), robot_.state().q, frames_); }
+void FrankaTorqueQp::begin_step() { franka_frames(robot_.model(), robot_.state().q, frames_); }
 
-BodyVerifier::BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model,
-                           const FilterOptions& opt, double clearance)
-    : model_(model), wb_(envelope, opt.whole_body, clearance) {
-  model_.chain = std::make_shared<const KDL::Chain>(*model.chain);
-}
-
-void BodyVerifier::check(FilterSample& s, FilterResult& res) {
-  franka_frames(model_, Vector7d(s.q.head<7>()), frames_);
-  const BodyCheck c = wb_.check(frames_, &res.body_min);
-  const std::size_t n = wb_.capsules().size();
-  if (res.body_min.size() != n) {
-    res.body_min.assign(n, std::numeric_limits<double>::infinity());
-    res.body_inside_samples.assign(n, 0);
-    res.body_first_inside_t.assign(n, -1.0);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    res.body_min[i] = std::min(res.body_min[i], c.capsule_min[i]);
-    if (c.capsule_inside[i] && res.body_inside_samples[i]++ == 0) res.body_first_inside_t[i] = s.t;
-  }
-  s.h_body_min = c.h_min;
-  s.body_argmin = c.capsule;
-  s.body_inside = c.inside;
-  s.body_inside_capsule = c.inside_capsule;
-  s.body_inside_superellipsoid = c.inside_superellipsoid;
-  s.body_inside_sigma = c.inside_sigma;
-}
-
-std::string FrankaFilterSide::row_name(int r) const {
+std::string FrankaTorqueQp::row_name(int r) const {
   const RowKind k = rows_.kind[r];
   const int i = rows_.index[r];
   if (k == RowKind::tip) return "barrier[" + std::to_string(i) + "]";
@@ -103,12 +80,13 @@ std::string FrankaFilterSide::row_name(int r) const {
   return std::string(to_string(k)) + "[joint " + std::to_string(i + 1) + "]";
 }
 
-void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt) {
+void FrankaTorqueQp::build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
   const Eigen::Matrix<double, 3, 7> Jp = st.J.topRows<3>();
   const Eigen::Vector3d drift = Jp * ddq0_ + st.dJdq.head<3>();  // tip acceleration at tau = 0
   const Eigen::Matrix<double, 3, 7> B = Jp * Minv_;
   rows_.clear();
+  barrier_rows_.begin_step();
   TipState ts;  // acceleration form (drift 0, B = I)
   ts.position = st.tip_position;
   ts.velocity = v_tip;
@@ -116,11 +94,7 @@ void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOpti
     BarrierRow br = barrier_row(tip_sets_[i], ts, 0.0, opt.barrier);
     ConstraintRows::Row a;
     accel_row_to_decision(br, drift, B, a);
-    double margin = opt.margin_floor;  // sampled-data margin (filter.hpp)
-    if (have_prev_) margin += opt.margin_gain * std::abs(br.psi2_free + a.dot(tau_prev_) - tip_prev_psi2_[i]);
-    tip_psi2_free_[i] = br.psi2_free;
-    tip_a_[i] = a;
-    rows_.add(a, br.rhs + margin, RowKind::tip, static_cast<int>(i));
+    rows_.add(a, barrier_rows_.rhs(static_cast<int>(i), br.psi2_free, a), RowKind::tip, static_cast<int>(i));
   }
   if (opt.speed_limit > 0.0) {  // h_v = vmax^2 - |v|^2: -2 v . pdd >= -gamma h_v
     const Eigen::Vector3d g = -2.0 * v_tip;
@@ -128,7 +102,9 @@ void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOpti
               -opt.speed_gain * (opt.speed_limit * opt.speed_limit - v_tip.squaredNorm()) - g.dot(drift),
               RowKind::speed, 0);
   }
-  if (wb_) wb_->append_rows(frames_, st.dq, ddq0_, Minv_, opt.barrier, opt.margin_floor, opt.margin_gain, rows_);
+  if (wb_)
+    wb_->append_rows(frames_, st.dq, ddq0_, Minv_, opt.barrier, barrier_rows_, static_cast<int>(tip_sets_.size()),
+                     rows_);
   JointAffineModel m;
   m.q = st.q;
   m.dq = st.dq;
@@ -138,7 +114,7 @@ void FrankaFilterSide::build_rows(const Eigen::Vector3d& v_tip, const FilterOpti
   append_joint_limit_rows(robot_.model(), m, tau_prev_, ddq_prev_, dt, opt.joint_limits, rows_);
 }
 
-FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
+FrankaStep FrankaTorqueQp::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
   Minv_ = robot_.mass_inverse();  // exactly symmetric
   ddq0_ = -Minv_ * robot_.plant_bias();
@@ -187,12 +163,114 @@ FrankaStep FrankaFilterSide::solve(const Eigen::Vector3d& Fn, const FilterOption
     os << "; relaxed QP " << to_string(qrr_.status) << ", slack " << format_double(out.slack) << " N m";
     out.reason = os.str();
   }
-  for (std::size_t i = 0; i < tip_sets_.size(); ++i) tip_prev_psi2_[i] = tip_psi2_free_[i] + tip_a_[i].dot(out.tau);
-  if (wb_) wb_->commit(rows_, out.tau);
+  barrier_rows_.commit(out.tau);
   tau_prev_ = out.tau;
   ddq_prev_ = ddq0_ + Minv_ * out.tau;
-  have_prev_ = true;
   return out;
+}
+
+FrankaController::FrankaController(FrankaRobot& robot, const std::vector<SuperEllipsoid>& envelope,
+                                   const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt,
+                                   double clearance, const std::string& name, FilterResult& res)
+    : robot_(robot), envelope_(envelope), opt_(opt), dt_(1.0 / opt.rate),
+      qp_(envelope, barrier_sets, robot, opt, clearance, name) {
+  const FrankaModel& m = robot.model();
+  res.q_min = m.q_min;
+  res.q_max = m.q_max;
+  res.dq_max = m.dq_max;
+  res.ddq_max = m.ddq_max;
+  res.jerk_max = franka_jerk_max();
+  res.tau_max = m.tau_max;
+  res.taudot_max = franka_taudot_max();
+  res.tau_before = qp_.tau_before();
+  res.gain_ramp_time = robot.options().gain_ramp_time;
+  if (qp_.whole_body())
+    for (const auto& c : qp_.whole_body()->capsules()) res.body_names.push_back(c.name);
+}
+
+void FrankaController::begin_step(long k, double t, FilterResult& res) {
+  qp_.begin_step();
+  const FrankaLimitMargins mg = robot_.margins();
+  if (!res.has_joint_limits || mg.position < res.position_margin) {
+    res.position_margin = mg.position;
+    res.position_joint = mg.position_joint;
+    res.position_t = t;
+  }
+  if (!res.has_joint_limits || mg.velocity < res.velocity_margin) {
+    res.velocity_margin = mg.velocity;
+    res.velocity_joint = mg.velocity_joint;
+    res.velocity_t = t;
+  }
+  if (k > 0 && (res.torque_t == 0.0 || mg.torque < res.torque_margin)) {  // tau after a step
+    res.torque_margin = mg.torque;
+    res.torque_joint = mg.torque_joint;
+    res.torque_t = t;
+  }
+  res.has_joint_limits = true;
+  res.clamped_steps = robot_.clamped_steps();
+}
+
+ControlCommand FrankaController::command(const ControlInput& in) {
+  ControlCommand c;
+  if (opt_.method == FilterMethod::apf) {  // through the Franka's controller; no limit rows
+    c.force = (in.nominal_tracking + apf_repulsion(envelope_, in.position, opt_.apf))
+                  .cwiseMax(-opt_.force_limit)
+                  .cwiseMin(opt_.force_limit);
+    c.torque = robot_.command(c.force);
+    return c;
+  }
+  c.force = in.nominal;  // no tip force of its own: the torque QP's nominal
+  const auto c0 = std::chrono::steady_clock::now();
+  const FrankaStep st = qp_.solve(in.nominal, opt_, dt_);
+  c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  c.solved_qp = true;
+  c.status = st.status;
+  c.torque = st.tau;
+  c.infeasible = st.infeasible;
+  c.reason = st.reason;
+  return c;
+}
+
+JointVector FrankaController::recorded_torque(const ControlCommand& c) const {
+  return c.torque.cwiseMax(-robot_.model().tau_max).cwiseMin(robot_.model().tau_max);
+}
+
+double FrankaController::apply(const ControlCommand& c, double dt) {
+  robot_.apply_torque(c.torque, dt);
+  return robot_.last_integrate_seconds();
+}
+
+// The capsules rigid with the tool (frames 7 and 8: the orientation is held at its target),
+// relative to the tip at the start pose.
+std::vector<PlanBody> FrankaController::plan_bodies(const FilterOptions& opt) const {
+  std::vector<PlanBody> bodies;
+  if (!opt.whole_body.enabled) return bodies;
+  FrankaFrames fr;
+  const JointVector q = robot_.q();
+  franka_frames(robot_.model(), Vector7d(q.head<7>()), fr);
+  const Eigen::Vector3d tip = robot_.tip().position;
+  for (const BodyCapsule& c : franka_body_capsules(opt.whole_body.tool_length, opt.whole_body.tool_radius)) {
+    if (c.frame < 7) continue;  // links 4-6 move relative to the tool
+    PlanBody b;
+    b.a = fr.point(c.frame, c.a) - tip;
+    b.b = fr.point(c.frame, c.b) - tip;
+    b.radius = c.radius;
+    bodies.push_back(b);
+  }
+  return bodies;
+}
+
+std::unique_ptr<BodyVerifier> FrankaController::body_verifier(const std::vector<SuperEllipsoid>& envelope,
+                                                              const FilterOptions& opt, double clearance) const {
+  if (!opt.whole_body.enabled) return nullptr;
+  return std::make_unique<BodyVerifier>(envelope, robot_.model(), opt, clearance);
+}
+
+void FrankaController::finish(FilterResult& res) const {
+  if (qp_.whole_body()) {
+    res.late_rows = qp_.whole_body()->late_rows();
+    res.first_late = qp_.whole_body()->first_late();
+  }
 }
 
 }  // namespace fg

@@ -1,11 +1,13 @@
-// Private to filter.cpp: the Franka's filter step. The decision is the joint torque tau held
+// Private to libsafety: the Franka's controller (controller.hpp). The decision is the joint torque tau held
 // over the period (not the tip force): one QP with every row on tau,
 //   minimise 1/2 (tau - tau_nom)^T M^-1 (tau - tau_nom)     (Gauss's principle: the smallest
 //                                                            change of acceleration, in the
 //                                                            kinetic-energy metric)
 //   tau_nom = J_p^T F'_no + tau_task  (the controller of franka_robot.hpp on the nominal force)
 //   s.t. the tip rows of eq. 21 (one per super-ellipsoid), the speed row, the whole-body rows
-//        (whole_body_rows.hpp), the joint-limit rows (joint_limit_rows.hpp; the torque box).
+//        (whole_body_rows.hpp), the joint-limit rows (joint_limit_rows.hpp; the torque box);
+//        the tip and body rows' margins from one BarrierRowBuilder (ids: super-ellipsoid i for the
+//        tip, then super-ellipsoids + pair).
 // Without an active row tau = tau_nom: the tip sees F'_no exactly as in the force QP (eq. 21).
 // Rows in acceleration form are mapped to tau through ddq = M^-1 (tau - C dq - g - tau_f).
 // Infeasible: the relaxed QP with one slack on every row but the torque box (always
@@ -15,7 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "safety/barrier_row_builder.hpp"
 #include "safety/constraint_rows.hpp"
+#include "safety/controller.hpp"
 #include "safety/filter.hpp"
 #include "safety/franka_bodies.hpp"
 #include "safety/franka_robot.hpp"
@@ -37,32 +41,12 @@ struct FrankaStep {
   double slack = 0.0;
 };
 
-// The samples' whole-body check, the verdict's (not the rows'): its own WholeBodyRows, so that
-// its scratch (pair hints, D_u) is not shared with the QP's rows and it can run on another
-// thread than the loop (SampleVerifier, filter.cpp); the link frames from each sample's q, on its
-// own copy of the model's KDL chain: KDL's Joint::pose caches its last angle and pose in mutable
-// members, so one chain must not be evaluated by two threads (found: a shared chain gave the
-// threaded check other minima than the inline one).
-class BodyVerifier {
- public:
-  BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model, const FilterOptions& opt,
-               double clearance);
-  // Whole-body figures of the sample's state into s (h_body_min, ...); also updates res's
-  // per-capsule minima and counts (samples taken in order).
-  void check(FilterSample& s, FilterResult& res);
-
- private:
-  FrankaModel model_;  // chain deep-copied
-  WholeBodyRows wb_;
-  FrankaFrames frames_;
-};
-
-class FrankaFilterSide {
+class FrankaTorqueQp {
  public:
   // After robot.reset(): checks that no body starts inside a barrier set (InputError naming
   // the body) and records the torque the arm holds before t0 (g(q0)). tip_sets: the tip's
   // barrier sets (clearance-grown envelope).
-  FrankaFilterSide(const std::vector<SuperEllipsoid>& envelope, const std::vector<SuperEllipsoid>& tip_sets,
+  FrankaTorqueQp(const std::vector<SuperEllipsoid>& envelope, const std::vector<SuperEllipsoid>& tip_sets,
                    FrankaRobot& robot, const FilterOptions& opt, double clearance, const std::string& name);
   // At the start of each step: the link frames of the current state.
   void begin_step();
@@ -85,13 +69,37 @@ class FrankaFilterSide {
   Matrix7d Minv_ = Matrix7d::Identity();
   Vector7d ddq0_ = Vector7d::Zero();
   ConstraintRows rows_;
-  std::vector<double> tip_psi2_free_, tip_prev_psi2_;
-  std::vector<ConstraintRows::Row> tip_a_;
-  bool have_prev_ = false;
+  BarrierRowBuilder<7> barrier_rows_;
   Eigen::MatrixXd H_, A_, Hr_, Ar_;
   Eigen::VectorXd f_, b_, fr_, br_;
   QpWorkspace ws_, wsr_;
   QpResult qr_, qrr_;
+};
+
+// The Franka's Controller: the torque QP above for fg-hocbf and hocbf; for apf the task-space
+// controller's torque (FrankaRobot::command) for clamp(F_no + F_rep).
+class FrankaController : public Controller {
+ public:
+  // After robot.reset(): see FrankaTorqueQp; fills res's limits, body names and tau_before.
+  FrankaController(FrankaRobot& robot, const std::vector<SuperEllipsoid>& envelope,
+                   const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt, double clearance,
+                   const std::string& name, FilterResult& res);
+  void begin_step(long k, double t, FilterResult& res) override;
+  ControlCommand command(const ControlInput& in) override;
+  JointVector recorded_torque(const ControlCommand& c) const override;
+  double apply(const ControlCommand& c, double dt) override;
+  bool slews_guidance() const override { return true; }
+  std::vector<PlanBody> plan_bodies(const FilterOptions& opt) const override;
+  std::unique_ptr<BodyVerifier> body_verifier(const std::vector<SuperEllipsoid>& envelope, const FilterOptions& opt,
+                                              double clearance) const override;
+  void finish(FilterResult& res) const override;
+
+ private:
+  FrankaRobot& robot_;
+  const std::vector<SuperEllipsoid>& envelope_;
+  const FilterOptions& opt_;
+  double dt_;
+  FrankaTorqueQp qp_;
 };
 
 }  // namespace fg
