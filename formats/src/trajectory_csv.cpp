@@ -156,6 +156,28 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
   return table;
 }
 
+// The target column: integers 0..1e6; the rows of each k >= 1 consecutive and at one position.
+static void read_targets(const std::vector<double>& col, Reference& ref, const std::string& name) {
+  ref.target.resize(col.size());
+  std::vector<std::size_t> last;  // per target: its last row + 1 (0: not seen)
+  for (std::size_t i = 0; i < col.size(); ++i) {
+    const double v = col[i];
+    const std::string row = name + ": row " + std::to_string(i + 1) + ": ";
+    if (!(v >= 0.0 && v <= 1e6) || v != std::floor(v))
+      throw InputError(row + "target must be an integer in 0..1000000, got " + format_double(v));
+    const int k = static_cast<int>(v);
+    ref.target[i] = k;
+    if (k == 0) continue;
+    if (last.size() <= static_cast<std::size_t>(k)) last.resize(static_cast<std::size_t>(k) + 1, 0);
+    std::size_t& l = last[static_cast<std::size_t>(k)];
+    if (l != 0 && l != i)
+      throw InputError(row + "target " + std::to_string(k) + " again after other rows (its rows must be consecutive)");
+    if (l != 0 && (ref.x[i] != ref.x[i - 1] || ref.y[i] != ref.y[i - 1] || ref.z[i] != ref.z[i - 1]))
+      throw InputError(row + "target " + std::to_string(k) + " moves (the rows of a target are one position: its dwell)");
+    l = i + 1;
+  }
+}
+
 Reference to_reference(const Table& table, const std::string& name) {
   Reference ref;
   if (table.rows.size() < 2)
@@ -174,6 +196,7 @@ Reference to_reference(const Table& table, const std::string& name) {
     ref.vz = table.get("vz");
     ref.has_velocity = true;
   }
+  if (table.has("target")) read_targets(table.get("target"), ref, name);
   return ref;
 }
 

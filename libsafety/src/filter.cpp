@@ -43,6 +43,28 @@ GuidanceMode parse_guidance_mode(const std::string& s) {
 
 namespace {
 
+// The inspection targets of the reference: one per id of its target column, or the last row.
+std::vector<TargetSpec> reference_targets(const Reference& ref, const std::vector<SuperEllipsoid>& bset) {
+  std::vector<TargetSpec> out;
+  const std::size_t n = ref.t.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool last_row = ref.target.empty() && i + 1 == n;
+    const int k = ref.target.empty() ? (last_row ? 1 : 0) : ref.target[i];
+    if (k == 0) continue;
+    if (out.empty() || out.back().id != k || (i > 0 && !ref.target.empty() && ref.target[i - 1] != k)) {
+      TargetSpec t;
+      t.id = k;
+      t.position = Eigen::Vector3d(ref.x[i], ref.y[i], ref.z[i]);
+      t.t_first = ref.t[i];
+      for (const auto& se : bset)
+        if (se.sigma(t.position) < 0.0) t.inside_grown = true;
+      out.push_back(t);
+    }
+    out.back().t_last = ref.t[i];
+  }
+  return out;
+}
+
 void record_infeasible(double t, const std::string& reason, FilterSample& s, FilterResult& res) {
   s.infeasible = true;
   if (res.infeasible_steps == 0) res.first_infeasible_t = t;
@@ -86,6 +108,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   res.robot = robot.name();
   res.clearance = clearance;
   res.goal = Eigen::Vector3d(ref.x.back(), ref.y.back(), ref.z.back());
+  res.targets = reference_targets(ref, bset);
   const std::unique_ptr<Controller> controller = make_controller(robot, envelope, bset, ref, name, opt, clearance, res);
   Resampler rs(ref);
   const double dt = 1.0 / opt.rate, t0 = ref.t.front();
@@ -93,10 +116,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   const bool use_qp = opt.method != FilterMethod::apf;
   reserve_loop_buffers(K, use_qp, res);
   ForceGuidance guidance(envelope, opt.guidance);
-  std::unique_ptr<GuidancePlan> plan;
+  std::unique_ptr<FilterPlan> plan;
   PlanState plan_state;
   if (opt.method == FilterMethod::fg_hocbf && opt.guidance_mode == GuidanceMode::plan)
-    plan = std::make_unique<GuidancePlan>(make_plan(envelope, ref, controller->plan_bodies(opt), clearance, opt));
+    plan = std::make_unique<FilterPlan>(make_plan(envelope, ref, controller->plan_bodies(opt), clearance, opt));
   Eigen::Vector3d guide_applied = Eigen::Vector3d::Zero();
 
   const double cpu0 = thread_cpu_seconds();
@@ -150,8 +173,10 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
   res.loop_cpu_seconds = thread_cpu_seconds() - cpu0;
   res.events = guidance.events();
   if (plan) {
-    res.detours = plan->detours();
-    res.plan_residual = plan->residual_conflicts();
+    res.detours = plan->plan.detours();
+    for (PlannedDetour& d : res.detours)
+      for (double* x : {&d.conflict_begin, &d.conflict_end, &d.hold_begin, &d.hold_end}) *x = plan->time.real(*x);
+    res.plan_residual = plan->plan.residual_conflicts();
   }
   controller->finish(res);
   if (opt.progress) opt.progress(1.0);

@@ -9,16 +9,34 @@
 
 namespace fg {
 
+double MovingTime::operator()(double t, std::size_t& cursor) const {
+  if (identity || grid.empty()) return t;
+  if (!(t > grid.front())) return t - grid.front() + moving.front();
+  while (cursor + 1 < grid.size() && grid[cursor + 1] <= t) ++cursor;
+  if (cursor + 1 >= grid.size()) return t - grid.back() + moving.back();
+  if (moving[cursor + 1] == moving[cursor]) return moving[cursor];  // a dwell
+  return moving[cursor] + (t - grid[cursor]);
+}
+
+double MovingTime::real(double m) const {
+  if (identity || grid.empty()) return m;
+  if (!(m > moving.front())) return m - moving.front() + grid.front();
+  const auto it = std::lower_bound(moving.begin(), moving.end(), m);
+  if (it == moving.end()) return m - moving.back() + grid.back();
+  const std::size_t j = static_cast<std::size_t>(it - moving.begin());  // moving[j] >= m > moving[j - 1]
+  return grid[j] - (moving[j] - m);
+}
+
 Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno, ForceGuidance& guidance,
-                               const GuidancePlan* plan, PlanState& ps, const Eigen::Matrix3d& tip_mobility, bool slew,
+                               const FilterPlan* plan, PlanState& ps, const Eigen::Matrix3d& tip_mobility, bool slew,
                                double dt, const FilterOptions& opt, Eigen::Vector3d& guide_applied) {
   Eigen::Vector3d Fn = Fno;
   if (opt.method != FilterMethod::fg_hocbf) return Fn;
   Eigen::Vector3d G;
   if (plan) {  // guidance_plan.hpp 4: the PD of eq. 20 on the planned detour, on the plan's clock
     Eigen::Vector3d o, od, odd;
-    const double te = plan->clock(s.t, s.p, ps.cursor);
-    plan->offset(te, o, od, odd);
+    const double te = plan->plan.clock(plan->time(s.t, ps.moving_cursor), s.p, ps.cursor);
+    plan->plan.offset(te, o, od, odd);
     const double rate = std::isfinite(ps.te) ? std::clamp((te - ps.te) / dt, 0.0, 2.0) : 1.0;  // dt_e / dt
     ps.te = te;
     G = opt.nominal.stiffness * o + opt.nominal.damping * rate * od;
@@ -42,7 +60,7 @@ Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno
   return Fn;
 }
 
-GuidancePlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
+FilterPlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
                        const std::vector<PlanBody>& tool_bodies, double clearance, const FilterOptions& opt) {
   Resampler rs(ref);
   std::vector<double> times;
@@ -50,17 +68,33 @@ GuidancePlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Refere
   const double t0 = ref.t.front(), t1 = ref.t.back(), h = opt.plan.grid_step;
   if (!(h > 0.0)) throw std::invalid_argument("guidance plan: the grid step must be > 0");
   const long n = static_cast<long>(std::ceil((t1 - t0) / h - 1e-9));
+  FilterPlan out;
+  long kept = 0;
   for (long i = 0; i <= n; ++i) {
     const double t = std::min(t1, t0 + static_cast<double>(i) * h);
     Eigen::Vector3d p, v;
     rs.at(t, p, v);
-    times.push_back(t0 + static_cast<double>(i) * h);
+    out.time.grid.push_back(t0 + static_cast<double>(i) * h);
+    // A grid step over which the reference moves less than 1 nm is part of a dwell.
+    if (i > 0 && (p - pos.back()).norm() <= 1e-9) {
+      out.time.moving.push_back(out.time.moving.back());
+      out.time.identity = false;
+      continue;
+    }
+    out.time.moving.push_back(t0 + static_cast<double>(kept) * h);
+    times.push_back(t0 + static_cast<double>(kept) * h);
     pos.push_back(p);
+    ++kept;
+  }
+  if (times.size() < 2) {  // a reference that never moves: a plan with nothing to detour
+    times.push_back(t0 + h);
+    pos.push_back(pos.back());
   }
   std::vector<PlanBody> bodies(1);
   bodies[0].radius = clearance;
   bodies.insert(bodies.end(), tool_bodies.begin(), tool_bodies.end());
-  return GuidancePlan(envelope, times, pos, bodies, opt.plan);
+  out.plan = GuidancePlan(envelope, times, pos, bodies, opt.plan);
+  return out;
 }
 
 }  // namespace fg

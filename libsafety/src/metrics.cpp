@@ -49,6 +49,46 @@ void limit_ratios(const FilterResult& r, Metrics& m) {
   }
 }
 
+Metrics::TargetOutcome target_outcome(const FilterResult& r, const TargetSpec& ts, double tol) {
+  Metrics::TargetOutcome o;
+  o.id = ts.id;
+  o.position = ts.position;
+  o.dwell = ts.t_last - ts.t_first;
+  o.closest = std::numeric_limits<double>::infinity();
+  const double dt = r.samples.size() > 1 ? r.samples[1].t - r.samples[0].t : 0.0;
+  long in_window = 0, held = 0;
+  std::size_t nearest_last = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const FilterSample& s = r.samples[k];
+    const double d = (s.p - ts.position).norm();
+    if (d < o.closest) {
+      o.closest = d;
+      o.closest_t = s.t;
+    }
+    if (d <= tol && o.first_within_t < 0.0) o.first_within_t = s.t;
+    if (std::abs(s.t - ts.t_last) < std::abs(r.samples[nearest_last].t - ts.t_last)) nearest_last = k;
+    if (s.t >= ts.t_first - 1e-12 && s.t <= ts.t_last + 1e-12) {
+      ++in_window;
+      if (d <= tol) ++held;
+    }
+  }
+  if (in_window == 0) {
+    in_window = 1;
+    held = (r.samples[nearest_last].p - ts.position).norm() <= tol ? 1 : 0;
+  }
+  o.reached = held == in_window;
+  o.dwell_held = static_cast<double>(held - (held > 0 ? 1 : 0)) * dt;
+  if (!o.reached) {
+    if (ts.inside_grown)
+      o.reason = "inside the grown envelope";
+    else if (r.samples[nearest_last].v.norm() < 0.005)
+      o.reason = "blocked on the way";
+    else
+      o.reason = "time ran out";
+  }
+  return o;
+}
+
 }  // namespace
 
 Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
@@ -118,7 +158,11 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
   m.within_limits = m.q.ratio <= 1.0 && m.dq.ratio <= 1.0 && m.ddq.ratio <= 1.0 && m.jerk.ratio <= 1.0 &&
                     m.tau.ratio <= 1.0 && m.dtau.ratio <= 1.0;
   m.goal_distance = (r.samples.back().p - r.goal).norm();
-  m.task_done = m.goal_distance <= goal_tolerance;
+  m.task_done = true;
+  for (const TargetSpec& ts : r.targets) {
+    m.targets.push_back(target_outcome(r, ts, goal_tolerance));
+    m.task_done = m.task_done && m.targets.back().reached;
+  }
   m.safe = m.collision_free && m.within_limits;
   return m;
 }
@@ -158,6 +202,18 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                {"goal_tolerance", opt.goal_tolerance},
                {"final_distance", m.goal_distance},
                {"max_tracking_error", m.max_error}};
+  json targets = json::array();
+  for (const Metrics::TargetOutcome& t : m.targets)
+    targets.push_back({{"id", t.id},
+                       {"position", v3(t.position)},
+                       {"reached", t.reached},
+                       {"closest_distance", t.closest},
+                       {"closest_t", t.closest_t},
+                       {"first_within_t", t.first_within_t},
+                       {"dwell", t.dwell},
+                       {"dwell_held", t.dwell_held},
+                       {"reason", t.reason}});
+  j["task"]["targets"] = targets;
   const JointLimitOptions& jl = opt.joint_limits;
   j["options"] = {
       {"clearance", r.clearance},
@@ -337,7 +393,16 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
 }
 
 std::string task_message(const Metrics& m) {
-  return m.task_done ? "" : "task not done: the tip ends " + format_double(m.goal_distance) + " m from the goal";
+  if (m.task_done) return "";
+  std::string out = "task not done:";
+  const char* sep = " ";
+  for (const Metrics::TargetOutcome& t : m.targets) {
+    if (t.reached) continue;
+    out += sep + ("target " + std::to_string(t.id) + " missed (" + t.reason + "; closest " +
+                  format_double(t.closest) + " m at t = " + format_double(t.closest_t) + ")");
+    sep = ", ";
+  }
+  return out;
 }
 
 namespace {

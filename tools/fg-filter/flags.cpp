@@ -43,6 +43,10 @@ void add_control_flags(CLI::App& app, Flags& f) {
                  "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
                  "point robot)")
       ->capture_default_str();
+  app.add_option("--tool-mass", f.tool_mass,
+                 "Franka: the endoscope's mass at its centre (half-way along the tool), kg (0: the bare arm)")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 3));
   app.add_option("--tool-length", f.tool_length, "Franka: endoscope length, flange to tip along flange z, m")
       ->capture_default_str();
   app.add_option("--tool-radius", f.opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
@@ -55,8 +59,9 @@ void add_control_flags(CLI::App& app, Flags& f) {
   app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
   app.add_flag("--allow-unfinished", f.allow_unfinished,
                "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
-  app.add_option("--goal-tolerance", f.opt.goal_tolerance,
-                 "Task done when the last tip position is within this of the last reference point, m")
+  app.add_option("--target-tolerance,--goal-tolerance", f.opt.goal_tolerance,
+                 "A target is reached when the tip stays within this of it over its whole dwell (the reference's "
+                 "target column; without it the last row), m")
       ->capture_default_str();
   app.add_option("--guide-slew", f.opt.guide_slew,
                  "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
@@ -161,7 +166,7 @@ void check_flags(Flags& f) {
                                                      {"cleared", GuidanceEnd::cleared}});
   require_positive(f.tool_length, "--tool-length");
   require_positive(opt.whole_body.tool_radius, "--tool-radius");
-  require_positive(opt.goal_tolerance, "--goal-tolerance");
+  require_positive(opt.goal_tolerance, "--target-tolerance");
   if (!f.joint_path.empty() && (f.robot_name != "franka" || opt.rate != 1000.0))
     throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
   opt.whole_body.tool_length = f.tool_length;
@@ -176,6 +181,7 @@ std::unique_ptr<Robot> make_robot(const Flags& f) {
     return std::make_unique<PointRobot>(PointRobotOptions{f.mass});
   FrankaRobotOptions ro;
   ro.model.tool_offset = Eigen::Vector3d(0.0, 0.0, f.tool_length);
+  ro.model.tool_mass = f.tool_mass;
   ro.gain_ramp_time = f.ramp_time;
   return std::make_unique<FrankaRobot>(ro);
 }

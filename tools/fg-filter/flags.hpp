@@ -19,6 +19,7 @@ struct Flags {
   double mass = 1.0;         // point robot, kg
   double ramp_time = 0.5;    // Franka gain ramp, s
   double tool_length = FilterOptions{}.whole_body.tool_length;
+  double tool_mass = FrankaModelOptions{}.tool_mass;
   FilterOptions opt;
 };
 

@@ -15,13 +15,13 @@ ENV=$SRC/testdata/filter/plate.json
 fail=0
 check() { if [ "$1" != "$2" ]; then echo "FAIL: $3 (got $1, want $2)"; fail=1; else echo "ok: $3"; fi; }
 if ! "$BIN" --help 2>&1 | grep -q franka; then echo "skip: no franka"; exit 0; fi
-ref() {  # name x0 y0 z0 x1 y1 z1 seconds: a min-jerk line at 100 Hz
+ref() {  # name x0 y0 z0 x1 y1 z1 seconds: a min-jerk line at 100 Hz, then a 0.5 s dwell at its end
   python3 - "$@" > "$T/$1.csv" <<'PY'
 import sys
 _, name, x0, y0, z0, x1, y1, z1, T = sys.argv; p0 = [float(x0), float(y0), float(z0)]; p1 = [float(x1), float(y1), float(z1)]; T = float(T)
 print("t,x,y,z")
-for k in range(int(round(T * 100)) + 1):
-    u = k / 100 / T; s = u**3 * (10 - 15 * u + 6 * u * u)
+for k in range(int(round((T + 0.5) * 100)) + 1):
+    u = min(1.0, k / 100 / T); s = u**3 * (10 - 15 * u + 6 * u * u)
     print(",".join(repr(v) for v in [k / 100] + [a + s * (b - a) for a, b in zip(p0, p1)]))
 PY
 }

@@ -73,7 +73,7 @@ assert r['guidance'] == 'plan' and r['planned_detours'][0]['open'] and r['plan_r
 d = r['planned_detours'][0]; assert d['shift'] <= d['opposite_shift'], d
 assert r['qp']['infeasible_steps'] == 0 and r['collision_free'] and r['within_limits'] and r['task_done'], r
 s = r['smoothness']; assert s['lateral_reversals'] == 0 and 0 < s['peak_lateral_deviation'] <= r['detour_length'] + 1e-12, s
-assert r['options']['goal_tolerance'] == 0.01 and r['options']['clearance'] == 0 and r['options']['guidance_mode'] == 'plan'
+assert r['options']['goal_tolerance'] == 0.001 and r['options']['clearance'] == 0 and r['options']['guidance_mode'] == 'plan'
 "
 check $? 0 "fg-hocbf (plan): report has an open planned detour, the verdict and the task done"
 # The paper's guidance (eqs. 15-19): a guided event; ref_through ends under the plate, and the
@@ -85,7 +85,8 @@ python3 -c "
 import json; r = json.load(open('$T/pp.json'))
 assert r['guidance'] == 'paper' and r['guidance_events'][0]['guided'] and r['qp']['infeasible_steps'] == 0, r
 assert r['collision_free'] and r['within_limits'] and not r['task_done'] and r['feasible'], r
-assert r['task']['final_distance'] > r['task']['goal_tolerance'] == 0.01, r['task']
+assert r['task']['final_distance'] > r['task']['goal_tolerance'] == 0.001, r['task']
+t = r['task']['targets']; assert len(t) == 1 and not t[0]['reached'] and t[0]['reason'], t
 "
 check $? 0 "fg-hocbf --guidance paper: a guided event; collision_free, within_limits, not task_done"
 $BIN --robot point --envelope "$ENV" --method fg-hocbf --guidance paper "$REF" -o "$T/rt.csv" 2> "$T/err"

@@ -34,6 +34,9 @@ Table read_csv(const std::string& path, const std::vector<std::string>& required
 struct Reference {
   std::vector<double> t, x, y, z, vx, vy, vz;
   bool has_velocity = false;
+  // Optional column `target`: 0 on ordinary rows, k >= 1 on the rows of inspection target k (one
+  // run of consecutive rows at one position: its dwell). Empty without the column.
+  std::vector<int> target;
 };
 Reference read_reference(std::istream& in, const std::string& name);
 Reference read_reference(const std::string& path);

@@ -93,7 +93,9 @@ struct FilterOptions {
   // rate limit of this many N per second, so that it ramps on and off instead of stepping when
   // F_a ends or F_b starts and stops. 0: off (the force as guidance.hpp gives it).
   double guide_slew = 400.0;
-  double goal_tolerance = 0.01;  // m: task done when the last tip position is this close to the last reference point
+  // m: a target is reached when the tip stays this close to it over its whole dwell (the last
+  // row, without a target column); the task is done when every target is reached.
+  double goal_tolerance = 0.001;
   double force_limit = 100.0;            // N, |F_i| <= force_limit per axis (point robot, apf)
   double speed_limit = 0.5;              // m/s, tip speed kept below by a CBF row (0: off), see above
   double speed_gain = 20.0;              // 1/s, its class-K gain
@@ -138,6 +140,14 @@ struct FilterSample {
   double body_inside_sigma = 0.0;
 };
 
+// An inspection target of the reference (Reference::target; without that column, the last row).
+struct TargetSpec {
+  int id = 1;                                            // k of the target column
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();    // m, base frame
+  double t_first = 0.0, t_last = 0.0;                    // s: its rows (the dwell)
+  bool inside_grown = false;  // inside the tip's barrier set (the envelope grown by the clearance)
+};
+
 struct FilterResult {
   std::vector<FilterSample> samples;
   std::vector<GuidanceEvent> events;    // guidance_mode paper
@@ -174,6 +184,7 @@ struct FilterResult {
   double clearance = 0.0;  // the tip clearance used (m)
   double gain_ramp_time = 0.0;  // Franka: FrankaRobotOptions::gain_ramp_time of the run (s)
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // last reference point
+  std::vector<TargetSpec> targets;                 // in the order of their first rows
 };
 
 // Runs the filter. For the Franka, every reference row is first checked by IK

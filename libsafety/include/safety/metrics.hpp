@@ -55,14 +55,30 @@ struct Metrics {
     int joint = -1;  // 0-based
     double t = 0.0;
   };
+  // task_done: every target (FilterResult::targets) reached: the tip within goal_tolerance of it
+  // at every sample of its dwell [t_first, t_last] (the sample nearest t_last when the dwell is
+  // shorter than a period).
+  struct TargetOutcome {
+    int id = 1;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m
+    bool reached = false;
+    double closest = 0.0, closest_t = 0.0;  // m, s: the tip's smallest distance to it over the run
+    double first_within_t = -1.0;           // s: first sample within the tolerance (-1: never)
+    double dwell = 0.0, dwell_held = 0.0;   // s: its dwell, and the time of it within the tolerance
+    // when missed: "inside the grown envelope" (the target is in the tip's barrier set), "blocked
+    // on the way" (the tip stalled outside the tolerance: speed < 5 mm/s at the dwell's end), or
+    // "time ran out" (still moving when the dwell ended)
+    std::string reason;
+  };
+  std::vector<TargetOutcome> targets;
   bool collision_free = true, within_limits = true, task_done = true;
   LimitRatio q, dq, ddq, jerk, tau, dtau;
   double goal_distance = 0.0;  // m
   long body_inside_samples = 0;
 };
 
-// goal_tolerance: m (task_done).
-Metrics compute_metrics(const FilterResult& r, double goal_tolerance = 0.01);
+// goal_tolerance: m (the targets, task_done).
+Metrics compute_metrics(const FilterResult& r, double goal_tolerance = 0.001);
 
 // The JSON report: metrics, options summary and events (deterministic: no wall-clock figure).
 nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt);
@@ -73,7 +89,7 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
 // collision_free, within_limits, the Franka's QP feasible at every step and (with_task)
 // task_done. fg-filter exits 1 when it is not "".
 std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_task = true);
-// "task not done: the tip ends ... m from the goal", or "" when task_done.
+// "task not done: target k missed (reason; closest ... m at t = ...)", or "" when task_done.
 std::string task_message(const Metrics& m);
 
 // Wall-clock figures of a run, in microseconds: qp_median_us, qp_max_us, qp_p99_us,
