@@ -43,6 +43,10 @@ fg::FilterResult run() {
     s.tau = tau;
     r.samples.push_back(s);
   }
+  fg::TargetSpec target;  // the last row's (no target column)
+  target.position = r.goal;
+  target.t_first = target.t_last = r.samples.back().t;
+  r.targets = {target};
   return r;
 }
 
@@ -85,6 +89,30 @@ TEST(Metrics, EachFailureFlipsItsOwnAnswer) {
   EXPECT_EQ(fg::verdict_message(m, r, false), "");
   EXPECT_EQ(fg::verdict_message(m, r, true).rfind("task not done", 0), 0u);
   EXPECT_TRUE(fg::compute_metrics(r, 0.05).task_done);
+  ASSERT_EQ(m.targets.size(), 1u);
+  EXPECT_EQ(m.targets[0].closest, 0.0);  // the samples before the last were on it
+  EXPECT_EQ(m.targets[0].reason, "blocked on the way");  // the tip is at rest there
+}
+
+TEST(Metrics, ATargetIsReachedOnlyWhenHeldOverItsWholeDwell) {
+  fg::FilterResult r = run();
+  fg::TargetSpec dwell;
+  dwell.id = 2;
+  dwell.position = r.goal;
+  dwell.t_first = r.samples[2].t;
+  dwell.t_last = r.samples[6].t;
+  r.targets = {dwell};
+  fg::Metrics m = fg::compute_metrics(r, 0.001);
+  ASSERT_EQ(m.targets.size(), 1u);
+  EXPECT_TRUE(m.targets[0].reached);
+  EXPECT_NEAR(m.targets[0].dwell_held, r.samples[6].t - r.samples[2].t, 1e-12);
+  r.samples[4].p += Eigen::Vector3d(0, 0.002, 0);  // one sample of the dwell 2 mm off
+  m = fg::compute_metrics(r, 0.001);
+  EXPECT_FALSE(m.targets[0].reached);
+  EXPECT_FALSE(m.task_done);
+  EXPECT_NE(fg::task_message(m).find("target 2 missed"), std::string::npos);
+  r.targets[0].inside_grown = true;
+  EXPECT_EQ(fg::compute_metrics(r, 0.001).targets[0].reason, "inside the grown envelope");
 }
 
 }  // namespace
