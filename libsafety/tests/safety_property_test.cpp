@@ -12,10 +12,7 @@
 #include "safety/filter.hpp"
 #include "safety/point_robot.hpp"
 #include "safety/random_scene.hpp"
-#if __has_include("safety/franka_robot.hpp")
 #include "safety/franka_robot.hpp"
-#define FG_HAVE_FRANKA 1
-#endif
 
 namespace {
 
@@ -42,9 +39,7 @@ void run_scenes(const char* label, fg::FilterMethod method, int count, bool fran
   for (int seed = 1; seed <= count; ++seed) {
     const fg::RandomScene sc = fg::random_scene(static_cast<std::uint64_t>(seed) * 7919u);
     std::unique_ptr<fg::Robot> robot;
-#ifdef FG_HAVE_FRANKA
     if (franka) robot = std::make_unique<fg::FrankaRobot>();
-#endif
     if (!robot) robot = std::make_unique<fg::PointRobot>();
     fg::FilterOptions opt;
     opt.method = method;
@@ -97,7 +92,6 @@ TEST(SafetyProperty, PointRobotFgHocbf) {
   EXPECT_LE(t.infeasible_runs, t.runs / 20);
 }
 
-#ifdef FG_HAVE_FRANKA
 TEST(SafetyProperty, FrankaSubset) {
   Tally t;
   run_scenes("franka fg-hocbf", fg::FilterMethod::fg_hocbf, 10, true, t);
@@ -106,7 +100,6 @@ TEST(SafetyProperty, FrankaSubset) {
   EXPECT_LE(t.rejected, 4);  // start poses with a link inside (seed 8: link7b)
   std::printf("franka: %d scenes rejected (a body inside at the start)\n", t.rejected);
 }
-#endif
 
 }  // namespace
 

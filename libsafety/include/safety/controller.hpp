@@ -6,7 +6,7 @@
 //    of eq. 21 (one row per super-ellipsoid, the speed row, the box |F_i| <= force_limit); apf
 //    applies clamp(F_no + F_rep) without a QP;
 //  - the Franka: the decision is the joint torque tau (N m). fg-hocbf and hocbf solve one torque QP
-//    (filter_franka.hpp: the tip rows, the speed row, the whole-body rows, the joint-limit rows);
+//    (src/franka_controller.hpp: the tip rows, the speed row, the whole-body rows, the joint-limit rows);
 //    apf maps clamp(F_no + F_rep) through the Franka's task-space controller.
 // The loop (run_filter, filter.cpp) is the same for both: begin_step, command, apply.
 #pragma once

@@ -15,19 +15,25 @@
 // Barriers act on the clearance sets (barrier.hpp clearance_superellipsoid) of the envelope.
 // Sampled-data margin of row i at step k: margin_gain * |psi2_i(x_k; F_{k-1}) -
 // psi2_i(x_{k-1}; F_{k-1})| + margin_floor, the change of psi2 over the last period under the
-// held force (0 at the first step); see barrier.hpp for why.
+// held decision (0 at the first step): barrier_row_builder.hpp, the one builder of every barrier
+// row; barrier.hpp for why.
 // Infeasible QP (the barrier rows and the force box conflict): the relaxed QP with one slack
 // s >= 0 on every barrier row (rows scaled to unit norm in F, so s is in N),
 // min 1/2||F - F'||^2 + 1/2 slack_penalty s^2, force box kept hard (always feasible),
 // is solved instead and the step is counted and reported as infeasible (never silent).
 //
-// On the Franka (FrankaRobot) the decision is the joint torque instead (src/filter_franka.hpp,
+// The controller (controller.hpp) computes the command of each period, the robot applies it.
+// On the Franka (FrankaRobot) the decision is the joint torque instead (src/franka_controller.hpp,
 // docs/filter.md): one QP, min 1/2 (tau - tau_nom)^T M^-1 (tau - tau_nom) with tau_nom the
 // controller's torque for F'_no, subject to the same tip rows and speed row mapped to tau, the
 // whole-body rows (whole_body_rows.hpp) and the joint-limit rows (joint_limit_rows.hpp); the
 // torque box replaces the force box (force_limit applies to the point robot and to apf only).
 // Every reference row is first checked for reach by IK; the arm starts at rest holding g(q0).
 //
+// Dwells (grid steps over which the reference does not move) are taken out of fg-hocbf's plan
+// (src/filter_guidance.hpp MovingTime): the plan's clock stands still during a dwell.
+// Inspection targets (Reference::target, or the last row): FilterResult::targets, judged by
+// compute_metrics (metrics.hpp).
 // The reference is resampled at the control rate: linear interpolation of position; velocity
 // from its vx,vy,vz columns (linearly interpolated) or, without them, from central differences
 // at the reference's own samples (one-sided at the ends), linearly interpolated.
