@@ -7,7 +7,7 @@ namespace fg {
 
 double tip_clearance(const Robot& robot, const FilterOptions& opt) {
   if (opt.clearance >= 0.0) return opt.clearance;
-  return dynamic_cast<const FrankaRobot*>(&robot) ? opt.whole_body.tool_radius : 0.0;
+  return dynamic_cast<const FrankaRobot*>(&robot) ? opt.whole_body.tool_radius + opt.whole_body.clearance : 0.0;
 }
 
 std::unique_ptr<Controller> make_controller(Robot& robot, const std::vector<SuperEllipsoid>& envelope,

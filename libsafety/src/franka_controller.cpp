@@ -52,8 +52,9 @@ FrankaTorqueQp::FrankaTorqueQp(const std::vector<SuperEllipsoid>& envelope,
     if (c.inside)
       throw InputError(name + ": row 1: start pose has " + wb_->capsules()[c.inside_capsule].name +
                        " inside superellipsoids[" + std::to_string(c.inside_superellipsoid) +
-                       "] grown by its radius " + format_double(wb_->capsules()[c.inside_capsule].radius) +
-                       " m (sigma " + format_double(c.inside_sigma) + ")");
+                       "] grown by its radius and clearance " +
+                       format_double(wb_->capsules()[c.inside_capsule].radius + wb_->clearance()) + " m (sigma " +
+                       format_double(c.inside_sigma) + ")");
   }
   const std::size_t nse = tip_sets.size();
   const int m = static_cast<int>(nse) + 1 + (wb_ ? wb_->pairs() : 0) + 84;
@@ -254,7 +255,7 @@ std::vector<PlanBody> FrankaController::plan_bodies(const FilterOptions& opt) co
     PlanBody b;
     b.a = fr.point(c.frame, c.a) - tip;
     b.b = fr.point(c.frame, c.b) - tip;
-    b.radius = c.radius;
+    b.radius = c.radius + opt.whole_body.clearance;
     bodies.push_back(b);
   }
   return bodies;

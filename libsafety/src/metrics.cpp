@@ -1,5 +1,7 @@
 #include "safety/metrics.hpp"
 
+#include <cstdio>
+
 #include "geometry/detour.hpp"
 
 #include <algorithm>
@@ -98,6 +100,7 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
   m.min_sigma = r.samples.front().h_min;
   m.min_sigma_between = r.samples.front().h_min_between;
   m.min_sigma_p = r.samples.front().p;
+  m.tip_clearance = r.samples.front().tip_clearance;
   Eigen::Vector3d side = Eigen::Vector3d::Zero();  // direction last counted (smoothness)
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     const FilterSample& s = r.samples[k];
@@ -129,6 +132,7 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
       m.min_sigma_superellipsoid = s.h_argmin;
     }
     m.min_sigma_between = std::min(m.min_sigma_between, s.h_min_between);
+    m.tip_clearance = std::min(m.tip_clearance, s.tip_clearance);
     if (s.enters && m.entering_samples++ == 0) {
       m.enter_t = s.t;
       m.enter_depth = s.enter_depth;
@@ -174,12 +178,17 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
   using nlohmann::json;
   auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
   json bodies = json::object();
-  bodies["tip"] = {{"inside_samples", m.entering_samples}, {"min_sigma", m.min_sigma_between}};
+  auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  bodies["tip"] = {{"inside_samples", m.entering_samples},
+                   {"min_sigma", m.min_sigma_between},
+                   {"clearance", finite(m.tip_clearance)}};
   for (std::size_t c = 0; c < r.body_names.size() && c < r.body_min.size(); ++c) {
     const double mn = r.body_min[c];
-    bodies[r.body_names[c]] = {{"inside_samples", r.body_inside_samples[c]},
-                               {"first_inside_t", r.body_first_inside_t[c]},
-                               {"min_sigma", std::isfinite(mn) ? json(mn) : json(nullptr)}};
+    bodies[r.body_names[c]] = {
+        {"inside_samples", r.body_inside_samples[c]},
+        {"first_inside_t", r.body_first_inside_t[c]},
+        {"min_sigma", finite(mn)},
+        {"clearance", c < r.body_clearance.size() ? finite(r.body_clearance[c]) : json(nullptr)}};
   }
   j["bodies"] = bodies;
   j["body_names"] = r.body_names;  // index = the CSV's body column
@@ -234,6 +243,7 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
       {"apf", {{"gain", opt.apf.gain}, {"range", opt.apf.rho0}}},
       {"whole_body", {{"enabled", opt.whole_body.enabled}, {"tool_length", opt.whole_body.tool_length},
                       {"tool_radius", opt.whole_body.tool_radius}, {"cull_distance", opt.whole_body.cull_distance},
+                      {"clearance", opt.whole_body.clearance},
                       {"form", opt.whole_body.form == BarrierForm::sigma ? "sigma" : "radial"},
                       {"sliding_correction", opt.whole_body.sliding_correction}}},
       {"joint_limits", {{"enabled", jl.enabled}, {"position_margin", jl.position_margin},
@@ -390,6 +400,22 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
   const bool unsafe = !m.collision_free || !m.within_limits || qp_failed;
   return std::string(unsafe ? "unsafe trajectory: " : "") + why.str() +
          (r.infeasible_steps > 0 && !qp_failed ? " (infeasible steps " + std::to_string(r.infeasible_steps) + ")" : "");
+}
+
+std::string clearance_summary(const Metrics& m, const FilterResult& r) {
+  auto mm = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g mm", x * 1e3);
+    return std::string(buf);
+  };
+  std::string out = "clearance tip " + mm(m.tip_clearance);
+  int worst = -1;
+  for (std::size_t c = 0; c < r.body_clearance.size() && c < r.body_names.size(); ++c)
+    if (worst < 0 || r.body_clearance[c] < r.body_clearance[static_cast<std::size_t>(worst)]) worst = static_cast<int>(c);
+  if (worst >= 0)
+    out += ", bodies " + mm(r.body_clearance[static_cast<std::size_t>(worst)]) + " (" +
+           r.body_names[static_cast<std::size_t>(worst)] + ")";
+  return out;
 }
 
 std::string task_message(const Metrics& m) {

@@ -16,14 +16,17 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
     : caps_(franka_body_capsules(opt.tool_length, opt.tool_radius)),
       nse_(static_cast<int>(envelope.size())),
       cull_(opt.cull_distance),
+      clearance_(opt.clearance),
       form_(opt.form),
       sliding_(opt.sliding_correction) {
   if (!(opt.cull_distance >= 0.0)) throw std::invalid_argument("WholeBodyRows: cull distance must be >= 0");
-  tip_covers_tool_end_ = tip_clearance >= opt.tool_radius;
+  if (!(opt.clearance >= 0.0) || !std::isfinite(opt.clearance))
+    throw std::invalid_argument("WholeBodyRows: clearance must be finite and >= 0");
+  tip_covers_tool_end_ = tip_clearance >= opt.tool_radius + opt.clearance;
   if (static_cast<int>(caps_.size()) > BodyCheck::kMaxCapsules) throw std::logic_error("WholeBodyRows: too many capsules");
   for (const auto& c : caps_)
     for (const auto& se : envelope) {
-      grown_.push_back(offset_superellipsoid(se, c.radius));
+      grown_.push_back(offset_superellipsoid(se, c.radius + opt.clearance));
       gauge_factor_.push_back(segment_gauge_factor(grown_.back().exponent));
       s_min_.push_back(grown_.back().semi_axes.minCoeff());
     }
@@ -107,6 +110,7 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
   // the sample's minimum or its capsule's.
   const int nc = static_cast<int>(caps_.size());
   du_.resize(grown_.size());
+  lb_.resize(grown_.size());
   du_valid_ = true;
   int first = 0;
   for (int c = 0; c < nc; ++c) {
@@ -116,6 +120,7 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
     for (int i = 0; i < nse_; ++i) {
       const int k = c * nse_ + i;
       du_[k] = scaled_segment_distance(grown_[k], ends_[2 * c], ends_[2 * c + 1]);
+      lb_[k] = gauge_distance_lower_bound(du_[k], gauge_factor_[k], s_min_[k]);
       if (du_[k] < du_[first]) first = k;
     }
   }
@@ -143,6 +148,10 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
     check_a_[k] = ends_[2 * c];
     check_b_[k] = ends_[2 * c + 1];
     out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
+    {  // (g - 1) s_min at the axis's smallest gauge, shaved for rounding as the gauge bound is
+      const double d = (std::pow(std::max(ss.sigma + 1.0, 0.0), 1.0 / (2.0 * se.exponent)) - 1.0) * s_min_[k];
+      lb_[k] = std::max(lb_[k], d - 1e-12 * std::abs(d));
+    }
     if (ss.sigma < out.h_min || (ss.sigma == out.h_min && k < out.capsule * nse_ + out.superellipsoid)) {
       out.h_min = ss.sigma;
       out.capsule = c;
@@ -158,6 +167,10 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
       out.inside_sigma = ss.sigma;
     }
     if (inside) out.capsule_inside[c] = true;
+  }
+  for (int k = 0; k < np; ++k) {
+    const int c = k / nse_;
+    out.capsule_clearance[c] = std::min(out.capsule_clearance[c], lb_[k]);
   }
   return out;
 }

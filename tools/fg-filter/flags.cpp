@@ -49,6 +49,11 @@ void add_control_flags(CLI::App& app, Flags& f) {
       ->check(fg::cli::in_range(0, 3));
   app.add_option("--tool-length", f.tool_length, "Franka: endoscope length, flange to tip along flange z, m")
       ->capture_default_str();
+  app.add_option("--body-clearance", f.opt.whole_body.clearance,
+                 "Franka: clearance kept between the surface of every guarded body (the endoscope shaft, the links) "
+                 "and the envelope, m; the tip's automatic --clearance is the shaft radius plus this")
+      ->capture_default_str()
+      ->check(fg::cli::in_range(0, 1));
   app.add_option("--tool-radius", f.opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
       ->capture_default_str();
   app.add_option("--cull-distance", f.opt.whole_body.cull_distance,

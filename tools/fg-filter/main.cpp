@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
     outputs.commit();
     std::ostringstream msg;
     msg << fg::to_string(opt.method) << " on " << res.robot << ": detour "
-        << fg::format_double(m.detour_length) << " m, min sigma " << fg::format_double(m.min_sigma_between)
-        << ", infeasible steps " << res.infeasible_steps;
+        << fg::format_double(m.detour_length) << " m, " << fg::clearance_summary(m, res) << ", infeasible steps "
+        << res.infeasible_steps;
     fg::cli::info(msg.str());
     const std::string why = fg::verdict_message(m, res, !f.allow_unfinished);
     if (f.allow_unfinished && !m.task_done) fg::cli::warn(fg::task_message(m) + " (--allow-unfinished)");

@@ -105,7 +105,7 @@ python3 -c "
 import json; r = json.load(open('$T/b.json'))
 assert r['collision_free'] and r['within_limits'] and r['task_done'] and r['libfranka_rate_limiter']['passes'], r
 assert set(r['bodies']) == {'tip', 'tool', 'link7a', 'link7b', 'link6', 'link5a', 'link5b', 'link4'}, r['bodies']
-o = r['options']; assert o['whole_body']['tool_length'] == 0.1 and o['whole_body']['tool_radius'] == 0.004 and o['clearance'] == 0.004
+o = r['options']; assert o['whole_body']['tool_length'] == 0.1 and o['whole_body']['tool_radius'] == 0.004 and o['clearance'] == 0.005 and o['whole_body']['clearance'] == 0.001
 assert r['limits']['dtau']['ratio'] <= 1 and r['limits']['jerk']['ratio'] <= 1
 "
 check $? 0 "beside: report verdict true/true/true, every body part listed, options recorded"

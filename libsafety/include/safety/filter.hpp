@@ -89,7 +89,8 @@ struct FilterOptions {
   GuidancePlanOptions plan;   // guidance_mode plan
   ApfOptions apf;
   // m, kept between the tip and the envelope (barrier.hpp offset_superellipsoid). < 0: automatic,
-  // the tool radius (whole_body.tool_radius) on the Franka, 0 on the point robot.
+  // the tool radius plus the bodies' clearance (whole_body.tool_radius + whole_body.clearance) on
+  // the Franka, so that the shaft's surface at the tip keeps the same clearance; 0 on the point robot.
   double clearance = -1.0;
   // Franka only (ignored for the point robot): whole-body rows (tool shaft, links 4-7) and
   // joint-limit rows in the same QP (whole_body_rows.hpp, joint_limit_rows.hpp).
@@ -128,6 +129,9 @@ struct FilterSample {
                                                       // Franka (torque QP) the nominal F'_no
   Eigen::Vector3d nominal = Eigen::Vector3d::Zero();  // F'_no (N)
   double h_min = 0.0;                                 // min sigma over the envelope at p
+  // m: a lower bound on the tip's distance to the envelope as given, min_i (g_i - 1) s_min_i with
+  // g_i the gauge (sigma_i + 1)^(1/2n) (1/s_min-Lipschitz; negative: inside)
+  double tip_clearance = std::numeric_limits<double>::infinity();
   int h_argmin = 0;                                   // which super-ellipsoid
   double h_min_between = 0.0;  // min sigma on the period ending here (= h_min at k = 0)
   bool enters = false;         // some sigma_i < -sigma_tolerance at this sample or on the period
@@ -183,6 +187,9 @@ struct FilterResult {
   std::vector<std::string> body_names;
   std::vector<double> body_min;                // per capsule: smallest sigma over the run (+inf: never evaluated, > 0)
   std::vector<long> body_inside_samples;       // per capsule: samples with it inside its grown set
+  // per capsule: the smallest over the run of a certified lower bound (m) on its surface's distance
+  // to the envelope as given (whole_body_rows.hpp BodyCheck::capsule_clearance, at the samples)
+  std::vector<double> body_clearance;
   std::vector<double> body_first_inside_t;     // per capsule (-1: never)
   JointVector q_min, q_max, dq_max, ddq_max, jerk_max, tau_max, taudot_max, tau_before;
   long late_rows = 0;

@@ -74,6 +74,7 @@ struct Metrics {
   bool collision_free = true, within_limits = true, task_done = true;
   LimitRatio q, dq, ddq, jerk, tau, dtau;
   double goal_distance = 0.0;  // m
+  double tip_clearance = 0.0;  // m: the smallest FilterSample::tip_clearance
   long body_inside_samples = 0;
 };
 
@@ -89,6 +90,9 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
 // collision_free, within_limits, the Franka's QP feasible at every step and (with_task)
 // task_done. fg-filter exits 1 when it is not "".
 std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_task = true);
+// The clearances in metres, 4 significant digits: "clearance tip 4.123 mm, bodies 1.234 mm (tool)"
+// (certified lower bounds at the samples; bodies only when the whole body was checked).
+std::string clearance_summary(const Metrics& m, const FilterResult& r);
 // "task not done: target k missed (reason; closest ... m at t = ...)", or "" when task_done.
 std::string task_message(const Metrics& m);
 

@@ -2,8 +2,9 @@
 // (body capsule, super-ellipsoid) pair, on the same decision u (the joint torque) as the tip's
 // rows, through the Jacobian of the capsule axis point where the pair's barrier is smallest.
 //
-// Pair (c, i): barrier set = offset_superellipsoid(envelope[i], radius_c) (barrier.hpp: holds
-// every point within radius_c of the super-ellipsoid), h = its sigma at the capsule axis point
+// Pair (c, i): barrier set = offset_superellipsoid(envelope[i], radius_c + clearance) (barrier.hpp:
+// holds every point within radius_c + clearance of the super-ellipsoid, so an axis kept outside it
+// keeps the capsule's surface more than `clearance` from the envelope), h = its sigma at the capsule axis point
 // p* = argmin over the axis segment (segment_sigma.hpp). The row treats p* as a point fixed to
 // its link, with J* = point_jacobian, and the affine joint model ddq = ddq0 + Bq u:
 // p*dd = J* ddq0 + dJ* dq + J* Bq u; barrier_row (barrier.hpp) in acceleration form, mapped
@@ -42,6 +43,7 @@ struct WholeBodyOptions {
   double tool_length = 0.10;   // m, flange to tip along flange z
   double tool_radius = 0.004;  // m, endoscope shaft radius
   double cull_distance = 0.05; // m, see above
+  double clearance = 0.001;    // m, kept between every body's surface and the envelope (>= 0)
   // Barrier form of the body rows (alpha1, alpha2 from the filter's BarrierOptions). Radial by
   // default: homogeneous of degree 1 (a gauge distance), better conditioned than sigma for thin
   // plates (n = 4: sigma ~ distance^8); both gave 0 infeasible steps on the paper scene
@@ -68,10 +70,16 @@ struct BodyCheck {
                                      // when all were pruned: then > 0 by segment_sigma_lower_bound);
                                      // with floors (check()), only its minimum with the floor is exact
   bool capsule_inside[kMaxCapsules];
+  // per capsule: a certified lower bound (m) on its axis's distance to the barrier sets, hence on
+  // its surface's distance to the envelope less the clearance (negative: may be inside): per pair
+  // (g - 1) s_min of the set, g the gauge at the axis's smallest sigma where the pair was
+  // evaluated, else the gauge bound of segment_sigma.hpp
+  double capsule_clearance[kMaxCapsules];
   BodyCheck() {
     for (int c = 0; c < kMaxCapsules; ++c) {
       capsule_min[c] = std::numeric_limits<double>::infinity();
       capsule_inside[c] = false;
+      capsule_clearance[c] = std::numeric_limits<double>::infinity();
     }
   }
 };
@@ -85,13 +93,15 @@ void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const 
 class WholeBodyRows {
  public:
   // envelope: validated super-ellipsoids; tip_clearance: the tip row's clearance (m).
-  // Throws std::invalid_argument for a tool length or radius <= 0 or a negative cull distance.
+  // Throws std::invalid_argument for a tool length or radius <= 0 or a negative cull distance or
+  // clearance.
   WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const WholeBodyOptions& opt, double tip_clearance);
 
   const std::vector<BodyCapsule>& capsules() const { return caps_; }
   int superellipsoids() const { return nse_; }
   int pairs() const { return static_cast<int>(grown_.size()); }  // capsule c, se i: c * nse + i
   const SuperEllipsoid& barrier_set(int pair) const { return grown_[pair]; }
+  double clearance() const { return clearance_; }
 
   // Appends the rows of the pairs in range at the state (frames fr at q, joint velocity dq),
   // with the affine model (ddq0, Bq); their right-hand sides (and the sampled-data margin) from
@@ -116,10 +126,11 @@ class WholeBodyRows {
   std::vector<double> gauge_factor_;  // segment_gauge_factor per pair
   std::vector<double> s_min_;         // and the grown set's smallest semi-axis
   int nse_ = 0;
-  double cull_ = 0.0;
+  double cull_ = 0.0, clearance_ = 0.0;
   BarrierForm form_ = BarrierForm::radial;
   bool sliding_ = false;
   bool tip_covers_tool_end_ = false;
+  mutable std::vector<double> lb_;  // check()'s scratch: per pair, its distance lower bound (m)
   mutable std::vector<double> du_;  // check()'s scratch: per pair, D_u (segment_sigma.hpp), for append_rows at the same state
   mutable bool du_valid_ = false;
   mutable Eigen::Vector3d ends_[2 * BodyCheck::kMaxCapsules];
