@@ -26,3 +26,14 @@ set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long CO
 add_test(NAME GuidanceComparison.Scenes300
   COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300)
 set_tests_properties(GuidanceComparison.Scenes300 PROPERTIES LABELS long COST 220)
+
+# The Franka's link meshes (assimp, CGAL hull volume) for the capsule fitter and its certificate
+# test; fg_safety itself does not read meshes. `fit_franka_links` (build/bin, not in `all`)
+# prints the bodies table of src/franka_bodies.cpp.
+add_library(fg_link_mesh STATIC linkmesh/link_mesh.cpp)
+target_include_directories(fg_link_mesh PUBLIC linkmesh)
+target_link_libraries(fg_link_mesh PUBLIC Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL fg_warnings)
+add_executable(fit_franka_links EXCLUDE_FROM_ALL linkmesh/fit_franka_links.cpp)
+target_link_libraries(fit_franka_links PRIVATE fg_safety fg_link_mesh fg_warnings)
+set_target_properties(fit_franka_links PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+fg_add_gtests(fg_safety tests/links fg_link_mesh)

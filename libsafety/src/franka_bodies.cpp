@@ -14,19 +14,29 @@ std::vector<BodyCapsule> franka_body_capsules(double tool_length, double tool_ra
   if (!(tool_radius > 0.0) || !std::isfinite(tool_radius))
     throw std::invalid_argument("tool radius must be > 0 m, got " + std::to_string(tool_radius));
   using V = Eigen::Vector3d;
-  // collision_capsule(centre c, axis u, length l, radius r): segment c +- u l/2 (franka_arm.xacro).
-  auto cap = [](const char* name, int frame, V c, V u, double l, double r) {
-    return BodyCapsule{name, frame, c - 0.5 * l * u, c + 0.5 * l * u, r};
-  };
-  const double s = std::sqrt(0.5);  // link7's rpy (0 0 pi/4) turns its x-axis capsule
+  // Links 1-7, each in its own frame: fitted to franka_description's visual meshes
+  // (testdata/franka/meshes) with every vertex and triangle inside, certified by
+  // libsafety/tests/links/franka_link_bodies_test.cpp. Regenerate with
+  //   cmake --build build --target fit_franka_links &&
+  //   build/bin/fit_franka_links --meshes testdata/franka/meshes --capsules 2 --table
   return {
       BodyCapsule{"tool", 8, V::Zero(), V(0, 0, tool_length), tool_radius},
-      cap("link7a", 7, V(0, 0, 0.01), V::UnitZ(), 0.14, 0.04),
-      cap("link7b", 7, V(0.06 * s, 0.06 * s, 0.082), V(s, s, 0), 0.01, 0.03),
-      cap("link6", 6, V(0, 0, -0.03), V::UnitZ(), 0.08, 0.05),
-      cap("link5a", 5, V(0, 0, -0.26), V::UnitZ(), 0.10, 0.06),
-      cap("link5b", 5, V(0, 0.08, -0.13), V::UnitZ(), 0.14, 0.025),
-      cap("link4", 4, V(0, 0, 0), V::UnitZ(), 0.12, 0.06),
+// BEGIN TABLE
+      BodyCapsule{"link1a", 1, V(0.0000, 0.0000, -0.1646), V(-0.0013, -0.0276, -0.0083), 0.0616},
+      BodyCapsule{"link1b", 1, V(-0.0008, -0.0581, -0.0081), V(0.0000, -0.0499, 0.0000), 0.0742},
+      BodyCapsule{"link2a", 2, V(0.0000, -0.1643, 0.0000), V(-0.0011, -0.0280, 0.0217), 0.0627},
+      BodyCapsule{"link2b", 2, V(0.0000, 0.0000, 0.0452), V(0.0013, -0.0106, 0.0653), 0.0711},
+      BodyCapsule{"link3a", 3, V(0.0742, 0.0329, -0.0094), V(0.0825, 0.0424, 0.0000), 0.0693},
+      BodyCapsule{"link3b", 3, V(0.0000, 0.0000, -0.0994), V(0.0094, -0.0026, -0.0602), 0.0593},
+      BodyCapsule{"link4a", 4, V(-0.0087, 0.0107, 0.0320), V(0.0000, 0.0000, 0.0424), 0.0693},
+      BodyCapsule{"link4b", 4, V(-0.0734, 0.0603, -0.0027), V(-0.0825, 0.1030, 0.0000), 0.0591},
+      BodyCapsule{"link5a", 5, V(-0.0033, 0.0802, -0.0865), V(0.0000, 0.0000, -0.2389), 0.0587},
+      BodyCapsule{"link5b", 5, V(0.0000, 0.0498, 0.0000), V(0.0019, 0.0864, -0.0051), 0.0589},
+      BodyCapsule{"link6a", 6, V(0.0040, -0.0017, 0.0089), V(0.0787, 0.0284, 0.0002), 0.0576},
+      BodyCapsule{"link6b", 6, V(0.0954, -0.0166, 0.0006), V(0.0867, -0.0290, 0.0025), 0.0520},
+      BodyCapsule{"link7a", 7, V(-0.0047, -0.0040, 0.0747), V(0.0111, 0.0093, 0.0775), 0.0500},
+      BodyCapsule{"link7b", 7, V(0.0348, 0.0514, 0.0823), V(0.0516, 0.0364, 0.0815), 0.0312},
+// END TABLE
   };
 }
 

@@ -61,7 +61,7 @@ struct BodyCheck {
   bool inside = false;  // some pair's sigma < -sigma_tolerance (a body part inside its offset set)
   int inside_capsule = -1, inside_superellipsoid = -1;
   double inside_sigma = 0.0;
-  static constexpr int kMaxCapsules = 16;
+  static constexpr int kMaxCapsules = 24;
   double capsule_min[kMaxCapsules];  // per capsule: its smallest sigma over the pairs evaluated (+inf
                                      // when all were pruned: then > 0 by segment_sigma_lower_bound);
                                      // with floors (check()), only its minimum with the floor is exact
