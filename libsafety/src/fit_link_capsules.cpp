@@ -125,7 +125,8 @@ LinkCapsule min_volume_capsule(const Points& P, const std::vector<int>& idx) {
   double extent = 0.0;
   for (int i : idx) extent = std::max(extent, (P[i] - c).norm());
   const double step = std::max(0.1 * extent, 1e-4);
-  // Starts: each principal axis, the segment spanning half and a quarter of the points' range.
+  // Starts: the segment spanning half the points' range along each principal axis, and a
+  // quarter along the longest.
   std::vector<std::array<double, 6>> starts;
   for (int ax = 2; ax >= 0; --ax) {
     const Eigen::Vector3d u = es.eigenvectors().col(ax);
@@ -136,6 +137,7 @@ LinkCapsule min_volume_capsule(const Points& P, const std::vector<int>& idx) {
       tmax = std::max(tmax, t);
     }
     for (double s : {0.5, 0.25}) {
+      if (ax < 2 && s < 0.5) continue;
       const Eigen::Vector3d a = c + s * tmin * u, b = c + s * tmax * u;
       starts.push_back({a.x(), a.y(), a.z(), b.x(), b.y(), b.z()});
     }
@@ -196,7 +198,8 @@ double excess(const Points& P, const std::array<int, 3>& t, const LinkCapsule& c
   return d - c.radius;
 }
 
-constexpr double kScoreSpacing = 2e-3;  // m: the union volume that ranks the candidates
+
+constexpr double kScoreCells = 80.0;
 
 struct Grouping {
   std::vector<int> assign;         // per triangle
@@ -204,23 +207,26 @@ struct Grouping {
   double score = std::numeric_limits<double>::infinity();  // union volume, m^3
 };
 
-// The capsules of the groups of `assign` and their union volume.
-Grouping fit_assignment(const Points& P, const std::vector<std::array<int, 3>>& T, std::vector<int> assign, int k) {
+// The capsules of the groups of `assign` and their union volume. With `keep`, groups other than
+// `changed` and k - 1 keep keep's capsules (their triangles did not move).
+Grouping fit_assignment(const Points& P, const std::vector<std::array<int, 3>>& T, std::vector<int> assign, int k,
+                        double spacing, const std::vector<LinkCapsule>* keep = nullptr, int changed = -1) {
   Grouping g;
   const auto groups = corner_groups(T, assign, k, P.size());
   for (int c = 0; c < k; ++c) {
     if (groups[c].empty()) return g;  // score stays infinite
-    g.caps.push_back(min_volume_capsule(P, groups[c]));
+    if (keep && c != changed && c != k - 1) g.caps.push_back((*keep)[c]);
+    else g.caps.push_back(min_volume_capsule(P, groups[c]));
   }
   g.assign = std::move(assign);
-  g.score = capsule_union_volume(g.caps, kScoreSpacing);
+  g.score = capsule_union_volume(g.caps, spacing);
   return g;
 }
 
 // Split step: one group of `base` cut in two by a plane (normal = one of its principal axes or
 // a diagonal of them, through a quantile of its triangle centroids); the best cut of all groups.
 Grouping best_split(const Points& P, const std::vector<std::array<int, 3>>& T, const Points& centroids,
-                    const Grouping& base, int k) {
+                    const Grouping& base, int k, double spacing) {
   Grouping best;
   for (int g = 0; g < k - 1; ++g) {
     std::vector<std::size_t> members;
@@ -249,7 +255,7 @@ Grouping best_split(const Points& P, const std::vector<std::array<int, 3>>& T, c
         const std::size_t cut = along.size() * q / 8;
         std::vector<int> assign = base.assign;
         for (std::size_t i = cut; i < along.size(); ++i) assign[along[i].second] = k - 1;
-        Grouping cand = fit_assignment(P, T, std::move(assign), k);
+        Grouping cand = fit_assignment(P, T, std::move(assign), k, spacing, &base.caps, g);
         if (cand.score < best.score) best = std::move(cand);
       }
     }
@@ -259,7 +265,7 @@ Grouping best_split(const Points& P, const std::vector<std::array<int, 3>>& T, c
 
 // Polish: move every triangle to the capsule it lies deepest in, refit; kept while the union
 // shrinks (at most 10 rounds).
-Grouping polish(const Points& P, const std::vector<std::array<int, 3>>& T, Grouping g, int k) {
+Grouping polish(const Points& P, const std::vector<std::array<int, 3>>& T, Grouping g, int k, double spacing) {
   for (int it = 0; it < 10; ++it) {
     std::vector<int> next(T.size());
     for (std::size_t t = 0; t < T.size(); ++t) {
@@ -275,7 +281,7 @@ Grouping polish(const Points& P, const std::vector<std::array<int, 3>>& T, Group
       next[t] = bc;
     }
     if (next == g.assign) break;
-    Grouping cand = fit_assignment(P, T, std::move(next), k);
+    Grouping cand = fit_assignment(P, T, std::move(next), k, spacing);
     if (!(cand.score < g.score)) break;
     g = std::move(cand);
   }
@@ -309,9 +315,14 @@ CapsuleFitResult fit_link_capsules(const std::vector<Eigen::Vector3d>& vertices,
   Points centroids(triangles.size());
   for (std::size_t t = 0; t < triangles.size(); ++t)
     centroids[t] = (vertices[triangles[t][0]] + vertices[triangles[t][1]] + vertices[triangles[t][2]]) / 3.0;
+  // Candidates are ranked by their union volume on a grid of 1/kScoreCells of the mesh's extent.
+  Eigen::Vector3d lo = vertices[0], hi = vertices[0];
+  for (const auto& v : vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const double spacing = std::max((hi - lo).maxCoeff(), 1e-9) / kScoreCells;
   // One capsule, then one more at a time: split a group, polish.
-  Grouping best = fit_assignment(vertices, triangles, std::vector<int>(triangles.size(), 0), 1);
-  for (int m = 2; m <= k; ++m) best = polish(vertices, triangles, best_split(vertices, triangles, centroids, best, m), m);
+  Grouping best = fit_assignment(vertices, triangles, std::vector<int>(triangles.size(), 0), 1, spacing);
+  for (int m = 2; m <= k; ++m)
+    best = polish(vertices, triangles, best_split(vertices, triangles, centroids, best, m, spacing), m, spacing);
   // Round the endpoints, then size each radius on the rounded segment (the certificate).
   const auto groups = corner_groups(triangles, best.assign, k, vertices.size());
   CapsuleFitResult res;
