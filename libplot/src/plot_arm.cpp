@@ -109,7 +109,7 @@ Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<E
   const int n = static_cast<int>(poses.size()), fw = opt.frame_width, fh = opt.frame_height;
   const int gap = 16, top = 75, row_title = 24, label_h = 44, legend_h = 40;
   std::vector<plot::LegendEntry> entries{{"endoscope (tool capsule)", opt.tool_color, plot::LegendEntry::box},
-                                         {"links 4-7 (capsules)", opt.link_color, plot::LegendEntry::box},
+                                         {"links 1-7 (capsules)", opt.link_color, plot::LegendEntry::box},
                                          {"envelope (see-through)", opt.envelope_color, plot::LegendEntry::box},
                                          {"tip path, travelled", kPathDone, plot::LegendEntry::line},
                                          {"tip path, ahead", kPathAhead, plot::LegendEntry::line}};

@@ -1,5 +1,7 @@
 #include "safety/fit_link_capsules.hpp"
 
+#include "safety/segment_sigma.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -10,14 +12,6 @@
 #include <string>
 
 namespace fg {
-
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d d = b - a;
-  const double dd = d.squaredNorm();
-  double t = dd > 0.0 ? (p - a).dot(d) / dd : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return (p - (a + t * d)).norm();
-}
 
 double capsule_volume(const LinkCapsule& c) {
   const double r = c.radius;

@@ -86,8 +86,13 @@ TEST(FrankaBodies, JacobianAndBiasMatchFiniteDifferences) {
 
 TEST(FrankaBodies, CapsulesAndArguments) {
   const auto caps = fg::franka_body_capsules(0.12, 0.005);
-  ASSERT_EQ(caps.size(), 7u);
+  ASSERT_EQ(caps.size(), 15u);  // the tool, then two per link 1-7 in their own frames
   EXPECT_EQ(caps[0].name, "tool");
+  for (std::size_t i = 1; i < caps.size(); ++i) {
+    const int link = static_cast<int>((i + 1) / 2);
+    EXPECT_EQ(caps[i].frame, link);
+    EXPECT_EQ(caps[i].name, "link" + std::to_string(link) + (i % 2 ? "a" : "b"));
+  }
   EXPECT_EQ(caps[0].frame, 8);
   EXPECT_DOUBLE_EQ(caps[0].b.z(), 0.12);
   EXPECT_DOUBLE_EQ(caps[0].radius, 0.005);

@@ -27,7 +27,7 @@ struct PlotArmOptions {
   Color tool_color{235, 120, 20};             // the capsule named "tool" (the endoscope)
   Color link_color{110, 125, 150};            // every other capsule
   Color envelope_color{120, 160, 215};
-  std::string title = "The arm along the safe trajectory: links 4-7 and the endoscope as capsules";
+  std::string title = "The arm along the safe trajectory: links 1-7 and the endoscope as capsules";
 };
 
 // poses: 1..12, each with at least one capsule; path: the tip path (>= 1 point), pose.row

@@ -55,9 +55,6 @@ CapsuleFitResult fit_link_capsules(const std::vector<Eigen::Vector3d>& vertices,
                                    const std::vector<std::array<int, 3>>& triangles,
                                    const CapsuleFitOptions& opt = {});
 
-// Distance (m) from p to the segment [a, b] (a == b: to the point).
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
-
 // pi r^2 |b - a| + 4/3 pi r^3 (m^3).
 double capsule_volume(const LinkCapsule& c);
 

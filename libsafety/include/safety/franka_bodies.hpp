@@ -9,18 +9,13 @@
 // Capsules (franka_body_capsules):
 //  - "tool": the endoscope shaft, flange origin to the tip at tool_length along flange z,
 //    radius tool_radius (the tool the filter's tip row also guards);
-//  - links 4-7: the self-collision capsules of frankaemika/franka_description
-//    @ 032e7ee892eee227bf80899a0cefe4d07d9808bb : robots/common/franka_arm.xacro
-//    (collision_capsule: a cylinder of `length` along the given axis, centred at xyz in the link
-//    frame, with hemispherical caps of `radius`; safety_distance 0): link4 (0,0,0) r 0.06 l 0.12;
-//    link5 (0,0,-0.26) r 0.06 l 0.10 and (0,0.08,-0.13) r 0.025 l 0.14; link6 (0,0,-0.03)
-//    r 0.05 l 0.08; link7 (0,0,0.01) r 0.04 l 0.14 and (0.06,0,0.082) along x r 0.03 l 0.01,
-//    the latter turned by the link's rpy (0 0 pi/4) as the xacro does. Link 7's first capsule
-//    reaches 0.12 m along frame 7's z, past the flange (0.107): it covers the flange itself
-//    (no hand is mounted: the endoscope replaces it). ASSUMPTION: these self-collision
-//    volumes enclose the real links (they are what Franka's own self-collision check uses; no
-//    better published geometry was found); links 1-3 are left out (they stay above/behind the
-//    base, far from a workspace in front of the robot; add them here if a scene needs them).
+//  - links 1-7, two capsules each ("link1a", "link1b", ... "link7b"), in frame i = the link's
+//    own frame: fitted (fit_link_capsules.hpp, the program libsafety/linkmesh/fit_franka_links)
+//    to franka_description 0.10.1's visual meshes (testdata/franka/meshes), so that every
+//    vertex and every triangle of link i's mesh lies inside link i's two capsules, each corner
+//    at least 0.1 mm inside. Link 7's mesh includes the flange disc (no hand is mounted: the
+//    endoscope replaces it). Certified by libsafety/tests/links/franka_link_bodies_test.cpp.
+//    The base (link 0) does not move and is not guarded.
 #pragma once
 #include <Eigen/Core>
 #include <array>
