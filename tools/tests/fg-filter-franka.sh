@@ -104,7 +104,7 @@ check "$nrows $steps $rest" "$(( $(grep -vc '^#' "$T/b.csv") - 1 )) [0.001] True
 python3 -c "
 import json; r = json.load(open('$T/b.json'))
 assert r['collision_free'] and r['within_limits'] and r['task_done'] and r['libfranka_rate_limiter']['passes'], r
-assert set(r['bodies']) == {'tip', 'tool', 'link7a', 'link7b', 'link6', 'link5a', 'link5b', 'link4'}, r['bodies']
+assert set(r['bodies']) == {'tip', 'tool'} | {'link%d%s' % (i, s) for i in range(1, 8) for s in 'ab'}, r['bodies']
 o = r['options']; assert o['whole_body']['tool_length'] == 0.1 and o['whole_body']['tool_radius'] == 0.004 and o['clearance'] == 0.004
 assert r['limits']['dtau']['ratio'] <= 1 and r['limits']['jerk']['ratio'] <= 1
 "
