@@ -6,7 +6,8 @@
 // (capsules are convex). Printed per link: the bodies' union volume (1 mm grid), the mesh's
 // convex hull volume and the fraction added. Also: the meshes are in the frames franka_frames
 // computes (their bounding boxes against Franka's collision hulls; franka_frames against the
-// URDF joint origins of franka_arm.xacro; the placed meshes of consecutive links touch).
+// URDF joint origins of franka_arm.xacro; the placed meshes of consecutive links touch). And
+// the links' solid, sampled on a grid, is inside the bodies too.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -123,6 +124,73 @@ TEST(FrankaLinkBodies, MeshesMatchTheCollisionHullsBoundingBoxes) {
       EXPECT_NEAR(vlo[i], clo[i], tol_lo) << "link " << link << " axis " << i;
       EXPECT_NEAR(vhi[i], chi[i], 5e-4) << "link " << link << " axis " << i;
     }
+  }
+}
+
+// The solid, sampled: cell centres of a 2 mm grid that the mesh surrounds along all three axes
+// (a crossing of the mesh on both sides of the point along x, along y and along z: every point
+// inside a closed surface is so, and some pocket points too) are inside the bodies. A covered
+// surface alone would not exclude a body with a hole inside the link.
+std::vector<Eigen::Vector3d> surrounded_points(const fg::LinkMesh& m, double h) {
+  Eigen::Vector3d lo = m.vertices[0], hi = lo;
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>();
+  auto col = [](long i, long j) { return i * 1000003L + j; };
+  std::array<std::unordered_map<long, std::vector<double>>, 3> hits;  // axis -> column -> crossings
+  for (const auto& t : m.triangles)
+    for (int ax = 0; ax < 3; ++ax) {
+      const int u = (ax + 1) % 3, w = (ax + 2) % 3;
+      const Eigen::Vector3d &A = m.vertices[t[0]], &B = m.vertices[t[1]], &C = m.vertices[t[2]];
+      const double det = (B[u] - A[u]) * (C[w] - A[w]) - (C[u] - A[u]) * (B[w] - A[w]);
+      if (det == 0.0) continue;  // edge-on along ax
+      const int i0 = static_cast<int>(std::ceil((std::min({A[u], B[u], C[u]}) - lo[u]) / h - 0.5));
+      const int j0 = static_cast<int>(std::ceil((std::min({A[w], B[w], C[w]}) - lo[w]) / h - 0.5));
+      for (int i = i0; lo[u] + (i + 0.5) * h <= std::max({A[u], B[u], C[u]}); ++i)
+        for (int j = j0; lo[w] + (j + 0.5) * h <= std::max({A[w], B[w], C[w]}); ++j) {
+          const double pu = lo[u] + (i + 0.5) * h, pw = lo[w] + (j + 0.5) * h;
+          const double l1 = ((pu - A[u]) * (C[w] - A[w]) - (C[u] - A[u]) * (pw - A[w])) / det;
+          const double l2 = ((B[u] - A[u]) * (pw - A[w]) - (pu - A[u]) * (B[w] - A[w])) / det;
+          if (l1 < 0 || l2 < 0 || l1 + l2 > 1) continue;
+          hits[ax][col(i, j)].push_back(A[ax] + l1 * (B[ax] - A[ax]) + l2 * (C[ax] - A[ax]));
+        }
+    }
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n.x(); ++i)
+    for (int j = 0; j < n.y(); ++j)
+      for (int k = 0; k < n.z(); ++k) {
+        const Eigen::Vector3d p = lo + h * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+        const int idx[3] = {i, j, k};
+        bool surrounded = true;
+        for (int ax = 0; ax < 3 && surrounded; ++ax) {
+          const auto it = hits[ax].find(col(idx[(ax + 1) % 3], idx[(ax + 2) % 3]));
+          if (it == hits[ax].end()) {
+            surrounded = false;
+            break;
+          }
+          bool below = false, above = false;
+          for (double x : it->second) (x < p[ax] ? below : above) = true;
+          surrounded = below && above;
+        }
+        if (surrounded) out.push_back(p);
+      }
+  return out;
+}
+
+TEST(FrankaLinkBodies, SolidSampledInsideTheBodies) {
+  for (int link = 1; link <= 7; ++link) {
+    const fg::LinkMesh m = fg::read_link_mesh(visual(link));
+    const std::vector<Cap> caps = caps_of_frame(link);
+    const auto pts = surrounded_points(m, 2e-3);
+    int outside = 0;
+    for (const auto& p : pts) {
+      bool in = false;
+      for (const Cap& c : caps) in = in || dist(p, c.a, c.b) <= c.r;
+      outside += !in;
+    }
+    std::printf("link %d: %zu grid points surrounded by the mesh (%.0f cm^3), %d outside the bodies\n", link,
+                pts.size(), pts.size() * 8e-9 * 1e6, outside);
+    EXPECT_GT(pts.size(), 1000u) << "link " << link;
+    EXPECT_EQ(outside, 0) << "link " << link;
   }
 }
 
