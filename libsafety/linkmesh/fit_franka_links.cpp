@@ -5,8 +5,10 @@
 //   fit_franka_links --meshes testdata/franka/meshes --capsules 1,2,2,2,2,2,2 --table
 //   fit_franka_links --meshes testdata/franka/meshes --sweep 3
 //
-// --capsules: the count per link 1..7 (one number: all links). Output on stdout; exit 2 with
-// one `error:` line on bad flags or an unreadable mesh.
+// --capsules: the count per link 1..7 (one number: all links); --spacing: the union volume's
+// grid (m, default 0.001). Output on stdout; exit 2 with one `error:` line on bad flags or an
+// unreadable mesh. Deterministic: the same meshes give the same table.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -27,15 +29,26 @@ struct Options {
   double allowance = 1e-4, grid = 1e-4, spacing = 1e-3;
 };
 
+double number(const std::string& flag, const std::string& v) {
+  std::size_t used = 0;
+  double x = 0.0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != v.size() || !std::isfinite(x)) throw std::invalid_argument(flag + ": expected a number, got " + v);
+  return x;
+}
+
 std::vector<int> parse_counts(const std::string& s) {
   std::vector<int> out;
   std::stringstream ss(s);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    const int k = std::stoi(item, &used);
-    if (used != item.size() || k < 1 || k > 8) throw std::invalid_argument("--capsules: expected 1..8, got " + item);
-    out.push_back(k);
+    const double k = number("--capsules", item);
+    if (k != std::floor(k) || k < 1 || k > 8) throw std::invalid_argument("--capsules: expected 1..8, got " + item);
+    out.push_back(static_cast<int>(k));
   }
   if (out.size() == 1) out.assign(7, out[0]);
   if (out.size() != 7) throw std::invalid_argument("--capsules: expected 1 or 7 counts, got " + std::to_string(out.size()));
@@ -52,13 +65,16 @@ Options parse(int argc, char** argv) {
     };
     if (a == "--meshes") o.meshes = value();
     else if (a == "--capsules") o.capsules = parse_counts(value());
-    else if (a == "--sweep") o.sweep = std::stoi(value());
+    else if (a == "--sweep") {
+      const double k = number(a, value());
+      if (k != std::floor(k) || k < 1 || k > 8) throw std::invalid_argument("--sweep: expected 1..8");
+      o.sweep = static_cast<int>(k);
+    }
     else if (a == "--table") o.table = true;
-    else if (a == "--spacing") o.spacing = std::stod(value());
+    else if (a == "--spacing") o.spacing = number(a, value());
     else throw std::invalid_argument("unknown argument " + a);
   }
   if (o.meshes.empty()) throw std::invalid_argument("--meshes DIR is required");
-  if (o.sweep < 0 || o.sweep > 8) throw std::invalid_argument("--sweep: expected 1..8");
   if (!(o.spacing > 0.0)) throw std::invalid_argument("--spacing: expected > 0");
   return o;
 }

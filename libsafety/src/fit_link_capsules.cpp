@@ -1,7 +1,5 @@
 #include "safety/fit_link_capsules.hpp"
 
-#include "safety/segment_sigma.hpp"
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+
+#include "safety/segment_sigma.hpp"
 
 namespace fg {
 
