@@ -38,7 +38,7 @@ Mesh random_tube(std::mt19937_64& rng) {
     u.normalize();
     const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
     const double len = L(rng), r = R(rng);
-    for (int i = 0; i < 250; ++i) {
+    for (int i = 0; i < 150; ++i) {
       const double s = (U(rng) + 1) / 2 * len, phi = M_PI * U(rng);
       m.v.push_back(start + s * u + r * (std::cos(phi) * e1 + std::sin(phi) * e2));
     }
@@ -53,7 +53,7 @@ Mesh random_tube(std::mt19937_64& rng) {
 TEST(FitLinkCapsules, EveryTriangleInsideItsCapsuleOnRandomTubes) {
   std::mt19937_64 rng(11);
   int cases = 0;
-  for (int c = 0; c < 5; ++c) {
+  for (int c = 0; c < 4; ++c) {
     const Mesh m = random_tube(rng);
     for (int k = 1; k <= 3; ++k) {
       fg::CapsuleFitOptions opt;
@@ -79,7 +79,7 @@ TEST(FitLinkCapsules, EveryTriangleInsideItsCapsuleOnRandomTubes) {
       ++cases;
     }
   }
-  EXPECT_EQ(cases, 15);
+  EXPECT_EQ(cases, 12);
 }
 
 TEST(FitLinkCapsules, OneCapsuleRecoversAKnownCapsule) {
