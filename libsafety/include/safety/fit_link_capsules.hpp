@@ -1,5 +1,5 @@
 // Capsules that enclose a link's triangle mesh: every vertex and every triangle, certified by
-// construction, with the capsules' total volume made small.
+// construction, with the union of the capsules kept small.
 //
 // Input: the mesh in one frame (metres): vertices (N x 3) and triangles (index triples into
 // vertices). Output: k capsules (segment [a, b] plus radius, same frame) and, per triangle, the
@@ -16,15 +16,16 @@
 // is the largest corner distance of its triangles plus `allowance`, rounded up to a multiple of
 // `grid` (so a table printed with the grid's decimals keeps the certificate).
 //
-// Objective: the sum of the capsules' volumes (pi r^2 |b - a| + 4/3 pi r^3), an upper bound on
-// the union's. One capsule: derivative-free local search (NLopt Sbplx) over (a, b) with
-// r = the largest distance, from several starts along the principal axes, on a growing subset
-// of the points (the points farthest outside are added until none is outside: the result is
-// that of the full set). k > 1: alternate fitting a capsule to each group of triangles and
-// moving each triangle to the capsule it lies deepest in (k-segments), from `restarts`
-// k-means++ starts on the triangle centroids; the best sum is kept. A local optimum: the
-// certificate holds whatever the optimiser does, the volume is not proven minimal.
-// Deterministic for a given seed.
+// Objective: a small union volume. One capsule: derivative-free local search (NLopt Sbplx) over
+// (a, b) with r = the largest distance and volume pi r^2 |b - a| + 4/3 pi r^3, from starts along
+// the principal axes, on a growing subset of the points (the points farthest outside are added
+// until none is outside: the result is that of the full set). k > 1: one more capsule at a
+// time - a group of triangles is cut in two by a plane (normals from the group's principal
+// axes, at quantiles of its triangle centroids), both halves refitted, and the cut whose union
+// volume (midpoint rule on a grid of 1/80 of the mesh's extent) is smallest is kept; then every
+// triangle moves to the capsule it lies deepest in, and the capsules are refitted, while the
+// union shrinks. A local optimum: the certificate holds whatever the optimiser does; the volume
+// is not proven minimal. No randomness: the same input gives the same output.
 #pragma once
 #include <Eigen/Core>
 #include <array>
