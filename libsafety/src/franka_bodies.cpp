@@ -14,19 +14,29 @@ std::vector<BodyCapsule> franka_body_capsules(double tool_length, double tool_ra
   if (!(tool_radius > 0.0) || !std::isfinite(tool_radius))
     throw std::invalid_argument("tool radius must be > 0 m, got " + std::to_string(tool_radius));
   using V = Eigen::Vector3d;
-  // collision_capsule(centre c, axis u, length l, radius r): segment c +- u l/2 (franka_arm.xacro).
-  auto cap = [](const char* name, int frame, V c, V u, double l, double r) {
-    return BodyCapsule{name, frame, c - 0.5 * l * u, c + 0.5 * l * u, r};
-  };
-  const double s = std::sqrt(0.5);  // link7's rpy (0 0 pi/4) turns its x-axis capsule
+  // Links 1-7, each in its own frame: fitted to franka_description's visual meshes
+  // (testdata/franka/meshes) with every vertex and triangle inside, certified by
+  // libsafety/tests/links/franka_link_bodies_test.cpp. Regenerate with
+  //   cmake --build build --target fit_franka_links &&
+  //   build/bin/fit_franka_links --meshes testdata/franka/meshes --capsules 2 --table
   return {
       BodyCapsule{"tool", 8, V::Zero(), V(0, 0, tool_length), tool_radius},
-      cap("link7a", 7, V(0, 0, 0.01), V::UnitZ(), 0.14, 0.04),
-      cap("link7b", 7, V(0.06 * s, 0.06 * s, 0.082), V(s, s, 0), 0.01, 0.03),
-      cap("link6", 6, V(0, 0, -0.03), V::UnitZ(), 0.08, 0.05),
-      cap("link5a", 5, V(0, 0, -0.26), V::UnitZ(), 0.10, 0.06),
-      cap("link5b", 5, V(0, 0.08, -0.13), V::UnitZ(), 0.14, 0.025),
-      cap("link4", 4, V(0, 0, 0), V::UnitZ(), 0.12, 0.06),
+// BEGIN TABLE
+      BodyCapsule{"link1a", 1, V(0.0000, -0.0531, -0.0003), V(0.0026, -0.0466, -0.0293), 0.0765},
+      BodyCapsule{"link1b", 1, V(0.0000, 0.0000, -0.1636), V(0.0011, -0.0172, -0.0889), 0.0621},
+      BodyCapsule{"link2a", 2, V(0.0003, -0.0038, 0.0518), V(0.0027, -0.0268, 0.0460), 0.0782},
+      BodyCapsule{"link2b", 2, V(0.0000, -0.1657, 0.0000), V(-0.0005, -0.0892, 0.0161), 0.0620},
+      BodyCapsule{"link3a", 3, V(0.0747, 0.0334, -0.0100), V(0.0825, 0.0424, 0.0000), 0.0693},
+      BodyCapsule{"link3b", 3, V(0.0094, -0.0027, -0.0599), V(0.0000, 0.0000, -0.0997), 0.0592},
+      BodyCapsule{"link4a", 4, V(-0.0078, 0.0106, 0.0340), V(0.0000, 0.0000, 0.0424), 0.0693},
+      BodyCapsule{"link4b", 4, V(-0.0730, 0.0601, -0.0021), V(-0.0825, 0.1025, 0.0000), 0.0593},
+      BodyCapsule{"link5a", 5, V(-0.0021, 0.0795, -0.0871), V(0.0000, 0.0000, -0.2390), 0.0587},
+      BodyCapsule{"link5b", 5, V(0.0000, 0.0496, 0.0000), V(0.0019, 0.0867, -0.0050), 0.0588},
+      BodyCapsule{"link6a", 6, V(0.0033, -0.0015, 0.0101), V(0.0787, 0.0285, 0.0000), 0.0574},
+      BodyCapsule{"link6b", 6, V(0.0962, -0.0186, -0.0013), V(0.0859, -0.0310, 0.0028), 0.0514},
+      BodyCapsule{"link7a", 7, V(-0.0050, -0.0039, 0.0744), V(0.0228, 0.0178, 0.0806), 0.0500},
+      BodyCapsule{"link7b", 7, V(0.0341, 0.0624, 0.0816), V(0.0622, 0.0340, 0.0820), 0.0218},
+// END TABLE
   };
 }
 
