@@ -141,7 +141,7 @@ def main():
          'Recomputed from the written trajectories (scripts/fgpy.py): detour = max |p_safe - p_ref| '
          '(the paper\'s Fig. 7(c) measure; paper: FG-HOCBF 0.057 m, APF 0.094 m, HOCBF 0.134 m), RMS '
          'tracking error, extra path length, minimum sigma over the envelope (negative = inside), '
-         'the smallest sigma over every body part (the h_body_min column: shaft, links 4-7), the worst '
+         'the smallest sigma over every body part (the h_body_min column: shaft, links 1-7), the worst '
          'ratio to each Panda joint limit by finite differences of the written q, dq, tau columns '
          '(q: |q - mid| / half range; <= 1 is within), '
          'the largest difference to the h_min column fg-filter wrote, safe = min sigma >= 0 at the samples, '

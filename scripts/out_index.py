@@ -67,7 +67,7 @@ def main():
     if rows:
         L.append('- [filter-table.md](filter-table.md) ([CSV](filter-table.csv)): the paper\'s simulation 2 '
                  '(detour: %s); [fig7.png](fig7.png); [endoscope.png](endoscope.png); the arm clearing the '
-                 'plates, links 4-7 and the endoscope as capsules: [arm.png](arm.png); QP times in '
+                 'plates, links 1-7 and the endoscope as capsules: [arm.png](arm.png); QP times in '
                  '[timing-filter-table.csv](timing-filter-table.csv).' % ', '.join(
                      '%s %.4f m%s' % (r['method'], float(r['detour_m']), '' if r['safe'] == 'yes' else ' (UNSAFE)')
                      for r in rows))

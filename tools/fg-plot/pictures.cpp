@@ -73,7 +73,7 @@ void add_endoscope_flags(CLI::App& app, Flags& f) {
 
 void add_arm_flags(CLI::App& app, Flags& f) {
   CLI::App* arm = f.arm = app.add_subcommand(
-      "arm", "The Franka's links 4-7 and endoscope as capsules at a few instants of a safe trajectory");
+      "arm", "The Franka's links 1-7 and endoscope as capsules at a few instants of a safe trajectory");
   arm->add_option("--envelope", f.env_path, "Envelope JSON");
   arm->add_option("--safe", f.safe_path, "fg-filter's Franka output CSV (t,x,y,z,...,q1..q7)")->required();
   arm->add_option("--frames", f.frames, "Instants along the trajectory, 1-12 (default 6)")->check(cli::in_range(1, 12));

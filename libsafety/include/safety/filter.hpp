@@ -92,7 +92,7 @@ struct FilterOptions {
   // the tool radius plus the bodies' clearance (whole_body.tool_radius + whole_body.clearance) on
   // the Franka, so that the shaft's surface at the tip keeps the same clearance; 0 on the point robot.
   double clearance = -1.0;
-  // Franka only (ignored for the point robot): whole-body rows (tool shaft, links 4-7) and
+  // Franka only (ignored for the point robot): whole-body rows (tool shaft, links 1-7) and
   // joint-limit rows in the same QP (whole_body_rows.hpp, joint_limit_rows.hpp).
   WholeBodyOptions whole_body;
   JointLimitOptions joint_limits;
