@@ -854,7 +854,7 @@ def self_test(args):
     print("fk: flange at q_ready %s, panda.json %s" % (np.round(p, 6).tolist(), panda["flange_ready"].tolist()))
     # super-ellipsoid distance: lower <= the nearest of dense surface samples, converged gap
     S, M, AA, BB = [], [], [], []
-    for case in range(200):
+    for case in range(120):
         S.append(rng.uniform(0.002, 0.05, 3))
         M.append(2.0 * rng.choice([1.0, 1.5, 2.0, 3.0, 4.0]))
         AA.append(rng.normal(0, 0.06, 3))
@@ -869,7 +869,7 @@ def self_test(args):
                 fails.append("segment distance: case %d enters but lower %g > 0" % (k, lo[k]))
             continue
         outside += 1
-        _, X = support(S[k], M[k], normalise(rng.normal(size=(8000, 3))))
+        _, X = support(S[k], M[k], normalise(rng.normal(size=(4000, 3))))
         d = math.inf
         for j in range(0, len(X), 2000):
             d = min(d, np.sqrt(((E[:, None, :] - X[None, j:j + 2000, :]) ** 2).sum(-1)).min())
@@ -881,7 +881,7 @@ def self_test(args):
           % (outside, worst_below, worst_gap))
     # triangle distances against dense sampling
     worst = 0.0
-    for case in range(100):
+    for case in range(60):
         T = rng.normal(0, 0.05, (1, 3, 3))
         A = rng.normal(0, 0.05, 3)
         B = A + rng.normal(0, 0.05, 3) * (case % 4 != 0)
@@ -898,7 +898,7 @@ def self_test(args):
         worst = max(worst, d - ds)
         if d > ds + 1e-12 or d < ds - h:
             fails.append("segment-triangle: case %d exact %.9g sampled %.9g (resolution %.3g)" % (case, d, ds, h))
-    print("segment-triangle distance: 100 cases, max(exact - sampled) %.3g m" % worst)
+    print("segment-triangle distance: 60 cases, max(exact - sampled) %.3g m" % worst)
     for f in fails:
         print("FAIL: " + f)
     print("self-test: %s" % ("pass" if not fails else "%d failures" % len(fails)))

@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(cmake g++ make pkg-config libpcl-dev libcgal-dev libassimp-dev libeigen3-dev libnlopt-cxx-dev
       libembree-dev libcli11-dev libopencv-dev libtbb-dev liborocos-kdl-dev nlohmann-json3-dev
-      libgtest-dev libbenchmark-dev python3 parallel)
+      libgtest-dev libbenchmark-dev python3 python3-numpy parallel)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
