@@ -7,8 +7,9 @@
 # 0.06-0.10 m chord, span 0.06-0.10 m) laid about flat (roll 90 +- 20 deg, pitch +- 15, yaw +- 30)
 # with its centre in x 0.45-0.55, y -0.03-0.03, z 0.27-0.35 m; its envelope by
 # fg-sample | fg-cluster -k 4 --alpha search | fg-fit; a 2 s min-jerk reference (100 Hz) of one
-# of three kinds: down (vertical, through the plate), under (horizontal, 1-3 cm below the plate:
-# the tip passes, the shaft above it would cut the plate), through (horizontal, at the plate).
+# of four kinds: down (vertical, through the plate), under (horizontal, 1-3 cm below the plate:
+# the tip passes, the shaft above it would cut the plate), deep (horizontal, 10-13 cm below the
+# plate: the tool passes, the flange and link 7 would cut it), through (horizontal, at the plate).
 set -u
 N=${1:?usage: arm_study.sh N [OUT]}
 OUT=${2:-out/arm_study}
@@ -32,7 +33,7 @@ import random, sys
 r = random.Random(int(sys.argv[1]))
 print("00%02d" % r.randint(4, 8), "%.4f" % r.uniform(0.06, 0.10), "%.4f" % r.uniform(0.06, 0.10),
       "%.2f" % (90 + r.uniform(-20, 20)), "%.2f" % r.uniform(-15, 15), "%.2f" % r.uniform(-30, 30),
-      r.choice(["down", "under", "through"]))
+      r.choice(["down", "under", "through", "deep"]))
 PY
   )
   # place it: generate at the origin, then move its bounding-box centre to the chosen point
@@ -63,7 +64,7 @@ if kind == "down":
     x, y = c[0] + r.uniform(-0.01, 0.01), c[1] + r.uniform(-0.01, 0.01)
     p0, p1 = [x, y, hi[2] + 0.08], [x, y, lo[2] - 0.05]
 else:
-    z = lo[2] - r.uniform(0.01, 0.03) if kind == "under" else c[2]
+    z = {"under": lo[2] - r.uniform(0.01, 0.03), "deep": lo[2] - r.uniform(0.10, 0.13), "through": c[2]}[kind]
     y = c[1] + r.uniform(-0.01, 0.01)
     p0, p1 = [lo[0] - 0.08, y, z], [hi[0] + 0.08, y, z]
 print("t,x,y,z")
@@ -76,7 +77,7 @@ PY
       --report "$D/$method.json" 2> "$D/$method.err"
     frc=$?
     if [ "$frc" -eq 2 ]; then
-      rows+=("| $seed | $kind | $method | 2: $(head -c 80 "$D/$method.err" | tr '|\n' '/ ') | | | | | | |")
+      rows+=("| $seed | $kind | $method | 2: $(head -c 80 "$D/$method.err" | tr '|\n' '/ ') | | | | | | | |")
       continue
     fi
     "$PY" "$HERE/check_trajectory.py" "$D/$method.csv" --envelope "$D/env.json" --mesh "$D/plate.stl" \
@@ -88,21 +89,26 @@ seed, kind, method, frc, crc, rep, chk = sys.argv[1:]
 r = json.load(open(rep)); c = json.load(open(chk))["checks"] if crc != "2" else None
 v = "%s/%s/%s" % tuple("y" if r[k] else "n" for k in ("collision_free", "within_limits", "task_done"))
 if c is None:
-    print("| %s | %s | %s | %s %s | checker exit 2 | | | | | |" % (seed, kind, method, frc, v)); sys.exit()
+    print("| %s | %s | %s | %s %s | | checker exit 2 | | | | | |" % (seed, kind, method, frc, v)); sys.exit()
 L = c["limits"]
 fail = [k for k, x in c.items() if not x["pass"]]
+parts = [k for k, b in r["bodies"].items() if b["inside_samples"] > 0]
 safe = r["collision_free"] and r["within_limits"]
-agree = "yes" if safe == (not fail) else "NO"
-print("| %s | %s | %s | %s %s | %s | %d | %.2f | %.2f | %s %.3f | %s |" % (
-    seed, kind, method, frc, v, "pass" if not fail else "fail: " + " ".join(fail),
-    c["links"]["inside_samples"], 1e3 * c["shaft"]["clearance_m"], 1e3 * c["mesh"]["shaft_surface_distance_m"],
+S = c["shaft"]
+real_bad = (not c["tip"]["pass"] or S["axis_distance_m"] < S["radius_m"] or c["links"]["inside_samples"] > 0
+            or not c["limits"]["pass"] or c["mesh"]["tip_distance_m"] <= 0 or c["mesh"]["shaft_surface_distance_m"] < 0)
+agree = "yes" if safe != real_bad else ("fg-filter conservative" if real_bad is False else "NO: fg-filter missed it")
+print("| %s | %s | %s | %s %s | %s | %s | %d | %.2f | %.2f | %s %.3f | %s |" % (
+    seed, kind, method, frc, v, " ".join("%s %d" % (k, r["bodies"][k]["inside_samples"]) for k in parts) or "-",
+    "pass" if not fail else "fail: " + " ".join(fail),
+    c["links"]["inside_samples"], 1e3 * S["clearance_m"], 1e3 * c["mesh"]["shaft_surface_distance_m"],
     L["worst"], L["worst_ratio"], agree))
 PY
     )")
   done
 done
 {
-  echo "| seed | reference | method | fg-filter exit, collision free/within limits/task done | checker | link vertices inside | shaft clearance to envelope (mm) | shaft surface to mesh (mm) | worst limit ratio | fg-filter safe = checker pass |"
-  echo "|---|---|---|---|---|---|---|---|---|---|"
+  echo "| seed | reference | method | fg-filter exit, collision free/within limits/task done | fg-filter: parts inside (samples) | checker | link vertices inside | shaft clearance to envelope (mm) | shaft surface to mesh (mm) | worst limit ratio | verdict consistent |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
 } | tee "$OUT/table.md"

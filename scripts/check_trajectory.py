@@ -11,8 +11,8 @@ from the Craig DH table (testdata/franka/panda.json), its own distances. Checks,
   tip     sigma of the tip (own FK) over the envelope: never inside (sigma >= 0);
   shaft   the endoscope (flange -> tip, a cylinder of --tool-radius about it): its surface's
           Euclidean clearance to every super-ellipsoid >= --min-shaft-clearance;
-  links   every vertex of the link 1-7 meshes (testdata/franka/link_meshes), moved by own FK,
-          outside every super-ellipsoid;
+  links   every vertex of the link 1-7 meshes (testdata/franka/link_meshes) and a grid on their
+          triangles (edges <= --link-spacing), moved by own FK, outside every super-ellipsoid;
   mesh    (with --mesh) exact distances from the tip and the shaft axis to the mesh triangles:
           the tip off the mesh, the shaft's surface off the mesh (axis distance >= radius);
   limits  q, dq, ddq, jerk, tau, dtau from the written columns by finite differences against
@@ -247,6 +247,42 @@ def read_link_meshes(folder):
         centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
         links.append({"v": v, "t": t, "centre": centre, "radius": float(np.linalg.norm(v - centre, axis=1).max())})
     return links
+
+
+def surface_samples(v, t, spacing):
+    """The vertices and the midpoints of longest-edge bisection, repeated until every edge of
+    every sub-triangle is <= spacing: every surface point then lies within spacing / sqrt(3) of
+    a sample. Returns P x 3 (no duplicates)."""
+    T = v[t]
+    out = [v]
+    while len(T):
+        E = np.stack([np.linalg.norm(T[:, (a + 1) % 3] - T[:, a], axis=1) for a in range(3)], 1)
+        e = np.argmax(E, axis=1)
+        T = T[E[np.arange(len(T)), e] > spacing]
+        e = e[E[np.arange(len(E)), e] > spacing]
+        if not len(T):
+            break
+        r = np.arange(len(T))
+        p0, p1, p2 = T[r, e], T[r, (e + 1) % 3], T[r, (e + 2) % 3]
+        mid = 0.5 * (p0 + p1)
+        out.append(mid)
+        T = np.concatenate([np.stack([p0, mid, p2], 1), np.stack([mid, p1, p2], 1)])
+    return np.unique(np.concatenate(out), axis=0)
+
+
+def point_blocks(P, size=256):
+    """P in blocks of <= size points by median splits; per block (indices, centre, radius)."""
+    blocks, stack = [], [np.arange(len(P))]
+    while stack:
+        idx = stack.pop()
+        if len(idx) <= size:
+            c = 0.5 * (P[idx].min(0) + P[idx].max(0))
+            blocks.append((idx, c, float(np.linalg.norm(P[idx] - c, axis=1).max())))
+            continue
+        ax = int(np.argmax(P[idx].max(0) - P[idx].min(0)))
+        srt = idx[np.argsort(P[idx, ax], kind="stable")]
+        stack += [srt[len(srt) // 2:], srt[:len(srt) // 2]]
+    return blocks
 
 
 # ---------------------------------------------------------------------------------------------
@@ -667,29 +703,38 @@ def check_limits(cols, lim, t):
     return res, q
 
 
-def check_links(env, links, frames, t, stride):
-    """Every link vertex against every super-ellipsoid at the rows k*stride (and the last row),
-    then every row within one stride of the rows where a vertex came closest or inside."""
+def check_links(env, links, frames, t, stride, spacing):
+    """The link surfaces (vertices and a grid of at most `spacing`, surface_samples) against
+    every super-ellipsoid at the rows k*stride (and the last row), then at every row within one
+    stride of the rows that came closest or had a point inside. Blocks of points are culled by
+    bounding spheres (a super-ellipsoid lies in the sphere of radius |semi_axes| about its centre)."""
     N = len(t)
-    se_r = [float(np.linalg.norm(se["s"])) for se in env]
+    se_r = np.array([float(np.linalg.norm(se["s"])) for se in env])
+    se_c = np.array([se["c"] for se in env])
+    per_link = []
+    for L in links:
+        P = surface_samples(L["v"], L["t"], spacing)
+        B = point_blocks(P)
+        per_link.append((P, B, np.array([b[1] for b in B]), np.array([b[2] for b in B])))
 
     def rows_min(rows):
         res = np.full(len(rows), np.inf)
-        arg = np.zeros((len(rows), 3), dtype=int)  # link, vertex, super-ellipsoid
+        arg = np.zeros((len(rows), 3), dtype=int)  # link, sample, super-ellipsoid
         inside = np.zeros(len(rows), dtype=int)
-        for li, L in enumerate(links):
+        for li, (P, B, bc, br) in enumerate(per_link):
             T = frames[li][rows]
-            cw = T[:, :3, :3] @ L["centre"] + T[:, :3, 3]
+            cw = np.einsum("nij,bj->nbi", T[:, :3, :3], bc) + T[:, None, :3, 3]  # rows x blocks x 3
             for k, se in enumerate(env):
-                near = np.linalg.norm(cw - se["c"], axis=1) <= L["radius"] + se_r[k]
-                for j in np.nonzero(near)[0]:
-                    P = L["v"] @ T[j, :3, :3].T + T[j, :3, 3]
-                    sg = sigma(se, P)
+                near = np.linalg.norm(cw - se_c[k], axis=2) <= br[None, :] + se_r[k]
+                for j in np.nonzero(near.any(axis=1))[0]:
+                    idx = np.concatenate([B[b][0] for b in np.nonzero(near[j])[0]])
+                    W = P[idx] @ T[j, :3, :3].T + T[j, :3, 3]
+                    sg = sigma(se, W)
                     v = int(np.argmin(sg))
                     inside[j] += int((sg < 0).sum())
                     if sg[v] < res[j]:
                         res[j] = sg[v]
-                        arg[j] = (li, v, k)
+                        arg[j] = (li, idx[v], k)
         return res, arg, inside
 
     rows = np.unique(np.concatenate([np.arange(0, N, stride), [N - 1]]))
@@ -704,20 +749,27 @@ def check_links(env, links, frames, t, stride):
             r2, a2, i2 = rows_min(extra)
             rows = np.concatenate([rows, extra])
             res, arg, inside = np.concatenate([res, r2]), np.concatenate([arg, a2]), np.concatenate([inside, i2])
+            o = np.argsort(rows, kind="stable")
+            rows, res, arg, inside = rows[o], res[o], arg[o], inside[o]
     j = int(np.argmin(res))
-    out = {"vertices": int(sum(len(L["v"]) for L in links)), "stride": stride, "rows_checked": int(len(rows)),
-           "inside_samples": int(inside.sum()), "inside_rows": int((inside > 0).sum()),
+    out = {"vertices": int(sum(len(L["v"]) for L in links)), "samples": int(sum(len(x[0]) for x in per_link)),
+           "spacing_m": spacing, "covering_radius_m": spacing / math.sqrt(3.0), "stride": stride,
+           "rows_checked": int(len(rows)), "inside_samples": int(inside.sum()), "inside_rows": int((inside > 0).sum()),
            "min_sigma": fnum(res[j]) if math.isfinite(res[j]) else None}
     out["pass"] = out["inside_samples"] == 0
     if math.isfinite(res[j]):
         li, v, k = (int(x) for x in arg[j])
         r = int(rows[j])
         T = frames[li][r]
-        P = T[:3, :3] @ links[li]["v"][v] + T[:3, 3]
+        P = T[:3, :3] @ per_link[li][0][v] + T[:3, 3]
         se = env[k]
         a = ((P - se["c"]) @ se["R"])[None]
         lo, up = segment_distance(se["s"][None], np.array([se["m"]]), a, a)
-        out.update({"link": li + 1, "vertex": v, "superellipsoid": k, "distance_m": float(lo[0]), **at(t, r)})
+        out.update({"link": li + 1, "sample": v, "point_m": P.tolist(), "superellipsoid": k,
+                    "distance_m": float(lo[0]), **at(t, r)})
+        if inside[j] > 0 or (inside > 0).any():
+            first = int(np.nonzero(inside > 0)[0][0])
+            out["first_inside"] = at(t, int(rows[first]))
     return out
 
 
@@ -730,6 +782,8 @@ def run(args):
         raise InputError("--tool-radius: must be >= 0, got %r" % args.tool_radius)
     if not (args.scale > 0 and math.isfinite(args.scale)):
         raise InputError("--scale: must be positive, got %r" % args.scale)
+    if not (args.link_spacing > 0 and math.isfinite(args.link_spacing)):
+        raise InputError("--link-spacing: must be positive, got %r" % args.link_spacing)
     if args.stride < 1:
         raise InputError("--stride: must be >= 1, got %d" % args.stride)
     for name in ("min_shaft_clearance", "fk_tolerance"):
@@ -789,7 +843,7 @@ def run(args):
                        "axis_min_sigma": min_sig_axis,
                        "pass": bool(row_lower[r] >= need_clear)}
 
-    checks["links"] = check_links(env, links, frames, t, args.stride)
+    checks["links"] = check_links(env, links, frames, t, args.stride, args.link_spacing)
 
     if tris is not None:
         blocks = TriangleBlocks(tris)
@@ -899,6 +953,12 @@ def self_test(args):
         if d > ds + 1e-12 or d < ds - h:
             fails.append("segment-triangle: case %d exact %.9g sampled %.9g (resolution %.3g)" % (case, d, ds, h))
     print("segment-triangle distance: 60 cases, max(exact - sampled) %.3g m" % worst)
+    links = read_link_meshes(args.links)
+    for i, L in enumerate(links, 1):  # the vertex check's resolution: a surface point is within
+        v, t = L["v"], L["t"]         # half the longest edge of a vertex
+        e = np.concatenate([np.linalg.norm(v[t[:, a]] - v[t[:, b]], axis=1) for a, b in ((0, 1), (1, 2), (2, 0))])
+        print("link%d: %d vertices, %d triangles, edge median %.2f mm, 99th percentile %.2f mm, longest %.2f mm"
+              % (i, len(v), len(t), 1e3 * np.median(e), 1e3 * np.percentile(e, 99), 1e3 * e.max()))
     for f in fails:
         print("FAIL: " + f)
     print("self-test: %s" % ("pass" if not fails else "%d failures" % len(fails)))
@@ -926,6 +986,8 @@ def main():
                     help="own FK tip against the written x,y,z (m, default 1e-6)")
     ap.add_argument("--stride", type=int, default=1,
                     help="link vertices at every STRIDE-th row, then every row near the worst (default 1: all)")
+    ap.add_argument("--link-spacing", type=float, default=0.002,
+                    help="link surfaces sampled at the vertices and a grid of at most this edge (m, default 0.002)")
     ap.add_argument("--panda", default=DEFAULT_PANDA, help="panda.json (DH table, limits)")
     ap.add_argument("--links", default=DEFAULT_LINKS, help="folder of link1..7.fgm")
     ap.add_argument("-o", "--output", default="-", help="JSON report (default stdout)")

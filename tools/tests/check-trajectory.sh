@@ -67,14 +67,9 @@ check $? 0 "checker: passes ($(cat "$T/cerr"))"
 check "$(agree "$T/u.json" "$T/uc.json")" agree "checker = fg-filter: h_min, tip sigma, limit ratios (value, joint, t), verdict"
 "$PY" "$CK" "$T/u.csv" --envelope "$ENV" -o "$T/uc2.json" 2> /dev/null
 cmp -s "$T/uc.json" "$T/uc2.json"; check $? 0 "same inputs: byte-identical report"
-"$PY" "$CK" "$T/u.csv" --envelope "$ENV" --stride 7 -o "$T/us.json" 2> /dev/null
-check "$("$PY" -c "
-import json; a = json.load(open('$T/uc.json'))['checks']['links']; b = json.load(open('$T/us.json'))['checks']['links']
-print(a['min_sigma'] == b['min_sigma'] and a['row'] == b['row'] and b['rows_checked'] < a['rows_checked'])")" True \
-  "--stride 7: the worst link vertex refined to the same row and value"
 # --no-whole-body: the shaft cuts the plate; fg-filter's tip-only verdict is collision free.
 "$BIN/fg-filter" --envelope "$ENV" --no-whole-body "$T/under.csv" -o "$T/un.csv" 2> /dev/null
-"$PY" "$CK" "$T/un.csv" --envelope "$ENV" -o "$T/unc.json" 2> "$T/cerr"
+"$PY" "$CK" "$T/un.csv" --envelope "$ENV" --link-spacing 0.005 -o "$T/unc.json" 2> "$T/cerr"
 check $? 1 "tip rows only: the checker fails ($(cat "$T/cerr"))"
 check "$("$PY" -c "
 import json; c = json.load(open('$T/unc.json'))['checks']; print(c['shaft']['pass'], c['shaft']['axis_min_sigma'] < 0, c['tip']['pass'])")" \
@@ -95,10 +90,21 @@ import json; c = json.load(open('$T/dc.json'))['checks']
 print(c['mesh']['shaft_axis_distance_m'] >= c['shaft']['axis_distance_m'] - 1e-9, c['mesh']['tip_distance_m'] >= c['tip']['distance_m'] - 1e-9)")" \
   "True True" "mesh distances >= envelope distances (the envelope holds the mesh)"
 # The same mesh moved by --transform and back by --scale 1: the same distances.
-"$PY" "$CK" "$T/d.csv" --envelope "$T/env.json" --mesh "$T/plate.stl" --transform 1 0 0 0 0 1 0 0 0 0 1 0 -o "$T/dt.json" 2> /dev/null
+"$PY" "$CK" "$T/d.csv" --envelope "$T/env.json" --mesh "$T/plate.stl" --transform 1 0 0 0 0 1 0 0 0 0 1 0 --link-spacing 0.005 -o "$T/dt.json" 2> /dev/null
 check "$("$PY" -c "
 import json; a = json.load(open('$T/dc.json'))['checks']['mesh']; b = json.load(open('$T/dt.json'))['checks']['mesh']
 print(a['tip_distance_m'] == b['tip_distance_m'] and a['shaft_axis_distance_m'] == b['shaft_axis_distance_m'])")" True "identity --transform: the same mesh distances"
+
+# Link 7 and the flange at the plate's height (the tool passes 11 cm below it): the link
+# surfaces come near the envelope; --stride 7 refines the rows about its worst to the same figure.
+ref deep 0.38 0.0 0.185 0.62 0.0 0.185 2.0
+"$BIN/fg-filter" --envelope "$T/env.json" --allow-unfinished "$T/deep.csv" -o "$T/deep_out.csv" --report "$T/deep.json" 2> "$T/err"
+"$PY" "$CK" "$T/deep_out.csv" --envelope "$T/env.json" -o "$T/dp.json" 2> /dev/null
+"$PY" "$CK" "$T/deep_out.csv" --envelope "$T/env.json" --stride 7 -o "$T/dps.json" 2> /dev/null
+check "$("$PY" -c "
+import json; a = json.load(open('$T/dp.json'))['checks']['links']; b = json.load(open('$T/dps.json'))['checks']['links']
+print(a['min_sigma'] is not None and a['min_sigma'] == b['min_sigma'] and a['row'] == b['row'] and b['rows_checked'] < a['rows_checked'])")" True \
+  "link 7 near the plate; --stride 7: the worst link point refined to the same row and value"
 
 # 3. Corrupted CSVs: a q row pushed into the plate (the tip moved into it by a few Newton steps
 # of the checker's own FK), a jerk spike on one dq entry.
@@ -124,13 +130,13 @@ out = list(lines); out[k] = ",".join(f); open(sys.argv[2], "w").write("\n".join(
 f = lines[k].split(","); d = head.index("dq4"); f[d] = repr(float(f[d]) + 0.01)  # ddq 10 rad/s^2 for one period
 out = list(lines); out[k] = ",".join(f); open(sys.argv[3], "w").write("\n".join(out) + "\n")
 PY
-"$PY" "$CK" "$T/bad_q.csv" --envelope "$ENV" -o "$T/bq.json" 2> "$T/cerr"
+"$PY" "$CK" "$T/bad_q.csv" --envelope "$ENV" --link-spacing 0.005 -o "$T/bq.json" 2> "$T/cerr"
 check $? 1 "q row pushed into the plate: exit 1 ($(cat "$T/cerr"))"
 check "$("$PY" -c "
 import json; c = json.load(open('$T/bq.json'))['checks']
 print(c['fk']['pass'], c['fk']['row'], c['tip']['pass'], c['tip']['row'], c['shaft']['pass'], c['tip']['inside_rows'])")" \
   "False 1000 False 1000 False 1" "q row pushed into the plate: fk, tip and shaft fail at that row only"
-"$PY" "$CK" "$T/bad_jerk.csv" --envelope "$ENV" -o "$T/bj.json" 2> "$T/cerr"
+"$PY" "$CK" "$T/bad_jerk.csv" --envelope "$ENV" --link-spacing 0.005 -o "$T/bj.json" 2> "$T/cerr"
 check $? 1 "jerk spike: exit 1 ($(cat "$T/cerr"))"
 check "$("$PY" -c "
 import json; c = json.load(open('$T/bj.json'))['checks']; L = c['limits']['ratios']
