@@ -77,7 +77,7 @@ PY
       --report "$D/$method.json" 2> "$D/$method.err"
     frc=$?
     if [ "$frc" -eq 2 ]; then
-      rows+=("| $seed | $kind | $method | 2: $(head -c 80 "$D/$method.err" | tr '|\n' '/ ') | | | | | | | |")
+      rows+=("| $seed | $kind | $method | 2: $(head -c 80 "$D/$method.err" | tr '|\n' '/ ') | | | | | | | | |")
       continue
     fi
     "$PY" "$HERE/check_trajectory.py" "$D/$method.csv" --envelope "$D/env.json" --mesh "$D/plate.stl" \
@@ -89,7 +89,7 @@ seed, kind, method, frc, crc, rep, chk = sys.argv[1:]
 r = json.load(open(rep)); c = json.load(open(chk))["checks"] if crc != "2" else None
 v = "%s/%s/%s" % tuple("y" if r[k] else "n" for k in ("collision_free", "within_limits", "task_done"))
 if c is None:
-    print("| %s | %s | %s | %s %s | | checker exit 2 | | | | | |" % (seed, kind, method, frc, v)); sys.exit()
+    print("| %s | %s | %s | %s %s | | checker exit 2 | | | | | | |" % (seed, kind, method, frc, v)); sys.exit()
 L = c["limits"]
 fail = [k for k, x in c.items() if not x["pass"]]
 parts = [k for k, b in r["bodies"].items() if b["inside_samples"] > 0]
@@ -98,17 +98,19 @@ S = c["shaft"]
 real_bad = (not c["tip"]["pass"] or S["axis_distance_m"] < S["radius_m"] or c["links"]["inside_samples"] > 0
             or not c["limits"]["pass"] or c["mesh"]["tip_distance_m"] <= 0 or c["mesh"]["shaft_surface_distance_m"] < 0)
 agree = "yes" if safe != real_bad else ("fg-filter conservative" if real_bad is False else "NO: fg-filter missed it")
-print("| %s | %s | %s | %s %s | %s | %s | %d | %.2f | %.2f | %s %.3f | %s |" % (
+lm = c["links"].get("mesh")
+print("| %s | %s | %s | %s %s | %s | %s | %d | %s | %.2f | %.2f | %s %.3f | %s |" % (
     seed, kind, method, frc, v, " ".join("%s %d" % (k, r["bodies"][k]["inside_samples"]) for k in parts) or "-",
     "pass" if not fail else "fail: " + " ".join(fail),
-    c["links"]["inside_samples"], 1e3 * S["clearance_m"], 1e3 * c["mesh"]["shaft_surface_distance_m"],
+    c["links"]["inside_samples"], "-" if lm is None else "%.3f (link %d)" % (1e3 * lm["distance_m"], lm["link"]),
+    1e3 * S["clearance_m"], 1e3 * c["mesh"]["shaft_surface_distance_m"],
     L["worst"], L["worst_ratio"], agree))
 PY
     )")
   done
 done
 {
-  echo "| seed | reference | method | fg-filter exit, collision free/within limits/task done | fg-filter: parts inside (samples) | checker | link vertices inside | shaft clearance to envelope (mm) | shaft surface to mesh (mm) | worst limit ratio | verdict consistent |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| seed | reference | method | fg-filter exit, collision free/within limits/task done | fg-filter: parts inside (samples) | checker | link points inside | link surface to mesh (mm) | shaft clearance to envelope (mm) | shaft surface to mesh (mm) | worst limit ratio | verdict consistent |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
 } | tee "$OUT/table.md"

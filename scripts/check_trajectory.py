@@ -703,7 +703,7 @@ def check_limits(cols, lim, t):
     return res, q
 
 
-def check_links(env, links, frames, t, stride, spacing):
+def check_links(env, links, frames, t, stride, spacing, mesh=None):
     """The link surfaces (vertices and a grid of at most `spacing`, surface_samples) against
     every super-ellipsoid at the rows k*stride (and the last row), then at every row within one
     stride of the rows that came closest or had a point inside. Blocks of points are culled by
@@ -770,12 +770,36 @@ def check_links(env, links, frames, t, stride, spacing):
         if inside[j] > 0 or (inside > 0).any():
             first = int(np.nonzero(inside > 0)[0][0])
             out["first_inside"] = at(t, int(rows[first]))
+    if mesh is not None:  # exact distance of the link samples to the mesh at the 10 rows closest to the envelope
+        tri = mesh.tris.reshape(-1, 3)
+        mc = 0.5 * (tri.min(0) + tri.max(0))
+        mr = float(np.linalg.norm(tri - mc, axis=1).max())
+        best = (math.inf, -1, -1)
+        for j in np.argsort(res, kind="stable")[:10]:
+            r = int(rows[j])
+            pts, lab = [], []
+            for li, (P, B, bc, br) in enumerate(per_link):
+                T = frames[li][r]
+                near = np.linalg.norm(bc @ T[:3, :3].T + T[:3, 3] - mc, axis=1) <= br + mr
+                if near.any():
+                    idx = np.concatenate([B[b][0] for b in np.nonzero(near)[0]])
+                    pts.append(P[idx] @ T[:3, :3].T + T[:3, 3])
+                    lab += [li + 1] * len(idx)
+            if pts:
+                W = np.concatenate(pts)
+                d, k = mesh.min_distance(W, W)
+                if d < best[0]:
+                    best = (d, r, lab[k])
+        if best[1] >= 0:
+            out["mesh"] = {"rows": "the 10 rows closest to the envelope", "distance_m": best[0], "link": best[2],
+                           **at(t, best[1])}
     return out
 
 
 def run(args):
     if np is None:
         raise InputError("numpy is missing (Debian: apt-get install python3-numpy; run with /usr/bin/python3)")
+    np.seterr(all="ignore")  # far points overflow sigma to inf, which compares correctly
     if not (args.tool_length > 0 and math.isfinite(args.tool_length)):
         raise InputError("--tool-length: must be positive, got %r" % args.tool_length)
     if not (args.tool_radius >= 0 and math.isfinite(args.tool_radius)):
@@ -843,10 +867,10 @@ def run(args):
                        "axis_min_sigma": min_sig_axis,
                        "pass": bool(row_lower[r] >= need_clear)}
 
-    checks["links"] = check_links(env, links, frames, t, args.stride, args.link_spacing)
+    blocks = TriangleBlocks(tris) if tris is not None else None
+    checks["links"] = check_links(env, links, frames, t, args.stride, args.link_spacing, blocks)
 
     if tris is not None:
-        blocks = TriangleBlocks(tris)
         dt_, rt = blocks.min_distance(tip, tip)
         ds, rs = blocks.min_distance(flange, tip)
         checks["mesh"] = {"triangles": int(len(tris)), "tip_distance_m": dt_, "tip_row": rt, "tip_t": float(t[rt]),
@@ -872,7 +896,7 @@ def summary(rep):
         parts.append("mesh tip %.2f mm shaft %.2f mm" % (1e3 * c["mesh"]["tip_distance_m"],
                                                          1e3 * c["mesh"]["shaft_surface_distance_m"]))
     L = c["limits"]
-    parts.append("worst limit %s %.3f" % (L["worst"], L["worst_ratio"]))
+    parts.append("worst limit %s %.4g" % (L["worst"], L["worst_ratio"]))
     failed = [k for k, v in c.items() if not v["pass"]]
     return "%s: %s: %s%s" % (PROG, "pass" if rep["pass"] else "FAIL", ", ".join(parts),
                              "" if not failed else " (failed: %s)" % " ".join(failed))
