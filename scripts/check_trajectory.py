@@ -15,6 +15,8 @@ from the Craig DH table (testdata/franka/panda.json), its own distances. Checks,
           triangles (edges <= --link-spacing), moved by own FK, outside every super-ellipsoid;
   mesh    (with --mesh) exact distances from the tip and the shaft axis to the mesh triangles:
           the tip off the mesh, the shaft's surface off the mesh (axis distance >= radius);
+          and, reported in links.mesh, the link samples' distance to the mesh at the 10 rows
+          where they come closest to the envelope;
   limits  q, dq, ddq, jerk, tau, dtau from the written columns by finite differences against
           panda.json's limits: every ratio <= 1.
 Writes a JSON report (metres and SI; per check the worst value, its row and time) to -o or

@@ -62,10 +62,10 @@ ENV="$SRC/testdata/filter/plate.json"
 ref under 0.40 0.0 0.27 0.60 0.0 0.27 2.0
 "$BIN/fg-filter" --envelope "$ENV" "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
 check $? 0 "fg-filter under the plate: exit 0"
-"$PY" "$CK" "$T/u.csv" --envelope "$ENV" -o "$T/uc.json" 2> "$T/cerr"
+"$PY" "$CK" "$T/u.csv" --envelope "$ENV" --link-spacing 0.005 -o "$T/uc.json" 2> "$T/cerr"
 check $? 0 "checker: passes ($(cat "$T/cerr"))"
 check "$(agree "$T/u.json" "$T/uc.json")" agree "checker = fg-filter: h_min, tip sigma, limit ratios (value, joint, t), verdict"
-"$PY" "$CK" "$T/u.csv" --envelope "$ENV" -o "$T/uc2.json" 2> /dev/null
+"$PY" "$CK" "$T/u.csv" --envelope "$ENV" --link-spacing 0.005 -o "$T/uc2.json" 2> /dev/null
 cmp -s "$T/uc.json" "$T/uc2.json"; check $? 0 "same inputs: byte-identical report"
 # --no-whole-body: the shaft cuts the plate; fg-filter's tip-only verdict is collision free.
 "$BIN/fg-filter" --envelope "$ENV" --no-whole-body "$T/under.csv" -o "$T/un.csv" 2> /dev/null
@@ -81,7 +81,7 @@ import json; c = json.load(open('$T/unc.json'))['checks']; print(c['shaft']['pas
 ref down 0.51 0.01 0.40 0.51 0.01 0.22 2.0
 "$BIN/fg-filter" --envelope "$T/env.json" --allow-unfinished "$T/down.csv" -o "$T/d.csv" --report "$T/d.json" 2> "$T/err"
 check $? 0 "fg-filter down through the fg-scene plate: exit 0 (safe; the task may stay unfinished)"
-"$PY" "$CK" "$T/d.csv" --envelope "$T/env.json" --mesh "$T/plate.stl" -o "$T/dc.json" 2> "$T/cerr"
+"$PY" "$CK" "$T/d.csv" --envelope "$T/env.json" --mesh "$T/plate.stl" --link-spacing 0.005 -o "$T/dc.json" 2> "$T/cerr"
 check $? 0 "checker with the mesh: passes ($(cat "$T/cerr"))"
 check "$(agree "$T/d.json" "$T/dc.json")" agree "checker = fg-filter on the fg-scene plate"
 check "$("$PY" -c "
@@ -94,6 +94,11 @@ print(c['mesh']['shaft_axis_distance_m'] >= c['shaft']['axis_distance_m'] - 1e-9
 check "$("$PY" -c "
 import json; a = json.load(open('$T/dc.json'))['checks']['mesh']; b = json.load(open('$T/dt.json'))['checks']['mesh']
 print(a['tip_distance_m'] == b['tip_distance_m'] and a['shaft_axis_distance_m'] == b['shaft_axis_distance_m'])")" True "identity --transform: the same mesh distances"
+"$BIN/fg-scene" --naca 0006 --chord 0.08 --span 0.1 --rpy 90,0,0 --position 0.5,0.05,0.3 --format stl -o "$T/plate_ascii.stl" -q
+"$PY" "$CK" "$T/d.csv" --envelope "$T/env.json" --mesh "$T/plate_ascii.stl" --link-spacing 0.005 -o "$T/da.json" 2> /dev/null
+check "$("$PY" -c "
+import json; a = json.load(open('$T/dc.json'))['checks']['mesh']; b = json.load(open('$T/da.json'))['checks']['mesh']
+print(open('$T/plate_ascii.stl', 'rb').read(5) == b'solid', abs(a['tip_distance_m'] - b['tip_distance_m']) < 1e-6, abs(a['shaft_axis_distance_m'] - b['shaft_axis_distance_m']) < 1e-6)")" "True True True" "ASCII STL: the same mesh distances to 1e-6 m"
 
 # Link 7 and the flange at the plate's height (the tool passes 11 cm below it): the link
 # surfaces come near the envelope; --stride 7 refines the rows about its worst to the same figure.
