@@ -889,6 +889,17 @@ def run(args):
     return report
 
 
+def finite_json(v):
+    """The report with every non-finite number as null (JSON has no inf or nan)."""
+    if isinstance(v, dict):
+        return {k: finite_json(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [finite_json(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
 def summary(rep):
     c = rep["checks"]
     parts = ["fk %.1e m" % c["fk"]["max_error_m"], "tip sigma %.4g" % c["tip"]["min_sigma"],
@@ -1025,7 +1036,7 @@ def main():
         if not args.csv or not args.envelope:
             raise InputError("expected SAFE.csv and --envelope ENV.json")
         rep = run(args)
-        text = json.dumps(rep, indent=1, sort_keys=False) + "\n"
+        text = json.dumps(finite_json(rep), indent=1, sort_keys=False, allow_nan=False) + "\n"
         if args.output == "-":
             sys.stdout.write(text)
         else:
