@@ -102,7 +102,8 @@ lm = c["links"].get("mesh")
 print("| %s | %s | %s | %s %s | %s | %s | %d | %s | %.2f | %.2f | %s %.3f | %s |" % (
     seed, kind, method, frc, v, " ".join("%s %d" % (k, r["bodies"][k]["inside_samples"]) for k in parts) or "-",
     "pass" if not fail else "fail: " + " ".join(fail),
-    c["links"]["inside_samples"], "-" if lm is None else "%.3f (link %d)" % (1e3 * lm["distance_m"], lm["link"]),
+    c["links"]["inside_samples"], "-" if lm is None else "%.3f (link %d%s)" % (1e3 * lm["distance_m"], lm["link"],
+    ", %d points inside it" % lm["inside_mesh_samples"] if lm["inside_mesh_samples"] else ""),
     1e3 * S["clearance_m"], 1e3 * c["mesh"]["shaft_surface_distance_m"],
     L["worst"], L["worst_ratio"], agree))
 PY

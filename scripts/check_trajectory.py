@@ -15,8 +15,9 @@ from the Craig DH table (testdata/franka/panda.json), its own distances. Checks,
           triangles (edges <= --link-spacing), moved by own FK, outside every super-ellipsoid;
   mesh    (with --mesh) exact distances from the tip and the shaft axis to the mesh triangles:
           the tip off the mesh, the shaft's surface off the mesh (axis distance >= radius);
-          and, reported in links.mesh, the link samples' distance to the mesh at the 10 rows
-          where they come closest to the envelope;
+          and, reported in links.mesh, the link samples' distance to the mesh and how many lie
+          inside it (ray parity; a closed mesh) at the 10 rows where they come closest to the
+          envelope;
   limits  q, dq, ddq, jerk, tau, dtau from the written columns by finite differences against
           panda.json's limits: every ratio <= 1.
 Writes a JSON report (metres and SI; per check the worst value, its row and time) to -o or
@@ -634,6 +635,35 @@ class TriangleBlocks:
         self.radius = np.array([np.linalg.norm(tris[b].reshape(-1, 3) - c, axis=1).max()
                                 for b, c in zip(order, self.centre)])
 
+    def inside(self, P):
+        """Points inside the mesh by the parity of the crossings of a ray (a fixed direction off
+        the axes; meaningful for a closed mesh). P: M x 3 -> M booleans."""
+        tri = self.tris.reshape(-1, 3)
+        keep = ((P >= tri.min(0)) & (P <= tri.max(0))).all(axis=1)
+        out = np.zeros(len(P), dtype=bool)
+        W = P[keep]
+        if not len(W):
+            return out
+        d = np.array([0.0012345, 0.0021, 1.0])
+        d /= np.linalg.norm(d)
+        T0 = self.tris[:, 0]
+        e1, e2 = self.tris[:, 1] - T0, self.tris[:, 2] - T0
+        pv = np.cross(d, e2)
+        det = (e1 * pv).sum(-1)
+        ok = np.abs(det) > 0
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        cnt = np.zeros(len(W), dtype=int)
+        for j0 in range(0, len(T0), max(1, 2000000 // max(1, len(W)))):
+            sl = slice(j0, j0 + max(1, 2000000 // max(1, len(W))))
+            sv = W[:, None, :] - T0[None, sl]
+            u = (sv * pv[None, sl]).sum(-1) * inv[None, sl]
+            qv = np.cross(sv, e1[None, sl])
+            v = (qv @ d) * inv[None, sl]
+            tt = (qv * e2[None, sl]).sum(-1) * inv[None, sl]
+            cnt += (ok[None, sl] & (u >= 0) & (v >= 0) & (u + v <= 1) & (tt > 0)).sum(axis=1)
+        out[keep] = cnt % 2 == 1
+        return out
+
     def min_distance(self, A, B):
         """min over the rows of the exact distance from segment A_k B_k to the mesh (A = B: a
         point); returns (distance, row)."""
@@ -777,6 +807,7 @@ def check_links(env, links, frames, t, stride, spacing, mesh=None):
         mc = 0.5 * (tri.min(0) + tri.max(0))
         mr = float(np.linalg.norm(tri - mc, axis=1).max())
         best = (math.inf, -1, -1)
+        inside_rows, inside_pts = [], 0
         for j in np.argsort(res, kind="stable")[:10]:
             r = int(rows[j])
             pts, lab = [], []
@@ -792,9 +823,13 @@ def check_links(env, links, frames, t, stride, spacing, mesh=None):
                 d, k = mesh.min_distance(W, W)
                 if d < best[0]:
                     best = (d, r, lab[k])
+                n_in = int(mesh.inside(W).sum())
+                if n_in:
+                    inside_rows.append(r)
+                    inside_pts += n_in
         if best[1] >= 0:
             out["mesh"] = {"rows": "the 10 rows closest to the envelope", "distance_m": best[0], "link": best[2],
-                           **at(t, best[1])}
+                           **at(t, best[1]), "inside_mesh_samples": inside_pts, "inside_mesh_rows": len(inside_rows)}
     return out
 
 
@@ -990,6 +1025,23 @@ def self_test(args):
         if d > ds + 1e-12 or d < ds - h:
             fails.append("segment-triangle: case %d exact %.9g sampled %.9g (resolution %.3g)" % (case, d, ds, h))
     print("segment-triangle distance: 60 cases, max(exact - sampled) %.3g m" % worst)
+    # inside a closed mesh by ray parity: the octahedron |x| + |y| + |z| <= 1
+    V = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1]], dtype=float)
+    oct_tris = []
+    for sx in (0, 3):
+        for sy in (1, 4):
+            for sz in (2, 5):
+                tri = [V[sx], V[sy], V[sz]]
+                if np.dot(np.cross(tri[1] - tri[0], tri[2] - tri[0]), sum(tri)) < 0:
+                    tri = [tri[0], tri[2], tri[1]]
+                oct_tris.append(tri)
+    P = rng.uniform(-1.2, 1.2, (4000, 3))
+    g = np.abs(P).sum(1)
+    P, g = P[np.abs(g - 1) > 1e-6], g[np.abs(g - 1) > 1e-6]
+    wrong = int((TriangleBlocks(np.array(oct_tris)).inside(P) != (g < 1)).sum())
+    if wrong:
+        fails.append("inside: %d of %d points wrong on the octahedron" % (wrong, len(P)))
+    print("inside a closed mesh: %d points against the octahedron, %d wrong" % (len(P), wrong))
     links = read_link_meshes(args.links)
     for i, L in enumerate(links, 1):  # the vertex check's resolution: a surface point is within
         v, t = L["v"], L["t"]         # half the longest edge of a vertex
