@@ -36,13 +36,12 @@ agree() {  # fg-filter report, checker report
   "$PY" - "$1" "$2" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); c = json.load(open(sys.argv[2]))["checks"]
-r_t0 = 0.0
 bad = []
 for k, v in r["limits"].items():
     if k == "rule": continue
     mine = c["limits"]["ratios"][k]
-    # fg-filter's dtau also covers row 0 against g(q0), which the checker does not have
-    if k == "dtau" and v["t"] == r_t0 and mine["ratio"] <= v["ratio"]: continue
+    # fg-filter's dtau also covers row 0 (t = 0 here) against g(q0), which the checker does not model
+    if k == "dtau" and v["t"] == 0.0 and mine["ratio"] <= v["ratio"]: continue
     if abs(mine["ratio"] - v["ratio"]) > 1e-9 * max(1, v["ratio"]) or mine["joint"] != v["joint"] or abs(mine["t"] - v["t"]) > 1e-9:
         bad.append("%s: fg-filter %r, checker %r" % (k, v, mine))
 # the tip's sigma at the samples: fg-filter's minimum also covers points between samples
