@@ -197,6 +197,22 @@ Reference to_reference(const Table& table, const std::string& name) {
     ref.has_velocity = true;
   }
   if (table.has("target")) read_targets(table.get("target"), ref, name);
+  const bool ax = table.has("ax"), ay = table.has("ay"), az = table.has("az");
+  if (ax || ay || az) {
+    for (const char* c : {"ax", "ay", "az"})
+      if (!table.has(c))
+        throw InputError(name + ": header: missing column '" + c + "' (ax, ay, az come together or not at all)");
+    ref.ax = table.get("ax");
+    ref.ay = table.get("ay");
+    ref.az = table.get("az");
+    ref.has_axis = true;
+    for (std::size_t i = 0; i < ref.ax.size(); ++i) {
+      const double l = std::sqrt(ref.ax[i] * ref.ax[i] + ref.ay[i] * ref.ay[i] + ref.az[i] * ref.az[i]);
+      if (!(std::abs(l - 1.0) <= 1e-3))
+        throw InputError(name + ": row " + std::to_string(i + 1) + ": tool axis (ax, ay, az) has length " +
+                         format_double(l) + ", expected a unit vector");
+    }
+  }
   return ref;
 }
 

@@ -136,6 +136,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     s.p = tip.position;
     s.v = tip.velocity;
     controller->begin_step(k, t, res);
+    if (ref.has_axis) controller->set_tool_axis(rs.axis_at(t));
     s.q = robot.q();
     s.dq = robot.dq();
     s.tau = robot.tau();

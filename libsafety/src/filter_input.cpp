@@ -21,7 +21,9 @@ void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<S
                      const Reference& ref, const std::string& name, const FilterOptions& opt, double clearance) {
   const std::size_t n = ref.t.size();
   if (ref.x.size() != n || ref.y.size() != n || ref.z.size() != n ||
-      (ref.has_velocity && (ref.vx.size() != n || ref.vy.size() != n || ref.vz.size() != n)))
+      (ref.has_velocity && (ref.vx.size() != n || ref.vy.size() != n || ref.vz.size() != n)) ||
+      (ref.has_axis && (ref.ax.size() != n || ref.ay.size() != n || ref.az.size() != n)) ||
+      (!ref.target.empty() && ref.target.size() != n))
     throw InputError(name + ": columns have different lengths");
   if (n < 2) throw InputError(name + ": need at least 2 rows, got " + std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
@@ -30,6 +32,7 @@ void check_reference(const std::vector<SuperEllipsoid>& env, const std::vector<S
                   std::isfinite(ref.z[i]);
     if (ref.has_velocity)
       finite = finite && std::isfinite(ref.vx[i]) && std::isfinite(ref.vy[i]) && std::isfinite(ref.vz[i]);
+    if (ref.has_axis) finite = finite && std::isfinite(ref.ax[i]) && std::isfinite(ref.ay[i]) && std::isfinite(ref.az[i]);
     if (!finite) throw InputError(row() + "value is not finite");
     if (i > 0) {
       const double dt = ref.t[i] - ref.t[i - 1];

@@ -49,6 +49,15 @@ struct Resampler {
                         ref.z[seg] + u * (ref.z[seg + 1] - ref.z[seg]));
     v = vel[seg] + u * (vel[seg + 1] - vel[seg]);
   }
+  // The tool axis at t (Reference::has_axis): the two rows' axes interpolated and normalised, in
+  // the segment of the last at() call.
+  Eigen::Vector3d axis_at(double t) const {
+    const double t0 = ref.t[seg], t1 = ref.t[seg + 1];
+    const double u = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+    const Eigen::Vector3d a0(ref.ax[seg], ref.ay[seg], ref.az[seg]), a1(ref.ax[seg + 1], ref.ay[seg + 1], ref.az[seg + 1]);
+    const Eigen::Vector3d a = a0 + u * (a1 - a0);
+    return a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : a1;
+  }
 };
 
 

@@ -14,12 +14,16 @@
 
 namespace fg {
 
-void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name) {
+void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name,
+                               const Eigen::Matrix3d& start_rotation) {
   const std::size_t n = ref.t.size();
   const std::size_t stride = std::max<std::size_t>(1, n / 400);
   FrankaIkOptions io;  // each point seeded from the last reachable one's solution (faster)
+  io.rotation = start_rotation;  // zero: the q_ready orientation (solve_franka_ik's default)
   auto check = [&](std::size_t i) {
     const Eigen::Vector3d p(ref.x[i], ref.y[i], ref.z[i]);
+    if (ref.has_axis)
+      io.rotation = rotation_with_tool_axis(start_rotation, Eigen::Vector3d(ref.ax[i], ref.ay[i], ref.az[i]));
     const FrankaIkResult ik = solve_franka_ik(model, p, io);
     io.use_seed = true;
     io.seed = ik.q;
@@ -27,8 +31,8 @@ void check_reference_reachable(const FrankaModel& model, const Reference& ref, c
       throw InputError(name + ": row " + std::to_string(i + 1) + ": point [" + format_double(p.x()) + ", " +
                        format_double(p.y()) + ", " + format_double(p.z()) + "] m is out of the arm's reach (" +
                        (ik.status == FrankaIkResult::Status::joint_limits
-                            ? "the tool-vertical IK solution breaks a joint limit"
-                            : "no tool-vertical IK solution") +
+                            ? "the IK solution at the row's tool orientation breaks a joint limit"
+                            : "no IK solution at the row's tool orientation") +
                        ")");
   };
   for (std::size_t i = 0; i < n; i += stride) check(i);
@@ -174,7 +178,7 @@ FrankaController::FrankaController(FrankaRobot& robot, const std::vector<SuperEl
                                    const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt,
                                    double clearance, const std::string& name, FilterResult& res)
     : robot_(robot), envelope_(envelope), opt_(opt), dt_(1.0 / opt.rate),
-      qp_(envelope, barrier_sets, robot, opt, clearance, name) {
+      start_rotation_(robot.orientation_target()), qp_(envelope, barrier_sets, robot, opt, clearance, name) {
   const FrankaModel& m = robot.model();
   res.q_min = m.q_min;
   res.q_max = m.q_max;
@@ -209,6 +213,10 @@ void FrankaController::begin_step(long k, double t, FilterResult& res) {
   }
   res.has_joint_limits = true;
   res.clamped_steps = robot_.clamped_steps();
+}
+
+void FrankaController::set_tool_axis(const Eigen::Vector3d& axis) {
+  robot_.set_orientation_target(rotation_with_tool_axis(start_rotation_, axis));
 }
 
 ControlCommand FrankaController::command(const ControlInput& in) {

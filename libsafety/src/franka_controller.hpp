@@ -31,7 +31,10 @@ namespace fg {
 
 // Every reference row within the IK's reach (solve_franka_ik, tool vertical, seeded near the
 // ready pose): at most 400 rows evenly spread, plus the last. InputError "<name>: row k: ...".
-void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name);
+// start_rotation: the tool orientation at the first row; a row with a tool axis is checked at
+// rotation_with_tool_axis(start_rotation, its axis), others at start_rotation.
+void check_reference_reachable(const FrankaModel& model, const Reference& ref, const std::string& name,
+                               const Eigen::Matrix3d& start_rotation);
 
 struct FrankaStep {
   Vector7d tau = Vector7d::Zero();  // N m, to apply over the period
@@ -85,6 +88,7 @@ class FrankaController : public Controller {
                    const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt, double clearance,
                    const std::string& name, FilterResult& res);
   void begin_step(long k, double t, FilterResult& res) override;
+  void set_tool_axis(const Eigen::Vector3d& axis) override;
   ControlCommand command(const ControlInput& in) override;
   JointVector recorded_torque(const ControlCommand& c) const override;
   double apply(const ControlCommand& c, double dt) override;
@@ -99,6 +103,7 @@ class FrankaController : public Controller {
   const std::vector<SuperEllipsoid>& envelope_;
   const FilterOptions& opt_;
   double dt_;
+  Eigen::Matrix3d start_rotation_;
   FrankaTorqueQp qp_;
 };
 

@@ -34,6 +34,7 @@ void check_options(const FrankaRobotOptions& o) {
 
 FrankaRobot::FrankaRobot(const FrankaRobotOptions& opt)
     : opt_((check_options(opt), opt)), model_(make_franka_model(opt.model)), state_(model_), scratch_(model_) {
+  posture_target_ = model_.q_ready;
   set_state(model_.q_ready, Vector7d::Zero());
 }
 
@@ -58,6 +59,49 @@ void FrankaRobot::reset(const Eigen::Vector3d& tip) {
   refresh();
   tau_unclamped_ = command(Eigen::Vector3d::Zero());
   tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+}
+
+void FrankaRobot::reset(const Eigen::Vector3d& tip, const Eigen::Matrix3d& rotation) {
+  if (!tip.allFinite()) throw InputError("unreachable start point: not finite");
+  FrankaIkOptions io;
+  io.rotation = rotation;
+  const FrankaIkResult ik = solve_franka_ik(model_, tip, io);
+  if (ik.status != FrankaIkResult::Status::ok) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "unreachable start point [%.6g, %.6g, %.6g] m: %s", tip.x(), tip.y(), tip.z(),
+                  ik.status == FrankaIkResult::Status::joint_limits
+                      ? "the IK solution at the row's tool axis breaks a joint limit"
+                      : "no IK solution at the row's tool axis near the ready pose");
+    throw InputError(buf);
+  }
+  set_state(ik.q, Vector7d::Zero());
+  R_target_ = rotation;
+  refresh();
+  tau_unclamped_ = command(Eigen::Vector3d::Zero());
+  tau_ = tau_unclamped_.cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+}
+
+void FrankaRobot::set_posture_target(const Vector7d& q) {
+  if (!q.allFinite()) throw std::invalid_argument("FrankaRobot::set_posture_target: not finite");
+  posture_target_ = q;
+  refresh();
+}
+
+void FrankaRobot::set_orientation_target(const Eigen::Matrix3d& rotation) {
+  if (!rotation.allFinite()) throw std::invalid_argument("FrankaRobot::set_orientation_target: not finite");
+  R_target_ = rotation;
+  refresh();
+}
+
+Eigen::Matrix3d rotation_with_tool_axis(const Eigen::Matrix3d& R0, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d z = R0.col(2), a = axis.normalized();
+  const Eigen::Vector3d c = z.cross(a);
+  const double s = c.norm(), d = z.dot(a);
+  if (s < 1e-12) {
+    if (d > 0.0) return R0;
+    return Eigen::AngleAxisd(M_PI, R0.col(0)).toRotationMatrix() * R0;
+  }
+  return Eigen::AngleAxisd(std::atan2(s, d), c / s).toRotationMatrix() * R0;
 }
 
 void FrankaRobot::set_state(const Vector7d& q, const Vector7d& dq) {
@@ -120,7 +164,7 @@ void FrankaRobot::refresh() {
   const Vector7d tau_ori = ramp * (Jo.transpose() * f_ori);
 
   // Null-space posture: tau_null = tau0 - J^T Lambda J M^-1 tau0.
-  const Vector7d tau0 = opt_.posture_stiffness * (model_.q_ready - s.q) - opt_.posture_damping * s.dq;
+  const Vector7d tau0 = opt_.posture_stiffness * (posture_target_ - s.q) - opt_.posture_damping * s.dq;
   const Eigen::Matrix<double, 6, 6> A = s.J * Minv_JT;  // J M^-1 J^T = Lambda^-1
   const Eigen::Matrix<double, 6, 1> JMt0 = s.J * llt_.solve(tau0);
   const Vector7d tau_null = ramp * (tau0 - s.J.transpose() * A.ldlt().solve(JMt0));

@@ -40,6 +40,7 @@ class PointController : public Controller {
   PointController(Robot& robot, const std::vector<SuperEllipsoid>& envelope,
                   const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt);
   void begin_step(long, double, FilterResult&) override {}
+  void set_tool_axis(const Eigen::Vector3d&) override {}
   ControlCommand command(const ControlInput& in) override;
   JointVector recorded_torque(const ControlCommand&) const override { return robot_.tau(); }
   double apply(const ControlCommand& c, double dt) override;

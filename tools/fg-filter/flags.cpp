@@ -43,6 +43,11 @@ void add_control_flags(CLI::App& app, Flags& f) {
                  "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
                  "point robot)")
       ->capture_default_str();
+  app.add_option("--q0", f.start_q,
+                 "Franka: the start configuration q1,...,q7 (rad) instead of IK at the first row; its tip must be "
+                 "within 1 mm of the first row")
+      ->delimiter(',')
+      ->expected(7);
   app.add_option("--tool-mass", f.tool_mass,
                  "Franka: the endoscope's mass at its centre (half-way along the tool), kg (0: the bare arm)")
       ->capture_default_str()
@@ -175,6 +180,17 @@ void check_flags(Flags& f) {
   if (!f.joint_path.empty() && (f.robot_name != "franka" || opt.rate != 1000.0))
     throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
   opt.whole_body.tool_length = f.tool_length;
+  if (!f.start_q.empty()) {
+    if (f.robot_name != "franka") throw std::invalid_argument("--q0: needs --robot franka");
+    if (f.start_q.size() != 7)
+      throw std::invalid_argument("--q0: expected 7 joint angles, got " + std::to_string(f.start_q.size()));
+    opt.start_q.resize(7);
+    for (int i = 0; i < 7; ++i) {
+      if (!std::isfinite(f.start_q[static_cast<std::size_t>(i)]))
+        throw std::invalid_argument("--q0: q" + std::to_string(i + 1) + " is not finite");
+      opt.start_q[i] = f.start_q[static_cast<std::size_t>(i)];
+    }
+  }
   opt.whole_body.enabled = !f.no_whole_body;
   opt.joint_limits.enabled = !f.no_joint_limits;
 }

@@ -20,6 +20,7 @@ struct Flags {
   double ramp_time = 0.5;    // Franka gain ramp, s
   double tool_length = FilterOptions{}.whole_body.tool_length;
   double tool_mass = FrankaModelOptions{}.tool_mass;
+  std::vector<double> start_q;  // --q0
   FilterOptions opt;
 };
 

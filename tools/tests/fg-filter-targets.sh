@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# fg-filter's inspection targets and dwells as a binary, on the Franka beside the bundled plate:
+# fg-filter's inspection targets, dwells, tool orientation and start configuration as a binary, on
+# the Franka beside the bundled plate:
 # every target reached within 1 mm over its dwell, a target inside the grown envelope reported
 # missed with its reason (exit 1), bad target columns refused (exit 2), and fg-hocbf's planned
 # guidance working through dwells (the same spatial path, within 1 mm, whatever their length).
@@ -98,4 +99,48 @@ print("path with a 0.2 s dwell off the 3 s one by %.3f mm; fg-hocbf vs hocbf %.1
 assert d < 1e-3 and dh > 5e-3
 PY
 check $? 0 "fg-hocbf: the same path within 1 mm with 0.2 s and 3 s dwells, not hocbf's"
+# Orientation: the tool axis turns from straight down to 30 degrees off it during a move; the
+# written q columns (forward kinematics by panda.md's Craig DH table, here) follow it.
+python3 - > "$T/axis.csv" <<'PY'
+import math
+print("t,x,y,z,ax,ay,az")
+for k in range(301):
+    t = k / 100; u = min(1.0, t / 2); s = u**3 * (10 - 15 * u + 6 * u * u); th = math.radians(30) * s
+    print(",".join(repr(v) for v in [t, 0.42, -0.05 + 0.05 * s, 0.38, math.sin(th), 0.0, -math.cos(th)]))
+PY
+$BIN --envelope "$ENV" "$T/axis.csv" -o "$T/axis.out.csv" 2> "$T/err"
+check $? 0 "a turning tool axis: exit 0 ($(tail -1 "$T/err"))"
+python3 - "$T/axis.csv" "$T/axis.out.csv" <<'PY'
+import csv, math, sys
+def mul(A, B): return [[sum(A[i][k] * B[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
+def dh(a, d, al, th):  # Craig: RotX(al) TransX(a) RotZ(th) TransZ(d)
+    ca, sa, ct, st = math.cos(al), math.sin(al), math.cos(th), math.sin(th)
+    return [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
+A = [0, 0, 0, 0.0825, -0.0825, 0, 0.088, 0]; D = [0.333, 0, 0.316, 0, 0.384, 0, 0, 0.107]
+AL = [0, -math.pi / 2, math.pi / 2, math.pi / 2, -math.pi / 2, math.pi / 2, math.pi / 2, 0]
+worst = last = 0
+for r in csv.DictReader(open(sys.argv[2])):
+    q = [float(r["q%d" % i]) for i in range(1, 8)] + [0.0]
+    T = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    for i in range(8): T = mul(T, dh(A[i], D[i], AL[i], q[i]))
+    z = [T[0][2], T[1][2], T[2][2]]
+    u = min(1.0, float(r["t"]) / 2); th = math.radians(30) * u**3 * (10 - 15 * u + 6 * u * u)  # as written above
+    a = [math.sin(th), 0.0, -math.cos(th)]
+    ang = math.degrees(math.acos(max(-1, min(1, sum(z[i] * a[i] for i in range(3))))))
+    worst = max(worst, ang); last = ang
+print("tool axis off the reference's: worst %.2f deg, at the end %.3f deg" % (worst, last))
+assert worst < 3 and last < 0.5
+PY
+check $? 0 "the tool axis from q follows the reference's axis"
+# --q0: a start configuration whose tip is not the first row is refused; the first row's own
+# configuration is accepted and is where the run starts.
+$BIN --envelope "$ENV" "$T/axis.csv" -o "$T/q0bad.csv" --q0 0,-0.785398,0,-2.356194,0,1.570796,0.785398 2> "$T/err"
+check $? 2 "--q0 away from row 1: exit 2"
+grep -q "the start configuration puts the tip at" "$T/err"; check $? 0 "--q0 away from row 1: says where ($(head -1 "$T/err"))"
+q0=$(python3 -c "import csv; r = next(csv.DictReader(open('$T/axis.out.csv'))); print(','.join(r['q%d' % i] for i in range(1, 8)))")
+$BIN --envelope "$ENV" "$T/axis.csv" -o "$T/q0.csv" --q0 "$q0" 2> "$T/err"
+check $? 0 "--q0 at row 1's configuration: exit 0 ($(tail -1 "$T/err"))"
+check "$(python3 -c "import csv; r = next(csv.DictReader(open('$T/q0.csv'))); print(','.join(r['q%d' % i] for i in range(1, 8)))")" "$q0" "--q0: the run starts there"
+$BIN --envelope "$ENV" "$T/axis.csv" -o "$T/q0n.csv" --q0 1,2,3 2> "$T/err"
+check $? 2 "--q0 with 3 values: exit 2"
 exit $fail

@@ -37,6 +37,10 @@ struct Reference {
   // Optional column `target`: 0 on ordinary rows, k >= 1 on the rows of inspection target k (one
   // run of consecutive rows at one position: its dwell). Empty without the column.
   std::vector<int> target;
+  // Optional columns `ax,ay,az` (together): the tool axis, flange to tip, a unit vector (length
+  // within 1e-3 of 1; stored as read). Empty without them.
+  std::vector<double> ax, ay, az;
+  bool has_axis = false;
 };
 Reference read_reference(std::istream& in, const std::string& name);
 Reference read_reference(const std::string& path);

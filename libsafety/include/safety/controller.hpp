@@ -52,6 +52,9 @@ class Controller {
   // Start of period k at time t (s), before the sample is recorded: state-dependent set-up, and
   // the run's joint-limit margins in res (robots with joints).
   virtual void begin_step(long k, double t, FilterResult& res) = 0;
+  // The tool axis of the reference at this period (unit, base frame; references with ax,ay,az):
+  // the orientation the controller holds from now on (the point robot has none).
+  virtual void set_tool_axis(const Eigen::Vector3d& axis) = 0;
   // The command for the period.
   virtual ControlCommand command(const ControlInput& in) = 0;
   // The joint torque recorded in the sample for a command (empty for the point robot).
@@ -73,8 +76,10 @@ class Controller {
 // on the Franka (whole_body.tool_radius) and 0 on the point robot.
 double tip_clearance(const Robot& robot, const FilterOptions& opt);
 
-// Checks the reference against the robot (the Franka: every row reachable by IK), places the
-// robot at rest at the first reference point (Robot::reset), fills res's robot description (the
+// Checks the reference against the robot (the Franka: every row reachable by IK at its tool
+// orientation), places the robot at rest at the first reference point (Robot::reset; the Franka:
+// at FilterOptions::start_q when given, else by IK with the tool vertical or along the first row's
+// axis), fills res's robot description (the
 // Franka: limits, body names, the torque before t0) and returns its controller. envelope: the
 // super-ellipsoids as given; barrier_sets: the tip's clearance-grown sets; clearance: the tip's (m).
 // Throws InputError for an unreachable row or start pose, or a body starting inside its set.

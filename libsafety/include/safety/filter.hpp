@@ -95,6 +95,9 @@ struct FilterOptions {
   // Franka only (ignored for the point robot): whole-body rows (tool shaft, links 1-7) and
   // joint-limit rows in the same QP (whole_body_rows.hpp, joint_limit_rows.hpp).
   WholeBodyOptions whole_body;
+  // Franka only: the start configuration (rad, 7 values; empty: IK at the first row, the tool
+  // vertical or along the first row's axis). Its tip must be within 1 mm of the first row.
+  JointVector start_q;
   JointLimitOptions joint_limits;
   // N/s, Franka only: the guiding force of eqs. 18-19 (F_a + F_b) enters the nominal through a
   // rate limit of this many N per second, so that it ramps on and off instead of stepping when

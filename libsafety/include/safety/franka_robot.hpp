@@ -64,6 +64,12 @@ class FrankaRobot : public Robot {
   // converge or the solution breaks a joint limit. The orientation target becomes the
   // q_ready tool orientation.
   void reset(const Eigen::Vector3d& tip) override;
+  // The same with the tool at `rotation` (columns: tool axes in the base frame; the target too).
+  void reset(const Eigen::Vector3d& tip, const Eigen::Matrix3d& rotation);
+  // A new orientation target for the controller's orientation PD (rotation as above), from now on.
+  void set_orientation_target(const Eigen::Matrix3d& rotation);
+  // The null-space posture target (rad; q_ready unless set), from now on.
+  void set_posture_target(const Vector7d& q);
   const TipState& tip() const override { return tip_; }
   // Applies F (N, base frame) for dt seconds (dt > 0; 1e-3 for the Franka's 1 kHz loop).
   // Throws std::invalid_argument for non-finite F or bad dt.
@@ -109,6 +115,7 @@ class FrankaRobot : public Robot {
   FrankaState state_;
   FrankaState scratch_;
   Eigen::Matrix3d R_target_ = Eigen::Matrix3d::Identity();
+  Vector7d posture_target_ = Vector7d::Zero();
   Vector7d tau_ = Vector7d::Zero();
   Vector7d tau_unclamped_ = Vector7d::Zero();
   Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
@@ -122,5 +129,10 @@ class FrankaRobot : public Robot {
   double last_integrate_seconds_ = 0.0;
   double time_ = 0.0;
 };
+
+// The tool orientation R0 turned by the smallest rotation that takes its z axis (flange to tip)
+// to `axis` (unit, base frame): the tool's yaw about its axis changes as little as possible.
+// Antiparallel axes: the half turn about R0's x axis.
+Eigen::Matrix3d rotation_with_tool_axis(const Eigen::Matrix3d& R0, const Eigen::Vector3d& axis);
 
 }  // namespace fg
