@@ -1,40 +1,42 @@
 // fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
-// each passage stays free? (issue 4; library: envelope/verify/verify_envelope.hpp)
+// each passage stays free? `fg-verify query`: distances and passage centrelines for planning.
+// (library: envelope/verify/verify_envelope.hpp, distance_query.hpp, passages.hpp)
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <string>
-#include <vector>
 
 #include "common/cli.hpp"
+#include "common/placement.hpp"
+#include "inputs.hpp"
+#include "query.hpp"
 #include "summary.hpp"
 #include "envelope/core/mesh.hpp"
 #include "geometry/tessellate.hpp"
 #include "envelope/verify/verify_envelope.hpp"
-#include "formats/envelope_json.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"fg-verify: check an envelope against the blade mesh: coverage (certified and sampled), "
-               "union volume, free gap per passage and clearance between blades. JSON report on stdout "
-               "(or -r FILE), one summary line on stderr. Exit 1 when a --require-* check fails.",
-               "fg-verify"};
-  fg::cli::Common common;
+  CLI::App app{"fg-verify: check an envelope against the blade mesh: coverage (certified and sampled, to the mesh file's "
+               "own precision), union volume, free gap per passage between neighbouring blades and clearance. JSON report "
+               "on stdout (or -r FILE), one summary line on stderr. Exit 1 when a --require-* check fails. `fg-verify "
+               "query ...`: distances from points and segments, and passage centrelines (JSON).", "fg-verify"};
+  fg::cli::Common common;  // --seed, -q, -v, --progress, --version
   fg::cli::add_common(app, common);
   std::string mesh_path, env_path, report = "-", timing, export_path;
-  double scale = 1.0, require_coverage = -1.0, require_clearance = -1.0, spacing = 0.0;
+  double require_coverage = -1.0, require_clearance = -1.0, spacing = 0.0;
   int export_level = 4, resolution = 256;
+  bool exact_input = false;
+  fg::cli::PlacementFlags place;  // --scale, --transform
   app.add_option("--mesh", mesh_path, "Blade mesh (STL, OBJ, PLY, ...)")->required();
   app.add_option("--envelope", env_path, "Envelope JSON, or - for stdin")->required();
-  app.add_option("-r,--report", report, "Report JSON (default stdout)");
+  app.add_option("-r,--report", report, "Report JSON (default stdout; also query's output)");
+  fg::cli::add_placement_flags(app, place, "mesh");
   app.add_option("--timing", timing, "Write the run time here instead of into the report (report stays byte-identical)");
   app.add_option("--require-coverage", require_coverage, "Exit 1 if the covered area fraction is below this (1.0: nothing may be outside)")
       ->check(fg::cli::in_range(0, 1));
   app.add_option("--require-clearance", require_clearance, "Exit 1 if two blades' super-ellipsoids come closer than this (m)")
       ->check(fg::cli::in_range(0, 1e3));
-  app.add_option("--scale", scale, "Multiply mesh coordinates (e.g. 0.001 for millimetres)")
-      ->check(fg::cli::positive(1e6));
+  app.add_flag("--exact-input", exact_input, "Coverage without the mesh file's precision tolerance (a point must have sigma <= 0)");
   app.add_option("--sample-spacing", spacing, "Coverage sample spacing (m); default mesh box diagonal / 2000")
       ->check(fg::cli::positive(1e3));
   app.add_option("--volume-resolution", resolution, "Union volume: rays along the longest box side")->capture_default_str()
@@ -42,41 +44,43 @@ int main(int argc, char** argv) {
   app.add_option("--export-envelope", export_path, "Also write the envelope tessellated (STL, OBJ, PLY, glTF by extension)");
   app.add_option("--export-level", export_level, "Tessellation level for --export-envelope (20*4^L triangles each)")->capture_default_str()
       ->check(fg::cli::in_range(0, 8));
+  fg::verify_tool::QueryFlags query;  // the `query` subcommand
+  fg::verify_tool::add_query_flags(app, query);
 
   return fg::cli::run(app, argc, argv, [&] {
     const auto start = std::chrono::steady_clock::now();
-    const std::string env_name = fg::display_name(env_path);
-    const fg::EnvelopeFile file = fg::read_envelope(env_path);
-    if (file.superellipsoids.empty()) throw fg::InputError(env_name + ": superellipsoids: empty");
-    const std::vector<fg::SuperEllipsoid> env = fg::superellipsoids_of(file);
-    fg::MeshLoadOptions load;
-    load.scale = scale;
-    const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, load);
-
+    const fg::verify_tool::Inputs in = fg::verify_tool::read_inputs(mesh_path, env_path, fg::cli::placement_of(place));
+    if (*query.command) {
+      const nlohmann::json q = fg::verify_tool::run_query(in, query);
+      fg::OutputSet outputs({mesh_path, env_path});
+      outputs.add(report, [&](std::ostream& o) { o << q.dump(2) << "\n"; });
+      return outputs.commit();
+    }
     fg::VerifyOptions opt;
     opt.coverage.seed = common.seed;
     opt.coverage.sample_spacing = spacing;
+    opt.coverage.tolerance = exact_input ? 0.0 : in.precision.bound;
     opt.volume.resolution = resolution;
     fg::VerifyResult res;
     try {
-      res = fg::verify_envelope(mesh, env, opt);
+      res = fg::verify_envelope(in.mesh, in.envelope, opt);
     } catch (const std::invalid_argument& e) {
       const std::string what = e.what();
-      throw fg::InputError((what.rfind("mesh", 0) == 0 ? mesh_path + ": " : env_name + ": ") + what);
+      throw fg::InputError((what.rfind("mesh", 0) == 0 ? mesh_path + ": " : in.env_name + ": ") + what);
     }
     if (require_clearance >= 0 && !res.free_space.has_clearance)
       throw fg::InputError("--require-clearance: " + mesh_path + " has " + std::to_string(res.free_space.blades) +
                            " blade(s) with super-ellipsoids on fewer than two: no clearance to check");
 
     nlohmann::json j = fg::verify_report_json(res);
-    j["inputs"] = {{"mesh", mesh_path}, {"envelope", env_name}, {"scale", scale}, {"seed", common.seed}};
+    fg::verify_tool::add_inputs(j, in, common.seed);
     const auto& c = res.coverage;
     const bool coverage_ok = require_coverage < 0 || (require_coverage >= 1.0 ? c.complete : c.covered_fraction >= require_coverage);
     const bool clearance_ok = require_clearance < 0 || res.free_space.min_clearance >= require_clearance;
     if (require_coverage >= 0) j["checks"]["coverage"] = {{"required", require_coverage}, {"pass", coverage_ok}};
     if (require_clearance >= 0) j["checks"]["clearance"] = {{"required", require_clearance}, {"pass", clearance_ok}};
     fg::OutputSet outputs({mesh_path, env_path});
-    const fg::TriangleMesh exported = export_path.empty() ? fg::TriangleMesh{} : fg::tessellate(env, export_level);
+    const fg::TriangleMesh exported = export_path.empty() ? fg::TriangleMesh{} : fg::tessellate(in.envelope, export_level);
     if (!export_path.empty()) outputs.add(export_path, fg::mesh_writer(exported, export_path));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (timing.empty()) j["timing"] = {{"seconds", seconds}};

@@ -18,4 +18,11 @@ std::string summary_line(const VerifyResult& res) {
   return line;
 }
 
+void add_inputs(nlohmann::json& j, const Inputs& in, std::uint64_t seed) {
+  j["inputs"] = {{"mesh", in.mesh_path}, {"envelope", in.env_name}, {"scale", in.source.placement.scale}, {"seed", seed},
+                 {"source", source_json(in.source)}};
+  j["mesh"]["precision"] = {{"float32", in.precision.float32}, {"unit_roundoff", in.precision.unit_roundoff},
+                            {"max_norm", in.precision.max_norm}, {"bound", in.precision.bound}};
+}
+
 }  // namespace fg::verify_tool

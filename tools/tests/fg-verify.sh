@@ -109,8 +109,8 @@ bad() {  # bad NAME SUBSTRING args...
   grep -q "^error: .*$sub" bad.err || fail "$name: want '$sub' in: $(cat bad.err)"
   [ ! -e bad.report.json ] || fail "$name: report written"
 }
-bad far "far.json: envelope does not overlap the mesh: units?" --mesh box.obj --envelope far.json
-bad scale "cover.json: envelope and mesh sizes differ by a factor .*: units?" --mesh box.obj --envelope cover.json --scale 1000
+bad far "far.json: envelope does not overlap the mesh: they are in different frames" --mesh box.obj --envelope far.json
+bad scale "cover.json: envelope and mesh sizes differ by a factor .*: different units or frames" --mesh box.obj --envelope cover.json --scale 1000
 bad empty "empty.json" --mesh box.obj --envelope empty.json
 bad negative "negative.json: superellipsoids\[0\].semi_axes\[1\]" --mesh box.obj --envelope negative.json
 bad broken "broken.json" --mesh box.obj --envelope broken.json

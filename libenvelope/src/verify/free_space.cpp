@@ -11,6 +11,7 @@
 
 #include "geometry/clearance.hpp"
 #include "envelope/verify/embree_scene.hpp"
+#include "envelope/verify/passages.hpp"
 #include "geometry/union_find.hpp"
 
 namespace fg {
@@ -71,13 +72,16 @@ struct RaySample {
   bool crossed = false;
   std::size_t a = 0, b = 0;
   double true_gap = 0, free_gap = 0;
+  Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
 };
+
+using PairSet = std::map<std::pair<std::size_t, std::size_t>, Passage>;
 
 // Rays along the outward normal from evenly strided triangles of each blade to the next blade:
 // the true gap and the part of it outside the envelope.
 std::vector<RaySample> passage_rays(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                                     const std::vector<std::size_t>& blade, const std::vector<double>& bvol,
-                                    std::size_t nb, const FreeSpaceOptions& opt) {
+                                    std::size_t nb, const PairSet& neighbours, const FreeSpaceOptions& opt) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const auto& v : mesh.vertices) {
     lo = lo.cwiseMin(v);
@@ -108,6 +112,8 @@ std::vector<RaySample> passage_rays(const TriangleMesh& mesh, const std::vector<
     const Eigen::Vector3d o = (A + B + C) / 3.0;
     const SceneHit h = scene.first_hit(o, n, 1e-9 * diag, max_gap, RayScene::Target::mesh);
     if (h.kind != SceneHit::Kind::mesh || blade[h.primitive] == blade[t]) return;
+    const std::pair<std::size_t, std::size_t> key{std::min(blade[t], blade[h.primitive]), std::max(blade[t], blade[h.primitive])};
+    if (!neighbours.count(key)) return;  // across a blade's end to a farther one: not a passage
     std::vector<SceneInterval> iv;
     scene.envelope_intervals(o, n, 0.0, h.t, iv);
     RaySample& s = samples[k];
@@ -116,12 +122,14 @@ std::vector<RaySample> passage_rays(const TriangleMesh& mesh, const std::vector<
     s.b = std::max(blade[t], blade[h.primitive]);
     s.true_gap = h.t;
     s.free_gap = std::max(0.0, h.t - union_length(iv, 0.0, h.t));
+    s.from = o;
+    s.to = o + h.t * n;
   });
   return samples;
 }
 
 // The statistics of the rays per pair of blades, by pair.
-std::vector<PassageStats> passage_stats(const std::vector<RaySample>& samples) {
+std::vector<PassageStats> passage_stats(const std::vector<RaySample>& samples, const PairSet& neighbours) {
   std::map<std::pair<std::size_t, std::size_t>, std::pair<std::vector<double>, std::vector<double>>> by_pair;
   for (const auto& s : samples) {
     if (!s.crossed) continue;
@@ -130,8 +138,13 @@ std::vector<PassageStats> passage_stats(const std::vector<RaySample>& samples) {
     ratio.push_back(s.true_gap > 0 ? s.free_gap / s.true_gap : 0.0);
   }
   std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> truth;
+  std::map<std::pair<std::size_t, std::size_t>, const RaySample*> least_free;
   for (const auto& s : samples)
-    if (s.crossed) truth[{s.a, s.b}].push_back(s.true_gap);
+    if (s.crossed) {
+      truth[{s.a, s.b}].push_back(s.true_gap);
+      const RaySample*& l = least_free[{s.a, s.b}];
+      if (!l || s.free_gap < l->free_gap) l = &s;
+    }
   std::vector<PassageStats> out;
   for (auto& [key, fr] : by_pair) {
     auto& [free, ratio] = fr;
@@ -151,6 +164,13 @@ std::vector<PassageStats> passage_stats(const std::vector<RaySample>& samples) {
     p.ratio_min = ratio.front();
     p.ratio_p5 = quantile(ratio, 0.05);
     p.ratio_median = quantile(ratio, 0.5);
+    p.free_min_from = least_free[key]->from;
+    p.free_min_to = least_free[key]->to;
+    const Passage& n = neighbours.at(key);
+    p.narrowest_a = n.narrowest_a;
+    p.narrowest_b = n.narrowest_b;
+    p.narrowest_width = n.width;
+    p.narrowest_envelope_gap = n.envelope_gap;
     out.push_back(p);
   }
   return out;
@@ -204,7 +224,11 @@ FreeSpaceResult measure_free_space(const TriangleMesh& mesh, const std::vector<S
     bvol[blade[i]] += mesh.vertices[std::size_t(t[0])].dot(mesh.vertices[std::size_t(t[1])].cross(mesh.vertices[std::size_t(t[2])]));
   }
   res.superellipsoid_blade = superellipsoid_blades(mesh, envelope, vblade, nb);
-  if (nb >= 2) res.passages = passage_stats(passage_rays(mesh, envelope, blade, bvol, nb, opt));
+  if (nb >= 2) {
+    PairSet neighbours;
+    for (const Passage& p : measure_passages(mesh, envelope).passages) neighbours[{p.blade_a, p.blade_b}] = p;
+    res.passages = passage_stats(passage_rays(mesh, envelope, blade, bvol, nb, neighbours, opt), neighbours);
+  }
   blade_clearances(envelope, res);
   return res;
 }

@@ -23,6 +23,7 @@ struct TriangleResult {
   bool edge_gap = false;
   double area = 0.0;
   std::size_t samples = 0, samples_inside = 0;
+  std::size_t tolerated = 0;  // points counted inside by the tolerance only
   double max_outside = 0.0;
   Eigen::Vector3d worst = Eigen::Vector3d::Zero();
   int nearest = -1;
@@ -41,6 +42,18 @@ double centre_ray_distance(const Eigen::Vector3d& p, const SuperEllipsoid& s) {
   return (p - s.center).norm() * (1.0 - 1.0 / g);
 }
 
+// Distance from p (outside s) to the solid s: the shorter of the centre ray and the ray along
+// the inward gradient (each reaches a point of s, so this is an upper bound).
+double superellipsoid_outside_distance(const Eigen::Vector3d& p, const SuperEllipsoid& s) {
+  double d = centre_ray_distance(p, s);
+  const Eigen::Vector3d g = s.gradient(p);
+  if (g.norm() > 0.0) {
+    const RayInterval r = intersect_ray_superellipsoid(s, p, -g.normalized());
+    if (r.hit && r.t_enter >= 0.0) d = std::min(d, r.t_enter);
+  }
+  return d;
+}
+
 double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipsoid>& envelope, int* nearest) {
   double best = INFINITY;
   int best_j = -1;
@@ -50,12 +63,7 @@ double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipso
       if (nearest) *nearest = int(j);
       return 0.0;
     }
-    double d = centre_ray_distance(p, s);
-    const Eigen::Vector3d g = s.gradient(p);
-    if (g.norm() > 0.0) {
-      const RayInterval r = intersect_ray_superellipsoid(s, p, -g.normalized());
-      if (r.hit && r.t_enter >= 0.0) d = std::min(d, r.t_enter);
-    }
+    const double d = superellipsoid_outside_distance(p, s);
     if (d < best) {
       best = d;
       best_j = int(j);
@@ -68,11 +76,11 @@ double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipso
 namespace {
 
 // Each super-ellipsoid's bounding box, padded for rounding.
-std::vector<Box> envelope_boxes(const std::vector<SuperEllipsoid>& envelope) {
+std::vector<Box> envelope_boxes(const std::vector<SuperEllipsoid>& envelope, double tolerance) {
   std::vector<Box> boxes(envelope.size());
   for (std::size_t j = 0; j < envelope.size(); ++j) {
     envelope[j].aabb(boxes[j].lo, boxes[j].hi);
-    const double pad = 1e-9 * (1.0 + boxes[j].hi.cwiseAbs().maxCoeff());
+    const double pad = 1e-9 * (1.0 + boxes[j].hi.cwiseAbs().maxCoeff()) + tolerance;
     boxes[j].lo.array() -= pad;
     boxes[j].hi.array() += pad;
   }
@@ -90,9 +98,15 @@ struct TriangleCheck {
   TriangleResult R;
   std::vector<std::size_t> cand;  // the super-ellipsoids whose box meets the triangle's
 
-  bool inside(const Eigen::Vector3d& p) const {
+  bool inside(const Eigen::Vector3d& p) {
     for (std::size_t j : cand)
       if (envelope[j].sigma(p) <= 0.0) return true;
+    if (opt.tolerance > 0.0)
+      for (std::size_t j : cand)
+        if (superellipsoid_outside_distance(p, envelope[j]) <= opt.tolerance) {
+          ++R.tolerated;
+          return true;
+        }
     return false;
   }
 
@@ -197,7 +211,7 @@ struct TriangleCheck {
 };
 
 // The totals over all triangles; uncovered: the triangles with a point outside, ascending.
-CoverageResult summarise(const std::vector<TriangleResult>& tr, std::vector<std::size_t>& uncovered) {
+CoverageResult summarise(const std::vector<TriangleResult>& tr, std::vector<std::size_t>& uncovered, double tolerance) {
   CoverageResult res;
   res.triangles = tr.size();
   double certified = 0.0, covered = 0.0;
@@ -213,6 +227,7 @@ CoverageResult summarise(const std::vector<TriangleResult>& tr, std::vector<std:
     ++res.sampled_triangles;
     res.samples += R.samples;
     res.samples_outside += R.samples - R.samples_inside;
+    res.within_tolerance += R.tolerated;
     if (R.edge_gap) ++res.edge_gaps;
     covered += R.samples ? R.area * double(R.samples_inside) / double(R.samples) : R.area;
     if (R.outside) {
@@ -229,6 +244,7 @@ CoverageResult summarise(const std::vector<TriangleResult>& tr, std::vector<std:
   res.certified_fraction = res.total_area > 0 ? certified / res.total_area : 0.0;
   res.covered_fraction = res.total_area > 0 ? covered / res.total_area : 0.0;
   if (res.complete) res.covered_fraction = 1.0;
+  res.tolerance = tolerance;
   return res;
 }
 
@@ -275,13 +291,15 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
                                const CoverageOptions& opt) {
   if (mesh.triangles.empty()) throw std::invalid_argument("verify_coverage: mesh has no triangles");
   if (envelope.empty()) throw std::invalid_argument("verify_coverage: envelope has no super-ellipsoids");
+  if (!(std::isfinite(opt.tolerance) && opt.tolerance >= 0.0))
+    throw std::invalid_argument("verify_coverage: tolerance must be a finite number >= 0");
   double area = 0.0;
   for (const auto& t : mesh.triangles)
     area += 0.5 * (mesh.vertices[std::size_t(t[1])] - mesh.vertices[std::size_t(t[0])])
                       .cross(mesh.vertices[std::size_t(t[2])] - mesh.vertices[std::size_t(t[0])])
                       .norm();
   const double spacing = opt.sample_spacing > 0 ? opt.sample_spacing : std::sqrt(area / double(opt.auto_samples));
-  const std::vector<Box> boxes = envelope_boxes(envelope);
+  const std::vector<Box> boxes = envelope_boxes(envelope, opt.tolerance);
 
   std::vector<TriangleResult> tr(mesh.triangles.size());
   tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
@@ -299,7 +317,7 @@ CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<Super
   });
 
   std::vector<std::size_t> uncovered;
-  CoverageResult res = summarise(tr, uncovered);
+  CoverageResult res = summarise(tr, uncovered, opt.tolerance);
   res.regions = uncovered_regions(mesh, tr, uncovered, opt);
   res.region_count = res.regions.size();
   if (res.regions.size() > opt.max_regions) res.regions.resize(opt.max_regions);

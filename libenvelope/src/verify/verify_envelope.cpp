@@ -49,13 +49,14 @@ VerifyResult verify_envelope(const TriangleMesh& mesh, const std::vector<SuperEl
     if ((a.array() <= mhi.array()).all() && (mlo.array() <= b.array()).all()) overlaps = true;
   }
   if (!overlaps)
-    throw std::invalid_argument("envelope does not overlap the mesh: units? (mesh box " + box_text(mlo, mhi) +
-                                ", envelope box " + box_text(elo, ehi) + ")");
+    throw std::invalid_argument("envelope does not overlap the mesh: they are in different frames (placement or units) "
+                                "(mesh box " + box_text(mlo, mhi) + ", envelope box " + box_text(elo, ehi) + ")");
   // A millimetre mesh around a metre envelope overlaps it but is 1000 times larger.
   const double ratio = (mhi - mlo).norm() / (ehi - elo).norm();
   if (!(ratio < kUnitsRatio && ratio > 1.0 / kUnitsRatio))
     throw std::invalid_argument("envelope and mesh sizes differ by a factor " + format_double(ratio) +
-                                ": units? (mesh box " + box_text(mlo, mhi) + ", envelope box " + box_text(elo, ehi) + ")");
+                                ": different units or frames? (mesh box " + box_text(mlo, mhi) + ", envelope box " +
+                                box_text(elo, ehi) + ")");
 
   VerifyResult r;
   r.vertices = mesh.vertices.size();
@@ -112,6 +113,8 @@ nlohmann::json verify_report_json(const VerifyResult& r) {
                    {"samples", c.samples},
                    {"samples_outside", c.samples_outside},
                    {"edge_gaps", c.edge_gaps},
+                   {"tolerance", c.tolerance},
+                   {"within_tolerance", c.within_tolerance},
                    {"worst_outside", c.worst_outside},
                    {"region_count", c.region_count},
                    {"regions", regions}};
@@ -142,7 +145,11 @@ nlohmann::json verify_report_json(const VerifyResult& r) {
                         {"rays", p.rays},
                         {"true_gap", {{"min", p.true_min}, {"median", p.true_median}}},
                         {"free_gap", {{"min", p.free_min}, {"p5", p.free_p5}, {"median", p.free_median}}},
-                        {"free_ratio", {{"min", p.ratio_min}, {"p5", p.ratio_p5}, {"median", p.ratio_median}}}});
+                        {"free_ratio", {{"min", p.ratio_min}, {"p5", p.ratio_p5}, {"median", p.ratio_median}}},
+                        {"free_min_ray", {vec(p.free_min_from), vec(p.free_min_to)}},
+                        {"narrowest", {{"points", {vec(p.narrowest_a), vec(p.narrowest_b)}},
+                                       {"width", p.narrowest_width},
+                                       {"envelope_gap", p.narrowest_envelope_gap}}}});
   json clear = json::array();
   for (const auto& b : f.clearances)
     clear.push_back({{"blades", {b.blade_a, b.blade_b}},

@@ -5,13 +5,17 @@
 // vertices inside it (ties: lower blade; none: the blade of the vertex nearest its centre).
 // Passages: from sample points on each blade (triangle centroids, evenly strided, at most
 // max_rays_per_blade), a ray along the outward normal (flipped per blade when its signed
-// volume is negative) to the first mesh hit (Embree); when that hit is another blade the ray
-// crosses the passage between the two: true gap = hit distance, free gap = the part of the ray
-// outside every super-ellipsoid (exact intervals). Per passage (blade pair): minimum, 5th
-// percentile and median of free gap and of free/true.
+// volume is negative) to the first mesh hit (Embree); when that hit is a neighbouring blade
+// (passages.hpp: nothing stands between the two where they are closest) the ray crosses the
+// passage between the two: true gap = hit distance, free gap = the part of the ray outside every
+// super-ellipsoid (exact intervals); rays that reach a farther blade (past a neighbour's end)
+// are not counted. Per passage (neighbouring pair): minimum, 5th percentile and median of free
+// gap and of free/true, where the least free gap's ray runs, and the narrowest gap
+// (measure_passages: the closest points of the two blades, and the envelope's gap there).
 // Clearance: for every pair of super-ellipsoids of different blades, the exact distance
 // (superellipsoid_clearance, GJK); per blade pair the minimum, 0 when they intersect.
 #pragma once
+#include <Eigen/Core>
 #include <cstddef>
 #include <vector>
 
@@ -31,6 +35,9 @@ struct PassageStats {
   double true_min = 0, true_median = 0;
   double free_min = 0, free_p5 = 0, free_median = 0;
   double ratio_min = 0, ratio_p5 = 0, ratio_median = 0;
+  Eigen::Vector3d free_min_from = Eigen::Vector3d::Zero(), free_min_to = Eigen::Vector3d::Zero();  // that ray's ends
+  Eigen::Vector3d narrowest_a = Eigen::Vector3d::Zero(), narrowest_b = Eigen::Vector3d::Zero();    // on each blade
+  double narrowest_width = 0, narrowest_envelope_gap = 0;  // metres
 };
 
 struct BladeClearance {

@@ -14,6 +14,12 @@
 // triangle it is evaluated at the 4 outside samples farthest by the centre-ray distance and at
 // edge-gap midpoints (so the worst point is a close estimate, not a maximum over every sample).
 // Uncovered triangles (sharing vertices) are grouped into regions.
+// Tolerance (the input's own precision, envelope/core/placement.hpp coordinate_precision): a
+// sample or edge point outside every super-ellipsoid still counts as inside when its distance
+// to one of them (the shorter of the centre ray and the inward-gradient ray, an upper bound on
+// the true distance) is at most `tolerance`. With tolerance t > 0, complete means: no sampled
+// point lies farther than t from the envelope (the file's rounding moves a vertex by at most t,
+// so the surface the file's writer meant is then covered as sampled). 0: the plain test.
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -35,6 +41,7 @@ struct CoverageOptions {
   std::size_t max_regions = 20;  // regions listed (largest outside distance first)
   std::size_t max_region_triangles = 50;  // triangle ids listed per region
   std::uint64_t seed = 1;
+  double tolerance = 0.0;        // metres (above); 0: a point must have sigma <= 0
 };
 
 struct UncoveredRegion {
@@ -49,6 +56,8 @@ struct UncoveredRegion {
 struct CoverageResult {
   std::size_t triangles = 0, certified_triangles = 0, sampled_triangles = 0, uncovered_triangles = 0;
   std::size_t samples = 0, samples_outside = 0, edge_gaps = 0;
+  std::size_t within_tolerance = 0;  // sample and edge points counted inside by the tolerance only
+  double tolerance = 0.0;            // the tolerance used, metres
   double total_area = 0.0;          // m^2
   double certified_fraction = 0.0;  // of total area, proven inside
   double covered_fraction = 0.0;    // certified + sampled inside, of total area
@@ -63,6 +72,9 @@ struct CoverageResult {
 // Throws std::invalid_argument for an empty mesh or envelope.
 CoverageResult verify_coverage(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                                const CoverageOptions& opt = {});
+
+// The outside distance to one super-ellipsoid (p outside it), an upper bound on the true one.
+double superellipsoid_outside_distance(const Eigen::Vector3d& p, const SuperEllipsoid& s);
 
 // The outside distance above (0 when p is inside some super-ellipsoid); nearest gets the index.
 double outside_distance(const Eigen::Vector3d& p, const std::vector<SuperEllipsoid>& envelope, int* nearest = nullptr);

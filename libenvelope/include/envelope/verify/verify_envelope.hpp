@@ -39,8 +39,9 @@ struct VerifyResult {
 
 // Throws std::invalid_argument when the envelope is empty, a super-ellipsoid is invalid, the
 // mesh has no triangles, or no super-ellipsoid's box overlaps the mesh's box ("envelope does not
-// overlap the mesh: units? (mesh box [..], envelope box [..])"), or the two boxes' diagonals
-// differ by more than a factor 20 ("envelope and mesh sizes differ by a factor F: units? ...").
+// overlap the mesh: they are in different frames (placement or units) (mesh box [..], envelope
+// box [..])"), or the two boxes' diagonals differ by more than a factor 20 ("envelope and mesh
+// sizes differ by a factor F: different units or frames? ...").
 VerifyResult verify_envelope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                              const VerifyOptions& opt = {});
 

@@ -1,0 +1,196 @@
+#include "envelope/verify/passages.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "envelope/verify/distance_query.hpp"
+#include "envelope/verify/embree_scene.hpp"
+#include "envelope/verify/free_space.hpp"
+#include "envelope/verify/mesh_distance.hpp"
+
+namespace fg {
+namespace {
+
+struct Blade {
+  std::vector<std::size_t> triangles;
+  std::vector<std::size_t> vertices;
+};
+
+Eigen::Vector3d closest_on(const TriangleMesh& mesh, const Blade& b, const Eigen::Vector3d& p) {
+  return mesh_distance(mesh, p, p, &b.triangles).on_mesh;
+}
+
+// The closest pair of points of blades a and b (header: alternating from the closest vertex pairs).
+void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eigen::Vector3d& pa, Eigen::Vector3d& pb) {
+  constexpr std::size_t kStarts = 8;
+  std::vector<std::pair<double, std::pair<std::size_t, std::size_t>>> best;  // kept sorted, at most kStarts
+  for (std::size_t i : a.vertices) {
+    double di = INFINITY;
+    std::size_t bj = 0;
+    for (std::size_t j : b.vertices) {
+      const double d = (mesh.vertices[i] - mesh.vertices[j]).squaredNorm();
+      if (d < di) di = d, bj = j;
+    }
+    if (best.size() < kStarts || di < best.back().first) {
+      best.push_back({di, {i, bj}});
+      std::sort(best.begin(), best.end());
+      if (best.size() > kStarts) best.pop_back();
+    }
+  }
+  double gap = INFINITY;
+  for (const auto& [d, ij] : best) {
+    Eigen::Vector3d x = mesh.vertices[ij.first], y = closest_on(mesh, b, x);
+    for (int round = 0; round < 20; ++round) {
+      const Eigen::Vector3d x2 = closest_on(mesh, a, y), y2 = closest_on(mesh, b, x2);
+      const double moved = std::max((x2 - x).norm(), (y2 - y).norm());
+      x = x2, y = y2;
+      if (moved <= 1e-12) break;
+    }
+    if ((y - x).norm() < gap) gap = (y - x).norm(), pa = x, pb = y;
+  }
+}
+
+// Length of [p, q] outside every super-ellipsoid (the whole length without an envelope).
+double free_length(const RayScene& scene, bool has_envelope, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+  const double len = (q - p).norm();
+  if (!has_envelope || !(len > 0)) return len;
+  std::vector<SceneInterval> iv;
+  scene.envelope_intervals(p, q - p, 0.0, 1.0, iv);
+  return len * std::max(0.0, 1.0 - union_length(iv, 0.0, 1.0));
+}
+
+// True when a blade other than a and b has a point inside the ball with diameter [p, q].
+bool blocked(const TriangleMesh& mesh, const std::vector<Blade>& blades, std::size_t a, std::size_t b,
+             const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+  const Eigen::Vector3d m = 0.5 * (p + q);
+  const double r = 0.5 * (q - p).norm();
+  for (std::size_t c = 0; c < blades.size(); ++c)
+    if (c != a && c != b && mesh_distance(mesh, m, m, &blades[c].triangles).distance < r) return true;
+  return false;
+}
+
+Eigen::Vector3d centreline_axis(const TriangleMesh& mesh, const Blade& a, const Blade& b, const Eigen::Vector3d& u,
+                                const Eigen::Vector3d& given) {
+  Eigen::Vector3d e = given;
+  if (!(e.norm() > 0)) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (const Blade* bl : {&a, &b})
+      for (std::size_t v : bl->vertices) mean += mesh.vertices[v], ++n;
+    mean /= double(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Blade* bl : {&a, &b})
+      for (std::size_t v : bl->vertices) {
+        Eigen::Vector3d x = mesh.vertices[v] - mean;
+        x -= x.dot(u) * u;
+        cov += x * x.transpose();
+      }
+    e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  }
+  e -= e.dot(u) * u;
+  if (!(e.norm() > 1e-9)) e = u.unitOrthogonal();
+  e.normalize();
+  // A fixed sign: the largest component positive, so the order does not depend on the solver.
+  Eigen::Index k;
+  e.cwiseAbs().maxCoeff(&k);
+  return e[k] < 0 ? Eigen::Vector3d(-e) : e;
+}
+
+void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b, const std::vector<SuperEllipsoid>& env,
+                const RayScene& scene, int stations, Passage& p) {
+  const Eigen::Vector3d m0 = 0.5 * (p.narrowest_a + p.narrowest_b);
+  double lo = -INFINITY, hi = INFINITY;
+  for (const Blade* bl : {&a, &b}) {
+    double l = INFINITY, h = -INFINITY;
+    for (std::size_t v : bl->vertices) {
+      const double s = (mesh.vertices[v] - m0).dot(p.axis);
+      l = std::min(l, s), h = std::max(h, s);
+    }
+    lo = std::max(lo, l), hi = std::min(hi, h);
+  }
+  if (!(hi > lo)) return;
+  struct Station {
+    CentrelinePoint c;
+    bool inside = false;
+  };
+  std::vector<Station> st(static_cast<std::size_t>(stations));
+  const double step = (hi - lo) / stations;
+  // March outwards from the narrowest gap's station in both directions, each station starting
+  // from its neighbour's point.
+  const int k0 = std::clamp(int(std::floor(-lo / step)), 0, stations - 1);
+  auto solve = [&](int k, Eigen::Vector3d m) {
+    const double s = lo + (k + 0.5) * step;
+    Station& S = st[std::size_t(k)];
+    for (int round = 0; round < 8; ++round) {
+      m += (s - (m - m0).dot(p.axis)) * p.axis;
+      S.c.on_a = closest_on(mesh, a, m);
+      S.c.on_b = closest_on(mesh, b, m);
+      m = 0.5 * (S.c.on_a + S.c.on_b);
+    }
+    m += (s - (m - m0).dot(p.axis)) * p.axis;
+    S.c.point = m;
+    const Eigen::Vector3d da = S.c.on_a - m, db = S.c.on_b - m;
+    S.c.width = da.norm() + db.norm();
+    S.c.clearance = std::min(da.norm(), db.norm());
+    S.inside = da.dot(db) < -0.5 * da.norm() * db.norm();
+    return m;
+  };
+  Eigen::Vector3d m = solve(k0, m0);
+  for (int k = k0 + 1; k < stations && st[std::size_t(k - 1)].inside; ++k) m = solve(k, m);
+  m = st[std::size_t(k0)].c.point;
+  for (int k = k0 - 1; k >= 0 && st[std::size_t(k + 1)].inside; --k) m = solve(k, m);
+  if (!st[std::size_t(k0)].inside) return;
+  int first = k0, last = k0;
+  while (first > 0 && st[std::size_t(first - 1)].inside) --first;
+  while (last + 1 < stations && st[std::size_t(last + 1)].inside) ++last;
+  for (int k = first; k <= last; ++k) {
+    CentrelinePoint c = st[std::size_t(k)].c;
+    c.envelope_width = free_length(scene, !env.empty(), c.on_a, c.on_b);
+    double d = INFINITY;
+    for (const SuperEllipsoid& s : env) d = std::min(d, superellipsoid_distance(s, c.point, c.point).lower_bound);
+    c.envelope_clearance = env.empty() ? 0.0 : d;
+    p.centreline.push_back(c);
+  }
+}
+
+}  // namespace
+
+PassagesResult measure_passages(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
+                                const PassageOptions& opt) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("measure_passages: mesh has no triangles");
+  PassagesResult res;
+  const std::vector<std::size_t> blade = mesh_components_by_triangle(mesh, &res.blades);
+  std::vector<Blade> blades(res.blades);
+  std::vector<int> seen(mesh.vertices.size(), -1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    Blade& b = blades[blade[t]];
+    b.triangles.push_back(t);
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t v = std::size_t(mesh.triangles[t][k]);
+      if (seen[v] < 0) seen[v] = int(blade[t]), b.vertices.push_back(v);
+    }
+  }
+  if (res.blades < 2) return res;
+  const RayScene scene(&mesh, envelope.empty() ? nullptr : &envelope);
+  for (std::size_t a = 0; a < res.blades; ++a)
+    for (std::size_t b = a + 1; b < res.blades; ++b) {
+      Passage p;
+      p.blade_a = a;
+      p.blade_b = b;
+      narrowest_gap(mesh, blades[a], blades[b], p.narrowest_a, p.narrowest_b);
+      if (blocked(mesh, blades, a, b, p.narrowest_a, p.narrowest_b)) continue;
+      p.width = (p.narrowest_b - p.narrowest_a).norm();
+      p.envelope_gap = free_length(scene, !envelope.empty(), p.narrowest_a, p.narrowest_b);
+      const Eigen::Vector3d u = p.width > 0 ? Eigen::Vector3d((p.narrowest_b - p.narrowest_a) / p.width)
+                                            : Eigen::Vector3d::UnitX();
+      p.axis = centreline_axis(mesh, blades[a], blades[b], u, opt.axis);
+      if (opt.centreline_stations > 0) centreline(mesh, blades[a], blades[b], envelope, scene, opt.centreline_stations, p);
+      res.passages.push_back(p);
+    }
+  return res;
+}
+
+}  // namespace fg
