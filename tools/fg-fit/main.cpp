@@ -11,10 +11,12 @@
 #include "common/fit_method.hpp"
 #include "envelope_file.hpp"
 #include "flags.hpp"
+#include "transform.hpp"
 #include "envelope/fit/fit_cache.hpp"
 #include "envelope/fit/fit_envelope.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/mesh_source.hpp"
 #include "formats/ply.hpp"
 #include "formats/ply_metadata.hpp"
 
@@ -43,8 +45,13 @@ int main(int argc, char** argv) {
   fg::fit_tool::add_refine_options(app, fo);
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
+  std::string place_path;
+  fg::cli::PlacementFlags place;
+  fg::fit_tool::add_place_flags(app, place_path, place);
 
   return fg::cli::run(app, argc, argv, [&] {
+    if (!place_path.empty()) return fg::fit_tool::place_envelope_file(place_path, place, output);
+    fg::fit_tool::check_no_placement(place);
     const std::string name = fg::display_name(input);
     const fg::PointCloud cloud = fg::read_ply(input);
     if (!cloud.has_labels())
@@ -53,6 +60,7 @@ int main(int argc, char** argv) {
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
     fo.fit.method = fg::cli::parse_fit_method(method_s);
     const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
+    const std::optional<fg::MeshSource> source = fg::read_source_comment(cloud.comments, name);  // fg-sample's
     // the points-only warning is said only when the run succeeds, so that a failure stays one line
     const bool warn_points_only = fg::fit_tool::choose_enclosure(cloud, meta, no_cover, name, fo);
     const std::vector<fg::KnownFit> known = fg::read_known_fits(cloud.comments);  // fg-cluster's (fit_cache.hpp)
@@ -68,7 +76,8 @@ int main(int argc, char** argv) {
     if (r.status != fg::FitEnvelopeResult::Status::ok) throw fg::CheckFailed(name + ": " + r.message);
     if (r.reused > 0) fg::cli::debug(name + ": " + std::to_string(r.reused) + " clusters as fitted by fg-cluster's search");
 
-    const fg::EnvelopeFile env = fg::fit_tool::envelope_file(r, fo, meta, cloud, method_s);
+    fg::EnvelopeFile env = fg::fit_tool::envelope_file(r, fo, meta, cloud, method_s);
+    if (source) env.extra["source"] = fg::source_json(*source);
     fg::OutputSet outputs({input});
     outputs.add(output, [&](std::ostream& o) { fg::write_envelope(o, env); });
     if (!timing.empty())

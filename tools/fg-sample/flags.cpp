@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cli.hpp"
+#include "placement.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
@@ -12,10 +13,7 @@ namespace fg::sample_tool {
 void add_flags(CLI::App& app, Flags& f) {
   app.add_option("input", f.input, "Mesh file (STL, OBJ, PLY, OFF, glTF, ...) or - for stdin");
   app.add_option("-o,--output", f.output, "Output PLY (default stdout)");
-  app.add_option("--scale", f.scale, "Multiply coordinates (e.g. 0.001 for millimetres)")
-      ->check(cli::positive(1e6));
-  app.add_option("--transform", f.transform, "Rigid transform after scaling: 16 or 12 numbers, row-major")
-      ->expected(12, 16);
+  cli::add_placement_flags(app, f.place, "mesh");
   f.o_points = app.add_option("--points", f.points, "Uniform random sampling: exactly N points")
       ->check(cli::in_range(1, static_cast<double>(kMaxPlyVertices)));  // what a PLY reader takes back
   f.o_spacing = app.add_option("--spacing", f.spacing, "Blue-noise sampling with this minimum spacing (m)");
@@ -44,12 +42,9 @@ void add_flags(CLI::App& app, Flags& f) {
 
 SurfaceSampleOptions sample_options(const Flags& f, std::uint64_t seed) {
   SurfaceSampleOptions opt;
-  opt.load.scale = f.scale;
-  if (!f.transform.empty()) {
-    if (f.transform.size() != 12 && f.transform.size() != 16)
-      throw InputError("--transform: expected 12 or 16 numbers, got " + std::to_string(f.transform.size()));
-    for (std::size_t i = 0; i < f.transform.size(); ++i) opt.load.transform(i / 4, i % 4) = f.transform[i];
-  }
+  const Placement place = cli::placement_of(f.place);
+  opt.load.scale = place.scale;
+  opt.load.transform = place.transform;
   if (*f.o_points) {
     if (f.points <= 0) throw InputError("--points: must be positive, got " + std::to_string(f.points));
     opt.sample.mode = SampleMode::uniform;

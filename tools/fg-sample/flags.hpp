@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "envelope/sample/sample_surface.hpp"
+#include "placement.hpp"
 
 namespace fg::sample_tool {
 
@@ -15,9 +16,9 @@ inline constexpr double kDefaultMaxEdgeFraction = 0.02;
 
 struct Flags {
   std::string input = "-", output = "-";
-  double scale = 1.0, spacing = 0.0, cover_spacing = 0.0, max_edge = 0.0;
+  cli::PlacementFlags place;  // --scale, --transform (common/placement.hpp)
+  double spacing = 0.0, cover_spacing = 0.0, max_edge = 0.0;
   long long points = 0;
-  std::vector<double> transform;
   bool smooth = false, ascii = false, use_float = false, mesh_vertices = false, cover = false;
   int knn = 16;
   CLI::Option* o_points = nullptr;

@@ -10,6 +10,7 @@
 #include "envelope/sample/sample_surface.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "formats/mesh_source.hpp"
 #include "formats/ply.hpp"
 
 namespace {
@@ -42,16 +43,22 @@ int main(int argc, char** argv) {
     fg::PlyWriteOptions w;
     if (f.ascii) w.encoding = fg::PlyEncoding::ascii;
     if (f.use_float) w.scalar = fg::PlyScalar::float32;
-    if (!opt.load.transform.allFinite()) throw fg::InputError(name + ": --transform: non-finite entry");
+    // The source record (formats/mesh_source.hpp): the file's digest (not for stdin, read once by the sampler).
+    const bool stdio = f.input.empty() || f.input == "-";
+    const std::string source = fg::source_comment(fg::cli::mesh_source(
+        f.input, stdio ? std::string() : fg::read_all(f.input), {opt.load.scale, opt.load.transform}));
     if (f.mesh_vertices) {  // explicit: a triangle mesh is required
       std::vector<std::string> warnings;
       const fg::MeshCloudResult mc = fg::mesh_cloud_from_file(f.input, opt.load, opt.mesh, &warnings);
       report(name, warnings, mc.triangles_flipped);
       fg::cli::debug(name + ": " + std::to_string(mc.cloud.size()) + " vertices, " +
                      std::to_string(mc.cloud.faces.size()) + " faces");
-      return fg::write_ply(f.output, mc.cloud, w, {f.input});
+      fg::PointCloud cloud = mc.cloud;
+      cloud.comments.insert(cloud.comments.begin(), source);
+      return fg::write_ply(f.output, cloud, w, {f.input});
     }
-    const fg::SurfaceSampleResult res = fg::sample_surface(f.input, opt);
+    fg::SurfaceSampleResult res = fg::sample_surface(f.input, opt);
+    res.cloud.comments.insert(res.cloud.comments.begin(), source);
     if (bar) bar->finish();
     report(name, res.warnings, res.triangles_flipped);
     fg::cli::debug(name + ": " + std::to_string(res.cloud.size()) + " points" +

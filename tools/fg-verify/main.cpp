@@ -1,6 +1,5 @@
-// fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
-// each passage stays free? `fg-verify query`: distances and passage centrelines for planning.
-// (library: envelope/verify/verify_envelope.hpp, distance_query.hpp, passages.hpp)
+// fg-verify: is the whole blade inside the envelope, how large is it, how much of each passage stays free?
+// `fg-verify query`: distances and passage centrelines (envelope/verify/distance_query.hpp, passages.hpp).
 #include <chrono>
 #include <string>
 
