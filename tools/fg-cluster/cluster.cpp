@@ -3,8 +3,10 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "choice.hpp"
+#include "envelope/fit/cluster_components.hpp"
 #include "cli.hpp"
 #include "fit_method.hpp"
 #include "formats/envelope_json.hpp"
@@ -92,6 +94,25 @@ void check(const ClusterCloudResult& c, int k, std::size_t n, const std::string&
   }
 }
 
+// -k K (a total) split over several parts: a loud warning when the parts got different counts
+// (some blades then have fewer super-ellipsoids than others; -k N --k-per-part gives each N).
+void warn_uneven_parts(const ClusterCloudResult& c, const PointCloud& cloud, const ClusterCloudOptions& o,
+                       const std::string& name) {
+  if (c.parts <= 1 || o.k_per_part) return;
+  int count = 0;
+  const std::vector<int> part = mesh_components(cloud.size(), cloud.faces, &count);
+  std::vector<std::set<int>> labels(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < part.size(); ++i) labels[static_cast<std::size_t>(part[i])].insert(c.km.labels[i]);
+  std::size_t lo = SIZE_MAX, hi = 0;
+  for (const auto& l : labels) lo = std::min(lo, l.size()), hi = std::max(hi, l.size());
+  if (lo == hi) return;
+  const int per = (c.k + c.parts - 1) / c.parts;
+  cli::warn(name + ": -k " + std::to_string(c.k) + " is spread over " + std::to_string(c.parts) +
+            " separate parts (blades) by vertex count: " + std::to_string(lo) + " to " + std::to_string(hi) +
+            " super-ellipsoids per part; -k " + std::to_string(per) + " --k-per-part gives every part " +
+            std::to_string(per) + " (" + std::to_string(per * c.parts) + " in all)");
+}
+
 }  // namespace
 
 ClusterCloudOptions options(const PointCloud& cloud, const Flags& f, std::uint64_t seed, const std::string& name) {
@@ -126,6 +147,7 @@ ClusterCloudResult cluster(const PointCloud& cloud, ClusterCloudOptions o, const
   const ClusterCloudResult c = cluster_cloud(cloud.points, cloud.normals, cloud.faces, o);
   if (bar) bar->finish();
   check(c, o.search.kmeans.k, cloud.size(), name);
+  warn_uneven_parts(c, cloud, o, name);
   for (const auto& [a, v] : c.history)  // -v: the search's path, in evaluation order
     cli::debug(name + ": alpha " + format_double(a) + " objective volume " + format_double(v) + " m^3");
   for (const auto& [a, v] : c.reranked)

@@ -51,7 +51,7 @@ void add_endoscope_flags(CLI::App& app, Flags& f) {
   CLI::App* endo = f.endoscope = app.add_subcommand(
       "endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
   endo->add_option("--mesh", f.mesh_path, "Blade mesh")->required();
-  endo->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
+  cli::add_placement_flags(*endo, f.place, "mesh");
   endo->add_option("--envelope", f.env_path, "Envelope JSON (overlaid semi-transparently)");
   endo->add_option("--safe", f.safe_path,
                    "Safe trajectory CSV (t,x,y,z; with q1..q7 the camera looks along the tool axis, "
@@ -98,7 +98,7 @@ void add_flags(CLI::App& app, Flags& f) {
   env->add_option("--cloud", f.cloud_path, "Clustered PLY cloud (label property optional)")->required();
   env->add_option("--envelope", f.env_path, "Envelope JSON");
   env->add_option("--mesh", f.mesh_path, "Blade mesh drawn underneath");
-  env->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
+  cli::add_placement_flags(*env, f.place, "mesh");
   add_size_flags(env, f);
   CLI::App* tra = f.trajectories =
       app.add_subcommand("trajectories", "Fig. 7: reference and safe trajectories, detour, tracking error");
@@ -116,6 +116,12 @@ void add_flags(CLI::App& app, Flags& f) {
 }
 
 namespace {
+
+// --scale/--transform (common/placement.hpp), checked.
+MeshLoadOptions mesh_load_options(const Flags& f) {
+  const Placement p = cli::placement_of(f.place);
+  return {p.scale, p.transform};
+}
 
 std::vector<SuperEllipsoid> load_envelope(const std::string& path) {
   if (path.empty()) return {};
@@ -146,9 +152,7 @@ Picture envelope_picture(const Flags& f) {
   const std::vector<SuperEllipsoid> ses = load_envelope(f.env_path);
   TriangleMesh mesh;
   if (!f.mesh_path.empty()) {
-    MeshLoadOptions mo;
-    mo.scale = f.scale;
-    mesh = load_mesh(f.mesh_path, mo);
+    mesh = load_mesh(f.mesh_path, mesh_load_options(f));
   }
   PlotEnvelopeOptions opt;
   if (f.width) opt.width = f.width;
@@ -213,9 +217,7 @@ Picture endoscope_picture(const Flags& f) {
   if (f.video_path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
   if (!(f.window.from <= f.window.to)) throw InputError("--from: must not be after --to");
   Picture p;
-  MeshLoadOptions mo;
-  mo.scale = f.scale;
-  const TriangleMesh mesh = load_mesh(f.mesh_path, mo);
+  const TriangleMesh mesh = load_mesh(f.mesh_path, mesh_load_options(f));
   check_plot_range(mesh.vertices, display_name(f.mesh_path) + ": vertex");
   const std::vector<SuperEllipsoid> ses = checked_envelope(f.env_path);
   const Table safe = read_csv(f.safe_path, {"t", "x", "y", "z"});

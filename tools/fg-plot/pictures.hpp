@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "plot/arm_pose.hpp"
+#include "placement.hpp"
 #include "plot/plot_image.hpp"
 
 namespace fg::plot_tool {
@@ -15,7 +16,8 @@ struct Flags {
   std::string out = "-", cloud_path, env_path, mesh_path, ref_path, table_path, only_mesh, title;
   std::vector<std::string> safe_specs;
   std::string safe_path, video_path;
-  double scale = 1.0, fov = 70.0, fps = 4.0, azimuth = -60.0, elevation = 30.0;
+  cli::PlacementFlags place;  // --scale, --transform of --mesh
+  double fov = 70.0, fps = 4.0, azimuth = -60.0, elevation = 30.0;
   double tool_length = 0.0, tool_radius = 0.0;  // set to fg-filter's defaults by add_flags
   TimeWindow window;                             // --from/--to
   int width = 0, height = 0, frames = 8, frame_w = 320, frame_h = 240;

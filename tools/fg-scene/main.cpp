@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/placement.hpp"
+#include "envelope/core/placement.hpp"
 #include "envelope/core/blade_scene.hpp"
 #include "envelope/core/mesh.hpp"
 #include "formats/error.hpp"
@@ -17,7 +19,8 @@ double rad(double deg) { return deg * std::numbers::pi / 180.0; }
 int main(int argc, char** argv) {
   CLI::App app{"fg-scene: a parametric NACA 4-digit blade, or a cascade of N blades, as a closed "
                "outward-oriented mesh in the Franka base frame (span along z, chord along x, "
-               "cascade along y before --rpy). Angles in degrees, lengths in metres.",
+               "cascade along y before --rpy). Angles in degrees, lengths in metres. --mesh FILE instead places an "
+               "existing mesh: read, --scale/--transform applied, written (e.g. the placed mesh as float32 STL).",
                "fg-scene"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
@@ -47,6 +50,10 @@ int main(int argc, char** argv) {
   app.add_option("--gaps", opt.gaps, "Individual pitches, N-1 values (e.g. 0.2,0.1)")->delimiter(',');
   app.add_option("--position", position, "Hub stacking point of blade 0 (x,y,z m)")->delimiter(',')->expected(3);
   app.add_option("--rpy", rpy, "Scene orientation roll,pitch,yaw (deg, Rz*Ry*Rx)")->delimiter(',')->expected(3);
+  std::string mesh_in;
+  fg::cli::PlacementFlags place;
+  fg::cli::add_placement_flags(app, place, "mesh (--mesh, or the generated scene)");
+  app.add_option("--mesh", mesh_in, "Place this mesh file (- for stdin) instead of generating a blade");
 
   return fg::cli::run(app, argc, argv, [&] {
     if (!naca.empty()) {
@@ -62,10 +69,12 @@ int main(int argc, char** argv) {
     b.sweep = rad(sweep);
     if (!position.empty()) opt.position = {position[0], position[1], position[2]};
     if (!rpy.empty()) opt.rpy = {rad(rpy[0]), rad(rpy[1]), rad(rpy[2])};
-    const fg::TriangleMesh mesh = fg::make_blade_scene(opt);
+    const fg::Placement p = fg::cli::placement_of(place);
+    const fg::TriangleMesh mesh = mesh_in.empty() ? fg::place_mesh(fg::make_blade_scene(opt), p)
+                                                  : fg::load_mesh(mesh_in, {p.scale, p.transform});
     if (format.empty() && (output.empty() || output == "-")) format = "stlb";
     fg::cli::debug(std::to_string(mesh.num_triangles()) + " triangles, volume " +
                    fg::format_double(fg::signed_volume(mesh)) + " m^3");
-    fg::save_mesh(mesh, output, format);
+    fg::save_mesh(mesh, output, format, mesh_in.empty() ? std::vector<std::string>{} : std::vector<std::string>{mesh_in});
   });
 }

@@ -18,6 +18,17 @@ SuperEllipsoid place_superellipsoid(const SuperEllipsoid& s, const Placement& p)
   return out;
 }
 
+TriangleMesh place_mesh(const TriangleMesh& mesh, const Placement& p) {
+  TriangleMesh out = mesh;
+  for (Eigen::Vector3d& v : out.vertices) {
+    Eigen::Vector4d x;
+    x << v, 1.0;
+    x.head<3>() *= p.scale;
+    v = (p.transform * x).head<3>();
+  }
+  return out;
+}
+
 Placement compose_placements(const Placement& a, const Placement& b) {
   Placement c;
   c.scale = b.scale * a.scale;

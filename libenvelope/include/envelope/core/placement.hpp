@@ -16,6 +16,10 @@ namespace fg {
 // p must be valid (validate_placement); the rotation is orthonormal to R_T's and R's tolerances.
 SuperEllipsoid place_superellipsoid(const SuperEllipsoid& s, const Placement& p);
 
+// The mesh with every vertex placed by p: T * (scale * v), the same operations as the mesh
+// loader's (mesh.hpp MeshLoadOptions); triangles unchanged. p must be valid.
+TriangleMesh place_mesh(const TriangleMesh& mesh, const Placement& p);
+
 // The placement "first a, then b": b applied to a's result (scale b.s * a.s, rotation
 // R_b R_a, translation b.s R_b t_a + t_b).
 Placement compose_placements(const Placement& a, const Placement& b);
