@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "test_meshes.hpp"
 
 namespace {
@@ -100,3 +102,28 @@ TEST(VerifyCoverage, EdgeGapFoundWhereSamplesMiss) {
 }
 
 }  // namespace
+
+// The input-precision tolerance: a box whose corners poke 1e-8 m out of a sphere is covered
+// within 2e-8 m, not within 2e-9 m nor exactly (no point of the box is farther out than the
+// corners' |corner| - r = 1e-8 m: the oracle).
+TEST(VerifyCoverage, ToleranceCoversOnlyWhatIsWithinIt) {
+  const fg::TriangleMesh m = fgtest::box({-1, -1, -1}, {1, 1, 1}, 1);
+  const double poke = 1e-8;
+  const std::vector<fg::SuperEllipsoid> env = {sphere(std::sqrt(3.0) - poke)};
+  fg::CoverageOptions opt;
+  const auto exact = fg::verify_coverage(m, env, opt);
+  EXPECT_FALSE(exact.complete);
+  EXPECT_EQ(exact.within_tolerance, 0u);
+  EXPECT_GT(exact.worst_outside, 0.0);
+  EXPECT_LE(exact.worst_outside, poke * (1 + 1e-6));
+  opt.tolerance = 2e-9;
+  EXPECT_FALSE(fg::verify_coverage(m, env, opt).complete);
+  opt.tolerance = 2 * poke;
+  const auto tolerant = fg::verify_coverage(m, env, opt);
+  EXPECT_TRUE(tolerant.complete);
+  EXPECT_GT(tolerant.within_tolerance, 0u);
+  EXPECT_EQ(tolerant.tolerance, 2 * poke);
+  EXPECT_EQ(tolerant.covered_fraction, 1.0);
+  opt.tolerance = -1.0;
+  EXPECT_THROW(fg::verify_coverage(m, env, opt), std::invalid_argument);
+}
