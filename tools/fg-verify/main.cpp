@@ -2,7 +2,6 @@
 // `fg-verify query`: distances and passage centrelines (envelope/verify/distance_query.hpp, passages.hpp).
 #include <chrono>
 #include <string>
-
 #include "common/cli.hpp"
 #include "common/placement.hpp"
 #include "inputs.hpp"
@@ -48,6 +47,7 @@ int main(int argc, char** argv) {
 
   return fg::cli::run(app, argc, argv, [&] {
     const auto start = std::chrono::steady_clock::now();
+    if (*query.command) fg::verify_tool::check_query_flags(query);
     const fg::verify_tool::Inputs in = fg::verify_tool::read_inputs(mesh_path, env_path, fg::cli::placement_of(place));
     if (*query.command) {
       const nlohmann::json q = fg::verify_tool::run_query(in, query);

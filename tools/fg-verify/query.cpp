@@ -59,6 +59,13 @@ void add_query_flags(CLI::App& app, QueryFlags& q) {
       ->expected(3)->delimiter(',');
 }
 
+void check_query_flags(const QueryFlags& q) {
+  for (const std::string& s : q.points) numbers("--point", s, 3);
+  for (const std::string& s : q.segments) numbers("--segment", s, 6);
+  if (!q.axis.empty() && !(Eigen::Vector3d(q.axis[0], q.axis[1], q.axis[2]).norm() > 0))
+    throw InputError("--axis: must be a finite non-zero vector");
+}
+
 nlohmann::json run_query(const Inputs& in, const QueryFlags& q) {
   PassageOptions po;
   po.centreline_stations = q.stations;

@@ -21,6 +21,9 @@ struct QueryFlags {
 
 void add_query_flags(CLI::App& app, QueryFlags& q);
 
+// The flags' own checks (InputError naming the flag), before any file is read.
+void check_query_flags(const QueryFlags& q);
+
 // The query report of the inputs (InputError naming the flag for a malformed point or segment).
 nlohmann::json run_query(const Inputs& in, const QueryFlags& q);
 

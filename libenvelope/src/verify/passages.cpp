@@ -99,6 +99,45 @@ Eigen::Vector3d centreline_axis(const TriangleMesh& mesh, const Blade& a, const 
   return e[k] < 0 ? Eigen::Vector3d(-e) : e;
 }
 
+// The point of the line through m along the in-plane gap direction (closest points' difference,
+// made orthogonal to e) equidistant from both blades: the root of |x - a| - |x - b|, bracketed
+// by the two closest points and refined by regula falsi (Illinois) to 1e-12 m.
+Eigen::Vector3d equidistant(const TriangleMesh& mesh, const Blade& a, const Blade& b, const Eigen::Vector3d& m,
+                            const Eigen::Vector3d& e, Eigen::Vector3d& on_a, Eigen::Vector3d& on_b) {
+  Eigen::Vector3d g = on_b - on_a;
+  g -= g.dot(e) * e;
+  const double w = g.norm();
+  if (!(w > 0)) return m;
+  g /= w;
+  auto f = [&](double t, Eigen::Vector3d& qa, Eigen::Vector3d& qb) {
+    const Eigen::Vector3d x = m + t * g;
+    qa = closest_on(mesh, a, x), qb = closest_on(mesh, b, x);
+    return (x - qa).norm() - (x - qb).norm();
+  };
+  Eigen::Vector3d qa, qb, ra, rb;
+  double t0 = -0.5 * w, t1 = 0.5 * w, f0 = f(t0, qa, qb), f1 = f(t1, ra, rb);
+  if (!(f0 < 0 && f1 > 0)) return m;
+  int side = 0;
+  double t = 0.0;
+  for (int it = 0; it < 60 && t1 - t0 > 1e-12; ++it) {
+    t = (t0 * f1 - t1 * f0) / (f1 - f0);
+    const double ft = f(t, qa, qb);
+    if (ft == 0.0) break;
+    if (ft < 0) {
+      t0 = t, f0 = ft;
+      if (side == -1) f1 *= 0.5;
+      side = -1;
+    } else {
+      t1 = t, f1 = ft;
+      if (side == 1) f0 *= 0.5;
+      side = 1;
+    }
+    if (std::abs(ft) <= 1e-12) break;
+  }
+  on_a = qa, on_b = qb;
+  return m + t * g;
+}
+
 void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b, const std::vector<SuperEllipsoid>& env,
                 const RayScene& scene, int stations, Passage& p) {
   const Eigen::Vector3d m0 = 0.5 * (p.narrowest_a + p.narrowest_b);
@@ -131,6 +170,7 @@ void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b, const 
       m = 0.5 * (S.c.on_a + S.c.on_b);
     }
     m += (s - (m - m0).dot(p.axis)) * p.axis;
+    m = equidistant(mesh, a, b, m, p.axis, S.c.on_a, S.c.on_b);
     S.c.point = m;
     const Eigen::Vector3d da = S.c.on_a - m, db = S.c.on_b - m;
     S.c.width = da.norm() + db.norm();

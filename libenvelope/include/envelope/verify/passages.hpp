@@ -11,9 +11,9 @@
 // Centreline of a passage (stations > 0): the gap direction u (a to b at the narrowest gap), the
 // axis e (the given one, or the principal direction of both blades' vertices, each made
 // orthogonal to u), stations at evenly spaced planes orthogonal to e across the extent both
-// blades share along e; on each plane the point m equidistant from both blades (alternating:
-// m <- midpoint of its closest points on a and b, kept on the plane, 8 rounds, starting from the
-// previous station). A station belongs to the passage when its closest points lie on opposite
+// blades share along e; on each plane the point m equidistant from both blades (8 rounds of
+// m <- midpoint of its closest points on a and b, kept on the plane, starting from the previous
+// station; then the root of |m - a| - |m - b| along the in-plane gap direction, to 1e-12 m). A station belongs to the passage when its closest points lie on opposite
 // sides of m (angle between them > 120 degrees); the centreline is the run of such stations
 // around the narrowest gap, ordered along e.
 #pragma once
