@@ -2,6 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
+
+#include <optional>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -17,24 +20,54 @@ namespace {
 struct Blade {
   std::vector<std::size_t> triangles;
   std::vector<std::size_t> vertices;
+  double longest_edge = 0.0;
 };
 
 Eigen::Vector3d closest_on(const TriangleMesh& mesh, const Blade& b, const Eigen::Vector3d& p) {
   return mesh_distance(mesh, p, p, &b.triangles).on_mesh;
 }
 
+// The triangles of b with a centroid within r + b's longest edge of c (a superset of those
+// within r of c), or all of b when that leaves none.
+Blade near(const TriangleMesh& mesh, const Blade& b, const Eigen::Vector3d& c, double r) {
+  Blade out;
+  const double reach = r + b.longest_edge;
+  for (std::size_t t : b.triangles) {
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d g = (mesh.vertices[std::size_t(tri[0])] + mesh.vertices[std::size_t(tri[1])] +
+                               mesh.vertices[std::size_t(tri[2])]) / 3.0;
+    if ((g - c).norm() <= reach) out.triangles.push_back(t);
+  }
+  return out.triangles.empty() ? b : out;
+}
+
 // The closest pair of points of blades a and b (header: alternating from the closest vertex pairs).
 void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eigen::Vector3d& pa, Eigen::Vector3d& pb) {
   constexpr std::size_t kStarts = 8;
+  // Vertex pairs by brute force, pruned: along the direction between the blades' vertex means a
+  // pair is at least as far apart as its projections, so only b's vertices whose projection is
+  // within the current 8th-best distance of the a vertex's are compared (the same pairs win).
+  Eigen::Vector3d ma = Eigen::Vector3d::Zero(), mb = Eigen::Vector3d::Zero();
+  for (std::size_t i : a.vertices) ma += mesh.vertices[i];
+  for (std::size_t j : b.vertices) mb += mesh.vertices[j];
+  Eigen::Vector3d dir = mb / double(b.vertices.size()) - ma / double(a.vertices.size());
+  dir = dir.norm() > 0 ? Eigen::Vector3d(dir.normalized()) : Eigen::Vector3d::UnitX();
+  std::vector<std::pair<double, std::size_t>> proj_b, proj_a;
+  for (std::size_t j : b.vertices) proj_b.emplace_back(dir.dot(mesh.vertices[j]), j);
+  for (std::size_t i : a.vertices) proj_a.emplace_back(dir.dot(mesh.vertices[i]), i);
+  std::sort(proj_b.begin(), proj_b.end());
+  std::sort(proj_a.begin(), proj_a.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
   std::vector<std::pair<double, std::pair<std::size_t, std::size_t>>> best;  // kept sorted, at most kStarts
-  for (std::size_t i : a.vertices) {
+  for (const auto& [pi, i] : proj_a) {
+    const double r = best.size() < kStarts ? INFINITY : std::sqrt(best.back().first);
     double di = INFINITY;
     std::size_t bj = 0;
-    for (std::size_t j : b.vertices) {
-      const double d = (mesh.vertices[i] - mesh.vertices[j]).squaredNorm();
-      if (d < di) di = d, bj = j;
+    auto lo = std::lower_bound(proj_b.begin(), proj_b.end(), std::make_pair(pi - r, std::size_t(0)));
+    for (auto it = lo; it != proj_b.end() && it->first <= pi + r; ++it) {
+      const double d = (mesh.vertices[i] - mesh.vertices[it->second]).squaredNorm();
+      if (d < di || (d == di && it->second < bj)) di = d, bj = it->second;
     }
-    if (best.size() < kStarts || di < best.back().first) {
+    if (di < INFINITY && (best.size() < kStarts || di < best.back().first)) {
       best.push_back({di, {i, bj}});
       std::sort(best.begin(), best.end());
       if (best.size() > kStarts) best.pop_back();
@@ -42,13 +75,19 @@ void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eig
   }
   double gap = INFINITY;
   for (const auto& [d, ij] : best) {
-    Eigen::Vector3d x = mesh.vertices[ij.first], y = closest_on(mesh, b, x);
+    // The rounds run on the triangles near the start (centroid within 4 d0 + the longest edge:
+    // a triangle farther off cannot hold a closer point), the last one on the whole blades.
+    const double d0 = std::sqrt(d);
+    const Blade la = near(mesh, a, mesh.vertices[ij.first], 4.0 * d0), lb = near(mesh, b, mesh.vertices[ij.second], 4.0 * d0);
+    Eigen::Vector3d x = mesh.vertices[ij.first], y = closest_on(mesh, lb, x);
     for (int round = 0; round < 20; ++round) {
-      const Eigen::Vector3d x2 = closest_on(mesh, a, y), y2 = closest_on(mesh, b, x2);
+      const Eigen::Vector3d x2 = closest_on(mesh, la, y), y2 = closest_on(mesh, lb, x2);
       const double moved = std::max((x2 - x).norm(), (y2 - y).norm());
       x = x2, y = y2;
       if (moved <= 1e-12) break;
     }
+    x = closest_on(mesh, a, y);
+    y = closest_on(mesh, b, x);
     if ((y - x).norm() < gap) gap = (y - x).norm(), pa = x, pb = y;
   }
 }
@@ -209,27 +248,35 @@ PassagesResult measure_passages(const TriangleMesh& mesh, const std::vector<Supe
     Blade& b = blades[blade[t]];
     b.triangles.push_back(t);
     for (int k = 0; k < 3; ++k) {
-      const std::size_t v = std::size_t(mesh.triangles[t][k]);
+      const std::size_t v = std::size_t(mesh.triangles[t][k]), w = std::size_t(mesh.triangles[t][(k + 1) % 3]);
       if (seen[v] < 0) seen[v] = int(blade[t]), b.vertices.push_back(v);
+      b.longest_edge = std::max(b.longest_edge, (mesh.vertices[v] - mesh.vertices[w]).norm());
     }
   }
   if (res.blades < 2) return res;
   const RayScene scene(&mesh, envelope.empty() ? nullptr : &envelope);
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
   for (std::size_t a = 0; a < res.blades; ++a)
-    for (std::size_t b = a + 1; b < res.blades; ++b) {
-      Passage p;
-      p.blade_a = a;
-      p.blade_b = b;
-      narrowest_gap(mesh, blades[a], blades[b], p.narrowest_a, p.narrowest_b);
-      if (blocked(mesh, blades, a, b, p.narrowest_a, p.narrowest_b)) continue;
-      p.width = (p.narrowest_b - p.narrowest_a).norm();
-      p.envelope_gap = free_length(scene, !envelope.empty(), p.narrowest_a, p.narrowest_b);
-      const Eigen::Vector3d u = p.width > 0 ? Eigen::Vector3d((p.narrowest_b - p.narrowest_a) / p.width)
-                                            : Eigen::Vector3d::UnitX();
-      p.axis = centreline_axis(mesh, blades[a], blades[b], u, opt.axis);
-      if (opt.centreline_stations > 0) centreline(mesh, blades[a], blades[b], envelope, scene, opt.centreline_stations, p);
-      res.passages.push_back(p);
-    }
+    for (std::size_t b = a + 1; b < res.blades; ++b) pairs.emplace_back(a, b);
+  std::vector<std::optional<Passage>> found(pairs.size());
+  // Pairs are independent: each is computed alone, in any order, with the same result.
+  tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t k) {
+    const auto [a, b] = pairs[k];
+    Passage p;
+    p.blade_a = a;
+    p.blade_b = b;
+    narrowest_gap(mesh, blades[a], blades[b], p.narrowest_a, p.narrowest_b);
+    if (blocked(mesh, blades, a, b, p.narrowest_a, p.narrowest_b)) return;
+    p.width = (p.narrowest_b - p.narrowest_a).norm();
+    p.envelope_gap = free_length(scene, !envelope.empty(), p.narrowest_a, p.narrowest_b);
+    const Eigen::Vector3d u = p.width > 0 ? Eigen::Vector3d((p.narrowest_b - p.narrowest_a) / p.width)
+                                          : Eigen::Vector3d::UnitX();
+    p.axis = centreline_axis(mesh, blades[a], blades[b], u, opt.axis);
+    if (opt.centreline_stations > 0) centreline(mesh, blades[a], blades[b], envelope, scene, opt.centreline_stations, p);
+    found[k] = std::move(p);
+  });
+  for (auto& p : found)
+    if (p) res.passages.push_back(std::move(*p));
   return res;
 }
 

@@ -3,8 +3,9 @@
 // Blades are the mesh's connected components (mesh_components_by_triangle, free_space.hpp).
 // Narrowest gap of two blades: the closest pair of points, one on each blade (exact
 // point-triangle distances, alternating from the 8 closest vertex pairs until neither point
-// moves by more than 1e-12 m, at most 20 rounds; a local minimum of the exact distance, the
-// global one when the blades' closest region holds one of those vertex pairs).
+// moves by more than 1e-12 m, at most 20 rounds on the triangles near the start, then one round
+// on the whole blades; a local minimum of the exact distance, the global one when the blades'
+// closest region holds one of those vertex pairs). Pairs run in parallel, deterministically.
 // Neighbouring blades: two blades whose narrowest-gap ball (the ball with that segment as its
 // diameter) holds no point of a third blade (the Gabriel rule): nothing stands between them
 // where they are closest. In a sector of N blades in a row these are the N - 1 adjacent pairs.
