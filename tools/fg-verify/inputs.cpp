@@ -45,7 +45,8 @@ void check_frames(const Inputs& in) {
     elo = elo.cwiseMin(a), ehi = ehi.cwiseMax(b);
   }
   const double off = (0.5 * (mlo + mhi) - 0.5 * (elo + ehi)).norm(), diag = (mhi - mlo).norm();
-  if (off > 0.1 * diag)
+  const bool overlap = (elo.array() <= mhi.array()).all() && (mlo.array() <= ehi.array()).all();
+  if (overlap && off > 0.5 * diag)  // boxes apart: verify_envelope's error says so
     cli::warn(in.env_name + ": mesh and envelope may be in different frames: the centres of their boxes are " +
               format_double(off) + " m apart (mesh " + in.mesh_path + " placed with " +
               placement_text(in.source.placement) + ": box " + box_text(mlo, mhi) + "; envelope box " +

@@ -24,8 +24,9 @@ struct Inputs {
 
 // Reads both (InputError naming the file), then: an envelope whose recorded source is this very
 // mesh file (same SHA-256) but placed differently is an error naming both placements; one made
-// from another file gets a warning naming both files; a mesh box whose centre is more than 0.1
-// mesh diagonals from the envelope box's gets a warning naming both boxes and placements.
+// from another file gets a warning naming both files; overlapping boxes whose centres are more
+// than half the mesh's diagonal apart get a warning naming both boxes and placements (boxes
+// apart are verify_envelope's error).
 Inputs read_inputs(const std::string& mesh_path, const std::string& env_path, const Placement& placement);
 
 }  // namespace fg::verify_tool

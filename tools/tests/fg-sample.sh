@@ -105,7 +105,11 @@ if python3 "$T/check.py" "$T/a.ply" "$MESH" 5000; then ok "5000 points on the su
 "$S" "$MESH" --points 5000 --seed 1 > "$T/b.ply"
 cmp -s "$T/a.ply" "$T/b.ply" && ok "byte-identical second run" || bad "second run differs"
 cat "$MESH" | "$S" - --points 5000 --seed 1 > "$T/c.ply"
-cmp -s "$T/a.ply" "$T/c.ply" && ok "stdin gives the same bytes" || bad "stdin differs"
+# the same bytes but the source line (stdin: no file name, no digest)
+nosrc() { LC_ALL=C sed '/^comment fghocbf source /d' "$1"; }
+cmp -s <(nosrc "$T/a.ply") <(nosrc "$T/c.ply") && ok "stdin gives the same bytes (but the source line)" || bad "stdin differs"
+LC_ALL=C grep -a -q "^comment fghocbf source scale 1 transform 1 0 0 0 0 1 0 0 0 0 1 0 mesh <stdin>$" "$T/c.ply" &&
+  ok "stdin: source line without a digest" || bad "stdin source line"
 "$S" "$MESH" --points 5000 --seed 2 > "$T/d.ply"
 cmp -s "$T/a.ply" "$T/d.ply" && bad "seed 2 equals seed 1" || ok "another seed gives other points"
 # 3. -o writes the same bytes atomically.
