@@ -1,5 +1,7 @@
 #include "placement.hpp"
 
+#include <filesystem>
+
 #include "cli.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -27,7 +29,10 @@ Placement placement_of(const PlacementFlags& f) {
 
 MeshSource mesh_source(const std::string& path, const std::string& bytes, const Placement& p) {
   MeshSource s;
-  s.mesh = display_name(path);
+  // The file's name without its folders: outputs do not depend on where a checkout lives (the
+  // digest says which file it was).
+  const std::string shown = display_name(path);
+  s.mesh = path.empty() || path == "-" ? shown : std::filesystem::path(path).filename().string();
   if (!(path.empty() || path == "-")) s.sha256 = sha256_hex(bytes);
   s.placement = p;
   return s;

@@ -26,8 +26,8 @@ void add_placement_flags(CLI::App& app, PlacementFlags& f, const std::string& wh
 // The validated placement (InputError "--transform: ..." / "--scale: ...").
 Placement placement_of(const PlacementFlags& f);
 
-// The source record of a mesh file read from path ("-": stdin, no digest) with placement p;
-// bytes: the file's content (its SHA-256 is recorded).
+// The source record of a mesh file read from path ("-": stdin, no digest) with placement p:
+// the file's name without its folders, the SHA-256 of bytes (the file's content).
 MeshSource mesh_source(const std::string& path, const std::string& bytes, const Placement& p);
 
 }  // namespace fg::cli

@@ -22,7 +22,7 @@ digest = hashlib.sha256(open(mesh, 'rb').read()).hexdigest()
 s = json.load(open(env))["source"]
 T = [float(x) for x in P.split(',')]
 assert s["sha256"] == digest, s
-assert s["scale"] == 1.0 and s["mesh"].endswith("rotor37_sector5.stl")
+assert s["scale"] == 1.0 and s["mesh"] == "rotor37_sector5.stl", s["mesh"]
 assert [v for row in s["transform"][:3] for v in row] == T and s["transform"][3] == [0, 0, 0, 1], s
 head = open(cloud, 'rb').read(4000).split(b"end_header")[0].decode()
 assert ("sha256 " + digest) in head and "fghocbf source scale 1 transform" in head, head

@@ -36,7 +36,7 @@ bool same_placement(const Placement& a, const Placement& b);
 std::string placement_text(const Placement& p);
 
 struct MeshSource {
-  std::string mesh;                  // the file's display name as given (path, or <stdin>)
+  std::string mesh;                  // the file's name without its folders (or <stdin>)
   std::optional<std::string> sha256; // 64 lower-case hex digits of the file's bytes (absent for stdin)
   Placement placement;
 };
