@@ -2,7 +2,6 @@
 #include "formats/mesh_source.hpp"
 
 #include <Eigen/LU>
-
 #include <cmath>
 #include <sstream>
 
@@ -18,16 +17,18 @@ void validate_placement(const Placement& p, const std::string& what) {
   const Eigen::Matrix3d r = p.transform.topLeftCorner<3, 3>();
   const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (off > 1e-6)
-    throw InputError(what + ": not rigid: rotation part not orthonormal (max |R^T R - I| = " + format_double(off) +
-                     "; scaling is --scale's job, and it is uniform)");
-  if (r.determinant() < 0) throw InputError(what + ": not rigid: rotation part is a reflection (determinant < 0)");
+    throw InputError(what + ": not rigid: rotation part not orthonormal (max |R^T R - I| = " +
+                     format_double(off) + "; scaling is --scale's job, and it is uniform)");
+  if (r.determinant() < 0)
+    throw InputError(what + ": not rigid: rotation part is a reflection (determinant < 0)");
   if (p.transform.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
     throw InputError(what + ": not rigid: last row must be 0 0 0 1");
 }
 
 Eigen::Matrix4d transform_from_numbers(const std::vector<double>& v, const std::string& what) {
   if (v.size() != 12 && v.size() != 16)
-    throw InputError(what + ": expected 12 or 16 numbers (row-major 3 x 4 or 4 x 4), got " + std::to_string(v.size()));
+    throw InputError(what + ": expected 12 or 16 numbers (row-major 3 x 4 or 4 x 4), got " +
+                     std::to_string(v.size()));
   Placement p;
   for (std::size_t i = 0; i < v.size(); ++i) p.transform(Eigen::Index(i / 4), Eigen::Index(i % 4)) = v[i];
   validate_placement(p, what);
@@ -81,7 +82,8 @@ std::string source_comment(const MeshSource& s) {
   return line + " mesh " + name;
 }
 
-std::optional<MeshSource> read_source_comment(const std::vector<std::string>& comments, const std::string& name) {
+std::optional<MeshSource> read_source_comment(const std::vector<std::string>& comments,
+                                              const std::string& name) {
   for (const std::string& l : comments) {
     if (l.rfind(kPrefix, 0) != 0) continue;
     auto bad = [&](const std::string& what) -> InputError {
@@ -143,19 +145,23 @@ std::optional<MeshSource> read_source_json(const nlohmann::json& extra, const st
   if (m == j.end() || !m->is_string()) throw bad(".mesh", "must be a string");
   s.mesh = m->get<std::string>();
   if (auto h = j.find("sha256"); h != j.end()) {
-    if (!h->is_string() || !is_hex64(h->get<std::string>())) throw bad(".sha256", "must be 64 lower-case hex digits");
+    if (!h->is_string() || !is_hex64(h->get<std::string>()))
+      throw bad(".sha256", "must be 64 lower-case hex digits");
     s.sha256 = h->get<std::string>();
   }
   auto sc = j.find("scale");
   if (sc == j.end() || !sc->is_number()) throw bad(".scale", "must be a number");
   s.placement.scale = sc->get<double>();
   auto t = j.find("transform");
-  if (t == j.end() || !t->is_array() || t->size() != 4) throw bad(".transform", "must be a list of 4 rows of 4 numbers");
+  if (t == j.end() || !t->is_array() || t->size() != 4)
+    throw bad(".transform", "must be a list of 4 rows of 4 numbers");
   for (int i = 0; i < 4; ++i) {
     const nlohmann::json& r = (*t)[std::size_t(i)];
-    if (!r.is_array() || r.size() != 4) throw bad(".transform[" + std::to_string(i) + "]", "must be 4 numbers");
+    if (!r.is_array() || r.size() != 4)
+      throw bad(".transform[" + std::to_string(i) + "]", "must be 4 numbers");
     for (int k = 0; k < 4; ++k) {
-      if (!r[std::size_t(k)].is_number()) throw bad(".transform[" + std::to_string(i) + "]", "must be 4 numbers");
+      if (!r[std::size_t(k)].is_number())
+        throw bad(".transform[" + std::to_string(i) + "]", "must be 4 numbers");
       s.placement.transform(i, k) = r[std::size_t(k)].get<double>();
     }
   }

@@ -37,7 +37,8 @@ TEST(MeshSource, CommentRoundTripsBitForBit) {
     s.mesh = i % 2 ? "dir with space/blade.stl" : "<stdin>";
     if (i % 3) s.sha256 = std::string(64, "0123456789abcdef"[i % 16]);
     s.placement = random_placement(rng);
-    const std::optional<fg::MeshSource> r = fg::read_source_comment({"other", fg::source_comment(s)}, "c.ply");
+    const std::optional<fg::MeshSource> r =
+        fg::read_source_comment({"other", fg::source_comment(s)}, "c.ply");
     ASSERT_TRUE(r);
     EXPECT_EQ(r->mesh, s.mesh);
     EXPECT_EQ(r->sha256, s.sha256);
@@ -57,17 +58,21 @@ TEST(MeshSource, AbsentIsNone) {
 }
 
 TEST(MeshSource, MalformedIsAnError) {
-  EXPECT_NE(error_of([] { fg::read_source_comment({"fghocbf source scale x"}, "c.ply"); }).find("c.ply: comment"),
-            std::string::npos);
-  EXPECT_NE(error_of([] { fg::read_source_comment({"fghocbf source scale 1 transform 1 0 0"}, "c.ply"); })
-                .find("transform: expected 12 numbers"),
+  EXPECT_NE(
+      error_of([] { fg::read_source_comment({"fghocbf source scale x"}, "c.ply"); }).find("c.ply: comment"),
+      std::string::npos);
+  EXPECT_NE(error_of([] {
+              fg::read_source_comment({"fghocbf source scale 1 transform 1 0 0"}, "c.ply");
+            }).find("transform: expected 12 numbers"),
             std::string::npos);
   EXPECT_NE(error_of([] {
-              fg::read_source_comment({"fghocbf source scale 1 transform 2 0 0 0 0 2 0 0 0 0 2 0 mesh m"}, "c.ply");
+              fg::read_source_comment({"fghocbf source scale 1 transform 2 0 0 0 0 2 0 0 0 0 2 0 mesh m"},
+                                      "c.ply");
             }).find("not rigid"),
             std::string::npos);
-  EXPECT_NE(error_of([] { fg::read_source_json({{"source", {{"mesh", "m"}, {"scale", 1}}}}, "e.json"); })
-                .find("e.json: source.transform"),
+  EXPECT_NE(error_of([] {
+              fg::read_source_json({{"source", {{"mesh", "m"}, {"scale", 1}}}}, "e.json");
+            }).find("e.json: source.transform"),
             std::string::npos);
 }
 
@@ -80,13 +85,17 @@ TEST(Placement, TransformFromNumbers) {
   std::vector<double> sixteen = twelve;
   sixteen.insert(sixteen.end(), {0, 0, 0, 1});
   EXPECT_EQ(fg::transform_from_numbers(sixteen, "--transform"), t);
-  EXPECT_EQ(error_of([] { fg::transform_from_numbers({1, 2, 3}, "--transform"); }),
+  EXPECT_EQ(error_of([] {
+              fg::transform_from_numbers({1, 2, 3}, "--transform");
+            }),
             "--transform: expected 12 or 16 numbers (row-major 3 x 4 or 4 x 4), got 3");
-  EXPECT_NE(error_of([] { fg::transform_from_numbers({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0}, "--transform"); })
-                .find("--transform: not rigid: rotation part not orthonormal"),
+  EXPECT_NE(error_of([] {
+              fg::transform_from_numbers({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0}, "--transform");
+            }).find("--transform: not rigid: rotation part not orthonormal"),
             std::string::npos);
-  EXPECT_NE(error_of([] { fg::transform_from_numbers({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, "--transform"); })
-                .find("reflection"),
+  EXPECT_NE(error_of([] {
+              fg::transform_from_numbers({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, "--transform");
+            }).find("reflection"),
             std::string::npos);
   EXPECT_NE(error_of([] {
               fg::transform_from_numbers({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}, "--transform");

@@ -10,11 +10,13 @@
 namespace fg::cli {
 
 void add_placement_flags(CLI::App& app, PlacementFlags& f, const std::string& what) {
-  app.add_option("--scale", f.scale, "Multiply the " + what + "'s coordinates (e.g. 0.001 for millimetres), before --transform")
+  app.add_option("--scale", f.scale,
+                 "Multiply the " + what + "'s coordinates (e.g. 0.001 for millimetres), before --transform")
       ->check(positive(1e6));
-  app.add_option("--transform", f.transform,
-                 "Rigid transform applied after --scale: 12 (3 x 4) or 16 (4 x 4) numbers, row-major, by spaces or "
-                 "commas")
+  app.add_option(
+         "--transform", f.transform,
+         "Rigid transform applied after --scale: 12 (3 x 4) or 16 (4 x 4) numbers, row-major, by spaces or "
+         "commas")
       ->expected(1, 16)
       ->delimiter(',');
 }

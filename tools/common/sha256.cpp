@@ -47,7 +47,8 @@ std::string sha256_hex(std::string_view bytes) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const std::size_t full = bytes.size() / 64;
-  for (std::size_t b = 0; b < full; ++b) compress(h, reinterpret_cast<const unsigned char*>(bytes.data()) + 64 * b);
+  for (std::size_t b = 0; b < full; ++b)
+    compress(h, reinterpret_cast<const unsigned char*>(bytes.data()) + 64 * b);
   unsigned char tail[128] = {};
   const std::size_t rest = bytes.size() - 64 * full;
   for (std::size_t i = 0; i < rest; ++i) tail[i] = static_cast<unsigned char>(bytes[64 * full + i]);

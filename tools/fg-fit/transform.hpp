@@ -14,7 +14,8 @@ void add_place_flags(CLI::App& app, std::string& place_path, cli::PlacementFlags
 // Reads place_path, writes the placed envelope to output. InputError for a non-rigid transform
 // and for --scale/--transform given without --place (checked by the caller through this when
 // place_path is empty: nothing is written then).
-void place_envelope_file(const std::string& place_path, const cli::PlacementFlags& place, const std::string& output);
+void place_envelope_file(const std::string& place_path, const cli::PlacementFlags& place,
+                         const std::string& output);
 void check_no_placement(const cli::PlacementFlags& place);
 
 }  // namespace fg::fit_tool

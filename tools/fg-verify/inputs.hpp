@@ -15,9 +15,9 @@ namespace fg::verify_tool {
 
 struct Inputs {
   std::string mesh_path, env_name;
-  TriangleMesh mesh;               // placed, world frame
-  CoordinatePrecision precision;   // of the mesh file (placement.hpp)
-  MeshSource source;               // the mesh file and the placement applied here
+  TriangleMesh mesh;              // placed, world frame
+  CoordinatePrecision precision;  // of the mesh file (placement.hpp)
+  MeshSource source;              // the mesh file and the placement applied here
   EnvelopeFile file;
   std::vector<SuperEllipsoid> envelope;
 };

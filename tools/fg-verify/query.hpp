@@ -15,7 +15,7 @@ namespace fg::verify_tool {
 struct QueryFlags {
   std::vector<std::string> points, segments;  // "x,y,z" / "x1,y1,z1,x2,y2,z2"
   int stations = 33;
-  std::vector<double> axis;                   // centreline direction, 3 numbers; empty: principal
+  std::vector<double> axis;  // centreline direction, 3 numbers; empty: principal
   CLI::App* command = nullptr;
 };
 

@@ -36,8 +36,8 @@ bool same_placement(const Placement& a, const Placement& b);
 std::string placement_text(const Placement& p);
 
 struct MeshSource {
-  std::string mesh;                  // the file's name without its folders (or <stdin>)
-  std::optional<std::string> sha256; // 64 lower-case hex digits of the file's bytes (absent for stdin)
+  std::string mesh;                   // the file's name without its folders (or <stdin>)
+  std::optional<std::string> sha256;  // 64 lower-case hex digits of the file's bytes (absent for stdin)
   Placement placement;
 };
 
@@ -47,7 +47,8 @@ struct MeshSource {
 std::string source_comment(const MeshSource& s);
 // The first `fghocbf source ` line of comments, or none. Throws InputError naming `name` for a
 // malformed one ("cloud.ply: comment 'fghocbf source ...': ...").
-std::optional<MeshSource> read_source_comment(const std::vector<std::string>& comments, const std::string& name);
+std::optional<MeshSource> read_source_comment(const std::vector<std::string>& comments,
+                                              const std::string& name);
 
 // The envelope JSON value of the top-level "source" key:
 //   {"mesh": NAME, "sha256": HEX (when known), "scale": S, "transform": [[4 numbers] x 4 rows]}

@@ -34,7 +34,8 @@ Placement compose_placements(const Placement& a, const Placement& b) {
   c.scale = b.scale * a.scale;
   const Eigen::Matrix3d rb = b.transform.topLeftCorner<3, 3>();
   c.transform.topLeftCorner<3, 3>() = rb * a.transform.topLeftCorner<3, 3>();
-  c.transform.topRightCorner<3, 1>() = b.scale * (rb * a.transform.topRightCorner<3, 1>()) + b.transform.topRightCorner<3, 1>();
+  c.transform.topRightCorner<3, 1>() =
+      b.scale * (rb * a.transform.topRightCorner<3, 1>()) + b.transform.topRightCorner<3, 1>();
   return c;
 }
 

@@ -32,7 +32,8 @@ SuperEllipsoid probe(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
   return s;
 }
 
-Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& x, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
+Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& x, const Eigen::Vector3d& p0,
+                                   const Eigen::Vector3d& p1) {
   const Eigen::Vector3d d = p1 - p0;
   const double l2 = d.squaredNorm();
   if (!(l2 > 0)) return p0;
@@ -70,7 +71,8 @@ DistanceQueryResult query_distances(const TriangleMesh& mesh, const std::vector<
                                     const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
   if (mesh.triangles.empty()) throw std::invalid_argument("query_distances: mesh has no triangles");
   if (envelope.empty()) throw std::invalid_argument("query_distances: envelope has no super-ellipsoids");
-  if (!p0.allFinite() || !p1.allFinite()) throw std::invalid_argument("query_distances: non-finite query coordinate");
+  if (!p0.allFinite() || !p1.allFinite())
+    throw std::invalid_argument("query_distances: non-finite query coordinate");
   DistanceQueryResult r;
   r.mesh = mesh_distance(mesh, p0, p1);
   r.mesh_blade = mesh_components_by_triangle(mesh)[r.mesh.triangle];

@@ -9,8 +9,8 @@
 namespace fg {
 
 // Ericson, Real-Time Collision Detection, 5.1.5: the Voronoi region of p.
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c) {
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -31,8 +31,9 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
 }
 
 // Ericson 5.1.9, with degenerate segments handled.
-double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                               const Eigen::Vector3d& q1, Eigen::Vector3d& on_p, Eigen::Vector3d& on_q) {
+double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                               const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, Eigen::Vector3d& on_p,
+                               Eigen::Vector3d& on_q) {
   const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0, t = 0;
@@ -61,9 +62,9 @@ double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d&
   return (on_p - on_q).norm();
 }
 
-double closest_segment_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& a,
-                                const Eigen::Vector3d& b, const Eigen::Vector3d& c, Eigen::Vector3d& on_segment,
-                                Eigen::Vector3d& on_triangle) {
+double closest_segment_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                Eigen::Vector3d& on_segment, Eigen::Vector3d& on_triangle) {
   const Eigen::Vector3d d = p1 - p0;
   if (d.squaredNorm() > 0) {  // crossing: Moller-Trumbore with t in [0, 1]
     const Eigen::Vector3d e1 = b - a, e2 = c - a, h = d.cross(e2);
@@ -107,7 +108,8 @@ MeshDistance mesh_distance(const TriangleMesh& mesh, const Eigen::Vector3d& p0, 
     const std::size_t t = triangles ? (*triangles)[k] : k;
     const auto& tri = mesh.triangles[t];
     Eigen::Vector3d x, y;
-    const double d = closest_segment_triangle(p0, p1, mesh.vertices[std::size_t(tri[0])], mesh.vertices[std::size_t(tri[1])],
+    const double d = closest_segment_triangle(p0, p1, mesh.vertices[std::size_t(tri[0])],
+                                              mesh.vertices[std::size_t(tri[1])],
                                               mesh.vertices[std::size_t(tri[2])], x, y);
     if (d < best.distance) {
       best.distance = d;

@@ -1,12 +1,12 @@
 #include "envelope/verify/passages.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
 
-#include <optional>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "envelope/verify/distance_query.hpp"
@@ -35,14 +35,16 @@ Blade near(const TriangleMesh& mesh, const Blade& b, const Eigen::Vector3d& c, d
   for (std::size_t t : b.triangles) {
     const auto& tri = mesh.triangles[t];
     const Eigen::Vector3d g = (mesh.vertices[std::size_t(tri[0])] + mesh.vertices[std::size_t(tri[1])] +
-                               mesh.vertices[std::size_t(tri[2])]) / 3.0;
+                               mesh.vertices[std::size_t(tri[2])]) /
+                              3.0;
     if ((g - c).norm() <= reach) out.triangles.push_back(t);
   }
   return out.triangles.empty() ? b : out;
 }
 
 // The closest pair of points of blades a and b (header: alternating from the closest vertex pairs).
-void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eigen::Vector3d& pa, Eigen::Vector3d& pb) {
+void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eigen::Vector3d& pa,
+                   Eigen::Vector3d& pb) {
   constexpr std::size_t kStarts = 8;
   // Vertex pairs by brute force, pruned: along the direction between the blades' vertex means a
   // pair is at least as far apart as its projections, so only b's vertices whose projection is
@@ -56,7 +58,9 @@ void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eig
   for (std::size_t j : b.vertices) proj_b.emplace_back(dir.dot(mesh.vertices[j]), j);
   for (std::size_t i : a.vertices) proj_a.emplace_back(dir.dot(mesh.vertices[i]), i);
   std::sort(proj_b.begin(), proj_b.end());
-  std::sort(proj_a.begin(), proj_a.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  std::sort(proj_a.begin(), proj_a.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
   std::vector<std::pair<double, std::pair<std::size_t, std::size_t>>> best;  // kept sorted, at most kStarts
   for (const auto& [pi, i] : proj_a) {
     const double r = best.size() < kStarts ? INFINITY : std::sqrt(best.back().first);
@@ -78,7 +82,8 @@ void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eig
     // The rounds run on the triangles near the start (centroid within 4 d0 + the longest edge:
     // a triangle farther off cannot hold a closer point), the last one on the whole blades.
     const double d0 = std::sqrt(d);
-    const Blade la = near(mesh, a, mesh.vertices[ij.first], 4.0 * d0), lb = near(mesh, b, mesh.vertices[ij.second], 4.0 * d0);
+    const Blade la = near(mesh, a, mesh.vertices[ij.first], 4.0 * d0),
+                lb = near(mesh, b, mesh.vertices[ij.second], 4.0 * d0);
     Eigen::Vector3d x = mesh.vertices[ij.first], y = closest_on(mesh, lb, x);
     for (int round = 0; round < 20; ++round) {
       const Eigen::Vector3d x2 = closest_on(mesh, la, y), y2 = closest_on(mesh, lb, x2);
@@ -93,7 +98,8 @@ void narrowest_gap(const TriangleMesh& mesh, const Blade& a, const Blade& b, Eig
 }
 
 // Length of [p, q] outside every super-ellipsoid (the whole length without an envelope).
-double free_length(const RayScene& scene, bool has_envelope, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+double free_length(const RayScene& scene, bool has_envelope, const Eigen::Vector3d& p,
+                   const Eigen::Vector3d& q) {
   const double len = (q - p).norm();
   if (!has_envelope || !(len > 0)) return len;
   std::vector<SceneInterval> iv;
@@ -111,8 +117,8 @@ bool blocked(const TriangleMesh& mesh, const std::vector<Blade>& blades, std::si
   return false;
 }
 
-Eigen::Vector3d centreline_axis(const TriangleMesh& mesh, const Blade& a, const Blade& b, const Eigen::Vector3d& u,
-                                const Eigen::Vector3d& given) {
+Eigen::Vector3d centreline_axis(const TriangleMesh& mesh, const Blade& a, const Blade& b,
+                                const Eigen::Vector3d& u, const Eigen::Vector3d& given) {
   Eigen::Vector3d e = given;
   if (!(e.norm() > 0)) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -141,8 +147,9 @@ Eigen::Vector3d centreline_axis(const TriangleMesh& mesh, const Blade& a, const 
 // The point of the line through m along the in-plane gap direction (closest points' difference,
 // made orthogonal to e) equidistant from both blades: the root of |x - a| - |x - b|, bracketed
 // by the two closest points and refined by regula falsi (Illinois) to 1e-12 m.
-Eigen::Vector3d equidistant(const TriangleMesh& mesh, const Blade& a, const Blade& b, const Eigen::Vector3d& m,
-                            const Eigen::Vector3d& e, Eigen::Vector3d& on_a, Eigen::Vector3d& on_b) {
+Eigen::Vector3d equidistant(const TriangleMesh& mesh, const Blade& a, const Blade& b,
+                            const Eigen::Vector3d& m, const Eigen::Vector3d& e, Eigen::Vector3d& on_a,
+                            Eigen::Vector3d& on_b) {
   Eigen::Vector3d g = on_b - on_a;
   g -= g.dot(e) * e;
   const double w = g.norm();
@@ -177,8 +184,8 @@ Eigen::Vector3d equidistant(const TriangleMesh& mesh, const Blade& a, const Blad
   return m + t * g;
 }
 
-void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b, const std::vector<SuperEllipsoid>& env,
-                const RayScene& scene, int stations, Passage& p) {
+void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b,
+                const std::vector<SuperEllipsoid>& env, const RayScene& scene, int stations, Passage& p) {
   const Eigen::Vector3d m0 = 0.5 * (p.narrowest_a + p.narrowest_b);
   double lo = -INFINITY, hi = INFINITY;
   for (const Blade* bl : {&a, &b}) {
@@ -229,7 +236,8 @@ void centreline(const TriangleMesh& mesh, const Blade& a, const Blade& b, const 
     CentrelinePoint c = st[std::size_t(k)].c;
     c.envelope_width = free_length(scene, !env.empty(), c.on_a, c.on_b);
     double d = INFINITY;
-    for (const SuperEllipsoid& s : env) d = std::min(d, superellipsoid_distance(s, c.point, c.point).lower_bound);
+    for (const SuperEllipsoid& s : env)
+      d = std::min(d, superellipsoid_distance(s, c.point, c.point).lower_bound);
     c.envelope_clearance = env.empty() ? 0.0 : d;
     p.centreline.push_back(c);
   }
@@ -248,7 +256,8 @@ PassagesResult measure_passages(const TriangleMesh& mesh, const std::vector<Supe
     Blade& b = blades[blade[t]];
     b.triangles.push_back(t);
     for (int k = 0; k < 3; ++k) {
-      const std::size_t v = std::size_t(mesh.triangles[t][k]), w = std::size_t(mesh.triangles[t][(k + 1) % 3]);
+      const std::size_t v = std::size_t(mesh.triangles[t][k]),
+                        w = std::size_t(mesh.triangles[t][(k + 1) % 3]);
       if (seen[v] < 0) seen[v] = int(blade[t]), b.vertices.push_back(v);
       b.longest_edge = std::max(b.longest_edge, (mesh.vertices[v] - mesh.vertices[w]).norm());
     }
@@ -269,10 +278,11 @@ PassagesResult measure_passages(const TriangleMesh& mesh, const std::vector<Supe
     if (blocked(mesh, blades, a, b, p.narrowest_a, p.narrowest_b)) return;
     p.width = (p.narrowest_b - p.narrowest_a).norm();
     p.envelope_gap = free_length(scene, !envelope.empty(), p.narrowest_a, p.narrowest_b);
-    const Eigen::Vector3d u = p.width > 0 ? Eigen::Vector3d((p.narrowest_b - p.narrowest_a) / p.width)
-                                          : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d u =
+        p.width > 0 ? Eigen::Vector3d((p.narrowest_b - p.narrowest_a) / p.width) : Eigen::Vector3d::UnitX();
     p.axis = centreline_axis(mesh, blades[a], blades[b], u, opt.axis);
-    if (opt.centreline_stations > 0) centreline(mesh, blades[a], blades[b], envelope, scene, opt.centreline_stations, p);
+    if (opt.centreline_stations > 0)
+      centreline(mesh, blades[a], blades[b], envelope, scene, opt.centreline_stations, p);
     found[k] = std::move(p);
   });
   for (auto& p : found)

@@ -29,7 +29,8 @@ fg::SuperEllipsoid random_superellipsoid(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   fg::SuperEllipsoid s;
   s.center = Eigen::Vector3d(u(rng), u(rng), u(rng));
-  s.rotation = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+  s.rotation =
+      Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
   s.semi_axes = Eigen::Vector3d(0.2 + 0.1 * u(rng), 0.1 + 0.05 * u(rng), 0.05 + 0.02 * u(rng));
   s.exponent = 1.0 + 1.5 * (u(rng) + 1.0);
   return s;
@@ -90,10 +91,11 @@ TEST(Placement, EnvelopeRecordsAndSourceMove) {
 
 TEST(Placement, MeshIsPlacedAsTheLoaderPlacesIt) {
   std::mt19937_64 rng(9);
-  const fg::TriangleMesh file = fg::load_mesh(std::string(FG_SOURCE_DIR) + "/testdata/naca4412_twisted_blade.stl");
+  const fg::TriangleMesh file =
+      fg::load_mesh(std::string(FG_SOURCE_DIR) + "/testdata/naca4412_twisted_blade.stl");
   const fg::Placement p = random_placement(rng);
-  const fg::TriangleMesh loaded =
-      fg::load_mesh(std::string(FG_SOURCE_DIR) + "/testdata/naca4412_twisted_blade.stl", {p.scale, p.transform});
+  const fg::TriangleMesh loaded = fg::load_mesh(
+      std::string(FG_SOURCE_DIR) + "/testdata/naca4412_twisted_blade.stl", {p.scale, p.transform});
   const fg::TriangleMesh placed = fg::place_mesh(file, p);
   ASSERT_EQ(placed.vertices.size(), loaded.vertices.size());
   for (std::size_t i = 0; i < placed.vertices.size(); ++i) EXPECT_EQ(placed.vertices[i], loaded.vertices[i]);
@@ -117,7 +119,8 @@ TEST(Placement, CoordinatePrecisionOfTheFile) {
   // Oracle: every float rounding of a double moves it by at most the bound.
   for (const auto& v : moved.vertices) {
     const Eigen::Vector3d f(double(float(v.x())), double(float(v.y())), double(float(v.z())));
-    EXPECT_LE((f - v).norm(), fg::coordinate_precision(moved, 1.0).max_norm * std::ldexp(1.0, -24) * (1 + 1e-6));
+    EXPECT_LE((f - v).norm(),
+              fg::coordinate_precision(moved, 1.0).max_norm * std::ldexp(1.0, -24) * (1 + 1e-6));
   }
 }
 

@@ -16,7 +16,8 @@ fg::SuperEllipsoid random_superellipsoid(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   fg::SuperEllipsoid s;
   s.center = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.1;
-  s.rotation = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+  s.rotation =
+      Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
   s.semi_axes = Eigen::Vector3d(0.3 + 0.1 * u(rng), 0.15 + 0.05 * u(rng), 0.05 + 0.02 * u(rng));
   s.exponent = 1.0 + 1.5 * (u(rng) + 1.0);
   return s;

@@ -88,7 +88,10 @@ TEST(MeshDistance, MeshIsTheNearestTriangle) {
     const fg::MeshDistance r = fg::mesh_distance(m, x, x);
     double best = INFINITY;
     for (const auto& tr : m.triangles)
-      best = std::min(best, (fg::closest_point_on_triangle(x, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]) - x).norm());
+      best = std::min(
+          best,
+          (fg::closest_point_on_triangle(x, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]) - x)
+              .norm());
     EXPECT_EQ(r.distance, best);
     EXPECT_EQ(r.on_query, x);
   }

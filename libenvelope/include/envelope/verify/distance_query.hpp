@@ -18,19 +18,19 @@ namespace fg {
 
 struct SuperellipsoidDistance {
   std::size_t superellipsoid = 0;
-  bool inside = false;        // the query meets the solid (distance 0)
-  double distance = 0.0;      // metres, converged to 1e-12 (upper bound, less the probe's 1e-12)
-  double lower_bound = 0.0;   // metres, certified: <= the true distance
+  bool inside = false;       // the query meets the solid (distance 0)
+  double distance = 0.0;     // metres, converged to 1e-12 (upper bound, less the probe's 1e-12)
+  double lower_bound = 0.0;  // metres, certified: <= the true distance
   Eigen::Vector3d on_query = Eigen::Vector3d::Zero();     // closest point of the query
   Eigen::Vector3d on_envelope = Eigen::Vector3d::Zero();  // closest point of the solid
-  bool converged = true;      // false: GJK's iteration cap (distance is then an upper bound only)
+  bool converged = true;  // false: GJK's iteration cap (distance is then an upper bound only)
 };
 
 struct DistanceQueryResult {
   MeshDistance mesh;
-  std::size_t mesh_blade = 0;                       // the mesh component holding mesh.on_mesh
+  std::size_t mesh_blade = 0;                           // the mesh component holding mesh.on_mesh
   std::vector<SuperellipsoidDistance> superellipsoids;  // one per super-ellipsoid, in order
-  std::size_t nearest = 0;                          // index of the smallest distance
+  std::size_t nearest = 0;                              // index of the smallest distance
 };
 
 // p0 == p1: a point. Throws std::invalid_argument for a mesh without triangles, an empty envelope

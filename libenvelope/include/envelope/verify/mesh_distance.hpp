@@ -12,23 +12,24 @@
 namespace fg {
 
 // Closest point of the triangle (a, b, c) to p.
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c);
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 // Closest points of the segments [p0, p1] and [q0, q1]: on_p, on_q. Returns the distance.
-double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                               const Eigen::Vector3d& q1, Eigen::Vector3d& on_p, Eigen::Vector3d& on_q);
+double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                               const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, Eigen::Vector3d& on_p,
+                               Eigen::Vector3d& on_q);
 
 // Closest points of the segment [p0, p1] (p0 == p1: a point) and the triangle (a, b, c).
-double closest_segment_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& a,
-                                const Eigen::Vector3d& b, const Eigen::Vector3d& c, Eigen::Vector3d& on_segment,
-                                Eigen::Vector3d& on_triangle);
+double closest_segment_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                Eigen::Vector3d& on_segment, Eigen::Vector3d& on_triangle);
 
 struct MeshDistance {
-  double distance = 0.0;                                  // metres
-  Eigen::Vector3d on_query = Eigen::Vector3d::Zero();     // closest point of the point/segment
-  Eigen::Vector3d on_mesh = Eigen::Vector3d::Zero();      // closest point of the mesh
-  std::size_t triangle = 0;                               // the triangle holding on_mesh (lowest index on ties)
+  double distance = 0.0;                               // metres
+  Eigen::Vector3d on_query = Eigen::Vector3d::Zero();  // closest point of the point/segment
+  Eigen::Vector3d on_mesh = Eigen::Vector3d::Zero();   // closest point of the mesh
+  std::size_t triangle = 0;                            // the triangle holding on_mesh (lowest index on ties)
 };
 
 // The distance from the segment [p0, p1] (p0 == p1: a point) to the mesh, or to the listed

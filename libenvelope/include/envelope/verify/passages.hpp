@@ -14,9 +14,9 @@
 // orthogonal to u), stations at evenly spaced planes orthogonal to e across the extent both
 // blades share along e; on each plane the point m equidistant from both blades (8 rounds of
 // m <- midpoint of its closest points on a and b, kept on the plane, starting from the previous
-// station; then the root of |m - a| - |m - b| along the in-plane gap direction, to 1e-12 m). A station belongs to the passage when its closest points lie on opposite
-// sides of m (angle between them > 120 degrees); the centreline is the run of such stations
-// around the narrowest gap, ordered along e.
+// station; then the root of |m - a| - |m - b| along the in-plane gap direction, to 1e-12 m). A station
+// belongs to the passage when its closest points lie on opposite sides of m (angle between them > 120
+// degrees); the centreline is the run of such stations around the narrowest gap, ordered along e.
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -28,16 +28,16 @@
 namespace fg {
 
 struct PassageOptions {
-  int centreline_stations = 0;                        // 0: no centreline
-  Eigen::Vector3d axis = Eigen::Vector3d::Zero();     // centreline direction; zero: principal
+  int centreline_stations = 0;                     // 0: no centreline
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // centreline direction; zero: principal
 };
 
 struct CentrelinePoint {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // m, the station's midpoint
-  Eigen::Vector3d on_a = Eigen::Vector3d::Zero();     // closest point of blade a
-  Eigen::Vector3d on_b = Eigen::Vector3d::Zero();     // closest point of blade b
-  double width = 0.0;          // |on_a - m| + |m - on_b|, metres
-  double clearance = 0.0;      // min(|on_a - m|, |on_b - m|): the largest ball at m touching no blade
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // m, the station's midpoint
+  Eigen::Vector3d on_a = Eigen::Vector3d::Zero();   // closest point of blade a
+  Eigen::Vector3d on_b = Eigen::Vector3d::Zero();   // closest point of blade b
+  double width = 0.0;                               // |on_a - m| + |m - on_b|, metres
+  double clearance = 0.0;           // min(|on_a - m|, |on_b - m|): the largest ball at m touching no blade
   double envelope_clearance = 0.0;  // distance from m to the envelope (lower bound, metres; 0 inside)
   double envelope_width = 0.0;      // length of [on_a, on_b] outside every super-ellipsoid
 };
@@ -45,10 +45,10 @@ struct CentrelinePoint {
 struct Passage {
   std::size_t blade_a = 0, blade_b = 0;  // blade_a < blade_b
   Eigen::Vector3d narrowest_a = Eigen::Vector3d::Zero(), narrowest_b = Eigen::Vector3d::Zero();
-  double width = 0.0;          // |narrowest_b - narrowest_a|, metres
-  double envelope_gap = 0.0;   // length of that segment outside every super-ellipsoid
-  Eigen::Vector3d axis = Eigen::Vector3d::Zero();     // the centreline's direction e (unit)
-  std::vector<CentrelinePoint> centreline;            // ordered along axis
+  double width = 0.0;                              // |narrowest_b - narrowest_a|, metres
+  double envelope_gap = 0.0;                       // length of that segment outside every super-ellipsoid
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // the centreline's direction e (unit)
+  std::vector<CentrelinePoint> centreline;         // ordered along axis
 };
 
 struct PassagesResult {
