@@ -80,13 +80,23 @@ std::string FrankaTorqueQp::row_name(int r) const {
   return std::string(to_string(k)) + "[joint " + std::to_string(i + 1) + "]";
 }
 
-void FrankaTorqueQp::build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt) {
+void FrankaTorqueQp::build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt, bool barriers) {
   const FrankaState& st = robot_.state();
+  rows_.clear();
+  barrier_rows_.begin_step();
+  JointAffineModel m;
+  m.q = st.q;
+  m.dq = st.dq;
+  m.ddq0 = ddq0_;
+  m.Bq = Minv_;
+  m.Bt = Matrix7d::Identity();
+  if (!barriers) {
+    append_joint_limit_rows(robot_.model(), m, tau_prev_, ddq_prev_, dt, opt.joint_limits, rows_);
+    return;
+  }
   const Eigen::Matrix<double, 3, 7> Jp = st.J.topRows<3>();
   const Eigen::Vector3d drift = Jp * ddq0_ + st.dJdq.head<3>();  // tip acceleration at tau = 0
   const Eigen::Matrix<double, 3, 7> B = Jp * Minv_;
-  rows_.clear();
-  barrier_rows_.begin_step();
   TipState ts;  // acceleration form (drift 0, B = I)
   ts.position = st.tip_position;
   ts.velocity = v_tip;
@@ -105,20 +115,67 @@ void FrankaTorqueQp::build_rows(const Eigen::Vector3d& v_tip, const FilterOption
   if (wb_)
     wb_->append_rows(frames_, st.dq, ddq0_, Minv_, opt.barrier, barrier_rows_, static_cast<int>(tip_sets_.size()),
                      rows_);
-  JointAffineModel m;
-  m.q = st.q;
-  m.dq = st.dq;
-  m.ddq0 = ddq0_;
-  m.Bq = Minv_;
-  m.Bt = Matrix7d::Identity();
   append_joint_limit_rows(robot_.model(), m, tau_prev_, ddq_prev_, dt, opt.joint_limits, rows_);
 }
+
+namespace {
+
+// Whether a row of `kind` carries the slack at relaxation tier 1, 2 or 3 (franka_controller.hpp).
+bool relaxable(RowKind kind, int tier) {
+  switch (kind) {
+    case RowKind::tip:
+    case RowKind::speed:
+    case RowKind::body:
+      return true;
+    case RowKind::q_lower:
+    case RowKind::q_upper:
+    case RowKind::dq:
+      return tier >= 2;
+    case RowKind::tau:
+      return false;
+    case RowKind::dtau:
+    case RowKind::ddq:
+    case RowKind::jerk:
+      return tier >= 3;
+  }
+  return false;
+}
+
+const char* tier_name(int tier) {
+  return tier == 1 ? "barrier and speed rows" : tier == 2 ? "barrier, speed, q and dq rows" : "every row but tau-max";
+}
+
+}  // namespace
 
 FrankaStep FrankaTorqueQp::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
   Minv_ = robot_.mass_inverse();  // exactly symmetric
   ddq0_ = -Minv_ * robot_.plant_bias();
-  build_rows(st.J.topRows<3>() * st.dq, opt, dt);
+  build_rows(st.J.topRows<3>() * st.dq, opt, dt, true);
+  const FrankaStep out = solve_rows(robot_.command(Fn));
+  barrier_rows_.commit(out.tau);
+  tau_prev_ = out.tau;
+  ddq_prev_ = ddq0_ + Minv_ * out.tau;
+  return out;
+}
+
+FrankaStep FrankaTorqueQp::solve_limits(const Vector7d& tau_nom, const FilterOptions& opt, double dt) {
+  Minv_ = robot_.mass_inverse();
+  ddq0_ = -Minv_ * robot_.plant_bias();
+  build_rows(Eigen::Vector3d::Zero(), opt, dt, false);
+  bool keeps = true;
+  for (std::size_t r = 0; r < rows_.size() && keeps; ++r) keeps = rows_.a[r].dot(tau_nom) >= rows_.b[r];
+  FrankaStep out;
+  if (keeps)
+    out.tau = tau_nom;
+  else
+    out = solve_rows(tau_nom);
+  tau_prev_ = out.tau;
+  ddq_prev_ = ddq0_ + Minv_ * out.tau;
+  return out;
+}
+
+FrankaStep FrankaTorqueQp::solve_rows(const Vector7d& tau_nom) {
   // The QP holds this step's rows only (the QP workspaces keep the constructor's capacity), each
   // scaled to a unit row (N m): tolerances and slack in torque units.
   const int m = static_cast<int>(rows_.size());
@@ -132,7 +189,6 @@ FrankaStep FrankaTorqueQp::solve(const Eigen::Vector3d& Fn, const FilterOptions&
       A_.row(r).setZero();
     b_[r] = na > 1e-300 ? rows_.b[r] / na : (rows_.b[r] > 0.0 ? 1.0 : -1.0);
   }
-  const Vector7d tau_nom = robot_.command(Fn);
   H_ = Minv_;
   f_ = -(Minv_ * tau_nom);
   solve_qp(H_, f_, A_, b_, ws_, qr_);
@@ -140,32 +196,49 @@ FrankaStep FrankaTorqueQp::solve(const Eigen::Vector3d& Fn, const FilterOptions&
   out.status = qr_.status;
   if (qr_.status == QpStatus::optimal) {
     out.tau = qr_.x;
-  } else {
-    out.infeasible = true;
-    Hr_.topLeftCorner<7, 7>() = Minv_;
-    fr_.head<7>() = f_;
-    Ar_.setZero(m + 1, 8);
-    br_.resize(m + 1);
-    for (int r = 0; r < m; ++r) {  // slack on every row but the torque box
+    return out;
+  }
+  out.infeasible = true;
+  Hr_.topLeftCorner<7, 7>() = Minv_;
+  fr_.head<7>() = f_;
+  Ar_.setZero(m + 1, 8);
+  br_.resize(m + 1);
+  for (int tier = 1; tier <= 3; ++tier) {
+    bool any = false;
+    for (int r = 0; r < m; ++r) {  // slack on this tier's rows
       Ar_.block(r, 0, 1, 7) = A_.row(r);
-      Ar_(r, 7) = rows_.kind[r] != RowKind::tau ? 1.0 : 0.0;
+      Ar_(r, 7) = relaxable(rows_.kind[r], tier) ? 1.0 : 0.0;
+      any = any || Ar_(r, 7) != 0.0;
       br_[r] = b_[r];
     }
     Ar_(m, 7) = 1.0;  // s >= 0
     br_[m] = 0.0;
+    if (!any && tier < 3) continue;
     solve_qp(Hr_, fr_, Ar_, br_, wsr_, qrr_);
-    out.tau = qrr_.x.head<7>();
-    out.slack = qrr_.x[7];
-    std::ostringstream os;
-    os << to_string(qr_.status) << "; conflicting rows:";
-    for (int r = 0; r < m; ++r)
-      if (qr_.status == QpStatus::infeasible && qr_.farkas[r] > 0.0) os << " " << row_name(r);
-    os << "; relaxed QP " << to_string(qrr_.status) << ", slack " << format_double(out.slack) << " N m";
-    out.reason = os.str();
+    out.tier = tier;
+    if (qrr_.status == QpStatus::optimal) break;
   }
-  barrier_rows_.commit(out.tau);
-  tau_prev_ = out.tau;
-  ddq_prev_ = ddq0_ + Minv_ * out.tau;
+  out.tau = qrr_.x.head<7>();
+  out.slack = qrr_.x[7];
+  std::ostringstream os;
+  os << to_string(qr_.status) << "; conflicting rows:";
+  for (int r = 0; r < m; ++r)
+    if (qr_.status == QpStatus::infeasible && qr_.farkas[r] > 0.0) os << " " << row_name(r);
+  os << "; relaxed QP (" << tier_name(out.tier) << ") " << to_string(qrr_.status) << ", slack "
+     << format_double(out.slack) << " N m; relaxed:";
+  const QpOptions qo;
+  for (int r = 0; r < m; ++r) {
+    const double viol = b_[r] - A_.row(r).dot(out.tau);
+    if (viol > qo.feas_tol * (1.0 + std::abs(b_[r]))) {
+      RowRelaxation x;
+      x.row = row_name(r);
+      x.amount = viol;
+      x.tier = out.tier;
+      out.relaxed.push_back(x);
+      os << " " << x.row << " by " << format_double(viol) << " N m";
+    }
+  }
+  out.reason = os.str();
   return out;
 }
 
@@ -212,23 +285,36 @@ void FrankaController::begin_step(long k, double t, FilterResult& res) {
 
 ControlCommand FrankaController::command(const ControlInput& in) {
   ControlCommand c;
-  if (opt_.method == FilterMethod::apf) {  // through the Franka's controller; no limit rows
+  if (opt_.method == FilterMethod::apf) {  // through the Franka's controller, then the joint-limit rows
     c.force = (in.nominal_tracking + apf_repulsion(envelope_, in.position, opt_.apf))
                   .cwiseMax(-opt_.force_limit)
                   .cwiseMin(opt_.force_limit);
-    c.torque = robot_.command(c.force);
+    const auto c0 = std::chrono::steady_clock::now();
+    const FrankaStep st = qp_.solve_limits(robot_.command(c.force), opt_, dt_);
+    c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    record(st, in.t, c);
     return c;
   }
   c.force = in.nominal;  // no tip force of its own: the torque QP's nominal
   const auto c0 = std::chrono::steady_clock::now();
   const FrankaStep st = qp_.solve(in.nominal, opt_, dt_);
   c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  record(st, in.t, c);
+  return c;
+}
+
+void FrankaController::record(const FrankaStep& st, double t, ControlCommand& c) {
   c.solved_qp = true;
   c.status = st.status;
   c.torque = st.tau;
   c.infeasible = st.infeasible;
   c.reason = st.reason;
-  return c;
+  for (RowRelaxation x : st.relaxed) {
+    x.t = t;
+    ++relaxed_rows_;
+    relaxed_max_[x.tier] = std::max(relaxed_max_[x.tier], x.amount);
+    if (relaxations_.size() < FilterResult::kMaxRelaxationsListed) relaxations_.push_back(std::move(x));
+  }
 }
 
 JointVector FrankaController::recorded_torque(const ControlCommand& c) const {
@@ -267,6 +353,9 @@ std::unique_ptr<BodyVerifier> FrankaController::body_verifier(const std::vector<
 }
 
 void FrankaController::finish(FilterResult& res) const {
+  res.relaxations = relaxations_;
+  res.relaxed_rows = relaxed_rows_;
+  for (int i = 0; i < 4; ++i) res.relaxed_max[i] = relaxed_max_[i];
   if (qp_.whole_body()) {
     res.late_rows = qp_.whole_body()->late_rows();
     res.first_late = qp_.whole_body()->first_late();

@@ -10,8 +10,15 @@
 //        tip, then super-ellipsoids + pair).
 // Without an active row tau = tau_nom: the tip sees F'_no exactly as in the force QP (eq. 21).
 // Rows in acceleration form are mapped to tau through ddq = M^-1 (tau - C dq - g - tau_f).
-// Infeasible: the relaxed QP with one slack on every row but the torque box (always
-// feasible), counted and reported as infeasible, never silent.
+// Infeasible: a relaxed QP, one slack s >= 0 (weight slack_penalty) on a tier of rows, the tiers
+// tried in order until one is feasible:
+//   1: the barrier rows (tip, body) and the speed row; every joint-limit row hard;
+//   2: also the q and dq rows (CBFs with margins); tau, dtau, ddq and jerk hard;
+//   3: every row but the torque box (always feasible).
+// The physical rate and effort limits are relaxed last: breaking one is a certain reflex stop of
+// the real arm, a relaxed barrier row a possible contact that the verdict then measures. Every
+// row the chosen relaxation violates is returned (FrankaStep::relaxed), counted as infeasible,
+// never silent.
 #pragma once
 #include <memory>
 #include <string>
@@ -39,6 +46,9 @@ struct FrankaStep {
   QpStatus status = QpStatus::optimal;  // of the first QP
   std::string reason;                   // when infeasible: the conflicting rows
   double slack = 0.0;
+  int tier = 0;  // the relaxation tier used (0: none)
+  // The rows the relaxed solution violates (t left 0), by how much (unit-scaled rows, N m).
+  std::vector<RowRelaxation> relaxed;
 };
 
 class FrankaTorqueQp {
@@ -53,11 +63,15 @@ class FrankaTorqueQp {
   // The QP above at the current state for the nominal force Fn (N); remembers what the next
   // step's margins and rate rows need.
   FrankaStep solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt);
+  // apf: the joint-limit rows alone on the torque tau_nom (the task-space controller's torque
+  // for apf's force): tau_nom itself when it keeps every row, else the QP above on those rows.
+  FrankaStep solve_limits(const Vector7d& tau_nom, const FilterOptions& opt, double dt);
   const WholeBodyRows* whole_body() const { return wb_.get(); }
   const Vector7d& tau_before() const { return tau_before_; }
 
  private:
-  void build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt);
+  void build_rows(const Eigen::Vector3d& v_tip, const FilterOptions& opt, double dt, bool barriers);
+  FrankaStep solve_rows(const Vector7d& tau_nom);
   std::string row_name(int r) const;
 
   FrankaRobot& robot_;
@@ -77,7 +91,8 @@ class FrankaTorqueQp {
 };
 
 // The Franka's Controller: the torque QP above for fg-hocbf and hocbf; for apf the task-space
-// controller's torque (FrankaRobot::command) for clamp(F_no + F_rep).
+// controller's torque (FrankaRobot::command) for clamp(F_no + F_rep), through the joint-limit
+// rows (FrankaTorqueQp::solve_limits; as it is with --no-joint-limits).
 class FrankaController : public Controller {
  public:
   // After robot.reset(): see FrankaTorqueQp; fills res's limits, body names and tau_before.
@@ -95,11 +110,16 @@ class FrankaController : public Controller {
   void finish(FilterResult& res) const override;
 
  private:
+  void record(const FrankaStep& st, double t, ControlCommand& c);
+
   FrankaRobot& robot_;
   const std::vector<SuperEllipsoid>& envelope_;
   const FilterOptions& opt_;
   double dt_;
   FrankaTorqueQp qp_;
+  std::vector<RowRelaxation> relaxations_;  // the first FilterResult::kMaxRelaxationsListed
+  long relaxed_rows_ = 0;
+  double relaxed_max_[4] = {0.0, 0.0, 0.0, 0.0};
 };
 
 }  // namespace fg

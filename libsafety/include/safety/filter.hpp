@@ -138,6 +138,34 @@ struct FilterSample {
   double body_inside_sigma = 0.0;
 };
 
+// One row the Franka's torque QP relaxed at one step (franka_controller.hpp: the order in which
+// rows are relaxed): the row's name ("barrier[0]", "link7a/superellipsoids[1]", "jerk-max[joint
+// 7]"), by how much its unit-scaled form was violated (N m) and the relaxation tier (1: barrier,
+// speed and body rows; 2: also the q and dq rows; 3: every row but the torque box).
+struct RowRelaxation {
+  double t = 0.0;  // s
+  std::string row;
+  double amount = 0.0;  // N m
+  int tier = 0;
+};
+
+// The reference clock's re-timing (retime.hpp): the written run's reference is the given one
+// with its clock slowed (ds/dt in (0, 1]) over `intervals` and, when slowing did not help, stopped.
+struct RetimeInterval {
+  double begin = 0.0, end = 0.0;  // s, written time where ds/dt < 1
+  double min_rate = 1.0;          // the smallest ds/dt in it
+};
+struct RetimeSummary {
+  bool enabled = false;   // the run went through run_filter_retimed with re-timing on
+  int runs = 1;           // filter runs made (1: the reference as given)
+  double delay = 0.0;     // s: written duration less the reference's (the reference part reached)
+  std::vector<RetimeInterval> intervals;
+  bool stopped = false;   // the run ends early with a stop (the reference clock braked to rest)
+  double stop_t = -1.0;   // s: written time the reference came to rest
+  double stop_reference_t = -1.0;  // s: the reference time it rests at
+  std::string stop_reason;
+};
+
 struct FilterResult {
   std::vector<FilterSample> samples;
   std::vector<GuidanceEvent> events;    // guidance_mode paper
@@ -154,6 +182,13 @@ struct FilterResult {
   double first_infeasible_t = -1.0;
   std::string robot;
   std::vector<std::string> infeasible_reasons;  // the first few, "t = ...: rows ... conflict"
+  // Franka torque QP: every row relaxed at an infeasible step, the first kMaxRelaxationsListed,
+  // and how many there were in all (relaxed_rows) with the largest amount per tier.
+  std::vector<RowRelaxation> relaxations;
+  long relaxed_rows = 0;
+  double relaxed_max[4] = {0.0, 0.0, 0.0, 0.0};  // N m, index = tier (0 unused)
+  static constexpr std::size_t kMaxRelaxationsListed = 20;
+  RetimeSummary retime;
   // Joint limit margins (smallest over the run; negative = violated), for robots that have
   // joint limits (the Franka: FrankaRobot::margins()).
   bool has_joint_limits = false;
