@@ -253,6 +253,27 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
              {"max_iteration_steps", r.qp_max_iterations},
              {"first_infeasible_t", r.first_infeasible_t},
              {"infeasible_reasons", r.infeasible_reasons}};
+  json relaxed = json::array();
+  for (const RowRelaxation& x : r.relaxations)
+    relaxed.push_back({{"t", x.t}, {"row", x.row}, {"amount", x.amount}, {"tier", x.tier}});
+  j["qp"]["relaxations"] = relaxed;
+  j["qp"]["relaxed_rows"] = r.relaxed_rows;
+  j["qp"]["relaxed_max"] = {{"tier1", r.relaxed_max[1]}, {"tier2", r.relaxed_max[2]}, {"tier3", r.relaxed_max[3]}};
+  json iv = json::array();
+  for (const RetimeInterval& x : r.retime.intervals)
+    iv.push_back({{"begin", x.begin}, {"end", x.end}, {"min_rate", x.min_rate}});
+  const RetimeOptions& ro = opt.retime;
+  j["retime"] = {{"enabled", r.retime.enabled},
+                 {"runs", r.retime.runs},
+                 {"delay", r.retime.delay},
+                 {"intervals", iv},
+                 {"stop", r.retime.stopped ? json{{"t", r.retime.stop_t},
+                                                  {"reference_t", r.retime.stop_reference_t},
+                                                  {"reason", r.retime.stop_reason}}
+                                           : json(nullptr)},
+                 {"options", {{"max_runs", ro.max_runs}, {"factor", ro.factor}, {"min_rate", ro.min_rate},
+                              {"lead", ro.lead}, {"tail", ro.tail}, {"rate_slope", ro.rate_slope},
+                              {"settle", ro.settle}}}};
   json ev = json::array();
   for (const auto& e : r.events) {
     ev.push_back({{"superellipsoid", e.superellipsoid},
@@ -327,6 +348,14 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
     why << sep << "the QP was infeasible at " << r.infeasible_steps << " steps, first at t = "
         << format_double(r.first_infeasible_t) << " (" << (r.infeasible_reasons.empty() ? "" : r.infeasible_reasons[0])
         << ")";
+    if (r.relaxed_rows > 0)
+      why << ", " << r.relaxed_rows << " rows relaxed (largest " << format_double(*std::max_element(r.relaxed_max, r.relaxed_max + 4))
+          << " N m)";
+    sep = "; ";
+  }
+  if (r.retime.stopped) {
+    why << sep << "stopped at t = " << format_double(r.retime.stop_t) << " (reference time "
+        << format_double(r.retime.stop_reference_t) << ") because " << r.retime.stop_reason;
     sep = "; ";
   }
   if (!m.task_done && with_task) why << sep << task_message(m);

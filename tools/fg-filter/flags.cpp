@@ -52,6 +52,13 @@ void add_control_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_flag("--no-whole-body", f.no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
   app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  app.add_flag("--no-retime", f.no_retime,
+               "Franka: one run with the reference's clock as given (no slowing or stop where the QP needed a "
+               "relaxation or a limit broke)");
+  app.add_option("--retime-runs", f.opt.retime.max_runs,
+                 "Franka: filter runs at most, the re-timed and the stop runs included (retime.hpp)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
   app.add_flag("--allow-unfinished", f.allow_unfinished,
                "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
@@ -167,6 +174,7 @@ void check_flags(Flags& f) {
   opt.whole_body.tool_length = f.tool_length;
   opt.whole_body.enabled = !f.no_whole_body;
   opt.joint_limits.enabled = !f.no_joint_limits;
+  opt.retime.enabled = !f.no_retime;
 }
 
 std::unique_ptr<Robot> make_robot(const Flags& f) {

@@ -6,7 +6,8 @@
 // Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
 // barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
 // a joint limit breaks (finite differences of the written columns), the Franka's QP was
-// infeasible at a step, or (--require-task) the goal is not reached; unless --allow-unsafe
+// infeasible at a step (a row relaxed), the run stopped early (the reference re-timed to rest:
+// retime.hpp), or (--require-task) the goal is not reached; unless --allow-unsafe
 // (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
@@ -21,6 +22,7 @@
 #include "safety/filter.hpp"
 #include "safety/joint_trajectory.hpp"
 #include "safety/metrics.hpp"
+#include "safety/retime.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"fg-filter: simulate a robot tracking a reference under FG-HOCBF, HOCBF or APF", "fg-filter"};
@@ -36,7 +38,7 @@ int main(int argc, char** argv) {
     const std::unique_ptr<fg::Robot> robot = fg::filter_tool::make_robot(f);
     fg::cli::Progress bar("filter", 1000);
     opt.progress = [&](double x) { bar.update(static_cast<std::uint64_t>(x * 1000)); };
-    const fg::FilterResult res = fg::run_filter(ses, ref, fg::display_name(f.input), *robot, opt);
+    const fg::FilterResult res = fg::run_filter_retimed(ses, ref, fg::display_name(f.input), *robot, opt);
     bar.finish();
     const fg::Metrics m = fg::compute_metrics(res, opt.goal_tolerance);
     fg::OutputSet outputs({f.envelope_path, f.input});

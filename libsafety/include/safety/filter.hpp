@@ -73,6 +73,21 @@ GuidanceMode parse_guidance_mode(const std::string& s);  // throws std::invalid_
 const char* to_string(FilterMethod m);
 FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
 
+// The reference clock's re-timing on the Franka (retime.hpp run_filter_retimed): when a run's
+// QP needed a relaxation or its written columns break a limit, the run is made again with the
+// reference's clock slowed around the first such time, and stopped before it when slowing does
+// not help.
+struct RetimeOptions {
+  bool enabled = true;
+  int max_runs = 8;          // filter runs in all (the first with the reference as given)
+  double factor = 0.5;       // each re-timing multiplies the clock rate around the event by this
+  double min_rate = 1.0 / 32.0;  // no slower than this: stop instead
+  double lead = 0.3;         // s of reference time slowed before the event (and the stop's distance before it)
+  double tail = 0.2;         // s of reference time slowed after it
+  double rate_slope = 2.0;   // 1/s: |d(ds/dt)/dt| at most this (cosine ramps)
+  double settle = 0.5;       // s the arm is given to come to rest after a stop
+};
+
 struct FilterOptions {
   FilterMethod method = FilterMethod::fg_hocbf;
   double rate = 1000.0;      // Hz, control rate (the Franka's 1 kHz)
@@ -109,6 +124,7 @@ struct FilterOptions {
   // thread beside the control loop; false: inline, after each step's state. The same results
   // either way (it does not feed the control; filter.cpp SampleVerifier).
   bool verify_thread = true;
+  RetimeOptions retime;                  // run_filter_retimed only (run_filter ignores it)
   std::function<void(double)> progress;  // optional, called with the fraction done
 };
 
