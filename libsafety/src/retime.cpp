@@ -109,7 +109,8 @@ Reference retimed_reference(const Reference& ref, const std::vector<RetimeWindow
       continue;
     }
     const double mid = s + 0.5 * dt * rho;
-    s = std::min(t_end, s + dt * retime_rate(windows, mid, rate_slope));
+    s = s + dt * retime_rate(windows, mid, rate_slope);
+    if (s > t_end - 1e-6 * dt) s = t_end;  // the sum of the periods' rounding
   }
   return out;
 }
