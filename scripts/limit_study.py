@@ -2,7 +2,8 @@
 """limit_study.py: fg-filter on random plate scenes (limit_scenes.py scene), each run's limits
 checked from its written columns by limit_scenes.py check, and the verdict compared with them.
 
-  limit_study.py FG_FILTER OUTDIR FIRST_SEED COUNT [METHOD ...]   (methods: fg-hocbf hocbf apf)
+  limit_study.py FG_FILTER OUTDIR FIRST_SEED COUNT [METHOD ...] [-- FG_FILTER_ARGS ...]
+  (methods: fg-hocbf hocbf apf; the arguments after -- go to every fg-filter run)
 
 Per run one line: seed, method, exit code, the worst ratio of each limit (the independent
 check), the report's within_limits, infeasible and relaxed steps, the re-timing delay (s) and
@@ -23,7 +24,9 @@ def main():
         sys.stderr.write("error: usage: limit_study.py FG_FILTER OUTDIR FIRST_SEED COUNT [METHOD ...]\n")
         sys.exit(2)
     bin_, out, first, count = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-    methods = sys.argv[5:] or ["fg-hocbf", "hocbf"]
+    rest = sys.argv[5:]
+    extra = rest[rest.index("--") + 1:] if "--" in rest else []
+    methods = (rest[:rest.index("--")] if "--" in rest else rest) or ["fg-hocbf", "hocbf"]
     agg = {m: {"runs": 0, "max": {k: 0.0 for k in KEYS}, "over": 0, "infeasible": 0, "relaxed": 0,
                "delay": 0.0, "retimed": 0, "stopped": 0, "inconsistent": 0, "done": 0} for m in methods}
     print("seed method exit " + " ".join(KEYS) + " within_limits infeasible relaxed delay stop consistent")
@@ -33,7 +36,7 @@ def main():
         for m in methods:
             csv, rep = os.path.join(d, m + ".csv"), os.path.join(d, m + ".json")
             p = subprocess.run([bin_, "--envelope", os.path.join(d, "env.json"), "--method", m,
-                                os.path.join(d, "ref.csv"), "-o", csv, "--report", rep, "-q"],
+                                os.path.join(d, "ref.csv"), "-o", csv, "--report", rep, "-q"] + extra,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
             if p.returncode == 2 or not os.path.exists(rep):
                 print("%d %s exit %d (input refused: %s)" % (seed, m, p.returncode, p.stderr.strip()[:120]))

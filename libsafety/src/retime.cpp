@@ -15,7 +15,9 @@ namespace fg {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kRestRate = 1e-3;  // below it, a stop's reference is at rest
+// A stop's reference is at rest once its clock's rate is below 1e-3 or within two periods'
+// deceleration of 0 (the discrete clock would creep there).
+bool resting(double rho, double rate_slope, double dt) { return rho < 1e-3 || rho <= 2.0 * rate_slope * dt; }
 
 void check_retime_options(const RetimeOptions& o) {
   if (o.max_runs < 1) throw std::invalid_argument("retime: max_runs must be >= 1");
@@ -40,7 +42,7 @@ Event first_event(const FilterResult& r, const FilterOptions& opt) {
   if (r.infeasible_steps > 0) {
     e.any = true;
     e.t = r.first_infeasible_t;
-    e.why = "the torque QP needed a relaxation at t = " + format_double(e.t) + " s";
+    e.why = "the torque QP needed a relaxation";
   }
   if (!r.has_joint_limits) return e;
   const Metrics m = compute_metrics(r, opt.goal_tolerance);
@@ -51,7 +53,7 @@ Event first_event(const FilterResult& r, const FilterOptions& opt) {
       e.any = true;
       e.t = l->t;
       e.why = std::string("the ") + what + " limit breaks (" + format_double(l->ratio) + " x, joint " +
-              std::to_string(l->joint + 1) + ") at t = " + format_double(l->t) + " s";
+              std::to_string(l->joint + 1) + ")";
     }
   return e;
 }
@@ -65,6 +67,10 @@ bool has_stop(const std::vector<RetimeWindow>& w) {
 double retime_rate(const std::vector<RetimeWindow>& windows, double s, double rate_slope) {
   double rho = 1.0;
   for (const RetimeWindow& w : windows) {
+    if (w.rate == 0.0) {  // a stop: constant deceleration of the clock, at rest from w.begin on
+      rho = std::min(rho, s >= w.begin ? 0.0 : std::sqrt(2.0 * rate_slope * (w.begin - s)));
+      continue;
+    }
     double v = w.rate;
     const double d = s < w.begin ? w.begin - s : (s > w.end ? s - w.end : 0.0);
     if (d > 0.0) {
@@ -88,7 +94,7 @@ Reference retimed_reference(const Reference& ref, const std::vector<RetimeWindow
   long rest_k = -1;
   for (long k = 0; k <= kMaxFilterSamples; ++k) {
     double rho = retime_rate(windows, s, rate_slope);
-    const bool at_rest = stop && rho < kRestRate;
+    const bool at_rest = stop && resting(rho, rate_slope, dt);
     if (at_rest) {
       rho = 0.0;
       if (rest_k < 0) rest_k = k;
@@ -154,7 +160,8 @@ FilterResult run_filter_retimed(const std::vector<SuperEllipsoid>& envelope, con
       for (const RetimeWindow& w : windows)
         if (w.rate == 0.0) s_stop = std::min(s_stop, w.begin - ro.lead);
       next.push_back({std::max(t0, s_stop), std::numeric_limits<double>::infinity(), 0.0});
-      stop_reason = e.why + (runs > 1 ? " after " + std::to_string(runs - 1) + " re-timing runs" : "");
+      stop_reason = e.why + " at reference time " + format_double(s_e) + " s (run " + std::to_string(runs) +
+                    ", clock rate " + format_double(retime_rate(windows, s_e, ro.rate_slope)) + " there)";
       cur = retimed_reference(ref, next, opt.rate, ro.rate_slope, ro.settle, s_of);
     }
     windows = std::move(next);
@@ -170,7 +177,7 @@ FilterResult run_filter_retimed(const std::vector<SuperEllipsoid>& envelope, con
   const bool stop = has_stop(windows);
   for (std::size_t k = 0; k < n; ++k) {
     double rho = retime_rate(windows, s_of[k], ro.rate_slope);
-    if (stop && rho < kRestRate) {
+    if (stop && resting(rho, ro.rate_slope, dt)) {
       rho = 0.0;
       if (!sum.stopped) {
         sum.stopped = true;

@@ -39,7 +39,7 @@ TEST(RetimeRate, OneFarFromWindowsTheRateInsideAndTheSlopeBounded) {
   EXPECT_EQ(fg::retime_rate({}, 2.0, slope), 1.0);
   // d rho / dt = rho d rho / ds by central differences in s
   double worst = 0.0;
-  for (double s = 0.0; s < 3.5; s += 1e-4) {
+  for (double s = 0.0; s < 3.49; s += 1e-4) {  // (the stop's kink at 3.5 left out)
     const double h = 1e-6, rho = fg::retime_rate(w, s, slope);
     const double d = (fg::retime_rate(w, s + h, slope) - fg::retime_rate(w, s - h, slope)) / (2 * h);
     worst = std::max(worst, std::abs(rho * d));
@@ -47,7 +47,7 @@ TEST(RetimeRate, OneFarFromWindowsTheRateInsideAndTheSlopeBounded) {
     EXPECT_LE(rho, 1.0);
   }
   EXPECT_LE(worst, slope * (1 + 1e-4));
-  EXPECT_GT(worst, slope * 0.6);  // the ramps use the slope they are given (at most 0.75 of it: rho < 1 there)
+  EXPECT_GT(worst, slope * 0.99);  // the stop decelerates at the slope given
 }
 
 TEST(RetimedReference, FollowsTheGivenPathAtTheControlRateWithTheSlowerClock) {

@@ -10,8 +10,9 @@
 // tail] around an event at reference time s_e, 1 far from it, joined by half-cosine ramps of
 // length (pi / 2)(1 - f) / rate_slope (reference time), so that |d rho / dt| <= rate_slope. A
 // window's f is factor times rho(s_e) of the run that had the event. A stop is a window with f = 0
-// ending at s_e - lead: the reference comes to rest there, the run goes on for `settle` seconds
-// and ends (FilterResult::retime.stopped).
+// from s_stop = s_e - lead on, joined by rho = sqrt(2 rate_slope (s_stop - s)) (the clock
+// decelerates at rate_slope: at rest after at most 1 / rate_slope seconds): the reference comes
+// to rest at s_stop, the run goes on for `settle` seconds and ends (FilterResult::retime.stopped).
 // Runs, in order: the reference as given; one re-timing per run while the first event's
 // rho(s_e) * factor >= min_rate and fewer than max_runs - 1 runs were made and the re-timed span
 // stays within kMaxFilterSamples; else one stop run (again, earlier, while runs are left and the
@@ -41,7 +42,8 @@ struct RetimeWindow {
 double retime_rate(const std::vector<RetimeWindow>& windows, double s, double rate_slope);
 
 // The re-timed reference for `windows`, sampled at `rate` Hz from ref.t.front(), ending when s
-// reaches ref.t.back(), or, when a window has rate 0 (a stop), once rho < 1e-3 and `settle` s
+// reaches ref.t.back(), or, when a window has rate 0 (a stop), once at rest (rho < 1e-3 or
+// rho <= 2 rate_slope / rate, set to 0 from then on) and `settle` s
 // later. s_out: the reference time of each row.
 Reference retimed_reference(const Reference& ref, const std::vector<RetimeWindow>& windows, double rate,
                             double rate_slope, double settle, std::vector<double>& s_out);
