@@ -7,7 +7,8 @@
 //    applies clamp(F_no + F_rep) without a QP;
 //  - the Franka: the decision is the joint torque tau (N m). fg-hocbf and hocbf solve one torque QP
 //    (filter_franka.hpp: the tip rows, the speed row, the whole-body rows, the joint-limit rows);
-//    apf maps clamp(F_no + F_rep) through the Franka's task-space controller.
+//    apf maps clamp(F_no + F_rep) through the Franka's task-space controller, then through the
+//    joint-limit rows alone (the torque itself when it keeps them).
 // The loop (run_filter, filter.cpp) is the same for both: begin_step, command, apply.
 #pragma once
 #include <Eigen/Core>

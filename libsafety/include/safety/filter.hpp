@@ -27,6 +27,10 @@
 // whole-body rows (whole_body_rows.hpp) and the joint-limit rows (joint_limit_rows.hpp); the
 // torque box replaces the force box (force_limit applies to the point robot and to apf only).
 // Every reference row is first checked for reach by IK; the arm starts at rest holding g(q0).
+// An infeasible torque QP is relaxed in tiers, the barrier rows first and the physical limits
+// last (franka_controller.hpp); apf's torque goes through the joint-limit rows. run_filter_retimed
+// (retime.hpp) re-runs the filter with the reference's clock slowed where a run needed a
+// relaxation or broke a limit.
 //
 // The reference is resampled at the control rate: linear interpolation of position; velocity
 // from its vx,vy,vz columns (linearly interpolated) or, without them, from central differences
