@@ -6,9 +6,11 @@ checked from its written columns by limit_scenes.py check, and the verdict compa
   (methods: fg-hocbf hocbf apf; the arguments after -- go to every fg-filter run)
 
 Per run one line: seed, method, exit code, the worst ratio of each limit (the independent
-check), the report's within_limits, infeasible and relaxed steps, the re-timing delay (s) and
-the stop time, and "consistent" when exit 0 <=> every ratio <= 1, feasible, no relaxation, no
-stop, collision free and task done (exit 1 otherwise). Then the per-method maxima.
+check), the report's within_limits, infeasible steps and relaxed rows listed, the re-timing
+delay (s), the stop time, the highest relaxation tier, the filter runs made, collision_free, and
+"consistent" when exit 0 <=> every ratio <= 1, feasible, no relaxation, no stop, collision free
+and task done (exit 1 otherwise), and within_limits <=> every ratio <= 1. Then a markdown table
+per method.
 """
 import json
 import os
@@ -28,8 +30,9 @@ def main():
     extra = rest[rest.index("--") + 1:] if "--" in rest else []
     methods = (rest[:rest.index("--")] if "--" in rest else rest) or ["fg-hocbf", "hocbf"]
     agg = {m: {"runs": 0, "max": {k: 0.0 for k in KEYS}, "over": 0, "infeasible": 0, "relaxed": 0,
-               "delay": 0.0, "retimed": 0, "stopped": 0, "inconsistent": 0, "done": 0} for m in methods}
-    print("seed method exit " + " ".join(KEYS) + " within_limits infeasible relaxed delay stop consistent")
+               "delay": 0.0, "retimed": 0, "stopped": 0, "inconsistent": 0, "done": 0, "collide": 0, "tier": 0,
+               "runs_made": 0} for m in methods}
+    print("seed method exit " + " ".join(KEYS) + " within_limits infeasible relaxed delay stop tier runs collision_free consistent")
     for seed in range(first, first + count):
         d = os.path.join(out, "s%d" % seed)
         subprocess.run([sys.executable, os.path.join(HERE, "limit_scenes.py"), "scene", str(seed), d], check=True)
@@ -64,19 +67,24 @@ def main():
             a["stopped"] += stop is not None
             a["inconsistent"] += not consistent
             a["done"] += bool(r["task_done"])
-            print("%d %s %d %s %s %d %d %.4f %s %s" % (
+            a["collide"] += not r["collision_free"]
+            rm = qp.get("relaxed_max", {})
+            tier = max([i for i in (1, 2, 3) if rm.get("tier%d" % i, 0) > 0] or [0])
+            a["tier"] = max(a["tier"], tier)
+            a["runs_made"] = max(a["runs_made"], rt.get("runs", 1))
+            print("%d %s %d %s %s %d %d %.4f %s %d %d %s %s" % (
                 seed, m, p.returncode, " ".join("%.3f" % chk[k] for k in KEYS), r["within_limits"],
-                qp.get("infeasible_steps", 0), relaxed, rt.get("delay", 0.0), stop, "yes" if consistent else "NO"),
-                flush=True)
+                qp.get("infeasible_steps", 0), relaxed, rt.get("delay", 0.0), stop, tier, rt.get("runs", 1),
+                r["collision_free"], "yes" if consistent else "NO"), flush=True)
     print()
     print("| method | runs | " + " | ".join("max " + k for k in KEYS) +
-          " | runs over a limit | runs infeasible | runs relaxed | runs re-timed | max delay (s) | runs stopped | task done | verdict inconsistent |")
-    print("|" + " --- |" * (len(KEYS) + 10))
+          " | runs over a limit | runs infeasible | runs relaxed | highest tier | runs re-timed | most filter runs | max delay (s) | runs stopped | task done | runs colliding | verdict inconsistent |")
+    print("|" + " --- |" * (len(KEYS) + 13))
     for m in methods:
         a = agg[m]
-        print("| %s | %d | %s | %d | %d | %d | %d | %.3f | %d | %d | %d |" % (
+        print("| %s | %d | %s | %d | %d | %d | %d | %d | %d | %.3f | %d | %d | %d | %d |" % (
             m, a["runs"], " | ".join("%.3f" % a["max"][k] for k in KEYS), a["over"], a["infeasible"], a["relaxed"],
-            a["retimed"], a["delay"], a["stopped"], a["done"], a["inconsistent"]))
+            a["tier"], a["retimed"], a["runs_made"], a["delay"], a["stopped"], a["done"], a["collide"], a["inconsistent"]))
 
 
 if __name__ == "__main__":

@@ -140,7 +140,7 @@ FilterResult run_filter_retimed(const std::vector<SuperEllipsoid>& envelope, con
     const double s_e = s_of.empty() ? e.t : s_of[std::min(k, s_of.size() - 1)];
     const double f = ro.factor * retime_rate(windows, s_e, ro.rate_slope);
     std::vector<RetimeWindow> next = windows;
-    bool stopping = has_stop(windows) || f < ro.min_rate;
+    bool stopping = has_stop(windows) || f < ro.min_rate || runs + 1 >= ro.max_runs;  // the last run stops
     if (!stopping) {
       next.push_back({s_e - ro.lead, s_e + ro.tail, f});
       std::vector<double> s_next;

@@ -209,6 +209,23 @@ TEST(RetimeFranka, WhenSlowingIsNotAllowedTheRunStopsBeforeTheConflict) {
   EXPECT_NE(why.find("needed a relaxation"), std::string::npos) << why;
 }
 
+TEST(RetimeFranka, TheLastRunLeftIsAStop) {
+  const Scene sc = conflict_scene();
+  fg::FilterOptions opt = conflict_options();
+  opt.retime.max_runs = 2;
+  fg::FrankaRobot robot(franka());
+  const fg::FilterResult r = fg::run_filter_retimed(sc.env, sc.ref, "scene", robot, opt);
+  EXPECT_EQ(r.retime.runs, 2);
+  EXPECT_TRUE(r.retime.stopped);
+  EXPECT_EQ(r.infeasible_steps, 0);
+  opt.retime.max_runs = 1;  // the reference as given, its relaxation reported
+  fg::FrankaRobot robot1(franka());
+  const fg::FilterResult r1 = fg::run_filter_retimed(sc.env, sc.ref, "scene", robot1, opt);
+  EXPECT_EQ(r1.retime.runs, 1);
+  EXPECT_FALSE(r1.retime.stopped);
+  EXPECT_GE(r1.infeasible_steps, 1);
+}
+
 TEST(RetimeFranka, BadOptionsAreRefused) {
   const Scene sc = conflict_scene();
   fg::FilterOptions opt = conflict_options();
