@@ -56,7 +56,8 @@ void add_control_flags(CLI::App& app, Flags& f) {
                "Franka: one run with the reference's clock as given (no slowing or stop where the QP needed a "
                "relaxation or a limit broke)");
   app.add_option("--retime-runs", f.opt.retime.max_runs,
-                 "Franka: filter runs at most, the re-timed and the stop runs included (retime.hpp)")
+                 "Franka: at most this many filter runs: the reference as given, then with its clock slowed where a "
+                 "run needed a relaxation or broke a limit, the last one braking the reference to a stop before it")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
   app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
