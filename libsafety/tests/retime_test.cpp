@@ -11,7 +11,9 @@
 
 #include "safety/franka_robot.hpp"
 #include "safety/joint_limit_rows.hpp"
+#include "formats/error.hpp"
 #include "safety/metrics.hpp"
+#include "safety/random_scene.hpp"
 
 namespace {
 
@@ -224,6 +226,35 @@ TEST(RetimeFranka, TheLastRunLeftIsAStop) {
   EXPECT_EQ(r1.retime.runs, 1);
   EXPECT_FALSE(r1.retime.stopped);
   EXPECT_GE(r1.infeasible_steps, 1);
+}
+
+// Seeded random scenes (random_scene.hpp: 1-3 super-ellipsoids, a constant-speed line through one
+// of them), fg-hocbf and hocbf alternating, alpha 80: every written limit ratio <= 1, and no
+// relaxed step unless the run stopped or used up its runs; the report's verdict agrees.
+TEST(RetimeFranka, RandomScenesKeepEveryLimit) {
+  int ran = 0, retimed = 0;
+  for (std::uint64_t seed = 7000; seed < 7012; ++seed) {
+    const fg::RandomScene sc = fg::random_scene(seed);
+    fg::FilterOptions opt = conflict_options();
+    opt.method = seed % 2 ? fg::FilterMethod::hocbf : fg::FilterMethod::fg_hocbf;
+    fg::FrankaRobot robot(franka());
+    fg::FilterResult r;
+    try {
+      r = fg::run_filter_retimed(sc.envelope, sc.reference, "scene", robot, opt);
+    } catch (const fg::InputError&) {
+      continue;  // a start inside a grown set or out of reach: not a scene
+    }
+    ++ran;
+    retimed += r.retime.runs > 1;
+    EXPECT_LE(worst_limit_ratio(r), 1.0) << seed;
+    if (!r.retime.stopped && r.retime.runs < opt.retime.max_runs) {
+      EXPECT_EQ(r.infeasible_steps, 0) << seed;
+    }
+    const fg::Metrics m = fg::compute_metrics(r);
+    EXPECT_TRUE(m.within_limits) << seed;
+  }
+  EXPECT_GE(ran, 6);
+  std::printf("random scenes: %d run, %d re-timed\n", ran, retimed);
 }
 
 TEST(RetimeFranka, BadOptionsAreRefused) {
