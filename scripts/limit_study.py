@@ -6,7 +6,7 @@ checked from its written columns by limit_scenes.py check, and the verdict compa
   (methods: fg-hocbf hocbf apf; the arguments after -- go to every fg-filter run)
 
 Per run one line: seed, method, exit code, the worst ratio of each limit (the independent
-check), the report's within_limits, infeasible steps and relaxed rows listed, the re-timing
+check) and the joint of the worst of them, the report's within_limits, infeasible steps and relaxed rows listed, the re-timing
 delay (s), the stop time, the highest relaxation tier, the filter runs made, collision_free, and
 "consistent" when exit 0 <=> every ratio <= 1, feasible, no relaxation, no stop, collision free
 and task done (exit 1 otherwise), and within_limits <=> every ratio <= 1. Then a markdown table
@@ -32,7 +32,8 @@ def main():
     agg = {m: {"runs": 0, "max": {k: 0.0 for k in KEYS}, "over": 0, "infeasible": 0, "relaxed": 0,
                "delay": 0.0, "retimed": 0, "stopped": 0, "inconsistent": 0, "done": 0, "collide": 0, "tier": 0,
                "runs_made": 0} for m in methods}
-    print("seed method exit " + " ".join(KEYS) + " within_limits infeasible relaxed delay stop tier runs collision_free consistent")
+    print("seed method exit " + " ".join(KEYS) + " worst_joint within_limits infeasible relaxed delay stop tier runs "
+          "collision_free consistent")
     for seed in range(first, first + count):
         d = os.path.join(out, "s%d" % seed)
         subprocess.run([sys.executable, os.path.join(HERE, "limit_scenes.py"), "scene", str(seed), d], check=True)
@@ -72,8 +73,10 @@ def main():
             tier = max([i for i in (1, 2, 3) if rm.get("tier%d" % i, 0) > 0] or [0])
             a["tier"] = max(a["tier"], tier)
             a["runs_made"] = max(a["runs_made"], rt.get("runs", 1))
-            print("%d %s %d %s %s %d %d %.4f %s %d %d %s %s" % (
-                seed, m, p.returncode, " ".join("%.3f" % chk[k] for k in KEYS), r["within_limits"],
+            worst_key = max(KEYS, key=lambda k: chk[k])
+            print("%d %s %d %s %d %s %d %d %.4f %s %d %d %s %s" % (
+                seed, m, p.returncode, " ".join("%.3f" % chk[k] for k in KEYS), chk["where"][worst_key][0],
+                r["within_limits"],
                 qp.get("infeasible_steps", 0), relaxed, rt.get("delay", 0.0), stop, tier, rt.get("runs", 1),
                 r["collision_free"], "yes" if consistent else "NO"), flush=True)
     print()
