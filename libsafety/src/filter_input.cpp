@@ -90,4 +90,26 @@ long period_count(const Reference& ref, const FilterOptions& opt, const std::str
   return static_cast<long>(std::floor(span + 1e-9));
 }
 
+// The inspection targets of the reference: one per id of its target column, or the last row.
+std::vector<TargetSpec> reference_targets(const Reference& ref, const std::vector<SuperEllipsoid>& bset) {
+  std::vector<TargetSpec> out;
+  const std::size_t n = ref.t.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool last_row = ref.target.empty() && i + 1 == n;
+    const int k = ref.target.empty() ? (last_row ? 1 : 0) : ref.target[i];
+    if (k == 0) continue;
+    if (out.empty() || out.back().id != k || (i > 0 && !ref.target.empty() && ref.target[i - 1] != k)) {
+      TargetSpec t;
+      t.id = k;
+      t.position = Eigen::Vector3d(ref.x[i], ref.y[i], ref.z[i]);
+      t.t_first = ref.t[i];
+      for (const auto& se : bset)
+        if (se.sigma(t.position) < 0.0) t.inside_grown = true;
+      out.push_back(t);
+    }
+    out.back().t_last = ref.t[i];
+  }
+  return out;
+}
+
 }  // namespace fg

@@ -65,4 +65,8 @@ struct Resampler {
 // run's memory bound (kMaxFilterSamples), checked before the cast to an integer.
 long period_count(const Reference& ref, const FilterOptions& opt, const std::string& name);
 
+// The inspection targets of the reference: one per id of its target column (in the order of their
+// first rows), or the last row; inside_grown from the tip's barrier sets bset.
+std::vector<TargetSpec> reference_targets(const Reference& ref, const std::vector<SuperEllipsoid>& bset);
+
 }  // namespace fg

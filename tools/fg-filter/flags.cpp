@@ -66,6 +66,14 @@ void add_control_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_flag("--no-whole-body", f.no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
   app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
+  app.add_flag("--no-retime", f.no_retime,
+               "Franka: one run with the reference's clock as given (no slowing or stop where the QP needed a "
+               "relaxation or a limit broke)");
+  app.add_option("--retime-runs", f.opt.retime.max_runs,
+                 "Franka: at most this many filter runs: the reference as given, then with its clock slowed where a "
+                 "run needed a relaxation or broke a limit, the last one braking the reference to a stop before it")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
   app.add_flag("--allow-unfinished", f.allow_unfinished,
                "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
@@ -193,6 +201,7 @@ void check_flags(Flags& f) {
   }
   opt.whole_body.enabled = !f.no_whole_body;
   opt.joint_limits.enabled = !f.no_joint_limits;
+  opt.retime.enabled = !f.no_retime;
 }
 
 std::unique_ptr<Robot> make_robot(const Flags& f) {

@@ -29,6 +29,10 @@
 // whole-body rows (whole_body_rows.hpp) and the joint-limit rows (joint_limit_rows.hpp); the
 // torque box replaces the force box (force_limit applies to the point robot and to apf only).
 // Every reference row is first checked for reach by IK; the arm starts at rest holding g(q0).
+// An infeasible torque QP is relaxed in tiers, the barrier rows first and the physical limits
+// last (franka_controller.hpp); apf's torque goes through the joint-limit rows. run_filter_retimed
+// (retime.hpp) re-runs the filter with the reference's clock slowed where a run needed a
+// relaxation or broke a limit.
 //
 // Dwells (grid steps over which the reference does not move) are taken out of fg-hocbf's plan
 // (src/filter_guidance.hpp MovingTime): the plan's clock stands still during a dwell.
@@ -79,6 +83,21 @@ GuidanceMode parse_guidance_mode(const std::string& s);  // throws std::invalid_
 const char* to_string(FilterMethod m);
 FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
 
+// The reference clock's re-timing on the Franka (retime.hpp run_filter_retimed): when a run's
+// QP needed a relaxation or its written columns break a limit, the run is made again with the
+// reference's clock slowed around the first such time, and stopped before it when slowing does
+// not help.
+struct RetimeOptions {
+  bool enabled = true;
+  int max_runs = 8;          // filter runs in all (the first with the reference as given)
+  double factor = 0.5;       // each re-timing multiplies the clock rate around the event by this
+  double min_rate = 1.0 / 32.0;  // no slower than this: stop instead
+  double lead = 0.3;         // s of reference time slowed before the event (and the stop's distance before it)
+  double tail = 0.2;         // s of reference time slowed after it
+  double rate_slope = 2.0;   // 1/s: |d(ds/dt)/dt| at most this (cosine ramps)
+  double settle = 0.5;       // s the arm is given to come to rest after a stop
+};
+
 struct FilterOptions {
   FilterMethod method = FilterMethod::fg_hocbf;
   double rate = 1000.0;      // Hz, control rate (the Franka's 1 kHz)
@@ -121,6 +140,7 @@ struct FilterOptions {
   // thread beside the control loop; false: inline, after each step's state. The same results
   // either way (it does not feed the control; filter.cpp SampleVerifier).
   bool verify_thread = true;
+  RetimeOptions retime;                  // run_filter_retimed only (run_filter ignores it)
   std::function<void(double)> progress;  // optional, called with the fraction done
 };
 
@@ -153,12 +173,41 @@ struct FilterSample {
   double body_inside_sigma = 0.0;
 };
 
+// One row the Franka's torque QP relaxed at one step (franka_controller.hpp: the order in which
+// rows are relaxed): the row's name ("barrier[0]", "link7a/superellipsoids[1]", "jerk-max[joint
+// 7]"), by how much its unit-scaled form was violated (N m) and the relaxation tier (1: barrier,
+// speed and body rows; 2: also the q and dq rows; 3: every row but the torque box).
+struct RowRelaxation {
+  double t = 0.0;  // s
+  std::string row;
+  double amount = 0.0;  // N m
+  int tier = 0;
+};
+
+// The reference clock's re-timing (retime.hpp): the written run's reference is the given one
+// with its clock slowed (ds/dt in (0, 1]) over `intervals` and, when slowing did not help, stopped.
+struct RetimeInterval {
+  double begin = 0.0, end = 0.0;  // s, written time where ds/dt < 1
+  double min_rate = 1.0;          // the smallest ds/dt in it
+};
+struct RetimeSummary {
+  bool enabled = false;   // the run went through run_filter_retimed with re-timing on
+  int runs = 1;           // filter runs made (1: the reference as given)
+  double delay = 0.0;     // s: written duration less the reference's (the reference part reached)
+  std::vector<RetimeInterval> intervals;
+  bool stopped = false;   // the run ends early with a stop (the reference clock braked to rest)
+  double stop_t = -1.0;   // s: written time the reference came to rest
+  double stop_reference_t = -1.0;  // s: the reference time it rests at
+  std::string stop_reason;
+};
+
 // An inspection target of the reference (Reference::target; without that column, the last row).
 struct TargetSpec {
   int id = 1;                                            // k of the target column
   Eigen::Vector3d position = Eigen::Vector3d::Zero();    // m, base frame
   double t_first = 0.0, t_last = 0.0;                    // s: its rows (the dwell)
   bool inside_grown = false;  // inside the tip's barrier set (the envelope grown by the clearance)
+  bool cut_off = false;       // the run stopped before the reference got to it (retime.hpp)
 };
 
 struct FilterResult {
@@ -177,6 +226,13 @@ struct FilterResult {
   double first_infeasible_t = -1.0;
   std::string robot;
   std::vector<std::string> infeasible_reasons;  // the first few, "t = ...: rows ... conflict"
+  // Franka torque QP: every row relaxed at an infeasible step, the first kMaxRelaxationsListed,
+  // and how many there were in all (relaxed_rows) with the largest amount per tier.
+  std::vector<RowRelaxation> relaxations;
+  long relaxed_rows = 0;
+  double relaxed_max[4] = {0.0, 0.0, 0.0, 0.0};  // N m, index = tier (0 unused)
+  static constexpr std::size_t kMaxRelaxationsListed = 20;
+  RetimeSummary retime;
   // Joint limit margins (smallest over the run; negative = violated), for robots that have
   // joint limits (the Franka: FrankaRobot::margins()).
   bool has_joint_limits = false;

@@ -67,7 +67,8 @@ struct Metrics {
     double dwell = 0.0, dwell_held = 0.0;   // s: its dwell, and the time of it within the tolerance
     // when missed: "inside the grown envelope" (the target is in the tip's barrier set), "blocked
     // on the way" (the tip stalled outside the tolerance: speed < 5 mm/s at the dwell's end), or
-    // "time ran out" (still moving when the dwell ended)
+    // "time ran out" (still moving when the dwell ended), or "the run stopped before it"
+    // (TargetSpec::cut_off)
     std::string reason;
   };
   std::vector<TargetOutcome> targets;
