@@ -13,8 +13,10 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <memory>
+#include <limits>
 #include <numeric>
 #include <ostream>
 #include <optional>
@@ -28,6 +30,7 @@
 #include "formats/error.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
+#include "mesh_readers.hpp"
 
 namespace fg {
 
@@ -39,36 +42,6 @@ std::string one_line(std::string s) {
     if (c == '\n' || c == '\r') c = ' ';
   while (!s.empty() && s.back() == ' ') s.pop_back();
   return s;
-}
-
-bool starts_with_word(const std::string& bytes, const char* word) {
-  std::size_t i = 0;
-  while (i < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[i]))) ++i;
-  return bytes.compare(i, std::strlen(word), word) == 0;
-}
-
-// Format hint for ReadFileFromMemory, from content only (stdin has no extension).
-std::string sniff_format(const std::string& b) {
-  if (b.size() >= 84) {
-    std::uint32_t n = 0;
-    std::memcpy(&n, b.data() + 80, 4);
-    if (84 + 50 * static_cast<std::uint64_t>(n) == b.size()) return "stl";  // binary STL
-  }
-  if (b.size() >= 4 && std::memcmp(b.data(), "glTF", 4) == 0) return "glb";
-  if (starts_with_word(b, "solid")) return "stl";
-  if (b.compare(0, 3, "ply") == 0) return "ply";
-  if (starts_with_word(b, "OFF") || starts_with_word(b, "COFF") || starts_with_word(b, "NOFF"))
-    return "off";
-  if (starts_with_word(b, "{") && b.find("\"asset\"") != std::string::npos) return "gltf";
-  // OBJ: a line beginning with "v " or "f " within the first few kilobytes.
-  const std::string head = b.substr(0, 65536);
-  for (std::size_t pos = 0; pos < head.size();) {
-    if (head.compare(pos, 2, "v ") == 0 || head.compare(pos, 2, "f ") == 0) return "obj";
-    const std::size_t nl = head.find('\n', pos);
-    if (nl == std::string::npos) break;
-    pos = nl + 1;
-  }
-  return "";
 }
 
 void check_options(const MeshLoadOptions& opt, const std::string& name) {
@@ -88,12 +61,8 @@ void check_options(const MeshLoadOptions& opt, const std::string& name) {
     throw InputError(name + ": mesh transform: not rigid (last row must be 0 0 0 1)");
 }
 
-// One mesh as a file gives it: corner positions (file frame, before --scale/--transform) and
-// triangles indexing them, possibly degenerate, possibly repeating positions.
-struct RawMesh {
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<unsigned, 3>> triangles;
-};
+using mesh_detail::MeshFormat;
+using mesh_detail::RawMesh;
 
 // The shared-vertex mesh of one or more raw meshes: vertices are merged by exact position (so
 // that STL, one vertex per corner, gets topology) in order of first use, --scale and --transform
@@ -118,6 +87,10 @@ TriangleMesh weld(const std::vector<RawMesh>& parts, const std::string& name, co
             throw InputError(name + ": vertex " + std::to_string(vi) + ": non-finite coordinate");
           p.head<3>() *= opt.scale;
           const Eigen::Vector3d w = (opt.transform * p).head<3>();
+          if (w.cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
+            throw InputError(name + ": vertex " + std::to_string(vi) + ": coordinate " +
+                             format_double(w.cwiseAbs().maxCoeff()) + " m is outside the range |c| <= " +
+                             format_double(kMaxMeshCoordinate) + " m (units? see --scale)");
           const std::array<double, 3> key{w.x(), w.y(), w.z()};
           auto [it, inserted] = index.emplace(key, static_cast<int>(mesh.vertices.size()));
           if (inserted) mesh.vertices.push_back(w);
@@ -181,176 +154,8 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
-// ---- Formats read by our own strict code, before any third-party loader sees the bytes --------
-// (issue 15: assimp crashed or hung on truncated PLY meshes and huge face counts). Every count is
-// checked against the file's size before anything is allocated.
-
-bool is_binary_stl(const std::string& b) {
-  if (b.size() < 84) return false;
-  std::uint32_t n = 0;
-  std::memcpy(&n, b.data() + 80, 4);
-  return 84 + 50 * static_cast<std::uint64_t>(n) == b.size();
-}
-
-// 80-byte header, uint32 count, then per triangle 12 floats (normal, 3 corners) and 2 bytes.
-RawMesh read_binary_stl(const std::string& b) {
-  std::uint32_t n = 0;
-  std::memcpy(&n, b.data() + 80, 4);
-  RawMesh r;
-  r.vertices.reserve(3 * std::size_t(n));
-  r.triangles.reserve(n);
-  for (std::uint32_t t = 0; t < n; ++t) {
-    const char* rec = b.data() + 84 + 50 * std::size_t(t);
-    for (int k = 0; k < 3; ++k) {
-      float xyz[3];
-      std::memcpy(xyz, rec + 12 + 12 * k, 12);
-      r.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
-    }
-    r.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
-  }
-  return r;
-}
-
-bool looks_binary(const std::string& b) {
-  const std::size_t n = std::min<std::size_t>(b.size(), 4096);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(b[i]);
-    if (c == 0 || (c < 32 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v')) return true;
-  }
-  return false;
-}
-
-// ASCII STL: solid [name] (facet normal x y z / outer loop / vertex x y z (3 times) / endloop /
-// endfacet)* endsolid [name], one or more solids; each solid is one part.
-std::vector<RawMesh> read_ascii_stl(const std::string& b, const std::string& name) {
-  std::vector<RawMesh> parts;
-  std::size_t pos = 0, line = 0;
-  std::vector<std::string_view> tok;
-  auto next = [&]() -> bool {  // next non-blank line into tok
-    while (pos < b.size()) {
-      std::size_t nl = b.find('\n', pos);
-      if (nl == std::string::npos) nl = b.size();
-      const std::string_view l(b.data() + pos, nl - pos);
-      pos = nl + 1;
-      ++line;
-      tok.clear();
-      for (std::size_t i = 0; i < l.size();) {
-        while (i < l.size() && std::isspace(static_cast<unsigned char>(l[i]))) ++i;
-        std::size_t j = i;
-        while (j < l.size() && !std::isspace(static_cast<unsigned char>(l[j]))) ++j;
-        if (j > i) tok.push_back(l.substr(i, j - i));
-        i = j;
-      }
-      if (!tok.empty()) return true;
-    }
-    return false;
-  };
-  auto fail = [&](const std::string& what) -> void {
-    throw InputError(name + ": line " + std::to_string(line) + ": " + printable(what));
-  };
-  auto expect = [&](std::initializer_list<const char*> words, const char* what) {
-    if (!next()) throw InputError(name + ": ascii STL ends early: expected '" + what + "'");
-    if (tok.size() < words.size()) fail(std::string("expected '") + what + "'");
-    std::size_t k = 0;
-    for (const char* w : words)
-      if (tok[k++] != w) fail(std::string("expected '") + what + "', got '" + std::string(tok[0]) + "'");
-  };
-  auto number = [&](std::string_view t) {
-    float v = 0;
-    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec == std::errc::result_out_of_range && ptr == t.data() + t.size())
-      fail("'" + std::string(t) + "' is outside the float range of STL");
-    if (ec != std::errc() || ptr != t.data() + t.size()) fail("not a number '" + std::string(t) + "'");
-    return v;
-  };
-  while (next()) {
-    if (tok[0] != "solid") fail("expected 'solid', got '" + std::string(tok[0]) + "'");
-    RawMesh& r = parts.emplace_back();
-    while (true) {
-      if (!next()) throw InputError(name + ": ascii STL ends early: expected 'endsolid'");
-      if (tok[0] == "endsolid") break;
-      if (tok[0] != "facet") fail("expected 'facet' or 'endsolid', got '" + std::string(tok[0]) + "'");
-      expect({"outer", "loop"}, "outer loop");
-      for (int k = 0; k < 3; ++k) {
-        expect({"vertex"}, "vertex x y z");
-        if (tok.size() != 4) fail("expected 'vertex x y z'");
-        r.vertices.emplace_back(number(tok[1]), number(tok[2]), number(tok[3]));
-      }
-      const auto v0 = static_cast<unsigned>(r.vertices.size() - 3);
-      r.triangles.push_back({v0, v0 + 1, v0 + 2});
-      expect({"endloop"}, "endloop");
-      expect({"endfacet"}, "endfacet");
-    }
-  }
-  return parts;
-}
-
-RawMesh read_ply_mesh(const std::string& b, const std::string& name) {
-  std::istringstream in(b);
-  PlyReadOptions po;
-  po.mesh = true;
-  const PointCloud c = read_ply(in, name, po);
-  RawMesh r;
-  r.vertices = c.points;
-  r.triangles.reserve(c.faces.size());
-  for (const auto& f : c.faces)
-    r.triangles.push_back({unsigned(f[0]), unsigned(f[1]), unsigned(f[2])});
-  return r;
-}
-
-// What assimp is given is checked first: its OBJ loader hangs on very long lines and triangulates
-// a polygon in quadratic time, so no line may be longer than kMaxLine and no face may have more
-// than kMaxPolygon corners (documented in formats/README.md, "Meshes").
-constexpr std::size_t kMaxLine = 1 << 20;
-constexpr std::size_t kMaxPolygon = 1024;
-
-void check_for_assimp(const std::string& b, const std::string& name) {
-  std::size_t line = 0;
-  for (std::size_t pos = 0; pos < b.size();) {
-    std::size_t nl = b.find('\n', pos);
-    if (nl == std::string::npos) nl = b.size();
-    ++line;
-    if (nl - pos > kMaxLine)
-      throw InputError(name + ": line " + std::to_string(line) + ": longer than " + std::to_string(kMaxLine) +
-                       " bytes (not a mesh file this tool reads)");
-    if (b.compare(pos, 2, "f ") == 0) {
-      std::size_t corners = 0;
-      for (std::size_t i = pos + 1; i < nl; ++i)
-        if (!std::isspace(static_cast<unsigned char>(b[i])) && std::isspace(static_cast<unsigned char>(b[i - 1])))
-          ++corners;
-      if (corners > kMaxPolygon)
-        throw InputError(name + ": line " + std::to_string(line) + ": face with " + std::to_string(corners) +
-                         " corners (at most " + std::to_string(kMaxPolygon) + ")");
-    }
-    pos = nl + 1;
-  }
-}
-
-// STL and PLY by our own readers; nullopt: another format, for assimp.
-std::optional<std::vector<RawMesh>> read_own_format(const std::string& b, const std::string& name,
-                                                    const std::string& extension) {
-  // A name's extension and its content agree (issue 15: an STL named .ply was read silently).
-  const bool ply_magic = b.compare(0, 3, "ply") == 0;
-  if (extension == "ply" && !ply_magic) throw InputError(name + ": not a PLY file (missing 'ply' magic)");
-  if (extension == "stl" && ply_magic) throw InputError(name + ": not a valid STL file: a PLY file named .stl");
-  if (is_binary_stl(b)) return std::vector<RawMesh>{read_binary_stl(b)};
-  if (ply_magic) return std::vector<RawMesh>{read_ply_mesh(b, name)};
-  const bool stl_ext = extension == "stl";
-  if (starts_with_word(b, "solid") && !looks_binary(b)) return read_ascii_stl(b, name);
-  if (stl_ext || starts_with_word(b, "solid")) {
-    std::uint32_t n = 0;
-    if (b.size() >= 84) std::memcpy(&n, b.data() + 80, 4);
-    throw InputError(name + ": not a valid STL file: " +
-                     (b.size() < 84 ? "shorter than a binary STL header (84 bytes)"
-                                    : "binary STL of " + std::to_string(n) + " triangles must have " +
-                                          std::to_string(84 + 50 * std::uint64_t(n)) + " bytes, file has " +
-                                          std::to_string(b.size())));
-  }
-  return std::nullopt;
-}
-
-constexpr unsigned kImportFlags =
-    aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType;
+constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_PreTransformVertices |
+                                   aiProcess_SortByPType | aiProcess_ValidateDataStructure;
 
 TriangleMesh import(Assimp::Importer& imp, const aiScene* scene, const std::string& name,
                     const MeshLoadOptions& opt) {
@@ -364,51 +169,62 @@ TriangleMesh import(Assimp::Importer& imp, const aiScene* scene, const std::stri
   return convert(scene, name, opt);
 }
 
+// Reads the bytes by the project's own reader of their format, or (glTF, GLB, COLLADA) checks them
+// and, when `use_assimp`, gives them to assimp: from `path` when it is a file whose extension names
+// the format (side files: glTF buffers), else from memory.
+TriangleMesh load(const std::string& bytes, const std::string& name, const std::string& ext,
+                  const std::string& path, const MeshLoadOptions& opt, bool use_assimp) {
+  check_options(opt, name);
+  if (bytes.empty()) throw InputError(name + ": empty file");
+  const MeshFormat format = mesh_detail::detect_format(bytes, name, ext);
+  const char* hint = "";
+  switch (format) {
+    case MeshFormat::stl: return weld(mesh_detail::read_stl(bytes, name), name, opt);
+    case MeshFormat::ply: return weld({mesh_detail::read_ply_mesh(bytes, name)}, name, opt);
+    case MeshFormat::obj: return weld({mesh_detail::read_obj(bytes, name)}, name, opt);
+    case MeshFormat::off: return weld({mesh_detail::read_off(bytes, name)}, name, opt);
+    case MeshFormat::gltf:
+    case MeshFormat::glb: {
+      std::string dir;
+      if (!path.empty()) {
+        std::error_code ec;
+        dir = std::filesystem::absolute(path, ec).parent_path().string();
+      }
+      mesh_detail::check_gltf(bytes, name, format == MeshFormat::glb, dir);
+      hint = format == MeshFormat::glb ? "glb" : "gltf";
+      break;
+    }
+    case MeshFormat::collada:
+      mesh_detail::check_collada(bytes, name);
+      hint = "dae";
+      break;
+  }
+  if (!use_assimp) return {};
+  Assimp::Importer imp;
+  const aiScene* scene = !path.empty() && ext == hint
+                             ? imp.ReadFile(path, kImportFlags)
+                             : imp.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, hint);
+  return import(imp, scene, name, opt);
+}
+
 }  // namespace
 
 TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& name,
                                    const MeshLoadOptions& opt) {
-  check_options(opt, name);
-  if (bytes.empty()) throw InputError(name + ": empty file");
-  if (auto own = read_own_format(bytes, name, lower_extension(name))) return weld(*own, name, opt);
-  check_for_assimp(bytes, name);
-  Assimp::Importer imp;
-  const std::string hint = sniff_format(bytes);
-  const aiScene* scene = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags,
-                                                hint.c_str());
-  return import(imp, scene, name, opt);
+  return load(bytes, name, lower_extension(name), "", opt, true);
 }
 
 TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::string& name,
                                       const MeshLoadOptions& opt) {
-  check_options(opt, name);
-  if (bytes.empty()) throw InputError(name + ": empty file");
-  if (auto own = read_own_format(bytes, name, lower_extension(name))) return weld(*own, name, opt);
-  check_for_assimp(bytes, name);
-  return {};
+  return load(bytes, name, lower_extension(name), "", opt, false);
 }
 
 TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt) {
   const std::string name = display_name(path);
   check_options(opt, name);
   const std::string bytes = read_all(path);  // also reports missing files and directories
-  if (bytes.empty()) throw InputError(name + ": empty file");
-  if (path.empty() || path == "-") return load_mesh_from_memory(bytes, name, opt);
-  if (auto own = read_own_format(bytes, name, lower_extension(path))) return weld(*own, name, opt);
-  check_for_assimp(bytes, name);
-  // From the file itself, so that formats with side files (OBJ materials, glTF buffers) work.
-  Assimp::Importer imp;
-  const aiScene* scene = imp.ReadFile(path, kImportFlags);
-  if (!scene) {  // unknown extension: retry by content
-    const std::string hint = sniff_format(bytes);
-    if (!hint.empty()) {
-      Assimp::Importer imp2;
-      const aiScene* s2 =
-          imp2.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, hint.c_str());
-      if (s2) return import(imp2, s2, name, opt);
-    }
-  }
-  return import(imp, scene, name, opt);
+  const bool stdio = path.empty() || path == "-";
+  return load(bytes, name, stdio ? std::string() : lower_extension(path), stdio ? std::string() : path, opt, true);
 }
 
 namespace {
@@ -422,6 +238,48 @@ void write_obj(std::ostream& out, const TriangleMesh& mesh) {
         << format_double(v.z()) << '\n';
   for (const auto& t : mesh.triangles)
     out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+}
+
+// glTF 2.0 in one file: float positions and uint32 indices in one buffer, as a base64 data URI.
+void write_gltf(std::ostream& out, const TriangleMesh& mesh) {
+  std::string bin;
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (const auto& v : mesh.vertices) {
+    const Eigen::Vector3f f = v.cast<float>();
+    lo = lo.cwiseMin(f);
+    hi = hi.cwiseMax(f);
+    bin.append(reinterpret_cast<const char*>(f.data()), 12);
+  }
+  const std::size_t index_offset = bin.size();
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const auto i = static_cast<std::uint32_t>(t[k]);
+      bin.append(reinterpret_cast<const char*>(&i), 4);
+    }
+  static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string data;
+  data.reserve((bin.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bin.size(); i += 3) {
+    std::uint32_t w = static_cast<unsigned char>(bin[i]) << 16;
+    if (i + 1 < bin.size()) w |= static_cast<unsigned char>(bin[i + 1]) << 8;
+    if (i + 2 < bin.size()) w |= static_cast<unsigned char>(bin[i + 2]);
+    data += b64[(w >> 18) & 63];
+    data += b64[(w >> 12) & 63];
+    data += i + 1 < bin.size() ? b64[(w >> 6) & 63] : '=';
+    data += i + 2 < bin.size() ? b64[w & 63] : '=';
+  }
+  auto vec = [](const Eigen::Vector3f& v) {
+    return "[" + format_double(v.x()) + "," + format_double(v.y()) + "," + format_double(v.z()) + "]";
+  };
+  out << "{\"asset\":{\"version\":\"2.0\",\"generator\":\"fghocbf\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
+      << "\"nodes\":[{\"mesh\":0}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"mode\":4}]}],"
+      << "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" << mesh.vertices.size()
+      << ",\"type\":\"VEC3\",\"min\":" << vec(lo) << ",\"max\":" << vec(hi) << "},"
+      << "{\"bufferView\":1,\"componentType\":5125,\"count\":" << 3 * mesh.triangles.size() << ",\"type\":\"SCALAR\"}],"
+      << "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":" << index_offset << ",\"target\":34962},"
+      << "{\"buffer\":0,\"byteOffset\":" << index_offset << ",\"byteLength\":" << bin.size() - index_offset
+      << ",\"target\":34963}],\"buffers\":[{\"byteLength\":" << bin.size()
+      << ",\"uri\":\"data:application/octet-stream;base64," << data << "\"}]}\n";
 }
 
 std::string export_blob(const TriangleMesh& mesh, const std::string& format) {
@@ -469,13 +327,15 @@ std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const s
     else if (e == "obj") id = "obj";
     else if (e == "ply") id = "plyb";
     else if (e == "glb") id = "glb2";
+    else if (e == "gltf") id = "gltf";
     else
       throw std::invalid_argument("save_mesh: " + display_name(path) +
                                   ": cannot tell the format from the extension (use .stl, .obj, "
-                                  ".ply, .glb or give a format)");
+                                  ".ply, .gltf, .glb or give a format)");
   }
   if (mesh.triangles.empty()) throw std::invalid_argument("save_mesh: mesh has no triangles");
   if (id == "obj") return [&mesh](std::ostream& out) { write_obj(out, mesh); };
+  if (id == "gltf") return [&mesh](std::ostream& out) { write_gltf(out, mesh); };
   auto bytes = std::make_shared<const std::string>(export_blob(mesh, id));
   return [bytes](std::ostream& out) { out.write(bytes->data(), static_cast<std::streamsize>(bytes->size())); };
 }

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -218,7 +220,7 @@ void expect_input_error(const std::string& bytes, const std::string& needle, con
 
 TEST(Mesh, BadInputs) {
   expect_input_error("", "empty file");
-  expect_input_error(std::string("\x01\x02\x03garbage\xff\xfe", 12), "not a readable mesh");
+  expect_input_error(std::string("\x01\x02\x03garbage\xff\xfe", 12), "not a mesh format this tool reads");
   expect_input_error("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles");
   expect_input_error("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "no triangles");
   EXPECT_THROW(fg::load_mesh("/nonexistent/x.stl"), fg::InputError);
@@ -335,7 +337,6 @@ TEST(Mesh, RealBladesAreClosedAndOutward) {
   }
 }
 
-}  // namespace
 
 // Issue 15: the transform is rigid; a name's extension and its content agree; the checks alone.
 TEST(Mesh, RigidTransformAndExtensionMatchContent) {
@@ -359,8 +360,225 @@ TEST(Mesh, RigidTransformAndExtensionMatchContent) {
                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   expect_input_error(ply, "a PLY file named .stl", "m.stl");
   EXPECT_EQ(fg::read_mesh_without_assimp(ply, "m.ply").triangles.size(), 1u);
-  EXPECT_TRUE(fg::read_mesh_without_assimp("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "m.obj").triangles.empty());
+  EXPECT_EQ(fg::read_mesh_without_assimp("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "m.obj").triangles.size(), 1u);
   std::string face = "v 0 0 0\nf";
   for (int i = 0; i < 2000; ++i) face += " 1";
   EXPECT_THROW(fg::read_mesh_without_assimp(face + "\n", "m.obj"), fg::InputError);
 }
+
+// ---- The project's own OBJ and OFF readers, the signature list, the checks before assimp --------
+
+// Random triangle soups with distinct random corners: the reference for a writer below. Each
+// triangle is given as positions so that the comparison does not depend on vertex numbering.
+struct Soup {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+Soup random_soup(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  Soup s;
+  const int nv = 3 + static_cast<int>(rng() % 40), nt = 1 + static_cast<int>(rng() % 60);
+  for (int i = 0; i < nv; ++i) s.vertices.emplace_back(u(rng), u(rng), u(rng));
+  for (int t = 0; t < nt; ++t) {
+    std::array<int, 3> tri;
+    do {
+      for (int& k : tri) k = static_cast<int>(rng() % nv);
+    } while (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]);
+    s.triangles.push_back(tri);
+  }
+  return s;
+}
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+void expect_same_triangles(const fg::TriangleMesh& m, const Soup& s, const std::string& what) {
+  ASSERT_EQ(m.num_triangles(), s.triangles.size()) << what;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(m.vertices[m.triangles[t][k]], s.vertices[s.triangles[t][k]]) << what << " triangle " << t;
+}
+
+// Whitespace of any kind between tokens (tabs too), every corner form, negative indices, comments,
+// line continuations: the same triangles, position for position.
+TEST(Mesh, ObjReaderReadsEveryCornerFormAndSeparator) {
+  std::mt19937_64 rng(11);
+  const char* gaps[] = {" ", "\t", "  \t ", "\t\t"};
+  for (int trial = 0; trial < 200; ++trial) {
+    const Soup s = random_soup(rng);
+    std::string obj = "# random soup\nmtllib none.mtl\no soup\n";
+    auto gap = [&] { return std::string(gaps[rng() % 4]); };
+    for (const auto& v : s.vertices)
+      obj += "v" + gap() + exact(v.x()) + gap() + exact(v.y()) + gap() + exact(v.z()) + (rng() % 2 ? "\r\n" : "\n");
+    obj += "vt 0 0\nvt 1 0\nvn 0 0 1\ns off\nusemtl x\n";
+    const std::size_t nv = s.vertices.size();
+    for (const auto& t : s.triangles) {
+      obj += rng() % 3 == 0 ? "f\\\n" : "f";
+      for (int k = 0; k < 3; ++k) {
+        const long long i = rng() % 2 ? t[k] + 1 : static_cast<long long>(t[k]) - static_cast<long long>(nv);
+        const std::string idx = std::to_string(i);
+        switch (rng() % 4) {
+          case 0: obj += gap() + idx; break;
+          case 1: obj += gap() + idx + "/2"; break;
+          case 2: obj += gap() + idx + "//1"; break;
+          default: obj += gap() + idx + "/-1/1"; break;
+        }
+      }
+      obj += rng() % 2 ? " # comment\n" : "\n";
+    }
+    const fg::TriangleMesh m = fg::read_mesh_without_assimp(obj, "soup.obj");
+    expect_same_triangles(m, s, "obj trial " + std::to_string(trial));
+    expect_same_triangles(fg::load_mesh_from_memory(obj, "<stdin>"), s, "obj stdin trial " + std::to_string(trial));
+  }
+}
+
+TEST(Mesh, OffReaderMatchesTheSoup) {
+  std::mt19937_64 rng(12);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Soup s = random_soup(rng);
+    const bool colour = rng() % 2;
+    std::string off = std::string(colour ? "COFF" : "OFF") + "\n# counts\n" + std::to_string(s.vertices.size()) + "\t" +
+                      std::to_string(s.triangles.size()) + " 0\n";
+    for (const auto& v : s.vertices)
+      off += exact(v.x()) + " " + exact(v.y()) + "\t" + exact(v.z()) + (colour ? " 0.5 0.5 0.5 1\n" : "\n");
+    for (const auto& t : s.triangles)
+      off += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) + (colour ? " 1 0 0\n" : "\n");
+    expect_same_triangles(fg::load_mesh_from_memory(off, rng() % 2 ? "s.off" : "<stdin>"), s, "off trial " + std::to_string(trial));
+  }
+}
+
+TEST(Mesh, ObjQuadsAndPolygonsBecomeFans) {
+  const fg::TriangleMesh m = fg::load_mesh_from_memory("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 1.5 0\nf 1 2 3 5 4\n", "p.obj");
+  ASSERT_EQ(m.num_triangles(), 3u);
+  EXPECT_NEAR(m.total_area(), 1.25, 1e-12);
+  const fg::TriangleMesh q = fg::load_mesh_from_memory("OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n", "q.off");
+  EXPECT_EQ(q.num_triangles(), 2u);
+  EXPECT_NEAR(q.total_area(), 1.0, 1e-12);
+}
+
+TEST(Mesh, ObjAndOffRefuseWhatTheyCannotRead) {
+  const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  expect_input_error(v3 + "f 1 2 4\n", "line 4: vertex index 4 out of range (3 vertices so far)", "m.obj");
+  expect_input_error(v3 + "f 1 2 -4\n", "vertex index -4 out of range", "m.obj");
+  expect_input_error(v3 + "f 1 2 0\n", "vertex index 0 out of range", "m.obj");
+  expect_input_error(v3 + "f 1/1 2/1 3/1\n", "texture coordinate index 1 out of range (0 texture coordinates so far)", "m.obj");
+  expect_input_error(v3 + "f 1//2 2//2 3//2\n", "normal index 2 out of range", "m.obj");
+  expect_input_error(v3 + "f 1 2\n", "face with 2 corners (at least 3)", "m.obj");
+  expect_input_error(v3 + "f 1 2 x\n", "not a vertex index 'x'", "m.obj");
+  expect_input_error("v 0 0\n", "line 1: 'v' needs x y z", "m.obj");
+  expect_input_error("v 0 0 1e400\n", "'1e400' is outside the range of a double", "m.obj");
+  expect_input_error("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 0: non-finite coordinate", "m.obj");
+  expect_input_error(v3 + "curv 0 1 1 2\n", "free-form geometry ('curv')", "m.obj");
+  expect_input_error(v3 + "frob 1\n", "unknown OBJ statement 'frob'", "m.obj");
+  expect_input_error("v 0 0 2e6\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 0: coordinate 2e+06 m is outside the range |c| <= 1e+06 m", "m.obj");
+  // An underflow is 0, not an error.
+  EXPECT_EQ(fg::load_mesh_from_memory("v 1e-400 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "m.obj").vertices[0].x(), 0.0);
+
+  const std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n";
+  expect_input_error(off + "3 0 1 3\n", "face 0: vertex index 3 out of range (3 vertices)", "m.off");
+  expect_input_error(off + "3 0 1 -1\n", "not a vertex index '-1'", "m.off");
+  expect_input_error(off + "2 0 1\n", "face 0: corner count '2'", "m.off");
+  expect_input_error(off + "3 0 1\n", "expected 3 vertex indices", "m.off");
+  expect_input_error(off + "3 0 1 2\n0 0 0\n", "data after the last face", "m.off");
+  expect_input_error(off, "OFF ends early: expected a face line", "m.off");
+  expect_input_error("OFF\n100000000 200000000 0\n0 0 0\n", "100000000 vertices and 200000000 faces need at least", "m.off");
+  expect_input_error("OFF\n99999999999999999999999 1 0\n", "counts must be non-negative integers", "m.off");
+  expect_input_error("4OFF\n1 1 0\n", "OFF variant '4OFF' is not read", "m.off");
+  expect_input_error("OFF\n3 1 0\n0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "vertex 0: expected x y z", "m.off");
+}
+
+TEST(Mesh, OtherFormatsAreRefusedByTheirSignature) {
+  const std::pair<std::string, std::string> others[] = {
+      {"Kaydara FBX Binary  \x00\x1a\x00", "(FBX)"},
+      {"; FBX 7.4.0 project file\n", "(FBX)"},
+      {"HIERARCHY\nROOT Hips\n{\n", "(BVH)"},
+      {"AC3Db\nMATERIAL \"\" rgb 1 1 1\n", "(AC3D)"},
+      {"xof 0303txt 0032\nFrame {\n", "(DirectX .x)"},
+      {"Metric {key {\"distance\"} {float {1}}}\n", "(OpenGEX)"},
+      {"BLENDER-v279", "(Blender)"},
+      {"<?xml version=\"1.0\"?>\n<X3D/>\n", "(XML)"},
+  };
+  for (const auto& [bytes, what] : others) {
+    expect_input_error(bytes, "not a mesh format this tool reads " + what);
+    EXPECT_THROW(fg::read_mesh_without_assimp(bytes, "x"), fg::InputError) << what;
+  }
+  // A known extension must agree with the content.
+  const std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  expect_input_error(off, "named .obj but its content is OFF", "m.obj");
+  expect_input_error("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "named .off but its content is OBJ", "m.off");
+  expect_input_error("{\"asset\":{\"version\":\"2.0\"}}", "named .glb but its content is glTF", "m.glb");
+}
+
+std::string glb(const std::string& json, const std::string& bin, std::uint32_t declared_length = 0) {
+  std::string j = json;
+  while (j.size() % 4) j += ' ';
+  std::string b = bin;
+  while (b.size() % 4) b += '\0';
+  auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  const std::uint32_t total = static_cast<std::uint32_t>(12 + 8 + j.size() + (b.empty() ? 0 : 8 + b.size()));
+  std::string out = "glTF" + u32(2) + u32(declared_length ? declared_length : total) + u32(static_cast<std::uint32_t>(j.size())) +
+                    u32(0x4E4F534Au) + j;
+  if (!b.empty()) out += u32(static_cast<std::uint32_t>(b.size())) + u32(0x004E4942u) + b;
+  return out;
+}
+
+TEST(Mesh, GltfAndGlbAreCheckedBeforeAssimp) {
+  const fg::TriangleMesh ref = box({0, 0, 0}, {1, 2, 3});
+  const std::string dir = tmpdir();
+  fg::save_mesh(ref, dir + "/b.gltf");
+  const std::string gltf = fg::read_all(dir + "/b.gltf");
+  for (const fg::TriangleMesh& m : {fg::load_mesh(dir + "/b.gltf"), fg::load_mesh_from_memory(gltf, "<stdin>")}) {
+    EXPECT_EQ(m.num_triangles(), 12u);
+    EXPECT_NEAR(fg::signed_volume(m), 6.0, 1e-6);
+  }
+  fg::save_mesh(ref, dir + "/b.glb");
+  const std::string good = fg::read_all(dir + "/b.glb");
+  EXPECT_EQ(fg::load_mesh_from_memory(good, "b.glb").num_triangles(), 12u);
+  std::filesystem::remove_all(dir);
+
+  std::string lying = good;
+  const std::uint32_t more = static_cast<std::uint32_t>(good.size() + 100);
+  std::memcpy(lying.data() + 8, &more, 4);
+  expect_input_error(lying, "GLB header says " + std::to_string(more) + " bytes, the file has " + std::to_string(good.size()), "b.glb");
+  std::string huge_json = good;
+  const std::uint32_t big = 0xF0000000u;
+  std::memcpy(huge_json.data() + 12, &big, 4);
+  expect_input_error(huge_json, "GLB chunk 0: length 4026531840 runs past the end of the file", "b.glb");
+  expect_input_error(good.substr(0, 16), "GLB shorter than its 20-byte header", "b.glb");
+  const std::string deep = "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + std::string(300000, '[') + std::string(300000, ']') + "}";
+  expect_input_error(deep, "JSON nested deeper than 128 levels", "d.gltf");
+  expect_input_error(glb(deep, ""), "JSON nested deeper than 128 levels", "d.glb");
+  const std::string head = "{\"asset\":{\"version\":\"2.0\"},";
+  expect_input_error(glb(head + "\"buffers\":[{\"byteLength\":1000000}]}", std::string(12, '\0')),
+                     "buffers[0].byteLength 1000000 is more than the 12 bytes behind it", "b.glb");
+  expect_input_error(glb(head + "\"buffers\":[{\"byteLength\":12}],\"bufferViews\":[{\"buffer\":0,\"byteLength\":24}]}",
+                         std::string(12, '\0')),
+                     "bufferViews[0]: bytes 0 + 24 run past buffer 0 (12 bytes)", "b.glb");
+  expect_input_error(glb(head + "\"buffers\":[{\"byteLength\":12}],\"bufferViews\":[{\"buffer\":0,\"byteLength\":12}],"
+                                "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":1000000000,\"type\":\"VEC3\"}]}",
+                         std::string(12, '\0')),
+                     "accessors[0]: 1000000000 elements of 12 bytes run past bufferView 0 (12 bytes)", "b.glb");
+  expect_input_error(head + "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":5}}]}]}",
+                     "attribute POSITION accessor out of range", "m.gltf");
+  expect_input_error("{\"asset\":{\"version\":\"1.0\"}}", "glTF version '1.0' is not read", "m.gltf");
+  expect_input_error(head + "\"buffers\":[{\"byteLength\":12,\"uri\":\"b.bin\"}]}", "cannot be read from stdin");
+}
+
+TEST(Mesh, ColladaNestingAndCountsAreChecked) {
+  std::string deep = "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">";
+  for (int i = 0; i < 200000; ++i) deep += "<node>";
+  expect_input_error(deep, "XML nested deeper than 128 levels");
+  expect_input_error("<?xml version=\"1.0\"?>\n<COLLADA><float_array count=\"99999999999\">0 0 0</float_array></COLLADA>",
+                     "COLLADA count=\"99999999999\" is more than the file's");
+  // A sane file passes the checks (and then assimp reads it).
+  const std::string dae = "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\"><library_geometries><geometry id=\"g\">"
+                          "<mesh><source id=\"p\"><float_array id=\"pa\" count=\"9\">0 0 0 1 0 0 0 1 0</float_array>"
+                          "</source></mesh></geometry></library_geometries></COLLADA>\n";
+  EXPECT_TRUE(fg::read_mesh_without_assimp(dae, "t.dae").triangles.empty());
+}
+
+}  // namespace

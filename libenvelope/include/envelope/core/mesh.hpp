@@ -16,21 +16,29 @@ struct MeshLoadOptions {
   Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();     // --transform, applied after scale
 };
 
-// Reads any format assimp reads (STL, OBJ, PLY, OFF, glTF, ...). path "-" reads stdin (format
-// sniffed from content). Triangulates, merges identical vertices, drops degenerate triangles.
-// Throws InputError with the file name for unreadable/empty meshes.
+// Largest |coordinate| of a mesh vertex after --scale and --transform, metres (an engine is a
+// few metres; larger values are wrong units or corrupt files).
+inline constexpr double kMaxMeshCoordinate = 1e6;
+
+// Reads the formats of formats/README.md "Meshes", told apart by content (a known extension must
+// agree with it): STL, PLY, OBJ and OFF by the project's own strict readers; glTF 2.0 / GLB and
+// COLLADA through assimp after checks (nesting depth, lengths and counts against the file size,
+// accessors within their buffers); every other format is refused by its signature. path "-"
+// reads stdin. Polygons become fans; merges identical vertices, drops degenerate triangles.
+// Throws InputError with the file name for unreadable, empty or out-of-range meshes.
 TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& opt = {});
 TriangleMesh load_mesh_from_memory(const std::string& bytes, const std::string& name,
                                    const MeshLoadOptions& opt = {});
 
-// What load_mesh does before assimp, alone (tests, fuzzing): STL and PLY bytes are read by our
-// own readers and welded; any other bytes get the pre-check assimp's input gets (line length,
-// OBJ face corners) and, when they pass, an empty mesh. Never calls assimp. Throws InputError.
+// What load_mesh does without assimp (tests, fuzzing): STL, PLY, OBJ and OFF bytes are read by
+// the project's readers and welded; glTF, GLB and COLLADA get the checks assimp's input gets and,
+// when they pass, an empty mesh. Never calls assimp. Throws InputError.
 TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::string& name,
                                       const MeshLoadOptions& opt = {});
 
-// Writes STL (binary), OBJ, PLY or glTF/GLB chosen by the extension of path (or `format`
-// as an assimp export id: "stlb", "obj", "plyb", "glb2"); "-" writes to stdout (format needed).
+// Writes STL (binary), OBJ, PLY, glTF (one file, the buffer embedded as a base64 data URI) or GLB,
+// chosen by the extension of path (or `format`: an assimp export id "stlb", "plyb", "glb2", or
+// "obj", "gltf"); "-" writes to stdout (format needed).
 // Refuses (InputError) to write over any of `inputs` (formats/io.hpp OutputSet).
 void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format = "",
                const std::vector<std::string>& inputs = {});
