@@ -166,7 +166,8 @@ constexpr int kMaxTemps = 64;
 constexpr std::size_t kMaxTempPath = 4096;
 char g_temp_paths[kMaxTemps][kMaxTempPath];
 std::atomic<bool> g_temp_used[kMaxTemps];
-constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
+constexpr int kCleanupSignals[] = {SIGINT,  SIGTERM, SIGHUP,  SIGPIPE,   SIGQUIT, SIGALRM,
+                                   SIGUSR1, SIGUSR2, SIGXFSZ, SIGXCPU, SIGVTALRM, SIGPROF};
 
 extern "C" void remove_temps_and_reraise(int sig) {
   for (int i = 0; i < kMaxTemps; ++i)
@@ -208,15 +209,62 @@ void unregister_temp(int slot) {
 
 enum class TargetKind { stdout_stream, device, regular };
 
+// Output to a file descriptor through a 64 KiB buffer; a failed write is kept (ok(), error()).
+class FdBuffer : public std::streambuf {
+ public:
+  explicit FdBuffer(int fd) : fd_(fd), buf_(std::make_unique_for_overwrite<char[]>(kSize)) { setp(buf_.get(), buf_.get() + kSize); }
+  bool ok() const { return err_ == 0; }
+  int error() const { return err_; }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  static constexpr std::size_t kSize = std::size_t{1} << 16;
+  bool drain() {
+    const char* p = pbase();
+    while (err_ == 0 && p < pptr()) {
+      const ssize_t n = ::write(fd_, p, static_cast<std::size_t>(pptr() - p));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) err_ = n < 0 ? errno : EIO;
+      else p += n;
+    }
+    setp(buf_.get(), buf_.get() + kSize);
+    return err_ == 0;
+  }
+  int fd_;
+  std::unique_ptr<char[]> buf_;
+  int err_ = 0;
+};
+
 struct Target {
   std::string path;      // as given, for messages
   std::string resolved;  // symbolic links followed
   TargetKind kind = TargetKind::regular;
   bool exists = false;
   struct stat st {};
-  std::string tmp;  // regular: the temporary written, renamed at the end
+  int fd = -1;             // regular: the file written, unnamed (O_TMPFILE) or at `tmp`
+  bool anonymous = false;  // fd has no name yet: linked into place at the end
+  std::string tmp;         // regular: the named temporary, renamed at the end
   int slot = -1;
   std::unique_ptr<ChunkBuffer> buffer;  // stdout and devices
+  Target() = default;
+  Target(Target&& o) noexcept
+      : path(std::move(o.path)), resolved(std::move(o.resolved)), kind(o.kind), exists(o.exists), st(o.st), fd(o.fd),
+        anonymous(o.anonymous), tmp(std::move(o.tmp)), slot(o.slot), buffer(std::move(o.buffer)) {
+    o.fd = -1;
+  }
+  ~Target() {
+    if (fd >= 0) ::close(fd);
+  }
 };
 
 std::string follow_links(const std::string& path) {
@@ -291,26 +339,106 @@ mode_t new_file_mode() {
   return 0666 & ~mask;
 }
 
+// A short name beside the target for a temporary (the target's own name may already be at the
+// file system's NAME_MAX): ".fg" + 6 random characters + ".tmp".
+std::string temp_template(const Target& t) {
+  return (fs::absolute(t.resolved).parent_path() / ".fgXXXXXX.tmp").string();
+}
+
+// The output is written to a file without a name (O_TMPFILE) where the file system allows it, so
+// that no kill, not even SIGKILL, leaves a temporary behind; else to a named temporary that the
+// signal handlers remove.
 void write_temp(Target& t, const OutputSet::Writer& write) {
   const fs::path dir = fs::absolute(t.resolved).parent_path();
-  std::string tmpl = (dir / ("." + fs::path(t.resolved).filename().string() + ".tmpXXXXXX")).string();
-  std::vector<char> name(tmpl.begin(), tmpl.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
-  t.tmp = name.data();
-  t.slot = register_temp(t.tmp);
+  t.fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0600);
+  t.anonymous = t.fd >= 0;
+  if (!t.anonymous) {
+    std::string tmpl = temp_template(t);
+    t.fd = ::mkostemps(tmpl.data(), 4, O_CLOEXEC);
+    if (t.fd < 0) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+    t.tmp = tmpl;
+    t.slot = register_temp(t.tmp);
+  }
   // The replaced file's mode and owner, else what the umask gives a new file.
-  ::fchmod(fd, t.exists ? (t.st.st_mode & 07777) : new_file_mode());
-  if (t.exists && ::geteuid() == 0 && ::fchown(fd, t.st.st_uid, t.st.st_gid) != 0) {
+  ::fchmod(t.fd, t.exists ? (t.st.st_mode & 07777) : new_file_mode());
+  if (t.exists && ::geteuid() == 0 && ::fchown(t.fd, t.st.st_uid, t.st.st_gid) != 0) {
     // best effort: a file system without owners keeps root's
   }
-  ::close(fd);
-  std::ofstream out(t.tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  FdBuffer buf(t.fd);
+  std::ostream out(&buf);
   write(out);
   out.flush();
-  if (!out) throw InputError(t.path + ": write failed");
+  if (!out || !buf.ok())
+    throw InputError(t.path + ": write failed" + (buf.ok() ? std::string() : ": " + std::string(std::strerror(buf.error()))));
+}
+
+// Links an unnamed file at `to`; false (errno set) when neither /proc nor AT_EMPTY_PATH allows it.
+bool link_anonymous(int fd, const std::string& to) {
+  const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+  if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, to.c_str(), AT_SYMLINK_FOLLOW) == 0) return true;
+  if (errno == EEXIST) return false;
+  return ::linkat(fd, "", AT_FDCWD, to.c_str(), AT_EMPTY_PATH) == 0;
+}
+
+// Gives an unnamed temporary a short name beside the target (registered for the signal handlers),
+// copying it when it cannot be linked.
+void name_temp(Target& t) {
+  const std::string base = fs::absolute(t.resolved).parent_path() / ".fg";
+  static unsigned counter = 0;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const std::string name = base + std::to_string(::getpid() % 100000) + "-" + std::to_string(counter++) + ".tmp";
+    t.tmp = name;
+    t.slot = register_temp(t.tmp);
+    if (link_anonymous(t.fd, name)) return;
+    const int err = errno;
+    unregister_temp(t.slot);
+    t.slot = -1;
+    t.tmp.clear();
+    if (err != EEXIST) break;
+  }
+  // No way to link it: copy it into a named temporary.
+  std::string tmpl = temp_template(t);
+  const int out = ::mkostemps(tmpl.data(), 4, O_CLOEXEC);
+  if (out < 0) throw InputError(t.path + ": cannot write: " + std::strerror(errno));
+  t.tmp = tmpl;
+  t.slot = register_temp(t.tmp);
+  ::fchmod(out, t.exists ? (t.st.st_mode & 07777) : new_file_mode());
+  char buf[1 << 16];
+  off_t at = 0;
+  bool ok = true;
+  while (ok) {
+    const ssize_t n = ::pread(t.fd, buf, sizeof buf, at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ok = n == 0;
+      break;
+    }
+    at += n;
+    for (ssize_t done = 0; ok && done < n;) {
+      const ssize_t w = ::write(out, buf + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) ok = false;
+      else done += w;
+    }
+  }
+  const int err = errno;
+  ::close(out);
+  if (!ok) throw InputError(t.path + ": write failed: " + std::strerror(err));
+}
+
+// Makes a written temporary the target.
+void publish(Target& t) {
+  if (t.anonymous) {
+    // A new target: linked straight into place (fails with EEXIST if it appeared meanwhile).
+    if (!t.exists && link_anonymous(t.fd, t.resolved)) return;
+    name_temp(t);
+  }
+  std::error_code ec;
+  fs::rename(t.tmp, t.resolved, ec);
+  if (ec) throw InputError(t.path + ": cannot write: " + ec.message());
+  unregister_temp(t.slot);
+  t.tmp.clear();
+  t.slot = -1;
 }
 
 void write_stream(const Target& t) {
@@ -350,6 +478,7 @@ void OutputSet::commit() {
   std::vector<Target> targets;
   for (const auto& [path, write] : outputs_) targets.push_back(classify(path));
   check_distinct(targets, inputs_);
+  install_cleanup_handlers();
   try {
     for (std::size_t i = 0; i < targets.size(); ++i) {
       Target& t = targets[i];
@@ -363,15 +492,8 @@ void OutputSet::commit() {
     }
     for (const auto& t : targets)
       if (t.kind != TargetKind::regular) write_stream(t);
-    for (auto& t : targets) {
-      if (t.kind != TargetKind::regular) continue;
-      std::error_code ec;
-      fs::rename(t.tmp, t.resolved, ec);
-      if (ec) throw InputError(t.path + ": cannot write: " + ec.message());
-      unregister_temp(t.slot);
-      t.tmp.clear();
-      t.slot = -1;
-    }
+    for (auto& t : targets)
+      if (t.kind == TargetKind::regular) publish(t);
   } catch (...) {
     remove_temps(targets);
     throw;

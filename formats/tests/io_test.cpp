@@ -317,7 +317,7 @@ TEST(OutputSet, AllOrNothing) {
 
 // A signal during a commit removes the temporary before the process ends by that signal.
 TEST(OutputSet, SignalRemovesTemporary) {
-  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGALRM, SIGUSR1, SIGUSR2, SIGXFSZ, SIGKILL}) {
     TempDir dir("signal" + std::to_string(sig));
     const fs::path p = dir.path / "big.ply";
     const pid_t child = ::fork();
@@ -339,6 +339,19 @@ TEST(OutputSet, SignalRemovesTemporary) {
     }
     EXPECT_TRUE(dir.names().empty()) << "left: " << (dir.names().empty() ? "" : dir.names()[0]);
   }
+}
+
+// A name at the file system's limit (NAME_MAX 255 on Linux) is written and replaced: the
+// temporary's name is short.
+TEST(WriteAtomic, LongestNameWorks) {
+  TempDir dir("long");
+  for (std::size_t len : {249u, 255u}) {
+    const fs::path p = dir.path / std::string(len, 'n');
+    fg::write_atomic(p.string(), [](std::ostream& o) { o << "one"; });
+    fg::write_atomic(p.string(), [](std::ostream& o) { o << "two"; });
+    EXPECT_EQ(slurp(p), "two") << len;
+  }
+  EXPECT_EQ(dir.names().size(), 2u);
 }
 
 TEST(WriteAtomic, WriterThrowsLeavesNothing) {

@@ -35,9 +35,12 @@ std::string display_name(const std::string& path);
 // commit() first checks every target (nothing is written when one fails), then runs every writer
 // into a buffer or a temporary file, and only when all succeeded makes them visible:
 // - "-" or empty: stdout, buffered in memory and written at the end.
-// - A regular file, or a path that does not exist yet: a temporary file beside the target (same
-//   folder, so rename is atomic) renamed over it. The new file keeps the mode (and, for root, the
-//   owner) of the file it replaces; a new file gets 0666 less the umask.
+// - A regular file, or a path that does not exist yet: written to an unnamed file in the target's
+//   folder (O_TMPFILE; where the file system has none, a temporary ".fgXXXXXX.tmp" beside the
+//   target), then linked at the target (a new file) or under a short temporary name renamed over
+//   it (atomic, same folder). Any name up to the file system's limit works. The new file keeps
+//   the mode (and, for root, the owner) of the file it replaces; a new file gets 0666 less the
+//   umask.
 // - A symbolic link: followed (up to 40 levels, dangling links too) and its target written as
 //   above; the link itself stays.
 // - A character or block device, FIFO or socket: opened and written straight, never replaced;
@@ -47,8 +50,10 @@ std::string display_name(const std::string& path);
 // regular output behind. Refused (InputError, nothing written): a target that is one of
 // `inputs` or another target of the same set (same device and inode; stdin "-" is compared
 // through its descriptor; two "-" targets are two outputs on stdout). On any failure every
-// temporary is removed and the exception propagates; SIGINT, SIGTERM, SIGHUP and SIGPIPE during a
-// commit remove the temporaries before the process ends by that signal.
+// temporary is removed and the exception propagates; SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT,
+// SIGALRM, SIGUSR1, SIGUSR2, SIGXFSZ, SIGXCPU, SIGVTALRM and SIGPROF during a commit remove the
+// named temporaries before the process ends by that signal (a handler a parent set, or SIG_IGN,
+// is kept); an unnamed one vanishes with the process, also on SIGKILL.
 class OutputSet {
  public:
   using Writer = std::function<void(std::ostream&)>;
