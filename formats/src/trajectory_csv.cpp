@@ -160,7 +160,11 @@ Reference to_reference(const Table& table, const std::string& name) {
   Reference ref;
   if (table.rows.size() < 2)
     throw InputError(name + ": need at least 2 rows, got " + std::to_string(table.rows.size()));
+  // Times relative to the first row: differences of epoch-sized times (1.7e9 s) lose digits, a
+  // difference from the first time before any other is exact (Sterbenz) for the parsed values.
   ref.t = table.get("t");
+  ref.t_offset = ref.t.front();
+  for (double& t : ref.t) t -= ref.t_offset;
   ref.x = table.get("x");
   ref.y = table.get("y");
   ref.z = table.get("z");

@@ -191,6 +191,21 @@ TEST(Reference, PositionsOnly) {
   EXPECT_TRUE(r.vx.empty());
 }
 
+// Epoch times: every step is the difference from the first time, so a 1 kHz reference at
+// 1.7e9 s has the 1 ms steps of one written from 0 (to the parse's rounding, 2.4e-7 s there).
+TEST(Reference, LargeTimeOffsetIsSubtractedFirst) {
+  std::string text = "t,x,y,z\n";
+  for (int i = 0; i < 1000; ++i) text += "1700000000." + std::to_string(1000 + i).substr(1) + ",0.5,0,0.3\n";
+  std::istringstream in(text);
+  const fg::Reference r = fg::read_reference(in, "epoch.csv");
+  EXPECT_EQ(r.t_offset, 1700000000.0);
+  EXPECT_EQ(r.t.front(), 0.0);
+  for (std::size_t i = 1; i < r.t.size(); ++i) {
+    EXPECT_EQ(r.t[i], std::strtod(("1700000000." + std::to_string(1000 + i).substr(1)).c_str(), nullptr) - 1700000000.0);
+    EXPECT_NEAR(r.t[i] - r.t[i - 1], 1e-3, 3e-7) << i;
+  }
+}
+
 TEST(Reference, WithVelocity) {
   std::istringstream in("t,x,y,z,vx,vy,vz\n0,1,2,3,0.1,0.2,0.3\n1,1,2,3,-1,-2,-3\n");
   const fg::Reference r = fg::read_reference(in, "r.csv");

@@ -31,9 +31,13 @@ Table read_csv(std::istream& in, const std::string& name, const std::vector<std:
 Table read_csv(const std::string& path, const std::vector<std::string>& required = {});
 
 // A reference trajectory: t,x,y,z required; vx,vy,vz optional (has_velocity false otherwise).
+// t is in seconds from the first row (t.front() == 0, exactly t_i - t_0 of the parsed values), so
+// that a file written with epoch times (1.7e9 s) has the same steps as one starting at 0;
+// t_offset is the first row's time as read.
 struct Reference {
   std::vector<double> t, x, y, z, vx, vy, vz;
   bool has_velocity = false;
+  double t_offset = 0.0;
 };
 Reference read_reference(std::istream& in, const std::string& name);
 Reference read_reference(const std::string& path);
