@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <istream>
 #include <iterator>
@@ -227,6 +228,16 @@ double load_value(const char* p, Type t, bool swap) {
   return 0;
 }
 
+// A number past the range of from_chars, as strtod rounds it: an overflow to +-inf (with its
+// sign), an underflow to 0 or a subnormal.
+double saturated(const char* b, const char* e) {
+  char buf[512];
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(e - b), sizeof buf - 1);
+  std::memcpy(buf, b, n);
+  buf[n] = '\0';
+  return std::strtod(buf, nullptr);
+}
+
 bool parse_ascii_value(std::string_view s, Type t, double& v) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
   const char* b = s.data();
@@ -235,12 +246,11 @@ bool parse_ascii_value(std::string_view s, Type t, double& v) {
   if (t == Type::f32) {
     float f = 0;  // parse as float: a float written in shortest form reads back exactly
     auto r = std::from_chars(b, e, f);
-    if (r.ec == std::errc::result_out_of_range) {
-      // from_chars does not saturate; overflow is reported as not finite, underflow as 0
-      double d = 0;
-      auto rd = std::from_chars(b, e, d);
-      if (rd.ptr != e) return false;
-      v = std::abs(d) > 1 ? d * std::numeric_limits<double>::infinity() : 0.0 * d;
+    if (r.ec == std::errc::result_out_of_range && r.ptr == e) {
+      // from_chars does not saturate: an overflow is +-inf (not finite), an underflow 0 or subnormal
+      const double d = saturated(b, e);
+      v = std::abs(d) > std::numeric_limits<float>::max() ? std::copysign(std::numeric_limits<double>::infinity(), d)
+                                                          : static_cast<double>(static_cast<float>(d));
       return true;
     }
     if (r.ec != std::errc() || r.ptr != e) return false;
@@ -250,7 +260,7 @@ bool parse_ascii_value(std::string_view s, Type t, double& v) {
   if (t == Type::f64) {
     auto r = std::from_chars(b, e, v);
     if (r.ec == std::errc::result_out_of_range && r.ptr == e) {
-      v = std::numeric_limits<double>::infinity();
+      v = saturated(b, e);
       return true;
     }
     return r.ec == std::errc() && r.ptr == e;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <istream>
 #include <iterator>
 #include <limits>
@@ -142,7 +143,12 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
       if (r.ptr != num.data() + num.size() || num.empty() ||
           (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
         throw at_line(where() + "not a number " + quote(f));
-      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) throw at_line(where() + "not finite " + quote(f));
+      if (r.ec == std::errc::result_out_of_range) {  // from_chars does not round: strtod does
+        const std::string text(num);
+        v = std::strtod(text.c_str(), nullptr);
+        if (!std::isfinite(v)) throw at_line(where() + "not finite " + quote(f) + " (outside the range of a double)");
+      }
+      if (!std::isfinite(v)) throw at_line(where() + "not finite " + quote(f));
       row[i] = v;
     }
     if (t_col >= 0 && !table.rows.empty()) {

@@ -249,7 +249,12 @@ TEST(CsvMalformed, NotANumber) {
 TEST(CsvMalformed, NaN) {
   EXPECT_EQ(error_of("t,x,y,z\n0,1,2,nan\n"), "r.csv: line 2: field 4 ('z'): not finite 'nan'");
   EXPECT_EQ(error_of("t,x,y,z\n0,-inf,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '-inf'");
-  EXPECT_EQ(error_of("t,x,y,z\n0,1e400,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '1e400'");
+  EXPECT_EQ(error_of("t,x,y,z\n0,1e400,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '1e400' (outside the range of a double)");
+  EXPECT_EQ(error_of("t,x,y,z\n0,-1e400,2,3\n"), "r.csv: line 2: field 2 ('x'): not finite '-1e400' (outside the range of a double)");
+  std::istringstream tiny("t,x,y,z\n0,1e-400,2,3\n1,-1e-320,2,3\n");
+  const fg::Table t = fg::read_csv(tiny, "r.csv");
+  EXPECT_EQ(t.rows[0][1], 0.0);
+  EXPECT_LT(std::abs(t.rows[1][1]), 1e-300);
 }
 
 TEST(CsvMalformed, NonIncreasingT) {

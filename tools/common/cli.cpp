@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -51,7 +53,10 @@ void add_common(CLI::App& app, Common& common) {
   app.add_option("--seed", common.seed, "Random seed; same inputs and seed give byte-identical output")
       ->check(CLI::Validator(
           [](std::string& t) -> std::string {
-            return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos && t.size() <= 20
+            std::uint64_t v = 0;  // 2^64 and beyond do not fit: refused, never clamped
+            const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+            return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos && ec == std::errc() &&
+                           end == t.data() + t.size()
                        ? ""
                        : "must be an integer in [0, 2^64), got '" + t + "'";
           },

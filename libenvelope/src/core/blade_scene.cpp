@@ -108,6 +108,16 @@ TriangleMesh make_blade_scene(const BladeSceneOptions& opt) {
   check(std::abs(b.lean) < 1.4 && std::abs(b.sweep) < 1.4, "lean and sweep must be below 80 degrees");
   check(opt.count >= 1 && opt.count <= 1000, "count must be in [1, 1000], got " + std::to_string(opt.count));
   check(opt.position.allFinite() && opt.rpy.allFinite(), "non-finite position or orientation");
+  // Work and size bounded before anything is built (formats/README.md "Meshes": |c| <= 1e6 m).
+  const double triangles = 4.0 * opt.count * b.chord_points * (b.span_stations + 1.0);
+  check(triangles <= static_cast<double>(kMaxSceneTriangles),
+        "about " + format_double(triangles) + " triangles (count x 4 x chord_points x (span_stations + 1)), more than the limit of " +
+            std::to_string(kMaxSceneTriangles));
+  check(b.chord <= kMaxSceneSize && b.chord_tip <= kMaxSceneSize && b.span <= kMaxSceneSize,
+        "chord, chord_tip and span must be at most " + format_double(kMaxSceneSize) + " m");
+  check(std::isfinite(opt.pitch) && std::abs(opt.pitch) <= kMaxSceneSize && opt.position.cwiseAbs().maxCoeff() <= kMaxSceneSize,
+        "pitch and position must be finite and at most " + format_double(kMaxSceneSize) + " m");
+  for (double g : opt.gaps) check(std::isfinite(g) && std::abs(g) <= kMaxSceneSize, "gaps must be at most " + format_double(kMaxSceneSize) + " m");
   std::vector<double> pitches = opt.gaps;
   if (pitches.empty()) pitches.assign(static_cast<std::size_t>(opt.count - 1), opt.pitch);
   check(pitches.size() == static_cast<std::size_t>(opt.count - 1),

@@ -8,6 +8,9 @@
 
 namespace fg {
 
+inline constexpr std::size_t kMaxSceneTriangles = 4'000'000;  // about 200 MB of mesh
+inline constexpr double kMaxSceneSize = 1e3;                     // metres
+
 struct BladeOptions {
   double chord = 0.1;        // metres, at the hub
   double chord_tip = 0.0;    // metres at the tip; 0 = same as chord (no taper)
@@ -38,7 +41,8 @@ struct BladeSceneOptions {
 // edge: thickness coefficient -0.1036) is lofted through span_stations+1 sections and closed by
 // hub and tip caps, so each blade is one closed, consistently and outward oriented shell;
 // blades of a cascade are disjoint shells. Placement: p_world = position + R(rpy) p_scene.
-// Throws std::invalid_argument for non-positive sizes, thickness outside (0, 0.4], camber
+// Throws std::invalid_argument for more than kMaxSceneTriangles triangles (estimated from the
+// options before building), lengths, pitches or positions beyond kMaxSceneSize, non-positive sizes, thickness outside (0, 0.4], camber
 // outside [0, 0.1), blades that would overlap (gap not larger than the section's extent).
 TriangleMesh make_blade_scene(const BladeSceneOptions& opt = {});
 
