@@ -429,6 +429,9 @@ void BodyReader::finish_vertex(std::uint64_t idx) {
   for (int s = 0; s < kNumSlots; ++s) {
     if (!present[s] || s == kLabel) continue;
     if (!std::isfinite(v[s])) throw InputError(where() + kSlotNames[s] + " is not finite (" + fmt_num(v[s]) + ")");
+    if (!opt.mesh && s <= kZ && std::abs(v[s]) > kMaxPlyCoordinate)
+      throw InputError(where() + kSlotNames[s] + " = " + fmt_num(v[s]) + " m is outside the range |c| <= " +
+                       fmt_num(kMaxPlyCoordinate) + " m (units?)");
   }
   cloud.points.emplace_back(v[kX], v[kY], v[kZ]);
   if (has_normals) {

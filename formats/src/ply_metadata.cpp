@@ -130,8 +130,9 @@ CloudMetadata read_metadata(const std::vector<std::string>& comments, const std:
     const auto& w = all[i];
     if (w.size() < 2 || w[0] != "fghocbf" || w[1] != "cover_radius") continue;
     const std::optional<double> r = w.size() > 2 ? parse_double(w[2]) : std::nullopt;
-    if (!r || *r < 0.0)
-      throw InputError(name + ": comment '" + comments[i] + "': cover_radius must be a number >= 0");
+    if (!r || *r < 0.0 || *r > kMaxCoverRadius)
+      throw InputError(name + ": comment '" + printable(comments[i]) + "': cover_radius must be a number in [0, " +
+                       format_double(kMaxCoverRadius) + "] m");
     m.cover_radius = r;
     break;
   }

@@ -108,9 +108,11 @@ TEST(PlyMetadata, FirstLineGivingAKeyWins) {
 }
 
 TEST(PlyMetadata, ErrorsNameTheFileAndTheComment) {
-  EXPECT_EQ(error_of({"fghocbf cover_radius -1"}), "c.ply: comment 'fghocbf cover_radius -1': cover_radius must be a number >= 0");
-  EXPECT_EQ(error_of({"fghocbf cover_radius x"}), "c.ply: comment 'fghocbf cover_radius x': cover_radius must be a number >= 0");
-  EXPECT_EQ(error_of({"fghocbf cover_radius"}), "c.ply: comment 'fghocbf cover_radius': cover_radius must be a number >= 0");
+  EXPECT_EQ(error_of({"fghocbf cover_radius -1"}), "c.ply: comment 'fghocbf cover_radius -1': cover_radius must be a number in [0, 1000] m");
+  EXPECT_EQ(error_of({"fghocbf cover_radius x"}), "c.ply: comment 'fghocbf cover_radius x': cover_radius must be a number in [0, 1000] m");
+  EXPECT_EQ(error_of({"fghocbf cover_radius 1e308"}), "c.ply: comment 'fghocbf cover_radius 1e308': cover_radius must be a number in [0, 1000] m");
+  EXPECT_EQ(error_of({"fghocbf cover_radius \xff"}), "c.ply: comment 'fghocbf cover_radius \\xff': cover_radius must be a number in [0, 1000] m");
+  EXPECT_EQ(error_of({"fghocbf cover_radius"}), "c.ply: comment 'fghocbf cover_radius': cover_radius must be a number in [0, 1000] m");
   EXPECT_EQ(error_of({"fghocbf cluster k 6 alpha abc"}), "c.ply: comment cluster alpha: not a number 'abc'");
   EXPECT_EQ(error_of({"fghocbf cluster k x seed y"}), "");  // provenance only: left unset
 }

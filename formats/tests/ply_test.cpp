@@ -759,11 +759,13 @@ TEST(PlyMalformed, WorkBoundsAndFloatOverflow) {
   EXPECT_EQ(error_of(f, {.require_normals = false}), "x.ply: element face: 30000000 faces, more than the limit of 10000000");
   const std::string o = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_EQ(error_of(o + "1e39 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x is not finite (inf)");
+  const std::string d = "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
   // Past the double range: an overflow keeps its sign, an underflow is 0 (not an error).
   EXPECT_EQ(error_of(o + "0 -1e400 0\n", {.require_normals = false}), "x.ply: vertex 0: y is not finite (-inf)");
   EXPECT_EQ(error_of(o + "0 0 -1e40\n", {.require_normals = false}), "x.ply: vertex 0: z is not finite (-inf)");
-  const std::string d = "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
   EXPECT_EQ(error_of(d + "0 -1e400 0\n", {.require_normals = false}), "x.ply: vertex 0: y is not finite (-inf)");
+  EXPECT_EQ(error_of(d + "0 1e155 0\n", {.require_normals = false}), "x.ply: vertex 0: y = 1e+155 m is outside the range |c| <= 1e+06 m (units?)");
+  EXPECT_EQ(error_of(d + "-2e6 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x = -2e+06 m is outside the range |c| <= 1e+06 m (units?)");
   for (const std::string& head : {o, d}) {
     std::istringstream in(head + "1e-400 -1e-400 1e-320\n");
     const fg::PointCloud c = fg::read_ply(in, "x.ply", {.require_normals = false});

@@ -27,6 +27,8 @@ struct PointCloud {
 
 inline constexpr std::uint64_t kMaxPlyVertices = 5'000'000;
 inline constexpr std::uint64_t kMaxPlyFaces = 10'000'000;
+// Largest |x|, |y|, |z| of a cloud point, metres (mesh mode: the mesh loader checks after --scale).
+inline constexpr double kMaxPlyCoordinate = 1e6;
 
 enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
 enum class PlyScalar { float32, float64 };

@@ -50,6 +50,9 @@ struct CloudMetadata {
   std::optional<ClusterMetadata> cluster{};
 };
 
+// Largest cover radius a cloud may carry, metres (a blade's is under a millimetre).
+inline constexpr double kMaxCoverRadius = 1e3;
+
 // The comment lines (without the `comment ` keyword) for every field that is set, in the order above.
 std::vector<std::string> write_metadata(const CloudMetadata& m);
 // Appends write_metadata(m) to comments.
@@ -58,7 +61,8 @@ void append_metadata(std::vector<std::string>& comments, const CloudMetadata& m)
 // Reads the `fghocbf` lines of comments; other lines are skipped. The first line giving a key wins
 // (for the cluster line: the first cluster line holding the key, so a re-clustered cloud keeps its
 // first values, as fg-fit always read them). Throws InputError naming `name` for the values tools
-// rely on: "cloud.ply: comment 'fghocbf cover_radius x': cover_radius must be a number >= 0",
+// rely on: "cloud.ply: comment 'fghocbf cover_radius x': cover_radius must be a number in [0, 1000] m"
+// (at most kMaxCoverRadius),
 // "cloud.ply: comment cluster alpha: not a number 'x'". Other malformed values are left unset.
 CloudMetadata read_metadata(const std::vector<std::string>& comments, const std::string& name);
 

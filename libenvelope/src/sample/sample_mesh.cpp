@@ -194,10 +194,10 @@ std::uint64_t cell_key(const Eigen::Vector3<std::int64_t>& c) {
 void sample_blue_noise(const Prepared& p, const SampleOptions& opt, PointCloud& cloud) {
   const double h = opt.spacing;
   const double darts = std::ceil(opt.darts_per_area * p.total_area / (h * h));
-  if (!(darts <= 2e8))
+  if (!(darts <= kMaxBlueNoiseDarts))
     throw std::invalid_argument("sample_mesh: spacing " + format_double(h) +
                                 " is too small for this mesh (would throw " +
-                                format_double(darts) + " darts, limit 2e8)");
+                                format_double(darts) + " darts, limit " + format_double(kMaxBlueNoiseDarts) + ")");
   const auto total = static_cast<std::size_t>(std::max(1.0, darts));
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;  // lookups only
   RandomStream rng(opt.seed, 0);

@@ -17,6 +17,10 @@ enum class SampleMode {
   blue_noise,  // Poisson-disk dart throwing, no two points closer than `spacing`
 };
 
+// Blue-noise candidates at most (darts_per_area * area / spacing^2): about 230,000 points; a
+// smaller spacing is refused before sampling (docs/robustness.md has its time).
+inline constexpr double kMaxBlueNoiseDarts = 1e7;
+
 struct SampleOptions {
   SampleMode mode = SampleMode::cover;
   std::size_t points = 0;      // uniform: number of points, > 0
