@@ -21,13 +21,36 @@ seed() {  # target -> seed files (copied into the corpus folder once)
   [ -n "$(ls -A "$d")" ] && return 0
   case $1 in
     ply_cloud_fuzz|ply_mesh_fuzz) cp testdata/malformed/ply/* testdata/formats/*.ply "$d"/ 2>/dev/null || true ;;
-    mesh_fuzz)  # first byte: 0 .stl, 1 .ply, 2 .obj
+    mesh_fuzz)  # first byte: the name's extension (libenvelope/fuzz/mesh_fuzz.cpp), 7: none
       local i=0
       for f in testdata/malformed/mesh/* testdata/malformed/ply/*; do
-        case $f in *.stl) p='\x00' ;; *.ply) p='\x01' ;; *) p='\x02' ;; esac
+        case $f in *.stl) p='\x00' ;; *.ply) p='\x01' ;; *.obj) p='\x02' ;; *.off) p='\x03' ;; *.gltf) p='\x04' ;;
+          *.glb) p='\x05' ;; *.dae) p='\x06' ;; *) p='\x07' ;; esac
         { printf "$p"; head -c 65536 "$f"; } > "$d/seed$((i++))"
       done
-      { printf '\x00'; cat testdata/naca2410_blade.stl; } > "$d/blade_stl" ;;
+      { printf '\x00'; cat testdata/naca2410_blade.stl; } > "$d/blade_stl"
+      # Well-formed files of every format the reader takes, written by python (no tool needed).
+      python3 - "$d" <<'PY'
+import json, struct, sys
+d = sys.argv[1]
+v = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+t = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+obj = "".join("v %g %g %g\n" % p for p in v) + "vt 0 0\nvn 0 0 1\n" + "".join("f %d/1/1 %d//1 %d\n" % (a + 1, b + 1, c + 1) for a, b, c in t)
+off = "OFF\n4 4 0\n" + "".join("%g %g %g\n" % p for p in v) + "".join("3 %d %d %d\n" % f for f in t)
+pos = b"".join(struct.pack("<3f", *p) for p in v); idx = b"".join(struct.pack("<3I", *f) for f in t)
+js = json.dumps({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+                 "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+                               {"bufferView": 1, "componentType": 5125, "count": 12, "type": "SCALAR"}],
+                 "bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 48}],
+                 "buffers": [{"byteLength": 96}]}).encode()
+js += b" " * (-len(js) % 4)
+glb = b"glTF" + struct.pack("<III", 2, 28 + len(js) + 96, len(js)) + b"JSON" + js + struct.pack("<I", 96) + b"BIN\0" + pos + idx
+dae = ('<?xml version="1.0"?>\n<COLLADA version="1.4.1"><library_geometries><geometry id="g"><mesh><source id="p">'
+       '<float_array id="a" count="12">0 0 0 1 0 0 0 1 0 0 0 1</float_array></source></mesh></geometry></library_geometries></COLLADA>\n')
+for name, prefix, data in (("obj", 2, obj.encode()), ("off", 3, off.encode()), ("gltf", 4, js), ("glb", 5, glb), ("dae", 6, dae.encode())):
+    open(f"{d}/valid_{name}", "wb").write(bytes([prefix]) + data)
+PY
+      ;;
     envelope_json_fuzz) cp testdata/malformed/envelope/* testdata/formats/*.json testdata/filter/*.json "$d"/ 2>/dev/null || true ;;
     trajectory_csv_fuzz) cp testdata/malformed/csv/* testdata/formats/*.csv testdata/filter/*.csv "$d"/ 2>/dev/null || true ;;
     sweep_csv_fuzz) cp testdata/malformed/sweep/* "$d"/ 2>/dev/null || true

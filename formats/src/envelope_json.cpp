@@ -245,7 +245,7 @@ void emit_any(std::string& out, const nlohmann::ordered_json& j, int indent) {
     out += ']';
     return;
   }
-  out += j.dump();
+  out += j.dump(-1, ' ', false, json::error_handler_t::replace);  // text from a file may not be UTF-8
 }
 
 void emit(std::string& out, const nlohmann::ordered_json& obj, int indent) {
@@ -255,7 +255,7 @@ void emit(std::string& out, const nlohmann::ordered_json& obj, int indent) {
     if (!first) out += ",\n";
     first = false;
     out.append(indent + 2, ' ');
-    out += json(it.key()).dump();
+    out += json(it.key()).dump(-1, ' ', false, json::error_handler_t::replace);
     out += ": ";
     emit_any(out, it.value(), indent + 2);
   }
@@ -268,7 +268,9 @@ void check_finite(double v, const std::string& where) {
   if (!std::isfinite(v)) throw std::invalid_argument("write_envelope: " + where + " is not finite");
 }
 
-nlohmann::ordered_json to_ordered(const json& j) { return nlohmann::ordered_json::parse(j.dump()); }
+nlohmann::ordered_json to_ordered(const json& j) {
+  return nlohmann::ordered_json::parse(j.dump(-1, ' ', false, json::error_handler_t::replace));
+}
 
 nlohmann::ordered_json build(const EnvelopeFile& env) {
   using ojson = nlohmann::ordered_json;

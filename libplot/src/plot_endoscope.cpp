@@ -160,6 +160,12 @@ std::size_t EndoscopeFigure::frames_showing_envelope() const {
 EndoscopeFigure plot_endoscope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                                const std::vector<EndoscopeShot>& shots, RenderViewOptions view,
                                EndoscopeStripOptions strip, const std::function<void(std::size_t)>& on_frame) {
+  const double pixels = static_cast<double>(shots.size()) * view.width * view.height;
+  if (!(pixels <= kMaxEndoscopePixels))
+    throw std::invalid_argument("plot_endoscope: " + std::to_string(shots.size()) + " frames of " + std::to_string(view.width) +
+                                " x " + std::to_string(view.height) + " are " + format_double(pixels) +
+                                " pixels, more than the limit of " + format_double(kMaxEndoscopePixels) +
+                                " (fewer or smaller frames)");
   if (view.palette_rgb.empty())
     for (std::size_t i = 0; i < envelope.size(); ++i) {
       const Color c = cluster_color(static_cast<int>(i));

@@ -63,6 +63,53 @@ case("mesh", "degenerate.stl", b"\0" * 80 + struct.pack("<I", 2) + tri * 2, "no 
 case("mesh", "long_face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3" * 700 + "\n", "face with 2100 corners")
 case("mesh", "empty.obj", b"", "empty file")
 
+# Mesh formats that are not read (refused by their signature before assimp), nesting past the
+# limit (128), counts and lengths that lie, indices out of range, OBJ statements not read.
+def ref_glb(total_extra=0, json_len=None):
+    import json as _json
+    pos = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+    idx = struct.pack("<3I", 0, 1, 2)
+    j = _json.dumps({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+                     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                                   {"bufferView": 1, "componentType": 5125, "count": 3, "type": "SCALAR"}],
+                     "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+                     "buffers": [{"byteLength": 48}]}).encode()
+    j += b" " * (-len(j) % 4)
+    total = 12 + 8 + len(j) + 8 + 48
+    return (b"glTF" + struct.pack("<II", 2, total + total_extra) + struct.pack("<I", json_len or len(j)) + b"JSON" + j +
+            struct.pack("<I", 48) + b"BIN\0" + pos + idx)
+NOT_READ = "not a mesh format this tool reads"
+case("mesh", "motion.bvh", "HIERARCHY\nROOT hip\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n End Site\n {\n"
+     "  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n", NOT_READ + " (BVH)")
+case("mesh", "scene.ogex", 'Metric {key {"distance"} {float {1}}}\n', NOT_READ + " (OpenGEX)")
+case("mesh", "scene.fbx", "; FBX 7.4.0 project file\nFBXHeaderExtension:  {\n}\n", NOT_READ + " (FBX)")
+case("mesh", "binary.fbx", b"Kaydara FBX Binary  \x00\x1a\x00" + struct.pack("<I", 7400) + b"\0" * 32, NOT_READ + " (FBX)")
+case("mesh", "model.ac", "AC3Db\nOBJECT world\nkids 0\n", NOT_READ + " (AC3D)")
+case("mesh", "frames.x", "xof 0303txt 0032\n" + "Frame f {\n" * 20 + "}\n" * 20, NOT_READ + " (DirectX .x)")
+case("mesh", "model.3ds", b"MM" + struct.pack("<I", 16) + b"\0" * 10, NOT_READ + " (3DS)")
+case("mesh", "deep.dae", '<?xml version="1.0"?>\n<COLLADA version="1.4.1">' + "<node>" * 1000 + "</node>" * 1000 + "</COLLADA>\n",
+     "XML nested deeper than 128 levels")
+case("mesh", "count.dae", '<?xml version="1.0"?>\n<COLLADA><float_array count="99999999999">0</float_array></COLLADA>\n',
+     'COLLADA count="99999999999" is more than the file')
+case("mesh", "deep.gltf", '{"asset":{"version":"2.0"},"extras":' + "[" * 1000 + "]" * 1000 + "}", "JSON nested deeper than 128 levels")
+case("mesh", "gltf1.gltf", '{"asset":{"version":"1.0"}}', "glTF version '1.0' is not read")
+case("mesh", "lying.glb", ref_glb(total_extra=400), "GLB header says")
+case("mesh", "json_len.glb", ref_glb(json_len=0xF0000000), "GLB chunk 0: length 4026531840 runs past the end of the file")
+case("mesh", "accessor.glb", ref_glb().replace(b'"count": 3, "type": "VEC3"', b'"count": 9, "type": "VEC3"'),
+     "accessors[0]: 9 elements of 12 bytes run past bufferView 0 (36 bytes)")
+case("mesh", "huge.off", "OFF\n4000000000 4000000000 0\n0 0 0\n", "4000000000 vertices and 4000000000 faces need at least")
+case("mesh", "range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "face 0: vertex index 3 out of range (3 vertices)")
+case("mesh", "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "line 4: vertex index 4 out of range (3 vertices so far)")
+case("mesh", "negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", "vertex index -4 out of range")
+case("mesh", "surface.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\ncstype bspline\n", "free-form geometry ('cstype')")
+case("mesh", "far.obj", "v 0 0 0\nv 1 0 0\nv 0 1e155 0\nf 1 2 3\n", "vertex 2: coordinate 1e+155 m is outside the range")
+case("mesh", "off_named.obj", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "named .obj but its content is OFF")
+case("ply", "far.ply", cloud(body="0 0 0 0 0 1 0\n1e155 0 0 0 0 1 0\n1 1 1 0 0 1 0\n").replace(b"float", b"double"),
+     "vertex 1: x = 1e+155 m is outside the range |c| <= 1e+06 m")
+# Clouds whose comments the fitting tools read (fg-cluster, fg-fit: "meta").
+case("meta", "cover_radius.ply", cloud(extra="").replace(b"element vertex", b"comment fghocbf cover_radius 1e308\nelement vertex"),
+     "cover_radius must be a number in [0, 1000] m")
+
 # Envelope JSON (fg-verify --envelope, fg-filter --envelope, fg-plot trajectories --envelope).
 SE = '{"center": [0.5, 0, 0.3], "rotation": [[1,0,0],[0,1,0],[0,0,1]], "semi_axes": [0.04, 0.02, 0.004], "exponent": 2}'
 def env(ses=SE, head='"format": "fghocbf.envelope", "version": 1'):
@@ -89,6 +136,7 @@ case("csv", "t_not_increasing.csv", "t,x,y,z\n0,0.5,0,0.5\n0,0.5,0,0.5\n", "t no
 case("csv", "one_row.csv", "t,x,y,z\n0,0.5,0,0.5\n", "need at least 2 rows")
 case("csv", "vx_only.csv", "t,x,y,z,vx\n0,0.5,0,0.5,0\n1,0.5,0,0.5,0\n", "vx, vy, vz come together")
 case("csv", "overflow.csv", "t,x,y,z\n0,0.5,0,0.5\n1,1e400,0,0.5\n", "not finite")
+case("csv", "negative_overflow.csv", "t,x,y,z\n0,0.5,0,0.5\n1,-1e400,0,0.5\n", "not finite '-1e400' (outside the range of a double)")
 case("csv", "duplicate_column.csv", "t,x,y,z,x\n0,0.5,0,0.5,1\n1,0.5,0,0.5,1\n", "duplicate column 'x'")
 
 # Sweep table CSV (fg-plot sweep --table).

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
     const fg::EnvelopeFile file = fg::read_envelope(env_path);
     if (file.superellipsoids.empty()) throw fg::InputError(env_name + ": superellipsoids: empty");
     const std::vector<fg::SuperEllipsoid> env = fg::superellipsoids_of(file);
+    if (!export_path.empty()) fg::check_saved_triangles(env.size() * 20.0 * std::pow(4.0, export_level), "--export-envelope (20 x 4^level per super-ellipsoid)");
     fg::MeshLoadOptions load;
     load.scale = scale;
     const fg::TriangleMesh mesh = fg::load_mesh(mesh_path, load);
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
     if (!export_path.empty()) outputs.add(export_path, fg::mesh_writer(exported, export_path));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (timing.empty()) j["timing"] = {{"seconds", seconds}};
-    outputs.add(report, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+    outputs.add(report, [&](std::ostream& o) { o << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"; });
     if (!timing.empty())
       outputs.add(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; });
     outputs.commit();

@@ -52,6 +52,40 @@ done
 printf 't,x,y,z\n0,0.5,0,0.5\n1e308,0.5,0,0.5\n' > "$T/long_t.csv"
 expect2 "fg-filter: 1e308 s reference" "more than the limit of 500000" "$B/fg-filter" --robot point --envelope "$PLATE" "$T/long_t.csv" -o "$T/out"
 
+# Every value an option may not take (NaN, infinities, 2^64, negative where meaningless), and work
+# multiplied by options beyond its documented ceiling (docs/robustness.md "Limits").
+for v in nan inf -inf 1e400 2; do
+  expect2 "fg-filter --clearance $v" "clearance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --clearance $v -o "$T/out"
+done
+for o in --tool-length --tool-radius --cull-distance --goal-tolerance; do
+  expect2 "fg-filter $o nan" "${o#--}: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" $o nan -o "$T/out"
+done
+expect2 "fg-filter --goal-tolerance -1" "goal-tolerance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --goal-tolerance -1 -o "$T/out"
+expect2 "fg-sample --seed 2^64" "seed.*must be an integer in \[0, 2^64)" "$B/fg-sample" --seed 18446744073709551616 "$MESH" -o "$T/out"
+"$B/fg-sample" -q --seed 18446744073709551615 "$MESH" --points 10 -o "$T/seed.ply" && ok "fg-sample --seed 2^64-1 accepted" || bad "fg-sample --seed 2^64-1"
+expect2 "fg-sample --spacing 1e-5 (too many darts)" "spacing 1e-05 is too small for this mesh (would throw .* darts, limit 1e+07)" \
+  "$B/fg-sample" "$MESH" --spacing 1e-5 -o "$T/out"
+expect2 "fg-sample --spacing 1e-400 (underflow: 0)" "spacing: must be a positive number, got 0" "$B/fg-sample" "$MESH" --spacing 1e-400 -o "$T/out"
+for a in "--chord 1e300" "--span 1e300" "--chord nan" "--pitch nan --cascade 2" "--chord-points 100000 --span-stations 100000" \
+         "--cascade 1000 --span-stations 2000 --pitch 0.2"; do
+  expect2 "fg-scene $a" "make_blade_scene: \|must be a finite number\|must be" "$B/fg-scene" $a -o "$T/out.stl"
+done
+expect2 "fg-scene: 4e10 triangles" "more than the limit of 4000000" "$B/fg-scene" --chord-points 100000 --span-stations 100000 -o "$T/out.stl"
+python3 -c "
+import json; se={'center':[0.5,0,0.3],'rotation':[[1,0,0],[0,1,0],[0,0,1]],'semi_axes':[0.04,0.02,0.004],'exponent':2}
+json.dump({'format':'fghocbf.envelope','version':1,'superellipsoids':[se]*20}, open('$T/env20.json','w'))"
+expect2 "fg-verify --export-level 8 of 20 super-ellipsoids" "export-envelope .*: 26214400 triangles, more than the limit of 4000000" \
+  "$B/fg-verify" --mesh "$MESH" --envelope "$T/env20.json" --export-level 8 --export-envelope "$T/out.stl" -r "$T/out"
+expect2 "fg-plot endoscope 256 frames of 4096 x 4096" "256 frames of 4096 x 4096 are .* pixels, more than the limit" \
+  "$B/fg-plot" endoscope --mesh "$MESH" --safe "$T/safe.csv" --frames 256 --frame-width 4096 --frame-height 4096 -o "$T/out"
+# Every documented export format is written and reads back.
+for ext in stl obj ply gltf glb; do
+  rm -f "$T/export.$ext"
+  "$B/fg-verify" -q --mesh "$MESH" --envelope "$T/env.json" --volume-resolution 16 --export-level 1 --export-envelope "$T/export.$ext" -r "$T/r.json"
+  [ -s "$T/export.$ext" ] && "$B/fg-sample" -q "$T/export.$ext" --mesh-vertices -o "$T/export.ply.out" && ok "fg-verify --export-envelope .$ext" ||
+    bad "fg-verify --export-envelope .$ext"
+done
+
 # Malformed meshes, for each tool that reads a mesh (fg-sample, fg-verify, fg-plot).
 python3 - "$T" <<'PY'
 import struct, sys

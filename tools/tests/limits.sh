@@ -90,7 +90,7 @@ bounded "fg-sample: OBJ polygon of 20,000 corners" "face with 20000 corners" /de
 
 # 3. Extreme coordinates: refused, not allocated for; float overflow is not finite.
 P="outside the plotting range"
-bounded "fg-plot envelope: cloud at 1e308" "cloud point 10: coordinate 1e+308 m is $P" /dev/null \
+bounded "fg-plot envelope: cloud at 1e308" "vertex 10: x = 1e+308 m is outside the range |c| <= 1e+06 m" /dev/null \
   "$B/fg-plot" envelope --cloud "$T/far.ply" -o "$T/out"
 bounded "fg-plot envelope: envelope at 1e308" "super-ellipsoid 0 .*$P" /dev/null \
   "$B/fg-plot" envelope --cloud "$T/lab.ply" --envelope "$T/env_far.json" -o "$T/out"
@@ -102,9 +102,10 @@ bounded "fg-plot endoscope: safe CSV at 1e308" "$P" /dev/null \
   "$B/fg-plot" endoscope --mesh "$MESH" --safe "$T/far.csv" -o "$T/out"
 printf 'solid far\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e30 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid far\n' > "$T/far.stl"
 sed 's/1e30/1e300/' "$T/far.stl" > "$T/overflow.stl"
-bounded "fg-plot endoscope: mesh at 1e30" "vertex 1: coordinate 1.0000000150474662e+30 m is $P" /dev/null \
+M="vertex 1: coordinate 1.0000000150474662e+30 m is outside the range |c| <= 1e+06 m"
+bounded "fg-plot endoscope: mesh at 1e30" "$M" /dev/null \
   "$B/fg-plot" endoscope --mesh "$T/far.stl" --safe "$T/safe.csv" -o "$T/out"
-bounded "fg-plot envelope: mesh at 1e30" "mesh vertex 1: coordinate 1.0000000150474662e+30 m is $P" /dev/null \
+bounded "fg-plot envelope: mesh at 1e30" "$M" /dev/null \
   "$B/fg-plot" envelope --cloud "$T/lab.ply" --mesh "$T/far.stl" -o "$T/out"
 bounded "fg-sample: ASCII STL vertex 1e300 (float overflow)" "line 5: '1e300' is outside the float range of STL" /dev/null \
   "$B/fg-sample" "$T/overflow.stl" -o "$T/out"

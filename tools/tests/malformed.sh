@@ -29,6 +29,10 @@ while IFS=$'\t' read -r fmt file code want; do
       run "fg-fit $file" "$code" "$want" "" "$B/fg-fit" "$f" -o "$T/out"
       run "fg-fit - < $file" "$code" "$want" "$f" "$B/fg-fit" - -o "$T/out"
       run "fg-plot envelope --cloud $file" "$code" "$want" "" "$B/fg-plot" envelope --cloud "$f" -o "$T/out" ;;
+    meta)
+      run "fg-cluster $file" "$code" "$want" "" "$B/fg-cluster" -k 2 "$f" -o "$T/out"
+      run "fg-fit $file" "$code" "$want" "" "$B/fg-fit" "$f" -o "$T/out"
+      run "fg-fit - < $file" "$code" "$want" "$f" "$B/fg-fit" - -o "$T/out" ;;
     mesh)
       run "fg-sample $file" "$code" "$want" "" "$B/fg-sample" "$f" --mesh-vertices -o "$T/out"
       run "fg-verify --mesh $file" "$code" "$want" "" "$B/fg-verify" --mesh "$f" --envelope "$T/env.json" -r "$T/out"

@@ -318,8 +318,15 @@ std::string export_blob(const TriangleMesh& mesh, const std::string& format) {
 
 }  // namespace
 
+void check_saved_triangles(double triangles, const std::string& what) {
+  if (!(triangles <= static_cast<double>(kMaxSavedTriangles)))
+    throw InputError(what + ": " + format_double(triangles) + " triangles, more than the limit of " +
+                     std::to_string(kMaxSavedTriangles) + " of a written mesh");
+}
+
 std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const std::string& path,
                                                const std::string& format) {
+  check_saved_triangles(static_cast<double>(mesh.triangles.size()), "save_mesh: " + display_name(path));
   std::string id = format;
   if (id.empty()) {
     const std::string e = lower_extension(path);

@@ -83,9 +83,14 @@ struct EndoscopeFigure : Figure {
   std::size_t frames_showing_envelope() const;  // frames with envelope_pixels > 0
 };
 
+// Pixels of all frames of one figure at most (shots x width x height): about 0.2 GB of frames
+// and as much again for the strip; more is refused before rendering.
+inline constexpr double kMaxEndoscopePixels = 64.0 * 1024 * 1024;
+
 // Renders every shot (render_view with `view`; its palette and the strip's legend colours are
 // cluster_color(i) when left empty), labels them "t = ... s" and lays them out as a strip.
-// on_frame(k) is called after frame k is rendered (progress), if given.
+// on_frame(k) is called after frame k is rendered (progress), if given. Throws
+// std::invalid_argument beyond kMaxEndoscopePixels.
 EndoscopeFigure plot_endoscope(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                                const std::vector<EndoscopeShot>& shots, RenderViewOptions view = {},
                                EndoscopeStripOptions strip = {},

@@ -39,9 +39,16 @@ TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::strin
 // Writes STL (binary), OBJ, PLY, glTF (one file, the buffer embedded as a base64 data URI) or GLB,
 // chosen by the extension of path (or `format`: an assimp export id "stlb", "plyb", "glb2", or
 // "obj", "gltf"); "-" writes to stdout (format needed).
-// Refuses (InputError) to write over any of `inputs` (formats/io.hpp OutputSet).
+// Refuses (InputError) to write over any of `inputs` (formats/io.hpp OutputSet), and a mesh of
+// more than kMaxSavedTriangles triangles.
 void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format = "",
                const std::vector<std::string>& inputs = {});
+// Largest mesh save_mesh and mesh_writer write: about 0.3 GB of mesh, 200 MB as binary STL.
+inline constexpr std::size_t kMaxSavedTriangles = 4'000'000;
+// Throws InputError("<what>: <n> triangles, more than the limit of 4000000 of a written mesh")
+// when `triangles` (an estimate made before building the mesh) exceeds kMaxSavedTriangles.
+void check_saved_triangles(double triangles, const std::string& what);
+
 // The same bytes as a writer for an OutputSet, so a mesh commits together with a run's other
 // outputs; the export runs (and may throw) here, before anything is written.
 std::function<void(std::ostream&)> mesh_writer(const TriangleMesh& mesh, const std::string& path,
