@@ -81,8 +81,8 @@ def run(c, default_timeout):
     left = []
     if c.outdir:
         left = [n for n in os.listdir(c.outdir) if n.startswith(".") or ".tmp" in n]
-        if code != 0 and code != -signal.SIGKILL and not (sent and code == -sent):
-            left += [n for n in os.listdir(c.outdir) if n not in left]  # nothing may be written on failure
+        if code not in (0, 1) and not sent:
+            left += [n for n in os.listdir(c.outdir) if n not in left]  # nothing written on exit 2 or a crash
     if killed:
         return killed, f"killed after {secs:.1f} s", code, secs, peak
     if peak * 1024 > GIB:
@@ -308,8 +308,14 @@ def cases(B, W, rng):
     L.append(case("bad usage", "fg-verify --export-envelope x.gltf", [V, "--mesh", mesh, "--envelope", env, "--volume-resolution", 16,
                                                                      "--export-envelope", f"{O}/x.gltf", "-r", f"{O}/r.json"], (0, 1),
                   outdir=O, check=lambda code, text: None if os.path.exists(f"{O}/x.gltf") else "no x.gltf written"))
+    no_qp = lambda code, text: "solve_qp internal failure" if "solve_qp" in text else None
     L.append(case("bad usage", "fg-filter --rate 16 (franka)", [T, "--envelope", env, ref, "--rate", 16, "-o", f"{O}/safe.csv"],
-                  (0, 1, 2), outdir=O, check=lambda code, text: "solve_qp internal failure" if "solve_qp" in text else None))
+                  (0, 1, 2), outdir=O, check=no_qp))
+    here = os.path.dirname(os.path.abspath(__file__))
+    plate, through = (os.path.join(here, "..", "testdata", "filter", f) for f in ("plate.json", "ref_through.csv"))
+    L.append(case("bad usage", "fg-filter --rate 16 (franka, testdata plate)", [T, "--envelope", plate, through, "--rate", 16,
+                                                                               "-o", f"{O}/safe.csv"], (0, 1, 2), outdir=O, check=no_qp,
+                  timeout=120))
 
     # Resource bounds: work multiplied by options.
     big_env = write(f"{W}/env20.json", envelope(lo, hi, copies=20))

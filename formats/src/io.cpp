@@ -167,7 +167,7 @@ constexpr std::size_t kMaxTempPath = 4096;
 char g_temp_paths[kMaxTemps][kMaxTempPath];
 std::atomic<bool> g_temp_used[kMaxTemps];
 constexpr int kCleanupSignals[] = {SIGINT,  SIGTERM, SIGHUP,  SIGPIPE,   SIGQUIT, SIGALRM,
-                                   SIGUSR1, SIGUSR2, SIGXFSZ, SIGXCPU, SIGVTALRM, SIGPROF};
+                                   SIGUSR1, SIGUSR2, SIGXCPU, SIGVTALRM, SIGPROF};
 
 extern "C" void remove_temps_and_reraise(int sig) {
   for (int i = 0; i < kMaxTemps; ++i)
@@ -188,6 +188,10 @@ void install_cleanup_handlers() {
       sigemptyset(&sa.sa_mask);
       ::sigaction(sig, &sa, nullptr);
     }
+    // Past a file size limit (ulimit -f) a write fails with EFBIG and is reported, instead of the
+    // process ending by SIGXFSZ.
+    struct sigaction old {};
+    if (::sigaction(SIGXFSZ, nullptr, &old) == 0 && old.sa_handler == SIG_DFL) ::signal(SIGXFSZ, SIG_IGN);
   });
 }
 

@@ -441,9 +441,11 @@ void BodyReader::finish_vertex(std::uint64_t idx) {
     cloud.normals.push_back(nrm);
   }
   if (has_labels) {
-    if (v[kLabel] < -1 || v[kLabel] > std::numeric_limits<int>::max())
+    // A cluster index below the vertex limit (K clusters need K points), or -1: a larger one made
+    // a fitting tool allocate for clusters that cannot exist (2.5 GB for 30,000,000).
+    if (v[kLabel] < -1 || v[kLabel] >= static_cast<double>(kMaxPlyVertices))
       throw InputError(where() + "label " + std::to_string(static_cast<long long>(v[kLabel])) +
-                       " out of range (must be >= -1)");
+                       " out of range (-1, or a cluster index below " + std::to_string(kMaxPlyVertices) + ")");
     cloud.labels.push_back(static_cast<int>(v[kLabel]));
   }
 }

@@ -106,7 +106,7 @@ TEST(Examples, ReadmeErrorMessagesAreTheReadersOwn) {
       {edit(ply, "0.51 0.1 0.28 0 0 1", "0.51 0.1 0.28 0 0 0"), "cloud.ply: vertex 1: normal has length 0"},
       {edit(ply, "0.51 0.1 0.28 0 0 1", "0.51 0.1 0.28 0 0 0.5"), "cloud.ply: vertex 1: normal has length 0.5"},
       {edit(ply, "0.51 0.1", "0.51 nan"), "cloud.ply: vertex 1: y is not finite (nan)"},
-      {edit(ply, "1 -1", "1 -2"), "cloud.ply: vertex 2: label -2 out of range (must be >= -1)"},
+      {edit(ply, "1 -1", "1 -2"), "cloud.ply: vertex 2: label -2 out of range (-1, or a cluster index below 5000000)"},
       {edit(ply, "0.51 0.1", "0.51 abc"), "cloud.ply: line 14: vertex 1: property y: not a valid double 'abc'"},
       {edit(ply, "0.51 0.1 0.28 0 0 1 0", "0.51 0.1 0.28 0 0 1"), "cloud.ply: line 14: vertex 1: too few values"},
       {edit(ply, "0.5 0.11 0.28 0 0 1 -1\n", ""), "cloud.ply: vertex 2: truncated body (file ends after 2 of 3)"},

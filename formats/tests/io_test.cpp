@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -317,7 +318,7 @@ TEST(OutputSet, AllOrNothing) {
 
 // A signal during a commit removes the temporary before the process ends by that signal.
 TEST(OutputSet, SignalRemovesTemporary) {
-  for (int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGALRM, SIGUSR1, SIGUSR2, SIGXFSZ, SIGKILL}) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGALRM, SIGUSR1, SIGUSR2, SIGKILL}) {
     TempDir dir("signal" + std::to_string(sig));
     const fs::path p = dir.path / "big.ply";
     const pid_t child = ::fork();
@@ -339,6 +340,32 @@ TEST(OutputSet, SignalRemovesTemporary) {
     }
     EXPECT_TRUE(dir.names().empty()) << "left: " << (dir.names().empty() ? "" : dir.names()[0]);
   }
+}
+
+// A file size limit (ulimit -f) is a failed write with its reason, not a death by SIGXFSZ; nothing
+// is left, and an existing target keeps its content.
+TEST(WriteAtomic, FileSizeLimitIsAWriteError) {
+  TempDir dir("fsize");
+  const fs::path p = dir.path / "big.ply";
+  spit(p, "old");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    struct rlimit lim {65536, 65536};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    try {
+      fg::write_atomic(p.string(), [](std::ostream& o) { o << std::string(1 << 20, 'x'); });
+    } catch (const InputError& e) {
+      ::_exit(std::string(e.what()).find("big.ply: write failed: File too large") != std::string::npos ? 42 : 43);
+    }
+    ::_exit(44);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 42);
+  EXPECT_EQ(slurp(p), "old");
+  EXPECT_EQ(dir.names(), std::vector<std::string>{"big.ply"});
 }
 
 // A name at the file system's limit (NAME_MAX 255 on Linux) is written and replaced: the

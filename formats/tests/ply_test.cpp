@@ -627,11 +627,14 @@ TEST(PlyMalformed, NonUnitNormal) {
 
 TEST(PlyMalformed, LabelOutOfRange) {
   EXPECT_EQ(error_of(header("ascii", "element vertex 1\n" + kXYZN + "property int label\n") + "0 0 0 0 0 1 -2\n"),
-            "x.ply: vertex 0: label -2 out of range (must be >= -1)");
+            "x.ply: vertex 0: label -2 out of range (-1, or a cluster index below 5000000)");
   std::string s = header("binary_little_endian", "element vertex 1\n" + kXYZN + "property uint label\n");
   for (float v : {0.f, 0.f, 0.f, 0.f, 0.f, 1.f}) put(s, v, false);
   put(s, std::uint32_t{3000000000u}, false);
-  EXPECT_EQ(error_of(s), "x.ply: vertex 0: label 3000000000 out of range (must be >= -1)");
+  EXPECT_EQ(error_of(s), "x.ply: vertex 0: label 3000000000 out of range (-1, or a cluster index below 5000000)");
+  // A label past the vertex count names a cluster that cannot hold a point (fg-fit allocated 2.5 GB for 30,000,000).
+  EXPECT_EQ(error_of(header("ascii", "element vertex 2\n" + kXYZN + "property int label\n") + "0 0 0 0 0 1 0\n1 0 0 0 0 1 30000000\n"),
+            "x.ply: vertex 1: label 30000000 out of range (-1, or a cluster index below 5000000)");
 }
 
 TEST(PlyMalformed, TruncatedBody) {

@@ -51,9 +51,11 @@ std::string display_name(const std::string& path);
 // `inputs` or another target of the same set (same device and inode; stdin "-" is compared
 // through its descriptor; two "-" targets are two outputs on stdout). On any failure every
 // temporary is removed and the exception propagates; SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT,
-// SIGALRM, SIGUSR1, SIGUSR2, SIGXFSZ, SIGXCPU, SIGVTALRM and SIGPROF during a commit remove the
-// named temporaries before the process ends by that signal (a handler a parent set, or SIG_IGN,
-// is kept); an unnamed one vanishes with the process, also on SIGKILL.
+// SIGALRM, SIGUSR1, SIGUSR2, SIGXCPU, SIGVTALRM and SIGPROF during a commit remove the named
+// temporaries before the process ends by that signal (a handler a parent set, or SIG_IGN, is
+// kept); an unnamed one vanishes with the process, also on SIGKILL. SIGXFSZ is ignored from the
+// first commit on, so that a file size limit (ulimit -f) is a failed write: InputError("<path>:
+// write failed: File too large"), nothing left.
 class OutputSet {
  public:
   using Writer = std::function<void(std::ostream&)>;

@@ -53,7 +53,7 @@ struct PlyWriteOptions {
 // `property list <int type> <int type> vertex_indices` (or vertex_index): triangles only ("face
 // I: has M vertices, expected 3"), indices in range ("face I: vertex index J out of range"), no
 // repeated index ("face I: repeated vertex index J"); other properties and elements are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
-// "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
+// "vertex I: normal has length L"), labels -1 or in [0, kMaxPlyVertices), exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
 // Work bounds (issue 15): besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
 // and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 5000000"),
