@@ -76,6 +76,7 @@ import json; se={'center':[0.5,0,0.3],'rotation':[[1,0,0],[0,1,0],[0,0,1]],'semi
 json.dump({'format':'fghocbf.envelope','version':1,'superellipsoids':[se]*20}, open('$T/env20.json','w'))"
 expect2 "fg-verify --export-level 8 of 20 super-ellipsoids" "export-envelope .*: 26214400 triangles, more than the limit of 4000000" \
   "$B/fg-verify" --mesh "$MESH" --envelope "$T/env20.json" --export-level 8 --export-envelope "$T/out.stl" -r "$T/out"
+python3 -c "print('t,x,y,z'); [print(f'{i / 1000},0.5,{i / 3000},0.5') for i in range(300)]" > "$T/safe.csv"
 expect2 "fg-plot endoscope 256 frames of 4096 x 4096" "256 frames of 4096 x 4096 are .* pixels, more than the limit" \
   "$B/fg-plot" endoscope --mesh "$MESH" --safe "$T/safe.csv" --frames 256 --frame-width 4096 --frame-height 4096 -o "$T/out"
 # Every documented export format is written and reads back.
