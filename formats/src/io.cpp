@@ -39,7 +39,7 @@ std::string display_name(const std::string& path) { return is_stdio(path) ? "<st
 // Reads the rest of f onto out in fixed 1 MiB blocks, joined once at the end: growing one buffer
 // geometrically held the old and the new buffer at once (1.5 to 2 times the limit for /dev/zero),
 // and an ostringstream copied itself again and again (seconds for a 50 MB cloud). At most max
-// bytes in all; more is refused (an endless device such as /dev/zero, issue 15), having held at
+// bytes in all; more is refused (an endless device such as /dev/zero), having held at
 // most max bytes.
 static bool read_blocks(std::FILE* f, std::string& out, const std::string& name, std::size_t max) {
   constexpr std::size_t kBlock = std::size_t{1} << 20;
@@ -117,7 +117,7 @@ std::string read_all(std::istream& in, const std::string& name, std::size_t max)
 
 // The stdout body held in memory until the writer succeeded: a list of fixed 1 MiB blocks, so that
 // growing never copies what was written (an ostringstream doubled and copied its buffer, and the
-// fresh pages of every copy cost a page fault each; issue 5: a 6 MB fg-filter CSV).
+// fresh pages of every copy cost a page fault each).
 class ChunkBuffer : public std::streambuf {
  public:
   bool write_to(std::FILE* f) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the malformed-input corpus (issue 15) beside this script: small files, one per case, and
+"""Writes the malformed-input corpus beside this script: small files, one per case, and
 MANIFEST (format, file, expected exit code, expected error substring), read by
 tools/tests/malformed.sh, which runs every case against every tool that reads its format.
 Run it again after editing a case: python3 testdata/malformed/make.py"""

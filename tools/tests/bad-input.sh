@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad option values and malformed meshes (issue 15), tool by tool: exit 2, exactly one stderr line
+# Bad option values and malformed meshes, tool by tool: exit 2, exactly one stderr line
 # starting `error:` that names the problem, nothing written, within a time limit (a hang is a
 # failure, not a wait).
 . "$(dirname "$0")/lib.bash" bad-input

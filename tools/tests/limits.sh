@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Input and work bounds (issue 15, docs/robustness.md): endless devices, oversized counts, extreme
+# Input and work bounds (docs/robustness.md): endless devices, oversized counts, extreme
 # coordinates, extreme tables. Each case: exit 2, one stderr line `error: ...` naming the problem,
 # nothing written, within 2 s of CPU time and 200 MB of peak memory (/usr/bin/time %U %S %M).
 . "$(dirname "$0")/lib.bash" limits

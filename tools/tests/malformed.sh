@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The malformed-input corpus (testdata/malformed/MANIFEST, issue 15): every case against every tool
+# The malformed-input corpus (testdata/malformed/MANIFEST): every case against every tool
 # that reads its format, as a path and (for the main input) on stdin: the expected exit code, one
 # stderr line `error: ...` containing the expected text, nothing on stdout, no output file, within
 # 10 s (a hang is a failure).

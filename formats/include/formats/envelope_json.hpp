@@ -41,7 +41,7 @@ struct EnvelopeFile {
 // rotation 3x3 finite and orthonormal with det +1 (tolerance 1e-6), exponent finite >= 1,
 // points integer >= 0, volume finite >= 0. Errors name the element:
 // "env.json: superellipsoids[2].semi_axes[1]: must be > 0, got -0.1". Throws InputError.
-// Work bounds (issue 15): at most kMaxEnvelopeBytes of JSON and kMaxSuperellipsoids entries
+// Work bounds: at most kMaxEnvelopeBytes of JSON and kMaxSuperellipsoids entries
 // ("superellipsoids: 20000 entries, more than the limit of 1000"), so that every tool reading an
 // envelope (pairwise checks in verification and plotting) finishes in a bounded time.
 EnvelopeFile read_envelope(std::istream& in, const std::string& name);

@@ -55,7 +55,7 @@ struct PlyWriteOptions {
 // repeated index ("face I: repeated vertex index J"); other properties and elements are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
 // "vertex I: normal has length L"), labels -1 or in [0, kMaxPlyVertices), exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
-// Work bounds (issue 15): besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
+// Work bounds: besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
 // and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 5000000"),
 // checked from the header before anything is allocated; a count larger than the body can hold is
 // a truncated file.

@@ -22,7 +22,7 @@ struct Table {
 // "ref.csv: line 12: field 3 ('x'): not a number 'abc'". Throws InputError.
 // `required` columns must be present ("missing column 'z'"); if `t` is required it must be
 // strictly increasing ("line 9: t not strictly increasing (0.5 after 0.5)").
-// Work bounds (issue 15): at most kMaxCsvRows rows, kMaxCsvColumns columns and kMaxCsvCells
+// Work bounds: at most kMaxCsvRows rows, kMaxCsvColumns columns and kMaxCsvCells
 // values in all ("line 1000002: more than the limit of 1000000 rows"), besides kMaxInputBytes.
 inline constexpr std::size_t kMaxCsvRows = 1'000'000;
 inline constexpr std::size_t kMaxCsvColumns = 100'000;
