@@ -17,8 +17,8 @@ enum class SampleMode {
   blue_noise,  // Poisson-disk dart throwing, no two points closer than `spacing`
 };
 
-// Blue-noise candidates at most (darts_per_area * area / spacing^2): about 230,000 points; a
-// smaller spacing is refused before sampling (docs/robustness.md has its time).
+// Blue-noise candidates at most (darts_per_area * area / spacing^2); a smaller spacing is refused
+// before sampling (docs/robustness.md has the points and time at the limit).
 inline constexpr double kMaxBlueNoiseDarts = 1e7;
 
 struct SampleOptions {
