@@ -42,14 +42,14 @@ void add_control_flags(CLI::App& app, Flags& f) {
   app.add_option("--clearance", f.opt.clearance,
                  "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
                  "point robot)")
-      ->capture_default_str()->check(fg::cli::in_range(-1e3, 1.0));
+      ->capture_default_str();
   app.add_option("--tool-length", f.tool_length, "Franka: endoscope length, flange to tip along flange z, m")
-      ->capture_default_str()->check(fg::cli::in_range(0.0, 10.0));
+      ->capture_default_str();
   app.add_option("--tool-radius", f.opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
-      ->capture_default_str()->check(fg::cli::positive(1.0));
+      ->capture_default_str();
   app.add_option("--cull-distance", f.opt.whole_body.cull_distance,
                  "Franka: whole-body pairs farther than this from a barrier set's bounding sphere get no row, m")
-      ->capture_default_str()->check(fg::cli::in_range(0.0, 1e3));
+      ->capture_default_str();
   app.add_flag("--no-whole-body", f.no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
   app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
   app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
@@ -57,7 +57,7 @@ void add_control_flags(CLI::App& app, Flags& f) {
                "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
   app.add_option("--goal-tolerance", f.opt.goal_tolerance,
                  "Task done when the last tip position is within this of the last reference point, m")
-      ->capture_default_str()->check(fg::cli::positive(1e3));
+      ->capture_default_str();
   app.add_option("--guide-slew", f.opt.guide_slew,
                  "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
       ->capture_default_str()
@@ -132,6 +132,12 @@ void add_guidance_flags(CLI::App& app, Flags& f) {
 void add_flags(CLI::App& app, Flags& f) {
   add_control_flags(app, f);
   add_guidance_flags(app, f);
+  // Values no run can use (NaN, infinities, beyond a bound): refused when parsed, exit 2.
+  app.get_option("--clearance")->check(fg::cli::in_range(-1e3, 1.0));
+  app.get_option("--tool-length")->check(fg::cli::in_range(0.0, 10.0));
+  app.get_option("--tool-radius")->check(fg::cli::positive(1.0));
+  app.get_option("--cull-distance")->check(fg::cli::in_range(0.0, 1e3));
+  app.get_option("--goal-tolerance")->check(fg::cli::positive(1e3));
 }
 
 namespace {

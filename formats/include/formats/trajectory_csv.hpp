@@ -35,9 +35,9 @@ Table read_csv(const std::string& path, const std::vector<std::string>& required
 // that a file written with epoch times (1.7e9 s) has the same steps as one starting at 0;
 // t_offset is the first row's time as read.
 struct Reference {
+  double t_offset = 0.0;
   std::vector<double> t, x, y, z, vx, vy, vz;
   bool has_velocity = false;
-  double t_offset = 0.0;
 };
 Reference read_reference(std::istream& in, const std::string& name);
 Reference read_reference(const std::string& path);
