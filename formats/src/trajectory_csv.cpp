@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <istream>
 #include <iterator>
 #include <limits>
@@ -142,7 +143,12 @@ Table read_csv_text(std::string_view text, const std::string& name, const std::v
       if (r.ptr != num.data() + num.size() || num.empty() ||
           (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
         throw at_line(where() + "not a number " + quote(f));
-      if (r.ec == std::errc::result_out_of_range || !std::isfinite(v)) throw at_line(where() + "not finite " + quote(f));
+      if (r.ec == std::errc::result_out_of_range) {  // from_chars does not round: strtod does
+        const std::string text(num);
+        v = std::strtod(text.c_str(), nullptr);
+        if (!std::isfinite(v)) throw at_line(where() + "not finite " + quote(f) + " (outside the range of a double)");
+      }
+      if (!std::isfinite(v)) throw at_line(where() + "not finite " + quote(f));
       row[i] = v;
     }
     if (t_col >= 0 && !table.rows.empty()) {
@@ -182,7 +188,11 @@ Reference to_reference(const Table& table, const std::string& name) {
   Reference ref;
   if (table.rows.size() < 2)
     throw InputError(name + ": need at least 2 rows, got " + std::to_string(table.rows.size()));
+  // Times relative to the first row: differences of epoch-sized times (1.7e9 s) lose digits, a
+  // difference from the first time before any other is exact (Sterbenz) for the parsed values.
   ref.t = table.get("t");
+  ref.t_offset = ref.t.front();
+  for (double& t : ref.t) t -= ref.t_offset;
   ref.x = table.get("x");
   ref.y = table.get("y");
   ref.z = table.get("z");

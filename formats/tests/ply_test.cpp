@@ -627,11 +627,14 @@ TEST(PlyMalformed, NonUnitNormal) {
 
 TEST(PlyMalformed, LabelOutOfRange) {
   EXPECT_EQ(error_of(header("ascii", "element vertex 1\n" + kXYZN + "property int label\n") + "0 0 0 0 0 1 -2\n"),
-            "x.ply: vertex 0: label -2 out of range (must be >= -1)");
+            "x.ply: vertex 0: label -2 out of range (-1, or a cluster index below 5000000)");
   std::string s = header("binary_little_endian", "element vertex 1\n" + kXYZN + "property uint label\n");
   for (float v : {0.f, 0.f, 0.f, 0.f, 0.f, 1.f}) put(s, v, false);
   put(s, std::uint32_t{3000000000u}, false);
-  EXPECT_EQ(error_of(s), "x.ply: vertex 0: label 3000000000 out of range (must be >= -1)");
+  EXPECT_EQ(error_of(s), "x.ply: vertex 0: label 3000000000 out of range (-1, or a cluster index below 5000000)");
+  // A label past the vertex count names a cluster that cannot hold a point (fg-fit allocated 2.5 GB for 30,000,000).
+  EXPECT_EQ(error_of(header("ascii", "element vertex 2\n" + kXYZN + "property int label\n") + "0 0 0 0 0 1 0\n1 0 0 0 0 1 30000000\n"),
+            "x.ply: vertex 1: label 30000000 out of range (-1, or a cluster index below 5000000)");
 }
 
 TEST(PlyMalformed, TruncatedBody) {
@@ -759,4 +762,19 @@ TEST(PlyMalformed, WorkBoundsAndFloatOverflow) {
   EXPECT_EQ(error_of(f, {.require_normals = false}), "x.ply: element face: 30000000 faces, more than the limit of 10000000");
   const std::string o = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_EQ(error_of(o + "1e39 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x is not finite (inf)");
+  const std::string d = "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
+  // Past the double range: an overflow keeps its sign, an underflow is 0 (not an error).
+  EXPECT_EQ(error_of(o + "0 -1e400 0\n", {.require_normals = false}), "x.ply: vertex 0: y is not finite (-inf)");
+  EXPECT_EQ(error_of(o + "0 0 -1e40\n", {.require_normals = false}), "x.ply: vertex 0: z is not finite (-inf)");
+  EXPECT_EQ(error_of(d + "0 -1e400 0\n", {.require_normals = false}), "x.ply: vertex 0: y is not finite (-inf)");
+  EXPECT_EQ(error_of(d + "0 1e155 0\n", {.require_normals = false}), "x.ply: vertex 0: y = 1e+155 m is outside the range |c| <= 1e+06 m (units?)");
+  EXPECT_EQ(error_of(d + "-2e6 0 0\n", {.require_normals = false}), "x.ply: vertex 0: x = -2e+06 m is outside the range |c| <= 1e+06 m (units?)");
+  for (const std::string& head : {o, d}) {
+    std::istringstream in(head + "1e-400 -1e-400 1e-320\n");
+    const fg::PointCloud c = fg::read_ply(in, "x.ply", {.require_normals = false});
+    ASSERT_EQ(c.points.size(), 1u);
+    EXPECT_EQ(c.points[0].x(), 0.0);
+    EXPECT_EQ(c.points[0].y(), 0.0);
+    EXPECT_LT(std::abs(c.points[0].z()), 1e-300);
+  }
 }

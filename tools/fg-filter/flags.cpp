@@ -155,6 +155,12 @@ void add_guidance_flags(CLI::App& app, Flags& f) {
 void add_flags(CLI::App& app, Flags& f) {
   add_control_flags(app, f);
   add_guidance_flags(app, f);
+  // Values no run can use (NaN, infinities, beyond a bound): refused when parsed, exit 2.
+  app.get_option("--clearance")->check(fg::cli::in_range(-1e3, 1.0));
+  app.get_option("--tool-length")->check(fg::cli::in_range(0.0, 10.0));
+  app.get_option("--tool-radius")->check(fg::cli::positive(1.0));
+  app.get_option("--cull-distance")->check(fg::cli::in_range(0.0, 1e3));
+  app.get_option("--goal-tolerance")->check(fg::cli::positive(1e3));
 }
 
 namespace {

@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     if (*query.command) fg::verify_tool::check_query_flags(query);
     const fg::verify_tool::Inputs in = fg::verify_tool::read_inputs(mesh_path, env_path, fg::cli::placement_of(place));
+    if (!export_path.empty())
+      fg::check_saved_triangles(in.envelope.size() * 20.0 * std::pow(4.0, export_level),
+                                "--export-envelope (20 x 4^level per super-ellipsoid)");
     if (*query.command) {
       const nlohmann::json q = fg::verify_tool::run_query(in, query);
       fg::OutputSet outputs({mesh_path, env_path});
@@ -83,7 +86,7 @@ int main(int argc, char** argv) {
     if (!export_path.empty()) outputs.add(export_path, fg::mesh_writer(exported, export_path));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (timing.empty()) j["timing"] = {{"seconds", seconds}};
-    outputs.add(report, [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+    outputs.add(report, [&](std::ostream& o) { o << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"; });
     if (!timing.empty())
       outputs.add(timing, [&](std::ostream& o) { o << nlohmann::json({{"seconds", seconds}}).dump(2) << "\n"; });
     outputs.commit();

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The malformed-input corpus (testdata/malformed/MANIFEST, issue 15): every case against every tool
+# The malformed-input corpus (testdata/malformed/MANIFEST): every case against every tool
 # that reads its format, as a path and (for the main input) on stdin: the expected exit code, one
 # stderr line `error: ...` containing the expected text, nothing on stdout, no output file, within
 # 10 s (a hang is a failure).
@@ -29,6 +29,10 @@ while IFS=$'\t' read -r fmt file code want; do
       run "fg-fit $file" "$code" "$want" "" "$B/fg-fit" "$f" -o "$T/out"
       run "fg-fit - < $file" "$code" "$want" "$f" "$B/fg-fit" - -o "$T/out"
       run "fg-plot envelope --cloud $file" "$code" "$want" "" "$B/fg-plot" envelope --cloud "$f" -o "$T/out" ;;
+    meta)
+      run "fg-cluster $file" "$code" "$want" "" "$B/fg-cluster" -k 2 "$f" -o "$T/out"
+      run "fg-fit $file" "$code" "$want" "" "$B/fg-fit" "$f" -o "$T/out"
+      run "fg-fit - < $file" "$code" "$want" "$f" "$B/fg-fit" - -o "$T/out" ;;
     mesh)
       run "fg-sample $file" "$code" "$want" "" "$B/fg-sample" "$f" --mesh-vertices -o "$T/out"
       run "fg-verify --mesh $file" "$code" "$want" "" "$B/fg-verify" --mesh "$f" --envelope "$T/env.json" -r "$T/out"

@@ -27,6 +27,8 @@ struct PointCloud {
 
 inline constexpr std::uint64_t kMaxPlyVertices = 5'000'000;
 inline constexpr std::uint64_t kMaxPlyFaces = 10'000'000;
+// Largest |x|, |y|, |z| of a cloud point, metres (mesh mode: the mesh loader checks after --scale).
+inline constexpr double kMaxPlyCoordinate = 1e6;
 
 enum class PlyEncoding { binary_little_endian, binary_big_endian, ascii };
 enum class PlyScalar { float32, float64 };
@@ -51,9 +53,9 @@ struct PlyWriteOptions {
 // `property list <int type> <int type> vertex_indices` (or vertex_index): triangles only ("face
 // I: has M vertices, expected 3"), indices in range ("face I: vertex index J out of range"), no
 // repeated index ("face I: repeated vertex index J"); other properties and elements are skipped. Validates: finite coordinates, unit normals (|n| within 1e-4 of 1, else
-// "vertex I: normal has length L"), labels >= -1, exact body length (truncated body, trailing
+// "vertex I: normal has length L"), labels -1 or in [0, kMaxPlyVertices), exact body length (truncated body, trailing
 // garbage in binary). `name` is used in messages. Throws InputError naming name and element.
-// Work bounds (issue 15): besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
+// Work bounds: besides formats/io.hpp kMaxInputBytes, at most kMaxPlyVertices vertices
 // and kMaxPlyFaces faces ("element vertex: 20000000 vertices, more than the limit of 5000000"),
 // checked from the header before anything is allocated; a count larger than the body can hold is
 // a truncated file.

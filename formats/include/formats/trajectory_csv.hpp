@@ -22,7 +22,7 @@ struct Table {
 // "ref.csv: line 12: field 3 ('x'): not a number 'abc'". Throws InputError.
 // `required` columns must be present ("missing column 'z'"); if `t` is required it must be
 // strictly increasing ("line 9: t not strictly increasing (0.5 after 0.5)").
-// Work bounds (issue 15): at most kMaxCsvRows rows, kMaxCsvColumns columns and kMaxCsvCells
+// Work bounds: at most kMaxCsvRows rows, kMaxCsvColumns columns and kMaxCsvCells
 // values in all ("line 1000002: more than the limit of 1000000 rows"), besides kMaxInputBytes.
 inline constexpr std::size_t kMaxCsvRows = 1'000'000;
 inline constexpr std::size_t kMaxCsvColumns = 100'000;
@@ -31,7 +31,11 @@ Table read_csv(std::istream& in, const std::string& name, const std::vector<std:
 Table read_csv(const std::string& path, const std::vector<std::string>& required = {});
 
 // A reference trajectory: t,x,y,z required; vx,vy,vz optional (has_velocity false otherwise).
+// t is in seconds from the first row (t.front() == 0, exactly t_i - t_0 of the parsed values), so
+// that a file written with epoch times (1.7e9 s) has the same steps as one starting at 0;
+// t_offset is the first row's time as read.
 struct Reference {
+  double t_offset = 0.0;
   std::vector<double> t, x, y, z, vx, vy, vz;
   bool has_velocity = false;
   // Optional column `target`: 0 on ordinary rows, k >= 1 on the rows of inspection target k (one
