@@ -42,6 +42,11 @@ void add_flags(CLI::App& app, Flags& f) {
                  "Objective fast: the R alphas of smallest proxy volume, and alpha 0, refitted with the full fit; the "
                  "smallest full volume wins (0 = off)")
       ->capture_default_str();
+  app.add_option("--restarts", f.so.restarts,
+                 "With --rerank: alpha 0 also from this many further k-means seeds (seed+1, ...), refitted in full "
+                 "beside the re-ranked alphas; the smallest full volume wins (0 = the given seed only)")
+      ->capture_default_str()
+      ->check(cli::in_range(0, 100));
   app.add_option("--objective", f.objective_s,
                  "Search objective for --method optimal: fast (proxy fit, fit_proxy.hpp) | full (fg-fit's fit)")
       ->capture_default_str();
@@ -128,8 +133,10 @@ ClusterCloudResult cluster(const PointCloud& cloud, ClusterCloudOptions o, const
   check(c, o.search.kmeans.k, cloud.size(), name);
   for (const auto& [a, v] : c.history)  // -v: the search's path, in evaluation order
     cli::debug(name + ": alpha " + format_double(a) + " objective volume " + format_double(v) + " m^3");
-  for (const auto& [a, v] : c.reranked)
-    cli::debug(name + ": re-ranked alpha " + format_double(a) + " full volume " + format_double(v) + " m^3");
+  for (std::size_t i = 0; i < c.reranked.size(); ++i)
+    cli::debug(name + ": re-ranked alpha " + format_double(c.reranked[i].first) +
+               (i < c.reranked_seeds.size() ? " k-means seed " + std::to_string(c.reranked_seeds[i]) : std::string()) +
+               " full volume " + format_double(c.reranked[i].second) + " m^3");
   return c;
 }
 

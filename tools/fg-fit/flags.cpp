@@ -25,6 +25,37 @@ void add_refine_options(CLI::App& app, FitEnvelopeOptions& fo) {
   moves("--merge-split", fo.merge_split, "merge-split moves (split the largest cluster, merge the pair that gains most)");
 }
 
+void add_effort_option(CLI::App& app, std::string& effort) {
+  app.add_option("--effort", effort,
+                 "optimal: quick (3 Lloyd rounds, no shifts, 30 evaluations per step, steps stop below 1% gain) | "
+                 "default (--refine 10 --shift 3, 60 evaluations, steps stop below 0.1%) | thorough (--refine 20 "
+                 "--shift 6, every search step to convergence, moves down to 0.01%); --refine, --shift and "
+                 "--evaluations given explicitly win (docs/envelope.md: volume against time)")
+      ->capture_default_str();
+}
+
+void apply_effort(const CLI::App& app, const std::string& effort, FitEnvelopeOptions& fo) {
+  struct Level {
+    const char* name;
+    int refine, shift, evaluations;
+    double step_tolerance, min_gain;
+  };
+  static constexpr Level kLevels[] = {{"quick", 3, 0, 30, 1e-2, 1e-2},
+                                      {"default", 10, 3, 60, 1e-3, 1e-3},
+                                      {"thorough", 20, 6, 60, 1e-9, 1e-4}};
+  for (const Level& l : kLevels) {
+    if (effort != l.name) continue;
+    if (fo.fit.method != FitMethod::optimal) return;  // the baselines are defined without effort
+    if (app.count("--refine") == 0) fo.refine = l.refine;
+    if (app.count("--shift") == 0) fo.shift = l.shift;
+    if (app.count("--evaluations") == 0) fo.fit.evaluations = l.evaluations;
+    fo.fit.step_tolerance = l.step_tolerance;
+    fo.refine_min_gain = l.min_gain;
+    return;
+  }
+  throw InputError("--effort: expected quick, default or thorough, got '" + effort + "'");
+}
+
 bool choose_enclosure(const PointCloud& cloud, const CloudMetadata& meta, bool no_cover, const std::string& name,
                       FitEnvelopeOptions& fo) {
   bool warn_points_only = false;

@@ -14,6 +14,12 @@ namespace fg::fit_tool {
 // default in the tool, off in the library's options; docs/envelope.md).
 void add_refine_options(CLI::App& app, FitEnvelopeOptions& fo);
 
+// --effort LEVEL (quick | default | thorough) into `effort`; apply_effort sets fo's refinement,
+// evaluations per search step, search-step tolerance and smallest move gain for the level, except
+// --refine, --shift and --evaluations where the user gave them. InputError for another level.
+void add_effort_option(CLI::App& app, std::string& effort);
+void apply_effort(const CLI::App& app, const std::string& effort, FitEnvelopeOptions& fo);
+
 // The enclosure of the cloud into fo: its faces (a mesh cloud: every triangle enclosed exactly),
 // else its cover_radius unless no_cover, else the points alone. Returns whether the points-only
 // warning is due (said by the caller once the run succeeded). InputError for a cloud with both

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fg-fit: super-ellipsoid envelope of a labelled PLY cloud (eqs. 7-14)", "fg-fit"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
-  std::string input = "-", output = "-", method_s = "optimal", timing;
+  std::string input = "-", output = "-", method_s = "optimal", timing, effort = "default";
   fg::FitEnvelopeOptions fo;
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e7));
   fg::fit_tool::add_refine_options(app, fo);
+  fg::fit_tool::add_effort_option(app, effort);
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
   app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
 
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
                                   "first, e.g. fg-cluster -k 6 cloud.ply | fg-fit)");
     if (cloud.size() == 0) throw fg::InputError(name + ": element vertex: the cloud is empty");
     fo.fit.method = fg::cli::parse_fit_method(method_s);
+    fg::fit_tool::apply_effort(app, effort, fo);
     const fg::CloudMetadata meta = fg::read_metadata(cloud.comments, name);
     // the points-only warning is said only when the run succeeds, so that a failure stays one line
     const bool warn_points_only = fg::fit_tool::choose_enclosure(cloud, meta, no_cover, name, fo);

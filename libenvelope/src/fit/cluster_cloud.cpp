@@ -42,7 +42,7 @@ void searched(const std::vector<Eigen::Vector3d>& points, const std::vector<Eige
     return;
   }
   c.alpha = r.alpha, c.volume = r.volume, c.evaluations = r.evaluations, c.km = r.clustering;
-  c.history = r.history, c.reranked = r.reranked;
+  c.history = r.history, c.reranked = r.reranked, c.reranked_seeds = r.reranked_seeds;
   if (r.volume_is_full) c.fitted = r.fit.fitted;
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 // Bump when fit_superellipsoid's results change, so that shapes from another build of the fit
 // are not taken (the tools of one build always agree).
-constexpr const char* kFitVersion = "fghocbf-fit-cache 1";
+constexpr const char* kFitVersion = "fghocbf-fit-cache 2";
 
 struct Fnv {
   std::uint64_t h = 1469598103934665603ULL;
@@ -69,7 +69,7 @@ std::uint64_t cluster_digest(const std::vector<Eigen::Vector3d>& samples, const 
   const int method = static_cast<int>(opt.method);
   f.bytes(&method, sizeof method);
   for (double x : {opt.thickness, opt.c_scale, opt.rho, opt.paper_exponent, opt.max_exponent,
-                   opt.min_semi_axis, opt.level_margin})
+                   opt.min_semi_axis, opt.level_margin, opt.step_tolerance})
     f.num(x);
   f.bytes(&opt.evaluations, sizeof opt.evaluations);
   return f.h;

@@ -70,15 +70,17 @@ struct RefineStats {
 // each enclosing its elements with level <= 1 - fit.level_margin) are refined in place by
 // rounds of assign (each element to the shape that holds it deepest, among those holding it) and
 // warm refit of the changed clusters, at most `iterations` rounds, until nothing moves or a
-// round gains less than 0.01%. The total volume never grows; each shape keeps enclosing its
+// round gains less than min_gain (a fraction of the total volume). The total volume never grows; each shape keeps enclosing its
 // elements. Deterministic (per-element and per-cluster slots). Then up to merge_split_moves
 // merge-split moves (split the largest cluster, merge the pair of other clusters that gains most
 // into one slot, K kept; cold optimal fits of the new sets), each followed by Lloyd rounds again;
-// a move is taken only when it lowers the total and every element is inside its new owner.
+// a move is taken only when it lowers the total by more than min_gain of it and every element is
+// inside its new owner.
 // Before those, up to shift_moves boundary shifts (elements of one cluster near another move to
 // it, the other grows; the pair and band of largest gain), each followed by Lloyd rounds.
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel, int merge_split_moves = 0, int shift_moves = 0);
+                             int iterations, bool parallel, int merge_split_moves = 0, int shift_moves = 0,
+                             double min_gain = 1e-3);
 
 }  // namespace fg::detail

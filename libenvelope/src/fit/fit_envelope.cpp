@@ -100,6 +100,8 @@ void check_inputs(const std::vector<Eigen::Vector3d>& points, const std::vector<
     throw std::invalid_argument("fit_envelope: points, normals and labels differ in length");
   if (!(opt.cover_radius >= 0.0) || !std::isfinite(opt.cover_radius))
     throw std::invalid_argument("fit_envelope: cover_radius must be >= 0");
+  if (!(opt.refine_min_gain >= 0.0 && opt.refine_min_gain < 1.0))
+    throw std::invalid_argument("fit_envelope: refine_min_gain must be in [0, 1)");
   if (opt.faces && opt.cover_radius > 0.0)
     throw std::invalid_argument("fit_envelope: cover_radius must be 0 when the faces are given (they are enclosed exactly)");
   for (std::size_t i = 0; i < n; ++i)
@@ -272,7 +274,8 @@ void refine_clusters(const std::vector<Eigen::Vector3d>& points, const std::vect
   r.unrefined_volume = 0.0;
   for (const auto& s : shapes) r.unrefined_volume += s.volume();
   const detail::RefineStats st =
-      detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel, opt.merge_split, opt.shift);
+      detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel, opt.merge_split, opt.shift,
+                               opt.refine_min_gain);
   r.refine_rounds = st.iterations, r.refine_moves = st.moved, r.merge_splits = st.merge_splits, r.shifts = st.shifts;
   // New sets (each pool point once per cluster), counts and shapes.
   std::vector<std::vector<Eigen::Vector3d>> sets(K);

@@ -95,6 +95,8 @@ using detail::PaperPose;
 using detail::pca_axes;
 using detail::right_handed;
 
+constexpr double kConvergedStep = 1e-9;  // log-volume: a search step run to convergence
+
 Mat exp_rot(const Mat& R0, const double* w) {
   const Vec v(w[0], w[1], w[2]);
   const double a = v.norm();
@@ -154,11 +156,13 @@ struct Search {
   const std::vector<Vec>& H;
   MinAxesOptions mo;
   double max_exponent;
+  double ftol;  // a search step stops when it gains less than this in log-volume
   int evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
   SuperEllipsoid best_se;
 
-  Search(const std::vector<Vec>& h, const MinAxesOptions& m, double nmax) : H(h), mo(m), max_exponent(nmax) {}
+  Search(const std::vector<Vec>& h, const MinAxesOptions& m, double nmax, double step_tolerance)
+      : H(h), mo(m), max_exponent(nmax), ftol(step_tolerance) {}
 
   void keep_binding(const MinAxesResult& m) {
     double top = 0.0;
@@ -194,14 +198,15 @@ struct Search {
 // Local derivative-free minimisation with NLopt (deterministic BOBYQA); f may be called with
 // any x inside the bounds. Returns nothing: the Search keeps the best.
 void nlopt_min(int dim, std::vector<double> x, const std::vector<double>& lo, const std::vector<double>& hi,
-               const std::vector<double>& step, int maxeval, const std::function<double(const double*)>& f) {
+               const std::vector<double>& step, int maxeval, double ftol,
+               const std::function<double(const double*)>& f) {
   nlopt::opt o(nlopt::LN_BOBYQA, static_cast<unsigned>(dim));
   o.set_lower_bounds(lo);
   o.set_upper_bounds(hi);
   o.set_initial_step(step);
   o.set_maxeval(maxeval);
   o.set_xtol_rel(1e-7);
-  o.set_ftol_abs(1e-9);
+  o.set_ftol_abs(ftol);
   auto thunk = [](const std::vector<double>& v, std::vector<double>&, void* d) -> double {
     return (*static_cast<const std::function<double(const double*)>*>(d))(v.data());
   };
@@ -216,12 +221,12 @@ void nlopt_min(int dim, std::vector<double> x, const std::vector<double>& lo, co
 // Rotation, centre and exponent polish of `s.best_se` (the steps of optimal mode).
 void polish_rotation(Search& s, int maxeval) {
   const SuperEllipsoid st = s.best_se;
-  nlopt_min(3, {0, 0, 0}, {-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}, {0.05, 0.05, 0.05}, maxeval,
+  nlopt_min(3, {0, 0, 0}, {-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}, {0.05, 0.05, 0.05}, maxeval, s.ftol,
             [&](const double* w) { return s.eval(st.center, exp_rot(st.rotation, w), st.exponent); });
 }
 void polish_centre(Search& s, int maxeval) {
   const SuperEllipsoid st = s.best_se;
-  nlopt_min(3, {0, 0, 0}, {-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {0.02, 0.02, 0.02}, maxeval, [&](const double* d) {
+  nlopt_min(3, {0, 0, 0}, {-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {0.02, 0.02, 0.02}, maxeval, s.ftol, [&](const double* d) {
     const Vec c = st.center + st.rotation * Vec(d[0], d[1], d[2]).cwiseProduct(st.semi_axes);
     return s.eval(c, st.rotation, st.exponent);
   });
@@ -248,7 +253,7 @@ void polish_joint(Search& s, int maxeval) {
   const double nmax = std::max(1.0, s.max_exponent);
   nlopt_min(7, {0, 0, 0, 0, 0, 0, st.exponent}, {-0.3, -0.3, -0.3, -0.3, -0.3, -0.3, 1.0},
             {0.3, 0.3, 0.3, 0.3, 0.3, 0.3, std::max(nmax, 1.0 + 1e-9)}, {0.02, 0.02, 0.02, 0.01, 0.01, 0.01, 0.1},
-            maxeval, [&](const double* x) {
+            maxeval, s.ftol, [&](const double* x) {
               const Mat R = exp_rot(st.rotation, x);
               const Vec c = st.center + st.rotation * Vec(x[3], x[4], x[5]).cwiseProduct(st.semi_axes);
               return s.eval(c, R, std::clamp(x[6], 1.0, nmax));
@@ -259,7 +264,7 @@ void polish_joint(Search& s, int maxeval) {
 void polish_pose(Search& s, int maxeval) {
   const SuperEllipsoid st = s.best_se;
   nlopt_min(6, {0, 0, 0, 0, 0, 0}, {-0.3, -0.3, -0.3, -0.3, -0.3, -0.3}, {0.3, 0.3, 0.3, 0.3, 0.3, 0.3},
-            {0.02, 0.02, 0.02, 0.01, 0.01, 0.01}, maxeval, [&](const double* x) {
+            {0.02, 0.02, 0.02, 0.01, 0.01, 0.01}, maxeval, s.ftol, [&](const double* x) {
               const Mat R = exp_rot(st.rotation, x);
               const Vec c = st.center + st.rotation * Vec(x[3], x[4], x[5]).cwiseProduct(st.semi_axes);
               return s.eval(c, R, st.exponent);
@@ -318,7 +323,7 @@ void search_from_paper_pose(Search& s, const std::vector<Vec>& samples, const Ve
     const double fa = s.best;
     Vec mean;
     const Mat Rp = pca_axes(s.H, mean);
-    Search t{s.H, s.mo, opt.max_exponent};
+    Search t{s.H, s.mo, opt.max_exponent, s.ftol};
     t.eval(from_normal.center, Rp, n0);
     polish_rotation(t, opt.evaluations);
     s.evaluations += t.evaluations;
@@ -345,7 +350,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt);
 // its pose is the first evaluation, so the result is never larger than it.
 FitResult search_from_shape(const std::vector<Vec>& H, const MinAxesOptions& mo, const SuperEllipsoid& b,
                             const std::vector<Vec>& enclose, const FitOptions& opt, bool full) {
-  Search t{H, mo, opt.max_exponent};
+  Search t{H, mo, opt.max_exponent, opt.step_tolerance};
   t.eval(b.center, b.rotation, std::clamp(b.exponent, 1.0, std::max(1.0, opt.max_exponent)));
   if (full) {
     polish_rotation(t, opt.evaluations);
@@ -379,7 +384,7 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
     evals += cand.front().evaluations;
   }
   if (!opt.warm_start || !opt.warm_start_only) {
-    Search s{H, mo, opt.max_exponent};
+    Search s{H, mo, opt.max_exponent, opt.step_tolerance};
     search_from_paper_pose(s, samples, normal, opt, st);
     cand.push_back(finish(s, enclose, opt));
     evals += cand.back().evaluations;
@@ -544,7 +549,8 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
 FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
-  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent};
+  // The baseline as defined: every search step to convergence (not optimal's step tolerance).
+  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent, kConvergedStep};
   Vec mean, len;
   Mat R = pca_axes(H, mean);
   Vec c = mean;
@@ -578,8 +584,9 @@ FitResult fit_superellipsoid(const std::vector<Vec>& samples, const Vec& normal,
   if (needs_t && !(opt.thickness > 0.0 && std::isfinite(opt.thickness)))
     throw std::invalid_argument("fit_superellipsoid: thickness must be > 0");
   if (!(opt.max_exponent >= 1.0) || !(opt.paper_exponent >= 1.0) || !(opt.rho > 0.0) || !(opt.c_scale > 0.0) ||
-      !(opt.min_semi_axis > 0.0))
-    throw std::invalid_argument("fit_superellipsoid: exponents must be >= 1, rho, c_scale, min_semi_axis > 0");
+      !(opt.min_semi_axis > 0.0) || !(opt.step_tolerance > 0.0 && opt.step_tolerance < 1.0))
+    throw std::invalid_argument(
+        "fit_superellipsoid: exponents must be >= 1, rho, c_scale, min_semi_axis > 0, step_tolerance in (0, 1)");
   if (!(normal.norm() > 0.5)) throw std::invalid_argument("fit_superellipsoid: cluster normal has length 0");
   switch (opt.method) {
     case FitMethod::paper: return fit_paper(samples, normal, enclose, opt);

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "geometry/whole_power.hpp"
+
 #include "geometry/superellipsoid.hpp"
 
 namespace fg {
@@ -42,7 +44,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
         g += inv * A[i];
         H.noalias() += (inv * inv) * A[i] * A[i].transpose();
       }
-      const Eigen::Vector3d d = -H.ldlt().solve(g);
+      const Eigen::Vector3d d = -H.llt().solve(g);
       const double dec = -g.dot(d);
       ++steps;
       if (!(dec > 1e-24)) break;
@@ -85,8 +87,13 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
   }
   if (!(L > 0.0)) L = opt.min_semi_axis;
   std::vector<Eigen::Vector3d> W(m);
+  // Powers by multiplication for a whole 2n (the paper's n = 2 and every exponent step that lands
+  // on one): within a few ulps of std::pow, far below the level margin.
+  const bool whole = two_n == std::floor(two_n) && two_n <= 16.0;
+  const auto k2n = static_cast<unsigned>(two_n);
+  const auto power = [&](double x) { return whole ? whole_power(x, k2n) : std::pow(x, two_n); };
   for (std::size_t i = 0; i < m; ++i)
-    for (int j = 0; j < 3; ++j) W[i][j] = std::pow(q[i][j] / L, two_n);
+    for (int j = 0; j < 3; ++j) W[i][j] = power(q[i][j] / L);
   const double umax = std::min(1e250, std::pow(L / opt.min_semi_axis, two_n));
 
   MinAxesResult r;
@@ -130,24 +137,25 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
       if (lev[order[c]] > 1.0 - 1e-13 && std::find(S.begin(), S.end(), order[c]) == S.end()) add(order[c]), ++added;
     if (added == 0) break;
   }
-  // Margin: scale u so that every level is <= 1 - margin, then verify in metres.
+  // Margin: scale u so that every level is <= 1 - margin, then verify at the semi-axes as
+  // returned: the level of point i is sum_j W_ij (L / s_j)^(2n), the same sum as in metres up to
+  // rounding (a few ulps per term), which the check's guard of 1e-12 (relative) covers.
+  const double target = (1.0 - opt.level_margin) * (1.0 - 1e-12);
   double worst = 0.0;
   for (std::size_t i = 0; i < m; ++i) worst = std::max(worst, W[i].dot(u));
-  if (worst > 1.0 - opt.level_margin) u *= (1.0 - opt.level_margin) / worst;
+  if (worst > target) u *= target / worst;
   r.u = u;
   for (int j = 0; j < 3; ++j) r.semi_axes[j] = L * std::pow(u[j], -1.0 / two_n);
   for (int pass = 0; pass < 5; ++pass) {
+    Eigen::Vector3d v;
+    for (int j = 0; j < 3; ++j) v[j] = power(L / r.semi_axes[j]);
     double lv = 0.0;
-    for (std::size_t i = 0; i < m; ++i) {
-      double s = 0.0;
-      for (int j = 0; j < 3; ++j) s += std::pow(q[i][j] / r.semi_axes[j], two_n);
-      lv = std::max(lv, s);
-    }
-    if (lv <= 1.0 - opt.level_margin) {
+    for (std::size_t i = 0; i < m; ++i) lv = std::max(lv, W[i].dot(v));
+    if (lv <= target) {
       r.status = MinAxesResult::Status::optimal;
       break;
     }
-    r.semi_axes *= std::pow(lv / (1.0 - opt.level_margin), 1.0 / two_n) * (1.0 + 1e-14);
+    r.semi_axes *= std::pow(lv / target, 1.0 / two_n) * (1.0 + 1e-14);
   }
   if (!r.semi_axes.allFinite() || !(r.semi_axes.minCoeff() > 0.0)) r.status = MinAxesResult::Status::failed;
   r.log_volume = std::log(superellipsoid_volume(r.semi_axes[0], r.semi_axes[1], r.semi_axes[2], exponent));

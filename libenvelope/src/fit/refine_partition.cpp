@@ -71,10 +71,10 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
 namespace {
 
 // Lloyd rounds (assign, then warm refit of the changed clusters) until nothing moves, a round
-// gains less than 0.01%, or `iterations` rounds; adds to st.
+// gains less than min_gain (a fraction of the total volume), or `iterations` rounds; adds to st.
 void lloyd_rounds(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                   const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit, int iterations,
-                  bool parallel, std::vector<int>& mark, RefineStats& st) {
+                  bool parallel, double min_gain, std::vector<int>& mark, RefineStats& st) {
   const int K = static_cast<int>(shapes.size());
   double total = 0.0;
   for (const auto& s : shapes) total += s.volume();
@@ -116,7 +116,7 @@ void lloyd_rounds(const ElementSets& el, std::vector<int>& owner, std::vector<Su
     for (const auto& s : shapes) now += s.volume();
     st.volumes.push_back(now);
     ++st.iterations;
-    if (now > total * (1.0 - 1e-4)) break;  // converged: less than 0.01% gained
+    if (now > total * (1.0 - min_gain)) break;  // converged: less than min_gain gained
     total = now;
   }
 }
@@ -172,11 +172,11 @@ bool split_at_median(const ElementSets& el, const std::vector<int>& owner, int w
 // their principal axis, and a pair (i, j) of the other clusters is merged into slot i, so that
 // the second half of w takes slot j. The halves and every pair's union get cold optimal fits (in
 // parallel), and the pair of largest gain is taken when the move lowers the total volume by more
-// than 0.01%. Every element stays inside its (new) owner: each fit encloses its whole set with
+// than min_gain of it. Every element stays inside its (new) owner: each fit encloses its whole set with
 // the fit's margin, checked again per element before the move is taken. Returns whether a move
 // was taken.
 bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
-                 std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
+                 std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel, double min_gain,
                  std::vector<int>& mark) {
   const int K = static_cast<int>(shapes.size());
   if (K < 3) return false;
@@ -227,12 +227,12 @@ bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<Sup
     tbb::parallel_for(std::size_t(0), nc, merge_one);
   else
     for (std::size_t c = 0; c < nc; ++c) merge_one(c);
-  // The pair of largest gain (first in pair order on ties), if it gains more than 0.01%.
+  // The pair of largest gain (first in pair order on ties), if it gains more than min_gain.
   double total = 0.0;
   for (const auto& sh : shapes) total += sh.volume();
   const double keep_level = 1.0 - fit.level_margin;
   long best = -1;
-  double best_gain = 1e-4 * total;
+  double best_gain = min_gain * total;
   for (std::size_t c = 0; c < nc; ++c) {
     if (!mok[c]) continue;
     const int i = cand[c].first, j = cand[c].second;
@@ -288,10 +288,10 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
 // whose level in j is at most tau (those just outside j, and any inside it) move to j; i is
 // refitted warm (a subset: its shape stays feasible, it can only shrink) and j warm from its shape
 // grown to hold them. The candidate of largest gain is taken when i's and j's volumes together
-// fall by more than 0.01% of the total. Lloyd's zero-growth moves cannot make these: j must grow.
+// fall by more than min_gain of the total. Lloyd's zero-growth moves cannot make these: j must grow.
 bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                       const std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
-                      const std::vector<int>& mark) {
+                      double min_gain, const std::vector<int>& mark) {
   const int K = static_cast<int>(shapes.size());
   static constexpr double kBands[] = {1.1, 1.5};  // 3.0 measured: never the best (session 9)
   struct Cand {
@@ -314,8 +314,7 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
           c.i = i, c.j = j, c.tau = tau;
           cand.push_back(c);
         }
-  auto one = [&](std::size_t c) {
-    Cand& cd = cand[c];
+  const auto screen_one = [&](Cand& cd) {
     std::vector<int> next(owner), m(mark);
     long moved = 0, left = 0;
     for (std::size_t e = 0; e < owner.size(); ++e) {
@@ -330,6 +329,7 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
     cd.si = a, cd.sj = b, cd.ok = true;
     cd.gain = shapes[cd.i].volume() + shapes[cd.j].volume() - a.volume() - b.volume();
   };
+  auto one = [&](std::size_t c) { screen_one(cand[c]); };
   if (parallel)
     tbb::parallel_for(std::size_t(0), cand.size(), one);
   else
@@ -337,7 +337,7 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   double total = 0.0;
   for (const auto& sh : shapes) total += sh.volume();
   long best = -1;
-  double best_gain = 1e-4 * total;
+  double best_gain = min_gain * total;
   for (std::size_t c = 0; c < cand.size(); ++c)
     if (cand[c].ok && cand[c].gain > best_gain) best_gain = cand[c].gain, best = static_cast<long>(c);
   if (best < 0) return false;
@@ -350,7 +350,8 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
     SuperEllipsoid a, b;
     if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, fit, a) && a.volume() < cd.si.volume()) cd.si = a;
     if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, fit, b) && b.volume() < cd.sj.volume()) cd.sj = b;
-    if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > 1e-4 * total)) return false;
+    if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > min_gain * total))
+      return false;
   }
   const double keep_level = 1.0 - fit.level_margin;
   for (std::size_t e = 0; e < next.size(); ++e)  // every element of the two inside its new owner
@@ -368,7 +369,8 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
                              std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel, int merge_split_moves, int shift_moves) {
+                             int iterations, bool parallel, int merge_split_moves, int shift_moves,
+                             double min_gain) {
   RefineStats st;
   const auto total_volume = [&] {
     double v = 0.0;
@@ -378,19 +380,19 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
   st.volumes.push_back(total_volume());
   std::vector<int> mark(el.pool.size(), -1);
   std::vector<Eigen::Vector3d> normals = cluster_normals;
-  lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+  lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, min_gain, mark, st);
   // Each kind of move, at most its count, each taken move followed by Lloyd rounds again.
   const auto moves = [&](int count, int& taken, auto&& move) {
     for (int m = 0; m < count; ++m) {
       if (!move()) break;
       ++taken;
       st.volumes.push_back(total_volume());
-      lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+      lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, min_gain, mark, st);
     }
   };
-  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, mark); });
+  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
   moves(merge_split_moves, st.merge_splits,
-        [&] { return merge_split(el, owner, shapes, normals, fit, parallel, mark); });
+        [&] { return merge_split(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
   return st;
 }
 

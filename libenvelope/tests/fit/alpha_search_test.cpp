@@ -26,45 +26,52 @@ fg::AlphaSearchOptions options(fg::AlphaSearchMethod m, const fgtest::Shell& s) 
 }
 
 // Re-ranking: the result is the re-ranked candidate of smallest full volume (recomputed
-// independently), the candidates are the `rerank` best proxy alphas plus alpha 0, and the result
-// is never worse than alpha 0 under the full fit.
+// independently), the candidates are the `rerank` best proxy alphas plus alpha 0 and alpha 0 at
+// the restart seeds, and the result is never worse than alpha 0 (at the given seed) under the full fit.
 TEST(AlphaSearch, RerankedResultIsTheBestFullFit) {
   const fgtest::Shell s = fgtest::make_shell(6, 4);
-  for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga}) {
-    auto o = options(m, s);
-    o.objective = fg::AlphaObjective::fast;
-    o.rerank = 2;
-    const auto r = fg::search_alpha(s.points, s.normals, o);
-    ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
-    ASSERT_TRUE(r.volume_is_full);
-    // Expected candidates from the history: the two smallest proxy volumes, and 0.
-    std::vector<std::pair<double, double>> h;
-    for (const auto& [a, v] : r.history) h.emplace_back(v, a);
-    std::sort(h.begin(), h.end());
-    std::vector<double> want = {h[0].second, h[1].second};
-    if (std::find(want.begin(), want.end(), 0.0) == want.end()) want.push_back(0.0);
-    std::sort(want.begin(), want.end());
-    std::vector<double> got;
-    for (const auto& [a, v] : r.reranked) got.push_back(a);
-    EXPECT_EQ(got, want);
-    double best = 1e300, at0 = 0;
-    for (double a : want) {
-      fg::KMeansOptions ko = o.kmeans;
-      ko.alpha = a;
-      const auto km = fg::normal_kmeans(s.points, s.normals, ko);
-      const double v = fg::fit_envelope(s.points, s.normals, km.labels, o.fit).total_volume;
-      if (a == 0.0) at0 = v;
-      if (v < best) best = v;
-      if (a == r.alpha) {
-        EXPECT_EQ(km.labels, r.clustering.labels);
+  for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga})
+    for (int restarts : {0, 2}) {
+      auto o = options(m, s);
+      o.objective = fg::AlphaObjective::fast;
+      o.rerank = 2;
+      o.restarts = restarts;
+      const auto r = fg::search_alpha(s.points, s.normals, o);
+      ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
+      ASSERT_TRUE(r.volume_is_full);
+      // Expected candidates from the history: the two smallest proxy volumes, and 0; then the restarts.
+      std::vector<std::pair<double, double>> h;
+      for (const auto& [a, v] : r.history) h.emplace_back(v, a);
+      std::sort(h.begin(), h.end());
+      std::vector<double> want = {h[0].second, h[1].second};
+      if (std::find(want.begin(), want.end(), 0.0) == want.end()) want.push_back(0.0);
+      std::sort(want.begin(), want.end());
+      std::vector<std::uint64_t> want_seeds(want.size(), o.kmeans.seed);
+      for (int k = 1; k <= restarts; ++k) want.push_back(0.0), want_seeds.push_back(o.kmeans.seed + k);
+      std::vector<double> got;
+      for (const auto& [a, v] : r.reranked) got.push_back(a);
+      EXPECT_EQ(got, want);
+      EXPECT_EQ(r.reranked_seeds, want_seeds);
+      double best = 1e300, at0 = 0;
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        fg::KMeansOptions ko = o.kmeans;
+        ko.alpha = want[i], ko.seed = want_seeds[i];
+        const auto km = fg::normal_kmeans(s.points, s.normals, ko);
+        const double v = fg::fit_envelope(s.points, s.normals, km.labels, o.fit).total_volume;
+        EXPECT_EQ(v, r.reranked[i].second) << "candidate " << i;
+        if (want[i] == 0.0 && want_seeds[i] == o.kmeans.seed) at0 = v;
+        if (v < best) best = v;
+        if (want[i] == r.alpha && want_seeds[i] == r.seed) {
+          EXPECT_EQ(km.labels, r.clustering.labels);
+        }
       }
+      EXPECT_EQ(r.volume, best);
+      EXPECT_LE(r.volume, at0);
+      const auto again = fg::search_alpha(s.points, s.normals, o);
+      EXPECT_EQ(again.alpha, r.alpha);
+      EXPECT_EQ(again.seed, r.seed);
+      EXPECT_EQ(again.volume, r.volume);
     }
-    EXPECT_EQ(r.volume, best);
-    EXPECT_LE(r.volume, at0);
-    const auto again = fg::search_alpha(s.points, s.normals, o);
-    EXPECT_EQ(again.alpha, r.alpha);
-    EXPECT_EQ(again.volume, r.volume);
-  }
 }
 
 TEST(AlphaSearch, ResultIsTheBestEvaluatedAndReproducible) {

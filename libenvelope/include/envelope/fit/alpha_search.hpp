@@ -25,14 +25,17 @@
 //   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
 //   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
 //   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
-// Re-ranking (rerank R > 0, fast objective only; default 2): after the search, the R alphas of
-// smallest proxy volume and alpha 0 are fitted in full and the smallest full volume wins (ties
-// to the smaller alpha); `volume` is then that full volume. Reason: on the main job's mesh
+// Re-ranking (rerank R > 0, fast objective only; default 1): after the search, the R alphas of
+// smallest proxy volume, alpha 0, and alpha 0 at `restarts` further k-means seeds (seed + 1 ..
+// seed + restarts; default 1) are fitted in full and the smallest full volume wins (ties to the
+// earlier candidate: alphas ascending at the given seed, then the restarts); `volume` is then
+// that full volume, `seed` the winner's k-means seed. A clustering equal to an earlier
+// candidate's (k-means from two seeds often converges to one partition) is fitted once. Reason: on the main job's mesh
 // clouds the proxy ranks neighbouring alphas poorly (its volumes are 2.5-3.5x the full fit's,
 // and near alpha 0 a small change of alpha changes the clustering), and the searched alpha was
 // worse than alpha 0 under the full fit on 6 of the 8 rotor37/rotor67 K 2-8 cases of the
 // envelope table; with re-ranking the result can never be worse than alpha 0 (Euclidean
-// k-means, the baselines' clustering). It costs R + 1 full fits.
+// k-means, the baselines' clustering). It costs at most R + 1 + restarts full fits.
 // So brent is the default (at the default budget of 12 it was never worse than 1.14x the grid's
 // best; ga needs about 48 evaluations to match it). A 4-8x larger budget finds 1-7% less.
 #pragma once
@@ -60,7 +63,8 @@ struct AlphaSearchOptions {
   ProxyFitOptions proxy;                        // objective fast
   AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
   int evaluations = 12;                         // budget (brent); ga uses population x generations
-  int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
+  int rerank = 1;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
+  int restarts = 1;                             // with rerank: alpha 0 also at seeds seed+1 .. seed+restarts
   int population = 6;                           // ga
   int generations = 2;                          // ga
   std::uint64_t seed = 1;                       // ga
@@ -75,6 +79,9 @@ struct AlphaSearchResult {
   double volume = 0.0;                            // m^3, objective (proxy or full volume) at alpha
   bool volume_is_full = false;                    // volume from the full fit (re-ranking ran)
   std::vector<std::pair<double, double>> reranked;  // (alpha, full volume) of the re-ranked candidates
+  std::vector<std::uint64_t> reranked_seeds;       // the k-means seed of each of them
+  std::uint64_t seed = 1;                          // the k-means seed of `clustering`
+  int refits = 0;                                  // re-ranked clusterings fitted (equal ones once)
   int evaluations = 0;                            // distinct alphas evaluated
   KMeansResult clustering;                        // at alpha
   FitEnvelopeResult fit;                          // re-ranking ran: the full fit of `clustering`

@@ -51,6 +51,7 @@ struct ClusterCloudResult {
   std::vector<KnownFit> fitted;     // the search's full fit of these clusters, or empty
   std::vector<std::pair<double, double>> history;   // searched, one part: (alpha, objective volume)
   std::vector<std::pair<double, double>> reranked;  // searched, one part: (alpha, full volume)
+  std::vector<std::uint64_t> reranked_seeds;        // and the k-means seed of each
 };
 
 // points, normals: N x 3 (metres, unit normals); faces: triangles over them, or empty (a plain

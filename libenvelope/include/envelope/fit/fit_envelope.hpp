@@ -50,6 +50,9 @@ struct FitEnvelopeOptions {
   // level move to it, which grows; the pair of largest gain, taken only when the total falls,
   // each followed by Lloyd rounds). 0 = none.
   int shift = 0;
+  // With refine: a Lloyd round, shift or merge-split move that gains less than this fraction of
+  // the total volume ends the rounds / is not taken (1e-3: 0.1%).
+  double refine_min_gain = 1e-3;
   // Shapes already fitted to clusters (fit_cache.hpp; not owned, nullptr = none): a cluster whose
   // digest matches one is given that shape instead of being fitted again, if it encloses the
   // cluster's set (else it is fitted as usual). The result is the cold fit's.

@@ -50,6 +50,10 @@ struct FitOptions {
   double max_exponent = 4.0;    // optimal: n searched in [1, max_exponent]
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
+  // Optimal: a search step (one NLopt run) stops when its last move gains less than this in
+  // log-volume (1e-3: a 0.1% smaller volume); 1e-9 runs every step to convergence. The mvse
+  // baseline always runs to convergence, so optimal's mvse candidate is `--method mvse` itself.
+  double step_tolerance = 1e-3;
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
   // Optimal only: a shape to start from (not owned; e.g. the previous fit of a cluster that lost
   // points). With warm_start_only the search runs from it alone (rotation, centre, n, joint;
