@@ -4,6 +4,9 @@ prints and writes a table, it never fails on a figure).
 
   python3 scripts/benchmarks.py [--bin build/bin] [--old-bin DIR] [--repeat 3]
                                 [--extra-meshes DIR] [--only GROUPS] [-o docs/benchmarks.md]
+  python3 scripts/benchmarks.py --merge PART.md ... -o docs/benchmarks.md
+      (groups run as separate processes, e.g. side by side on a loaded machine, each with -o
+      PART.md; --merge writes one file: every part's header lines, then every part's tables)
 
 Groups (--only, comma-separated; default all):
   n        rotor37_blade, random cloud (fg-sample --points N --seed 1), N = 5k, 20k, 80k, 200k, K 6
@@ -187,7 +190,23 @@ def main():
     ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (group tight)')
     ap.add_argument('--only', default='stages,n,k,sectors,tight,effort')
     ap.add_argument('-o', '--output', default='', help='write the markdown here (e.g. docs/benchmarks.md)')
+    ap.add_argument('--merge', nargs='+', default=[], help='merge the markdown of separate runs')
     a = ap.parse_args()
+    if a.merge:
+        heads, bodies = [], []
+        for f in a.merge:
+            text = open(f).read()
+            cut = text.index('\n## ')
+            heads.append('\n'.join(l for l in text[:cut].splitlines() if l.startswith(('Generated', '- '))))
+            bodies.append(text[cut:])
+        first = open(a.merge[0]).read()
+        md = (first[:first.index('\n')] + '\n\nMerged from %d runs (`python3 scripts/benchmarks.py --merge ...`), '
+              'each run side by side with the others:\n\n' % len(a.merge) + '\n\n'.join(heads) + '\n\n' +
+              first[first.index('Chains:'):first.index('\n## ')] + ''.join(bodies))
+        with open(a.output + '.tmp', 'w') as f:
+            f.write(md)
+        os.replace(a.output + '.tmp', a.output)
+        return 0
     b, old = os.path.abspath(a.bin), os.path.abspath(a.old_bin) if a.old_bin else ''
     groups = a.only.split(',')
     sections = []

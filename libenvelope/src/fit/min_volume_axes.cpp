@@ -33,6 +33,13 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
     f = acc;
     return true;
   };
+  // value()'s domain test alone (no logarithms): the same answer as value() returning true.
+  auto feasible = [&](const Eigen::Vector3d& v) {
+    if ((v.array() <= 0.0).any()) return false;
+    for (std::size_t i = 0; i < k; ++i)
+      if (!(1.0 - A[i].dot(v) > 0.0)) return false;
+    return true;
+  };
   double t = 1.0;
   for (int outer = 0; outer < 60; ++outer) {
     for (int it = 0; it < 80; ++it) {
@@ -53,7 +60,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
       if (dec < 0.0625) {
         // Newton decrement below 1/4: the full step of a self-concordant function stays in the
         // domain and converges quadratically; no Armijo test (it would only see rounding here).
-        while (step > 1e-20 && !value(u + step * d, t, f1)) step *= 0.5;
+        while (step > 1e-20 && !feasible(u + step * d)) step *= 0.5;
       } else {
         value(u, t, f0);
         while (step > 1e-20 && !(value(u + step * d, t, f1) && f1 <= f0 - 0.25 * step * dec)) step *= 0.5;

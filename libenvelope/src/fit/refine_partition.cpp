@@ -29,6 +29,16 @@ double element_level(const SuperEllipsoid& se, const ElementSets& el, std::size_
   return m;
 }
 
+// False when some point of element e lies outside the ball of radius |semi-axes| x sqrt(tau)
+// about se's centre: then its level in se exceeds tau (tau >= 1, n >= 1: |q| > |s| sqrt(tau)
+// puts one |q_j| above s_j tau^(1/2n)), so element_level(se, el, e) > tau without computing it.
+bool may_be_within(const SuperEllipsoid& se, const ElementSets& el, std::size_t e, double tau) {
+  const double r2 = se.semi_axes.squaredNorm() * std::max(1.0, tau) * (1.0 + 1e-9);
+  for (int j = el.start[e]; j < el.start[e + 1]; ++j)
+    if ((el.pool[el.index[j]] - se.center).squaredNorm() > r2) return false;
+  return true;
+}
+
 // The points of cluster k's elements, each pool point once (in element order).
 std::vector<Eigen::Vector3d> owned_points(const ElementSets& el, const std::vector<int>& owner, int k,
                                           std::vector<int>& mark) {
@@ -55,7 +65,7 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
     const int a = owner[e];
     double best = element_level(shapes[a], el, e);
     for (std::size_t k = 0; k < K; ++k) {
-      if (static_cast<int>(k) == a) continue;
+      if (static_cast<int>(k) == a || !may_be_within(shapes[k], el, e, 1.0)) continue;
       const double l = element_level(shapes[k], el, e);
       if (l <= keep_level && l < best) best = l, next[e] = static_cast<int>(k);
     }
@@ -303,7 +313,12 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   };
   // Candidates are screened with a third of the fit's evaluations per search step; the one taken
   // is refitted with the full budget, and taken only if it still gains.
-  FitOptions screen = fit;
+  // The neighbour j must turn to take the shifted elements and i to shrink around what is left:
+  // their warm searches run to steps of at most 1e-4 (a search stopped at 0.1% steps takes no
+  // shift on rotor37_blade where this takes 3, docs/envelope.md).
+  FitOptions full = fit;
+  full.step_tolerance = std::min(fit.step_tolerance, 1e-4);
+  FitOptions screen = full;
   screen.evaluations = std::max(5, fit.evaluations / 3);
   std::vector<Cand> cand;
   for (int i = 0; i < K; ++i)
@@ -314,15 +329,17 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
           c.i = i, c.j = j, c.tau = tau;
           cand.push_back(c);
         }
+  const auto within = [&](const Cand& cd, std::size_t e) {
+    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_level(shapes[cd.j], el, e) <= cd.tau;
+  };
   const auto screen_one = [&](Cand& cd) {
-    std::vector<int> next(owner), m(mark);
     long moved = 0, left = 0;
-    for (std::size_t e = 0; e < owner.size(); ++e) {
-      if (owner[e] != cd.i) continue;
-      if (element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j, ++moved;
-      else ++left;
-    }
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] == cd.i) ++(within(cd, e) ? moved : left);
     if (moved == 0 || left == 0) return;
+    std::vector<int> next(owner), m(mark);
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
     SuperEllipsoid a, b;
     if (!warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], shapes[cd.i], screen, a)) return;
     if (!warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], shapes[cd.j], screen, b)) return;
@@ -344,12 +361,12 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   Cand& cd = cand[best];
   std::vector<int> next(owner);
   for (std::size_t e = 0; e < owner.size(); ++e)
-    if (owner[e] == cd.i && element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j;
+    if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
   {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed)
     std::vector<int> m(mark);
     SuperEllipsoid a, b;
-    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, fit, a) && a.volume() < cd.si.volume()) cd.si = a;
-    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, fit, b) && b.volume() < cd.sj.volume()) cd.sj = b;
+    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, full, a) && a.volume() < cd.si.volume()) cd.si = a;
+    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, full, b) && b.volume() < cd.sj.volume()) cd.sj = b;
     if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > min_gain * total))
       return false;
   }

@@ -25,7 +25,7 @@
 //   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
 //   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
 //   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
-// Re-ranking (rerank R > 0, fast objective only; default 1): after the search, the R alphas of
+// Re-ranking (rerank R > 0, fast objective only; default 2): after the search, the R alphas of
 // smallest proxy volume, alpha 0, and alpha 0 at `restarts` further k-means seeds (seed + 1 ..
 // seed + restarts; default 1) are fitted in full and the smallest full volume wins (ties to the
 // earlier candidate: alphas ascending at the given seed, then the restarts); `volume` is then
@@ -63,7 +63,7 @@ struct AlphaSearchOptions {
   ProxyFitOptions proxy;                        // objective fast
   AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
   int evaluations = 12;                         // budget (brent); ga uses population x generations
-  int rerank = 1;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
+  int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
   int restarts = 1;                             // with rerank: alpha 0 also at seeds seed+1 .. seed+restarts
   int population = 6;                           // ga
   int generations = 2;                          // ga
