@@ -4,9 +4,10 @@ prints and writes a table, it never fails on a figure).
 
   python3 scripts/benchmarks.py [--bin build/bin] [--old-bin DIR] [--repeat 3]
                                 [--extra-meshes DIR] [--only GROUPS] [-o docs/benchmarks.md]
-  python3 scripts/benchmarks.py --merge PART.md ... -o docs/benchmarks.md
+  python3 scripts/benchmarks.py --merge PART.md|PART.log ... -o docs/benchmarks.md
       (groups run as separate processes, e.g. side by side on a loaded machine, each with -o
-      PART.md; --merge writes one file: every part's header lines, then every part's tables)
+      PART.md; --merge writes one file: every part's header lines, then every part's tables; a
+      run stopped before its end contributes the rows it printed on stdout, saved as PART.log)
 
 Groups (--only, comma-separated; default all):
   n        rotor37_blade, random cloud (fg-sample --points N --seed 1), N = 5k, 20k, 80k, 200k, K 6
@@ -15,6 +16,7 @@ Groups (--only, comma-separated; default all):
            hecc_impeller_sector3 K 48
   tight    every bundled single blade at 20k points, K 6, and every *.stl in --extra-meshes
   effort   fg-fit --effort quick | default | thorough on rotor37 20k K 6 and hecc_impeller_sector3 K 48
+           (after the alpha search), and --effort quick after fg-cluster --alpha 0
   stages   where the default chain's time goes, rotor37 20k K 6, per binary set: the alpha search
            without (--rerank 0) and with its re-ranking, fg-fit on its output with --refine 0
            (the re-ranking's fits reused), --shift 0 (Lloyd rounds only) and the default
@@ -169,7 +171,7 @@ def header(args):
         '',
         '- commit: %s%s' % (sh('git rev-parse --short HEAD'), ' (with uncommitted changes)' if sh('git status --porcelain -uno') else ''),
         '- machine: %s, %d cores, %s' % (cpu, os.cpu_count(), platform.platform()),
-        '- date: %s UTC; load average at the start: %s' % (
+        '- written: %s UTC; load average then: %s' % (
             datetime.datetime.utcnow().strftime('%Y-%m-%d %H:%M'), ' '.join(open('/proc/loadavg').read().split()[:3])),
         '- repeats: %d per chain, interleaved; wall and CPU are medians; "base" is the mvse chain of the same binaries'
         % args.repeat,
@@ -196,10 +198,38 @@ def main():
         heads, bodies = [], []
         for f in a.merge:
             text = open(f).read()
+            if f.endswith('.log'):
+                rows, stages = [], []
+                for line in text.splitlines():
+                    w = line.split()
+                    if ' K ' in line and ' vol ' in line:
+                        i = w.index('K')
+                        j = w.index('vol')
+                        num = lambda key, off=1: float(w[w.index(key, j) + off])
+                        rows.append({'case': ' '.join(w[:i]), 'k': int(w[i + 1]), 'chain': ' '.join(w[i + 2:j]),
+                                     'volume': float(w[j + 1]), 'tightness': num('tight'), 'wall': num('wall'),
+                                     'cpu': num('cpu'), 'base': w[w.index('/', j) + 1],
+                                     'wall_ratio': float(w[w.index('/', j) + 3]), 'cpu_ratio': float(w[w.index('/', j) + 5]),
+                                     'vs_anchor': float(w[-1])})
+                    elif ' wall ' in line and ' cpu ' in line:
+                        stages.append((w[0], ' '.join(w[1:w.index('wall')]), float(w[w.index('wall') + 1]),
+                                       float(w[w.index('cpu') + 1])))
+                body = '\n## %s (rows of a run stopped before its end: %s)\n\n' % (
+                    os.path.basename(f)[:-4], os.path.basename(f))
+                if rows:
+                    body += table(rows) + '\n'
+                if stages:
+                    body += '\n'.join(['| binaries | stage | wall s | CPU s |', '|---|---|---|---|'] +
+                                       ['| %s | %s | %.3f | %.3f |' % r for r in stages]) + '\n'
+                bodies.append(body)
+                continue
             cut = text.index('\n## ')
             heads.append('\n'.join(l for l in text[:cut].splitlines() if l.startswith(('Generated', '- '))))
             bodies.append(text[cut:])
-        first = open(a.merge[0]).read()
+        mds = [f for f in a.merge if f.endswith('.md')]
+        first = open(mds[0]).read() if mds else header(a) + '\n## '
+        if not mds:
+            heads.append('\n'.join(l for l in first.splitlines() if l.startswith(('Generated', '- '))))
         md = (first[:first.index('\n')] + '\n\nMerged from %d runs (`python3 scripts/benchmarks.py --merge ...`), '
               'each run side by side with the others:\n\n' % len(a.merge) + '\n\n'.join(heads) + '\n\n' +
               first[first.index('Chains:'):first.index('\n## ')] + ''.join(bodies))
@@ -259,6 +289,7 @@ def main():
                 cs = {'mvse': (b, '--alpha 0', '--method mvse')}
                 for e in ('quick', 'default', 'thorough'):
                     cs['effort ' + e] = (b, '--alpha search', '--effort ' + e)
+                cs['alpha 0, effort quick'] = (b, '--alpha 0', '--effort quick')
                 rows += run_case(name, c, k, cs, a.repeat, tmp, v)
             sections.append(('fg-fit --effort: volume against time', rows))
         stages = ''

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <map>
 #include <random>
 #include <set>
@@ -102,6 +104,12 @@ TEST(FitEnvelope, RejectsDegenerateClustersAndLabels) {
   fo.fit.thickness = -1;
   EXPECT_THROW(fg::fit_envelope(s.points, s.normals, std::vector<int>(s.points.size(), 0), fo), std::invalid_argument);
   EXPECT_THROW(fg::fit_envelope({}, {}, {}, {}), std::invalid_argument);
+  fo.fit.thickness = 0;
+  for (double g : {1.0, -1e-3, std::nan("")}) {
+    fo.refine_min_gain = g;
+    EXPECT_THROW(fg::fit_envelope(s.points, s.normals, std::vector<int>(s.points.size(), 0), fo), std::invalid_argument)
+        << g;
+  }
 }
 
 // The shell as an indexed mesh: exact duplicate corners welded, one unit normal per vertex.

@@ -145,5 +145,9 @@ TEST(FitSuperellipsoid, RejectsBadInput) {
   o.thickness = 0.1;
   EXPECT_THROW(fg::fit_superellipsoid({}, V(0, 0, 1), P, o), std::invalid_argument);
   EXPECT_THROW(fg::fit_superellipsoid(P, V(0, 0, 0), P, o), std::invalid_argument);
+  for (double st : {0.0, 1.0, -1e-3, std::nan("")}) {
+    o.step_tolerance = st;
+    EXPECT_THROW(fg::fit_superellipsoid(P, V(0, 0, 1), P, o), std::invalid_argument) << st;
+  }
 }
 }  // namespace

@@ -51,7 +51,8 @@ struct FitEnvelopeOptions {
   // each followed by Lloyd rounds). 0 = none.
   int shift = 0;
   // With refine: a Lloyd round, shift or merge-split move that gains less than this fraction of
-  // the total volume ends the rounds / is not taken (1e-3: 0.1%).
+  // the total volume ends the rounds / is not taken (1e-3: 0.1%); in [0, 1), else
+  // std::invalid_argument.
   double refine_min_gain = 1e-3;
   // Shapes already fitted to clusters (fit_cache.hpp; not owned, nullptr = none): a cluster whose
   // digest matches one is given that shape instead of being fitted again, if it encloses the

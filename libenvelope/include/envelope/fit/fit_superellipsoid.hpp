@@ -53,6 +53,7 @@ struct FitOptions {
   // Optimal: a search step (one NLopt run) stops when its last move gains less than this in
   // log-volume (1e-3: a 0.1% smaller volume); 1e-9 runs every step to convergence. The mvse
   // baseline always runs to convergence, so optimal's mvse candidate is `--method mvse` itself.
+  // In (0, 1), else std::invalid_argument.
   double step_tolerance = 1e-3;
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
   // Optimal only: a shape to start from (not owned; e.g. the previous fit of a cluster that lost
