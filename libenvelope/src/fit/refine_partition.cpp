@@ -29,6 +29,16 @@ double element_level(const SuperEllipsoid& se, const ElementSets& el, std::size_
   return m;
 }
 
+// False when some point of element e lies outside the ball of radius |semi-axes| x sqrt(tau)
+// about se's centre: then its level in se exceeds tau (tau >= 1, n >= 1: |q| > |s| sqrt(tau)
+// puts one |q_j| above s_j tau^(1/2n)), so element_level(se, el, e) > tau without computing it.
+bool may_be_within(const SuperEllipsoid& se, const ElementSets& el, std::size_t e, double tau) {
+  const double r2 = se.semi_axes.squaredNorm() * std::max(1.0, tau) * (1.0 + 1e-9);
+  for (int j = el.start[e]; j < el.start[e + 1]; ++j)
+    if ((el.pool[el.index[j]] - se.center).squaredNorm() > r2) return false;
+  return true;
+}
+
 // The points of cluster k's elements, each pool point once (in element order).
 std::vector<Eigen::Vector3d> owned_points(const ElementSets& el, const std::vector<int>& owner, int k,
                                           std::vector<int>& mark) {
@@ -55,7 +65,7 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
     const int a = owner[e];
     double best = element_level(shapes[a], el, e);
     for (std::size_t k = 0; k < K; ++k) {
-      if (static_cast<int>(k) == a) continue;
+      if (static_cast<int>(k) == a || !may_be_within(shapes[k], el, e, 1.0)) continue;
       const double l = element_level(shapes[k], el, e);
       if (l <= keep_level && l < best) best = l, next[e] = static_cast<int>(k);
     }
@@ -71,10 +81,10 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
 namespace {
 
 // Lloyd rounds (assign, then warm refit of the changed clusters) until nothing moves, a round
-// gains less than 0.01%, or `iterations` rounds; adds to st.
+// gains less than min_gain (a fraction of the total volume), or `iterations` rounds; adds to st.
 void lloyd_rounds(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                   const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit, int iterations,
-                  bool parallel, std::vector<int>& mark, RefineStats& st) {
+                  bool parallel, double min_gain, std::vector<int>& mark, RefineStats& st) {
   const int K = static_cast<int>(shapes.size());
   double total = 0.0;
   for (const auto& s : shapes) total += s.volume();
@@ -116,7 +126,7 @@ void lloyd_rounds(const ElementSets& el, std::vector<int>& owner, std::vector<Su
     for (const auto& s : shapes) now += s.volume();
     st.volumes.push_back(now);
     ++st.iterations;
-    if (now > total * (1.0 - 1e-4)) break;  // converged: less than 0.01% gained
+    if (now > total * (1.0 - min_gain)) break;  // converged: less than min_gain gained
     total = now;
   }
 }
@@ -172,11 +182,11 @@ bool split_at_median(const ElementSets& el, const std::vector<int>& owner, int w
 // their principal axis, and a pair (i, j) of the other clusters is merged into slot i, so that
 // the second half of w takes slot j. The halves and every pair's union get cold optimal fits (in
 // parallel), and the pair of largest gain is taken when the move lowers the total volume by more
-// than 0.01%. Every element stays inside its (new) owner: each fit encloses its whole set with
+// than min_gain of it. Every element stays inside its (new) owner: each fit encloses its whole set with
 // the fit's margin, checked again per element before the move is taken. Returns whether a move
 // was taken.
 bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
-                 std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
+                 std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel, double min_gain,
                  std::vector<int>& mark) {
   const int K = static_cast<int>(shapes.size());
   if (K < 3) return false;
@@ -227,12 +237,12 @@ bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<Sup
     tbb::parallel_for(std::size_t(0), nc, merge_one);
   else
     for (std::size_t c = 0; c < nc; ++c) merge_one(c);
-  // The pair of largest gain (first in pair order on ties), if it gains more than 0.01%.
+  // The pair of largest gain (first in pair order on ties), if it gains more than min_gain.
   double total = 0.0;
   for (const auto& sh : shapes) total += sh.volume();
   const double keep_level = 1.0 - fit.level_margin;
   long best = -1;
-  double best_gain = 1e-4 * total;
+  double best_gain = min_gain * total;
   for (std::size_t c = 0; c < nc; ++c) {
     if (!mok[c]) continue;
     const int i = cand[c].first, j = cand[c].second;
@@ -288,10 +298,10 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
 // whose level in j is at most tau (those just outside j, and any inside it) move to j; i is
 // refitted warm (a subset: its shape stays feasible, it can only shrink) and j warm from its shape
 // grown to hold them. The candidate of largest gain is taken when i's and j's volumes together
-// fall by more than 0.01% of the total. Lloyd's zero-growth moves cannot make these: j must grow.
+// fall by more than min_gain of the total. Lloyd's zero-growth moves cannot make these: j must grow.
 bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                       const std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
-                      const std::vector<int>& mark) {
+                      double min_gain, const std::vector<int>& mark) {
   const int K = static_cast<int>(shapes.size());
   static constexpr double kBands[] = {1.1, 1.5};  // 3.0 measured: never the best (session 9)
   struct Cand {
@@ -303,7 +313,12 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   };
   // Candidates are screened with a third of the fit's evaluations per search step; the one taken
   // is refitted with the full budget, and taken only if it still gains.
-  FitOptions screen = fit;
+  // The neighbour j must turn to take the shifted elements and i to shrink around what is left:
+  // their warm searches run to steps of at most 1e-4 (a search stopped at 0.1% steps takes no
+  // shift on rotor37_blade where this takes 3, docs/envelope.md).
+  FitOptions full = fit;
+  full.step_tolerance = std::min(fit.step_tolerance, 1e-4);
+  FitOptions screen = full;
   screen.evaluations = std::max(5, fit.evaluations / 3);
   std::vector<Cand> cand;
   for (int i = 0; i < K; ++i)
@@ -314,22 +329,24 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
           c.i = i, c.j = j, c.tau = tau;
           cand.push_back(c);
         }
-  auto one = [&](std::size_t c) {
-    Cand& cd = cand[c];
-    std::vector<int> next(owner), m(mark);
+  const auto within = [&](const Cand& cd, std::size_t e) {
+    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_level(shapes[cd.j], el, e) <= cd.tau;
+  };
+  const auto screen_one = [&](Cand& cd) {
     long moved = 0, left = 0;
-    for (std::size_t e = 0; e < owner.size(); ++e) {
-      if (owner[e] != cd.i) continue;
-      if (element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j, ++moved;
-      else ++left;
-    }
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] == cd.i) ++(within(cd, e) ? moved : left);
     if (moved == 0 || left == 0) return;
+    std::vector<int> next(owner), m(mark);
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
     SuperEllipsoid a, b;
     if (!warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], shapes[cd.i], screen, a)) return;
     if (!warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], shapes[cd.j], screen, b)) return;
     cd.si = a, cd.sj = b, cd.ok = true;
     cd.gain = shapes[cd.i].volume() + shapes[cd.j].volume() - a.volume() - b.volume();
   };
+  auto one = [&](std::size_t c) { screen_one(cand[c]); };
   if (parallel)
     tbb::parallel_for(std::size_t(0), cand.size(), one);
   else
@@ -337,20 +354,21 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   double total = 0.0;
   for (const auto& sh : shapes) total += sh.volume();
   long best = -1;
-  double best_gain = 1e-4 * total;
+  double best_gain = min_gain * total;
   for (std::size_t c = 0; c < cand.size(); ++c)
     if (cand[c].ok && cand[c].gain > best_gain) best_gain = cand[c].gain, best = static_cast<long>(c);
   if (best < 0) return false;
   Cand& cd = cand[best];
   std::vector<int> next(owner);
   for (std::size_t e = 0; e < owner.size(); ++e)
-    if (owner[e] == cd.i && element_level(shapes[cd.j], el, e) <= cd.tau) next[e] = cd.j;
+    if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
   {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed)
     std::vector<int> m(mark);
     SuperEllipsoid a, b;
-    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, fit, a) && a.volume() < cd.si.volume()) cd.si = a;
-    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, fit, b) && b.volume() < cd.sj.volume()) cd.sj = b;
-    if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > 1e-4 * total)) return false;
+    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, full, a) && a.volume() < cd.si.volume()) cd.si = a;
+    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, full, b) && b.volume() < cd.sj.volume()) cd.sj = b;
+    if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > min_gain * total))
+      return false;
   }
   const double keep_level = 1.0 - fit.level_margin;
   for (std::size_t e = 0; e < next.size(); ++e)  // every element of the two inside its new owner
@@ -368,7 +386,8 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
 RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
                              std::vector<SuperEllipsoid>& shapes,
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
-                             int iterations, bool parallel, int merge_split_moves, int shift_moves) {
+                             int iterations, bool parallel, int merge_split_moves, int shift_moves,
+                             double min_gain) {
   RefineStats st;
   const auto total_volume = [&] {
     double v = 0.0;
@@ -378,19 +397,19 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
   st.volumes.push_back(total_volume());
   std::vector<int> mark(el.pool.size(), -1);
   std::vector<Eigen::Vector3d> normals = cluster_normals;
-  lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+  lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, min_gain, mark, st);
   // Each kind of move, at most its count, each taken move followed by Lloyd rounds again.
   const auto moves = [&](int count, int& taken, auto&& move) {
     for (int m = 0; m < count; ++m) {
       if (!move()) break;
       ++taken;
       st.volumes.push_back(total_volume());
-      lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, mark, st);
+      lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, min_gain, mark, st);
     }
   };
-  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, mark); });
+  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
   moves(merge_split_moves, st.merge_splits,
-        [&] { return merge_split(el, owner, shapes, normals, fit, parallel, mark); });
+        [&] { return merge_split(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
   return st;
 }
 
