@@ -10,6 +10,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Tests need GoogleTest, benchmarks Google Benchmark; a plain build of the tools needs neither:
+#   cmake -S . -B build -DBUILD_TESTING=OFF   (CTest's standard option, default ON)
+# Defined before any find_package: CGAL's config would define it OFF.
+option(BUILD_TESTING "Build the unit and tool tests (needs GoogleTest)" ON)
 
 # Robustness builds (issue 15, docs/robustness.md); each in its own build folder.
 #   FG_SANITIZE: ASan + UBSan on the whole project (scripts/sanitize.sh, build-asan/).
@@ -78,8 +82,19 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)  # openc
 find_package(TBB REQUIRED)                                         # TBB::tbb
 find_package(orocos_kdl REQUIRED)                                  # no target: made below
 find_package(nlohmann_json 3 REQUIRED)                             # nlohmann_json::nlohmann_json
-find_package(GTest REQUIRED)                                       # GTest::gtest_main
-find_package(benchmark REQUIRED)                                   # benchmark::benchmark
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)                                     # GTest::gtest_main
+endif()
+find_package(benchmark QUIET)                                      # benchmark::benchmark
+if(BUILD_TESTING OR benchmark_FOUND)
+  set(_fg_bench_default ON)
+else()
+  set(_fg_bench_default OFF)
+endif()
+option(FG_BUILD_BENCHMARKS "Define the benchmark programs (target benchmarks; needs Google Benchmark)" ${_fg_bench_default})
+if(FG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
 find_package(Threads REQUIRED)
 
 if(NOT TARGET fg::kdl)
@@ -116,11 +131,17 @@ if(FG_SANITIZE)  # GCC's -fsanitize changes what its flow warnings see: reported
   target_compile_options(fg_warnings INTERFACE -Wno-error)
 endif()
 
-enable_testing()
-include(GoogleTest)
+if(BUILD_TESTING)
+  enable_testing()
+  include(GoogleTest)
+endif()
 
-# fg_add_gtests(<lib> <dir>): one test executable per tests/*_test.cpp file.
+# fg_add_gtests(<lib> <dir>): one test executable per tests/*_test.cpp file (none without
+# BUILD_TESTING).
 function(fg_add_gtests lib dir)
+  if(NOT BUILD_TESTING)
+    return()
+  endif()
   file(GLOB _tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
   foreach(_t ${_tests})
     get_filename_component(_name ${_t} NAME_WE)
@@ -141,7 +162,9 @@ add_subdirectory(libenvelope)
 add_subdirectory(libsafety)
 add_subdirectory(libplot)
 add_subdirectory(tools)
-add_subdirectory(bench)
+if(FG_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 if(FG_FUZZ)
   add_subdirectory(formats/fuzz)
   add_subdirectory(libenvelope/fuzz)

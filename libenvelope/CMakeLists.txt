@@ -36,9 +36,11 @@ fg_add_gtests(fg_envelope_embree tests/embree)
 
 # Issue 14's dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
 # 2 mm versions are disabled in the default suite and run with `ctest -L long`.
-target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)
-foreach(_long RandomBladeShells100 BundledBladesSplitClouds)
-  add_test(NAME OptimalDominates.${_long}
-    COMMAND optimal_dominates_test --gtest_also_run_disabled_tests --gtest_filter=OptimalDominates.DISABLED_${_long})
-  set_tests_properties(OptimalDominates.${_long} PROPERTIES LABELS long ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-endforeach()
+if(BUILD_TESTING)
+  target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)
+  foreach(_long RandomBladeShells100 BundledBladesSplitClouds)
+    add_test(NAME OptimalDominates.${_long}
+      COMMAND optimal_dominates_test --gtest_also_run_disabled_tests --gtest_filter=OptimalDominates.DISABLED_${_long})
+    set_tests_properties(OptimalDominates.${_long} PROPERTIES LABELS long ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

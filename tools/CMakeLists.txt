@@ -1,3 +1,4 @@
+include(GNUInstallDirs)
 file(GLOB FG_COMMON_SRC CONFIGURE_DEPENDS common/*.cpp)
 add_library(fg_common STATIC ${FG_COMMON_SRC})
 target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/common)
@@ -27,15 +28,20 @@ foreach(_dir ${FG_TOOL_DIRS})
     list(APPEND FG_TOOLS ${_tool})
   endif()
 endforeach()
+# `cmake --install build --prefix P` puts the seven tools in P/bin; they read nothing from the
+# source or build tree at run time (the Franka data is compiled into libsafety).
+install(TARGETS ${FG_TOOLS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 fg_add_gtests(fg_common common/tests)
 
 # Tools are tested as binaries: tools/tests/<name>.sh, run with the bin folder and sources.
-file(GLOB _tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.sh)
-foreach(_t ${_tool_tests})
-  get_filename_component(_name ${_t} NAME_WE)
-  add_test(NAME tool.${_name} COMMAND bash ${_t})
-  set_tests_properties(tool.${_name} PROPERTIES ENVIRONMENT
-    "FG_BIN=${PROJECT_BINARY_DIR}/bin;FG_SOURCE_DIR=${PROJECT_SOURCE_DIR};FG_TMP=${PROJECT_BINARY_DIR}/tooltests" TIMEOUT 600)
-endforeach()
-# The regression gate compares time ratios: it runs alone, not beside another test (ctest -j).
-set_tests_properties(tool.regress PROPERTIES RUN_SERIAL TRUE)
+if(BUILD_TESTING)
+  file(GLOB _tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.sh)
+  foreach(_t ${_tool_tests})
+    get_filename_component(_name ${_t} NAME_WE)
+    add_test(NAME tool.${_name} COMMAND bash ${_t})
+    set_tests_properties(tool.${_name} PROPERTIES ENVIRONMENT
+      "FG_BIN=${PROJECT_BINARY_DIR}/bin;FG_SOURCE_DIR=${PROJECT_SOURCE_DIR};FG_TMP=${PROJECT_BINARY_DIR}/tooltests;FG_BUILD_DIR=${PROJECT_BINARY_DIR}" TIMEOUT 600)
+  endforeach()
+  # The regression gate compares time ratios: it runs alone, not beside another test (ctest -j).
+  set_tests_properties(tool.regress PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -1,5 +1,6 @@
 #include "cli.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -8,6 +9,8 @@
 #include <exception>
 #include <iostream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "formats/error.hpp"
 #include "formats/io.hpp"
@@ -21,12 +24,27 @@ namespace {
 Common* g_common = nullptr;
 std::string g_tool = "fg";
 
+std::vector<std::pair<CLI::Option*, std::string>> g_expert;  // hidden from --help, shown by --help-all
+
+bool stdin_is_pipe() {
+  struct stat st {};
+  return ::fstat(STDIN_FILENO, &st) == 0 && S_ISFIFO(st.st_mode);
+}
+
+// The readers say "<stdin>: empty file"; on a pipe the likely cause is the command before it.
+std::string worded(std::string m) {
+  const std::string empty_stdin = fg::display_name("-") + ": empty file";
+  if (m == empty_stdin)
+    m = fg::display_name("-") + ": empty input" + (stdin_is_pipe() ? " (did the previous command in the pipe fail?)" : "");
+  return m;
+}
+
 void error_line(const std::string& msg) {
   // One line: fold any newline a message might carry.
-  std::string m = msg;
+  std::string m = worded(msg);
   for (char& c : m)
     if (c == '\n' || c == '\r') c = ' ';
-  std::fprintf(stderr, "error: %s\n", m.c_str());
+  std::fprintf(stderr, "%s: error: %s\n", g_tool.c_str(), m.c_str());
   std::fflush(stderr);
 }
 }  // namespace
@@ -48,7 +66,14 @@ void add_common(CLI::App& app, Common& common) {
   g_common = &common;
   app.set_version_flag("--version", std::string(app.get_name().empty() ? "fghocbf" : app.get_name()) +
                                          " (fghocbf) " FG_VERSION);
-  app.add_option("--seed", common.seed, "Random seed; same inputs and seed give byte-identical output")
+  app.set_help_all_flag("--help-all", "Print every option, the expert ones included, and exit");
+  app.add_flag("-q,--quiet", common.quiet, "Only errors on stderr");
+  app.add_flag("-v,--verbose", common.verbose, "More detail on stderr");
+  app.add_flag("--progress", common.progress, "Draw progress on stderr even when it is not a terminal");
+}
+
+void add_seed(CLI::App& app, Common& common) {
+  app.add_option("--seed", common.seed, "Random seed; the same inputs and seed give byte-identical output")
       ->check(CLI::Validator(
           [](std::string& t) -> std::string {
             return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos && t.size() <= 20
@@ -57,9 +82,26 @@ void add_common(CLI::App& app, Common& common) {
           },
           "UINT64"))
       ->capture_default_str();
-  app.add_flag("-q,--quiet", common.quiet, "Only errors on stderr");
-  app.add_flag("-v,--verbose", common.verbose, "More detail on stderr");
-  app.add_flag("--progress", common.progress, "Draw progress on stderr even when it is not a terminal");
+}
+
+CLI::Option* expert(CLI::Option* opt, const std::string& group) {
+  g_expert.emplace_back(opt, group);
+  opt->group("");
+  return opt;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string qty(double v, const std::string& unit) { return num(v) + " " + unit; }
+
+std::string fraction(double v) {
+  if (v < 1.0 && v >= 0.99995) return "0.9999";
+  return num(v);
 }
 
 int verbosity() { return g_common ? g_common->verbosity : 1; }
@@ -84,11 +126,12 @@ int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body)
     } catch (const CLI::CallForHelp& e) {
       return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {
+      for (auto& [opt, group] : g_expert) opt->group(group);
       return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
       return app.exit(e);
     } catch (const CLI::ParseError& e) {
-      error_line(g_tool + ": " + e.what() + " (see --help)");
+      error_line(std::string(e.what()) + " (see --help)");
       return 2;
     }
     if (g_common) g_common->verbosity = g_common->quiet ? 0 : (g_common->verbose ? 2 : 1);
@@ -105,13 +148,13 @@ int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body)
     error_line(e.what());
     return 2;
   } catch (const std::bad_alloc&) {
-    error_line(g_tool + ": out of memory (input too large?)");
+    error_line("out of memory (input too large?)");
     return 2;
   } catch (const std::exception& e) {
-    error_line(g_tool + ": internal error: " + e.what());
+    error_line(std::string("internal error: ") + e.what());
     return 2;
   } catch (...) {
-    error_line(g_tool + ": internal error: unknown exception");
+    error_line("internal error: unknown exception");
     return 2;
   }
 }

@@ -1,14 +1,17 @@
 // The one top-level handler every tool uses (CONTRACT.md "Streams and exit codes").
 //   int main(int argc, char** argv) {
-//     CLI::App app{"fg-x: what it does"};
+//     CLI::App app{"fg-x: what it does", "fg-x"};
 //     fg::cli::Common common; fg::cli::add_common(app, common);
-//     ... app.add_option(...) ...
+//     fg::cli::add_seed(app, common);   // only a tool whose output depends on a random choice
+//     ... app.add_option(...) ...; fg::cli::expert(app.add_option(...));  // --help-all only
 //     return fg::cli::run(app, argc, argv, [&] { ...; });
 //   }
 // run() parses (CLI11 errors -> exit 2), calls the body, and maps exceptions to exit codes:
 // fg::InputError, std::invalid_argument, CLI::ParseError -> 2; fg::CheckFailed -> 1; any other
 // exception -> 2 ("internal error: ..."). Each failure prints exactly one line on stderr:
-// "error: <message>". The body may return normally (exit 0) or call fail_check().
+// "<tool>: error: <message>"; an empty standard input is worded as the failure of the command
+// before it in a pipe ("<stdin>: empty input (did the previous command in the pipe fail?)").
+// The body may return normally (exit 0) or call fail_check().
 #pragma once
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -32,8 +35,19 @@ struct Common {
 CLI::Validator in_range(double lo, double hi, bool open_low = false);
 inline CLI::Validator positive(double hi) { return in_range(0.0, hi, true); }
 
-// Adds --version, --seed, -q/--quiet, -v/--verbose, --progress.
+// Adds --version, --help-all, -q/--quiet, -v/--verbose, --progress.
 void add_common(CLI::App& app, Common& common);
+// Adds --seed (into common.seed), for the tools whose output depends on it.
+void add_seed(CLI::App& app, Common& common);
+// Hides an option from --help; --help-all lists it under `group`. Returns the option.
+CLI::Option* expert(CLI::Option* opt, const std::string& group = "Expert options");
+
+// Numbers in the human summary lines: 4 significant digits ("0.07083", "1.263e-05"), with a unit.
+// Machine outputs (JSON, CSV, PLY) keep fg::format_double's round-trip form.
+std::string num(double v);
+std::string qty(double v, const std::string& unit);
+// A fraction in [0, 1] to 4 digits that reads 1 only when it is 1 (0.99996 -> "0.9999").
+std::string fraction(double v);
 
 int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body);
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
                "fg-cluster"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
+  fg::cli::add_seed(app, common);
   fg::cluster_tool::Flags f;
   fg::cluster_tool::add_flags(app, f);
   return fg::cli::run(app, argc, argv, [&] {

@@ -1,5 +1,8 @@
 #include "flags.hpp"
 
+#include <utility>
+#include <vector>
+
 #include "choice.hpp"
 #include "cli.hpp"
 #include "formats/io.hpp"
@@ -19,25 +22,26 @@ void add_control_flags(CLI::App& app, Flags& f) {
   app.add_option("-o,--output", f.output, "Safe trajectory CSV ('-': stdout)");
   app.add_option("--report", f.report_path, "JSON report (metrics, QP statistics, guidance events)");
   app.add_option("--joint-trajectory", f.joint_path,
-                 "Franka at 1 kHz: write t,q1..q7,dq1..dq7 for a libfranka motion generator (docs/replay.md)");
+                 "Franka at --rate 1000: also write t,q1..q7,dq1..dq7 (rad, rad/s), one row per 1 ms, for a libfranka "
+                 "motion generator");
   app.add_option("--timing", f.timing_path,
-                 "JSON wall-clock figures (qp_median_us, qp_max_us, step_median_us, ...)");
-  app.add_flag("--allow-unsafe", f.allow_unsafe, "Exit 0 (with a warning) even if the trajectory is unsafe");
+                 "Also write wall-clock figures as JSON (QP and step times, us; kept out of the report)");
+  app.add_flag("--allow-unsafe", f.allow_unsafe, "Exit 0 (with a warning) even when a check fails");
   app.add_option("--rate", f.opt.rate, "Control rate, Hz")->capture_default_str()
       ->check(fg::cli::positive(1e5));
-  app.add_option("--mass", f.mass, "Point robot mass, kg")->capture_default_str()
+  app.add_option("--mass", f.mass, "Point robot: mass, kg")->capture_default_str()
       ->check(fg::cli::positive(1e4));
-  app.add_option("--stiffness", f.opt.nominal.stiffness, "PD stiffness K of eq. 20, N/m")
+  app.add_option("--stiffness", f.opt.nominal.stiffness, "Nominal PD stiffness K (eq. 20), N/m")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e6));
-  app.add_option("--damping", f.opt.nominal.damping, "PD damping D of eq. 20, N s/m")->capture_default_str()
+  app.add_option("--damping", f.opt.nominal.damping, "Nominal PD damping D (eq. 20), N s/m")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e5));
-  app.add_option("--barrier", f.barrier, "Barrier form of the tip rows: sigma | radial")->capture_default_str();
-  app.add_option("--body-barrier", f.body_barrier, "Franka: barrier form of the whole-body rows: sigma | radial")
+  app.add_option("--barrier", f.barrier, "Barrier of the tip rows: radial ((sigma + 1)^(1/2n) - 1) | sigma (eq. 15 as written)")->capture_default_str();
+  app.add_option("--body-barrier", f.body_barrier, "Franka: barrier of the whole-body rows: radial | sigma")
       ->capture_default_str();
-  app.add_option("--alpha1", f.opt.barrier.alpha1, "HOCBF gain alpha1 of eq. 21, 1/s")->capture_default_str()
+  app.add_option("--alpha1", f.opt.barrier.alpha1, "HOCBF class-K gain alpha1 (eq. 21), 1/s")->capture_default_str()
       ->check(fg::cli::positive(1e4));
-  app.add_option("--alpha2", f.opt.barrier.alpha2, "HOCBF gain alpha2 of eq. 21, 1/s")->capture_default_str()
+  app.add_option("--alpha2", f.opt.barrier.alpha2, "HOCBF class-K gain alpha2 (eq. 21), 1/s")->capture_default_str()
       ->check(fg::cli::positive(1e4));
   app.add_option("--clearance", f.opt.clearance,
                  "Clearance kept between the tip and the envelope, m (< 0: the tool radius on the Franka, 0 on the "
@@ -57,33 +61,33 @@ void add_control_flags(CLI::App& app, Flags& f) {
   app.add_option("--tool-radius", f.opt.whole_body.tool_radius, "Franka: endoscope shaft radius, m")
       ->capture_default_str();
   app.add_option("--cull-distance", f.opt.whole_body.cull_distance,
-                 "Franka: whole-body pairs farther than this from a barrier set's bounding sphere get no row, m")
+                 "Franka: a body and a super-ellipsoid farther apart than this get no QP row at that step, m")
       ->capture_default_str();
-  app.add_flag("--no-whole-body", f.no_whole_body, "Franka: tip rows only (no tool shaft or link rows)");
-  app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the verdict still checks)");
-  app.add_flag("--require-task", f.require_task, "Exit 1 when the task is not done (the default; kept for old scripts)");
+  app.add_flag("--no-whole-body", f.no_whole_body, "Franka: guard the tip only (no rows for the endoscope shaft or the links)");
+  app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the limits are still checked afterwards)");
   app.add_flag("--allow-unfinished", f.allow_unfinished,
-               "An unfinished task (goal not reached) is a warning and exit 0 instead of exit 1");
+               "A target not reached is a warning and exit 0 instead of exit 1");
   app.add_option("--target-tolerance,--goal-tolerance", f.opt.goal_tolerance,
                  "A target is reached when the tip stays within this of it over its whole dwell (the reference's "
                  "target column; without it the last row), m")
       ->capture_default_str();
   app.add_option("--guide-slew", f.opt.guide_slew,
-                 "Franka: the guiding force ramps on and off at this rate, N/s (0: steps as eqs. 18-19 give it)")
+                 "Franka: the guiding force ramps on and off at most this fast, N/s (0: it steps)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e6));
   app.add_option("--gain-ramp", f.ramp_time,
-                 "Franka: orientation/posture gains ramped on over this time, s (the first torque is g(q0))")
+                 "Franka: orientation and posture gains ramp on over this time, s (the first torque holds gravity)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 100));
-  app.add_option("--force-limit", f.opt.force_limit, "Per-axis force limit, N")->capture_default_str()
+  app.add_option("--force-limit", f.opt.force_limit, "Limit of the commanded tip force, per axis, N")->capture_default_str()
       ->check(fg::cli::positive(1e6));
-  app.add_option("--speed-limit", f.opt.speed_limit, "Tip speed limit kept by a CBF row, m/s (0: off)")
+  app.add_option("--speed-limit", f.opt.speed_limit, "Tip speed limit kept by a barrier row, m/s (0: off)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 10));
-  app.add_option("--margin-gain", f.opt.margin_gain, "Sampled-data margin gain")->capture_default_str()
+  app.add_option("--margin-gain", f.opt.margin_gain, "Sampled-data margin: gain on the change of each row over the last period (0: no margin)")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e6));
-  app.add_option("--margin-floor", f.opt.margin_floor, "Constant sampled-data margin (units of psi2)")
+  app.add_option("--margin-floor", f.opt.margin_floor, "Sampled-data margin: constant added to every barrier row, h/s^2 (at rest h stays >= this / (alpha1 "
+                 "alpha2))")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e6));
 }
@@ -91,50 +95,68 @@ void add_control_flags(CLI::App& app, Flags& f) {
 // The guiding force (eqs. 15-19 and the planned detour) and the APF baseline.
 void add_guidance_flags(CLI::App& app, Flags& f) {
   app.add_option("--guidance", f.guidance_mode,
-                 "fg-hocbf's guiding force: plan (the detour planned from the whole reference, "
-                 "guidance_plan.hpp) | paper (eqs. 15-19 as the paper gives them, guidance.hpp)")
+                 "fg-hocbf's guiding force: plan (a detour planned from the whole reference beforehand) | paper "
+                 "(eqs. 15-19: pushed aside when the reference meets a judgment set)")
       ->capture_default_str();
-  app.add_option("--plan-margin", f.opt.plan.margin, "Guidance plan: margin kept beyond the grown envelope, m")
+  app.add_option("--plan-margin", f.opt.plan.margin, "--guidance plan: margin kept beyond the grown envelope, m")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1));
   app.add_option("--plan-lateral-accel", f.opt.plan.lateral_accel,
-                 "Guidance plan: peak acceleration of the planned detour's transitions, m/s^2")
+                 "--guidance plan: peak lateral acceleration of the detour's transitions, m/s^2")
       ->capture_default_str()
       ->check(fg::cli::positive(100));
-  app.add_option("--plan-lead", f.opt.plan.lead, "Guidance plan: the detour is complete this long before a conflict, s")
+  app.add_option("--plan-lead", f.opt.plan.lead, "--guidance plan: the detour is complete this long before a conflict, s")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 10));
-  app.add_option("--plan-max-offset", f.opt.plan.max_offset, "Guidance plan: largest detour searched, m")
+  app.add_option("--plan-max-offset", f.opt.plan.max_offset, "--guidance plan: largest detour offset searched, m")
       ->capture_default_str()
       ->check(fg::cli::positive(2));
-  app.add_option("--beta", f.opt.guidance.beta, "Eq. 18 weight beta")->capture_default_str()
+  app.add_option("--beta", f.opt.guidance.beta, "--guidance paper: eq. 18 weight beta between position and velocity, in [0, 1]")->capture_default_str()
       ->check(fg::cli::in_range(0, 1));
-  app.add_option("--guide-force", f.opt.guidance.eta_a, "Eq. 19 bound of F_a, N")->capture_default_str()
+  app.add_option("--guide-force", f.opt.guidance.eta_a, "--guidance paper: bound eta_a of the sideways force F_a (eq. 19), N")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e4));
-  app.add_option("--guide-force-b", f.opt.guidance.eta_b, "Eq. 19 bound of F_b, N")->capture_default_str()
+  app.add_option("--guide-force-b", f.opt.guidance.eta_b, "--guidance paper: bound eta_b of the forward force F_b (eq. 19), N")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e4));
-  app.add_option("--guide-rate", f.opt.guidance.tau, "Eq. 19 growth rate tau, 1/s")->capture_default_str()
+  app.add_option("--guide-rate", f.opt.guidance.tau, "--guidance paper: growth rate tau of both forces (eq. 19), 1/s")->capture_default_str()
       ->check(fg::cli::positive(1e4));
   app.add_option("--guide-sign", f.guide_sign,
-                 "Sign of the eq. 18 axis: surface-rim | element | velocity | score (guidance.hpp)")
+                 "--guidance paper: side of the eq. 18 axis: score (signed eq. 18 score) | surface-rim (nearer rim) | element "
+                 "(away from the centre) | velocity (along the reference velocity)")
       ->capture_default_str();
   app.add_option("--guide-end", f.guide_end,
-                 "End of F_a: passed | cleared | beside-rim | entered-left (guidance.hpp)")
+                 "--guidance paper: F_a ends when the tip has: cleared (passed the whole surface) | passed (its mid-plane) | "
+                 "beside-rim (reached its rim) | entered-left (left the judgment set)")
       ->capture_default_str();
   app.add_flag("--guide-hold-pd", f.opt.guidance.hold_pd,
-               "Beyond the paper: drop the PD stiffness part opposing F_a while it acts (guidance.hpp)");
+               "--guidance paper: drop the PD stiffness part opposing F_a while it acts");
   app.add_option("--guide-rim-stiffness", f.opt.guidance.rim_stiffness,
-                 "Beyond the paper: F_a bound = min(--guide-force, this x (rim distance + "
-                 "--guide-rim-margin)), N/m (0: off)")
+                 "--guidance paper: bound F_a by this x (distance to the rim + --guide-rim-margin), N/m (0: off)")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1e7));
-  app.add_option("--guide-rim-margin", f.opt.guidance.rim_margin, "See --guide-rim-stiffness, m")
+  app.add_option("--guide-rim-margin", f.opt.guidance.rim_margin, "--guidance paper: see --guide-rim-stiffness, m")
       ->capture_default_str()
       ->check(fg::cli::in_range(0, 1));
-  app.add_option("--apf-gain", f.opt.apf.gain, "APF repulsion gain k, N m^2")->capture_default_str()
+  app.add_option("--apf-gain", f.opt.apf.gain, "--method apf: repulsion gain k, N m^2")->capture_default_str()
       ->check(fg::cli::in_range(0, 1e3));
-  app.add_option("--apf-range", f.opt.apf.rho0, "APF influence range rho0, m")->capture_default_str()
+  app.add_option("--apf-range", f.opt.apf.rho0, "--method apf: influence range rho0, m")->capture_default_str()
       ->check(fg::cli::positive(10));
+}
+
+// The expert tuning: listed by --help-all only, in these groups.
+void hide_expert_flags(CLI::App& app) {
+  const std::pair<const char*, std::vector<const char*>> groups[] = {
+      {"Expert: controller and barriers",
+       {"--stiffness", "--damping", "--barrier", "--body-barrier", "--alpha1", "--alpha2", "--cull-distance",
+        "--guide-slew", "--gain-ramp", "--margin-gain", "--margin-floor"}},
+      {"Expert: planned guidance (--guidance plan)",
+       {"--plan-margin", "--plan-lateral-accel", "--plan-lead", "--plan-max-offset"}},
+      {"Expert: the paper's guidance (--guidance paper)",
+       {"--beta", "--guide-force", "--guide-force-b", "--guide-rate", "--guide-sign", "--guide-end", "--guide-hold-pd",
+        "--guide-rim-stiffness", "--guide-rim-margin"}},
+      {"Expert: APF (--method apf)", {"--apf-gain", "--apf-range"}},
+  };
+  for (const auto& [group, names] : groups)
+    for (const char* name : names) cli::expert(app.get_option(name), group);
 }
 
 }  // namespace
@@ -142,6 +164,7 @@ void add_guidance_flags(CLI::App& app, Flags& f) {
 void add_flags(CLI::App& app, Flags& f) {
   add_control_flags(app, f);
   add_guidance_flags(app, f);
+  hide_expert_flags(app);
 }
 
 namespace {
@@ -154,8 +177,6 @@ void check_flags(Flags& f) {
   FilterOptions& opt = f.opt;
   opt.method = parse_filter_method(f.method);
   opt.guidance_mode = parse_guidance_mode(f.guidance_mode);
-  if (f.require_task && f.allow_unfinished)
-    throw std::invalid_argument("--require-task and --allow-unfinished contradict each other");
   const cli::Choices<BarrierForm> forms = {{"sigma", BarrierForm::sigma}, {"radial", BarrierForm::radial}};
   opt.barrier.form = cli::parse_choice("--barrier", f.barrier, forms);
   opt.whole_body.form = cli::parse_choice("--body-barrier", f.body_barrier, forms);

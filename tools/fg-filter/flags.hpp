@@ -15,7 +15,7 @@ struct Flags {
   std::string method = "fg-hocbf", robot_name = "franka", guidance_mode = "plan";
   std::string barrier = "radial", body_barrier = "radial", guide_sign = "score", guide_end = "cleared";
   bool allow_unsafe = false, no_whole_body = false, no_joint_limits = false;
-  bool require_task = false, allow_unfinished = false;
+  bool allow_unfinished = false;
   double mass = 1.0;         // point robot, kg
   double ramp_time = 0.5;    // Franka gain ramp, s
   double tool_length = FilterOptions{}.whole_body.tool_length;

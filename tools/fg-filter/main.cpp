@@ -6,8 +6,8 @@
 // Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
 // barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
 // a joint limit breaks (finite differences of the written columns), the Franka's QP was
-// infeasible at a step, or (--require-task) the goal is not reached; unless --allow-unsafe
-// (warning, exit 0). Bad input: exit 2.
+// infeasible at a step, or a target is not reached (unless --allow-unfinished); unless
+// --allow-unsafe (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
 
@@ -49,8 +49,7 @@ int main(int argc, char** argv) {
       outputs.add(f.timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; });
     outputs.commit();
     std::ostringstream msg;
-    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour "
-        << fg::format_double(m.detour_length) << " m, " << fg::clearance_summary(m, res) << ", infeasible steps "
+    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::cli::qty(m.detour_length, "m") << ", " << fg::clearance_summary(m, res) << ", infeasible steps "
         << res.infeasible_steps;
     fg::cli::info(msg.str());
     const std::string why = fg::verdict_message(m, res, !f.allow_unfinished);

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   fg::cli::Common common;
   fg::cli::add_common(app, common);
   app.require_subcommand(1);
-  app.fallthrough();  // -q, --seed, ... also after the subcommand
+  app.fallthrough();  // -q, -v, ... also after the subcommand
   fg::plot_tool::Flags f;
   fg::plot_tool::add_flags(app, f);
   return fg::cli::run(app, argc, argv, [&] {

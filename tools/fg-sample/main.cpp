@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
                "fg-sample"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
+  fg::cli::add_seed(app, common);
   fg::sample_tool::Flags f;
   fg::sample_tool::add_flags(app, f);
   return fg::cli::run(app, argc, argv, [&] {

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
                "fg-verify"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
+  fg::cli::add_seed(app, common);
   std::string mesh_path, env_path, report = "-", timing, export_path;
   double scale = 1.0, require_coverage = -1.0, require_clearance = -1.0, spacing = 0.0;
   int export_level = 4, resolution = 256;

@@ -96,8 +96,8 @@ $BIN --robot point --envelope "$ENV" --method fg-hocbf --guidance paper --goal-t
 check $? 0 "fg-hocbf --guidance paper --goal-tolerance 0.05: the guided tip ends within 5 cm -> exit 0"
 $BIN --robot point --envelope "$ENV" --method hocbf "$REF" -o "$T/rt.csv" 2> "$T/err"
 check $? 1 "hocbf (stalls in front of the plate): exit 1 by default"
-$BIN --robot point --envelope "$ENV" --method hocbf --allow-unfinished --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
-check $? 2 "--allow-unfinished with --require-task: exit 2"
+$BIN --robot point --envelope "$ENV" --method hocbf --require-task "$REF" -o "$T/rt.csv" 2> "$T/err"
+check $? 2 "--require-task is not an option (an unfinished task fails by default): exit 2"
 $BIN --robot point --envelope "$ENV" --guidance sideways "$REF" -o "$T/rt.csv" 2> "$T/err"
 check $? 2 "--guidance sideways: exit 2"
 
