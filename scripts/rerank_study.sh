@@ -8,7 +8,7 @@ B=${1:-build/bin}
 here=$(cd "$(dirname "$0")/.." && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-vol() { "$B/fg-fit" "$@" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3; }
+vol() { "$B/fg-fit" -q "$@" | python3 -c "import json, sys; print(repr(json.load(sys.stdin)['total_volume']))"; }
 echo "| blade | K | rerank 0: alpha, volume | rerank 2: alpha, volume | alpha 0 | mvse (alpha 0) | mvse / rerank 2 |"
 echo "|---|---|---|---|---|---|---|"
 for m in rotor37_blade rotor67_blade; do

@@ -9,6 +9,8 @@
 #include <exception>
 #include <iostream>
 #include <stdexcept>
+#include <memory>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -24,7 +26,22 @@ namespace {
 Common* g_common = nullptr;
 std::string g_tool = "fg";
 
-std::vector<std::pair<CLI::Option*, std::string>> g_expert;  // hidden from --help, shown by --help-all
+// --help leaves out the groups of expert() options; --help-all shows them. (CLI11 hides an option
+// of group "" too, but then also drops its name from the errors about it.)
+std::set<std::string> g_expert_groups;
+bool g_show_expert = false;
+class Formatter : public CLI::Formatter {
+ public:
+  std::string make_group(std::string group, bool is_positional, std::vector<const CLI::Option*> opts) const override {
+    if (!g_show_expert && g_expert_groups.count(group)) return "";
+    return CLI::Formatter::make_group(std::move(group), is_positional, std::move(opts));
+  }
+  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
+    std::string h = CLI::Formatter::make_help(app, std::move(name), mode);
+    for (std::size_t i; (i = h.find("\n\n\n")) != std::string::npos;) h.erase(i, 1);  // left by hidden groups
+    return h;
+  }
+};
 
 bool stdin_is_pipe() {
   struct stat st {};
@@ -66,6 +83,7 @@ void add_common(CLI::App& app, Common& common) {
   g_common = &common;
   app.set_version_flag("--version", std::string(app.get_name().empty() ? "fghocbf" : app.get_name()) +
                                          " (fghocbf) " FG_VERSION);
+  app.formatter(std::make_shared<Formatter>());
   app.set_help_all_flag("--help-all", "Print every option, the expert ones included, and exit");
   app.add_flag("-q,--quiet", common.quiet, "Only errors on stderr");
   app.add_flag("-v,--verbose", common.verbose, "More detail on stderr");
@@ -85,9 +103,8 @@ void add_seed(CLI::App& app, Common& common) {
 }
 
 CLI::Option* expert(CLI::Option* opt, const std::string& group) {
-  g_expert.emplace_back(opt, group);
-  opt->group("");
-  return opt;
+  g_expert_groups.insert(group);
+  return opt->group(group);
 }
 
 std::string num(double v) {
@@ -126,7 +143,7 @@ int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body)
     } catch (const CLI::CallForHelp& e) {
       return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {
-      for (auto& [opt, group] : g_expert) opt->group(group);
+      g_show_expert = true;
       return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
       return app.exit(e);

@@ -22,7 +22,7 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--alpha", f.alpha_s, "Weight of the normal term in [0, 1], or 'search'")->capture_default_str();
   app.add_option("--normals", f.normals_s, "oriented (eq. 5 as written) | unoriented (|n . n_bar|)")
       ->capture_default_str();
-  app.add_option("--search", f.search_s, "Alpha search: brent (grid + Brent; measured better, alpha_search.hpp) | ga (genetic, Remark 1)")
+  app.add_option("--search", f.search_s, "Alpha search: brent (a grid, then Brent's method) | ga (genetic algorithm, Remark 1)")
       ->capture_default_str();
   app.add_option("--evaluations", f.so.evaluations, "brent: alphas evaluated")->capture_default_str()
       ->check(cli::in_range(1, 10000));
@@ -30,20 +30,20 @@ void add_flags(CLI::App& app, Flags& f) {
       ->check(cli::in_range(2, 10000));
   app.add_option("--generations", f.so.generations, "ga: generations")->capture_default_str()
       ->check(cli::in_range(1, 10000));
-  app.add_option("--max-iterations", f.so.kmeans.max_iterations, "k-means iteration cap")->capture_default_str()
+  app.add_option("--max-iterations", f.so.kmeans.max_iterations, "k-means: at most this many iterations")->capture_default_str()
       ->check(cli::in_range(1, 1e6));
-  app.add_option("--tolerance", f.so.kmeans.tolerance, "k-means: centre movement (m) to stop")->capture_default_str()
+  app.add_option("--tolerance", f.so.kmeans.tolerance, "k-means: stop when no centre moves more than this, m")->capture_default_str()
       ->check(cli::in_range(0, 1e3));
-  app.add_option("--method", f.method_s, "Search objective: the fg-fit method (paper|optimal|sphere|mvse|mvee)")
+  app.add_option("--method", f.method_s, "Search objective: the fg-fit method (paper | optimal | sphere | mvse | mvee)")
       ->capture_default_str();
-  app.add_option("--thickness", f.so.fit.fit.thickness, "Search objective: surface thickness t (m), 0 = measured")
+  app.add_option("--thickness", f.so.fit.fit.thickness, "Search objective: surface thickness t, m (0: measured from the cloud)")
       ->check(cli::in_range(0, 1e3));
   app.add_option("--rerank", f.so.rerank,
                  "Objective fast: the R alphas of smallest proxy volume, and alpha 0, refitted with the full fit; the "
                  "smallest full volume wins (0 = off)")
       ->capture_default_str();
   app.add_option("--objective", f.objective_s,
-                 "Search objective for --method optimal: fast (proxy fit, fit_proxy.hpp) | full (fg-fit's fit)")
+                 "Search objective for --method optimal: fast (a quick stand-in of the fit) | full (fg-fit's fit)")
       ->capture_default_str();
   app.add_option("--parts", f.parts_s,
                  "auto: a mesh cloud of several separate parts (a sector) is clustered part by part, K split "
@@ -127,9 +127,9 @@ ClusterCloudResult cluster(const PointCloud& cloud, ClusterCloudOptions o, const
   if (bar) bar->finish();
   check(c, o.search.kmeans.k, cloud.size(), name);
   for (const auto& [a, v] : c.history)  // -v: the search's path, in evaluation order
-    cli::debug(name + ": alpha " + format_double(a) + " objective volume " + format_double(v) + " m^3");
+    cli::debug(name + ": alpha " + cli::num(a) + " objective volume " + cli::qty(v, "m^3"));
   for (const auto& [a, v] : c.reranked)
-    cli::debug(name + ": re-ranked alpha " + format_double(a) + " full volume " + format_double(v) + " m^3");
+    cli::debug(name + ": re-ranked alpha " + cli::num(a) + " full volume " + cli::qty(v, "m^3"));
   return c;
 }
 

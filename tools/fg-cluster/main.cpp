@@ -36,8 +36,6 @@ int main(int argc, char** argv) {
     std::string part_alphas;
     for (std::size_t i = 0; i < c.part_alphas.size(); ++i) part_alphas += (i ? "," : "") + fg::format_double(c.part_alphas[i]);
     cloud.labels = c.km.labels;
-    // One alpha, or (parts searched separately, alphas differing) none and the list per part.
-    const std::string alpha_txt = std::isnan(c.alpha) ? "" : " alpha " + fg::format_double(c.alpha);
     fg::ClusterMetadata meta{.k = c.k, .seed = common.seed, .normals = f.normals_s};
     if (!std::isnan(c.alpha)) meta.alpha = c.alpha;
     if (c.parts > 1) meta.parts = c.parts, meta.part_alphas = part_alphas;
@@ -53,9 +51,12 @@ int main(int argc, char** argv) {
     // (fit_cache.hpp); lines of an earlier clustering of the same cloud are dropped.
     std::erase_if(cloud.comments, [](const std::string& l) { return l.rfind("fghocbf fit ", 0) == 0; });
     for (const auto& k : c.fitted) cloud.comments.push_back(fg::known_fit_comment(k));
+    std::string alphas_txt;
+    for (std::size_t i = 0; i < c.part_alphas.size(); ++i) alphas_txt += (i ? "," : "") + fg::cli::num(c.part_alphas[i]);
     fg::cli::info(name + ": K " + std::to_string(c.k) +
-                  (c.parts > 1 ? " over " + std::to_string(c.parts) + " parts, alphas " + part_alphas : "," + alpha_txt) +
-                  (!o.alpha ? ", total volume " + fg::format_double(c.volume) + " m^3 after " +
+                  (c.parts > 1 ? " over " + std::to_string(c.parts) + " parts, alphas " + alphas_txt
+                               : std::isnan(c.alpha) ? std::string() : ", alpha " + fg::cli::num(c.alpha)) +
+                  (!o.alpha ? ", total volume " + fg::cli::qty(c.volume, "m^3") + " after " +
                                              std::to_string(c.evaluations) + " evaluations"
                                        : "") +
                   ", " + std::to_string(c.km.iterations) + " k-means iterations");

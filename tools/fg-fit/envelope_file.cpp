@@ -40,10 +40,10 @@ EnvelopeFile envelope_file(const FitEnvelopeResult& r, const FitEnvelopeOptions&
 void report(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const PointCloud& cloud,
             const std::string& name, const std::string& method_s) {
   cli::info(name + ": " + method_s + ", " + std::to_string(r.superellipsoids.size()) +
-                " super-ellipsoids, total volume " + format_double(r.total_volume) + " m^3, t " +
-                format_double(r.thickness) + " m, " +
+                " super-ellipsoids, total volume " + cli::qty(r.total_volume, "m^3") + ", t " +
+                cli::qty(r.thickness, "m") + ", " +
                 (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
-                          : "cover radius " + format_double(fo.cover_radius) + " m"));
+                          : "cover radius " + cli::qty(fo.cover_radius, "m")));
   if (fo.fit.method != FitMethod::optimal) return;
   // Clusters taken from fg-cluster's fits (fit_cache.hpp) went through no stage here.
   const std::size_t fitted_here = r.superellipsoids.size() - static_cast<std::size_t>(r.reused);
@@ -53,10 +53,10 @@ void report(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const Poin
   }
   cli::debug("volume after each step" +
              (r.reused > 0 ? " (the " + std::to_string(fitted_here) + " clusters fitted here)" : std::string()) +
-             ": paper pose " + format_double(r.stages.paper_pose) + ", about normal " +
-             format_double(r.stages.about_normal) + ", full rotation " + format_double(r.stages.full_rotation) +
-             ", centre " + format_double(r.stages.centre) + ", exponent " + format_double(r.stages.exponent) +
-             ", best baseline " + format_double(r.stages.best_baseline) + ", kept " + format_double(r.stages.kept));
+             " (m^3): paper pose " + cli::num(r.stages.paper_pose) + ", about normal " +
+             cli::num(r.stages.about_normal) + ", full rotation " + cli::num(r.stages.full_rotation) +
+             ", centre " + cli::num(r.stages.centre) + ", exponent " + cli::num(r.stages.exponent) +
+             ", best baseline " + cli::num(r.stages.best_baseline) + ", kept " + cli::num(r.stages.kept));
 }
 
 }  // namespace fg::fit_tool

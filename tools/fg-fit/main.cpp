@@ -27,22 +27,25 @@ int main(int argc, char** argv) {
   bool no_cover = false;
   app.add_option("input", input, "Labelled PLY cloud (fg-cluster output), - for stdin");
   app.add_option("-o,--output", output, "Output envelope JSON (default stdout)");
-  app.add_option("--method", method_s, "paper | optimal | sphere | mvse | mvee (CGAL min ellipsoid, n = 1)")->capture_default_str();
-  app.add_option("--thickness", fo.fit.thickness, "Surface thickness t (m); 0 = measured from the cloud")
+  app.add_option("--method", method_s,
+                 "optimal (never larger than paper, mvse or sphere) | paper (eqs. 9-14) | mvse (minimum-volume "
+                 "super-ellipsoid) | sphere | mvee (minimum-volume ellipsoid, n = 1)")
+      ->capture_default_str();
+  app.add_option("--thickness", fo.fit.thickness, "Surface thickness t, m (0: measured from the cloud)")
       ->check(fg::cli::in_range(0, 1e3));
-  app.add_option("--c-scale", fo.fit.c_scale, "paper: c = t x this")->capture_default_str()
+  app.add_option("--c-scale", fo.fit.c_scale, "paper: the third semi-axis c = t x this")->capture_default_str()
       ->check(fg::cli::positive(1e6));
   app.add_option("--rho", fo.fit.rho, "paper: growth gain of eq. 14")->capture_default_str()
       ->check(fg::cli::positive(1e3));
-  app.add_option("--exponent", fo.fit.paper_exponent, "paper, mvse: n (optimal: starting n)")->capture_default_str()
+  app.add_option("--exponent", fo.fit.paper_exponent, "paper, mvse: the exponent n (optimal: the starting n)")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e3));
   app.add_option("--max-exponent", fo.fit.max_exponent, "optimal: n searched in [1, this]")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e3));
-  app.add_option("--evaluations", fo.fit.evaluations, "optimal/mvse: NLopt evaluations per step")->capture_default_str()
+  app.add_option("--evaluations", fo.fit.evaluations, "optimal, mvse: optimiser evaluations per step")->capture_default_str()
       ->check(fg::cli::in_range(1, 1e7));
   fg::fit_tool::add_refine_options(app, fo);
   app.add_flag("--no-cover", no_cover, "Ignore the cloud's cover_radius (enclose the points only)");
-  app.add_option("--timing", timing, "Write {\"solve_time_s\": ...} to this file (kept out of the envelope)");
+  app.add_option("--timing", timing, "Also write the fit's wall-clock time as JSON, s (kept out of the envelope)");
 
   return fg::cli::run(app, argc, argv, [&] {
     const std::string name = fg::display_name(input);

@@ -49,7 +49,7 @@ void add_tool_flags(CLI::App* s, Flags& f) {
 
 void add_endoscope_flags(CLI::App& app, Flags& f) {
   CLI::App* endo = f.endoscope = app.add_subcommand(
-      "endoscope", "Embree frames from the tool tip along a safe trajectory: PNG strip, video");
+      "endoscope", "Ray-cast frames from the tool tip along a safe trajectory: PNG strip, video");
   endo->add_option("--mesh", f.mesh_path, "Blade mesh")->required();
   endo->add_option("--scale", f.scale, "Mesh scale (e.g. 0.001 for millimetres)");
   endo->add_option("--envelope", f.env_path, "Envelope JSON (overlaid semi-transparently)");
@@ -178,7 +178,7 @@ Picture trajectories_picture(const Flags& f) {
   if (!f.title.empty()) opt.title = f.title;
   const TrajectoryFigure fig = plot_trajectories(load_envelope(f.env_path), ref, safe, opt);
   for (std::size_t i = 0; i < safe.size(); ++i)
-    cli::info(safe[i].name + ": detour length " + format_double(fig.detour[i]) + " m");
+    cli::info(safe[i].name + ": detour length " + cli::qty(fig.detour[i], "m"));
   p.image = fig.image;
   return p;
 }

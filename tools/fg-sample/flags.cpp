@@ -14,28 +14,27 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("-o,--output", f.output, "Output PLY (default stdout)");
   app.add_option("--scale", f.scale, "Multiply coordinates (e.g. 0.001 for millimetres)")
       ->check(cli::positive(1e6));
-  app.add_option("--transform", f.transform, "Rigid transform after scaling: 16 or 12 numbers, row-major")
+  app.add_option("--transform", f.transform, "Rigid transform applied after --scale: 12 or 16 numbers, row-major (metres)")
       ->expected(12, 16);
   f.o_points = app.add_option("--points", f.points, "Uniform random sampling: exactly N points")
       ->check(cli::in_range(1, static_cast<double>(kMaxPlyVertices)));  // what a PLY reader takes back
-  f.o_spacing = app.add_option("--spacing", f.spacing, "Blue-noise sampling with this minimum spacing (m)");
+  f.o_spacing = app.add_option("--spacing", f.spacing, "Blue-noise sampling with this minimum spacing, m");
   f.o_cover_spacing = app.add_option("--cover-spacing", f.cover_spacing,
-                                     "Cover mode sub-triangle edge h (m); default sqrt(area/20000); implies --cover");
+                                     "Cover mode: sub-triangle edge h, m (default sqrt(area / 20000)); implies --cover");
   auto* o_cover = app.add_flag("--cover", f.cover,
-                               "Cover mode (the default before issue 14): a barycentric grid on every triangle, each "
-                               "point enclosed by fg-fit with a hexagon of the cover radius");
+                               "Cover mode: a barycentric grid on every triangle, each point enclosed by fg-fit with a "
+                               "hexagon of the cover radius");
   app.add_flag("--smooth-normals", f.smooth, "Interpolated area-weighted vertex normals (--points, --spacing)");
   app.add_option("--knn", f.knn, "Raw clouds: neighbours for normal estimation")->capture_default_str()
       ->check(cli::in_range(3, 1000));
   app.add_flag("--ascii", f.ascii, "Write ASCII PLY (default binary little-endian)");
   app.add_flag("--float", f.use_float, "Write float instead of double");
   auto* o_mesh = app.add_flag("--mesh-vertices", f.mesh_vertices,
-                              "Mesh mode (the default for a mesh): welded vertices with angle-weighted outward "
-                              "normals, plus the triangles as PLY faces (fg-fit encloses every triangle exactly; no "
-                              "cover radius); given explicitly, a PLY without faces is an error");
+                              "Mesh mode without splitting (unless --max-edge): welded vertices with angle-weighted "
+                              "outward normals, plus the triangles as PLY faces; a PLY without faces is an error");
   f.o_max_edge = app.add_option("--max-edge", f.max_edge,
-                                "Mesh mode: midpoint-split triangles until no edge is longer (m); 0 = off; default "
-                                "0.02 x the mesh's bounding-box diagonal (0 with an explicit --mesh-vertices)");
+                                "Mesh mode: split triangles at edge midpoints until no edge is longer, m (0: off); default "
+                                "0.02 x the mesh's bounding-box diagonal, or 0 with --mesh-vertices");
   f.o_points->excludes(f.o_spacing);
   for (CLI::Option* o : {f.o_points, f.o_spacing, o_cover, f.o_cover_spacing}) o_mesh->excludes(o), f.o_max_edge->excludes(o);
   o_cover->excludes(f.o_points)->excludes(f.o_spacing);
@@ -60,14 +59,14 @@ SurfaceSampleOptions sample_options(const Flags& f, std::uint64_t seed) {
     opt.sample.mode = SampleMode::blue_noise;
     opt.sample.spacing = f.spacing;
   }
-  opt.mesh_cloud = !*f.o_points && !*f.o_spacing && !f.cover && !*f.o_cover_spacing;  // the default (issue 14)
+  opt.mesh_cloud = !*f.o_points && !*f.o_spacing && !f.cover && !*f.o_cover_spacing;  // the default
   if (f.smooth && opt.mesh_cloud)
     throw InputError("--smooth-normals: applies to --points and --spacing only (mesh mode keeps the mesh's normals)");
   if (opt.mesh_cloud) {
     if (!(std::isfinite(f.max_edge) && f.max_edge >= 0.0))
       throw InputError("--max-edge: must be a positive number (or 0 for off), got " + format_double(f.max_edge));
     opt.mesh.max_edge = f.max_edge;
-    // An explicit --mesh-vertices keeps its meaning from before issue 14 (no splitting unless asked).
+    // An explicit --mesh-vertices means the mesh as it is (no splitting unless --max-edge).
     opt.mesh.max_edge_fraction = *f.o_max_edge || f.mesh_vertices ? 0.0 : kDefaultMaxEdgeFraction;
   }
   if (!(std::isfinite(f.cover_spacing) && f.cover_spacing >= 0.0))

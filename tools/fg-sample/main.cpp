@@ -22,10 +22,10 @@ void report(const std::string& name, const std::vector<std::string>& warnings, s
 int main(int argc, char** argv) {
   CLI::App app{"fg-sample: a mesh into a PLY point cloud with outward normals.\n"
                "Default for a mesh: its own welded vertices carrying its triangles as PLY faces, split to "
-               "--max-edge (fg-fit then encloses every triangle exactly: certified like cover mode, several times "
-               "faster, tighter on 4 of the 7 bundled meshes: docs/envelope.md). --cover for cover mode (barycentric grid with a cover radius), "
-               "--points N for uniform random points, --spacing H for blue noise (these two enclose the points "
-               "only). A PLY without faces is a raw cloud: its normals are estimated (k-nearest-neighbour PCA).",
+               "--max-edge (fg-fit then encloses every triangle exactly). --cover for cover mode (a barycentric "
+               "grid with a cover radius, also enclosed exactly), --points N for uniform random points, --spacing H "
+               "for blue noise (these two: the envelope encloses the points only). A PLY without faces is a raw "
+               "cloud: its normals are estimated (k-nearest-neighbour PCA).",
                "fg-sample"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     if (bar) bar->finish();
     report(name, res.warnings, res.triangles_flipped);
     fg::cli::debug(name + ": " + std::to_string(res.cloud.size()) + " points" +
-                   (res.cover_radius > 0 ? ", cover radius " + fg::format_double(res.cover_radius) : "") +
+                   (res.cover_radius > 0 ? ", cover radius " + fg::cli::qty(res.cover_radius, "m") : "") +
                    (res.mesh_cloud ? ", " + std::to_string(res.cloud.faces.size()) + " faces" : ""));
     fg::write_ply(f.output, res.cloud, w, {f.input});
   });

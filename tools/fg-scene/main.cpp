@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     const fg::TriangleMesh mesh = fg::make_blade_scene(opt);
     if (format.empty() && (output.empty() || output == "-")) format = "stlb";
     fg::cli::debug(std::to_string(mesh.num_triangles()) + " triangles, volume " +
-                   fg::format_double(fg::signed_volume(mesh)) + " m^3");
+                   fg::cli::qty(fg::signed_volume(mesh), "m^3"));
     fg::save_mesh(mesh, output, format);
   });
 }

@@ -1,5 +1,5 @@
 // fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
-// each passage stays free? (issue 4; library: envelope/verify/verify_envelope.hpp)
+// each passage stays free? (library: envelope/verify/verify_envelope.hpp)
 #include <chrono>
 #include <cmath>
 #include <cstdio>

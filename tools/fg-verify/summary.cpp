@@ -1,20 +1,20 @@
 #include "summary.hpp"
 
-#include "formats/io.hpp"
+#include "cli.hpp"
 
 namespace fg::verify_tool {
 
 std::string summary_line(const VerifyResult& res) {
   const auto& c = res.coverage;
-  std::string line = "coverage " + format_double(c.covered_fraction) + (c.complete ? " (complete" : " (INCOMPLETE") +
-                     ", certified " + format_double(c.certified_fraction) + ")";
-  if (!c.complete) line += ", worst " + format_double(c.worst_outside) + " m outside";
-  if (res.union_volume) line += ", union " + format_double(res.union_volume->volume) + " m^3";
-  if (res.tightness) line += ", tightness " + format_double(*res.tightness);
+  std::string line = "coverage " + cli::fraction(c.covered_fraction) + (c.complete ? " (complete" : " (INCOMPLETE") +
+                     ", certified " + cli::fraction(c.certified_fraction) + ")";
+  if (!c.complete) line += ", worst " + cli::qty(c.worst_outside, "m") + " outside";
+  if (res.union_volume) line += ", union " + cli::qty(res.union_volume->volume, "m^3");
+  if (res.tightness) line += ", tightness " + cli::num(*res.tightness);
   if (!res.blade_volume) line += ", open mesh";
   for (const auto& p : res.free_space.passages)
-    line += ", passage " + std::to_string(p.blade_a) + "-" + std::to_string(p.blade_b) + " free min " + format_double(p.free_min) + " m";
-  if (res.free_space.has_clearance) line += ", clearance " + format_double(res.free_space.min_clearance) + " m";
+    line += ", passage " + std::to_string(p.blade_a) + "-" + std::to_string(p.blade_b) + " free min " + cli::qty(p.free_min, "m");
+  if (res.free_space.has_clearance) line += ", clearance " + cli::qty(res.free_space.min_clearance, "m");
   return line;
 }
 

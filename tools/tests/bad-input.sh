@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bad option values and malformed meshes (issue 15), tool by tool: exit 2, exactly one stderr line
-# starting `error:` that names the problem, nothing written, within a time limit (a hang is a
+# `<tool>: error:` that names the problem, nothing written, within a time limit (a hang is a
 # failure, not a wait).
 . "$(dirname "$0")/lib.bash" bad-input
 B=$FG_BIN
@@ -13,7 +13,7 @@ expect2() {  # name, stderr substring, command... (its output, if any, goes to $
   local name=$1 want=$2; shift 2
   rm -f "$T/out"
   timeout 20 "$@" > "$T/stdout" 2> "$T/err"; local rc=$?
-  if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
+  if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^fg-[a-z]*: error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
      [ ! -s "$T/stdout" ]; then ok "$name"
   else bad "$name: exit $rc, stderr: $(head -c 300 "$T/err")"; fi
 }
@@ -30,9 +30,12 @@ expect2 "fg-cluster --max-iterations -1" "max-iterations" "$B/fg-cluster" -k 2 -
 expect2 "fg-cluster --tolerance nan" "tolerance" "$B/fg-cluster" -k 2 --tolerance nan "$T/cloud.ply" -o "$T/out"
 expect2 "fg-fit --evaluations -1" "evaluations" "$B/fg-fit" --evaluations -1 "$T/lab.ply" -o "$T/out"
 expect2 "fg-fit --exponent inf" "exponent" "$B/fg-fit" --exponent inf "$T/lab.ply" -o "$T/out"
-for tool in fg-sample fg-fit; do
-  expect2 "$tool --seed -1" "seed.*must be an integer" "$B/$tool" --seed -1 "$( [ $tool = fg-sample ] && echo "$MESH" || echo "$T/lab.ply")" -o "$T/out"
+for tool in fg-sample fg-cluster; do
+  expect2 "$tool --seed -1" "seed.*must be an integer" "$B/$tool" --seed -1 "$( [ $tool = fg-sample ] && echo "$MESH" || echo "$T/cloud.ply")" -o "$T/out"
 done
+# --seed only where a random choice changes the output (fg-sample, fg-cluster, fg-verify).
+expect2 "fg-fit --seed: not an option" "not expected:.*--seed" "$B/fg-fit" --seed 1 "$T/lab.ply" -o "$T/out"
+expect2 "fg-scene --seed: not an option" "not expected:.*--seed" "$B/fg-scene" --seed 1 -o "$T/out"
 expect2 "fg-sample --scale nan" "scale" "$B/fg-sample" --scale nan "$MESH" -o "$T/out"
 expect2 "fg-plot --width 100000" "width" "$B/fg-plot" envelope --cloud "$T/lab.ply" --width 100000 -o "$T/out"
 expect2 "fg-plot endoscope --fov 0" "fov" "$B/fg-plot" endoscope --mesh "$MESH" --safe /dev/null --fov 0 -o "$T/out"

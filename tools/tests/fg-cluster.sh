@@ -32,9 +32,10 @@ done
 # With re-ranking the recorded volume is the full fit's: fg-fit on the output without refinement
 # gives it exactly; fg-fit's default (Lloyd on volume after the fit) is never larger.
 v_rec=$(grep -a -o ' volume [^ ]*' "$T/obj_fast.ply" | head -1 | cut -d' ' -f3)
-v_fit=$("$FG_BIN/fg-fit" --refine 0 "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
-[ -n "$v_rec" ] && [ "$v_rec" = "$v_fit" ] && ok "re-ranked volume = fg-fit --refine 0's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
-v_def=$("$FG_BIN/fg-fit" "$T/obj_fast.ply" 2>&1 >/dev/null | grep -o 'total volume [^ ]*' | cut -d' ' -f3)
+total_volume() { python3 -c "import json, sys; print(repr(json.load(sys.stdin)['total_volume']))"; }
+v_fit=$("$FG_BIN/fg-fit" -q --refine 0 "$T/obj_fast.ply" | total_volume)
+[ -n "$v_rec" ] && python3 -c "import sys; sys.exit(float(sys.argv[1]) != float(sys.argv[2]))" "$v_rec" "$v_fit" && ok "re-ranked volume = fg-fit --refine 0's ($v_fit)" || bad "re-ranked volume $v_rec vs fg-fit $v_fit"
+v_def=$("$FG_BIN/fg-fit" -q "$T/obj_fast.ply" | total_volume)
 [ -n "$v_def" ] && python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= float(sys.argv[2]) else 1)" "$v_def" "$v_fit" &&
   ok "fg-fit's default (refined) $v_def <= $v_fit" || bad "refined volume $v_def vs unrefined $v_fit"
 # The re-ranked winner's full fit goes down the pipe (fit_cache.hpp): one 'fghocbf fit' line per
@@ -58,7 +59,7 @@ expect2() {
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out.ply"
   "$@" -o "$T/out.ply" 2> "$T/err.txt" > /dev/null; local rc=$?
-  if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.ply" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
+  if [ $rc -eq 2 ] && grep -q "^fg-[a-z]*: error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.ply" ] && [ "$(grep -c '^fg-[a-z]*: error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
   else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
 }
 expect2 "K > the envelope limit" "a finite number in" "$FG_BIN/fg-cluster" -k 99999999 "$T/cloud.ply"

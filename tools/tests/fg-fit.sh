@@ -60,7 +60,7 @@ expect2() {  # name, substring, command...
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out.json"
   "$@" -o "$T/out.json" 2> "$T/err.txt" > /dev/null; local rc=$?
-  if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.json" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
+  if [ $rc -eq 2 ] && grep -q "^fg-[a-z]*: error: .*$sub" "$T/err.txt" && [ ! -e "$T/out.json" ] && [ "$(grep -c '^fg-[a-z]*: error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
   else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
 }
 L="$T/rotor37_blade.stl.lab.ply"

@@ -110,7 +110,7 @@ expect_bad() {  # name, expected substring, args...
   set +e; "$P" "$@" -o "$T/bad.png" > "$T/bad.out" 2> "$T/bad.err"; local rc=$?; set -e
   [ $rc -eq 2 ] || fail "$name: exit $rc, expected 2 ($(cat "$T/bad.err"))"
   [ "$(wc -l < "$T/bad.err")" -eq 1 ] || fail "$name: stderr not one line: $(cat "$T/bad.err")"
-  grep -q '^error: ' "$T/bad.err" || fail "$name: no 'error: ' prefix: $(cat "$T/bad.err")"
+  grep -q '^fg-[a-z]*: error: ' "$T/bad.err" || fail "$name: no 'error: ' prefix: $(cat "$T/bad.err")"
   grep -qF -- "$want" "$T/bad.err" || fail "$name: stderr lacks '$want': $(cat "$T/bad.err")"
   [ ! -e "$T/bad.png" ] || fail "$name: output file written"
   ls "$T" | grep -q '^bad.png.' && fail "$name: temporary file left behind"

@@ -199,7 +199,7 @@ expect_2() {
   rm -f "$T/out.ply"
   set +e; "$S" "$@" -o "$T/out.ply" 2> "$T/err.txt"; local rc=$?; set -e
   local lines; lines=$(wc -l < "$T/err.txt")
-  if [[ $rc -eq 2 && $lines -eq 1 && ! -e "$T/out.ply" ]] && grep -q '^error: ' "$T/err.txt"; then
+  if [[ $rc -eq 2 && $lines -eq 1 && ! -e "$T/out.ply" ]] && grep -q '^fg-[a-z]*: error: ' "$T/err.txt"; then
     ok "$what: $(cat "$T/err.txt")"
   else
     bad "$what: rc=$rc lines=$lines $(cat "$T/err.txt")"

@@ -49,7 +49,7 @@ expect_2() {
   rm -f "$T/out.stl"
   set +e; "$G" "$@" -o "$T/out.stl" 2> "$T/err.txt"; local rc=$?; set -e
   local lines; lines=$(wc -l < "$T/err.txt")
-  if [[ $rc -eq 2 && $lines -eq 1 && ! -e "$T/out.stl" ]] && grep -q '^error: ' "$T/err.txt"; then
+  if [[ $rc -eq 2 && $lines -eq 1 && ! -e "$T/out.stl" ]] && grep -q '^fg-[a-z]*: error: ' "$T/err.txt"; then
     ok "$what: $(cat "$T/err.txt")"
   else
     bad "$what: rc=$rc lines=$lines $(cat "$T/err.txt")"

@@ -74,7 +74,7 @@ cmp -s cover.report.json again.report.json || fail "report not byte-identical ac
 # 3. Half the box outside: exit 1 after writing the report, region reported.
 "$V" --mesh box.obj --envelope left.json -r left.report.json --require-coverage 1.0 2> left.err
 rc=$?; [ $rc -eq 1 ] || fail "uncovered box: exit $rc, want 1: $(cat left.err)"
-grep -q "^error: coverage" left.err || fail "uncovered message: $(cat left.err)"
+grep -q "^fg-[a-z]*: error: coverage" left.err || fail "uncovered message: $(cat left.err)"
 python3 - <<'PY' || fail "uncovered report"
 import json
 c = json.load(open("left.report.json"))["coverage"]
@@ -106,7 +106,7 @@ bad() {  # bad NAME SUBSTRING args...
   local rc=$?
   [ $rc -eq 2 ] || fail "$name: exit $rc, want 2: $(cat bad.err)"
   [ "$(wc -l < bad.err)" -eq 1 ] || fail "$name: want one stderr line, got: $(cat bad.err)"
-  grep -q "^error: .*$sub" bad.err || fail "$name: want '$sub' in: $(cat bad.err)"
+  grep -q "^fg-[a-z]*: error: .*$sub" bad.err || fail "$name: want '$sub' in: $(cat bad.err)"
   [ ! -e bad.report.json ] || fail "$name: report written"
 }
 bad far "far.json: envelope does not overlap the mesh: units?" --mesh box.obj --envelope far.json

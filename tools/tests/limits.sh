@@ -17,7 +17,7 @@ bounded() {  # name, stderr substring, stdin file, command... (its output, if an
   read -r wall cpu kb < <(tail -1 "$T/res" | awk '{ printf "%s %d %d\n", $1, ($2 + $3) * 1000, $4 }')
   # Under the sanitizers (scripts/sanitize.sh sets FG_SANITIZED) time and memory are ASan's, not ours.
   local fast=1; [ -n "${FG_SANITIZED:-}" ] || { [ "$cpu" -le 2000 ] && [ "$kb" -le 204800 ]; } || fast=0
-  if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
+  if [ $rc = 2 ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -q "^fg-[a-z]*: error: .*$want" "$T/err" && [ ! -e "$T/out" ] &&
      [ ! -s "$T/stdout" ] && [ $fast = 1 ]; then ok "$name (cpu $cpu ms, wall $wall s, $((kb / 1024)) MB)"
   else bad "$name: exit $rc, cpu $cpu ms, wall $wall s, $kb kB, stderr: $(head -c 300 "$T/err")"; fi
 }

@@ -13,7 +13,7 @@ run() {  # label, code, substring, stdin file or "", command...
   rm -f "$T/out"
   if [ -n "$in" ]; then timeout 10 "$@" < "$in" > "$T/stdout" 2> "$T/err"; else timeout 10 "$@" < /dev/null > "$T/stdout" 2> "$T/err"; fi
   local rc=$?
-  if [ $rc = "$code" ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -qF -- "$want" "$T/err" && grep -q '^error: ' "$T/err" &&
+  if [ $rc = "$code" ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -qF -- "$want" "$T/err" && grep -q '^fg-[a-z]*: error: ' "$T/err" &&
      [ ! -e "$T/out" ] && [ ! -s "$T/stdout" ]; then ok "$label"
   else bad "$label: exit $rc (want $code), stderr: $(head -c 300 "$T/err")"; fi
 }

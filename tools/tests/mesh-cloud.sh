@@ -76,7 +76,7 @@ expect2() {  # name, substring, command...
   local name="$1" sub="$2"; shift 2
   rm -f "$T/out"
   "$@" -o "$T/out" 2> "$T/err.txt" > /dev/null; local rc=$?
-  if [ $rc -eq 2 ] && grep -q "^error: .*$sub" "$T/err.txt" && [ ! -e "$T/out" ] && [ "$(grep -c '^error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
+  if [ $rc -eq 2 ] && grep -q "^fg-[a-z]*: error: .*$sub" "$T/err.txt" && [ ! -e "$T/out" ] && [ "$(grep -c '^fg-[a-z]*: error:' "$T/err.txt")" -eq 1 ]; then ok "bad input: $name"
   else bad "bad input: $name (rc $rc: $(cat "$T/err.txt"))"; fi
 }
 H='ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nproperty int label\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0 0 0 1 0\n1 0 0 0 0 1 0\n0 1 0 0 0 1 0\n1 1 0 0 0 1 0\n'

@@ -63,7 +63,7 @@ for tool in $TOOLS; do
     run_tool $tool "$D/null" 2> "$D/err" && [ -c "$D/null" ] &&
       ok "$tool: null device written, still a device" || bad "$tool: null device: $(cat "$D/err")"
     run_tool $tool "$D/full" 2> "$D/err"; rc=$?
-    [ $rc = 2 ] && [ -c "$D/full" ] && grep -q "^error: .*full: write failed: No space left on device" "$D/err" &&
+    [ $rc = 2 ] && [ -c "$D/full" ] && grep -q "^fg-[a-z]*: error: .*full: write failed: No space left on device" "$D/err" &&
       [ "$(wc -l < "$D/err")" = 1 ] && ok "$tool: full device: exit 2, one line, still a device" ||
       bad "$tool: full device: exit $rc, $(cat "$D/err")"
   fi
@@ -76,7 +76,7 @@ expect_refused() {  # name, file that must stay, command...
   local name=$1 keep=$2; shift 2
   local before; before=$(md5sum < "$keep")
   "$@" 2> "$T/err"; local rc=$?
-  [ $rc = 2 ] && grep -q "^error: .*refusing" "$T/err" && [ "$(wc -l < "$T/err")" = 1 ] &&
+  [ $rc = 2 ] && grep -q "^fg-[a-z]*: error: .*refusing" "$T/err" && [ "$(wc -l < "$T/err")" = 1 ] &&
     [ "$before" = "$(md5sum < "$keep")" ] && ok "$name" || bad "$name: exit $rc, $(cat "$T/err")"
 }
 cp "$T/cloud.ply" "$T/in.ply"

@@ -56,7 +56,7 @@ check "cascade3_naca2406 (3 blades, K 6 = 2 per blade): both passages open in ve
 printf 'solid broken\n facet normal 0 0 1\n' > "$T/bad/broken.stl"
 mk OUT="$T/badout" MESH_DIR="$T/bad" BLADES=broken blades > "$T/bad.log" 2>&1; rc=$?
 check "broken mesh: make fails (exit $rc), tool error shown, no cloud left" \
-  test "$rc" -ne 0 -a ! -e "$T/badout/blades/broken/cloud.ply" -a -n "$(grep '^error:' "$T/bad.log")"
+  test "$rc" -ne 0 -a ! -e "$T/badout/blades/broken/cloud.ply" -a -n "$(grep '^fg-[a-z]*: error:' "$T/bad.log")"
 
 # 3. Second run: nothing to do.
 mk OUT="$O" -q; check "second run: make -q exit 0" test $? -eq 0
