@@ -137,6 +137,7 @@ void warn(const std::string& msg) { std::fprintf(stderr, "%s: warning: %s\n", g_
 
 int run(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
   if (!app.get_name().empty()) g_tool = app.get_name();
+  g_show_expert = false;
   try {
     try {
       app.parse(argc, argv);
