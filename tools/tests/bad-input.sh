@@ -33,6 +33,12 @@ expect2 "fg-fit --exponent inf" "exponent" "$B/fg-fit" --exponent inf "$T/lab.pl
 for tool in fg-sample fg-cluster; do
   expect2 "$tool --seed -1" "seed.*must be an integer" "$B/$tool" --seed -1 "$( [ $tool = fg-sample ] && echo "$MESH" || echo "$T/cloud.ply")" -o "$T/out"
 done
+# An empty pipe: the failure is most likely the command before it.
+for tool in fg-cluster fg-fit fg-filter; do
+  a=""; [ $tool = fg-filter ] && a="--robot point --envelope $T/env.json"
+  expect2 "$tool on an empty pipe" "<stdin>: empty input (did the previous command in the pipe fail?)" \
+    bash -c "false | \"$B/$tool\" $a -o \"$T/out\""
+done
 # --seed only where a random choice changes the output (fg-sample, fg-cluster, fg-verify).
 expect2 "fg-fit --seed: not an option" "not expected:.*--seed" "$B/fg-fit" --seed 1 "$T/lab.ply" -o "$T/out"
 expect2 "fg-scene --seed: not an option" "not expected:.*--seed" "$B/fg-scene" --seed 1 -o "$T/out"

@@ -82,7 +82,7 @@ cmp "$T/endo.png" "$T/endo2.png" || fail "endoscope strip not deterministic"
 
 # The arm (issue 12 item 7) on a real Franka run of fg-filter: links 4-7 and the endoscope.
 awk 'BEGIN { print "t,x,y,z"; for (i = 0; i <= 500; i++) { t = i * 0.002; printf "%g,%g,0.0,0.35\n", t, 0.45 + 0.1*t } }' > "$T/arm-ref.csv"
-"$FG_BIN/fg-filter" --envelope "$T/env.json" --robot franka "$T/arm-ref.csv" -q -o "$T/arm-safe.csv"
+"$FG_BIN/fg-filter" --envelope "$T/env.json" --robot franka --allow-unfinished "$T/arm-ref.csv" -q -o "$T/arm-safe.csv"
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -o "$T/arm.png" -q
 check_png "$T/arm.png" 1099 1427
 "$P" arm --envelope "$T/env.json" --safe "$T/arm-safe.csv" --frames 3 -q > "$T/arm2.png"

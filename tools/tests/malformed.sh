@@ -10,6 +10,7 @@ small_inputs
 
 run() {  # label, code, substring, stdin file or "", command...
   local label=$1 code=$2 want=$3 in=$4; shift 4
+  [ -n "$in" ] && [ "$want" = "empty file" ] && want="<stdin>: empty input"  # stdin's own wording
   rm -f "$T/out"
   if [ -n "$in" ]; then timeout 10 "$@" < "$in" > "$T/stdout" 2> "$T/err"; else timeout 10 "$@" < /dev/null > "$T/stdout" 2> "$T/err"; fi
   local rc=$?
