@@ -1,5 +1,6 @@
-// fg-verify: is the whole blade inside the envelope, how large is it, how much of each passage stays free?
-// `fg-verify query`: distances and passage centrelines (envelope/verify/distance_query.hpp, passages.hpp).
+// fg-verify: is the whole blade inside the envelope, how large is the envelope, and how much of
+// each passage stays free? `fg-verify query`: distances and passage centrelines (library:
+// envelope/verify/verify_envelope.hpp, distance_query.hpp, passages.hpp).
 #include <chrono>
 #include <string>
 #include "common/cli.hpp"
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
                "query ...`: distances from points and segments, and passage centrelines (JSON).", "fg-verify"};
   fg::cli::Common common;  // --seed, -q, -v, --progress, --version
   fg::cli::add_common(app, common);
+  fg::cli::add_seed(app, common);
   std::string mesh_path, env_path, report = "-", timing, export_path;
   double require_coverage = -1.0, require_clearance = -1.0, spacing = 0.0;
   int export_level = 4, resolution = 256;
