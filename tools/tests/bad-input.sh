@@ -66,10 +66,10 @@ expect2 "fg-filter: 1e308 s reference" "more than the limit of 500000" "$B/fg-fi
 for v in nan inf -inf 1e400 2; do
   expect2 "fg-filter --clearance $v" "clearance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --clearance $v -o "$T/out"
 done
-for o in --tool-length --tool-radius --cull-distance --goal-tolerance; do
+for o in --tool-length --tool-radius --cull-distance --target-tolerance; do
   expect2 "fg-filter $o nan" "${o#--}: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" $o nan -o "$T/out"
 done
-expect2 "fg-filter --goal-tolerance -1" "goal-tolerance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --goal-tolerance -1 -o "$T/out"
+expect2 "fg-filter --target-tolerance -1" "target-tolerance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --target-tolerance -1 -o "$T/out"
 expect2 "fg-sample --seed 2^64" "seed.*must be an integer in \[0, 2^64)" "$B/fg-sample" --seed 18446744073709551616 "$MESH" -o "$T/out"
 "$B/fg-sample" -q --seed 18446744073709551615 "$MESH" --points 10 -o "$T/seed.ply" && ok "fg-sample --seed 2^64-1 accepted" || bad "fg-sample --seed 2^64-1"
 expect2 "fg-sample --spacing 1e-5 (too many darts)" "spacing 1e-05 is too small for this mesh (would throw .* darts, limit 1e+07)" \

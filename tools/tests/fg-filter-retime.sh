@@ -73,6 +73,6 @@ cmp -s "$T/rt.csv" "$T/rt2.csv" && cmp -s "$T/rt.json" "$T/rt2.json" && ok "re-t
 
 # 3. Bad --retime-runs: one error line, exit 2, nothing written.
 "$BIN" "${A[@]}" --retime-runs 0 "$T/ref.csv" -o "$T/bad.csv" 2> "$T/bad.err"; rc=$?
-[ $rc = 2 ] && [ "$(wc -l < "$T/bad.err")" = 1 ] && grep -q "^error: .*retime-runs" "$T/bad.err" && [ ! -e "$T/bad.csv" ] &&
+[ $rc = 2 ] && [ "$(wc -l < "$T/bad.err")" = 1 ] && grep -q "^fg-[a-z]*: error: .*retime-runs" "$T/bad.err" && [ ! -e "$T/bad.csv" ] &&
   ok "--retime-runs 0: exit 2" || bad "--retime-runs 0: exit $rc, stderr: $(cat "$T/bad.err")"
 exit $fail

@@ -57,7 +57,7 @@ PY
 # 4. The same mesh file placed differently: an error naming both placements (exit 2, one line).
 "$B/fg-verify" --mesh "$mesh" --envelope "$T/env.json" -q -r "$T/r3.json" 2> "$T/r3.err"; rc=$?
 [ $rc -eq 2 ] && [ "$(wc -l < "$T/r3.err")" -eq 1 ] && [ ! -e "$T/r3.json" ] &&
-  grep -q "^error: .*env.json: different frames: .*placed with scale 1, transform \[\[-0.37460659341591207.* but fg-verify places .* with scale 1, no transform" "$T/r3.err" &&
+  grep -q "^fg-[a-z]*: error: .*env.json: different frames: .*placed with scale 1, transform \[\[-0.37460659341591207.* but fg-verify places .* with scale 1, no transform" "$T/r3.err" &&
   ok "frame mismatch: one error naming both" || bad "frame mismatch: exit $rc: $(cat "$T/r3.err")"
 
 # 5. fg-fit --place: the unplaced envelope moved exactly (centres = T c, checked in Python), verified placed.
@@ -87,7 +87,7 @@ expect2() {  # name pattern command...
   local name=$1 pat=$2; shift 2
   rm -f "$T/out"
   "$@" 2> "$T/err" > /dev/null; local rc=$?
-  [ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q "^error: .*$pat" "$T/err" && [ ! -e "$T/out" ] &&
+  [ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q "^fg-[a-z]*: error: .*$pat" "$T/err" && [ ! -e "$T/out" ] &&
     ok "$name" || bad "$name: exit $rc: $(cat "$T/err")"
 }
 small=$(blade rotor37_blade.stl)
