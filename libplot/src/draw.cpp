@@ -213,7 +213,8 @@ void draw_axes(cv::Mat& img, const PanelMap& p, const AxisStyle& st) {
       put_text(img, format_tick(v, step), col, bottom + 20, 0.42, kAxis, 1);
     }
     std::vector<std::pair<double, std::string>> vt;  // (v in panel units, label)
-    if (p.log_v) {
+    if (!st.v_ticks) {
+    } else if (p.log_v) {
       const bool minor = p.v_hi - p.v_lo < 2.5;
       for (int k = static_cast<int>(std::floor(p.v_lo)); k <= static_cast<int>(std::ceil(p.v_hi)); ++k)
         for (int m : {1, 2, 5}) {

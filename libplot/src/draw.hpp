@@ -50,6 +50,7 @@ struct AxisStyle {
   double u_scale = 1.0, v_scale = 1.0;  // tick labels show value * scale (1000: metres shown as mm)
   bool ticks = true;
   bool u_ticks = true;     // false: no ticks on the horizontal axis (the caller labels it)
+  bool v_ticks = true;     // false: no ticks on the vertical axis (the caller draws its own)
   bool integer_x = false;  // only whole-number ticks on the horizontal axis
 };
 // Light grid, ticks and tick labels, axis labels, panel title, frame. Call before the data;

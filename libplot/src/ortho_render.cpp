@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
+#include "envelope/embree/embree_device.hpp"
 #include "geometry/ray_superellipsoid.hpp"
 
 namespace fg::plot {
@@ -71,8 +73,53 @@ double ray_capsule(const Capsule& c, const Eigen::Vector3d& o, const Eigen::Vect
   return best == kNone ? -1.0 : best;
 }
 
+namespace {
+// The mesh as an Embree scene in world coordinates, released with it.
+struct OrthoMesh {
+  EmbreeDevice device{"threads=1"};
+  RTCScene scene = nullptr;
+  explicit OrthoMesh(const TriangleMesh& mesh) : scene(rtcNewScene(device.get())) {
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    if (!mesh.triangles.empty()) {
+      RTCGeometry geom = triangle_geometry(device.get(), mesh);
+      rtcAttachGeometry(scene, geom);
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene);
+  }
+  ~OrthoMesh() { rtcReleaseScene(scene); }
+  OrthoMesh(const OrthoMesh&) = delete;
+  OrthoMesh& operator=(const OrthoMesh&) = delete;
+  // Distance along the unit ray to the first triangle (kNone: a miss), its triangle in tri.
+  double hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, unsigned& tri) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = static_cast<float>(o.x());
+    rh.ray.org_y = static_cast<float>(o.y());
+    rh.ray.org_z = static_cast<float>(o.z());
+    rh.ray.dir_x = static_cast<float>(d.x());
+    rh.ray.dir_y = static_cast<float>(d.y());
+    rh.ray.dir_z = static_cast<float>(d.z());
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = std::numeric_limits<float>::infinity();
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0.0f;
+    rh.ray.id = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return kNone;
+    tri = rh.hit.primID;
+    return rh.ray.tfar;
+  }
+};
+}  // namespace
+
 void render_ortho(cv::Mat& img, const PanelMap& p, const std::vector<SuperEllipsoid>& envelope,
-                  const std::vector<ShadedCapsule>& capsules, Color envelope_color, double alpha) {
+                  const std::vector<ShadedCapsule>& capsules, Color envelope_color, double alpha,
+                  const TriangleMesh* mesh) {
   const Eigen::Vector3d U = p.view.row(0).transpose(), V = p.view.row(1).transpose(), W = U.cross(V);
   // Rays start in front of everything: beyond the largest depth along W, plus a metre.
   double depth = -kNone;
@@ -93,6 +140,11 @@ void render_ortho(cv::Mat& img, const PanelMap& p, const std::vector<SuperEllips
       depth = std::max(depth, W.dot(x) + c.radius);
     }
   }
+  std::unique_ptr<OrthoMesh> scene;
+  if (mesh && !mesh->triangles.empty()) {
+    scene = std::make_unique<OrthoMesh>(*mesh);
+    for (const Eigen::Vector3d& x : mesh->vertices) depth = std::max(depth, W.dot(x));
+  }
   if (!std::isfinite(depth)) return;
   depth += 1.0;
   std::vector<std::pair<double, std::size_t>> entered;
@@ -111,16 +163,24 @@ void render_ortho(cv::Mat& img, const PanelMap& p, const std::vector<SuperEllips
           hit = static_cast<int>(i);
         }
       }
+      unsigned tri = 0;
+      const double t_mesh = scene ? scene->hit(o, d, tri) : kNone;
+      const bool mesh_front = t_mesh < t_arm;
+      if (mesh_front) hit = -1;
+      const double t_front = std::min(t_arm, t_mesh);
       entered.clear();
       for (std::size_t i = 0; i < envelope.size(); ++i) {
         if (!env_box[i].has(u, v)) continue;
         const RayInterval ri = intersect_ray_superellipsoid(envelope[i], o, d);
-        if (ri.hit && ri.t_exit >= 0 && ri.t_enter < t_arm) entered.emplace_back(std::max(ri.t_enter, 0.0), i);
+        if (ri.hit && ri.t_exit >= 0 && ri.t_enter < t_front) entered.emplace_back(std::max(ri.t_enter, 0.0), i);
       }
-      if (hit < 0 && entered.empty()) continue;
+      if (hit < 0 && !mesh_front && entered.empty()) continue;
       cv::Vec3b& px = img.at<cv::Vec3b>(p.y + r, p.x + cidx);
       double bgr[3] = {double(px[0]), double(px[1]), double(px[2])};
-      if (hit >= 0) {
+      if (mesh_front) {
+        const Color s = shade(kOrthoMeshColor, mesh->normal(tri), W);
+        bgr[0] = s.b, bgr[1] = s.g, bgr[2] = s.r;
+      } else if (hit >= 0) {
         const Color s = shade(capsules[hit].color, capsule_normal(capsules[hit].capsule, o + t_arm * d), W);
         bgr[0] = s.b, bgr[1] = s.g, bgr[2] = s.r;
       }

@@ -86,10 +86,10 @@ std::string pose_label(const ArmPose& p) {
 // One panel: the ray-cast arm under the envelope, then the path and the tip on top.
 void draw_arm_panel(cv::Mat& img, const PanelMap& p, const std::vector<SuperEllipsoid>& envelope,
                     const std::vector<Eigen::Vector3d>& path, const ArmPose& pose, const PlotArmOptions& opt,
-                    bool first) {
+                    bool first, const TriangleMesh* mesh) {
   std::vector<plot::ShadedCapsule> caps;
   for (const Capsule& c : pose.bodies) caps.push_back({c, c.name == "tool" ? opt.tool_color : opt.link_color});
-  plot::render_ortho(img, p, envelope, caps, opt.envelope_color, opt.envelope_alpha);
+  plot::render_ortho(img, p, envelope, caps, opt.envelope_color, opt.envelope_alpha, mesh);
   plot::draw_polyline(img, p, path, kPathAhead, 1, false);
   const std::vector<Eigen::Vector3d> done(path.begin(), path.begin() + static_cast<std::ptrdiff_t>(pose.row) + 1);
   plot::draw_polyline(img, p, done, kPathDone, 2, false);
@@ -103,8 +103,15 @@ void draw_arm_panel(cv::Mat& img, const PanelMap& p, const std::vector<SuperElli
 
 }  // namespace
 
+void view_from_eye(const Eigen::Vector3d& eye, const Eigen::Vector3d& look_at, double& az, double& el) {
+  const Eigen::Vector3d d = eye - look_at;
+  if (!d.allFinite() || !(d.norm() > 1e-12)) throw std::invalid_argument("view_from_eye: eye and look_at must differ");
+  az = std::atan2(d.y(), d.x()) * 180.0 / 3.14159265358979323846;
+  el = std::asin(std::clamp(d.z() / d.norm(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+}
+
 Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<Eigen::Vector3d>& path,
-                const std::vector<ArmPose>& poses, const PlotArmOptions& opt) {
+                const std::vector<ArmPose>& poses, const PlotArmOptions& opt, const TriangleMesh* mesh) {
   check_arm_inputs(path, poses, opt);
   const int n = static_cast<int>(poses.size()), fw = opt.frame_width, fh = opt.frame_height;
   const int gap = 16, top = 75, row_title = 24, label_h = 44, legend_h = 40;
@@ -114,6 +121,7 @@ Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<E
                                          {"tip path, travelled", kPathDone, plot::LegendEntry::line},
                                          {"tip path, ahead", kPathAhead, plot::LegendEntry::line}};
   if (envelope.empty()) entries.erase(entries.begin() + 2);
+  if (mesh) entries.push_back({"blade mesh", plot::kOrthoMeshColor, plot::LegendEntry::box});
   int legend_w = 0;
   for (const plot::LegendEntry& e : entries) legend_w += plot::legend_width({e}) + 30;
   const int width = std::max({gap + n * (fw + gap), 2 * gap + legend_w, 40 + plot::text_width(opt.title, 0.85, 2)});
@@ -140,7 +148,7 @@ Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<E
     for (int i = 0; i < n; ++i) {
       const cv::Rect area(x0 + i * (fw + gap), y, fw, fh);
       PanelMap p = plot::make_panel(names[v] + std::to_string(i), area, views[v], ulo, uhi, vlo, vhi, true);
-      draw_arm_panel(img, p, envelope, path, poses[i], opt, i == 0);
+      draw_arm_panel(img, p, envelope, path, poses[i], opt, i == 0, mesh);
       char tl[64];
       std::snprintf(tl, sizeof tl, "t = %.3g s", poses[i].t);
       plot::put_text(img, tl, area.x + fw / 2, y + fh + 18, 0.5, kAxis, 1);

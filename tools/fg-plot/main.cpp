@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     else if (*f.sweep) p = fg::plot_tool::sweep_picture(f);
     else if (*f.endoscope) p = fg::plot_tool::endoscope_picture(f);
     else if (*f.arm) p = fg::plot_tool::arm_picture(f);
+    else if (*f.section) p = fg::plot_tool::section_picture(f);
+    else if (*f.targets) p = fg::plot_tool::targets_picture(f);
     std::erase_if(p.inputs, [](const std::string& s) { return s.empty(); });  // not given ("-" is stdin)
     const std::string png = fg::encode_png(p.image);
     fg::OutputSet outputs(p.inputs);

@@ -84,6 +84,7 @@ void add_arm_flags(CLI::App& app, Flags& f) {
   arm->add_option("--elevation", f.elevation, "Oblique view: elevation above the xy plane, degrees")
       ->capture_default_str()->check(cli::in_range(-90, 90));
   add_tool_flags(arm, f);
+  add_arm_view_flags(arm, f);
   arm->add_option("-o,--output", f.out, "Output PNG (default stdout)");
   arm->add_option("--title", f.title, "Picture title");
 }
@@ -113,6 +114,7 @@ void add_flags(CLI::App& app, Flags& f) {
   add_size_flags(swp, f);
   add_endoscope_flags(app, f);
   add_arm_flags(app, f);
+  add_inspect_flags(app, f);
 }
 
 namespace {
@@ -143,6 +145,8 @@ void split_safe(const std::string& spec, std::string& name, std::string& file) {
 }
 
 }  // namespace
+
+MeshLoadOptions mesh_load_options_of(const Flags& f) { return mesh_load_options(f); }
 
 Picture envelope_picture(const Flags& f) {
   Picture p;
@@ -213,6 +217,8 @@ static std::vector<SuperEllipsoid> checked_envelope(const std::string& path) {
   return ses;
 }
 
+std::vector<SuperEllipsoid> checked_envelope_of(const std::string& path) { return checked_envelope(path); }
+
 Picture endoscope_picture(const Flags& f) {
   if (f.video_path == "-") throw InputError("--video: needs a file name (video cannot go to stdout)");
   if (!(f.window.from <= f.window.to)) throw InputError("--from: must not be after --to");
@@ -258,9 +264,15 @@ Picture arm_picture(const Flags& f) {
   if (f.arm->count("--frame-height")) opt.frame_height = f.frame_h;
   opt.azimuth_deg = f.azimuth;
   opt.elevation_deg = f.elevation;
+  arm_view(f, opt.azimuth_deg, opt.elevation_deg);
   if (!f.title.empty()) opt.title = f.title;
-  p.image = plot_arm(ses, tip_path(safe, name), poses, opt).image;
-  p.inputs = {f.env_path, f.safe_path};
+  TriangleMesh mesh;
+  if (!f.mesh_path.empty()) {
+    mesh = load_mesh(f.mesh_path, mesh_load_options(f));
+    check_plot_range(mesh.vertices, display_name(f.mesh_path) + ": vertex");
+  }
+  p.image = plot_arm(ses, tip_path(safe, name), poses, opt, f.mesh_path.empty() ? nullptr : &mesh).image;
+  p.inputs = {f.env_path, f.safe_path, f.mesh_path};
   return p;
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "geometry/superellipsoid.hpp"
+#include "geometry/triangle_mesh.hpp"
 #include "plot/arm_pose.hpp"
 #include "plot/plot_image.hpp"
 
@@ -33,7 +34,14 @@ struct PlotArmOptions {
 // poses: 1..12, each with at least one capsule; path: the tip path (>= 1 point), pose.row
 // indexes it. Panels "oblique0".."obliqueN-1", then "close0".., "top0".., "front0".. (PanelMap maps world points to pixels).
 // Throws std::invalid_argument on bad shapes or options.
+// mesh: drawn opaque and grey in every panel when given (the blades, so the passage shows).
 Figure plot_arm(const std::vector<SuperEllipsoid>& envelope, const std::vector<Eigen::Vector3d>& path,
-                const std::vector<ArmPose>& poses, const PlotArmOptions& opt = {});
+                const std::vector<ArmPose>& poses, const PlotArmOptions& opt = {}, const TriangleMesh* mesh = nullptr);
+
+// The azimuth and elevation (degrees, PlotArmOptions' convention) of the view from eye towards
+// look_at (m, base frame; an orthographic view keeps only the direction). Throws
+// std::invalid_argument when they coincide or are not finite.
+void view_from_eye(const Eigen::Vector3d& eye, const Eigen::Vector3d& look_at, double& azimuth_deg,
+                   double& elevation_deg);
 
 }  // namespace fg
