@@ -16,6 +16,8 @@ namespace {
 using Segment = std::pair<Eigen::Vector3d, Eigen::Vector3d>;
 const Color kGapToMesh{0, 130, 0};
 const Color kGapToEnvelope{30, 80, 200};
+const Color kEnvelopeFill{205, 222, 245};
+const Color kEnvelopeEdge{70, 100, 160};
 
 // Closest points of segments [p0, p1] and [q0, q1] (Ericson, Real-Time Collision Detection 5.1.9).
 double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
@@ -57,10 +59,6 @@ double point_axis_distance(const Capsule& c, const Eigen::Vector3d& x, Eigen::Ve
   return (x - a).norm();
 }
 
-Color tint(Color c, double k) {  // k of c over white
-  auto ch = [k](std::uint8_t x) { return static_cast<std::uint8_t>(std::lround(255.0 - k * (255.0 - x))); };
-  return Color{ch(c.r), ch(c.g), ch(c.b)};
-}
 
 // The envelope and the shaft on the pixel grid: fills, boundaries; the envelope's boundary pixel
 // nearest the shaft.
@@ -91,7 +89,7 @@ Raster raster_sections(cv::Mat& img, const PanelMap& p, const SectionPlane& pl,
         any = any || in;
       }
     if (!any) continue;
-    const Color fill = tint(cluster_color(static_cast<int>(i)), 0.22), edge = outline_color(static_cast<int>(i));
+    const Color fill = kEnvelopeFill, edge = kEnvelopeEdge;
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) {
         if (!inside[static_cast<std::size_t>(r) * W + c]) continue;
@@ -281,13 +279,15 @@ SectionFigure plot_section(const TriangleMesh& mesh, const std::vector<SuperElli
   plot::draw_scale_bar(img, p);
   plot::draw_frame(img, p);
   std::vector<plot::LegendEntry> entries{{"mesh section (triangle-plane segments)", kMeshSectionColor, plot::LegendEntry::line},
-                                         {"envelope section (sigma <= 0; boundary darker)", tint(cluster_color(0), 0.5), plot::LegendEntry::box},
+                                         {"envelope section (sigma <= 0; boundary darker)", kEnvelopeFill, plot::LegendEntry::box},
                                          {"endoscope shaft section (radius " + mm_text(shaft.radius) + ")", kShaftColor, plot::LegendEntry::box},
                                          {"tip", kAxis, plot::LegendEntry::box}};
   plot::draw_legend(img, left, top + S + 60, "", entries);
+  auto z = [](double x) { return std::abs(x) < 5e-4 ? 0.0 : x; };  // no "-0.000"
   char axes[200];
   std::snprintf(axes, sizeof axes, "u = (%.3f, %.3f, %.3f), v = (%.3f, %.3f, %.3f) in the base frame; seen along the normal",
-                pl.u_axis.x(), pl.u_axis.y(), pl.u_axis.z(), pl.v_axis.x(), pl.v_axis.y(), pl.v_axis.z());
+                z(pl.u_axis.x()), z(pl.u_axis.y()), z(pl.u_axis.z()), z(pl.v_axis.x()), z(pl.v_axis.y()),
+                z(pl.v_axis.z()));
   plot::put_text(img, axes, left, top + S + 60 + 4 * 22 + 14, 0.42, Color{70, 70, 70});
   plot::draw_figure_title(img, opt.title, opt.subtitle);
   fig.panels.push_back(p);

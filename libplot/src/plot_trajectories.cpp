@@ -79,6 +79,49 @@ TrajectorySeries series_from_table(const Table& safe, const std::string& name, c
 
 double detour_length(const TrajectorySeries& s) { return detour(s.position, s.reference).length; }
 
+std::vector<std::pair<double, double>> trajectory_stops(const TrajectorySeries& s, double stop_speed, double stop_time) {
+  std::vector<std::pair<double, double>> out;
+  const std::size_t n = s.t.size();
+  if (!(stop_time > 0) || n < 2) return out;
+  auto slow = [&](std::size_t k) {
+    const std::size_t a = k > 0 ? k - 1 : 0, b = std::min(k + 1, n - 1);
+    const double dt = s.t[b] - s.t[a];
+    return dt > 0 && (s.position[b] - s.position[a]).norm() / dt < stop_speed;
+  };
+  std::size_t k = 0;
+  while (k < n) {
+    if (!slow(k)) {
+      ++k;
+      continue;
+    }
+    std::size_t e = k;
+    while (e + 1 < n && slow(e + 1)) ++e;
+    if (s.t[e] - s.t[k] > stop_time) out.emplace_back(s.t[k], s.t[e]);
+    k = e + 1;
+  }
+  return out;
+}
+
+namespace {
+// The position of series s at time t (its first sample at or after t).
+std::size_t sample_at(const TrajectorySeries& s, double t) {
+  return static_cast<std::size_t>(std::lower_bound(s.t.begin(), s.t.end(), t) - s.t.begin());
+}
+
+void draw_stop_squares(cv::Mat& img, const PanelMap& p, const TrajectorySeries& s,
+                       const std::vector<std::pair<double, double>>& stops, Color c) {
+  cv::Mat roi = plot::panel_roi(img, p);
+  for (const auto& [b_, e] : stops) {
+    const std::size_t k = std::min(sample_at(s, b_), s.position.size() - 1);
+    const cv::Point q = plot::to_roi(p, p.to_pixel(s.position[k]));
+    cv::rectangle(roi, {q.x - 6, q.y - 6}, {q.x + 6, q.y + 6}, plot::cv_color(c), 2, cv::LINE_8);
+    char b[48];
+    std::snprintf(b, sizeof b, "still %.2f s", e - b_);
+    plot::put_text(roi, b, q.x + 10, q.y - 8, 0.4, c);
+  }
+}
+}  // namespace
+
 namespace {
 
 void check_inputs(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
@@ -141,7 +184,8 @@ struct Layout {
 PanelMap draw_view(cv::Mat& img, const cv::Rect& area, int vi, const char* name, const char* title,
                    const Eigen::Matrix<double, 2, 3>& view, const std::vector<Eigen::Vector3d>& extent,
                    const std::vector<SuperEllipsoid>& envelope, const std::vector<Eigen::Vector3d>& refp,
-                   const std::vector<TrajectorySeries>& safe, const std::vector<Color>& colors) {
+                   const std::vector<TrajectorySeries>& safe, const std::vector<Color>& colors,
+                   const std::vector<std::vector<std::pair<double, double>>>& stops) {
   double ulo, uhi, vlo, vhi;
   plot::view_range(extent, view, 0.06, 1e-3, &ulo, &uhi, &vlo, &vhi);
   PanelMap p = plot::make_panel(name, area, view, ulo, uhi, vlo, vhi, true);
@@ -166,6 +210,7 @@ PanelMap draw_view(cv::Mat& img, const cv::Rect& area, int vi, const char* name,
   cv::circle(roi, plot::to_roi(p, p.to_pixel(refp.front())), 6, plot::cv_color(kReference), 2, cv::LINE_AA);
   for (std::size_t i = 0; i < safe.size(); ++i)
     plot::draw_marker(img, p, p.to_pixel(safe[i].position.back()), colors[i], 5);
+  for (std::size_t i = 0; i < safe.size(); ++i) draw_stop_squares(img, p, safe[i], stops[i], colors[i]);
   plot::draw_scale_bar(img, p);
   plot::draw_triad(img, p);
   plot::draw_frame(img, p);
@@ -198,7 +243,8 @@ PanelMap draw_detour_panel(cv::Mat& img, const cv::Rect& area, const std::vector
 
 // (d) tracking error over time.
 PanelMap draw_error_panel(cv::Mat& img, const cv::Rect& area, const std::vector<TrajectorySeries>& safe,
-                          const std::vector<Color>& colors) {
+                          const std::vector<Color>& colors,
+                          const std::vector<std::vector<std::pair<double, double>>>& stops) {
   double t0 = safe[0].t.front(), t1 = safe[0].t.back(), emax = 0.0;
   std::vector<std::vector<Eigen::Vector3d>> curves(safe.size());
   for (std::size_t i = 0; i < safe.size(); ++i) {
@@ -221,6 +267,12 @@ PanelMap draw_error_panel(cv::Mat& img, const cv::Rect& area, const std::vector<
   st.y_label = "error [mm]";
   st.v_scale = 1000.0;
   plot::draw_axes(img, p, st);
+  for (std::size_t i = 0; i < safe.size(); ++i)  // a band per stop, along the bottom, one row per series
+    for (const auto& [b, e] : stops[i]) {
+      const int c0 = static_cast<int>(std::lround(p.to_pixel(b, 0.0)[0])), c1 = static_cast<int>(std::lround(p.to_pixel(e, 0.0)[0]));
+      const int y1 = p.y + p.height - 2 - 8 * static_cast<int>(i);
+      cv::rectangle(img, {c0, y1 - 6}, {std::max(c1, c0 + 1), y1}, plot::cv_color(colors[i]), cv::FILLED, cv::LINE_8);
+    }
   for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_polyline(img, p, curves[i], colors[i], 2, false);
   for (std::size_t i = 0; i < safe.size(); ++i) plot::draw_marker(img, p, p.to_pixel(curves[i].back()), colors[i], 4);
   plot::draw_frame(img, p);
@@ -236,6 +288,15 @@ void draw_legend_and_title(cv::Mat& img, const std::vector<SuperEllipsoid>& enve
   int y = plot::draw_legend(img, x, lay.top + 20, "Trajectories", entries);
   plot::put_text(img, "disc: last sample", x, y + 16, 0.42, Color{70, 70, 70});
   plot::put_text(img, "ring: reference start", x, y + 36, 0.42, Color{70, 70, 70});
+  bool any_stop = false;
+  for (const auto& st : fig.stops) any_stop = any_stop || !st.empty();
+  if (any_stop) {
+    char b[96];
+    std::snprintf(b, sizeof b, "square, (d) band: tip still");
+    plot::put_text(img, b, x, y + 56, 0.42, Color{70, 70, 70});
+    std::snprintf(b, sizeof b, "(< %g mm/s for > %g s)", opt.stop_speed * 1e3, opt.stop_time);
+    plot::put_text(img, b, x, y + 76, 0.42, Color{70, 70, 70});
+  }
 
   std::string sub = "detour length:";
   for (std::size_t i = 0; i < safe.size(); ++i) sub += (i ? ", " : " ") + safe[i].name + " " + mm(fig.detour[i]);
@@ -252,6 +313,7 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   for (std::size_t i = 0; i < safe.size(); ++i) {
     fig.detour.push_back(detour_length(safe[i]));
     fig.colors.push_back(method_color(safe[i].name, static_cast<int>(i), opt.method_colors));
+    fig.stops.push_back(trajectory_stops(safe[i], opt.stop_speed, opt.stop_time));
   }
   const std::vector<Eigen::Vector3d> refp = ref_points(ref);
   std::vector<Eigen::Vector3d> extent = refp;
@@ -268,11 +330,11 @@ TrajectoryFigure plot_trajectories(const std::vector<SuperEllipsoid>& envelope, 
   Eigen::Vector3d toward;
   const Eigen::Matrix<double, 2, 3> obl = plot::view_oblique(opt.azimuth_deg, opt.elevation_deg, &toward);
   fig.panels.push_back(draw_view(img, lay.area(0), 0, "3d", "(a) 3-D trajectories (oblique view)", obl, extent,
-                                 envelope, refp, safe, fig.colors));
+                                 envelope, refp, safe, fig.colors, fig.stops));
   fig.panels.push_back(draw_view(img, lay.area(1), 1, "top", "(b) Top view (XY)", plot::view_xy(), extent, envelope,
-                                 refp, safe, fig.colors));
+                                 refp, safe, fig.colors, fig.stops));
   fig.panels.push_back(draw_detour_panel(img, lay.area(2), safe, fig));
-  fig.panels.push_back(draw_error_panel(img, lay.area(3), safe, fig.colors));
+  fig.panels.push_back(draw_error_panel(img, lay.area(3), safe, fig.colors, fig.stops));
   draw_legend_and_title(img, envelope, safe, fig, opt, lay);
   fig.image = plot::to_image(img);
   return fig;

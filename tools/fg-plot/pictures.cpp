@@ -106,6 +106,10 @@ void add_flags(CLI::App& app, Flags& f) {
   tra->add_option("--envelope", f.env_path, "Envelope JSON (obstacle outlines)");
   tra->add_option("--ref", f.ref_path, "Reference trajectory CSV (t,x,y,z)")->required();
   tra->add_option("--safe", f.safe_specs, "NAME=FILE safe trajectory CSV, repeatable")->required();
+  tra->add_option("--stop-speed", f.stop_speed, "Mark where the tip is slower than this, m/s ...")
+      ->capture_default_str()->check(cli::positive(10));
+  tra->add_option("--stop-time", f.stop_time, "... for longer than this, s (0: no marks)")
+      ->capture_default_str()->check(cli::in_range(0, kMaxPlotTime));
   add_size_flags(tra, f);
   CLI::App* swp = f.sweep =
       app.add_subcommand("sweep", "Fig. 6: total volume against K per envelope method (log axis)");
@@ -181,12 +185,15 @@ Picture trajectories_picture(const Flags& f) {
   }
   PlotTrajectoriesOptions opt;
   opt.method_colors = kMethodColors;
+  opt.stop_speed = f.stop_speed;
+  opt.stop_time = f.stop_time;
   if (f.width) opt.width = f.width;
   if (f.height) opt.height = f.height;
   if (!f.title.empty()) opt.title = f.title;
   const TrajectoryFigure fig = plot_trajectories(load_envelope(f.env_path), ref, safe, opt);
   for (std::size_t i = 0; i < safe.size(); ++i)
-    cli::info(safe[i].name + ": detour length " + format_double(fig.detour[i]) + " m");
+    cli::info(safe[i].name + ": detour length " + format_double(fig.detour[i]) + " m, " +
+              std::to_string(fig.stops[i].size()) + " stops");
   p.image = fig.image;
   return p;
 }

@@ -41,11 +41,20 @@ struct PlotTrajectoriesOptions {
   double elevation_deg = 30.0;
   std::string title = "Reference and safe trajectories (Fig. 7)";
   MethodColors method_colors;  // the caller's method -> colour table (plot_image.hpp); empty: palette
+  // Stops: where the tip's speed (central differences of position over t) stays below
+  // stop_speed (m/s) for longer than stop_time (s), the 3d and top panels get a hollow square
+  // (side 13 pixels, the series' colour) at the stop's first position and the error panel a band
+  // over its interval, so that "stopped" differs from "went round". stop_time <= 0: none.
+  double stop_speed = 0.001, stop_time = 0.2;
 };
+
+// The stops of one series as above: [begin, end] times (s), in order.
+std::vector<std::pair<double, double>> trajectory_stops(const TrajectorySeries& s, double stop_speed, double stop_time);
 
 struct TrajectoryFigure : Figure {
   std::vector<double> detour;  // detour_length per series, in input order
   std::vector<Color> colors;   // the colour used for each series
+  std::vector<std::vector<std::pair<double, double>>> stops;  // trajectory_stops per series
 };
 
 // envelope: the obstacles (may be empty); ref: the reference trajectory (at least 1 sample);
