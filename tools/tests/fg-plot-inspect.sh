@@ -104,7 +104,9 @@ for i, tg in enumerate(targets):  # panel i: rows 120 + 322 i .. + 260 (plot_tar
     assert before and max(before) < tol_row, "target %d: the curve is below the tolerance before first_within_t" % tg["id"]
 print("targets: marker on the tolerance line, curve above it before")
 PY
-"$P" targets --safe "$T/safe.csv" --report "$T/report.json" --linear -q -o "$T/targets-lin.png"
+"$P" targets --safe "$T/safe.csv" --report "$T/report.json" --linear -o "$T/targets-lin.png" 2> "$T/targets-lin.err"
+grep -q "target 1: reached, first within 0.001 m at t = .* s, dwell 1 \.\. 2\.01" "$T/targets-lin.err" ||
+  fail "targets without --reference: the standing time as the dwell: $(cat "$T/targets-lin.err")"
 cmp -s "$T/targets.png" "$T/targets-lin.png" && fail "targets --linear changed nothing"
 
 # --- section: at target 1's dwell, normal to the tool axis, the blade beside the shaft.
