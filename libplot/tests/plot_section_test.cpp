@@ -2,6 +2,7 @@
 // shaft-to-mesh gap against the known distance, and a plane that misses the mesh refused.
 #include "plot/plot_section.hpp"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "formats/error.hpp"
