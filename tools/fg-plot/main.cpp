@@ -1,5 +1,6 @@
 // fg-plot: PNG pictures of envelopes, trajectories (Fig. 7), envelope sweeps (Fig. 6), the
-// endoscope view and the arm along a safe trajectory.
+// endoscope view, the arm along a safe trajectory, the cross-section at the tool tip and the
+// distance to each inspection target.
 #include <string>
 #include <vector>
 
@@ -9,7 +10,8 @@
 #include "pictures.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"fg-plot: PNG pictures of envelopes, trajectories, envelope sweeps, the endoscope view and the arm", "fg-plot"};
+  CLI::App app{"fg-plot: PNG pictures of envelopes, trajectories, envelope sweeps, the endoscope view, the arm, "
+                "cross-sections at the tip and the distance to each inspection target", "fg-plot"};
   fg::cli::Common common;
   fg::cli::add_common(app, common);
   app.require_subcommand(1);
