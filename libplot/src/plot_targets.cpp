@@ -61,6 +61,9 @@ std::vector<InspectionTarget> read_inspection_targets(const std::string& path) {
     if (e.contains("reason") && e["reason"].is_string()) t.reason = e["reason"].get<std::string>();
     t.first_within_t = number(e, "first_within_t", where);
     t.dwell = number(e, "dwell", where);
+    if (e.contains("dwell_held")) t.dwell_held = number(e, "dwell_held", where);
+    if (e.contains("closest_distance")) t.closest = number(e, "closest_distance", where);
+    if (e.contains("closest_t")) t.closest_t = number(e, "closest_t", where);
     t.tolerance = tol;
     if (j.contains("retime") && j["retime"].is_object() && j["retime"].contains("runs") && j["retime"]["runs"].is_number())
       t.retime_runs = j["retime"]["runs"].get<int>();
@@ -139,7 +142,9 @@ std::string outcome(const InspectionTarget& t) {
     std::snprintf(b, sizeof b, "reached: within %g mm from t = %.3f s, the whole dwell", t.tolerance * 1e3,
                   t.first_within_t);
   else
-    std::snprintf(b, sizeof b, "missed: %s", t.reason.empty() ? "(no reason given)" : t.reason.c_str());
+    std::snprintf(b, sizeof b, "missed: %s (held %.3g of %.3g s; closest %.3g mm at t = %.3f s)",
+                  t.reason.empty() ? "no reason given" : t.reason.c_str(), t.dwell_held, t.dwell, t.closest * 1e3,
+                  t.closest_t);
   return b;
 }
 
@@ -186,7 +191,6 @@ PanelMap draw_target_panel(cv::Mat& img, const cv::Rect& area, const std::vector
   char title[160];
   std::snprintf(title, sizeof title, "target %d at (%.1f, %.1f, %.1f) mm", tg.id, tg.position.x() * 1e3,
                 tg.position.y() * 1e3, tg.position.z() * 1e3);
-  st.title = title;
   st.y_label = "distance [mm]";
   if (last) st.x_label = "t [s]";
   st.v_ticks = !opt.log_distance;
@@ -202,10 +206,10 @@ PanelMap draw_target_panel(cv::Mat& img, const cv::Rect& area, const std::vector
              cv::LINE_8);
   if (tg.first_within_t >= 0)
     plot::draw_marker(img, p, p.to_pixel(tg.first_within_t, vv(tol_mm)), kFirstWithin, 5);
-  const std::string line = outcome(tg);
-  const int tx = p.x + p.width - 10 - plot::text_width(line, 0.45);
-  cv::rectangle(img, {tx - 6, p.y + 6}, {p.x + p.width - 4, p.y + 28}, plot::cv_color(kBackground), cv::FILLED);
-  plot::put_text(img, line, tx, p.y + 22, 0.45, tg.reached ? Color{0, 120, 0} : kTolerance);
+  // The title, then the outcome in green (reached) or red (missed), above the panel.
+  plot::put_text(img, title, p.x, p.y - 10, 0.58, kAxis);
+  plot::put_text(img, outcome(tg), p.x + plot::text_width(title, 0.58) + 24, p.y - 10, 0.48,
+                 tg.reached ? Color{0, 120, 0} : kTolerance, 0, 1);
   plot::draw_frame(img, p);
   return p;
 }

@@ -24,6 +24,8 @@ struct InspectionTarget {
   std::string reason;          // the report's reason when missed ("" when reached)
   double first_within_t = -1;  // s: first sample within the tolerance (-1: never)
   double dwell = 0;            // s: the dwell's length in the report
+  double dwell_held = 0;       // s: the time of it within the tolerance (report's dwell_held)
+  double closest = 0, closest_t = 0;  // m, s: the report's closest_distance, closest_t
   double dwell_begin = std::numeric_limits<double>::quiet_NaN();  // s: locate_dwells
   double dwell_end = std::numeric_limits<double>::quiet_NaN();
   bool dwell_exact = false;  // true: the target's own rows (a reference with its target column);
