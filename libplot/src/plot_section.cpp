@@ -59,7 +59,6 @@ double point_axis_distance(const Capsule& c, const Eigen::Vector3d& x, Eigen::Ve
   return (x - a).norm();
 }
 
-
 // The envelope and the shaft on the pixel grid: fills, boundaries; the envelope's boundary pixel
 // nearest the shaft.
 struct Raster {
@@ -70,12 +69,15 @@ Raster raster_sections(cv::Mat& img, const PanelMap& p, const SectionPlane& pl,
                        const std::vector<SuperEllipsoid>& envelope, const Capsule& shaft) {
   const int W = p.width, H = p.height;
   auto world = [&](int c, int r) {
-    const double u = p.u_lo + (p.u_hi - p.u_lo) * (c + 0.5) / W, v = p.v_hi - (p.v_hi - p.v_lo) * (r + 0.5) / H;
+    const double u = p.u_lo + (p.u_hi - p.u_lo) * (c + 0.5) / W,
+                 v = p.v_hi - (p.v_hi - p.v_lo) * (r + 0.5) / H;
     return Eigen::Vector3d(u * pl.u_axis + v * pl.v_axis + pl.normal * pl.normal.dot(pl.origin));
   };
   Raster out;
   std::vector<std::uint8_t> inside(static_cast<std::size_t>(W) * H);
-  auto paint = [&](int c, int r, Color col) { img.at<cv::Vec3b>(p.y + r, p.x + c) = cv::Vec3b(col.b, col.g, col.r); };
+  auto paint = [&](int c, int r, Color col) {
+    img.at<cv::Vec3b>(p.y + r, p.x + c) = cv::Vec3b(col.b, col.g, col.r);
+  };
   for (std::size_t i = 0; i < envelope.size(); ++i) {
     const SuperEllipsoid& se = envelope[i];
     // Skip a super-ellipsoid the plane does not cut (its support on both sides of the plane).
@@ -94,7 +96,8 @@ Raster raster_sections(cv::Mat& img, const PanelMap& p, const SectionPlane& pl,
       for (int c = 0; c < W; ++c) {
         if (!inside[static_cast<std::size_t>(r) * W + c]) continue;
         auto out_at = [&](int cc, int rr) {
-          return cc < 0 || rr < 0 || cc >= W || rr >= H ? false : !inside[static_cast<std::size_t>(rr) * W + cc];
+          return cc < 0 || rr < 0 || cc >= W || rr >= H ? false
+                                                        : !inside[static_cast<std::size_t>(rr) * W + cc];
         };
         const bool edge_px = out_at(c - 1, r) || out_at(c + 1, r) || out_at(c, r - 1) || out_at(c, r + 1);
         if (edge_px) {
@@ -106,8 +109,10 @@ Raster raster_sections(cv::Mat& img, const PanelMap& p, const SectionPlane& pl,
           }
         }
         const cv::Vec3b& now = img.at<cv::Vec3b>(p.y + r, p.x + c);
-        if (edge_px) paint(c, r, edge);
-        else if (now == cv::Vec3b(255, 255, 255)) paint(c, r, fill);
+        if (edge_px)
+          paint(c, r, edge);
+        else if (now == cv::Vec3b(255, 255, 255))
+          paint(c, r, fill);
       }
   }
   const Color shaft_edge{150, 70, 0};
@@ -124,8 +129,10 @@ Raster raster_sections(cv::Mat& img, const PanelMap& p, const SectionPlane& pl,
 
 std::string mm_text(double m) {
   char b[64];
-  if (m < 0) std::snprintf(b, sizeof b, "overlap (%.2f mm)", m * 1e3);
-  else std::snprintf(b, sizeof b, "%.2f mm", m * 1e3);
+  if (m < 0)
+    std::snprintf(b, sizeof b, "overlap (%.2f mm)", m * 1e3);
+  else
+    std::snprintf(b, sizeof b, "%.2f mm", m * 1e3);
   return b;
 }
 
@@ -173,27 +180,31 @@ std::vector<Segment> mesh_section(const TriangleMesh& mesh, const SectionPlane& 
   return out;
 }
 
-SectionPose section_pose(const Table& safe, double t, const ArmKinematics& kinematics, const std::string& file,
-                         double tool_length, double tool_radius, const Eigen::Vector3d& fallback_axis) {
+SectionPose section_pose(const Table& safe, double t, const ArmKinematics& kinematics,
+                         const std::string& file, double tool_length, double tool_radius,
+                         const Eigen::Vector3d& fallback_axis) {
   for (const char* c : {"t", "x", "y", "z"})
     if (safe.column(c) < 0) throw InputError(file + ": header: missing column '" + c + "'");
   if (safe.rows.size() < 2) throw InputError(file + ": need at least 2 rows");
   const int it = safe.column("t");
   std::size_t best = 0;
   for (std::size_t r = 0; r < safe.rows.size(); ++r) {
-    if (safe.rows[r].size() != safe.columns.size()) throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
+    if (safe.rows[r].size() != safe.columns.size())
+      throw InputError(file + ": row " + std::to_string(r + 1) + ": wrong field count");
     if (std::abs(safe.rows[r][it] - t) < std::abs(safe.rows[best][it] - t)) best = r;
   }
-  const double t0 = safe.rows.front()[it], t1 = safe.rows.back()[it], step = (t1 - t0) / (safe.rows.size() - 1);
+  const double t0 = safe.rows.front()[it], t1 = safe.rows.back()[it],
+               step = (t1 - t0) / (safe.rows.size() - 1);
   if (!(t >= t0 - step && t <= t1 + step))
-    throw InputError(file + ": t = " + format_double(t) + " s is outside the rows' span " + format_double(t0) + " .. " +
-                     format_double(t1) + " s");
+    throw InputError(file + ": t = " + format_double(t) + " s is outside the rows' span " +
+                     format_double(t0) + " .. " + format_double(t1) + " s");
   SectionPose sp;
   sp.row = best;
   sp.t = safe.rows[best][it];
   if (kinematics && joint_columns(safe) > 0) {
     const ArmPose pose = arm_poses(safe, 1, kinematics, file, TimeWindow{sp.t, sp.t}).front();
-    auto tool = std::find_if(pose.bodies.begin(), pose.bodies.end(), [](const Capsule& c) { return c.name == "tool"; });
+    auto tool = std::find_if(pose.bodies.begin(), pose.bodies.end(),
+                             [](const Capsule& c) { return c.name == "tool"; });
     if (tool == pose.bodies.end()) throw InputError(file + ": the kinematics has no capsule named 'tool'");
     sp.tip = pose.tip;
     sp.axis = pose.tool_axes.col(2).normalized();
@@ -205,12 +216,14 @@ SectionPose section_pose(const Table& safe, double t, const ArmKinematics& kinem
   sp.tip = path[best];
   Eigen::Vector3d v;
   if (safe.has("vx") && safe.has("vy") && safe.has("vz"))
-    v = Eigen::Vector3d(safe.rows[best][safe.column("vx")], safe.rows[best][safe.column("vy")], safe.rows[best][safe.column("vz")]);
+    v = Eigen::Vector3d(safe.rows[best][safe.column("vx")], safe.rows[best][safe.column("vy")],
+                        safe.rows[best][safe.column("vz")]);
   else
     v = path[std::min(best + 1, path.size() - 1)] - path[best > 0 ? best - 1 : 0];
   if (!(v.norm() > 1e-12) || !v.allFinite()) v = fallback_axis;
   if (!(v.norm() > 1e-12) || !v.allFinite())
-    throw InputError(file + ": row " + std::to_string(best + 1) + ": the tip stands still and there are no q columns: "
+    throw InputError(file + ": row " + std::to_string(best + 1) +
+                     ": the tip stands still and there are no q columns: "
                      "no tool axis (give --normal)");
   sp.axis = v.normalized();
   sp.shaft = Capsule{"tool", sp.tip - tool_length * sp.axis, sp.tip, tool_radius};
@@ -219,21 +232,23 @@ SectionPose section_pose(const Table& safe, double t, const ArmKinematics& kinem
 
 SectionFigure plot_section(const TriangleMesh& mesh, const std::vector<SuperEllipsoid>& envelope,
                            const SectionPlane& pl, const Capsule& shaft, const PlotSectionOptions& opt) {
-  if (!(opt.half_width > 0 && opt.half_width <= 10.0)) throw std::invalid_argument("plot_section: half_width in (0, 10] m");
+  if (!(opt.half_width > 0 && opt.half_width <= 10.0))
+    throw std::invalid_argument("plot_section: half_width in (0, 10] m");
   if (opt.size < 200 || opt.size > 4096) throw std::invalid_argument("plot_section: size 200..4096 pixels");
   const std::vector<Segment> segs = mesh_section(mesh, pl);
   if (segs.empty())
     throw InputError("the plane through the tip (normal " + format_double(pl.normal.x()) + "," +
                      format_double(pl.normal.y()) + "," + format_double(pl.normal.z()) + ") misses the mesh");
   const int S = opt.size, left = 95, top = 90, legend_h = 130;
-  cv::Mat img = plot::new_canvas(std::max(left + S + 40, 40 + plot::text_width(opt.title, 0.85, 2)), top + S + 70 + legend_h);
+  cv::Mat img = plot::new_canvas(std::max(left + S + 40, 40 + plot::text_width(opt.title, 0.85, 2)),
+                                 top + S + 70 + legend_h);
   Eigen::Matrix<double, 2, 3> view;
   view.row(0) = pl.u_axis.transpose();
   view.row(1) = pl.v_axis.transpose();
   const Eigen::Vector2d o = view * pl.origin;
   SectionFigure fig;
-  PanelMap p = plot::make_panel("section", cv::Rect(left, top, S, S), view, o[0] - opt.half_width, o[0] + opt.half_width,
-                                o[1] - opt.half_width, o[1] + opt.half_width, true);
+  PanelMap p = plot::make_panel("section", cv::Rect(left, top, S, S), view, o[0] - opt.half_width,
+                                o[0] + opt.half_width, o[1] - opt.half_width, o[1] + opt.half_width, true);
   plot::AxisStyle st;
   st.x_label = "u [mm] (from the tip)";
   st.y_label = "v [mm] (from the tip)";
@@ -259,7 +274,8 @@ SectionFigure plot_section(const TriangleMesh& mesh, const std::vector<SuperElli
       best_mesh = d;
       mesh_pt = cs;
       const Eigen::Vector3d dir = cs - cq;
-      shaft_pt = cq + (dir.norm() > 0 ? Eigen::Vector3d(dir.normalized() * shaft.radius) : Eigen::Vector3d::Zero());
+      shaft_pt =
+          cq + (dir.norm() > 0 ? Eigen::Vector3d(dir.normalized() * shaft.radius) : Eigen::Vector3d::Zero());
     }
   }
   if (fig.mesh_segments == 0)
@@ -272,20 +288,24 @@ SectionFigure plot_section(const TriangleMesh& mesh, const std::vector<SuperElli
     Eigen::Vector3d on_axis;
     point_axis_distance(shaft, ras.best_point, &on_axis);
     const Eigen::Vector3d dir = ras.best_point - on_axis;
-    const Eigen::Vector3d sp = on_axis + (dir.norm() > 0 ? Eigen::Vector3d(dir.normalized() * shaft.radius) : Eigen::Vector3d::Zero());
-    draw_gap(img, p, sp, ras.best_point, kGapToEnvelope, "shaft to envelope section: " + mm_text(ras.best), 48);
+    const Eigen::Vector3d sp = on_axis + (dir.norm() > 0 ? Eigen::Vector3d(dir.normalized() * shaft.radius)
+                                                         : Eigen::Vector3d::Zero());
+    draw_gap(img, p, sp, ras.best_point, kGapToEnvelope, "shaft to envelope section: " + mm_text(ras.best),
+             48);
   }
   plot::draw_marker(img, p, p.to_pixel(pl.origin), kAxis, 3);
   plot::draw_scale_bar(img, p);
   plot::draw_frame(img, p);
-  std::vector<plot::LegendEntry> entries{{"mesh section (triangle-plane segments)", kMeshSectionColor, plot::LegendEntry::line},
-                                         {"envelope section (sigma <= 0; boundary darker)", kEnvelopeFill, plot::LegendEntry::box},
-                                         {"endoscope shaft section (radius " + mm_text(shaft.radius) + ")", kShaftColor, plot::LegendEntry::box},
-                                         {"tip", kAxis, plot::LegendEntry::box}};
+  std::vector<plot::LegendEntry> entries{
+      {"mesh section (triangle-plane segments)", kMeshSectionColor, plot::LegendEntry::line},
+      {"envelope section (sigma <= 0; boundary darker)", kEnvelopeFill, plot::LegendEntry::box},
+      {"endoscope shaft section (radius " + mm_text(shaft.radius) + ")", kShaftColor, plot::LegendEntry::box},
+      {"tip", kAxis, plot::LegendEntry::box}};
   plot::draw_legend(img, left, top + S + 60, "", entries);
   auto z = [](double x) { return std::abs(x) < 5e-4 ? 0.0 : x; };  // no "-0.000"
   char axes[200];
-  std::snprintf(axes, sizeof axes, "u = (%.3f, %.3f, %.3f), v = (%.3f, %.3f, %.3f) in the base frame; seen along the normal",
+  std::snprintf(axes, sizeof axes,
+                "u = (%.3f, %.3f, %.3f), v = (%.3f, %.3f, %.3f) in the base frame; seen along the normal",
                 z(pl.u_axis.x()), z(pl.u_axis.y()), z(pl.u_axis.z()), z(pl.v_axis.x()), z(pl.v_axis.y()),
                 z(pl.v_axis.z()));
   plot::put_text(img, axes, left, top + S + 60 + 4 * 22 + 14, 0.42, Color{70, 70, 70});

@@ -21,7 +21,8 @@ const Color kFirstWithin{148, 0, 211};
 constexpr double kFloorMm = 1e-3;  // log axis floor: 1 um
 
 double number(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_number()) throw InputError(where + ": '" + key + "' missing or not a number");
+  if (!j.contains(key) || !j[key].is_number())
+    throw InputError(where + ": '" + key + "' missing or not a number");
   const double v = j[key].get<double>();
   if (!std::isfinite(v)) throw InputError(where + ": '" + key + "' is not finite");
   return v;
@@ -65,7 +66,8 @@ std::vector<InspectionTarget> read_inspection_targets(const std::string& path) {
     if (e.contains("closest_distance")) t.closest = number(e, "closest_distance", where);
     if (e.contains("closest_t")) t.closest_t = number(e, "closest_t", where);
     t.tolerance = tol;
-    if (j.contains("retime") && j["retime"].is_object() && j["retime"].contains("runs") && j["retime"]["runs"].is_number())
+    if (j.contains("retime") && j["retime"].is_object() && j["retime"].contains("runs") &&
+        j["retime"]["runs"].is_number())
       t.retime_runs = j["retime"]["runs"].get<int>();
     out.push_back(t);
   }
@@ -77,7 +79,8 @@ void locate_dwells(std::vector<InspectionTarget>& targets, const Table& safe, co
   const int it = safe.column("t"), jx = safe.column("xr"), jy = safe.column("yr"), jz = safe.column("zr");
   if (it < 0) throw InputError(file + ": header: missing column 't'");
   if (jx < 0 || jy < 0 || jz < 0)
-    throw InputError(file + ": header: no xr,yr,zr columns (the dwells are where the reference stands at a target)");
+    throw InputError(file +
+                     ": header: no xr,yr,zr columns (the dwells are where the reference stands at a target)");
   for (InspectionTarget& tg : targets) {
     double best = std::numeric_limits<double>::infinity();
     std::size_t r = 0;
@@ -106,7 +109,8 @@ void locate_dwells(std::vector<InspectionTarget>& targets, const Table& safe, co
   }
 }
 
-void dwells_from_reference(std::vector<InspectionTarget>& targets, const Reference& ref, const std::string& file) {
+void dwells_from_reference(std::vector<InspectionTarget>& targets, const Reference& ref,
+                           const std::string& file) {
   if (ref.target.empty()) throw InputError(file + ": header: no target column");
   for (InspectionTarget& tg : targets) {
     if (tg.retime_runs != 1)
@@ -125,7 +129,8 @@ void dwells_from_reference(std::vector<InspectionTarget>& targets, const Referen
   }
 }
 
-const InspectionTarget& target_by_id(const std::vector<InspectionTarget>& targets, int id, const std::string& report) {
+const InspectionTarget& target_by_id(const std::vector<InspectionTarget>& targets, int id,
+                                     const std::string& report) {
   std::string ids;
   for (const InspectionTarget& t : targets) {
     if (t.id == id) return t;
@@ -143,8 +148,8 @@ std::string outcome(const InspectionTarget& t) {
                   t.first_within_t);
   else
     std::snprintf(b, sizeof b, "missed: %s (held %.3g of %.3g s; closest %.3g mm at t = %.3f s)",
-                  t.reason.empty() ? "no reason given" : t.reason.c_str(), t.dwell_held, t.dwell, t.closest * 1e3,
-                  t.closest_t);
+                  t.reason.empty() ? "no reason given" : t.reason.c_str(), t.dwell_held, t.dwell,
+                  t.closest * 1e3, t.closest_t);
   return b;
 }
 
@@ -155,7 +160,8 @@ void draw_log_mm_ticks(cv::Mat& img, const PanelMap& p) {
       const double lv = k + std::log10(static_cast<double>(m));
       if (lv < p.v_lo - 1e-9 || lv > p.v_hi + 1e-9) continue;
       const int row = static_cast<int>(std::lround(p.to_pixel(p.u_lo, std::pow(10.0, lv))[1]));
-      cv::line(img, {p.x + 1, row}, {p.x + p.width - 1, row}, plot::cv_color(Color{228, 228, 228}), 1, cv::LINE_8);
+      cv::line(img, {p.x + 1, row}, {p.x + p.width - 1, row}, plot::cv_color(Color{228, 228, 228}), 1,
+               cv::LINE_8);
       cv::line(img, {p.x - 5, row}, {p.x, row}, plot::cv_color(kAxis), 1, cv::LINE_8);
       char b[32];
       std::snprintf(b, sizeof b, "%g", m * std::pow(10.0, k));
@@ -164,8 +170,8 @@ void draw_log_mm_ticks(cv::Mat& img, const PanelMap& p) {
 }
 
 PanelMap draw_target_panel(cv::Mat& img, const cv::Rect& area, const std::vector<double>& t,
-                           const std::vector<double>& d_mm, const InspectionTarget& tg, const PlotTargetsOptions& opt,
-                           bool last) {
+                           const std::vector<double>& d_mm, const InspectionTarget& tg,
+                           const PlotTargetsOptions& opt, bool last) {
   const double dmax = *std::max_element(d_mm.begin(), d_mm.end());
   const double tol_mm = tg.tolerance * 1e3;
   double vlo, vhi;
@@ -185,7 +191,8 @@ PanelMap draw_target_panel(cv::Mat& img, const cv::Rect& area, const std::vector
     const double v_any = opt.log_distance ? 1.0 : 0.0;
     const int c0 = static_cast<int>(std::lround(p.to_pixel(tg.dwell_begin, v_any)[0]));
     const int c1 = std::max(c0 + 1, static_cast<int>(std::lround(p.to_pixel(tg.dwell_end, v_any)[0])));
-    cv::rectangle(img, {c0, p.y + 1}, {c1, p.y + p.height - 1}, plot::cv_color(kDwell), cv::FILLED, cv::LINE_8);
+    cv::rectangle(img, {c0, p.y + 1}, {c1, p.y + p.height - 1}, plot::cv_color(kDwell), cv::FILLED,
+                  cv::LINE_8);
   }
   plot::AxisStyle st;
   char title[160];
@@ -199,7 +206,8 @@ PanelMap draw_target_panel(cv::Mat& img, const cv::Rect& area, const std::vector
   auto vv = [&](double mm) { return opt.log_distance ? std::max(mm, kFloorMm) : mm; };
   std::vector<cv::Point> curve;
   for (std::size_t k = 0; k < t.size(); ++k) curve.push_back(plot::to_roi(p, p.to_pixel(t[k], vv(d_mm[k]))));
-  cv::polylines(roi, std::vector<std::vector<cv::Point>>{curve}, false, plot::cv_color(kDistance), 2, cv::LINE_8);
+  cv::polylines(roi, std::vector<std::vector<cv::Point>>{curve}, false, plot::cv_color(kDistance), 2,
+                cv::LINE_8);
   const int tol_row = static_cast<int>(std::lround(p.to_pixel(t.front(), vv(tol_mm))[1]));
   for (int c = p.x + 1; c < p.x + p.width; c += 12)
     cv::line(img, {c, tol_row}, {std::min(c + 7, p.x + p.width - 1), tol_row}, plot::cv_color(kTolerance), 1,
@@ -220,7 +228,8 @@ Figure plot_targets(const std::vector<double>& t, const std::vector<Eigen::Vecto
                     const std::vector<InspectionTarget>& targets, const PlotTargetsOptions& opt) {
   if (opt.width < 600 || opt.width > 8192 || opt.panel_height < 120 || opt.panel_height > 4096)
     throw std::invalid_argument("plot_targets: width 600..8192, panel_height 120..4096 pixels");
-  if (t.size() < 2 || tip.size() != t.size()) throw std::invalid_argument("plot_targets: t and tip: >= 2, one length");
+  if (t.size() < 2 || tip.size() != t.size())
+    throw std::invalid_argument("plot_targets: t and tip: >= 2, one length");
   if (targets.empty() || targets.size() > 64) throw std::invalid_argument("plot_targets: 1 to 64 targets");
   if (!(t.back() > t.front())) throw std::invalid_argument("plot_targets: t must increase");
   const int top = 120, gap = 62, bottom = 60;
@@ -234,12 +243,13 @@ Figure plot_targets(const std::vector<double>& t, const std::vector<Eigen::Vecto
     const cv::Rect area(100, top + i * (opt.panel_height + gap), opt.width - 130, opt.panel_height);
     fig.panels.push_back(draw_target_panel(img, area, t, d, targets[i], opt, i + 1 == n));
   }
-  const std::vector<plot::LegendEntry> entries{{"distance |tip - target|", kDistance, plot::LegendEntry::line},
-                                               {"tolerance (task.goal_tolerance)", kTolerance, plot::LegendEntry::dashed},
-                                               {targets.front().dwell_exact ? "dwell (the target's rows)"
-                                                                            : "the reference stands at the target (the dwell within)",
-                                                kDwell, plot::LegendEntry::box},
-                                               {"first within the tolerance", kFirstWithin, plot::LegendEntry::box}};
+  const std::vector<plot::LegendEntry> entries{
+      {"distance |tip - target|", kDistance, plot::LegendEntry::line},
+      {"tolerance (task.goal_tolerance)", kTolerance, plot::LegendEntry::dashed},
+      {targets.front().dwell_exact ? "dwell (the target's rows)"
+                                   : "the reference stands at the target (the dwell within)",
+       kDwell, plot::LegendEntry::box},
+      {"first within the tolerance", kFirstWithin, plot::LegendEntry::box}};
   int lx = 100;
   for (const plot::LegendEntry& e : entries) {
     plot::draw_legend(img, lx, 70, "", {e});

@@ -2,8 +2,9 @@
 // shaft-to-mesh gap against the known distance, and a plane that misses the mesh refused.
 #include "plot/plot_section.hpp"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 
 #include "formats/error.hpp"
 
@@ -13,13 +14,17 @@ namespace {
 // A square plate x = x0, y and z in [-0.05, 0.05] (two triangles).
 TriangleMesh plate_at(double x0, double z_shift = 0.0) {
   TriangleMesh m;
-  m.vertices = {{x0, -0.05, -0.05 + z_shift}, {x0, 0.05, -0.05 + z_shift}, {x0, 0.05, 0.05 + z_shift}, {x0, -0.05, 0.05 + z_shift}};
+  m.vertices = {{x0, -0.05, -0.05 + z_shift},
+                {x0, 0.05, -0.05 + z_shift},
+                {x0, 0.05, 0.05 + z_shift},
+                {x0, -0.05, 0.05 + z_shift}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   return m;
 }
 
 TEST(SectionPlane, OrthonormalAndSeenAlongTheNormal) {
-  for (const Eigen::Vector3d& n : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 1, 0)}) {
+  for (const Eigen::Vector3d& n :
+       {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 1, 0)}) {
     const SectionPlane pl = section_plane(Eigen::Vector3d(0.1, 0.2, 0.3), n);
     EXPECT_NEAR(pl.u_axis.norm(), 1.0, 1e-12);
     EXPECT_NEAR(pl.v_axis.norm(), 1.0, 1e-12);
@@ -57,11 +62,13 @@ TEST(PlotSection, ShaftToMeshIsTheKnownGap) {
   EXPECT_NEAR(fig.shaft_to_envelope, 0.017, 0.06 / 800);
   EXPECT_GE(fig.mesh_segments, 1u);
   const PanelMap& p = fig.panel("section");
-  EXPECT_EQ(fig.image.at(p.pixel(Eigen::Vector3d(0.002, 0, 0)).x(), p.pixel(Eigen::Vector3d(0.002, 0, 0)).y()),
-            kShaftColor);
+  EXPECT_EQ(
+      fig.image.at(p.pixel(Eigen::Vector3d(0.002, 0, 0)).x(), p.pixel(Eigen::Vector3d(0.002, 0, 0)).y()),
+      kShaftColor);
   const Eigen::Vector2i m = p.pixel(Eigen::Vector3d(0.025, 0.01, 0));
   bool mesh_near = false;
-  for (int dc = -1; dc <= 1; ++dc) mesh_near = mesh_near || fig.image.at(m.x() + dc, m.y()) == kMeshSectionColor;
+  for (int dc = -1; dc <= 1; ++dc)
+    mesh_near = mesh_near || fig.image.at(m.x() + dc, m.y()) == kMeshSectionColor;
   EXPECT_TRUE(mesh_near);
 }
 

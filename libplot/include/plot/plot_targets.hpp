@@ -21,10 +21,10 @@ struct InspectionTarget {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, base frame
   double tolerance = 0.0;                              // m: task.goal_tolerance
   bool reached = false;
-  std::string reason;          // the report's reason when missed ("" when reached)
-  double first_within_t = -1;  // s: first sample within the tolerance (-1: never)
-  double dwell = 0;            // s: the dwell's length in the report
-  double dwell_held = 0;       // s: the time of it within the tolerance (report's dwell_held)
+  std::string reason;                 // the report's reason when missed ("" when reached)
+  double first_within_t = -1;         // s: first sample within the tolerance (-1: never)
+  double dwell = 0;                   // s: the dwell's length in the report
+  double dwell_held = 0;              // s: the time of it within the tolerance (report's dwell_held)
   double closest = 0, closest_t = 0;  // m, s: the report's closest_distance, closest_t
   double dwell_begin = std::numeric_limits<double>::quiet_NaN();  // s: locate_dwells
   double dwell_end = std::numeric_limits<double>::quiet_NaN();
@@ -49,7 +49,8 @@ void locate_dwells(std::vector<InspectionTarget>& targets, const Table& safe, co
 // exact when the run was not re-timed (retime_runs 1). Throws InputError "<file>: ..." for a
 // reference without a target column, a target it does not have, or a re-timed run (its clock
 // is not the reference's).
-void dwells_from_reference(std::vector<InspectionTarget>& targets, const Reference& ref, const std::string& file);
+void dwells_from_reference(std::vector<InspectionTarget>& targets, const Reference& ref,
+                           const std::string& file);
 
 const InspectionTarget& target_by_id(const std::vector<InspectionTarget>& targets, int id,
                                      const std::string& report);
