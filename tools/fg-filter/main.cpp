@@ -7,7 +7,7 @@
 // barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
 // a joint limit breaks (finite differences of the written columns), the Franka's QP was
 // infeasible at a step (a row relaxed), the run stopped early (the reference re-timed to rest:
-// retime.hpp), or (--require-task) the goal is not reached; unless --allow-unsafe
+// retime.hpp), or a target is not reached (unless --allow-unfinished); unless --allow-unsafe
 // (warning, exit 0). Bad input: exit 2.
 #include <memory>
 #include <sstream>
@@ -51,8 +51,7 @@ int main(int argc, char** argv) {
       outputs.add(f.timing_path, [&](std::ostream& os) { os << fg::timing_json(res, opt.rate).dump(2) << "\n"; });
     outputs.commit();
     std::ostringstream msg;
-    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour "
-        << fg::format_double(m.detour_length) << " m, " << fg::clearance_summary(m, res) << ", infeasible steps "
+    msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::cli::qty(m.detour_length, "m") << ", " << fg::clearance_summary(m, res) << ", infeasible steps "
         << res.infeasible_steps;
     fg::cli::info(msg.str());
     const std::string why = fg::verdict_message(m, res, !f.allow_unfinished);

@@ -156,10 +156,9 @@ Picture section_picture(const Flags& f) {
                  (f.normal.empty() ? (pose.from_q ? "the tool axis (from q)" : "the velocity (no q columns)")
                                    : std::string("--normal"));
   const SectionFigure fig = plot_section(mesh, ses, plane, pose.shaft, opt);
-  cli::info(
-      "section at t = " + format_double(pose.t) + " s: shaft to mesh " + format_double(fig.shaft_to_mesh) +
-      " m, shaft to envelope " +
-      (std::isfinite(fig.shaft_to_envelope) ? format_double(fig.shaft_to_envelope) + " m" : "none in view"));
+  cli::info("section at t = " + cli::qty(pose.t, "s") + ": shaft to mesh " + cli::qty(fig.shaft_to_mesh, "m") +
+            ", shaft to envelope " +
+            (std::isfinite(fig.shaft_to_envelope) ? cli::qty(fig.shaft_to_envelope, "m") : std::string("none in view")));
   p.image = fig.image;
   p.inputs = {f.mesh_path, f.env_path, f.safe_path, f.report_path, f.ref_path};
   return p;
@@ -182,10 +181,9 @@ Picture targets_picture(const Flags& f) {
   if (f.height) opt.panel_height = f.height;
   if (!f.title.empty()) opt.title = f.title;
   for (const InspectionTarget& tg : targets)
-    cli::info("target " + std::to_string(tg.id) + ": " +
-              (tg.reached ? "reached" : "missed (" + tg.reason + ")") + ", first within " +
-              format_double(tg.tolerance) + " m at t = " + format_double(tg.first_within_t) + " s, dwell " +
-              format_double(tg.dwell_begin) + " .. " + format_double(tg.dwell_end) + " s");
+    cli::info("target " + std::to_string(tg.id) + ": " + (tg.reached ? "reached" : "missed (" + tg.reason + ")") +
+              ", first within " + cli::qty(tg.tolerance, "m") + " at t = " + cli::qty(tg.first_within_t, "s") +
+              ", dwell " + cli::num(tg.dwell_begin) + " .. " + cli::qty(tg.dwell_end, "s"));
   p.image = plot_targets(t, tip, targets, opt).image;
   p.inputs = {f.safe_path, f.report_path, f.ref_path};
   return p;

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
                                                   : fg::load_mesh(mesh_in, {p.scale, p.transform});
     if (format.empty() && (output.empty() || output == "-")) format = "stlb";
     fg::cli::debug(std::to_string(mesh.num_triangles()) + " triangles, volume " +
-                   fg::format_double(fg::signed_volume(mesh)) + " m^3");
+                   fg::cli::qty(fg::signed_volume(mesh), "m^3"));
     fg::save_mesh(mesh, output, format, mesh_in.empty() ? std::vector<std::string>{} : std::vector<std::string>{mesh_in});
   });
 }

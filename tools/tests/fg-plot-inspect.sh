@@ -161,14 +161,14 @@ s1=$(pixels "$T/traj.png" 214,39,40 | wc -l); s0=$(pixels "$T/traj0.png" 214,39,
 "$P" trajectories --ref "$T/line.csv" --safe "hocbf=$T/round.csv" --stop-time 0 -q -o "$T/traj-r0.png"
 cmp "$T/traj-r.png" "$T/traj-r0.png" || fail "trajectories without a stop: the picture changed"
 
-# --- bad input: exit 2, one "error: " line naming the problem, no output file.
+# --- bad input: exit 2, one "fg-plot: error: " line naming the problem, no output file.
 expect_bad() {  # name, expected substring, args...
   local name=$1 want=$2; shift 2
   rm -f "$T/bad.png"
   set +e; "$P" "$@" -o "$T/bad.png" > "$T/bad.out" 2> "$T/bad.err"; local rc=$?; set -e
   [ $rc -eq 2 ] || fail "$name: exit $rc, expected 2 ($(cat "$T/bad.err"))"
   [ "$(wc -l < "$T/bad.err")" -eq 1 ] || fail "$name: stderr not one line: $(cat "$T/bad.err")"
-  grep -q '^error: ' "$T/bad.err" || fail "$name: no 'error: ' prefix: $(cat "$T/bad.err")"
+  grep -q '^fg-plot: error: ' "$T/bad.err" || fail "$name: no 'error: ' prefix: $(cat "$T/bad.err")"
   grep -qF -- "$want" "$T/bad.err" || fail "$name: stderr lacks '$want': $(cat "$T/bad.err")"
   [ ! -e "$T/bad.png" ] || fail "$name: output file written"
   ls -a "$T" | grep -q 'bad.png.' && fail "$name: temporary file left behind"

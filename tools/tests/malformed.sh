@@ -10,10 +10,11 @@ small_inputs
 
 run() {  # label, code, substring, stdin file or "", command...
   local label=$1 code=$2 want=$3 in=$4; shift 4
+  [ -n "$in" ] && [ "$want" = "empty file" ] && want="<stdin>: empty input"  # stdin's own wording
   rm -f "$T/out"
   if [ -n "$in" ]; then timeout 10 "$@" < "$in" > "$T/stdout" 2> "$T/err"; else timeout 10 "$@" < /dev/null > "$T/stdout" 2> "$T/err"; fi
   local rc=$?
-  if [ $rc = "$code" ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -qF -- "$want" "$T/err" && grep -q '^error: ' "$T/err" &&
+  if [ $rc = "$code" ] && [ "$(wc -l < "$T/err")" = 1 ] && grep -qF -- "$want" "$T/err" && grep -q '^fg-[a-z]*: error: ' "$T/err" &&
      [ ! -e "$T/out" ] && [ ! -s "$T/stdout" ]; then ok "$label"
   else bad "$label: exit $rc (want $code), stderr: $(head -c 300 "$T/err")"; fi
 }
