@@ -167,6 +167,7 @@ void hide_expert_flags(CLI::App& app) {
        {"--beta", "--guide-force", "--guide-force-b", "--guide-rate", "--guide-sign", "--guide-end", "--guide-hold-pd",
         "--guide-rim-stiffness", "--guide-rim-margin"}},
       {"Expert: APF (--method apf)", {"--apf-gain", "--apf-range"}},
+      {"Expert: re-timing", {"--no-retime", "--retime-runs"}},
   };
   for (const auto& [group, names] : groups)
     for (const char* name : names) cli::expert(app.get_option(name), group);
