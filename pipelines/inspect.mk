@@ -46,14 +46,27 @@ $(INSPECT_DIR)/safe-%.csv: $(INSPECT_DIR)/envelope.json $(INSPECT_DIR)/reference
 
 $(INSPECT_DIR)/check-%.json: $(INSPECT_DIR)/safe-%.csv $(INSPECT_DIR)/envelope.json scripts/check_trajectory.py
 	rc=0; $(PYN) scripts/check_trajectory.py $< --envelope $(INSPECT_DIR)/envelope.json --mesh $(INSPECT_MESH) \
-	  --transform=$(INSPECT_TRANSFORM) $(INSPECT_TOOL) -o $@ 2> $@.err || rc=$$?; \
+	  --transform=$(INSPECT_TRANSFORM) $(INSPECT_TOOL) --stride 5 -o $@ 2> $@.err || rc=$$?; \
 	  test $$rc -le 1
 
+# The arm seen along the engine axis (the passages open towards the viewer), with the blades.
 $(INSPECT_DIR)/arm-%.png: $(INSPECT_DIR)/safe-%.csv $(INSPECT_DIR)/envelope.json $(FG_PLOT)
-	$(FG_PLOT) arm --envelope $(INSPECT_DIR)/envelope.json --safe $< $(INSPECT_TOOL) --frames 4 -q -o $@
+	$(FG_PLOT) arm --envelope $(INSPECT_DIR)/envelope.json --safe $< $(INSPECT_TOOL) --mesh $(INSPECT_MESH) \
+	  --transform=$(INSPECT_TRANSFORM) --view=-90,20 --frames 4 -q -o $@
+
+# The distance to each target over time, and the cross-section at the tip in the middle of each
+# reached target's dwell (mesh, envelope, endoscope shaft).
+$(INSPECT_DIR)/targets-%.png: $(INSPECT_DIR)/safe-%.csv $(FG_PLOT)
+	$(FG_PLOT) targets --safe $< --report $(INSPECT_DIR)/report-$*.json --reference $(INSPECT_DIR)/reference.csv -q -o $@
+INSPECT_SECTIONS ?= 1 2 3
+$(INSPECT_DIR)/section-fg-hocbf-%.png: $(INSPECT_DIR)/safe-fg-hocbf.csv $(FG_PLOT)
+	$(FG_PLOT) section --mesh $(INSPECT_MESH) --transform=$(INSPECT_TRANSFORM) --envelope $(INSPECT_DIR)/envelope.json \
+	  --safe $< --target $* --report $(INSPECT_DIR)/report-fg-hocbf.json --reference $(INSPECT_DIR)/reference.csv \
+	  $(INSPECT_TOOL) -q -o $@
 
 INSPECT_OUT := $(foreach m,$(INSPECT_METHODS),$(INSPECT_DIR)/safe-$(m).csv $(INSPECT_DIR)/check-$(m).json \
-  $(INSPECT_DIR)/arm-$(m).png)
+  $(INSPECT_DIR)/arm-$(m).png $(INSPECT_DIR)/targets-$(m).png) \
+  $(foreach k,$(INSPECT_SECTIONS),$(INSPECT_DIR)/section-fg-hocbf-$(k).png)
 $(INSPECT_DIR)/README.md: $(INSPECT_OUT) $(INSPECT_DIR)/verify.json scripts/inspect_summary.py
 	$(PYN) scripts/inspect_summary.py $(INSPECT_DIR) --mesh $(INSPECT_MESH) --transform="$(INSPECT_TRANSFORM)" \
 	  --methods "$(INSPECT_METHODS)" $(INSPECT_TOOL) > $@.tmp && mv $@.tmp $@

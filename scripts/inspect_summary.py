@@ -59,8 +59,7 @@ def main():
                 "%.1f), link points inside %s, worst limit ratio %.3f (%s); fg-filter's verdict: collision free %s, "
                 "within limits %s." % (rc, c["tip"]["inside_rows"], 1e3 * c["shaft"]["clearance_m"],
                                        1e3 * c["shaft"]["required_clearance_m"], c["links"].get("inside_samples", "?"),
-                                       max(v["ratio"] for v in c["limits"].values() if isinstance(v, dict) and "ratio" in v),
-                                       "pass" if c["limits"].get("pass", True) else "fail",
+                                       c["limits"]["worst_ratio"], c["limits"]["worst"],
                                        rep["collision_free"], rep["within_limits"]), "",
                 "| target | position (m) | reached | closest (mm) | dwell held (s) | reason | tip to mesh | tip to envelope | shaft surface to mesh | shaft surface to envelope |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
@@ -89,7 +88,10 @@ def main():
                   "checker tip %s links %s limits %s shaft %s)" % (m, rc, len(blocked), reached_all_others,
                   c["tip"]["pass"], c["links"]["pass"], c["limits"]["pass"], c["shaft"]["pass"]), file=sys.stderr)
         out.append("")
-    out += ["Pictures: `arm-<method>.png` (the arm and the envelope at 4 instants).", ""]
+    out += ["Pictures: `arm-<method>.png` (the arm, the envelope and the blades at 4 instants, seen along the "
+            "engine axis), `targets-<method>.png` (the distance to each target over time, its dwell shaded, the "
+            "tolerance dashed), `section-fg-hocbf-<k>.png` (the cross-section at the tip in the middle of target "
+            "k's dwell: mesh, envelope, endoscope shaft, with the smallest distances in mm).", ""]
     print("\n".join(out))
     sys.exit(0 if ok else 1)
 
