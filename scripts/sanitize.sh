@@ -44,8 +44,9 @@ if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
     [ -x "$exe" ] || { echo "FAIL $t: not built"; fail=1; continue; }
     nice -n 19 "./$exe" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }
   done
-  if [ "$1" = --ci ]; then  # fg-filter's tool tests: every Franka and point-robot run, bad input
-    nice -n 19 ctest --output-on-failure --timeout 600 -R '^tool\.fg-filter' || fail=1
+  if [ "$1" = --ci ]; then  # fg-filter's two main tool tests (every Franka and point-robot run, bad input);
+    # the targets and re-timing tests run in the Release suite (minutes each under every check)
+    nice -n 19 ctest --output-on-failure --timeout 600 -R '^tool\.fg-filter(-franka)?$' || fail=1
   fi
   exit $fail
 elif [ "${1:-}" = --short ]; then
