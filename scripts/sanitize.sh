@@ -45,7 +45,7 @@ if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
     nice -n 19 "./$exe" --gtest_brief=1 || { echo "FAIL $t"; fail=1; }
   done
   if [ "$1" = --ci ]; then  # fg-filter's two main tool tests (every Franka and point-robot run, bad input);
-    # the targets and re-timing tests run in the Release suite (minutes each under every check)
+    # the targets and re-timing tests run in the Release suite only
     nice -n 19 ctest --output-on-failure --timeout 600 -R '^tool\.fg-filter(-franka)?$' || fail=1
   fi
   exit $fail
