@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 #   cmake -S . -B build -DBUILD_TESTING=OFF   (CTest's standard option, default ON)
 # Defined before any find_package: CGAL's config would define it OFF.
 option(BUILD_TESTING "Build the unit and tool tests (needs GoogleTest)" ON)
+option(FG_LONG_TESTS "Also register the long versions of the property tests (ctest -L long)" OFF)
 
 # Robustness builds (issue 15, docs/robustness.md); each in its own build folder.
 #   FG_SANITIZE: ASan + UBSan on the whole project (scripts/sanitize.sh, build-asan/).

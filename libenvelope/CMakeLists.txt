@@ -34,10 +34,13 @@ fg_add_gtests(fg_envelope_fit tests/fit CGAL::CGAL ${FG_NLOPT})
 fg_add_gtests(fg_envelope_verify tests/verify embree)
 fg_add_gtests(fg_envelope_embree tests/embree)
 
-# Issue 14's dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
-# 2 mm versions are disabled in the default suite and run with `ctest -L long`.
+# The dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
+# 2 mm versions are not in the default suite: configure with -DFG_LONG_TESTS=ON, then
+# `ctest -L long`.
 if(BUILD_TESTING)
   target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)
+endif()
+if(BUILD_TESTING AND FG_LONG_TESTS)
   foreach(_long RandomBladeShells100 BundledBladesSplitClouds)
     add_test(NAME OptimalDominates.${_long}
       COMMAND optimal_dominates_test --gtest_also_run_disabled_tests --gtest_filter=OptimalDominates.DISABLED_${_long})

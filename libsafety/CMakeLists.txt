@@ -13,19 +13,20 @@ configure_file(src/franka_panda_json.hpp.in
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FG_PANDA_JSON})
 target_include_directories(fg_safety PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
-# The full 300-scene whole-body property run (about 90 s): not in the default suite, which runs
-# its first 100 (WholeBodyProperty.FrankaPlates100); run it with `ctest -L long`.
-add_test(NAME WholeBodyProperty.FrankaPlates300
-  COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=WholeBodyProperty.DISABLED_FrankaPlates300)
-# COST: ctest -j starts the longest tests first (a clean clone has no timing data of its own).
-set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long COST 70
-  ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-
-# Issue 13's 300-scene guidance comparison (FG-HOCBF vs HOCBF; with FG_GUIDANCE_CSV also the
-# paper's guidance and APF): ctest -L long.
-add_test(NAME GuidanceComparison.Scenes300
-  COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300)
-set_tests_properties(GuidanceComparison.Scenes300 PROPERTIES LABELS long COST 220)
+# The long versions (not in the default suite; configure with -DFG_LONG_TESTS=ON, then
+# `ctest -L long`): the full 300-scene whole-body property run (about 90 s; the default suite
+# runs its first 100, WholeBodyProperty.FrankaPlates100) and the 300-scene guidance comparison
+# (FG-HOCBF vs HOCBF; with FG_GUIDANCE_CSV also the paper's guidance and APF).
+if(BUILD_TESTING AND FG_LONG_TESTS)
+  add_test(NAME WholeBodyProperty.FrankaPlates300
+    COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=WholeBodyProperty.DISABLED_FrankaPlates300)
+  # COST: ctest -j starts the longest tests first (a clean clone has no timing data of its own).
+  set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long COST 70
+    ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_test(NAME GuidanceComparison.Scenes300
+    COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300)
+  set_tests_properties(GuidanceComparison.Scenes300 PROPERTIES LABELS long COST 220)
+endif()
 
 # The Franka's link meshes (assimp, CGAL hull volume) for the capsule fitter and its certificate
 # test; fg_safety itself does not read meshes. `fit_franka_links` (build/bin, not in `all`)
