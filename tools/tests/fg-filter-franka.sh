@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # fg-filter on the Franka as a binary: whole-body verdict, joint limits, --joint-trajectory.
 # Independent checks in Python from the written columns: forward kinematics by the Craig DH
-# table (panda.md 1) against x,y,z and for the tool shaft against the plate; the limits of
-# panda.md 3 by finite differences of q, dq, tau; the --joint-trajectory file against
+# table (scripts/check_trajectory.py's, from testdata/franka/panda.json) against x,y,z and for
+# the tool shaft against the plate; panda.json's limits by finite differences of q, dq, tau; the --joint-trajectory file against
 # libfranka 0.8.0's rate-limiter limits (rate_limiting.h: kLimitEps = 1e-3 off each limit,
 # velocity also less 3 lost packets x 1 ms x the acceleration limit), from rest.
 set -u
@@ -29,46 +29,35 @@ ref beside 0.42 -0.05 0.35 0.42 0.08 0.35 1.5
 ref under 0.40 0.0 0.27 0.60 0.0 0.27 2.0
 
 cat > "$T/check.py" <<'PY'
-import csv, json, math, sys
+import csv, json, os, sys
+import numpy as np
+sys.path.insert(0, os.path.join(os.environ["FG_SOURCE_DIR"], "scripts"))
+import check_trajectory as ct  # the independent checker's forward kinematics and limits table
+panda = ct.read_panda(os.path.join(os.environ["FG_SOURCE_DIR"], "testdata/franka/panda.json"))
 env = json.load(open(sys.argv[1]))["superellipsoids"]; rows = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
 L = 0.10
-def sigma(se, p):
-    R = se["rotation"]; c = se["center"]; s = se["semi_axes"]; n = se["exponent"]
-    d = [p[i] - c[i] for i in range(3)]; q = [sum(R[r][k] * d[r] for r in range(3)) for k in range(3)]
-    return sum(abs(q[k] / s[k]) ** (2 * n) for k in range(3)) - 1
-def mul(A, B): return [[sum(A[i][k] * B[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
-def dh(a, d, al, th):  # Craig: RotX(al) TransX(a) RotZ(th) TransZ(d)
-    ca, sa, ct, st = math.cos(al), math.sin(al), math.cos(th), math.sin(th)
-    return [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
-A = [0, 0, 0, 0.0825, -0.0825, 0, 0.088, 0]; D = [0.333, 0, 0.316, 0, 0.384, 0, 0, 0.107]
-AL = [0, -math.pi / 2, math.pi / 2, math.pi / 2, -math.pi / 2, math.pi / 2, math.pi / 2, 0]
-qmin = [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973]; qmax = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973]
-dqm = [2.175] * 4 + [2.61] * 3; ddqm = [15, 7.5, 10, 12.5, 15, 20, 20]; jm = [7500, 3750, 5000, 6250, 7500, 10000, 10000]
-taum = [87] * 4 + [12] * 3
-tip_err = 0; shaft = 1e9; worst = 0; what = ""
-for r in rows:
-    q = [float(r["q%d" % i]) for i in range(1, 8)]
-    T = [[1 if i == j else 0 for j in range(4)] for i in range(4)]
-    for i in range(8): T = mul(T, dh(A[i], D[i], AL[i], q[i] if i < 7 else 0))
-    o = [T[i][3] for i in range(3)]; z = [T[i][2] for i in range(3)]
-    tip = [o[i] + L * z[i] for i in range(3)]
-    tip_err = max(tip_err, max(abs(tip[0] - float(r["x"])), abs(tip[1] - float(r["y"])), abs(tip[2] - float(r["z"]))))
-    for k in range(101):
-        p = [o[i] + L * k / 100 * z[i] for i in range(3)]
-        shaft = min(shaft, min(sigma(se, p) for se in env))
-dt = 1e-3; prev_ddq = [0] * 7; g0 = None
-for k, r in enumerate(rows):
-    for j in range(7):
-        def bump(x, w):
-            global worst, what
-            if x > worst: worst, what = x, w
-        qj = float(r["q%d" % (j + 1)]); bump(0 if qmin[j] <= qj <= qmax[j] else 2, "q")
-        bump(abs(float(r["dq%d" % (j + 1)])) / dqm[j], "dq"); bump(abs(float(r["tau%d" % (j + 1)])) / taum[j], "tau")
-        if 0 < k < len(rows) - 1: bump(abs(float(r["tau%d" % (j + 1)]) - float(rows[k - 1]["tau%d" % (j + 1)])) / dt / 1000, "dtau")
-        if k + 1 < len(rows):
-            ddq = (float(rows[k + 1]["dq%d" % (j + 1)]) - float(r["dq%d" % (j + 1)])) / dt
-            bump(abs(ddq) / ddqm[j], "ddq"); bump(abs(ddq - prev_ddq[j]) / dt / jm[j], "jerk"); prev_ddq[j] = ddq
-print(f"{tip_err:.3e} {shaft:.6g} {worst:.6g} {what}")
+col = lambda name: np.array([[float(r["%s%d" % (name, i)]) for i in range(1, 8)] for r in rows])
+q, dq, tau = col("q"), col("dq"), col("tau")
+F7 = ct.dh_frames(q, panda["dh"])[6]
+z = F7[:, :3, 2]; o = F7[:, :3, 3] + ct.FLANGE_D * z
+tip = o + L * z
+xyz = np.array([[float(r[c]) for c in "xyz"] for r in rows])
+tip_err = float(np.abs(tip - xyz).max())
+def sigma(se, P):
+    R = np.array(se["rotation"]); Q = (P - np.array(se["center"])) @ R
+    return (np.abs(Q / np.array(se["semi_axes"])) ** (2 * se["exponent"])).sum(axis=1) - 1
+P = (o[:, None, :] + L * np.linspace(0, 1, 101)[None, :, None] * z[:, None, :]).reshape(-1, 3)
+shaft = min(float(sigma(se, P).min()) for se in env)
+lim = panda["lim"]; dt = 1e-3
+ratios = {"q": np.where((q >= lim["q_min"]) & (q <= lim["q_max"]), 0.0, 2.0).max(),
+          "dq": (np.abs(dq) / lim["qdot_max"]).max(), "tau": (np.abs(tau) / lim["tau_max"]).max(),
+          "dtau": (np.abs(np.diff(tau[:-1], axis=0)) / dt / lim["taudot_max"]).max() if len(rows) > 2 else 0.0}
+ddq = np.diff(dq, axis=0) / dt
+ratios["ddq"] = (np.abs(ddq) / lim["qddot_max"]).max()
+jerk = np.diff(np.vstack([np.zeros((1, 7)), ddq]), axis=0) / dt
+ratios["jerk"] = (np.abs(jerk) / lim["qdddot_max"]).max()
+what = max(ratios, key=lambda k: ratios[k]); worst = float(ratios[what])
+print(f"{tip_err:.3e} {shaft:.6g} {worst:.6g} {what if worst > 0 else ''}")
 PY
 
 cat > "$T/replay.py" <<'PY'
@@ -96,7 +85,7 @@ $BIN --envelope "$ENV" "$T/beside.csv" -o "$T/b2.csv" --report "$T/b2.json" --jo
 cmp -s "$T/b.csv" "$T/b2.csv" && cmp -s "$T/b.json" "$T/b2.json" && cmp -s "$T/bj.csv" "$T/bj2.csv"
 check $? 0 "beside: CSV, report and joint trajectory byte-identical across runs"
 check "$(grep -v '^#' "$T/b.csv" | head -1 | tr ',' '\n' | tail -2 | tr '\n' ' ')" "h_body_min body " "beside: h_body_min, body after the contract's columns"
-read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/b.csv")"
+read -r tip_err shaft worst what <<< "$(/usr/bin/python3 "$T/check.py" "$ENV" "$T/b.csv")"
 check "$(python3 -c "print($tip_err < 1e-9, $worst <= 1)")" "True True" "beside: own FK = x,y,z ($tip_err m); FD limits worst ratio $worst ($what)"
 read -r rworst nrows steps rest <<< "$(python3 "$T/replay.py" "$T/bj.csv")"
 check "$(python3 -c "print($rworst <= 1)")" True "joint trajectory: libfranka rate-limiter limits, worst ratio $rworst"
@@ -117,11 +106,11 @@ check $? 0 "beside: report verdict true/true/true, every body part listed, optio
 $BIN --envelope "$ENV" --guidance paper "$T/under.csv" -o "$T/u.csv" --report "$T/u.json" 2> "$T/err"
 check $? 1 "under the plate (--guidance paper): exit 1"
 grep -q "task not done" "$T/err" && ! grep -q unsafe "$T/err"; check $? 0 "under: the only failure is the task ($(tail -1 "$T/err"))"
-read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/u.csv")"
+read -r tip_err shaft worst what <<< "$(/usr/bin/python3 "$T/check.py" "$ENV" "$T/u.csv")"
 check "$(python3 -c "print($tip_err < 1e-9, $shaft >= 0, $worst <= 1)")" "True True True" "under: own FK: shaft sigma >= 0 ($shaft), limits ($worst $what)"
 $BIN --envelope "$ENV" "$T/under.csv" -o "$T/up.csv" --report "$T/up.json" 2> "$T/err"
 check $? 0 "under the plate (planned guidance): exit 0 ($(tail -1 "$T/err"))"
-read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/up.csv")"
+read -r tip_err shaft worst what <<< "$(/usr/bin/python3 "$T/check.py" "$ENV" "$T/up.csv")"
 check "$(python3 -c "print($tip_err < 1e-9, $shaft >= 0, $worst <= 1)")" "True True True" "under, planned: own FK: shaft sigma >= 0 ($shaft), limits ($worst $what)"
 python3 -c "
 import json; r = json.load(open('$T/up.json'))
@@ -129,7 +118,7 @@ assert r['task_done'] and r['collision_free'] and r['within_limits'] and r['plan
 "
 check $? 0 "under, planned: the report has an open detour and the task done"
 $BIN --envelope "$ENV" --no-whole-body "$T/under.csv" -o "$T/un.csv" --report "$T/un.json" 2> "$T/err"
-read -r tip_err shaft worst what <<< "$(python3 "$T/check.py" "$ENV" "$T/un.csv")"
+read -r tip_err shaft worst what <<< "$(/usr/bin/python3 "$T/check.py" "$ENV" "$T/un.csv")"
 check "$(python3 -c "print($shaft < 0)")" True "under, tip rows only (--no-whole-body): the shaft cuts the plate (own FK sigma $shaft)"
 
 # Bad input: one error line, exit 2, nothing written.

@@ -100,7 +100,7 @@ assert d < 1e-3 and dh > 5e-3
 PY
 check $? 0 "fg-hocbf: the same path within 1 mm with 0.2 s and 3 s dwells, not hocbf's"
 # Orientation: the tool axis turns from straight down to 30 degrees off it during a move; the
-# written q columns (forward kinematics by panda.md's Craig DH table, here) follow it.
+# written q columns (forward kinematics by scripts/check_trajectory.py's Craig DH table) follow it.
 python3 - > "$T/axis.csv" <<'PY'
 import math
 print("t,x,y,z,ax,ay,az")
@@ -110,20 +110,16 @@ for k in range(301):
 PY
 $BIN --envelope "$ENV" "$T/axis.csv" -o "$T/axis.out.csv" 2> "$T/err"
 check $? 0 "a turning tool axis: exit 0 ($(tail -1 "$T/err"))"
-python3 - "$T/axis.csv" "$T/axis.out.csv" <<'PY'
-import csv, math, sys
-def mul(A, B): return [[sum(A[i][k] * B[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
-def dh(a, d, al, th):  # Craig: RotX(al) TransX(a) RotZ(th) TransZ(d)
-    ca, sa, ct, st = math.cos(al), math.sin(al), math.cos(th), math.sin(th)
-    return [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
-A = [0, 0, 0, 0.0825, -0.0825, 0, 0.088, 0]; D = [0.333, 0, 0.316, 0, 0.384, 0, 0, 0.107]
-AL = [0, -math.pi / 2, math.pi / 2, math.pi / 2, -math.pi / 2, math.pi / 2, math.pi / 2, 0]
+/usr/bin/python3 - "$T/axis.csv" "$T/axis.out.csv" <<'PY'  # numpy (python3-numpy)
+import csv, math, os, sys
+import numpy as np
+sys.path.insert(0, os.path.join(os.environ["FG_SOURCE_DIR"], "scripts"))
+import check_trajectory as ct  # the independent checker's forward kinematics
+panda = ct.read_panda(os.path.join(os.environ["FG_SOURCE_DIR"], "testdata/franka/panda.json"))
 worst = last = 0
 for r in csv.DictReader(open(sys.argv[2])):
-    q = [float(r["q%d" % i]) for i in range(1, 8)] + [0.0]
-    T = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
-    for i in range(8): T = mul(T, dh(A[i], D[i], AL[i], q[i]))
-    z = [T[0][2], T[1][2], T[2][2]]
+    q = np.array([[float(r["q%d" % i]) for i in range(1, 8)]])
+    z = ct.dh_frames(q, panda["dh"])[6][0, :3, 2]
     u = min(1.0, float(r["t"]) / 2); th = math.radians(30) * u**3 * (10 - 15 * u + 6 * u * u)  # as written above
     a = [math.sin(th), 0.0, -math.cos(th)]
     ang = math.degrees(math.acos(max(-1, min(1, sum(z[i] * a[i] for i in range(3))))))
