@@ -10,6 +10,7 @@
 #include "draw.hpp"
 #include "formats/error.hpp"
 #include "formats/io.hpp"
+#include "geometry/closest_points.hpp"
 
 namespace fg {
 namespace {
@@ -18,37 +19,6 @@ const Color kGapToMesh{0, 130, 0};
 const Color kGapToEnvelope{30, 80, 200};
 const Color kEnvelopeFill{205, 222, 245};
 const Color kEnvelopeEdge{70, 100, 160};
-
-// Closest points of segments [p0, p1] and [q0, q1] (Ericson, Real-Time Collision Detection 5.1.9).
-double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                        const Eigen::Vector3d& q1, Eigen::Vector3d& cp, Eigen::Vector3d& cq) {
-  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0, t = 0;
-  if (a <= 1e-30 && e <= 1e-30) {
-  } else if (a <= 1e-30) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-30) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), den = a * e - b * b;
-      s = den > 1e-30 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  cp = p0 + s * d1;
-  cq = q0 + t * d2;
-  return (cp - cq).norm();
-}
 
 double point_axis_distance(const Capsule& c, const Eigen::Vector3d& x, Eigen::Vector3d* on_axis = nullptr) {
   const Eigen::Vector3d ba = c.b - c.a;
@@ -269,7 +239,7 @@ SectionFigure plot_section(const TriangleMesh& mesh, const std::vector<SuperElli
     ++fig.mesh_segments;
     cv::line(roi, plot::to_roi(p, a), plot::to_roi(p, b), plot::cv_color(kMeshSectionColor), 2, cv::LINE_8);
     Eigen::Vector3d cs, cq;
-    const double d = segment_distance(s.first, s.second, shaft.a, shaft.b, cs, cq) - shaft.radius;
+    const double d = closest_segment_segment(s.first, s.second, shaft.a, shaft.b, cs, cq) - shaft.radius;
     if (d < best_mesh) {
       best_mesh = d;
       mesh_pt = cs;

@@ -82,19 +82,7 @@ RenderedView render_view(const TriangleMesh& mesh, const std::vector<SuperEllips
       const Eigen::Vector3d dir =
           (fwd + ((c + 0.5) - 0.5 * opt.width) / f * right - ((r + 0.5) - 0.5 * opt.height) / f * up)
               .normalized();
-      RTCRayHit rh;
-      rh.ray.org_x = rh.ray.org_y = rh.ray.org_z = 0.0f;
-      rh.ray.dir_x = static_cast<float>(dir.x());
-      rh.ray.dir_y = static_cast<float>(dir.y());
-      rh.ray.dir_z = static_cast<float>(dir.z());
-      rh.ray.tnear = 0.0f;
-      rh.ray.tfar = std::numeric_limits<float>::infinity();
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.flags = 0;
-      rh.ray.time = 0.0f;
-      rh.ray.id = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      RTCRayHit rh = ray_hit(Eigen::Vector3d::Zero(), dir);
       rtcIntersect1(d.scene, &ctx, &rh);
       double px[3] = {double(kViewBackground[0]), double(kViewBackground[1]), double(kViewBackground[2])};
       double t_blade = std::numeric_limits<double>::infinity();

@@ -15,6 +15,7 @@
 #include "envelope/core/mesh.hpp"
 #include "geometry/random_stream.hpp"
 #include "envelope/sample/sample_surface.hpp"
+#include "geometry/closest_points.hpp"
 #include "formats/io.hpp"
 #include "formats/ply.hpp"
 
@@ -22,27 +23,6 @@ namespace {
 
 std::string data(const std::string& rel) { return std::string(FG_SOURCE_DIR) + "/testdata/" + rel; }
 
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
-Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
 
 // Brute force: distance to the mesh and the triangle that attains it.
 std::pair<double, std::size_t> mesh_distance(const fg::TriangleMesh& m, const Eigen::Vector3d& p) {
@@ -50,7 +30,7 @@ std::pair<double, std::size_t> mesh_distance(const fg::TriangleMesh& m, const Ei
   std::size_t bt = 0;
   for (std::size_t t = 0; t < m.num_triangles(); ++t) {
     const auto& f = m.triangles[t];
-    const double d = (closest_on_triangle(p, m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]) - p).squaredNorm();
+    const double d = (fg::closest_point_on_triangle(p, m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]) - p).squaredNorm();
     if (d < best) {
       best = d;
       bt = t;

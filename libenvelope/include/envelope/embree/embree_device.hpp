@@ -33,4 +33,8 @@ class EmbreeDevice {
 RTCGeometry triangle_geometry(RTCDevice device, const TriangleMesh& mesh,
                               const Eigen::Vector3d& origin = Eigen::Vector3d::Zero());
 
+// A ray query from origin along direction (both as float, in the geometry's stored frame) over
+// t in [0, infinity), every mask bit, no hit yet: ready for rtcIntersect1.
+RTCRayHit ray_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction);
+
 }  // namespace fg

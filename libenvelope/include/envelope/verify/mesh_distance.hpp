@@ -7,18 +7,10 @@
 #include <cstddef>
 #include <vector>
 
+#include "geometry/closest_points.hpp"
 #include "geometry/triangle_mesh.hpp"
 
 namespace fg {
-
-// Closest point of the triangle (a, b, c) to p.
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c);
-
-// Closest points of the segments [p0, p1] and [q0, q1]: on_p, on_q. Returns the distance.
-double closest_segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                               const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, Eigen::Vector3d& on_p,
-                               Eigen::Vector3d& on_q);
 
 // Closest points of the segment [p0, p1] (p0 == p1: a point) and the triangle (a, b, c).
 double closest_segment_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
