@@ -6,10 +6,11 @@
 # Scene i (seed SEED0 + i): a thin symmetric NACA blade (a plate: thickness 4-8 % of a
 # 0.06-0.10 m chord, span 0.06-0.10 m) laid about flat (roll 90 +- 20 deg, pitch +- 15, yaw +- 30)
 # with its centre in x 0.45-0.55, y -0.03-0.03, z 0.27-0.35 m; its envelope by
-# fg-sample | fg-cluster -k 4 --alpha search | fg-fit; a 2 s min-jerk reference (100 Hz) of one
-# of four kinds: down (vertical, through the plate), under (horizontal, 1-3 cm below the plate:
-# the tip passes, the shaft above it would cut the plate), deep (horizontal, 10-13 cm below the
-# plate: the tool passes, the flange and link 7 would cut it), through (horizontal, at the plate).
+# fg-sample | fg-cluster -k 4 --alpha search | fg-fit; a 2 s min-jerk reference (100 Hz, then a
+# 1 s dwell at its end) of one of four kinds: down (vertical, through the plate), under
+# (horizontal, 1-3 cm below the plate: the tip passes, the shaft above it would cut the plate),
+# deep (horizontal, 10-13 cm below the plate: the tool passes, the flange and link 7 would cut
+# it), through (horizontal, at the plate).
 set -u
 N=${1:?usage: arm_study.sh N [OUT]}
 OUT=${2:-out/arm_study}
@@ -68,8 +69,8 @@ else:
     y = c[1] + r.uniform(-0.01, 0.01)
     p0, p1 = [lo[0] - 0.08, y, z], [hi[0] + 0.08, y, z]
 print("t,x,y,z")
-for k in range(201):
-    u = k / 200; s = u ** 3 * (10 - 15 * u + 6 * u * u)
+for k in range(301):  # the 2 s move, then a 1 s dwell at its end (the task's target)
+    u = min(1.0, k / 200); s = u ** 3 * (10 - 15 * u + 6 * u * u)
     print(",".join(repr(q) for q in [k / 100] + [a + s * (bb - a) for a, bb in zip(p0, p1)]))
 PY
   for method in fg-hocbf hocbf; do
