@@ -385,19 +385,33 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   return j;
 }
 
+namespace {
+// Human messages: 4 significant digits; times to the millisecond (the control period), in s.
+std::string sig4(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+std::string secs(double t) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.3f s", t);
+  return buf;
+}
+}  // namespace
+
 std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_task) {
   std::ostringstream why;
   const char* sep = "";
   if (m.entering_samples > 0) {
-    why << sep << "enters superellipsoids[" << m.enter_superellipsoid << "] at t = " << format_double(m.enter_t)
-        << " (sigma " << format_double(m.enter_depth) << ", beyond rounding; min sigma "
-        << format_double(m.min_sigma_between) << ", " << m.entering_samples << " samples)";
+    why << sep << "enters superellipsoids[" << m.enter_superellipsoid << "] at t = " << secs(m.enter_t)
+        << " (sigma " << sig4(m.enter_depth) << ", beyond rounding; min sigma "
+        << sig4(m.min_sigma_between) << ", " << m.entering_samples << " samples)";
     sep = "; ";
   }
   for (std::size_t c = 0; c < r.body_inside_samples.size(); ++c)
     if (r.body_inside_samples[c] > 0) {
       why << sep << r.body_names[c] << " inside the envelope grown by its radius at t = "
-          << format_double(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples)";
+          << secs(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples)";
       sep = "; ";
     }
   if (r.late_rows > 0) {
@@ -408,23 +422,23 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
                                                                      {"jerk", &m.jerk}, {"tau", &m.tau}, {"dtau", &m.dtau}};
   for (const auto& [name, l] : lims)
     if (l->ratio > 1.0) {
-      why << sep << "breaks the " << name << " limit: " << format_double(l->ratio) << " x the limit (joint "
-          << l->joint + 1 << ", t = " << format_double(l->t) << ")";
+      why << sep << "breaks the " << name << " limit: " << sig4(l->ratio) << " x the limit (joint "
+          << l->joint + 1 << ", t = " << secs(l->t) << ")";
       sep = "; ";
     }
   const bool qp_failed = r.has_joint_limits && r.infeasible_steps > 0;  // the Franka's torque QP
   if (qp_failed) {
     why << sep << "the QP was infeasible at " << r.infeasible_steps << " steps, first at t = "
-        << format_double(r.first_infeasible_t) << " (" << (r.infeasible_reasons.empty() ? "" : r.infeasible_reasons[0])
+        << secs(r.first_infeasible_t) << " (" << (r.infeasible_reasons.empty() ? "" : r.infeasible_reasons[0])
         << ")";
     if (r.relaxed_rows > 0)
-      why << ", " << r.relaxed_rows << " rows relaxed (largest " << format_double(*std::max_element(r.relaxed_max, r.relaxed_max + 4))
+      why << ", " << r.relaxed_rows << " rows relaxed (largest " << sig4(*std::max_element(r.relaxed_max, r.relaxed_max + 4))
           << " N m)";
     sep = "; ";
   }
   if (r.retime.stopped) {
-    why << sep << "stopped at t = " << format_double(r.retime.stop_t) << " (reference time "
-        << format_double(r.retime.stop_reference_t) << ") because " << r.retime.stop_reason;
+    why << sep << "stopped at t = " << secs(r.retime.stop_t) << " (reference time "
+        << secs(r.retime.stop_reference_t) << ") because " << r.retime.stop_reason;
     sep = "; ";
   }
   if (!m.task_done && with_task) why << sep << task_message(m);
@@ -457,7 +471,7 @@ std::string task_message(const Metrics& m) {
   for (const Metrics::TargetOutcome& t : m.targets) {
     if (t.reached) continue;
     out += sep + ("target " + std::to_string(t.id) + " missed (" + t.reason + "; closest " +
-                  format_double(t.closest) + " m at t = " + format_double(t.closest_t) + ")");
+                  sig4(t.closest * 1e3) + " mm at t = " + secs(t.closest_t) + ")");
     sep = ", ";
   }
   return out;
