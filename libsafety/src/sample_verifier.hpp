@@ -61,8 +61,7 @@ class TipCheck {
         s.h_min = sigma_[i];
         s.h_argmin = i;
       }
-      const double d = (std::pow(std::max(sigma_[i] + 1.0, 0.0), 1.0 / (2.0 * env_[i].exponent)) - 1.0) * smin_[i];
-      s.tip_clearance = std::min(s.tip_clearance, d - 1e-12 * std::abs(d));
+      s.tip_clearance = std::min(s.tip_clearance, sigma_distance_lower_bound(sigma_[i], env_[i].exponent, smin_[i]));
     }
     s.h_min_between = s.h_min;
     for (int i = 0; i < nse; ++i) enters(i, s.p, sigma_[i], s);

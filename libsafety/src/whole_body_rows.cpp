@@ -148,10 +148,8 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
     check_a_[k] = ends_[2 * c];
     check_b_[k] = ends_[2 * c + 1];
     out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
-    {  // (g - 1) s_min at the axis's smallest gauge, shaved for rounding as the gauge bound is
-      const double d = (std::pow(std::max(ss.sigma + 1.0, 0.0), 1.0 / (2.0 * se.exponent)) - 1.0) * s_min_[k];
-      lb_[k] = std::max(lb_[k], d - 1e-12 * std::abs(d));
-    }
+    // (g - 1) s_min at the axis's smallest gauge, shaved for rounding as the gauge bound is
+    lb_[k] = std::max(lb_[k], sigma_distance_lower_bound(ss.sigma, se.exponent, s_min_[k]));
     if (ss.sigma < out.h_min || (ss.sigma == out.h_min && k < out.capsule * nse_ + out.superellipsoid)) {
       out.h_min = ss.sigma;
       out.capsule = c;

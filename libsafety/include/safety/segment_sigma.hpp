@@ -7,6 +7,8 @@
 // SuperEllipsoid::sigma's.
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 
 #include "geometry/superellipsoid.hpp"
 
@@ -68,6 +70,13 @@ double segment_gauge_factor(double exponent);
 // distance_lower_bound_at_scaled_distance, so a pair it puts beyond a distance is beyond it by
 // both (the centre bound need not be computed).
 double gauge_distance_lower_bound(double du, double gauge_factor, double s_min);
+// The same bound at a known sigma (a point's, or an axis's smallest): (g - 1) s_min with
+// g = (sigma + 1)^(1/2n) the gauge there (0 for sigma <= -1), less a relative 1e-12 for rounding.
+// The tip's clearance (sample_verifier.hpp TipCheck) and the bodies' (WholeBodyRows::check).
+inline double sigma_distance_lower_bound(double sigma, double exponent, double s_min) {
+  const double d = (std::pow(std::max(sigma + 1.0, 0.0), 1.0 / (2.0 * exponent)) - 1.0) * s_min;
+  return d - 1e-12 * std::abs(d);
+}
 
 // Distance (m) from point c to the segment [a, b].
 double point_segment_distance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
