@@ -192,6 +192,11 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
         {"first_inside_t", r.body_first_inside_t[c]},
         {"min_sigma", finite(mn)},
         {"clearance", c < r.body_clearance.size() ? finite(r.body_clearance[c]) : json(nullptr)}};
+    if (c < r.body_clearance_between.size()) {  // the period between samples too (BodyVerifier)
+      bodies[r.body_names[c]]["clearance_between"] = finite(r.body_clearance_between[c]);
+      bodies[r.body_names[c]]["inside_between"] = r.body_inside_between[c];
+      bodies[r.body_names[c]]["first_inside_superellipsoid"] = r.body_first_inside_superellipsoid[c];
+    }
   }
   j["bodies"] = bodies;
   j["body_names"] = r.body_names;  // index = the CSV's body column
@@ -397,7 +402,10 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
   for (std::size_t c = 0; c < r.body_inside_samples.size(); ++c)
     if (r.body_inside_samples[c] > 0) {
       why << sep << r.body_names[c] << " inside the envelope grown by its radius at t = "
-          << format_double(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples)";
+          << format_double(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples";
+      if (c < r.body_inside_between.size() && r.body_inside_between[c] > 0)
+        why << ", " << r.body_inside_between[c] << " of them between samples";
+      why << ")";
       sep = "; ";
     }
   if (r.late_rows > 0) {

@@ -2,6 +2,7 @@
 // from the control: the tip's (TipCheck), the whole body's (BodyVerifier), and the thread that
 // computes them beside the control loop (SampleVerifier).
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -30,19 +31,92 @@ double thread_cpu_seconds();
 // own copy of the model's KDL chain: KDL's Joint::pose caches its last angle and pose in mutable
 // members, so one chain must not be evaluated by two threads (found: a shared chain gave the
 // threaded check other minima than the inline one).
+//
+// Between two samples the bodies follow the joint-space cubic Hermite through both samples' q
+// and dq (JointHermite). A capsule's axis moves over the period by at most
+// sum_j R_j TV_j (body_axis_radii): so, with G_a and G_b lower bounds of a pair's gauge
+// (sigma + 1)^(1/2n) on the axis at the two samples and the gauge 1/s_min-Lipschitz (barrier.hpp),
+// the gauge stays >= period_lower_bound(G_a, G_b, sum_j R_j TV_j / s_min) over the whole period.
+// A pair whose bound is above 1 is outside its grown set throughout (no evaluation); the others
+// are evaluated at the check_substeps - 1 points u = j / check_substeps (forward kinematics at
+// the interpolated q), where a point inside counts as the sample's (the period ending there),
+// and their bound is taken again over each sub-interval. res.body_clearance_between gets the
+// resulting certified bound per capsule (docs/filter.md "Between samples").
 class BodyVerifier {
  public:
   BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model, const FilterOptions& opt,
                double clearance);
-  // Whole-body figures of the sample's state into s (h_body_min, ...); also updates res's
-  // per-capsule minima and counts (samples taken in order).
-  void check(FilterSample& s, FilterResult& res);
+  // Whole-body figures of the sample's state into s (h_body_min, ...) and of the period from
+  // prev (nullptr: the first sample) to s, dt long; also updates res's per-capsule minima and
+  // counts (samples taken in order, each with its predecessor).
+  void check(const FilterSample* prev, double dt, FilterSample& s, FilterResult& res);
+  // Pairs evaluated at between-sample points so far (one per pair and point).
+  long between_evaluations() const { return between_evals_; }
+  const WholeBodyRows& rows() const { return wb_; }
 
  private:
+  void between(const FilterSample& prev, double dt, const FilterSample& s, FilterResult& res);
   FrankaModel model_;  // chain deep-copied
   WholeBodyRows wb_;
-  FrankaFrames frames_;
+  FrankaFrames frames_, prev_frames_;
+  int substeps_ = 1;
+  bool have_prev_ = false;
+  std::vector<double> gauge_, prev_gauge_;  // per pair: a lower bound of the gauge on the axis at the sample
+  std::vector<double> s_min_;               // per pair: the grown set's smallest semi-axis
+  std::vector<double> hint_;                // per pair: segment_min_sigma's hint at between-sample points
+  std::vector<FrankaFrames> sub_frames_;    // the period's between-sample points' frames (when needed)
+  std::vector<char> need_;                  // per pair: evaluated on this period
+  std::vector<double> sub_gauge_;           // one pair's gauge bounds at u = j / N, j = 0..N
+  std::vector<double> sub_tv_;              // the period's joint variations per sub-interval (7 per)
+  // per capsule: this period's first inside point (time, superellipsoid, sigma), -1: none
+  std::vector<double> period_inside_t_, period_inside_sigma_;
+  std::vector<int> period_inside_se_;
+  long between_evals_ = 0;
 };
+
+// Joint-space cubic Hermite through (q0, dq0) at u = 0 and (q1, dq1) at u = 1, over a period dt
+// (u = (t - t0) / dt): the bodies' motion between two samples.
+struct JointHermite {
+  Vector7d q0, q1, m0, m1;  // m = dt dq (rad)
+  JointHermite(const Vector7d& q0_, const Vector7d& dq0, const Vector7d& q1_, const Vector7d& dq1, double dt)
+      : q0(q0_), q1(q1_), m0(dt * dq0), m1(dt * dq1) {}
+  double at(int j, double u) const {
+    const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+    const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+    return h00 * q0[j] + h10 * m0[j] + h01 * q1[j] + h11 * m1[j];
+  }
+  Vector7d at(double u) const {
+    Vector7d q;
+    for (int j = 0; j < 7; ++j) q[j] = at(j, u);
+    return q;
+  }
+  // An upper bound (rad) on the total variation of joint j over [u0, u1] (0 <= u0 <= u1 <= 1):
+  // the cubic is monotone between the roots of its derivative, so the variation is the sum of
+  // |differences| at u0, the roots inside and u1; raised for rounding.
+  double variation(int j, double u0, double u1) const;
+};
+
+// Per-joint bounds for the motion bound above: R[j] (m; j = 0..6 for joints 1..7, 0 for joints
+// after the capsule's frame) bounds the distance from every point of the capsule's axis to
+// joint j + 1's axis at every configuration of a joint-space path through the configurations
+// of frames f0 and f1, along which joint i + 1 varies by at most tv[i] in total. Then every axis
+// point moves by at most sum_j R[j] TV_j between any two configurations of the path, TV_j the
+// variation of joint j + 1 between them (|dp/dt| <= sum_j dist(p, axis j) |dq_j / dt|).
+// The last joint J moving the capsule turns it rigidly: R[J] = its ends' larger distance to
+// that axis (distance to a line is convex along the axis), the smaller of the two
+// configurations'. Before it, the distance to axis j changes only through joints after j, by at
+// most the point's motion relative to frame j: R[j] = min over f0, f1 of the ends' larger
+// distance + sum_{i > j} R[i] tv[i]. Raised by a relative 1e-9 and 1e-12 m for rounding.
+void body_axis_radii(const FrankaFrames& f0, const FrankaFrames& f1, const BodyCapsule& cap, const double tv[7],
+                     double R[7]);
+
+// The smallest value a function can take over an interval where it is >= a - f and >= b - g,
+// f, g >= 0 with f + g <= s (a, b: lower bounds at the two ends; f, g: how far it can fall from
+// each, the motion from that end times a Lipschitz constant): (a + b - s) / 2 when
+// |a - b| <= s, else max(a, b) - s.
+inline double period_lower_bound(double a, double b, double s) {
+  return std::abs(a - b) <= s ? 0.5 * (a + b - s) : std::max(a, b) - s;
+}
 
 // The tip's figures of one sample (filter.hpp): h_min and its argmin, entering, and the
 // between-sample points of the period ending at s (cubic Hermite through both samples).
@@ -174,7 +248,7 @@ class SampleVerifier {
   void verify(long k) {
     FilterSample& s = base_[k];
     tip_.run(k > 0 ? &base_[k - 1] : nullptr, dt_, s);
-    if (body_) body_->check(s, res_);
+    if (body_) body_->check(k > 0 ? &base_[k - 1] : nullptr, dt_, s, res_);
   }
   void run() {
     const double c0 = thread_cpu_seconds();

@@ -147,6 +147,7 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
     check_ss_[k] = ss;
     check_a_[k] = ends_[2 * c];
     check_b_[k] = ends_[2 * c + 1];
+    const bool capsule_deepest = ss.sigma < out.capsule_min[c];
     out.capsule_min[c] = std::min(out.capsule_min[c], ss.sigma);
     // (g - 1) s_min at the axis's smallest gauge, shaved for rounding as the gauge bound is
     lb_[k] = std::max(lb_[k], sigma_distance_lower_bound(ss.sigma, se.exponent, s_min_[k]));
@@ -165,6 +166,7 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
       out.inside_sigma = ss.sigma;
     }
     if (inside) out.capsule_inside[c] = true;
+    if (inside && capsule_deepest) out.capsule_inside_superellipsoid[c] = i;
   }
   for (int k = 0; k < np; ++k) {
     const int c = k / nse_;

@@ -245,11 +245,16 @@ struct FilterResult {
   // torque held before t0 (g(q0), at rest), and pairs whose row started outside C1 (late).
   std::vector<std::string> body_names;
   std::vector<double> body_min;                // per capsule: smallest sigma over the run (+inf: never evaluated, > 0)
-  std::vector<long> body_inside_samples;       // per capsule: samples with it inside its grown set
+  std::vector<long> body_inside_samples;       // per capsule: samples with it inside its grown set there or on the period ending there
   // per capsule: the smallest over the run of a certified lower bound (m) on its surface's distance
   // to the envelope as given (whole_body_rows.hpp BodyCheck::capsule_clearance, at the samples)
   std::vector<double> body_clearance;
-  std::vector<double> body_first_inside_t;     // per capsule (-1: never)
+  std::vector<double> body_first_inside_t;     // per capsule (-1: never): a sample's t, or a between-sample point's
+  // per capsule: the same bound at and between the samples, over the bodies' joint-space motion
+  // between them (sample_verifier.hpp BodyVerifier); <= body_clearance
+  std::vector<double> body_clearance_between;
+  std::vector<long> body_inside_between;                // per capsule: periods with a between-sample point inside
+  std::vector<int> body_first_inside_superellipsoid;    // per capsule: where it was first inside (-1: never)
   JointVector q_min, q_max, dq_max, ddq_max, jerk_max, tau_max, taudot_max, tau_before;
   long late_rows = 0;
   std::string first_late;

@@ -70,6 +70,7 @@ struct BodyCheck {
                                      // when all were pruned: then > 0 by segment_sigma_lower_bound);
                                      // with floors (check()), only its minimum with the floor is exact
   bool capsule_inside[kMaxCapsules];
+  int capsule_inside_superellipsoid[kMaxCapsules];  // per capsule: its deepest inside pair's (-1: none)
   // per capsule: a certified lower bound (m) on its axis's distance to the barrier sets, hence on
   // its surface's distance to the envelope less the clearance (negative: may be inside): per pair
   // (g - 1) s_min of the set, g the gauge at the axis's smallest sigma where the pair was
@@ -79,6 +80,7 @@ struct BodyCheck {
     for (int c = 0; c < kMaxCapsules; ++c) {
       capsule_min[c] = std::numeric_limits<double>::infinity();
       capsule_inside[c] = false;
+      capsule_inside_superellipsoid[c] = -1;
       capsule_clearance[c] = std::numeric_limits<double>::infinity();
     }
   }
@@ -116,6 +118,11 @@ class WholeBodyRows {
   // capsule_min[c] is exact only as min(capsule_min[c], floors[c]), which is all a run-wise
   // minimum needs.
   BodyCheck check(const FrankaFrames& fr, const std::vector<double>* floors = nullptr) const;
+  // The last check()'s per-pair certified lower bounds (m) on the axis's distance to the pair's
+  // barrier set (their minimum per capsule is BodyCheck::capsule_clearance), and each set's
+  // smallest semi-axis (m).
+  const std::vector<double>& pair_distance_lower_bounds() const { return lb_; }
+  double pair_s_min(int pair) const { return s_min_[pair]; }
 
   long late_rows() const { return late_rows_; }
   const std::string& first_late() const { return first_late_; }
