@@ -63,19 +63,13 @@ std::vector<double> closest_on_simplex(std::vector<Vertex>& s, Eigen::Vector3d& 
   return best_lambda;
 }
 
-}  // namespace
-
-ClearanceResult superellipsoid_clearance(const SuperEllipsoid& a, const SuperEllipsoid& b,
-                                         const ClearanceOptions& opt) {
-  ClearanceResult r;
-  const double scale = std::max(a.semi_axes.maxCoeff(), b.semi_axes.maxCoeff());
-  const double tiny = 1e-13 * std::max(scale, (a.center - b.center).norm());
-  if (a.sigma(b.center) <= 0.0 || b.sigma(a.center) <= 0.0) {
-    r.status = ClearanceResult::Status::intersecting;
-    r.point_a = r.point_b = a.sigma(b.center) <= 0.0 ? b.center : a.center;
-    return r;
-  }
-  std::vector<Vertex> simplex{{a.center - b.center, a.center, b.center}};
+// GJK on A - B from the points a0 of A and b0 of B, given the support points of A and B (the
+// farthest point along a direction); `tiny`: the length below which the origin counts as
+// reached. r.status and the points as the public functions describe.
+template <class SupportA, class SupportB>
+void gjk(const SupportA& support_a, const SupportB& support_b, const Eigen::Vector3d& a0, const Eigen::Vector3d& b0,
+         double tiny, const ClearanceOptions& opt, ClearanceResult& r) {
+  std::vector<Vertex> simplex{{a0 - b0, a0, b0}};
   Eigen::Vector3d v = simplex[0].w;
   std::vector<double> lambda{1.0};
   double lower = 0.0;
@@ -88,8 +82,8 @@ ClearanceResult superellipsoid_clearance(const SuperEllipsoid& a, const SuperEll
       break;
     }
     Vertex x;
-    x.a = a.support_point(-v);
-    x.b = b.support_point(v);
+    x.a = support_a(-v);
+    x.b = support_b(v);
     x.w = x.a - x.b;
     lower = std::max(lower, v.dot(x.w) / vn);
     r.distance = vn;
@@ -124,6 +118,37 @@ ClearanceResult superellipsoid_clearance(const SuperEllipsoid& a, const SuperEll
     r.point_b += lambda[i] * simplex[i].b;
   }
   if (r.status == ClearanceResult::Status::intersecting) r.point_b = r.point_a;
+}
+
+}  // namespace
+
+ClearanceResult superellipsoid_clearance(const SuperEllipsoid& a, const SuperEllipsoid& b,
+                                         const ClearanceOptions& opt) {
+  ClearanceResult r;
+  const double scale = std::max(a.semi_axes.maxCoeff(), b.semi_axes.maxCoeff());
+  const double tiny = 1e-13 * std::max(scale, (a.center - b.center).norm());
+  if (a.sigma(b.center) <= 0.0 || b.sigma(a.center) <= 0.0) {
+    r.status = ClearanceResult::Status::intersecting;
+    r.point_a = r.point_b = a.sigma(b.center) <= 0.0 ? b.center : a.center;
+    return r;
+  }
+  gjk([&](const Eigen::Vector3d& d) { return a.support_point(d); },
+      [&](const Eigen::Vector3d& d) { return b.support_point(d); }, a.center, b.center, tiny, opt, r);
+  return r;
+}
+
+ClearanceResult segment_superellipsoid_clearance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                                 const SuperEllipsoid& b, const ClearanceOptions& opt) {
+  ClearanceResult r;
+  const double scale = std::max(b.semi_axes.maxCoeff(), (p1 - p0).norm());
+  const double tiny = 1e-13 * std::max(scale, (0.5 * (p0 + p1) - b.center).norm());
+  if (b.sigma(p0) <= 0.0 || b.sigma(p1) <= 0.0) {
+    r.status = ClearanceResult::Status::intersecting;
+    r.point_a = r.point_b = b.sigma(p0) <= 0.0 ? p0 : p1;
+    return r;
+  }
+  gjk([&](const Eigen::Vector3d& d) { return d.dot(p1 - p0) > 0.0 ? p1 : p0; },
+      [&](const Eigen::Vector3d& d) { return b.support_point(d); }, p0, b.center, tiny, opt, r);
   return r;
 }
 

@@ -197,6 +197,10 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
       bodies[r.body_names[c]]["inside_between"] = r.body_inside_between[c];
       bodies[r.body_names[c]]["first_inside_superellipsoid"] = r.body_first_inside_superellipsoid[c];
     }
+    if (c < r.body_clearance_exact.size()) {
+      bodies[r.body_names[c]]["clearance_exact"] = finite(r.body_clearance_exact[c]);
+      bodies[r.body_names[c]]["clearance_exact_t"] = r.body_clearance_exact_t[c];
+    }
   }
   j["bodies"] = bodies;
   j["body_names"] = r.body_names;  // index = the CSV's body column
@@ -404,7 +408,7 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
       why << sep << r.body_names[c] << " inside the envelope grown by its radius at t = "
           << format_double(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples";
       if (c < r.body_inside_between.size() && r.body_inside_between[c] > 0)
-        why << ", " << r.body_inside_between[c] << " of them between samples";
+        why << ", " << r.body_inside_between[c] << " of them only between samples";
       why << ")";
       sep = "; ";
     }

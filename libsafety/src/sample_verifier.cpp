@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <numeric>
 #include <Eigen/Geometry>
 #include <kdl/chain.hpp>
+
+#include "geometry/clearance.hpp"
 
 namespace fg {
 
@@ -84,7 +87,8 @@ void body_axis_radii(const FrankaFrames& f0, const FrankaFrames& f1, const BodyC
 
 BodyVerifier::BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const FrankaModel& model,
                            const FilterOptions& opt, double clearance)
-    : model_(model), wb_(envelope, surface_options(opt.whole_body), clearance), substeps_(opt.check_substeps) {
+    : model_(model), envelope_(envelope), wb_(envelope, surface_options(opt.whole_body), clearance),
+      substeps_(opt.check_substeps) {
   model_.chain = std::make_shared<const KDL::Chain>(*model.chain);
   const int np = wb_.pairs();
   gauge_.assign(np, 0.0);
@@ -100,6 +104,8 @@ BodyVerifier::BodyVerifier(const std::vector<SuperEllipsoid>& envelope, const Fr
   period_inside_t_.assign(nc, -1.0);
   period_inside_sigma_.assign(nc, 0.0);
   period_inside_se_.assign(nc, -1);
+  worst_q_.assign(nc, Vector7d::Zero());
+  worst_t_.assign(nc, -1.0);
 }
 
 void BodyVerifier::check(const FilterSample* prev, double dt, FilterSample& s, FilterResult& res) {
@@ -125,10 +131,14 @@ void BodyVerifier::check(const FilterSample* prev, double dt, FilterSample& s, F
   if (prev && have_prev_) between(*prev, dt, s, res);
   for (std::size_t i = 0; i < n; ++i) {
     res.body_min[i] = std::min(res.body_min[i], c.capsule_min[i]);
+    if (c.capsule_clearance[i] < res.body_clearance[i] || worst_t_[i] < 0.0) {
+      worst_q_[i] = s.q.head<7>();
+      worst_t_[i] = s.t;
+    }
     res.body_clearance[i] = std::min(res.body_clearance[i], c.capsule_clearance[i]);
     res.body_clearance_between[i] = std::min(res.body_clearance_between[i], c.capsule_clearance[i]);
     const bool between_inside = period_inside_t_[i] >= 0.0;
-    if (between_inside) ++res.body_inside_between[i];
+    if (between_inside && !c.capsule_inside[i]) ++res.body_inside_between[i];  // caught only between samples
     if ((c.capsule_inside[i] || between_inside) && res.body_inside_samples[i]++ == 0) {
       // the period comes before its sample
       res.body_first_inside_t[i] = between_inside ? period_inside_t_[i] : s.t;
@@ -212,6 +222,32 @@ void BodyVerifier::between(const FilterSample& prev, double dt, const FilterSamp
       clear = std::min(clear, d - 1e-12 * std::abs(d));
     }
     res.body_clearance_between[ci] = std::min(res.body_clearance_between[ci], clear);
+  }
+}
+
+void BodyVerifier::finish(FilterResult& res) {
+  const std::vector<BodyCapsule>& caps = wb_.capsules();
+  res.body_clearance_exact.assign(caps.size(), std::numeric_limits<double>::infinity());
+  res.body_clearance_exact_t.assign(caps.size(), -1.0);
+  FrankaFrames fr;
+  std::vector<std::pair<double, int>> order(envelope_.size());
+  for (std::size_t c = 0; c < caps.size(); ++c) {
+    if (worst_t_[c] < 0.0) continue;
+    franka_frames(model_, worst_q_[c], fr);
+    const Eigen::Vector3d A = fr.point(caps[c].frame, caps[c].a), B = fr.point(caps[c].frame, caps[c].b);
+    // nearest first by the cheap bound; a super-ellipsoid whose bound exceeds the best distance
+    // found cannot hold the minimum
+    for (std::size_t i = 0; i < envelope_.size(); ++i)
+      order[i] = {segment_distance_lower_bound(envelope_[i], A, B), static_cast<int>(i)};
+    std::sort(order.begin(), order.end());
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [lb, i] : order) {
+      if (lb - caps[c].radius >= best) break;
+      const ClearanceResult g = segment_superellipsoid_clearance(A, B, envelope_[i]);
+      best = std::min(best, g.lower_bound - caps[c].radius);
+    }
+    res.body_clearance_exact[c] = best;
+    res.body_clearance_exact_t[c] = worst_t_[c];
   }
 }
 

@@ -50,6 +50,9 @@ class BodyVerifier {
   // prev (nullptr: the first sample) to s, dt long; also updates res's per-capsule minima and
   // counts (samples taken in order, each with its predecessor).
   void check(const FilterSample* prev, double dt, FilterSample& s, FilterResult& res);
+  // After the last sample: per capsule, the exact clearance (GJK, geometry/clearance.hpp) at the
+  // sample where its certified bound was smallest (res.body_clearance_exact, _t).
+  void finish(FilterResult& res);
   // Pairs evaluated at between-sample points so far (one per pair and point).
   long between_evaluations() const { return between_evals_; }
   const WholeBodyRows& rows() const { return wb_; }
@@ -57,7 +60,10 @@ class BodyVerifier {
  private:
   void between(const FilterSample& prev, double dt, const FilterSample& s, FilterResult& res);
   FrankaModel model_;  // chain deep-copied
+  std::vector<SuperEllipsoid> envelope_;
   WholeBodyRows wb_;
+  std::vector<Vector7d> worst_q_;  // per capsule: q at the sample of its smallest certified bound
+  std::vector<double> worst_t_;    // and its time (-1: none yet)
   FrankaFrames frames_, prev_frames_;
   int substeps_ = 1;
   bool have_prev_ = false;
@@ -228,11 +234,13 @@ class SampleVerifier {
       const auto w0 = std::chrono::steady_clock::now();
       publish(n, true);
       thread_.join();
+      if (error_) std::rethrow_exception(error_);
+      if (body_) body_->finish(res_);
       res_.verify_wait_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       res_.verify_cpu_seconds = worker_cpu_;
-      if (error_) std::rethrow_exception(error_);
     } else {
       written(n);
+      if (body_) body_->finish(res_);
     }
   }
 

@@ -1,7 +1,8 @@
 // The verdict's between-sample check of the bodies (sample_verifier.hpp BodyVerifier): the
 // motion bound of a capsule's axis (body_axis_radii, JointHermite::variation) against forward
 // kinematics at random joint-space paths, a body that passes through a thin envelope strictly
-// between two clear samples, and a slow motion certified by the bound with no evaluation.
+// between two clear samples, a slow motion certified by the bound with no evaluation, and the
+// exact (GJK) segment distance behind the report's clearance_exact.
 #include "../src/sample_verifier.hpp"
 
 #include <gtest/gtest.h>
@@ -9,7 +10,10 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "geometry/clearance.hpp"
+#include "geometry/tessellate.hpp"
 #include "safety/metrics.hpp"
+#include "safety/segment_sigma.hpp"
 
 namespace {
 
@@ -138,7 +142,7 @@ TEST(BodyBetween, PassThroughBetweenClearSamplesIsCaught) {
   const fg::Metrics m = fg::compute_metrics(res, 1e-3);
   EXPECT_FALSE(m.collision_free);
   const std::string why = fg::verdict_message(m, res, false);
-  EXPECT_NE(why.find("tool inside the envelope grown by its radius at t = 0.5004 (1 samples, 1 of them between"),
+  EXPECT_NE(why.find("tool inside the envelope grown by its radius at t = 0.5004 (1 samples, 1 of them only between"),
             std::string::npos)
       << why;
   const nlohmann::json j = fg::metrics_json(m, res, opt);
@@ -179,6 +183,72 @@ TEST(BodyBetween, SlowMotionIsCertifiedWithoutEvaluations) {
   EXPECT_GT(res.body_clearance_between[0], res.body_clearance[0] - 2e-5);
   for (std::size_t c = 0; c < res.body_clearance.size(); ++c)
     EXPECT_LE(res.body_clearance_between[c], res.body_clearance[c]);
+}
+
+TEST(BodyBetween, SegmentDistanceByGjkMatchesClosedFormAndBruteForce) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0), S(0.005, 0.05);
+  // A sphere: |centre to segment| - r.
+  for (int k = 0; k < 50; ++k) {
+    fg::SuperEllipsoid b;
+    b.center = Eigen::Vector3d(U(rng), U(rng), U(rng)) * 0.05;
+    b.semi_axes.setConstant(0.02);
+    const Eigen::Vector3d p0 = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized() * 0.1, p1 = p0 + 0.1 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    const fg::ClearanceResult r = fg::segment_superellipsoid_clearance(p0, p1, b);
+    const double truth = fg::point_segment_distance(b.center, p0, p1) - 0.02;
+    if (truth <= 1e-9) continue;
+    ASSERT_EQ(r.status, fg::ClearanceResult::Status::separated) << k;
+    EXPECT_LE(r.lower_bound, truth + 1e-12);
+    EXPECT_NEAR(r.lower_bound, truth, 1e-9);
+  }
+  // Plates and boxes (n up to 4): the lower bound never above sampled point pairs' distances,
+  // within their spacing of them, and never below the gauge bound (g - 1) s_min.
+  int separated = 0;
+  for (int k = 0; k < 30; ++k) {
+    fg::SuperEllipsoid b;
+    b.rotation = Eigen::Quaterniond(U(rng), U(rng), U(rng), U(rng)).normalized().toRotationMatrix();
+    b.semi_axes = Eigen::Vector3d(S(rng), S(rng), 0.002);
+    b.exponent = 1.0 + k % 4;
+    const Eigen::Vector3d p0 = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized() * 0.06;
+    const Eigen::Vector3d p1 = p0 + 0.08 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    const fg::ClearanceResult r = fg::segment_superellipsoid_clearance(p0, p1, b);
+    if (r.status != fg::ClearanceResult::Status::separated) continue;
+    ++separated;
+    const fg::TriangleMesh m = fg::tessellate(b, 4);
+    double bf = 1e9;
+    for (int i = 0; i <= 2000; ++i) {
+      const Eigen::Vector3d p = p0 + (i / 2000.0) * (p1 - p0);
+      for (const auto& q : m.vertices) bf = std::min(bf, (p - q).norm());
+    }
+    EXPECT_LE(r.lower_bound, bf + 1e-12) << k;
+    EXPECT_GT(r.lower_bound, bf - 0.004) << k;  // tessellation level 4 of a <= 5 cm body
+    EXPECT_GE(r.lower_bound + 1e-12, fg::segment_distance_lower_bound(b, p0, p1)) << k;
+  }
+  EXPECT_GT(separated, 15);
+}
+
+TEST(BodyBetween, ExactClearanceAtTheWorstSampleIsAtLeastTheBound) {
+  const fg::FrankaModel model = fg::make_franka_model();
+  fg::FilterOptions opt;
+  fg::Vector7d dir = fg::Vector7d::Zero();
+  dir[0] = 1.0;
+  const std::vector<fg::SuperEllipsoid> env = {plate_across(model, model.q_ready, dir)};
+  fg::BodyVerifier bv(env, model, opt, 0.004);
+  fg::FilterResult res;
+  std::vector<fg::FilterSample> s;
+  for (int k = 0; k <= 20; ++k) {
+    fg::Vector7d q = model.q_ready;
+    q[0] += -0.1 + 0.002 * k;
+    s.push_back(sample(k * 1e-3, q, 2.0 * dir));
+  }
+  for (std::size_t k = 0; k < s.size(); ++k) bv.check(k ? &s[k - 1] : nullptr, 1e-3, s[k], res);
+  bv.finish(res);
+  ASSERT_EQ(res.body_clearance_exact.size(), res.body_clearance.size());
+  for (std::size_t c = 0; c < res.body_clearance.size(); ++c) {
+    EXPECT_GE(res.body_clearance_exact[c], res.body_clearance[c] - 1e-12) << c;
+    EXPECT_GE(res.body_clearance_exact_t[c], 0.0);
+  }
+  EXPECT_DOUBLE_EQ(res.body_clearance_exact_t[0], 0.02);  // the tool is nearest at the last sample
 }
 
 }  // namespace

@@ -29,4 +29,10 @@ struct ClearanceResult {
 ClearanceResult superellipsoid_clearance(const SuperEllipsoid& a, const SuperEllipsoid& b,
                                          const ClearanceOptions& opt = {});
 
+// The same between the segment [p0, p1] (A; p0 == p1 allowed) and a solid super-ellipsoid (B):
+// a capsule axis's distance to an envelope (the capsule's surface clearance is it less the
+// radius). lower_bound is certified (the support function's bound); `distance` the upper bound.
+ClearanceResult segment_superellipsoid_clearance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                                 const SuperEllipsoid& b, const ClearanceOptions& opt = {});
+
 }  // namespace fg

@@ -253,7 +253,11 @@ struct FilterResult {
   // per capsule: the same bound at and between the samples, over the bodies' joint-space motion
   // between them (sample_verifier.hpp BodyVerifier); <= body_clearance
   std::vector<double> body_clearance_between;
-  std::vector<long> body_inside_between;                // per capsule: periods with a between-sample point inside
+  // per capsule: the same distance computed exactly (GJK's certified lower bound, to 1e-10 m; the
+  // axis against the envelope as given, less the radius) at the sample where body_clearance was
+  // smallest, and that sample's t (s)
+  std::vector<double> body_clearance_exact, body_clearance_exact_t;
+  std::vector<long> body_inside_between;  // per capsule: periods with a between-sample point inside, their closing sample not
   std::vector<int> body_first_inside_superellipsoid;    // per capsule: where it was first inside (-1: never)
   JointVector q_min, q_max, dq_max, ddq_max, jerk_max, tau_max, taudot_max, tau_before;
   long late_rows = 0;
