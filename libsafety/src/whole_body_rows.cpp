@@ -166,7 +166,7 @@ BodyCheck WholeBodyRows::check(const FrankaFrames& fr, const std::vector<double>
       out.inside_sigma = ss.sigma;
     }
     if (inside) out.capsule_inside[c] = true;
-    if (inside && capsule_deepest) out.capsule_inside_superellipsoid[c] = i;
+    if (inside && (capsule_deepest || out.capsule_inside_superellipsoid[c] < 0)) out.capsule_inside_superellipsoid[c] = i;
   }
   for (int k = 0; k < np; ++k) {
     const int c = k / nse_;

@@ -70,7 +70,7 @@ struct BodyCheck {
                                      // when all were pruned: then > 0 by segment_sigma_lower_bound);
                                      // with floors (check()), only its minimum with the floor is exact
   bool capsule_inside[kMaxCapsules];
-  int capsule_inside_superellipsoid[kMaxCapsules];  // per capsule: its deepest inside pair's (-1: none)
+  int capsule_inside_superellipsoid[kMaxCapsules];  // per capsule: an inside pair's, the deepest by sigma (-1: none)
   // per capsule: a certified lower bound (m) on its axis's distance to the barrier sets, hence on
   // its surface's distance to the envelope less the clearance (negative: may be inside): per pair
   // (g - 1) s_min of the set, g the gauge at the axis's smallest sigma where the pair was
