@@ -192,6 +192,15 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
         {"first_inside_t", r.body_first_inside_t[c]},
         {"min_sigma", finite(mn)},
         {"clearance", c < r.body_clearance.size() ? finite(r.body_clearance[c]) : json(nullptr)}};
+    if (c < r.body_clearance_between.size()) {  // the period between samples too (BodyVerifier)
+      bodies[r.body_names[c]]["clearance_between"] = finite(r.body_clearance_between[c]);
+      bodies[r.body_names[c]]["inside_between"] = r.body_inside_between[c];
+      bodies[r.body_names[c]]["first_inside_superellipsoid"] = r.body_first_inside_superellipsoid[c];
+    }
+    if (c < r.body_clearance_exact.size()) {
+      bodies[r.body_names[c]]["clearance_exact"] = finite(r.body_clearance_exact[c]);
+      bodies[r.body_names[c]]["clearance_exact_t"] = r.body_clearance_exact_t[c];
+    }
   }
   j["bodies"] = bodies;
   j["body_names"] = r.body_names;  // index = the CSV's body column
@@ -411,7 +420,10 @@ std::string verdict_message(const Metrics& m, const FilterResult& r, bool with_t
   for (std::size_t c = 0; c < r.body_inside_samples.size(); ++c)
     if (r.body_inside_samples[c] > 0) {
       why << sep << r.body_names[c] << " inside the envelope grown by its radius at t = "
-          << secs(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples)";
+          << secs(r.body_first_inside_t[c]) << " (" << r.body_inside_samples[c] << " samples";
+      if (c < r.body_inside_between.size() && r.body_inside_between[c] > 0)
+        why << ", " << r.body_inside_between[c] << " of them only between samples";
+      why << ")";
       sep = "; ";
     }
   if (r.late_rows > 0) {
