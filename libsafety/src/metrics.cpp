@@ -395,7 +395,8 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
 }
 
 namespace {
-// Human messages: 4 significant digits; times to the millisecond (the control period), in s.
+// Human messages: 4 significant digits; times to 0.1 ms (between-sample checks are finer than
+// the 1 ms control period), in s.
 std::string sig4(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -403,7 +404,7 @@ std::string sig4(double v) {
 }
 std::string secs(double t) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.3f s", t);
+  std::snprintf(buf, sizeof buf, "%.4f s", t);
   return buf;
 }
 }  // namespace

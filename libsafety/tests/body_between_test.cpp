@@ -142,7 +142,7 @@ TEST(BodyBetween, PassThroughBetweenClearSamplesIsCaught) {
   const fg::Metrics m = fg::compute_metrics(res, 1e-3);
   EXPECT_FALSE(m.collision_free);
   const std::string why = fg::verdict_message(m, res, false);
-  EXPECT_NE(why.find("tool inside the envelope grown by its radius at t = 0.5004 (1 samples, 1 of them only between"),
+  EXPECT_NE(why.find("tool inside the envelope grown by its radius at t = 0.5004 s (1 samples, 1 of them only between"),
             std::string::npos)
       << why;
   const nlohmann::json j = fg::metrics_json(m, res, opt);
