@@ -15,7 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Defined before any find_package: CGAL's config would define it OFF.
 option(BUILD_TESTING "Build the unit and tool tests (needs GoogleTest)" ON)
 
-# Robustness builds (issue 15, docs/robustness.md); each in its own build folder.
+# Robustness builds (docs/robustness.md); each in its own build folder.
 #   FG_SANITIZE: ASan + UBSan on the whole project (scripts/sanitize.sh, build-asan/).
 #   FG_FUZZ: libFuzzer targets for every reader, clang only (scripts/fuzz.sh, build-fuzz/).
 # Both define EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen would stop trusting malloc's

@@ -1,4 +1,4 @@
-// Trajectory CSV writing, the formats/ share of fg-filter's wall time (issue 5): a 10,000-row,
+// Trajectory CSV writing, the formats/ share of fg-filter's wall time: a 10,000-row,
 // 13-column trajectory written by the current writer and by the writer as it was before the
 // std::to_chars rewrite (kept here as `old_*`), side by side in one run, to a file (atomic
 // temp+rename), to /dev/null through a stream, and through the stdout path (buffered in memory,

@@ -1,4 +1,4 @@
-// Ray throughput of the verification scene (issue 4, "Speed"): a 12-super-ellipsoid envelope
+// Ray throughput of the verification scene: a 12-super-ellipsoid envelope
 // plus a 101,568-triangle blade-like shell, exact user geometry vs the same envelope
 // tessellated into triangles in Embree (level 3: 1280 triangles each; level 4: 5120).
 //   FirstHitExact / FirstHitTriangles<L>: closest hit of mesh + envelope, rays/s

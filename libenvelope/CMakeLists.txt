@@ -34,7 +34,7 @@ fg_add_gtests(fg_envelope_fit tests/fit CGAL::CGAL ${FG_NLOPT})
 fg_add_gtests(fg_envelope_verify tests/verify embree)
 fg_add_gtests(fg_envelope_embree tests/embree)
 
-# Issue 14's dominance test makes its clouds with the sample part (mesh_cloud); its 100-shell and
+# The dominance test (optimal never larger than a baseline) makes its clouds with the sample part (mesh_cloud); its 100-shell and
 # 2 mm versions are disabled in the default suite and run with `ctest -L long`.
 if(BUILD_TESTING)
   target_link_libraries(optimal_dominates_test PRIVATE fg_envelope_sample)

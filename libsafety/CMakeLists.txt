@@ -21,7 +21,7 @@ add_test(NAME WholeBodyProperty.FrankaPlates300
 set_tests_properties(WholeBodyProperty.FrankaPlates300 PROPERTIES LABELS long COST 70
   ENVIRONMENT "FG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
-# Issue 13's 300-scene guidance comparison (FG-HOCBF vs HOCBF; with FG_GUIDANCE_CSV also the
+# The 300-scene guidance comparison (FG-HOCBF vs HOCBF; with FG_GUIDANCE_CSV also the
 # paper's guidance and APF): ctest -L long.
 add_test(NAME GuidanceComparison.Scenes300
   COMMAND whole_body_property_test --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300)

@@ -76,7 +76,7 @@ $(OUT)/endoscope.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/scene.stl $(
 	  --safe $< $(ENDOSCOPE_ARGS) -q -o $@
 
 # The whole arm (links 1-7 and the endoscope as the filter's capsules) at 6 instants of the
-# FG-HOCBF run, with the envelope (issue 12 item 7). fg-plot refuses a CSV written with another
+# FG-HOCBF run, with the envelope. fg-plot refuses a CSV written with another
 # tool (its tip from q would not match x,y,z): pass the run's --tool-length/--tool-radius here too.
 $(OUT)/arm.png: $(FILTER_DIR)/safe-fg-hocbf.csv $(FILTER_DIR)/envelope.json $(FG_PLOT)
 	$(FG_PLOT) arm --envelope $(FILTER_DIR)/envelope.json --safe $< --frames 6 -q -o $@

@@ -1,4 +1,4 @@
-# Issue 13's guidance comparison: 300 seeded Franka scenes (the whole-body property generator's
+# The guidance comparison: 300 seeded Franka scenes (the whole-body property generator's
 # scenes and multi-plate cascades with gaps of 0.04-0.1 m), each filtered by FG-HOCBF (planned
 # guidance, the default), FG-HOCBF with the paper's guidance, HOCBF and APF, every run checked
 # by the test's own FK and finite differences. Not part of `all` (about 10 min on 2 idle cores).

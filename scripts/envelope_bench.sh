@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 14's measurements, side by side in one run (a benchmark: it prints, it never fails on a
+# The envelope chains' tightness and time, side by side in one run (a benchmark: it prints, it never fails on a
 # figure). Per bundled single blade: a 20k-point cloud (fg-sample --points 20000 --seed 1), K 6,
 # then the chains below; tightness = blade volume (closed mesh, divergence theorem) / total
 # envelope volume; wall and CPU time (both processes) of the two-process chain, medians of REPEAT
@@ -8,8 +8,8 @@
 #   mvse      fg-cluster --alpha 0 | fg-fit --method mvse      (our MVSE baseline)
 #   default   fg-cluster --alpha search | fg-fit               (the default chain: Lloyd on volume and
 #                                                              boundary shifts, --refine 10 --shift 3, are
-#                                                              fg-fit's default since session 9)
-#   search    fg-cluster --alpha search | fg-fit --refine 0    (the default chain before session 9)
+#                                                              fg-fit's default)
+#   search    fg-cluster --alpha search | fg-fit --refine 0    (the default chain without refinement)
 #   a0        fg-cluster --alpha 0 | fg-fit --refine 0         (optimal, no alpha search, no refinement)
 #   a0+R      fg-cluster --alpha 0 | fg-fit --shift 0          (Lloyd on volume only)
 #   a0+RS     fg-cluster --alpha 0 | fg-fit                    (Lloyd and the shifts: the default fit)

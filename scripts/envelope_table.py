@@ -6,7 +6,7 @@ cloud points outside it with the independent evaluation of scripts/fgpy.py, and 
 solve time from timing-fit-METHOD-kK.json and the wall time of cluster + fit from
 timing-METHOD-kK.json. Writes a CSV (mesh,method,k,total_volume,points_outside,
 ratio_to_optimal) and a Markdown table that are byte-identical across runs, and the solve times
-with their ratio to `optimal` (measured side by side in the same run) to a separate timing CSV. The ordering check of issue 3 (optimal <=
+with their ratio to `optimal` (measured side by side in the same run) to a separate timing CSV. The ordering check (optimal <=
 paper < mvse << sphere) is reported per mesh and K in the Markdown, not enforced here.
 """
 import argparse
@@ -69,7 +69,7 @@ def main():
     for r in rows:
         lines.append('| %s | %d | %s | %.4g | %d | %.3f |' % (r[0], r[2], r[1], r[3], r[4], r[6]))
     lines += ['', '## Ordering', '',
-              "The paper's claim (Fig. 6) read as issue 3 asks: optimal <= paper < mvse < sphere. "
+              "The paper's claim (Fig. 6), read literally: optimal <= paper < mvse < sphere. "
               'Per mesh and K, whether it holds, and the measured order (volume / optimal):', '']
     by = {}
     for r in rows:

@@ -60,7 +60,7 @@ def limit_ratios(c):
 
 
 def lateral(c):
-    """Peak lateral deviation and its reversals (issue 13's smoothness), recomputed: e = p - p_ref
+    """Peak lateral deviation and its reversals (the report's smoothness), recomputed: e = p - p_ref
     less its part along the reference velocity (central differences of the xr, yr, zr columns);
     a reversal = its direction turning by more than 90 degrees from the last counted one, over
     the samples with at least 5 mm of it (safety/metrics.hpp's rule)."""

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 13's comparison picture and table from the per-scene CSV that the guidance comparison
+"""The guidance comparison's picture and table from the per-scene CSV that the guidance comparison
 writes (FG_GUIDANCE_CSV=... build/libsafety/whole_body_property_test
 --gtest_also_run_disabled_tests --gtest_filter=GuidanceComparison.DISABLED_Scenes300; make -f
 Makefile.examples guidance-comparison runs both).
@@ -105,7 +105,7 @@ def main():
     with open(tmp, 'wb') as f:
         f.write(cv.png())
     os.replace(tmp, a.png)
-    L = ['# Guidance comparison on %d seeded Franka scenes (issue 13)' % len(data[methods[0]]), '',
+    L = ['# Guidance comparison on %d seeded Franka scenes' % len(data[methods[0]]), '',
          'From `%s` (libsafety/tests/whole_body_property_test.cpp GuidanceComparison: the property generator\'s '
          'scenes and multi-plate cascades, gaps 0.04-0.1 m). Detour = max |p - p_ref| from the written columns; '
          'violations = a body part inside a plate (FK from q) or a Panda limit broken (finite differences), by the '

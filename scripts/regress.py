@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""regress.py: the CI gate on envelope volume, coverage and time (issue 6).
+"""regress.py: the CI gate on envelope volume, coverage and time.
 
   regress.py check  [--baseline F] [--bin DIR]   run the gate; exit 1 on a regression
   regress.py update [--baseline F] [--bin DIR]   measure and rewrite the baseline (when a change
@@ -14,9 +14,9 @@ reference computation's CPU time in the same run on the same machine (fg-sample 
 random points from the same mesh; minima of --repeat interleaved runs), grows above 2x the
 baseline's ratio. Absolute times are never compared. CPU time, not wall time: the gate runs
 beside other tests (ctest -j2), which take the chain's second core and would double its wall
-time without any change of ours. The reference is 5M points, not the 300,000 of sessions 2-8:
-those took 0.03 s on session 9's machine, mostly process start-up, so the ratios moved 2-4x
-between machine kinds with the same code. `--inflate S` scales every semi-axis of the
+time without any change of ours. The reference is 5M points: a 300,000-point
+one takes about 0.03 s, mostly process start-up, and its ratios move 2-4x between machine kinds
+with the same code. `--inflate S` scales every semi-axis of the
 fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
 """
 import argparse

@@ -3,13 +3,13 @@
 # GCC, RelWithDebInfo) in build-asan-fast/ (--ci, --formats: build-asan/), at nice 19. Any
 # sanitizer report fails the test it happens in (halt_on_error, exit code 23 for ASan). Usage:
 #   scripts/sanitize.sh            the whole project and every test (29 min with a fresh build on
-#                                  session 10's 2 cores)
+#                                  2 cores)
 #   scripts/sanitize.sh --short    formats unit tests and the tool tests
 #   scripts/sanitize.sh --formats  the formats and geometry unit tests only (a fresh build of the
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
 #   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats unit tests and the tool
 #                                  tests of fg-filter, the one tool built without PCL and CGAL (a
-#                                  fresh build of these: about 4 min on session 9's machine)
+#                                  fresh build of these: about 4 min on 2 cores)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."

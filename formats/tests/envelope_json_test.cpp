@@ -164,7 +164,7 @@ TEST(Envelope, RecordRoundTrip) {
 
 // A hand-written envelope (a user listing obstacles) needs only format, version and each
 // super-ellipsoid's center, rotation, semi_axes and exponent (CONTRACT.md: points and volume are
-// fg-fit's; issue 12: only the keys a reader needs are required).
+// fg-fit's; only the keys a reader needs are required).
 TEST(Envelope, HandWrittenNeedsOnlyTheGeometry) {
   const std::string text = R"({"format": "fghocbf.envelope", "version": 1, "superellipsoids": [
     {"center": [0.5, 0, 0.3], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [0.04, 0.03, 0.005], "exponent": 2},
@@ -462,7 +462,7 @@ TEST(EnvelopeMalformed, DeepNesting) {
   EXPECT_EQ(read_str(text).extra.at("deep").dump(), std::string(60, '[') + std::string(60, ']'));
 }
 
-// Issue 15: at most kMaxSuperellipsoids entries (20,000 identical ones hung verification).
+// At most kMaxSuperellipsoids entries (20,000 identical ones hung verification).
 TEST(EnvelopeMalformed, TooManySuperellipsoids) {
   const std::string se = R"({"center": [0, 0, 0], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "semi_axes": [1, 1, 1], "exponent": 1})";
   auto env = [&](std::size_t n) {

@@ -159,8 +159,8 @@ mode_t mode_of(const fs::path& p) {
   return st.st_mode & 07777;
 }
 
-// A new file gets 0666 less the umask; a replaced file keeps its own mode (issue 15: every output
-// used to be forced to 0644, making a 0600 file world-readable).
+// A new file gets 0666 less the umask; a replaced file keeps its own mode (forcing 0644
+// would make a 0600 file world-readable).
 TEST(WriteAtomic, ModeFromUmaskOrReplacedFile) {
   TempDir dir("mode");
   const mode_t old_mask = ::umask(027);
@@ -518,7 +518,7 @@ TEST(ParseDouble, WholeStringFiniteOnly) {
   }
 }
 
-// Issue 15: an endless device or stream costs at most kMaxInputBytes; a regular file beyond it is
+// An endless device or stream costs at most kMaxInputBytes; a regular file beyond it is
 // refused from its size.
 TEST(ReadAll, BoundedForDevicesStreamsAndLargeFiles) {
   try {

@@ -752,7 +752,7 @@ TEST(Ply, WriterAsciiIntegersMatchToString) {
   EXPECT_TRUE(text.substr(text.find(marker) + marker.size()) == body);
 }
 
-// Issue 15: counts beyond the work bounds are refused from the header; float overflow is not finite.
+// Counts beyond the work bounds are refused from the header; float overflow is not finite.
 TEST(PlyMalformed, WorkBoundsAndFloatOverflow) {
   const std::string h = "ply\nformat ascii 1.0\nelement vertex 100000000000\nproperty float x\nproperty float y\nproperty float z\n";
   EXPECT_EQ(error_of(h + "end_header\n0 0 0\n", {.require_normals = false}),

@@ -394,7 +394,7 @@ TEST(CsvWriterSpeedRewrite, LateBadValueWritesNothing) {
   EXPECT_TRUE(os.str().empty());
 }
 
-// Issue 15: rows, columns and values per table are bounded; a row with far too many fields is
+// Rows, columns and values per table are bounded; a row with far too many fields is
 // reported without splitting it whole.
 TEST(CsvMalformed, WorkBounds) {
   std::string rows = "t\n";

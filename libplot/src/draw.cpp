@@ -86,7 +86,7 @@ std::vector<double> nice_ticks(double lo, double hi, int target, double* step_ou
   if (!std::isfinite(step) || !(step > 0)) return out;
   const double k0 = std::ceil(lo / step - 1e-9);
   // About `target` ticks; the bound also ends the loop where (k0 + i) * step stops growing (a range
-  // narrow against its magnitude, issue 15).
+  // narrow against its magnitude).
   const int max_ticks = 4 * std::max(target, 1) + 4;
   for (int i = 0; i < max_ticks; ++i) {
     double v = (k0 + i) * step;

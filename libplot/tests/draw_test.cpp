@@ -1,4 +1,4 @@
-// The internal drawing helpers (src/draw.hpp): axis ticks on extreme ranges (issue 15).
+// The internal drawing helpers (src/draw.hpp): axis ticks on extreme ranges.
 #include "../src/draw.hpp"
 
 #include <gtest/gtest.h>

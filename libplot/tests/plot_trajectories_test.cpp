@@ -89,7 +89,7 @@ TEST(PlotTrajectories, SeriesFromTable) {
   t.rows = {{0.0, 0.5, 0.1, 0.3, 9, 8, 7}, {1.0, 0.5, 0.1, 0.3, 9, 8, 6}};
   const TrajectorySeries b = series_from_table(t, "apf", ref, "a.csv");
   EXPECT_EQ(b.reference[0], Eigen::Vector3d(9, 8, 7));
-  // Issue 15: one row, vx without vy and vz, a time span or a coordinate beyond the plotting range.
+  // Refused: one row, vx without vy and vz, a time span or a coordinate beyond the plotting range.
   auto error_of = [&](const Table& bad) {
     try {
       series_from_table(bad, "apf", ref, "a.csv");

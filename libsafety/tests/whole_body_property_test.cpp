@@ -434,7 +434,7 @@ TEST(WholeBodyProperty, VerifierThreadGivesTheInlineBits) {
   std::printf("compared %d runs, %d body parts inside somewhere\n", compared, with_inside);
 }
 
-// Issue 13: FG-HOCBF (planned guidance, the default) against plain HOCBF on the same scenes -
+// FG-HOCBF (planned guidance, the default) against plain HOCBF on the same scenes -
 // the property generator's scenes and multi-plate cascades (gaps 0.04-0.1 m) - every run
 // checked as above (bodies by FK from q, limits by finite differences). Detour = max |p - p_ref|
 // from the written columns. Required: FG-HOCBF's mean and p90 detour each <= 0.8 x HOCBF's,

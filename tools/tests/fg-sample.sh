@@ -115,7 +115,7 @@ cmp -s "$T/a.ply" "$T/d.ply" && bad "seed 2 equals seed 1" || ok "another seed g
 # 3. -o writes the same bytes atomically.
 "$S" "$MESH" --points 5000 --seed 1 -o "$T/o.ply"
 cmp -s "$T/a.ply" "$T/o.ply" && ok "-o file equals stdout" || bad "-o differs"
-# 4. The default on a mesh is the mesh cloud (issue 14), split to 0.02 x the box diagonal; cover
+# 4. The default on a mesh is the mesh cloud, split to 0.02 x the box diagonal; cover
 # mode (--cover, or implied by --cover-spacing) carries its radius; blue noise works.
 "$S" "$MESH" -o "$T/default.ply"
 python3 - "$T/default.ply" "$MESH" "$FG_SOURCE_DIR/scripts" <<'EOF2' && ok "default: the mesh cloud, max_edge 0.02 x diagonal" || bad "default mode"

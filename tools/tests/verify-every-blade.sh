@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 4's gate on every bundled mesh (testdata/*.stl, single blades and sectors): the main job's
+# The coverage gate on every bundled mesh (testdata/*.stl, single blades and sectors): the main job's
 # chain (mesh cloud, 4 mm edges here for speed, K 4 per blade part) gives an envelope that
 # fg-verify --require-coverage 1.0 accepts (exit 0, coverage 1.0); the same envelope with one
 # super-ellipsoid deleted (the one enclosing most faces) is rejected: exit 1, coverage < 1, the

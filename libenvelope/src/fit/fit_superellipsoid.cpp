@@ -344,7 +344,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt);
 // Optimal mode: the pose-and-shape problem (centre, full rotation, semi-axes, n) searched from
 // the paper pose AND from the best of the baselines (paper, mvse, sphere: each a point of the
 // same search space), and the smallest enclosing result of all of them kept. So optimal is never
-// larger than any baseline on the same cluster, by construction (issue 14), not by luck of the
+// larger than any baseline on the same cluster, by construction, not by luck of the
 // start. Ties go to the earlier candidate (own search, seeded search, paper, mvse, sphere).
 // The search (rotation, centre, n, joint) started from a given shape; the shape's own volume at
 // its pose is the first evaluation, so the result is never larger than it.
@@ -522,11 +522,11 @@ bool khachiyan_mvee(const std::vector<Vec>& H, Vec& c, Mat& R, Vec& semi_axes) {
   return true;
 }
 
-// The outside anchor (issue 14): a plain minimum-volume enclosing ellipsoid (n = 1) of the
+// The outside anchor: a plain minimum-volume enclosing ellipsoid (n = 1) of the
 // cluster, Khachiyan's algorithm (khachiyan_mvee) to a step below 1e-7, scaled up only as far as
 // needed to hold every point with the margin (a flat set: exact axes at the PCA pose). Our own
-// code standing in for CGAL's Approximate_min_ellipsoid_d: on the 20k clouds of issue 14 it lands
-// within 1.5% of the issue's CGAL figures (docs/envelope.md); about 1 s per 20k cloud (thin
+// code standing in for CGAL's Approximate_min_ellipsoid_d: on 20k-point blade clouds it lands
+// within 1.5% of CGAL's volumes (docs/envelope.md); about 1 s per 20k cloud (thin
 // clusters need many of Khachiyan's first-order steps).
 FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
   std::vector<Vec> H;
@@ -559,7 +559,7 @@ FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
     Mat R2;
     if (cgal_min_ellipsoid(H, c2, R2, len)) c = c2, R = R2;
   }
-  // The paper's MVSE baseline optimises "centre, rotation and semi-axes" (issue 3; the paper's
+  // The paper's MVSE baseline optimises "centre, rotation and semi-axes" (the paper's
   // section V contrasts it with the proposed method, which "only considers the semi-axis length
   // optimization"): the shape parameter is not a variable. Our reading: n is fixed at the paper's
   // shape parameter (eq. 7, n >= 2; --exponent, the same n the paper mode uses), so the

@@ -1,4 +1,4 @@
-// Lloyd on volume (issue 14): the partition refined against the envelope itself, not against
+// Lloyd on volume: the partition refined against the envelope itself, not against
 // k-means' distances (eq. 5). See fit_common.hpp for the contract.
 //   assign: every element (a point, its cover hexagon, or a mesh triangle) moves to the
 //           super-ellipsoid in which its largest level (over the element's points) is smallest,
@@ -177,7 +177,7 @@ bool split_at_median(const ElementSets& el, const std::vector<int>& owner, int w
   return true;
 }
 
-// One merge-split move (issue 14's "split the worst cluster and merge the best pair"), K kept:
+// One merge-split move (split the worst cluster and merge the best pair), K kept:
 // the cluster of largest volume w is split in two at the median of its elements' centroids along
 // their principal axis, and a pair (i, j) of the other clusters is merged into slot i, so that
 // the second half of w takes slot j. The halves and every pair's union get cold optimal fits (in
@@ -293,8 +293,8 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
   return true;
 }
 
-// One boundary shift (issue 14's "reassign boundary elements to the neighbouring super-ellipsoid
-// whose volume grows least"): for every ordered pair (i, j) and each band tau, the elements of i
+// One boundary shift (reassign boundary elements to the neighbouring super-ellipsoid whose
+// volume grows least): for every ordered pair (i, j) and each band tau, the elements of i
 // whose level in j is at most tau (those just outside j, and any inside it) move to j; i is
 // refitted warm (a subset: its shape stays feasible, it can only shrink) and j warm from its shape
 // grown to hold them. The candidate of largest gain is taken when i's and j's volumes together
@@ -303,7 +303,7 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
                       const std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
                       double min_gain, const std::vector<int>& mark) {
   const int K = static_cast<int>(shapes.size());
-  static constexpr double kBands[] = {1.1, 1.5};  // 3.0 measured: never the best (session 9)
+  static constexpr double kBands[] = {1.1, 1.5};  // a band of 3.0 was never the best
   struct Cand {
     int i = 0, j = 0;
     double tau = 0.0;

@@ -150,7 +150,7 @@ MeshCloudResult mesh_cloud(const TriangleMesh& mesh, const MeshCloudOptions& opt
     }
   }
   if (opt.max_edge > 0.0) {
-    // Work bound (issue 15): every final triangle has edges <= max_edge, so an area at most
+    // Work bound: every final triangle has edges <= max_edge, so an area at most
     // sqrt(3)/4 max_edge^2; refuse before splitting when that already needs too many triangles.
     double area = 0.0;
     for (const Tri& t : T) area += 0.5 * (V[t[1]] - V[t[0]]).cross(V[t[2]] - V[t[0]]).norm();

@@ -229,8 +229,8 @@ TEST(Mesh, BadInputs) {
   EXPECT_THROW(fg::load_mesh_from_memory(ascii_stl(box({0, 0, 0}, {1, 1, 1})), "x", nan), fg::InputError);
 }
 
-// STL and PLY meshes are read by our own strict code (issue 15: assimp crashed on truncated PLY
-// meshes, hung on a header cut short, read face rows as vertices); OBJ lines are checked first.
+// STL and PLY meshes are read by our own strict code (assimp crashes on truncated PLY
+// meshes, hangs on a header cut short, reads face rows as vertices); OBJ lines are checked first.
 std::string binary_stl(const fg::TriangleMesh& m) {
   std::string b(80, ' ');
   const auto n = static_cast<std::uint32_t>(m.num_triangles());
@@ -338,7 +338,7 @@ TEST(Mesh, RealBladesAreClosedAndOutward) {
 }
 
 
-// Issue 15: the transform is rigid; a name's extension and its content agree; the checks alone.
+// The transform is rigid; a name's extension and its content agree; the checks alone.
 TEST(Mesh, RigidTransformAndExtensionMatchContent) {
   const std::string stl = fg::read_all(std::string(FG_SOURCE_DIR) + "/testdata/naca2410_blade.stl");
   fg::MeshLoadOptions scaled;

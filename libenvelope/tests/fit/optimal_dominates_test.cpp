@@ -1,4 +1,4 @@
-// Issue 14: fit_superellipsoid's optimal mode is never larger than any baseline (paper, mvse,
+// fit_superellipsoid's optimal mode is never larger than any baseline (paper, mvse,
 // sphere) on the same cluster, and every point and triangle stays inside its owner. Oracles:
 // the baselines themselves, fitted by fit_envelope on the very same labels; the enclosure is
 // re-checked here from the written shapes (face owners recomputed, every vertex of every

@@ -112,8 +112,7 @@ TEST_P(BundledBlade, OrientedLikeTheMeshAt20kAnd100kPoints) {
     std::printf("%-24s %6zu points: %.4f oriented like the mesh; unsigned angle median %.2f, p95 %.2f deg; %zu parts\n",
                 name.c_str(), points, frac, median, p95, res.components);
     // Goal 0.99. Not reached by the cascade at 20k points (98.93%): three 0.1 m blades get one
-    // point per 6 mm^2, 15 times coarser than their 0.4 mm leading-edge radius (see the report
-    // of issue 2); it is held to the goal at 100k like the rest.
+    // point per 6 mm^2, 15 times coarser than their 0.4 mm leading-edge radius; it is held to the goal at 100k like the rest.
     if (!(name == "cascade3_naca2406" && points == 20000)) {
       EXPECT_GE(frac, 0.99) << name << " " << points;
     }

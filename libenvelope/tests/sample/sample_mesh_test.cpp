@@ -367,7 +367,7 @@ TEST(SampleMesh, RejectsBadOptions) {
   EXPECT_THROW(fg::sample_mesh(fg::TriangleMesh{}, fg::SampleOptions{}), std::invalid_argument);
 }
 
-// The "must show" check of issue 2 on the same call fg-sample makes.
+// 5,000 points on rotor37, on the surface with outward normals, by the same call fg-sample makes.
 TEST(SampleSurface, Rotor37FiveThousandPointsOnSurfaceAndOutward) {
   if (!std::filesystem::exists(data("rotor37_blade.stl"))) GTEST_SKIP();
   fg::SurfaceSampleOptions opt;

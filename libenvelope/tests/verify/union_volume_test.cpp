@@ -1,4 +1,4 @@
-// Oracles: the closed-form volume for one super-ellipsoid (issue 4: within 0.1%), Monte Carlo
+// Oracles: the closed-form volume for one super-ellipsoid (within 0.1%), Monte Carlo
 // for overlapping ones, the plain sum for disjoint ones.
 #include "envelope/verify/union_volume.hpp"
 

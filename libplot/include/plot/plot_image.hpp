@@ -63,7 +63,7 @@ using MethodColors = std::vector<std::pair<std::string, Color>>;
 Color method_color(const std::string& name, int index, const MethodColors& table = {});
 inline constexpr Color kReference{40, 40, 40};
 
-// Plotting range (issue 15): every world coordinate drawn lies within +-kMaxPlotCoordinate metres
+// Plotting range: every world coordinate drawn lies within +-kMaxPlotCoordinate metres
 // and every time within +-kMaxPlotTime seconds; beyond, the figures refuse the input (InputError)
 // instead of allocating for it (1e308 coordinates cost gigabytes and hung the axis ticks).
 inline constexpr double kMaxPlotCoordinate = 1e6;

@@ -23,7 +23,7 @@ struct SweepRow {
 // quoting. Errors (InputError) name the line: "table.csv: line 7: k: not a number 'x'",
 // "table.csv: line 7: total_volume must be > 0 (log axis), got 0", "table.csv: header: missing
 // column 'k'", "table.csv: no rows".
-// Work bounds (issue 15): at most kMaxSweepBytes of text, kMaxSweepRows rows, k <= kMaxSweepK;
+// Work bounds: at most kMaxSweepBytes of text, kMaxSweepRows rows, k <= kMaxSweepK;
 // plot_sweep draws at most kMaxSweepPanels meshes (a 1,000-mesh table asked for 2.2 GB of
 // picture) and as many methods.
 inline constexpr std::size_t kMaxSweepBytes = std::size_t{16} << 20;

@@ -1,4 +1,4 @@
-// Khatib's artificial potential field repulsion (the APF baseline of issue 5): for each
+// Khatib's artificial potential field repulsion (the APF baseline): for each
 // super-ellipsoid, with the distance-like rho = s_min radial(p) in metres (s_min the shortest
 // semi-axis; radial = Minkowski gauge - 1, so rho = 0 on the surface, and rho is a lower bound
 // of the Euclidean distance by the gauge's Lipschitz bound, barrier.hpp), inside the influence

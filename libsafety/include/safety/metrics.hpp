@@ -1,8 +1,8 @@
-// Trajectory metrics of a filter run (issue 5's report), all from FilterResult samples:
+// Trajectory metrics of a filter run (fg-filter's report), all from FilterResult samples:
 // - detour length: max over samples of |p(t) - p_ref(t)| (how the paper's Fig. 7 reports it),
 //   and when; RMS and max tracking error (the max equals the detour length by this definition);
 // - extra path length: length of the safe polyline minus that of the resampled reference (m);
-// - smoothness (issue 13): the lateral deviation e_lat = e - (e.u) u, e = p - p_ref, u the unit
+// - smoothness: the lateral deviation e_lat = e - (e.u) u, e = p - p_ref, u the unit
 //   reference velocity (e itself where the reference is at rest); its peak (m), and its
 //   reversals: the times its direction, over the samples with |e_lat| >= reversal_threshold
 //   (5 mm), turns by more than 90 degrees from the direction last counted (the first such
@@ -38,7 +38,7 @@ struct Metrics {
   int enter_superellipsoid = -1;
   bool safe = true;  // collision_free && within_limits
 
-  // The verdict (issue 12), three separate answers; fg-filter exits 1 when any is false.
+  // The verdict, three separate answers; fg-filter exits 1 when any is false.
   // collision_free: the tip never enters the envelope (above) and no body capsule's axis enters
   //   its radius-grown set at a sample (FilterResult::body_inside_samples), and no whole-body row
   //   started outside its safe set (late_rows).

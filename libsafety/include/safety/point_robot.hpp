@@ -1,4 +1,4 @@
-// A point mass behind the fg::Robot interface (issue 5's `--robot point`): the tool tip is a
+// A point mass behind the fg::Robot interface (fg-filter's `--robot point`): the tool tip is a
 // mass m with gravity compensated, xdd = F / m, so TipState has drift = 0 and B = I / m.
 // step(F, dt) integrates exactly with F held constant over dt (zero-order hold):
 //   p += v dt + F/(2m) dt^2,  v += F/m dt.

@@ -1,6 +1,6 @@
 // The robot seen by the safety filter: a tool tip whose acceleration is affine in the
 // Cartesian force commanded on it,  xdd = drift + B * F  (both in the base frame).
-// The Franka model builds B = J M^-1 J^T from its real dynamics (issue 5: Lg Lf h uses the
+// The Franka model builds B = J M^-1 J^T from its real dynamics (Lg Lf h uses the
 // operational-space dynamics, not a point mass); the point robot has B = I / mass.
 #pragma once
 #include <Eigen/Core>

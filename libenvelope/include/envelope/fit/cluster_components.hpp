@@ -2,7 +2,7 @@
 // at a time, so that no cluster, and hence no super-ellipsoid, spans the passage between two
 // blades. The paper envelopes one surface; on a sector a k-means over the whole cloud groups
 // points of neighbouring blades into one cluster whenever that is shorter, and the
-// super-ellipsoid fitted to it closes the passage the robot must enter (issue 4, free space).
+// super-ellipsoid fitted to it closes the passage the robot must enter (free space).
 // Parts are the connected components of the face graph (two vertices are connected when they
 // share a face). K is split over the parts in proportion to their vertex counts (largest
 // remainder, ties to the earlier part; every part gets at least one cluster), and each part is

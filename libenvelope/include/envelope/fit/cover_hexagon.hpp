@@ -1,4 +1,4 @@
-// The cover margin of "safe by default" (issue 4): a sample p with normal n from a cloud whose
+// The cover margin that makes cover mode safe by default: a sample p with normal n from a cloud whose
 // comment says `fghocbf cover_radius r` stands for the disc of radius r around p in the plane
 // orthogonal to n (the sampler guarantees every mesh point lies in such a disc). The regular
 // hexagon of circumradius R = r / cos(30 deg) contains that disc, so a convex envelope holding

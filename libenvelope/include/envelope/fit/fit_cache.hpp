@@ -1,4 +1,4 @@
-// A fit handed down the pipe (issue 14, "fewer full fits"). fg-cluster's alpha search fits the
+// A fit handed down the pipe (one full fit fewer). fg-cluster's alpha search fits the
 // clustering it chooses in full (the re-ranking of alpha_search.hpp), and fg-fit would then fit
 // the very same clusters again. The search's winner is written with the labelled cloud as one
 // comment per cluster: its shape and a digest of everything the fit of that cluster depends on

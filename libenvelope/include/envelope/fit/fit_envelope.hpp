@@ -10,7 +10,7 @@
 // With faces (the cloud's mesh triangles, indices into the points) each triangle is owned by one
 // cluster (face_owners below) and that cluster also encloses the triangle's three vertices; a
 // super-ellipsoid (n >= 1/2, convex) holding a triangle's vertices holds the whole triangle, so
-// the envelope holds every face exactly, with no margin (issue 4 "safe by default").
+// the envelope holds every face exactly, with no margin (safe by default).
 // Guarantee: every point of its enclosure set (enclosure_sets below: the cluster's own points,
 // plus hexagon corners or owned face vertices) has level <= 1 - level_margin in its cluster's
 // super-ellipsoid (checked after fitting, semi-axes scaled up if needed; with faces up to

@@ -11,7 +11,7 @@
 
 namespace fg {
 
-// Work bound (issue 15): splitting to max_edge may make at most this many triangles (InputError
+// Work bound: splitting to max_edge may make at most this many triangles (InputError
 // beyond it, before any splitting when the area alone already needs more).
 inline constexpr std::size_t kMaxSplitTriangles = 4'000'000;
 

@@ -1,4 +1,4 @@
-// Full verification of an envelope against the blade mesh (issue 4): coverage (verify_coverage),
+// Full verification of an envelope against the blade mesh: coverage (verify_coverage),
 // union volume (union_volume), the blade's own volume and tightness for closed meshes, and
 // free space / clearance for cascades (measure_free_space). World frame, metres.
 // The report is a JSON object (verify_report_json) with every figure; deterministic for the
