@@ -12,32 +12,15 @@
 // alphas are cached, not re-evaluated). An alpha whose clustering cannot be fitted (a degenerate
 // cluster) scores +infinity. Evaluations of one generation / of the grid run concurrently (TBB),
 // results stored by index: the outcome does not depend on scheduling.
-// Measured (bench/fit_bench --study; 20,000 uniform points, K 6, final full optimal volume at the
-// chosen alpha divided by the best of an 11-point alpha grid of full fits; seeds 1-3 = k-means
-// and ga seed):
-//   proxy vs full volume over the grid: Spearman rank correlation 0.945 (rotor37), 1.000
-//   (rotor67); proxy/full 1.45-2.31. Searching the proxy picks the same alphas as searching the
-//   full fit (ga: identical on both blades and all seeds) or alphas as good (brent: final
-//   volume within -2% / +16% of the full-objective search's).
-//   ga 6 x 2 (12 evaluations): 0.99 / 1.55 / 1.64 (rotor37), 0.91 / 2.02 / 2.65 (rotor67);
-//   brent 12 evaluations:      0.99 / 1.14 / 0.97 (rotor37), 0.92 / 0.93 / 1.00 (rotor67).
-//   Budgets, fast objective, mean final volume over seeds 1-5 (rotor37 / rotor67, cm^3):
-//   ga 12: 28.43 / 288.2, ga 24: 25.79 / 231.4, ga 48: 22.40 / 176.0, ga 96: 21.90 / 177.1;
-//   brent 12: 23.61 / 178.2, brent 24: 23.20 / 187.3, brent 48: 22.96 / 185.5, brent 96:
-//   22.71 / 176.0 (the spread over seeds is mostly k-means' own: brent's grid is seed-free).
 // Re-ranking (rerank R > 0, fast objective only; default 2): after the search, the R alphas of
 // smallest proxy volume, alpha 0, and alpha 0 at `restarts` further k-means seeds (seed + 1 ..
 // seed + restarts; default 1) are fitted in full and the smallest full volume wins (ties to the
 // earlier candidate: alphas ascending at the given seed, then the restarts); `volume` is then
 // that full volume, `seed` the winner's k-means seed. A clustering equal to an earlier
-// candidate's (k-means from two seeds often converges to one partition) is fitted once. Reason: on the main job's mesh
-// clouds the proxy ranks neighbouring alphas poorly (its volumes are 2.5-3.5x the full fit's,
-// and near alpha 0 a small change of alpha changes the clustering), and the searched alpha was
-// worse than alpha 0 under the full fit on 6 of the 8 rotor37/rotor67 K 2-8 cases of the
-// envelope table; with re-ranking the result can never be worse than alpha 0 (Euclidean
-// k-means, the baselines' clustering). It costs at most R + 1 + restarts full fits.
-// So brent is the default (at the default budget of 12 it was never worse than 1.14x the grid's
-// best; ga needs about 48 evaluations to match it). A 4-8x larger budget finds 1-7% less.
+// candidate's is fitted once. The result is never worse than alpha 0 (Euclidean k-means, the
+// baselines' clustering) under the full fit; it costs at most R + 1 + restarts full fits.
+// Why the proxy, brent and the re-ranking (measurements, `fit_bench --study`): docs/envelope.md
+// "The alpha search".
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -61,7 +44,7 @@ struct AlphaSearchOptions {
   FitEnvelopeOptions fit;                       // method, cover radius, faces, thickness
   AlphaObjective objective = AlphaObjective::fast;
   ProxyFitOptions proxy;                        // objective fast
-  AlphaSearchMethod method = AlphaSearchMethod::brent;  // measured better at 12 evaluations (above)
+  AlphaSearchMethod method = AlphaSearchMethod::brent;  // docs/envelope.md "The alpha search"
   int evaluations = 12;                         // budget (brent); ga uses population x generations
   int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
   int restarts = 1;                             // with rerank: alpha 0 also at seeds seed+1 .. seed+restarts
