@@ -4,7 +4,7 @@
 The corners of the polyline through --waypoints are rounded with quadratic Bezier arcs (tangent
 continuous), the path is parameterised by arc length, and a rest-to-rest minimum-jerk time law
 s(t) = L (10 u^3 - 15 u^4 + 6 u^5), u = t / T, moves along it. Writes CSV t,x,y,z,vx,vy,vz
-(CONTRACT.md) with 17 significant digits, so it is byte-identical on every run.
+(formats/README.md) with 17 significant digits, so it is byte-identical on every run.
 """
 import argparse
 import math

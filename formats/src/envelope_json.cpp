@@ -1,4 +1,4 @@
-// Envelope JSON reader and writer (CONTRACT.md "Envelope: JSON").
+// Envelope JSON reader and writer (formats/README.md "Envelope: JSON").
 #include "formats/envelope_json.hpp"
 
 #include <Eigen/LU>
@@ -101,7 +101,7 @@ struct Reader {
     r.exponent = number(member(j, where, "exponent"), where + ".exponent");
     if (!(r.exponent >= 1)) fail(where + ".exponent", "must be >= 1, got " + format_double(r.exponent));
 
-    // points and volume are fg-fit's; a hand-written envelope may leave them out (CONTRACT.md):
+    // points and volume are fg-fit's; a hand-written envelope may leave them out (formats/README.md):
     // then points is 0 and volume the closed form.
     if (auto pi = j.find("points"); pi != j.end()) {
       const json& pts = *pi;

@@ -1,4 +1,4 @@
-// PLY 1.0 reader and writer (CONTRACT.md "Point cloud: PLY").
+// PLY 1.0 reader and writer (formats/README.md "Point cloud: PLY").
 #include "formats/ply.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Trajectory CSV reader and writer (CONTRACT.md "Trajectory: CSV").
+// Trajectory CSV reader and writer (formats/README.md "Trajectory: CSV").
 #include "formats/trajectory_csv.hpp"
 
 #include <algorithm>

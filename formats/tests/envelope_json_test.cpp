@@ -25,7 +25,7 @@ using nlohmann::json;
 
 namespace {
 
-// The example of CONTRACT.md "Envelope: JSON", verbatim.
+// The example of formats/README.md "Envelope: JSON", verbatim.
 const char* kContractExample = R"({
   "format": "fghocbf.envelope",
   "version": 1,
@@ -163,7 +163,7 @@ TEST(Envelope, RecordRoundTrip) {
 }
 
 // A hand-written envelope (a user listing obstacles) needs only format, version and each
-// super-ellipsoid's center, rotation, semi_axes and exponent (CONTRACT.md: points and volume are
+// super-ellipsoid's center, rotation, semi_axes and exponent (formats/README.md: points and volume are
 // fg-fit's; only the keys a reader needs are required).
 TEST(Envelope, HandWrittenNeedsOnlyTheGeometry) {
   const std::string text = R"({"format": "fghocbf.envelope", "version": 1, "superellipsoids": [

@@ -1,4 +1,4 @@
-// The one top-level handler every tool uses (CONTRACT.md "Streams and exit codes").
+// The one top-level handler every tool uses (formats/README.md "Streams and exit codes").
 //   int main(int argc, char** argv) {
 //     CLI::App app{"fg-x: what it does", "fg-x"};
 //     fg::cli::Common common; fg::cli::add_common(app, common);

@@ -2,7 +2,7 @@
 //   fg-filter --envelope env.json --method fg-hocbf|hocbf|apf [--robot franka|point]
 //             [ref.csv|-] [-o safe.csv] [--report report.json] [--timing timing.json]
 // The report is deterministic (byte-identical reruns); wall-clock figures go to --timing only.
-// Output columns (CONTRACT.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
+// Output columns (formats/README.md): t,x,y,z,vx,vy,vz,xr,yr,zr,h_min[,q1..q7,dq1..dq7,tau1..tau7].
 // Exit 1 when the safe trajectory enters the envelope (sigma below minus its rounding tolerance,
 // barrier.hpp sigma_tolerance, at or between samples), a body part enters its grown envelope,
 // a joint limit breaks (finite differences of the written columns), the Franka's QP was

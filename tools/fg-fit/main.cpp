@@ -1,5 +1,5 @@
 // fg-fit: one super-ellipsoid per cluster of a labelled PLY cloud (paper eqs. 7-14, our exact
-// `optimal` mode, and the sphere / mvse baselines), written as envelope JSON (CONTRACT.md).
+// `optimal` mode, and the sphere / mvse baselines), written as envelope JSON (formats/README.md).
 // A cloud with faces (fg-sample --mesh-vertices) is enclosed face by face: "enclosure": "faces".
 // An unlabelled cloud is an error (exit 2): clustering is fg-cluster's job, and silently running
 // a default clustering would hide which alpha/K produced the envelope.

@@ -1,4 +1,4 @@
-// Envelope JSON (CONTRACT.md "Envelope: JSON"): format "fghocbf.envelope", version 1.
+// Envelope JSON (formats/README.md "Envelope: JSON"): format "fghocbf.envelope", version 1.
 #pragma once
 #include <Eigen/Core>
 #include <iosfwd>

@@ -1,5 +1,5 @@
 // Error kinds shared by every library and tool. The tools' top-level handler maps them to the
-// exit codes of CONTRACT.md: InputError and std::invalid_argument -> 2, CheckFailed -> 1.
+// exit codes of formats/README.md: InputError and std::invalid_argument -> 2, CheckFailed -> 1.
 #pragma once
 #include <stdexcept>
 #include <string>

@@ -27,7 +27,7 @@ std::string read_all(std::istream& in, const std::string& name, std::size_t max_
 // Display name for messages: "<stdin>" for "-" / empty, else the path.
 std::string display_name(const std::string& path);
 
-// The outputs of one run, committed together (CONTRACT.md "Streams and exit codes").
+// The outputs of one run, committed together (formats/README.md "Streams and exit codes").
 //   OutputSet out({input_path, envelope_path});
 //   out.add(output_path, [&](std::ostream& o) { write_csv(o, table); });
 //   out.add(report_path, [&](std::ostream& o) { o << report.dump(2); });

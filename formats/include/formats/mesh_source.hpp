@@ -1,5 +1,5 @@
 // Where a cloud or an envelope came from: the mesh file, its digest, and the placement that put
-// it in the world frame (CONTRACT.md "Units and frames"). Written by fg-sample into the cloud as
+// it in the world frame (formats/README.md "Units and frames"). Written by fg-sample into the cloud as
 // one PLY comment line, carried by fg-cluster (comments are kept), turned by fg-fit into the
 // envelope's "source" key, and compared by fg-verify with the placement it applies itself.
 #pragma once

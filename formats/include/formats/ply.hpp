@@ -1,4 +1,4 @@
-// PLY point clouds (CONTRACT.md "Point cloud: PLY").
+// PLY point clouds (formats/README.md "Point cloud: PLY").
 #pragma once
 #include <Eigen/Core>
 #include <array>

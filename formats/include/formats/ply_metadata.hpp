@@ -1,4 +1,4 @@
-// Typed metadata a point cloud carries between tools (CONTRACT.md "Point cloud: PLY"): one record
+// Typed metadata a point cloud carries between tools (formats/README.md "Point cloud: PLY"): one record
 // instead of free-text `comment fghocbf ...` lines. The lines stay the file format: write_metadata
 // renders exactly the lines the tools have always written, read_metadata reads them (and the older
 // cluster lines without normals/search/objective keys). Other comments are neither read nor changed.

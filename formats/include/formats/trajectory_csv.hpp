@@ -1,4 +1,4 @@
-// Trajectory CSV (CONTRACT.md "Trajectory: CSV").
+// Trajectory CSV (formats/README.md "Trajectory: CSV").
 #pragma once
 #include <iosfwd>
 #include <string>

@@ -1,7 +1,7 @@
 // The rotated, scaled super-ellipsoid: the one type every part of the project uses.
 //   q = R^T (p - center),  sigma(p) = sum_i |q_i / s_i|^(2n) - 1       (paper eqs. 8, 15, 16)
 // negative inside, zero on the surface, positive outside. R's COLUMNS are the local axes
-// X~, Y~, Z~ in world coordinates (eq. 12 read as columns, CONTRACT.md). n >= 1 (n = 1 is an
+// X~, Y~, Z~ in world coordinates (eq. 12 read as columns, formats/README.md). n >= 1 (n = 1 is an
 // ellipsoid); the paper writes n >= 2 below eq. 7, the contract allows any real n >= 1.
 #pragma once
 #include <Eigen/Core>

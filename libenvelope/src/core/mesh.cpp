@@ -50,7 +50,7 @@ void check_options(const MeshLoadOptions& opt, const std::string& name) {
                      format_double(opt.scale));
   if (!opt.transform.allFinite())
     throw InputError(name + ": mesh transform: non-finite entry");
-  // CONTRACT.md: a rigid transform (rotation, then translation); scaling is `scale`'s job.
+  // formats/README.md: a rigid transform (rotation, then translation); scaling is `scale`'s job.
   const Eigen::Matrix3d r = opt.transform.topLeftCorner<3, 3>();
   const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (off > 1e-6 || r.determinant() < 0)

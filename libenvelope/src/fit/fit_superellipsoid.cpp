@@ -58,7 +58,7 @@ PaperPose paper_pose(const std::vector<Vec>& samples, const Vec& normal, double 
   }
   Xt.normalize();
   const Vec Yt = Z.cross(Xt);  // eq. 11
-  pp.rotation.col(0) = Xt;     // eq. 12, as columns (CONTRACT.md)
+  pp.rotation.col(0) = Xt;     // eq. 12, as columns (formats/README.md)
   pp.rotation.col(1) = Yt;
   pp.rotation.col(2) = Z;
   return pp;

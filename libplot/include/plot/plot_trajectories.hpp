@@ -25,7 +25,7 @@ struct TrajectorySeries {
   std::vector<Eigen::Vector3d> reference;  // reference position at t, metres
 };
 
-// From a safe-trajectory table (CONTRACT.md: t,x,y,z,...,xr,yr,zr): the reference is taken from
+// From a safe-trajectory table (formats/README.md: t,x,y,z,...,xr,yr,zr): the reference is taken from
 // xr,yr,zr when present, else interpolated linearly in t from `ref` (held at its end values
 // outside its time span). Throws InputError "<file>: ..." if t/x/y/z are missing or there are
 // no rows.

@@ -269,7 +269,7 @@ struct FilterResult {
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
                         const std::string& name, Robot& robot, const FilterOptions& opt = {});
 
-// The output table of CONTRACT.md: t,x,y,z,vx,vy,vz,xr,yr,zr,h_min, then q1..q7, dq1..dq7,
+// The output table of formats/README.md: t,x,y,z,vx,vy,vz,xr,yr,zr,h_min, then q1..q7, dq1..dq7,
 // tau1..tau7 when the robot has joints, then h_body_min,body when the whole body was checked
 // (body = index into FilterResult::body_names).
 Table filter_table(const FilterResult& r);

@@ -1,4 +1,4 @@
-// The top-level handler: exit codes of CONTRACT.md and one error line.
+// The top-level handler: exit codes of formats/README.md and one error line.
 #include "common/cli.hpp"
 
 #include <gtest/gtest.h>

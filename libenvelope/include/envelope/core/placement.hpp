@@ -1,5 +1,5 @@
 // Placing envelopes and measuring a mesh file's own precision, in the one world frame
-// (CONTRACT.md "Units and frames"; formats/mesh_source.hpp: Placement, world = T * (scale * file)).
+// (formats/README.md "Units and frames"; formats/mesh_source.hpp: Placement, world = T * (scale * file)).
 #pragma once
 #include <vector>
 
