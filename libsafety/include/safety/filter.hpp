@@ -11,8 +11,8 @@
 //   apf: F = clamp(F_no + F_rep, +-force_limit), no QP (apf.hpp)
 // Speed row (CBF of relative degree 1 on h_v = speed_limit^2 - |v|^2, linear in F):
 // -2 v.(drift + B F) >= -speed_gain h_v. It keeps guided motions within the Franka's joint
-// velocity limits (without it, F_a drove the arm above 3 rad/s on testdata/filter).
-// Barriers act on the clearance sets (barrier.hpp clearance_superellipsoid) of the envelope.
+// velocity limits (docs/filter.md).
+// Barriers act on the clearance sets (barrier.hpp offset_superellipsoid) of the envelope.
 // Sampled-data margin of row i at step k: margin_gain * |psi2_i(x_k; F_{k-1}) -
 // psi2_i(x_{k-1}; F_{k-1})| + margin_floor, the change of psi2 over the last period under the
 // held decision (0 at the first step): barrier_row_builder.hpp, the one builder of every barrier
@@ -130,9 +130,8 @@ struct FilterOptions {
   double speed_gain = 20.0;              // 1/s, its class-K gain
   double margin_gain = 2.0;              // sampled-data margin, see above
   double margin_floor = 0.2;             // added to the margin (units of psi2): in steady state
-                                         // h >= margin_floor / (a1 a2) (9e-4 at the defaults). Without it
-                                         // the Franka pressed by the PD against a face crept to sigma
-                                         // -3e-5 (paper scene, hocbf): model error of the held force.
+                                         // h >= margin_floor / (a1 a2) (9e-4 at the defaults), which
+                                         // absorbs the model error of the held force (docs/filter.md).
   double slack_penalty = 1e4;            // relaxed QP weight on the slack (rows scaled to unit norm: N)
   double max_speed = 1.7;                // m/s: reference speeds above it are rejected (Franka limit)
   int check_substeps = 10;               // between-sample resampling points per period
