@@ -1,4 +1,4 @@
-// One control step of the safety filter: model update (point robot, and the Franka when built),
+// One control step of the safety filter: model update (point robot and Franka),
 // 12 barrier rows (barrier.hpp), the QP of eq. 21 (qp.hpp). Reports the step time and its ratio
 // to the Franka's 1 ms control period (counter "of_1ms_period"). Not a test.
 // BM_FilterFranka*: whole runs of run_filter on a paper-like scene (three plates of two
@@ -18,10 +18,7 @@
 #include "safety/nominal.hpp"
 #include "safety/point_robot.hpp"
 #include "safety/qp.hpp"
-#if __has_include("safety/franka_robot.hpp")
 #include "safety/franka_robot.hpp"
-#define FG_HAVE_FRANKA 1
-#endif
 
 namespace {
 
@@ -85,13 +82,11 @@ void BM_StepPointRobot(benchmark::State& state) {
 }
 BENCHMARK(BM_StepPointRobot)->Repetitions(5)->ReportAggregatesOnly(true);
 
-#ifdef FG_HAVE_FRANKA
 void BM_StepFranka(benchmark::State& state) {
   fg::FrankaRobot r;
   control_step(state, r);
 }
 BENCHMARK(BM_StepFranka)->Repetitions(5)->ReportAggregatesOnly(true);
-#endif
 
 void BM_QpOnly12Barriers(benchmark::State& state) {
   // A step where several barriers are active at once: worst-case-ish QP.
@@ -121,7 +116,6 @@ void BM_QpOnly12Barriers(benchmark::State& state) {
 }
 BENCHMARK(BM_QpOnly12Barriers);
 
-#ifdef FG_HAVE_FRANKA
 std::vector<fg::SuperEllipsoid> paper_like() {
   std::vector<fg::SuperEllipsoid> env;
   for (double y : {-0.1776, 0.0224, 0.1224})
@@ -196,7 +190,6 @@ void BM_FilterFrankaTipOnly(benchmark::State& s) { filter_run(s, false, false); 
 BENCHMARK(BM_FilterFrankaWholeBodyAndLimits)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_FilterFrankaLimitsOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_FilterFrankaTipOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
-#endif
 
 }  // namespace
 

@@ -36,11 +36,8 @@ namespace fg {
 // - velocity: the sign of v1.R_axis, where the reference is heading (element if 0).
 // - score (default): the sign of eq. 18's own score without the absolute values,
 //   beta (p1 - p0).R_axis / eta_axis + (1 - beta) v1_axis / sum_j |v1_j|: the position and the
-//   velocity vote with the same weights that chose the axis (element if 0). Measured against
-//   surface_rim (the previous default), point robot on 200 random scenes (safety_property_test
-//   DetourComparison): mean detour 0.070 vs 0.082 m; Franka on simulation 2, with end = cleared:
-//   0.147 vs 0.208 m. surface_rim sends the tip against a reference that moves laterally the
-//   other way (simulation 2's middle plate: the tip then waits at the rim until max_a_duration).
+//   velocity vote with the same weights that chose the axis (element if 0).
+// The rules measured against each other: docs/guidance.md "Sign and end rules".
 enum class GuidanceSign { surface_rim, element, velocity, score };
 // End of F_a (p2 of Remark 3, "from sigma(p1) = 0 to sigma(p2) > 0"). The robot is held off the
 // surface by the barrier and may never enter the thin judgment set, so "sigma_J(p_robot) > 0"
@@ -49,17 +46,13 @@ enum class GuidanceSign { surface_rim, element, velocity, score };
 //   surface: p2 is "a certain distance along the desired direction" and past it) and beside it
 //   (its projection onto the mid-plane outside every judgment set).
 // - beside_rim (the closest literal reading: sigma_J > 0 of the point the robot bypasses): the
-//   robot's projection onto J's mid-plane is outside every judgment set. Measured: F_a ends with
-//   the tip at the rim while the PD still pulls it back across the face, and the tip stalls at
-//   the rim (testdata/filter plate with the sigma barrier; the paper scene's middle plate).
-// - entered_left (the first round's rule): the robot, having been inside J, is outside again,
-//   or is beyond J's rim along the chosen axis within J's normal slab. Stalls with the radial
-//   barrier on the testdata/filter plate.
+//   robot's projection onto J's mid-plane is outside every judgment set.
+// - entered_left: the robot, having been inside J, is outside again, or is beyond J's rim
+//   along the chosen axis within J's normal slab.
 // - cleared (default; Remark 3's sigma(p2) > 0 for the slab the robot bypasses): as passed,
 //   but the robot must be beyond J's whole normal half-thickness on the far side, not only past
-//   its mid-plane (a tilted judgment set's mid-plane is off the surface beside the rim: with
-//   passed, F_a ended there on simulation 2 and the PD pulled the tip back onto the face).
-// All end after max_a_duration at the latest.
+//   its mid-plane (a tilted judgment set's mid-plane is off the surface beside the rim).
+// All end after max_a_duration at the latest. How the rules compare: docs/guidance.md.
 enum class GuidanceEnd { beside_rim, entered_left, passed, cleared };
 
 struct GuidanceOptions {
@@ -69,8 +62,7 @@ struct GuidanceOptions {
   double theta_high = 110.0;
   double beta = 0.5;            // eq. 18 weighting, in [0, 1]
   double eta_a = 40.0;          // N, bound of F_a (eq. 19)
-  double eta_b = 10.0;          // N, bound of F_b (40 N pushed the tip 40/K = 0.1 m ahead of the
-                                // reference: random-scene mean detour 0.095 m, 0.082 m at 10 N)
+  double eta_b = 10.0;          // N, bound of F_b (docs/guidance.md "Sign and end rules")
   double tau = 20.0;            // 1/s, growth rate (eq. 19)
   double b_duration = 1.0;      // s (Remark 3)
   double max_a_duration = 2.0;  // s, safety stop for F_a
@@ -78,16 +70,15 @@ struct GuidanceOptions {
   GuidanceEnd end = GuidanceEnd::cleared;
   double rim_step = 5e-4;  // m, march step of surface_rim
   double rim_max = 2.0;    // m, march limit
-  // Beyond the paper (measured option, off = paper): while F_a is active, the filter drops the
+  // Beyond the paper (off = paper): while F_a is active, the filter drops the
   // stiffness part of F_no that opposes F_a's direction d (K e -> K e - min(0, K e.d) d), so
   // the reference pulling through the surface cannot cancel F_a and deadlock the tip at a rim.
   bool hold_pd = false;
-  // Beyond the paper (measured option; 0 = off = paper, F_a's bound is eta_a): eq. 19's bound
-  // for this event eta_a' = min(eta_a, rim_stiffness (rim distance + rim_margin)), rim distance
-  // = from p1's in-plane projection to the rim along the chosen direction. Against a PD of
-  // stiffness K the tip settles eta_a / K to the side of the reference, whatever the surface's
-  // size (40 N / 400 N/m = 0.1 m: the median detour of every fixed-eta variant on random
-  // scenes); with rim_stiffness = K the tip is guided just past the rim.
+  // Beyond the paper (0 = off = paper, F_a's bound is eta_a): eq. 19's bound for this event
+  // eta_a' = min(eta_a, rim_stiffness (rim distance + rim_margin)), rim distance = from p1's
+  // in-plane projection to the rim along the chosen direction. Against a PD of stiffness K the
+  // tip settles eta_a / K to the side of the reference, whatever the surface's size; with
+  // rim_stiffness = K the tip is guided just past the rim.
   double rim_stiffness = 0.0;  // N/m (the filter's K for "just past the rim")
   double rim_margin = 0.01;    // m
 };
