@@ -525,9 +525,8 @@ bool khachiyan_mvee(const std::vector<Vec>& H, Vec& c, Mat& R, Vec& semi_axes) {
 // The outside anchor: a plain minimum-volume enclosing ellipsoid (n = 1) of the
 // cluster, Khachiyan's algorithm (khachiyan_mvee) to a step below 1e-7, scaled up only as far as
 // needed to hold every point with the margin (a flat set: exact axes at the PCA pose). Our own
-// code standing in for CGAL's Approximate_min_ellipsoid_d: on 20k-point blade clouds it lands
-// within 1.5% of CGAL's volumes (docs/envelope.md); about 1 s per 20k cloud (thin
-// clusters need many of Khachiyan's first-order steps).
+// code standing in for CGAL's Approximate_min_ellipsoid_d (docs/envelope.md); about 1 s per
+// 20k cloud (thin clusters need many of Khachiyan's first-order steps).
 FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
