@@ -32,7 +32,7 @@ enum class NormalMode { oriented, unoriented };
 struct KMeansOptions {
   int k = 6;                                   // number of clusters K, 1 <= K <= points
   double alpha = 0.5;                          // weight of the normal term, in [0, 1]
-  NormalMode normals = NormalMode::oriented;   // measured smaller on the bundled blades (report)
+  NormalMode normals = NormalMode::oriented;   // the normal term of eq. 5 with or without the normals' sign
   std::uint64_t seed = 1;                      // k-means++ seed
   int max_iterations = 300;                    // iteration cap
   double tolerance = 0.0;                      // centre movement (m) and normal change below which it stops
