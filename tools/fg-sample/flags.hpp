@@ -10,8 +10,8 @@
 
 namespace fg::sample_tool {
 
-// Mesh mode without --max-edge: split to this fraction of the bounding-box diagonal (the issue-14
-// measurements, docs/envelope.md).
+// Mesh mode without --max-edge: split to this fraction of the bounding-box diagonal
+// (docs/envelope.md).
 inline constexpr double kDefaultMaxEdgeFraction = 0.02;
 
 struct Flags {

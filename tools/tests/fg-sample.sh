@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# fg-sample as a binary: the issue-2 "must show" checks and every kind of bad input.
+# fg-sample as a binary: points on the surface with outward normals, the modes, and every kind of
+# bad input.
 set -euo pipefail
 : "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
 T="$FG_TMP/fg-sample"
