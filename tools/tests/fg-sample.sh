@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# fg-sample as a binary: the issue-2 "must show" checks and every kind of bad input.
+# fg-sample as a binary: points on the surface with outward normals, the modes, and every kind of
+# bad input.
 set -euo pipefail
 : "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
 T="$FG_TMP/fg-sample"
@@ -115,7 +116,7 @@ cmp -s "$T/a.ply" "$T/d.ply" && bad "seed 2 equals seed 1" || ok "another seed g
 # 3. -o writes the same bytes atomically.
 "$S" "$MESH" --points 5000 --seed 1 -o "$T/o.ply"
 cmp -s "$T/a.ply" "$T/o.ply" && ok "-o file equals stdout" || bad "-o differs"
-# 4. The default on a mesh is the mesh cloud (issue 14), split to 0.02 x the box diagonal; cover
+# 4. The default on a mesh is the mesh cloud, split to 0.02 x the box diagonal; cover
 # mode (--cover, or implied by --cover-spacing) carries its radius; blue noise works.
 "$S" "$MESH" -o "$T/default.ply"
 python3 - "$T/default.ply" "$MESH" "$FG_SOURCE_DIR/scripts" <<'EOF2' && ok "default: the mesh cloud, max_edge 0.02 x diagonal" || bad "default mode"
