@@ -382,7 +382,8 @@ void run_many(int count, std::uint64_t base) {
 
 TEST(WholeBodyProperty, FrankaPlates100) { run_many(100, 1000); }
 
-// The full 300 (the first 100 are the test above): ctest -L long, or --gtest_also_run_disabled_tests.
+// The full 300 (the first 100 are the test above): ctest -L long (with -DFG_LONG_TESTS=ON), or
+// --gtest_also_run_disabled_tests.
 TEST(WholeBodyProperty, DISABLED_FrankaPlates300) { run_many(300, 1000); }
 
 // The samples' verification on its own thread (FilterOptions::verify_thread, the default) gives
@@ -512,7 +513,7 @@ void compare_guidance(int count, std::uint64_t base) {
 
 TEST(GuidanceComparison, Scenes30) { compare_guidance(30, 5000); }
 
-// The full 300 (ctest -L long).
+// The full 300 (ctest -L long, with -DFG_LONG_TESTS=ON).
 TEST(GuidanceComparison, DISABLED_Scenes300) { compare_guidance(300, 5000); }
 
 }  // namespace

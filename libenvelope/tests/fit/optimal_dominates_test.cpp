@@ -133,7 +133,7 @@ TEST(OptimalDominates, EveryClusterOfEveryBundledBlade) { bundled_blades(0.0); }
 TEST(OptimalDominates, RandomBladeShells) { random_shells(6); }
 
 // The 100 shells, and the regression gate's 4 mm and the main job's 2 mm clouds:
-// `ctest -L long` (about 2 and 3 minutes).
+// `ctest -L long` in a build configured with -DFG_LONG_TESTS=ON (about 2 and 3 minutes).
 TEST(OptimalDominates, DISABLED_RandomBladeShells100) { random_shells(100); }
 TEST(OptimalDominates, DISABLED_BundledBladesSplitClouds) {
   bundled_blades(0.004);
