@@ -6,6 +6,7 @@ reports as "Maximum resident set size") and watched while it runs (killed past 1
 
   python3 scripts/audit.py --bin build/bin            # table, then every broken case
   python3 scripts/audit.py --bin /other/bin --seed 7  # the same classes, other cases
+  python3 scripts/audit.py --bin build/bin --set new --seed 101  # the second set (scripts/audit_more.py)
 
 A case keeps the promise when: it ends within its time limit, under 1 GiB peak RSS, by one of
 its expected exit codes (or by the signal the case sends), with exactly one `error:` line on
@@ -95,7 +96,8 @@ def run(c, default_timeout):
         return "wrong exit", f"exit {code} (want {sorted(c.want)}): {lines[:1]}", code, secs, peak
     if left:
         return "left-over", " ".join(repr(n) for n in left[:3]), code, secs, peak
-    if code == 2 and (len(lines) != 1 or "error: " not in lines[0]):
+    errors = [l for l in lines if "error: " in l]
+    if code == 2 and (len(errors) != 1 or lines[-1] != errors[0]):  # one error line, the last (info lines may precede it)
         return "other", f"{len(lines)} stderr lines: {lines[:2]}", code, secs, peak
     if "internal error" in text or "terminate called" in text:
         return "other", lines[0] if lines else "", code, secs, peak
@@ -383,13 +385,24 @@ def main():
     ap.add_argument("--bin", required=True, help="folder of the fg-* tools")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=20.0, help="seconds per case (a few cases have 60)")
+    ap.add_argument("--set", choices=("base", "new", "all"), default="base",
+                    help="base: this script's cases; new: scripts/audit_more.py's; all: both")
+    ap.add_argument("--only", help="run only the cases whose name contains this text")
     ap.add_argument("--work", help="scratch folder (default: a fresh one under /tmp, removed at the end)")
     a = ap.parse_args()
     B = os.path.abspath(a.bin)
     W = a.work or tempfile.mkdtemp(prefix="fg-audit-")
     os.makedirs(W, exist_ok=True)
     rng = random.Random(a.seed)
-    L = cases(B, W, rng)
+    L = []
+    if a.set in ("base", "all"):
+        L += cases(B, W, rng)
+    if a.set in ("new", "all"):
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import audit_more
+        L += audit_more.cases_more(B, W, rng)
+    if a.only:
+        L = [c for c in L if a.only in c.name]
     by = collections.OrderedDict()
     broken = []
     cols = ["kept", "crash", "hang", "wrong exit", ">1GB", "left-over", "other"]

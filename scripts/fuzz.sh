@@ -9,7 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER=${1:-60}; shift || true
 BUILD=${FG_FUZZ_BUILD_DIR:-build-fuzz}
-ALL=(ply_cloud_fuzz ply_mesh_fuzz mesh_fuzz envelope_json_fuzz trajectory_csv_fuzz sweep_csv_fuzz)
+ALL=(ply_cloud_fuzz ply_mesh_fuzz mesh_fuzz mesh_obj_fuzz mesh_off_fuzz mesh_gltf_fuzz mesh_dae_fuzz
+     envelope_json_fuzz trajectory_csv_fuzz sweep_csv_fuzz)
 TARGETS=("$@"); [ ${#TARGETS[@]} -gt 0 ] || TARGETS=("${ALL[@]}")
 [ -f "$BUILD/CMakeCache.txt" ] ||
   CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_FUZZ=ON >/dev/null
@@ -50,6 +51,18 @@ dae = ('<?xml version="1.0"?>\n<COLLADA version="1.4.1"><library_geometries><geo
 for name, prefix, data in (("obj", 2, obj.encode()), ("off", 3, off.encode()), ("gltf", 4, js), ("glb", 5, glb), ("dae", 6, dae.encode())):
     open(f"{d}/valid_{name}", "wb").write(bytes([prefix]) + data)
 PY
+      ;;
+    mesh_obj_fuzz|mesh_off_fuzz|mesh_gltf_fuzz|mesh_dae_fuzz)  # one reader each: mesh_fuzz's seeds of its
+      # format (without the first byte) and the corpus files with its extension
+      local pre exts
+      case $1 in mesh_obj_fuzz) pre=02; exts=obj ;; mesh_off_fuzz) pre=03; exts=off ;;
+        mesh_gltf_fuzz) pre='0[45]'; exts='gltf glb' ;; mesh_dae_fuzz) pre=06; exts=dae ;; esac
+      seed mesh_fuzz
+      local f i=0
+      for f in "$BUILD/corpus/mesh_fuzz"/*; do
+        [[ $(head -c 1 "$f" | od -An -tx1 | tr -d ' ') =~ ^$pre$ ]] && tail -c +2 "$f" > "$d/m$((i++))"
+      done
+      for e in $exts; do for f in testdata/malformed/mesh/*."$e"; do [ -f "$f" ] && cp "$f" "$d/"; done; done
       ;;
     envelope_json_fuzz) cp testdata/malformed/envelope/* testdata/formats/*.json testdata/filter/*.json "$d"/ 2>/dev/null || true ;;
     trajectory_csv_fuzz) cp testdata/malformed/csv/* testdata/formats/*.csv testdata/filter/*.csv "$d"/ 2>/dev/null || true ;;
