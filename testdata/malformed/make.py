@@ -104,6 +104,39 @@ case("mesh", "negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", "vertex 
 case("mesh", "surface.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\ncstype bspline\n", "free-form geometry ('cstype')")
 case("mesh", "far.obj", "v 0 0 0\nv 1 0 0\nv 0 1e155 0\nf 1 2 3\n", "vertex 2: coordinate 1e+155 m is outside the range")
 case("mesh", "off_named.obj", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "named .obj but its content is OFF")
+# Deep or cyclic node graphs in shallow files (assimp expanded them recursively: SIGSEGV), index
+# values beyond the vertices in the binary buffer and float index accessors (read as another mesh).
+def gltf_doc(nodes=None, idx=(0, 1, 2), comp=5125):
+    import base64, json as _json
+    pos = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+    ib = struct.pack("<3I", *idx) if comp == 5125 else struct.pack("<3f", *idx)
+    return _json.dumps({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+                        "nodes": nodes or [{"mesh": 0}],
+                        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+                        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                                      {"bufferView": 1, "componentType": comp, "count": 3, "type": "SCALAR"}],
+                        "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+                        "buffers": [{"byteLength": 48, "uri": "data:application/octet-stream;base64," +
+                                     base64.b64encode(pos + ib).decode()}]})
+case("mesh", "node_cycle.gltf", gltf_doc([{"mesh": 0, "children": [1]}, {"children": [0]}]), "more than 128 levels of parents")
+case("mesh", "node_chain.gltf", gltf_doc([{"children": [i + 1]} for i in range(3000)] + [{"mesh": 0}]),
+     "more than 128 levels of parents")
+case("mesh", "index_value.gltf", gltf_doc(idx=(0, 1, 3)), "index 3 (element 2) out of range (3 vertices)")
+case("mesh", "float_index.gltf", gltf_doc(comp=5126), "indices are not an unsigned byte, short or int SCALAR accessor")
+DAE_GEOMETRY = ('<library_geometries><geometry id="g"><mesh><source id="p"><float_array id="a" count="9">0 0 0 1 0 0 0 1 0'
+                '</float_array><technique_common><accessor source="#a" count="3" stride="3"><param name="X" type="float"/>'
+                '<param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>'
+                '<vertices id="v"><input semantic="POSITION" source="#p"/></vertices><triangles count="1">'
+                '<input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles></mesh></geometry>'
+                '</library_geometries>')
+case("mesh", "instance_cycle.dae", '<?xml version="1.0"?>\n<COLLADA version="1.4.1">' + DAE_GEOMETRY +
+     '<library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/><instance_node url="#n"/></node></visual_scene>'
+     '</library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>\n', "COLLADA node instances itself")
+case("mesh", "instance_chain.dae", '<?xml version="1.0"?>\n<COLLADA version="1.4.1">' + DAE_GEOMETRY + "<library_nodes>" +
+     "".join(f'<node id="c{i}"><instance_node url="#c{i + 1}"/></node>' for i in range(3000)) + '<node id="c3000"><instance_geometry url="#g"/></node>' +
+     '</library_nodes><library_visual_scenes><visual_scene id="s"><node id="r"><instance_node url="#c0"/></node>'
+     '</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>\n',
+     "deeper than 128 levels")
 case("ply", "far.ply", cloud(body="0 0 0 0 0 1 0\n1e155 0 0 0 0 1 0\n1 1 1 0 0 1 0\n").replace(b"float", b"double"),
      "vertex 1: x = 1e+155 m is outside the range |c| <= 1e+06 m")
 # Clouds whose comments the fitting tools read (fg-cluster, fg-fit: "meta").

@@ -69,6 +69,9 @@ done
 for o in --tool-length --tool-radius --cull-distance --target-tolerance; do
   expect2 "fg-filter $o nan" "${o#--}: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" $o nan -o "$T/out"
 done
+# Other control rates stay the point robot's (the Franka's are refused: tools/tests/fg-filter-franka.sh).
+"$B/fg-filter" -q --robot point --envelope "$PLATE" "$REF" --rate 500 -o "$T/rate500.csv" && [ -s "$T/rate500.csv" ] &&
+  ok "fg-filter --robot point --rate 500 runs" || bad "fg-filter --robot point --rate 500"
 expect2 "fg-filter --target-tolerance -1" "target-tolerance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --target-tolerance -1 -o "$T/out"
 expect2 "fg-sample --seed 2^64" "seed.*must be an integer in \[0, 2^64)" "$B/fg-sample" --seed 18446744073709551616 "$MESH" -o "$T/out"
 "$B/fg-sample" -q --seed 18446744073709551615 "$MESH" --points 10 -o "$T/seed.ply" && ok "fg-sample --seed 2^64-1 accepted" || bad "fg-sample --seed 2^64-1"
@@ -80,6 +83,19 @@ for a in "--chord 1e300" "--span 1e300" "--chord nan" "--pitch nan --cascade 2" 
   expect2 "fg-scene $a" "make_blade_scene: \|must be a finite number\|must be" "$B/fg-scene" $a -o "$T/out.stl"
 done
 expect2 "fg-scene: 4e10 triangles" "more than the limit of 4000000" "$B/fg-scene" --chord-points 100000 --span-stations 100000 -o "$T/out.stl"
+# Every fg-scene number is checked by its option's name when parsed (the library's messages named
+# its own fields, and 2^64 degrees of twist or rpy were built).
+for o in --chord-tip --camber --camber-pos --thickness --twist-hub --twist-tip --lean --sweep --stack --chord-points; do
+  for v in nan 18446744073709551616; do
+    expect2 "fg-scene $o $v" "${o#--}: must be a finite number in" "$B/fg-scene" $o $v -o "$T/out.stl"
+  done
+done
+expect2 "fg-scene --rpy 0,0,1e30" "rpy: must be a finite number in \[-360, 360\]" "$B/fg-scene" --rpy 0,0,1e30 -o "$T/out.stl"
+expect2 "fg-scene --position nan,0,0" "position: must be a finite number" "$B/fg-scene" --position nan,0,0 -o "$T/out.stl"
+# fg-sample lengths beyond a kilometre (2^64 m sampled nothing, exit 0).
+for o in --spacing --cover-spacing --max-edge; do
+  expect2 "fg-sample $o 2^64" "${o#--}: must be at most 1000 m" "$B/fg-sample" "$MESH" $o 18446744073709551616 -o "$T/out"
+done
 python3 -c "
 import json; se={'center':[0.5,0,0.3],'rotation':[[1,0,0],[0,1,0],[0,0,1]],'semi_axes':[0.04,0.02,0.004],'exponent':2}
 json.dump({'format':'fghocbf.envelope','version':1,'superellipsoids':[se]*20}, open('$T/env20.json','w'))"

@@ -11,7 +11,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -530,12 +532,37 @@ std::uint64_t base64_decoded_size(std::string_view data) {
   return n * 3 / 4;
 }
 
+// Standard base64 (padding optional); nullopt on any other byte.
+std::optional<std::string> base64_decode(std::string_view data) {
+  std::size_t n = data.size();
+  while (n > 0 && data[n - 1] == '=') --n;
+  std::string out;
+  out.reserve(n * 3 / 4);
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = data[i];
+    int v = c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26 : c >= '0' && c <= '9' ? c - '0' + 52
+            : c == '+' ? 62 : c == '/' ? 63 : -1;
+    if (v < 0) return std::nullopt;
+    acc = (acc << 6) | std::uint32_t(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(char((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-void check_gltf(const std::string& b, const std::string& name, bool binary, const std::string& dir) {
+namespace {
+void check_gltf_json(const std::string& b, const std::string& name, bool binary, const std::string& dir) {
   auto fail = [&](const std::string& what) { throw InputError(name + ": " + what); };
   std::string_view json_text(b);
   std::uint64_t bin_chunk = 0;
+  std::size_t bin_at = 0;  // where the binary chunk's bytes start
   bool have_bin = false;
   if (binary) {
     if (b.size() < 20) fail("GLB shorter than its 20-byte header");
@@ -555,6 +582,7 @@ void check_gltf(const std::string& b, const std::string& name, bool binary, cons
         json_text = std::string_view(b.data() + at + 8, len);
       } else if (chunk == 1 && type == 0x004E4942u) {
         bin_chunk = len;
+        bin_at = at + 8;
         have_bin = true;
       }
       at += 8 + std::size_t(len);
@@ -595,6 +623,10 @@ void check_gltf(const std::string& b, const std::string& name, bool binary, cons
   };
   const nlohmann::json buffers = array("buffers"), views = array("bufferViews"), accessors = array("accessors");
   std::vector<std::uint64_t> buffer_bytes;
+  // Where each buffer's bytes are, for the index check below: the GLB chunk (no uri), a data URI
+  // (its base64 text) or a file beside the glTF (its path); read when an index accessor needs them.
+  std::vector<std::string> buffer_uri(buffers.size()), buffer_data(buffers.size());
+  std::vector<char> buffer_read(buffers.size(), 0);
   for (std::size_t i = 0; i < buffers.size(); ++i) {
     const std::string where = "buffers[" + std::to_string(i) + "]";
     if (!buffers[i].is_object()) fail("glTF: " + where + " is not an object");
@@ -612,6 +644,7 @@ void check_gltf(const std::string& b, const std::string& name, bool binary, cons
         const std::size_t comma = u.find(',');
         if (comma == std::string::npos || u.find(";base64", 0) > comma) fail("glTF: " + where + ": data URI not base64");
         have = base64_decoded_size(std::string_view(u).substr(comma + 1));
+        buffer_uri[i] = u;
       } else {
         if (dir.empty()) fail("glTF: " + where + ": external buffer '" + printable(u) + "' cannot be read from stdin");
         if (u.find("..") != std::string::npos || u.find(':') != std::string::npos || u.rfind('/', 0) == 0 ||
@@ -621,6 +654,7 @@ void check_gltf(const std::string& b, const std::string& name, bool binary, cons
         const auto size = std::filesystem::file_size(std::filesystem::path(dir) / u, ec);
         if (ec) fail("glTF: " + where + ": external buffer '" + printable(u) + "': " + ec.message());
         have = size;
+        buffer_uri[i] = (std::filesystem::path(dir) / u).string();
       }
     }
     if (declared > have)
@@ -686,11 +720,141 @@ void check_gltf(const std::string& b, const std::string& name, bool binary, cons
           fail("glTF: " + where + ": attribute " + printable(key) + " accessor out of range");
     }
   }
+  auto bytes_of = [&](std::size_t i) -> std::string_view {
+    if (buffer_uri[i].empty()) return std::string_view(b).substr(bin_at, buffer_bytes[i]);
+    if (!buffer_read[i]) {
+      const std::string& u = buffer_uri[i];
+      if (u.rfind("data:", 0) == 0) {
+        auto d = base64_decode(std::string_view(u).substr(u.find(',') + 1));
+        if (!d) fail("glTF: buffers[" + std::to_string(i) + "]: data URI is not valid base64");
+        buffer_data[i] = std::move(*d);
+      } else {
+        std::ifstream in(u, std::ios::binary);
+        buffer_data[i].resize(buffer_bytes[i]);
+        if (!in.read(buffer_data[i].data(), std::streamsize(buffer_bytes[i])))
+          fail("glTF: buffers[" + std::to_string(i) + "]: external buffer cannot be read");
+      }
+      if (buffer_data[i].size() < buffer_bytes[i])
+        fail("glTF: buffers[" + std::to_string(i) + "]: " + std::to_string(buffer_data[i].size()) +
+             " bytes behind a byteLength of " + std::to_string(buffer_bytes[i]));
+      buffer_read[i] = 1;
+    }
+    return std::string_view(buffer_data[i]).substr(0, buffer_bytes[i]);
+  };
+  // Positions are float VEC3, indices unsigned integer scalars, and every index value (read from
+  // the bytes, GLB chunk, data URI or file) below the primitive's vertex count: assimp dropped or
+  // clamped an out-of-range index and read a different mesh without a word.
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    const std::string where = "meshes[" + std::to_string(m) + "]";
+    for (const auto& p : meshes[m]["primitives"]) {
+      const auto pos = p["attributes"].find("POSITION");
+      if (pos == p["attributes"].end()) fail("glTF: " + where + ": a primitive has no POSITION");
+      const nlohmann::json& pa = accessors[pos->get<std::size_t>()];
+      if (pa.value("componentType", 0) != 5126 || pa.value("type", "") != "VEC3")
+        fail("glTF: " + where + ": POSITION is not a float VEC3 accessor");
+      const std::uint64_t vertices = pa["count"].get<std::uint64_t>();
+      if (!p.contains("indices")) continue;
+      const nlohmann::json& ia = accessors[p["indices"].get<std::size_t>()];
+      const int comp = ia.value("componentType", 0);
+      if ((comp != 5121 && comp != 5123 && comp != 5125) || ia.value("type", "") != "SCALAR")
+        fail("glTF: " + where + ": indices are not an unsigned byte, short or int SCALAR accessor");
+      const std::uint64_t count = ia["count"].get<std::uint64_t>();
+      if (count == 0) continue;
+      const nlohmann::json& view = views[ia["bufferView"].get<std::size_t>()];
+      const std::size_t elem = comp == 5121 ? 1 : comp == 5123 ? 2 : 4;
+      const std::uint64_t stride = view.value("byteStride", std::uint64_t(elem));
+      const std::string_view data = bytes_of(view["buffer"].get<std::size_t>());
+      const std::uint64_t at = view.value("byteOffset", std::uint64_t(0)) + ia.value("byteOffset", std::uint64_t(0));
+      for (std::uint64_t k = 0; k < count; ++k) {
+        const std::uint64_t o = at + k * std::max<std::uint64_t>(stride, elem);
+        if (o + elem > data.size()) fail("glTF: " + where + ": indices run past their buffer");
+        std::uint32_t v = 0;
+        std::memcpy(&v, data.data() + o, elem);  // little-endian, as glTF is
+        if (v >= vertices)
+          fail("glTF: " + where + ": index " + std::to_string(v) + " (element " + std::to_string(k) + ") out of range (" +
+               std::to_string(vertices) + " vertices)");
+      }
+    }
+  }
+  // The node graph: indices in range, one parent per node and at most kMaxNesting levels (a cycle
+  // or a 60,000-node chain, shallow in JSON, overflowed assimp's recursive scene build).
+  const nlohmann::json nodes = array("nodes");
+  std::vector<std::int64_t> parent(nodes.size(), -1);
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const std::string where = "nodes[" + std::to_string(n) + "]";
+    if (!nodes[n].is_object()) fail("glTF: " + where + " is not an object");
+    if (nodes[n].contains("mesh") && uint_field(nodes[n], "mesh", where, true) >= meshes.size())
+      fail("glTF: " + where + ".mesh out of range");
+    const auto ch = nodes[n].find("children");
+    if (ch == nodes[n].end()) continue;
+    if (!ch->is_array()) fail("glTF: " + where + ".children is not an array");
+    for (const auto& c : *ch) {
+      if (!c.is_number_unsigned() || c.get<std::uint64_t>() >= nodes.size()) fail("glTF: " + where + ": a child out of range");
+      const std::size_t k = c.get<std::size_t>();
+      if (k == n || parent[k] != -1) fail("glTF: nodes[" + std::to_string(k) + "] has more than one parent or is its own child");
+      parent[k] = std::int64_t(n);
+    }
+  }
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    int levels = 0;
+    for (std::int64_t k = std::int64_t(n); k != -1; k = parent[std::size_t(k)])
+      if (++levels > kMaxNesting)
+        fail("glTF: nodes[" + std::to_string(n) + "]: more than " + std::to_string(kMaxNesting) +
+             " levels of parents (a cycle or a chain; not a glTF file this tool reads)");
+  }
+  for (const auto& sc : array("scenes")) {
+    if (!sc.is_object()) fail("glTF: a scene is not an object");
+    const auto sn = sc.find("nodes");
+    if (sn == sc.end()) continue;
+    if (!sn->is_array()) fail("glTF: scene nodes is not an array");
+    for (const auto& k : *sn)
+      if (!k.is_number_unsigned() || k.get<std::uint64_t>() >= nodes.size()) fail("glTF: a scene's node out of range");
+  }
 }
+}  // namespace
+
+void check_gltf(const std::string& b, const std::string& name, bool binary, const std::string& dir) {
+  try {
+    check_gltf_json(b, name, binary, dir);
+  } catch (const nlohmann::json::exception& e) {  // a field of another JSON type than glTF's
+    throw InputError(name + ": not a glTF file this tool reads: " + printable(e.what()));
+  }
+}
+
+namespace {
+// The value of attribute `key` in an XML start tag ("" when absent); `key` must follow white space.
+std::string_view xml_attribute(std::string_view tag, std::string_view key) {
+  for (std::size_t at = tag.find(key); at != std::string_view::npos; at = tag.find(key, at + 1)) {
+    if (at == 0 || !is_space(tag[at - 1])) continue;
+    std::size_t i = at + key.size();
+    while (i < tag.size() && is_space(tag[i])) ++i;
+    if (i >= tag.size() || tag[i] != '=') continue;
+    ++i;
+    while (i < tag.size() && is_space(tag[i])) ++i;
+    if (i >= tag.size() || (tag[i] != '"' && tag[i] != '\'')) continue;
+    const std::size_t e = tag.find(tag[i], i + 1);
+    if (e == std::string_view::npos) return {};
+    return tag.substr(i + 1, e - i - 1);
+  }
+  return {};
+}
+}  // namespace
 
 void check_collada(const std::string& b, const std::string& name) {
   int depth = 0;
   const std::uint64_t size = b.size();
+  // <node> elements and what each contains (nested nodes and <instance_node url="#id">): assimp
+  // expands instance_node recursively, so a node that instances itself, or a chain of 20,000
+  // instances in a shallow file, overflowed its stack. The expanded depth is bounded as the XML's.
+  std::vector<std::vector<std::size_t>> contains;  // node -> nodes it nests or instances
+  std::vector<std::pair<std::size_t, std::string>> instances;  // (node, url id)
+  std::map<std::string, std::size_t, std::less<>> node_ids;
+  std::vector<std::int64_t> open;  // per open element: its node index, or -1
+  auto innermost_node = [&]() -> std::int64_t {
+    for (auto it = open.rbegin(); it != open.rend(); ++it)
+      if (*it >= 0) return *it;
+    return -1;
+  };
   for (std::size_t i = 0; i < b.size(); ++i) {
     if (b[i] != '<') continue;
     if (b.compare(i, 4, "<!--") == 0) {
@@ -708,6 +872,7 @@ void check_collada(const std::string& b, const std::string& name) {
     if (i + 1 < b.size() && (b[i + 1] == '?' || b[i + 1] == '!')) continue;
     if (i + 1 < b.size() && b[i + 1] == '/') {
       --depth;
+      if (!open.empty()) open.pop_back();
       continue;
     }
     const std::size_t close = b.find('>', i);
@@ -722,10 +887,66 @@ void check_collada(const std::string& b, const std::string& name) {
         throw InputError(name + ": COLLADA count=\"" + printable(v) + "\" is more than the file's " + std::to_string(size) +
                          " bytes hold");
     }
-    if (b[close - 1] != '/' && ++depth > kMaxNesting)
-      throw InputError(name + ": XML nested deeper than " + std::to_string(kMaxNesting) +
-                       " levels (not a COLLADA file this tool reads)");
+    std::size_t name_end = 1;
+    while (name_end < tag.size() && !is_space(tag[name_end]) && tag[name_end] != '/') ++name_end;
+    const std::string_view element = tag.substr(1, name_end - 1);
+    const bool self_closing = b[close - 1] == '/';
+    std::int64_t node = -1;
+    if (element == "node") {
+      node = std::int64_t(contains.size());
+      contains.emplace_back();
+      const std::int64_t outer = innermost_node();
+      if (outer >= 0) contains[std::size_t(outer)].push_back(std::size_t(node));
+      const std::string_view id = xml_attribute(tag, "id");
+      if (!id.empty()) node_ids.emplace(std::string(id), std::size_t(node));
+    } else if (element == "instance_node") {
+      const std::string_view url = xml_attribute(tag, "url");
+      if (url.empty() || url[0] != '#')
+        throw InputError(name + ": COLLADA instance_node url '" + printable(url) +
+                         "' is not a node of this file (#id)");
+      const std::int64_t outer = innermost_node();
+      if (outer >= 0) instances.emplace_back(std::size_t(outer), std::string(url.substr(1)));
+    }
+    if (!self_closing) {
+      if (++depth > kMaxNesting)
+        throw InputError(name + ": XML nested deeper than " + std::to_string(kMaxNesting) +
+                         " levels (not a COLLADA file this tool reads)");
+      open.push_back(node);
+    }
     i = close;
+  }
+  for (const auto& [from, id] : instances) {
+    const auto it = node_ids.find(id);
+    if (it != node_ids.end()) contains[from].push_back(it->second);
+  }
+  // Depth-first over nodes, nested and instanced: a node on the current path again is a cycle.
+  std::vector<char> state(contains.size(), 0);  // 0 new, 1 on the path, 2 done
+  std::vector<int> height(contains.size(), 0);
+  for (std::size_t root = 0; root < contains.size(); ++root) {
+    if (state[root]) continue;
+    std::vector<std::pair<std::size_t, std::size_t>> path{{root, 0}};
+    state[root] = 1;
+    while (!path.empty()) {
+      auto& [u, k] = path.back();
+      if (k < contains[u].size()) {
+        const std::size_t v = contains[u][k++];
+        if (state[v] == 1)
+          throw InputError(name + ": COLLADA node instances itself (a cycle of instance_node; not a file this tool reads)");
+        if (state[v] == 0) {
+          state[v] = 1;
+          path.emplace_back(v, 0);
+        }
+      } else {
+        int h = 1;
+        for (std::size_t v : contains[u]) h = std::max(h, height[v] + 1);
+        height[u] = h;
+        if (h > kMaxNesting)
+          throw InputError(name + ": COLLADA nodes nest, with their instance_node expanded, deeper than " +
+                           std::to_string(kMaxNesting) + " levels (not a file this tool reads)");
+        state[u] = 2;
+        path.pop_back();
+      }
+    }
   }
 }
 
