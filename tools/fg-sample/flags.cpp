@@ -9,6 +9,11 @@
 #include "formats/ply.hpp"
 
 namespace fg::sample_tool {
+namespace {
+// --spacing, --cover-spacing, --max-edge: lengths beyond a kilometre describe no mesh these tools
+// read (coordinates are bounded by 1e6 m; 2^64 was accepted and sampled nothing).
+constexpr double kMaxSampleLength = 1e3;
+}  // namespace
 
 void add_flags(CLI::App& app, Flags& f) {
   app.add_option("input", f.input, "Mesh file (STL, OBJ, PLY, OFF, glTF, ...) or - for stdin");
@@ -51,6 +56,8 @@ SurfaceSampleOptions sample_options(const Flags& f, std::uint64_t seed) {
   } else if (*f.o_spacing) {
     if (!(std::isfinite(f.spacing) && f.spacing > 0.0))
       throw InputError("--spacing: must be a positive number, got " + format_double(f.spacing));
+    if (f.spacing > kMaxSampleLength)
+      throw InputError("--spacing: must be at most " + format_double(kMaxSampleLength) + " m, got " + format_double(f.spacing));
     opt.sample.mode = SampleMode::blue_noise;
     opt.sample.spacing = f.spacing;
   }
@@ -60,12 +67,17 @@ SurfaceSampleOptions sample_options(const Flags& f, std::uint64_t seed) {
   if (opt.mesh_cloud) {
     if (!(std::isfinite(f.max_edge) && f.max_edge >= 0.0))
       throw InputError("--max-edge: must be a positive number (or 0 for off), got " + format_double(f.max_edge));
+    if (f.max_edge > kMaxSampleLength)
+      throw InputError("--max-edge: must be at most " + format_double(kMaxSampleLength) + " m, got " + format_double(f.max_edge));
     opt.mesh.max_edge = f.max_edge;
     // An explicit --mesh-vertices means the mesh as it is (no splitting unless --max-edge).
     opt.mesh.max_edge_fraction = *f.o_max_edge || f.mesh_vertices ? 0.0 : kDefaultMaxEdgeFraction;
   }
   if (!(std::isfinite(f.cover_spacing) && f.cover_spacing >= 0.0))
     throw InputError("--cover-spacing: must be a positive number, got " + format_double(f.cover_spacing));
+  if (f.cover_spacing > kMaxSampleLength)
+    throw InputError("--cover-spacing: must be at most " + format_double(kMaxSampleLength) + " m, got " +
+                     format_double(f.cover_spacing));
   opt.sample.cover_spacing = f.cover_spacing;
   opt.sample.smooth_normals = f.smooth;
   opt.sample.seed = seed;

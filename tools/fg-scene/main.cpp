@@ -54,6 +54,29 @@ int main(int argc, char** argv) {
   fg::cli::PlacementFlags place;
   fg::cli::add_placement_flags(app, place, "mesh (--mesh, or the generated scene)");
   app.add_option("--mesh", mesh_in, "Place this mesh file (- for stdin) instead of generating a blade");
+  // Every number finite and in the range make_blade_scene can build, refused by the option's name
+  // when parsed (exit 2): NaN, infinities, 2^64 and negative sizes never reach the library.
+  using fg::cli::in_range;
+  using fg::cli::positive;
+  const double L = fg::kMaxSceneSize;
+  app.get_option("--chord")->check(positive(L));
+  app.get_option("--chord-tip")->check(in_range(0, L));
+  app.get_option("--span")->check(positive(L));
+  app.get_option("--camber")->check(in_range(0, 0.1));
+  app.get_option("--camber-pos")->check(in_range(0, 1));
+  app.get_option("--thickness")->check(positive(0.4));
+  app.get_option("--twist-hub")->check(in_range(-360, 360));
+  app.get_option("--twist-tip")->check(in_range(-360, 360));
+  app.get_option("--lean")->check(in_range(-80, 80));
+  app.get_option("--sweep")->check(in_range(-80, 80));
+  app.get_option("--stack")->check(in_range(-10, 10));
+  app.get_option("--chord-points")->check(in_range(4, 100000));
+  app.get_option("--span-stations")->check(in_range(1, 100000));
+  app.get_option("--cascade")->check(in_range(1, 1000));
+  app.get_option("--pitch")->check(in_range(-L, L));
+  app.get_option("--gaps")->check(in_range(-L, L));
+  app.get_option("--position")->check(in_range(-L, L));
+  app.get_option("--rpy")->check(in_range(-360, 360));
 
   return fg::cli::run(app, argc, argv, [&] {
     if (!naca.empty()) {
