@@ -215,6 +215,11 @@ void check_flags(Flags& f) {
   require_positive(opt.goal_tolerance, "--target-tolerance");
   if (!f.joint_path.empty() && (f.robot_name != "franka" || opt.rate != 1000.0))
     throw std::invalid_argument("--joint-trajectory: needs --robot franka at --rate 1000 (libfranka's 1 kHz loop)");
+  // The Franka's model, gains and joint limits are those of libfranka's 1 kHz loop: another rate
+  // ended in a task verdict or a QP failure (exit 1); the point robot takes any rate.
+  if (f.robot_name == "franka" && opt.rate != 1000.0)
+    throw std::invalid_argument("--rate: the Franka runs at 1000 Hz only (libfranka's 1 kHz control loop), got " +
+                                format_double(opt.rate) + "; other rates need --robot point");
   opt.whole_body.tool_length = f.tool_length;
   if (!f.start_q.empty()) {
     if (f.robot_name != "franka") throw std::invalid_argument("--q0: needs --robot franka");

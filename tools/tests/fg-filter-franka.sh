@@ -152,4 +152,10 @@ import json; e = json.load(open('$ENV')); e['superellipsoids'][0]['center'] = [0
 expect_err "start with the shaft inside" "start pose has tool inside" --envelope "$T/shaft_env.json" "$T/beside.csv"
 expect_err "joint trajectory on the point robot" "joint-trajectory" --robot point --envelope "$ENV" --joint-trajectory "$T/j.csv" "$T/beside.csv"
 expect_err "joint trajectory at 500 Hz" "joint-trajectory" --rate 500 --envelope "$ENV" --joint-trajectory "$T/j.csv" "$T/beside.csv"
+# The Franka runs at libfranka's 1 kHz only (16 Hz ended "solve_qp: H is not positive definite" or a
+# task verdict); the point robot keeps every rate (tools/tests/fg-filter.sh).
+for r in 16 500 2000; do
+  expect_err "Franka at $r Hz" "--rate: the Franka runs at 1000 Hz only .* got $r; other rates need --robot point" \
+    --rate $r --envelope "$ENV" "$T/beside.csv"
+done
 exit $fail
