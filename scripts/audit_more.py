@@ -514,9 +514,12 @@ def cases_more(B, W, rng):
             ("fg-sample --mesh-vertices", [S, mesh, "--mesh-vertices"], "-o", ".ply")]
     for label, argv, flag, ext in runs:
         argv = [str(a) for a in argv]
-        for i in range(len(argv) - 1, 0, -1):  # drop the base's own outputs (flag and path)
+        i = len(argv) - 1
+        while i > 0:  # drop the base's own outputs (flag and path)
             if argv[i].startswith(O):
                 del argv[i - 1:i + 1]
+                i -= 1
+            i -= 1
 
         def twice(code, text, argv=argv, flag=flag, ext=ext, label=label):
             outs = []
