@@ -431,7 +431,7 @@ def cases_more(B, W, rng):
             def no_inf(code, text, named=names_opt):
                 return "an underflow reported as inf" if code == 2 and re.search(r"\binf\b", text) else named(code, text)
             L.append(case("bad usage", f"{label} {opt} 1e-400", pre_args + args + [opt, value("1e-400")], (0, 1, 2), outdir=O, check=no_inf))
-            L.append(case("bad usage", f"{label} {opt} -1", pre_args + args + [opt, value("-1")], (0, 1, 2), outdir=O, check=names_opt))
+            L.append(case("bad usage", f"{label} {opt} -1", pre_args + args + [opt, value("-1")], (0, 1, 2), outdir=O))  # may be valid
             for val in ("1e9",) + ((str(2 ** 63 - 1),) if kind == "int" else ()):
                 L.append(case("resource bounds", f"{label} {opt} {val}", pre_args + args + [opt, value(val)], (0, 1, 2), outdir=O,
                               check=names_opt))

@@ -18,7 +18,8 @@ void add_placement_flags(CLI::App& app, PlacementFlags& f, const std::string& wh
          "Rigid transform applied after --scale: 12 (3 x 4) or 16 (4 x 4) numbers, row-major, by spaces or "
          "commas")
       ->expected(1, 16)
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(in_range(-1e6, 1e6));  // each number, when parsed: also where the tool places nothing (fg-plot envelope without --mesh)
 }
 
 Placement placement_of(const PlacementFlags& f) {

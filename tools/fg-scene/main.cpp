@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
       b.camber_pos = (naca[1] - '0') / 10.0;
       b.thickness = std::stoi(naca.substr(2)) / 100.0;
     }
+    // What the ranges above cannot say alone (after --naca, which sets both).
+    if (!(b.camber < 0.1)) throw fg::InputError("--camber: must be below 0.1, got " + fg::format_double(b.camber));
+    if (b.camber > 0.0 && !(b.camber_pos > 0.0 && b.camber_pos < 1.0))
+      throw fg::InputError("--camber-pos: must be in (0, 1) when the camber is above 0, got " + fg::format_double(b.camber_pos));
     b.twist_hub = rad(twist_hub);
     b.twist_tip = rad(twist_tip);
     b.lean = rad(lean);
