@@ -82,7 +82,7 @@ for a in "--chord 1e300" "--span 1e300" "--chord nan" "--pitch nan --cascade 2" 
          "--cascade 1000 --span-stations 2000 --pitch 0.2"; do
   expect2 "fg-scene $a" "make_blade_scene: \|must be a finite number\|must be" "$B/fg-scene" $a -o "$T/out.stl"
 done
-expect2 "fg-scene: 4e10 triangles" "more than the limit of 4000000" "$B/fg-scene" --chord-points 100000 --span-stations 100000 -o "$T/out.stl"
+expect2 "fg-scene: 4e10 triangles" "more than the limit of 3000000" "$B/fg-scene" --chord-points 100000 --span-stations 100000 -o "$T/out.stl"
 # Every fg-scene number is checked by its option's name when parsed (the library's messages named
 # its own fields, and 2^64 degrees of twist or rpy were built).
 for o in --chord-tip --camber --camber-pos --thickness --twist-hub --twist-tip --lean --sweep --stack --chord-points; do
@@ -99,8 +99,14 @@ done
 python3 -c "
 import json; se={'center':[0.5,0,0.3],'rotation':[[1,0,0],[0,1,0],[0,0,1]],'semi_axes':[0.04,0.02,0.004],'exponent':2}
 json.dump({'format':'fghocbf.envelope','version':1,'superellipsoids':[se]*20}, open('$T/env20.json','w'))"
-expect2 "fg-verify --export-level 8 of 20 super-ellipsoids" "export-envelope .*: 26214400 triangles, more than the limit of 4000000" \
+expect2 "fg-verify --export-level 8 of 20 super-ellipsoids" "export-envelope .*: 26214400 triangles, more than the limit of 3000000" \
   "$B/fg-verify" --mesh "$MESH" --envelope "$T/env20.json" --export-level 8 --export-envelope "$T/out.stl" -r "$T/out"
+# Within the old 4,000,000-triangle limit but over 1 GB when written through assimp (1.15 and
+# 1.14 GB): now refused from the estimate.
+expect2 "fg-verify --export-level 7 of 20 super-ellipsoids" "export-envelope .*: 6553600 triangles, more than the limit of 3000000" \
+  "$B/fg-verify" --mesh "$MESH" --envelope "$T/env20.json" --export-level 7 --export-envelope "$T/out.stl" -r "$T/out"
+expect2 "fg-scene 1000 x 999 stations (4e6 triangles)" "about 4e+06 triangles .* more than the limit of 3000000" \
+  "$B/fg-scene" --chord-points 1000 --span-stations 999 -o "$T/out.stl"
 python3 -c "print('t,x,y,z'); [print(f'{i / 1000},0.5,{i / 3000},0.5') for i in range(300)]" > "$T/safe.csv"
 expect2 "fg-plot endoscope 256 frames of 4096 x 4096" "256 frames of 4096 x 4096 are .* pixels, more than the limit" \
   "$B/fg-plot" endoscope --mesh "$MESH" --safe "$T/safe.csv" --frames 256 --frame-width 4096 --frame-height 4096 -o "$T/out"

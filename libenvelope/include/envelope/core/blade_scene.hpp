@@ -8,7 +8,9 @@
 
 namespace fg {
 
-inline constexpr std::size_t kMaxSceneTriangles = 4'000'000;  // about 200 MB of mesh
+// 3,000,000: writing 4,000,000 (through assimp's STL exporter) peaked at 1.14 GB
+// (scripts/memory_bounds.py); 3,000,000 stay under 0.9 GB.
+inline constexpr std::size_t kMaxSceneTriangles = 3'000'000;
 inline constexpr double kMaxSceneSize = 1e3;                     // metres
 
 struct BladeOptions {

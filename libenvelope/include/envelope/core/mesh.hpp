@@ -43,9 +43,11 @@ TriangleMesh read_mesh_without_assimp(const std::string& bytes, const std::strin
 // more than kMaxSavedTriangles triangles.
 void save_mesh(const TriangleMesh& mesh, const std::string& path, const std::string& format = "",
                const std::vector<std::string>& inputs = {});
-// Largest mesh save_mesh and mesh_writer write: about 0.3 GB of mesh, 200 MB as binary STL.
-inline constexpr std::size_t kMaxSavedTriangles = 4'000'000;
-// Throws InputError("<what>: <n> triangles, more than the limit of 4000000 of a written mesh")
+// Largest mesh save_mesh and mesh_writer write: 3,000,000 triangles (150 MB as binary STL); assimp's
+// exporters take about 290 bytes per triangle, so 4,000,000 peaked at 1.15 GB (fg-verify
+// --export-level 7 of 12 super-ellipsoids) and 3,000,000 stay under 0.9 GB.
+inline constexpr std::size_t kMaxSavedTriangles = 3'000'000;
+// Throws InputError("<what>: <n> triangles, more than the limit of 3000000 of a written mesh")
 // when `triangles` (an estimate made before building the mesh) exceeds kMaxSavedTriangles.
 void check_saved_triangles(double triangles, const std::string& what);
 
