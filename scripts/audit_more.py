@@ -436,6 +436,13 @@ def cases_more(B, W, rng):
                 L.append(case("resource bounds", f"{label} {opt} {val}", pre_args + args + [opt, value(val)], (0, 1, 2), outdir=O,
                               check=names_opt))
 
+    # Within the earlier 4,000,000-triangle limit of a written mesh, over 1 GB through assimp's exporter.
+    L.append(case("resource bounds", "fg-scene --chord-points 1000 --span-stations 999 (4e6 triangles)",
+                  [N, "--chord-points", 1000, "--span-stations", 999, "-o", f"{O}/s.stl"], (0, 2), outdir=O, timeout=60))
+    L.append(case("resource bounds", "fg-verify --export-level 7 of 12 super-ellipsoids (3.9e6 triangles)",
+                  [V, "--mesh", mesh, "--envelope", write(f"{W}/env12.json", envelope(lo, hi, 12)), "--volume-resolution", 16,
+                   "--export-level", 7, "--export-envelope", f"{O}/x.stl", "-r", f"{O}/r.json"], (0, 1, 2), outdir=O, timeout=60))
+
     # ---- Environment faults ----
     writers = [("fg-scene -o .obj", [N, "--span-stations", 1500, "--chord-points", 600, "-o", f"{O}/s.obj"]),
                ("fg-sample --points 2e6 binary", [S, mesh, "--points", 2000000, "-o", f"{O}/s.ply"]),

@@ -31,7 +31,8 @@ BOUNDS = {
     "fg-cluster": (40, 80, "MB of PLY"),
     "fg-fit": (40, 80, "MB of PLY"),
     "fg-verify": (60, 150, "MB of STL"),
-    "fg-scene": (30, 400, "million triangles"),
+    "fg-verify --export-envelope .stl": (40, 320, "million triangles"),
+    "fg-scene": (30, 320, "million triangles"),
     "fg-filter (point)": (30, 3000, "million steps"),
     "fg-plot envelope": (120, 40, "million pixels"),
     "fg-plot endoscope": (120, 40, "million pixels"),
@@ -144,7 +145,17 @@ def main():
                                         "-r", f"{W}/r.json"]) for m in meshes]
     if want("fg-scene"):
         series["fg-scene"] = [(4 * cp * (ss + 1) / 1e6, [N, "--chord-points", cp, "--span-stations", ss, "-o", f"{W}/s.stl"])
-                              for cp, ss in ((48, 24), (200, 200), (500, 499), (1000, 999))]
+                              for cp, ss in ((48, 24), (200, 200), (500, 499), (1000, 749))]
+    if want("fg-verify --export"):
+        runs = []
+        for copies, level in ((1, 4), (1, 6), (4, 7), (9, 7)):
+            e = ellipsoid_around(meshes[0], f"{W}/exp{copies}.json")
+            j = json.load(open(e))
+            j["superellipsoids"] *= copies
+            json.dump(j, open(e, "w"))
+            runs.append((20 * 4 ** level * copies / 1e6, [V, "--mesh", meshes[0], "--envelope", e, "--export-level", level,
+                                                          "--export-envelope", f"{W}/x.stl", "-r", f"{W}/r.json"]))
+        series["fg-verify --export-envelope .stl"] = runs
     env = os.path.join(TESTDATA, "filter", "plate.json")
     if want("fg-filter"):
         runs = []

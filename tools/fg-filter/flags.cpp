@@ -27,7 +27,7 @@ void add_control_flags(CLI::App& app, Flags& f) {
   app.add_option("--timing", f.timing_path,
                  "Also write wall-clock figures as JSON (QP and step times, us; kept out of the report)");
   app.add_flag("--allow-unsafe", f.allow_unsafe, "Exit 0 (with a warning) even when a check fails");
-  app.add_option("--rate", f.opt.rate, "Control rate, Hz")->capture_default_str()
+  app.add_option("--rate", f.opt.rate, "Control rate, Hz (the Franka: 1000 only)")->capture_default_str()
       ->check(fg::cli::positive(1e5));
   app.add_option("--mass", f.mass, "Point robot: mass, kg")->capture_default_str()
       ->check(fg::cli::positive(1e4));
