@@ -444,9 +444,9 @@ def cases_more(B, W, rng):
                    "--export-level", 7, "--export-envelope", f"{O}/x.stl", "-r", f"{O}/r.json"], (0, 1, 2), outdir=O, timeout=60))
 
     # ---- Environment faults ----
-    writers = [("fg-scene -o .obj", [N, "--span-stations", 1500, "--chord-points", 600, "-o", f"{O}/s.obj"]),
+    writers = [("fg-scene -o .obj", [N, "--span-stations", 1200, "--chord-points", 600, "-o", f"{O}/s.obj"]),
                ("fg-sample --points 2e6 binary", [S, mesh, "--points", 2000000, "-o", f"{O}/s.ply"]),
-               ("fg-verify --export-envelope .obj", [V, "--mesh", mesh, "--envelope", write(f"{W}/env40.json", envelope(lo, hi, 40)),
+               ("fg-verify --export-envelope .obj", [V, "--mesh", mesh, "--envelope", write(f"{W}/env30.json", envelope(lo, hi, 30)),
                                                      "--volume-resolution", 16, "--export-level", 6, "--export-envelope", f"{O}/x.obj",
                                                      "-r", f"{O}/r.json"])]
     for label, argv in writers:

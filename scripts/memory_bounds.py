@@ -25,17 +25,17 @@ MESHES = ["naca4412_twisted_blade.stl", "cascade3_naca2406.stl", "naca2410_blade
 
 # Documented bounds (docs/robustness.md "Memory bounds"): series -> (A MB, B MB per unit, unit).
 BOUNDS = {
-    "fg-sample --mesh-vertices": (40, 60, "MB of STL"),
-    "fg-sample (default: split to max-edge)": (40, 60, "MB of STL"),
-    "fg-sample --points N": (40, 150, "million points"),
-    "fg-cluster": (40, 80, "MB of PLY"),
-    "fg-fit": (40, 80, "MB of PLY"),
-    "fg-verify": (60, 150, "MB of STL"),
-    "fg-verify --export-envelope .stl": (40, 320, "million triangles"),
-    "fg-scene": (30, 320, "million triangles"),
-    "fg-filter (point)": (30, 3000, "million steps"),
-    "fg-plot envelope": (120, 40, "million pixels"),
-    "fg-plot endoscope": (120, 40, "million pixels"),
+    "fg-sample --mesh-vertices": (20, 10, "MB of STL"),
+    "fg-sample (default: split to max-edge)": (25, 10, "MB of STL"),
+    "fg-sample --points N": (25, 50, "million points"),
+    "fg-cluster": (15, 40, "MB of PLY"),
+    "fg-fit": (15, 20, "MB of PLY"),
+    "fg-verify": (25, 10, "MB of STL"),
+    "fg-verify --export-envelope .stl": (25, 300, "million triangles"),
+    "fg-scene": (15, 300, "million triangles"),
+    "fg-filter (point)": (10, 700, "million steps"),
+    "fg-plot envelope": (90, 6, "million pixels"),
+    "fg-plot endoscope": (90, 10, "million pixels"),
 }
 
 
