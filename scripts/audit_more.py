@@ -21,7 +21,7 @@ testdata/malformed or in a fuzz corpus, generated from --seed:
 - reproducibility: fg-scene, fg-filter, fg-verify, fg-plot, fg-cluster, fg-fit, fg-sample twice
   (and fg-fit with 1 and 2 threads), byte for byte.
 """
-import json, os, re, resource, shutil, signal, struct, subprocess
+import json, os, re, resource, shutil, signal, struct, subprocess, time
 
 from audit import box, case, cloud, envelope, glb, grid_box, obj, reference, stl, write
 
@@ -450,9 +450,14 @@ def cases_more(B, W, rng):
                                                      "--volume-resolution", 16, "--export-level", 6, "--export-envelope", f"{O}/x.obj",
                                                      "-r", f"{O}/r.json"])]
     for label, argv in writers:
+        # delays within the run: 30-95 % of one undisturbed run's time (later delays found it done)
+        os.makedirs(O, exist_ok=True)
+        t0 = time.monotonic()
+        subprocess.run([str(x) for x in argv], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        took = time.monotonic() - t0
         for sig in (signal.SIGTERM, signal.SIGQUIT, signal.SIGALRM, signal.SIGUSR1, signal.SIGUSR2, signal.SIGXFSZ, signal.SIGKILL,
                     signal.SIGHUP, signal.SIGINT):
-            delay = rng.uniform(0.2, 2.0)
+            delay = took * rng.uniform(0.3, 0.95)
             L.append(case("environment", f"{label}: {sig.name} after {delay:.2f} s", argv, (0, 1), outdir=O, send=(sig, delay),
                           timeout=60))
     fsz_runs = [("fg-scene", [N, "-o", f"{O}/s.stl"]), ("fg-cluster", [C, "-k", 2, lab, "-o", f"{O}/c.ply", "--ascii"]),
