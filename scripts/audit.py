@@ -13,7 +13,7 @@ its expected exit codes (or by the signal the case sends), with exactly one `err
 exit 2 (never "internal error"), no temporary or partial output left in its output folder, and
 its own check (same bytes as a reference run, an output that exists) holds. Exit code: 0 when
 every case keeps it, 1 otherwise."""
-import argparse, collections, json, os, random, resource, shutil, signal, struct, subprocess, sys, tempfile, time
+import argparse, collections, json, os, random, re, resource, shutil, signal, struct, subprocess, sys, tempfile, time
 
 GIB = 1 << 30
 WATCH = 1536 << 20  # kill past this RSS (bytes): the machine is shared
@@ -266,7 +266,8 @@ def cases(B, W, rng):
             subprocess.run([S, f"{W}/spaces.obj", "--mesh-vertices", "-o", ref_out], stderr=subprocess.DEVNULL)
             want_bytes["x"] = open(ref_out, "rb").read() if os.path.exists(ref_out) else b""
         got = open(f"{O}/s.ply", "rb").read()
-        return None if got == want_bytes["x"] else "a different mesh than the same OBJ with spaces"
+        strip = lambda b: re.sub(rb"comment fghocbf source [^\n]*\n", b"", b)  # the input's name and hash
+        return None if strip(got) == strip(want_bytes["x"]) else "a different mesh than the same OBJ with spaces"
     tabs = write(f"{W}/tabs.obj", obj(gv, gt, gap="\t", indent="\t"))
     L.append(case("bad input", "fg-sample tabs.obj (same mesh as with spaces)", [S, tabs, "--mesh-vertices", "-o", f"{O}/s.ply"],
                   (0,), outdir=O, check=same_as_spaces))
@@ -371,11 +372,13 @@ def cases(B, W, rng):
     for name, argv in (("fg-sample --points", [S, mesh, "--points", 2000]), ("fg-cluster", [C, "-k", 2, lab]),
                        ("fg-fit", [F, lab]), ("fg-sample", [S, mesh])):
 
-        def same(code, text, argv=[str(x) for x in argv]):
-            a = subprocess.run(argv + ["--seed", str(seed)], capture_output=True).stdout
-            b = subprocess.run(argv + ["--seed", str(seed)], capture_output=True).stdout
+        seeded = [] if name == "fg-fit" else ["--seed", str(seed)]  # fg-fit has no random choices (no --seed)
+
+        def same(code, text, argv=[str(x) for x in argv], seeded=seeded):
+            a = subprocess.run(argv + seeded, capture_output=True).stdout
+            b = subprocess.run(argv + seeded, capture_output=True).stdout
             return None if a == b and a else "outputs differ"
-        L.append(case("reproducibility", f"{name} --seed {seed} twice", argv + ["--seed", seed, "-o", f"{O}/r"], (0,), outdir=O,
+        L.append(case("reproducibility", f"{name} {' '.join(seeded)} twice", argv + seeded + ["-o", f"{O}/r"], (0,), outdir=O,
                       check=same))
     return L
 
