@@ -6,13 +6,14 @@ reports as "Maximum resident set size") and watched while it runs (killed past 1
 
   python3 scripts/audit.py --bin build/bin            # table, then every broken case
   python3 scripts/audit.py --bin /other/bin --seed 7  # the same classes, other cases
+  python3 scripts/audit.py --bin build/bin --set new --seed 101  # the second set (scripts/audit_more.py)
 
 A case keeps the promise when: it ends within its time limit, under 1 GiB peak RSS, by one of
 its expected exit codes (or by the signal the case sends), with exactly one `error:` line on
 exit 2 (never "internal error"), no temporary or partial output left in its output folder, and
 its own check (same bytes as a reference run, an output that exists) holds. Exit code: 0 when
 every case keeps it, 1 otherwise."""
-import argparse, collections, json, os, random, resource, shutil, signal, struct, subprocess, sys, tempfile, time
+import argparse, collections, json, os, random, re, resource, shutil, signal, struct, subprocess, sys, tempfile, time
 
 GIB = 1 << 30
 WATCH = 1536 << 20  # kill past this RSS (bytes): the machine is shared
@@ -95,7 +96,8 @@ def run(c, default_timeout):
         return "wrong exit", f"exit {code} (want {sorted(c.want)}): {lines[:1]}", code, secs, peak
     if left:
         return "left-over", " ".join(repr(n) for n in left[:3]), code, secs, peak
-    if code == 2 and (len(lines) != 1 or "error: " not in lines[0]):
+    errors = [l for l in lines if "error: " in l]
+    if code == 2 and (len(errors) != 1 or lines[-1] != errors[0]):  # one error line, the last (info lines may precede it)
         return "other", f"{len(lines)} stderr lines: {lines[:2]}", code, secs, peak
     if "internal error" in text or "terminate called" in text:
         return "other", lines[0] if lines else "", code, secs, peak
@@ -264,7 +266,8 @@ def cases(B, W, rng):
             subprocess.run([S, f"{W}/spaces.obj", "--mesh-vertices", "-o", ref_out], stderr=subprocess.DEVNULL)
             want_bytes["x"] = open(ref_out, "rb").read() if os.path.exists(ref_out) else b""
         got = open(f"{O}/s.ply", "rb").read()
-        return None if got == want_bytes["x"] else "a different mesh than the same OBJ with spaces"
+        strip = lambda b: re.sub(rb"comment fghocbf source [^\n]*\n", b"", b)  # the input's name and hash
+        return None if strip(got) == strip(want_bytes["x"]) else "a different mesh than the same OBJ with spaces"
     tabs = write(f"{W}/tabs.obj", obj(gv, gt, gap="\t", indent="\t"))
     L.append(case("bad input", "fg-sample tabs.obj (same mesh as with spaces)", [S, tabs, "--mesh-vertices", "-o", f"{O}/s.ply"],
                   (0,), outdir=O, check=same_as_spaces))
@@ -369,11 +372,13 @@ def cases(B, W, rng):
     for name, argv in (("fg-sample --points", [S, mesh, "--points", 2000]), ("fg-cluster", [C, "-k", 2, lab]),
                        ("fg-fit", [F, lab]), ("fg-sample", [S, mesh])):
 
-        def same(code, text, argv=[str(x) for x in argv]):
-            a = subprocess.run(argv + ["--seed", str(seed)], capture_output=True).stdout
-            b = subprocess.run(argv + ["--seed", str(seed)], capture_output=True).stdout
+        seeded = [] if name == "fg-fit" else ["--seed", str(seed)]  # fg-fit has no random choices (no --seed)
+
+        def same(code, text, argv=[str(x) for x in argv], seeded=seeded):
+            a = subprocess.run(argv + seeded, capture_output=True).stdout
+            b = subprocess.run(argv + seeded, capture_output=True).stdout
             return None if a == b and a else "outputs differ"
-        L.append(case("reproducibility", f"{name} --seed {seed} twice", argv + ["--seed", seed, "-o", f"{O}/r"], (0,), outdir=O,
+        L.append(case("reproducibility", f"{name} {' '.join(seeded)} twice", argv + seeded + ["-o", f"{O}/r"], (0,), outdir=O,
                       check=same))
     return L
 
@@ -383,13 +388,24 @@ def main():
     ap.add_argument("--bin", required=True, help="folder of the fg-* tools")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=20.0, help="seconds per case (a few cases have 60)")
+    ap.add_argument("--set", choices=("base", "new", "all"), default="base",
+                    help="base: this script's cases; new: scripts/audit_more.py's; all: both")
+    ap.add_argument("--only", help="run only the cases whose name contains this text")
     ap.add_argument("--work", help="scratch folder (default: a fresh one under /tmp, removed at the end)")
     a = ap.parse_args()
     B = os.path.abspath(a.bin)
     W = a.work or tempfile.mkdtemp(prefix="fg-audit-")
     os.makedirs(W, exist_ok=True)
     rng = random.Random(a.seed)
-    L = cases(B, W, rng)
+    L = []
+    if a.set in ("base", "all"):
+        L += cases(B, W, rng)
+    if a.set in ("new", "all"):
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import audit_more
+        L += audit_more.cases_more(B, W, rng)
+    if a.only:
+        L = [c for c in L if a.only in c.name]
     by = collections.OrderedDict()
     broken = []
     cols = ["kept", "crash", "hang", "wrong exit", ">1GB", "left-over", "other"]
