@@ -157,6 +157,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     for (PlannedDetour& d : res.detours)
       for (double* x : {&d.conflict_begin, &d.conflict_end, &d.hold_begin, &d.hold_end}) *x = plan->time.real(*x);
     res.plan_residual = plan->plan.residual_conflicts();
+    res.plan_notes = plan_target_notes(res.detours);
   }
   controller->finish(res);
   if (opt.progress) opt.progress(1.0);

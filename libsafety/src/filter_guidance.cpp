@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "filter_input.hpp"
+#include "formats/io.hpp"
 
 namespace fg {
 
@@ -35,7 +36,9 @@ Eigen::Vector3d guided_nominal(const FilterSample& s, const Eigen::Vector3d& Fno
   Eigen::Vector3d G;
   if (plan) {  // guidance_plan.hpp 4: the PD of eq. 20 on the planned detour, on the plan's clock
     Eigen::Vector3d o, od, odd;
-    const double te = plan->plan.clock(plan->time(s.t, ps.moving_cursor), s.p, ps.cursor);
+    double te = plan->plan.clock(plan->time(s.t, ps.moving_cursor), s.p, ps.cursor);
+    for (const FilterPlan::TargetRows& r : plan->targets)  // a target's rows: at its pin, where o = 0
+      if (s.t >= r.first - 1e-9 && s.t <= r.last + 1e-9) te = r.pin;
     plan->plan.offset(te, o, od, odd);
     const double rate = std::isfinite(ps.te) ? std::clamp((te - ps.te) / dt, 0.0, 2.0) : 1.0;  // dt_e / dt
     ps.te = te;
@@ -90,10 +93,42 @@ FilterPlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Referenc
     times.push_back(t0 + h);
     pos.push_back(pos.back());
   }
+  // The targets' pins: the plan time of each target's first row (its dwell stands still there).
+  std::vector<PlanPin> pins;
+  {
+    std::size_t cursor = 0;
+    const std::size_t nr = ref.t.size();
+    for (std::size_t i = 0; i < nr; ++i) {
+      const int k = ref.target.empty() ? (i + 1 == nr ? 1 : 0) : ref.target[i];
+      if (k == 0) continue;
+      if (out.targets.empty() || out.targets.back().id != k || ref.target.empty() || ref.target[i - 1] != k) {
+        FilterPlan::TargetRows r;
+        r.id = k;
+        r.first = ref.t[i];
+        r.pin = out.time(ref.t[i], cursor);
+        out.targets.push_back(r);
+        pins.push_back({k, r.pin});
+      }
+      out.targets.back().last = ref.t[i];
+    }
+  }
   std::vector<PlanBody> bodies(1);
   bodies[0].radius = clearance;
   bodies.insert(bodies.end(), tool_bodies.begin(), tool_bodies.end());
-  out.plan = GuidancePlan(envelope, times, pos, bodies, opt.plan);
+  out.plan = GuidancePlan(envelope, times, pos, bodies, opt.plan, pins);
+  return out;
+}
+
+std::vector<std::string> plan_target_notes(const std::vector<PlannedDetour>& detours) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < detours.size(); ++k) {
+    const PlannedDetour& d = detours[k];
+    if (d.target_cut == 0) continue;
+    out.push_back("planned detour " + std::to_string(k + 1) + " (conflict t = " + format_double(d.conflict_begin) +
+                  " to " + format_double(d.conflict_end) + " s) " + d.cut + " at target " +
+                  std::to_string(d.target_cut) + ": the guidance never moves a target" +
+                  (d.open ? "" : "; no detour there, the barrier rows alone keep the clearance"));
+  }
   return out;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "formats/trajectory_csv.hpp"
@@ -35,7 +36,20 @@ struct PlanState {
 struct FilterPlan {
   GuidancePlan plan;
   MovingTime time;
+  // The targets (Reference::target; without that column, the last row): their rows' real times
+  // [first, last] and their plan (moving) times, where the planned offset is zero
+  // (guidance_plan.hpp 5). On a target's rows the plan is evaluated at its pin, not on the tip's
+  // clock: the guided nominal there is the reference's own.
+  struct TargetRows {
+    int id = 0;
+    double first = 0.0, last = 0.0, pin = 0.0;
+  };
+  std::vector<TargetRows> targets;
 };
+
+// One line per detour a target cut or dropped (guidance_plan.hpp 5), times real (s); empty
+// when none: the caller reports them (never silently).
+std::vector<std::string> plan_target_notes(const std::vector<PlannedDetour>& detours);
 
 // F'_no: the tracking force Fno of eq. 20 plus, for fg-hocbf, the guidance (the plan when given,
 // else eqs. 15-19 of `guidance`); with `slew`, the guidance through the rate limit

@@ -47,8 +47,8 @@ void check_options(const GuidancePlanOptions& o) {
 
 GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
                            const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
-                           const GuidancePlanOptions& opt)
-    : opt_(opt), t_(times), p_(positions), bodies_(bodies) {
+                           const GuidancePlanOptions& opt, const std::vector<PlanPin>& pins)
+    : opt_(opt), t_(times), p_(positions), bodies_(bodies), pins_(pins) {
   check_options(opt);
   if (t_.size() < 2 || t_.size() != p_.size() || bodies_.empty())
     throw std::invalid_argument("guidance plan: needs a reference of two or more grid points and a body");
@@ -67,6 +67,7 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
 
   std::vector<PlannedDetour> raw = find_conflicts();  // 1
   join_and_grow(raw);                                 // 2-3
+  apply_pins();                                       // 5
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (pose_conflicts(planned_[i])) ++residual_;
 }
@@ -170,6 +171,137 @@ void GuidancePlan::join_and_grow(std::vector<PlannedDetour>& raw) {
     }
     if (!changed) break;
   }
+}
+
+// 5. Every pin gets a zero offset: the detours whose profile is non-zero there are cut.
+void GuidancePlan::apply_pins() {
+  if (pins_.empty() || detours_.empty()) return;
+  const double fl = opt_.min_transition;
+  auto mark = [](PlannedDetour& d, int id, const std::string& what) {
+    if (d.target_cut == 0) d.target_cut = id;
+    if (d.cut.find(what) == std::string::npos) d.cut += (d.cut.empty() ? "" : ", ") + what;
+  };
+  // d's profile is zero from m on (d not joined to the next detour; its hold may end after m).
+  auto end_before = [&](PlannedDetour& d, double m, int id) {
+    if (d.hold_end + d.fall <= m) return;
+    if (m - d.hold_end >= fl) {
+      d.fall = m - d.hold_end;
+      mark(d, id, "fall shortened");
+      return;
+    }
+    d.hold_end = m - fl;
+    d.fall = fl;
+    if (d.hold_end < d.hold_begin) {  // no time left to hold the shift before m
+      d.open = false;
+      mark(d, id, "dropped");
+      return;
+    }
+    mark(d, id, "hold shortened");
+  };
+  // d's profile is zero until m (d not joined from the previous detour).
+  auto start_after = [&](PlannedDetour& d, double m, int id) {
+    if (d.hold_begin - d.rise >= m) return;
+    if (d.hold_begin - m >= fl) {
+      d.rise = d.hold_begin - m;
+      mark(d, id, "rise shortened");
+      return;
+    }
+    d.hold_begin = m + fl;
+    d.rise = fl;
+    if (d.hold_begin > d.hold_end) {  // no time left to hold the shift after m
+      d.open = false;
+      mark(d, id, "dropped");
+      return;
+    }
+    mark(d, id, "hold shortened");
+  };
+  auto next_open = [&](std::size_t k) {
+    std::size_t n = k + 1;
+    while (n < detours_.size() && !detours_[n].open) ++n;
+    return n;
+  };
+  auto prev_open = [&](std::size_t k) {
+    for (std::size_t j = k; j-- > 0;)
+      if (detours_[j].open) return j;
+    return detours_.size();
+  };
+  // A detour that stops being open releases the transition joined to it: its neighbours fall
+  // to zero and rise from it instead, over their own transition times.
+  auto release = [&](std::size_t k) {
+    const std::size_t p = prev_open(k);
+    if (p < detours_.size() && detours_[p].joined_next) {
+      detours_[p].joined_next = false;
+      detours_[p].fall = std::clamp(t_.back() - detours_[p].hold_end, 0.0, transition_time(detours_[p].shift, opt_));
+    }
+    if (detours_[k].joined_next) {
+      detours_[k].joined_next = false;
+      const std::size_t n = next_open(k);
+      if (n < detours_.size())
+        detours_[n].rise = std::clamp(detours_[n].hold_begin - t_.front(), 0.0, transition_time(detours_[n].shift, opt_));
+    }
+  };
+  for (int pass = 0; pass < 1000; ++pass) {
+    bool changed = false;
+    for (const PlanPin& pin : pins_) {
+      const double m = pin.t;
+      for (std::size_t k = 0; k < detours_.size() && !changed; ++k) {
+        PlannedDetour& d = detours_[k];
+        if (!d.open) continue;
+        const std::size_t pk = prev_open(k), nk = next_open(k);
+        const bool joined_in = pk < detours_.size() && detours_[pk].joined_next;
+        const double s0 = joined_in ? detours_[pk].hold_end : d.hold_begin - d.rise;
+        const double s1 = d.joined_next && nk < detours_.size() ? detours_[nk].hold_begin : d.hold_end + d.fall;
+        if (!(m > s0 && m < s1)) continue;
+        changed = true;
+        if (m <= d.hold_begin && joined_in) {  // the joined transition from the previous detour
+          PlannedDetour& p = detours_[pk];
+          p.joined_next = false;
+          p.fall = transition_time(p.shift, opt_);
+          d.rise = transition_time(d.shift, opt_);
+          end_before(p, m, pin.id);
+          start_after(d, m, pin.id);
+          mark(p, pin.id, "split");
+          mark(d, pin.id, "split");
+          if (!p.open) release(pk);
+          if (!d.open) release(k);
+        } else if (m <= d.hold_begin) {
+          start_after(d, m, pin.id);
+          if (!d.open) release(k);
+        } else if (m >= d.hold_end && !d.joined_next) {
+          end_before(d, m, pin.id);
+          if (!d.open) release(k);
+        } else if (m >= d.hold_end) {  // the joined transition to the next detour: seen from it
+          changed = false;
+          continue;
+        } else {  // inside the hold: one detour ending before m, one starting after it
+          PlannedDetour b = d;
+          d.joined_next = false;
+          d.fall = transition_time(d.shift, opt_);
+          d.conflict_end = std::min(d.conflict_end, m);
+          b.conflict_begin = std::max(b.conflict_begin, m);
+          b.rise = transition_time(b.shift, opt_);
+          end_before(d, m, pin.id);
+          start_after(b, m, pin.id);
+          mark(d, pin.id, "split");
+          mark(b, pin.id, "split");
+          const bool a_open = d.open;
+          detours_.insert(detours_.begin() + static_cast<long>(k) + 1, b);
+          if (!a_open) {  // d may have been joined from the previous detour
+            const std::size_t p = prev_open(k);
+            if (p < detours_.size() && detours_[p].joined_next) {
+              detours_[p].joined_next = false;
+              detours_[p].fall =
+                  std::clamp(t_.back() - detours_[p].hold_end, 0.0, transition_time(detours_[p].shift, opt_));
+            }
+          }
+          if (!detours_[k + 1].open) release(k + 1);
+        }
+      }
+      if (changed) break;
+    }
+    if (!changed) break;
+  }
+  build_profile();
 }
 
 void GuidancePlan::build_profile() {

@@ -377,9 +377,15 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                     {"opposite_shift", d.opposite_shift},
                     {"superellipsoid", d.superellipsoid},
                     {"merged_conflicts", d.merged}});
+    for (std::size_t k = 0; k < r.detours.size(); ++k)  // only when a target cut it (guidance_plan.hpp 5)
+      if (r.detours[k].target_cut != 0) {
+        dt[k]["target_cut"] = r.detours[k].target_cut;
+        dt[k]["cut"] = r.detours[k].cut;
+      }
     if (opt.guidance_mode == GuidanceMode::plan) {
       j["planned_detours"] = dt;
       j["plan_residual_conflicts"] = r.plan_residual;
+      if (!r.plan_notes.empty()) j["plan_notes"] = r.plan_notes;
     }
   }
   return j;

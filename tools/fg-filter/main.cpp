@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
     msg << fg::to_string(opt.method) << " on " << res.robot << ": detour " << fg::cli::qty(m.detour_length, "m") << ", " << fg::clearance_summary(m, res) << ", infeasible steps "
         << res.infeasible_steps;
     fg::cli::info(msg.str());
+    for (const std::string& note : res.plan_notes) fg::cli::warn(note);
     const std::string why = fg::verdict_message(m, res, !f.allow_unfinished);
     if (f.allow_unfinished && !m.task_done) fg::cli::warn(fg::task_message(m) + " (--allow-unfinished)");
     if (!why.empty()) {

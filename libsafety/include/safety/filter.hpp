@@ -215,6 +215,9 @@ struct FilterResult {
   std::vector<GuidanceEvent> events;    // guidance_mode paper
   std::vector<PlannedDetour> detours;   // guidance_mode plan
   long plan_residual = 0;               // GuidancePlan::residual_conflicts()
+  // guidance_mode plan: one line per detour a target cut short, split or dropped (the guidance
+  // never moves a target; guidance_plan.hpp 5), for the report and stderr
+  std::vector<std::string> plan_notes;
   std::vector<double> qp_seconds;    // wall time per QP solve (timing only: never in CSV or report)
   std::vector<double> step_seconds;  // wall time per control step (filter, model update, checks)
   std::vector<double> control_seconds;  // the same less the simulated plant (the Franka's integrator, the point robot's step)

@@ -42,10 +42,21 @@
 //     tip (searched forward from the last one, so it never decreases). A tip held back by a
 //     barrier keeps its shift until it has passed, instead of being pulled back onto the face
 //     when the reference's clock says the detour is over.
+//  5. Targets are pinned (PlanPin: an inspection target's plan time): the offset is exactly zero
+//     at every pin, so the guided nominal is the reference there (the guidance may detour between
+//     targets, never moves one). After 1-4, a detour whose profile would be non-zero at a pin is
+//     cut: a rise that would start before the pin starts at it, a fall that would end after it
+//     ends at it (each compressed down to min_transition; shorter than that, the hold is
+//     shortened instead), a joined transition across a pin becomes a fall to zero and a rise,
+//     and a hold across a pin is split into a detour ending before it and one starting after it
+//     (a part left with no hold is dropped: open = false). Each such detour records the target
+//     and what was done (PlannedDetour::target_cut, cut); the cut parts are not replanned, their
+//     residual conflicts are counted, and the barrier rows keep the clearance there.
 // The QP's barrier and limit rows are unchanged: the plan moves the nominal only, safety never
 // depends on it. A conflict with no open side within max_offset gets no detour (recorded).
 #pragma once
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "geometry/superellipsoid.hpp"
@@ -79,6 +90,12 @@ struct PlanBody {
   double radius = 0.0;
 };
 
+// An inspection target in plan time: the planned offset is zero at t (5 above).
+struct PlanPin {
+  int id = 0;      // the target's id (Reference::target)
+  double t = 0.0;  // s, plan time
+};
+
 struct PlannedDetour {
   double conflict_begin = 0.0, conflict_end = 0.0;  // s: the reference pose conflicts (grid)
   double hold_begin = 0.0, hold_end = 0.0;          // s: the full shift is held
@@ -92,6 +109,9 @@ struct PlannedDetour {
   bool joined_next = false;                         // goes straight to the next detour's shift
   bool prefers_previous = false;                    // replanned for a short joined transition
   bool open = false;                                // a clear shift was found
+  int target_cut = 0;                               // a target (id) cut this detour (5 above); 0: none
+  std::string cut;                                  // what it did: "rise shortened", "fall shortened",
+                                                    // "hold shortened", "split", "dropped"
 };
 
 class GuidancePlan {
@@ -101,7 +121,7 @@ class GuidancePlan {
   // (uniform step, at least two points); bodies: PlanBody list (the tip first).
   GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
                const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
-               const GuidancePlanOptions& opt = {});
+               const GuidancePlanOptions& opt = {}, const std::vector<PlanPin>& pins = {});
   // The planned offset o(t) (m) and do/dt (m/s), base frame.
   void offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const;
   // ... and d2o/dt2 (m/s^2).
@@ -131,6 +151,7 @@ class GuidancePlan {
   void build_profile();
   std::vector<PlannedDetour> find_conflicts() const;
   void join_and_grow(std::vector<PlannedDetour>& raw);
+  void apply_pins();  // 5
   std::size_t index(double t) const;
   struct Piece {  // o = a + (b - a) S((t - t0) / (t1 - t0)) on [t0, t1]
     double t0, t1;
@@ -143,6 +164,7 @@ class GuidancePlan {
   std::vector<double> t_;
   std::vector<Eigen::Vector3d> p_;
   std::vector<PlanBody> bodies_;
+  std::vector<PlanPin> pins_;
   std::vector<Set> sets_;
   std::vector<PlannedDetour> detours_;
   long residual_ = 0;

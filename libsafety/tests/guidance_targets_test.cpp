@@ -1,0 +1,152 @@
+// The planned guidance never moves an inspection target (guidance_plan.hpp 5): a detour whose
+// rise, hold or fall would cover a target is cut there and says so; through the filter, the
+// guided nominal on a target's rows is the reference's own tracking force, bit for bit, and the
+// target is reached.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "safety/filter.hpp"
+#include "safety/guidance_plan.hpp"
+#include "safety/metrics.hpp"
+#include "safety/nominal.hpp"
+#include "safety/point_robot.hpp"
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// A thin plate with normal y, long axis x (half-width w), height z (half-height hgt).
+fg::SuperEllipsoid plate(const Vec3& c, double w, double hgt, double t = 0.002) {
+  fg::SuperEllipsoid se;
+  se.center = c;
+  se.semi_axes = Vec3(w, hgt, t);
+  se.rotation.col(0) = Vec3::UnitX();
+  se.rotation.col(1) = Vec3::UnitZ();
+  se.rotation.col(2) = -Vec3::UnitY();
+  se.exponent = 3.0;
+  return se;
+}
+
+// Along -y at x = 0.52, z = 0.3 (through the plate's +x half) at 0.1 m/s, 100 rows/s: from
+// y = 0.1 to y_target, 0.5 s of settling there, then `dwell` s at rest (target 1 when `mark`),
+// then on to y = -0.1.
+fg::Reference through_plate(double y_target, double dwell, bool mark) {
+  fg::Reference ref;
+  double t = 0.0;
+  auto row = [&](double y, int k) {
+    ref.t.push_back(t);
+    ref.x.push_back(0.52);
+    ref.y.push_back(y);
+    ref.z.push_back(0.3);
+    ref.target.push_back(k);
+    t += 0.01;
+  };
+  const int n1 = static_cast<int>(std::lround((0.1 - y_target) / 0.001));
+  for (int i = 0; i < n1; ++i) row(0.1 - 0.001 * i, 0);
+  for (int i = 0; i < 50; ++i) row(y_target, 0);
+  for (int i = 0; i <= static_cast<int>(std::lround(dwell * 100)); ++i) row(y_target, mark ? 1 : 0);
+  const int n2 = static_cast<int>(std::lround((y_target + 0.1) / 0.001));
+  for (int i = 1; i <= n2; ++i) row(y_target - 0.001 * i, 0);
+  if (!mark) ref.target.clear();
+  return ref;
+}
+
+// The reference's own tracking force (eq. 20) at a sample, as the filter computed it before the
+// guidance was added.
+Vec3 tracking(const fg::FilterSample& s, const fg::FilterOptions& opt) {
+  return fg::nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);
+}
+
+TEST(GuidanceTargets, PlanPinIsExactlyZeroAndTheCutIsRecorded) {
+  // The plan alone, on the reference with its dwell removed: the target at plan time 0.5 s lies
+  // in the rise the plate's detour would have (about 0.24-0.83 s).
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  std::vector<double> t;
+  std::vector<Vec3> p;
+  for (int i = 0; i <= 400; ++i) {
+    t.push_back(i * 0.005);
+    p.push_back(Vec3(0.52, 0.1 - 0.1 * i * 0.005, 0.3));
+  }
+  const std::vector<fg::PlanBody> tip(1);
+  const fg::GuidancePlan free({se}, t, p, tip);
+  ASSERT_EQ(free.detours().size(), 1u);
+  const fg::PlannedDetour& d0 = free.detours()[0];
+  ASSERT_TRUE(d0.open);
+  ASSERT_LT(d0.hold_begin - d0.rise, 0.5);  // without the pin the rise covers t = 0.5
+  Vec3 o, od, odd;
+  free.offset(0.5, o, od, odd);
+  ASSERT_GT(o.norm(), 1e-3);
+
+  const fg::GuidancePlan pinned({se}, t, p, tip, {}, {{1, 0.5}});
+  ASSERT_EQ(pinned.detours().size(), 1u);
+  const fg::PlannedDetour& d = pinned.detours()[0];
+  EXPECT_TRUE(d.open);
+  EXPECT_EQ(d.target_cut, 1);
+  EXPECT_EQ(d.cut, "rise shortened");
+  EXPECT_NEAR(d.hold_begin - d.rise, 0.5, 1e-12);
+  pinned.offset(0.5, o, od, odd);
+  EXPECT_EQ(o, Vec3::Zero());
+  EXPECT_EQ(od, Vec3::Zero());
+  for (double s = 0.0; s <= 0.5; s += 0.005) {
+    pinned.offset(s, o, od, odd);
+    EXPECT_EQ(o, Vec3::Zero()) << s;
+  }
+  EXPECT_EQ(pinned.residual_conflicts(), 0);  // the shift is still complete before the plate
+
+  // A pin inside the hold splits the detour; a part with no time left to hold is dropped.
+  const fg::GuidancePlan split({se}, t, p, tip, {}, {{2, 0.95}});
+  for (const fg::PlannedDetour& x : split.detours()) EXPECT_EQ(x.target_cut, 2);
+  split.offset(0.95, o, od, odd);
+  EXPECT_EQ(o, Vec3::Zero());
+}
+
+TEST(GuidanceTargets, FilterNominalOnTheTargetRowsIsTheReferenceAndTheTargetIsReached) {
+  // Point robot; the target 5 cm before the plate with a 1 s dwell: the detour's rise would have
+  // started 0.26 s (plan time) before it. Now the rise starts at the target.
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  const fg::Reference ref = through_plate(0.05, 1.0, true);
+  fg::PointRobot robot;
+  fg::FilterOptions opt;
+  const fg::FilterResult r = fg::run_filter({se}, ref, "ref", robot, opt);
+  const fg::Metrics m = fg::compute_metrics(r, opt.goal_tolerance);
+  ASSERT_EQ(r.targets.size(), 1u);
+  ASSERT_FALSE(r.detours.empty());
+  EXPECT_EQ(r.detours[0].target_cut, 1);
+  ASSERT_EQ(r.plan_notes.size(), 1u);
+  EXPECT_NE(r.plan_notes[0].find("rise shortened at target 1"), std::string::npos) << r.plan_notes[0];
+  EXPECT_TRUE(m.collision_free);
+  const fg::TargetSpec& tg = r.targets[0];
+  long rows = 0;
+  double worst = 0.0;
+  for (const fg::FilterSample& s : r.samples) {
+    if (s.t < tg.t_first - 1e-9 || s.t > tg.t_last + 1e-9 || &s == &r.samples.back()) continue;
+    ++rows;
+    EXPECT_LT((s.p_ref - tg.position).norm(), 1e-12) << s.t;
+    EXPECT_EQ(s.nominal, tracking(s, opt)) << s.t;  // no guidance at all on the target's rows
+    worst = std::max(worst, (s.p - tg.position).norm());
+  }
+  EXPECT_GT(rows, 90);
+  EXPECT_LT(worst, opt.goal_tolerance);
+  EXPECT_TRUE(m.task_done) << fg::task_message(m);
+  // The detour still flies: past the plate, clear of it, well off the straight line.
+  EXPECT_GT(m.peak_lateral, 0.02);
+}
+
+TEST(GuidanceTargets, DwellsDoNotChangeThePlanOrItsPins) {
+  // The same reference with and without a 2 s pause at the target: the same detours, and no
+  // guidance on the target's rows.
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  fg::PointRobot r1, r2;
+  fg::FilterOptions opt;
+  const fg::FilterResult a = fg::run_filter({se}, through_plate(0.05, 0.2, true), "a", r1, opt);
+  const fg::FilterResult b = fg::run_filter({se}, through_plate(0.05, 2.2, true), "b", r2, opt);
+  ASSERT_EQ(a.detours.size(), b.detours.size());
+  for (std::size_t k = 0; k < a.detours.size(); ++k) {
+    EXPECT_NEAR((a.detours[k].offset - b.detours[k].offset).norm(), 0.0, 1e-12);
+    EXPECT_EQ(a.detours[k].cut, b.detours[k].cut);
+    EXPECT_NEAR(a.detours[k].conflict_begin + 2.0, b.detours[k].conflict_begin, 1e-9);
+  }
+}
+
+}  // namespace
