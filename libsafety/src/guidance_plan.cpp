@@ -47,9 +47,12 @@ void check_options(const GuidancePlanOptions& o) {
 
 GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
                            const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
-                           const GuidancePlanOptions& opt, const std::vector<PlanPin>& pins)
-    : opt_(opt), t_(times), p_(positions), bodies_(bodies), pins_(pins) {
+                           const GuidancePlanOptions& opt, const std::vector<PlanPin>& pins,
+                           const std::vector<Eigen::Matrix3d>& rotations)
+    : opt_(opt), t_(times), p_(positions), bodies_(bodies), pins_(pins), rotations_(rotations) {
   check_options(opt);
+  if (!rotations_.empty() && rotations_.size() != t_.size())
+    throw std::invalid_argument("guidance plan: one rotation per grid point, or none");
   if (t_.size() < 2 || t_.size() != p_.size() || bodies_.empty())
     throw std::invalid_argument("guidance plan: needs a reference of two or more grid points and a body");
   for (std::size_t j = 0; j < envelope.size(); ++j)
@@ -68,8 +71,10 @@ GuidancePlan::GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const st
   std::vector<PlannedDetour> raw = find_conflicts();  // 1
   join_and_grow(raw);                                 // 2-3
   apply_pins();                                       // 5
+  find_rests();                                       // 6
+  split_at_rests();
   for (std::size_t i = 0; i < p_.size(); ++i)
-    if (pose_conflicts(planned_[i])) ++residual_;
+    if (pose_conflicts(i, planned_[i])) ++residual_;
 }
 
 // 1. The conflicts of the reference itself, each planned alone.
@@ -77,12 +82,12 @@ std::vector<PlannedDetour> GuidancePlan::find_conflicts() const {
   std::vector<PlannedDetour> raw;
   for (std::size_t i = 0; i < p_.size();) {
     int which = -1;
-    if (!pose_conflicts(p_[i], &which)) {
+    if (!pose_conflicts(i, p_[i], &which)) {
       ++i;
       continue;
     }
     std::size_t k = i;
-    while (k + 1 < p_.size() && pose_conflicts(p_[k + 1])) ++k;
+    while (k + 1 < p_.size() && pose_conflicts(k + 1, p_[k + 1])) ++k;
     PlannedDetour d;
     d.conflict_begin = t_[i];
     d.conflict_end = t_[k];
@@ -141,10 +146,10 @@ void GuidancePlan::join_and_grow(std::vector<PlannedDetour>& raw) {
       const double in0 = joined_in ? raw[k - 1].hold_end : d.hold_begin - d.rise;
       bool in_bad = false, out_bad = false;
       for (std::size_t i = index(in0); i < p_.size() && t_[i] < d.hold_begin; ++i)
-        if (t_[i] > in0 && pose_conflicts(planned_[i])) in_bad = true;
+        if (t_[i] > in0 && pose_conflicts(i, planned_[i])) in_bad = true;
       if (!d.joined_next)
         for (std::size_t i = index(d.hold_end); i < p_.size() && t_[i] < d.hold_end + d.fall; ++i)
-          if (t_[i] > d.hold_end && pose_conflicts(planned_[i])) out_bad = true;
+          if (t_[i] > d.hold_end && pose_conflicts(i, planned_[i])) out_bad = true;
       if (in_bad && joined_in && !d.prefers_previous) {  // first: the side nearest the previous shift
         d.prefers_previous = true;
         plan_detour(d, &raw[k - 1].offset);
@@ -183,7 +188,7 @@ void GuidancePlan::apply_pins() {
   };
   // d's profile is zero from m on (d not joined to the next detour; its hold may end after m).
   auto end_before = [&](PlannedDetour& d, double m, int id) {
-    if (d.hold_end + d.fall <= m) return;
+    if (d.hold_end + d.fall < m || (d.hold_end + d.fall == m && d.fall > 0.0)) return;  // o(m) = 0
     if (m - d.hold_end >= fl) {
       d.fall = m - d.hold_end;
       mark(d, id, "fall shortened");
@@ -200,7 +205,7 @@ void GuidancePlan::apply_pins() {
   };
   // d's profile is zero until m (d not joined from the previous detour).
   auto start_after = [&](PlannedDetour& d, double m, int id) {
-    if (d.hold_begin - d.rise >= m) return;
+    if (d.hold_begin - d.rise > m || (d.hold_begin - d.rise == m && d.rise > 0.0)) return;  // o(m) = 0
     if (d.hold_begin - m >= fl) {
       d.rise = d.hold_begin - m;
       mark(d, id, "rise shortened");
@@ -251,7 +256,9 @@ void GuidancePlan::apply_pins() {
         const bool joined_in = pk < detours_.size() && detours_[pk].joined_next;
         const double s0 = joined_in ? detours_[pk].hold_end : d.hold_begin - d.rise;
         const double s1 = d.joined_next && nk < detours_.size() ? detours_[nk].hold_begin : d.hold_end + d.fall;
-        if (!(m > s0 && m < s1)) continue;
+        // o(m) != 0: inside the support, or at its end when that is a hold (no fall) or joined
+        const bool at_end = m == s1 && (d.joined_next || !(d.fall > 0.0));
+        if (!(m > s0 && (m < s1 || at_end))) continue;
         changed = true;
         if (m <= d.hold_begin && joined_in) {  // the joined transition from the previous detour
           PlannedDetour& p = detours_[pk];
@@ -302,6 +309,62 @@ void GuidancePlan::apply_pins() {
     if (!changed) break;
   }
   build_profile();
+}
+
+// 6. Transitions under way where the reference rests are split there, meeting at rest.
+void GuidancePlan::find_rests() {
+  rests_.clear();
+  if (!(opt_.rest_speed > 0.0)) return;
+  const std::size_t n = p_.size();
+  auto speed = [&](std::size_t j) {
+    const std::size_t a = j > 0 ? j - 1 : 0, b = std::min(n - 1, j + 1);
+    return b > a ? (p_[b] - p_[a]).norm() / (t_[b] - t_[a]) : 0.0;
+  };
+  for (std::size_t i = 0; i < n;) {
+    if (!(speed(i) < opt_.rest_speed)) {
+      ++i;
+      continue;
+    }
+    std::size_t best = i, k = i;
+    double bs = speed(i);
+    for (; k < n && speed(k) < opt_.rest_speed; ++k)
+      if (speed(k) < bs) {
+        bs = speed(k);
+        best = k;
+      }
+    if (best > 0 && best + 1 < n) rests_.push_back(t_[best]);  // the ends are no transitions' business
+    i = k;
+  }
+}
+
+// 6. A transition under way at a rest is split there, meeting at rest.
+void GuidancePlan::split_at_rests() {
+  if (rests_.empty() || pieces_.empty()) return;
+  const std::vector<double>& rests = rests_;
+  std::vector<Piece> out;
+  for (const Piece& pc : pieces_) {
+    if (pc.a == pc.b) {
+      out.push_back(pc);
+      continue;
+    }
+    Piece cur = pc;
+    for (double r : rests) {
+      if (!(r > cur.t0 + 0.5 * opt_.grid_step && r < cur.t1 - 0.5 * opt_.grid_step)) continue;
+      const double u = (r - pc.t0) / (pc.t1 - pc.t0);
+      const Eigen::Vector3d mid = pc.a + (pc.b - pc.a) * smoothstep5(u);
+      out.push_back({cur.t0, r, cur.a, mid});
+      cur.t0 = r;
+      cur.a = mid;
+    }
+    out.push_back(cur);
+  }
+  if (out.size() == pieces_.size()) return;
+  pieces_.swap(out);
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    Eigen::Vector3d o, od;
+    offset(t_[i], o, od);
+    planned_[i] = p_[i] + o;
+  }
 }
 
 void GuidancePlan::build_profile() {
@@ -370,14 +433,17 @@ std::size_t GuidancePlan::index(double t) const {
   return std::min(t_.size() - 1, static_cast<std::size_t>(std::floor(u)));
 }
 
-bool GuidancePlan::pose_conflicts(const Eigen::Vector3d& p, int* which) const {
+bool GuidancePlan::pose_conflicts(std::size_t i, const Eigen::Vector3d& p, int* which) const {
   double worst = 0.0;
   bool hit = false;
   for (const Set& s : sets_) {
     const PlanBody& b = bodies_[s.body];
     // Cull: the body's segment farther from the set's centre than the set's bounding radius, or
     // proven outside along its whole length (segment_sigma.hpp).
-    const Eigen::Vector3d A = p + b.a, B = p + b.b, d = b.b - b.a, c = s.se.center;
+    const bool turn = !rotations_.empty() && (b.a.squaredNorm() > 0.0 || b.b.squaredNorm() > 0.0);
+    const Eigen::Vector3d ba = turn ? Eigen::Vector3d(rotations_[i] * b.a) : b.a;
+    const Eigen::Vector3d bb = turn ? Eigen::Vector3d(rotations_[i] * b.b) : b.b;
+    const Eigen::Vector3d A = p + ba, B = p + bb, d = bb - ba, c = s.se.center;
     const double dd = d.squaredNorm();
     const double u = dd > 0.0 ? std::clamp((c - A).dot(d) / dd, 0.0, 1.0) : 0.0;
     if ((A + u * d - c).squaredNorm() > s.reach * s.reach) continue;
@@ -404,13 +470,13 @@ bool GuidancePlan::window_clear(std::size_t i0, std::size_t i1, const Eigen::Vec
                                 std::size_t* hint) const {
   // The grid point that failed last (hint, per thread) is tried first: neighbouring shifts fail
   // at the same place. The result does not depend on it.
-  if (hint && *hint >= i0 && *hint <= i1 && pose_conflicts(p_[*hint] + shift)) return false;
+  if (hint && *hint >= i0 && *hint <= i1 && pose_conflicts(*hint, p_[*hint] + shift)) return false;
   for (std::size_t i = i0; i <= i1; i += stride)
-    if (pose_conflicts(p_[i] + shift)) {
+    if (pose_conflicts(i, p_[i] + shift)) {
       if (hint) *hint = i;
       return false;
     }
-  return stride == 1 || !pose_conflicts(p_[i1] + shift);
+  return stride == 1 || !pose_conflicts(i1, p_[i1] + shift);
 }
 
 void GuidancePlan::plan_detour(PlannedDetour& d, const Eigen::Vector3d* prefer) const {

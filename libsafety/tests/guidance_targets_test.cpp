@@ -4,7 +4,9 @@
 // target is reached.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "safety/filter.hpp"
 #include "safety/guidance_plan.hpp"
@@ -147,6 +149,120 @@ TEST(GuidanceTargets, DwellsDoNotChangeThePlanOrItsPins) {
     EXPECT_EQ(a.detours[k].cut, b.detours[k].cut);
     EXPECT_NEAR(a.detours[k].conflict_begin + 2.0, b.detours[k].conflict_begin, 1e-9);
   }
+}
+
+// Two rest-to-rest minimum-jerk moves along -y at x = 0.52, z = 0.3 (1 s each, 100 rows/s):
+// y = 0.1 -> 0.02 -> -0.1, with `dwell` s at rest at the junction (one row when 0). The plate's
+// detour (conflict at |y| < 2 mm, about 0.27 s into the second move) rises across the junction.
+fg::Reference two_moves(double dwell) {
+  fg::Reference ref;
+  double t = 0.0;
+  auto row = [&](double y) {
+    ref.t.push_back(t);
+    ref.x.push_back(0.52);
+    ref.y.push_back(y);
+    ref.z.push_back(0.3);
+    t += 0.01;
+  };
+  auto move = [&](double y0, double y1) {
+    for (int i = 0; i < 100; ++i) {
+      const double u = i / 100.0;
+      row(y0 + (y1 - y0) * u * u * u * (10 - 15 * u + 6 * u * u));
+    }
+  };
+  move(0.1, 0.02);
+  for (int i = 0; i < std::max(1, static_cast<int>(std::lround(dwell * 100))); ++i) row(0.02);
+  move(0.02, -0.1);
+  for (int i = 0; i < 50; ++i) row(-0.1);
+  return ref;
+}
+
+// The largest distance from a point of P (every 5th) to the polyline Q.
+double path_distance(const std::vector<Vec3>& P, const std::vector<Vec3>& Q) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < P.size(); i += 5) {
+    double best = 1e9;
+    for (std::size_t k = 0; k + 1 < Q.size(); ++k) {
+      const Vec3 ab = Q[k + 1] - Q[k];
+      const double L = ab.squaredNorm();
+      const double u = L > 0 ? std::clamp((P[i] - Q[k]).dot(ab) / L, 0.0, 1.0) : 0.0;
+      best = std::min(best, (Q[k] + u * ab - P[i]).norm());
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+TEST(GuidanceRests, ATransitionUnderWayAtARestMeetsItAtRest) {
+  // The plan alone on the reference's grid: the rise across the junction (t = 1 s, where the
+  // reference rests) is split there, with do/dt = d2o/dt2 = 0; off (rest_speed 0), it runs on.
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  const fg::Reference ref = two_moves(0.0);
+  std::vector<double> t;
+  std::vector<Vec3> p;
+  for (int i = 0; i <= 400; ++i) {  // 5 ms grid over the 2 s of motion
+    const double ti = i * 0.005, x = ti * 100.0;
+    const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(x), ref.t.size() - 2);
+    const double u = x - static_cast<double>(k);
+    t.push_back(ti);
+    p.push_back(Vec3(0.52, ref.y[k] + (ref.y[k + 1] - ref.y[k]) * u, 0.3));
+  }
+  const std::vector<fg::PlanBody> tip(1);
+  fg::GuidancePlanOptions off;
+  off.rest_speed = 0.0;
+  const fg::GuidancePlan a({se}, t, p, tip, off), b({se}, t, p, tip);
+  ASSERT_EQ(a.detours().size(), 1u);
+  const fg::PlannedDetour& d = a.detours()[0];
+  ASSERT_LT(d.hold_begin - d.rise, 1.0);
+  ASSERT_GT(d.hold_begin, 1.0);
+  Vec3 o, od, odd, o2, od2, odd2;
+  a.offset(1.0, o, od, odd);
+  EXPECT_GT(od.norm(), 0.01);  // before: the offset moves at full rate while the reference rests
+  double still = 1e9;  // the rest is the grid's slowest point near the junction
+  for (double r : {0.995, 1.0, 1.005}) {
+    b.offset(r, o2, od2, odd2);
+    if (od2.norm() + odd2.norm() < still) still = od2.norm() + odd2.norm();
+    EXPECT_LT((o2 - o).norm(), 2e-3);  // near the offset it had
+  }
+  EXPECT_LT(still, 1e-9);
+  for (double s = 0.0; s <= 2.0; s += 0.001) {  // continuous, and the same away from the rise
+    b.offset(s, o, od, odd);
+    b.offset(s + 0.001, o2, od2, odd2);
+    EXPECT_LT((o2 - o).norm(), 3e-4) << s;
+  }
+  a.offset(1.5, o, od, odd);
+  b.offset(1.5, o2, od2, odd2);
+  EXPECT_EQ(o, o2);
+}
+
+TEST(GuidanceRests, ADwellInsertedWhereTheDetourRisesKeepsThePath) {
+  // Point robot: the same reference with a 2 s dwell at the junction and without: the tip's
+  // paths within 1 mm of each other both ways, and during the dwell the tip holds still.
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  fg::FilterOptions opt;
+  fg::PointRobot r1, r2;
+  const fg::FilterResult a = fg::run_filter({se}, two_moves(0.0), "a", r1, opt);
+  const fg::FilterResult b = fg::run_filter({se}, two_moves(2.0), "b", r2, opt);
+  ASSERT_FALSE(a.detours.empty());
+  std::vector<Vec3> pa, pb;
+  for (const auto& s : a.samples) pa.push_back(s.p);
+  for (const auto& s : b.samples) pb.push_back(s.p);
+  const double ab = path_distance(pb, pa), ba = path_distance(pa, pb);
+  EXPECT_LT(ab, 1e-3);
+  EXPECT_LT(ba, 1e-3);
+  std::printf("dwell path -> path: %.3f mm, path -> dwell path: %.3f mm\n", 1e3 * ab, 1e3 * ba);
+  EXPECT_TRUE(fg::compute_metrics(b, opt.goal_tolerance).collision_free);
+  // Without the split at rests (rest_speed 0: the offset froze mid-rise during the dwell).
+  fg::FilterOptions before = opt;
+  before.plan.rest_speed = 0.0;
+  fg::PointRobot r3, r4;
+  const fg::FilterResult c = fg::run_filter({se}, two_moves(0.0), "c", r3, before);
+  const fg::FilterResult e = fg::run_filter({se}, two_moves(2.0), "e", r4, before);
+  std::vector<Vec3> pc, pe;
+  for (const auto& s : c.samples) pc.push_back(s.p);
+  for (const auto& s : e.samples) pe.push_back(s.p);
+  std::printf("rest_speed 0: dwell path -> path: %.3f mm, path -> dwell path: %.3f mm\n",
+              1e3 * path_distance(pe, pc), 1e3 * path_distance(pc, pe));
 }
 
 }  // namespace

@@ -5,8 +5,9 @@
 // (eq. 19) until p2 and each super-ellipsoid decides alone. This filter is offline: the whole
 // reference is known before the first step, so the detour is planned from the geometry instead.
 //  1. Conflicts. On a time grid (grid_step) the reference pose - the tip and the bodies rigid
-//     with the tool (the endoscope; on the Franka also link 7 and the flange, the orientation
-//     being held fixed) - is tested against the envelope grown by each body's radius + margin,
+//     with the tool (the endoscope; on the Franka also link 7 and the flange, at the start
+//     orientation turned by the smallest rotation to the reference's tool axis when it has one,
+//     as the controller turns it; else held fixed) - is tested against the envelope grown by each body's radius + margin,
 //     exactly along each body's axis segment (its smallest sigma, segment_sigma.hpp).
 //     A maximal run of conflicting grid times is a conflict; its window is [first - lead,
 //     last + tail]. Conflicts whose windows, transitions included, overlap are merged: one
@@ -52,6 +53,13 @@
 //     (a part left with no hold is dropped: open = false). Each such detour records the target
 //     and what was done (PlannedDetour::target_cut, cut); the cut parts are not replanned, their
 //     residual conflicts are counted, and the barrier rows keep the clearance there.
+//  6. Rests. Where the reference comes to rest (a grid point whose speed is below rest_speed, the
+//     slowest of each such run: the junction of two rest-to-rest moves, where a dwell may be
+//     inserted), a transition under way (after 1-5) is split into two quintics meeting there at
+//     rest (do/dt = d2o/dt2 = 0) at the offset it had: the planned path stands still when the
+//     reference does, so a dwell inserted at a rest holds a point of the planned path with
+//     nothing in motion. Before, the offset froze there mid-transition at its full rate (a step
+//     of the nominal's velocity) and the tip overshot. Measured in docs/inspection.md.
 // The QP's barrier and limit rows are unchanged: the plan moves the nominal only, safety never
 // depends on it. A conflict with no open side within max_offset gets no detour (recorded).
 #pragma once
@@ -81,6 +89,7 @@ struct GuidancePlanOptions {
   double offset_tolerance = 2e-4; // m, bisection tolerance
   int directions = 32;            // candidate directions (evenly spaced around the path)
   int max_replans = 6;
+  double rest_speed = 5e-4;       // m/s, the reference is at rest below this (6 above; 0: off)
 };
 
 // A body rigid with the tip at the fixed tool orientation: the segment [a, b] (m, relative to
@@ -118,10 +127,13 @@ class GuidancePlan {
  public:
   GuidancePlan() = default;
   // envelope: as given (not grown); times/positions: the reference on the planning grid
-  // (uniform step, at least two points); bodies: PlanBody list (the tip first).
+  // (uniform step, at least two points); bodies: PlanBody list (the tip first); pins: the targets
+  // (5 below); rotations: per grid point, the turn of the tool from its start orientation (the
+  // bodies' a, b are given at the start; empty: the orientation is held).
   GuidancePlan(const std::vector<SuperEllipsoid>& envelope, const std::vector<double>& times,
                const std::vector<Eigen::Vector3d>& positions, const std::vector<PlanBody>& bodies,
-               const GuidancePlanOptions& opt = {}, const std::vector<PlanPin>& pins = {});
+               const GuidancePlanOptions& opt = {}, const std::vector<PlanPin>& pins = {},
+               const std::vector<Eigen::Matrix3d>& rotations = {});
   // The planned offset o(t) (m) and do/dt (m/s), base frame.
   void offset(double t, Eigen::Vector3d& o, Eigen::Vector3d& od) const;
   // ... and d2o/dt2 (m/s^2).
@@ -141,7 +153,8 @@ class GuidancePlan {
     double reach = 0.0;  // bounding radius of the grown set
     double outside_d2 = 0.0;  // a body segment with scaled_segment_distance2 above it is outside
   };
-  bool pose_conflicts(const Eigen::Vector3d& p, int* which = nullptr) const;
+  // The pose at grid point i (its tool rotation) with the tip at p.
+  bool pose_conflicts(std::size_t i, const Eigen::Vector3d& p, int* which = nullptr) const;
   // Every grid point i0, i0 + stride, ... and i1 clear of every grown set at the shift.
   // hint: a grid index tried first (updated to the last failing one); per thread.
   bool window_clear(std::size_t i0, std::size_t i1, const Eigen::Vector3d& shift, std::size_t stride = 1,
@@ -152,6 +165,9 @@ class GuidancePlan {
   std::vector<PlannedDetour> find_conflicts() const;
   void join_and_grow(std::vector<PlannedDetour>& raw);
   void apply_pins();  // 5
+  void find_rests();      // 6
+  void split_at_rests();
+  std::vector<double> rests_;
   std::size_t index(double t) const;
   struct Piece {  // o = a + (b - a) S((t - t0) / (t1 - t0)) on [t0, t1]
     double t0, t1;
@@ -165,6 +181,7 @@ class GuidancePlan {
   std::vector<Eigen::Vector3d> p_;
   std::vector<PlanBody> bodies_;
   std::vector<PlanPin> pins_;
+  std::vector<Eigen::Matrix3d> rotations_;
   std::vector<Set> sets_;
   std::vector<PlannedDetour> detours_;
   long residual_ = 0;
