@@ -1,6 +1,7 @@
 #include "filter_guidance.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -73,6 +74,8 @@ FilterPlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Referenc
   const long n = static_cast<long>(std::ceil((t1 - t0) / h - 1e-9));
   FilterPlan out;
   long kept = 0;
+  std::vector<Eigen::Matrix3d> rot;
+  const Eigen::Vector3d axis0 = ref.has_axis ? rs.axis_at(t0) : Eigen::Vector3d::UnitZ();
   for (long i = 0; i <= n; ++i) {
     const double t = std::min(t1, t0 + static_cast<double>(i) * h);
     Eigen::Vector3d p, v;
@@ -87,11 +90,16 @@ FilterPlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Referenc
     out.time.moving.push_back(t0 + static_cast<double>(kept) * h);
     times.push_back(t0 + static_cast<double>(kept) * h);
     pos.push_back(p);
+    if (ref.has_axis) {  // the tool turned from its start orientation to this point's axis
+      const Eigen::Vector3d a = rs.axis_at(t);
+      rot.push_back(Eigen::Quaterniond::FromTwoVectors(axis0, a).toRotationMatrix());
+    }
     ++kept;
   }
   if (times.size() < 2) {  // a reference that never moves: a plan with nothing to detour
     times.push_back(t0 + h);
     pos.push_back(pos.back());
+    if (!rot.empty()) rot.push_back(rot.back());
   }
   // The targets' pins: the plan time of each target's first row (its dwell stands still there).
   std::vector<PlanPin> pins;
@@ -115,7 +123,7 @@ FilterPlan make_plan(const std::vector<SuperEllipsoid>& envelope, const Referenc
   std::vector<PlanBody> bodies(1);
   bodies[0].radius = clearance;
   bodies.insert(bodies.end(), tool_bodies.begin(), tool_bodies.end());
-  out.plan = GuidancePlan(envelope, times, pos, bodies, opt.plan, pins);
+  out.plan = GuidancePlan(envelope, times, pos, bodies, opt.plan, pins, rot);
   return out;
 }
 
