@@ -280,6 +280,13 @@ void GuidancePlan::apply_pins() {
         } else if (m >= d.hold_end) {  // the joined transition to the next detour: seen from it
           changed = false;
           continue;
+        } else if (m >= d.conflict_begin && m <= d.conflict_end) {
+          // The reference conflicts at the target itself (a blocked target): no detour can reach
+          // it, and one would push the tool sideways beside the blade it is blocked by. The
+          // barrier rows stop the tip at the grown envelope, as without guidance.
+          d.open = false;
+          mark(d, pin.id, "dropped (the target is inside its conflict)");
+          release(k);
         } else {  // inside the hold: one detour ending before m, one starting after it
           PlannedDetour b = d;
           d.joined_next = false;

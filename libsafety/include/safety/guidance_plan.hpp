@@ -50,7 +50,8 @@
 //     ends at it (each compressed down to min_transition; shorter than that, the hold is
 //     shortened instead), a joined transition across a pin becomes a fall to zero and a rise,
 //     and a hold across a pin is split into a detour ending before it and one starting after it
-//     (a part left with no hold is dropped: open = false). Each such detour records the target
+//     (a part left with no hold is dropped: open = false); a detour whose conflict contains the
+//     pin (the reference conflicts at the target: a blocked target) is dropped. Each such detour records the target
 //     and what was done (PlannedDetour::target_cut, cut); the cut parts are not replanned, their
 //     residual conflicts are counted, and the barrier rows keep the clearance there.
 //  6. Rests. Where the reference comes to rest (a grid point whose speed is below rest_speed, the
@@ -120,7 +121,7 @@ struct PlannedDetour {
   bool open = false;                                // a clear shift was found
   int target_cut = 0;                               // a target (id) cut this detour (5 above); 0: none
   std::string cut;                                  // what it did: "rise shortened", "fall shortened",
-                                                    // "hold shortened", "split", "dropped"
+                                                    // "hold shortened", "split", "dropped ..." 
 };
 
 class GuidancePlan {
