@@ -100,11 +100,21 @@ def placement(mesh_path, rng):
     return T, R @ u, {"spin_deg": spin, "tilt_deg": tilt, "tilt_azimuth_deg": tilt_dir, "rim": where.tolist()}
 
 
+class OutOfReach(RuntimeError):
+    """fg-filter refused the reference: a row out of the arm's reach (the placement is redrawn)."""
+
+
 def run(cmd, log, ok=(0,), stdin=None, stdout=None):
     with open(log, "a") as f:
         f.write("$ " + " ".join(cmd) + "\n")
         f.flush()
+        start = f.tell()
         p = subprocess.run(["nice"] + cmd, stdin=stdin, stdout=stdout or f, stderr=f)
+    if p.returncode == 2 and os.path.basename(cmd[0]) == "fg-filter":
+        with open(log) as f:
+            f.seek(start)
+            if "out of the arm's reach" in f.read():
+                raise OutOfReach("a reference row out of the arm's reach")
     if p.returncode not in ok:
         raise RuntimeError("%s exited %d (log %s)" % (os.path.basename(cmd[0]), p.returncode, log))
     return p.returncode
@@ -250,7 +260,20 @@ def path_distance(P, Q, step=5):
 
 
 def one_case(i, seed, args, panda):
+    """Case i; a placement whose reference the arm cannot reach is drawn again (up to 6 times,
+    the same random stream going on), the count in res["placements"]."""
     rng = random.Random(seed * 1000 + i)
+    for attempt in range(1, 7):
+        try:
+            res = one_placement(i, seed, args, panda, rng)
+        except OutOfReach:
+            continue
+        res["placements"] = attempt
+        return res
+    raise RuntimeError("6 placements out of the arm's reach")
+
+
+def one_placement(i, seed, args, panda, rng):
     mesh_name = MESHES[i % len(MESHES)]
     mesh = os.path.join(ROOT, "testdata", mesh_name + ".stl")
     d = os.path.join(args.out, "case%02d" % i)
@@ -369,20 +392,21 @@ def judge(res):
     v["tip, shaft, links outside; shaft >= 1 mm; limits (checker)"] = (
         c["tip_inside_rows"] == 0 and c["links_pass"] and c["shaft_clearance_m"] >= 1e-3 and c["limits_pass"])
     dwell = max(res["path_with_to_without_m"], res["path_without_to_with_m"])
-    res["dwell_strict"] = dwell <= 1e-3
+    res["dwell_strict"] = bool(dwell <= 1e-3)
     v["dwells: fg-hocbf's path difference within 1 mm of hocbf's (the tracking lag)"] = \
         dwell <= res["hocbf_path_difference_m"] + 1e-3
     v["fg-verify --transform accepted"] = res["verify_rc"] == 0
-    res["verdicts"] = v
-    res["pass"] = all(v.values())
+    res["verdicts"] = {k: bool(x) for k, x in v.items()}
+    res["pass"] = all(res["verdicts"].values())
 
 
 def table(res):
     mm = lambda x: "-" if x is None else "%.2f" % (1e3 * x)  # noqa: E731
     pl = res["placement"]
-    out = ["### case %d (seed %d): %s, spin %.1f deg, tilt %.1f deg (azimuth %.0f), rim at [%.3f, %.3f, %.3f] m"
+    out = ["### case %d (seed %d): %s, spin %.1f deg, tilt %.1f deg (azimuth %.0f), rim at [%.3f, %.3f, %.3f] m%s"
            % (res["case"], res["seed"], res["mesh"], pl["spin_deg"], pl["tilt_deg"], pl["tilt_azimuth_deg"],
-              *pl["rim"]),
+              *pl["rim"], "" if res.get("placements", 1) == 1 else
+              " (placement %d: the earlier ones out of the arm's reach)" % res["placements"]),
            "", "dwells (s): start %.2f, targets %s, between %s, end %.2f" % (
                res["dwells"]["start"], ", ".join("%.2f" % x for x in res["dwells"]["target"]),
                ", ".join("%.2f" % x for x in res["dwells"]["between"]), res["dwells"]["end"]), "",
