@@ -51,6 +51,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+sys.dont_write_bytecode = True  # no __pycache__ in scripts/
 import check_trajectory as ct  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -379,7 +380,7 @@ def one_placement(i, seed, args, panda, rng):
 
 
 def judge(res):
-    """The case's verdicts (the brief's must-shows), in res["verdicts"], and res["pass"]."""
+    """The case's verdicts (what the inspection job must show), in res["verdicts"], and res["pass"]."""
     v = {}
     reach = [tg for tg in res["targets"] if not tg["blocked"]]
     blk = [tg for tg in res["targets"] if tg["blocked"]]
