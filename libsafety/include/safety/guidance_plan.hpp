@@ -51,9 +51,10 @@
 //     shortened instead), a joined transition across a pin becomes a fall to zero and a rise,
 //     and a hold across a pin is split into a detour ending before it and one starting after it
 //     (a part left with no hold is dropped: open = false); a detour whose conflict contains the
-//     pin (the reference conflicts at the target: a blocked target) is dropped. Each such detour records the target
-//     and what was done (PlannedDetour::target_cut, cut); the cut parts are not replanned, their
-//     residual conflicts are counted, and the barrier rows keep the clearance there.
+//     pin (the reference conflicts at the target: a blocked target) is dropped. Each such detour
+//     records the target and what was done (PlannedDetour::target_cut, cut); the cut parts are
+//     not replanned, their residual conflicts are counted, and the barrier rows keep the
+//     clearance there. (The splits of 6 keep o = 0 at a pin: a piece ending there ends at 0.)
 //  6. Rests. Where the reference comes to rest (a grid point whose speed is below rest_speed, the
 //     slowest of each such run: the junction of two rest-to-rest moves, where a dwell may be
 //     inserted), a transition under way (after 1-5) is split into two quintics meeting there at
