@@ -15,9 +15,7 @@ first, then hecc_impeller_sector3):
              two reachable targets at random depths (20-55 % of a centreline from its outer end) and
              sideways offsets (up to 40 % of the free half-width) in two random passages, each
              checked here to keep the tip, and the shaft along its straight approach, more than the
-             filter's clearances (+1 mm) outside the envelope, and link 7 (a cylinder of 0.095 m
-             about the axis behind the flange) 3 mm outside it (after 200 tries the depth range
-             opens to 0-55 %); and one blocked target, a centreline
+             filter's clearances (+1 mm) outside the envelope; and one blocked target, a centreline
              point moved to 2 mm from a blade (inside the grown envelope);
   reference  from a start entry: per target a straight approach along the chord from the
              passage's outer station (tool axis along it), 1 s settle, its dwell, the way back,
@@ -64,9 +62,6 @@ RATE = 100.0
 SPEED = 0.05       # m/s, mean speed of a move
 STANDOFF = 0.03    # m outside the passage's outer station
 SETTLE = 1.0       # s at rest before a target's dwell
-# Link 7's fitted capsules (libsafety/src/franka_bodies.cpp) lie within 0.093 m of the tool axis
-# and reach from about 0.017 m beyond the flange to 0.08 m behind it (frame 7 z 0.074-0.082).
-WRIST_RADIUS, WRIST_BACK = 0.095, 0.05
 
 
 def fail(msg):
@@ -165,7 +160,7 @@ def choose_targets(env, passages, rng, n_reach=2):
         k = order[len(goals) % len(order)] if tries < 200 else rng.choice(usable)
         tries += 1
         pts, widths, on_a, on_b = centreline(passages[k])
-        f = rng.uniform(0.2, 0.55) if tries <= 200 else rng.uniform(0.0, 0.55)
+        f = rng.uniform(0.2, 0.55)
         c, i, u = along(pts, f)
         a = on_a[i] + (on_a[i + 1] - on_a[i]) * u
         b = on_b[i] + (on_b[i + 1] - on_b[i]) * u
@@ -176,10 +171,6 @@ def choose_targets(env, passages, rng, n_reach=2):
         if clear_of(env, p, p)[0] < need_tip:
             continue
         if clear_of(env, entry - axis * TOOL_LENGTH, p)[0] < need_shaft:  # the shaft along the whole approach
-            continue
-        # The wrist (link 7 and the flange: within WRIST_RADIUS of the axis, from the flange to
-        # WRIST_BACK behind it) along the whole approach.
-        if clear_of(env, entry - axis * (TOOL_LENGTH + WRIST_BACK), p - axis * TOOL_LENGTH)[0] < WRIST_RADIUS + 0.003:
             continue
         goals.append({"point": p, "outer": pts[0], "passage": k, "blocked": False, "depth": f, "side": side})
     if len(goals) < n_reach:
