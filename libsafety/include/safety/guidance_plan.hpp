@@ -1,4 +1,4 @@
-// Planned force guidance: fg-hocbf's default (`--guidance plan`), beyond the paper (issue 13).
+// Planned force guidance: fg-hocbf's default (`--guidance plan`), beyond the paper.
 //
 // The paper's guidance (guidance.hpp, `--guidance paper`) reacts when the reference meets a
 // judgment set (eqs. 15-17), picks an axis by eq. 18's proxy score, pushes with a fixed bound
@@ -77,13 +77,10 @@ struct GuidancePlanOptions {
   double grid_step = 0.005;       // s, planning grid
   // m, kept beyond each body's grown sets by the planned poses. 0: the barrier rows keep the
   // clearance, and the check is exact along each body's segment (no sampling gap to cover).
-  // Measured (docs/guidance.md): 0.005 -> 0.003 -> 0 each lowered the random-scene detours, and
-  // simulation 2's detour from 0.083 m (0.003) to 0.071 m.
   double margin = 0.0;
   double lead = 0.15;             // s, the shift is complete this long before the conflict
   double tail = 0.15;             // s, and held this long after it
-  // m/s^2, peak acceleration of the offset's transitions: 0.5 (was 1.0) makes them longer and
-  // flatter, simulation 2's extra path 0.150 -> 0.148 m at margin 0 (docs/guidance.md).
+  // m/s^2, peak acceleration of the offset's transitions (lower: longer, flatter transitions).
   double lateral_accel = 0.5;
   double min_transition = 0.3;    // s, shortest transition
   double max_offset = 0.25;       // m, largest shift searched
