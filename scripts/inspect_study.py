@@ -31,9 +31,9 @@ first, then hecc_impeller_sector3):
              the shaft and the link meshes never inside the envelope, the shaft's surface >= 1 mm
              outside it, no limit above 1; the tip's path with dwells within 1 mm of the path
              without (both ways: the largest distance from a point of either path to the other),
-             and the same for hocbf; a case passes when fg-hocbf's difference is within 1 mm of hocbf's
-             (the tip's tracking lag: with no dwell the tip does not reach the rests; the strict
-             1 mm is reported beside it).
+             and the same for hocbf, and fg-hocbf's difference within 1 mm of hocbf's (hocbf has
+             no guidance: what is left of the difference there is the tip's tracking lag, with no
+             dwell the tip does not reach the rests). A case passes when every check holds.
 Prints a table per case and a summary line; exit 0 when every case passes, 1 otherwise, 2 on a
 set-up error. Needs numpy (/usr/bin/python3 on Debian). Results: docs/inspection.md.
 """
@@ -394,7 +394,8 @@ def judge(res):
         c["tip_inside_rows"] == 0 and c["links_pass"] and c["shaft_clearance_m"] >= 1e-3 and c["limits_pass"])
     dwell = max(res["path_with_to_without_m"], res["path_without_to_with_m"])
     res["dwell_strict"] = bool(dwell <= 1e-3)
-    v["dwells: fg-hocbf's path difference within 1 mm of hocbf's (the tracking lag)"] = \
+    v["dwells: fg-hocbf's path with dwells within 1 mm of its path without"] = res["dwell_strict"]
+    v["dwells: fg-hocbf's path difference within 1 mm of hocbf's (guidance unchanged by dwells)"] = \
         dwell <= res["hocbf_path_difference_m"] + 1e-3
     v["fg-verify --transform accepted"] = res["verify_rc"] == 0
     res["verdicts"] = {k: bool(x) for k, x in v.items()}
