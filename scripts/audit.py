@@ -158,7 +158,8 @@ def obj(v, t, gap=" ", indent=""):
         "".join(f"{indent if i % 2 else ''}f{gap}{a + 1}{gap}{b + 1}{gap}{c + 1}\n" for i, (a, b, c) in enumerate(t))
 
 
-def glb(v, t, lie=0, json_len=None):
+def gltf_doc(v, t):
+    """(glTF JSON dict, binary chunk): positions and uint32 indices in one buffer (no uri)."""
     pos = b"".join(struct.pack("<3f", *p) for p in v)
     idx = b"".join(struct.pack("<3I", *tri) for tri in t)
     binc = pos + idx
@@ -170,6 +171,11 @@ def glb(v, t, lie=0, json_len=None):
          "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": len(pos)},
                          {"buffer": 0, "byteOffset": len(pos), "byteLength": len(idx)}],
          "buffers": [{"byteLength": len(binc)}]}
+    return j, binc
+
+
+def glb(v, t, lie=0, json_len=None):
+    j, binc = gltf_doc(v, t)
     js = json.dumps(j).encode()
     js += b" " * (-len(js) % 4)
     total = 12 + 8 + len(js) + 8 + len(binc)

@@ -23,7 +23,7 @@ testdata/malformed or in a fuzz corpus, generated from --seed:
 """
 import json, os, re, resource, shutil, signal, struct, subprocess, time
 
-from audit import box, case, cloud, envelope, glb, grid_box, obj, reference, stl, write
+from audit import box, case, cloud, envelope, glb, gltf_doc, grid_box, obj, reference, stl, write
 
 NOBODY = 65534
 
@@ -64,18 +64,8 @@ def ply_mesh(v, t, fmt="ascii", comment=b"", count_type="uchar", index_type="int
 def gltf_json(v, t, mutate=None, uri=None):
     """A glTF with the binary as a data URI (or `uri`); `mutate(j)` edits the JSON first."""
     import base64
-    pos = b"".join(struct.pack("<3f", *p) for p in v)
-    idx = b"".join(struct.pack("<3I", *tri) for tri in t)
-    binc = pos + idx
-    j = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-         "accessors": [{"bufferView": 0, "componentType": 5126, "count": len(v), "type": "VEC3",
-                        "min": [min(p[k] for p in v) for k in range(3)], "max": [max(p[k] for p in v) for k in range(3)]},
-                       {"bufferView": 1, "componentType": 5125, "count": 3 * len(t), "type": "SCALAR"}],
-         "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": len(pos)},
-                         {"buffer": 0, "byteOffset": len(pos), "byteLength": len(idx)}],
-         "buffers": [{"byteLength": len(binc),
-                      "uri": uri or "data:application/octet-stream;base64," + base64.b64encode(binc).decode()}]}
+    j, binc = gltf_doc(v, t)
+    j["buffers"][0]["uri"] = uri or "data:application/octet-stream;base64," + base64.b64encode(binc).decode()
     if mutate:
         mutate(j)
     return json.dumps(j)

@@ -7,20 +7,11 @@
 #include <cstdint>
 #include <string>
 
-#include "envelope/core/mesh.hpp"
-#include "formats/error.hpp"
+#include "mesh_reader_fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   static const char* names[] = {"fuzz.stl", "fuzz.ply", "fuzz.obj", "fuzz.off", "fuzz.gltf", "fuzz.glb", "fuzz.dae", "fuzz"};
   const std::string name = names[data[0] % 8];
-  const std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
-  try {
-    const fg::TriangleMesh m = fg::read_mesh_without_assimp(bytes, name);
-    for (const auto& t : m.triangles)
-      for (int k = 0; k < 3; ++k)
-        if (t[k] < 0 || static_cast<std::size_t>(t[k]) >= m.vertices.size()) __builtin_trap();
-  } catch (const fg::InputError&) {
-  }
-  return 0;
+  return fg_fuzz::read_one(data + 1, size - 1, name.c_str());
 }

@@ -1,7 +1,8 @@
-// One mesh reader under libFuzzer with a fixed file name (scripts/fuzz.sh): the same body as
-// mesh_fuzz.cpp, without its first byte picking the extension, so a round on one target spends
-// all its time in one reader (OBJ, OFF, the glTF/GLB check, the COLLADA check). Read or
-// InputError; anything else, or a triangle index out of range, is a finding.
+// The body of every mesh fuzz target (scripts/fuzz.sh): read the bytes as the named file; a
+// read or an InputError is fine; anything else, or a triangle index out of range, is a finding.
+// mesh_fuzz.cpp picks the extension from the first byte; the one-reader targets (OBJ, OFF, the
+// glTF/GLB check, the COLLADA check) use a fixed name, so a round spends all its time in one
+// reader.
 #pragma once
 #include <cstddef>
 #include <cstdint>
