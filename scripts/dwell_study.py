@@ -23,6 +23,10 @@ import tempfile
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.dont_write_bytecode = True  # no __pycache__ in scripts/
+from inspect_study import path_distance  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WAYPOINTS = [(0.503, 0.002, 0.42), (0.52, 0.002, 0.318), (0.58, 0.002, 0.22)]
 
@@ -52,17 +56,6 @@ def path(f):
     r = list(csv.DictReader(open(f)))
     return (np.array([float(x["t"]) for x in r]), np.array([[float(x[c]) for c in "xyz"] for x in r]),
             np.array([[float(x[c]) for c in ("xr", "yr", "zr")] for x in r]))
-
-
-def path_distance(P, Q, step=5):
-    A, B = Q[:-1], Q[1:]
-    AB = B - A
-    L = np.maximum((AB * AB).sum(1), 1e-300)
-    worst = 0.0
-    for p in P[::step]:
-        u = np.clip(((p - A) * AB).sum(1) / L, 0, 1)
-        worst = max(worst, float(np.linalg.norm(A + AB * u[:, None] - p, axis=1).min()))
-    return worst
 
 
 def main():

@@ -11,23 +11,13 @@
 #include "safety/guidance_plan.hpp"
 #include "safety/metrics.hpp"
 #include "safety/point_robot.hpp"
+#include "plate_scene.hpp"
 
 namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-// A thin plate with normal y, long axis x (half-width w), height z (half-height hgt).
-fg::SuperEllipsoid plate(const Vec3& c, double w, double hgt, double t = 0.002) {
-  fg::SuperEllipsoid se;
-  se.center = c;
-  se.rotation.setIdentity();
-  se.semi_axes = Vec3(w, hgt, t);
-  se.rotation.col(0) = Vec3::UnitX();
-  se.rotation.col(1) = Vec3::UnitZ();
-  se.rotation.col(2) = -Vec3::UnitY();
-  se.exponent = 3.0;
-  return se;
-}
+using fg_test::plate;
 
 // A straight reference along -y from y0 to y1 at x, z, speed v, sampled on the plan's grid.
 void line(double x, double z, double y0, double y1, double v, double h, std::vector<double>& t,

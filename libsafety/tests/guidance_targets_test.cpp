@@ -13,22 +13,13 @@
 #include "safety/metrics.hpp"
 #include "safety/nominal.hpp"
 #include "safety/point_robot.hpp"
+#include "plate_scene.hpp"
 
 namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-// A thin plate with normal y, long axis x (half-width w), height z (half-height hgt).
-fg::SuperEllipsoid plate(const Vec3& c, double w, double hgt, double t = 0.002) {
-  fg::SuperEllipsoid se;
-  se.center = c;
-  se.semi_axes = Vec3(w, hgt, t);
-  se.rotation.col(0) = Vec3::UnitX();
-  se.rotation.col(1) = Vec3::UnitZ();
-  se.rotation.col(2) = -Vec3::UnitY();
-  se.exponent = 3.0;
-  return se;
-}
+using fg_test::plate;
 
 // Along -y at x = 0.52, z = 0.3 (through the plate's +x half) at 0.1 m/s, 100 rows/s: from
 // y = 0.1 to y_target, 0.5 s of settling there, then `dwell` s at rest (target 1 when `mark`),
