@@ -3,6 +3,7 @@
 # run checked by scripts/check_trajectory.py; prints a markdown table (also OUT/table.md).
 #   BIN=folder of fg-scene, fg-sample, fg-cluster, fg-fit, fg-filter (default build/bin)
 #   PY=python with numpy (default /usr/bin/python3); SEED0=first seed (default 7001)
+#   FILTER_ARGS=extra fg-filter options for both methods (default none)
 # Scene i (seed SEED0 + i): a thin symmetric NACA blade (a plate: thickness 4-8 % of a
 # 0.06-0.10 m chord, span 0.06-0.10 m) laid about flat (roll 90 +- 20 deg, pitch +- 15, yaw +- 30)
 # with its centre in x 0.45-0.55, y -0.03-0.03, z 0.27-0.35 m; its envelope by
@@ -18,6 +19,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 BIN=${BIN:-$HERE/../build/bin}
 PY=${PY:-/usr/bin/python3}
 SEED0=${SEED0:-7001}
+read -r -a EXTRA <<< "${FILTER_ARGS:-}"
 for t in fg-scene fg-sample fg-cluster fg-fit fg-filter; do
   [ -x "$BIN/$t" ] || { echo "arm_study: error: $BIN/$t: not an executable (set BIN)" >&2; exit 2; }
 done
@@ -75,7 +77,7 @@ for k in range(301):  # the 2 s move, then a 1 s dwell at its end (the task's ta
 PY
   for method in fg-hocbf hocbf; do
     "$BIN/fg-filter" --envelope "$D/env.json" --method "$method" "$D/ref.csv" -o "$D/$method.csv" \
-      --report "$D/$method.json" 2> "$D/$method.err"
+      --report "$D/$method.json" "${EXTRA[@]}" 2> "$D/$method.err"
     frc=$?
     if [ "$frc" -eq 2 ]; then
       rows+=("| $seed | $kind | $method | 2: $(head -c 80 "$D/$method.err" | tr '|\n' '/ ') | | | | | | | | |")

@@ -179,138 +179,159 @@ void GuidancePlan::join_and_grow(std::vector<PlannedDetour>& raw) {
 }
 
 // 5. Every pin gets a zero offset: the detours whose profile is non-zero there are cut.
+namespace {
+
+// Records on d that pin `id` cut it, and how.
+void mark_cut(PlannedDetour& d, int id, const std::string& what) {
+  if (d.target_cut == 0) d.target_cut = id;
+  if (d.cut.find(what) == std::string::npos) d.cut += (d.cut.empty() ? "" : ", ") + what;
+}
+
+// d's profile is zero from m on (d not joined to the next detour; its hold may end after m);
+// fl: the shortest transition.
+void end_before(PlannedDetour& d, double m, int id, double fl) {
+  if (d.hold_end + d.fall < m || (d.hold_end + d.fall == m && d.fall > 0.0)) return;  // o(m) = 0
+  if (m - d.hold_end >= fl) {
+    d.fall = m - d.hold_end;
+    mark_cut(d, id, "fall shortened");
+    return;
+  }
+  d.hold_end = m - fl;
+  d.fall = fl;
+  if (d.hold_end < d.hold_begin) {  // no time left to hold the shift before m
+    d.open = false;
+    mark_cut(d, id, "dropped");
+    return;
+  }
+  mark_cut(d, id, "hold shortened");
+}
+
+// d's profile is zero until m (d not joined from the previous detour).
+void start_after(PlannedDetour& d, double m, int id, double fl) {
+  if (d.hold_begin - d.rise > m || (d.hold_begin - d.rise == m && d.rise > 0.0)) return;  // o(m) = 0
+  if (d.hold_begin - m >= fl) {
+    d.rise = d.hold_begin - m;
+    mark_cut(d, id, "rise shortened");
+    return;
+  }
+  d.hold_begin = m + fl;
+  d.rise = fl;
+  if (d.hold_begin > d.hold_end) {  // no time left to hold the shift after m
+    d.open = false;
+    mark_cut(d, id, "dropped");
+    return;
+  }
+  mark_cut(d, id, "hold shortened");
+}
+
+}  // namespace
+
+std::size_t GuidancePlan::next_open(std::size_t k) const {
+  std::size_t n = k + 1;
+  while (n < detours_.size() && !detours_[n].open) ++n;
+  return n;
+}
+
+std::size_t GuidancePlan::prev_open(std::size_t k) const {
+  for (std::size_t j = k; j-- > 0;)
+    if (detours_[j].open) return j;
+  return detours_.size();
+}
+
+// The open detour before k, when it is joined to k, falls to zero over its own transition
+// instead.
+void GuidancePlan::unjoin_previous(std::size_t k) {
+  const std::size_t p = prev_open(k);
+  if (p < detours_.size() && detours_[p].joined_next) {
+    detours_[p].joined_next = false;
+    detours_[p].fall = std::clamp(t_.back() - detours_[p].hold_end, 0.0, transition_time(detours_[p].shift, opt_));
+  }
+}
+
+// A detour that stops being open releases the transition joined to it: its neighbours fall to
+// zero and rise from it instead, over their own transition times.
+void GuidancePlan::release(std::size_t k) {
+  unjoin_previous(k);
+  if (detours_[k].joined_next) {
+    detours_[k].joined_next = false;
+    const std::size_t n = next_open(k);
+    if (n < detours_.size())
+      detours_[n].rise = std::clamp(detours_[n].hold_begin - t_.front(), 0.0, transition_time(detours_[n].shift, opt_));
+  }
+}
+
+// Pin at m inside detour k's hold: one detour ending before m, one starting after it.
+void GuidancePlan::split_hold(std::size_t k, double m, int id) {
+  const double fl = opt_.min_transition;
+  PlannedDetour& d = detours_[k];
+  PlannedDetour b = d;
+  d.joined_next = false;
+  d.fall = transition_time(d.shift, opt_);
+  d.conflict_end = std::min(d.conflict_end, m);
+  b.conflict_begin = std::max(b.conflict_begin, m);
+  b.rise = transition_time(b.shift, opt_);
+  end_before(d, m, id, fl);
+  start_after(b, m, id, fl);
+  mark_cut(d, id, "split");
+  mark_cut(b, id, "split");
+  const bool a_open = d.open;
+  detours_.insert(detours_.begin() + static_cast<long>(k) + 1, b);
+  if (!a_open) unjoin_previous(k);  // d may have been joined from the previous detour
+  if (!detours_[k + 1].open) release(k + 1);
+}
+
+// Pin at m against detour k: false when the pin leaves k's profile alone (zero there), or
+// lies in the joined transition to the next detour (that detour sees it); else k is cut.
+bool GuidancePlan::cut_at_pin(std::size_t k, double m, int id) {
+  const double fl = opt_.min_transition;
+  PlannedDetour& d = detours_[k];
+  const std::size_t pk = prev_open(k), nk = next_open(k);
+  const bool joined_in = pk < detours_.size() && detours_[pk].joined_next;
+  const double s0 = joined_in ? detours_[pk].hold_end : d.hold_begin - d.rise;
+  const double s1 = d.joined_next && nk < detours_.size() ? detours_[nk].hold_begin : d.hold_end + d.fall;
+  // o(m) != 0: inside the support, or at its end when that is a hold (no fall) or joined
+  const bool at_end = m == s1 && (d.joined_next || !(d.fall > 0.0));
+  if (!(m > s0 && (m < s1 || at_end))) return false;
+  if (m <= d.hold_begin && joined_in) {  // the joined transition from the previous detour
+    PlannedDetour& p = detours_[pk];
+    p.joined_next = false;
+    p.fall = transition_time(p.shift, opt_);
+    d.rise = transition_time(d.shift, opt_);
+    end_before(p, m, id, fl);
+    start_after(d, m, id, fl);
+    mark_cut(p, id, "split");
+    mark_cut(d, id, "split");
+    if (!p.open) release(pk);
+    if (!d.open) release(k);
+  } else if (m <= d.hold_begin) {
+    start_after(d, m, id, fl);
+    if (!d.open) release(k);
+  } else if (m >= d.hold_end && !d.joined_next) {
+    end_before(d, m, id, fl);
+    if (!d.open) release(k);
+  } else if (m >= d.hold_end) {  // the joined transition to the next detour: seen from it
+    return false;
+  } else if (m >= d.conflict_begin && m <= d.conflict_end) {
+    // The reference conflicts at the target itself (a blocked target): no detour can reach it,
+    // and one would push the tool sideways beside the blade it is blocked by. The barrier rows
+    // stop the tip at the grown envelope, as without guidance.
+    d.open = false;
+    mark_cut(d, id, "dropped (the target is inside its conflict)");
+    release(k);
+  } else {
+    split_hold(k, m, id);
+  }
+  return true;
+}
+
 void GuidancePlan::apply_pins() {
   if (pins_.empty() || detours_.empty()) return;
-  const double fl = opt_.min_transition;
-  auto mark = [](PlannedDetour& d, int id, const std::string& what) {
-    if (d.target_cut == 0) d.target_cut = id;
-    if (d.cut.find(what) == std::string::npos) d.cut += (d.cut.empty() ? "" : ", ") + what;
-  };
-  // d's profile is zero from m on (d not joined to the next detour; its hold may end after m).
-  auto end_before = [&](PlannedDetour& d, double m, int id) {
-    if (d.hold_end + d.fall < m || (d.hold_end + d.fall == m && d.fall > 0.0)) return;  // o(m) = 0
-    if (m - d.hold_end >= fl) {
-      d.fall = m - d.hold_end;
-      mark(d, id, "fall shortened");
-      return;
-    }
-    d.hold_end = m - fl;
-    d.fall = fl;
-    if (d.hold_end < d.hold_begin) {  // no time left to hold the shift before m
-      d.open = false;
-      mark(d, id, "dropped");
-      return;
-    }
-    mark(d, id, "hold shortened");
-  };
-  // d's profile is zero until m (d not joined from the previous detour).
-  auto start_after = [&](PlannedDetour& d, double m, int id) {
-    if (d.hold_begin - d.rise > m || (d.hold_begin - d.rise == m && d.rise > 0.0)) return;  // o(m) = 0
-    if (d.hold_begin - m >= fl) {
-      d.rise = d.hold_begin - m;
-      mark(d, id, "rise shortened");
-      return;
-    }
-    d.hold_begin = m + fl;
-    d.rise = fl;
-    if (d.hold_begin > d.hold_end) {  // no time left to hold the shift after m
-      d.open = false;
-      mark(d, id, "dropped");
-      return;
-    }
-    mark(d, id, "hold shortened");
-  };
-  auto next_open = [&](std::size_t k) {
-    std::size_t n = k + 1;
-    while (n < detours_.size() && !detours_[n].open) ++n;
-    return n;
-  };
-  auto prev_open = [&](std::size_t k) {
-    for (std::size_t j = k; j-- > 0;)
-      if (detours_[j].open) return j;
-    return detours_.size();
-  };
-  // A detour that stops being open releases the transition joined to it: its neighbours fall
-  // to zero and rise from it instead, over their own transition times.
-  auto release = [&](std::size_t k) {
-    const std::size_t p = prev_open(k);
-    if (p < detours_.size() && detours_[p].joined_next) {
-      detours_[p].joined_next = false;
-      detours_[p].fall = std::clamp(t_.back() - detours_[p].hold_end, 0.0, transition_time(detours_[p].shift, opt_));
-    }
-    if (detours_[k].joined_next) {
-      detours_[k].joined_next = false;
-      const std::size_t n = next_open(k);
-      if (n < detours_.size())
-        detours_[n].rise = std::clamp(detours_[n].hold_begin - t_.front(), 0.0, transition_time(detours_[n].shift, opt_));
-    }
-  };
+  // One cut per pass, then every pin against the changed detours again, until none cuts.
   for (int pass = 0; pass < 1000; ++pass) {
     bool changed = false;
     for (const PlanPin& pin : pins_) {
-      const double m = pin.t;
-      for (std::size_t k = 0; k < detours_.size() && !changed; ++k) {
-        PlannedDetour& d = detours_[k];
-        if (!d.open) continue;
-        const std::size_t pk = prev_open(k), nk = next_open(k);
-        const bool joined_in = pk < detours_.size() && detours_[pk].joined_next;
-        const double s0 = joined_in ? detours_[pk].hold_end : d.hold_begin - d.rise;
-        const double s1 = d.joined_next && nk < detours_.size() ? detours_[nk].hold_begin : d.hold_end + d.fall;
-        // o(m) != 0: inside the support, or at its end when that is a hold (no fall) or joined
-        const bool at_end = m == s1 && (d.joined_next || !(d.fall > 0.0));
-        if (!(m > s0 && (m < s1 || at_end))) continue;
-        changed = true;
-        if (m <= d.hold_begin && joined_in) {  // the joined transition from the previous detour
-          PlannedDetour& p = detours_[pk];
-          p.joined_next = false;
-          p.fall = transition_time(p.shift, opt_);
-          d.rise = transition_time(d.shift, opt_);
-          end_before(p, m, pin.id);
-          start_after(d, m, pin.id);
-          mark(p, pin.id, "split");
-          mark(d, pin.id, "split");
-          if (!p.open) release(pk);
-          if (!d.open) release(k);
-        } else if (m <= d.hold_begin) {
-          start_after(d, m, pin.id);
-          if (!d.open) release(k);
-        } else if (m >= d.hold_end && !d.joined_next) {
-          end_before(d, m, pin.id);
-          if (!d.open) release(k);
-        } else if (m >= d.hold_end) {  // the joined transition to the next detour: seen from it
-          changed = false;
-          continue;
-        } else if (m >= d.conflict_begin && m <= d.conflict_end) {
-          // The reference conflicts at the target itself (a blocked target): no detour can reach
-          // it, and one would push the tool sideways beside the blade it is blocked by. The
-          // barrier rows stop the tip at the grown envelope, as without guidance.
-          d.open = false;
-          mark(d, pin.id, "dropped (the target is inside its conflict)");
-          release(k);
-        } else {  // inside the hold: one detour ending before m, one starting after it
-          PlannedDetour b = d;
-          d.joined_next = false;
-          d.fall = transition_time(d.shift, opt_);
-          d.conflict_end = std::min(d.conflict_end, m);
-          b.conflict_begin = std::max(b.conflict_begin, m);
-          b.rise = transition_time(b.shift, opt_);
-          end_before(d, m, pin.id);
-          start_after(b, m, pin.id);
-          mark(d, pin.id, "split");
-          mark(b, pin.id, "split");
-          const bool a_open = d.open;
-          detours_.insert(detours_.begin() + static_cast<long>(k) + 1, b);
-          if (!a_open) {  // d may have been joined from the previous detour
-            const std::size_t p = prev_open(k);
-            if (p < detours_.size() && detours_[p].joined_next) {
-              detours_[p].joined_next = false;
-              detours_[p].fall =
-                  std::clamp(t_.back() - detours_[p].hold_end, 0.0, transition_time(detours_[p].shift, opt_));
-            }
-          }
-          if (!detours_[k + 1].open) release(k + 1);
-        }
-      }
+      for (std::size_t k = 0; k < detours_.size() && !changed; ++k)
+        if (detours_[k].open) changed = cut_at_pin(k, pin.t, pin.id);
       if (changed) break;
     }
     if (!changed) break;

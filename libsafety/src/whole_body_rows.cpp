@@ -38,6 +38,18 @@ WholeBodyRows::WholeBodyRows(const std::vector<SuperEllipsoid>& envelope, const 
   hint_.assign(n, -1.0);
 }
 
+double sliding_term(double hss, double hst, double s, double tau) {
+  // h(s* + x, t + r) - h(s*, t + r) ~ hst r x + hss x^2 / 2 on x in [-s, 1 - s] (the axis): its
+  // minimum over x at r = tau is the drop of the minimum below the fixed point's value; 2 drop / tau^2
+  // as an acceleration. Unclamped it is hst^2 / hss for every tau.
+  if (!(tau > 0.0) || hst == 0.0) return 0.0;
+  const double lo = -s, hi = 1.0 - s;
+  double x = hss > 0.0 ? -hst * tau / hss : (hst > 0.0 ? lo : hi);
+  x = std::clamp(x, lo, hi);
+  const double drop = -(hst * tau * x + 0.5 * std::max(hss, 0.0) * x * x);
+  return std::max(drop, 0.0) * 2.0 / (tau * tau);
+}
+
 void accel_row_to_decision(BarrierRow& row, const Eigen::Vector3d& drift, const Eigen::Matrix<double, 3, 7>& B,
                            ConstraintRows::Row& a) {
   const double gd = row.a.dot(drift);
@@ -84,12 +96,10 @@ void WholeBodyRows::append_rows(const FrankaFrames& fr, const Vector7d& dq, cons
       accel_row_to_decision(br, J * ddq0 + point_bias_acceleration(fr, fv, cap.frame, ss.p, dq), J * Bq, a);
       if (sliding_ && ss.s > 0.0 && ss.s < 1.0) {  // sliding minimum
         const Eigen::Vector3d d = B - A;
-        const double hss = d.dot(H * d);
-        const double hst = d.dot(H * ts.velocity) + g.dot(w.cross(d));
-        if (hss > 0.0) {
-          br.psi2_free -= hst * hst / hss;
-          br.rhs += hst * hst / hss;
-        }
+        const double c = sliding_term(d.dot(H * d), d.dot(H * ts.velocity) + g.dot(w.cross(d)), ss.s,
+                                      1.0 / (bo.alpha1 + bo.alpha2));
+        br.psi2_free -= c;
+        br.rhs += c;
       }
       if (!builder.was_built(id_offset + k) && have_prev_ && br.hd + bo.alpha1 * br.h < 0.0 && late_rows_++ == 0)
         first_late_ = cap.name + " / superellipsoids[" + std::to_string(i) + "]: psi1 = " +

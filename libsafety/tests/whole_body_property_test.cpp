@@ -372,6 +372,10 @@ void run_many(int count, std::uint64_t base) {
     if (o.body_min >= 0.0 && o.worst_ratio <= 1.0) {
       EXPECT_TRUE(o.report_ok) << "scene " << i << ": the report flags a run the independent check finds clean";
     }
+    if (o.infeasible == 0 && !o.report_ok) {  // what is checked is what is enforced
+      ++mismatch;
+      ADD_FAILURE() << "scene " << i << ": the QP was feasible at every step and the verdict is unsafe";
+    }
   }
   std::printf(
       "whole body: %d scenes run of %d (kinds %d/%d/%d), body inside %d, limit violations %d, worst independent "

@@ -1,5 +1,6 @@
 // whole_body_rows.hpp: a body row's psi2 against finite differences of the barrier along the
-// motion of its (link-fixed) point, the whole-body check against an unpruned scan, culling, and
+// motion of its (link-fixed) point (--body-sliding off) and of the barrier's minimum over the
+// moving axis (on, the default), the whole-body check against an unpruned scan, culling, and
 // offset_superellipsoid (barrier.hpp) against sampled neighbourhoods.
 #include "safety/whole_body_rows.hpp"
 
@@ -36,6 +37,7 @@ TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
     const std::vector<fg::SuperEllipsoid> env = {se};
     fg::WholeBodyOptions wo;
     wo.cull_distance = 1.0;
+    wo.sliding_correction = false;
     fg::WholeBodyRows wb(env, wo, 0.0);  // tip clearance 0: no tool-end skipping
     fg::Vector7d dq, ddq0, u;
     for (int i = 0; i < 7; ++i) {
@@ -69,6 +71,83 @@ TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
     }
   }
   EXPECT_GT(checked, 20);
+}
+
+// The default rows follow the closest point as it slides: psi2 of h_min(t) = min over the axis
+// of the radial barrier, the axis moved by q(t) (finite differences of the minimum itself), on
+// ellipsoids (n = 1: curved everywhere, so the minimiser stays inside the axis over tau).
+TEST(WholeBodyRows, SlidingRowIsPsi2OfTheMinimumOverTheAxis) {
+  const fg::FrankaModel model = fg::make_franka_model();
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> N(0.0, 1.0);
+  fg::FrankaFrames fr, fe;
+  fg::franka_frames(model, model.q_ready, fr);
+  const Eigen::Vector3d tip = fr.point(8, Eigen::Vector3d(0, 0, 0.1));
+  int interior = 0;
+  for (int t = 0; t < 30; ++t) {
+    fg::SuperEllipsoid se = plate(tip + Eigen::Vector3d(0.02 + 0.03 * std::abs(N(rng)) / 2, 0.01 * N(rng), 0.05), 1.0);
+    se.semi_axes = Eigen::Vector3d(0.05, 0.04, 0.01 + 0.01 * (t % 3));
+    se.rotation << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+    const std::vector<fg::SuperEllipsoid> env = {se};
+    fg::WholeBodyOptions wo;
+    wo.cull_distance = 1.0;
+    fg::WholeBodyRows wb(env, wo, 0.0);
+    fg::Vector7d dq, ddq0, u;
+    for (int i = 0; i < 7; ++i) {
+      dq[i] = 0.3 * N(rng);
+      ddq0[i] = N(rng);
+      u[i] = N(rng);
+    }
+    const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
+    fg::BarrierOptions bo;
+    fg::ConstraintRows rows;
+    fg::BarrierRowBuilder<7> builder(wb.pairs(), 0.0, 0.0);
+    builder.begin_step();
+    wb.append_rows(fr, dq, ddq0, Bq, bo, builder, 0, rows);
+    const fg::Vector7d ddq = ddq0 + Bq * u;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const int k = rows.index[r], c = k / wb.superellipsoids();
+      const fg::BodyCapsule& cap = wb.capsules()[c];
+      const fg::SuperEllipsoid& set = wb.barrier_set(k);
+      const fg::SegmentSigma s0 = fg::segment_min_sigma(set, fr.point(cap.frame, cap.a), fr.point(cap.frame, cap.b));
+      if (!(s0.s > 1e-3 && s0.s < 1.0 - 1e-3)) continue;  // an end: the link-point test above
+      auto h = [&](double s) {  // min over the moved axis
+        fg::franka_frames(model, model.q_ready + s * dq + 0.5 * s * s * ddq, fe);
+        const fg::SegmentSigma m =
+            fg::segment_min_sigma(set, fe.point(cap.frame, cap.a), fe.point(cap.frame, cap.b), 1e-13);
+        return set.radial(m.p);
+      };
+      const double e = 1e-4, h0 = h(0), hp = h(e), hm = h(-e);
+      const double hd = (hp - hm) / (2 * e), hdd = (hp - 2 * h0 + hm) / (e * e);
+      if (h0 <= 0.0) continue;
+      const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h0;
+      EXPECT_NEAR(rows.a[r].dot(u) - rows.b[r], psi2, 1e-3 * (1 + std::abs(psi2))) << cap.name << " t " << t;
+      ++interior;
+    }
+  }
+  EXPECT_GT(interior, 10);
+}
+
+// sliding_term: hst^2 / hss while the minimiser stays on the axis over tau, the axis's end bound
+// where it would leave it (hss -> 0), never negative, 0 without sliding.
+TEST(WholeBodyRows, SlidingTermIsExactInsideAndBoundedAtTheEnds) {
+  const double tau = 1.0 / 30.0;
+  EXPECT_DOUBLE_EQ(fg::sliding_term(2.0, 0.3, 0.5, tau), 0.3 * 0.3 / 2.0);   // x = -0.005: inside
+  EXPECT_DOUBLE_EQ(fg::sliding_term(2.0, -0.3, 0.5, tau), 0.3 * 0.3 / 2.0);
+  EXPECT_EQ(fg::sliding_term(2.0, 0.0, 0.5, tau), 0.0);
+  for (double hss : {1e-30, 0.0, 1e-3, 0.1}) {
+    for (double s : {0.01, 0.3, 0.99}) {
+      for (double hst : {-50.0, -0.5, 0.5, 50.0}) {
+        const double c = fg::sliding_term(hss, hst, s, tau);
+        const double room = hst > 0 ? s : 1.0 - s;  // how far the minimiser can go
+        EXPECT_GE(c, 0.0);
+        EXPECT_LE(c, 2.0 * std::abs(hst) * room / tau * (1 + 1e-12)) << hss << " " << s << " " << hst;
+        if (hss > 0 && std::abs(hst) * tau / hss < room) {
+          EXPECT_NEAR(c, hst * hst / hss, 1e-9 * c);
+        }
+      }
+    }
+  }
 }
 
 TEST(WholeBodyRows, CheckMatchesAnUnprunedScanAndCullingDropsFarPairs) {

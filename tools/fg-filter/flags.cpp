@@ -69,6 +69,10 @@ void add_control_flags(CLI::App& app, Flags& f) {
                  "Franka: a body and a super-ellipsoid farther apart than this get no QP row at that step, m")
       ->capture_default_str();
   app.add_flag("--no-whole-body", f.no_whole_body, "Franka: guard the tip only (no rows for the endoscope shaft or the links)");
+  app.add_option("--body-sliding", f.body_sliding,
+                 "Franka: on: the whole-body rows hold the minimum over each body's axis as its closest point "
+                 "slides (psi2 less h_st^2 / h_ss); off: the closest point is held as a point fixed to its link")
+      ->capture_default_str();
   app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the limits are still checked afterwards)");
   app.add_flag("--no-retime", f.no_retime,
                "Franka: one run with the reference's clock as given (no slowing or stop where the QP needed a "
@@ -160,7 +164,7 @@ void hide_expert_flags(CLI::App& app) {
   const std::pair<const char*, std::vector<const char*>> groups[] = {
       {"Expert: controller and barriers",
        {"--stiffness", "--damping", "--barrier", "--body-barrier", "--alpha1", "--alpha2", "--cull-distance",
-        "--guide-slew", "--gain-ramp", "--margin-gain", "--margin-floor"}},
+        "--guide-slew", "--gain-ramp", "--margin-gain", "--margin-floor", "--body-sliding"}},
       {"Expert: planned guidance (--guidance plan)",
        {"--plan-margin", "--plan-lateral-accel", "--plan-lead", "--plan-max-offset"}},
       {"Expert: the paper's guidance (--guidance paper)",
@@ -233,6 +237,8 @@ void check_flags(Flags& f) {
     }
   }
   opt.whole_body.enabled = !f.no_whole_body;
+  opt.whole_body.sliding_correction =
+      cli::parse_choice<bool>("--body-sliding", f.body_sliding, {{"on", true}, {"off", false}});
   opt.joint_limits.enabled = !f.no_joint_limits;
   opt.retime.enabled = !f.no_retime;
 }

@@ -2,14 +2,14 @@
 #   . "$(dirname "$0")/lib.bash" NAME
 # checks the ctest environment (FG_BIN, FG_SOURCE_DIR, FG_TMP), makes a fresh $T = $FG_TMP/NAME,
 # and defines ok/bad (bad sets fail=1; the test ends with `exit $fail`) and blade FILE (a bundled
-# mesh: testdata/FILE, else the shared copy).
+# mesh: testdata/FILE).
 set -u
 : "${FG_BIN:?}" "${FG_SOURCE_DIR:?}" "${FG_TMP:?}"
 T="$FG_TMP/$1"; rm -rf "$T"; mkdir -p "$T"
 fail=0
 ok() { echo "ok   $*"; }
 bad() { echo "FAIL $*"; fail=1; }
-blade() { local f="$FG_SOURCE_DIR/testdata/$1"; [ -f "$f" ] || f="/work/shared/blades/meshes/$1"; echo "$f"; }
+blade() { echo "$FG_SOURCE_DIR/testdata/$1"; }
 # small_inputs: valid inputs of every kind for the bad-input scripts (limits.sh, malformed.sh):
 # MESH (rotor37), PLATE and REF (testdata/filter), and in $T cloud.ply (mesh vertices at 1 cm),
 # lab.ply (K 2), env.json (its envelope) and safe.csv (a two-row trajectory). Exits 1 if the

@@ -164,6 +164,12 @@ class GuidancePlan {
   std::vector<PlannedDetour> find_conflicts() const;
   void join_and_grow(std::vector<PlannedDetour>& raw);
   void apply_pins();  // 5
+  bool cut_at_pin(std::size_t k, double m, int id);
+  void split_hold(std::size_t k, double m, int id);
+  void release(std::size_t k);
+  void unjoin_previous(std::size_t k);
+  std::size_t next_open(std::size_t k) const;  // detours_.size() when none
+  std::size_t prev_open(std::size_t k) const;
   void find_rests();      // 6
   void split_at_rests();
   std::vector<double> rests_;

@@ -10,9 +10,10 @@
 // p*dd = J* ddq0 + dJ* dq + J* Bq u; barrier_row (barrier.hpp) in acceleration form, mapped
 // through J* Bq (accel_row_to_decision). For an interior p* the minimum slides along the
 // axis; d^2/dt^2 of min_s h = h_tt - h_st^2 / h_ss (h_ss = d^T Hess d > 0, d = axis vector), so
-// the row can subtract h_st^2 / h_ss from psi2 (WholeBodyOptions::sliding_correction; h = sigma or the radial form, whose Hessian is
-// phi' Hess sigma + phi'' grad grad^T for phi(sigma) = (sigma + 1)^(1/2n) - 1; both convex
-// along the axis, with the same minimiser).
+// the row subtracts the sliding term from psi2 (sliding_term below; WholeBodyOptions::
+// sliding_correction; h = sigma or the radial form, whose Hessian is phi' Hess sigma +
+// phi'' grad grad^T for phi(sigma) = (sigma + 1)^(1/2n) - 1; both convex along the axis, with
+// the same minimiser).
 // Sampled-data margin: as the tip's, per pair, from the QP's one BarrierRowBuilder (row id
 // id_offset + pair).
 // Culling: a pair gets no row while the axis segment is provably farther than cull_distance from
@@ -49,12 +50,11 @@ struct WholeBodyOptions {
   // plates (n = 4: sigma ~ distance^8); both gave 0 infeasible steps on the paper scene
   // (docs/filter.md).
   BarrierForm form = BarrierForm::radial;
-  // Subtract the sliding term h_st^2 / h_ss (above). Off by default: where the axis runs nearly
-  // parallel to a face h_ss is small and the term spikes; on the paper scene's guided run it
-  // made 6-32 steps infeasible (against the rate rows; docs/filter.md), 0 without it. Without it the row is exact for
-  // a minimum at an axis end and an estimate inside; the samples' whole-body check
-  // (check()) and the property test measure the result.
-  bool sliding_correction = false;
+  // Subtract the sliding term (sliding_term): the row then holds the minimum over the axis as
+  // its closest point slides, not only the link-fixed point, so a closest point sliding along the
+  // shaft cannot sink into its set (docs/filter.md, "Whole body"). Off (--body-sliding off): the
+  // row is exact for a minimum at an axis end and an estimate inside.
+  bool sliding_correction = true;
 };
 
 // The smallest barrier value over all pairs at one state, and who holds it.
@@ -85,6 +85,16 @@ struct BodyCheck {
     }
   }
 };
+
+// The sliding term subtracted from a body row's psi2 (sliding_correction): hss = d^T Hess d,
+// hst = d^T Hess v* + grad . (w x d) at the axis minimiser s in (0, 1). On the quadratic model
+// h(s + x, t + r) - h(s, t + r) = hst r x + hss x^2 / 2, the minimum over the axis
+// (x in [-s, 1 - s]) at r = tau lies `drop` below the link-fixed point's value; the term is
+// 2 drop / tau^2. While the minimiser stays on the axis over tau it is hst^2 / hss exactly
+// (d^2/dt^2 of min_s h less that of the fixed point); where it would leave the axis (an axis nearly
+// parallel to a flat face: hss -> 0, the closest point jumps to an end) the axis's end bounds
+// it by 2 |hst| (1 - s or s) / tau. tau = 1 / (alpha1 + alpha2), the barrier's response time.
+double sliding_term(double hss, double hst, double s, double tau);
 
 // A barrier row in acceleration form (barrier_row with drift 0, B = I: grad . pdd >= rhs)
 // mapped to the decision: pdd = drift + B u  ->  (B^T grad) . u >= rhs - grad . drift; psi2_free
