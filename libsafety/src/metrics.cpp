@@ -176,10 +176,11 @@ Metrics compute_metrics(const FilterResult& r, double goal_tolerance) {
 
 namespace {
 
+nlohmann::json v3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
 // Every option that changes the result, the per-body and per-limit figures, the task.
 void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
   using nlohmann::json;
-  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
   json bodies = json::object();
   auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
   bodies["tip"] = {{"inside_samples", m.entering_samples},
@@ -273,59 +274,8 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
       {"goal_tolerance", opt.goal_tolerance}};
 }
 
-}  // namespace
-
-nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt) {
+void qp_json(const FilterResult& r, nlohmann::json& j) {
   using nlohmann::json;
-  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
-  json j;
-  j["format"] = "fghocbf.filter-report";
-  j["version"] = 1;
-  j["method"] = to_string(opt.method);
-  j["robot"] = r.robot;
-  j["rate"] = opt.rate;
-  j["barrier"] = opt.barrier.form == BarrierForm::sigma ? "sigma" : "radial";
-  j["alpha1"] = opt.barrier.alpha1;
-  j["alpha2"] = opt.barrier.alpha2;
-  j["clearance"] = r.clearance;
-  j["samples"] = r.samples.size();
-  j["detour_length"] = m.detour_length;
-  j["detour_t"] = m.detour_t;
-  j["max_error"] = m.max_error;
-  j["rms_error"] = m.rms_error;
-  j["path_length"] = m.path_length;
-  j["reference_length"] = m.reference_length;
-  j["extra_path_length"] = m.extra_path_length;
-  j["smoothness"] = {{"extra_path_length", m.extra_path_length},
-                     {"peak_lateral_deviation", m.peak_lateral},
-                     {"peak_lateral_t", m.peak_lateral_t},
-                     {"lateral_reversals", m.lateral_reversals},
-                     {"rule", "lateral deviation = the part of p - p_ref across the reference velocity; a reversal = "
-                              "its direction turning by more than 90 degrees (samples with >= 5 mm of it)"}};
-  j["min_sigma"] = {{"value", m.min_sigma},
-                    {"t", m.min_sigma_t},
-                    {"position", v3(m.min_sigma_p)},
-                    {"superellipsoid", m.min_sigma_superellipsoid},
-                    {"between_samples", m.min_sigma_between}};
-  j["entering"] = {
-      {"samples", m.entering_samples},
-      {"first_t", m.enter_t},
-      {"sigma", m.enter_depth},
-      {"superellipsoid", m.enter_superellipsoid},
-      {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
-  j["safe"] = m.safe;
-  j["collision_free"] = m.collision_free;
-  j["within_limits"] = m.within_limits;
-  j["task_done"] = m.task_done;
-  j["feasible"] = r.infeasible_steps == 0;
-  verdict_json(m, r, opt, j);
-  if (r.has_joint_limits) {
-    j["joint_margins"] = {
-        {"position", {{"margin", r.position_margin}, {"joint", r.position_joint + 1}, {"t", r.position_t}}},
-        {"velocity", {{"margin", r.velocity_margin}, {"joint", r.velocity_joint + 1}, {"t", r.velocity_t}}},
-        {"torque", {{"margin", r.torque_margin}, {"joint", r.torque_joint + 1}, {"t", r.torque_t}}},
-        {"clamped_steps", r.clamped_steps}};
-  }
   j["qp"] = {{"solves", r.qp_solves},
              {"infeasible_steps", r.infeasible_steps},
              {"max_iteration_steps", r.qp_max_iterations},
@@ -337,6 +287,10 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
   j["qp"]["relaxations"] = relaxed;
   j["qp"]["relaxed_rows"] = r.relaxed_rows;
   j["qp"]["relaxed_max"] = {{"tier1", r.relaxed_max[1]}, {"tier2", r.relaxed_max[2]}, {"tier3", r.relaxed_max[3]}};
+}
+
+void retime_json(const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+  using nlohmann::json;
   json iv = json::array();
   for (const RetimeInterval& x : r.retime.intervals)
     iv.push_back({{"begin", x.begin}, {"end", x.end}, {"min_rate", x.min_rate}});
@@ -352,15 +306,18 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                  {"options", {{"max_runs", ro.max_runs}, {"factor", ro.factor}, {"min_rate", ro.min_rate},
                               {"lead", ro.lead}, {"tail", ro.tail}, {"rate_slope", ro.rate_slope},
                               {"settle", ro.settle}}}};
-  json ev = json::array();
+}
+
+nlohmann::json events_json(const FilterResult& r) {
+  nlohmann::json ev = nlohmann::json::array();
   for (const auto& e : r.events) {
     ev.push_back({{"superellipsoid", e.superellipsoid},
                   {"theta_deg", e.theta_deg},
                   {"guided", e.guided},
                   {"axis", e.axis},
                   {"sign", e.sign},
-                  {"L", json::array({e.L[0], e.L[1], e.L[2]})},
-                  {"rim_distance", json::array({e.rim_plus, e.rim_minus})},
+                  {"L", nlohmann::json::array({e.L[0], e.L[1], e.L[2]})},
+                  {"rim_distance", nlohmann::json::array({e.rim_plus, e.rim_minus})},
                   {"eta_a", e.eta_a},
                   {"direction_a", v3(e.direction_a)},
                   {"direction_b", v3(e.direction_b)},
@@ -371,32 +328,99 @@ nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const Filte
                   {"fb_start", e.t2},
                   {"fb_end", e.tb_end}});
   }
-  j["guidance_events"] = ev;
-  if (opt.method == FilterMethod::fg_hocbf) {
-    j["guidance"] = to_string(opt.guidance_mode);
-    json dt = json::array();
-    for (const auto& d : r.detours)
-      dt.push_back({{"conflict", json::array({d.conflict_begin, d.conflict_end})},
-                    {"hold", json::array({d.hold_begin, d.hold_end})},
-                    {"rise", d.rise},
-                    {"fall", d.fall},
-                    {"open", d.open},
-                    {"offset", v3(d.offset)},
-                    {"shift", d.shift},
-                    {"opposite_shift", d.opposite_shift},
-                    {"superellipsoid", d.superellipsoid},
-                    {"merged_conflicts", d.merged}});
-    for (std::size_t k = 0; k < r.detours.size(); ++k)  // only when a target cut it (guidance_plan.hpp 5)
-      if (r.detours[k].target_cut != 0) {
-        dt[k]["target_cut"] = r.detours[k].target_cut;
-        dt[k]["cut"] = r.detours[k].cut;
-      }
-    if (opt.guidance_mode == GuidanceMode::plan) {
-      j["planned_detours"] = dt;
-      j["plan_residual_conflicts"] = r.plan_residual;
-      if (!r.plan_notes.empty()) j["plan_notes"] = r.plan_notes;
+  return ev;
+}
+
+void plan_json(const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+  using nlohmann::json;
+  j["guidance"] = to_string(opt.guidance_mode);
+  json dt = json::array();
+  for (const auto& d : r.detours)
+    dt.push_back({{"conflict", json::array({d.conflict_begin, d.conflict_end})},
+                  {"hold", json::array({d.hold_begin, d.hold_end})},
+                  {"rise", d.rise},
+                  {"fall", d.fall},
+                  {"open", d.open},
+                  {"offset", v3(d.offset)},
+                  {"shift", d.shift},
+                  {"opposite_shift", d.opposite_shift},
+                  {"superellipsoid", d.superellipsoid},
+                  {"merged_conflicts", d.merged}});
+  for (std::size_t k = 0; k < r.detours.size(); ++k)  // only when a target cut it (guidance_plan.hpp 5)
+    if (r.detours[k].target_cut != 0) {
+      dt[k]["target_cut"] = r.detours[k].target_cut;
+      dt[k]["cut"] = r.detours[k].cut;
     }
+  if (opt.guidance_mode == GuidanceMode::plan) {
+    j["planned_detours"] = dt;
+    j["plan_residual_conflicts"] = r.plan_residual;
+    if (!r.plan_notes.empty()) j["plan_notes"] = r.plan_notes;
   }
+}
+
+void path_json(const Metrics& m, nlohmann::json& j) {
+  j["detour_length"] = m.detour_length;
+  j["detour_t"] = m.detour_t;
+  j["max_error"] = m.max_error;
+  j["rms_error"] = m.rms_error;
+  j["path_length"] = m.path_length;
+  j["reference_length"] = m.reference_length;
+  j["extra_path_length"] = m.extra_path_length;
+  j["smoothness"] = {{"extra_path_length", m.extra_path_length},
+                     {"peak_lateral_deviation", m.peak_lateral},
+                     {"peak_lateral_t", m.peak_lateral_t},
+                     {"lateral_reversals", m.lateral_reversals},
+                     {"rule", "lateral deviation = the part of p - p_ref across the reference velocity; a reversal = "
+                              "its direction turning by more than 90 degrees (samples with >= 5 mm of it)"}};
+}
+
+void sigma_json(const Metrics& m, nlohmann::json& j) {
+  j["min_sigma"] = {{"value", m.min_sigma},
+                    {"t", m.min_sigma_t},
+                    {"position", v3(m.min_sigma_p)},
+                    {"superellipsoid", m.min_sigma_superellipsoid},
+                    {"between_samples", m.min_sigma_between}};
+  j["entering"] = {
+      {"samples", m.entering_samples},
+      {"first_t", m.enter_t},
+      {"sigma", m.enter_depth},
+      {"superellipsoid", m.enter_superellipsoid},
+      {"rule", "sigma < -sigma_tolerance (rounding resolution of sigma), at or between samples"}};
+}
+
+}  // namespace
+
+nlohmann::json metrics_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt) {
+  nlohmann::json j;
+  j["format"] = "fghocbf.filter-report";
+  j["version"] = 1;
+  j["method"] = to_string(opt.method);
+  j["robot"] = r.robot;
+  j["rate"] = opt.rate;
+  j["barrier"] = opt.barrier.form == BarrierForm::sigma ? "sigma" : "radial";
+  j["alpha1"] = opt.barrier.alpha1;
+  j["alpha2"] = opt.barrier.alpha2;
+  j["clearance"] = r.clearance;
+  j["samples"] = r.samples.size();
+  path_json(m, j);
+  sigma_json(m, j);
+  j["safe"] = m.safe;
+  j["collision_free"] = m.collision_free;
+  j["within_limits"] = m.within_limits;
+  j["task_done"] = m.task_done;
+  j["feasible"] = r.infeasible_steps == 0;
+  verdict_json(m, r, opt, j);
+  if (r.has_joint_limits) {
+    j["joint_margins"] = {
+        {"position", {{"margin", r.position_margin}, {"joint", r.position_joint + 1}, {"t", r.position_t}}},
+        {"velocity", {{"margin", r.velocity_margin}, {"joint", r.velocity_joint + 1}, {"t", r.velocity_t}}},
+        {"torque", {{"margin", r.torque_margin}, {"joint", r.torque_joint + 1}, {"t", r.torque_t}}},
+        {"clamped_steps", r.clamped_steps}};
+  }
+  qp_json(r, j);
+  retime_json(r, opt, j);
+  j["guidance_events"] = events_json(r);
+  if (opt.method == FilterMethod::fg_hocbf) plan_json(r, opt, j);
   return j;
 }
 
