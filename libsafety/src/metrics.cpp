@@ -178,8 +178,8 @@ namespace {
 
 nlohmann::json v3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
-// Every option that changes the result, the per-body and per-limit figures, the task.
-void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+// Per guarded body: its inside counts and clearances (the tip's from the metrics).
+void bodies_json(const Metrics& m, const FilterResult& r, nlohmann::json& j) {
   using nlohmann::json;
   json bodies = json::object();
   auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
@@ -204,8 +204,11 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
     }
   }
   j["bodies"] = bodies;
-  j["body_names"] = r.body_names;  // index = the CSV's body column
-  j["late_rows"] = {{"count", r.late_rows}, {"first", r.first_late}};
+}
+
+// The limit ratios from the written columns, and libfranka's rate limiter at 1 kHz.
+void limits_json(const Metrics& m, const FilterResult& r, nlohmann::json& j) {
+  using nlohmann::json;
   auto lim = [](const Metrics::LimitRatio& l) { return json{{"ratio", l.ratio}, {"joint", l.joint + 1}, {"t", l.t}}; };
   j["limits"] = {{"q", lim(m.q)},     {"dq", lim(m.dq)},   {"ddq", lim(m.ddq)},
                  {"jerk", lim(m.jerk)}, {"tau", lim(m.tau)}, {"dtau", lim(m.dtau)},
@@ -220,6 +223,10 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
         {"rule", "differences of the written q at 1 ms against libfranka 0.8.0 rate_limiting.h's joint limits "
                  "(the --joint-trajectory file replayed by a JointPositions generator)"}};
   }
+}
+
+void task_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+  using nlohmann::json;
   j["task"] = {{"goal", v3(r.goal)},
                {"goal_tolerance", opt.goal_tolerance},
                {"final_distance", m.goal_distance},
@@ -236,6 +243,10 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                        {"dwell_held", t.dwell_held},
                        {"reason", t.reason}});
   j["task"]["targets"] = targets;
+}
+
+// Every option that changes the result, by the library's names.
+void options_json(const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
   const JointLimitOptions& jl = opt.joint_limits;
   j["options"] = {
       {"clearance", r.clearance},
@@ -272,6 +283,16 @@ void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& 
                 {"directions", opt.plan.directions}}},
       {"gain_ramp_time", r.gain_ramp_time},
       {"goal_tolerance", opt.goal_tolerance}};
+}
+
+// Every option that changes the result, the per-body and per-limit figures, the task.
+void verdict_json(const Metrics& m, const FilterResult& r, const FilterOptions& opt, nlohmann::json& j) {
+  bodies_json(m, r, j);
+  j["body_names"] = r.body_names;  // index = the CSV's body column
+  j["late_rows"] = {{"count", r.late_rows}, {"first", r.first_late}};
+  limits_json(m, r, j);
+  task_json(m, r, opt, j);
+  options_json(r, opt, j);
 }
 
 void qp_json(const FilterResult& r, nlohmann::json& j) {
