@@ -2,6 +2,7 @@
 #include "formats/trajectory_csv.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -184,6 +185,21 @@ static void read_targets(const std::vector<double>& col, Reference& ref, const s
   }
 }
 
+// Three optional columns that come together or not at all (vx, vy, vz; ax, ay, az): false when
+// none is there.
+static bool read_triple(const Table& table, const std::array<const char*, 3>& c, std::vector<double>& a,
+                        std::vector<double>& b, std::vector<double>& d, const std::string& name) {
+  if (!table.has(c[0]) && !table.has(c[1]) && !table.has(c[2])) return false;
+  for (const char* k : c)
+    if (!table.has(k))
+      throw InputError(name + ": header: missing column '" + k + "' (" + c[0] + ", " + c[1] + ", " + c[2] +
+                       " come together or not at all)");
+  a = table.get(c[0]);
+  b = table.get(c[1]);
+  d = table.get(c[2]);
+  return true;
+}
+
 Reference to_reference(const Table& table, const std::string& name) {
   Reference ref;
   if (table.rows.size() < 2)
@@ -196,26 +212,10 @@ Reference to_reference(const Table& table, const std::string& name) {
   ref.x = table.get("x");
   ref.y = table.get("y");
   ref.z = table.get("z");
-  const bool vx = table.has("vx"), vy = table.has("vy"), vz = table.has("vz");
-  if (vx || vy || vz) {
-    for (const char* c : {"vx", "vy", "vz"})
-      if (!table.has(c))
-        throw InputError(name + ": header: missing column '" + c + "' (vx, vy, vz come together or not at all)");
-    ref.vx = table.get("vx");
-    ref.vy = table.get("vy");
-    ref.vz = table.get("vz");
-    ref.has_velocity = true;
-  }
+  ref.has_velocity = read_triple(table, {"vx", "vy", "vz"}, ref.vx, ref.vy, ref.vz, name);
   if (table.has("target")) read_targets(table.get("target"), ref, name);
-  const bool ax = table.has("ax"), ay = table.has("ay"), az = table.has("az");
-  if (ax || ay || az) {
-    for (const char* c : {"ax", "ay", "az"})
-      if (!table.has(c))
-        throw InputError(name + ": header: missing column '" + c + "' (ax, ay, az come together or not at all)");
-    ref.ax = table.get("ax");
-    ref.ay = table.get("ay");
-    ref.az = table.get("az");
-    ref.has_axis = true;
+  ref.has_axis = read_triple(table, {"ax", "ay", "az"}, ref.ax, ref.ay, ref.az, name);
+  if (ref.has_axis) {
     for (std::size_t i = 0; i < ref.ax.size(); ++i) {
       const double l = std::sqrt(ref.ax[i] * ref.ax[i] + ref.ay[i] * ref.ay[i] + ref.az[i] * ref.az[i]);
       if (!(std::abs(l - 1.0) <= 1e-3))
