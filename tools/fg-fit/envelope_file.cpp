@@ -45,6 +45,11 @@ void report(const FitEnvelopeResult& r, const FitEnvelopeOptions& fo, const Poin
                 (fo.faces ? "every one of " + std::to_string(cloud.faces.size()) + " faces enclosed"
                           : "cover radius " + cli::qty(fo.cover_radius, "m")));
   if (fo.fit.method != FitMethod::optimal) return;
+  if (fo.refine > 0)
+    cli::debug("refinement: " + cli::qty(r.unrefined_volume, "m^3") + " before it, " +
+               std::to_string(r.refine_rounds) + " Lloyd rounds, " + std::to_string(r.shifts) + " shifts; " +
+               std::to_string(r.shift_screens) + " shift candidates screened, " +
+               std::to_string(r.shift_screens_reused) + " not screened again");
   // Clusters taken from fg-cluster's fits (fit_cache.hpp) went through no stage here.
   const std::size_t fitted_here = r.superellipsoids.size() - static_cast<std::size_t>(r.reused);
   if (fitted_here == 0) {

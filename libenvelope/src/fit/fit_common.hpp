@@ -63,6 +63,8 @@ struct RefineStats {
   long moved = 0;                // element moves summed over rounds
   int merge_splits = 0;          // merge-split moves taken
   int shifts = 0;                // boundary shifts taken
+  long shift_screens = 0;        // shift candidates screened (warm refits of both clusters)
+  long shift_screens_reused = 0; // shift candidates whose screen was reused (unchanged pair, same set)
   std::vector<double> volumes;   // total volume before the first round and after each
 };
 

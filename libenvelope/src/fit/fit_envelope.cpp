@@ -277,6 +277,7 @@ void refine_clusters(const std::vector<Eigen::Vector3d>& points, const std::vect
       detail::refine_partition(el, owner, shapes, cl.normals, fo, opt.refine, opt.parallel, opt.merge_split, opt.shift,
                                opt.refine_min_gain);
   r.refine_rounds = st.iterations, r.refine_moves = st.moved, r.merge_splits = st.merge_splits, r.shifts = st.shifts;
+  r.shift_screens = st.shift_screens, r.shift_screens_reused = st.shift_screens_reused;
   // New sets (each pool point once per cluster), counts and shapes.
   std::vector<std::vector<Eigen::Vector3d>> sets(K);
   std::vector<std::vector<char>> seen(K, std::vector<char>(el.pool.size(), 0));

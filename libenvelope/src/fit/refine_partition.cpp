@@ -293,6 +293,119 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
   return true;
 }
 
+// A boundary-shift candidate: the elements of cluster i whose level in j is at most tau move to
+// j; si, sj are the two warm refits when ok, gain = the volume the pair loses.
+struct ShiftCand {
+  int i = 0, j = 0;
+  double tau = 0.0;
+  bool ok = false;
+  SuperEllipsoid si, sj;
+  double gain = 0.0;
+};
+
+// The state and screens of the last shift_boundaries call. A candidate's screen is a
+// deterministic function of its two clusters' elements, shapes and normals (and the fixed
+// options), so a pair whose two clusters are unchanged since is not screened again: the reused
+// result is the same to the bit.
+struct ShiftMemo {
+  bool valid = false;
+  std::vector<int> owner;
+  std::vector<SuperEllipsoid> shapes;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<ShiftCand> cand;
+  long screened = 0, reused = 0;  // candidates screened / taken from the memo or the narrower band
+};
+
+bool same_shape(const SuperEllipsoid& a, const SuperEllipsoid& b) {
+  return a.center == b.center && a.rotation == b.rotation && a.semi_axes == b.semi_axes && a.exponent == b.exponent;
+}
+
+// Per cluster: 1 when its elements, shape and normal are those of the memo's call.
+std::vector<char> unchanged_clusters(const ShiftMemo& memo, const std::vector<int>& owner,
+                                     const std::vector<SuperEllipsoid>& shapes,
+                                     const std::vector<Eigen::Vector3d>& normals) {
+  const std::size_t K = shapes.size();
+  std::vector<char> same(K, 0);
+  if (!memo.valid || memo.shapes.size() != K) return same;
+  for (std::size_t k = 0; k < K; ++k) same[k] = same_shape(shapes[k], memo.shapes[k]) && normals[k] == memo.normals[k];
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] != memo.owner[e]) same[owner[e]] = same[memo.owner[e]] = 0;
+  return same;
+}
+
+// Screens the candidates of the ordered pair (i, j) in both bands (cd[0]: 1.1, cd[1]: 1.5) with
+// warm refits of a third of the budget. The wider band moving the same elements (its set holds
+// the narrower one's, so equal counts mean equal sets) is the same candidate.
+void screen_pair(const ElementSets& el, const std::vector<int>& owner, const std::vector<SuperEllipsoid>& shapes,
+                 const std::vector<Eigen::Vector3d>& normals, const FitOptions& screen, const std::vector<int>& mark,
+                 ShiftCand* cd, long& screened) {
+  long moved[2] = {0, 0}, left[2] = {0, 0};
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == cd[0].i)
+      for (int b = 0; b < 2; ++b) {
+        const bool in = may_be_within(shapes[cd[b].j], el, e, cd[b].tau) &&
+                        element_level(shapes[cd[b].j], el, e) <= cd[b].tau;
+        ++(in ? moved[b] : left[b]);
+      }
+  for (int b = 0; b < 2; ++b) {
+    ShiftCand& c = cd[b];
+    if (b == 1 && moved[1] == moved[0]) {
+      const double tau = c.tau;
+      c = cd[0], c.tau = tau;
+      return;
+    }
+    if (moved[b] == 0 || left[b] == 0) continue;
+    ++screened;
+    std::vector<int> next(owner), m(mark);
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] == c.i && may_be_within(shapes[c.j], el, e, c.tau) && element_level(shapes[c.j], el, e) <= c.tau)
+        next[e] = c.j;
+    SuperEllipsoid a, s;
+    if (!warm_fit(owned_points(el, next, c.i, m), normals[c.i], shapes[c.i], screen, a)) continue;
+    if (!warm_fit(owned_points(el, next, c.j, m), normals[c.j], shapes[c.j], screen, s)) continue;
+    c.si = a, c.sj = s, c.ok = true;
+    c.gain = shapes[c.i].volume() + shapes[c.j].volume() - a.volume() - s.volume();
+  }
+}
+
+// Every ordered pair's candidates screened (in parallel, one slot each), pairs of two unchanged
+// clusters taken from the memo; the memo then holds this call's state and screens.
+std::vector<ShiftCand> screen_shifts(const ElementSets& el, const std::vector<int>& owner,
+                                     const std::vector<SuperEllipsoid>& shapes,
+                                     const std::vector<Eigen::Vector3d>& normals, const FitOptions& screen,
+                                     bool parallel, const std::vector<int>& mark, ShiftMemo& memo) {
+  const int K = static_cast<int>(shapes.size());
+  static constexpr double kBands[] = {1.1, 1.5};  // a band of 3.0 was never the best
+  std::vector<ShiftCand> cand;
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j < K; ++j)
+      if (i != j)
+        for (double tau : kBands) {
+          ShiftCand c;
+          c.i = i, c.j = j, c.tau = tau;
+          cand.push_back(c);
+        }
+  const std::vector<char> same = unchanged_clusters(memo, owner, shapes, normals);
+  std::vector<long> screened(cand.size() / 2, 0);
+  auto one = [&](std::size_t p) {
+    ShiftCand* cd = &cand[2 * p];
+    if (same[cd[0].i] && same[cd[0].j]) {
+      cd[0] = memo.cand[2 * p], cd[1] = memo.cand[2 * p + 1];
+      return;
+    }
+    screen_pair(el, owner, shapes, normals, screen, mark, cd, screened[p]);
+  };
+  if (parallel)
+    tbb::parallel_for(std::size_t(0), screened.size(), one);
+  else
+    for (std::size_t p = 0; p < screened.size(); ++p) one(p);
+  for (const long n : screened) memo.screened += n;
+  memo.reused += static_cast<long>(cand.size());
+  for (const long n : screened) memo.reused -= n;
+  memo.valid = true, memo.owner = owner, memo.shapes = shapes, memo.normals = normals, memo.cand = cand;
+  return cand;
+}
+
 // One boundary shift (reassign boundary elements to the neighbouring super-ellipsoid whose
 // volume grows least): for every ordered pair (i, j) and each band tau, the elements of i
 // whose level in j is at most tau (those just outside j, and any inside it) move to j; i is
@@ -301,16 +414,7 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
 // fall by more than min_gain of the total. Lloyd's zero-growth moves cannot make these: j must grow.
 bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vector<SuperEllipsoid>& shapes,
                       const std::vector<Eigen::Vector3d>& normals, const FitOptions& fit, bool parallel,
-                      double min_gain, const std::vector<int>& mark) {
-  const int K = static_cast<int>(shapes.size());
-  static constexpr double kBands[] = {1.1, 1.5};  // a band of 3.0 was never the best
-  struct Cand {
-    int i = 0, j = 0;
-    double tau = 0.0;
-    bool ok = false;
-    SuperEllipsoid si, sj;
-    double gain = 0.0;
-  };
+                      double min_gain, const std::vector<int>& mark, ShiftMemo& memo) {
   // Candidates are screened with a third of the fit's evaluations per search step; the one taken
   // is refitted with the full budget, and taken only if it still gains.
   // The neighbour j must turn to take the shifted elements and i to shrink around what is left:
@@ -320,37 +424,7 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   full.step_tolerance = std::min(fit.step_tolerance, 1e-4);
   FitOptions screen = full;
   screen.evaluations = std::max(5, fit.evaluations / 3);
-  std::vector<Cand> cand;
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j < K; ++j)
-      if (i != j)
-        for (double tau : kBands) {
-          Cand c;
-          c.i = i, c.j = j, c.tau = tau;
-          cand.push_back(c);
-        }
-  const auto within = [&](const Cand& cd, std::size_t e) {
-    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_level(shapes[cd.j], el, e) <= cd.tau;
-  };
-  const auto screen_one = [&](Cand& cd) {
-    long moved = 0, left = 0;
-    for (std::size_t e = 0; e < owner.size(); ++e)
-      if (owner[e] == cd.i) ++(within(cd, e) ? moved : left);
-    if (moved == 0 || left == 0) return;
-    std::vector<int> next(owner), m(mark);
-    for (std::size_t e = 0; e < owner.size(); ++e)
-      if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
-    SuperEllipsoid a, b;
-    if (!warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], shapes[cd.i], screen, a)) return;
-    if (!warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], shapes[cd.j], screen, b)) return;
-    cd.si = a, cd.sj = b, cd.ok = true;
-    cd.gain = shapes[cd.i].volume() + shapes[cd.j].volume() - a.volume() - b.volume();
-  };
-  auto one = [&](std::size_t c) { screen_one(cand[c]); };
-  if (parallel)
-    tbb::parallel_for(std::size_t(0), cand.size(), one);
-  else
-    for (std::size_t c = 0; c < cand.size(); ++c) one(c);
+  std::vector<ShiftCand> cand = screen_shifts(el, owner, shapes, normals, screen, parallel, mark, memo);
   double total = 0.0;
   for (const auto& sh : shapes) total += sh.volume();
   long best = -1;
@@ -358,10 +432,13 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   for (std::size_t c = 0; c < cand.size(); ++c)
     if (cand[c].ok && cand[c].gain > best_gain) best_gain = cand[c].gain, best = static_cast<long>(c);
   if (best < 0) return false;
-  Cand& cd = cand[best];
+  ShiftCand& cd = cand[best];
+  const auto within = [&](std::size_t e) {
+    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_level(shapes[cd.j], el, e) <= cd.tau;
+  };
   std::vector<int> next(owner);
   for (std::size_t e = 0; e < owner.size(); ++e)
-    if (owner[e] == cd.i && within(cd, e)) next[e] = cd.j;
+    if (owner[e] == cd.i && within(e)) next[e] = cd.j;
   {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed)
     std::vector<int> m(mark);
     SuperEllipsoid a, b;
@@ -407,7 +484,10 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner,
       lloyd_rounds(el, owner, shapes, normals, fit, iterations, parallel, min_gain, mark, st);
     }
   };
-  moves(shift_moves, st.shifts, [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
+  ShiftMemo memo;
+  moves(shift_moves, st.shifts,
+        [&] { return shift_boundaries(el, owner, shapes, normals, fit, parallel, min_gain, mark, memo); });
+  st.shift_screens = memo.screened, st.shift_screens_reused = memo.reused;
   moves(merge_split_moves, st.merge_splits,
         [&] { return merge_split(el, owner, shapes, normals, fit, parallel, min_gain, mark); });
   return st;

@@ -78,6 +78,9 @@ struct FitEnvelopeResult {
   long refine_moves = 0;                        // with refine: element moves summed over rounds
   int merge_splits = 0;                         // with refine: merge-split moves taken
   int shifts = 0;                               // with refine: boundary shifts taken
+  long shift_screens = 0;                       // with shift: candidates screened (warm refits)
+  long shift_screens_reused = 0;                // with shift: candidates not screened again (their two
+                                                // clusters unchanged, or the same set as the narrower band)
   std::string message;                          // why, when cannot_enclose
   // Per super-ellipsoid, the cluster's digest and the fit before the final enclosure pass
   // (fit_cache.hpp), what a later fit_envelope of the same clusters may take as `known`; empty
