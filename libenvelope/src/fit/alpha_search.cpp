@@ -32,9 +32,11 @@ struct Evaluator {
 
   // The objective of one clustering: the proxy (fast objective with the optimal method) or the
   // full fit; +infinity when the clusters cannot be fitted (a degenerate cluster at this alpha).
-  double volume(const std::vector<int>& labels, bool full, FitEnvelopeResult* keep = nullptr) const {
+  double volume(const std::vector<int>& labels, bool full, FitEnvelopeResult* keep = nullptr,
+                const std::vector<KnownFit>* known = nullptr) const {
     FitEnvelopeOptions fo = opt.fit;
     fo.parallel = opt.parallel;
+    fo.known = known;
     try {
       FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
                                 ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)
@@ -241,7 +243,14 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
         if (same[j] == j && kms[j].labels == kms[i].labels) same[i] = j;
       if (same[i] == i) fresh.push_back(i);
     }
-    run(fresh.size(), [&](std::size_t f) { full[fresh[f]] = ev.volume(kms[fresh[f]].labels, true, &fits[fresh[f]]); });
+    // One after the other (each fit's clusters in parallel), every fit given the clusters the
+    // earlier ones fitted (fit_cache.hpp): a cluster that two alphas or seeds share is fitted once,
+    // and the digest makes the taken shape the cold fit's to the bit.
+    std::vector<KnownFit> known;
+    for (const std::size_t i : fresh) {
+      full[i] = ev.volume(kms[i].labels, true, &fits[i], &known);
+      known.insert(known.end(), fits[i].fitted.begin(), fits[i].fitted.end());
+    }
     std::size_t w = cand.size();
     for (std::size_t i = 0; i < cand.size(); ++i) {
       full[i] = full[same[i]];
