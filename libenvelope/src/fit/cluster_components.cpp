@@ -1,6 +1,10 @@
 #include "envelope/fit/cluster_components.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <exception>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -12,6 +16,45 @@ int find_root(std::vector<int>& up, int v) {
   while (up[v] != v) v = up[v] = up[up[v]];
   return v;
 }
+struct PartResult {
+  bool ok = true;
+  double alpha = 0.0, volume = 0.0;
+  int evaluations = 0;
+  KMeansResult km;
+  std::exception_ptr error;
+};
+
+// One part (vertices `members`, its faces renumbered to them) clustered on its own: the alpha
+// search of Remark 1, or normal k-means at the given alpha.
+PartResult cluster_part(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                        const std::vector<int>& members, const std::vector<std::array<int, 3>>& faces, int k,
+                        const ComponentClusterOptions& opt) {
+  std::vector<Eigen::Vector3d> P, N;
+  P.reserve(members.size()), N.reserve(members.size());
+  for (int v : members) P.push_back(points[v]), N.push_back(normals[v]);
+  std::vector<double> W;
+  if (opt.area_weights) W = mesh_vertex_areas(P, faces);
+  const std::vector<double>* weights = opt.area_weights ? &W : nullptr;
+  PartResult out;
+  if (!opt.search_alpha) {
+    KMeansOptions ko = opt.search.kmeans;
+    ko.k = k;
+    ko.weights = weights;
+    out.km = normal_kmeans(P, N, ko);
+    out.alpha = ko.alpha;
+    return out;
+  }
+  AlphaSearchOptions so = opt.search;
+  so.kmeans.k = k;
+  so.fit.faces = &faces;
+  so.kmeans.weights = weights;
+  so.progress = nullptr;  // parts run concurrently: progress is counted in parts
+  AlphaSearchResult s = search_alpha(P, N, so);
+  out.ok = s.status == AlphaSearchResult::Status::ok;
+  out.alpha = s.alpha, out.volume = s.volume, out.evaluations = s.evaluations, out.km = std::move(s.clustering);
+  return out;
+}
+
 }  // namespace
 
 std::vector<int> mesh_components(std::size_t n, const std::vector<std::array<int, 3>>& faces, int* count) {
@@ -85,41 +128,40 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
     for (std::size_t j = 0; j < members[c].size(); ++j) local[members[c][j]] = static_cast<int>(j);
   for (const auto& f : faces) part_faces[r.part[f[0]]].push_back({local[f[0]], local[f[1]], local[f[2]]});
 
+  // Every part on its own (concurrently, one slot each), then gathered in part order: the
+  // result, and which part's error or status is reported (the lowest), do not depend on
+  // scheduling.
+  std::vector<PartResult> got(static_cast<std::size_t>(parts));
+  std::mutex progress_lock;
+  int finished = 0;
+  tbb::parallel_for(0, parts, [&](int c) {
+    try {
+      got[c] = cluster_part(points, normals, members[c], part_faces[c], r.part_k[c], opt);
+    } catch (...) {
+      got[c].error = std::current_exception();
+    }
+    if (opt.search.progress) {
+      const std::lock_guard<std::mutex> hold(progress_lock);
+      opt.search.progress(static_cast<double>(++finished) / parts);
+    }
+  });
   r.labels.assign(n, -1);
   int offset = 0;
   for (int c = 0; c < parts; ++c) {
-    std::vector<Eigen::Vector3d> P, N;
-    P.reserve(members[c].size()), N.reserve(members[c].size());
-    for (int v : members[c]) P.push_back(points[v]), N.push_back(normals[v]);
-    std::vector<double> W;
-    if (opt.area_weights) W = mesh_vertex_areas(P, part_faces[c]);
-    const std::vector<double>* weights = opt.area_weights ? &W : nullptr;
-    KMeansResult km;
-    if (opt.search_alpha) {
-      AlphaSearchOptions so = opt.search;
-      so.kmeans.k = r.part_k[c];
-      so.fit.faces = &part_faces[c];
-      so.kmeans.weights = weights;
-      const AlphaSearchResult s = search_alpha(P, N, so);
-      if (s.status != AlphaSearchResult::Status::ok) {
-        r.status = ComponentClusterResult::Status::no_feasible_alpha;
-        r.failed_part = c;
-        return r;
-      }
-      r.alphas.push_back(s.alpha);
-      r.volumes.push_back(s.volume);
-      r.volume += s.volume;
-      r.evaluations += s.evaluations;
-      km = s.clustering;
-    } else {
-      KMeansOptions ko = opt.search.kmeans;
-      ko.k = r.part_k[c];
-      ko.weights = weights;
-      km = normal_kmeans(P, N, ko);
-      r.alphas.push_back(ko.alpha);
+    if (got[c].error) std::rethrow_exception(got[c].error);
+    if (!got[c].ok) {
+      r.status = ComponentClusterResult::Status::no_feasible_alpha;
+      r.failed_part = c;
+      return r;
     }
-    r.iterations += km.iterations;
-    for (std::size_t j = 0; j < members[c].size(); ++j) r.labels[members[c][j]] = offset + km.labels[j];
+    r.alphas.push_back(got[c].alpha);
+    if (opt.search_alpha) {
+      r.volumes.push_back(got[c].volume);
+      r.volume += got[c].volume;
+      r.evaluations += got[c].evaluations;
+    }
+    r.iterations += got[c].km.iterations;
+    for (std::size_t j = 0; j < members[c].size(); ++j) r.labels[members[c][j]] = offset + got[c].km.labels[j];
     offset += r.part_k[c];
   }
   return r;

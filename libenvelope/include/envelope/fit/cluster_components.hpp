@@ -9,8 +9,9 @@
 // clustered on its own: the alpha search of Remark 1 per part (its volume is a sum over parts,
 // so the best alpha of each part is the best for the whole), or the given fixed alpha. Labels of
 // part c are offset by the clusters of parts 0..c-1. Parts are numbered in order of their
-// lowest vertex index. Deterministic (the parts run one after the other, each as search_alpha /
-// normal_kmeans would on that part alone).
+// lowest vertex index. Deterministic: the parts run concurrently, each as search_alpha /
+// normal_kmeans would on that part alone, and are gathered in part order (the lowest part's
+// error or status is the one reported). search.progress counts finished parts.
 #pragma once
 #include <Eigen/Core>
 #include <array>
