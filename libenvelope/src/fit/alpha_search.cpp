@@ -26,9 +26,10 @@ struct Evaluator {
   int done = 0;
 
   // The clustering of the best alpha so far (smallest volume, ties to the smallest alpha: the
-  // rule of the final choice), so that it is not computed twice.
+  // rule of the final choice), and of every alpha evaluated, so that none is computed twice.
   double best_alpha = 0.0, best_volume = kInf;
   KMeansResult best_clustering;
+  std::map<double, KMeansResult> clusterings;
 
   // The objective of one clustering: the proxy (fast objective with the optimal method) or the
   // full fit; +infinity when the clusters cannot be fitted (a degenerate cluster at this alpha).
@@ -74,7 +75,8 @@ struct Evaluator {
     for (std::size_t i = 0; i < fresh.size(); ++i) {
       cache[fresh[i]] = v[i];
       if (v[i] < best_volume || (v[i] == best_volume && std::isfinite(v[i]) && fresh[i] < best_alpha))
-        best_alpha = fresh[i], best_volume = v[i], best_clustering = std::move(km[i]);
+        best_alpha = fresh[i], best_volume = v[i], best_clustering = km[i];
+      clusterings[fresh[i]] = std::move(km[i]);
       history.emplace_back(fresh[i], v[i]);
       ++done;
       if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(done) / budget));
@@ -180,7 +182,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     const ThicknessResult t = measure_thickness(points, normals);
     if (t.status == ThicknessResult::Status::ok) o2.fit.fit.thickness = t.thickness;
   }
-  Evaluator ev{points, normals, o2, {}, {}, budget, 0, 0.0, kInf, {}};
+  Evaluator ev{points, normals, o2, {}, {}, budget, 0, 0.0, kInf, {}, {}};
   if (opt.method == AlphaSearchMethod::ga)
     run_ga(ev, o2);
   else
@@ -226,8 +228,11 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
         for (std::size_t i = 0; i < n; ++i) f(i);
     };
     run(cand.size(), [&](std::size_t i) {  // the proxy's winner keeps its clustering
+      const auto known = ev.clusterings.find(cand[i].first);
       if (cand[i] == std::make_pair(r.alpha, seed)) {
         kms[i] = r.clustering;
+      } else if (cand[i].second == seed && known != ev.clusterings.end()) {  // evaluated in the search
+        kms[i] = known->second;
       } else {
         KMeansOptions ko = o2.kmeans;
         ko.alpha = cand[i].first, ko.seed = cand[i].second;
