@@ -3,7 +3,8 @@
 prints and writes a table, it never fails on a figure).
 
   python3 scripts/benchmarks.py [--bin build/bin] [--old-bin DIR] [--repeat 3]
-                                [--extra-meshes DIR] [--only GROUPS] [-o docs/benchmarks.md]
+                                [--extra-meshes DIR] [--only GROUPS] [--ks 6,12,24,48]
+                                [-o docs/benchmarks.md]
   python3 scripts/benchmarks.py --merge PART.md|PART.log ... -o docs/benchmarks.md
       (groups run as separate processes, e.g. side by side on a loaded machine, each with -o
       PART.md; --merge writes one file: every part's header lines, then every part's tables; a
@@ -11,7 +12,7 @@ prints and writes a table, it never fails on a figure).
 
 Groups (--only, comma-separated; default all):
   n        rotor37_blade, random cloud (fg-sample --points N --seed 1), N = 5k, 20k, 80k, 200k, K 6
-  k        rotor37_blade, 20k points, K = 6, 12, 24, 48
+  k        rotor37_blade, 20k points, K = 6, 12, 24, 48 (--ks: another list)
   sectors  the bundled sectors as fg-sample's default mesh cloud: rotor37_sector5 K 20,
            hecc_impeller_sector3 K 48
   tight    every bundled single blade at 20k points, K 6, and every *.stl in --extra-meshes
@@ -191,6 +192,7 @@ def main():
     ap.add_argument('--repeat', type=int, default=3)
     ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (group tight)')
     ap.add_argument('--only', default='stages,n,k,sectors,tight,effort')
+    ap.add_argument('--ks', default='6,12,24,48', help='the K values of group k, comma-separated')
     ap.add_argument('-o', '--output', default='', help='write the markdown here (e.g. docs/benchmarks.md)')
     ap.add_argument('--merge', nargs='+', default=[], help='merge the markdown of separate runs')
     a = ap.parse_args()
@@ -256,7 +258,7 @@ def main():
             sections.append(('Time and volume against N (rotor37_blade, K 6)', rows))
         if 'k' in groups:
             rows = []
-            for k in (6, 12, 24, 48):
+            for k in (int(x) for x in a.ks.split(',')):
                 rows += run_case('rotor37_blade 20k points', cloud(r37, '--points 20000', 'n20000'), k,
                                  chains(b, old, k), a.repeat, tmp, mesh_volume(r37))
             sections.append(('Time and volume against K (rotor37_blade, 20k points)', rows))
