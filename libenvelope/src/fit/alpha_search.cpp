@@ -38,6 +38,7 @@ struct Evaluator {
     FitEnvelopeOptions fo = opt.fit;
     fo.parallel = opt.parallel;
     fo.known = known;
+    if (full && opt.rerank_thickness > 0.0) fo.fit.thickness = opt.rerank_thickness;
     try {
       FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
                                 ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)

@@ -1,8 +1,10 @@
 #include "envelope/fit/cluster_cloud.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "envelope/fit/cluster_components.hpp"
+#include "fit_common.hpp"
 #include "formats/envelope_json.hpp"
 
 namespace fg {
@@ -20,6 +22,15 @@ void by_parts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eige
   co.search = opt.search;
   co.search.kmeans.k = c.k;
   co.search_alpha = !opt.alpha;
+  // The re-ranking's full fits at the whole cloud's thickness, by fg-fit's rule (fit_envelope):
+  // they are then fits of the clusters fg-fit fits, and are handed down (fit_cache.hpp).
+  if (co.search_alpha && !(co.search.fit.fit.thickness > 0.0)) {
+    bool measured = false;
+    try {
+      co.search.rerank_thickness = detail::resolve_thickness(points, normals, co.search.fit.fit, measured);
+    } catch (const std::invalid_argument&) {  // paper mode on a cloud without opposite faces:
+    }                                          // each part's own rule (and its error)
+  }
   co.area_weights = opt.area_weights;
   if (opt.alpha) co.search.kmeans.alpha = *opt.alpha;
   const ComponentClusterResult r = cluster_components(points, normals, faces, co);
@@ -29,6 +40,7 @@ void by_parts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eige
   }
   c.km.labels = r.labels, c.km.iterations = r.iterations;
   c.volume = r.volume, c.evaluations = r.evaluations, c.alpha = r.alphas[0], c.part_alphas = r.alphas;
+  c.fitted = r.fitted;
   for (const double a : r.alphas)
     if (a != r.alphas[0]) c.alpha = std::nan("");
 }

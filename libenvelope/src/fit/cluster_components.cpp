@@ -21,6 +21,7 @@ struct PartResult {
   double alpha = 0.0, volume = 0.0;
   int evaluations = 0;
   KMeansResult km;
+  std::vector<KnownFit> fitted;  // the re-ranking's full fit of km's clusters, or empty
   std::exception_ptr error;
 };
 
@@ -52,6 +53,7 @@ PartResult cluster_part(const std::vector<Eigen::Vector3d>& points, const std::v
   AlphaSearchResult s = search_alpha(P, N, so);
   out.ok = s.status == AlphaSearchResult::Status::ok;
   out.alpha = s.alpha, out.volume = s.volume, out.evaluations = s.evaluations, out.km = std::move(s.clustering);
+  if (s.volume_is_full) out.fitted = std::move(s.fit.fitted);
   return out;
 }
 
@@ -161,6 +163,7 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
       r.evaluations += got[c].evaluations;
     }
     r.iterations += got[c].km.iterations;
+    r.fitted.insert(r.fitted.end(), got[c].fitted.begin(), got[c].fitted.end());
     for (std::size_t j = 0; j < members[c].size(); ++j) r.labels[members[c][j]] = offset + got[c].km.labels[j];
     offset += r.part_k[c];
   }

@@ -48,6 +48,10 @@ struct AlphaSearchOptions {
   int evaluations = 12;                         // budget (brent); ga uses population x generations
   int rerank = 2;                               // fast objective: best proxy alphas refitted in full (+ alpha 0); 0 = off
   int restarts = 1;                             // with rerank: alpha 0 also at seeds seed+1 .. seed+restarts
+  // With rerank: > 0 = the thickness t (m) of the re-ranking's full fits, e.g. a sector's whole
+  // cloud's t when the search runs on one part, so that they are the fits fg-fit makes of the
+  // whole cloud's clusters (fit_cache.hpp); 0 = the search's own t.
+  double rerank_thickness = 0.0;
   int population = 6;                           // ga
   int generations = 2;                          // ga
   std::uint64_t seed = 1;                       // ga

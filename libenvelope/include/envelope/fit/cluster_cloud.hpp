@@ -48,7 +48,8 @@ struct ClusterCloudResult {
   std::vector<double> part_alphas;  // the alpha of every part (parts > 1)
   double volume = 0.0;              // searched: objective volume at the chosen alpha(s), m^3
   int evaluations = 0;              // searched: distinct alphas evaluated (summed over parts)
-  std::vector<KnownFit> fitted;     // the search's full fit of these clusters, or empty
+  std::vector<KnownFit> fitted;     // the search's full fit of these clusters, or empty (on a
+                                    // sector: every part's, its re-ranking at the whole cloud's t)
   std::vector<std::pair<double, double>> history;   // searched, one part: (alpha, objective volume)
   std::vector<std::pair<double, double>> reranked;  // searched, one part: (alpha, full volume)
   std::vector<std::uint64_t> reranked_seeds;        // and the k-means seed of each

@@ -48,6 +48,10 @@ struct ComponentClusterResult {
   int evaluations = 0;           // summed over parts
   int iterations = 0;            // k-means iterations, summed over parts
   int failed_part = -1;          // the part with no feasible alpha (status no_feasible_alpha)
+  // Searched with the re-ranking: every part's full fit of its chosen clusters (fit_cache.hpp
+  // digests; those of the whole cloud's clusters when search.rerank_thickness is the whole
+  // cloud's t), else empty.
+  std::vector<KnownFit> fitted;
 };
 
 // points, normals: N x 3 (metres, unit normals); faces: triangles over them (non-empty).
