@@ -130,13 +130,13 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
     for (std::size_t j = 0; j < members[c].size(); ++j) local[members[c][j]] = static_cast<int>(j);
   for (const auto& f : faces) part_faces[r.part[f[0]]].push_back({local[f[0]], local[f[1]], local[f[2]]});
 
-  // Every part on its own (concurrently, one slot each), then gathered in part order: the
-  // result, and which part's error or status is reported (the lowest), do not depend on
-  // scheduling.
+  // Every part on its own (concurrently with search.parallel, one slot each), then gathered in
+  // part order: the result, and which part's error or status is reported (the lowest), do not
+  // depend on scheduling.
   std::vector<PartResult> got(static_cast<std::size_t>(parts));
   std::mutex progress_lock;
   int finished = 0;
-  tbb::parallel_for(0, parts, [&](int c) {
+  const auto one = [&](int c) {
     try {
       got[c] = cluster_part(points, normals, members[c], part_faces[c], r.part_k[c], opt);
     } catch (...) {
@@ -146,7 +146,11 @@ ComponentClusterResult cluster_components(const std::vector<Eigen::Vector3d>& po
       const std::lock_guard<std::mutex> hold(progress_lock);
       opt.search.progress(static_cast<double>(++finished) / parts);
     }
-  });
+  };
+  if (opt.search.parallel)
+    tbb::parallel_for(0, parts, one);
+  else
+    for (int c = 0; c < parts; ++c) one(c);
   r.labels.assign(n, -1);
   int offset = 0;
   for (int c = 0; c < parts; ++c) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "envelope/fit/cluster_components.hpp"
+#include "envelope/fit/fit_envelope.hpp"
 #include "formats/envelope_json.hpp"
 #include "synthetic_sector.hpp"
 
@@ -98,6 +99,38 @@ TEST(ClusterCloud, SeparatePartsArePartByPartUnlessWhole) {
   ASSERT_EQ(whole.status, Status::ok);
   EXPECT_EQ(whole.parts, 1);
   EXPECT_TRUE(whole.part_alphas.empty());
+}
+
+// The parts' re-ranked fits are fits of the whole cloud's clusters (the whole cloud's thickness):
+// fit_envelope takes every one of them, and the result is the cold fit's to the bit.
+TEST(ClusterCloud, SectorSearchHandsDownEveryClustersFit) {
+  const Sector s = make_sector(3, 0.012, 2);
+  ClusterCloudOptions o = fast_options(6);
+  o.search.rerank = 1;
+  o.search.parallel = true;
+  const ClusterCloudResult c = fg::cluster_cloud(s.points, s.normals, s.faces, o);
+  ASSERT_EQ(c.status, Status::ok);
+  ASSERT_EQ(c.parts, 3);
+  EXPECT_EQ(c.fitted.size(), 6u);
+  fg::FitEnvelopeOptions fo;
+  fo.faces = &s.faces;
+  const fg::FitEnvelopeResult cold = fg::fit_envelope(s.points, s.normals, c.km.labels, fo);
+  fo.known = &c.fitted;
+  const fg::FitEnvelopeResult warm = fg::fit_envelope(s.points, s.normals, c.km.labels, fo);
+  EXPECT_EQ(warm.reused, 6);
+  EXPECT_EQ(cold.reused, 0);
+  ASSERT_EQ(warm.superellipsoids.size(), cold.superellipsoids.size());
+  for (std::size_t k = 0; k < cold.superellipsoids.size(); ++k) {
+    EXPECT_EQ(warm.superellipsoids[k].center, cold.superellipsoids[k].center);
+    EXPECT_EQ(warm.superellipsoids[k].rotation, cold.superellipsoids[k].rotation);
+    EXPECT_EQ(warm.superellipsoids[k].semi_axes, cold.superellipsoids[k].semi_axes);
+    EXPECT_EQ(warm.superellipsoids[k].exponent, cold.superellipsoids[k].exponent);
+  }
+  o.search.parallel = false;  // the parts one at a time: the same clustering and fits
+  const ClusterCloudResult serial = fg::cluster_cloud(s.points, s.normals, s.faces, o);
+  EXPECT_EQ(serial.km.labels, c.km.labels);
+  ASSERT_EQ(serial.fitted.size(), c.fitted.size());
+  for (std::size_t k = 0; k < c.fitted.size(); ++k) EXPECT_EQ(serial.fitted[k].digest, c.fitted[k].digest);
 }
 
 TEST(ClusterCloud, KAgainstThePartsAndPerPart) {
