@@ -26,15 +26,19 @@ struct Evaluator {
   int done = 0;
 
   // The clustering of the best alpha so far (smallest volume, ties to the smallest alpha: the
-  // rule of the final choice), so that it is not computed twice.
+  // rule of the final choice), and of every alpha evaluated, so that none is computed twice.
   double best_alpha = 0.0, best_volume = kInf;
   KMeansResult best_clustering;
+  std::map<double, KMeansResult> clusterings;
 
   // The objective of one clustering: the proxy (fast objective with the optimal method) or the
   // full fit; +infinity when the clusters cannot be fitted (a degenerate cluster at this alpha).
-  double volume(const std::vector<int>& labels, bool full, FitEnvelopeResult* keep = nullptr) const {
+  double volume(const std::vector<int>& labels, bool full, FitEnvelopeResult* keep = nullptr,
+                const std::vector<KnownFit>* known = nullptr) const {
     FitEnvelopeOptions fo = opt.fit;
     fo.parallel = opt.parallel;
+    fo.known = known;
+    if (full && opt.rerank_thickness > 0.0) fo.fit.thickness = opt.rerank_thickness;
     try {
       FitEnvelopeResult f = !full && opt.objective == AlphaObjective::fast && fo.fit.method == FitMethod::optimal
                                 ? fit_envelope_proxy(P, N, labels, fo, opt.proxy)
@@ -72,7 +76,8 @@ struct Evaluator {
     for (std::size_t i = 0; i < fresh.size(); ++i) {
       cache[fresh[i]] = v[i];
       if (v[i] < best_volume || (v[i] == best_volume && std::isfinite(v[i]) && fresh[i] < best_alpha))
-        best_alpha = fresh[i], best_volume = v[i], best_clustering = std::move(km[i]);
+        best_alpha = fresh[i], best_volume = v[i], best_clustering = km[i];
+      clusterings[fresh[i]] = std::move(km[i]);
       history.emplace_back(fresh[i], v[i]);
       ++done;
       if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(done) / budget));
@@ -178,7 +183,7 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
     const ThicknessResult t = measure_thickness(points, normals);
     if (t.status == ThicknessResult::Status::ok) o2.fit.fit.thickness = t.thickness;
   }
-  Evaluator ev{points, normals, o2, {}, {}, budget, 0, 0.0, kInf, {}};
+  Evaluator ev{points, normals, o2, {}, {}, budget, 0, 0.0, kInf, {}, {}};
   if (opt.method == AlphaSearchMethod::ga)
     run_ga(ev, o2);
   else
@@ -224,8 +229,11 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
         for (std::size_t i = 0; i < n; ++i) f(i);
     };
     run(cand.size(), [&](std::size_t i) {  // the proxy's winner keeps its clustering
+      const auto known = ev.clusterings.find(cand[i].first);
       if (cand[i] == std::make_pair(r.alpha, seed)) {
         kms[i] = r.clustering;
+      } else if (cand[i].second == seed && known != ev.clusterings.end()) {  // evaluated in the search
+        kms[i] = known->second;
       } else {
         KMeansOptions ko = o2.kmeans;
         ko.alpha = cand[i].first, ko.seed = cand[i].second;
@@ -241,7 +249,14 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
         if (same[j] == j && kms[j].labels == kms[i].labels) same[i] = j;
       if (same[i] == i) fresh.push_back(i);
     }
-    run(fresh.size(), [&](std::size_t f) { full[fresh[f]] = ev.volume(kms[fresh[f]].labels, true, &fits[fresh[f]]); });
+    // One after the other (each fit's clusters in parallel), every fit given the clusters the
+    // earlier ones fitted (fit_cache.hpp): a cluster that two alphas or seeds share is fitted once,
+    // and the digest makes the taken shape the cold fit's to the bit.
+    std::vector<KnownFit> known;
+    for (const std::size_t i : fresh) {
+      full[i] = ev.volume(kms[i].labels, true, &fits[i], &known);
+      known.insert(known.end(), fits[i].fitted.begin(), fits[i].fitted.end());
+    }
     std::size_t w = cand.size();
     for (std::size_t i = 0; i < cand.size(); ++i) {
       full[i] = full[same[i]];
