@@ -36,9 +36,7 @@ struct Cloud {
 
 Cloud load(const std::string& file) {
   Cloud out;
-  std::string path = std::string(FG_SOURCE_DIR) + "/testdata/" + file;
-  if (FILE* f = std::fopen(path.c_str(), "rb")) std::fclose(f);
-  else path = "/work/shared/blades/meshes/" + file;
+  const std::string path = std::string(FG_SOURCE_DIR) + "/testdata/" + file;  // bundled meshes only
   fg::SurfaceSampleOptions o;
   o.sample.mode = fg::SampleMode::uniform;
   o.sample.points = 20000;
