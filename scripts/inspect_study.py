@@ -14,9 +14,12 @@ first, then hecc_impeller_sector3):
   targets    `fg-verify query` passages in the placed frame (centrelines along the approach axis):
              two reachable targets at random depths (20-55 % of a centreline from its outer end) and
              sideways offsets (up to 40 % of the free half-width) in two random passages, each
-             checked here to keep the tip, and the shaft along its straight approach, more than the
-             filter's clearances (+1 mm) outside the envelope; and one blocked target, a centreline
-             point moved to 2 mm from a blade (inside the grown envelope);
+             checked here to keep the tip, the shaft along its straight approach, and the wrist
+             more than the filter's clearances (+1 mm) outside the envelope; the wrist: the fitted
+             capsules of links 6 and 7 the filter guards (libsafety/src/franka_bodies.cpp), which
+             joint 7 turns about the tool axis, swept around that axis (every turn) and along the
+             approach; and one blocked target, a centreline point moved to 2 mm from a blade
+             (inside the grown envelope); a placement with no reachable target is drawn again;
   reference  from a start entry: per target a straight approach along the chord from the
              passage's outer station (tool axis along it), 1 s settle, its dwell, the way back,
              and across to the next entry; random dwells of 0.2-10 s (log-uniform) at the start,
@@ -42,6 +45,7 @@ import json
 import math
 import os
 import random
+import re
 import shutil
 import subprocess
 import sys
@@ -145,9 +149,111 @@ def clear_of(env, A, B):
     return lo.min(axis=1)
 
 
-def choose_targets(env, passages, rng, n_reach=2):
+FRANKA_BODIES = os.path.join(ROOT, "libsafety", "src", "franka_bodies.cpp")
+SWEPT_LINKS = ("link6", "link7")  # joint 7 turns about the tool axis: both are rigid about it
+
+
+def link_capsules(path=FRANKA_BODIES):
+    """The fitted link capsules the filter guards (the table in franka_bodies.cpp, one source):
+    a list of (name, frame 1..7, a, b, radius), segment ends in the link's own frame, metres."""
+    num = r"(-?[0-9.]+)"
+    pat = re.compile(r'BodyCapsule\{"(link\d[ab])", (\d), V\(%s, %s, %s\), V\(%s, %s, %s\), %s\}' % ((num,) * 7))
+    with open(path) as f:
+        text = f.read()
+    caps = [(m.group(1), int(m.group(2)), np.array([float(x) for x in m.group(3, 4, 5)]),
+             np.array([float(x) for x in m.group(6, 7, 8)]), float(m.group(9))) for m in pat.finditer(text)]
+    if len(caps) != 14:
+        raise RuntimeError("%s: expected 14 link capsules, found %d" % (path, len(caps)))
+    return caps
+
+
+def axis_profiles(panda, capsules, names=SWEPT_LINKS):
+    """The capsules of links `names` in the tool's meridian coordinates: per capsule the axial
+    offsets w (m, from the tip along the tool axis, < 0 behind it) and radial distances rho of
+    its segment's two ends, and its radius. Frame 7's z is the tool axis and joint 7 turns about
+    it, so links 6 and 7 are fixed relative to the axis up to a turn about it, whatever q is."""
+    F = ct.dh_frames(np.zeros((1, 7)), panda["dh"])
+    to7 = np.linalg.inv(F[6][0])
+    out = []
+    for name, frame, a, b, r in capsules:
+        if name[:-1] not in names:
+            continue
+        ends = [(to7 @ F[frame - 1][0] @ np.append(e, 1.0))[:3] for e in (a, b)]
+        w = np.array([e[2] - ct.FLANGE_D - TOOL_LENGTH for e in ends])
+        rho = np.array([math.hypot(e[0], e[1]) for e in ends])
+        out.append({"name": name, "w": w, "rho": rho, "radius": r})
+    return out
+
+
+def swept_support_min(nu, p, axis, L, prof):
+    """min of nu . x over the capsule axis of `prof` swept around the tool axis (every turn about
+    it) and along the approach (the tip from p - L axis to p): the tip at p - tau axis puts an end
+    at p + (w - tau) axis + rho e, e any unit vector orthogonal to the axis. rho(s) along the
+    segment is convex and w(s) linear, so the minimum over the segment is at an end.
+    nu: N x 3 unit; returns N."""
+    al = nu @ axis
+    be = np.sqrt(np.maximum(1.0 - al * al, 0.0))
+    ends = np.minimum(prof["w"][0] * al - prof["rho"][0] * be, prof["w"][1] * al - prof["rho"][1] * be)
+    return nu @ p + np.minimum(0.0, -L * al) + ends
+
+
+def swept_bound(nu, se, p, axis, L, prof):
+    """A lower bound of the distance between that swept set and the super-ellipsoid se (world),
+    for every unit nu (a separating direction): min over the set of nu . x minus se's support."""
+    h, _ = ct.support(np.tile(se["s"], (len(nu), 1)), np.full(len(nu), se["m"]), nu @ se["R"])
+    return swept_support_min(nu, p, axis, L, prof) - (nu @ se["c"] + h)
+
+
+def swept_clearance(se, p, axis, L, prof, enough=np.inf, iters=40):
+    """The best bound of swept_bound: the best of the axes and of the directions from se's
+    centre to the set's points nearest it, then a compass search on the sphere (step halved when
+    nothing improves), stopped once the bound reaches `enough`. Any nu gives a true lower bound,
+    so a poor search only makes the check stricter."""
+    perp = (se["c"] - p) - ((se["c"] - p) @ axis) * axis
+    e = perp / max(np.linalg.norm(perp), 1e-300)
+    cands = [np.eye(3), -np.eye(3), se["R"].T, -se["R"].T]
+    for k in range(2):
+        for tau in (0.0, L):
+            x = p + (prof["w"][k] - tau) * axis + prof["rho"][k] * e
+            cands.append(ct.normalise(np.atleast_2d(x - se["c"])))
+    cand = np.vstack(cands)
+    v = swept_bound(cand, se, p, axis, L, prof)
+    nu, best = cand[np.argmax(v)], v.max()
+    step = 0.25
+    for _ in range(iters):
+        if best >= enough:
+            break
+        t1 = ct.normalise(np.cross(nu, [1.0, 0, 0] if abs(nu[0]) < 0.9 else [0, 1.0, 0]))
+        t2 = np.cross(nu, t1)
+        c = ct.normalise(np.stack([nu + step * t for t in (t1, -t1, t2, -t2)]))
+        vc = swept_bound(c, se, p, axis, L, prof)
+        if vc.max() > best:
+            nu, best, step = c[np.argmax(vc)], vc.max(), min(step * 1.5, 0.5)
+        else:
+            step *= 0.5
+    return best
+
+
+def wrist_clear(env, p, axis, L, profiles, margin):
+    """Whether every capsule of `profiles`, swept around the tool axis and along the approach,
+    keeps its radius + `margin` (m) from every super-ellipsoid of env."""
+    for prof in profiles:
+        need = prof["radius"] + margin
+        for se in env:
+            if swept_clearance(se, p, axis, L, prof, need) < need:
+                return False
+    return True
+
+
+class NoReachableTarget(RuntimeError):
+    """No candidate in a placement's passages passed the reach checks (the placement is redrawn)."""
+
+
+def choose_targets(env, passages, rng, profiles, n_reach=2):
     """Two reachable targets (distinct passages when there are two) and one blocked one; each:
-    point, outer station (the approach's chord from it), passage index, blocked flag."""
+    point, outer station (the approach's chord from it), passage index, blocked flag. Reachable:
+    the tip, the shaft along its straight approach and the wrist (`profiles`, wrist_clear) keep
+    their clearances + 1 mm from the envelope."""
     usable = [k for k, p in enumerate(passages) if len(p["centreline"]) >= 3]
     if not usable:
         raise RuntimeError("no passage with a centreline")
@@ -172,9 +278,11 @@ def choose_targets(env, passages, rng, n_reach=2):
             continue
         if clear_of(env, entry - axis * TOOL_LENGTH, p)[0] < need_shaft:  # the shaft along the whole approach
             continue
+        if not wrist_clear(env, p, axis, np.linalg.norm(p - entry), profiles, BODY_CLEARANCE + 0.001):
+            continue
         goals.append({"point": p, "outer": pts[0], "passage": k, "blocked": False, "depth": f, "side": side})
     if len(goals) < n_reach:
-        raise RuntimeError("no reachable target found in %d tries" % tries)
+        raise NoReachableTarget("no reachable target found in %d tries" % tries)
     k = rng.choice(usable)
     pts, widths, on_a, on_b = centreline(passages[k])
     f = rng.uniform(0.3, 0.5)
@@ -261,17 +369,18 @@ def path_distance(P, Q, step=5):
 
 
 def one_case(i, seed, args, panda):
-    """Case i; a placement whose reference the arm cannot reach is drawn again (up to 6 times,
-    the same random stream going on), the count in res["placements"]."""
+    """Case i; a placement whose reference the arm cannot reach, or with no reachable target, is
+    drawn again (up to 6 times, the same random stream going on), the count in res["placements"]."""
     rng = random.Random(seed * 1000 + i)
     for attempt in range(1, 7):
         try:
             res = one_placement(i, seed, args, panda, rng)
-        except OutOfReach:
+        except (OutOfReach, NoReachableTarget) as e:
+            print("case %d: placement %d redrawn: %s" % (i, attempt, e), file=sys.stderr)
             continue
         res["placements"] = attempt
         return res
-    raise RuntimeError("6 placements out of the arm's reach")
+    raise RuntimeError("6 placements out of the arm's reach or without a reachable target")
 
 
 def one_placement(i, seed, args, panda, rng):
@@ -304,7 +413,7 @@ def one_placement(i, seed, args, panda, rng):
          "--axis", ",".join(repr(float(x)) for x in approach), "--stations", "15", "-q", "-r", qpath], log)
     env = ct.read_envelope(env_path)
     passages = json.load(open(qpath))["passages"]
-    goals = choose_targets(env, passages, rng, 1 if args.quick else 2)
+    goals = choose_targets(env, passages, rng, axis_profiles(panda, link_capsules()), 1 if args.quick else 2)
     rows, dplan = reference(goals, rng, True, None, 0.6 if args.quick else 10.0)
     rows0, _ = reference(goals, rng, False, dplan)
     ref, ref0 = os.path.join(d, "reference.csv"), os.path.join(d, "reference-nodwell.csv")
