@@ -536,6 +536,24 @@ def distances_to_envelope(env, A, B, need=-np.inf):
     return lower, upper
 
 
+def min_point_distance(env, P, sig, best, row, chunk=2000):
+    """The smallest signed distance (lower bound, converged) from the points P (N x 3) to the
+    envelope over all rows, and its row, starting from `best` at `row`. sig: N x K sigma. A row
+    whose certified bound (g - 1) s_min (g = (sigma + 1)^(1/2n), the gauge; >= 0 outside) exceeds
+    the best so far cannot hold the minimum and is skipped; the others are measured in chunks."""
+    g = np.stack([np.maximum(sig[:, k] + 1.0, 0.0) ** (1.0 / se["m"]) for k, se in enumerate(env)], 1)
+    bound = ((g - 1.0) * np.array([se["s"].min() for se in env])).min(axis=1)
+    idx = np.nonzero(bound <= best)[0]
+    for i in range(0, len(idx), chunk):
+        rows = idx[i:i + chunk]
+        lo, _ = distances_to_envelope(env, P[rows], P[rows])
+        d = lo.min(axis=1)
+        j = int(np.argmin(d))
+        if d[j] < best:
+            best, row = float(d[j]), int(rows[j])
+    return best, row
+
+
 # ---------------------------------------------------------------------------------------------
 # Exact distances to triangles (Ericson, Real-Time Collision Detection, 5.1.5 and 5.1.9)
 
@@ -886,7 +904,9 @@ def run(args):
     r = int(np.argmin(sig_tip.min(axis=1)))
     k = int(np.argmin(sig_tip[r]))
     lo, _ = distances_to_envelope([env[k]], tip[r:r + 1], tip[r:r + 1])
-    checks["tip"] = {"min_sigma": float(sig_tip[r, k]), "distance_m": float(lo[0, 0]), "superellipsoid": k,
+    dmin, rd = min_point_distance(env, tip, sig_tip, float(lo[0, 0]), r)
+    checks["tip"] = {"min_sigma": float(sig_tip[r, k]), "distance_m": dmin, "distance_row": rd,
+                     "distance_t": float(t[rd]), "superellipsoid": k,
                      **at(t, r), "inside_rows": int((sig_tip.min(axis=1) < 0).sum()),
                      "pass": bool(sig_tip[r, k] >= 0)}
 
