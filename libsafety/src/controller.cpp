@@ -61,7 +61,7 @@ std::unique_ptr<Controller> make_controller(Robot& robot, const std::vector<Supe
     check_reference_reachable(model, ref, name, Eigen::Matrix3d::Zero());
     franka->reset(p0);
   }
-  return std::make_unique<FrankaController>(*franka, envelope, barrier_sets, ref, opt, clearance, name, res);
+  return std::make_unique<FrankaController>(*franka, envelope, barrier_sets, opt, clearance, name, res);
 }
 
 }  // namespace fg

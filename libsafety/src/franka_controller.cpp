@@ -248,12 +248,10 @@ FrankaStep FrankaTorqueQp::solve_rows(const Vector7d& tau_nom) {
 }
 
 FrankaController::FrankaController(FrankaRobot& robot, const std::vector<SuperEllipsoid>& envelope,
-                                   const std::vector<SuperEllipsoid>& barrier_sets, const Reference& ref,
-                                   const FilterOptions& opt, double clearance, const std::string& name,
-                                   FilterResult& res)
+                                   const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt,
+                                   double clearance, const std::string& name, FilterResult& res)
     : robot_(robot), envelope_(envelope), opt_(opt), dt_(1.0 / opt.rate),
-      start_rotation_(robot.orientation_target()), qp_(envelope, barrier_sets, robot, opt, clearance, name),
-      reference_(ref) {
+      start_rotation_(robot.orientation_target()), qp_(envelope, barrier_sets, robot, opt, clearance, name) {
   const FrankaModel& m = robot.model();
   res.q_min = m.q_min;
   res.q_max = m.q_max;
@@ -294,42 +292,21 @@ void FrankaController::set_tool_axis(const Eigen::Vector3d& axis) {
   robot_.set_orientation_target(rotation_with_tool_axis(start_rotation_, axis));
 }
 
-namespace {
-// The reference's acceleration at t (m/s^2): the slope of the velocity the resampler interpolates
-// linearly in the segment of its last at() call; 0 outside the reference's span.
-Eigen::Vector3d reference_acceleration(const Resampler& rs, double t) {
-  const Reference& r = rs.ref;
-  const double t0 = r.t[rs.seg], t1 = r.t[rs.seg + 1];
-  if (t < t0 || t >= t1) return Eigen::Vector3d::Zero();
-  return (rs.vel[rs.seg + 1] - rs.vel[rs.seg]) / (t1 - t0);
-}
-}  // namespace
-
-// Lambda (a_ref - drift) (franka_controller.hpp): the force that makes the closed loop's tip
-// acceleration a_ref + B F'_no (eq. 20's PD on the error of a point mass).
-Eigen::Vector3d FrankaController::feed_forward(double t) {
-  Eigen::Vector3d p, v;
-  reference_.at(t, p, v);
-  const TipState& tip = robot_.tip();
-  return tip.B.ldlt().solve(reference_acceleration(reference_, t) - tip.drift);
-}
-
 ControlCommand FrankaController::command(const ControlInput& in) {
   ControlCommand c;
-  const Eigen::Vector3d ff = feed_forward(in.t);
   if (opt_.method == FilterMethod::apf) {  // through the Franka's controller, then the joint-limit rows
     c.force = (in.nominal_tracking + apf_repulsion(envelope_, in.position, opt_.apf))
                   .cwiseMax(-opt_.force_limit)
                   .cwiseMin(opt_.force_limit);
     const auto c0 = std::chrono::steady_clock::now();
-    const FrankaStep st = qp_.solve_limits(robot_.command(c.force + ff), opt_, dt_);
+    const FrankaStep st = qp_.solve_limits(robot_.command(c.force), opt_, dt_);
     c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     record(st, in.t, c);
     return c;
   }
-  c.force = in.nominal;  // no tip force of its own: the torque QP's nominal F'_no
+  c.force = in.nominal;  // no tip force of its own: the torque QP's nominal
   const auto c0 = std::chrono::steady_clock::now();
-  const FrankaStep st = qp_.solve(in.nominal + ff, opt_, dt_);
+  const FrankaStep st = qp_.solve(in.nominal, opt_, dt_);
   c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   record(st, in.t, c);
   return c;

@@ -33,7 +33,6 @@
 #include "safety/joint_limit_rows.hpp"
 #include "safety/qp.hpp"
 #include "safety/whole_body_rows.hpp"
-#include "filter_input.hpp"
 
 namespace fg {
 
@@ -97,23 +96,12 @@ class FrankaTorqueQp {
 // The Franka's Controller: the torque QP above for fg-hocbf and hocbf; for apf the task-space
 // controller's torque (FrankaRobot::command) for clamp(F_no + F_rep), through the joint-limit
 // rows (FrankaTorqueQp::solve_limits; as it is with --no-joint-limits).
-// The task-space force of the nominal torque is the method's force (F'_no, eq. 20 plus the
-// guidance; apf's clamped force) plus the feed-forward Lambda (a_ref - drift), Lambda = B^-1 the
-// tip's inertia: with tau = tau_nom the closed loop xdd = drift + B F (franka_robot.hpp) becomes
-//   xdd = a_ref + B F'_no,
-// so eq. 20's PD acts on the tracking error alone, as on a point mass without friction. a_ref is
-// the reference's acceleration (the derivative of the velocity the filter's resampler
-// interpolates); the drift holds the joint friction, the orientation and posture terms' pull on
-// the tip and dJ dq. Without it the tip lags the reference by several mm at 0.05 m/s
-// (libsafety/tests/franka_tracking_test.cpp, docs/filter.md).
 class FrankaController : public Controller {
  public:
   // After robot.reset(): see FrankaTorqueQp; fills res's limits, body names and tau_before.
-  // ref: the run's reference (kept by reference for the feed-forward's a_ref; it must outlive
-  // the controller).
   FrankaController(FrankaRobot& robot, const std::vector<SuperEllipsoid>& envelope,
-                   const std::vector<SuperEllipsoid>& barrier_sets, const Reference& ref, const FilterOptions& opt,
-                   double clearance, const std::string& name, FilterResult& res);
+                   const std::vector<SuperEllipsoid>& barrier_sets, const FilterOptions& opt, double clearance,
+                   const std::string& name, FilterResult& res);
   void begin_step(long k, double t, FilterResult& res) override;
   void set_tool_axis(const Eigen::Vector3d& axis) override;
   ControlCommand command(const ControlInput& in) override;
@@ -127,7 +115,6 @@ class FrankaController : public Controller {
 
  private:
   void record(const FrankaStep& st, double t, ControlCommand& c);
-  Eigen::Vector3d feed_forward(double t);
 
   FrankaRobot& robot_;
   const std::vector<SuperEllipsoid>& envelope_;
@@ -135,7 +122,6 @@ class FrankaController : public Controller {
   double dt_;
   Eigen::Matrix3d start_rotation_;
   FrankaTorqueQp qp_;
-  Resampler reference_;
   std::vector<RowRelaxation> relaxations_;  // the first FilterResult::kMaxRelaxationsListed
   long relaxed_rows_ = 0;
   double relaxed_max_[4] = {0.0, 0.0, 0.0, 0.0};

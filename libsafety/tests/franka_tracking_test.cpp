@@ -5,8 +5,8 @@
 // table): the plant without joint friction, and the nominal torque with the friction model
 // added (tau_f(dq), the plant's own model), with the reference acceleration fed forward
 // (Lambda a_ref), with the tip's bias (-Lambda dJ dq) and both, and with Lambda (a_ref - drift),
-// the filter's feed-forward (franka_controller.hpp). Then through the filter: the same move with
-// and without a dwell at its turn gives the same path within 1 mm.
+// which also cancels the orientation PD's pull on the tip. docs/filter.md has the table and why
+// the filter's nominal has none of them.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -14,10 +14,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "safety/filter.hpp"
 #include "safety/franka_robot.hpp"
 #include "safety/nominal.hpp"
-#include "plate_scene.hpp"
 
 namespace fg {
 namespace {
@@ -99,63 +97,6 @@ TEST(FrankaTracking, WhatTheLagIsMadeOf) {
     if (&v == &variants[5]) all = t;
   }
   EXPECT_GT(base.shortfall, all.shortfall);
-}
-
-namespace {
-
-// The out-and-back move above as a 100 Hz reference, `dwell` s at rest at the turn.
-Reference out_and_back(double dwell) {
-  const Eigen::Vector3d a(0.55, 0.0, 0.32), b(0.55, 0.0, 0.26);
-  const double T = 1.2;
-  Reference ref;
-  auto row = [&](double t, const Eigen::Vector3d& p) {
-    ref.t.push_back(t);
-    ref.x.push_back(p.x());
-    ref.y.push_back(p.y());
-    ref.z.push_back(p.z());
-  };
-  double t = 0.0;
-  const int n = static_cast<int>(std::lround(T * 100));
-  for (int k = 0; k < n; ++k, t += 0.01) {
-    const double u = static_cast<double>(k) / n, s = u * u * u * (10 - 15 * u + 6 * u * u);
-    row(t, a + s * (b - a));
-  }
-  for (int k = 0; k < std::max(1, static_cast<int>(std::lround(dwell * 100))); ++k, t += 0.01) row(t, b);
-  for (int k = 1; k <= n + 50; ++k, t += 0.01) {
-    const double u = std::min(1.0, static_cast<double>(k) / n), s = u * u * u * (10 - 15 * u + 6 * u * u);
-    row(t, b + s * (a - b));
-  }
-  return ref;
-}
-
-// The largest distance from a sample's tip of P to the polyline of Q's tips.
-double path_distance(const FilterResult& P, const FilterResult& Q) {
-  double worst = 0.0;
-  for (const FilterSample& s : P.samples) {
-    double best = INFINITY;
-    for (std::size_t i = 0; i + 1 < Q.samples.size(); ++i) {
-      const Eigen::Vector3d A = Q.samples[i].p, AB = Q.samples[i + 1].p - A;
-      const double u = AB.squaredNorm() > 0 ? std::clamp((s.p - A).dot(AB) / AB.squaredNorm(), 0.0, 1.0) : 0.0;
-      best = std::min(best, (A + u * AB - s.p).norm());
-    }
-    worst = std::max(worst, best);
-  }
-  return worst;
-}
-
-}  // namespace
-
-TEST(FrankaTracking, FilterPathWithADwellAtTheTurnIsThePathWithout) {
-  // A plate far from the move (the rows never act): the filter's nominal alone.
-  const SuperEllipsoid se = fg_test::plate(Eigen::Vector3d(0.3, 0.3, 0.3), 0.02, 0.02);
-  FilterOptions opt;
-  opt.method = FilterMethod::hocbf;
-  FrankaRobot r1, r2;
-  const FilterResult a = run_filter({se}, out_and_back(0.0), "a", r1, opt);
-  const FilterResult b = run_filter({se}, out_and_back(2.0), "b", r2, opt);
-  const double ab = path_distance(a, b), ba = path_distance(b, a);
-  std::printf("path without -> with the dwell %.4f mm, with -> without %.4f mm\n", 1e3 * ab, 1e3 * ba);
-  EXPECT_LT(std::max(ab, ba), 1e-3);
 }
 
 }  // namespace fg

@@ -82,7 +82,7 @@ check_png "$T/targets.png" 1200 762
 "$P" targets --safe "$T/safe.csv" --report "$T/report.json" --reference "$T/ref.csv" -q -o "$T/targets2.png"
 cmp "$T/targets.png" "$T/targets2.png" || fail "targets picture not deterministic"
 grep -q "target 1: reached" "$T/targets.err" || fail "targets: $(cat "$T/targets.err")"
-grep -q "target 2: reached" "$T/targets.err" || fail "targets: $(cat "$T/targets.err")"
+grep -q "target 2: missed (blocked on the way)" "$T/targets.err" || fail "targets: $(cat "$T/targets.err")"
 pixels "$T/targets.png" 148,0,211 214,39,40 31,119,180 > "$T/targets.px"
 python3 - "$T/targets.px" "$T/report.json" <<'PY'
 import json, sys
