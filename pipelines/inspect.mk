@@ -19,6 +19,10 @@ INSPECT_TARGETS ?= --target 0:0.5 --target 1:0.5 --target 2:0.4 --blocked 3:0.5:
 # A 6 mm endoscope, 0.10 m from the flange.
 INSPECT_TOOL ?= --tool-radius 0.003 --tool-length 0.10
 INSPECT_METHODS ?= fg-hocbf hocbf
+# The nominal torque by 6-D inverse dynamics with the reference's acceleration (fg-filter
+# --tracking decoupled): the tip follows the approach without the mm lag of eq. 20's PD alone,
+# so a dwell changes nothing of the path.
+INSPECT_FILTER_ARGS ?= --tracking decoupled
 PYN ?= /usr/bin/python3
 
 $(INSPECT_DIR)/envelope.json: $(INSPECT_MESH) $(FG_SAMPLE) $(FG_CLUSTER) $(FG_FIT) pipelines/inspect.mk
@@ -39,7 +43,7 @@ $(INSPECT_DIR)/reference.csv: $(INSPECT_DIR)/passages.json scripts/inspect_refer
 	$(PY) scripts/inspect_reference.py $< $(INSPECT_TARGETS) -o $@
 
 $(INSPECT_DIR)/safe-%.csv: $(INSPECT_DIR)/envelope.json $(INSPECT_DIR)/reference.csv $(FG_FILTER)
-	rc=0; $(FG_FILTER) --envelope $< --method $* $(INSPECT_TOOL) -q $(INSPECT_DIR)/reference.csv \
+	rc=0; $(FG_FILTER) --envelope $< --method $* $(INSPECT_TOOL) $(INSPECT_FILTER_ARGS) -q $(INSPECT_DIR)/reference.csv \
 	  --report $(INSPECT_DIR)/report-$*.json --timing $(INSPECT_DIR)/timing-$*.json -o $@.tmp \
 	  2> $(INSPECT_DIR)/filter-$*.err || rc=$$?; echo $$rc > $(INSPECT_DIR)/filter-$*.rc; \
 	  test $$rc -le 1 && mv $@.tmp $@

@@ -428,7 +428,7 @@ def one_placement(i, seed, args, panda, rng):
         t0 = time.time()
         extra = ["--allow-unfinished"] if name.endswith("nodwell") else []
         rc = run([B("fg-filter"), "--envelope", env_path, "--method", method, *TOOL, "-q", r, "-o", out,
-                  "--report", rep, *extra], log, ok=(0, 1))
+                  "--report", rep, "--tracking", args.tracking, *extra], log, ok=(0, 1))
         runs[name] = {"rc": rc, "report": json.load(open(rep)), "csv": out, "seconds": time.time() - t0}
     checks = {}
     for name in ("fg-hocbf", "hocbf") if args.check_hocbf else ("fg-hocbf",):
@@ -566,6 +566,8 @@ def main():
     ap.add_argument("--quick", action="store_true",
                     help="a small case for the tool test: one reachable target and the blocked one, dwells of "
                          "0.2-0.6 s")
+    ap.add_argument("--tracking", default="decoupled", choices=("paper", "decoupled"),
+                    help="fg-filter --tracking for every run (default decoupled)")
     ap.add_argument("--check-hocbf", action="store_true", help="also check hocbf's run with check_trajectory.py")
     ap.add_argument("--stride", type=int, default=20,
                     help="check_trajectory.py --stride: the link meshes at every N-th row, then every row near the "

@@ -34,6 +34,7 @@ FilterMethod parse_filter_method(const std::string& s) {
 }
 
 const char* to_string(GuidanceMode m) { return m == GuidanceMode::paper ? "paper" : "plan"; }
+const char* to_string(Tracking m) { return m == Tracking::decoupled ? "decoupled" : "paper"; }
 
 GuidanceMode parse_guidance_mode(const std::string& s) {
   if (s == "plan") return GuidanceMode::plan;
@@ -128,6 +129,7 @@ FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Refer
     ControlInput in;
     in.t = t;
     in.position = s.p;
+    in.acceleration = rs.acceleration_at(t);
     in.nominal_tracking = nominal_force(s.p_ref, s.v_ref, s.p, s.v, opt.nominal);  // eq. 20
     in.nominal = guided_nominal(s, in.nominal_tracking, guidance, plan.get(), plan_state, tip.B,
                                 controller->slews_guidance(), dt, opt, guide_applied);

@@ -49,6 +49,13 @@ struct Resampler {
                         ref.z[seg] + u * (ref.z[seg + 1] - ref.z[seg]));
     v = vel[seg] + u * (vel[seg + 1] - vel[seg]);
   }
+  // The reference's acceleration at t (m/s^2): the slope of the velocity at() interpolates, in
+  // the segment of the last at() call; 0 outside it (before the first row, after the last).
+  Eigen::Vector3d acceleration_at(double t) const {
+    const double t0 = ref.t[seg], t1 = ref.t[seg + 1];
+    if (!(t >= t0 && t < t1)) return Eigen::Vector3d::Zero();
+    return (vel[seg + 1] - vel[seg]) / (t1 - t0);
+  }
   // The tool axis at t (Reference::has_axis): the two rows' axes interpolated and normalised, in
   // the segment of the last at() call.
   Eigen::Vector3d axis_at(double t) const {

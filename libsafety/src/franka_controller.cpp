@@ -152,12 +152,12 @@ const char* tier_name(int tier) {
 
 }  // namespace
 
-FrankaStep FrankaTorqueQp::solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt) {
+FrankaStep FrankaTorqueQp::solve(const Vector7d& tau_nom, const FilterOptions& opt, double dt) {
   const FrankaState& st = robot_.state();
   Minv_ = robot_.mass_inverse();  // exactly symmetric
   ddq0_ = -Minv_ * robot_.plant_bias();
   build_rows(st.J.topRows<3>() * st.dq, opt, dt, true);
-  const FrankaStep out = solve_rows(robot_.command(Fn));
+  const FrankaStep out = solve_rows(tau_nom);
   barrier_rows_.commit(out.tau);
   tau_prev_ = out.tau;
   ddq_prev_ = ddq0_ + Minv_ * out.tau;
@@ -292,6 +292,10 @@ void FrankaController::set_tool_axis(const Eigen::Vector3d& axis) {
   robot_.set_orientation_target(rotation_with_tool_axis(start_rotation_, axis));
 }
 
+Vector7d FrankaController::nominal_torque(const Eigen::Vector3d& F, const ControlInput& in) const {
+  return opt_.tracking == Tracking::decoupled ? robot_.decoupled_command(F, in.acceleration) : robot_.command(F);
+}
+
 ControlCommand FrankaController::command(const ControlInput& in) {
   ControlCommand c;
   if (opt_.method == FilterMethod::apf) {  // through the Franka's controller, then the joint-limit rows
@@ -299,14 +303,14 @@ ControlCommand FrankaController::command(const ControlInput& in) {
                   .cwiseMax(-opt_.force_limit)
                   .cwiseMin(opt_.force_limit);
     const auto c0 = std::chrono::steady_clock::now();
-    const FrankaStep st = qp_.solve_limits(robot_.command(c.force), opt_, dt_);
+    const FrankaStep st = qp_.solve_limits(nominal_torque(c.force, in), opt_, dt_);
     c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     record(st, in.t, c);
     return c;
   }
   c.force = in.nominal;  // no tip force of its own: the torque QP's nominal
   const auto c0 = std::chrono::steady_clock::now();
-  const FrankaStep st = qp_.solve(in.nominal, opt_, dt_);
+  const FrankaStep st = qp_.solve(nominal_torque(in.nominal, in), opt_, dt_);
   c.qp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   record(st, in.t, c);
   return c;

@@ -3,7 +3,8 @@
 //   minimise 1/2 (tau - tau_nom)^T M^-1 (tau - tau_nom)     (Gauss's principle: the smallest
 //                                                            change of acceleration, in the
 //                                                            kinetic-energy metric)
-//   tau_nom = J_p^T F'_no + tau_task  (the controller of franka_robot.hpp on the nominal force)
+//   tau_nom = J_p^T F'_no + tau_task  (the controller of franka_robot.hpp on the nominal force;
+//             FrankaRobot::decoupled_command with --tracking decoupled)
 //   s.t. the tip rows of eq. 21 (one per super-ellipsoid), the speed row, the whole-body rows
 //        (whole_body_rows.hpp), the joint-limit rows (joint_limit_rows.hpp; the torque box);
 //        the tip and body rows' margins from one BarrierRowBuilder (ids: super-ellipsoid i for the
@@ -63,9 +64,9 @@ class FrankaTorqueQp {
                    FrankaRobot& robot, const FilterOptions& opt, double clearance, const std::string& name);
   // At the start of each step: the link frames of the current state.
   void begin_step();
-  // The QP above at the current state for the nominal force Fn (N); remembers what the next
-  // step's margins and rate rows need.
-  FrankaStep solve(const Eigen::Vector3d& Fn, const FilterOptions& opt, double dt);
+  // The QP above at the current state for the nominal torque tau_nom (N m; FrankaController's
+  // nominal_torque); remembers what the next step's margins and rate rows need.
+  FrankaStep solve(const Vector7d& tau_nom, const FilterOptions& opt, double dt);
   // apf: the joint-limit rows alone on the torque tau_nom (the task-space controller's torque
   // for apf's force): tau_nom itself when it keeps every row, else the QP above on those rows.
   FrankaStep solve_limits(const Vector7d& tau_nom, const FilterOptions& opt, double dt);
@@ -115,6 +116,8 @@ class FrankaController : public Controller {
 
  private:
   void record(const FrankaStep& st, double t, ControlCommand& c);
+  // The nominal torque for the task-space force F (FilterOptions::tracking).
+  Vector7d nominal_torque(const Eigen::Vector3d& F, const ControlInput& in) const;
 
   FrankaRobot& robot_;
   const std::vector<SuperEllipsoid>& envelope_;

@@ -161,13 +161,16 @@ void FrankaRobot::refresh() {
     const double u = time_ / opt_.gain_ramp_time;
     ramp = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
   }
+  f_ori_ = ramp * f_ori;
   const Vector7d tau_ori = ramp * (Jo.transpose() * f_ori);
 
   // Null-space posture: tau_null = tau0 - J^T Lambda J M^-1 tau0.
   const Vector7d tau0 = opt_.posture_stiffness * (posture_target_ - s.q) - opt_.posture_damping * s.dq;
-  const Eigen::Matrix<double, 6, 6> A = s.J * Minv_JT;  // J M^-1 J^T = Lambda^-1
+  A_ = s.J * Minv_JT;  // J M^-1 J^T = Lambda^-1
+  A_ldlt_.compute(A_);
   const Eigen::Matrix<double, 6, 1> JMt0 = s.J * llt_.solve(tau0);
-  const Vector7d tau_null = ramp * (tau0 - s.J.transpose() * A.ldlt().solve(JMt0));
+  tau_null_ = ramp * (tau0 - s.J.transpose() * A_ldlt_.solve(JMt0));
+  const Vector7d& tau_null = tau_null_;
 
   tau_task_ = tau_ori + tau_null + s.Cdq + s.g;
   const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
@@ -182,6 +185,16 @@ void FrankaRobot::refresh() {
 
 Vector7d FrankaRobot::command(const Eigen::Vector3d& F) const {
   return state_.J.topRows<3>().transpose() * F + tau_task_;
+}
+
+Vector7d FrankaRobot::decoupled_command(const Eigen::Vector3d& F, const Eigen::Vector3d& a_ref) const {
+  const FrankaState& s = state_;
+  Eigen::Matrix<double, 6, 1> a;
+  a.head<3>() = a_ref + A_.topLeftCorner<3, 3>() * F;
+  a.tail<3>() = A_.bottomRightCorner<3, 3>() * f_ori_;
+  a -= s.dJdq;
+  const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
+  return s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g + tau_f;
 }
 
 void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {

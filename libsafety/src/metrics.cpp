@@ -277,6 +277,7 @@ void options_json(const FilterResult& r, const FilterOptions& opt, nlohmann::jso
                         {"ddq_fraction", jl.ddq_fraction}, {"jerk_fraction", jl.jerk_fraction}}},
       {"guide_slew", opt.guide_slew},
       {"guidance_mode", to_string(opt.guidance_mode)},
+      {"tracking", to_string(opt.tracking)},
       {"plan", {{"grid_step", opt.plan.grid_step}, {"margin", opt.plan.margin}, {"lead", opt.plan.lead},
                 {"tail", opt.plan.tail}, {"lateral_accel", opt.plan.lateral_accel},
                 {"min_transition", opt.plan.min_transition}, {"max_offset", opt.plan.max_offset},

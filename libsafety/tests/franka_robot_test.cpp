@@ -90,6 +90,63 @@ TEST(FrankaRobot, BIsTheForceDerivativeOfTheSimulatedAcceleration) {
   }
 }
 
+// Tip and tool angular acceleration of a simulated step of length dt from (q, dq) under the
+// decoupled torque for (F, a_ref), held over the step (Richardson, as above).
+void simulated_decoupled(FrankaRobot& r, const Sample& s, const Eigen::Vector3d& a_ref, double dt,
+                         Eigen::Vector3d& acc, Eigen::Vector3d& alpha) {
+  Eigen::Vector3d a[2], w[2];
+  for (int k = 0; k < 2; ++k) {
+    r.set_state(s.q, s.dq);
+    const Eigen::Vector3d v0 = r.tip().velocity, w0 = r.state().J.bottomRows<3>() * r.state().dq;
+    const Vector7d tau = r.decoupled_command(s.F, a_ref);
+    r.apply_torque(tau, (k + 1) * dt);
+    a[k] = (r.tip().velocity - v0) / ((k + 1) * dt);
+    w[k] = (r.state().J.bottomRows<3>() * r.state().dq - w0) / ((k + 1) * dt);
+  }
+  acc = 2.0 * a[0] - a[1];
+  alpha = 2.0 * w[0] - w[1];
+}
+
+TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
+  // --tracking decoupled: the simulated plant (its own integration, friction on) under
+  // decoupled_command(F, a_ref) accelerates the tip by a_ref + B F, and neither F nor a_ref
+  // changes the tool's angular acceleration.
+  FrankaRobot r;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0, worst_w = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    Sample s = random_sample(rng, r.model());
+    const Eigen::Vector3d a_ref(u(rng), u(rng), u(rng));
+    r.set_state(s.q, s.dq);
+    const Eigen::Vector3d predicted = a_ref + r.tip().B * s.F;
+    Eigen::Vector3d acc, alpha, acc0, alpha0;
+    simulated_decoupled(r, s, a_ref, 2e-6, acc, alpha);
+    ASSERT_FALSE(r.last_step_clamped());
+    worst = std::max(worst, (acc - predicted).norm() / std::max(1.0, predicted.norm()));
+    Sample s0 = s;
+    s0.F.setZero();
+    simulated_decoupled(r, s0, Eigen::Vector3d::Zero(), 2e-6, acc0, alpha0);
+    worst_w = std::max(worst_w, (alpha - alpha0).norm() / std::max(1.0, alpha0.norm()));
+  }
+  std::printf("decoupled: tip acceleration vs a_ref + B F %.3e, angular acceleration moved by F, a_ref %.3e\n",
+              worst, worst_w);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(worst_w, 1e-5);
+}
+
+TEST(FrankaRobot, DecoupledCommandAtRestIsTheHoldingTorque) {
+  // At rest with F = 0, a_ref = 0 (the first period of a run): the same torque as the
+  // task-space controller's, g(q0) with the gains ramped from zero.
+  FrankaRobotOptions o;
+  o.gain_ramp_time = 0.5;
+  FrankaRobot r(o);
+  r.reset(Eigen::Vector3d(0.5, 0.05, 0.3));
+  const Vector7d a = r.decoupled_command(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  EXPECT_LT((a - r.state().g).norm(), 1e-9);
+  EXPECT_LT((a - r.command(Eigen::Vector3d::Zero())).norm(), 1e-9);
+}
+
 TEST(FrankaRobot, NullSpacePostureDoesNotAccelerateTheTip) {
   // Dynamically consistent projection: posture gains change the joint motion, not the drift.
   FrankaRobotOptions a, b;

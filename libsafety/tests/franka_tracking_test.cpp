@@ -5,8 +5,8 @@
 // table): the plant without joint friction, and the nominal torque with the friction model
 // added (tau_f(dq), the plant's own model), with the reference acceleration fed forward
 // (Lambda a_ref), with the tip's bias (-Lambda dJ dq) and both, and with Lambda (a_ref - drift),
-// which also cancels the orientation PD's pull on the tip. docs/filter.md has the table and why
-// the filter's nominal has none of them.
+// which also cancels the orientation PD's pull on the tip, and FrankaRobot::decoupled_command
+// (--tracking decoupled: 6-D inverse dynamics). docs/filter.md has the table.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -27,6 +27,7 @@ struct Variant {
   bool accel_ff = false;     // Lambda a_ref in the nominal force
   bool bias_ff = false;      // -Lambda dJ dq in the nominal force
   bool drift_ff = false;     // -Lambda drift: every term of the closed loop's drift
+  bool decoupled = false;    // FrankaRobot::decoupled_command (--tracking decoupled)
 };
 
 struct Tracking {
@@ -65,7 +66,7 @@ Tracking track(const Variant& var) {
     if (var.accel_ff) F += Lambda * acc;
     if (var.bias_ff) F -= Lambda * r.state().dJdq.head<3>();
     if (var.drift_ff) F -= Lambda * ts.drift;
-    Vector7d tau = r.command(F);
+    Vector7d tau = var.decoupled ? r.decoupled_command(F, acc) : r.command(F);
     if (var.friction_ff) tau += r.model().friction(r.state().dq);
     r.apply_torque(tau, dt);
     out.shortfall = std::min(out.shortfall, (r.tip().position - b).norm());
@@ -87,16 +88,20 @@ TEST(FrankaTracking, WhatTheLagIsMadeOf) {
       {"+ tau_f + Lambda (a_ref - dJ dq)", true, true, true, true},
       {"+ Lambda (a_ref - drift)", true, false, true, false, true},
       {"+ Lambda (a_ref - drift), no plant friction", false, false, true, false, true},
+      {"decoupled (6-D inverse dynamics, a_ref)", true, false, false, false, false, true},
   };
   std::printf("| nominal | shortfall at the turn (mm) | largest tracking error (mm) |\n|---|---|---|\n");
-  Tracking base, all;
+  Tracking base, all, decoupled;
   for (const Variant& v : variants) {
     const Tracking t = track(v);
     std::printf("| %s | %.3f | %.3f |\n", v.name, 1e3 * t.shortfall, 1e3 * t.max_error);
     if (&v == &variants[0]) base = t;
     if (&v == &variants[5]) all = t;
+    if (v.decoupled) decoupled = t;
   }
   EXPECT_GT(base.shortfall, all.shortfall);
+  EXPECT_LT(decoupled.shortfall, 0.05e-3);
+  EXPECT_LT(decoupled.max_error, 0.05e-3);
 }
 
 }  // namespace fg

@@ -12,6 +12,7 @@
 #include "safety/guidance_plan.hpp"
 #include "safety/metrics.hpp"
 #include "safety/nominal.hpp"
+#include "safety/franka_robot.hpp"
 #include "safety/point_robot.hpp"
 #include "plate_scene.hpp"
 
@@ -254,6 +255,42 @@ TEST(GuidanceRests, ADwellInsertedWhereTheDetourRisesKeepsThePath) {
   for (const auto& s : e.samples) pe.push_back(s.p);
   std::printf("rest_speed 0: dwell path -> path: %.3f mm, path -> dwell path: %.3f mm\n",
               1e3 * path_distance(pe, pc), 1e3 * path_distance(pc, pe));
+}
+
+// The tip's path of a run (every sample).
+std::vector<Vec3> tip_path(const fg::FilterResult& r) {
+  std::vector<Vec3> p;
+  for (const auto& s : r.samples) p.push_back(s.p);
+  return p;
+}
+
+TEST(GuidanceRests, OnTheFrankaADwellKeepsThePathWithDecoupledTracking) {
+  // The Franka, fg-hocbf, the same two moves with a 2 s dwell at the junction and without.
+  // --tracking decoupled: the paths within 1 mm of each other both ways. --tracking paper: the
+  // tip lags the reference and, without the dwell, turns back short of the junction (printed,
+  // and more than the decoupled difference).
+  const fg::SuperEllipsoid se = plate(Vec3(0.5, 0.0, 0.3), 0.05, 0.05);
+  double diff[2] = {0.0, 0.0};
+  for (const fg::Tracking tr : {fg::Tracking::paper, fg::Tracking::decoupled}) {
+    fg::FilterOptions opt;
+    opt.tracking = tr;
+    fg::FrankaRobot r1, r2;
+    const fg::FilterResult a = fg::run_filter({se}, two_moves(0.0), "a", r1, opt);
+    const fg::FilterResult b = fg::run_filter({se}, two_moves(2.0), "b", r2, opt);
+    const double ab = path_distance(tip_path(b), tip_path(a)), ba = path_distance(tip_path(a), tip_path(b));
+    std::printf("tracking %s: dwell path -> path %.3f mm, path -> dwell path %.3f mm\n", fg::to_string(tr),
+                1e3 * ab, 1e3 * ba);
+    diff[tr == fg::Tracking::decoupled] = std::max(ab, ba);
+    if (tr == fg::Tracking::decoupled) {
+      EXPECT_LT(ab, 1e-3);
+      EXPECT_LT(ba, 1e-3);
+      EXPECT_TRUE(fg::compute_metrics(a, opt.goal_tolerance).collision_free);
+      EXPECT_TRUE(fg::compute_metrics(b, opt.goal_tolerance).collision_free);
+      EXPECT_EQ(a.infeasible_steps, 0);
+      EXPECT_EQ(b.infeasible_steps, 0);
+    }
+  }
+  EXPECT_LT(diff[1], diff[0]);
 }
 
 }  // namespace

@@ -297,7 +297,8 @@ void check_limits(const fg::FilterResult& r, const fg::FrankaModel& m, Outcome& 
   }
 }
 
-Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode guidance = fg::GuidanceMode::plan) {
+Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode guidance = fg::GuidanceMode::plan,
+                  fg::Tracking tracking = fg::Tracking::paper) {
   Outcome o;
   fg::FrankaRobotOptions ro;
   ro.gain_ramp_time = 0.5;  // as fg-filter
@@ -305,6 +306,7 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode gui
   fg::FilterOptions opt;
   opt.method = method;
   opt.guidance_mode = guidance;
+  opt.tracking = tracking;
   opt.check_substeps = 4;
   std::vector<fg::SuperEllipsoid> env;
   for (const Plate& p : sc.plates) env.push_back(p.se());
@@ -344,12 +346,13 @@ Outcome run_scene(const Scene& sc, fg::FilterMethod method, fg::GuidanceMode gui
   return o;
 }
 
-void run_many(int count, std::uint64_t base) {
+void run_many(int count, std::uint64_t base, fg::Tracking tracking = fg::Tracking::paper) {
   int ran = 0, inside = 0, over = 0, done = 0, kinds[3] = {0, 0, 0}, infeasible_runs = 0, mismatch = 0;
   double worst_body = 1e300, worst_ratio = 0.0;
   for (int i = 0; i < count; ++i) {
     const Scene sc = make_scene(base + static_cast<std::uint64_t>(i));
-    const Outcome o = run_scene(sc, i % 2 ? fg::FilterMethod::hocbf : fg::FilterMethod::fg_hocbf);
+    const Outcome o =
+        run_scene(sc, i % 2 ? fg::FilterMethod::hocbf : fg::FilterMethod::fg_hocbf, fg::GuidanceMode::plan, tracking);
     if (!o.ran) continue;
     ++ran;
     ++kinds[sc.kind];
@@ -385,6 +388,14 @@ void run_many(int count, std::uint64_t base) {
 }
 
 TEST(WholeBodyProperty, FrankaPlates100) { run_many(100, 1000); }
+
+// The same checks and scenes with --tracking decoupled (FrankaRobot::decoupled_command).
+TEST(WholeBodyProperty, FrankaPlates100DecoupledTracking) { run_many(100, 1000, fg::Tracking::decoupled); }
+// 100 other scenes, both trackings side by side (--gtest_also_run_disabled_tests).
+TEST(WholeBodyProperty, DISABLED_FrankaPlates100OtherScenesBothTrackings) {
+  run_many(100, 4000, fg::Tracking::paper);
+  run_many(100, 4000, fg::Tracking::decoupled);
+}
 
 // The full 300 (the first 100 are the test above): ctest -L long (with -DFG_LONG_TESTS=ON), or
 // --gtest_also_run_disabled_tests.

@@ -73,6 +73,11 @@ void add_control_flags(CLI::App& app, Flags& f) {
                  "Franka: on: the whole-body rows hold the minimum over each body's axis as its closest point "
                  "slides (psi2 less h_st^2 / h_ss); off: the closest point is held as a point fixed to its link")
       ->capture_default_str();
+  app.add_option("--tracking", f.tracking,
+                 "Franka: how the nominal torque carries eq. 20's force: paper (through the task-space controller, "
+                 "as the paper's point mass; the tip lags a moving reference by mm) or decoupled (6-D "
+                 "operational-space inverse dynamics with the reference's acceleration fed forward)")
+      ->capture_default_str();
   app.add_flag("--no-joint-limits", f.no_joint_limits, "Franka: no joint-limit rows in the QP (the limits are still checked afterwards)");
   app.add_flag("--no-retime", f.no_retime,
                "Franka: one run with the reference's clock as given (no slowing or stop where the QP needed a "
@@ -164,7 +169,7 @@ void hide_expert_flags(CLI::App& app) {
   const std::pair<const char*, std::vector<const char*>> groups[] = {
       {"Expert: controller and barriers",
        {"--stiffness", "--damping", "--barrier", "--body-barrier", "--alpha1", "--alpha2", "--cull-distance",
-        "--guide-slew", "--gain-ramp", "--margin-gain", "--margin-floor", "--body-sliding"}},
+        "--guide-slew", "--gain-ramp", "--margin-gain", "--margin-floor", "--body-sliding", "--tracking"}},
       {"Expert: planned guidance (--guidance plan)",
        {"--plan-margin", "--plan-lateral-accel", "--plan-lead", "--plan-max-offset"}},
       {"Expert: the paper's guidance (--guidance paper)",
@@ -239,6 +244,8 @@ void check_flags(Flags& f) {
   opt.whole_body.enabled = !f.no_whole_body;
   opt.whole_body.sliding_correction =
       cli::parse_choice<bool>("--body-sliding", f.body_sliding, {{"on", true}, {"off", false}});
+  opt.tracking = cli::parse_choice<Tracking>("--tracking", f.tracking,
+                                            {{"paper", Tracking::paper}, {"decoupled", Tracking::decoupled}});
   opt.joint_limits.enabled = !f.no_joint_limits;
   opt.retime.enabled = !f.no_retime;
 }

@@ -13,7 +13,7 @@ namespace fg::filter_tool {
 struct Flags {
   std::string envelope_path, input = "-", output = "-", report_path, timing_path, joint_path;
   std::string method = "fg-hocbf", robot_name = "franka", guidance_mode = "plan";
-  std::string barrier = "radial", body_barrier = "radial", body_sliding = "on", guide_sign = "score", guide_end = "cleared";
+  std::string barrier = "radial", body_barrier = "radial", body_sliding = "on", tracking = "paper", guide_sign = "score", guide_end = "cleared";
   bool allow_unsafe = false, no_whole_body = false, no_joint_limits = false, no_retime = false;
   bool allow_unfinished = false;
   double mass = 1.0;         // point robot, kg

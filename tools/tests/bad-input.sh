@@ -73,6 +73,7 @@ done
 "$B/fg-filter" -q --robot point --envelope "$PLATE" "$REF" --rate 500 -o "$T/rate500.csv" && [ -s "$T/rate500.csv" ] &&
   ok "fg-filter --robot point --rate 500 runs" || bad "fg-filter --robot point --rate 500"
 expect2 "fg-filter --target-tolerance -1" "target-tolerance: must be a finite number" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --target-tolerance -1 -o "$T/out"
+expect2 "fg-filter --tracking bogus" "--tracking: expected paper or decoupled" "$B/fg-filter" --robot point --envelope "$PLATE" "$REF" --tracking bogus -o "$T/out"
 expect2 "fg-sample --seed 2^64" "seed.*must be an integer in \[0, 2^64)" "$B/fg-sample" --seed 18446744073709551616 "$MESH" -o "$T/out"
 "$B/fg-sample" -q --seed 18446744073709551615 "$MESH" --points 10 -o "$T/seed.ply" && ok "fg-sample --seed 2^64-1 accepted" || bad "fg-sample --seed 2^64-1"
 expect2 "fg-sample --spacing 1e-5 (too many darts)" "spacing 1e-05 is too small for this mesh (would throw .* darts, limit 1e+07)" \

@@ -45,6 +45,7 @@ struct ControlInput {
   Eigen::Vector3d nominal_tracking = Eigen::Vector3d::Zero();  // F_no of eq. 20 (N)
   Eigen::Vector3d nominal = Eigen::Vector3d::Zero();           // F'_no: F_no plus the guidance (N)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();          // tip (m), for apf's repulsion
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();      // the reference's (m/s^2), Tracking::decoupled
 };
 
 class Controller {

@@ -82,6 +82,16 @@ const char* to_string(GuidanceMode m);
 GuidanceMode parse_guidance_mode(const std::string& s);  // throws std::invalid_argument
 const char* to_string(FilterMethod m);
 FilterMethod parse_filter_method(const std::string& s);  // throws std::invalid_argument
+// How the Franka's nominal torque carries the task-space force F'_no (franka_robot.hpp):
+//   paper:     eq. 20's force through the task-space controller, tau = J_p^T F'_no + tau_task
+//              (the paper's point-mass PD on the arm as it is; the tip's inertia, the joint
+//              friction and the orientation PD's coupling make it lag a moving reference);
+//   decoupled: FrankaRobot::decoupled_command: the same F'_no and the reference's acceleration
+//              through 6-D operational-space inverse dynamics, so the tip's closed loop is
+//              xdd = a_ref + B F'_no (docs/filter.md, "Tracking").
+// The QP's rows do not depend on it; only the nominal torque the QP stays closest to does.
+enum class Tracking { paper, decoupled };
+const char* to_string(Tracking m);
 
 // The reference clock's re-timing on the Franka (retime.hpp run_filter_retimed): when a run's
 // QP needed a relaxation or its written columns break a limit, the run is made again with the
@@ -118,6 +128,7 @@ struct FilterOptions {
   // vertical or along the first row's axis). Its tip must be within 1 mm of the first row.
   JointVector start_q;
   JointLimitOptions joint_limits;
+  Tracking tracking = Tracking::paper;  // Franka only, see Tracking
   // N/s, Franka only: the guiding force of eqs. 18-19 (F_a + F_b) enters the nominal through a
   // rate limit of this many N per second, so that it ramps on and off instead of stepping when
   // F_a ends or F_b starts and stops. 0: off (the force as guidance.hpp gives it).

@@ -16,6 +16,16 @@
 //   B     = J_p M^-1 J_p^T                                   (3x3, symmetric positive definite)
 //   drift = J_p M^-1 (tau_ori + tau_null - tau_f(dq)) + dJ_p dq
 // Clamping breaks the affine model; steps with a clamped torque are counted.
+//
+// decoupled_command (the filter's --tracking decoupled): operational-space inverse dynamics on
+// the full 6-D task, A = J M^-1 J^T (= Lambda_6^-1), everything at the current state,
+//   tau = J^T A^-1 (a - dJ dq) + tau_null + C dq + g + tau_f(dq),
+//   a   = [ a_ref + A_pp F ;  A_oo f_ori ]     (A_pp = B, A_oo the orientation block of A)
+// so that the tip's closed loop is xdd = a_ref + B F and the tool's w' = A_oo f_ori: the
+// position force F acts on the tracking error alone, as on eq. 20's point mass, and neither the
+// orientation PD, the friction nor dJ dq pull the tip (the coupling a position-only inertia
+// leaves in: libsafety/tests/franka_tracking_test.cpp). tau_null is unchanged and still does not
+// accelerate the task. With F = 0, a_ref = 0 at rest it is command(0).
 #pragma once
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -83,6 +93,9 @@ class FrankaRobot : public Robot {
   void set_state(const Vector7d& q, const Vector7d& dq);
   // The torque step(F, .) would command now, before clamping.
   Vector7d command(const Eigen::Vector3d& F) const;
+  // The decoupled tracking torque above for the task-space force F (N) and the reference's
+  // acceleration a_ref (m/s^2, base frame), before clamping.
+  Vector7d decoupled_command(const Eigen::Vector3d& F, const Eigen::Vector3d& a_ref) const;
   FrankaLimitMargins margins() const;
   long clamped_steps() const { return clamped_steps_; }  // steps with any |tau_i| > tau_max_i
   bool last_step_clamped() const { return last_clamped_; }
@@ -119,6 +132,10 @@ class FrankaRobot : public Robot {
   Vector7d tau_ = Vector7d::Zero();
   Vector7d tau_unclamped_ = Vector7d::Zero();
   Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
+  Vector7d tau_null_ = Vector7d::Zero();
+  Eigen::Vector3d f_ori_ = Eigen::Vector3d::Zero();  // the orientation PD's moment (ramped), N m
+  Eigen::Matrix<double, 6, 6> A_ = Eigen::Matrix<double, 6, 6>::Identity();  // J M^-1 J^T
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt_;
   Vector7d ddq_free_ = Vector7d::Zero();  // M^-1 (tau_ori + tau_null - tau_f)
   Eigen::Matrix<double, 7, 3> Minv_JpT_ = Eigen::Matrix<double, 7, 3>::Zero();  // M^-1 J_p^T
   Eigen::LLT<Matrix7d> llt_;                                                    // of M at the current state
