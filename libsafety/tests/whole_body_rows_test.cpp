@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
 #include <random>
 
 #include "safety/segment_sigma.hpp"
@@ -21,6 +23,46 @@ fg::SuperEllipsoid plate(const Eigen::Vector3d& c, double n) {
   return se;
 }
 
+// The whole-body rows for one super-ellipsoid at the frames fr, under a random joint motion:
+// dq, ddq0 and the decision u drawn from N in that order, Bq = Random * 0.5 (ddq = ddq0 + Bq u);
+// every pair gets a row (cull distance 1 m), tip clearance 0 (no tool-end skipping).
+struct RowTrial {
+  std::vector<fg::SuperEllipsoid> env;
+  fg::WholeBodyOptions wo;
+  fg::WholeBodyRows wb;
+  fg::Vector7d dq, ddq0, u, ddq;
+  fg::BarrierOptions bo;
+  fg::ConstraintRows rows;
+  RowTrial(const fg::SuperEllipsoid& se, bool sliding, const fg::FrankaFrames& fr, std::mt19937_64& rng,
+           std::normal_distribution<double>& N)
+      : env{se}, wo(options(sliding)), wb(env, wo, 0.0) {
+    for (int i = 0; i < 7; ++i) {
+      dq[i] = 0.3 * N(rng);
+      ddq0[i] = N(rng);
+      u[i] = N(rng);
+    }
+    const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
+    fg::BarrierRowBuilder<7> builder(wb.pairs(), 0.0, 0.0);
+    builder.begin_step();
+    wb.append_rows(fr, dq, ddq0, Bq, bo, builder, 0, rows);
+    ddq = ddq0 + Bq * u;
+  }
+  static fg::WholeBodyOptions options(bool sliding) {
+    fg::WholeBodyOptions o;
+    o.cull_distance = 1.0;
+    o.sliding_correction = sliding;
+    return o;
+  }
+  // psi2 of the barrier h along q(s) = q_ready + s dq + s^2 ddq / 2, by central differences at
+  // s = 0; NaN where h(0) <= 0 (outside the radial form's domain of use).
+  double psi2(const std::function<double(double)>& h) const {
+    const double e = 1e-4, h0 = h(0), hp = h(e), hm = h(-e);
+    if (h0 <= 0.0) return std::nan("");
+    const double hd = (hp - hm) / (2 * e), hdd = (hp - 2 * h0 + hm) / (e * e);
+    return hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h0;
+  }
+};
+
 TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
   const fg::FrankaModel model = fg::make_franka_model();
   std::mt19937_64 rng(13);
@@ -34,39 +76,20 @@ TEST(WholeBodyRows, RowIsPsi2OfTheLinkPoint) {
     // thin axis along x, 2-5 cm beside the shaft: outside every grown set
     fg::SuperEllipsoid se = plate(tip + Eigen::Vector3d(0.02 + 0.03 * std::abs(N(rng)) / 2, 0.01 * N(rng), 0.05), 2.0 + t % 3);
     se.rotation << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-    const std::vector<fg::SuperEllipsoid> env = {se};
-    fg::WholeBodyOptions wo;
-    wo.cull_distance = 1.0;
-    wo.sliding_correction = false;
-    fg::WholeBodyRows wb(env, wo, 0.0);  // tip clearance 0: no tool-end skipping
-    fg::Vector7d dq, ddq0, u;
-    for (int i = 0; i < 7; ++i) {
-      dq[i] = 0.3 * N(rng);
-      ddq0[i] = N(rng);
-      u[i] = N(rng);
-    }
-    const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
-    fg::BarrierOptions bo;
-    fg::ConstraintRows rows;
-    fg::BarrierRowBuilder<7> builder(wb.pairs(), 0.0, 0.0);
-    builder.begin_step();
-    wb.append_rows(fr, dq, ddq0, Bq, bo, builder, 0, rows);
-    const fg::Vector7d ddq = ddq0 + Bq * u;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      const int k = rows.index[r], c = k / wb.superellipsoids();
-      const fg::BodyCapsule& cap = wb.capsules()[c];
-      const fg::SuperEllipsoid& set = wb.barrier_set(k);
+    const RowTrial tr(se, false, fr, rng, N);
+    for (std::size_t r = 0; r < tr.rows.size(); ++r) {
+      const int k = tr.rows.index[r], c = k / tr.wb.superellipsoids();
+      const fg::BodyCapsule& cap = tr.wb.capsules()[c];
+      const fg::SuperEllipsoid& set = tr.wb.barrier_set(k);
       const fg::SegmentSigma ss = fg::segment_min_sigma(set, fr.point(cap.frame, cap.a), fr.point(cap.frame, cap.b));
       const Eigen::Vector3d local = fr.R[cap.frame].transpose() * (ss.p - fr.o[cap.frame]);
       auto h = [&](double s) {  // the radial barrier at the link-fixed point along q(s)
-        fg::franka_frames(model, model.q_ready + s * dq + 0.5 * s * s * ddq, fe);
+        fg::franka_frames(model, model.q_ready + s * tr.dq + 0.5 * s * s * tr.ddq, fe);
         return set.radial(fe.point(cap.frame, local));
       };
-      const double e = 1e-4, h0 = h(0), hp = h(e), hm = h(-e);
-      const double hd = (hp - hm) / (2 * e), hdd = (hp - 2 * h0 + hm) / (e * e);
-      if (h0 <= 0.0) continue;  // only outside (the radial form's domain of use)
-      const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h0;
-      EXPECT_NEAR(rows.a[r].dot(u) - rows.b[r], psi2, 1e-4 * (1 + std::abs(psi2))) << cap.name << " t " << t;
+      const double psi2 = tr.psi2(h);
+      if (std::isnan(psi2)) continue;  // only outside (the radial form's domain of use)
+      EXPECT_NEAR(tr.rows.a[r].dot(tr.u) - tr.rows.b[r], psi2, 1e-4 * (1 + std::abs(psi2))) << cap.name << " t " << t;
       ++checked;
     }
   }
@@ -88,40 +111,22 @@ TEST(WholeBodyRows, SlidingRowIsPsi2OfTheMinimumOverTheAxis) {
     fg::SuperEllipsoid se = plate(tip + Eigen::Vector3d(0.02 + 0.03 * std::abs(N(rng)) / 2, 0.01 * N(rng), 0.05), 1.0);
     se.semi_axes = Eigen::Vector3d(0.05, 0.04, 0.01 + 0.01 * (t % 3));
     se.rotation << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-    const std::vector<fg::SuperEllipsoid> env = {se};
-    fg::WholeBodyOptions wo;
-    wo.cull_distance = 1.0;
-    fg::WholeBodyRows wb(env, wo, 0.0);
-    fg::Vector7d dq, ddq0, u;
-    for (int i = 0; i < 7; ++i) {
-      dq[i] = 0.3 * N(rng);
-      ddq0[i] = N(rng);
-      u[i] = N(rng);
-    }
-    const fg::Matrix7d Bq = fg::Matrix7d::Random() * 0.5;
-    fg::BarrierOptions bo;
-    fg::ConstraintRows rows;
-    fg::BarrierRowBuilder<7> builder(wb.pairs(), 0.0, 0.0);
-    builder.begin_step();
-    wb.append_rows(fr, dq, ddq0, Bq, bo, builder, 0, rows);
-    const fg::Vector7d ddq = ddq0 + Bq * u;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      const int k = rows.index[r], c = k / wb.superellipsoids();
-      const fg::BodyCapsule& cap = wb.capsules()[c];
-      const fg::SuperEllipsoid& set = wb.barrier_set(k);
+    const RowTrial tr(se, true, fr, rng, N);
+    for (std::size_t r = 0; r < tr.rows.size(); ++r) {
+      const int k = tr.rows.index[r], c = k / tr.wb.superellipsoids();
+      const fg::BodyCapsule& cap = tr.wb.capsules()[c];
+      const fg::SuperEllipsoid& set = tr.wb.barrier_set(k);
       const fg::SegmentSigma s0 = fg::segment_min_sigma(set, fr.point(cap.frame, cap.a), fr.point(cap.frame, cap.b));
       if (!(s0.s > 1e-3 && s0.s < 1.0 - 1e-3)) continue;  // an end: the link-point test above
       auto h = [&](double s) {  // min over the moved axis
-        fg::franka_frames(model, model.q_ready + s * dq + 0.5 * s * s * ddq, fe);
+        fg::franka_frames(model, model.q_ready + s * tr.dq + 0.5 * s * s * tr.ddq, fe);
         const fg::SegmentSigma m =
             fg::segment_min_sigma(set, fe.point(cap.frame, cap.a), fe.point(cap.frame, cap.b), 1e-13);
         return set.radial(m.p);
       };
-      const double e = 1e-4, h0 = h(0), hp = h(e), hm = h(-e);
-      const double hd = (hp - hm) / (2 * e), hdd = (hp - 2 * h0 + hm) / (e * e);
-      if (h0 <= 0.0) continue;
-      const double psi2 = hdd + (bo.alpha1 + bo.alpha2) * hd + bo.alpha1 * bo.alpha2 * h0;
-      EXPECT_NEAR(rows.a[r].dot(u) - rows.b[r], psi2, 1e-3 * (1 + std::abs(psi2))) << cap.name << " t " << t;
+      const double psi2 = tr.psi2(h);
+      if (std::isnan(psi2)) continue;
+      EXPECT_NEAR(tr.rows.a[r].dot(tr.u) - tr.rows.b[r], psi2, 1e-3 * (1 + std::abs(psi2))) << cap.name << " t " << t;
       ++interior;
     }
   }
