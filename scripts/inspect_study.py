@@ -26,7 +26,7 @@ first, then hecc_impeller_sector3):
              at each target, between the moves and at the end; the same reference without any
              dwell (one row where each was) for the dwell comparison;
   runs       fg-filter --method fg-hocbf and hocbf on the reference with dwells and on the one
-             without;
+             without (--tracking decoupled unless --tracking paper is given);
   checks     independently of the project's C++ (scripts/check_trajectory.py: own CSV/JSON/STL
              readers, own forward kinematics from the q columns, exact distances): every reachable
              target within 1 mm of the tip over its whole dwell for fg-hocbf; the blocked one
@@ -35,8 +35,9 @@ first, then hecc_impeller_sector3):
              outside it, no limit above 1; the tip's path with dwells within 1 mm of the path
              without (both ways: the largest distance from a point of either path to the other),
              and the same for hocbf, and fg-hocbf's difference within 1 mm of hocbf's (hocbf has
-             no guidance: what is left of the difference there is the tip's tracking lag, with no
-             dwell the tip does not reach the rests). A case passes when every check holds.
+             no guidance: what is left of the difference there is the tip's tracking, which with
+             --tracking paper lags by mm, so that without a dwell the tip does not reach the
+             rests). A case passes when every check holds.
 Prints a table per case and a summary line; exit 0 when every case passes, 1 otherwise, 2 on a
 set-up error. Needs numpy (/usr/bin/python3 on Debian). Results: docs/inspection.md.
 """
@@ -355,6 +356,25 @@ def tip_path(csv_path, panda):
     return cols["t"], F7[:, :3, 3] + (ct.FLANGE_D + TOOL_LENGTH) * z7
 
 
+def excursion_mask(csv_path, goals):
+    """Per sample of a filter output: whether its reference point (the xr,yr,zr columns) is on a
+    blocked target's excursion, the straight approach from its entry (excluded) to the target, the
+    rests there and the way back."""
+    cols = ct.read_csv(csv_path, ["xr", "yr", "zr"])
+    R = np.stack([cols["xr"], cols["yr"], cols["zr"]], 1)
+    mask = np.zeros(len(R), bool)
+    for g in goals:
+        if not g["blocked"]:
+            continue
+        axis = unit(g["point"] - g["outer"])
+        a = g["outer"] - axis * STANDOFF
+        ab = g["point"] - a
+        s = ((R - a) @ ab) / (ab @ ab)
+        off = np.linalg.norm(a + np.clip(s, 0, 1)[:, None] * ab - R, axis=1)
+        mask |= (s > 1e-3) & (off < 1e-6)
+    return mask
+
+
 def path_distance(P, Q, step=5):
     """The largest distance from a point of P (every step-th) to the polyline Q."""
     A, B = Q[:-1], Q[1:]
@@ -464,6 +484,10 @@ def one_placement(i, seed, args, panda, rng):
     _, tip0 = tip_path(runs["fg-hocbf-nodwell"]["csv"], panda)
     res["path_with_to_without_m"] = path_distance(tip, tip0)
     res["path_without_to_with_m"] = path_distance(tip0, tip)
+    # The same outside the blocked target's excursion: there the tip rests against the grown
+    # envelope while the reference pulls on, so a dwell lets it settle further along the barrier.
+    m, m0 = excursion_mask(runs["fg-hocbf"]["csv"], goals), excursion_mask(runs["fg-hocbf-nodwell"]["csv"], goals)
+    res["path_outside_blocked_m"] = max(path_distance(tip[~m], tip0), path_distance(tip0[~m0], tip))
     # The same for hocbf (no guidance): what the tip's tracking lag alone makes of the dwells.
     _, th = tip_path(runs["hocbf"]["csv"], panda)
     _, th0 = tip_path(runs["hocbf-nodwell"]["csv"], panda)
@@ -535,9 +559,11 @@ def table(res):
             n, res["runs"][n]["rc"], c["tip_inside_rows"], mm(c["tip_to_envelope_m"]), mm(c["shaft_clearance_m"]),
             mm(c["shaft_to_mesh_m"]), c["links_inside"], c["limits_worst"], "pass" if c["pass"] else "FAIL"))
     out += ["", "fg-hocbf's tip path with dwells vs without: %.3f mm (with -> without), %.3f mm (without -> with), "
-                "within 1 mm: %s; hocbf's: %.3f mm; fg-verify --transform exit %d" % (
+                "within 1 mm: %s; outside the blocked target's excursion %.3f mm; hocbf's: %.3f mm; "
+                "fg-verify --transform exit %d" % (
                     1e3 * res["path_with_to_without_m"], 1e3 * res["path_without_to_with_m"],
-                    "yes" if res["dwell_strict"] else "no", 1e3 * res["hocbf_path_difference_m"], res["verify_rc"])]
+                    "yes" if res["dwell_strict"] else "no", 1e3 * res["path_outside_blocked_m"],
+                    1e3 * res["hocbf_path_difference_m"], res["verify_rc"])]
     for n in ("hocbf", "fg-hocbf-nodwell", "hocbf-nodwell"):
         r = res["runs"][n]
         out.append("%s: exit %d, targets reached (its report) %s, collision free %s, within limits %s" % (
@@ -609,12 +635,15 @@ def main():
     worst_shaft = min([r["checks"]["fg-hocbf"]["shaft_clearance_m"] for r in results if "checks" in r] or [float("nan")])
     worst_h = max([r["hocbf_path_difference_m"] for r in results if "hocbf_path_difference_m" in r] or [float("nan")])
     strict = sum(1 for r in results if r.get("dwell_strict"))
+    outside = sum(1 for r in results if r.get("path_outside_blocked_m", 1.0) <= 1e-3)
     print("summary: %d/%d cases pass (seed %d); reachable targets reached by fg-hocbf %d/%d; blocked targets "
           "reported missed %d/%d; fg-hocbf shaft surface >= %.2f mm from the envelope; dwell path difference "
-          "<= %.3f mm (within 1 mm in %d/%d cases; hocbf's <= %.3f mm); %.0f s%s" % (
+          "<= %.3f mm (within 1 mm in %d/%d cases, outside the blocked target's excursion in %d/%d; hocbf's "
+          "<= %.3f mm); %.0f s%s" % (
               n - len(failed), n, a.seed, reached, reach,
               sum(1 for r in results if r.get("verdicts", {}).get("blocked target missed, reason, exit 1")),
-              n, 1e3 * worst_shaft, 1e3 * worst_path, strict, n, 1e3 * worst_h, sum(r["seconds"] for r in results),
+              n, 1e3 * worst_shaft, 1e3 * worst_path, strict, n, outside, n, 1e3 * worst_h,
+              sum(r["seconds"] for r in results),
               "" if not failed else "; failing cases: %s" % ", ".join(map(str, failed))))
     if tmp and not a.keep:
         shutil.rmtree(a.out, ignore_errors=True)

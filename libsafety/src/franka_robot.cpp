@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -21,11 +23,16 @@ Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R, const Eigen::Matrix3d& 
 }
 
 void check_options(const FrankaRobotOptions& o) {
-  const double gains[] = {o.orientation_stiffness, o.orientation_damping, o.posture_stiffness, o.posture_damping};
+  const double gains[] = {o.orientation_stiffness,           o.orientation_damping,
+                          o.posture_stiffness,               o.posture_damping,
+                          o.decoupled_orientation_stiffness, o.decoupled_orientation_damping};
   for (double g : gains) {
     if (!(g >= 0.0) || !std::isfinite(g)) throw std::invalid_argument("FrankaRobot: gains must be finite and >= 0");
   }
   if (o.substeps < 1) throw std::invalid_argument("FrankaRobot: substeps must be >= 1");
+  if (!(o.decoupled_sigma_low >= 0.0 && o.decoupled_sigma_high > o.decoupled_sigma_low) ||
+      !std::isfinite(o.decoupled_sigma_high))
+    throw std::invalid_argument("FrankaRobot: need 0 <= decoupled_sigma_low < decoupled_sigma_high");
   if (!(o.gain_ramp_time >= 0.0) || !std::isfinite(o.gain_ramp_time))
     throw std::invalid_argument("FrankaRobot: gain ramp time must be finite and >= 0");
 }
@@ -162,6 +169,8 @@ void FrankaRobot::refresh() {
     ramp = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
   }
   f_ori_ = ramp * f_ori;
+  a_ori_ = ramp * (opt_.decoupled_orientation_stiffness * rotation_error(s.tip_rotation, R_target_) -
+                   opt_.decoupled_orientation_damping * w);
   const Vector7d tau_ori = ramp * (Jo.transpose() * f_ori);
 
   // Null-space posture: tau_null = tau0 - J^T Lambda J M^-1 tau0.
@@ -183,6 +192,16 @@ void FrankaRobot::refresh() {
   tip_.drift = Jp * ddq_free_ + s.dJdq.head<3>();
 }
 
+double FrankaRobot::decoupled_weight() const {
+  // J's smallest singular value from the eigenvalues of J J^T.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(state_.J * state_.J.transpose(),
+                                                                      Eigen::EigenvaluesOnly);
+  const double sigma = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  const double u = std::clamp((sigma - opt_.decoupled_sigma_low) / (opt_.decoupled_sigma_high - opt_.decoupled_sigma_low),
+                              0.0, 1.0);
+  return u * u * (3.0 - 2.0 * u);
+}
+
 Vector7d FrankaRobot::command(const Eigen::Vector3d& F) const {
   return state_.J.topRows<3>().transpose() * F + tau_task_;
 }
@@ -191,10 +210,14 @@ Vector7d FrankaRobot::decoupled_command(const Eigen::Vector3d& F, const Eigen::V
   const FrankaState& s = state_;
   Eigen::Matrix<double, 6, 1> a;
   a.head<3>() = a_ref + A_.topLeftCorner<3, 3>() * F;
-  a.tail<3>() = A_.bottomRightCorner<3, 3>() * f_ori_;
+  a.tail<3>() = a_ori_;
   a -= s.dJdq;
-  const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
-  return s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g + tau_f;
+  if (opt_.friction) a += s.J * llt_.solve(model_.friction(s.dq));  // the friction's pull on the task only
+  const Vector7d dec = s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g;
+  const double w = decoupled_weight();
+  if (w >= 1.0) return dec;
+  const Vector7d paper = command(F);
+  return paper + w * (dec - paper);
 }
 
 void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {

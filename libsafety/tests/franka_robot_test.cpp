@@ -4,6 +4,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -117,8 +119,10 @@ TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
   double worst = 0.0, worst_w = 0.0;
   for (int trial = 0; trial < 30; ++trial) {
     Sample s = random_sample(rng, r.model());
+    s.dq *= 0.2;  // the orientation loop's damping (80 /s) on 0.5 rad/s would clamp the wrist's torque
     const Eigen::Vector3d a_ref(u(rng), u(rng), u(rng));
     r.set_state(s.q, s.dq);
+    ASSERT_EQ(r.decoupled_weight(), 1.0);  // away from singularities: no blend
     const Eigen::Vector3d predicted = a_ref + r.tip().B * s.F;
     Eigen::Vector3d acc, alpha, acc0, alpha0;
     simulated_decoupled(r, s, a_ref, 2e-6, acc, alpha);
@@ -133,6 +137,35 @@ TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
               worst, worst_w);
   EXPECT_LT(worst, 1e-5);
   EXPECT_LT(worst_w, 1e-5);
+}
+
+TEST(FrankaRobot, DecoupledCommandBlendsIntoTheTaskSpaceControllerNearSingularities) {
+  // w = 0 where J's smallest singular value is below decoupled_sigma_low: command(F) exactly;
+  // in between, the smoothstep of the two; J's smallest singular value from an SVD here.
+  std::mt19937 rng(12);
+  FrankaRobotOptions all_off;
+  all_off.decoupled_sigma_low = 10.0;
+  all_off.decoupled_sigma_high = 20.0;
+  FrankaRobot r0(all_off), r1;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Sample s = random_sample(rng, r0.model());
+    r0.set_state(s.q, s.dq);
+    const Eigen::Vector3d a_ref(0.3, -0.2, 0.1);
+    EXPECT_EQ(r0.decoupled_weight(), 0.0);
+    EXPECT_EQ(r0.decoupled_command(s.F, a_ref), r0.command(s.F));
+  }
+  // The arm stretched out (q2 = q4 = 0 would be the elbow's singularity; q4 -0.1 rad from it).
+  Vector7d q = r1.model().q_ready;
+  q[1] = 0.3;
+  q[3] = -0.1;
+  r1.set_state(q, Vector7d::Zero());
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>> svd(r1.state().J);
+  const double sigma = svd.singularValues()(5);
+  const FrankaRobotOptions& o = r1.options();
+  const double u = std::clamp((sigma - o.decoupled_sigma_low) / (o.decoupled_sigma_high - o.decoupled_sigma_low), 0.0, 1.0);
+  std::printf("stretched arm: sigma_min(J) %.4f, weight %.4f\n", sigma, r1.decoupled_weight());
+  EXPECT_LT(sigma, o.decoupled_sigma_high);
+  EXPECT_NEAR(r1.decoupled_weight(), u * u * (3 - 2 * u), 1e-9);
 }
 
 TEST(FrankaRobot, DecoupledCommandAtRestIsTheHoldingTorque) {

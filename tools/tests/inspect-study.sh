@@ -5,9 +5,9 @@
 # start, the target, between and the end; fg-hocbf reaches the target within 1 mm over its dwell
 # (the tip from the q columns), reports the blocked one missed ("inside the grown envelope",
 # exit 1), keeps the tip, shaft and links outside the envelope and the shaft's surface >= 1 mm
-# from it (scripts/check_trajectory.py), and the dwells change its path by no more than 1 mm
-# beyond hocbf's change (the guidance keeps working through them; the strict "within 1 mm of
-# the path without dwells" is not asserted here: the Franka's tracking lag alone is 2-3 mm).
+# from it (scripts/check_trajectory.py), its path with the dwells is within 1 mm of its path
+# without them (fg-filter --tracking decoupled, the study's default), and the dwells change its
+# path by no more than 1 mm beyond hocbf's change (the guidance keeps working through them).
 set -u
 BIN=${FG_BIN:?}
 SRC=${FG_SOURCE_DIR:?}
@@ -21,10 +21,12 @@ if ! "$BIN/fg-filter" --help 2>&1 | grep -q franka; then echo "skip: no franka";
   --stride 50 > "$T/out.txt" 2>&1
 rc=$?
 cat "$T/out.txt"
-if [ $rc -ne 0 ] && [ $rc -ne 1 ]; then echo "FAIL: inspect_study.py --quick exit $rc (want 0 or 1)"; exit 1; fi
 fail=0
+if [ $rc -ne 0 ]; then echo "FAIL: inspect_study.py --quick exit $rc (want 0: every verdict holds)"; fail=1; fi
 for v in "reachable targets within 1 mm over the dwell" "blocked target missed, reason, exit 1" \
-         "tip, shaft, links outside; shaft >= 1 mm; limits" "dwells: fg-hocbf's path difference within 1 mm of hocbf's" \
+         "tip, shaft, links outside; shaft >= 1 mm; limits" \
+         "dwells: fg-hocbf's path with dwells within 1 mm of its path without" \
+         "dwells: fg-hocbf's path difference within 1 mm of hocbf's" \
          "fg-verify --transform accepted"; do
   if grep -F -- "- $v" "$T/out.txt" | grep -q ": yes$"; then echo "ok: $v"; else echo "FAIL: $v"; fail=1; fi
 done

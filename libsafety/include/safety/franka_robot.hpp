@@ -20,12 +20,22 @@
 // decoupled_command (the filter's --tracking decoupled): operational-space inverse dynamics on
 // the full 6-D task, A = J M^-1 J^T (= Lambda_6^-1), everything at the current state,
 //   tau = J^T A^-1 (a - dJ dq) + tau_null + C dq + g + tau_f(dq),
-//   a   = [ a_ref + A_pp F ;  A_oo f_ori ]     (A_pp = B, A_oo the orientation block of A)
-// so that the tip's closed loop is xdd = a_ref + B F and the tool's w' = A_oo f_ori: the
+//   a   = [ a_ref + B F ;  K_a e_o - D_a w ] + J M^-1 tau_f(dq)
+// so that the tip's closed loop is xdd = a_ref + B F and the tool's w' = K_a e_o - D_a w: the
 // position force F acts on the tracking error alone, as on eq. 20's point mass, and neither the
-// orientation PD, the friction nor dJ dq pull the tip (the coupling a position-only inertia
-// leaves in: libsafety/tests/franka_tracking_test.cpp). tau_null is unchanged and still does not
-// accelerate the task. With F = 0, a_ref = 0 at rest it is command(0).
+// orientation loop, the friction nor dJ dq pull the tip (the coupling a position-only inertia
+// leaves in: libsafety/tests/franka_tracking_test.cpp). The orientation loop is an acceleration
+// with its own gains (critically damped at 40 rad/s by default): the orientation PD's moment
+// through the wrist's small inertia would turn the tool at up to 200 rad/s, faster than the
+// joints' rate limits follow. The friction is compensated in the task only (J M^-1 tau_f inside
+// a): in the null space it still damps the arm's self-motion, which nothing else here does but
+// the posture term. tau_null is unchanged and still does not accelerate the task. With F = 0,
+// a_ref = 0 at rest it is command(0).
+// Near a singularity A^-1 grows as 1/sigma^2 (sigma = J's smallest singular value) and the
+// torque's rate limits cannot follow it (on a tilted impeller approach the loop wound up and the
+// tip left the reference by 0.3 m): below decoupled_sigma_high the torque is blended back into
+// command(F), tau = command(F) + w (tau_decoupled - command(F)), w = smoothstep from
+// decoupled_sigma_low (w = 0) to decoupled_sigma_high (w = 1).
 #pragma once
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -52,6 +62,10 @@ struct FrankaRobotOptions {
   // gravity-compensating torque the arm holds at rest) and the torque and its rate have no step
   // at t = 0. 0: off (full gains at once).
   double gain_ramp_time = 0.0;  // s
+  // decoupled_command's orientation loop, as an angular acceleration (see above): 1/s^2, 1/s.
+  double decoupled_orientation_stiffness = 1600.0, decoupled_orientation_damping = 80.0;
+  // decoupled_command's blend by J's smallest singular value (see above; J's position rows in m).
+  double decoupled_sigma_low = 0.05, decoupled_sigma_high = 0.10;
 };
 
 // Smallest distance to each joint limit over the 7 joints (negative = violated), and which joint.
@@ -94,8 +108,10 @@ class FrankaRobot : public Robot {
   // The torque step(F, .) would command now, before clamping.
   Vector7d command(const Eigen::Vector3d& F) const;
   // The decoupled tracking torque above for the task-space force F (N) and the reference's
-  // acceleration a_ref (m/s^2, base frame), before clamping.
+  // acceleration a_ref (m/s^2, base frame), before clamping, blended near singularities.
   Vector7d decoupled_command(const Eigen::Vector3d& F, const Eigen::Vector3d& a_ref) const;
+  // The blend's weight w at the current state (1: fully decoupled, 0: command(F)).
+  double decoupled_weight() const;
   FrankaLimitMargins margins() const;
   long clamped_steps() const { return clamped_steps_; }  // steps with any |tau_i| > tau_max_i
   bool last_step_clamped() const { return last_clamped_; }
@@ -134,6 +150,7 @@ class FrankaRobot : public Robot {
   Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
   Vector7d tau_null_ = Vector7d::Zero();
   Eigen::Vector3d f_ori_ = Eigen::Vector3d::Zero();  // the orientation PD's moment (ramped), N m
+  Eigen::Vector3d a_ori_ = Eigen::Vector3d::Zero();  // decoupled_command's angular acceleration (ramped)
   Eigen::Matrix<double, 6, 6> A_ = Eigen::Matrix<double, 6, 6>::Identity();  // J M^-1 J^T
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt_;
   Vector7d ddq_free_ = Vector7d::Zero();  // M^-1 (tau_ori + tau_null - tau_f)
