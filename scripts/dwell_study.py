@@ -2,6 +2,7 @@
 """dwell_study.py: a dwell where fg-hocbf's planned detour is under way, measured.
 
     scripts/dwell_study.py [--bin build/bin] [--dwell 3] [--move 1,2,3] [--method fg-hocbf ...]
+                           [--tracking paper|decoupled]
 
 The Franka beside the bundled plate (testdata/filter/plate.json): a reference of two rest-to-rest
 minimum-jerk moves, (0.503, 0.002, 0.42) -> (0.52, 0.002, 0.318) -> (0.58, 0.002, 0.22), each of
@@ -64,6 +65,8 @@ def main():
     ap.add_argument("--dwell", type=float, default=3.0, help="s at the junction (default 3)")
     ap.add_argument("--move", default="1,2,3", help="durations of each move, s (default 1,2,3)")
     ap.add_argument("--method", action="append", help="fg-hocbf and/or hocbf (default both)")
+    ap.add_argument("--tracking", default="paper", choices=("paper", "decoupled"),
+                    help="fg-filter --tracking (default paper)")
     a = ap.parse_args()
     methods = a.method or ["fg-hocbf", "hocbf"]
     env = os.path.join(ROOT, "testdata", "filter", "plate.json")
@@ -79,7 +82,8 @@ def main():
                 tj = reference(ref, move, d)
                 safe, rep = os.path.join(tmp, "s.csv"), os.path.join(tmp, "r.json")
                 subprocess.run(["nice", os.path.join(a.bin, "fg-filter"), "--envelope", env, "--method", m, ref,
-                                "-o", safe, "--report", rep, "--allow-unfinished", "-q"], check=True,
+                                "-o", safe, "--report", rep, "--allow-unfinished", "--tracking", a.tracking, "-q"],
+                               check=True,
                                stderr=subprocess.DEVNULL)
                 t, p, pr = path(safe)
                 i = int(np.argmin(np.abs(t - (tj + d))))

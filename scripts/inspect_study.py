@@ -360,7 +360,7 @@ def excursion_mask(csv_path, goals):
     """Per sample of a filter output: whether its reference point (the xr,yr,zr columns) is on a
     blocked target's excursion, the straight approach from its entry (excluded) to the target, the
     rests there and the way back."""
-    cols = ct.read_csv(csv_path, ["xr", "yr", "zr"])
+    cols = ct.read_csv(csv_path, ["t", "xr", "yr", "zr"])
     R = np.stack([cols["xr"], cols["yr"], cols["zr"]], 1)
     mask = np.zeros(len(R), bool)
     for g in goals:
