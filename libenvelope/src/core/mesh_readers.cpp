@@ -558,13 +558,37 @@ std::optional<std::string> base64_decode(std::string_view data) {
 }  // namespace
 
 namespace {
-void check_gltf_json(const std::string& b, const std::string& name, bool binary, const std::string& dir) {
-  auto fail = [&](const std::string& what) { throw InputError(name + ": " + what); };
-  std::string_view json_text(b);
-  std::uint64_t bin_chunk = 0;
-  std::size_t bin_at = 0;  // where the binary chunk's bytes start
-  bool have_bin = false;
-  if (binary) {
+// glTF 2.0 checks before assimp reads the file (check_gltf), one step per member function, in
+// this order: the GLB container, the JSON and its asset version, buffers, buffer views,
+// accessors, the meshes' accessor indices, the index values themselves, the node graph, the
+// scenes. Each failure is an InputError "<name>: <what>".
+class GltfCheck {
+ public:
+  GltfCheck(const std::string& b, const std::string& name, bool binary, const std::string& dir)
+      : b_(b), name_(name), binary_(binary), dir_(dir), json_text_(b) {}
+
+  void run() {
+    if (binary_) read_glb();
+    parse();
+    buffers_ = array("buffers");
+    views_ = array("bufferViews");
+    accessors_ = array("accessors");
+    check_buffers();
+    check_views();
+    check_accessors();
+    meshes_ = array("meshes");
+    check_mesh_references();
+    check_indices();
+    check_nodes();
+    check_scenes();
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(name_ + ": " + what); }
+
+  // The GLB header and chunks: the JSON chunk's text and the binary chunk's place.
+  void read_glb() {
+    const std::string& b = b_;
     if (b.size() < 20) fail("GLB shorter than its 20-byte header");
     const std::uint32_t version = le32(b, 4), length = le32(b, 8);
     if (version != 2) fail("GLB version " + std::to_string(version) + " is not read (glTF 2.0 only)");
@@ -579,40 +603,42 @@ void check_gltf_json(const std::string& b, const std::string& name, bool binary,
         fail("GLB chunk " + std::to_string(chunk) + ": length " + std::to_string(len) + " runs past the end of the file");
       if (chunk == 0) {
         if (type != 0x4E4F534Au) fail("GLB: the first chunk is not JSON");
-        json_text = std::string_view(b.data() + at + 8, len);
+        json_text_ = std::string_view(b.data() + at + 8, len);
       } else if (chunk == 1 && type == 0x004E4942u) {
-        bin_chunk = len;
-        bin_at = at + 8;
-        have_bin = true;
+        bin_chunk_ = len;
+        bin_at_ = at + 8;
+        have_bin_ = true;
       }
       at += 8 + std::size_t(len);
       ++chunk;
     }
   }
-  if (json_depth(json_text) > kMaxNesting)
-    fail("JSON nested deeper than " + std::to_string(kMaxNesting) + " levels (not a glTF file this tool reads)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(json_text.begin(), json_text.end());
-  } catch (const nlohmann::json::exception& e) {
-    fail(std::string("not valid glTF JSON: ") + printable(e.what()));
-  }
-  if (!j.is_object()) fail("glTF: the top level is not a JSON object");
-  const auto asset = j.find("asset");
-  if (asset == j.end() || !asset->is_object() || !asset->contains("version") || !(*asset)["version"].is_string())
-    fail("glTF: no asset.version");
-  const std::string version = (*asset)["version"].get<std::string>();
-  if (version.rfind("2.", 0) != 0) fail("glTF version '" + printable(version) + "' is not read (2.0 only)");
 
-  // The bytes behind each buffer: the GLB binary chunk, a data URI, or a file beside the glTF.
-  auto array = [&](const char* key) {
-    const auto it = j.find(key);
-    if (it == j.end()) return nlohmann::json::array();
+  void parse() {
+    if (json_depth(json_text_) > kMaxNesting)
+      fail("JSON nested deeper than " + std::to_string(kMaxNesting) + " levels (not a glTF file this tool reads)");
+    try {
+      j_ = nlohmann::json::parse(json_text_.begin(), json_text_.end());
+    } catch (const nlohmann::json::exception& e) {
+      fail(std::string("not valid glTF JSON: ") + printable(e.what()));
+    }
+    if (!j_.is_object()) fail("glTF: the top level is not a JSON object");
+    const auto asset = j_.find("asset");
+    if (asset == j_.end() || !asset->is_object() || !asset->contains("version") || !(*asset)["version"].is_string())
+      fail("glTF: no asset.version");
+    const std::string version = (*asset)["version"].get<std::string>();
+    if (version.rfind("2.", 0) != 0) fail("glTF version '" + printable(version) + "' is not read (2.0 only)");
+  }
+
+  nlohmann::json array(const char* key) const {
+    const auto it = j_.find(key);
+    if (it == j_.end()) return nlohmann::json::array();
     if (!it->is_array()) fail(std::string("glTF: ") + key + " is not an array");
     return *it;
-  };
-  auto uint_field = [&](const nlohmann::json& o, const char* key, const std::string& where, bool required,
-                        std::uint64_t dflt = 0) -> std::uint64_t {
+  }
+
+  std::uint64_t uint_field(const nlohmann::json& o, const char* key, const std::string& where, bool required,
+                           std::uint64_t dflt = 0) const {
     const auto it = o.find(key);
     if (it == o.end()) {
       if (required) fail("glTF: " + where + "." + key + " missing");
@@ -620,196 +646,239 @@ void check_gltf_json(const std::string& b, const std::string& name, bool binary,
     }
     if (!it->is_number_unsigned()) fail("glTF: " + where + "." + key + " is not a non-negative integer");
     return it->get<std::uint64_t>();
-  };
-  const nlohmann::json buffers = array("buffers"), views = array("bufferViews"), accessors = array("accessors");
-  std::vector<std::uint64_t> buffer_bytes;
-  // Where each buffer's bytes are, for the index check below: the GLB chunk (no uri), a data URI
-  // (its base64 text) or a file beside the glTF (its path); read when an index accessor needs them.
-  std::vector<std::string> buffer_uri(buffers.size()), buffer_data(buffers.size());
-  std::vector<char> buffer_read(buffers.size(), 0);
-  for (std::size_t i = 0; i < buffers.size(); ++i) {
-    const std::string where = "buffers[" + std::to_string(i) + "]";
-    if (!buffers[i].is_object()) fail("glTF: " + where + " is not an object");
-    const std::uint64_t declared = uint_field(buffers[i], "byteLength", where, true);
-    std::uint64_t have = 0;
-    const auto uri = buffers[i].find("uri");
-    if (uri == buffers[i].end()) {
-      if (!(binary && i == 0 && have_bin)) fail("glTF: " + where + " has no uri and no GLB binary chunk");
-      have = bin_chunk;
-    } else if (!uri->is_string()) {
-      fail("glTF: " + where + ".uri is not a string");
-    } else {
-      const std::string u = uri->get<std::string>();
-      if (u.rfind("data:", 0) == 0) {
-        const std::size_t comma = u.find(',');
-        if (comma == std::string::npos || u.find(";base64", 0) > comma) fail("glTF: " + where + ": data URI not base64");
-        have = base64_decoded_size(std::string_view(u).substr(comma + 1));
-        buffer_uri[i] = u;
+  }
+
+  // The bytes behind each buffer: the GLB binary chunk, a data URI, or a file beside the glTF.
+  // Where each buffer's bytes are, for the index check: the GLB chunk (no uri), a data URI (its
+  // base64 text) or a file beside the glTF (its path); read when an index accessor needs them.
+  void check_buffers() {
+    buffer_uri_.assign(buffers_.size(), std::string());
+    buffer_data_.assign(buffers_.size(), std::string());
+    buffer_read_.assign(buffers_.size(), 0);
+    for (std::size_t i = 0; i < buffers_.size(); ++i) {
+      const std::string where = "buffers[" + std::to_string(i) + "]";
+      if (!buffers_[i].is_object()) fail("glTF: " + where + " is not an object");
+      const std::uint64_t declared = uint_field(buffers_[i], "byteLength", where, true);
+      std::uint64_t have = 0;
+      const auto uri = buffers_[i].find("uri");
+      if (uri == buffers_[i].end()) {
+        if (!(binary_ && i == 0 && have_bin_)) fail("glTF: " + where + " has no uri and no GLB binary chunk");
+        have = bin_chunk_;
+      } else if (!uri->is_string()) {
+        fail("glTF: " + where + ".uri is not a string");
       } else {
-        if (dir.empty()) fail("glTF: " + where + ": external buffer '" + printable(u) + "' cannot be read from stdin");
-        if (u.find("..") != std::string::npos || u.find(':') != std::string::npos || u.rfind('/', 0) == 0 ||
-            u.find('%') != std::string::npos)
-          fail("glTF: " + where + ": external buffer '" + printable(u) + "' must be a plain name beside the file");
-        std::error_code ec;
-        const auto size = std::filesystem::file_size(std::filesystem::path(dir) / u, ec);
-        if (ec) fail("glTF: " + where + ": external buffer '" + printable(u) + "': " + ec.message());
-        have = size;
-        buffer_uri[i] = (std::filesystem::path(dir) / u).string();
+        have = buffer_source(i, uri->get<std::string>(), where);
+      }
+      if (declared > have)
+        fail("glTF: " + where + ".byteLength " + std::to_string(declared) + " is more than the " + std::to_string(have) +
+             " bytes behind it");
+      buffer_bytes_.push_back(declared);
+    }
+  }
+
+  // Buffer i's uri u: records where its bytes are; returns how many there are.
+  std::uint64_t buffer_source(std::size_t i, const std::string& u, const std::string& where) {
+    if (u.rfind("data:", 0) == 0) {
+      const std::size_t comma = u.find(',');
+      if (comma == std::string::npos || u.find(";base64", 0) > comma) fail("glTF: " + where + ": data URI not base64");
+      buffer_uri_[i] = u;
+      return base64_decoded_size(std::string_view(u).substr(comma + 1));
+    }
+    if (dir_.empty()) fail("glTF: " + where + ": external buffer '" + printable(u) + "' cannot be read from stdin");
+    if (u.find("..") != std::string::npos || u.find(':') != std::string::npos || u.rfind('/', 0) == 0 ||
+        u.find('%') != std::string::npos)
+      fail("glTF: " + where + ": external buffer '" + printable(u) + "' must be a plain name beside the file");
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(std::filesystem::path(dir_) / u, ec);
+    if (ec) fail("glTF: " + where + ": external buffer '" + printable(u) + "': " + ec.message());
+    buffer_uri_[i] = (std::filesystem::path(dir_) / u).string();
+    return size;
+  }
+
+  void check_views() {
+    for (std::size_t i = 0; i < views_.size(); ++i) {
+      const std::string where = "bufferViews[" + std::to_string(i) + "]";
+      if (!views_[i].is_object()) fail("glTF: " + where + " is not an object");
+      const std::uint64_t buf = uint_field(views_[i], "buffer", where, true);
+      const std::uint64_t off = uint_field(views_[i], "byteOffset", where, false);
+      const std::uint64_t len = uint_field(views_[i], "byteLength", where, true);
+      if (buf >= buffer_bytes_.size()) fail("glTF: " + where + ".buffer " + std::to_string(buf) + " out of range");
+      if (off > buffer_bytes_[buf] || len > buffer_bytes_[buf] - off)
+        fail("glTF: " + where + ": bytes " + std::to_string(off) + " + " + std::to_string(len) + " run past buffer " +
+             std::to_string(buf) + " (" + std::to_string(buffer_bytes_[buf]) + " bytes)");
+      view_bytes_.push_back(len);
+    }
+  }
+
+  void check_accessors() const {
+    for (std::size_t i = 0; i < accessors_.size(); ++i) {
+      const std::string where = "accessors[" + std::to_string(i) + "]";
+      const nlohmann::json& a = accessors_[i];
+      if (!a.is_object()) fail("glTF: " + where + " is not an object");
+      const std::uint64_t count = uint_field(a, "count", where, true);
+      if (a.contains("sparse")) fail("glTF: " + where + ": sparse accessors are not read");
+      if (!a.contains("bufferView")) {
+        if (count > 0) fail("glTF: " + where + ": no bufferView");
+        continue;
+      }
+      const std::uint64_t view = uint_field(a, "bufferView", where, true);
+      if (view >= view_bytes_.size()) fail("glTF: " + where + ".bufferView " + std::to_string(view) + " out of range");
+      const std::uint64_t comp = uint_field(a, "componentType", where, true);
+      const std::uint64_t comp_bytes = comp == 5120 || comp == 5121 ? 1 : comp == 5122 || comp == 5123 ? 2 : comp == 5125 || comp == 5126 ? 4 : 0;
+      if (comp_bytes == 0) fail("glTF: " + where + ".componentType " + std::to_string(comp) + " unknown");
+      const auto type = a.find("type");
+      if (type == a.end() || !type->is_string()) fail("glTF: " + where + ".type missing");
+      const std::string t = type->get<std::string>();
+      const std::uint64_t comps = t == "SCALAR" ? 1 : t == "VEC2" ? 2 : t == "VEC3" ? 3 : t == "VEC4" || t == "MAT2" ? 4 : t == "MAT3" ? 9 : t == "MAT4" ? 16 : 0;
+      if (comps == 0) fail("glTF: " + where + ".type '" + printable(t) + "' unknown");
+      const std::uint64_t elem = comps * comp_bytes;
+      const std::uint64_t stride = uint_field(views_[view], "byteStride", "bufferViews[" + std::to_string(view) + "]", false, elem);
+      const std::uint64_t off = uint_field(a, "byteOffset", where, false);
+      const std::uint64_t have = view_bytes_[view];
+      if (count > (std::uint64_t{1} << 32) || stride > 255 || (stride != 0 && stride < elem) ||
+          (count > 0 && (off > have || (count - 1) * std::max(stride, elem) + elem > have - off)))
+        fail("glTF: " + where + ": " + std::to_string(count) + " elements of " + std::to_string(elem) +
+             " bytes run past bufferView " + std::to_string(view) + " (" + std::to_string(have) + " bytes)");
+    }
+  }
+
+  // Every index into these arrays that a mesh primitive names is in range.
+  void check_mesh_references() const {
+    for (std::size_t m = 0; m < meshes_.size(); ++m) {
+      const std::string where = "meshes[" + std::to_string(m) + "]";
+      if (!meshes_[m].is_object() || !meshes_[m].contains("primitives") || !meshes_[m]["primitives"].is_array())
+        fail("glTF: " + where + ".primitives missing");
+      for (const auto& p : meshes_[m]["primitives"]) {
+        if (!p.is_object()) fail("glTF: " + where + ": a primitive is not an object");
+        if (p.contains("indices") && uint_field(p, "indices", where, true) >= accessors_.size())
+          fail("glTF: " + where + ": indices accessor out of range");
+        if (!p.contains("attributes") || !p["attributes"].is_object()) fail("glTF: " + where + ": no attributes");
+        for (const auto& [key, v] : p["attributes"].items())
+          if (!v.is_number_unsigned() || v.get<std::uint64_t>() >= accessors_.size())
+            fail("glTF: " + where + ": attribute " + printable(key) + " accessor out of range");
       }
     }
-    if (declared > have)
-      fail("glTF: " + where + ".byteLength " + std::to_string(declared) + " is more than the " + std::to_string(have) +
-           " bytes behind it");
-    buffer_bytes.push_back(declared);
   }
-  std::vector<std::uint64_t> view_bytes;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const std::string where = "bufferViews[" + std::to_string(i) + "]";
-    if (!views[i].is_object()) fail("glTF: " + where + " is not an object");
-    const std::uint64_t buf = uint_field(views[i], "buffer", where, true);
-    const std::uint64_t off = uint_field(views[i], "byteOffset", where, false);
-    const std::uint64_t len = uint_field(views[i], "byteLength", where, true);
-    if (buf >= buffer_bytes.size()) fail("glTF: " + where + ".buffer " + std::to_string(buf) + " out of range");
-    if (off > buffer_bytes[buf] || len > buffer_bytes[buf] - off)
-      fail("glTF: " + where + ": bytes " + std::to_string(off) + " + " + std::to_string(len) + " run past buffer " +
-           std::to_string(buf) + " (" + std::to_string(buffer_bytes[buf]) + " bytes)");
-    view_bytes.push_back(len);
-  }
-  for (std::size_t i = 0; i < accessors.size(); ++i) {
-    const std::string where = "accessors[" + std::to_string(i) + "]";
-    const nlohmann::json& a = accessors[i];
-    if (!a.is_object()) fail("glTF: " + where + " is not an object");
-    const std::uint64_t count = uint_field(a, "count", where, true);
-    if (a.contains("sparse")) fail("glTF: " + where + ": sparse accessors are not read");
-    if (!a.contains("bufferView")) {
-      if (count > 0) fail("glTF: " + where + ": no bufferView");
-      continue;
-    }
-    const std::uint64_t view = uint_field(a, "bufferView", where, true);
-    if (view >= view_bytes.size()) fail("glTF: " + where + ".bufferView " + std::to_string(view) + " out of range");
-    const std::uint64_t comp = uint_field(a, "componentType", where, true);
-    const std::uint64_t comp_bytes = comp == 5120 || comp == 5121 ? 1 : comp == 5122 || comp == 5123 ? 2 : comp == 5125 || comp == 5126 ? 4 : 0;
-    if (comp_bytes == 0) fail("glTF: " + where + ".componentType " + std::to_string(comp) + " unknown");
-    const auto type = a.find("type");
-    if (type == a.end() || !type->is_string()) fail("glTF: " + where + ".type missing");
-    const std::string t = type->get<std::string>();
-    const std::uint64_t comps = t == "SCALAR" ? 1 : t == "VEC2" ? 2 : t == "VEC3" ? 3 : t == "VEC4" || t == "MAT2" ? 4 : t == "MAT3" ? 9 : t == "MAT4" ? 16 : 0;
-    if (comps == 0) fail("glTF: " + where + ".type '" + printable(t) + "' unknown");
-    const std::uint64_t elem = comps * comp_bytes;
-    const std::uint64_t stride = uint_field(views[view], "byteStride", "bufferViews[" + std::to_string(view) + "]", false, elem);
-    const std::uint64_t off = uint_field(a, "byteOffset", where, false);
-    const std::uint64_t have = view_bytes[view];
-    if (count > (std::uint64_t{1} << 32) || stride > 255 || (stride != 0 && stride < elem) ||
-        (count > 0 && (off > have || (count - 1) * std::max(stride, elem) + elem > have - off)))
-      fail("glTF: " + where + ": " + std::to_string(count) + " elements of " + std::to_string(elem) +
-           " bytes run past bufferView " + std::to_string(view) + " (" + std::to_string(have) + " bytes)");
-  }
-  // Every index into these arrays that a mesh primitive names is in range.
-  const nlohmann::json meshes = array("meshes");
-  for (std::size_t m = 0; m < meshes.size(); ++m) {
-    const std::string where = "meshes[" + std::to_string(m) + "]";
-    if (!meshes[m].is_object() || !meshes[m].contains("primitives") || !meshes[m]["primitives"].is_array())
-      fail("glTF: " + where + ".primitives missing");
-    for (const auto& p : meshes[m]["primitives"]) {
-      if (!p.is_object()) fail("glTF: " + where + ": a primitive is not an object");
-      if (p.contains("indices") && uint_field(p, "indices", where, true) >= accessors.size())
-        fail("glTF: " + where + ": indices accessor out of range");
-      if (!p.contains("attributes") || !p["attributes"].is_object()) fail("glTF: " + where + ": no attributes");
-      for (const auto& [key, v] : p["attributes"].items())
-        if (!v.is_number_unsigned() || v.get<std::uint64_t>() >= accessors.size())
-          fail("glTF: " + where + ": attribute " + printable(key) + " accessor out of range");
-    }
-  }
-  auto bytes_of = [&](std::size_t i) -> std::string_view {
-    if (buffer_uri[i].empty()) return std::string_view(b).substr(bin_at, buffer_bytes[i]);
-    if (!buffer_read[i]) {
-      const std::string& u = buffer_uri[i];
+
+  std::string_view bytes_of(std::size_t i) {
+    if (buffer_uri_[i].empty()) return std::string_view(b_).substr(bin_at_, buffer_bytes_[i]);
+    if (!buffer_read_[i]) {
+      const std::string& u = buffer_uri_[i];
       if (u.rfind("data:", 0) == 0) {
         auto d = base64_decode(std::string_view(u).substr(u.find(',') + 1));
         if (!d) fail("glTF: buffers[" + std::to_string(i) + "]: data URI is not valid base64");
-        buffer_data[i] = std::move(*d);
+        buffer_data_[i] = std::move(*d);
       } else {
         std::ifstream in(u, std::ios::binary);
-        buffer_data[i].resize(buffer_bytes[i]);
-        if (!in.read(buffer_data[i].data(), std::streamsize(buffer_bytes[i])))
+        buffer_data_[i].resize(buffer_bytes_[i]);
+        if (!in.read(buffer_data_[i].data(), std::streamsize(buffer_bytes_[i])))
           fail("glTF: buffers[" + std::to_string(i) + "]: external buffer cannot be read");
       }
-      if (buffer_data[i].size() < buffer_bytes[i])
-        fail("glTF: buffers[" + std::to_string(i) + "]: " + std::to_string(buffer_data[i].size()) +
-             " bytes behind a byteLength of " + std::to_string(buffer_bytes[i]));
-      buffer_read[i] = 1;
+      if (buffer_data_[i].size() < buffer_bytes_[i])
+        fail("glTF: buffers[" + std::to_string(i) + "]: " + std::to_string(buffer_data_[i].size()) +
+             " bytes behind a byteLength of " + std::to_string(buffer_bytes_[i]));
+      buffer_read_[i] = 1;
     }
-    return std::string_view(buffer_data[i]).substr(0, buffer_bytes[i]);
-  };
+    return std::string_view(buffer_data_[i]).substr(0, buffer_bytes_[i]);
+  }
+
   // Positions are float VEC3, indices unsigned integer scalars, and every index value (read from
   // the bytes, GLB chunk, data URI or file) below the primitive's vertex count: assimp dropped or
   // clamped an out-of-range index and read a different mesh without a word.
-  for (std::size_t m = 0; m < meshes.size(); ++m) {
-    const std::string where = "meshes[" + std::to_string(m) + "]";
-    for (const auto& p : meshes[m]["primitives"]) {
-      const auto pos = p["attributes"].find("POSITION");
-      if (pos == p["attributes"].end()) fail("glTF: " + where + ": a primitive has no POSITION");
-      const nlohmann::json& pa = accessors[pos->get<std::size_t>()];
-      if (pa.value("componentType", 0) != 5126 || pa.value("type", "") != "VEC3")
-        fail("glTF: " + where + ": POSITION is not a float VEC3 accessor");
-      const std::uint64_t vertices = pa["count"].get<std::uint64_t>();
-      if (!p.contains("indices")) continue;
-      const nlohmann::json& ia = accessors[p["indices"].get<std::size_t>()];
-      const int comp = ia.value("componentType", 0);
-      if ((comp != 5121 && comp != 5123 && comp != 5125) || ia.value("type", "") != "SCALAR")
-        fail("glTF: " + where + ": indices are not an unsigned byte, short or int SCALAR accessor");
-      const std::uint64_t count = ia["count"].get<std::uint64_t>();
-      if (count == 0) continue;
-      const nlohmann::json& view = views[ia["bufferView"].get<std::size_t>()];
-      const std::size_t elem = comp == 5121 ? 1 : comp == 5123 ? 2 : 4;
-      const std::uint64_t stride = view.value("byteStride", std::uint64_t(elem));
-      const std::string_view data = bytes_of(view["buffer"].get<std::size_t>());
-      const std::uint64_t at = view.value("byteOffset", std::uint64_t(0)) + ia.value("byteOffset", std::uint64_t(0));
-      for (std::uint64_t k = 0; k < count; ++k) {
-        const std::uint64_t o = at + k * std::max<std::uint64_t>(stride, elem);
-        if (o + elem > data.size()) fail("glTF: " + where + ": indices run past their buffer");
-        std::uint32_t v = 0;
-        std::memcpy(&v, data.data() + o, elem);  // little-endian, as glTF is
-        if (v >= vertices)
-          fail("glTF: " + where + ": index " + std::to_string(v) + " (element " + std::to_string(k) + ") out of range (" +
-               std::to_string(vertices) + " vertices)");
+  void check_indices() {
+    for (std::size_t m = 0; m < meshes_.size(); ++m) {
+      const std::string where = "meshes[" + std::to_string(m) + "]";
+      for (const auto& p : meshes_[m]["primitives"]) {
+        const auto pos = p["attributes"].find("POSITION");
+        if (pos == p["attributes"].end()) fail("glTF: " + where + ": a primitive has no POSITION");
+        const nlohmann::json& pa = accessors_[pos->get<std::size_t>()];
+        if (pa.value("componentType", 0) != 5126 || pa.value("type", "") != "VEC3")
+          fail("glTF: " + where + ": POSITION is not a float VEC3 accessor");
+        const std::uint64_t vertices = pa["count"].get<std::uint64_t>();
+        if (p.contains("indices")) check_index_values(p, vertices, where);
       }
     }
   }
-  // The node graph: indices in range, one parent per node and at most kMaxNesting levels (a cycle
-  // or a 60,000-node chain, shallow in JSON, overflowed assimp's recursive scene build).
-  const nlohmann::json nodes = array("nodes");
-  std::vector<std::int64_t> parent(nodes.size(), -1);
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
-    const std::string where = "nodes[" + std::to_string(n) + "]";
-    if (!nodes[n].is_object()) fail("glTF: " + where + " is not an object");
-    if (nodes[n].contains("mesh") && uint_field(nodes[n], "mesh", where, true) >= meshes.size())
-      fail("glTF: " + where + ".mesh out of range");
-    const auto ch = nodes[n].find("children");
-    if (ch == nodes[n].end()) continue;
-    if (!ch->is_array()) fail("glTF: " + where + ".children is not an array");
-    for (const auto& c : *ch) {
-      if (!c.is_number_unsigned() || c.get<std::uint64_t>() >= nodes.size()) fail("glTF: " + where + ": a child out of range");
-      const std::size_t k = c.get<std::size_t>();
-      if (k == n || parent[k] != -1) fail("glTF: nodes[" + std::to_string(k) + "] has more than one parent or is its own child");
-      parent[k] = std::int64_t(n);
+
+  void check_index_values(const nlohmann::json& p, std::uint64_t vertices, const std::string& where) {
+    const nlohmann::json& ia = accessors_[p["indices"].get<std::size_t>()];
+    const int comp = ia.value("componentType", 0);
+    if ((comp != 5121 && comp != 5123 && comp != 5125) || ia.value("type", "") != "SCALAR")
+      fail("glTF: " + where + ": indices are not an unsigned byte, short or int SCALAR accessor");
+    const std::uint64_t count = ia["count"].get<std::uint64_t>();
+    if (count == 0) return;
+    const nlohmann::json& view = views_[ia["bufferView"].get<std::size_t>()];
+    const std::size_t elem = comp == 5121 ? 1 : comp == 5123 ? 2 : 4;
+    const std::uint64_t stride = view.value("byteStride", std::uint64_t(elem));
+    const std::string_view data = bytes_of(view["buffer"].get<std::size_t>());
+    const std::uint64_t at = view.value("byteOffset", std::uint64_t(0)) + ia.value("byteOffset", std::uint64_t(0));
+    for (std::uint64_t k = 0; k < count; ++k) {
+      const std::uint64_t o = at + k * std::max<std::uint64_t>(stride, elem);
+      if (o + elem > data.size()) fail("glTF: " + where + ": indices run past their buffer");
+      std::uint32_t v = 0;
+      std::memcpy(&v, data.data() + o, elem);  // little-endian, as glTF is
+      if (v >= vertices)
+        fail("glTF: " + where + ": index " + std::to_string(v) + " (element " + std::to_string(k) + ") out of range (" +
+             std::to_string(vertices) + " vertices)");
     }
   }
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
-    int levels = 0;
-    for (std::int64_t k = std::int64_t(n); k != -1; k = parent[std::size_t(k)])
-      if (++levels > kMaxNesting)
-        fail("glTF: nodes[" + std::to_string(n) + "]: more than " + std::to_string(kMaxNesting) +
-             " levels of parents (a cycle or a chain; not a glTF file this tool reads)");
+
+  // The node graph: indices in range, one parent per node and at most kMaxNesting levels (a cycle
+  // or a 60,000-node chain, shallow in JSON, overflowed assimp's recursive scene build).
+  void check_nodes() {
+    nodes_ = array("nodes");
+    std::vector<std::int64_t> parent(nodes_.size(), -1);
+    for (std::size_t n = 0; n < nodes_.size(); ++n) {
+      const std::string where = "nodes[" + std::to_string(n) + "]";
+      if (!nodes_[n].is_object()) fail("glTF: " + where + " is not an object");
+      if (nodes_[n].contains("mesh") && uint_field(nodes_[n], "mesh", where, true) >= meshes_.size())
+        fail("glTF: " + where + ".mesh out of range");
+      const auto ch = nodes_[n].find("children");
+      if (ch == nodes_[n].end()) continue;
+      if (!ch->is_array()) fail("glTF: " + where + ".children is not an array");
+      for (const auto& c : *ch) {
+        if (!c.is_number_unsigned() || c.get<std::uint64_t>() >= nodes_.size()) fail("glTF: " + where + ": a child out of range");
+        const std::size_t k = c.get<std::size_t>();
+        if (k == n || parent[k] != -1) fail("glTF: nodes[" + std::to_string(k) + "] has more than one parent or is its own child");
+        parent[k] = std::int64_t(n);
+      }
+    }
+    for (std::size_t n = 0; n < nodes_.size(); ++n) {
+      int levels = 0;
+      for (std::int64_t k = std::int64_t(n); k != -1; k = parent[std::size_t(k)])
+        if (++levels > kMaxNesting)
+          fail("glTF: nodes[" + std::to_string(n) + "]: more than " + std::to_string(kMaxNesting) +
+               " levels of parents (a cycle or a chain; not a glTF file this tool reads)");
+    }
   }
-  for (const auto& sc : array("scenes")) {
-    if (!sc.is_object()) fail("glTF: a scene is not an object");
-    const auto sn = sc.find("nodes");
-    if (sn == sc.end()) continue;
-    if (!sn->is_array()) fail("glTF: scene nodes is not an array");
-    for (const auto& k : *sn)
-      if (!k.is_number_unsigned() || k.get<std::uint64_t>() >= nodes.size()) fail("glTF: a scene's node out of range");
+
+  void check_scenes() const {
+    for (const auto& sc : array("scenes")) {
+      if (!sc.is_object()) fail("glTF: a scene is not an object");
+      const auto sn = sc.find("nodes");
+      if (sn == sc.end()) continue;
+      if (!sn->is_array()) fail("glTF: scene nodes is not an array");
+      for (const auto& k : *sn)
+        if (!k.is_number_unsigned() || k.get<std::uint64_t>() >= nodes_.size()) fail("glTF: a scene's node out of range");
+    }
   }
+
+  const std::string& b_;
+  const std::string& name_;
+  const bool binary_;
+  const std::string& dir_;
+  std::string_view json_text_;
+  std::uint64_t bin_chunk_ = 0;
+  std::size_t bin_at_ = 0;  // where the binary chunk's bytes start
+  bool have_bin_ = false;
+  nlohmann::json j_, buffers_, views_, accessors_, meshes_, nodes_;
+  std::vector<std::uint64_t> buffer_bytes_, view_bytes_;
+  std::vector<std::string> buffer_uri_, buffer_data_;
+  std::vector<char> buffer_read_;
+};
+
+void check_gltf_json(const std::string& b, const std::string& name, bool binary, const std::string& dir) {
+  GltfCheck(b, name, binary, dir).run();
 }
 }  // namespace
 
@@ -839,6 +908,51 @@ std::string_view xml_attribute(std::string_view tag, std::string_view key) {
   return {};
 }
 }  // namespace
+
+// The attributes count="N" of an element's start tag: N values need at least N bytes of the file.
+void check_collada_counts(std::string_view tag, std::uint64_t size, const std::string& name) {
+  for (std::size_t c = tag.find("count=\""); c != std::string_view::npos; c = tag.find("count=\"", c + 7)) {
+    const std::size_t s = c + 7, e = tag.find('"', s);
+    const std::string_view v = tag.substr(s, e == std::string_view::npos ? 0 : e - s);
+    const auto n = integer<std::uint64_t>(v);
+    if (!n || *n > size)
+      throw InputError(name + ": COLLADA count=\"" + printable(v) + "\" is more than the file's " + std::to_string(size) +
+                       " bytes hold");
+  }
+}
+
+// Depth-first over COLLADA nodes, nested and instanced (contains: node -> the nodes it nests or
+// instances): a node on the current path again is a cycle; the expanded depth at most kMaxNesting.
+void check_collada_nodes(const std::vector<std::vector<std::size_t>>& contains, const std::string& name) {
+  std::vector<char> state(contains.size(), 0);  // 0 new, 1 on the path, 2 done
+  std::vector<int> height(contains.size(), 0);
+  for (std::size_t root = 0; root < contains.size(); ++root) {
+    if (state[root]) continue;
+    std::vector<std::pair<std::size_t, std::size_t>> path{{root, 0}};
+    state[root] = 1;
+    while (!path.empty()) {
+      auto& [u, k] = path.back();
+      if (k < contains[u].size()) {
+        const std::size_t v = contains[u][k++];
+        if (state[v] == 1)
+          throw InputError(name + ": COLLADA node instances itself (a cycle of instance_node; not a file this tool reads)");
+        if (state[v] == 0) {
+          state[v] = 1;
+          path.emplace_back(v, 0);
+        }
+      } else {
+        int h = 1;
+        for (std::size_t v : contains[u]) h = std::max(h, height[v] + 1);
+        height[u] = h;
+        if (h > kMaxNesting)
+          throw InputError(name + ": COLLADA nodes nest, with their instance_node expanded, deeper than " +
+                           std::to_string(kMaxNesting) + " levels (not a file this tool reads)");
+        state[u] = 2;
+        path.pop_back();
+      }
+    }
+  }
+}
 
 void check_collada(const std::string& b, const std::string& name) {
   int depth = 0;
@@ -877,16 +991,8 @@ void check_collada(const std::string& b, const std::string& name) {
     }
     const std::size_t close = b.find('>', i);
     if (close == std::string::npos) break;
-    // Attributes count="N" of this element: N values need at least N bytes.
     const std::string_view tag(b.data() + i, close - i);
-    for (std::size_t c = tag.find("count=\""); c != std::string_view::npos; c = tag.find("count=\"", c + 7)) {
-      const std::size_t s = c + 7, e = tag.find('"', s);
-      const std::string_view v = tag.substr(s, e == std::string_view::npos ? 0 : e - s);
-      const auto n = integer<std::uint64_t>(v);
-      if (!n || *n > size)
-        throw InputError(name + ": COLLADA count=\"" + printable(v) + "\" is more than the file's " + std::to_string(size) +
-                         " bytes hold");
-    }
+    check_collada_counts(tag, size, name);
     std::size_t name_end = 1;
     while (name_end < tag.size() && !is_space(tag[name_end]) && tag[name_end] != '/') ++name_end;
     const std::string_view element = tag.substr(1, name_end - 1);
@@ -919,35 +1025,7 @@ void check_collada(const std::string& b, const std::string& name) {
     const auto it = node_ids.find(id);
     if (it != node_ids.end()) contains[from].push_back(it->second);
   }
-  // Depth-first over nodes, nested and instanced: a node on the current path again is a cycle.
-  std::vector<char> state(contains.size(), 0);  // 0 new, 1 on the path, 2 done
-  std::vector<int> height(contains.size(), 0);
-  for (std::size_t root = 0; root < contains.size(); ++root) {
-    if (state[root]) continue;
-    std::vector<std::pair<std::size_t, std::size_t>> path{{root, 0}};
-    state[root] = 1;
-    while (!path.empty()) {
-      auto& [u, k] = path.back();
-      if (k < contains[u].size()) {
-        const std::size_t v = contains[u][k++];
-        if (state[v] == 1)
-          throw InputError(name + ": COLLADA node instances itself (a cycle of instance_node; not a file this tool reads)");
-        if (state[v] == 0) {
-          state[v] = 1;
-          path.emplace_back(v, 0);
-        }
-      } else {
-        int h = 1;
-        for (std::size_t v : contains[u]) h = std::max(h, height[v] + 1);
-        height[u] = h;
-        if (h > kMaxNesting)
-          throw InputError(name + ": COLLADA nodes nest, with their instance_node expanded, deeper than " +
-                           std::to_string(kMaxNesting) + " levels (not a file this tool reads)");
-        state[u] = 2;
-        path.pop_back();
-      }
-    }
-  }
+  check_collada_nodes(contains, name);
 }
 
 }  // namespace fg::mesh_detail
