@@ -165,6 +165,91 @@ void run_brent(Evaluator& ev, const AlphaSearchOptions& opt) {
 
 }  // namespace
 
+namespace {
+
+// The re-ranking's candidates (alpha, k-means seed): the `rerank` alphas of smallest proxy
+// volume and alpha 0 at the given seed, then alpha 0 at `restarts` further seeds; in that order
+// ties go to the earlier one.
+std::vector<std::pair<double, std::uint64_t>> rerank_candidates(const Evaluator& ev, const AlphaSearchOptions& opt,
+                                                                std::uint64_t seed) {
+  std::vector<std::pair<double, double>> byv;  // (proxy volume, alpha), finite only
+  for (const auto& [a, v] : ev.cache)
+    if (std::isfinite(v)) byv.emplace_back(v, a);
+  std::sort(byv.begin(), byv.end());
+  std::vector<std::pair<double, std::uint64_t>> cand;
+  for (std::size_t i = 0; i < byv.size() && static_cast<int>(cand.size()) < opt.rerank; ++i)
+    cand.emplace_back(byv[i].second, seed);
+  if (std::find(cand.begin(), cand.end(), std::make_pair(0.0, seed)) == cand.end()) cand.emplace_back(0.0, seed);
+  std::sort(cand.begin(), cand.end());
+  for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(0.0, seed + static_cast<std::uint64_t>(k));
+  return cand;
+}
+
+// Re-ranking (fast objective only): the `rerank` alphas of smallest proxy volume, alpha 0
+// (Euclidean k-means, the baselines' clustering) and alpha 0 at `restarts` further k-means seeds
+// fitted in full; the smallest full volume wins. The proxy ranks neighbouring alphas poorly
+// (alpha_search.hpp); this makes the result never worse than alpha 0 under the full fit, and
+// lets the fitted volume, not one k-means seed, choose among the seeds' clusterings.
+void rerank(Evaluator& ev, const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+            const AlphaSearchOptions& opt, const AlphaSearchOptions& o2, AlphaSearchResult& r) {
+  const std::uint64_t seed = o2.kmeans.seed;
+  std::vector<std::pair<double, std::uint64_t>> cand = rerank_candidates(ev, opt, seed);
+  std::vector<double> full(cand.size(), kInf);
+  std::vector<KMeansResult> kms(cand.size());
+  std::vector<FitEnvelopeResult> fits(cand.size());
+  const auto run = [&](std::size_t n, const auto& f) {
+    if (opt.parallel)
+      tbb::parallel_for(std::size_t(0), n, f);
+    else
+      for (std::size_t i = 0; i < n; ++i) f(i);
+  };
+  run(cand.size(), [&](std::size_t i) {  // the proxy's winner keeps its clustering
+    const auto known = ev.clusterings.find(cand[i].first);
+    if (cand[i] == std::make_pair(r.alpha, seed)) {
+      kms[i] = r.clustering;
+    } else if (cand[i].second == seed && known != ev.clusterings.end()) {  // evaluated in the search
+      kms[i] = known->second;
+    } else {
+      KMeansOptions ko = o2.kmeans;
+      ko.alpha = cand[i].first, ko.seed = cand[i].second;
+      kms[i] = normal_kmeans(points, normals, ko);
+    }
+  });
+  // A clustering equal to an earlier candidate's is not fitted again: it has that volume.
+  std::vector<std::size_t> same(cand.size());
+  std::vector<std::size_t> fresh;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    same[i] = i;
+    for (std::size_t j = 0; j < i && same[i] == i; ++j)
+      if (same[j] == j && kms[j].labels == kms[i].labels) same[i] = j;
+    if (same[i] == i) fresh.push_back(i);
+  }
+  // One after the other (each fit's clusters in parallel), every fit given the clusters the
+  // earlier ones fitted (fit_cache.hpp): a cluster that two alphas or seeds share is fitted once,
+  // and the digest makes the taken shape the cold fit's to the bit.
+  std::vector<KnownFit> known;
+  for (const std::size_t i : fresh) {
+    full[i] = ev.volume(kms[i].labels, true, &fits[i], &known);
+    known.insert(known.end(), fits[i].fitted.begin(), fits[i].fitted.end());
+  }
+  std::size_t w = cand.size();
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    full[i] = full[same[i]];
+    r.reranked.emplace_back(cand[i].first, full[i]);
+    r.reranked_seeds.push_back(cand[i].second);
+    if (full[i] < (w < cand.size() ? full[w] : kInf)) w = i;
+  }
+  r.refits = static_cast<int>(fresh.size());
+  if (w < cand.size()) {
+    const std::size_t src = same[w];
+    r.alpha = cand[w].first, r.seed = cand[w].second, r.volume = full[w], r.clustering = std::move(kms[w]);
+    r.volume_is_full = true;
+    r.fit = std::move(fits[src]);
+  }
+}
+
+}  // namespace
+
 AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                const AlphaSearchOptions& opt) {
   if (opt.evaluations < 1 || opt.population < 1 || opt.generations < 1)
@@ -200,78 +285,8 @@ AlphaSearchResult search_alpha(const std::vector<Eigen::Vector3d>& points, const
   r.volume = best;
   if (ev.best_alpha != r.alpha) throw std::logic_error("search_alpha: best clustering bookkeeping");
   r.clustering = std::move(ev.best_clustering);  // normal_kmeans at r.alpha (deterministic)
-  // Re-ranking (fast objective only): the `rerank` alphas of smallest proxy volume, alpha 0
-  // (Euclidean k-means, the baselines' clustering) and alpha 0 at `restarts` further k-means seeds
-  // fitted in full; the smallest full volume wins. The proxy ranks neighbouring alphas poorly
-  // (alpha_search.hpp); this makes the result never worse than alpha 0 under the full fit, and
-  // lets the fitted volume, not one k-means seed, choose among the seeds' clusterings.
-  if (opt.rerank > 0 && opt.objective == AlphaObjective::fast && opt.fit.fit.method == FitMethod::optimal) {
-    std::vector<std::pair<double, double>> byv;  // (proxy volume, alpha), finite only
-    for (const auto& [a, v] : ev.cache)
-      if (std::isfinite(v)) byv.emplace_back(v, a);
-    std::sort(byv.begin(), byv.end());
-    // (alpha, k-means seed): the best proxy alphas and alpha 0 at the given seed, then alpha 0
-    // at `restarts` further seeds; in that order ties go to the earlier one.
-    std::vector<std::pair<double, std::uint64_t>> cand;
-    const std::uint64_t seed = o2.kmeans.seed;
-    for (std::size_t i = 0; i < byv.size() && static_cast<int>(cand.size()) < opt.rerank; ++i)
-      cand.emplace_back(byv[i].second, seed);
-    if (std::find(cand.begin(), cand.end(), std::make_pair(0.0, seed)) == cand.end()) cand.emplace_back(0.0, seed);
-    std::sort(cand.begin(), cand.end());
-    for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(0.0, seed + static_cast<std::uint64_t>(k));
-    std::vector<double> full(cand.size(), kInf);
-    std::vector<KMeansResult> kms(cand.size());
-    std::vector<FitEnvelopeResult> fits(cand.size());
-    const auto run = [&](std::size_t n, const auto& f) {
-      if (opt.parallel)
-        tbb::parallel_for(std::size_t(0), n, f);
-      else
-        for (std::size_t i = 0; i < n; ++i) f(i);
-    };
-    run(cand.size(), [&](std::size_t i) {  // the proxy's winner keeps its clustering
-      const auto known = ev.clusterings.find(cand[i].first);
-      if (cand[i] == std::make_pair(r.alpha, seed)) {
-        kms[i] = r.clustering;
-      } else if (cand[i].second == seed && known != ev.clusterings.end()) {  // evaluated in the search
-        kms[i] = known->second;
-      } else {
-        KMeansOptions ko = o2.kmeans;
-        ko.alpha = cand[i].first, ko.seed = cand[i].second;
-        kms[i] = normal_kmeans(points, normals, ko);
-      }
-    });
-    // A clustering equal to an earlier candidate's is not fitted again: it has that volume.
-    std::vector<std::size_t> same(cand.size());
-    std::vector<std::size_t> fresh;
-    for (std::size_t i = 0; i < cand.size(); ++i) {
-      same[i] = i;
-      for (std::size_t j = 0; j < i && same[i] == i; ++j)
-        if (same[j] == j && kms[j].labels == kms[i].labels) same[i] = j;
-      if (same[i] == i) fresh.push_back(i);
-    }
-    // One after the other (each fit's clusters in parallel), every fit given the clusters the
-    // earlier ones fitted (fit_cache.hpp): a cluster that two alphas or seeds share is fitted once,
-    // and the digest makes the taken shape the cold fit's to the bit.
-    std::vector<KnownFit> known;
-    for (const std::size_t i : fresh) {
-      full[i] = ev.volume(kms[i].labels, true, &fits[i], &known);
-      known.insert(known.end(), fits[i].fitted.begin(), fits[i].fitted.end());
-    }
-    std::size_t w = cand.size();
-    for (std::size_t i = 0; i < cand.size(); ++i) {
-      full[i] = full[same[i]];
-      r.reranked.emplace_back(cand[i].first, full[i]);
-      r.reranked_seeds.push_back(cand[i].second);
-      if (full[i] < (w < cand.size() ? full[w] : kInf)) w = i;
-    }
-    r.refits = static_cast<int>(fresh.size());
-    if (w < cand.size()) {
-      const std::size_t src = same[w];
-      r.alpha = cand[w].first, r.seed = cand[w].second, r.volume = full[w], r.clustering = std::move(kms[w]);
-      r.volume_is_full = true;
-      r.fit = std::move(fits[src]);
-    }
-  }
+  if (opt.rerank > 0 && opt.objective == AlphaObjective::fast && opt.fit.fit.method == FitMethod::optimal)
+    rerank(ev, points, normals, opt, o2, r);  // the re-ranking above
   if (opt.progress) opt.progress(1.0);
   return r;
 }
