@@ -33,6 +33,8 @@ void check_options(const FrankaRobotOptions& o) {
   if (!(o.decoupled_sigma_low >= 0.0 && o.decoupled_sigma_high > o.decoupled_sigma_low) ||
       !std::isfinite(o.decoupled_sigma_high))
     throw std::invalid_argument("FrankaRobot: need 0 <= decoupled_sigma_low < decoupled_sigma_high");
+  if (!(o.decoupled_damping >= 0.0) || !std::isfinite(o.decoupled_damping))
+    throw std::invalid_argument("FrankaRobot: decoupled_damping must be finite and >= 0");
   if (!(o.gain_ramp_time >= 0.0) || !std::isfinite(o.gain_ramp_time))
     throw std::invalid_argument("FrankaRobot: gain ramp time must be finite and >= 0");
 }
@@ -213,11 +215,11 @@ Vector7d FrankaRobot::decoupled_command(const Eigen::Vector3d& F, const Eigen::V
   a.tail<3>() = a_ori_;
   a -= s.dJdq;
   if (opt_.friction) a += s.J * llt_.solve(model_.friction(s.dq));  // the friction's pull on the task only
-  const Vector7d dec = s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g;
   const double w = decoupled_weight();
-  if (w >= 1.0) return dec;
-  const Vector7d paper = command(F);
-  return paper + w * (dec - paper);
+  if (w >= 1.0) return s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g;
+  const Eigen::Matrix<double, 6, 6> Ad =
+      A_ + (opt_.decoupled_damping * (1.0 - w)) * Eigen::Matrix<double, 6, 6>::Identity();
+  return s.J.transpose() * Ad.ldlt().solve(a) + tau_null_ + s.Cdq + s.g;
 }
 
 void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {

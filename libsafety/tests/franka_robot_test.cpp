@@ -139,33 +139,39 @@ TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
   EXPECT_LT(worst_w, 1e-5);
 }
 
-TEST(FrankaRobot, DecoupledCommandBlendsIntoTheTaskSpaceControllerNearSingularities) {
-  // w = 0 where J's smallest singular value is below decoupled_sigma_low: command(F) exactly;
-  // in between, the smoothstep of the two; J's smallest singular value from an SVD here.
+TEST(FrankaRobot, DecoupledCommandIsDampedNearSingularitiesOnly) {
+  // w = 1 away from singularities: the damping changes nothing there; near one (the arm
+  // stretched out, q4 -0.1 rad from the elbow's singularity) w is the smoothstep of J's smallest
+  // singular value (from an SVD here) and the damped torque is smaller than the undamped one.
   std::mt19937 rng(12);
-  FrankaRobotOptions all_off;
-  all_off.decoupled_sigma_low = 10.0;
-  all_off.decoupled_sigma_high = 20.0;
-  FrankaRobot r0(all_off), r1;
+  FrankaRobotOptions undamped;
+  undamped.decoupled_damping = 0.0;
+  FrankaRobot r0(undamped), r1;
+  const Eigen::Vector3d a_ref(0.3, -0.2, 0.1);
   for (int trial = 0; trial < 10; ++trial) {
     const Sample s = random_sample(rng, r0.model());
-    r0.set_state(s.q, s.dq);
-    const Eigen::Vector3d a_ref(0.3, -0.2, 0.1);
-    EXPECT_EQ(r0.decoupled_weight(), 0.0);
-    EXPECT_EQ(r0.decoupled_command(s.F, a_ref), r0.command(s.F));
+    r0.set_state(s.q, 0.2 * s.dq);
+    r1.set_state(s.q, 0.2 * s.dq);
+    ASSERT_EQ(r1.decoupled_weight(), 1.0);
+    EXPECT_EQ(r0.decoupled_command(s.F, a_ref), r1.decoupled_command(s.F, a_ref));
   }
-  // The arm stretched out (q2 = q4 = 0 would be the elbow's singularity; q4 -0.1 rad from it).
   Vector7d q = r1.model().q_ready;
   q[1] = 0.3;
   q[3] = -0.1;
+  r0.set_state(q, Vector7d::Zero());
   r1.set_state(q, Vector7d::Zero());
   const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>> svd(r1.state().J);
   const double sigma = svd.singularValues()(5);
   const FrankaRobotOptions& o = r1.options();
   const double u = std::clamp((sigma - o.decoupled_sigma_low) / (o.decoupled_sigma_high - o.decoupled_sigma_low), 0.0, 1.0);
-  std::printf("stretched arm: sigma_min(J) %.4f, weight %.4f\n", sigma, r1.decoupled_weight());
+  const Eigen::Vector3d F(5.0, -3.0, 2.0);
+  const double damped = (r1.decoupled_command(F, a_ref) - r1.state().g).norm();
+  const double raw = (r0.decoupled_command(F, a_ref) - r0.state().g).norm();
+  std::printf("stretched arm: sigma_min(J) %.4f, weight %.4f, |tau - g| damped %.3f N m, undamped %.3f N m\n", sigma,
+              r1.decoupled_weight(), damped, raw);
   EXPECT_LT(sigma, o.decoupled_sigma_high);
   EXPECT_NEAR(r1.decoupled_weight(), u * u * (3 - 2 * u), 1e-9);
+  EXPECT_LT(damped, raw);
 }
 
 TEST(FrankaRobot, DecoupledCommandAtRestIsTheHoldingTorque) {

@@ -33,9 +33,12 @@
 // a_ref = 0 at rest it is command(0).
 // Near a singularity A^-1 grows as 1/sigma^2 (sigma = J's smallest singular value) and the
 // torque's rate limits cannot follow it (on a tilted impeller approach the loop wound up and the
-// tip left the reference by 0.3 m): below decoupled_sigma_high the torque is blended back into
-// command(F), tau = command(F) + w (tau_decoupled - command(F)), w = smoothstep from
-// decoupled_sigma_low (w = 0) to decoupled_sigma_high (w = 1).
+// tip left the reference by 0.3 m): below decoupled_sigma_high, A^-1 is the damped
+// (A + mu (1 - w) I)^-1, mu = decoupled_damping, w = smoothstep from decoupled_sigma_low (w = 0)
+// to decoupled_sigma_high (w = 1). The damping bounds the torque in the singular direction and
+// keeps the feed-forward and the task's friction compensation in the others (blending back into
+// command(F) instead left the tip creeping against the joints' friction, 5 mm off a rest point
+// for 2 s, where a reference came to rest near a singularity).
 #pragma once
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -64,8 +67,9 @@ struct FrankaRobotOptions {
   double gain_ramp_time = 0.0;  // s
   // decoupled_command's orientation loop, as an angular acceleration (see above): 1/s^2, 1/s.
   double decoupled_orientation_stiffness = 1600.0, decoupled_orientation_damping = 80.0;
-  // decoupled_command's blend by J's smallest singular value (see above; J's position rows in m).
+  // decoupled_command's damping by J's smallest singular value (see above; J's position rows in m).
   double decoupled_sigma_low = 0.05, decoupled_sigma_high = 0.10;
+  double decoupled_damping = 0.02;  // mu, in A's units (1/kg and 1/(kg m^2))
 };
 
 // Smallest distance to each joint limit over the 7 joints (negative = violated), and which joint.
@@ -108,9 +112,9 @@ class FrankaRobot : public Robot {
   // The torque step(F, .) would command now, before clamping.
   Vector7d command(const Eigen::Vector3d& F) const;
   // The decoupled tracking torque above for the task-space force F (N) and the reference's
-  // acceleration a_ref (m/s^2, base frame), before clamping, blended near singularities.
+  // acceleration a_ref (m/s^2, base frame), before clamping, damped near singularities.
   Vector7d decoupled_command(const Eigen::Vector3d& F, const Eigen::Vector3d& a_ref) const;
-  // The blend's weight w at the current state (1: fully decoupled, 0: command(F)).
+  // The weight w above at the current state (1: undamped, 0: damped by decoupled_damping).
   double decoupled_weight() const;
   FrankaLimitMargins margins() const;
   long clamped_steps() const { return clamped_steps_; }  // steps with any |tau_i| > tau_max_i
