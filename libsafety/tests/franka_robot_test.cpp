@@ -174,6 +174,20 @@ TEST(FrankaRobot, DecoupledCommandIsDampedNearSingularitiesOnly) {
   EXPECT_LT(damped, raw);
 }
 
+TEST(FrankaRobot, TheOrientationPdThroughTheWristIsFasterThanTheDecoupledLoop) {
+  // Why decoupled_command has its own orientation gains: the orientation PD's moment (K_o)
+  // through the wrist's inverse inertia A_oo (A = J M^-1 J^T) is a loop of sqrt(lambda_max K_o)
+  // rad/s at q_ready, far above the decoupled loop's sqrt(K_a).
+  FrankaRobot r;
+  const Eigen::Matrix<double, 6, 6> A = r.state().J * r.mass_inverse() * r.state().J.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A.bottomRightCorner<3, 3>());
+  const double pd = std::sqrt(es.eigenvalues()(2) * r.options().orientation_stiffness);
+  const double dec = std::sqrt(r.options().decoupled_orientation_stiffness);
+  std::printf("orientation loop at q_ready: PD through A_oo %.0f rad/s (lambda_max %.0f), decoupled %.0f rad/s\n", pd,
+              es.eigenvalues()(2), dec);
+  EXPECT_GT(pd, 2.0 * dec);
+}
+
 TEST(FrankaRobot, DecoupledCommandAtRestIsTheHoldingTorque) {
   // At rest with F = 0, a_ref = 0 (the first period of a run): the same torque as the
   // task-space controller's, g(q0) with the gains ramped from zero.

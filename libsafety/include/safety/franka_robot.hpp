@@ -26,19 +26,19 @@
 // orientation loop, the friction nor dJ dq pull the tip (the coupling a position-only inertia
 // leaves in: libsafety/tests/franka_tracking_test.cpp). The orientation loop is an acceleration
 // with its own gains (critically damped at 40 rad/s by default): the orientation PD's moment
-// through the wrist's small inertia would turn the tool at up to 200 rad/s, faster than the
+// through the wrist's small inertia is a loop of about 200 rad/s, faster than the
 // joints' rate limits follow. The friction is compensated in the task only (J M^-1 tau_f inside
 // a): in the null space it still damps the arm's self-motion, which nothing else here does but
 // the posture term. tau_null is unchanged and still does not accelerate the task. With F = 0,
 // a_ref = 0 at rest it is command(0).
 // Near a singularity A^-1 grows as 1/sigma^2 (sigma = J's smallest singular value) and the
 // torque's rate limits cannot follow it (on a tilted impeller approach the loop wound up and the
-// tip left the reference by 0.3 m): below decoupled_sigma_high, A^-1 is the damped
+// tip left the reference by decimetres): below decoupled_sigma_high, A^-1 is the damped
 // (A + mu (1 - w) I)^-1, mu = decoupled_damping, w = smoothstep from decoupled_sigma_low (w = 0)
 // to decoupled_sigma_high (w = 1). The damping bounds the torque in the singular direction and
 // keeps the feed-forward and the task's friction compensation in the others (blending back into
-// command(F) instead left the tip creeping against the joints' friction, 5 mm off a rest point
-// for 2 s, where a reference came to rest near a singularity).
+// command(F) instead left the tip creeping against the joints' friction, mm off a rest point for
+// seconds, where a reference came to rest near a singularity).
 #pragma once
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
