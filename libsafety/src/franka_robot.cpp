@@ -170,7 +170,6 @@ void FrankaRobot::refresh() {
     const double u = time_ / opt_.gain_ramp_time;
     ramp = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
   }
-  f_ori_ = ramp * f_ori;
   a_ori_ = ramp * (opt_.decoupled_orientation_stiffness * rotation_error(s.tip_rotation, R_target_) -
                    opt_.decoupled_orientation_damping * w);
   const Vector7d tau_ori = ramp * (Jo.transpose() * f_ori);
@@ -181,11 +180,10 @@ void FrankaRobot::refresh() {
   A_ldlt_.compute(A_);
   const Eigen::Matrix<double, 6, 1> JMt0 = s.J * llt_.solve(tau0);
   tau_null_ = ramp * (tau0 - s.J.transpose() * A_ldlt_.solve(JMt0));
-  const Vector7d& tau_null = tau_null_;
 
-  tau_task_ = tau_ori + tau_null + s.Cdq + s.g;
+  tau_task_ = tau_ori + tau_null_ + s.Cdq + s.g;
   const Vector7d tau_f = opt_.friction ? model_.friction(s.dq) : Vector7d::Zero();
-  ddq_free_ = llt_.solve(tau_ori + tau_null - tau_f);
+  ddq_free_ = llt_.solve(tau_ori + tau_null_ - tau_f);
 
   tip_.position = s.tip_position;
   tip_.velocity = Jp * s.dq;
@@ -215,11 +213,12 @@ Vector7d FrankaRobot::decoupled_command(const Eigen::Vector3d& F, const Eigen::V
   a.tail<3>() = a_ori_;
   a -= s.dJdq;
   if (opt_.friction) a += s.J * llt_.solve(model_.friction(s.dq));  // the friction's pull on the task only
-  const double w = decoupled_weight();
-  if (w >= 1.0) return s.J.transpose() * A_ldlt_.solve(a) + tau_null_ + s.Cdq + s.g;
-  const Eigen::Matrix<double, 6, 6> Ad =
-      A_ + (opt_.decoupled_damping * (1.0 - w)) * Eigen::Matrix<double, 6, 6>::Identity();
-  return s.J.transpose() * Ad.ldlt().solve(a) + tau_null_ + s.Cdq + s.g;
+  const double w = decoupled_weight();  // A^-1, damped near singularities
+  const Eigen::Matrix<double, 6, 1> x =
+      w >= 1.0 ? Eigen::Matrix<double, 6, 1>(A_ldlt_.solve(a))
+               : Eigen::Matrix<double, 6, 1>(
+                     (A_ + (opt_.decoupled_damping * (1.0 - w)) * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(a));
+  return s.J.transpose() * x + tau_null_ + s.Cdq + s.g;
 }
 
 void FrankaRobot::step(const Eigen::Vector3d& F, double dt) {

@@ -19,7 +19,7 @@
 //
 // decoupled_command (the filter's --tracking decoupled): operational-space inverse dynamics on
 // the full 6-D task, A = J M^-1 J^T (= Lambda_6^-1), everything at the current state,
-//   tau = J^T A^-1 (a - dJ dq) + tau_null + C dq + g + tau_f(dq),
+//   tau = J^T A^-1 (a - dJ dq) + tau_null + C dq + g,
 //   a   = [ a_ref + B F ;  K_a e_o - D_a w ] + J M^-1 tau_f(dq)
 // so that the tip's closed loop is xdd = a_ref + B F and the tool's w' = K_a e_o - D_a w: the
 // position force F acts on the tracking error alone, as on eq. 20's point mass, and neither the
@@ -153,7 +153,6 @@ class FrankaRobot : public Robot {
   Vector7d tau_unclamped_ = Vector7d::Zero();
   Vector7d tau_task_ = Vector7d::Zero();  // tau_ori + tau_null + C dq + g at the current state
   Vector7d tau_null_ = Vector7d::Zero();
-  Eigen::Vector3d f_ori_ = Eigen::Vector3d::Zero();  // the orientation PD's moment (ramped), N m
   Eigen::Vector3d a_ori_ = Eigen::Vector3d::Zero();  // decoupled_command's angular acceleration (ramped)
   Eigen::Matrix<double, 6, 6> A_ = Eigen::Matrix<double, 6, 6>::Identity();  // J M^-1 J^T
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt_;
