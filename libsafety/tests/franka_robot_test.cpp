@@ -18,18 +18,30 @@
 namespace fg {
 namespace {
 
-// Tip acceleration of a simulated step of length dt from (q, dq) under F, by Richardson
-// extrapolation of forward differences of the tip velocity at dt and 2 dt (error O(dt^2)).
+// Tip and tool angular acceleration of a simulated step of length dt from (q, dq) under the joint
+// torque torque(r) held over it, by Richardson extrapolation of forward differences of the tip
+// velocity and the tool's angular velocity at dt and 2 dt (error O(dt^2)).
+template <class Torque>
+void simulated_accelerations(FrankaRobot& r, const Vector7d& q, const Vector7d& dq, const Torque& torque, double dt,
+                             Eigen::Vector3d& acc, Eigen::Vector3d& alpha) {
+  Eigen::Vector3d a[2], w[2];
+  for (int k = 0; k < 2; ++k) {
+    r.set_state(q, dq);
+    const Eigen::Vector3d v0 = r.tip().velocity, w0 = r.state().J.bottomRows<3>() * r.state().dq;
+    r.apply_torque(torque(r), (k + 1) * dt);
+    a[k] = (r.tip().velocity - v0) / ((k + 1) * dt);
+    w[k] = (r.state().J.bottomRows<3>() * r.state().dq - w0) / ((k + 1) * dt);
+  }
+  acc = 2.0 * a[0] - a[1];
+  alpha = 2.0 * w[0] - w[1];
+}
+
+// The tip's acceleration under the task-space controller's torque for F (FrankaRobot::step).
 Eigen::Vector3d simulated_acceleration(FrankaRobot& r, const Vector7d& q, const Vector7d& dq,
                                        const Eigen::Vector3d& F, double dt) {
-  r.set_state(q, dq);
-  const Eigen::Vector3d v0 = r.tip().velocity;
-  r.step(F, dt);
-  const Eigen::Vector3d a1 = (r.tip().velocity - v0) / dt;
-  r.set_state(q, dq);
-  r.step(F, 2 * dt);
-  const Eigen::Vector3d a2 = (r.tip().velocity - v0) / (2 * dt);
-  return 2.0 * a1 - a2;
+  Eigen::Vector3d acc, alpha;
+  simulated_accelerations(r, q, dq, [&](const FrankaRobot& x) { return x.command(F); }, dt, acc, alpha);
+  return acc;
 }
 
 // Angle between the tool axis and straight down (rad).
@@ -92,21 +104,11 @@ TEST(FrankaRobot, BIsTheForceDerivativeOfTheSimulatedAcceleration) {
   }
 }
 
-// Tip and tool angular acceleration of a simulated step of length dt from (q, dq) under the
-// decoupled torque for (F, a_ref), held over the step (Richardson, as above).
+// The same under the decoupled torque for (F, a_ref).
 void simulated_decoupled(FrankaRobot& r, const Sample& s, const Eigen::Vector3d& a_ref, double dt,
                          Eigen::Vector3d& acc, Eigen::Vector3d& alpha) {
-  Eigen::Vector3d a[2], w[2];
-  for (int k = 0; k < 2; ++k) {
-    r.set_state(s.q, s.dq);
-    const Eigen::Vector3d v0 = r.tip().velocity, w0 = r.state().J.bottomRows<3>() * r.state().dq;
-    const Vector7d tau = r.decoupled_command(s.F, a_ref);
-    r.apply_torque(tau, (k + 1) * dt);
-    a[k] = (r.tip().velocity - v0) / ((k + 1) * dt);
-    w[k] = (r.state().J.bottomRows<3>() * r.state().dq - w0) / ((k + 1) * dt);
-  }
-  acc = 2.0 * a[0] - a[1];
-  alpha = 2.0 * w[0] - w[1];
+  simulated_accelerations(r, s.q, s.dq, [&](const FrankaRobot& x) { return x.decoupled_command(s.F, a_ref); }, dt,
+                          acc, alpha);
 }
 
 TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
@@ -122,7 +124,7 @@ TEST(FrankaRobot, DecoupledCommandGivesTheTipTheReferenceAccelerationPlusBF) {
     s.dq *= 0.2;  // the orientation loop's damping (80 /s) on 0.5 rad/s would clamp the wrist's torque
     const Eigen::Vector3d a_ref(u(rng), u(rng), u(rng));
     r.set_state(s.q, s.dq);
-    ASSERT_EQ(r.decoupled_weight(), 1.0);  // away from singularities: no blend
+    ASSERT_EQ(r.decoupled_weight(), 1.0);  // away from singularities: no damping
     const Eigen::Vector3d predicted = a_ref + r.tip().B * s.F;
     Eigen::Vector3d acc, alpha, acc0, alpha0;
     simulated_decoupled(r, s, a_ref, 2e-6, acc, alpha);

@@ -185,6 +185,13 @@ double path_distance(const std::vector<Vec3>& P, const std::vector<Vec3>& Q) {
   return worst;
 }
 
+// The tip's path of a run (every sample).
+std::vector<Vec3> tip_path(const fg::FilterResult& r) {
+  std::vector<Vec3> p;
+  for (const auto& s : r.samples) p.push_back(s.p);
+  return p;
+}
+
 TEST(GuidanceRests, ATransitionUnderWayAtARestMeetsItAtRest) {
   // The plan alone on the reference's grid: the rise across the junction (t = 1 s, where the
   // reference rests) is split there, with do/dt = d2o/dt2 = 0; off (rest_speed 0), it runs on.
@@ -236,9 +243,7 @@ TEST(GuidanceRests, ADwellInsertedWhereTheDetourRisesKeepsThePath) {
   const fg::FilterResult a = fg::run_filter({se}, two_moves(0.0), "a", r1, opt);
   const fg::FilterResult b = fg::run_filter({se}, two_moves(2.0), "b", r2, opt);
   ASSERT_FALSE(a.detours.empty());
-  std::vector<Vec3> pa, pb;
-  for (const auto& s : a.samples) pa.push_back(s.p);
-  for (const auto& s : b.samples) pb.push_back(s.p);
+  const std::vector<Vec3> pa = tip_path(a), pb = tip_path(b);
   const double ab = path_distance(pb, pa), ba = path_distance(pa, pb);
   EXPECT_LT(ab, 1e-3);
   EXPECT_LT(ba, 1e-3);
@@ -250,18 +255,9 @@ TEST(GuidanceRests, ADwellInsertedWhereTheDetourRisesKeepsThePath) {
   fg::PointRobot r3, r4;
   const fg::FilterResult c = fg::run_filter({se}, two_moves(0.0), "c", r3, before);
   const fg::FilterResult e = fg::run_filter({se}, two_moves(2.0), "e", r4, before);
-  std::vector<Vec3> pc, pe;
-  for (const auto& s : c.samples) pc.push_back(s.p);
-  for (const auto& s : e.samples) pe.push_back(s.p);
+  const std::vector<Vec3> pc = tip_path(c), pe = tip_path(e);
   std::printf("rest_speed 0: dwell path -> path: %.3f mm, path -> dwell path: %.3f mm\n",
               1e3 * path_distance(pe, pc), 1e3 * path_distance(pc, pe));
-}
-
-// The tip's path of a run (every sample).
-std::vector<Vec3> tip_path(const fg::FilterResult& r) {
-  std::vector<Vec3> p;
-  for (const auto& s : r.samples) p.push_back(s.p);
-  return p;
 }
 
 TEST(GuidanceRests, OnTheFrankaADwellKeepsThePathWithDecoupledTracking) {
