@@ -79,6 +79,13 @@ def unit(v):
     return v / np.linalg.norm(v)
 
 
+def approach(point, outer):
+    """The approach to a target at `point` whose passage opens at `outer`: its axis (unit, the
+    tool axis) and its entry, STANDOFF outside the outer station along it."""
+    axis = unit(point - outer)
+    return axis, outer - axis * STANDOFF
+
+
 def rot(axis, ang):
     a = unit(axis)
     K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
@@ -273,8 +280,7 @@ def choose_targets(env, passages, rng, profiles, n_reach=2):
         b = on_b[i] + (on_b[i + 1] - on_b[i]) * u
         side = rng.uniform(-0.4, 0.4)  # towards blade a (< 0) or b (> 0), of the half-width
         p = c + (b - c) * side if side > 0 else c + (a - c) * (-side)
-        axis = unit(p - pts[0])
-        entry = pts[0] - axis * STANDOFF
+        axis, entry = approach(p, pts[0])
         if clear_of(env, p, p)[0] < need_tip:
             continue
         if clear_of(env, entry - axis * TOOL_LENGTH, p)[0] < need_shaft:  # the shaft along the whole approach
@@ -324,8 +330,7 @@ def reference(goals, rng, dwells=True, plan=None, longest=10.0):
 
     prev = None
     for k, g in enumerate(goals, start=1):
-        axis = unit(g["point"] - g["outer"])
-        entry = g["outer"] - axis * STANDOFF
+        axis, entry = approach(g["point"], g["outer"])
         if prev is None:
             hold(entry, axis, plan["start"], 0)
         else:
@@ -349,25 +354,24 @@ def write_reference(rows, path):
 
 
 def tip_path(csv_path, panda):
-    cols = ct.read_csv(csv_path, ["t"] + ["q%d" % i for i in range(1, 8)])
+    """A filter output's times, the tip from its q columns (own kinematics) and its reference
+    points (the xr,yr,zr columns)."""
+    cols = ct.read_csv(csv_path, ["t"] + ["q%d" % i for i in range(1, 8)] + ["xr", "yr", "zr"])
     q = np.stack([cols["q%d" % i] for i in range(1, 8)], 1)
     F7 = ct.dh_frames(q, panda["dh"])[6]
     z7 = F7[:, :3, 2]
-    return cols["t"], F7[:, :3, 3] + (ct.FLANGE_D + TOOL_LENGTH) * z7
+    return cols["t"], F7[:, :3, 3] + (ct.FLANGE_D + TOOL_LENGTH) * z7, np.stack([cols["xr"], cols["yr"], cols["zr"]], 1)
 
 
-def excursion_mask(csv_path, goals):
-    """Per sample of a filter output: whether its reference point (the xr,yr,zr columns) is on a
-    blocked target's excursion, the straight approach from its entry (excluded) to the target, the
-    rests there and the way back."""
-    cols = ct.read_csv(csv_path, ["t", "xr", "yr", "zr"])
-    R = np.stack([cols["xr"], cols["yr"], cols["zr"]], 1)
+def excursion_mask(R, goals):
+    """Per sample of a filter output, R its reference points: whether the point is on a blocked
+    target's excursion, the straight approach from its entry (excluded) to the target, the rests
+    there and the way back."""
     mask = np.zeros(len(R), bool)
     for g in goals:
         if not g["blocked"]:
             continue
-        axis = unit(g["point"] - g["outer"])
-        a = g["outer"] - axis * STANDOFF
+        _, a = approach(g["point"], g["outer"])
         ab = g["point"] - a
         s = ((R - a) @ ab) / (ab @ ab)
         off = np.linalg.norm(a + np.clip(s, 0, 1)[:, None] * ab - R, axis=1)
@@ -468,7 +472,7 @@ def one_placement(i, seed, args, panda, rng):
     mesh_tip, _ = blocks.min_distance(tipm, tipm)
     mesh_shaft, _ = blocks.min_distance(flange, tipm)
     # Targets, independently: the tip from q over each target's dwell rows (the reference's).
-    t, tip = tip_path(runs["fg-hocbf"]["csv"], panda)
+    t, tip, ref = tip_path(runs["fg-hocbf"]["csv"], panda)
     res = {"case": i, "seed": seed * 1000 + i, "mesh": mesh_name, "placement": pl, "transform": tr,
            "dwells": dplan, "verify_rc": verify_rc, "targets": [], "mesh_stride": args.mesh_stride}
     rep_targets = {tg["id"]: tg for tg in runs["fg-hocbf"]["report"]["task"]["targets"]}
@@ -481,16 +485,16 @@ def one_placement(i, seed, args, panda, rng):
                                "side": g["side"], "dwell": max(times) - min(times),
                                "worst_in_dwell_m": float(dist.max()) if len(dist) else float("inf"),
                                "reported_reached": rt.get("reached"), "reason": rt.get("reason")})
-    _, tip0 = tip_path(runs["fg-hocbf-nodwell"]["csv"], panda)
+    _, tip0, ref0 = tip_path(runs["fg-hocbf-nodwell"]["csv"], panda)
     res["path_with_to_without_m"] = path_distance(tip, tip0)
     res["path_without_to_with_m"] = path_distance(tip0, tip)
     # The same outside the blocked target's excursion: there the tip rests against the grown
     # envelope while the reference pulls on, so a dwell lets it settle further along the barrier.
-    m, m0 = excursion_mask(runs["fg-hocbf"]["csv"], goals), excursion_mask(runs["fg-hocbf-nodwell"]["csv"], goals)
+    m, m0 = excursion_mask(ref, goals), excursion_mask(ref0, goals)
     res["path_outside_blocked_m"] = max(path_distance(tip[~m], tip0), path_distance(tip0[~m0], tip))
     # The same for hocbf (no guidance): what the tip's tracking lag alone makes of the dwells.
-    _, th = tip_path(runs["hocbf"]["csv"], panda)
-    _, th0 = tip_path(runs["hocbf-nodwell"]["csv"], panda)
+    _, th, _ = tip_path(runs["hocbf"]["csv"], panda)
+    _, th0, _ = tip_path(runs["hocbf-nodwell"]["csv"], panda)
     res["hocbf_path_difference_m"] = max(path_distance(th, th0), path_distance(th0, th))
     res["runs"] = {n: {"rc": r["rc"], "seconds": r["seconds"], "collision_free": r["report"]["collision_free"],
                        "within_limits": r["report"]["within_limits"],
