@@ -41,8 +41,17 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
     return true;
   };
   double t = 1.0;
+  // Centring at fixed t is a deterministic map u -> u' (the Newton step and its line search
+  // depend on u alone). Near the optimum at large t its steps fall to rounding, and the map then
+  // repeats: a fixed point or a short cycle. Once the iterate equals one of the last kCycle,
+  // every remaining iteration up to the limit would replay that cycle, so the final iterate is
+  // read off it instead of being recomputed: the same u, bit for bit, as running them all.
+  constexpr int kInner = 80, kCycle = 8;
+  std::vector<Eigen::Vector3d> seen;
+  seen.reserve(kInner + 1);
   for (int outer = 0; outer < 60; ++outer) {
-    for (int it = 0; it < 80; ++it) {
+    seen.assign(1, u);
+    for (int it = 0; it < kInner; ++it) {
       Eigen::Vector3d g = -t * u.cwiseInverse();
       Eigen::Matrix3d H = (t * u.cwiseInverse().cwiseAbs2()).asDiagonal();
       for (std::size_t i = 0; i < k; ++i) {
@@ -68,6 +77,19 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
       if (step <= 1e-20) break;
       u += step * d;
       if (dec < 1e-18) break;
+      seen.push_back(u);  // seen[i] = the iterate after i steps of this centring
+      const int i = it + 1;
+      int period = 0;
+      for (int p = 1; p <= std::min(kCycle, i) && period == 0; ++p)
+        if (seen[static_cast<std::size_t>(i - p)] == u) period = p;
+      if (period > 0) {
+        // seen[i] == seen[i - period]: from i - period on the iterates repeat with that period,
+        // and the loop would stop after kInner steps, at the iterate of index kInner.
+        const int start = i - period;
+        u = seen[static_cast<std::size_t>(start + (kInner - start) % period)];
+        steps += kInner - i;
+        break;
+      }
     }
     if (static_cast<double>(k) / t < gap) break;
     t *= 40.0;
