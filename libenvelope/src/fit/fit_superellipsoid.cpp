@@ -104,8 +104,9 @@ Mat exp_rot(const Mat& R0, const double* w) {
   return right_handed(R0 * Eigen::AngleAxisd(a, v / a).toRotationMatrix());
 }
 
+// hull: convex_hull_vertices(enclose), when the caller has it already (nullptr: computed here).
 FitResult fit_paper(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
-                    const FitOptions& opt) {
+                    const FitOptions& opt, const std::vector<int>* known_hull = nullptr) {
   const PaperPose pp = paper_pose(samples, normal, opt.thickness);
   const double n = opt.paper_exponent, two_n = 2.0 * n;
   Vec lo = enclose[0], hi = enclose[0];
@@ -122,7 +123,8 @@ FitResult fit_paper(const std::vector<Vec>& samples, const Vec& normal, const st
   se.exponent = n;
   double sx = 1.0, sy = 1.0;  // sigma_x, sigma_y of eq. 14
   FitResult r;
-  const std::vector<int> hull = convex_hull_vertices(enclose);
+  const std::vector<int> own_hull = known_hull ? std::vector<int>{} : convex_hull_vertices(enclose);
+  const std::vector<int>& hull = known_hull ? *known_hull : own_hull;
   for (int it = 0; it < 200000; ++it) {
     se.semi_axes = Vec(sx * a0, sy * b0, c);  // eq. 13
     double worst = -1.0;
@@ -337,9 +339,20 @@ void search_from_paper_pose(Search& s, const std::vector<Vec>& samples, const Ve
   st.exponent = std::exp(s.best);
 }
 
-FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt);
-FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt);
-FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt);
+FitResult fit_sphere(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt);
+FitResult fit_mvse(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt);
+FitResult fit_mvee(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt);
+
+// The vertices of the convex hull of `enclose` (convex_hull_vertices), as points; `index` gets
+// their indices into enclose when not null.
+std::vector<Vec> hull_points(const std::vector<Vec>& enclose, std::vector<int>* index = nullptr) {
+  std::vector<int> idx = convex_hull_vertices(enclose);
+  std::vector<Vec> H;
+  H.reserve(idx.size());
+  for (int i : idx) H.push_back(enclose[static_cast<std::size_t>(i)]);
+  if (index) *index = std::move(idx);
+  return H;
+}
 
 // Optimal mode: the pose-and-shape problem (centre, full rotation, semi-axes, n) searched from
 // the paper pose AND from the best of the baselines (paper, mvse, sphere: each a point of the
@@ -372,8 +385,8 @@ FitResult as_candidate(const SuperEllipsoid& se, const std::vector<Vec>& enclose
 
 FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const std::vector<Vec>& enclose,
                       const FitOptions& opt) {
-  std::vector<Vec> H;
-  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+  std::vector<int> hull;
+  const std::vector<Vec> H = hull_points(enclose, &hull);
   const MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
   std::vector<FitResult> cand;
   FitStages st;
@@ -389,8 +402,8 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
     cand.push_back(finish(s, enclose, opt));
     evals += cand.back().evaluations;
 
-    std::vector<FitResult> base = {fit_paper(samples, normal, enclose, opt), fit_mvse(enclose, opt),
-                                   fit_sphere(enclose, opt)};
+    std::vector<FitResult> base = {fit_paper(samples, normal, enclose, opt, &hull), fit_mvse(enclose, H, opt),
+                                   fit_sphere(enclose, H, opt)};
     const FitResult* seed = nullptr;
     for (const auto& b : base) {
       evals += b.evaluations;
@@ -433,12 +446,13 @@ FitResult scaled_to_enclose(const SuperEllipsoid& se, const std::vector<Vec>& en
   return r;
 }
 
-FitResult fit_sphere(const std::vector<Vec>& enclose, const FitOptions& opt) {
+// H: the hull vertices of enclose (hull_points).
+FitResult fit_sphere(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   using Traits = CGAL::Min_sphere_of_points_d_traits_3<K, double>;
   using MS = CGAL::Min_sphere_of_spheres_d<Traits>;
   std::vector<K::Point_3> pts;
-  for (int i : convex_hull_vertices(enclose)) pts.emplace_back(enclose[i].x(), enclose[i].y(), enclose[i].z());
+  for (const auto& p : H) pts.emplace_back(p.x(), p.y(), p.z());
   MS ms(pts.begin(), pts.end());
   Vec c;
   auto it = ms.center_cartesian_begin();
@@ -527,9 +541,7 @@ bool khachiyan_mvee(const std::vector<Vec>& H, Vec& c, Mat& R, Vec& semi_axes) {
 // needed to hold every point with the margin (a flat set: exact axes at the PCA pose). Our own
 // code standing in for CGAL's Approximate_min_ellipsoid_d (docs/envelope.md); about 1 s per
 // 20k cloud (thin clusters need many of Khachiyan's first-order steps).
-FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
-  std::vector<Vec> H;
-  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+FitResult fit_mvee(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt) {
   Vec c, len;
   Mat R;
   SuperEllipsoid se;
@@ -545,9 +557,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const FitOptions& opt) {
   return scaled_to_enclose(se, enclose, opt);
 }
 
-FitResult fit_mvse(const std::vector<Vec>& enclose, const FitOptions& opt) {
-  std::vector<Vec> H;
-  for (int i : convex_hull_vertices(enclose)) H.push_back(enclose[i]);
+FitResult fit_mvse(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt) {
   // The baseline as defined: every search step to convergence (not optimal's step tolerance).
   Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent, kConvergedStep};
   Vec mean, len;
@@ -590,9 +600,9 @@ FitResult fit_superellipsoid(const std::vector<Vec>& samples, const Vec& normal,
   switch (opt.method) {
     case FitMethod::paper: return fit_paper(samples, normal, enclose, opt);
     case FitMethod::optimal: return fit_optimal(samples, normal, enclose, opt);
-    case FitMethod::sphere: return fit_sphere(enclose, opt);
-    case FitMethod::mvse: return fit_mvse(enclose, opt);
-    case FitMethod::mvee: return fit_mvee(enclose, opt);
+    case FitMethod::sphere: return fit_sphere(enclose, hull_points(enclose), opt);
+    case FitMethod::mvse: return fit_mvse(enclose, hull_points(enclose), opt);
+    case FitMethod::mvee: return fit_mvee(enclose, hull_points(enclose), opt);
   }
   return {};
 }

@@ -1,6 +1,9 @@
 #include "envelope/fit/min_volume_axes.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <limits>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -13,24 +16,113 @@
 namespace fg {
 namespace {
 
+// The maximiser of sum_j log u_j on {u : a_i . u = 1 for the rows i in S} (|S| = m <= 3) and
+// its multipliers lam (1/u = sum lam_i a_i); true when it also satisfies the KKT conditions of
+// the whole problem over A: u > 0, lam >= 0, every row at level <= 1 + 1e-12. The problem is
+// concave, so such a point is its global optimum, exact to rounding.
+//   m = 1: u_j = 1 / (3 a_j) (lam = 3);  m = 3: u = A_S^-1 1;
+//   m = 2: u = p + s (a x b) on the line of the two planes, s the root of the strictly decreasing
+//          sum_j v_j / (p_j + s v_j) in the bounded interval where u > 0 (Newton safeguarded by
+//          bisection; an unbounded interval means S cannot be the active set).
+bool optimum_on(const std::vector<Eigen::Vector3d>& A, const std::vector<int>& S, int m, Eigen::Vector3d& u,
+                Eigen::Vector3d& lam) {
+  using V = Eigen::Vector3d;
+  lam.setZero();
+  if (m == 1) {
+    const V& a = A[static_cast<std::size_t>(S[0])];
+    if (!(a.minCoeff() > 0.0)) return false;
+    u = (3.0 * a).cwiseInverse();
+    lam[0] = 3.0;
+  } else if (m == 2) {
+    const V& a = A[static_cast<std::size_t>(S[0])];
+    const V& b = A[static_cast<std::size_t>(S[1])];
+    const V v = a.cross(b);
+    const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), det = aa * bb - ab * ab;
+    if (!(v.norm() > 1e-12 * std::sqrt(aa * bb)) || !(det > 0.0)) return false;
+    const V p = ((bb - ab) * a + (aa - ab) * b) / det;  // in span(a, b), a . p = b . p = 1
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 3; ++j) {
+      if (v[j] > 0.0)
+        lo = std::max(lo, -p[j] / v[j]);
+      else if (v[j] < 0.0)
+        hi = std::min(hi, -p[j] / v[j]);
+      else if (!(p[j] > 0.0))
+        return false;
+    }
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) return false;
+    double x = 0.5 * (lo + hi);
+    for (int it = 0; it < 200; ++it) {
+      double g = 0.0, h = 0.0;
+      for (int j = 0; j < 3; ++j) {
+        const double r = v[j] / (p[j] + x * v[j]);
+        g += r, h += r * r;
+      }
+      if (g > 0.0)
+        lo = x;
+      else
+        hi = x;
+      double next = h > 0.0 ? x + g / h : 0.5 * (lo + hi);
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      if (next == x || g == 0.0) break;
+      x = next;
+    }
+    u = p + x * v;
+    const V g = u.cwiseInverse();  // in span(a, b) at the line's optimum
+    const double ga = a.dot(g), gb = b.dot(g);
+    lam[0] = (bb * ga - ab * gb) / det;
+    lam[1] = (aa * gb - ab * ga) / det;
+  } else {
+    Eigen::Matrix3d M;
+    for (int r = 0; r < 3; ++r) M.row(r) = A[static_cast<std::size_t>(S[static_cast<std::size_t>(r)])].transpose();
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
+    if (lu.rank() < 3) return false;
+    u = lu.solve(V::Ones());
+    lam = M.transpose().fullPivLu().solve(u.cwiseInverse());
+  }
+  if (!u.allFinite() || !(u.minCoeff() > 0.0) || !lam.allFinite()) return false;
+  if (lam.head(m).minCoeff() < -1e-12 * lam.head(m).cwiseAbs().sum()) return false;
+  // Stationarity, 1/u = sum lam_i a_i, to rounding (a line search that did not converge fails).
+  V r = u.cwiseInverse();
+  const double gn = r.norm();
+  for (int i = 0; i < m; ++i) r -= lam[i] * A[static_cast<std::size_t>(S[static_cast<std::size_t>(i)])];
+  if (!(r.norm() <= 1e-10 * gn)) return false;
+  for (const auto& a : A)
+    if (!(a.dot(u) <= 1.0 + 1e-12)) return false;
+  return true;
+}
+
 // max sum_j log u_j  s.t.  A_i . u <= 1 (rows of A), by the barrier method. A's columns each
 // have a positive entry (the bound rows guarantee it), so the feasible set is bounded.
-Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap, int& steps,
+// exact: after each centring, the rows of largest barrier multiplier (the top 1, 2, 3) are tried
+// as the active set (optimum_on); the first that passes the KKT test is the exact optimum and
+// ends the solve. Otherwise (or with exact off) the barrier runs to its duality gap.
+Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap, bool exact, int& steps,
                               std::vector<double>& lambda) {
   const std::size_t k = A.size();
   Eigen::Vector3d amax = Eigen::Vector3d::Zero();
   for (const auto& a : A) amax = amax.cwiseMax(a);
   Eigen::Vector3d u = (0.99 / 3.0) * amax.cwiseInverse();
   std::vector<double> s(k);
+  // The barrier objective at v, false outside its domain (the domain is tested first, so that
+  // a rejected trial step costs no logarithm). The last point it accepted and its value are
+  // kept: the line search's accepted trial is the next iterate, whose value the next damped
+  // step needs again (reused only when the iterate equals that point bit for bit, at the same t).
+  Eigen::Vector3d last_v = Eigen::Vector3d::Constant(-1.0);
+  double last_t = 0.0, last_f = 0.0;
   auto value = [&](const Eigen::Vector3d& v, double t, double& f) {
-    if ((v.array() <= 0.0).any()) return false;
-    double acc = -t * (std::log(v[0]) + std::log(v[1]) + std::log(v[2]));
-    for (std::size_t i = 0; i < k; ++i) {
-      const double si = 1.0 - A[i].dot(v);
-      if (!(si > 0.0)) return false;
-      acc -= std::log(si);
+    if (t == last_t && v == last_v) {
+      f = last_f;
+      return true;
     }
+    if ((v.array() <= 0.0).any()) return false;
+    for (std::size_t i = 0; i < k; ++i) {
+      s[i] = 1.0 - A[i].dot(v);
+      if (!(s[i] > 0.0)) return false;
+    }
+    double acc = -t * (std::log(v[0]) + std::log(v[1]) + std::log(v[2]));
+    for (std::size_t i = 0; i < k; ++i) acc -= std::log(s[i]);
     f = acc;
+    last_v = v, last_t = t, last_f = acc;
     return true;
   };
   // value()'s domain test alone (no logarithms): the same answer as value() returning true.
@@ -47,6 +139,10 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   // every remaining iteration up to the limit would replay that cycle, so the final iterate is
   // read off it instead of being recomputed: the same u, bit for bit, as running them all.
   constexpr int kInner = 80, kCycle = 8;
+  // The KKT test runs on the rows scaled column-wise by amax (u_j = v_j / amax_j: the same
+  // problem, as sum log u_j only shifts by a constant), so that the coordinates it solves for are
+  // of one magnitude whatever the semi-axes' ratios.
+  std::vector<Eigen::Vector3d> scaled;
   std::vector<Eigen::Vector3d> seen;
   seen.reserve(kInner + 1);
   for (int outer = 0; outer < 60; ++outer) {
@@ -90,6 +186,26 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
         steps += kInner - i;
         break;
       }
+    }
+    if (exact) {
+      if (scaled.empty()) {
+        scaled.resize(k);
+        for (std::size_t i = 0; i < k; ++i) scaled[i] = A[i].cwiseQuotient(amax);
+      }
+      std::vector<int> order(k);
+      std::iota(order.begin(), order.end(), 0);
+      const std::size_t top = std::min<std::size_t>(3, k);
+      for (std::size_t i = 0; i < k; ++i) s[i] = 1.0 - A[i].dot(u);
+      std::partial_sort(order.begin(), order.begin() + static_cast<long>(top), order.end(),
+                        [&](int a, int b) { return s[static_cast<std::size_t>(a)] < s[static_cast<std::size_t>(b)] ||
+                                                   (s[static_cast<std::size_t>(a)] == s[static_cast<std::size_t>(b)] && a < b); });
+      Eigen::Vector3d ue, le;
+      for (std::size_t m = 1; m <= top; ++m)
+        if (optimum_on(scaled, order, static_cast<int>(m), ue, le)) {
+          lambda.assign(k, 0.0);
+          for (std::size_t i = 0; i < m; ++i) lambda[static_cast<std::size_t>(order[i])] = le[static_cast<long>(i)];
+          return ue.cwiseQuotient(amax);
+        }
     }
     if (static_cast<double>(k) / t < gap) break;
     t *= 40.0;
@@ -150,7 +266,7 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
     for (int i : S) A.push_back(W[i]);
     for (int j = 0; j < 3; ++j) A.push_back(Eigen::Vector3d::Unit(j) / umax);
     std::vector<double> lam;
-    u = barrier_solve(A, opt.gap, r.newton_steps, lam);
+    u = barrier_solve(A, opt.gap, opt.exact, r.newton_steps, lam);
     double worst = 0.0;
     for (std::size_t i = 0; i < m; ++i) worst = std::max(worst, lev[i] = W[i].dot(u));
     r.active = S;

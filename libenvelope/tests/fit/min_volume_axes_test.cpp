@@ -171,3 +171,28 @@ TEST(MinVolumeAxes, FlatSetUsesTheLowerBound) {
   EXPECT_THROW(fg::min_volume_axes({}, V::Zero(), Eigen::Matrix3d::Identity(), 1.0), std::invalid_argument);
 }
 }  // namespace
+
+namespace {
+// The exact active-set finish against the barrier alone (the independent path): the same optimum
+// on random cases, every point enclosed, and far fewer Newton steps.
+TEST(MinVolumeAxes, ExactFinishMatchesTheBarrier) {
+  long steps_exact = 0, steps_barrier = 0;
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    const Case k = random_case(seed);
+    fg::MinAxesOptions ob, oe;
+    ob.exact = false, oe.exact = true;
+    const auto b = fg::min_volume_axes(k.P, k.c, k.R, k.n, ob);
+    const auto e = fg::min_volume_axes(k.P, k.c, k.R, k.n, oe);
+    ASSERT_EQ(e.status, fg::MinAxesResult::Status::optimal) << seed;
+    // The barrier stops at a duality gap of 1e-10 (log-volume); the exact optimum is below it.
+    EXPECT_LE(e.log_volume, b.log_volume + 1e-12) << seed;
+    EXPECT_NEAR(e.log_volume, b.log_volume, 1e-9) << seed;
+    const fg::SuperEllipsoid se = shape(k, e.semi_axes);
+    double worst = 0;
+    for (const auto& p : k.P) worst = std::max(worst, se.level(p));
+    EXPECT_LE(worst, 1 - oe.level_margin) << seed;
+    steps_exact += e.newton_steps, steps_barrier += b.newton_steps;
+  }
+  EXPECT_LT(2 * steps_exact, steps_barrier);
+}
+}  // namespace

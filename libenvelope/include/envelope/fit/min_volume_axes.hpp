@@ -22,6 +22,10 @@ struct MinAxesOptions {
   // the active set of the previous solve at a nearby pose: fewer constraint-generation rounds.
   // The result is the same optimum either way (to the gap); only the work depends on it.
   const std::vector<int>* start = nullptr;
+  // true: each barrier centring is followed by a KKT test of the rows of largest multiplier as
+  // the active set, and the first that passes ends the solve with the exact optimum (few Newton
+  // steps); false: the barrier alone, to `gap` (the independent reference in the tests).
+  bool exact = false;
 };
 
 struct MinAxesResult {
