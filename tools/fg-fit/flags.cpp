@@ -27,7 +27,8 @@ void add_refine_options(CLI::App& app, FitEnvelopeOptions& fo) {
 
 void add_effort_option(CLI::App& app, std::string& effort) {
   app.add_option("--effort", effort,
-                 "optimal: quick (3 Lloyd rounds, no shifts, 30 evaluations per step, steps stop below 1% gain) | "
+                 "optimal: quick (3 Lloyd rounds, no shifts, 30 evaluations per step, steps stop below 1% gain, "
+                 "exact active-set semi-axis solves) | "
                  "default (--refine 10 --shift 3, 60 evaluations, steps stop below 0.1%) | thorough (--refine 20 "
                  "--shift 6, every search step to convergence, moves down to 0.01%); --refine, --shift and "
                  "--evaluations given explicitly win (docs/envelope.md: volume against time)")
@@ -39,10 +40,11 @@ void apply_effort(const CLI::App& app, const std::string& effort, FitEnvelopeOpt
     const char* name;
     int refine, shift, evaluations;
     double step_tolerance, min_gain;
+    bool exact_axes;
   };
-  static constexpr Level kLevels[] = {{"quick", 3, 0, 30, 1e-2, 1e-2},
-                                      {"default", 10, 3, 60, 1e-3, 1e-3},
-                                      {"thorough", 20, 6, 60, 1e-9, 1e-4}};
+  static constexpr Level kLevels[] = {{"quick", 3, 0, 30, 1e-2, 1e-2, true},
+                                      {"default", 10, 3, 60, 1e-3, 1e-3, false},
+                                      {"thorough", 20, 6, 60, 1e-9, 1e-4, false}};
   for (const Level& l : kLevels) {
     if (effort != l.name) continue;
     if (fo.fit.method != FitMethod::optimal) return;  // the baselines are defined without effort
@@ -51,6 +53,7 @@ void apply_effort(const CLI::App& app, const std::string& effort, FitEnvelopeOpt
     if (app.count("--evaluations") == 0) fo.fit.evaluations = l.evaluations;
     fo.fit.step_tolerance = l.step_tolerance;
     fo.refine_min_gain = l.min_gain;
+    fo.fit.exact_axes = l.exact_axes;
     return;
   }
   throw InputError("--effort: expected quick, default or thorough, got '" + effort + "'");

@@ -72,6 +72,7 @@ std::uint64_t cluster_digest(const std::vector<Eigen::Vector3d>& samples, const 
                    opt.min_semi_axis, opt.level_margin, opt.step_tolerance})
     f.num(x);
   f.bytes(&opt.evaluations, sizeof opt.evaluations);
+  if (opt.exact_axes) f.bytes("exact_axes", 10);  // (absent when off: the digests stay as they were)
   return f.h;
 }
 

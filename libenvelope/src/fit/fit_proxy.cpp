@@ -68,7 +68,8 @@ ClusterFit fit_one(const std::vector<Vec>& S, const Vec& normal, const std::vect
                    const FitOptions& fo, const ProxyFitOptions& po) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(E)) H.push_back(E[i]);
-  const MinAxesOptions mo{fo.min_semi_axis, 1e-10, fo.level_margin};
+  MinAxesOptions mo{fo.min_semi_axis, 1e-10, fo.level_margin};
+  mo.exact = fo.exact_axes;
   const PaperPose pp = paper_pose(S, normal, fo.thickness);
   const double n0 = std::clamp(fo.paper_exponent, 1.0, std::max(1.0, fo.max_exponent));
   ClusterFit c;

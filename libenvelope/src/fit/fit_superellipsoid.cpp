@@ -97,6 +97,12 @@ using detail::right_handed;
 
 constexpr double kConvergedStep = 1e-9;  // log-volume: a search step run to convergence
 
+MinAxesOptions axes_options(const FitOptions& opt) {
+  MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
+  mo.exact = opt.exact_axes;
+  return mo;
+}
+
 Mat exp_rot(const Mat& R0, const double* w) {
   const Vec v(w[0], w[1], w[2]);
   const double a = v.norm();
@@ -387,7 +393,7 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
                       const FitOptions& opt) {
   std::vector<int> hull;
   const std::vector<Vec> H = hull_points(enclose, &hull);
-  const MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
+  const MinAxesOptions mo = axes_options(opt);
   std::vector<FitResult> cand;
   FitStages st;
   int evals = 0;
@@ -551,7 +557,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const std::vector<Vec>& H, c
   } else {
     Vec mean;
     se.rotation = pca_axes(H, mean), se.center = mean;
-    const MinAxesResult m = min_volume_axes(H, mean, se.rotation, 1.0, {opt.min_semi_axis, 1e-10, opt.level_margin});
+    const MinAxesResult m = min_volume_axes(H, mean, se.rotation, 1.0, axes_options(opt));
     se.semi_axes = m.semi_axes;
   }
   return scaled_to_enclose(se, enclose, opt);
@@ -559,7 +565,7 @@ FitResult fit_mvee(const std::vector<Vec>& enclose, const std::vector<Vec>& H, c
 
 FitResult fit_mvse(const std::vector<Vec>& enclose, const std::vector<Vec>& H, const FitOptions& opt) {
   // The baseline as defined: every search step to convergence (not optimal's step tolerance).
-  Search s{H, MinAxesOptions{opt.min_semi_axis, 1e-10, opt.level_margin}, opt.max_exponent, kConvergedStep};
+  Search s{H, axes_options(opt), opt.max_exponent, kConvergedStep};
   Vec mean, len;
   Mat R = pca_axes(H, mean);
   Vec c = mean;

@@ -56,6 +56,11 @@ struct FitOptions {
   // In (0, 1), else std::invalid_argument.
   double step_tolerance = 1e-3;
   double level_margin = 1e-9;   // final level <= 1 - level_margin at every point
+  // Optimal and mvse: the inner semi-axis solves end with the exact active-set optimum
+  // (MinAxesOptions::exact: fewer Newton steps, the optimum to rounding instead of to the
+  // barrier's 1e-10 gap). The searches then take other paths, so the envelope differs in its
+  // last digits or, through them, by a search's local optimum; off by default.
+  bool exact_axes = false;
   // Optimal only: a shape to start from (not owned; e.g. the previous fit of a cluster that lost
   // points). With warm_start_only the search runs from it alone (rotation, centre, n, joint;
   // `evaluations` each): a cheap refit whose volume is <= the warm start's when the warm start
