@@ -365,8 +365,10 @@ FitEnvelopeResult fit_envelope(const std::vector<Eigen::Vector3d>& points, const
     // margin so that rounding cannot lose the vertices the fit made active.
     const double target = 1.0 - (opt.faces ? 2.0 : 1.0) * fo.level_margin;
     double worst = 0.0;
+    // Samples that open the enclosure set (no cover hexagons) are in its maximum already.
+    const bool s_in_e = S[k].size() <= E[k].size() && std::equal(S[k].begin(), S[k].end(), E[k].begin());
     for (int pass = 0; pass < 5; ++pass) {
-      worst = std::max(max_level(se, S[k]), max_level(se, E[k]));
+      worst = s_in_e ? max_level(se, E[k]) : std::max(max_level(se, S[k]), max_level(se, E[k]));
       if (worst <= target) break;
       se.semi_axes *= std::pow(worst / target, 0.5 / se.exponent) * (1.0 + 1e-13);
     }

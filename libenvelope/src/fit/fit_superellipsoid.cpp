@@ -380,11 +380,13 @@ FitResult search_from_shape(const std::vector<Vec>& H, const MinAxesOptions& mo,
   return finish(t, enclose, opt);
 }
 
-// A shape as a finished candidate (its own semi-axes, checked over `enclose`).
-FitResult as_candidate(const SuperEllipsoid& se, const std::vector<Vec>& enclose, const FitOptions& opt) {
+// A shape as a finished candidate (its own semi-axes, checked over `enclose`; `level`:
+// max_level(se, enclose) when known, < 0 to compute it).
+FitResult as_candidate(const SuperEllipsoid& se, const std::vector<Vec>& enclose, const FitOptions& opt,
+                       double level = -1.0) {
   FitResult r;
   r.shape = se;
-  r.max_level = max_level(se, enclose);
+  r.max_level = level >= 0.0 ? level : max_level(se, enclose);
   if (r.max_level <= 1.0 - opt.level_margin) r.status = FitResult::Status::ok;
   return r;
 }
@@ -399,7 +401,7 @@ FitResult fit_optimal(const std::vector<Vec>& samples, const Vec& normal, const 
   int evals = 0;
   if (opt.warm_start) {
     cand.push_back(search_from_shape(H, mo, *opt.warm_start, enclose, opt, !opt.warm_start_only));
-    cand.push_back(as_candidate(*opt.warm_start, enclose, opt));
+    cand.push_back(as_candidate(*opt.warm_start, enclose, opt, opt.warm_start_level));
     evals += cand.front().evaluations;
   }
   if (!opt.warm_start || !opt.warm_start_only) {

@@ -276,14 +276,18 @@ bool warm_fit(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& norm
   if (P.size() < 4 || !spans_plane(P)) return false;
   SuperEllipsoid start = from;
   const double target = 1.0 - fit.level_margin;
-  const double worst = max_level(start, P);
-  if (worst > target) start.semi_axes *= std::pow(worst / target, 0.5 / start.exponent) * (1.0 + 1e-12);
+  double level = max_level(start, P);
+  if (level > target) {
+    start.semi_axes *= std::pow(level / target, 0.5 / start.exponent) * (1.0 + 1e-12);
+    level = max_level(start, P);
+  }
   FitOptions fo = fit;
   fo.method = FitMethod::optimal;
   fo.warm_start = &start;
   fo.warm_start_only = true;
+  fo.warm_start_level = level;
   const FitResult r = fit_superellipsoid(P, normal, P, fo);
-  const bool start_ok = max_level(start, P) <= target;
+  const bool start_ok = level <= target;
   if (r.status == FitResult::Status::ok && r.max_level <= target && (!start_ok || r.shape.volume() <= start.volume()))
     out = r.shape;
   else if (start_ok)

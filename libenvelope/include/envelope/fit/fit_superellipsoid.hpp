@@ -67,6 +67,9 @@ struct FitOptions {
   // encloses `enclose` (it is one of the candidates). Otherwise it is one more seed.
   const SuperEllipsoid* warm_start = nullptr;
   bool warm_start_only = false;
+  // With warm_start: max_level(*warm_start, enclose) when the caller has computed it (it is
+  // then not computed again; the same value), < 0 = not known.
+  double warm_start_level = -1.0;
 };
 
 struct FitStages {  // volumes (m^3) after each optimal-mode step (search from the paper pose)
