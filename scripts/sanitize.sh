@@ -9,15 +9,20 @@
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
 #   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats unit tests and the tool
 #                                  tests of fg-filter, the one tool built without PCL and CGAL (a
-#                                  fresh build of these: about 4 min on 2 cores)
+#                                  fresh build of these at -O1 -g1: 6 min 33 s on 2 cores)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # --ci and --formats build every check (FG_SANITIZE, build-asan/); the whole suite and --short
 # build FG_SANITIZE_FAST (build-asan-fast/): without ASan's use-after-scope and UBSan's null,
 # alignment and pointer-overflow checks, which make Eigen code 6-20x slower (CMakeLists.txt).
+# --ci and --formats compile at -O1 -g1 (line tables only) instead of RelWithDebInfo's -O2 -g:
+# the checks are the same (ASan's own recommended level), the reports keep file:line, and the
+# build is shorter (--ci's targets: 6 min 33 s on 2 cores).
+OPT=()
 case "${1:-}" in
-  --ci|--formats) BUILD=${FG_ASAN_BUILD_DIR:-build-asan}; FAST=OFF ;;
+  --ci|--formats) BUILD=${FG_ASAN_BUILD_DIR:-build-asan}; FAST=OFF
+                  OPT=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG") ;;
   *) BUILD=${FG_ASAN_BUILD_DIR:-build-asan-fast}; FAST=ON ;;
 esac
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:exitcode=23:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
@@ -26,7 +31,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 # Leaks inside system libraries we do not own (suppressions, one per line, documented there).
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 [ -f "$BUILD/CMakeCache.txt" ] ||
-  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFG_SANITIZE=ON -DFG_SANITIZE_FAST=$FAST >/dev/null
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${OPT[@]}" -DFG_SANITIZE=ON -DFG_SANITIZE_FAST=$FAST >/dev/null
 ARGS=("$@")
 if [ "${1:-}" = --formats ] || [ "${1:-}" = --ci ]; then
   tests='envelope_json|examples|io|ply|ply_metadata|trajectory_csv'
