@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "envelope/fit/fit_superellipsoid.hpp"
+#include "geometry/whole_power.hpp"
 
 namespace fg::detail {
 
@@ -84,5 +85,49 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std
                              const std::vector<Eigen::Vector3d>& cluster_normals, const FitOptions& fit,
                              int iterations, bool parallel, int merge_split_moves = 0, int shift_moves = 0,
                              double min_gain = 1e-3);
+
+// Cheap two-sided bounds of se.level(p) = sum_j |q_j/s_j|^(2n), so that a level is computed
+// (three std::pow) only where a comparison needs it. With p = 2n and k = floor(p), for u >= 0:
+// u^(k+1) <= u^p <= u^k when u <= 1, u^k <= u^p <= u^(k+1) when u > 1, the whole powers by
+// multiplication. The rounding of the bounds, of |q_j|/s_j (by the inverse) and of std::pow stays
+// below 100 eps relative for p <= 32, well inside the factors 1 -+ 1e-9 applied: lo <= level <=
+// hi for the level as computed. Outside 2 <= p <= 32 `usable` is false and no bound is given.
+// A NaN coordinate gives NaN bounds, which decide no comparison.
+class LevelBounds {
+ public:
+  explicit LevelBounds(const SuperEllipsoid& se)
+      : se_(&se), Rt_(se.rotation.transpose()), inv_(se.semi_axes.cwiseInverse()),
+        k_(static_cast<unsigned>(std::max(0.0, std::min(64.0, 2.0 * se.exponent)))),
+        usable_(2.0 * se.exponent >= 2.0 && 2.0 * se.exponent <= 32.0) {}
+  bool usable() const { return usable_; }
+  const SuperEllipsoid& shape() const { return *se_; }
+  void bounds(const Eigen::Vector3d& p, double& lo, double& hi) const {
+    const Eigen::Vector3d u = (Rt_ * (p - se_->center)).cwiseProduct(inv_).cwiseAbs();
+    lo = hi = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      const double a = whole_power(u[j], k_), b = a * u[j];  // u^k, u^(k+1)
+      lo += u[j] <= 1.0 ? b : a;
+      hi += u[j] <= 1.0 ? a : b;
+    }
+    lo *= 1.0 - 1e-9, hi *= 1.0 + 1e-9;
+  }
+  // Whether se.level(p) <= tau, the same answer as computing it.
+  bool at_most(const Eigen::Vector3d& p, double tau) const {
+    if (usable_ && tau > 1e-200) {  // far above the bounds' absolute rounding at underflow
+      double lo, hi;
+      bounds(p, lo, hi);
+      if (lo > tau) return false;
+      if (hi <= tau) return true;
+    }
+    return !(se_->level(p) > tau);  // a NaN level counts as within, as in a running maximum
+  }
+
+ private:
+  const SuperEllipsoid* se_;
+  Eigen::Matrix3d Rt_;
+  Eigen::Vector3d inv_;
+  unsigned k_;
+  bool usable_;
+};
 
 }  // namespace fg::detail

@@ -81,8 +81,19 @@ Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
 }  // namespace detail
 
 double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points) {
+  // The plain maximum of se.level over the points, the level evaluated only where the upper
+  // bound of detail::LevelBounds reaches the running maximum m: a point skipped has a level
+  // below m and cannot change the maximum, so the value is the same, bit for bit.
   double m = 0.0;
-  for (const auto& p : points) m = std::max(m, se.level(p));
+  const detail::LevelBounds lb(se);
+  for (const auto& p : points) {
+    if (lb.usable() && m > 1e-200) {  // far above the bound's absolute rounding at underflow
+      double lo, hi;
+      lb.bounds(p, lo, hi);
+      if (hi < m) continue;
+    }
+    m = std::max(m, se.level(p));
+  }
   return m;
 }
 

@@ -29,6 +29,27 @@ double element_level(const SuperEllipsoid& se, const ElementSets& el, std::size_
   return m;
 }
 
+// element_level(se, el, e) <= tau, the same answer, each point's level computed only where its
+// bounds (LevelBounds of se) do not decide it.
+bool element_at_most(const LevelBounds& lb, const ElementSets& el, std::size_t e, double tau) {
+  if (!(tau >= 0.0)) return element_level(lb.shape(), el, e) <= tau;
+  for (int j = el.start[e]; j < el.start[e + 1]; ++j)
+    if (!lb.at_most(el.pool[el.index[j]], tau)) return false;
+  return true;
+}
+
+// A lower bound of element_level(se, el, e) (0 when the bounds are not usable).
+double element_level_lo(const LevelBounds& lb, const ElementSets& el, std::size_t e) {
+  double m = 0.0;
+  if (!lb.usable()) return m;
+  for (int j = el.start[e]; j < el.start[e + 1]; ++j) {
+    double lo, hi;
+    lb.bounds(el.pool[el.index[j]], lo, hi);
+    m = std::max(m, lo);  // a NaN bound is ignored, as a NaN level is by element_level
+  }
+  return m;
+}
+
 // False when some point of element e lies outside the ball of radius |semi-axes| x sqrt(tau)
 // about se's centre: then its level in se exceeds tau (tau >= 1, n >= 1: |q| > |s| sqrt(tau)
 // puts one |q_j| above s_j tau^(1/2n)), so element_level(se, el, e) > tau without computing it.
@@ -61,11 +82,16 @@ long assign_step(const ElementSets& el, const std::vector<SuperEllipsoid>& shape
                  std::vector<int>& owner) {
   const std::size_t E = owner.size(), K = shapes.size();
   std::vector<int> next(owner);
+  std::vector<LevelBounds> lb;
+  for (const auto& s : shapes) lb.emplace_back(s);
   tbb::parallel_for(std::size_t(0), E, [&](std::size_t e) {
     const int a = owner[e];
     double best = element_level(shapes[a], el, e);
     for (std::size_t k = 0; k < K; ++k) {
       if (static_cast<int>(k) == a || !may_be_within(shapes[k], el, e, 1.0)) continue;
+      // Taken only when l <= keep_level and l < best: a lower bound above either rules it out.
+      const double lo = element_level_lo(lb[k], el, e);
+      if (lo > keep_level || lo >= best) continue;
       const double l = element_level(shapes[k], el, e);
       if (l <= keep_level && l < best) best = l, next[e] = static_cast<int>(k);
     }
@@ -259,9 +285,10 @@ bool merge_split(const ElementSets& el, std::vector<int>& owner, std::vector<Sup
   }
   const int slot[3] = {i, w, j};
   const SuperEllipsoid* fitted[3] = {&merged[best], &split[0], &split[1]};
+  const LevelBounds lbs[3] = {LevelBounds(*fitted[0]), LevelBounds(*fitted[1]), LevelBounds(*fitted[2])};
   for (std::size_t e = 0; e < next.size(); ++e)  // every element of the three inside its new owner
     for (int t = 0; t < 3; ++t)
-      if (next[e] == slot[t] && element_level(*fitted[t], el, e) > keep_level) return false;
+      if (next[e] == slot[t] && !element_at_most(lbs[t], el, e, keep_level)) return false;
   owner.swap(next);
   for (int t = 0; t < 3; ++t) shapes[slot[t]] = *fitted[t];
   normals[i] = mnormal[best];
@@ -344,11 +371,12 @@ void screen_pair(const ElementSets& el, const std::vector<int>& owner, const std
                  const std::vector<Eigen::Vector3d>& normals, const FitOptions& screen, const std::vector<int>& mark,
                  ShiftCand* cd, long& screened) {
   long moved[2] = {0, 0}, left[2] = {0, 0};
+  const LevelBounds lbs[2] = {LevelBounds(shapes[cd[0].j]), LevelBounds(shapes[cd[1].j])};
   for (std::size_t e = 0; e < owner.size(); ++e)
     if (owner[e] == cd[0].i)
       for (int b = 0; b < 2; ++b) {
         const bool in = may_be_within(shapes[cd[b].j], el, e, cd[b].tau) &&
-                        element_level(shapes[cd[b].j], el, e) <= cd[b].tau;
+                        element_at_most(lbs[b], el, e, cd[b].tau);
         ++(in ? moved[b] : left[b]);
       }
   for (int b = 0; b < 2; ++b) {
@@ -362,7 +390,7 @@ void screen_pair(const ElementSets& el, const std::vector<int>& owner, const std
     ++screened;
     std::vector<int> next(owner), m(mark);
     for (std::size_t e = 0; e < owner.size(); ++e)
-      if (owner[e] == c.i && may_be_within(shapes[c.j], el, e, c.tau) && element_level(shapes[c.j], el, e) <= c.tau)
+      if (owner[e] == c.i && may_be_within(shapes[c.j], el, e, c.tau) && element_at_most(lbs[b], el, e, c.tau))
         next[e] = c.j;
     SuperEllipsoid a, s;
     if (!warm_fit(owned_points(el, next, c.i, m), normals[c.i], shapes[c.i], screen, a)) continue;
@@ -437,8 +465,9 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
     if (cand[c].ok && cand[c].gain > best_gain) best_gain = cand[c].gain, best = static_cast<long>(c);
   if (best < 0) return false;
   ShiftCand& cd = cand[best];
+  const LevelBounds lbj(shapes[cd.j]);
   const auto within = [&](std::size_t e) {
-    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_level(shapes[cd.j], el, e) <= cd.tau;
+    return may_be_within(shapes[cd.j], el, e, cd.tau) && element_at_most(lbj, el, e, cd.tau);
   };
   std::vector<int> next(owner);
   for (std::size_t e = 0; e < owner.size(); ++e)
@@ -452,9 +481,10 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
       return false;
   }
   const double keep_level = 1.0 - fit.level_margin;
+  const LevelBounds lbi(cd.si), lbs(cd.sj);
   for (std::size_t e = 0; e < next.size(); ++e)  // every element of the two inside its new owner
-    if ((next[e] == cd.i && element_level(cd.si, el, e) > keep_level) ||
-        (next[e] == cd.j && element_level(cd.sj, el, e) > keep_level))
+    if ((next[e] == cd.i && !element_at_most(lbi, el, e, keep_level)) ||
+        (next[e] == cd.j && !element_at_most(lbs, el, e, keep_level)))
       return false;
   owner.swap(next);
   shapes[cd.i] = cd.si;

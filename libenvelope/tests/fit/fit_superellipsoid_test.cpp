@@ -7,6 +7,7 @@
 #include <random>
 
 #include "envelope/fit/kmeans.hpp"
+#include "../../src/fit/fit_common.hpp"  // LevelBounds (private to the fit part)
 
 namespace {
 using V = Eigen::Vector3d;
@@ -150,4 +151,58 @@ TEST(FitSuperellipsoid, RejectsBadInput) {
     EXPECT_THROW(fg::fit_superellipsoid(P, V(0, 0, 1), P, o), std::invalid_argument) << st;
   }
 }
+
+// max_level skips the levels its bounds prove below the running maximum: the value must be the
+// plain maximum bit for bit, and the bounds must hold, on random shapes of every exponent range
+// (whole, fractional, above the bounds' range) and points from deep inside to far outside,
+// on the surface (rounded), and NaN / infinite ones.
+TEST(MaxLevel, SameBitsAsThePlainMaximumAndTheBoundsHold) {
+  std::mt19937_64 g(7);
+  auto u = [&] { return fg::uniform01(g()); };
+  long checked = 0;
+  for (double n : {1.0, 1.37, 2.0, 2.5, 3.0, 4.71, 8.0, 15.9, 16.0, 16.2, 40.0}) {
+    for (int s = 0; s < 20; ++s) {
+      fg::SuperEllipsoid se;
+      se.center = V(u(), u(), u()) * 0.1;
+      se.rotation = Eigen::Quaterniond(u() - 0.5, u() - 0.5, u() - 0.5, u() - 0.5).normalized().toRotationMatrix();
+      se.semi_axes = V(0.001 + 0.05 * u(), 0.001 + 0.05 * u(), 1e-4 + 0.01 * u());
+      se.exponent = n;
+      std::vector<V> P;
+      for (int i = 0; i < 400; ++i) {
+        V d = V(u() - 0.5, u() - 0.5, u() - 0.5).normalized();
+        const double r = i % 4 == 0 ? 1.0 : std::pow(10.0, 3.0 * (u() - 0.7));  // a quarter on the surface
+        V q = se.semi_axes.cwiseProduct(d) * r;
+        if (i % 50 == 7) q[i % 3] = 0.0;
+        P.push_back(se.center + se.rotation * q);
+      }
+      std::vector<V> Q = P;
+      Q.insert(Q.begin() + 5, V(std::nan(""), 0.0, 0.0));
+      Q.push_back(V(1e300, -1e300, 0.0));
+      for (const std::vector<V>* pts : {&P, &Q}) {
+        double plain = 0.0;
+        for (const V& p : *pts) plain = std::max(plain, se.level(p));
+        const double fast = fg::max_level(se, *pts);
+        EXPECT_TRUE(fast == plain || (std::isnan(fast) && std::isnan(plain))) << n << " " << fast << " " << plain;
+      }
+      const fg::detail::LevelBounds lb(se);
+      EXPECT_EQ(lb.usable(), 2.0 * n <= 32.0);
+      for (const V& p : P) {
+        const double l = se.level(p);
+        if (lb.usable() && std::isfinite(l)) {
+          double lo, hi;
+          lb.bounds(p, lo, hi);
+          EXPECT_LE(lo, l) << n;
+          EXPECT_GE(hi, l) << n;
+        }
+        for (double tau : {0.0, 1e-300, 0.5, 1.0 - 1e-9, 1.0, 1.1, 1.5, 1e3}) {
+          EXPECT_EQ(lb.at_most(p, tau), !(l > tau)) << n << " " << tau << " " << l;
+          ++checked;
+        }
+        EXPECT_EQ(lb.at_most(p, l), true);  // a level exactly at tau is within
+      }
+    }
+  }
+  EXPECT_GT(checked, 100000);
+}
+
 }  // namespace
