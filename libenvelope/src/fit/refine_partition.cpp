@@ -64,16 +64,18 @@ bool may_be_within(const SuperEllipsoid& se, const ElementSets& el, std::size_t 
 std::vector<Eigen::Vector3d> owned_points(const ElementSets& el, const std::vector<int>& owner, int k,
                                           std::vector<int>& mark) {
   std::vector<Eigen::Vector3d> P;
-  for (std::size_t e = 0; e < owner.size(); ++e) {
-    if (owner[e] != k) continue;
+  thread_local std::vector<std::size_t> mine;
+  mine.clear();
+  for (std::size_t e = 0; e < owner.size(); ++e)
+    if (owner[e] == k) mine.push_back(e);
+  P.reserve(mine.size());
+  for (const std::size_t e : mine)
     for (int j = el.start[e]; j < el.start[e + 1]; ++j) {
       const int p = el.index[j];
       if (mark[p] != k) mark[p] = k, P.push_back(el.pool[p]);
     }
-  }
-  for (std::size_t e = 0; e < owner.size(); ++e)  // reset the marks this call set
-    if (owner[e] == k)
-      for (int j = el.start[e]; j < el.start[e + 1]; ++j) mark[el.index[j]] = -1;
+  for (const std::size_t e : mine)  // reset the marks this call set
+    for (int j = el.start[e]; j < el.start[e + 1]; ++j) mark[el.index[j]] = -1;
   return P;
 }
 
