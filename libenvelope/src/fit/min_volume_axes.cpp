@@ -154,9 +154,13 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
         s[i] = 1.0 - A[i].dot(u);
         const double inv = 1.0 / s[i];
         g += inv * A[i];
-        H.noalias() += (inv * inv) * A[i] * A[i].transpose();
+        // (inv^2 a) a^T on the lower triangle only: the factorisation below reads no other
+        // entry, and each is the product the full outer product forms, (inv^2 a_r) a_c.
+        const Eigen::Vector3d w = (inv * inv) * A[i];
+        H(0, 0) += w[0] * A[i][0], H(1, 0) += w[1] * A[i][0], H(2, 0) += w[2] * A[i][0];
+        H(1, 1) += w[1] * A[i][1], H(2, 1) += w[2] * A[i][1], H(2, 2) += w[2] * A[i][2];
       }
-      const Eigen::Vector3d d = -H.llt().solve(g);
+      const Eigen::Vector3d d = -H.llt().solve(g);  // Eigen::LLT reads the lower triangle
       const double dec = -g.dot(d);
       ++steps;
       if (!(dec > 1e-24)) break;

@@ -10,6 +10,7 @@
 // So the total volume never grows and every element is inside its owner at every step. A move
 // that would leave a cluster degenerate (fewer than 4 points or flat) is undone.
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -474,11 +475,24 @@ bool shift_boundaries(const ElementSets& el, std::vector<int>& owner, std::vecto
   std::vector<int> next(owner);
   for (std::size_t e = 0; e < owner.size(); ++e)
     if (owner[e] == cd.i && within(e)) next[e] = cd.j;
-  {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed)
-    std::vector<int> m(mark);
+  {  // the full-budget refit of the two, from the screened shapes (each feasible: one more seed),
+     // side by side (independent: each its own set, start and marks)
     SuperEllipsoid a, b;
-    if (warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, full, a) && a.volume() < cd.si.volume()) cd.si = a;
-    if (warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, full, b) && b.volume() < cd.sj.volume()) cd.sj = b;
+    bool fit_a = false, fit_b = false;
+    const auto refit_i = [&] {
+      std::vector<int> m(mark);
+      fit_a = warm_fit(owned_points(el, next, cd.i, m), normals[cd.i], cd.si, full, a);
+    };
+    const auto refit_j = [&] {
+      std::vector<int> m(mark);
+      fit_b = warm_fit(owned_points(el, next, cd.j, m), normals[cd.j], cd.sj, full, b);
+    };
+    if (parallel)
+      tbb::parallel_invoke(refit_i, refit_j);
+    else
+      refit_i(), refit_j();
+    if (fit_a && a.volume() < cd.si.volume()) cd.si = a;
+    if (fit_b && b.volume() < cd.sj.volume()) cd.sj = b;
     if (!(shapes[cd.i].volume() + shapes[cd.j].volume() - cd.si.volume() - cd.sj.volume() > min_gain * total))
       return false;
   }

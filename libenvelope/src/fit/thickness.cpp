@@ -1,5 +1,7 @@
 #include "envelope/fit/thickness.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -56,8 +58,8 @@ ThicknessResult measure_thickness(const std::vector<Eigen::Vector3d>& points,
   const ByX byx(points);
   double radius = opt.ray_radius;
   if (!(radius > 0.0)) {
-    std::vector<double> nn;
-    for (std::size_t k = 0; k < probes; ++k) {
+    std::vector<double> spacing(probes);
+    tbb::parallel_for(std::size_t(0), probes, [&](std::size_t k) {  // one slot per probe
       const std::size_t i = k * stride;
       double best = std::numeric_limits<double>::infinity();
       byx.scan(
@@ -67,14 +69,17 @@ ThicknessResult measure_thickness(const std::vector<Eigen::Vector3d>& points,
             if (d2 > 0.0) best = std::min(best, d2);  // duplicates (shared edges) are not spacing
           },
           [&] { return best; });
+      spacing[k] = best;
+    });
+    std::vector<double> nn;  // in probe order
+    for (const double best : spacing)
       if (std::isfinite(best)) nn.push_back(std::sqrt(best));
-    }
     if (nn.empty()) return {};
     std::nth_element(nn.begin(), nn.begin() + static_cast<long>(nn.size() / 2), nn.end());
     radius = 2.0 * nn[nn.size() / 2];
   }
-  std::vector<double> depth;
-  for (std::size_t k = 0; k < probes; ++k) {
+  std::vector<double> along_probe(probes);
+  tbb::parallel_for(std::size_t(0), probes, [&](std::size_t k) {  // one slot per probe
     const std::size_t i = k * stride;
     const Eigen::Vector3d d = -normals[i];
     double best = std::numeric_limits<double>::infinity();
@@ -89,8 +94,11 @@ ThicknessResult measure_thickness(const std::vector<Eigen::Vector3d>& points,
           if ((v - along * d).squaredNorm() <= radius * radius) best = std::min(best, along);
         },
         [&] { return best * best + radius * radius; });
+    along_probe[k] = best;
+  });
+  std::vector<double> depth;  // in probe order
+  for (const double best : along_probe)
     if (std::isfinite(best)) depth.push_back(best);
-  }
   ThicknessResult r;
   r.hits = static_cast<int>(depth.size());
   if (depth.empty()) return r;
