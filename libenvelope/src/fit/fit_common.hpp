@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "envelope/fit/fit_superellipsoid.hpp"
+#include "envelope/fit/min_volume_axes.hpp"
 #include "geometry/whole_power.hpp"
 
 namespace fg::detail {
@@ -37,6 +38,14 @@ Clusters gather_clusters(const std::vector<Eigen::Vector3d>& points, const std::
 // (fit_envelope.cpp). `measured` tells which.
 double resolve_thickness(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                          const FitOptions& fit, bool& measured);
+
+// The inner semi-axis solve's options of a fit: its bound, the 1e-10 duality gap, its margin
+// and the exact finish when asked for.
+inline MinAxesOptions axes_options(const FitOptions& opt) {
+  MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
+  mo.exact = opt.exact_axes;
+  return mo;
+}
 
 // Paper pose (eqs. 9-12), fit_superellipsoid.cpp.
 struct PaperPose {
@@ -88,8 +97,8 @@ RefineStats refine_partition(const ElementSets& el, std::vector<int>& owner, std
 
 // Cheap two-sided bounds of se.level(p) = sum_j |q_j/s_j|^(2n), so that a level is computed
 // (three std::pow) only where a comparison needs it. With p = 2n and k = floor(p), for u >= 0:
-// u^(k+1) <= u^p <= u^k when u <= 1, u^k <= u^p <= u^(k+1) when u > 1, the whole powers by
-// multiplication. The rounding of the bounds, of |q_j|/s_j (by the inverse) and of std::pow stays
+// u^(k+1) <= u^p <= u^k when u <= 1, u^k <= u^p <= u^(k+1) when u > 1 (a whole p: u^p = u^k),
+// the whole powers by multiplication. The rounding of the bounds, of |q_j|/s_j (by the inverse) and of std::pow stays
 // below 100 eps relative for p <= 32, well inside the factors 1 -+ 1e-9 applied: lo <= level <=
 // hi for the level as computed. Outside 2 <= p <= 32 `usable` is false and no bound is given.
 // A NaN coordinate gives NaN bounds, which decide no comparison.
@@ -98,6 +107,7 @@ class LevelBounds {
   explicit LevelBounds(const SuperEllipsoid& se)
       : se_(&se), Rt_(se.rotation.transpose()), inv_(se.semi_axes.cwiseInverse()),
         k_(static_cast<unsigned>(std::max(0.0, std::min(64.0, 2.0 * se.exponent)))),
+        whole_(2.0 * se.exponent == static_cast<double>(k_)),
         usable_(2.0 * se.exponent >= 2.0 && 2.0 * se.exponent <= 32.0) {}
   bool usable() const { return usable_; }
   const SuperEllipsoid& shape() const { return *se_; }
@@ -105,7 +115,7 @@ class LevelBounds {
     const Eigen::Vector3d u = (Rt_ * (p - se_->center)).cwiseProduct(inv_).cwiseAbs();
     lo = hi = 0.0;
     for (int j = 0; j < 3; ++j) {
-      const double a = whole_power(u[j], k_), b = a * u[j];  // u^k, u^(k+1)
+      const double a = whole_power(u[j], k_), b = whole_ ? a : a * u[j];  // u^k, u^(k+1)
       lo += u[j] <= 1.0 ? b : a;
       hi += u[j] <= 1.0 ? a : b;
     }
@@ -127,6 +137,7 @@ class LevelBounds {
   Eigen::Matrix3d Rt_;
   Eigen::Vector3d inv_;
   unsigned k_;
+  bool whole_;
   bool usable_;
 };
 

@@ -13,7 +13,6 @@
 #include "envelope/fit/convex_hull.hpp"
 #include "envelope/fit/min_volume_axes.hpp"
 #include "fit_common.hpp"
-#include "geometry/whole_power.hpp"
 
 namespace fg {
 namespace {
@@ -31,45 +30,11 @@ struct ClusterFit {
   bool ok = false;
 };
 
-// max_level(se, P) (fit_superellipsoid.hpp), bit for bit, with std::pow only on a few points.
-// For an integer power 2n <= 16 a first pass evaluates every level by repeated multiplication:
-// each term then differs from std::pow's by a relative 2n eps at most (eps = 2^-53), the sum by
-// about 8 (2n) eps relative, so the point where max_level's maximum is attained has a fast level
-// within 1e-9 (relative) of the fast maximum. max_level itself then runs on those candidates
-// only: the same function on a subset holding the arg max, the same value. Any other exponent,
-// or a non-finite fast maximum, takes max_level over all of P.
-struct LevelScratch {
-  std::vector<double> fast;
-  std::vector<Vec> candidates;
-};
-
-double exact_max_level(const SuperEllipsoid& se, const std::vector<Vec>& P, LevelScratch& scratch) {
-  const double two_n = 2.0 * se.exponent;
-  const int k = static_cast<int>(two_n);
-  if (!(two_n == k && k >= 2 && k <= 16)) return max_level(se, P);
-  auto power = [k](double r) { return whole_power(r, static_cast<unsigned>(k)); };
-  std::vector<double>& fast = scratch.fast;
-  fast.resize(P.size());
-  double top = 0.0;
-  for (std::size_t i = 0; i < P.size(); ++i) {
-    const Vec q = se.local(P[i]).cwiseQuotient(se.semi_axes).cwiseAbs();
-    fast[i] = power(q[0]) + power(q[1]) + power(q[2]);
-    top = std::max(top, fast[i]);
-  }
-  if (!std::isfinite(top)) return max_level(se, P);
-  const double threshold = top * (1.0 - 1e-9);
-  scratch.candidates.clear();
-  for (std::size_t i = 0; i < P.size(); ++i)
-    if (fast[i] >= threshold) scratch.candidates.push_back(P[i]);
-  return max_level(se, scratch.candidates);
-}
-
 ClusterFit fit_one(const std::vector<Vec>& S, const Vec& normal, const std::vector<Vec>& E,
                    const FitOptions& fo, const ProxyFitOptions& po) {
   std::vector<Vec> H;
   for (int i : convex_hull_vertices(E)) H.push_back(E[i]);
-  MinAxesOptions mo{fo.min_semi_axis, 1e-10, fo.level_margin};
-  mo.exact = fo.exact_axes;
+  const MinAxesOptions mo = detail::axes_options(fo);
   const PaperPose pp = paper_pose(S, normal, fo.thickness);
   const double n0 = std::clamp(fo.paper_exponent, 1.0, std::max(1.0, fo.max_exponent));
   ClusterFit c;
@@ -98,10 +63,9 @@ ClusterFit fit_one(const std::vector<Vec>& S, const Vec& normal, const std::vect
   // fit_envelope's guarantee: samples and enclosure set, scaled up if rounding left one out.
   // Without cover radius or faces E is S itself (enclosure_sets): one pass then, same value.
   const bool e_is_s = E.size() == S.size() && std::equal(S.begin(), S.end(), E.begin());
-  LevelScratch scratch;
   for (int pass = 0; pass < 5; ++pass) {
-    const double ws = exact_max_level(c.shape, S, scratch);
-    c.worst = e_is_s ? ws : std::max(ws, exact_max_level(c.shape, E, scratch));
+    const double ws = max_level(c.shape, S);
+    c.worst = e_is_s ? ws : std::max(ws, max_level(c.shape, E));
     if (c.worst <= 1.0 - fo.level_margin) break;
     c.shape.semi_axes *= std::pow(c.worst / (1.0 - fo.level_margin), 0.5 / c.shape.exponent) * (1.0 + 1e-13);
   }

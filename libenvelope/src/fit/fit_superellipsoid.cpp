@@ -81,18 +81,29 @@ Mat pca_axes(const std::vector<Vec>& P, Vec& mean) {
 }  // namespace detail
 
 double max_level(const SuperEllipsoid& se, const std::vector<Eigen::Vector3d>& points) {
-  // The plain maximum of se.level over the points, the level evaluated only where the upper
-  // bound of detail::LevelBounds reaches the running maximum m: a point skipped has a level
-  // below m and cannot change the maximum, so the value is the same, bit for bit.
+  // The plain maximum of se.level over the points (a NaN level ignored, 0 when there is none),
+  // the level evaluated only at the points whose upper bound (detail::LevelBounds) reaches T,
+  // the largest lower bound, and the running maximum: the point of the maximum has a level >= T
+  // and above every other level, so it is among them. The same value, bit for bit.
   double m = 0.0;
   const detail::LevelBounds lb(se);
-  for (const auto& p : points) {
-    if (lb.usable() && m > 1e-200) {  // far above the bound's absolute rounding at underflow
-      double lo, hi;
-      lb.bounds(p, lo, hi);
-      if (hi < m) continue;
-    }
-    m = std::max(m, se.level(p));
+  if (!lb.usable()) {
+    for (const auto& p : points) m = std::max(m, se.level(p));
+    return m;
+  }
+  thread_local std::vector<double> upper;
+  upper.resize(points.size());
+  double T = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double lo;
+    lb.bounds(points[i], lo, upper[i]);
+    T = std::max(T, lo);  // a NaN bound is ignored
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double cut = std::max(T, m);  // below the running maximum: skipped too
+    // A cut far above the bounds' absolute rounding at underflow; a NaN bound: evaluated.
+    if (cut > 1e-200 && upper[i] < cut) continue;
+    m = std::max(m, se.level(points[i]));
   }
   return m;
 }
@@ -105,14 +116,9 @@ using detail::paper_pose;
 using detail::PaperPose;
 using detail::pca_axes;
 using detail::right_handed;
+using detail::axes_options;
 
 constexpr double kConvergedStep = 1e-9;  // log-volume: a search step run to convergence
-
-MinAxesOptions axes_options(const FitOptions& opt) {
-  MinAxesOptions mo{opt.min_semi_axis, 1e-10, opt.level_margin};
-  mo.exact = opt.exact_axes;
-  return mo;
-}
 
 Mat exp_rot(const Mat& R0, const double* w) {
   const Vec v(w[0], w[1], w[2]);

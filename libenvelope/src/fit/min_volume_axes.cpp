@@ -27,6 +27,7 @@ namespace {
 bool optimum_on(const std::vector<Eigen::Vector3d>& A, const std::vector<int>& S, int m, Eigen::Vector3d& u,
                 Eigen::Vector3d& lam) {
   using V = Eigen::Vector3d;
+  if (m < 1 || m > 3) return false;  // an active set of 1 to 3 rows
   lam.setZero();
   if (m == 1) {
     const V& a = A[static_cast<std::size_t>(S[0])];
@@ -91,6 +92,38 @@ bool optimum_on(const std::vector<Eigen::Vector3d>& A, const std::vector<int>& S
   return true;
 }
 
+// The exact finish of barrier_solve: the rows of smallest slack at the centred point u (the
+// largest barrier multipliers: the top 1, 2, 3, ties to the lower index) tried as the active set
+// on the rows scaled by amax (`scaled`, filled on first use); true with the optimum in `out` and
+// its multipliers in `lambda` when one passes the KKT test. `s` is scratch of A's size. The
+// scaling (u_j = v_j / amax_j: the same problem, as sum log u_j only shifts by a constant) makes
+// the coordinates the test solves for of one magnitude whatever the semi-axes' ratios.
+bool exact_finish(const std::vector<Eigen::Vector3d>& A, const Eigen::Vector3d& amax, const Eigen::Vector3d& u,
+                  std::vector<Eigen::Vector3d>& scaled, std::vector<double>& s, std::vector<double>& lambda,
+                  Eigen::Vector3d& out) {
+  const std::size_t k = A.size();
+  if (scaled.empty()) {
+    scaled.resize(k);
+    for (std::size_t i = 0; i < k; ++i) scaled[i] = A[i].cwiseQuotient(amax);
+  }
+  std::vector<int> order(k);
+  std::iota(order.begin(), order.end(), 0);
+  const std::size_t top = std::min<std::size_t>(3, k);
+  for (std::size_t i = 0; i < k; ++i) s[i] = 1.0 - A[i].dot(u);
+  std::partial_sort(order.begin(), order.begin() + static_cast<long>(top), order.end(),
+                    [&](int a, int b) { return s[static_cast<std::size_t>(a)] < s[static_cast<std::size_t>(b)] ||
+                                               (s[static_cast<std::size_t>(a)] == s[static_cast<std::size_t>(b)] && a < b); });
+  Eigen::Vector3d ue, le;
+  for (int m = 1; m <= static_cast<int>(top); ++m)
+    if (optimum_on(scaled, order, m, ue, le)) {
+      lambda.assign(k, 0.0);
+      for (int i = 0; i < m; ++i) lambda[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = le[i];
+      out = ue.cwiseQuotient(amax);
+      return true;
+    }
+  return false;
+}
+
 // max sum_j log u_j  s.t.  A_i . u <= 1 (rows of A), by the barrier method. A's columns each
 // have a positive entry (the bound rows guarantee it), so the feasible set is bounded.
 // exact: after each centring, the rows of largest barrier multiplier (the top 1, 2, 3) are tried
@@ -139,10 +172,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   // every remaining iteration up to the limit would replay that cycle, so the final iterate is
   // read off it instead of being recomputed: the same u, bit for bit, as running them all.
   constexpr int kInner = 80, kCycle = 8;
-  // The KKT test runs on the rows scaled column-wise by amax (u_j = v_j / amax_j: the same
-  // problem, as sum log u_j only shifts by a constant), so that the coordinates it solves for are
-  // of one magnitude whatever the semi-axes' ratios.
-  std::vector<Eigen::Vector3d> scaled;
+  std::vector<Eigen::Vector3d> scaled;  // exact_finish's rows
   std::vector<Eigen::Vector3d> seen;
   seen.reserve(kInner + 1);
   for (int outer = 0; outer < 60; ++outer) {
@@ -191,26 +221,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
         break;
       }
     }
-    if (exact) {
-      if (scaled.empty()) {
-        scaled.resize(k);
-        for (std::size_t i = 0; i < k; ++i) scaled[i] = A[i].cwiseQuotient(amax);
-      }
-      std::vector<int> order(k);
-      std::iota(order.begin(), order.end(), 0);
-      const std::size_t top = std::min<std::size_t>(3, k);
-      for (std::size_t i = 0; i < k; ++i) s[i] = 1.0 - A[i].dot(u);
-      std::partial_sort(order.begin(), order.begin() + static_cast<long>(top), order.end(),
-                        [&](int a, int b) { return s[static_cast<std::size_t>(a)] < s[static_cast<std::size_t>(b)] ||
-                                                   (s[static_cast<std::size_t>(a)] == s[static_cast<std::size_t>(b)] && a < b); });
-      Eigen::Vector3d ue, le;
-      for (std::size_t m = 1; m <= top; ++m)
-        if (optimum_on(scaled, order, static_cast<int>(m), ue, le)) {
-          lambda.assign(k, 0.0);
-          for (std::size_t i = 0; i < m; ++i) lambda[static_cast<std::size_t>(order[i])] = le[static_cast<long>(i)];
-          return ue.cwiseQuotient(amax);
-        }
-    }
+    if (Eigen::Vector3d ue; exact && exact_finish(A, amax, u, scaled, s, lambda, ue)) return ue;
     if (static_cast<double>(k) / t < gap) break;
     t *= 40.0;
   }

@@ -374,12 +374,12 @@ void screen_pair(const ElementSets& el, const std::vector<int>& owner, const std
                  const std::vector<Eigen::Vector3d>& normals, const FitOptions& screen, const std::vector<int>& mark,
                  ShiftCand* cd, long& screened) {
   long moved[2] = {0, 0}, left[2] = {0, 0};
-  const LevelBounds lbs[2] = {LevelBounds(shapes[cd[0].j]), LevelBounds(shapes[cd[1].j])};
+  const LevelBounds lbj(shapes[cd[0].j]);  // both bands' neighbour (the same pair)
   for (std::size_t e = 0; e < owner.size(); ++e)
     if (owner[e] == cd[0].i)
       for (int b = 0; b < 2; ++b) {
         const bool in = may_be_within(shapes[cd[b].j], el, e, cd[b].tau) &&
-                        element_at_most(lbs[b], el, e, cd[b].tau);
+                        element_at_most(lbj, el, e, cd[b].tau);
         ++(in ? moved[b] : left[b]);
       }
   for (int b = 0; b < 2; ++b) {
@@ -393,7 +393,7 @@ void screen_pair(const ElementSets& el, const std::vector<int>& owner, const std
     ++screened;
     std::vector<int> next(owner), m(mark);
     for (std::size_t e = 0; e < owner.size(); ++e)
-      if (owner[e] == c.i && may_be_within(shapes[c.j], el, e, c.tau) && element_at_most(lbs[b], el, e, c.tau))
+      if (owner[e] == c.i && may_be_within(shapes[c.j], el, e, c.tau) && element_at_most(lbj, el, e, c.tau))
         next[e] = c.j;
     SuperEllipsoid a, s;
     if (!warm_fit(owned_points(el, next, c.i, m), normals[c.i], shapes[c.i], screen, a)) continue;
