@@ -139,6 +139,20 @@ endif()
 
 # fg_add_gtests(<lib> <dir>): one test executable per tests/*_test.cpp file (none without
 # BUILD_TESTING).
+# The test executables share one precompiled header (gtest, Eigen, the standard library): it is
+# parsed once instead of once per test file. Tests are compiled at -O1 in Release: the code they
+# exercise is in the libraries (built -O3), and their own run time does not change.
+if(BUILD_TESTING)
+  # (an executable, so that it is compiled with the tests' flags, -fPIE included)
+  file(WRITE ${PROJECT_BINARY_DIR}/fg_test_pch.cpp "int main() { return 0; }\n")
+  add_executable(fg_test_pch ${PROJECT_BINARY_DIR}/fg_test_pch.cpp)
+  target_link_libraries(fg_test_pch PRIVATE GTest::gtest Eigen3::Eigen fg_warnings)
+  target_compile_options(fg_test_pch PRIVATE $<$<CONFIG:Release>:-O1>)
+  target_compile_definitions(fg_test_pch PRIVATE
+    FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FG_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_precompile_headers(fg_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <algorithm> <cmath>
+                            <filesystem> <fstream> <random> <sstream> <string> <vector>)
+endif()
 function(fg_add_gtests lib dir)
   if(NOT BUILD_TESTING)
     return()
@@ -148,6 +162,12 @@ function(fg_add_gtests lib dir)
     get_filename_component(_name ${_t} NAME_WE)
     add_executable(${_name} ${_t})
     target_link_libraries(${_name} PRIVATE ${lib} GTest::gtest_main fg_warnings ${ARGN})
+    target_compile_options(${_name} PRIVATE $<$<CONFIG:Release>:-O1>)
+    target_precompile_headers(${_name} REUSE_FROM fg_test_pch)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # through a precompiled header, GCC 12 reports its
+      # std::string false positives (GCC bug 105329) as if they were in our code
+      target_compile_options(${_name} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+    endif()
     target_compile_definitions(${_name} PRIVATE
       FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FG_BINARY_DIR="${PROJECT_BINARY_DIR}")
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 120

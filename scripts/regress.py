@@ -11,7 +11,8 @@ measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
 chain's CPU time (user + system, every process of the pipe and their threads), as a ratio to a
 reference computation's CPU time in the same run on the same machine (fg-sample of 5,000,000
-random points from the same mesh; minima of --repeat interleaved runs), grows above 2x the
+random points from the same mesh, timed once per mesh and repetition; minima of --repeat
+interleaved runs), grows above 2x the
 baseline's ratio. Absolute times are never compared. CPU time, not wall time: the gate runs
 beside other tests (ctest -j2), which take the chain's second core and would double its wall
 time without any change of ours. The reference is 5M points: a 300,000-point
@@ -59,21 +60,36 @@ def timed(cmd):
     return (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
-def measure(case, bindir, inflate, tmp, repeat, time_gate=True):
+def chain_command(case, bindir, env):
+    alpha = '--alpha %r' % case['alpha'] if 'alpha' in case else '--alpha search --method %s' % case['method']
+    return ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} {al} '
+            '--seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
+                b=bindir, m=case['mesh'], sa=case.get('sample_args', ''), k=case['k'], al=alpha,
+                meth=case['method'], e=env)
+
+
+def time_mesh(cases, envs, bindir, repeat, time_gate):
+    """CPU times of the reference and of each case's chain (cases of one mesh), interleaved:
+    each repetition times the reference once, then every chain, so all see the same machine
+    load. The chains write their envelopes to envs. Returns (reference times, [chain times per
+    case])."""
+    reference = '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=cases[0]['mesh'])
+    ref_t, chain_t = [], [[] for _ in cases]
+    for _ in range(repeat if time_gate else 0):
+        ref_t.append(timed(reference))
+        for i, c in enumerate(cases):
+            chain_t[i].append(timed(chain_command(c, bindir, envs[i])))
+    return ref_t, chain_t
+
+
+def measure(case, bindir, inflate, tmp, env, ref_t, chain_t):
+    """Volume and coverage of the case's envelope (env; the chain runs here when it was not
+    timed) and its time ratio."""
     mesh, method, k = case['mesh'], case['method'], case['k']
     sample_args = case.get('sample_args', '')
-    env = os.path.join(tmp, 'env.json')
     report = os.path.join(tmp, 'verify.json')
-    alpha = '--alpha %r' % case['alpha'] if 'alpha' in case else '--alpha search --method %s' % method
-    chain = ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} {al} '
-             '--seed 1 -q | {b}/fg-fit --method {meth} -q -o {e}').format(
-                 b=bindir, m=mesh, sa=sample_args, k=k, al=alpha, meth=method, e=env)
-    reference = '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=mesh)
-    chain_t, ref_t = [], []
-    for _ in range(repeat):  # interleaved, so both see the same machine load
-        if time_gate:
-            ref_t.append(timed(reference))
-        chain_t.append(timed(chain))
+    if not chain_t:
+        run(chain_command(case, bindir, env), stdout=subprocess.DEVNULL)
     if inflate != 1.0:
         with open(env) as f:
             e = json.load(f)
@@ -101,7 +117,7 @@ def measure(case, bindir, inflate, tmp, repeat, time_gate=True):
         'coverage': v['coverage']['covered_fraction'],
         # Minima: interference from other processes only ever adds time, so the fastest of the
         # interleaved runs is the least disturbed estimate of each.
-        'time_ratio': min(chain_t) / min(ref_t) if time_gate else float('nan'),
+        'time_ratio': min(chain_t) / min(ref_t) if ref_t else float('nan'),
     }
     if 'alpha' in case:
         r['alpha'] = case['alpha']
@@ -144,7 +160,15 @@ def main():
         if a.cases > 0:
             cases = cases[:a.cases]
     with tempfile.TemporaryDirectory() as tmp:
-        results = [measure(c, a.bin, a.inflate, tmp, a.repeat, not a.no_time) for c in cases]
+        envs = [os.path.join(tmp, 'env%d.json' % i) for i in range(len(cases))]
+        times = [None] * len(cases)
+        for mesh in dict.fromkeys(c['mesh'] for c in cases):  # one reference per mesh
+            idx = [i for i, c in enumerate(cases) if c['mesh'] == mesh]
+            ref_t, chain_t = time_mesh([cases[i] for i in idx], [envs[i] for i in idx], a.bin, a.repeat,
+                                       not a.no_time)
+            for i, t in zip(idx, chain_t):
+                times[i] = (ref_t, t)
+        results = [measure(c, a.bin, a.inflate, tmp, e, *t) for c, e, t in zip(cases, envs, times)]
     if a.action == 'update':
         tmpf = a.baseline + '.tmp'
         with open(tmpf, 'w') as f:
