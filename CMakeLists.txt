@@ -35,15 +35,22 @@ option(FG_FUZZ "Build the libFuzzer targets (clang; implies ASan + UBSan)" OFF)
 option(FG_SANITIZE_FAST "FG_SANITIZE without the four checks that cost 6-13x in Eigen code" OFF)
 if(FG_SANITIZE OR FG_FUZZ)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # Debug information for file:line in the reports: the build type's own -g level where it has
+  # one (scripts/sanitize.sh --ci: -g1, line tables only, a third less compile time than -g),
+  # else -g.
+  set(FG_SANITIZE_G -g)
+  if(CMAKE_BUILD_TYPE MATCHES "^(RelWithDebInfo|Debug)$")
+    set(FG_SANITIZE_G "")
+  endif()
   if(FG_SANITIZE_FAST)
     add_compile_options(-fsanitize=address,undefined,float-cast-overflow
                         -fno-sanitize=null,alignment,pointer-overflow
                         -fno-sanitize-address-use-after-scope -fno-omit-frame-pointer
-                        -fno-sanitize-recover=all -g)
+                        -fno-sanitize-recover=all ${FG_SANITIZE_G})
     add_link_options(-fsanitize=address,undefined,float-cast-overflow)
   else()
     add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
-                        -fno-sanitize-recover=all -g)
+                        -fno-sanitize-recover=all ${FG_SANITIZE_G})
     add_link_options(-fsanitize=address,undefined,float-cast-overflow)
   endif()
 endif()
