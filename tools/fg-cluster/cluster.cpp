@@ -49,6 +49,11 @@ void add_flags(CLI::App& app, Flags& f) {
                  "beside the re-ranked alphas; the smallest full volume wins (0 = the given seed only)")
       ->capture_default_str()
       ->check(cli::in_range(0, 100));
+  app.add_option("--restarts-at", f.restarts_at_s,
+                 "With --restarts: zero (alpha 0 at the further seeds) | zero-and-best (also the alpha of smallest "
+                 "proxy volume there, so that the fitted volume chooses among the seeds at the searched alpha too; "
+                 "docs/envelope.md)")
+      ->capture_default_str();
   app.add_option("--objective", f.objective_s,
                  "Search objective for --method optimal: fast (a quick stand-in of the fit) | full (fg-fit's fit)")
       ->capture_default_str();
@@ -132,6 +137,8 @@ ClusterCloudOptions options(const PointCloud& cloud, const Flags& f, std::uint64
   if (so.rerank < 0) throw InputError("--rerank: expected an integer >= 0, got " + std::to_string(so.rerank));
   so.objective = cli::parse_choice<AlphaObjective>("--objective", f.objective_s,
                                                    {{"fast", AlphaObjective::fast}, {"full", AlphaObjective::full}});
+  so.restart_best = cli::parse_choice<bool>("--restarts-at", f.restarts_at_s,
+                                             {{"zero", false}, {"zero-and-best", true}});
   so.fit.fit.method = cli::parse_fit_method(f.method_s);
   so.fit.cover_radius = read_metadata(cloud.comments, name).cover_radius.value_or(0.0);
   o.split_parts = cli::parse_choice<bool>("--parts", f.parts_s, {{"auto", true}, {"whole", false}});

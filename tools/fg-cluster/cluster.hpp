@@ -12,7 +12,8 @@ namespace fg::cluster_tool {
 
 struct Flags {
   std::string input = "-", output = "-", alpha_s = "search", normals_s = "oriented", search_s = "brent",
-              method_s = "optimal", objective_s = "fast", parts_s = "auto", weights_s = "none";
+              method_s = "optimal", objective_s = "fast", parts_s = "auto", weights_s = "none",
+              restarts_at_s = "zero";
   bool ascii = false, k_per_part = false;
   AlphaSearchOptions so;
 };

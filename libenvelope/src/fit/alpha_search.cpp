@@ -168,8 +168,9 @@ void run_brent(Evaluator& ev, const AlphaSearchOptions& opt) {
 namespace {
 
 // The re-ranking's candidates (alpha, k-means seed): the `rerank` alphas of smallest proxy
-// volume and alpha 0 at the given seed, then alpha 0 at `restarts` further seeds; in that order
-// ties go to the earlier one.
+// volume and alpha 0 at the given seed, then alpha 0 at `restarts` further seeds, then (with
+// restart_best) the alpha of smallest proxy volume at those seeds; in that order ties go to the
+// earlier one.
 std::vector<std::pair<double, std::uint64_t>> rerank_candidates(const Evaluator& ev, const AlphaSearchOptions& opt,
                                                                 std::uint64_t seed) {
   std::vector<std::pair<double, double>> byv;  // (proxy volume, alpha), finite only
@@ -182,6 +183,8 @@ std::vector<std::pair<double, std::uint64_t>> rerank_candidates(const Evaluator&
   if (std::find(cand.begin(), cand.end(), std::make_pair(0.0, seed)) == cand.end()) cand.emplace_back(0.0, seed);
   std::sort(cand.begin(), cand.end());
   for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(0.0, seed + static_cast<std::uint64_t>(k));
+  if (opt.restart_best && opt.rerank > 0 && !byv.empty() && byv[0].second != 0.0)
+    for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(byv[0].second, seed + static_cast<std::uint64_t>(k));
   return cand;
 }
 

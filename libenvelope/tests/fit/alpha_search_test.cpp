@@ -27,15 +27,21 @@ fg::AlphaSearchOptions options(fg::AlphaSearchMethod m, const fgtest::Shell& s) 
 
 // Re-ranking: the result is the re-ranked candidate of smallest full volume (recomputed
 // independently), the candidates are the `rerank` best proxy alphas plus alpha 0 and alpha 0 at
-// the restart seeds, and the result is never worse than alpha 0 (at the given seed) under the full fit.
+// the restart seeds (with restart_best also the best proxy alpha at those seeds), and the result
+// is never worse than alpha 0 (at the given seed) under the full fit, nor than the same search
+// without restart_best (its candidates are a prefix).
 TEST(AlphaSearch, RerankedResultIsTheBestFullFit) {
   const fgtest::Shell s = fgtest::make_shell(6, 4);
+  int exercised = 0;  // searches where restart_best added candidates (best proxy alpha not 0)
   for (auto m : {fg::AlphaSearchMethod::brent, fg::AlphaSearchMethod::ga})
-    for (int restarts : {0, 2}) {
+    for (int restarts : {0, 2})
+      for (bool restart_best : {false, true}) {
       auto o = options(m, s);
       o.objective = fg::AlphaObjective::fast;
       o.rerank = 2;
       o.restarts = restarts;
+      o.restart_best = restart_best;
+      if (restart_best) o.kmeans.k = 4;  // on this shell, K 4's best proxy alpha is not 0
       const auto r = fg::search_alpha(s.points, s.normals, o);
       ASSERT_EQ(r.status, fg::AlphaSearchResult::Status::ok);
       ASSERT_TRUE(r.volume_is_full);
@@ -48,6 +54,9 @@ TEST(AlphaSearch, RerankedResultIsTheBestFullFit) {
       std::sort(want.begin(), want.end());
       std::vector<std::uint64_t> want_seeds(want.size(), o.kmeans.seed);
       for (int k = 1; k <= restarts; ++k) want.push_back(0.0), want_seeds.push_back(o.kmeans.seed + k);
+      if (restart_best && h[0].second != 0.0)
+        for (int k = 1; k <= restarts; ++k) want.push_back(h[0].second), want_seeds.push_back(o.kmeans.seed + k);
+      if (restart_best && restarts > 0 && h[0].second != 0.0) ++exercised;
       std::vector<double> got;
       for (const auto& [a, v] : r.reranked) got.push_back(a);
       EXPECT_EQ(got, want);
@@ -71,7 +80,12 @@ TEST(AlphaSearch, RerankedResultIsTheBestFullFit) {
       EXPECT_EQ(again.alpha, r.alpha);
       EXPECT_EQ(again.seed, r.seed);
       EXPECT_EQ(again.volume, r.volume);
+      if (restart_best) {
+        o.restart_best = false;
+        EXPECT_LE(r.volume, fg::search_alpha(s.points, s.normals, o).volume);
+      }
     }
+  EXPECT_GT(exercised, 0) << "no search had a best proxy alpha other than 0: restart_best untested";
 }
 
 TEST(AlphaSearch, ResultIsTheBestEvaluatedAndReproducible) {
