@@ -9,7 +9,7 @@
 #                                  formats tests alone: 4 min 45 s here; the tools: about half an hour)
 #   scripts/sanitize.sh --ci       what CI runs (.ci/run): the formats unit tests and the tool
 #                                  tests of fg-filter, the one tool built without PCL and CGAL (a
-#                                  fresh build of these at -O1 -g1: 6 min 33 s on 2 cores)
+#                                  fresh build and run of these at -O1 -g1: 5 min 5 s on 2 cores)
 #   scripts/sanitize.sh ARGS...    ARGS passed to ctest (e.g. -R formats)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 # alignment and pointer-overflow checks, which make Eigen code 6-20x slower (CMakeLists.txt).
 # --ci and --formats compile at -O1 -g1 (line tables only) instead of RelWithDebInfo's -O2 -g:
 # the checks are the same (ASan's own recommended level), the reports keep file:line, and the
-# build is shorter (--ci's targets: 6 min 33 s on 2 cores).
+# build is shorter (--ci: 5 min 5 s with a fresh build on 2 cores).
 OPT=()
 case "${1:-}" in
   --ci|--formats) BUILD=${FG_ASAN_BUILD_DIR:-build-asan}; FAST=OFF
