@@ -1,6 +1,6 @@
 #!/bin/bash
 # How much the k-means seed decides the default chain's volume, with `fg-cluster --restarts-at
-# zero` (the default: restarts at alpha 0 only) and `zero-and-best` (also at the searched
+# zero` (restarts at alpha 0 only) and `zero-and-best` (the default: also at the searched
 # alpha), side by side: per blade and seed, the final total volume (fg-fit default) and the
 # chain's wall time (fg-cluster + fg-fit), on 20k points at K 6. The times are of one run each,
 # interleaved; compare them within a row only.

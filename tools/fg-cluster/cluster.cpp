@@ -50,9 +50,9 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str()
       ->check(cli::in_range(0, 100));
   app.add_option("--restarts-at", f.restarts_at_s,
-                 "With --restarts: zero (alpha 0 at the further seeds) | zero-and-best (also the alpha of smallest "
-                 "proxy volume there, so that the fitted volume chooses among the seeds at the searched alpha too; "
-                 "docs/envelope.md)")
+                 "With --restarts: zero-and-best (alpha 0 and the alpha of smallest proxy volume at the further "
+                 "seeds, so that the fitted volume chooses among the seeds at the searched alpha too; "
+                 "docs/envelope.md) | zero (alpha 0 only)")
       ->capture_default_str();
   app.add_option("--objective", f.objective_s,
                  "Search objective for --method optimal: fast (a quick stand-in of the fit) | full (fg-fit's fit)")

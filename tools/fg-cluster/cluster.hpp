@@ -13,7 +13,7 @@ namespace fg::cluster_tool {
 struct Flags {
   std::string input = "-", output = "-", alpha_s = "search", normals_s = "oriented", search_s = "brent",
               method_s = "optimal", objective_s = "fast", parts_s = "auto", weights_s = "none",
-              restarts_at_s = "zero";
+              restarts_at_s = "zero-and-best";
   bool ascii = false, k_per_part = false;
   AlphaSearchOptions so;
 };

@@ -90,7 +90,7 @@ printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\nproperty dou
 expect2 "empty cloud" "empty" "$FG_BIN/fg-cluster" "$T/empty.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n' > "$T/zero.ply"
 expect2 "zero normal" "normal" "$FG_BIN/fg-cluster" -k 1 --alpha 0.5 "$T/zero.ply"
-# --restarts-at: zero is the default's bytes; zero-and-best refits a superset of the candidates,
+# --restarts-at: zero-and-best is the default's bytes and refits a superset of zero's candidates,
 # so its recorded (full, re-ranked) volume is never larger; a bad value is one error line, exit 2.
 n=$(blade naca2410_blade.stl)
 "$FG_BIN/fg-sample" -q --points 5000 --seed 1 "$n" > "$T/naca.ply"
@@ -98,7 +98,8 @@ for mode in default zero zero-and-best; do
   a=(); [ $mode = default ] || a=(--restarts-at $mode)
   "$FG_BIN/fg-cluster" -q -k 6 --seed 3 "${a[@]}" "$T/naca.ply" > "$T/ra_$mode.ply" || bad "--restarts-at $mode failed"
 done
-cmp -s "$T/ra_default.ply" "$T/ra_zero.ply" && ok "--restarts-at zero: the default's bytes" || bad "--restarts-at zero differs from the default"
+cmp -s "$T/ra_default.ply" "$T/ra_zero-and-best.ply" && ok "--restarts-at zero-and-best: the default's bytes" ||
+  bad "--restarts-at zero-and-best differs from the default"
 rv() { grep -a -o '^comment fghocbf cluster .* volume [^ ]*' "$1" | sed 's/.* volume //'; }
 python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(not b <= a)" "$(rv "$T/ra_zero.ply")" "$(rv "$T/ra_zero-and-best.ply")" &&
   ok "--restarts-at zero-and-best: re-ranked volume $(rv "$T/ra_zero-and-best.ply") <= zero's $(rv "$T/ra_zero.ply")" ||

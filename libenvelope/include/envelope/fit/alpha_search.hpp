@@ -50,9 +50,10 @@ struct AlphaSearchOptions {
   int restarts = 1;                             // with rerank: alpha 0 also at seeds seed+1 .. seed+restarts
   // With restarts: also the alpha of smallest proxy volume at those seeds (when it is not 0).
   // The proxy is nearly flat where the full volume is not (naca2410: proxy volumes within 3% of
-  // each other, full volumes 2x apart), so one seed's k-means at that alpha can decide the result;
-  // this lets the fitted volume choose among the seeds there too (docs/envelope.md).
-  bool restart_best = false;
+  // each other, full volumes 2x apart), so one seed's k-means at that alpha could decide the
+  // result; this lets the fitted volume choose among the seeds there too (docs/envelope.md).
+  // false: alpha 0 only at the further seeds.
+  bool restart_best = true;
   // With rerank: > 0 = the thickness t (m) of the re-ranking's full fits, e.g. a sector's whole
   // cloud's t when the search runs on one part, so that they are the fits fg-fit makes of the
   // whole cloud's clusters (fit_cache.hpp); 0 = the search's own t.
