@@ -183,7 +183,7 @@ std::vector<std::pair<double, std::uint64_t>> rerank_candidates(const Evaluator&
   if (std::find(cand.begin(), cand.end(), std::make_pair(0.0, seed)) == cand.end()) cand.emplace_back(0.0, seed);
   std::sort(cand.begin(), cand.end());
   for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(0.0, seed + static_cast<std::uint64_t>(k));
-  if (opt.restart_best && opt.rerank > 0 && !byv.empty() && byv[0].second != 0.0)
+  if (opt.restart_best && !byv.empty() && byv[0].second != 0.0)
     for (int k = 1; k <= opt.restarts; ++k) cand.emplace_back(byv[0].second, seed + static_cast<std::uint64_t>(k));
   return cand;
 }
