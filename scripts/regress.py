@@ -10,15 +10,23 @@ For every (mesh, method) in the baseline, the default chain runs (fg-sample | fg
 measures union volume and coverage.
 It fails when coverage < 1.0, or total volume grows more than 0.5% over the baseline, or the
 chain's CPU time (user + system, every process of the pipe and their threads), as a ratio to a
-reference computation's CPU time in the same run on the same machine (fg-sample of 5,000,000
-random points from the same mesh, timed once per mesh and repetition; minima of --repeat
-interleaved runs), grows above 2x the
-baseline's ratio. Absolute times are never compared. CPU time, not wall time: the gate runs
-beside other tests (ctest -j2), which take the chain's second core and would double its wall
-time without any change of ours. The reference is 5M points: a 300,000-point
-one takes about 0.03 s, mostly process start-up, and its ratios move 2-4x between machine kinds
-with the same code. `--inflate S` scales every semi-axis of the
-fitted envelope by S before measuring (used by the test that shows a looser envelope fails).
+reference computation's CPU time in the same run on the same machine, grows above 2x the
+baseline's ratio. Absolute times are never compared. Each chain is timed against the next
+simpler one (the case's "reference"), so that reference and chain share most of their work
+and machine kinds move the ratio little:
+  mvse-chain    (the optimal and paper fits) the MVSE baseline chain on the same cloud and K
+                (fg-sample ... | fg-cluster -k K --alpha 0 | fg-fit --method mvse); the ratio is
+                also what a user weighs, the fit's cost in multiples of the plain one;
+  sphere-chain  (the mvse baseline) the same chain with --method sphere: k-means, reading and
+                writing are shared, the ratio is the MVSE fit's;
+  sample-5M     (the sphere baseline) fg-sample of 5,000,000 random points from the same mesh
+                (a 300,000-point one takes about 0.03 s, mostly process start-up).
+Each reference is timed once per mesh (and K) and repetition, interleaved with the chains;
+minima of --repeat runs. CPU time, not wall time: the gate runs beside other tests (ctest -j2),
+which take the chain's second core and would double its wall time without any change of ours.
+`--inflate S` scales every semi-axis of the fitted envelope by S before measuring, and `--burden
+S` multiplies every chain's measured CPU time by S (used by the tests that show a looser or a
+slower chain fails).
 """
 import argparse
 import json
@@ -68,21 +76,41 @@ def chain_command(case, bindir, env):
                 meth=case['method'], e=env)
 
 
+REFERENCES = {'optimal': 'mvse-chain', 'paper': 'mvse-chain', 'mvse': 'sphere-chain', 'sphere': 'sample-5M'}
+
+
+def reference_kind(case):
+    return case.get('reference', REFERENCES[case['method']])
+
+
+def reference_command(case, bindir):
+    kind = reference_kind(case)
+    if kind in ('mvse-chain', 'sphere-chain'):
+        return ('set -o pipefail; {b}/fg-sample {m} {sa} --seed 1 -q | {b}/fg-cluster -k {k} --alpha 0 '
+                '--seed 1 -q | {b}/fg-fit --method {f} -q -o /dev/null').format(
+                    b=bindir, m=case['mesh'], sa=case.get('sample_args', ''), k=case['k'], f=kind.split('-')[0])
+    if kind != 'sample-5M':
+        raise SystemExit('regress: unknown reference %r' % kind)
+    return '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=case['mesh'])
+
+
 def time_mesh(cases, envs, bindir, repeat, time_gate):
-    """CPU times of the reference and of each case's chain (cases of one mesh), interleaved:
-    each repetition times the reference once, then every chain, so all see the same machine
-    load. The chains write their envelopes to envs. Returns (reference times, [chain times per
-    case])."""
-    reference = '{b}/fg-sample {m} --points 5000000 --seed 1 -q'.format(b=bindir, m=cases[0]['mesh'])
-    ref_t, chain_t = [], [[] for _ in cases]
+    """CPU times of each case's reference and chain (cases of one mesh), interleaved: each
+    repetition times every distinct reference once, then every chain, so all see the same
+    machine load. The chains write their envelopes to envs. Returns [(reference times, chain
+    times)] per case."""
+    refs = list(dict.fromkeys(reference_command(c, bindir) for c in cases))
+    ref_t = {r: [] for r in refs}
+    chain_t = [[] for _ in cases]
     for _ in range(repeat if time_gate else 0):
-        ref_t.append(timed(reference))
+        for r in refs:
+            ref_t[r].append(timed(r))
         for i, c in enumerate(cases):
             chain_t[i].append(timed(chain_command(c, bindir, envs[i])))
-    return ref_t, chain_t
+    return [(ref_t[reference_command(c, bindir)], chain_t[i]) for i, c in enumerate(cases)]
 
 
-def measure(case, bindir, inflate, tmp, env, ref_t, chain_t):
+def measure(case, bindir, inflate, burden, tmp, env, ref_t, chain_t):
     """Volume and coverage of the case's envelope (env; the chain runs here when it was not
     timed) and its time ratio."""
     mesh, method, k = case['mesh'], case['method'], case['k']
@@ -117,7 +145,8 @@ def measure(case, bindir, inflate, tmp, env, ref_t, chain_t):
         'coverage': v['coverage']['covered_fraction'],
         # Minima: interference from other processes only ever adds time, so the fastest of the
         # interleaved runs is the least disturbed estimate of each.
-        'time_ratio': min(chain_t) / min(ref_t) if ref_t else float('nan'),
+        'time_ratio': burden * min(chain_t) / min(ref_t) if ref_t else float('nan'),
+        'reference': reference_kind(case),
     }
     if 'alpha' in case:
         r['alpha'] = case['alpha']
@@ -135,8 +164,8 @@ def compare(base, cur):
             name, cur['total_volume'], 100 * (cur['total_volume'] / base['total_volume'] - 1),
             base['total_volume']))
     if not math.isnan(cur['time_ratio']) and cur['time_ratio'] > base['time_ratio'] * TIME_TOLERANCE:
-        fails.append('%s: time ratio to the reference %.3f is over 2x the baseline %.3f' % (
-            name, cur['time_ratio'], base['time_ratio']))
+        fails.append('%s: time ratio to the reference (%s) %.3f is over 2x the baseline %.3f' % (
+            name, cur['reference'], cur['time_ratio'], base['time_ratio']))
     return fails
 
 
@@ -146,6 +175,7 @@ def main():
     ap.add_argument('--baseline', default=DEFAULT_BASELINE)
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--inflate', type=float, default=1.0, help=argparse.SUPPRESS)
+    ap.add_argument('--burden', type=float, default=1.0, help=argparse.SUPPRESS)
     ap.add_argument('--repeat', type=int, default=3, help='timed repetitions (minimum), default 3')
     ap.add_argument('--cases', type=int, default=0, help='check only the first CASES cases (0: all)')
     ap.add_argument('--no-time', action='store_true',
@@ -153,22 +183,25 @@ def main():
     a = ap.parse_args()
     if a.no_time and a.action == 'update':
         ap.error('--no-time: the baseline needs the time ratios')
+    if a.action == 'update' and (a.inflate != 1.0 or a.burden != 1.0):
+        ap.error('update: --inflate and --burden are for showing that check can fail')
     cases = DEFAULT_CASES
     if a.action == 'check':
         with open(a.baseline) as f:
             cases = json.load(f)['cases']
+        for c in cases:  # a baseline written before the mvse-chain reference has only fg-sample's
+            c.setdefault('reference', 'sample-5M')
         if a.cases > 0:
             cases = cases[:a.cases]
     with tempfile.TemporaryDirectory() as tmp:
         envs = [os.path.join(tmp, 'env%d.json' % i) for i in range(len(cases))]
         times = [None] * len(cases)
-        for mesh in dict.fromkeys(c['mesh'] for c in cases):  # one reference per mesh
+        for mesh in dict.fromkeys(c['mesh'] for c in cases):  # references and chains per mesh
             idx = [i for i, c in enumerate(cases) if c['mesh'] == mesh]
-            ref_t, chain_t = time_mesh([cases[i] for i in idx], [envs[i] for i in idx], a.bin, a.repeat,
-                                       not a.no_time)
-            for i, t in zip(idx, chain_t):
-                times[i] = (ref_t, t)
-        results = [measure(c, a.bin, a.inflate, tmp, e, *t) for c, e, t in zip(cases, envs, times)]
+            per_case = time_mesh([cases[i] for i in idx], [envs[i] for i in idx], a.bin, a.repeat, not a.no_time)
+            for i, t in zip(idx, per_case):
+                times[i] = t
+        results = [measure(c, a.bin, a.inflate, a.burden, tmp, e, *t) for c, e, t in zip(cases, envs, times)]
     if a.action == 'update':
         tmpf = a.baseline + '.tmp'
         with open(tmpf, 'w') as f:
@@ -180,9 +213,9 @@ def main():
     fails = []
     for base, cur in zip(cases, results):
         fails += compare(base, cur)
-        print('regress: %s %s K=%d volume %.6g (baseline %.6g) coverage %.6f time ratio %.3f (baseline %.3f)' % (
+        print('regress: %s %s K=%d volume %.6g (baseline %.6g) coverage %.6f time ratio to %s %.3f (baseline %.3f)' % (
             cur['mesh'], cur['method'], cur['k'], cur['total_volume'], base['total_volume'],
-            cur['coverage'], cur['time_ratio'], base['time_ratio']))
+            cur['coverage'], cur['reference'], cur['time_ratio'], base['time_ratio']))
     for f in fails:
         print('regress: FAIL ' + f)
     print('regress: %d passed, %d failed' % (len(cases) - len({f.split(':')[0] for f in fails}),

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The CI gate on envelope volume, coverage and time (scripts/regress.py), and proof that it can
-# fail: the same chain with every semi-axis of the fitted envelope inflated by 1% must fail it.
+# fail: the same chain with every semi-axis of the fitted envelope inflated by 1% must fail it,
+# and so must a chain whose measured CPU time is 4x.
 set -uo pipefail
 cd "$FG_SOURCE_DIR"
 pass=0; fail=0
@@ -20,6 +21,14 @@ out=$(python3 scripts/regress.py check --bin "$FG_BIN" "${T[@]}" --inflate 1.01 
 echo "$out"
 [ $rc -eq 1 ] && ok "a 1% looser envelope fails the gate" || bad "a looser envelope did not fail (exit $rc)"
 echo "$out" | grep -q "total volume .* over the baseline" && ok "the failure names the volume" || bad "no volume message"
+
+# A chain 4x slower (its measured CPU times scaled by 4) must fail on time, naming the reference.
+if [ "${FG_SANITIZED:-0}" != 1 ]; then
+  out=$(python3 scripts/regress.py check --bin "$FG_BIN" --burden 4 --repeat 1 --cases 2 2>&1); rc=$?
+  echo "$out"
+  [ $rc -eq 1 ] && ok "a 4x slower chain fails the gate" || bad "a slower chain did not fail (exit $rc)"
+  echo "$out" | grep -q "time ratio to the reference (mvse-chain) .* over 2x the baseline" && ok "the failure names the time and its reference" || bad "no time message"
+fi
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
