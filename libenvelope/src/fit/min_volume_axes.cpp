@@ -14,6 +14,37 @@
 #include "geometry/superellipsoid.hpp"
 
 namespace fg {
+namespace detail {
+
+Eigen::Vector3d newton_direction(Eigen::Matrix3d H, const Eigen::Vector3d& g) {  // min_volume_axes.hpp
+  double& l00 = H(0, 0);
+  double &l10 = H(1, 0), &l11 = H(1, 1);
+  double &l20 = H(2, 0), &l21 = H(2, 1), &l22 = H(2, 2);
+  [&] {
+    if (l00 <= 0.0) return;  // LLT's test (a NaN pivot goes on)
+    l00 = std::sqrt(l00);
+    l10 /= l00, l20 /= l00;
+    const double x1 = l11 - l10 * l10;
+    if (x1 <= 0.0) return;
+    l11 = std::sqrt(x1);
+    l21 = (l21 - l20 * l10) / l11;
+    const double x2 = l22 - (l20 * l20 + l21 * l21);
+    if (x2 <= 0.0) return;
+    l22 = std::sqrt(x2);
+  }();
+  Eigen::Vector3d y;
+  y[0] = g[0] / l00;
+  y[1] = (g[1] - l10 * y[0]) / l11;
+  y[2] = (g[2] - (l20 * y[0] + l21 * y[1])) / l22;
+  Eigen::Vector3d x;
+  x[2] = y[2] / l22;
+  x[1] = (y[1] - l21 * x[2]) / l11;
+  x[0] = (y[0] - (l10 * x[1] + l20 * x[2])) / l00;
+  return -x;
+}
+
+}  // namespace detail
+
 namespace {
 
 // The maximiser of sum_j log u_j on {u : a_i . u = 1 for the rows i in S} (|S| = m <= 3) and
@@ -136,6 +167,25 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   for (const auto& a : A) amax = amax.cwiseMax(a);
   Eigen::Vector3d u = (0.99 / 3.0) * amax.cwiseInverse();
   std::vector<double> s(k);
+  // Axis rows: when the last three rows are e_j b_j (b_j > 0: min_volume_axes' bounds u_j <=
+  // 1 / b_j), their terms are formed without the products by zero. Those add +0 to sums that are
+  // never -0 (g starts at -t / u_j != 0 and gains terms >= 0, H at +0 and gains products >= 0),
+  // and a . v = b_j v_j exactly: the same bits, while every term is finite (else the row's
+  // general form, whose 0 x inf is NaN, is kept).
+  std::size_t kg = k;  // rows [0, kg) general, [kg, k) the axis rows
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  if (k >= 3) {
+    bool axis = true;
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d& a = A[k - 3 + static_cast<std::size_t>(j)];
+      b[j] = a[j];
+      axis = axis && b[j] > 0.0 && std::isfinite(b[j]) && a[(j + 1) % 3] == 0.0 && a[(j + 2) % 3] == 0.0;
+    }
+    if (axis) kg = k - 3;
+  }
+  const auto slack = [&](std::size_t i, const Eigen::Vector3d& v) {
+    return i < kg ? 1.0 - A[i].dot(v) : 1.0 - b[static_cast<int>(i - kg)] * v[static_cast<int>(i - kg)];
+  };
   // The barrier objective at v, false outside its domain (the domain is tested first, so that
   // a rejected trial step costs no logarithm). The last point it accepted and its value are
   // kept: the line search's accepted trial is the next iterate, whose value the next damped
@@ -149,7 +199,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
     }
     if ((v.array() <= 0.0).any()) return false;
     for (std::size_t i = 0; i < k; ++i) {
-      s[i] = 1.0 - A[i].dot(v);
+      s[i] = slack(i, v);
       if (!(s[i] > 0.0)) return false;
     }
     double acc = -t * (std::log(v[0]) + std::log(v[1]) + std::log(v[2]));
@@ -162,7 +212,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   auto feasible = [&](const Eigen::Vector3d& v) {
     if ((v.array() <= 0.0).any()) return false;
     for (std::size_t i = 0; i < k; ++i)
-      if (!(1.0 - A[i].dot(v) > 0.0)) return false;
+      if (!(slack(i, v) > 0.0)) return false;
     return true;
   };
   double t = 1.0;
@@ -180,17 +230,30 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
     for (int it = 0; it < kInner; ++it) {
       Eigen::Vector3d g = -t * u.cwiseInverse();
       Eigen::Matrix3d H = (t * u.cwiseInverse().cwiseAbs2()).asDiagonal();
-      for (std::size_t i = 0; i < k; ++i) {
-        s[i] = 1.0 - A[i].dot(u);
-        const double inv = 1.0 / s[i];
+      const auto general_row = [&](std::size_t i, double inv) {
         g += inv * A[i];
         // (inv^2 a) a^T on the lower triangle only: the factorisation below reads no other
         // entry, and each is the product the full outer product forms, (inv^2 a_r) a_c.
         const Eigen::Vector3d w = (inv * inv) * A[i];
         H(0, 0) += w[0] * A[i][0], H(1, 0) += w[1] * A[i][0], H(2, 0) += w[2] * A[i][0];
         H(1, 1) += w[1] * A[i][1], H(2, 1) += w[2] * A[i][1], H(2, 2) += w[2] * A[i][2];
+      };
+      for (std::size_t i = 0; i < kg; ++i) {
+        s[i] = 1.0 - A[i].dot(u);
+        general_row(i, 1.0 / s[i]);
       }
-      const Eigen::Vector3d d = -H.llt().solve(g);  // Eigen::LLT reads the lower triangle
+      for (std::size_t i = kg; i < k; ++i) {  // the axis rows (above): one term each
+        const int j = static_cast<int>(i - kg);
+        s[i] = 1.0 - b[j] * u[j];
+        const double inv = 1.0 / s[i];
+        if (std::isfinite(inv * inv)) {
+          g[j] += inv * b[j];
+          H(j, j) += ((inv * inv) * b[j]) * b[j];
+        } else {
+          general_row(i, inv);
+        }
+      }
+      const Eigen::Vector3d d = detail::newton_direction(H, g);
       const double dec = -g.dot(d);
       ++steps;
       if (!(dec > 1e-24)) break;

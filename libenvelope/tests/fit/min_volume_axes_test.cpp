@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <nlopt.hpp>
+#include <cstring>
 #include <random>
 
 #include "envelope/fit/kmeans.hpp"
@@ -194,5 +196,45 @@ TEST(MinVolumeAxes, ExactFinishMatchesTheBarrier) {
     steps_exact += e.newton_steps, steps_barrier += b.newton_steps;
   }
   EXPECT_LT(2 * steps_exact, steps_barrier);
+}
+// The barrier's hand-written Cholesky solve has Eigen::LLT's bits: on Newton systems of every
+// scale and conditioning (H = D + sum w a a^T as the barrier forms it), on matrices that are not
+// positive definite (LLT stops at the pivot and solves with the factor as it stands) and with
+// NaN and infinite entries. Only the lower triangle is read: the upper one is garbage here.
+TEST(MinVolumeAxes, NewtonSolveHasTheBitsOfEigenLLT) {
+  std::mt19937_64 g(7);
+  auto u = [&] { return fg::uniform01(g()); };
+  const auto same = [](double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0;
+  };
+  int checked = 0, not_pd = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Eigen::Matrix3d H;
+    const int kind = trial % 5;
+    if (kind <= 2) {  // the barrier's form, scales 10^-30 .. 10^30, rows nearly parallel for kind 2
+      const double t = std::pow(10.0, 60.0 * u() - 30.0);
+      H = (t * V(u() + 1e-3, u() + 1e-3, u() + 1e-3).cwiseInverse().cwiseAbs2()).asDiagonal();
+      const V base(u(), u(), u());
+      for (int i = 0, rows = 1 + static_cast<int>(u() * 12); i < rows; ++i) {
+        const V a = kind == 2 ? V(base + 1e-9 * V(u(), u(), u())) : V(u(), u(), u());
+        H += std::pow(10.0, 20.0 * u() - 10.0) * a * a.transpose();
+      }
+    } else {  // any symmetric matrix: many not positive definite; some NaN or infinite entries
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c <= r; ++c) H(r, c) = H(c, r) = (2.0 * u() - 1.0) * std::pow(10.0, 6.0 * u() - 3.0);
+      if (kind == 4 && u() < 0.2) H(static_cast<int>(u() * 3), 0) = u() < 0.5 ? NAN : INFINITY;
+    }
+    const V rhs(2.0 * u() - 1.0, 2.0 * u() - 1.0, 2.0 * u() - 1.0);
+    const Eigen::LLT<Eigen::Matrix3d> llt(H);  // reads the lower triangle
+    const V want = -llt.solve(rhs);
+    Eigen::Matrix3d junk = H;
+    junk(0, 1) = junk(0, 2) = junk(1, 2) = 12345.678;  // not read
+    const V got = fg::detail::newton_direction(junk, rhs);
+    not_pd += llt.info() != Eigen::Success;
+    for (int j = 0; j < 3; ++j) ASSERT_TRUE(same(got[j], want[j])) << trial << " " << j << " " << got[j] << " " << want[j];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20000);
+  EXPECT_GT(not_pd, 1000);  // the failing path really ran
 }
 }  // namespace

@@ -45,4 +45,14 @@ struct MinAxesResult {
 MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& center,
                               const Eigen::Matrix3d& rotation, double exponent, const MinAxesOptions& opt = {});
 
+namespace detail {
+// The barrier's Newton direction -H^-1 g, H symmetric positive definite given by its lower
+// triangle (the upper one is not read), by its Cholesky factor in the operations and order of
+// Eigen::LLT<Matrix3d> (the unblocked factorisation; the solve unrolled for a fixed-size vector:
+// forward then back substitution, each row a dot product): the same bits without LLT's
+// bookkeeping (its L1 norm, copies and flags). Like LLT, a factorisation that meets a pivot <= 0
+// stops there and the solve uses the factor as it stands.
+Eigen::Vector3d newton_direction(Eigen::Matrix3d H, const Eigen::Vector3d& g);
+}  // namespace detail
+
 }  // namespace fg
