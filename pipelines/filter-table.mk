@@ -26,6 +26,11 @@ filter_method = $(if $(filter fg-hocbf-paper,$(1)),fg-hocbf,$(1))
 # 0.01 rad/s of a joint velocity limit at full resolution and broke it (-0.14 rad/s) on the 2 mm
 # envelope; 0.3 m/s keeps a 0.25 rad/s margin on this scene.
 FILTER_ARGS ?= --speed-limit 0.3
+# The envelope of the comparison: n <= 4. The paper's reading of the tip barrier (fg-hocbf-paper:
+# eq. 15's sigma itself) meets the steep sigma of near-box super-ellipsoids badly: on this scene
+# its torque QP needed a relaxation (fg-filter exit 1) with envelopes fitted at --max-exponent 6,
+# 8 and 16; every method runs on the same envelope.
+FILTER_ENVELOPE_ARGS ?= --max-exponent 4
 
 $(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk
 	@mkdir -p $(@D)
@@ -35,10 +40,10 @@ $(FILTER_DIR)/cloud.ply: $(FILTER_DIR)/scene.stl $(FG_SAMPLE)
 	$(FG_SAMPLE) $< $(SAMPLE_ARGS) --seed $(SEED) -q -o $@
 
 $(FILTER_DIR)/clustered.ply: $(FILTER_DIR)/cloud.ply $(FG_CLUSTER)
-	$(FG_CLUSTER) $< -k $(FILTER_K) --alpha search $(CLUSTER_ARGS) --seed $(SEED) -q -o $@
+	$(FG_CLUSTER) $< -k $(FILTER_K) --alpha search $(FILTER_ENVELOPE_ARGS) $(CLUSTER_ARGS) --seed $(SEED) -q -o $@
 
 $(FILTER_DIR)/envelope.json: $(FILTER_DIR)/clustered.ply $(FG_FIT)
-	$(FG_FIT) $< --timing $(FILTER_DIR)/timing-fit-solve.json -q -o $@
+	$(FG_FIT) $< $(FILTER_ENVELOPE_ARGS) --timing $(FILTER_DIR)/timing-fit-solve.json -q -o $@
 
 $(FILTER_DIR)/verify.json: $(FILTER_DIR)/envelope.json $(FILTER_DIR)/scene.stl $(FG_VERIFY)
 	$(FG_VERIFY) --mesh $(FILTER_DIR)/scene.stl --envelope $< --seed $(SEED) -q -r $@ \

@@ -18,6 +18,9 @@ Groups (--only, comma-separated; default all):
   tight    every bundled single blade at 20k points, K 6, and every *.stl in --extra-meshes
   effort   fg-fit --effort quick | default | thorough on rotor37 20k K 6 and hecc_impeller_sector3 K 48
            (after the alpha search), and --effort quick after fg-cluster --alpha 0
+  exponent the default chain (n <= 4) against fg-cluster --max-exponent 16 | fg-fit
+           --max-exponent 16 on every bundled single blade at 20k points, the sectors' mesh clouds
+           (K 20, 48) and every *.stl in --extra-meshes
   stages   where the default chain's time goes, rotor37 20k K 6, per binary set: the alpha search
            without (--rerank 0) and with its re-ranking, fg-fit on its output with --refine 0
            (the re-ranking's fits reused), --shift 0 (Lloyd rounds only) and the default
@@ -190,8 +193,8 @@ def main():
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--old-bin', default='', help='binaries of another build, run beside (old-* chains)')
     ap.add_argument('--repeat', type=int, default=3)
-    ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (group tight)')
-    ap.add_argument('--only', default='stages,n,k,sectors,tight,effort')
+    ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (groups tight, exponent)')
+    ap.add_argument('--only', default='stages,n,k,sectors,tight,effort,exponent')
     ap.add_argument('--ks', default='6,12,24,48', help='the K values of group k, comma-separated')
     ap.add_argument('-o', '--output', default='', help='write the markdown here (e.g. docs/benchmarks.md)')
     ap.add_argument('--merge', nargs='+', default=[], help='merge the markdown of separate runs')
@@ -294,6 +297,21 @@ def main():
                 cs['alpha 0, effort quick'] = (b, '--alpha 0', '--effort quick')
                 rows += run_case(name, c, k, cs, a.repeat, tmp, v)
             sections.append(('fg-fit --effort: volume against time', rows))
+        if 'exponent' in groups:
+            rows = []
+            meshes = [(os.path.join(ROOT, 'testdata', m + '.stl'), '--points 20000', 't_' + m, m + ' 20k points', 6)
+                      for m in BLADES + ('cascade3_naca2406',)]
+            meshes += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
+                       for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
+            if a.extra_meshes:
+                meshes += [(os.path.join(a.extra_meshes, f), '--points 20000', 't_' + f[:-4], f[:-4] + ' 20k points', 6)
+                           for f in sorted(os.listdir(a.extra_meshes)) if f.endswith('.stl')]
+            for mesh, args, tag, name, k in meshes:
+                cs = {'mvse': (b, '--alpha 0', '--method mvse'), 'anchor': (b, '--alpha 0', '--method mvee'),
+                      'default': (b, '--alpha search', ''),
+                      'n <= 16': (b, '--alpha search --max-exponent 16', '--max-exponent 16')}
+                rows += run_case(name, cloud(mesh, args, tag), k, cs, a.repeat, tmp, mesh_volume(mesh))
+            sections.append(('The exponent\'s upper bound: --max-exponent 16 against the default 4', rows))
         stages = ''
         if 'stages' in groups:
             bins = [('new', b)] + ([('old', old)] if old else [])

@@ -40,6 +40,11 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--thickness", f.so.fit.fit.thickness, "Search objective: surface thickness t, m (0: measured from the cloud)")
       ->check(cli::in_range(0, 1e3));
+  app.add_option("--max-exponent", f.so.fit.fit.max_exponent,
+                 "Search objective, optimal: n searched in [1, this] (give fg-fit the same --max-exponent: it then "
+                 "takes the search's fit of the winning clusters instead of fitting them again)")
+      ->capture_default_str()
+      ->check(cli::in_range(1, 1e3));
   app.add_option("--rerank", f.so.rerank,
                  "Objective fast: the R alphas of smallest proxy volume, and alpha 0, refitted with the full fit; the "
                  "smallest full volume wins (0 = off)")

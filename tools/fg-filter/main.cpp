@@ -9,6 +9,7 @@
 // infeasible at a step (a row relaxed), the run stopped early (the reference re-timed to rest:
 // retime.hpp), or a target is not reached (unless --allow-unfinished); unless --allow-unsafe
 // (warning, exit 0). Bad input: exit 2.
+#include <algorithm>
 #include <memory>
 #include <sstream>
 
@@ -34,6 +35,15 @@ int main(int argc, char** argv) {
   return fg::cli::run(app, argc, argv, [&] {
     fg::filter_tool::check_flags(f);
     const std::vector<fg::SuperEllipsoid> ses = fg::superellipsoids_of(fg::read_envelope(f.envelope_path));
+    // Eq. 15's sigma grows as (distance)^(2n): as a barrier on near-box super-ellipsoids its rows
+    // are steep (on the Fig. 7 plates the torque QP needed relaxations for every envelope of n > 4
+    // measured: pipelines/filter-table.mk); the radial form is scaled like a distance.
+    double n_max = 0.0;
+    for (const auto& se : ses) n_max = std::max(n_max, se.exponent);
+    if (n_max > 4.0 && (opt.barrier.form == fg::BarrierForm::sigma || opt.whole_body.form == fg::BarrierForm::sigma))
+      fg::cli::warn("a sigma barrier (eq. 15) on super-ellipsoids of n up to " + fg::cli::num(n_max) +
+                    ": near-box shapes make its rows steep, and the torque QP may need relaxations (the radial barrier, "
+                    "the default, has no such trouble; fg-fit --max-exponent 4 keeps n <= 4)");
     const fg::Reference ref = fg::read_reference(f.input);
     const std::unique_ptr<fg::Robot> robot = fg::filter_tool::make_robot(f);
     fg::cli::Progress bar("filter", 1000);

@@ -74,9 +74,13 @@ check "$("$PY" -c "
 import json; c = json.load(open('$T/unc.json'))['checks']; print(c['shaft']['pass'], c['shaft']['axis_min_sigma'] < 0, c['tip']['pass'])")" \
   "False True True" "tip rows only: the shaft enters the plate, the tip does not"
 
-# 2. A plate made by fg-scene with its envelope and mesh: the mesh distances too.
+# 2. A plate made by fg-scene with its envelope and mesh: the mesh distances too. The envelope
+# with n <= 4: its rounder super-ellipsoids reach out to the links' path on the run down, which
+# the link checks below need (near-box ones of higher n leave every link outside their bounding
+# spheres, and the links' closest approach is then none).
 "$BIN/fg-scene" --naca 0006 --chord 0.08 --span 0.1 --rpy 90,0,0 --position 0.5,0.05,0.3 -o "$T/plate.stl" -q
-"$BIN/fg-sample" "$T/plate.stl" -q | "$BIN/fg-cluster" -k 4 --alpha search -q | "$BIN/fg-fit" -q > "$T/env.json"
+"$BIN/fg-sample" "$T/plate.stl" -q | "$BIN/fg-cluster" -k 4 --alpha search --max-exponent 4 -q |
+  "$BIN/fg-fit" --max-exponent 4 -q > "$T/env.json"
 ref down 0.51 0.01 0.40 0.51 0.01 0.22 2.0
 "$BIN/fg-filter" --envelope "$T/env.json" --allow-unfinished "$T/down.csv" -o "$T/d.csv" --report "$T/d.json" 2> "$T/err"
 check $? 0 "fg-filter down through the fg-scene plate: exit 0 (safe; the task may stay unfinished)"

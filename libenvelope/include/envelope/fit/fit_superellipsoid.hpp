@@ -47,7 +47,12 @@ struct FitOptions {
   double c_scale = 1.0;         // paper: c = t * c_scale
   double rho = 0.02;            // paper: growth gain of eq. 14
   double paper_exponent = 2.0;  // paper and mvse: n (the paper writes n >= 2); optimal: starting n
-  double max_exponent = 4.0;    // optimal: n searched in [1, max_exponent]
+  // Optimal: n searched in [1, max_exponent]. Every cluster of the bundled blades presses
+  // against 4; 16 gives near-box shapes, 4-16% smaller chains on every bundled mesh at the same
+  // time, but fg-filter's sigma barrier turns steep on them and one of the four inspection study
+  // cases then fails its dwell check (docs/envelope.md "The exponent's upper bound"). Above 29,
+  // sigma = sum |q_i / s_i|^(2n) - 1 would overflow within 2e5 semi-axes of a super-ellipsoid.
+  double max_exponent = 4.0;
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
   // Optimal: a search step (one NLopt run) stops when its last move gains less than this in
