@@ -26,10 +26,10 @@ filter_method = $(if $(filter fg-hocbf-paper,$(1)),fg-hocbf,$(1))
 # 0.01 rad/s of a joint velocity limit at full resolution and broke it (-0.14 rad/s) on the 2 mm
 # envelope; 0.3 m/s keeps a 0.25 rad/s margin on this scene.
 FILTER_ARGS ?= --speed-limit 0.3
-# The envelope of the comparison: n <= 4. The paper's reading of the tip barrier (fg-hocbf-paper:
-# eq. 15's sigma itself) meets the steep sigma of near-box super-ellipsoids badly: on this scene
+# The envelope of the comparison: n <= 4. The paper's reading (fg-hocbf-paper: eqs. 15-19's
+# guidance, eq. 15's sigma as the tip barrier) fails on near-box super-ellipsoids: on this scene
 # its torque QP needed a relaxation (fg-filter exit 1) with envelopes fitted at --max-exponent 6,
-# 8 and 16; every method runs on the same envelope.
+# 8 and 16 (docs/guidance.md); every method runs on the same envelope.
 FILTER_ENVELOPE_ARGS ?= --max-exponent 4
 
 $(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """inspect_study.py: the inspection job on cases that are not in the repository.
 
-    scripts/inspect_study.py [--cases N] [--seed S] [--bin build/bin] [--out DIR] [--keep]
+    scripts/inspect_study.py [--cases N] [--seed S] [--bin build/bin] [--out DIR] [--keep] [--max-exponent N]
 
 For each case (seeded: case i uses seed S * 1000 + i; the meshes alternate, rotor37_sector5
 first, then hecc_impeller_sector3):
@@ -418,6 +418,7 @@ def one_placement(i, seed, args, panda, rng):
     tr = ",".join(repr(float(x)) for x in T.reshape(-1))
     B = lambda tool: os.path.join(args.bin, tool)  # noqa: E731
     env_path = os.path.join(d, "envelope.json")
+    envelope_args = ["--max-exponent", repr(args.max_exponent)] if args.max_exponent else []
     cloud = os.path.join(d, "cloud.xyz")
     sseed = str(rng.randrange(1, 10 ** 6))
     with open(cloud, "w") as f:
@@ -426,10 +427,10 @@ def one_placement(i, seed, args, panda, rng):
     with open(cloud) as f:
         clustered = os.path.join(d, "clusters.txt")
         with open(clustered, "w") as g:
-            run([B("fg-cluster"), "-k", "6", "--k-per-part", "--alpha", "search", "--seed", sseed, "-q"], log,
-                stdin=f, stdout=g)
+            run([B("fg-cluster"), "-k", "6", "--k-per-part", "--alpha", "search", "--seed", sseed, "-q"] +
+                envelope_args, log, stdin=f, stdout=g)
     with open(clustered) as f:
-        run([B("fg-fit"), "-q", "-o", env_path], log, stdin=f)
+        run([B("fg-fit"), "-q", "-o", env_path] + envelope_args, log, stdin=f)
     verify_rc = run([B("fg-verify"), "--mesh", mesh, "--transform", tr, "--envelope", env_path, "--seed", sseed,
                      "-q", "--require-coverage", "1.0", "-r", os.path.join(d, "verify.json")], log, ok=(0, 1))
     qpath = os.path.join(d, "passages.json")
@@ -599,6 +600,8 @@ def main():
     ap.add_argument("--tracking", default="decoupled", choices=("paper", "decoupled"),
                     help="fg-filter --tracking for every run (default decoupled)")
     ap.add_argument("--check-hocbf", action="store_true", help="also check hocbf's run with check_trajectory.py")
+    ap.add_argument("--max-exponent", type=float, default=0,
+                    help="fg-cluster and fg-fit --max-exponent for the envelopes (default: the tools' own)")
     ap.add_argument("--stride", type=int, default=20,
                     help="check_trajectory.py --stride: the link meshes at every N-th row, then every row near the "
                          "closest ones (default 20)")

@@ -150,11 +150,16 @@ for robot in point franka; do
   if [ $rc -le 1 ] && [ -s "$T/hand-$robot.csv" ] && ! grep -q "missing" "$T/err"; then echo "ok: hand-written envelope accepted ($robot, exit $rc)"
   else echo "FAIL: hand-written envelope ($robot): exit $rc, $(cat "$T/err")"; fail=1; fi
 done
-# A sigma barrier on a near-box super-ellipsoid (n 8): one warning that names n and the
-# radial barrier; none on n 2 or with the radial barrier.
+# A sigma barrier or the paper guidance on a near-box super-ellipsoid (n 8): one warning that
+# names what and n; none on n 2, or with the default guidance and barrier.
 sed 's/"exponent": 2/"exponent": 8/' "$T/hand.json" > "$T/box.json"
-warned() { "$BIN" --robot point "$@" "$REF" -o "$T/w.csv" 2>&1 | grep -c "sigma barrier (eq. 15) on super-ellipsoids of n up to"; }
-check "$(warned --envelope "$T/box.json" --barrier sigma)" 1 "--barrier sigma on n 8: the steep-rows warning"
-check "$(warned --envelope "$T/box.json")" 0 "radial barrier on n 8: no warning"
-check "$(warned --envelope "$T/hand.json" --barrier sigma)" 0 "--barrier sigma on n 2: no warning"
+warned() { "$BIN" --robot point "$@" "$REF" -o "$T/w.csv" 2>&1 | grep -c -- "$W on super-ellipsoids of n up to 8: on near-box"; }
+W="a sigma barrier (eq. 15)"
+check "$(warned --envelope "$T/box.json" --barrier sigma)" 1 "--barrier sigma on n 8: the near-box warning"
+W="--guidance paper"
+check "$(warned --envelope "$T/box.json" --guidance paper)" 1 "--guidance paper on n 8: the near-box warning"
+W=""
+check "$(warned --envelope "$T/box.json")" 0 "default guidance and barrier on n 8: no warning"
+check "$("$BIN" --robot point --envelope "$T/hand.json" --barrier sigma --guidance paper "$REF" -o "$T/w.csv" 2>&1 | grep -c "near-box")" 0 \
+  "--barrier sigma --guidance paper on n 2: no warning"
 exit $fail
