@@ -326,18 +326,20 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
   auto add = [&](int i) {
     if (std::find(S.begin(), S.end(), i) == S.end()) S.push_back(i);
   };
-  for (int j = 0; j < 3; ++j) {
-    int best = 0;
+  {  // the first index of each axis' largest power, in one pass
+    int best[3] = {0, 0, 0};
     for (std::size_t i = 1; i < m; ++i)
-      if (W[i][j] > W[best][j]) best = static_cast<int>(i);
-    add(best);
+      for (int j = 0; j < 3; ++j)
+        if (W[i][j] > W[best[j]][j]) best[j] = static_cast<int>(i);
+    for (int j = 0; j < 3; ++j) add(best[j]);
   }
   if (opt.start)
     for (int i : *opt.start)
       if (i >= 0 && static_cast<std::size_t>(i) < m) add(i);
   Eigen::Vector3d u;
   std::vector<double> lev(m);
-  std::vector<int> order(m);
+  std::vector<int> order;
+  order.reserve(m);
   for (int round = 0; round < 200; ++round) {
     std::vector<Eigen::Vector3d> A;
     A.reserve(S.size() + 3);
@@ -346,13 +348,25 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
     std::vector<double> lam;
     u = barrier_solve(A, opt.gap, opt.exact, r.newton_steps, lam);
     double worst = 0.0;
-    for (std::size_t i = 0; i < m; ++i) worst = std::max(worst, lev[i] = W[i].dot(u));
+    bool nan = false;
+    order.clear();  // the violated points (level above 1 - 1e-13)
+    for (std::size_t i = 0; i < m; ++i) {
+      worst = std::max(worst, lev[i] = W[i].dot(u));
+      if (lev[i] > 1.0 - 1e-13) order.push_back(static_cast<int>(i));
+      nan = nan || std::isnan(lev[i]);
+    }
     r.active = S;
     r.multipliers.assign(lam.begin(), lam.begin() + static_cast<long>(S.size()));
     if (worst <= 1.0 - 1e-13) break;
-    // Add the most violated points (up to 8), in index order on ties.
-    std::iota(order.begin(), order.end(), 0);
-    const std::size_t take = std::min<std::size_t>(8, m);
+    // Add the most violated points (up to 8 of the 8 largest levels), in index order on ties.
+    // Every violated point's level is above every other one's, so the 8 largest of all are the
+    // 8 largest violated ones, or all of them and points that are not added: sorting the
+    // violated ones only is the same choice (a NaN level, which compares as no order, sorts all).
+    if (nan) {
+      order.resize(m);
+      std::iota(order.begin(), order.end(), 0);
+    }
+    const std::size_t take = std::min<std::size_t>(8, order.size());
     std::partial_sort(order.begin(), order.begin() + static_cast<long>(take), order.end(),
                       [&](int a, int b) { return lev[a] > lev[b] || (lev[a] == lev[b] && a < b); });
     std::size_t added = 0;
