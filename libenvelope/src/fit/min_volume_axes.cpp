@@ -155,6 +155,66 @@ bool exact_finish(const std::vector<Eigen::Vector3d>& A, const Eigen::Vector3d& 
   return false;
 }
 
+// The rows of barrier_solve's problem, with their slacks and the Newton system. Axis rows: when
+// the last three rows are e_j b_j (b_j > 0: min_volume_axes' bounds u_j <= 1 / b_j), their terms
+// are formed without the products by zero. Those add +0 to sums that are never -0 (g starts at
+// -t / u_j != 0 and gains terms >= 0, H at +0 and gains products >= 0), and a . v = b_j v_j
+// exactly: the same bits, while every term is finite (else the row's general form, whose
+// 0 x inf is NaN, is kept).
+struct BarrierRows {
+  const std::vector<Eigen::Vector3d>& A;
+  std::size_t kg;  // rows [0, kg) general, [kg, A.size()) the axis rows
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+
+  explicit BarrierRows(const std::vector<Eigen::Vector3d>& rows) : A(rows), kg(rows.size()) {
+    const std::size_t k = A.size();
+    if (k < 3) return;
+    bool axis = true;
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d& a = A[k - 3 + static_cast<std::size_t>(j)];
+      b[j] = a[j];
+      axis = axis && b[j] > 0.0 && std::isfinite(b[j]) && a[(j + 1) % 3] == 0.0 && a[(j + 2) % 3] == 0.0;
+    }
+    if (axis) kg = k - 3;
+  }
+
+  // 1 - A_i . v
+  double slack(std::size_t i, const Eigen::Vector3d& v) const {
+    return i < kg ? 1.0 - A[i].dot(v) : 1.0 - b[static_cast<int>(i - kg)] * v[static_cast<int>(i - kg)];
+  }
+
+  // At u and t: the slacks s, the gradient g and the Hessian H (its lower triangle) of
+  // -t sum_j log u_j - sum_i log s_i.
+  void newton_system(const Eigen::Vector3d& u, double t, std::vector<double>& s, Eigen::Vector3d& g,
+                     Eigen::Matrix3d& H) const {
+    g = -t * u.cwiseInverse();
+    H = (t * u.cwiseInverse().cwiseAbs2()).asDiagonal();
+    const auto general_row = [&](std::size_t i, double inv) {
+      g += inv * A[i];
+      // (inv^2 a) a^T on the lower triangle only: the factorisation reads no other entry, and
+      // each is the product the full outer product forms, (inv^2 a_r) a_c.
+      const Eigen::Vector3d w = (inv * inv) * A[i];
+      H(0, 0) += w[0] * A[i][0], H(1, 0) += w[1] * A[i][0], H(2, 0) += w[2] * A[i][0];
+      H(1, 1) += w[1] * A[i][1], H(2, 1) += w[2] * A[i][1], H(2, 2) += w[2] * A[i][2];
+    };
+    for (std::size_t i = 0; i < kg; ++i) {
+      s[i] = slack(i, u);
+      general_row(i, 1.0 / s[i]);
+    }
+    for (std::size_t i = kg; i < A.size(); ++i) {  // the axis rows (above): one term each
+      const int j = static_cast<int>(i - kg);
+      s[i] = slack(i, u);
+      const double inv = 1.0 / s[i];
+      if (std::isfinite(inv * inv)) {
+        g[j] += inv * b[j];
+        H(j, j) += ((inv * inv) * b[j]) * b[j];
+      } else {
+        general_row(i, inv);
+      }
+    }
+  }
+};
+
 // max sum_j log u_j  s.t.  A_i . u <= 1 (rows of A), by the barrier method. A's columns each
 // have a positive entry (the bound rows guarantee it), so the feasible set is bounded.
 // exact: after each centring, the rows of largest barrier multiplier (the top 1, 2, 3) are tried
@@ -167,25 +227,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   for (const auto& a : A) amax = amax.cwiseMax(a);
   Eigen::Vector3d u = (0.99 / 3.0) * amax.cwiseInverse();
   std::vector<double> s(k);
-  // Axis rows: when the last three rows are e_j b_j (b_j > 0: min_volume_axes' bounds u_j <=
-  // 1 / b_j), their terms are formed without the products by zero. Those add +0 to sums that are
-  // never -0 (g starts at -t / u_j != 0 and gains terms >= 0, H at +0 and gains products >= 0),
-  // and a . v = b_j v_j exactly: the same bits, while every term is finite (else the row's
-  // general form, whose 0 x inf is NaN, is kept).
-  std::size_t kg = k;  // rows [0, kg) general, [kg, k) the axis rows
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  if (k >= 3) {
-    bool axis = true;
-    for (int j = 0; j < 3; ++j) {
-      const Eigen::Vector3d& a = A[k - 3 + static_cast<std::size_t>(j)];
-      b[j] = a[j];
-      axis = axis && b[j] > 0.0 && std::isfinite(b[j]) && a[(j + 1) % 3] == 0.0 && a[(j + 2) % 3] == 0.0;
-    }
-    if (axis) kg = k - 3;
-  }
-  const auto slack = [&](std::size_t i, const Eigen::Vector3d& v) {
-    return i < kg ? 1.0 - A[i].dot(v) : 1.0 - b[static_cast<int>(i - kg)] * v[static_cast<int>(i - kg)];
-  };
+  const BarrierRows rows(A);
   // The barrier objective at v, false outside its domain (the domain is tested first, so that
   // a rejected trial step costs no logarithm). The last point it accepted and its value are
   // kept: the line search's accepted trial is the next iterate, whose value the next damped
@@ -199,7 +241,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
     }
     if ((v.array() <= 0.0).any()) return false;
     for (std::size_t i = 0; i < k; ++i) {
-      s[i] = slack(i, v);
+      s[i] = rows.slack(i, v);
       if (!(s[i] > 0.0)) return false;
     }
     double acc = -t * (std::log(v[0]) + std::log(v[1]) + std::log(v[2]));
@@ -212,7 +254,7 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   auto feasible = [&](const Eigen::Vector3d& v) {
     if ((v.array() <= 0.0).any()) return false;
     for (std::size_t i = 0; i < k; ++i)
-      if (!(slack(i, v) > 0.0)) return false;
+      if (!(rows.slack(i, v) > 0.0)) return false;
     return true;
   };
   double t = 1.0;
@@ -228,31 +270,9 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   for (int outer = 0; outer < 60; ++outer) {
     seen.assign(1, u);
     for (int it = 0; it < kInner; ++it) {
-      Eigen::Vector3d g = -t * u.cwiseInverse();
-      Eigen::Matrix3d H = (t * u.cwiseInverse().cwiseAbs2()).asDiagonal();
-      const auto general_row = [&](std::size_t i, double inv) {
-        g += inv * A[i];
-        // (inv^2 a) a^T on the lower triangle only: the factorisation below reads no other
-        // entry, and each is the product the full outer product forms, (inv^2 a_r) a_c.
-        const Eigen::Vector3d w = (inv * inv) * A[i];
-        H(0, 0) += w[0] * A[i][0], H(1, 0) += w[1] * A[i][0], H(2, 0) += w[2] * A[i][0];
-        H(1, 1) += w[1] * A[i][1], H(2, 1) += w[2] * A[i][1], H(2, 2) += w[2] * A[i][2];
-      };
-      for (std::size_t i = 0; i < kg; ++i) {
-        s[i] = 1.0 - A[i].dot(u);
-        general_row(i, 1.0 / s[i]);
-      }
-      for (std::size_t i = kg; i < k; ++i) {  // the axis rows (above): one term each
-        const int j = static_cast<int>(i - kg);
-        s[i] = 1.0 - b[j] * u[j];
-        const double inv = 1.0 / s[i];
-        if (std::isfinite(inv * inv)) {
-          g[j] += inv * b[j];
-          H(j, j) += ((inv * inv) * b[j]) * b[j];
-        } else {
-          general_row(i, inv);
-        }
-      }
+      Eigen::Vector3d g;
+      Eigen::Matrix3d H;
+      rows.newton_system(u, t, s, g, H);
       const Eigen::Vector3d d = detail::newton_direction(H, g);
       const double dec = -g.dot(d);
       ++steps;
@@ -291,6 +311,25 @@ Eigen::Vector3d barrier_solve(const std::vector<Eigen::Vector3d>& A, double gap,
   lambda.resize(k);
   for (std::size_t i = 0; i < k; ++i) lambda[i] = 1.0 / (t * (1.0 - A[i].dot(u)));
   return u;
+}
+
+// Constraint generation's step: the most violated points (up to 8 of the 8 largest levels) join
+// S, in index order on ties; returns how many joined. `order` holds the violated points (level
+// above 1 - 1e-13). Every violated point's level is above every other one's, so the 8 largest of
+// all are the 8 largest violated ones, or all of them and points that are not added: sorting the
+// violated ones only is the same choice (a NaN level, which compares as no order, sorts all).
+std::size_t add_most_violated(const std::vector<double>& lev, bool nan, std::vector<int>& order, std::vector<int>& S) {
+  if (nan) {
+    order.resize(lev.size());
+    std::iota(order.begin(), order.end(), 0);
+  }
+  const std::size_t take = std::min<std::size_t>(8, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<long>(take), order.end(),
+                    [&](int a, int b) { return lev[a] > lev[b] || (lev[a] == lev[b] && a < b); });
+  std::size_t added = 0;
+  for (std::size_t c = 0; c < take; ++c)
+    if (lev[order[c]] > 1.0 - 1e-13 && std::find(S.begin(), S.end(), order[c]) == S.end()) S.push_back(order[c]), ++added;
+  return added;
 }
 
 }  // namespace
@@ -358,21 +397,7 @@ MinAxesResult min_volume_axes(const std::vector<Eigen::Vector3d>& points, const 
     r.active = S;
     r.multipliers.assign(lam.begin(), lam.begin() + static_cast<long>(S.size()));
     if (worst <= 1.0 - 1e-13) break;
-    // Add the most violated points (up to 8 of the 8 largest levels), in index order on ties.
-    // Every violated point's level is above every other one's, so the 8 largest of all are the
-    // 8 largest violated ones, or all of them and points that are not added: sorting the
-    // violated ones only is the same choice (a NaN level, which compares as no order, sorts all).
-    if (nan) {
-      order.resize(m);
-      std::iota(order.begin(), order.end(), 0);
-    }
-    const std::size_t take = std::min<std::size_t>(8, order.size());
-    std::partial_sort(order.begin(), order.begin() + static_cast<long>(take), order.end(),
-                      [&](int a, int b) { return lev[a] > lev[b] || (lev[a] == lev[b] && a < b); });
-    std::size_t added = 0;
-    for (std::size_t c = 0; c < take; ++c)
-      if (lev[order[c]] > 1.0 - 1e-13 && std::find(S.begin(), S.end(), order[c]) == S.end()) add(order[c]), ++added;
-    if (added == 0) break;
+    if (add_most_violated(lev, nan, order, S) == 0) break;
   }
   // Margin: scale u so that every level is <= 1 - margin, then verify at the semi-axes as
   // returned: the level of point i is sum_j W_ij (L / s_j)^(2n), the same sum as in metres up to
