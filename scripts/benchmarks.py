@@ -80,6 +80,13 @@ def timed(cmd):
     return t1 - t0, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
+def extra_meshes(a):
+    """The *.stl files of --extra-meshes, sorted (none without it)."""
+    if not a.extra_meshes:
+        return []
+    return sorted(os.path.join(a.extra_meshes, f) for f in os.listdir(a.extra_meshes) if f.endswith('.stl'))
+
+
 def chains(binary, old, k, fit_extra=''):
     c = {
         'default': (binary, '--alpha search', fit_extra),
@@ -274,10 +281,7 @@ def main():
             sections.append(('The bundled sectors (fg-sample default mesh cloud)', rows))
         if 'tight' in groups:
             rows = []
-            meshes = [os.path.join(ROOT, 'testdata', m + '.stl') for m in BLADES]
-            if a.extra_meshes:
-                meshes += sorted(os.path.join(a.extra_meshes, f) for f in os.listdir(a.extra_meshes)
-                                 if f.endswith('.stl'))
+            meshes = [os.path.join(ROOT, 'testdata', m + '.stl') for m in BLADES] + extra_meshes(a)
             for mesh in meshes:
                 tag = os.path.basename(mesh)[:-4]
                 rows += run_case(tag + ' 20k points', cloud(mesh, '--points 20000', 't_' + tag), 6,
@@ -303,9 +307,8 @@ def main():
                       for m in BLADES + ('cascade3_naca2406',)]
             meshes += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
                        for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
-            if a.extra_meshes:
-                meshes += [(os.path.join(a.extra_meshes, f), '--points 20000', 't_' + f[:-4], f[:-4] + ' 20k points', 6)
-                           for f in sorted(os.listdir(a.extra_meshes)) if f.endswith('.stl')]
+            meshes += [(m, '--points 20000', 't_' + os.path.basename(m)[:-4], os.path.basename(m)[:-4] + ' 20k points', 6)
+                       for m in extra_meshes(a)]
             for mesh, args, tag, name, k in meshes:
                 cs = {'mvse': (b, '--alpha 0', '--method mvse'), 'anchor': (b, '--alpha 0', '--method mvee'),
                       'default': (b, '--alpha search', ''),

@@ -99,15 +99,15 @@ def time_mesh(cases, envs, bindir, repeat, time_gate):
     repetition times every distinct reference once, then every chain, so all see the same
     machine load. The chains write their envelopes to envs. Returns [(reference times, chain
     times)] per case."""
-    refs = list(dict.fromkeys(reference_command(c, bindir) for c in cases))
-    ref_t = {r: [] for r in refs}
+    refs = [reference_command(c, bindir) for c in cases]
+    ref_t = {r: [] for r in refs}  # each distinct reference once
     chain_t = [[] for _ in cases]
     for _ in range(repeat if time_gate else 0):
-        for r in refs:
+        for r in ref_t:
             ref_t[r].append(timed(r))
         for i, c in enumerate(cases):
             chain_t[i].append(timed(chain_command(c, bindir, envs[i])))
-    return [(ref_t[reference_command(c, bindir)], chain_t[i]) for i, c in enumerate(cases)]
+    return [(ref_t[r], t) for r, t in zip(refs, chain_t)]
 
 
 def measure(case, bindir, inflate, burden, tmp, env, ref_t, chain_t):

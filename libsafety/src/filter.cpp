@@ -5,6 +5,7 @@
 #include <memory>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "formats/io.hpp"
 #include "filter_guidance.hpp"
@@ -75,6 +76,21 @@ void reserve_loop_buffers(long K, bool use_qp, FilterResult& res) {
 }
 
 }  // namespace
+
+std::string near_box_caution(const std::vector<SuperEllipsoid>& envelope, const FilterOptions& opt) {
+  double n_max = 0.0;
+  for (const auto& se : envelope) n_max = std::max(n_max, se.exponent);
+  const bool sigma = opt.barrier.form == BarrierForm::sigma || opt.whole_body.form == BarrierForm::sigma;
+  const bool paper = opt.method == FilterMethod::fg_hocbf && opt.guidance_mode == GuidanceMode::paper;
+  if (!(n_max > 4.0) || !(sigma || paper)) return "";
+  const char* what = paper && sigma ? "--guidance paper and a sigma barrier"
+                                    : (paper ? "--guidance paper" : "a sigma barrier (eq. 15)");
+  std::ostringstream os;
+  os << what << " on super-ellipsoids of n up to " << n_max
+     << ": on near-box shapes (n > 4) the torque QP may need relaxations or the tip stall (the default planned "
+        "guidance and radial barrier have no such trouble; fg-fit --max-exponent 4 keeps n <= 4)";
+  return os.str();
+}
 
 FilterResult run_filter(const std::vector<SuperEllipsoid>& envelope, const Reference& ref,
                         const std::string& name, Robot& robot, const FilterOptions& opt) {

@@ -9,7 +9,6 @@
 // infeasible at a step (a row relaxed), the run stopped early (the reference re-timed to rest:
 // retime.hpp), or a target is not reached (unless --allow-unfinished); unless --allow-unsafe
 // (warning, exit 0). Bad input: exit 2.
-#include <algorithm>
 #include <memory>
 #include <sstream>
 
@@ -35,18 +34,7 @@ int main(int argc, char** argv) {
   return fg::cli::run(app, argc, argv, [&] {
     fg::filter_tool::check_flags(f);
     const std::vector<fg::SuperEllipsoid> ses = fg::superellipsoids_of(fg::read_envelope(f.envelope_path));
-    // The paper's guidance and eq. 15's sigma as a barrier were made for rounded shapes: on the
-    // Fig. 7 plates with envelopes of n > 4 (near-box, fg-fit --max-exponent) the paper guidance
-    // needed torque QP relaxations and the sigma tip rows stalled the tip (docs/guidance.md).
-    double n_max = 0.0;
-    for (const auto& se : ses) n_max = std::max(n_max, se.exponent);
-    const bool sigma = opt.barrier.form == fg::BarrierForm::sigma || opt.whole_body.form == fg::BarrierForm::sigma;
-    const bool paper = opt.method == fg::FilterMethod::fg_hocbf && opt.guidance_mode == fg::GuidanceMode::paper;
-    if (n_max > 4.0 && (sigma || paper))
-      fg::cli::warn(std::string(paper ? "--guidance paper" : "a sigma barrier (eq. 15)") + (paper && sigma ? " and a sigma barrier" : "") +
-                    " on super-ellipsoids of n up to " + fg::cli::num(n_max) +
-                    ": on near-box shapes (n > 4) the torque QP may need relaxations or the tip stall (the default "
-                    "planned guidance and radial barrier have no such trouble; fg-fit --max-exponent 4 keeps n <= 4)");
+    if (const std::string caution = fg::near_box_caution(ses, opt); !caution.empty()) fg::cli::warn(caution);
     const fg::Reference ref = fg::read_reference(f.input);
     const std::unique_ptr<fg::Robot> robot = fg::filter_tool::make_robot(f);
     fg::cli::Progress bar("filter", 1000);

@@ -281,6 +281,12 @@ struct FilterResult {
   std::vector<TargetSpec> targets;                 // in the order of their first rows
 };
 
+// Empty, or a caution for these options on these super-ellipsoids: the paper guidance and eq.
+// 15's sigma as a barrier were made for rounded shapes. On the Fig. 7 plates with envelopes of
+// n > 4 (near-box, fg-fit --max-exponent) the paper guidance needed torque QP relaxations and
+// the sigma tip rows stalled the tip (docs/guidance.md).
+std::string near_box_caution(const std::vector<SuperEllipsoid>& envelope, const FilterOptions& opt);
+
 // Runs the filter. For the Franka, every reference row is first checked by IK
 // (FrankaRobot::reachable): an unreachable one is an InputError, as is a start pose with a
 // body capsule inside its grown set. envelope: the super-ellipsoids (validated); ref: the reference (t strictly

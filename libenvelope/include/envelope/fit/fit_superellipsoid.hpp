@@ -49,9 +49,9 @@ struct FitOptions {
   double paper_exponent = 2.0;  // paper and mvse: n (the paper writes n >= 2); optimal: starting n
   // Optimal: n searched in [1, max_exponent]. Every cluster of the bundled blades presses
   // against 4; 16 gives near-box shapes, 4-16% smaller chains on every bundled mesh at the same
-  // time, but fg-filter's paper guidance and sigma barrier fail on them and one of the four inspection study
-  // cases then fails its dwell check (docs/envelope.md "The exponent's upper bound"). Above 29,
-  // sigma = sum |q_i / s_i|^(2n) - 1 would overflow within 2e5 semi-axes of a super-ellipsoid.
+  // time, but fg-filter's paper guidance and sigma barrier fail on them, and one of the four
+  // inspection study cases then fails its dwell check (docs/envelope.md "The exponent's upper
+  // bound"). Above 29, sigma = sum |q_i / s_i|^(2n) - 1 would overflow within 2e5 semi-axes.
   double max_exponent = 4.0;
   double min_semi_axis = 1e-5;  // m, lower bound on any semi-axis
   int evaluations = 60;         // optimal/mvse: NLopt evaluations per search step
