@@ -21,6 +21,11 @@ Groups (--only, comma-separated; default all):
   exponent the default chain (n <= 4) against fg-cluster --max-exponent 16 | fg-fit
            --max-exponent 16 on every bundled single blade at 20k points, the sectors' mesh clouds
            (K 20, 48) and every *.stl in --extra-meshes
+  cheaper  what the default chain's pieces buy: the default chain beside chains that leave pieces out
+           (the restarts, the re-ranking's second alpha, fg-fit's shifts, the alpha search) on
+           every bundled single blade at 20k points K 6, rotor37 at K 24, the sectors' mesh
+           clouds (K 20, 48) and every *.stl in --extra-meshes; a summary table gives each chain's
+           largest wall ratio to the mvse chain and its volume against the default chain's
   stages   where the default chain's time goes, rotor37 20k K 6, per binary set: the alpha search
            without (--rerank 0) and with its re-ranking, fg-fit on its output with --refine 0
            (the re-ranking's fits reused), --shift 0 (Lloyd rounds only) and the default
@@ -156,6 +161,43 @@ def run_stages(binaries, cloud, repeat, tmp):
                      ['| %s | %s | %.3f | %.3f |' % r for r in rows])
 
 
+CHEAPER = (('default', '--alpha search', ''),
+           ('restarts 0', '--alpha search --restarts 0', ''),
+           ('rerank 1, restarts 0', '--alpha search --rerank 1 --restarts 0', ''),
+           ('shift 0', '--alpha search', '--shift 0'),
+           ('rerank 1, restarts 0, shift 0', '--alpha search --rerank 1 --restarts 0', '--shift 0'),
+           ('effort quick', '--alpha search', '--effort quick'),
+           ('rerank 1, restarts 0, effort quick', '--alpha search --rerank 1 --restarts 0', '--effort quick'),
+           ('alpha 0', '--alpha 0', ''),
+           ('alpha 0, effort quick', '--alpha 0', '--effort quick'))
+
+
+def cheaper_summary(rows):
+    """Per chain of CHEAPER: its wall ratio to the mvse chain on the three cases the speed targets
+    name (rotor37 20k at K 6 and K 24, hecc_impeller_sector3 at K 48), the largest over every case,
+    and its volume over the default chain's on the same case (largest, smallest, and on how many
+    cases it is larger)."""
+    named = (('rotor37_blade 20k points', 6), ('rotor37_blade 20k points', 24), ('hecc_impeller_sector3 mesh cloud', 48))
+    out = ['| chain | wall / mvse: rotor37 K 6 | rotor37 K 24 | hecc K 48 | largest, every case | '
+           'volume / default: largest (case) | smallest | cases larger than default |',
+           '|---|---|---|---|---|---|---|---|']
+    for name, _, _ in CHEAPER:
+        mine = [r for r in rows if r['chain'] == name]
+        at = []
+        for case, k in named:
+            r = next((x for x in mine if x['case'] == case and x['k'] == k), None)
+            at.append('%.2f' % r['wall_ratio'] if r else '-')
+        ratio = []
+        for r in mine:
+            d = next(x for x in rows if x['case'] == r['case'] and x['k'] == r['k'] and x['chain'] == 'default')
+            ratio.append((r['volume'] / d['volume'], '%s K %d' % (r['case'], r['k'])))
+        worst = max(ratio)
+        out.append('| %s | %s | %.2f | %.4f (%s) | %.4f | %d of %d |' % (
+            name, ' | '.join(at), max(r['wall_ratio'] for r in mine), worst[0], worst[1], min(ratio)[0],
+            sum(1 for v, _ in ratio if v > 1.0), len(ratio)))
+    return '\n'.join(out)
+
+
 def table(rows):
     out = ['| case | K | chain | volume m^3 | tightness | wall s | CPU s | wall / base | CPU / base | anchor vol / vol |',
            '|---|---|---|---|---|---|---|---|---|---|']
@@ -201,7 +243,7 @@ def main():
     ap.add_argument('--old-bin', default='', help='binaries of another build, run beside (old-* chains)')
     ap.add_argument('--repeat', type=int, default=3)
     ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (groups tight, exponent)')
-    ap.add_argument('--only', default='stages,n,k,sectors,tight,effort,exponent')
+    ap.add_argument('--only', default='stages,n,k,sectors,tight,effort,exponent,cheaper')
     ap.add_argument('--ks', default='6,12,24,48', help='the K values of group k, comma-separated')
     ap.add_argument('-o', '--output', default='', help='write the markdown here (e.g. docs/benchmarks.md)')
     ap.add_argument('--merge', nargs='+', default=[], help='merge the markdown of separate runs')
@@ -243,7 +285,7 @@ def main():
         if not mds:
             heads.append('\n'.join(l for l in first.splitlines() if l.startswith(('Generated', '- '))))
         md = (first[:first.index('\n')] + '\n\nMerged from %d runs (`python3 scripts/benchmarks.py --merge ...`), '
-              'each run side by side with the others:\n\n' % len(a.merge) + '\n\n'.join(heads) + '\n\n' +
+              'each table\'s ratios measured side by side within its own run:\n\n' % len(a.merge) + '\n\n'.join(heads) + '\n\n' +
               first[first.index('Chains:'):first.index('\n## ')] + ''.join(bodies))
         with open(a.output + '.tmp', 'w') as f:
             f.write(md)
@@ -315,11 +357,26 @@ def main():
                       'n <= 16': (b, '--alpha search --max-exponent 16', '--max-exponent 16')}
                 rows += run_case(name, cloud(mesh, args, tag), k, cs, a.repeat, tmp, mesh_volume(mesh))
             sections.append(('The exponent\'s upper bound: --max-exponent 16 against the default 4', rows))
+        if 'cheaper' in groups:
+            rows = []
+            cases = [(os.path.join(ROOT, 'testdata', m + '.stl'), '--points 20000', 't_' + m, m + ' 20k points', 6)
+                     for m in BLADES + ('cascade3_naca2406',)]
+            cases.append((r37, '--points 20000', 'n20000', 'rotor37_blade 20k points', 24))
+            cases += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
+                      for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
+            cases += [(m, '--points 20000', 't_' + os.path.basename(m)[:-4], os.path.basename(m)[:-4] + ' 20k points', 6)
+                      for m in extra_meshes(a)]
+            for mesh, args, tag, name, k in cases:
+                cs = {'mvse': (b, '--alpha 0', '--method mvse')}
+                cs.update((n, (b, cl, fi)) for n, cl, fi in CHEAPER)
+                rows += run_case(name, cloud(mesh, args, tag), k, cs, a.repeat, tmp, mesh_volume(mesh))
+            sections.append(('What the default chain\'s pieces buy: chains that leave some out', rows))
+            sections.append(('What the default chain\'s pieces buy: summary over those cases', cheaper_summary(rows)))
         stages = ''
         if 'stages' in groups:
             bins = [('new', b)] + ([('old', old)] if old else [])
             stages = run_stages(bins, cloud(r37, '--points 20000', 'n20000'), a.repeat, tmp)
-    md = header(a) + '\n'.join('\n## %s\n\n%s\n' % (t, table(r)) for t, r in sections)
+    md = header(a) + '\n'.join('\n## %s\n\n%s\n' % (t, r if isinstance(r, str) else table(r)) for t, r in sections)
     if stages:
         md += '\n## Where the default chain\'s time goes (rotor37_blade, 20k points, K 6)\n\n' + stages + '\n'
 
