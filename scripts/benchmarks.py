@@ -173,8 +173,8 @@ CHEAPER = (('default', '--alpha search', ''),
 
 
 def cheaper_summary(rows):
-    """Per chain of CHEAPER: its wall ratio to the mvse chain on the three cases the speed targets
-    name (rotor37 20k at K 6 and K 24, hecc_impeller_sector3 at K 48), the largest over every case,
+    """Per chain of CHEAPER: its wall ratio to the mvse chain on three reference cases (rotor37
+    20k at K 6 and K 24, hecc_impeller_sector3 at K 48), the largest over every case,
     and its volume over the default chain's on the same case (largest, smallest, and on how many
     cases it is larger)."""
     named = (('rotor37_blade 20k points', 6), ('rotor37_blade 20k points', 24), ('hecc_impeller_sector3 mesh cloud', 48))
