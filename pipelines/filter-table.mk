@@ -28,8 +28,8 @@ filter_method = $(if $(filter fg-hocbf-paper,$(1)),fg-hocbf,$(1))
 FILTER_ARGS ?= --speed-limit 0.3
 # The envelope of the comparison: n <= 4. The paper's reading (fg-hocbf-paper: eqs. 15-19's
 # guidance, eq. 15's sigma as the tip barrier) fails on near-box super-ellipsoids: on this scene
-# its torque QP needed a relaxation (fg-filter exit 1) with envelopes fitted at --max-exponent 6,
-# 8 and 16 (docs/guidance.md); every method runs on the same envelope.
+# its torque QP needed a relaxation (fg-filter exit 1) with envelopes fitted at --max-exponent 5,
+# 6, 8 and 16 (docs/guidance.md, docs/envelope.md); every method runs on the same envelope.
 FILTER_ENVELOPE_ARGS ?= --max-exponent 4
 
 $(FILTER_DIR)/scene.stl: $(FG_SCENE) pipelines/filter-table.mk

@@ -25,7 +25,8 @@ Groups (--only, comma-separated; default all):
            (the restarts, the re-ranking's second alpha, fg-fit's shifts, the alpha search) on
            every bundled single blade at 20k points K 6, rotor37 at K 24, the sectors' mesh
            clouds (K 20, 48) and every *.stl in --extra-meshes; a summary table gives each chain's
-           largest wall ratio to the mvse chain and its volume against the default chain's
+           wall ratio to the mvse chain on rotor37 K 6 and K 24 and hecc_impeller_sector3 K 48,
+           the largest over every case, and its volume against the default chain's
   stages   where the default chain's time goes, rotor37 20k K 6, per binary set: the alpha search
            without (--rerank 0) and with its re-ranking, fg-fit on its output with --refine 0
            (the re-ranking's fits reused), --shift 0 (Lloyd rounds only) and the default
@@ -90,6 +91,22 @@ def extra_meshes(a):
     if not a.extra_meshes:
         return []
     return sorted(os.path.join(a.extra_meshes, f) for f in os.listdir(a.extra_meshes) if f.endswith('.stl'))
+
+
+def every_blade_cases(a, k24=False):
+    """(mesh, fg-sample args, cloud tag, case name, K) of groups exponent and cheaper: every bundled
+    single blade at 20k points and K 6 (k24: then rotor37_blade at K 24), the sectors' default mesh
+    clouds at K 20 and 48, and every *.stl of --extra-meshes at 20k points and K 6."""
+    cases = [(os.path.join(ROOT, 'testdata', m + '.stl'), '--points 20000', 't_' + m, m + ' 20k points', 6)
+             for m in BLADES + ('cascade3_naca2406',)]
+    if k24:
+        cases.append((os.path.join(ROOT, 'testdata', 'rotor37_blade.stl'), '--points 20000', 'n20000',
+                      'rotor37_blade 20k points', 24))
+    cases += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
+              for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
+    cases += [(m, '--points 20000', 't_' + os.path.basename(m)[:-4], os.path.basename(m)[:-4] + ' 20k points', 6)
+              for m in extra_meshes(a)]
+    return cases
 
 
 def chains(binary, old, k, fit_extra=''):
@@ -242,7 +259,7 @@ def main():
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--old-bin', default='', help='binaries of another build, run beside (old-* chains)')
     ap.add_argument('--repeat', type=int, default=3)
-    ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (groups tight, exponent)')
+    ap.add_argument('--extra-meshes', default='', help='a folder of further *.stl blades (groups tight, exponent, cheaper)')
     ap.add_argument('--only', default='stages,n,k,sectors,tight,effort,exponent,cheaper')
     ap.add_argument('--ks', default='6,12,24,48', help='the K values of group k, comma-separated')
     ap.add_argument('-o', '--output', default='', help='write the markdown here (e.g. docs/benchmarks.md)')
@@ -345,13 +362,7 @@ def main():
             sections.append(('fg-fit --effort: volume against time', rows))
         if 'exponent' in groups:
             rows = []
-            meshes = [(os.path.join(ROOT, 'testdata', m + '.stl'), '--points 20000', 't_' + m, m + ' 20k points', 6)
-                      for m in BLADES + ('cascade3_naca2406',)]
-            meshes += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
-                       for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
-            meshes += [(m, '--points 20000', 't_' + os.path.basename(m)[:-4], os.path.basename(m)[:-4] + ' 20k points', 6)
-                       for m in extra_meshes(a)]
-            for mesh, args, tag, name, k in meshes:
+            for mesh, args, tag, name, k in every_blade_cases(a):
                 cs = {'mvse': (b, '--alpha 0', '--method mvse'), 'anchor': (b, '--alpha 0', '--method mvee'),
                       'default': (b, '--alpha search', ''),
                       'n <= 16': (b, '--alpha search --max-exponent 16', '--max-exponent 16')}
@@ -359,14 +370,7 @@ def main():
             sections.append(('The exponent\'s upper bound: --max-exponent 16 against the default 4', rows))
         if 'cheaper' in groups:
             rows = []
-            cases = [(os.path.join(ROOT, 'testdata', m + '.stl'), '--points 20000', 't_' + m, m + ' 20k points', 6)
-                     for m in BLADES + ('cascade3_naca2406',)]
-            cases.append((r37, '--points 20000', 'n20000', 'rotor37_blade 20k points', 24))
-            cases += [(os.path.join(ROOT, 'testdata', m + '.stl'), '', m, m + ' mesh cloud', k)
-                      for m, k in (('rotor37_sector5', 20), ('hecc_impeller_sector3', 48))]
-            cases += [(m, '--points 20000', 't_' + os.path.basename(m)[:-4], os.path.basename(m)[:-4] + ' 20k points', 6)
-                      for m in extra_meshes(a)]
-            for mesh, args, tag, name, k in cases:
+            for mesh, args, tag, name, k in every_blade_cases(a, k24=True):
                 cs = {'mvse': (b, '--alpha 0', '--method mvse')}
                 cs.update((n, (b, cl, fi)) for n, cl, fi in CHEAPER)
                 rows += run_case(name, cloud(mesh, args, tag), k, cs, a.repeat, tmp, mesh_volume(mesh))
